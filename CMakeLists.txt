@@ -1,0 +1,90 @@
+cmake_minimum_required(VERSION 3.20)
+project(latnav VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(LATNAV_WERROR "Treat warnings as errors" OFF)
+option(LATNAV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(LATNAV_BUILD_TESTS "Build the unit tests" ON)
+option(LATNAV_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
+option(BUILD_SHARED_LIBS "Build shared libraries" ON)
+
+find_program(LATNAV_CCACHE ccache)
+if(LATNAV_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${LATNAV_CCACHE})
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# One interface target carries the warning flags for every module.
+add_library(latnav_warnings INTERFACE)
+target_compile_options(latnav_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+  $<$<BOOL:${LATNAV_WERROR}>:-Werror>)
+if(LATNAV_SANITIZE)
+  target_compile_options(latnav_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  target_link_options(latnav_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+install(TARGETS latnav_warnings EXPORT latnavTargets)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(ompl REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+configure_file(cmake/Version.hpp.in ${CMAKE_BINARY_DIR}/generated/latnav/core/Version.hpp @ONLY)
+
+# latnav_module(<name> SOURCES ... PUBLIC_DEPS ... PRIVATE_DEPS ...)
+function(latnav_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(latnav_${name} ${ARG_SOURCES})
+  add_library(latnav::${name} ALIAS latnav_${name})
+  set_target_properties(latnav_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME latnav_${name}
+    POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(latnav_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(latnav_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE latnav_warnings ${ARG_PRIVATE_DEPS})
+  install(TARGETS latnav_${name} EXPORT latnavTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${name}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()
+
+include(cmake/Sources.cmake)
+
+target_include_directories(latnav_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>)
+install(FILES ${CMAKE_BINARY_DIR}/generated/latnav/core/Version.hpp
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/latnav/core)
+
+# The command-line tool.
+add_executable(latnav ${LATNAV_APP_SOURCES})
+target_link_libraries(latnav PRIVATE latnav::navstack CLI11::CLI11 latnav_warnings)
+install(TARGETS latnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY profiles/ DESTINATION ${CMAKE_INSTALL_DATADIR}/latnav/profiles OPTIONAL)
+
+install(EXPORT latnavTargets NAMESPACE latnav:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/latnav)
+configure_package_config_file(cmake/latnavConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/latnavConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/latnav)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/latnavConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/latnavConfig.cmake ${CMAKE_BINARY_DIR}/latnavConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/latnav)
+
+if(LATNAV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LATNAV_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

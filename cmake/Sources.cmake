@@ -1,0 +1,48 @@
+# Explicit source lists, one module per top-level folder. Dependencies point one way:
+# core <- primitives <- lattice; core <- costlayers; everything <- navstack.
+
+latnav_module(core
+  SOURCES
+    core/src/AtomicFile.cpp
+    core/src/Log.cpp
+    core/src/Polygon.cpp
+    core/src/Trajectory.cpp
+  PUBLIC_DEPS Eigen3::Eigen)
+
+latnav_module(primitives
+  SOURCES
+    primitives/src/HeadingSet.cpp
+    primitives/src/MotionPrimitiveSet.cpp
+    primitives/src/MprimFormat.cpp
+    primitives/src/Nav2LatticeFormat.cpp
+    primitives/src/PrimitiveGenerator.cpp
+    primitives/src/Feasibility.cpp
+  PUBLIC_DEPS latnav::core
+  PRIVATE_DEPS nlohmann_json::nlohmann_json ${OMPL_LIBRARIES})
+target_include_directories(latnav_primitives SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+
+latnav_module(lattice
+  SOURCES
+    lattice/src/FootprintCells.cpp
+    lattice/src/LatticeEnvironment.cpp
+    lattice/src/Heuristic.cpp
+    lattice/src/LatticePlanner.cpp
+    lattice/src/SbplEnvironment.cpp
+    lattice/src/PlanIO.cpp
+  PUBLIC_DEPS latnav::primitives)
+
+latnav_module(costlayers
+  SOURCES
+    costlayers/src/RosMap.cpp
+  PUBLIC_DEPS latnav::core
+  PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
+
+latnav_module(navstack
+  SOURCES
+    navstack/src/PlanImage.cpp
+    navstack/src/Bench.cpp
+  PUBLIC_DEPS latnav::lattice latnav::costlayers
+  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
+
+set(LATNAV_APP_SOURCES
+  navstack/app/main.cpp)

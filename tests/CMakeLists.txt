@@ -1,0 +1,43 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per module; tests/<module>/ThingTest.cpp mirrors the code.
+function(latnav_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main latnav_warnings)
+  target_compile_definitions(${name} PRIVATE LATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LATNAV_BIN=$<TARGET_FILE:latnav>")
+endfunction()
+
+latnav_test(core_tests
+  SOURCES
+    core/GridTest.cpp
+    core/PolygonTest.cpp
+    core/TrajectoryTest.cpp
+    core/AtomicFileTest.cpp
+  DEPS latnav::core)
+
+latnav_test(primitives_tests
+  SOURCES
+    primitives/HeadingSetTest.cpp
+    primitives/MprimFormatTest.cpp
+    primitives/Nav2LatticeFormatTest.cpp
+    primitives/PrimitiveGeneratorTest.cpp
+    primitives/FeasibilityTest.cpp
+  DEPS latnav::primitives)
+
+latnav_test(lattice_tests
+  SOURCES
+    lattice/FootprintCellsTest.cpp
+    lattice/PlannerOptimalityTest.cpp
+    lattice/SbplCompatibilityTest.cpp
+    lattice/HeuristicTest.cpp
+  DEPS latnav::lattice)
+
+latnav_test(navstack_tests
+  SOURCES
+    navstack/CliTest.cpp
+    costlayers/RosMapTest.cpp
+  DEPS latnav::navstack)
+add_dependencies(navstack_tests latnav)
