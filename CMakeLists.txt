@@ -25,7 +25,8 @@ include(CMakePackageConfigHelpers)
 
 # One interface target carries the warning flags for every module.
 add_library(latnav_warnings INTERFACE)
-target_compile_options(latnav_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+# -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).
+target_compile_options(latnav_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-restrict
   $<$<BOOL:${LATNAV_WERROR}>:-Werror>)
 if(LATNAV_SANITIZE)
   target_compile_options(latnav_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
