@@ -1,1 +1,127 @@
-// placeholder: filled in by the module's implementation
+#include "latnav/lattice/FootprintCells.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace latnav::lattice {
+
+CellOffset cellOf(double x, double y, double res) {
+  // Offsets are relative to the centre of cell (0, 0): shift by half a cell and floor.
+  return {static_cast<int>(std::floor(x / res + 0.5)), static_cast<int>(std::floor(y / res + 0.5))};
+}
+
+namespace {
+
+// Visits the cells crossed by segment a-b (cell coordinates: cell (i, j) spans [i-0.5, i+0.5)),
+// calling f(cell, lengthInCell) in order.
+template <typename F>
+void traverseSegment(double ax, double ay, double bx, double by, double res, F&& f) {
+  const double x0 = ax / res + 0.5, y0 = ay / res + 0.5;
+  const double x1 = bx / res + 0.5, y1 = by / res + 0.5;
+  const double dx = x1 - x0, dy = y1 - y0;
+  const double segLen = std::hypot(bx - ax, by - ay);
+  int cx = static_cast<int>(std::floor(x0));
+  int cy = static_cast<int>(std::floor(y0));
+  const int ex = static_cast<int>(std::floor(x1));
+  const int ey = static_cast<int>(std::floor(y1));
+  const int stepX = dx > 0 ? 1 : (dx < 0 ? -1 : 0);
+  const int stepY = dy > 0 ? 1 : (dy < 0 ? -1 : 0);
+  const double inf = std::numeric_limits<double>::infinity();
+  double tMaxX = stepX > 0 ? (std::floor(x0) + 1 - x0) / dx : (stepX < 0 ? (x0 - std::floor(x0)) / -dx : inf);
+  double tMaxY = stepY > 0 ? (std::floor(y0) + 1 - y0) / dy : (stepY < 0 ? (y0 - std::floor(y0)) / -dy : inf);
+  const double tDeltaX = stepX != 0 ? 1.0 / std::fabs(dx) : inf;
+  const double tDeltaY = stepY != 0 ? 1.0 / std::fabs(dy) : inf;
+  double t = 0.0;
+  // Bounded loop: at most |ex-cx| + |ey-cy| + 1 cells.
+  const int maxSteps = std::abs(ex - cx) + std::abs(ey - cy) + 2;
+  for (int i = 0; i < maxSteps; ++i) {
+    const double tNext = std::min({tMaxX, tMaxY, 1.0});
+    if (tNext > t) f(CellOffset{cx, cy}, (tNext - t) * segLen);
+    t = tNext;
+    if (t >= 1.0 || (cx == ex && cy == ey)) break;
+    if (tMaxX < tMaxY) {
+      cx += stepX;
+      tMaxX += tDeltaX;
+    } else {
+      cy += stepY;
+      tMaxY += tDeltaY;
+    }
+  }
+  if (t < 1.0) f(CellOffset{ex, ey}, (1.0 - t) * segLen);
+}
+
+void addPolygonCells(const core::Polygon& fp, double res, std::vector<CellOffset>& out) {
+  const auto& v = fp.vertices();
+  const std::size_t n = v.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& a = v[i];
+    const auto& b = v[(i + 1) % n];
+    out.push_back(cellOf(a.x, a.y, res));
+    traverseSegment(a.x, a.y, b.x, b.y, res, [&](CellOffset c, double) { out.push_back(c); });
+  }
+  double minX, maxX, minY, maxY;
+  fp.bounds(minX, maxX, minY, maxY);
+  const CellOffset lo = cellOf(minX, minY, res);
+  const CellOffset hi = cellOf(maxX, maxY, res);
+  for (int y = lo.dy; y <= hi.dy; ++y)
+    for (int x = lo.dx; x <= hi.dx; ++x)
+      if (fp.contains({x * res, y * res})) out.push_back({x, y});
+}
+
+void sortUnique(std::vector<CellOffset>& cells) {
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+}
+
+}  // namespace
+
+std::vector<CellOffset> footprintCells(const core::Polygon& footprint, const core::Pose2& pose, double res) {
+  std::vector<CellOffset> out;
+  out.push_back(cellOf(pose.x, pose.y, res));
+  if (footprint.size() >= 3) addPolygonCells(footprint.transformed(pose), res, out);
+  sortUnique(out);
+  return out;
+}
+
+std::vector<CellOffset> sweptCells(const core::Polygon& footprint, const std::vector<core::Pose2>& poses, double res) {
+  std::vector<CellOffset> out;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const core::Pose2& a = poses[i];
+    if (footprint.size() >= 3) addPolygonCells(footprint.transformed(a), res, out);
+    out.push_back(cellOf(a.x, a.y, res));
+    if (i + 1 == poses.size()) break;
+    const core::Pose2& b = poses[i + 1];
+    const double dTheta = core::normalizeAngle(b.theta - a.theta);
+    const double dist = std::hypot(b.x - a.x, b.y - a.y);
+    const int steps = std::max(1, static_cast<int>(std::ceil(std::max(dist / (0.25 * res), std::fabs(dTheta) / 0.05))));
+    for (int k = 1; k < steps; ++k) {
+      const double t = static_cast<double>(k) / steps;
+      const core::Pose2 p{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), a.theta + t * dTheta};
+      if (footprint.size() >= 3) addPolygonCells(footprint.transformed(p), res, out);
+    }
+    traverseSegment(a.x, a.y, b.x, b.y, res, [&](CellOffset c, double) { out.push_back(c); });
+  }
+  sortUnique(out);
+  return out;
+}
+
+std::vector<CellLength> centerlineCells(const std::vector<core::Pose2>& poses, double res) {
+  std::vector<CellLength> out;
+  if (poses.empty()) return out;
+  out.push_back({cellOf(poses[0].x, poses[0].y, res), 0.0});
+  for (std::size_t i = 1; i < poses.size(); ++i) {
+    traverseSegment(poses[i - 1].x, poses[i - 1].y, poses[i].x, poses[i].y, res, [&](CellOffset c, double len) {
+      for (auto& e : out) {
+        if (e.cell == c) {
+          e.length_m += len;
+          return;
+        }
+      }
+      out.push_back({c, len});
+    });
+  }
+  return out;
+}
+
+}  // namespace latnav::lattice

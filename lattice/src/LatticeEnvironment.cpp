@@ -1,1 +1,267 @@
-// placeholder: filled in by the module's implementation
+#include "latnav/lattice/LatticeEnvironment.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+
+namespace latnav::lattice {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kSbplPi = 3.141592653589793;  // SBPL's PI_CONST
+
+// SBPL's CONTXY2DISC: truncation, minus one for negative values.
+int sbplContToDisc(double x, double cellSize) {
+  return x >= 0 ? static_cast<int>(x / cellSize) : static_cast<int>(x / cellSize) - 1;
+}
+double sbplNormalize(double a) {
+  if (std::fabs(a) > 2 * kSbplPi) a -= static_cast<int>(a / (2 * kSbplPi)) * 2 * kSbplPi;
+  if (a < 0) a += 2 * kSbplPi;
+  return a;
+}
+double sbplMinAngleDiff(double a, double b) {
+  a = sbplNormalize(a);
+  b = sbplNormalize(b);
+  double d = std::fabs(a - b);
+  if (d > kSbplPi) d = std::fabs(d - 2 * kSbplPi);
+  return d;
+}
+double sbplAngle(const primitives::HeadingSet& h, int bin) {
+  if (h.isUniform()) return bin * (2.0 * kSbplPi / h.count());
+  return h.angle(bin);
+}
+}  // namespace
+
+core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<const core::CostGrid> grid,
+                                                              primitives::MotionPrimitiveSetPtr prims,
+                                                              const core::Polygon& footprint, const CostMode& mode) {
+  if (!grid) return core::makeError("lattice environment: no cost grid");
+  if (!prims) return core::makeError("lattice environment: no primitive set");
+  if (grid->width() <= 0 || grid->height() <= 0)
+    return core::makeError("lattice environment: cost grid is empty (" + std::to_string(grid->width()) + " x " +
+                           std::to_string(grid->height()) + " cells)");
+  if (std::fabs(grid->resolution() - prims->resolution()) > 1e-9 * std::max(1.0, prims->resolution()))
+    return core::makeError("lattice environment: grid resolution " + std::to_string(grid->resolution()) +
+                           " m/cell differs from the primitive set's resolution " + std::to_string(prims->resolution()) +
+                           " m/cell" + (prims->source.empty() ? "" : " (" + prims->source + ")"));
+  if (prims->size() > 65535) return core::makeError("lattice environment: more than 65535 primitives");
+  if (static_cast<double>(grid->width()) * grid->height() * prims->headingCount() > 4.0e9)
+    return core::makeError("lattice environment: " + std::to_string(grid->width()) + " x " +
+                           std::to_string(grid->height()) + " cells x " + std::to_string(prims->headingCount()) +
+                           " headings exceeds 4e9 states");
+  if (mode.kind == CostMode::Kind::Integral) {
+    if (!(mode.integral.baseCostPerMeter > 0) || !std::isfinite(mode.integral.baseCostPerMeter))
+      return core::makeError("integral cost mode: baseCostPerMeter must be > 0, got " +
+                             std::to_string(mode.integral.baseCostPerMeter));
+    if (!(mode.integral.turnInPlaceCostPerRad > 0) || !std::isfinite(mode.integral.turnInPlaceCostPerRad))
+      return core::makeError("integral cost mode: turnInPlaceCostPerRad must be > 0, got " +
+                             std::to_string(mode.integral.turnInPlaceCostPerRad));
+  } else {
+    if (!(mode.sbpl.nominalVelocity_mps > 0))
+      return core::makeError("SBPL cost mode: nominal velocity must be > 0, got " +
+                             std::to_string(mode.sbpl.nominalVelocity_mps));
+    if (!(mode.sbpl.timeToTurn45_s > 0))
+      return core::makeError("SBPL cost mode: time to turn 45 degrees must be > 0, got " +
+                             std::to_string(mode.sbpl.timeToTurn45_s));
+  }
+  for (const float c : grid->values())
+    if (std::isnan(c) || c < 0) return core::makeError("lattice environment: cost grid holds a NaN or negative cost");
+
+  LatticeEnvironment env;
+  env.grid_ = std::move(grid);
+  env.primitives_ = std::move(prims);
+  env.footprint_ = footprint;
+  env.mode_ = mode;
+  env.headingCount_ = env.primitives_->headingCount();
+  env.width_ = env.grid_->width();
+  env.height_ = env.grid_->height();
+  const double res = env.primitives_->resolution();
+  const auto& headings = env.primitives_->headings();
+  const bool sbpl = mode.kind == CostMode::Kind::SbplCompatible;
+
+  for (int h = 0; h < env.headingCount_; ++h)
+    env.stateFootprints_.push_back(footprintCells(footprint, {0.0, 0.0, headings.angle(h)}, res));
+
+  env.actionOffsets_.assign(static_cast<std::size_t>(env.headingCount_) + 1, 0);
+  std::map<std::pair<int, int>, Offset> offsetMap;
+  double minRate = kInf;
+  const auto& all = env.primitives_->all();
+  for (std::size_t pi = 0; pi < all.size(); ++pi) {
+    const auto& p = all[pi];
+    // A motion that goes nowhere costs nothing and would let the search loop: skip it.
+    if (p.dx == 0 && p.dy == 0 && p.startHeading == p.endHeading) continue;
+    Action a;
+    a.dx = p.dx;
+    a.dy = p.dy;
+    a.startHeading = p.startHeading;
+    a.endHeading = p.endHeading;
+    a.primitive = static_cast<std::uint16_t>(pi);
+    a.multiplier = p.costMultiplier;
+    a.centerBegin = static_cast<std::uint32_t>(env.centerCells_.size());
+    if (sbpl) {
+      // SBPL: discretised intermediate poses, consecutive duplicates merged.
+      bool first = true;
+      CellOffset prev{};
+      for (const auto& q : p.poses) {
+        const CellOffset c{sbplContToDisc(q.x + res / 2.0, res), sbplContToDisc(q.y + res / 2.0, res)};
+        if (first || !(c == prev)) env.centerCells_.push_back(c), env.centerLengths_.push_back(0.0f);
+        prev = c;
+        first = false;
+      }
+      double linear = 0.0;
+      for (std::size_t i = 1; i < p.poses.size(); ++i) {
+        const double dx = p.poses[i].x - p.poses[i - 1].x;
+        const double dy = p.poses[i].y - p.poses[i - 1].y;
+        linear += std::sqrt(dx * dx + dy * dy);
+      }
+      const double linearTime = linear / mode.sbpl.nominalVelocity_mps;
+      const double angular = std::fabs(sbplMinAngleDiff(sbplAngle(headings, p.endHeading), sbplAngle(headings, p.startHeading)));
+      const double angularTime = angular / ((kSbplPi / 4.0) / mode.sbpl.timeToTurn45_s);
+      const int base = static_cast<int>(std::ceil(1000.0 * std::max(linearTime, angularTime)));
+      a.baseCost = static_cast<double>(base) * static_cast<double>(static_cast<int>(p.costMultiplier));
+    } else {
+      for (const auto& cl : centerlineCells(p.poses, res)) {
+        env.centerCells_.push_back(cl.cell);
+        env.centerLengths_.push_back(static_cast<float>(cl.length_m));
+      }
+      // In-place part of the turn: heading change not accounted for by driving.
+      const double inPlace = p.length_m < 1e-9 ? p.turn_rad : 0.0;
+      a.baseCost = p.costMultiplier * mode.integral.turnInPlaceCostPerRad * inPlace;
+    }
+    a.centerEnd = static_cast<std::uint32_t>(env.centerCells_.size());
+    a.footprintBegin = static_cast<std::uint32_t>(env.footprintCellTable_.size());
+    if (footprint.size() >= 3) {
+      const auto swept = sweptCells(footprint, p.poses, res);
+      const auto& startCells = env.stateFootprints_[static_cast<std::size_t>(p.startHeading)];
+      for (const auto& c : swept)
+        if (!std::binary_search(startCells.begin(), startCells.end(), c)) env.footprintCellTable_.push_back(c);
+    }
+    a.footprintEnd = static_cast<std::uint32_t>(env.footprintCellTable_.size());
+    a.minX = std::min(0, a.dx);
+    a.maxX = std::max(0, a.dx);
+    a.minY = std::min(0, a.dy);
+    a.maxY = std::max(0, a.dy);
+    for (std::uint32_t i = a.centerBegin; i < a.centerEnd; ++i) {
+      a.minX = std::min(a.minX, env.centerCells_[i].dx);
+      a.maxX = std::max(a.maxX, env.centerCells_[i].dx);
+      a.minY = std::min(a.minY, env.centerCells_[i].dy);
+      a.maxY = std::max(a.maxY, env.centerCells_[i].dy);
+    }
+    for (std::uint32_t i = a.footprintBegin; i < a.footprintEnd; ++i) {
+      a.minX = std::min(a.minX, env.footprintCellTable_[i].dx);
+      a.maxX = std::max(a.maxX, env.footprintCellTable_[i].dx);
+      a.minY = std::min(a.minY, env.footprintCellTable_[i].dy);
+      a.maxY = std::max(a.maxY, env.footprintCellTable_[i].dy);
+    }
+    env.actions_.push_back(a);
+    ++env.actionOffsets_[static_cast<std::size_t>(p.startHeading) + 1];
+
+    if (a.dx != 0 || a.dy != 0) {
+      const double chord = std::hypot(a.dx * res, a.dy * res);
+      double lengthCost, cellFactor;
+      if (sbpl) {
+        lengthCost = a.baseCost;
+        cellFactor = 0.0;
+        minRate = std::min(minRate, a.baseCost / chord);
+      } else {
+        lengthCost = p.costMultiplier * mode.integral.baseCostPerMeter * p.length_m;
+        cellFactor = p.costMultiplier * res / 2.0;
+        minRate = std::min(minRate, lengthCost / chord);
+      }
+      auto key = std::make_pair(a.dx, a.dy);
+      auto it = offsetMap.find(key);
+      if (it == offsetMap.end()) {
+        offsetMap[key] = Offset{a.dx, a.dy, lengthCost, cellFactor};
+      } else {
+        it->second.lengthCost = std::min(it->second.lengthCost, lengthCost);
+        it->second.cellCostFactor = std::min(it->second.cellCostFactor, cellFactor);
+      }
+    }
+  }
+  for (std::size_t h = 1; h < env.actionOffsets_.size(); ++h) env.actionOffsets_[h] += env.actionOffsets_[h - 1];
+  for (const auto& [key, off] : offsetMap) env.offsets_.push_back(off);
+  env.minCostPerMeter_ = std::isfinite(minRate) ? minRate : 0.0;
+  return env;
+}
+
+core::Status LatticeEnvironment::setCostGrid(std::shared_ptr<const core::CostGrid> grid) {
+  if (!grid || !(grid->geometry() == grid_->geometry()))
+    return core::makeError("lattice environment: new cost grid must have the same geometry as the old one");
+  for (const float c : grid->values())
+    if (std::isnan(c) || c < 0) return core::makeError("lattice environment: cost grid holds a NaN or negative cost");
+  grid_ = std::move(grid);
+  return core::Ok{};
+}
+
+bool LatticeEnvironment::stateValid(int x, int y, int heading) const {
+  if (x < 0 || y < 0 || x >= width_ || y >= height_) return false;
+  const float* g = grid_->data();
+  const float centre = g[static_cast<std::size_t>(y) * width_ + x];
+  if (mode_.kind == CostMode::Kind::SbplCompatible) {
+    if (centre >= mode_.sbpl.obstacleThreshold || centre >= mode_.sbpl.inscribedThreshold) return false;
+  } else if (!std::isfinite(centre)) {
+    return false;
+  }
+  if (footprint_.size() < 3) return true;
+  for (const CellOffset& c : stateFootprints_[static_cast<std::size_t>(heading)]) {
+    const int cx = x + c.dx, cy = y + c.dy;
+    if (cx < 0 || cy < 0 || cx >= width_ || cy >= height_) return false;
+    const float v = g[static_cast<std::size_t>(cy) * width_ + cx];
+    if (mode_.kind == CostMode::Kind::SbplCompatible ? v >= mode_.sbpl.obstacleThreshold : !std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+double LatticeEnvironment::integralCost(int x, int y, const Action& a) const {
+  const float* g = grid_->data();
+  const int w = width_;
+  const bool in = inside(x, y, a);
+  const double base = mode_.integral.baseCostPerMeter;
+  double sum = 0.0;
+  for (std::uint32_t i = a.centerBegin; i < a.centerEnd; ++i) {
+    const int cx = x + centerCells_[i].dx, cy = y + centerCells_[i].dy;
+    if (!in && (cx < 0 || cy < 0 || cx >= w || cy >= height_)) return kInf;
+    const float c = g[static_cast<std::size_t>(cy) * w + cx];
+    if (c == std::numeric_limits<float>::infinity()) return kInf;
+    sum += (base + static_cast<double>(c)) * static_cast<double>(centerLengths_[i]);
+  }
+  for (std::uint32_t i = a.footprintBegin; i < a.footprintEnd; ++i) {
+    const int cx = x + footprintCellTable_[i].dx, cy = y + footprintCellTable_[i].dy;
+    if (!in && (cx < 0 || cy < 0 || cx >= w || cy >= height_)) return kInf;
+    if (g[static_cast<std::size_t>(cy) * w + cx] == std::numeric_limits<float>::infinity()) return kInf;
+  }
+  return a.multiplier * sum + a.baseCost;
+}
+
+double LatticeEnvironment::sbplCost(int x, int y, const Action& a) const {
+  const float* g = grid_->data();
+  const int w = width_;
+  const auto& m = mode_.sbpl;
+  const int ex = x + a.dx, ey = y + a.dy;
+  if (x < 0 || y < 0 || x >= w || y >= height_ || ex < 0 || ey < 0 || ex >= w || ey >= height_) return kInf;
+  const float source = g[static_cast<std::size_t>(y) * w + x];
+  const float end = g[static_cast<std::size_t>(ey) * w + ex];
+  if (source >= m.obstacleThreshold || end >= m.obstacleThreshold) return kInf;
+  if (end >= m.inscribedThreshold) return kInf;
+  const bool in = inside(x, y, a);
+  float maxCost = 0.0f;
+  for (std::uint32_t i = a.centerBegin; i < a.centerEnd; ++i) {
+    const int cx = x + centerCells_[i].dx, cy = y + centerCells_[i].dy;
+    if (!in && (cx < 0 || cy < 0 || cx >= w || cy >= height_)) return kInf;
+    maxCost = std::max(maxCost, g[static_cast<std::size_t>(cy) * w + cx]);
+    if (maxCost >= m.inscribedThreshold) return kInf;
+  }
+  if (a.footprintEnd > a.footprintBegin && maxCost >= m.possiblyCircumscribedThreshold) {
+    for (std::uint32_t i = a.footprintBegin; i < a.footprintEnd; ++i) {
+      const int cx = x + footprintCellTable_[i].dx, cy = y + footprintCellTable_[i].dy;
+      if (!in && (cx < 0 || cy < 0 || cx >= w || cy >= height_)) return kInf;
+      if (g[static_cast<std::size_t>(cy) * w + cx] >= m.obstacleThreshold) return kInf;
+    }
+  }
+  maxCost = std::max({maxCost, source, end});
+  return a.baseCost * (static_cast<double>(maxCost) + 1.0);
+}
+
+}  // namespace latnav::lattice

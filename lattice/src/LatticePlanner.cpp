@@ -1,1 +1,304 @@
-// placeholder: filled in by the module's implementation
+#include "latnav/lattice/LatticePlanner.hpp"
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <sstream>
+
+#include "latnav/lattice/AnytimeSearch-inl.hpp"
+#include "latnav/lattice/Heuristic.hpp"
+
+namespace latnav::lattice {
+
+const char* toString(PlannerStatus s) {
+  switch (s) {
+    case PlannerStatus::Solved: return "solved";
+    case PlannerStatus::Approximate: return "approximate";
+    case PlannerStatus::Timeout: return "timeout";
+    case PlannerStatus::StartInCollision: return "start_in_collision";
+    case PlannerStatus::GoalInCollision: return "goal_in_collision";
+    case PlannerStatus::NoPath: return "no_path";
+    case PlannerStatus::InvalidInput: return "invalid_input";
+  }
+  return "unknown";
+}
+
+int exitCode(PlannerStatus s) {
+  switch (s) {
+    case PlannerStatus::Solved: return 0;
+    case PlannerStatus::Approximate: return 1;
+    case PlannerStatus::InvalidInput: return 2;
+    case PlannerStatus::Timeout: return 3;
+    case PlannerStatus::StartInCollision: return 4;
+    case PlannerStatus::GoalInCollision: return 5;
+    case PlannerStatus::NoPath: return 6;
+  }
+  return 2;
+}
+
+const char* toString(PlannerParams::Algorithm a) {
+  switch (a) {
+    case PlannerParams::Algorithm::AStar: return "astar";
+    case PlannerParams::Algorithm::WeightedAStar: return "wastar";
+    case PlannerParams::Algorithm::ARAStar: return "arastar";
+  }
+  return "unknown";
+}
+
+core::Expected<PlannerParams::Algorithm> parseAlgorithm(const std::string& name) {
+  if (name == "astar") return PlannerParams::Algorithm::AStar;
+  if (name == "wastar") return PlannerParams::Algorithm::WeightedAStar;
+  if (name == "arastar") return PlannerParams::Algorithm::ARAStar;
+  return core::makeError("planner algorithm: expected one of astar, wastar, arastar, got '" + name + "'");
+}
+
+namespace {
+
+// The x-y-heading lattice as a search space: state = (y * width + x) * headings + heading.
+class LatticeSpace {
+ public:
+  LatticeSpace(const LatticeEnvironment& env, LatticeHeuristic& h, LatticeState goal, double goalRadiusCells,
+               std::vector<std::uint8_t> goalHeadings)
+      : env_(env),
+        h_(h),
+        w_(static_cast<std::uint32_t>(env.width())),
+        nh_(static_cast<std::uint32_t>(env.headingCount())),
+        goal_(goal),
+        goalRadius2_(goalRadiusCells * goalRadiusCells),
+        goalHeadings_(std::move(goalHeadings)) {}
+
+  std::uint32_t stateCount() const {
+    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(env_.width()) * env_.height() * nh_);
+  }
+  std::uint32_t index(int x, int y, int heading) const {
+    return (static_cast<std::uint32_t>(y) * w_ + static_cast<std::uint32_t>(x)) * nh_ + static_cast<std::uint32_t>(heading);
+  }
+  LatticeState decode(std::uint32_t s) const {
+    const std::uint32_t cell = s / nh_;
+    return {static_cast<int>(cell % w_), static_cast<int>(cell / w_), static_cast<int>(s % nh_)};
+  }
+  double heuristic(std::uint32_t s) {
+    const std::uint32_t cell = s / nh_;
+    return h_.value(static_cast<int>(cell % w_), static_cast<int>(cell / w_));
+  }
+  bool isGoal(std::uint32_t s) const {
+    const LatticeState st = decode(s);
+    const double dx = st.x - goal_.x, dy = st.y - goal_.y;
+    return dx * dx + dy * dy <= goalRadius2_ && goalHeadings_[static_cast<std::size_t>(st.heading)];
+  }
+  template <class F>
+  void forEachSuccessor(std::uint32_t s, F&& f) const {
+    const std::uint32_t cell = s / nh_;
+    const int x = static_cast<int>(cell % w_), y = static_cast<int>(cell / w_);
+    const int heading = static_cast<int>(s % nh_);
+    const std::uint32_t end = env_.actionBegin(heading + 1);
+    for (std::uint32_t a = env_.actionBegin(heading); a < end; ++a) {
+      const Action& act = env_.action(a);
+      const double c = env_.actionCost(x, y, act);
+      if (c == std::numeric_limits<double>::infinity()) continue;
+      f(index(x + act.dx, y + act.dy, act.endHeading), c, static_cast<std::uint16_t>(a));
+    }
+  }
+  std::uint32_t predecessor(std::uint32_t s, std::uint16_t tag) const {
+    const LatticeState st = decode(s);
+    const Action& a = env_.action(tag);
+    return index(st.x - a.dx, st.y - a.dy, a.startHeading);
+  }
+
+ private:
+  const LatticeEnvironment& env_;
+  LatticeHeuristic& h_;
+  std::uint32_t w_, nh_;
+  LatticeState goal_;
+  double goalRadius2_;
+  std::vector<std::uint8_t> goalHeadings_;
+};
+
+bool finitePose(const core::Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); }
+
+std::string describe(const char* what, const core::Pose2& p) {
+  std::ostringstream ss;
+  ss << what << " (" << p.x << ", " << p.y << ", " << p.theta << ")";
+  return ss.str();
+}
+
+}  // namespace
+
+std::optional<LatticeState> LatticePlanner::snap(const core::Pose2& pose) const {
+  if (!finitePose(pose)) return std::nullopt;
+  const auto cell = env_.geometry().worldToCell({pose.x, pose.y});
+  if (!cell) return std::nullopt;
+  return LatticeState{cell->x, cell->y, env_.primitives().headings().nearestBin(pose.theta)};
+}
+
+core::Pose2 LatticePlanner::statePose(const LatticeState& s) const {
+  const auto c = env_.geometry().cellCenter(s.x, s.y);
+  return {c.x, c.y, env_.primitives().headings().angle(s.heading)};
+}
+
+PlanResult LatticePlanner::plan(const core::Pose2& start, const core::Pose2& goal, const PlannerParams& params,
+                                const std::atomic<bool>* cancel) const {
+  core::StopCondition stop;
+  if (params.timeLimit_s > 0) stop.setDeadlineSeconds(params.timeLimit_s);
+  if (params.maxExpansions > 0) stop = stop.withMaxIterations(params.maxExpansions);
+  if (cancel) stop = stop.withCancel(cancel);
+  PlanResult bad;
+  bad.status = PlannerStatus::InvalidInput;
+  const auto& geo = env_.geometry();
+  std::ostringstream bounds;
+  bounds << "the map spans x [" << geo.origin.x << ", " << geo.origin.x + geo.widthMeters() << "), y [" << geo.origin.y
+         << ", " << geo.origin.y + geo.heightMeters() << ") m";
+  if (!finitePose(start)) return bad.message = describe("start pose is not finite:", start), bad;
+  if (!finitePose(goal)) return bad.message = describe("goal pose is not finite:", goal), bad;
+  auto s = snap(start);
+  if (!s) return bad.message = describe("start", start) + " is off the map: " + bounds.str(), bad;
+  auto g = snap(goal);
+  if (!g) return bad.message = describe("goal", goal) + " is off the map: " + bounds.str(), bad;
+  return plan(*s, *g, params, stop);
+}
+
+PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& goal, const PlannerParams& params,
+                                core::StopCondition stop) const {
+  PlanResult result;
+  const auto& geo = env_.geometry();
+  const int nh = env_.headingCount();
+  auto stateText = [](const LatticeState& st) {
+    return "cell (" + std::to_string(st.x) + ", " + std::to_string(st.y) + ") heading " + std::to_string(st.heading);
+  };
+  for (const auto* st : {&start, &goal}) {
+    if (!geo.contains(st->x, st->y) || st->heading < 0 || st->heading >= nh) {
+      result.status = PlannerStatus::InvalidInput;
+      result.message = std::string(st == &start ? "start " : "goal ") + stateText(*st) + " is outside the lattice (" +
+                       std::to_string(geo.width) + " x " + std::to_string(geo.height) + " cells, " + std::to_string(nh) +
+                       " headings)";
+      return result;
+    }
+  }
+  if (!(params.epsilon >= 1.0) || !(params.finalEpsilon >= 1.0) || !(params.epsilonStep > 0) ||
+      !(params.goalTolerance_m >= 0) || !(params.goalHeadingTolerance_rad >= 0) || !(params.timeLimit_s >= 0)) {
+    result.status = PlannerStatus::InvalidInput;
+    result.message = "planner parameters: epsilon and final epsilon must be >= 1, epsilon step > 0, tolerances and "
+                     "time limit >= 0";
+    return result;
+  }
+  if (!env_.stateValid(start.x, start.y, start.heading)) {
+    result.status = PlannerStatus::StartInCollision;
+    result.message = "start " + stateText(start) + " is in collision";
+    return result;
+  }
+  // Goal region: cells within the tolerance of the goal cell, headings within the tolerance.
+  const double res = geo.resolution_m;
+  const double radiusCells = params.goalTolerance_m / res;
+  const auto& headings = env_.primitives().headings();
+  std::vector<std::uint8_t> goalHeadings(static_cast<std::size_t>(nh), 0);
+  for (int h = 0; h < nh; ++h)
+    goalHeadings[static_cast<std::size_t>(h)] =
+        h == goal.heading ||
+        core::angleDistance(headings.angle(h), headings.angle(goal.heading)) <= params.goalHeadingTolerance_rad + 1e-12;
+  std::vector<std::uint32_t> goalCells;
+  bool anyGoalValid = false;
+  const int r = static_cast<int>(std::floor(radiusCells));
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx) {
+      if (dx * dx + dy * dy > radiusCells * radiusCells) continue;
+      const int x = goal.x + dx, y = goal.y + dy;
+      if (!geo.contains(x, y)) continue;
+      goalCells.push_back(static_cast<std::uint32_t>(geo.index(x, y)));
+      for (int h = 0; h < nh && !anyGoalValid; ++h)
+        if (goalHeadings[static_cast<std::size_t>(h)] && env_.stateValid(x, y, h)) anyGoalValid = true;
+    }
+  if (!anyGoalValid) {
+    result.status = PlannerStatus::GoalInCollision;
+    result.message = "goal " + stateText(goal) + " is in collision" +
+                     (params.goalTolerance_m > 0 ? " (and so is every state within the goal tolerance)" : "");
+    return result;
+  }
+
+  // Euclidean part measured from the goal cell centre, in lattice coordinates (origin at 0).
+  LatticeHeuristic heuristic(env_, goalCells, {(goal.x + 0.5) * res, (goal.y + 0.5) * res}, params.goalTolerance_m,
+                             params.useDijkstraHeuristic);
+  LatticeSpace space(env_, heuristic, goal, radiusCells + 1e-9, std::move(goalHeadings));
+  SearchParams sp;
+  switch (params.algorithm) {
+    case PlannerParams::Algorithm::AStar: sp = {1.0, 1.0, params.epsilonStep, false}; break;
+    case PlannerParams::Algorithm::WeightedAStar: sp = {params.epsilon, params.epsilon, params.epsilonStep, false}; break;
+    case PlannerParams::Algorithm::ARAStar:
+      sp = {params.epsilon, params.finalEpsilon, params.epsilonStep, true};
+      break;
+  }
+  AnytimeSearch<LatticeSpace> search;
+  const SearchOutcome out = search.run(space, space.index(start.x, start.y, start.heading), sp, stop, result.stats);
+  result.stats.heuristicCells = heuristic.settledCells();
+
+  std::uint32_t endState = out.goal;
+  bool havePlan = out.hasSolution;
+  if (out.kind == SearchOutcome::Kind::Found) {
+    result.status = PlannerStatus::Solved;
+    result.stats.epsilonReached = out.epsilon;
+    result.message = "solved";
+  } else if (out.kind == SearchOutcome::Kind::Stopped) {
+    result.status = PlannerStatus::Timeout;
+    result.stats.epsilonReached = out.epsilon;
+    result.message = std::string("stopped by ") +
+                     (stop.reason() == core::StopReason::MaxIterations ? "the expansion limit"
+                      : stop.reason() == core::StopReason::Cancelled   ? "cancellation"
+                                                                       : "the time limit") +
+                     (havePlan ? "; returning the best plan so far" : " before any plan was found");
+  } else {
+    result.status = PlannerStatus::NoPath;
+    result.message = "no path: the goal " + stateText(goal) + " cannot be reached from the start " + stateText(start);
+  }
+  if (!havePlan && params.allowApproximate && result.status != PlannerStatus::Solved) {
+    endState = out.closest;
+    havePlan = true;
+    result.status = PlannerStatus::Approximate;
+    result.message += "; approximate plan to the closest state reached";
+  }
+  if (!havePlan) return result;
+
+  std::vector<std::uint32_t> states;
+  std::vector<std::uint16_t> tags;
+  search.path(endState, space, states, tags);
+  Plan& plan = result.plan;
+  const auto& prims = env_.primitives().all();
+  double cumulative = 0.0;
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    const LatticeState st = space.decode(states[i]);
+    plan.states.push_back(st);
+    plan.poses.push_back(statePose(st));
+    if (i > 0) {
+      const Action& a = env_.action(tags[i - 1]);
+      const LatticeState& prev = plan.states[i - 1];
+      cumulative += env_.actionCost(prev.x, prev.y, a);
+      plan.primitives.push_back(a.primitive);
+      const auto& p = prims[a.primitive];
+      const core::Point2 origin = geo.cellCenter(prev.x, prev.y);
+      for (std::size_t k = (i == 1 ? 0 : 1); k < p.poses.size(); ++k)
+        plan.densePoses.push_back({origin.x + p.poses[k].x, origin.y + p.poses[k].y, p.poses[k].theta});
+    } else if (states.size() == 1) {
+      plan.densePoses.push_back(plan.poses.front());
+    }
+    plan.cumulativeCost.push_back(cumulative);
+  }
+  plan.cost = cumulative;
+  return result;
+}
+
+double LatticePlanner::recomputeCost(const Plan& plan) const {
+  double total = 0.0;
+  for (std::size_t i = 0; i + 1 < plan.states.size(); ++i) {
+    const auto& s = plan.states[i];
+    const auto& t = plan.states[i + 1];
+    double best = std::numeric_limits<double>::infinity();
+    for (std::uint32_t a = env_.actionBegin(s.heading); a < env_.actionBegin(s.heading + 1); ++a) {
+      const Action& act = env_.action(a);
+      if (act.primitive != static_cast<std::uint16_t>(plan.primitives[i])) continue;
+      if (s.x + act.dx != t.x || s.y + act.dy != t.y || act.endHeading != t.heading) return std::numeric_limits<double>::infinity();
+      best = env_.actionCost(s.x, s.y, act);
+    }
+    total += best;
+  }
+  return total;
+}
+
+}  // namespace latnav::lattice

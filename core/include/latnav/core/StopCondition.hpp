@@ -54,8 +54,12 @@ class StopCondition {
       reason_ = StopReason::MaxIterations;
       return true;
     }
-    if (++sinceCheck_ < checkInterval_) return false;
-    sinceCheck_ = 0;
+    // The first call checks at once, then every checkInterval_ calls.
+    if (sinceCheck_ > 0) {
+      --sinceCheck_;
+      return false;
+    }
+    sinceCheck_ = checkInterval_ - 1;
     return checkNow();
   }
   //! Checks deadline and cancel flag immediately.

@@ -1,0 +1,44 @@
+#pragma once
+//! Cells a footprint covers, and cells a motion primitive sweeps, as offsets from the cell the
+//! motion starts in. Computed once per primitive set and footprint (see ActionTable).
+//! Rule: a cell is covered when the polygon overlaps it with positive area, found as the cells
+//! crossed by the polygon's edges (exact grid traversal) plus the cells whose centre is inside.
+//! An empty footprint is a point robot: the cell under the pose.
+//!
+//!   auto cells = footprintCells(Polygon::rectangle(-0.3, 0.3, -0.2, 0.2), {0, 0, 0.5}, 0.05);
+//!   auto swept = sweptCells(footprint, primitive.poses, 0.05);  // excludes nothing
+#include <vector>
+
+#include "latnav/core/Polygon.hpp"
+#include "latnav/core/Pose2.hpp"
+
+namespace latnav::lattice {
+
+struct CellOffset {
+  int dx = 0;
+  int dy = 0;
+  bool operator==(const CellOffset&) const = default;
+  auto operator<=>(const CellOffset&) const = default;
+};
+
+//! Cell offset containing a point given relative to the centre of cell (0, 0).
+CellOffset cellOf(double x, double y, double resolution_m);
+
+//! Cells covered by `footprint` placed at `pose` (pose relative to the centre of cell (0, 0)).
+//! Sorted, unique.
+std::vector<CellOffset> footprintCells(const core::Polygon& footprint, const core::Pose2& pose, double resolution_m);
+
+//! Union of footprintCells over the poses, densified so consecutive poses are at most a quarter
+//! cell and 0.05 rad apart. Sorted, unique.
+std::vector<CellOffset> sweptCells(const core::Polygon& footprint, const std::vector<core::Pose2>& poses,
+                                   double resolution_m);
+
+//! Length of the polyline through `poses` inside each cell it crosses (exact segment-grid
+//! traversal), in order of first visit; lengths sum to the polyline length.
+struct CellLength {
+  CellOffset cell;
+  double length_m = 0.0;
+};
+std::vector<CellLength> centerlineCells(const std::vector<core::Pose2>& poses, double resolution_m);
+
+}  // namespace latnav::lattice

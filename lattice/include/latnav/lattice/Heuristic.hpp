@@ -1,0 +1,67 @@
+#pragma once
+//! Admissible, consistent heuristics for the lattice search, per cell (heading-free):
+//!  - Euclidean: distance to the goal region times the environment's minimum cost per metre;
+//!  - 2D Dijkstra, grown lazily backwards from the goal cells over the relaxed lattice whose
+//!    edges are the primitives' distinct (dx, dy) offsets, each with a lower bound on the cost of
+//!    any primitive with that offset from that cell (SBPL: minimum base cost x (max(source, end
+//!    cost) + 1); Integral: base x length + (source + end cost) x resolution / 2, since the
+//!    centre line runs at least half a cell inside its first and its last cell).
+//! Every lattice edge maps onto a relaxed edge that costs no more, so the Dijkstra distance is a
+//! lower bound that satisfies the triangle inequality along lattice edges.
+//!
+//!   LatticeHeuristic h(env, goalCells, true);
+//!   double lb = h.value(x, y);   // +inf: the goal cannot be reached from (x, y)
+#include <cstdint>
+#include <queue>
+#include <vector>
+
+#include "latnav/lattice/LatticeEnvironment.hpp"
+
+namespace latnav::lattice {
+
+class LatticeHeuristic {
+ public:
+  //! goalCells: flat cell indices (y * width + x) of the goal region; goalCenter and
+  //! goalRadius_m give the Euclidean part.
+  LatticeHeuristic(const LatticeEnvironment& env, const std::vector<std::uint32_t>& goalCells, core::Point2 goalCenter,
+                   double goalRadius_m, bool useDijkstra);
+
+  double value(int x, int y) {
+    const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
+    const double e = euclidean(x, y);
+    if (!useDijkstra_) return e;
+    if (!settled_[i]) growUntil(i);
+    return dist_[i] > e ? dist_[i] : e;
+  }
+  double euclidean(int x, int y) const {
+    const double dx = (x + 0.5) * res_ - goalX_;
+    const double dy = (y + 0.5) * res_ - goalY_;
+    const double d = std::sqrt(dx * dx + dy * dy) - goalRadius_m_;
+    return d > 0 ? d * rate_ : 0.0;
+  }
+  std::uint64_t settledCells() const { return settledCount_; }
+
+ private:
+  void growUntil(std::size_t target);
+
+  const LatticeEnvironment& env_;
+  int width_ = 0, height_ = 0;
+  double res_ = 1.0, goalX_ = 0, goalY_ = 0, goalRadius_m_ = 0, rate_ = 0;
+  bool useDijkstra_ = true;
+  std::vector<double> dist_;
+  std::vector<std::uint8_t> settled_;
+  struct Node {
+    double d;
+    std::uint32_t cell;
+    bool operator>(const Node& o) const { return d > o.d; }
+  };
+  std::priority_queue<Node, std::vector<Node>, std::greater<Node>> open_;
+  struct Pred {
+    int dx, dy;
+    double lengthCost, cellFactor;
+  };
+  std::vector<Pred> preds_;
+  std::uint64_t settledCount_ = 0;
+};
+
+}  // namespace latnav::lattice

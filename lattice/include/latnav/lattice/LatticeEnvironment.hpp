@@ -1,0 +1,129 @@
+#pragma once
+//! LatticeEnvironment: the x-y-heading state lattice over a float cost grid: primitives turned
+//! into actions with precomputed cells, and the edge cost of each action at each cell.
+//!
+//! Two cost modes:
+//!  - Integral (every profile uses it): cost = multiplier * (sum over the centre line's cells of
+//!    (baseCostPerMeter + cell cost) * length in cell [m] + turnInPlaceCostPerRad * in-place
+//!    turn [rad]); the footprint's swept cells must not be lethal (+inf).
+//!  - SbplCompatible: SBPL's x-y-theta environment exactly (integer time-based base cost times
+//!    (max cell cost + 1) over the discretised intermediate poses, source and end cell; obsthresh,
+//!    inscribed and possibly-circumscribed rules), so results compare 1:1 with SBPL.
+//!
+//!   auto env = LatticeEnvironment::create(grid, primitives, footprint, CostMode::integral()).value();
+//!   double c = env.actionCost(x, y, actionIndex);   // +inf when invalid
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "latnav/core/Expected.hpp"
+#include "latnav/core/Grid.hpp"
+#include "latnav/core/Polygon.hpp"
+#include "latnav/lattice/FootprintCells.hpp"
+#include "latnav/primitives/MotionPrimitiveSet.hpp"
+
+namespace latnav::lattice {
+
+struct SbplCostParams {
+  float obstacleThreshold = 1.0f;             //!< obsthresh: cell >= this is an obstacle
+  float inscribedThreshold = 1.0f;            //!< cost_inscribed_thresh
+  float possiblyCircumscribedThreshold = 0.0f;  //!< cost_possibly_circumscribed_thresh
+  double nominalVelocity_mps = 1.0;           //!< nominalvel(mpersecs)
+  double timeToTurn45_s = 2.0;                //!< timetoturn45degsinplace(secs)
+};
+
+struct IntegralCostParams {
+  double baseCostPerMeter = 1.0;       //!< > 0, so no edge is free
+  double turnInPlaceCostPerRad = 1.0;  //!< > 0
+};
+
+struct CostMode {
+  enum class Kind { Integral, SbplCompatible };
+  Kind kind = Kind::Integral;
+  IntegralCostParams integral{};
+  SbplCostParams sbpl{};
+  static CostMode integralMode(IntegralCostParams p = {}) { return {Kind::Integral, p, {}}; }
+  static CostMode sbplMode(SbplCostParams p) { return {Kind::SbplCompatible, {}, p}; }
+};
+
+//! One primitive from one start heading, ready for the search. Cells index into the tables of
+//! the environment; the bounding box lets the hot loop skip per-cell bounds checks.
+struct Action {
+  int dx = 0, dy = 0;
+  int startHeading = 0, endHeading = 0;
+  std::uint16_t primitive = 0;  //!< index into MotionPrimitiveSet::all()
+  double baseCost = 0.0;        //!< SBPL: integer base cost; Integral: multiplier * in-place turn cost
+  double multiplier = 1.0;      //!< Integral: primitive cost multiplier
+  std::uint32_t centerBegin = 0, centerEnd = 0;        //!< centre cells (Integral: with lengths; SBPL: discretised poses)
+  std::uint32_t footprintBegin = 0, footprintEnd = 0;  //!< swept footprint cells
+  int minX = 0, maxX = 0, minY = 0, maxY = 0;          //!< bounding box of every cell offset
+};
+
+class LatticeEnvironment {
+ public:
+  static core::Expected<LatticeEnvironment> create(std::shared_ptr<const core::CostGrid> grid,
+                                                   primitives::MotionPrimitiveSetPtr primitives,
+                                                   const core::Polygon& footprint, const CostMode& mode);
+
+  //! Replaces the cost grid (same geometry), keeping the precomputed actions.
+  core::Status setCostGrid(std::shared_ptr<const core::CostGrid> grid);
+
+  const core::CostGrid& grid() const { return *grid_; }
+  const core::GridGeometry& geometry() const { return grid_->geometry(); }
+  const primitives::MotionPrimitiveSet& primitives() const { return *primitives_; }
+  const primitives::MotionPrimitiveSetPtr& primitivesPtr() const { return primitives_; }
+  const core::Polygon& footprint() const { return footprint_; }
+  const CostMode& mode() const { return mode_; }
+  int headingCount() const { return headingCount_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+  //! Actions from a heading: indices [actionBegin(h), actionBegin(h + 1)).
+  std::uint32_t actionBegin(int heading) const { return actionOffsets_[static_cast<std::size_t>(heading)]; }
+  const Action& action(std::uint32_t i) const { return actions_[i]; }
+  const std::vector<Action>& actions() const { return actions_; }
+
+  //! Cost of taking action `a` from cell (x, y); +inf when it leaves the map or collides.
+  double actionCost(int x, int y, const Action& a) const {
+    return mode_.kind == CostMode::Kind::Integral ? integralCost(x, y, a) : sbplCost(x, y, a);
+  }
+  //! Whether the footprint at (x, y, heading) is free (Integral: no lethal cell; SBPL: below
+  //! obsthresh, and the centre cell below the inscribed threshold).
+  bool stateValid(int x, int y, int heading) const;
+
+  //! Lower bound on the cost per metre of any motion (for the Euclidean heuristic).
+  double minCostPerMeter() const { return minCostPerMeter_; }
+
+  //! Distinct (dx, dy) of moving actions with a lower bound on their cost, for the 2D heuristic:
+  //! edge lower bound = lengthCost + cellCostFactor * f(source cell, end cell) (see Heuristic).
+  struct Offset {
+    int dx = 0, dy = 0;
+    double lengthCost = 0.0;      //!< Integral: min mult * base * length; SBPL: min integer base cost
+    double cellCostFactor = 0.0;  //!< Integral: min mult * resolution / 2
+  };
+  const std::vector<Offset>& offsets() const { return offsets_; }
+
+ private:
+  LatticeEnvironment() = default;
+  double integralCost(int x, int y, const Action& a) const;
+  double sbplCost(int x, int y, const Action& a) const;
+  bool inside(int x, int y, const Action& a) const {
+    return x + a.minX >= 0 && y + a.minY >= 0 && x + a.maxX < width_ && y + a.maxY < height_;
+  }
+
+  std::shared_ptr<const core::CostGrid> grid_;
+  primitives::MotionPrimitiveSetPtr primitives_;
+  core::Polygon footprint_;
+  CostMode mode_;
+  int headingCount_ = 0, width_ = 0, height_ = 0;
+  std::vector<Action> actions_;
+  std::vector<std::uint32_t> actionOffsets_;
+  std::vector<CellOffset> centerCells_;
+  std::vector<float> centerLengths_;
+  std::vector<CellOffset> footprintCellTable_;
+  std::vector<std::vector<CellOffset>> stateFootprints_;  // per heading, at the cell centre
+  std::vector<Offset> offsets_;
+  double minCostPerMeter_ = 0.0;
+};
+
+}  // namespace latnav::lattice
