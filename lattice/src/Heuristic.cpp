@@ -1,6 +1,7 @@
 #include "latnav/lattice/Heuristic.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <limits>
 
 namespace latnav::lattice {
@@ -19,7 +20,19 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
   if (!useDijkstra_) return;
   dist_.assign(env.geometry().cellCount(), std::numeric_limits<double>::infinity());
   settled_.assign(env.geometry().cellCount(), 0);
-  for (const auto& o : env.offsets()) preds_.push_back({o.dx, o.dy, o.lengthCost, o.cellCostFactor});
+  const auto& cells = env.offsetCells();
+  for (const auto& o : env.offsets()) {
+    Pred p{o.dx, o.dy, o.lengthCost, static_cast<std::uint32_t>(predCells_.size()), 0, 0, 0, 0, 0};
+    for (std::uint32_t i = o.cellBegin; i < o.cellEnd; ++i) {
+      p.minX = std::min(p.minX, cells[i].dx);
+      p.maxX = std::max(p.maxX, cells[i].dx);
+      p.minY = std::min(p.minY, cells[i].dy);
+      p.maxY = std::max(p.maxY, cells[i].dy);
+      predCells_.push_back({static_cast<std::int64_t>(cells[i].dy) * width_ + cells[i].dx, cells[i].weight});
+    }
+    p.cellEnd = static_cast<std::uint32_t>(predCells_.size());
+    preds_.push_back(p);
+  }
   for (std::uint32_t c : goalCells) {
     dist_[c] = 0.0;
     open_.push({0.0, c});
@@ -48,14 +61,35 @@ void LatticeHeuristic::growUntil(std::size_t target) {
       const std::size_t si = static_cast<std::size_t>(sy) * width_ + sx;
       if (settled_[si]) continue;
       const float cs = g[si];
+      if (sbpl ? cs >= obs : cs == kInfF) continue;
+      // Cells the primitive would cross must lie on the map.
+      if (sx + p.minX < 0 || sy + p.minY < 0 || sx + p.maxX >= width_ || sy + p.maxY >= height_) continue;
+      const float* base = g + si;
       double edge;
+      bool blocked = false;
       if (sbpl) {
-        if (cs >= obs) continue;
-        edge = p.lengthCost * (static_cast<double>(cs > ce ? cs : ce) + 1.0);
+        float m = cs > ce ? cs : ce;
+        for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k) {
+          const float c = base[predCells_[k].offset];
+          if (c >= insc) {
+            blocked = true;
+            break;
+          }
+          m = c > m ? c : m;
+        }
+        edge = p.lengthCost * (static_cast<double>(m) + 1.0);
       } else {
-        if (cs == kInfF) continue;
-        edge = p.lengthCost + p.cellFactor * (static_cast<double>(cs) + static_cast<double>(ce));
+        edge = p.lengthCost;
+        for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k) {
+          const float c = base[predCells_[k].offset];
+          if (c == kInfF) {
+            blocked = true;
+            break;
+          }
+          edge += static_cast<double>(c) * static_cast<double>(predCells_[k].weight);
+        }
       }
+      if (blocked) continue;
       const double nd = n.d + edge;
       if (nd < dist_[si]) {
         dist_[si] = nd;

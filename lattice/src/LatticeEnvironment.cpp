@@ -85,7 +85,11 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
     env.stateFootprints_.push_back(footprintCells(footprint, {0.0, 0.0, headings.angle(h)}, res));
 
   env.actionOffsets_.assign(static_cast<std::size_t>(env.headingCount_) + 1, 0);
-  std::map<std::pair<int, int>, Offset> offsetMap;
+  struct OffsetBuild {
+    double lengthCost;
+    std::map<std::pair<int, int>, double> cells;
+  };
+  std::map<std::pair<int, int>, OffsetBuild> offsetMap;
   double minRate = kInf;
   const auto& all = env.primitives_->all();
   for (std::size_t pi = 0; pi < all.size(); ++pi) {
@@ -160,29 +164,56 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
 
     if (a.dx != 0 || a.dy != 0) {
       const double chord = std::hypot(a.dx * res, a.dy * res);
-      double lengthCost, cellFactor;
+      double lengthCost;
+      // Cell -> weight for this primitive (SBPL: presence; Integral: mult * length in the cell).
+      std::map<std::pair<int, int>, double> cells;
+      for (std::uint32_t i = a.centerBegin; i < a.centerEnd; ++i) {
+        auto& w = cells[{env.centerCells_[i].dx, env.centerCells_[i].dy}];
+        w += sbpl ? 0.0 : p.costMultiplier * env.centerLengths_[i];
+      }
       if (sbpl) {
         lengthCost = a.baseCost;
-        cellFactor = 0.0;
-        minRate = std::min(minRate, a.baseCost / chord);
+        // SBPL's cost also takes the source and end cells.
+        cells[{0, 0}];
+        cells[{a.dx, a.dy}];
       } else {
         lengthCost = p.costMultiplier * mode.integral.baseCostPerMeter * p.length_m;
-        cellFactor = p.costMultiplier * res / 2.0;
-        minRate = std::min(minRate, lengthCost / chord);
       }
+      minRate = std::min(minRate, lengthCost / chord);
       auto key = std::make_pair(a.dx, a.dy);
       auto it = offsetMap.find(key);
       if (it == offsetMap.end()) {
-        offsetMap[key] = Offset{a.dx, a.dy, lengthCost, cellFactor};
+        offsetMap[key] = {lengthCost, std::move(cells)};
       } else {
         it->second.lengthCost = std::min(it->second.lengthCost, lengthCost);
-        it->second.cellCostFactor = std::min(it->second.cellCostFactor, cellFactor);
+        // Keep only cells every primitive with this offset passes, at the smaller weight.
+        std::map<std::pair<int, int>, double> common;
+        for (const auto& [c, w] : it->second.cells) {
+          auto f = cells.find(c);
+          if (f != cells.end()) common[c] = std::min(w, f->second);
+        }
+        it->second.cells = std::move(common);
       }
     }
   }
   for (std::size_t h = 1; h < env.actionOffsets_.size(); ++h) env.actionOffsets_[h] += env.actionOffsets_[h - 1];
-  for (const auto& [key, off] : offsetMap) env.offsets_.push_back(off);
+  for (const auto& [key, off] : offsetMap) {
+    Offset o;
+    o.dx = key.first;
+    o.dy = key.second;
+    o.lengthCost = off.lengthCost;
+    o.cellBegin = static_cast<std::uint32_t>(env.offsetCells_.size());
+    for (const auto& [c, w] : off.cells) {
+      float wf = static_cast<float>(w);
+      if (static_cast<double>(wf) > w) wf = std::nextafter(wf, 0.0f);  // a bound must not round up
+      env.offsetCells_.push_back({c.first, c.second, wf});
+    }
+    o.cellEnd = static_cast<std::uint32_t>(env.offsetCells_.size());
+    env.offsets_.push_back(o);
+  }
   env.minCostPerMeter_ = std::isfinite(minRate) ? minRate : 0.0;
+  env.minMultiplier_ = 1.0;
+  for (const auto& p : all) env.minMultiplier_ = std::min(env.minMultiplier_, p.costMultiplier);
   return env;
 }
 
@@ -193,6 +224,16 @@ core::Status LatticeEnvironment::setCostGrid(std::shared_ptr<const core::CostGri
     if (std::isnan(c) || c < 0) return core::makeError("lattice environment: cost grid holds a NaN or negative cost");
   grid_ = std::move(grid);
   return core::Ok{};
+}
+
+double LatticeEnvironment::turnCostLowerBound(int fromHeading, int toHeading) const {
+  if (mode_.kind != CostMode::Kind::SbplCompatible) return 0.0;
+  const auto& h = primitives_->headings();
+  const double angle = sbplMinAngleDiff(sbplAngle(h, fromHeading), sbplAngle(h, toHeading));
+  // Angular time in ms, cell factor >= 1; shaved by 1e-9 so rounding never overestimates.
+  const double omega = (kSbplPi / 4.0) / mode_.sbpl.timeToTurn45_s;
+  const double mult = std::max(1.0, std::floor(minMultiplier_));
+  return std::max(0.0, 1000.0 * angle / omega * mult * (1.0 - 1e-9) - 1e-6);
 }
 
 bool LatticeEnvironment::stateValid(int x, int y, int heading) const {

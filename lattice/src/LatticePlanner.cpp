@@ -65,7 +65,15 @@ class LatticeSpace {
         nh_(static_cast<std::uint32_t>(env.headingCount())),
         goal_(goal),
         goalRadius2_(goalRadiusCells * goalRadiusCells),
-        goalHeadings_(std::move(goalHeadings)) {}
+        goalHeadings_(std::move(goalHeadings)) {
+    turnBound_.assign(nh_, 0.0);
+    for (std::uint32_t t = 0; t < nh_; ++t) {
+      double best = std::numeric_limits<double>::infinity();
+      for (std::uint32_t gh = 0; gh < nh_; ++gh)
+        if (goalHeadings_[gh]) best = std::min(best, env.turnCostLowerBound(static_cast<int>(t), static_cast<int>(gh)));
+      turnBound_[t] = best;
+    }
+  }
 
   std::uint32_t stateCount() const {
     return static_cast<std::uint32_t>(static_cast<std::uint64_t>(env_.width()) * env_.height() * nh_);
@@ -79,7 +87,9 @@ class LatticeSpace {
   }
   double heuristic(std::uint32_t s) {
     const std::uint32_t cell = s / nh_;
-    return h_.value(static_cast<int>(cell % w_), static_cast<int>(cell / w_));
+    const double h2d = h_.value(static_cast<int>(cell % w_), static_cast<int>(cell / w_));
+    const double turn = turnBound_[s % nh_];
+    return h2d > turn ? h2d : turn;
   }
   bool isGoal(std::uint32_t s) const {
     const LatticeState st = decode(s);
@@ -112,6 +122,7 @@ class LatticeSpace {
   LatticeState goal_;
   double goalRadius2_;
   std::vector<std::uint8_t> goalHeadings_;
+  std::vector<double> turnBound_;
 };
 
 bool finitePose(const core::Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); }

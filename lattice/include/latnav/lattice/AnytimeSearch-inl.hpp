@@ -2,7 +2,9 @@
 //! AnytimeSearch<Space>: A*, weighted A* and ARA* (anytime, decreasing epsilon, reusing the
 //! search between iterations) over any discrete state space. The per-node hot path has no
 //! virtual calls, no std::function and no allocation per expansion: per-state data lives in one
-//! lazily zeroed array, OPEN is an indexed binary heap.
+//! lazily zeroed array; OPEN is a binary heap with lazy deletion (an improved state is pushed
+//! again and stale entries are skipped when popped), which keeps the heap's sifting out of the
+//! per-state array.
 //!
 //! Space requirements:
 //!   std::uint32_t stateCount() const;
@@ -59,10 +61,10 @@ class AnytimeSearch {
   bool visited(std::uint32_t s) const { return (info_[s].flags & kVisited) != 0; }
 
  private:
-  static constexpr std::uint8_t kVisited = 1, kStart = 2, kIncons = 4;
-  struct StateInfo {
+  static constexpr std::uint8_t kVisited = 1, kStart = 2, kIncons = 4, kQueued = 8;
+  // Packed to 12 bytes: at 88M states (a 0.025 m building map at 16 headings) every byte counts.
+  struct __attribute__((packed)) StateInfo {
     double g;
-    std::uint32_t heapPos;  // 1-based position in heap_, 0: not in OPEN
     std::uint16_t tag;
     std::uint8_t closedIteration;
     std::uint8_t flags;
@@ -76,71 +78,37 @@ class AnytimeSearch {
     void operator()(StateInfo* p) const { std::free(p); }
   };
   static bool before(const HeapNode& a, const HeapNode& b) { return a.key < b.key || (a.key == b.key && a.g > b.g); }
-  void siftUp(std::size_t i);
-  void siftDown(std::size_t i);
-  void push(std::uint32_t s, double key);
-  std::uint32_t pop();
+  // A function object (not a function pointer) so the heap's comparisons inline.
+  struct After {
+    bool operator()(const HeapNode& a, const HeapNode& b) const { return before(b, a); }
+  };
+  static constexpr After after{};
+  void push(std::uint32_t s, double key) {
+    heap_.push_back({key, info_[s].g, s});
+    std::push_heap(heap_.begin(), heap_.end(), after);
+  }
+  struct Successor {
+    std::uint32_t state;
+    std::uint16_t tag;
+    double cost;
+  };
+  std::vector<Successor> successors_;
+  //! Drops stale entries (a better g was pushed since, or already expanded this iteration).
+  void dropStale(std::uint8_t iteration) {
+    while (!heap_.empty()) {
+      const HeapNode& top = heap_.front();
+      const StateInfo& si = info_[top.state];
+      if (top.g == si.g && si.closedIteration != iteration) return;
+      std::pop_heap(heap_.begin(), heap_.end(), after);
+      heap_.pop_back();
+    }
+  }
 
   std::unique_ptr<StateInfo[], FreeDeleter> info_;
   std::uint32_t stateCount_ = 0;
   std::vector<HeapNode> heap_;
   std::vector<std::uint32_t> incons_;
 };
-
-template <class Space>
-void AnytimeSearch<Space>::siftUp(std::size_t i) {
-  HeapNode n = heap_[i];
-  while (i > 0) {
-    const std::size_t parent = (i - 1) / 2;
-    if (!before(n, heap_[parent])) break;
-    heap_[i] = heap_[parent];
-    info_[heap_[i].state].heapPos = static_cast<std::uint32_t>(i + 1);
-    i = parent;
-  }
-  heap_[i] = n;
-  info_[n.state].heapPos = static_cast<std::uint32_t>(i + 1);
-}
-
-template <class Space>
-void AnytimeSearch<Space>::siftDown(std::size_t i) {
-  const std::size_t size = heap_.size();
-  HeapNode n = heap_[i];
-  for (;;) {
-    std::size_t child = 2 * i + 1;
-    if (child >= size) break;
-    if (child + 1 < size && before(heap_[child + 1], heap_[child])) ++child;
-    if (!before(heap_[child], n)) break;
-    heap_[i] = heap_[child];
-    info_[heap_[i].state].heapPos = static_cast<std::uint32_t>(i + 1);
-    i = child;
-  }
-  heap_[i] = n;
-  info_[n.state].heapPos = static_cast<std::uint32_t>(i + 1);
-}
-
-template <class Space>
-void AnytimeSearch<Space>::push(std::uint32_t s, double key) {
-  StateInfo& si = info_[s];
-  if (si.heapPos != 0) {
-    const std::size_t i = si.heapPos - 1;
-    heap_[i].key = key;
-    heap_[i].g = si.g;
-    siftUp(i);  // keys only decrease within an iteration
-  } else {
-    heap_.push_back({key, si.g, s});
-    siftUp(heap_.size() - 1);
-  }
-}
-
-template <class Space>
-std::uint32_t AnytimeSearch<Space>::pop() {
-  const std::uint32_t s = heap_.front().state;
-  info_[s].heapPos = 0;
-  heap_.front() = heap_.back();
-  heap_.pop_back();
-  if (!heap_.empty()) siftDown(0);
-  return s;
-}
 
 template <class Space>
 SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const SearchParams& params,
@@ -156,6 +124,7 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
   if (!info_) throw std::bad_alloc();
   heap_.clear();
   incons_.clear();
+  successors_.reserve(1024);
 
   SearchOutcome out;
   double bestGoalG = kInf;
@@ -182,23 +151,36 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
   bool stopped = false;
   for (;;) {
     // ImprovePath
-    while (!heap_.empty()) {
-      if (bestGoalG <= heap_.front().key) break;
+    for (;;) {
+      dropStale(iteration);
+      if (heap_.empty() || bestGoalG <= heap_.front().key) break;
       if (stop.shouldStop(stats.expansions)) {
         stopped = true;
         break;
       }
-      const std::uint32_t s = pop();
+      const std::uint32_t s = heap_.front().state;
+      std::pop_heap(heap_.begin(), heap_.end(), after);
+      heap_.pop_back();
       StateInfo& si = info_[s];
       si.closedIteration = iteration;
       ++stats.expansions;
       if (space.isGoal(s)) continue;
       const double gs = si.g;
+      // Two passes: collect the successors and prefetch their per-state data (random accesses
+      // into a large array dominate otherwise), then relax them.
+      successors_.clear();
       space.forEachSuccessor(s, [&](std::uint32_t t, double cost, std::uint16_t tag) {
-        ++stats.generated;
+        __builtin_prefetch(&info_[t], 1);
+        successors_.push_back({t, tag, cost});
+      });
+      stats.generated += successors_.size();
+      for (const Successor& succ : successors_) {
+        const std::uint32_t t = succ.state;
+        const double cost = succ.cost;
+        const std::uint16_t tag = succ.tag;
         StateInfo& ti = info_[t];
         const double ng = gs + cost;
-        if ((ti.flags & kVisited) && ng >= ti.g) return;
+        if ((ti.flags & kVisited) && ng >= ti.g) continue;
         const bool firstVisit = !(ti.flags & kVisited);
         ti.g = ng;
         ti.tag = tag;
@@ -213,7 +195,7 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
           out.goal = t;
           out.hasSolution = true;
         }
-        if (!std::isfinite(h)) return;
+        if (!std::isfinite(h)) continue;
         if (ti.closedIteration == iteration) {
           if (!(ti.flags & kIncons)) {
             ti.flags |= kIncons;
@@ -222,7 +204,7 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
         } else {
           push(t, ng + eps * h);
         }
-      });
+      }
     }
     const bool found = std::isfinite(bestGoalG);
     IterationStats it;
@@ -252,17 +234,30 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
       break;
     }
     eps = std::max(finalEps, eps - params.epsilonStep);
-    ++iteration;
+    // OPEN for the next iteration: the live entries (one per state) plus INCONS, rekeyed.
+    std::vector<HeapNode> next;
+    next.reserve(heap_.size() + incons_.size());
+    for (const HeapNode& n : heap_) {
+      StateInfo& si = info_[n.state];
+      if (n.g != si.g || si.closedIteration == iteration || (si.flags & kQueued)) continue;
+      si.flags |= kQueued;
+      next.push_back(n);
+    }
     for (std::uint32_t t : incons_) {
-      info_[t].flags &= static_cast<std::uint8_t>(~kIncons);
-      if (info_[t].heapPos == 0) heap_.push_back({0.0, info_[t].g, t});
+      StateInfo& si = info_[t];
+      si.flags &= static_cast<std::uint8_t>(~kIncons);
+      if (si.flags & kQueued) continue;
+      si.flags |= kQueued;
+      next.push_back({0.0, si.g, t});
     }
     incons_.clear();
-    for (HeapNode& n : heap_) n.key = info_[n.state].g + eps * space.heuristic(n.state);
-    // Rebuild the heap bottom-up with the new keys.
-    for (std::size_t i = 0; i < heap_.size(); ++i) info_[heap_[i].state].heapPos = static_cast<std::uint32_t>(i + 1);
-    if (heap_.size() > 1)
-      for (std::size_t i = heap_.size() / 2; i-- > 0;) siftDown(i);
+    ++iteration;
+    for (HeapNode& n : next) {
+      info_[n.state].flags &= static_cast<std::uint8_t>(~kQueued);
+      n.key = n.g + eps * space.heuristic(n.state);
+    }
+    heap_ = std::move(next);
+    std::make_heap(heap_.begin(), heap_.end(), after);
   }
   stats.seconds = elapsed();
   return out;

@@ -6,6 +6,7 @@
 //!    any primitive with that offset from that cell (SBPL: minimum base cost x (max(source, end
 //!    cost) + 1); Integral: base x length + (source + end cost) x resolution / 2, since the
 //!    centre line runs at least half a cell inside its first and its last cell).
+//! (Both use the cells that every primitive with the offset passes, not only its ends.)
 //! Every lattice edge maps onto a relaxed edge that costs no more, so the Dijkstra distance is a
 //! lower bound that satisfies the triangle inequality along lattice edges.
 //!
@@ -28,10 +29,11 @@ class LatticeHeuristic {
 
   double value(int x, int y) {
     const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
-    const double e = euclidean(x, y);
-    if (!useDijkstra_) return e;
+    // The relaxed-lattice distance already dominates the Euclidean bound (every relaxed edge
+    // costs at least the minimum cost per metre times its chord), so it is used alone.
+    if (!useDijkstra_) return euclidean(x, y);
     if (!settled_[i]) growUntil(i);
-    return dist_[i] > e ? dist_[i] : e;
+    return dist_[i];
   }
   double euclidean(int x, int y) const {
     const double dx = (x + 0.5) * res_ - goalX_;
@@ -58,8 +60,15 @@ class LatticeHeuristic {
   std::priority_queue<Node, std::vector<Node>, std::greater<Node>> open_;
   struct Pred {
     int dx, dy;
-    double lengthCost, cellFactor;
+    double lengthCost;
+    std::uint32_t cellBegin, cellEnd;
+    int minX, maxX, minY, maxY;  // bounding box of the cells, relative to the source
   };
+  struct PredCell {
+    std::int64_t offset;  // flat index offset relative to the source cell
+    float weight;
+  };
+  std::vector<PredCell> predCells_;
   std::vector<Pred> preds_;
   std::uint64_t settledCount_ = 0;
 };

@@ -91,17 +91,28 @@ class LatticeEnvironment {
   //! obsthresh, and the centre cell below the inscribed threshold).
   bool stateValid(int x, int y, int heading) const;
 
+  //! Lower bound on the cost of turning from one heading to another along any path (SBPL:
+  //! every action costs at least its angular time; Integral: 0, arcs turn for free).
+  double turnCostLowerBound(int fromHeading, int toHeading) const;
+
   //! Lower bound on the cost per metre of any motion (for the Euclidean heuristic).
   double minCostPerMeter() const { return minCostPerMeter_; }
 
   //! Distinct (dx, dy) of moving actions with a lower bound on their cost, for the 2D heuristic:
   //! edge lower bound = lengthCost + cellCostFactor * f(source cell, end cell) (see Heuristic).
+  //! Cells common to every primitive with the offset enter the bound: SBPL takes their maximum
+  //! cost, Integral sums cost x (minimum multiplier x minimum length in the cell).
   struct Offset {
     int dx = 0, dy = 0;
-    double lengthCost = 0.0;      //!< Integral: min mult * base * length; SBPL: min integer base cost
-    double cellCostFactor = 0.0;  //!< Integral: min mult * resolution / 2
+    double lengthCost = 0.0;  //!< Integral: min over primitives of mult * base * length; SBPL: min integer base cost
+    std::uint32_t cellBegin = 0, cellEnd = 0;  //!< into offsetCells()
+  };
+  struct WeightedCell {
+    int dx = 0, dy = 0;
+    float weight = 0.0f;  //!< Integral: min mult * min length in the cell [m]; SBPL: unused
   };
   const std::vector<Offset>& offsets() const { return offsets_; }
+  const std::vector<WeightedCell>& offsetCells() const { return offsetCells_; }
 
  private:
   LatticeEnvironment() = default;
@@ -123,7 +134,9 @@ class LatticeEnvironment {
   std::vector<CellOffset> footprintCellTable_;
   std::vector<std::vector<CellOffset>> stateFootprints_;  // per heading, at the cell centre
   std::vector<Offset> offsets_;
+  std::vector<WeightedCell> offsetCells_;
   double minCostPerMeter_ = 0.0;
+  double minMultiplier_ = 1.0;
 };
 
 }  // namespace latnav::lattice
