@@ -91,6 +91,10 @@ class LatticeSpace {
     const double turn = turnBound_[s % nh_];
     return h2d > turn ? h2d : turn;
   }
+  double goalDistance(std::uint32_t s) const {
+    const LatticeState st = decode(s);
+    return std::hypot(st.x - goal_.x, st.y - goal_.y);
+  }
   bool isGoal(std::uint32_t s) const {
     const LatticeState st = decode(s);
     const double dx = st.x - goal_.x, dy = st.y - goal_.y;

@@ -89,6 +89,12 @@ std::string shortest(double value) {
 
 std::string quoted(std::string_view s) { return "'" + std::string(s) + "'"; }
 
+//! "resolution_m:" -> "resolution_m", for "resolution_m must be ..." in messages.
+std::string keyName(std::string_view key) {
+  if (key.ends_with(':')) key.remove_suffix(1);
+  return std::string(key);
+}
+
 //! Where a primitive came from, to put line numbers into validate()'s messages.
 struct PrimitiveOrigin {
   int id = 0;
@@ -114,28 +120,27 @@ class MprimParser {
       if (end == text.size()) break;
       pos = end + 1;
     }
-    lastLineNumber_ = number;
+    // A final line break ends the last line; it does not start another one.
+    lastLineNumber_ = (!text.empty() && text.back() == '\n') ? number - 1 : number;
   }
 
   MotionPrimitiveSet parse() {
     const Line& resolutionLine = peekOrFail("resolution_m:");
     const double resolution = numberValue("resolution_m:");
-    if (!(resolution > 0))
-      fail(resolutionLine.number, "resolution_m must be > 0, got " + shortest(resolution));
+    if (!(resolution > 0)) fail(resolutionLine.number, "resolution_m must be > 0, got " + shortest(resolution));
 
     std::optional<double> minTurningRadius;
     if (nextKeyIs("min_turning_radius_m:")) {
       const int line = peek()->number;
       minTurningRadius = numberValue("min_turning_radius_m:");
-      if (*minTurningRadius < 0)
-        fail(line, "min_turning_radius_m must be >= 0, got " + shortest(*minTurningRadius));
+      if (*minTurningRadius < 0) fail(line, "min_turning_radius_m must be >= 0, got " + shortest(*minTurningRadius));
     }
 
     const int anglesLine = peekOrFail("numberofangles:").number;
     const int angleCount = intValue("numberofangles:");
     if (angleCount < 1 || angleCount > kMaxAngles)
-      fail(anglesLine, "numberofangles must be in [1, " + std::to_string(kMaxAngles) + "], got " +
-                           std::to_string(angleCount));
+      fail(anglesLine,
+           "numberofangles must be in [1, " + std::to_string(kMaxAngles) + "], got " + std::to_string(angleCount));
     HeadingSet headings = nextTokenStartsWith("angle:") ? angleTable(angleCount) : HeadingSet::uniform(angleCount);
 
     const int totalLine = peekOrFail("totalnumberofprimitives:").number;
@@ -190,7 +195,8 @@ class MprimParser {
   //! The next line, which must start with `key`.
   const Line& keyLine(std::string_view key) {
     const Line& line = peekOrFail(key);
-    if (line.tokens.front() != key) fail(line.number, "expected " + quoted(key) + " got " + quoted(line.tokens.front()));
+    if (line.tokens.front() != key)
+      fail(line.number, "expected " + quoted(key) + " got " + quoted(line.tokens.front()));
     ++next_;
     return line;
   }
@@ -216,7 +222,7 @@ class MprimParser {
     if (line.tokens.size() == 2) value = parseNumber(line.tokens[1]);
     if (!value) fail(line.number, "expected a number after " + quoted(key) + ", got " + rest(line));
     if (!std::isfinite(*value))
-      fail(line.number, std::string(key) + " must be a finite number, got " + quoted(line.tokens[1]));
+      fail(line.number, keyName(key) + " must be a finite number, got " + quoted(line.tokens[1]));
     return *value;
   }
 
@@ -236,8 +242,7 @@ class MprimParser {
                                " in order), got " + quoted(line->tokens.front()));
       if (i == 0) firstLine = line->number;
       const double angle = numberValue(key);
-      if (angle < 0 || angle >= core::kTwoPi)
-        fail(line->number, key + " must be in [0, 2pi), got " + shortest(angle));
+      if (angle < 0 || angle >= core::kTwoPi) fail(line->number, key + " must be in [0, 2pi), got " + shortest(angle));
       if (i > 0 && angle <= angles.back())
         fail(line->number, key + " (" + shortest(angle) + ") must be greater than angle:" + std::to_string(i - 1) +
                                " (" + shortest(angles.back()) + ")");
@@ -277,7 +282,8 @@ class MprimParser {
     p.startHeading = intValue("startangle_c:");
     const int n = headings.count();
     if (p.startHeading < 0 || p.startHeading >= n)
-      fail(startLine, "startangle_c " + std::to_string(p.startHeading) + " out of range [0, " + std::to_string(n) + ")");
+      fail(startLine,
+           "startangle_c " + std::to_string(p.startHeading) + " out of range [0, " + std::to_string(n) + ")");
     context_ += " (start heading " + std::to_string(p.startHeading) + ")";
     const auto [it, inserted] = firstLineOf_.try_emplace({p.startHeading, p.id}, idLine.number);
     if (!inserted)
@@ -294,8 +300,7 @@ class MprimParser {
       ok = v.has_value();
       if (ok) end[i] = *v;
     }
-    if (!ok)
-      fail(endLine.number, "expected 3 integers 'dx dy thetabin' after 'endpose_c:', got " + rest(endLine));
+    if (!ok) fail(endLine.number, "expected 3 integers 'dx dy thetabin' after 'endpose_c:', got " + rest(endLine));
     p.dx = end[0];
     p.dy = end[1];
     p.endHeading = headings.wrap(end[2]);
@@ -309,7 +314,8 @@ class MprimParser {
     const int countLine = peekOrFail("intermediateposes:").number;
     const int count = intValue("intermediateposes:");
     if (count < 2)
-      fail(countLine, "intermediateposes must be at least 2 (the start and the end pose), got " + std::to_string(count));
+      fail(countLine,
+           "intermediateposes must be at least 2 (the start and the end pose), got " + std::to_string(count));
     lastPoseCount_ = count;
     p.poses.reserve(std::min<std::size_t>(static_cast<std::size_t>(count), lines_.size() - next_));
     for (int i = 0; i < count; ++i) {
@@ -333,8 +339,8 @@ class MprimParser {
       }
       for (std::size_t j = 0; j < 3; ++j)
         if (!std::isfinite(v[j]))
-          fail(line->number, which + ": " + quoted(line->tokens[j]) + " is not a finite number (in " +
-                                 quoted(line->text) + ")");
+          fail(line->number,
+               which + ": " + quoted(line->tokens[j]) + " is not a finite number (in " + quoted(line->text) + ")");
       p.poses.push_back({v[0], v[1], v[2]});
       ++next_;
     }
@@ -347,8 +353,8 @@ class MprimParser {
   //! put the line of its primID after the source, as every other message has it.
   std::string withLineNumber(const std::string& message) const {
     for (const PrimitiveOrigin& o : origins_) {
-      const std::string prefix = source_ + ": primitive " + std::to_string(o.id) + " (start heading " +
-                                 std::to_string(o.startHeading) + "):";
+      const std::string prefix =
+          source_ + ": primitive " + std::to_string(o.id) + " (start heading " + std::to_string(o.startHeading) + "):";
       if (message.starts_with(prefix)) return source_ + ":" + std::to_string(o.line) + message.substr(source_.size());
     }
     return message;
@@ -406,7 +412,8 @@ std::string formatMprim(const MotionPrimitiveSet& set) {
   if (nonUniformVariant) out += "min_turning_radius_m: " + fixed(set.minTurningRadius_m.value_or(0.0), 6) + "\n";
   out += "numberofangles: " + std::to_string(headings.count()) + "\n";
   if (nonUniformVariant)
-    for (int i = 0; i < headings.count(); ++i) out += "angle:" + std::to_string(i) + " " + fixed(headings.angle(i), 8) + "\n";
+    for (int i = 0; i < headings.count(); ++i)
+      out += "angle:" + std::to_string(i) + " " + fixed(headings.angle(i), 8) + "\n";
   out += "totalnumberofprimitives: " + std::to_string(set.size()) + "\n";
   for (const MotionPrimitive& p : set.all()) {
     out += "primID: " + std::to_string(p.id) + "\n";
@@ -416,8 +423,7 @@ std::string formatMprim(const MotionPrimitiveSet& set) {
     out += "additionalactioncostmult: " + shortest(p.costMultiplier) + "\n";
     if (nonUniformVariant) out += "turning_radius: " + fixed(p.turningRadius_m, 4) + "\n";
     out += "intermediateposes: " + std::to_string(p.poses.size()) + "\n";
-    for (const core::Pose2& q : p.poses)
-      out += fixed(q.x, 4) + " " + fixed(q.y, 4) + " " + fixed(q.theta, 4) + "\n";
+    for (const core::Pose2& q : p.poses) out += fixed(q.x, 4) + " " + fixed(q.y, 4) + " " + fixed(q.theta, 4) + "\n";
   }
   return out;
 }

@@ -12,10 +12,9 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/Pose2.hpp"
@@ -56,7 +55,9 @@ std::string describe(const Json& v) {
   return text + " (" + v.type_name() + ")";
 }
 
-std::string join(const std::string& path, const char* key) { return path.empty() ? std::string(key) : path + "." + key; }
+std::string join(const std::string& path, const char* key) {
+  return path.empty() ? std::string(key) : path + "." + key;
+}
 
 class Nav2Parser {
  public:
@@ -84,7 +85,8 @@ class Nav2Parser {
     if (turningRadius < 0)
       fail(join(metaPath, "turning_radius"), "expected a radius >= 0 [m], got " + num(turningRadius));
     const double resolution = number(meta, metaPath, "grid_resolution");
-    if (!(resolution > 0)) fail(join(metaPath, "grid_resolution"), "expected a resolution > 0 [m], got " + num(resolution));
+    if (!(resolution > 0))
+      fail(join(metaPath, "grid_resolution"), "expected a resolution > 0 [m], got " + num(resolution));
     const int headingCount = integer(meta, metaPath, "num_of_headings");
     if (headingCount < 1 || headingCount > kMaxHeadings)
       fail(join(metaPath, "num_of_headings"),
@@ -94,8 +96,8 @@ class Nav2Parser {
     const Json& list = array(root, "", "primitives");
     const int declared = integer(meta, metaPath, "number_of_trajectories");
     if (declared < 0 || static_cast<std::size_t>(declared) != list.size())
-      fail(join(metaPath, "number_of_trajectories"), "says " + std::to_string(declared) + " but primitives has " +
-                                                         std::to_string(list.size()) + " entries");
+      fail(join(metaPath, "number_of_trajectories"),
+           "says " + std::to_string(declared) + " but primitives has " + std::to_string(list.size()) + " entries");
 
     std::vector<MotionPrimitive> primitives;
     primitives.reserve(list.size());
@@ -197,9 +199,10 @@ class Nav2Parser {
     const int n = headings.count();
     p.startHeading = integer(entry, path, "start_angle_index");
     if (p.startHeading < 0 || p.startHeading >= n)
-      fail(path, "start_angle_index " + std::to_string(p.startHeading) + " out of range [0, " + std::to_string(n) + ")");
-    const std::string name = path + " (trajectory_id " + std::to_string(p.id) + ", start heading " +
-                             std::to_string(p.startHeading) + ")";
+      fail(path,
+           "start_angle_index " + std::to_string(p.startHeading) + " out of range [0, " + std::to_string(n) + ")");
+    const std::string name =
+        path + " (trajectory_id " + std::to_string(p.id) + ", start heading " + std::to_string(p.startHeading) + ")";
     const auto [it, inserted] = firstIndexOf_.try_emplace({p.startHeading, p.id}, index);
     if (!inserted)
       fail(name, "duplicate trajectory_id " + std::to_string(p.id) + " for start heading " +
@@ -220,10 +223,10 @@ class Nav2Parser {
     p.poses.push_back({0.0, 0.0, headings.angle(p.startHeading)});
     for (std::size_t j = 0; j < poses.size(); ++j) {
       const Json& q = poses[j];
-      const bool ok = q.is_array() && q.size() == 3 &&
-                      std::all_of(q.begin(), q.end(), [](const Json& v) { return v.is_number() && std::isfinite(v.get<double>()); });
-      if (!ok)
-        fail(path + ".poses[" + std::to_string(j) + "]", "expected [x, y, yaw] numbers, got " + describe(q));
+      const bool ok = q.is_array() && q.size() == 3 && std::all_of(q.begin(), q.end(), [](const Json& v) {
+                        return v.is_number() && std::isfinite(v.get<double>());
+                      });
+      if (!ok) fail(path + ".poses[" + std::to_string(j) + "]", "expected [x, y, yaw] numbers, got " + describe(q));
       p.poses.push_back({q[0].get<double>(), q[1].get<double>(), q[2].get<double>()});
     }
 
@@ -253,8 +256,8 @@ class Nav2Parser {
   //! name it by its place in the JSON instead, as every other message does.
   std::string withJsonPath(const std::string& message) const {
     for (const Origin& o : origins_) {
-      const std::string prefix = source_ + ": primitive " + std::to_string(o.id) + " (start heading " +
-                                 std::to_string(o.startHeading) + "):";
+      const std::string prefix =
+          source_ + ": primitive " + std::to_string(o.id) + " (start heading " + std::to_string(o.startHeading) + "):";
       if (message.starts_with(prefix))
         return source_ + ": primitives[" + std::to_string(o.index) + "] (trajectory_id " + std::to_string(o.id) +
                ", start heading " + std::to_string(o.startHeading) + "):" + message.substr(prefix.size());
@@ -297,19 +300,22 @@ std::string guessMotionModel(const MotionPrimitiveSet& set) {
 
 double signedTurn(const MotionPrimitive& p) {
   double turn = 0.0;
-  for (std::size_t i = 1; i < p.poses.size(); ++i) turn += core::normalizeAngle(p.poses[i].theta - p.poses[i - 1].theta);
+  for (std::size_t i = 1; i < p.poses.size(); ++i)
+    turn += core::normalizeAngle(p.poses[i].theta - p.poses[i - 1].theta);
   return turn;
 }
 
 std::string lowercaseExtension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
 }
 
 core::Error unknownExtension(const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();
-  return core::makeError(path + ": unknown primitive file extension " + (ext.empty() ? std::string("(none)") : "'" + ext + "'") +
+  return core::makeError(path + ": unknown primitive file extension " +
+                         (ext.empty() ? std::string("(none)") : "'" + ext + "'") +
                          ": expected .mprim (SBPL) or .json (Nav2 lattice)");
 }
 

@@ -12,6 +12,7 @@
 //!   bool isGoal(std::uint32_t s) const;
 //!   template <class F> void forEachSuccessor(std::uint32_t s, F&& f);  // f(succ, cost, tag)
 //!   std::uint32_t predecessor(std::uint32_t s, std::uint16_t tag) const;
+//!   double goalDistance(std::uint32_t s) const;           // for approximate plans: closest state
 //!
 //!   AnytimeSearch<MySpace> search;
 //!   SearchOutcome out = search.run(space, start, {3.0, 1.0, 0.2, true}, stop, stats);
@@ -43,7 +44,7 @@ struct SearchOutcome {
   std::uint32_t goal = 0;       //!< best goal state found
   double cost = 0.0;
   double epsilon = 0.0;         //!< bound of the best solution
-  std::uint32_t closest = 0;    //!< visited state with the smallest heuristic
+  std::uint32_t closest = 0;    //!< visited state with the smallest goalDistance()
 };
 
 template <class Space>
@@ -139,7 +140,7 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
     s0.g = 0.0;
     s0.flags = kVisited | kStart;
     const double h = space.heuristic(start);
-    closestH = h;
+    closestH = space.goalDistance(start);
     if (space.isGoal(start)) {
       bestGoalG = 0.0;
       out.goal = start;
@@ -186,9 +187,12 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
         ti.tag = tag;
         ti.flags |= kVisited;
         const double h = space.heuristic(t);
-        if (firstVisit && h < closestH) {
-          closestH = h;
-          out.closest = t;
+        if (firstVisit) {
+          const double d = space.goalDistance(t);
+          if (d < closestH) {
+            closestH = d;
+            out.closest = t;
+          }
         }
         if (space.isGoal(t) && ng < bestGoalG) {
           bestGoalG = ng;
