@@ -41,6 +41,7 @@ latnav_module(navstack
   SOURCES
     navstack/src/PlanImage.cpp
     navstack/src/Bench.cpp
+    navstack/src/Demo.cpp
   PUBLIC_DEPS latnav::lattice latnav::costlayers
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 

@@ -242,7 +242,11 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
       break;
   }
   AnytimeSearch<LatticeSpace> search;
-  const SearchOutcome out = search.run(space, space.index(start.x, start.y, start.heading), sp, stop, result.stats);
+  std::vector<std::uint32_t> expanded;
+  const SearchOutcome out = search.run(space, space.index(start.x, start.y, start.heading), sp, stop, result.stats,
+                                       params.recordExpansions ? &expanded : nullptr);
+  result.expanded.reserve(expanded.size());
+  for (std::uint32_t e : expanded) result.expanded.push_back(space.decode(e));
   result.stats.heuristicCells = heuristic.settledCells();
 
   std::uint32_t endState = out.goal;

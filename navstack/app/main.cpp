@@ -1,1 +1,427 @@
-int main() { return 0; }
+// latnav: the command-line tool. Subcommands: plan, primitives (generate, check, convert),
+// feasibility, bench, demo. Exit codes are documented in docs/cli.md.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "latnav/core/Log.hpp"
+#include "latnav/core/Trajectory.hpp"
+#include "latnav/core/Version.hpp"
+#include "latnav/costlayers/RosMap.hpp"
+#include "latnav/lattice/LatticePlanner.hpp"
+#include "latnav/lattice/PlanIO.hpp"
+#include "latnav/lattice/SbplEnvironment.hpp"
+#include "latnav/navstack/Bench.hpp"
+#include "latnav/navstack/Demo.hpp"
+#include "latnav/navstack/PlanImage.hpp"
+#include "latnav/primitives/Feasibility.hpp"
+#include "latnav/primitives/Nav2LatticeFormat.hpp"
+#include "latnav/primitives/PrimitiveGenerator.hpp"
+
+using namespace latnav;
+using json = nlohmann::json;
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitInvalid = 2;
+constexpr int kExitInfeasible = 7;
+
+int fail(const std::string& message) {
+  std::cerr << "latnav: error: " << message << "\n";
+  return kExitInvalid;
+}
+
+// "x,y,theta" -> Pose2; error names the option and the text.
+core::Expected<core::Pose2> parsePose(const std::string& option, const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      return core::makeError(option + ": expected x,y[,theta] numbers, got '" + text + "'");
+    }
+  }
+  if (v.size() < 2 || v.size() > 3) return core::makeError(option + ": expected x,y[,theta], got '" + text + "'");
+  return core::Pose2{v[0], v[1], v.size() == 3 ? v[2] : 0.0};
+}
+
+// "x1,y1;x2,y2;..." polygon or "length,width" box centred on the origin.
+core::Expected<core::Polygon> parseFootprint(const std::string& polygon, const std::string& box) {
+  if (!box.empty()) {
+    auto p = parsePose("--footprint-box", box);
+    if (!p) return p.error();
+    if (!(p->x > 0 && p->y > 0)) return core::makeError("--footprint-box: expected length,width > 0, got '" + box + "'");
+    return core::Polygon::rectangle(-p->x / 2, p->x / 2, -p->y / 2, p->y / 2);
+  }
+  if (polygon.empty()) return core::Polygon{};
+  std::vector<core::Point2> pts;
+  std::stringstream ss(polygon);
+  std::string vertex;
+  while (std::getline(ss, vertex, ';')) {
+    auto p = parsePose("--footprint", vertex);
+    if (!p) return core::makeError("--footprint: expected 'x1,y1;x2,y2;...' with at least 3 vertices, got '" + polygon + "'");
+    pts.push_back({p->x, p->y});
+  }
+  if (pts.size() < 3) return core::makeError("--footprint: expected at least 3 vertices, got " + std::to_string(pts.size()));
+  return core::Polygon(std::move(pts));
+}
+
+json resultJson(const lattice::PlanResult& r) {
+  json its = json::array();
+  for (const auto& it : r.stats.iterations)
+    its.push_back({{"epsilon", it.epsilon}, {"cost", it.cost}, {"expansions", it.expansions}, {"seconds", it.seconds}});
+  return {{"latnav_version", kVersion},
+          {"format_version", kFormatVersion},
+          {"status", lattice::toString(r.status)},
+          {"message", r.message},
+          {"cost", r.plan.empty() ? json(nullptr) : json(r.plan.cost)},
+          {"states", r.plan.states.size()},
+          {"expansions", r.stats.expansions},
+          {"generated", r.stats.generated},
+          {"seconds", r.stats.seconds},
+          {"first_solution_seconds", r.stats.firstSolutionSeconds},
+          {"epsilon", r.stats.epsilonReached},
+          {"iterations", its}};
+}
+
+struct PlanOptions {
+  std::string sbplEnv, mprim, map, primitives, start, goal, footprint, footprintBox, algorithm = "astar", out, png;
+  double epsilon = 1.0, finalEpsilon = 1.0, epsilonStep = 0.2, timeLimit = 0.0, goalTolerance = 0.0,
+         goalHeadingTolerance = 0.0, unknownCost = 50.0, baseCost = 1.0, turnCost = 1.0;
+  std::uint64_t maxExpansions = 0;
+  bool unknownLethal = false, approximate = false;
+};
+
+int runPlan(const PlanOptions& o, bool jsonOut) {
+  auto footprint = parseFootprint(o.footprint, o.footprintBox);
+  if (!footprint) return fail(footprint.error().message);
+  auto algorithm = lattice::parseAlgorithm(o.algorithm);
+  if (!algorithm) return fail("--algorithm: " + algorithm.error().message);
+  lattice::PlannerParams params;
+  params.algorithm = *algorithm;
+  params.epsilon = o.epsilon;
+  params.finalEpsilon = o.finalEpsilon;
+  params.epsilonStep = o.epsilonStep;
+  params.timeLimit_s = o.timeLimit;
+  params.maxExpansions = o.maxExpansions;
+  params.goalTolerance_m = o.goalTolerance;
+  params.goalHeadingTolerance_rad = o.goalHeadingTolerance;
+  params.allowApproximate = o.approximate;
+  params.recordExpansions = !o.png.empty();
+  if (params.algorithm == lattice::PlannerParams::Algorithm::ARAStar && o.epsilon == 1.0) params.epsilon = 3.0;
+
+  std::shared_ptr<core::CostGrid> grid;
+  primitives::MotionPrimitiveSetPtr prims;
+  lattice::CostMode mode;
+  core::Pose2 start, goal;
+  if (!o.sbplEnv.empty()) {
+    if (!o.map.empty()) return fail("give either --sbpl-env or --map, not both");
+    if (o.mprim.empty()) return fail("--sbpl-env needs --mprim M.mprim");
+    auto env = lattice::readSbplEnvironment(o.sbplEnv);
+    if (!env) return fail(env.error().message);
+    auto p = primitives::readPrimitiveFile(o.mprim);
+    if (!p) return fail(p.error().message);
+    grid = env->costs;
+    prims = *p;
+    mode = lattice::CostMode::sbplMode(env->params);
+    start = env->start;
+    goal = env->goal;
+    if (!o.start.empty()) {
+      auto s = parsePose("--start", o.start);
+      if (!s) return fail(s.error().message);
+      start = *s;
+    }
+    if (!o.goal.empty()) {
+      auto g = parsePose("--goal", o.goal);
+      if (!g) return fail(g.error().message);
+      goal = *g;
+    }
+  } else if (!o.map.empty()) {
+    if (o.primitives.empty() && o.mprim.empty()) return fail("--map needs --primitives P (.mprim or .json)");
+    if (o.start.empty() || o.goal.empty()) return fail("--map needs --start x,y,theta and --goal x,y,theta");
+    auto map = costlayers::readRosMap(o.map);
+    if (!map) return fail(map.error().message);
+    costlayers::RosMap::CostParams cp;
+    cp.unknownCost = o.unknownLethal ? std::numeric_limits<float>::infinity() : static_cast<float>(o.unknownCost);
+    grid = std::make_shared<core::CostGrid>(map->toCostGrid(cp));
+    auto p = primitives::readPrimitiveFile(o.primitives.empty() ? o.mprim : o.primitives);
+    if (!p) return fail(p.error().message);
+    prims = *p;
+    mode = lattice::CostMode::integralMode({o.baseCost, o.turnCost});
+    auto s = parsePose("--start", o.start);
+    if (!s) return fail(s.error().message);
+    auto g = parsePose("--goal", o.goal);
+    if (!g) return fail(g.error().message);
+    start = *s;
+    goal = *g;
+  } else {
+    return fail("plan: give --sbpl-env E.cfg --mprim M.mprim, or --map M.yaml --primitives P --start --goal");
+  }
+  auto env = lattice::LatticeEnvironment::create(grid, prims, *footprint, mode);
+  if (!env) return fail(env.error().message);
+  lattice::LatticePlanner planner(*env);
+  const lattice::PlanResult r = planner.plan(start, goal, params);
+  if (jsonOut) {
+    std::cout << resultJson(r).dump(2) << "\n";
+  } else {
+    std::cout << "status: " << lattice::toString(r.status) << " (" << r.message << ")\n";
+    if (!r.plan.empty()) std::cout << "cost: " << r.plan.cost << "\nstates: " << r.plan.states.size() << "\n";
+    std::cout << "expansions: " << r.stats.expansions << "\ntime: " << r.stats.seconds << " s\n";
+    if (r.stats.epsilonReached > 0) std::cout << "epsilon: " << r.stats.epsilonReached << "\n";
+    for (const auto& it : r.stats.iterations)
+      std::cout << "  iteration eps " << it.epsilon << ": cost " << it.cost << " after " << it.expansions
+                << " expansions, " << it.seconds << " s\n";
+  }
+  if (!o.out.empty() && !r.plan.empty())
+    if (auto s = lattice::writePlanCsv(r.plan, o.out); !s) return fail(s.error().message);
+  if (!o.png.empty()) {
+    navstack::PlanImageOptions img;
+    img.footprint = *footprint;
+    for (const auto& e : r.expanded) img.expanded.push_back(grid->geometry().cellCenter(e.x, e.y));
+    img.title = std::string("latnav plan: ") + lattice::toString(r.status);
+    if (auto s = navstack::writePlanImage(o.png, *grid, {&r.plan}, img); !s) return fail(s.error().message);
+  }
+  return lattice::exitCode(r.status);
+}
+
+struct GenerateOptions {
+  std::string model = "diff", out;
+  double resolution = 0.05, turningRadius = 1.0, maxLength = 0.0, reverseCost = 2.0, turnInPlaceCost = 1.0;
+  int headings = 16;
+  bool uniform = false;
+};
+
+void printSetSummary(const primitives::MotionPrimitiveSet& set, bool jsonOut) {
+  std::size_t kinds[5] = {0, 0, 0, 0, 0};
+  double maxLen = 0;
+  for (const auto& p : set.all()) {
+    ++kinds[static_cast<int>(p.kind)];
+    maxLen = std::max(maxLen, p.length_m);
+  }
+  if (jsonOut) {
+    std::cout << json{{"latnav_version", kVersion},
+                      {"source", set.source},
+                      {"resolution_m", set.resolution()},
+                      {"headings", set.headingCount()},
+                      {"uniform_headings", set.headings().isUniform()},
+                      {"primitives", set.size()},
+                      {"straight", kinds[0]},
+                      {"turn", kinds[1]},
+                      {"turn_in_place", kinds[2]},
+                      {"reverse", kinds[3]},
+                      {"sideways", kinds[4]},
+                      {"max_length_m", maxLen},
+                      {"min_turning_radius_m", set.minTurningRadius_m.value_or(0.0)}}
+                     .dump(2)
+              << "\n";
+    return;
+  }
+  std::cout << set.source << ": " << set.size() << " primitives, " << set.headingCount() << " headings ("
+            << (set.headings().isUniform() ? "uniform" : "non-uniform") << "), resolution " << set.resolution()
+            << " m\n  straight " << kinds[0] << ", turn " << kinds[1] << ", turn in place " << kinds[2] << ", reverse "
+            << kinds[3] << ", sideways " << kinds[4] << "; longest " << maxLen << " m\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"latnav: lattice planning with costs learned from demonstrations"};
+  app.set_version_flag("--version", std::string("latnav ") + kVersion);
+  app.require_subcommand(1);
+  std::string logLevel = "warn";
+  bool jsonOut = false;
+  app.add_option("--log-level", logLevel, "error, warn, info or debug")->capture_default_str();
+  app.add_flag("--json", jsonOut, "machine-readable JSON results on standard output");
+  app.footer("Exit codes: 0 solved/ok, 1 approximate, 2 invalid input, 3 timeout, 4 start in collision, "
+             "5 goal in collision, 6 no path, 7 infeasible (feasibility). See docs/cli.md.");
+
+  // plan
+  PlanOptions po;
+  auto* plan = app.add_subcommand("plan", "plan with the x-y-theta lattice planner");
+  plan->add_option("--sbpl-env", po.sbplEnv, "SBPL x-y-theta environment .cfg (SBPL-compatible cost mode)");
+  plan->add_option("--mprim", po.mprim, "SBPL .mprim primitives (with --sbpl-env)");
+  plan->add_option("--map", po.map, "ROS map_server YAML (integral cost mode)");
+  plan->add_option("--primitives", po.primitives, "primitives (.mprim or Nav2 .json) for --map");
+  plan->add_option("--start", po.start, "start x,y,theta [m, rad] (default: the .cfg's)");
+  plan->add_option("--goal", po.goal, "goal x,y,theta [m, rad] (default: the .cfg's)");
+  plan->add_option("--footprint", po.footprint, "footprint polygon 'x1,y1;x2,y2;...' [m] (default: point)");
+  plan->add_option("--footprint-box", po.footprintBox, "footprint box 'length,width' [m] centred on the origin");
+  plan->add_option("--algorithm", po.algorithm, "astar, wastar or arastar")->capture_default_str();
+  plan->add_option("--epsilon", po.epsilon, "weighted A*: weight; ARA*: initial epsilon (default 3)");
+  plan->add_option("--final-epsilon", po.finalEpsilon, "ARA*: final epsilon")->capture_default_str();
+  plan->add_option("--epsilon-step", po.epsilonStep, "ARA*: decrease per iteration")->capture_default_str();
+  plan->add_option("--time-limit", po.timeLimit, "seconds; 0: none (returns the best plan so far)");
+  plan->add_option("--max-expansions", po.maxExpansions, "0: none");
+  plan->add_option("--goal-tolerance", po.goalTolerance, "goal radius [m] (default: the goal cell)");
+  plan->add_option("--goal-heading-tolerance", po.goalHeadingTolerance, "[rad] (default: the goal bin)");
+  plan->add_option("--unknown-cost", po.unknownCost, "--map: cost of unknown cells")->capture_default_str();
+  plan->add_flag("--unknown-lethal", po.unknownLethal, "--map: unknown cells are lethal");
+  plan->add_option("--base-cost", po.baseCost, "integral mode: cost per metre on free ground")->capture_default_str();
+  plan->add_option("--turn-cost", po.turnCost, "integral mode: cost per radian turned in place")->capture_default_str();
+  plan->add_flag("--approximate", po.approximate, "without a path, plan to the state closest to the goal");
+  plan->add_option("--out", po.out, "write the plan as CSV");
+  plan->add_option("--png", po.png, "write a picture: costs, expanded states, plan, footprints");
+
+  // primitives
+  auto* prim = app.add_subcommand("primitives", "generate, check and convert motion primitive sets");
+  prim->require_subcommand(1);
+  GenerateOptions go;
+  auto* gen = prim->add_subcommand("generate", "generate a primitive set with OMPL Dubins / Reeds-Shepp curves");
+  gen->add_option("--model", go.model, "diff, diff_no_turn_in_place, car or reeds_shepp")->capture_default_str();
+  gen->add_option("--resolution", go.resolution, "[m/cell]")->capture_default_str();
+  gen->add_option("--headings", go.headings, "number of headings")->capture_default_str();
+  gen->add_flag("--uniform-headings", go.uniform, "uniform headings instead of the grid-aligned set");
+  gen->add_option("--turning-radius", go.turningRadius, "minimum turning radius [m]")->capture_default_str();
+  gen->add_option("--max-length", go.maxLength, "longest primitive [m]; 0: automatic")->capture_default_str();
+  gen->add_option("--reverse-cost", go.reverseCost, "cost multiplier of reverse primitives")->capture_default_str();
+  gen->add_option("--turn-in-place-cost", go.turnInPlaceCost, "cost multiplier of turns in place")->capture_default_str();
+  gen->add_option("--out", go.out, "output file: .mprim (SBPL) or .json (Nav2)")->required();
+  std::string checkFile;
+  auto* check = prim->add_subcommand("check", "load and validate a primitive set, print a summary");
+  check->add_option("file", checkFile, ".mprim or .json")->required();
+  std::string convertIn, convertOut;
+  auto* convert = prim->add_subcommand("convert", "convert between SBPL .mprim and Nav2 .json");
+  convert->add_option("input", convertIn, "input file")->required();
+  convert->add_option("output", convertOut, "output file")->required();
+
+  // feasibility
+  std::string feasPrims, feasPath;
+  primitives::VehicleLimits limits;
+  bool noReverse = false, noTurnInPlace = false;
+  auto* feas = app.add_subcommand("feasibility", "check a primitive set or a path against a vehicle's limits");
+  feas->add_option("--primitives", feasPrims, "primitive set (.mprim or .json)");
+  feas->add_option("--path", feasPath, "path CSV with a header x,y[,theta]");
+  feas->add_option("--min-turning-radius", limits.minTurningRadius_m, "[m]; 0: any")->capture_default_str();
+  feas->add_flag("--no-reverse", noReverse, "the vehicle cannot reverse");
+  feas->add_flag("--no-turn-in-place", noTurnInPlace, "the vehicle cannot turn in place");
+  feas->add_option("--heading-tolerance", limits.headingTolerance_rad, "[rad]")->capture_default_str();
+
+  // bench
+  navstack::BenchOptions bo;
+  auto* bench = app.add_subcommand("bench", "run benchmark scenarios, one JSON line per run");
+  bench->add_option("--data", bo.dataDir, "../shared/data (default: $LATNAV_DATA)");
+  bench->add_option("--suite", bo.suite, "all, sbpl, willow or demo")->capture_default_str();
+  bench->add_option("--filter", bo.filter, "only scenarios whose name contains this");
+  bench->add_option("--repeat", bo.repeat, "runs per scenario")->capture_default_str();
+  std::string benchOut;
+  bench->add_option("--out", benchOut, "also append the JSON lines to this file");
+
+  // demo
+  navstack::DemoOptions dem;
+  auto* demo = app.add_subcommand("demo", "the main job on an embedded site: plans, pictures, tables");
+  demo->add_option("--out", dem.outputDir, "output folder")->capture_default_str();
+  demo->add_option("--seed", dem.seed, "site seed")->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitInvalid;
+  }
+  core::LogLevel level;
+  if (!core::parseLogLevel(logLevel, level)) return fail("--log-level: expected error, warn, info or debug, got '" + logLevel + "'");
+  core::setLogLevel(level);
+
+  try {
+    if (*plan) return runPlan(po, jsonOut);
+    if (*gen) {
+      auto model = primitives::parseDriveModel(go.model);
+      if (!model) return fail("--model: " + model.error().message);
+      primitives::GeneratorParams gp;
+      gp.model = *model;
+      gp.resolution_m = go.resolution;
+      gp.headingCount = go.headings;
+      gp.gridAlignedHeadings = !go.uniform;
+      gp.turningRadius_m = go.turningRadius;
+      gp.maxLength_m = go.maxLength;
+      gp.reverseCostMultiplier = go.reverseCost;
+      gp.turnInPlaceCostMultiplier = go.turnInPlaceCost;
+      auto set = primitives::generatePrimitives(gp);
+      if (!set) return fail(set.error().message);
+      if (auto s = primitives::writePrimitiveFile(*set, go.out); !s) return fail(s.error().message);
+      const auto report = primitives::checkPrimitiveSet(*set, primitives::vehicleLimitsFor(gp));
+      printSetSummary(*set, jsonOut);
+      if (!jsonOut) std::cout << "  feasibility: " << report.summary() << "\n  written to " << go.out << "\n";
+      return report.feasible() ? kExitOk : kExitInfeasible;
+    }
+    if (*check) {
+      auto set = primitives::readPrimitiveFile(checkFile);
+      if (!set) return fail(set.error().message);
+      printSetSummary(**set, jsonOut);
+      return kExitOk;
+    }
+    if (*convert) {
+      auto set = primitives::readPrimitiveFile(convertIn);
+      if (!set) return fail(set.error().message);
+      if (auto s = primitives::writePrimitiveFile(**set, convertOut); !s) return fail(s.error().message);
+      if (!jsonOut) std::cout << convertIn << " -> " << convertOut << ": " << (*set)->size() << " primitives\n";
+      return kExitOk;
+    }
+    if (*feas) {
+      if (feasPrims.empty() == feasPath.empty()) return fail("feasibility: give exactly one of --primitives or --path");
+      limits.reverseAllowed = !noReverse;
+      limits.turnInPlaceAllowed = !noTurnInPlace;
+      primitives::FeasibilityReport report;
+      if (!feasPrims.empty()) {
+        auto set = primitives::readPrimitiveFile(feasPrims);
+        if (!set) return fail(set.error().message);
+        report = primitives::checkPrimitiveSet(**set, limits);
+      } else {
+        auto traj = core::readTrajectoryCsv(feasPath);
+        if (!traj) return fail(traj.error().message);
+        report = primitives::checkPath(traj->poses, traj->hasTheta, limits);
+      }
+      if (jsonOut) {
+        json v = json::array();
+        for (const auto& x : report.violations)
+          v.push_back({{"type", primitives::toString(x.type)},
+                       {"primitive_id", x.primitiveId},
+                       {"start_heading", x.startHeading},
+                       {"pose_index", x.poseIndex},
+                       {"x", x.pose.x},
+                       {"y", x.pose.y},
+                       {"value", x.value},
+                       {"limit", x.limit},
+                       {"message", x.message}});
+        std::cout << json{{"latnav_version", kVersion}, {"feasible", report.feasible()}, {"violations", v}}.dump(2) << "\n";
+      } else {
+        std::cout << report.summary() << "\n";
+      }
+      return report.feasible() ? kExitOk : kExitInfeasible;
+    }
+    if (*bench) {
+      if (bo.dataDir.empty())
+        if (const char* d = std::getenv("LATNAV_DATA")) bo.dataDir = d;
+      std::ofstream file;
+      if (!benchOut.empty()) {
+        file.open(benchOut, std::ios::app);
+        if (!file) return fail("--out: cannot open '" + benchOut + "' for appending");
+      }
+      auto s = navstack::runBench(bo, std::cout, benchOut.empty() ? nullptr : &file);
+      return s ? kExitOk : fail(s.error().message);
+    }
+    if (*demo) {
+      auto report = navstack::runDemo(dem);
+      if (!report) return fail(report.error().message);
+      std::cout << (jsonOut ? report->json : report->table) << "\n";
+      if (!jsonOut) std::cout << "pictures, plans and tables in " << dem.outputDir << "/\n";
+      return report->allSolved ? kExitOk : 1;
+    }
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+  return kExitInvalid;
+}

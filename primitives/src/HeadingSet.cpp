@@ -32,9 +32,8 @@ core::Expected<HeadingSet> HeadingSet::gridAligned(int count) {
   std::vector<double> angles;
   for (int q = 0; q < 4; ++q)
     for (double a : quadrant) angles.push_back(a + q * kPi / 2);
-  HeadingSet h;
-  h.angles_ = std::move(angles);
-  return h;
+  // Eight headings are the compass directions: that set is also uniform.
+  return fromAngles(std::move(angles));
 }
 
 core::Expected<HeadingSet> HeadingSet::fromAngles(std::vector<double> angles) {

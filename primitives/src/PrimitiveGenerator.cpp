@@ -379,7 +379,7 @@ MotionPrimitive Generator::forwardTurn(int start, const Turn& turn) const {
   p.poses = turn.poses;
   p.nav2ArcLength_m = arcLength(turn.path) * turn.radius_m;
   p.nav2StraightLength_m = turn.length_m - p.nav2ArcLength_m;
-  p.nav2LeftTurn = turn.path.type_[0] == Dubins::DUBINS_LEFT || turn.path.type_[2] == Dubins::DUBINS_LEFT;
+  p.nav2LeftTurn = core::normalizeAngle(headings_.angle(turn.endHeading) - headings_.angle(start)) > 0;
   return finish(std::move(p));
 }
 

@@ -1,1 +1,89 @@
-// placeholder: filled in by the module's implementation
+#include "latnav/costlayers/RosMap.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+namespace latnav::costlayers {
+namespace {
+
+std::string data() {
+  const char* d = std::getenv("LATNAV_DATA");
+  return d ? d : "";
+}
+
+void expectCounts(const std::string& yaml, std::size_t occ, std::size_t fre, std::size_t unk, int w, int h) {
+  auto map = readRosMap(data() + "/maps/" + yaml);
+  ASSERT_TRUE(map) << map.error().message;
+  EXPECT_EQ(map->occupancy.width(), w);
+  EXPECT_EQ(map->occupancy.height(), h);
+  std::size_t o, f, u;
+  map->countTrinary(o, f, u);
+  EXPECT_EQ(o, occ);
+  EXPECT_EQ(f, fre);
+  EXPECT_EQ(u, unk);
+}
+
+TEST(RosMap, RealMapsGiveTheirPublishedTrinaryCounts) {
+  if (data().empty()) GTEST_SKIP() << "LATNAV_DATA is unset";
+  // The office YAML names an absolute path from another machine: the loader falls back to the
+  // YAML's own folder.
+  expectCounts("map_office_raw.yaml", 4596, 57377, 85483, 384, 384);
+  expectCounts("willow-2010-02-18-0.10.yaml", 544, 109207, 234377, 566, 608);
+  expectCounts("depot.yaml", 5947, 179481, 0, 604, 307);
+}
+
+TEST(RosMap, OriginAndRowOrder) {
+  if (data().empty()) GTEST_SKIP() << "LATNAV_DATA is unset";
+  auto map = readRosMap(data() + "/maps/map_office_raw.yaml");
+  ASSERT_TRUE(map);
+  EXPECT_DOUBLE_EQ(map->occupancy.geometry().origin.x, -10.0);
+  EXPECT_DOUBLE_EQ(map->occupancy.geometry().resolution_m, 0.05);
+  auto costs = map->toCostGrid({});
+  std::size_t lethal = 0;
+  for (float c : costs.values()) lethal += std::isinf(c) ? 1 : 0;
+  EXPECT_EQ(lethal, 4596u);
+}
+
+TEST(RosMap, BadFilesNameKeyAndValue) {
+  const auto dir = std::filesystem::temp_directory_path() / "latnav_rosmap_test";
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  auto r1 = readRosMap(write("a.yaml", "image: x.pgm\nresolution: -1\norigin: [0, 0, 0]\n"));
+  ASSERT_FALSE(r1);
+  EXPECT_NE(r1.error().message.find("key 'resolution': expected > 0, got -1"), std::string::npos) << r1.error().message;
+  auto r2 = readRosMap(write("b.yaml", "image: x.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nfoo: 1\n"));
+  ASSERT_FALSE(r2);
+  EXPECT_NE(r2.error().message.find(":4: unknown key 'foo'"), std::string::npos) << r2.error().message;
+  auto r3 = readRosMap(write("c.yaml", "image: missing.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n"));
+  ASSERT_FALSE(r3);
+  EXPECT_NE(r3.error().message.find("'missing.pgm' not found"), std::string::npos) << r3.error().message;
+  auto r4 = readRosMap(write("d.yaml", "image: x.pgm\nresolution: abc\norigin: [0, 0, 0]\n"));
+  ASSERT_FALSE(r4);
+  EXPECT_NE(r4.error().message.find(":2: key 'resolution': expected a resolution in m/cell > 0, got 'abc'"),
+            std::string::npos)
+      << r4.error().message;
+}
+
+TEST(RosMap, WriteReadRoundTrip) {
+  core::Grid<float> occ(core::GridGeometry{5, 3, 0.2, {1.0, -2.0}}, 0.0f);
+  occ(1, 0) = 1.0f;
+  occ(4, 2) = std::nanf("");
+  const auto path = (std::filesystem::temp_directory_path() / "latnav_rt.yaml").string();
+  ASSERT_TRUE(writeRosMap(occ, path));
+  auto back = readRosMap(path);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->occupancy.geometry(), occ.geometry());
+  EXPECT_EQ(back->occupancy(1, 0), 1.0f);
+  EXPECT_TRUE(std::isnan(back->occupancy(4, 2)));
+  EXPECT_EQ(back->occupancy(0, 0), 0.0f);
+}
+
+}  // namespace
+}  // namespace latnav::costlayers

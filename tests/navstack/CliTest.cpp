@@ -1,1 +1,1 @@
-// placeholder: filled in by the module's implementation
+// placeholder

@@ -173,8 +173,10 @@ TEST(FeasibilityTest, ZigZagWithoutTheta) {
   const FeasibilityReport car = checkPath(path, false, strict(2.0));
   EXPECT_EQ(indicesOf(car, Type::Curvature), range(1, 3));
   for (const auto& v : car.violations)
-    if (v.type == Type::Curvature) EXPECT_NEAR(v.value, 1.0, 1e-12);  // circumradius of each corner: 1
-  EXPECT_TRUE(checkPath(path, false, strict(0.9)).violations.size() == 4u);  // curvature 1 is fine at 0.9
+    if (v.type == Type::Curvature) {  // circumradius of each corner: 1
+      EXPECT_NEAR(v.value, 1.0, 1e-12);
+    }
+  EXPECT_EQ(checkPath(path, false, strict(0.9)).violations.size(), 4u);  // curvature 1 is fine at 0.9
 }
 
 TEST(FeasibilityTest, TurnInPlaceAndSideways) {

@@ -95,7 +95,9 @@ TEST_P(PrimitiveGeneratorModelTest, SetValidatesAndCarriesMetadata) {
   core::Status ok = set_->validate(params_.gridAlignedHeadings ? 1e-6 : params_.uniformEndTolerance_rad);
   EXPECT_TRUE(ok) << ok.error().message;
   EXPECT_EQ(set_->headingCount(), params_.headingCount);
-  EXPECT_EQ(set_->headings().isUniform(), !params_.gridAlignedHeadings);
+  const HeadingSet expected = params_.gridAlignedHeadings ? HeadingSet::gridAligned(params_.headingCount).value()
+                                                           : HeadingSet::uniform(params_.headingCount);
+  EXPECT_TRUE(set_->headings() == expected);
   ASSERT_TRUE(set_->minTurningRadius_m.has_value());
   EXPECT_DOUBLE_EQ(*set_->minTurningRadius_m, params_.turningRadius_m);
   const bool diff = params_.model == DriveModel::Differential || params_.model == DriveModel::DifferentialNoTurnInPlace;
@@ -202,8 +204,12 @@ TEST_P(PrimitiveGeneratorModelTest, KindsMatchTheDriveModel) {
         reverseOffsets.insert(binOffset(*set_, p));
         EXPECT_EQ(p.costMultiplier, params_.reverseCostMultiplier * (p.turn_rad > 0 ? params_.turnCostMultiplier : 1.0));
       }
-      if (p.kind == PrimitiveKind::Turn) EXPECT_EQ(p.costMultiplier, params_.turnCostMultiplier);
-      if (p.kind == PrimitiveKind::Straight) EXPECT_EQ(p.costMultiplier, 1.0);
+      if (p.kind == PrimitiveKind::Turn) {
+        EXPECT_EQ(p.costMultiplier, params_.turnCostMultiplier);
+      }
+      if (p.kind == PrimitiveKind::Straight) {
+        EXPECT_EQ(p.costMultiplier, 1.0);
+      }
       EXPECT_NE(p.kind, PrimitiveKind::Sideways);
     }
     switch (params_.model) {
@@ -448,8 +454,12 @@ TEST(PrimitiveGeneratorTest, CostMultipliersAndPoseSpacingAreApplied) {
   auto set = generatePrimitives(params);
   ASSERT_TRUE(set) << set.error().message;
   for (const auto& p : set->all()) {
-    if (p.kind == PrimitiveKind::Turn) EXPECT_EQ(p.costMultiplier, 3);
-    if (p.kind == PrimitiveKind::Reverse) EXPECT_EQ(p.costMultiplier, p.turn_rad > 0 ? 15 : 5);
+    if (p.kind == PrimitiveKind::Turn) {
+      EXPECT_EQ(p.costMultiplier, 3);
+    }
+    if (p.kind == PrimitiveKind::Reverse) {
+      EXPECT_EQ(p.costMultiplier, p.turn_rad > 0 ? 15 : 5);
+    }
     for (std::size_t i = 1; i < p.poses.size(); ++i)
       EXPECT_LE(std::hypot(p.poses[i].x - p.poses[i - 1].x, p.poses[i].y - p.poses[i - 1].y), 0.01 + 1e-9);
   }
@@ -458,7 +468,9 @@ TEST(PrimitiveGeneratorTest, CostMultipliersAndPoseSpacingAreApplied) {
   auto diff = generatePrimitives(params);
   ASSERT_TRUE(diff) << diff.error().message;
   for (const auto& p : diff->all())
-    if (p.kind == PrimitiveKind::TurnInPlace) EXPECT_EQ(p.costMultiplier, 4);
+    if (p.kind == PrimitiveKind::TurnInPlace) {
+      EXPECT_EQ(p.costMultiplier, 4);
+    }
 }
 
 TEST(PrimitiveGeneratorTest, MaxLengthCapsEveryPrimitive) {

@@ -52,8 +52,9 @@ class AnytimeSearch {
  public:
   static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
+  //! `expanded`, when given, receives every expanded state in order (for pictures).
   SearchOutcome run(Space& space, std::uint32_t start, const SearchParams& params, core::StopCondition& stop,
-                    PlannerStats& stats);
+                    PlannerStats& stats, std::vector<std::uint32_t>* expanded = nullptr);
 
   //! States start..goal and the tags of the steps between them.
   void path(std::uint32_t goal, const Space& space, std::vector<std::uint32_t>& states,
@@ -113,7 +114,8 @@ class AnytimeSearch {
 
 template <class Space>
 SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const SearchParams& params,
-                                        core::StopCondition& stop, PlannerStats& stats) {
+                                        core::StopCondition& stop, PlannerStats& stats,
+                                        std::vector<std::uint32_t>* expanded) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
@@ -165,6 +167,7 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
       StateInfo& si = info_[s];
       si.closedIteration = iteration;
       ++stats.expansions;
+      if (expanded) expanded->push_back(s);
       if (space.isGoal(s)) continue;
       const double gs = si.g;
       // Two passes: collect the successors and prefetch their per-state data (random accesses

@@ -30,6 +30,7 @@ struct PlannerParams {
   double goalHeadingTolerance_rad = 0.0;  //!< 0: the goal heading bin exactly
   bool useDijkstraHeuristic = true;  //!< false: Euclidean only
   bool allowApproximate = false;     //!< no path: return the plan to the state closest to the goal
+  bool recordExpansions = false;     //!< fill PlanResult::expanded (for pictures; costs memory)
 };
 const char* toString(PlannerParams::Algorithm a);
 core::Expected<PlannerParams::Algorithm> parseAlgorithm(const std::string& name);  //!< "astar", "wastar", "arastar"

@@ -64,6 +64,7 @@ struct PlanResult {
   std::string message;
   Plan plan;
   PlannerStats stats;
+  std::vector<LatticeState> expanded;  //!< only with PlannerParams::recordExpansions
 };
 
 }  // namespace latnav::lattice

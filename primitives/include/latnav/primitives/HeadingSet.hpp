@@ -16,7 +16,8 @@ class HeadingSet {
   HeadingSet() = default;
   static HeadingSet uniform(int count);
   //! The angles of lattice directions; count must be a multiple of 8 (8: the compass
-  //! directions; 16: adds atan2(1,2) and its mirror images; 32: adds atan2(1,3)... (see docs).
+  //! directions; 16: adds atan2(1,2) and its mirror images; 32: atan2(1,4), atan2(1,2),
+  //! atan2(3,4) per octant: atan2(j, count/8), j = 0..count/8-1, mirrored).
   static core::Expected<HeadingSet> gridAligned(int count);
   static HeadingSet gridAligned16() { return gridAligned(16).value(); }
   //! Angles in [0, 2 pi), strictly increasing. Errors say which entry is out of order.

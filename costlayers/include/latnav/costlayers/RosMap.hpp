@@ -1,0 +1,47 @@
+#pragma once
+//! ROS map_server maps: YAML (image, resolution, origin, negate, occupied_thresh, free_thresh,
+//! mode) plus a PGM/PNG image whose first row is the top of the map. Loaded into latnav's
+//! row = y grids. An `image:` path that does not exist is looked up in the YAML's own folder
+//! (maps are often copied from another machine with an absolute path).
+//!
+//!   auto map = readRosMap("office.yaml").value();
+//!   CostGrid costs = map.toCostGrid({.unknownCost = 50.0f});
+#include <cstdint>
+#include <string>
+
+#include "latnav/core/Expected.hpp"
+#include "latnav/core/Grid.hpp"
+
+namespace latnav::costlayers {
+
+enum class RosMapMode { Trinary, Scale, Raw };
+
+struct RosMap {
+  //! Occupancy probability per cell in [0, 1] (map_server's p = (255 - v) / 255, or v / 255 with
+  //! negate), NaN for unknown cells in trinary and scale modes.
+  core::Grid<float> occupancy;
+  RosMapMode mode = RosMapMode::Trinary;
+  double occupiedThreshold = 0.65;
+  double freeThreshold = 0.196;
+  std::string imagePath;
+  std::string yamlPath;
+
+  struct CostParams {
+    float unknownCost = 50.0f;     //!< cost of unknown cells (finite: unknown is not lethal)
+    float scaleMaxCost = 100.0f;   //!< Scale mode: cost of p = occupied threshold
+  };
+  //! Trinary: occupied +inf, free 0, unknown `unknownCost`. Scale: p >= occupied +inf,
+  //! p <= free 0, linear in between up to scaleMaxCost; unknown `unknownCost`.
+  core::CostGrid toCostGrid(const CostParams& params) const;
+  //! Counts of occupied, free and unknown cells under the trinary thresholds.
+  void countTrinary(std::size_t& occupied, std::size_t& freeCells, std::size_t& unknown) const;
+};
+
+core::Expected<RosMap> readRosMap(const std::string& yamlPath);
+//! Writes YAML + PGM (trinary: 0 occupied, 254 free, 205 unknown), atomically.
+core::Status writeRosMap(const core::Grid<float>& occupancy, const std::string& yamlPath);
+
+//! Nearest-neighbour upsampling by an integer factor (a 0.1 m map to 0.025 m: factor 4).
+core::CostGrid upsample(const core::CostGrid& grid, int factor);
+
+}  // namespace latnav::costlayers
