@@ -1,1 +1,152 @@
-// placeholder
+// The latnav tool end to end: exit codes per status, JSON output, error messages.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "latnav/core/Version.hpp"
+#include "latnav/primitives/Nav2LatticeFormat.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int code;
+  std::string out;  // stdout + stderr
+};
+
+CliRun latnav(const std::string& args) {
+  const char* bin = std::getenv("LATNAV_BIN");
+  const std::string cmd = std::string(bin ? bin : "latnav") + " " + args + " 2>&1";
+  CliRun r{-1, {}};
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string data() {
+  const char* d = std::getenv("LATNAV_DATA");
+  return d ? d : "";
+}
+
+fs::path tmp(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / "latnav_cli_test";
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+TEST(Cli, VersionAndHelp) {
+  CliRun v = latnav("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_NE(v.out.find(std::string("latnav ") + latnav::kVersion), std::string::npos) << v.out;
+  for (const char* sub : {"plan", "primitives generate", "primitives check", "primitives convert", "feasibility", "bench",
+                          "demo"}) {
+    CliRun h = latnav(std::string(sub) + " --help");
+    EXPECT_EQ(h.code, 0) << sub;
+    EXPECT_NE(h.out.find("Usage"), std::string::npos) << sub << ": " << h.out;
+  }
+  CliRun bad = latnav("plan --no-such-option");
+  EXPECT_EQ(bad.code, 2);
+}
+
+TEST(Cli, PlanSbplProblemWithJsonAndExitCodes) {
+  if (data().empty()) GTEST_SKIP() << "LATNAV_DATA is unset";
+  const std::string env1 = data() + "/sbpl/nav3d/env1.cfg";
+  CliRun ok = latnav("--json plan --sbpl-env " + env1 + " --mprim " + data() + "/sbpl/mprim/pr2.mprim --out " +
+                  tmp("p.csv").string() + " --png " + tmp("p.png").string());
+  ASSERT_EQ(ok.code, 0) << ok.out;
+  auto j = nlohmann::json::parse(ok.out);
+  EXPECT_EQ(j["status"], "solved");
+  EXPECT_DOUBLE_EQ(j["cost"].get<double>(), 8348.0);
+  EXPECT_EQ(j["latnav_version"], latnav::kVersion);
+  EXPECT_TRUE(fs::exists(tmp("p.png")));
+  std::ifstream csv(tmp("p.csv"));
+  std::string first, header;
+  std::getline(csv, first);
+  std::getline(csv, header);
+  EXPECT_NE(first.find("format_version 1"), std::string::npos) << first;
+  EXPECT_EQ(header, "x,y,theta,primitive_id,cumulative_cost");
+
+  CliRun none = latnav("plan --sbpl-env " + env1 + " --mprim " + data() + "/sbpl/mprim/unicycle_noturninplace.mprim");
+  EXPECT_EQ(none.code, 6) << none.out;
+  EXPECT_NE(none.out.find("no_path"), std::string::npos);
+
+  CliRun off = latnav("plan --sbpl-env " + env1 + " --mprim " + data() + "/sbpl/mprim/pr2.mprim --goal 5,5,0");
+  EXPECT_EQ(off.code, 2) << off.out;
+  EXPECT_NE(off.out.find("off the map"), std::string::npos) << off.out;
+
+  CliRun budget = latnav("plan --sbpl-env " + env1 + " --mprim " + data() + "/sbpl/mprim/pr2.mprim --max-expansions 5");
+  EXPECT_EQ(budget.code, 3) << budget.out;
+
+  CliRun mismatch = latnav("plan --sbpl-env " + env1 + " --mprim " + data() + "/sbpl/mprim/pr2_10cm.mprim");
+  EXPECT_EQ(mismatch.code, 2);
+  EXPECT_NE(mismatch.out.find("differs from the primitive set's resolution"), std::string::npos) << mismatch.out;
+}
+
+TEST(Cli, BadFilesGiveTheirErrors) {
+  std::ofstream(tmp("bad.cfg")) << "discretization(cells): 2 2\ncellsize(meters): x\n";
+  std::ofstream(tmp("ok.mprim")) << "resolution_m: 0.1\n";
+  CliRun r = latnav("plan --sbpl-env " + tmp("bad.cfg").string() + " --mprim " + tmp("ok.mprim").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("bad.cfg:2: 'cellsize(meters):' value 1: expected a finite number, got 'x'"), std::string::npos)
+      << r.out;
+  CliRun missing = latnav("primitives check " + tmp("nope.json").string());
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.out.find("nope.json"), std::string::npos) << missing.out;
+}
+
+TEST(Cli, GenerateCheckConvertAndFeasibility) {
+  const std::string json = tmp("gen.json").string(), mprim = tmp("gen.mprim").string();
+  CliRun g = latnav("primitives generate --model car --resolution 0.1 --headings 16 --turning-radius 0.5 --out " + json);
+  ASSERT_EQ(g.code, 0) << g.out;
+  auto set = latnav::primitives::readPrimitiveFile(json);
+  ASSERT_TRUE(set) << set.error().message;
+  EXPECT_EQ((*set)->headingCount(), 16);
+  CliRun c = latnav("primitives convert " + json + " " + mprim);
+  ASSERT_EQ(c.code, 0) << c.out;
+  CliRun chk = latnav("--json primitives check " + mprim);
+  ASSERT_EQ(chk.code, 0) << chk.out;
+  EXPECT_EQ(nlohmann::json::parse(chk.out)["primitives"].get<std::size_t>(), (*set)->size());
+  // A car set is feasible at its own radius and not at twice it.
+  EXPECT_EQ(latnav("feasibility --primitives " + mprim + " --min-turning-radius 0.5 --no-turn-in-place").code, 0);
+  CliRun tight = latnav("--json feasibility --primitives " + mprim + " --min-turning-radius 1.0");
+  EXPECT_EQ(tight.code, 7) << tight.out;
+  auto v = nlohmann::json::parse(tight.out);
+  EXPECT_FALSE(v["feasible"].get<bool>());
+  EXPECT_EQ(v["violations"][0]["type"], "curvature");
+  // A path that reverses, for a vehicle that cannot.
+  std::ofstream(tmp("path.csv")) << "x,y,theta\n0,0,0\n0.1,0,0\n0.2,0,0\n0.1,0,0\n0,0,0\n";
+  CliRun rev = latnav("feasibility --path " + tmp("path.csv").string() + " --no-reverse");
+  EXPECT_EQ(rev.code, 7) << rev.out;
+  EXPECT_NE(rev.out.find("reverse"), std::string::npos) << rev.out;
+}
+
+TEST(Cli, BenchWritesJsonLines) {
+  CliRun b = latnav("bench --suite demo --filter astar --data ''");
+  ASSERT_EQ(b.code, 0) << b.out;
+  std::istringstream lines(b.out);
+  std::string line;
+  int runs = 0;
+  while (std::getline(lines, line)) {
+    auto j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["status"], "solved") << line;
+    EXPECT_GT(j["expansions"].get<double>(), 0);
+    EXPECT_GT(j["peak_rss_mb"].get<double>(), 0);
+    ++runs;
+  }
+  EXPECT_EQ(runs, 1);
+}
+
+}  // namespace
