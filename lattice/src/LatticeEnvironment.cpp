@@ -203,7 +203,37 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
     o.dy = key.second;
     o.lengthCost = off.lengthCost;
     o.cellBegin = static_cast<std::uint32_t>(env.offsetCells_.size());
-    for (const auto& [c, w] : off.cells) {
+    // At most kMaxBoundCells cells per offset keep the heuristic's Dijkstra cheap; any subset of
+    // the common cells still gives a lower bound. Keep the end cell, the source cell and the
+    // heaviest (Integral) or evenly spread (SBPL) others.
+    constexpr std::size_t kMaxBoundCells = 6;
+    std::vector<std::pair<std::pair<int, int>, double>> chosen(off.cells.begin(), off.cells.end());
+    if (chosen.size() > kMaxBoundCells) {
+      auto endsFirst = [&](const auto& a, const auto& b) {
+        auto rank = [&](const auto& c) {
+          if (c.first == key) return 0;
+          if (c.first == std::make_pair(0, 0)) return 1;
+          return 2;
+        };
+        if (rank(a) != rank(b)) return rank(a) < rank(b);
+        return a.second > b.second;
+      };
+      if (sbpl) {
+        std::vector<std::pair<std::pair<int, int>, double>> spread;
+        for (const auto& c : chosen)
+          if (c.first == key || c.first == std::make_pair(0, 0)) spread.push_back(c);
+        std::vector<std::pair<std::pair<int, int>, double>> rest;
+        for (const auto& c : chosen)
+          if (!(c.first == key || c.first == std::make_pair(0, 0))) rest.push_back(c);
+        const std::size_t want = kMaxBoundCells - spread.size();
+        for (std::size_t k = 0; k < want && !rest.empty(); ++k) spread.push_back(rest[(k * rest.size()) / want]);
+        chosen = std::move(spread);
+      } else {
+        std::sort(chosen.begin(), chosen.end(), endsFirst);
+        chosen.resize(kMaxBoundCells);
+      }
+    }
+    for (const auto& [c, w] : chosen) {
       float wf = static_cast<float>(w);
       if (static_cast<double>(wf) > w) wf = std::nextafter(wf, 0.0f);  // a bound must not round up
       env.offsetCells_.push_back({c.first, c.second, wf});

@@ -230,8 +230,15 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
   }
 
   // Euclidean part measured from the goal cell centre, in lattice coordinates (origin at 0).
+  bool useDijkstra = params.useDijkstraHeuristic;
+  if (useDijkstra && params.allowApproximate) {
+    // The relaxed-lattice Dijkstra prunes every state that cannot reach the goal; an approximate
+    // plan needs those explored, so when the start is cut off fall back to the Euclidean bound.
+    LatticeHeuristic probe(env_, goalCells, {(goal.x + 0.5) * res, (goal.y + 0.5) * res}, params.goalTolerance_m, true);
+    if (!std::isfinite(probe.value(start.x, start.y))) useDijkstra = false;
+  }
   LatticeHeuristic heuristic(env_, goalCells, {(goal.x + 0.5) * res, (goal.y + 0.5) * res}, params.goalTolerance_m,
-                             params.useDijkstraHeuristic);
+                             useDijkstra);
   LatticeSpace space(env_, heuristic, goal, radiusCells + 1e-9, std::move(goalHeadings));
   SearchParams sp;
   switch (params.algorithm) {

@@ -134,7 +134,7 @@ TEST(Cli, GenerateCheckConvertAndFeasibility) {
 }
 
 TEST(Cli, BenchWritesJsonLines) {
-  CliRun b = latnav("bench --suite demo --filter astar --data ''");
+  CliRun b = latnav("bench --suite demo --filter demo/astar --data ''");
   ASSERT_EQ(b.code, 0) << b.out;
   std::istringstream lines(b.out);
   std::string line;
