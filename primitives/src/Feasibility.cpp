@@ -134,10 +134,12 @@ void checkPoses(const std::vector<core::Pose2>& poses, bool hasTheta, const Vehi
   }
   // Pose heading: the mean of the headings of the segments ending and starting there.
   auto poseHeading = [&](std::size_t i) -> double {
-    const std::optional<double> before = i > 0 ? segmentHeading[i] : std::nullopt;
-    const std::optional<double> after = i + 1 < n ? segmentHeading[i + 1] : std::nullopt;
-    if (before && after) return midAngle(*before, *after);
-    return before ? *before : *after;
+    const bool hasBefore = i > 0 && segmentHeading[i].has_value();
+    const bool hasAfter = i + 1 < n && segmentHeading[i + 1].has_value();
+    if (hasBefore && hasAfter) return midAngle(segmentHeading[i].value(), segmentHeading[i + 1].value());
+    if (hasBefore) return segmentHeading[i].value();
+    if (hasAfter) return segmentHeading[i + 1].value();
+    return poses[i].theta;  // isolated pose: no travel direction to go by
   };
   for (std::size_t k = 1; k < n; ++k)
     if (segmentHeading[k]) checker.segment(poses, k, poseHeading(k - 1), poseHeading(k), false, segmentReversing[k]);

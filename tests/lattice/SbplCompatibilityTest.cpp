@@ -40,6 +40,13 @@ PlanResult solve(const Problem& pr, PlannerParams params, const core::Polygon& f
   return r;
 }
 
+std::string problemName(const ::testing::TestParamInfo<Problem>& p) {
+  std::string n = std::string(p.param.env).substr(0, 4) + "_" + p.param.mprim;
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+}
+
 class SbplProblems : public ::testing::TestWithParam<Problem> {
  protected:
   void SetUp() override {
@@ -70,12 +77,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Problem{"env2.cfg", "non_uniform_res01_rad3_err005.mprim", -1},
                       Problem{"cubicle-25mm-inflated-env.cfg", "pr2.mprim", 119407},
                       Problem{"cubicle-25mm-inflated-env.cfg", "unicycle_noturninplace.mprim", -1}),
-    [](const ::testing::TestParamInfo<Problem>& info) {
-      std::string n = std::string(info.param.env).substr(0, 4) + "_" + info.param.mprim;
-      for (char& c : n)
-        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-      return n;
-    });
+    problemName);
 
 TEST(SbplAnytime, AraStarReachesTheOptimumOnCubicle) {
   if (dataDir().empty()) GTEST_SKIP() << "LATNAV_DATA is unset";
