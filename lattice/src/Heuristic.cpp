@@ -7,7 +7,7 @@
 namespace latnav::lattice {
 
 LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vector<std::uint32_t>& goalCells,
-                                   core::Point2 goalCenter, double goalRadius_m, bool useDijkstra)
+                                   core::Point2 goalCenter, double goalRadius_m, bool useDijkstra, bool fromRoots)
     : env_(env),
       width_(env.width()),
       height_(env.height()),
@@ -16,10 +16,12 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
       goalY_(goalCenter.y),
       goalRadius_m_(goalRadius_m),
       rate_(env.minCostPerMeter()),
-      useDijkstra_(useDijkstra) {
+      useDijkstra_(useDijkstra),
+      fromRoots_(fromRoots) {
   if (!useDijkstra_) return;
   dist_.assign(env.geometry().cellCount(), std::numeric_limits<double>::infinity());
   settled_.assign(env.geometry().cellCount(), 0);
+  value_.assign(env.geometry().cellCount(), std::numeric_limits<float>::quiet_NaN());
   const auto& cells = env.offsetCells();
   for (const auto& o : env.offsets()) {
     Pred p{o.dx, o.dy, o.lengthCost, static_cast<std::uint32_t>(predCells_.size()), 0, 0, 0, 0, 0};
@@ -51,17 +53,28 @@ void LatticeHeuristic::growUntil(std::size_t target) {
     if (settled_[n.cell] || n.d > dist_[n.cell]) continue;
     settled_[n.cell] = 1;
     ++settledCount_;
-    const int ex = static_cast<int>(n.cell % static_cast<std::uint32_t>(width_));
-    const int ey = static_cast<int>(n.cell / static_cast<std::uint32_t>(width_));
-    const float ce = g[n.cell];
-    if (sbpl ? (ce >= obs || ce >= insc) : ce == kInfF) continue;  // nothing can end here
+    {
+      float v = static_cast<float>(n.d);
+      if (static_cast<double>(v) > n.d) v = std::nextafter(v, 0.0f);
+      value_[n.cell] = v;
+    }
+    const int nx = static_cast<int>(n.cell % static_cast<std::uint32_t>(width_));
+    const int ny = static_cast<int>(n.cell / static_cast<std::uint32_t>(width_));
+    const float cn = g[n.cell];
+    // Backwards from the goal the settled cell is a primitive's end, forwards from the start
+    // its source: nothing can end (resp. start) on an obstacle.
+    if (fromRoots_ ? (sbpl ? cn >= obs : cn == kInfF) : (sbpl ? (cn >= obs || cn >= insc) : cn == kInfF)) continue;
     for (const Pred& p : preds_) {
-      const int sx = ex - p.dx, sy = ey - p.dy;
-      if (sx < 0 || sy < 0 || sx >= width_ || sy >= height_) continue;
+      const int sx = fromRoots_ ? nx : nx - p.dx, sy = fromRoots_ ? ny : ny - p.dy;
+      const int ox = fromRoots_ ? nx + p.dx : sx, oy = fromRoots_ ? ny + p.dy : sy;  // the other cell
+      if (ox < 0 || oy < 0 || ox >= width_ || oy >= height_) continue;
+      const std::size_t oi = static_cast<std::size_t>(oy) * width_ + ox;
+      if (settled_[oi]) continue;
       const std::size_t si = static_cast<std::size_t>(sy) * width_ + sx;
-      if (settled_[si]) continue;
+      const std::size_t ei = fromRoots_ ? oi : n.cell;
       const float cs = g[si];
-      if (sbpl ? cs >= obs : cs == kInfF) continue;
+      const float ce = g[ei];
+      if (sbpl ? (cs >= obs || ce >= obs || ce >= insc) : (cs == kInfF || ce == kInfF)) continue;
       // Cells the primitive would cross must lie on the map.
       if (sx + p.minX < 0 || sy + p.minY < 0 || sx + p.maxX >= width_ || sy + p.maxY >= height_) continue;
       const float* base = g + si;
@@ -91,13 +104,16 @@ void LatticeHeuristic::growUntil(std::size_t target) {
       }
       if (blocked) continue;
       const double nd = n.d + edge;
-      if (nd < dist_[si]) {
-        dist_[si] = nd;
-        open_.push({nd, static_cast<std::uint32_t>(si)});
+      if (nd < dist_[oi]) {
+        dist_[oi] = nd;
+        open_.push({nd, static_cast<std::uint32_t>(oi)});
       }
     }
   }
-  if (!settled_[target]) settled_[target] = 1;  // unreachable: stays +inf
+  if (!settled_[target]) {  // unreachable
+    settled_[target] = 1;
+    value_[target] = std::numeric_limits<float>::infinity();
+  }
 }
 
 }  // namespace latnav::lattice

@@ -197,6 +197,15 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
     }
   }
   for (std::size_t h = 1; h < env.actionOffsets_.size(); ++h) env.actionOffsets_[h] += env.actionOffsets_[h - 1];
+  env.incomingOffsets_.assign(static_cast<std::size_t>(env.headingCount_) + 1, 0);
+  for (const Action& a : env.actions_) ++env.incomingOffsets_[static_cast<std::size_t>(a.endHeading) + 1];
+  for (std::size_t h = 1; h < env.incomingOffsets_.size(); ++h) env.incomingOffsets_[h] += env.incomingOffsets_[h - 1];
+  env.incoming_.assign(env.actions_.size(), 0);
+  {
+    std::vector<std::uint32_t> fill(env.incomingOffsets_.begin(), env.incomingOffsets_.end() - 1);
+    for (std::uint32_t i = 0; i < env.actions_.size(); ++i)
+      env.incoming_[fill[static_cast<std::size_t>(env.actions_[i].endHeading)]++] = i;
+  }
   for (const auto& [key, off] : offsetMap) {
     Offset o;
     o.dx = key.first;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <type_traits>
 #include <sstream>
 
 #include "latnav/lattice/AnytimeSearch-inl.hpp"
@@ -55,6 +56,9 @@ core::Expected<PlannerParams::Algorithm> parseAlgorithm(const std::string& name)
 namespace {
 
 // The x-y-heading lattice as a search space: state = (y * width + x) * headings + heading.
+// Backward: successors are the lattice's predecessors, the root is the goal and the "goal" the
+// start (passed as `goal` with a zero radius).
+template <bool Backward>
 class LatticeSpace {
  public:
   LatticeSpace(const LatticeEnvironment& env, LatticeHeuristic& h, LatticeState goal, double goalRadiusCells,
@@ -105,6 +109,20 @@ class LatticeSpace {
     const std::uint32_t cell = s / nh_;
     const int x = static_cast<int>(cell % w_), y = static_cast<int>(cell / w_);
     const int heading = static_cast<int>(s % nh_);
+    if constexpr (Backward) {
+      const int w = env_.width(), h = env_.height();
+      const std::uint32_t end = env_.incomingBegin(heading + 1);
+      for (std::uint32_t k = env_.incomingBegin(heading); k < end; ++k) {
+        const std::uint32_t a = env_.incomingAction(k);
+        const Action& act = env_.action(a);
+        const int sx = x - act.dx, sy = y - act.dy;
+        if (sx < 0 || sy < 0 || sx >= w || sy >= h) continue;
+        const double c = env_.actionCost(sx, sy, act);
+        if (c == std::numeric_limits<double>::infinity()) continue;
+        f(index(sx, sy, act.startHeading), c, static_cast<std::uint16_t>(a));
+      }
+      return;
+    }
     const std::uint32_t end = env_.actionBegin(heading + 1);
     for (std::uint32_t a = env_.actionBegin(heading); a < end; ++a) {
       const Action& act = env_.action(a);
@@ -116,6 +134,7 @@ class LatticeSpace {
   std::uint32_t predecessor(std::uint32_t s, std::uint16_t tag) const {
     const LatticeState st = decode(s);
     const Action& a = env_.action(tag);
+    if constexpr (Backward) return index(st.x + a.dx, st.y + a.dy, a.endHeading);
     return index(st.x - a.dx, st.y - a.dy, a.startHeading);
   }
 
@@ -196,6 +215,11 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
                      "time limit >= 0";
     return result;
   }
+  if (params.backward && (params.goalTolerance_m > 0 || params.goalHeadingTolerance_rad > 0 || params.allowApproximate)) {
+    result.status = PlannerStatus::InvalidInput;
+    result.message = "planner parameters: backward search needs an exact goal (goal tolerances 0) and no approximate plans";
+    return result;
+  }
   if (!env_.stateValid(start.x, start.y, start.heading)) {
     result.status = PlannerStatus::StartInCollision;
     result.message = "start " + stateText(start) + " is in collision";
@@ -237,9 +261,6 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
     LatticeHeuristic probe(env_, goalCells, {(goal.x + 0.5) * res, (goal.y + 0.5) * res}, params.goalTolerance_m, true);
     if (!std::isfinite(probe.value(start.x, start.y))) useDijkstra = false;
   }
-  LatticeHeuristic heuristic(env_, goalCells, {(goal.x + 0.5) * res, (goal.y + 0.5) * res}, params.goalTolerance_m,
-                             useDijkstra);
-  LatticeSpace space(env_, heuristic, goal, radiusCells + 1e-9, std::move(goalHeadings));
   SearchParams sp;
   switch (params.algorithm) {
     case PlannerParams::Algorithm::AStar: sp = {1.0, 1.0, params.epsilonStep, false}; break;
@@ -248,15 +269,48 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
       sp = {params.epsilon, params.finalEpsilon, params.epsilonStep, true};
       break;
   }
-  AnytimeSearch<LatticeSpace> search;
-  std::vector<std::uint32_t> expanded;
-  const SearchOutcome out = search.run(space, space.index(start.x, start.y, start.heading), sp, stop, result.stats,
+  // Runs the search in one direction; returns the outcome and fills `states` (start ... end).
+  std::vector<LatticeState> states;
+  std::vector<std::uint16_t> tags;
+  auto runSearch = [&](auto backwardTag) {
+    constexpr bool kBackward = decltype(backwardTag)::value;
+    const LatticeState root = kBackward ? goal : start;
+    const LatticeState target = kBackward ? start : goal;
+    std::vector<std::uint32_t> roots;
+    if (kBackward) roots.push_back(static_cast<std::uint32_t>(geo.index(start.x, start.y)));
+    LatticeHeuristic heuristic(env_, kBackward ? roots : goalCells,
+                               {(target.x + 0.5) * res, (target.y + 0.5) * res},
+                               kBackward ? 0.0 : params.goalTolerance_m, useDijkstra, kBackward);
+    std::vector<std::uint8_t> targetHeadings = goalHeadings;
+    if (kBackward) {
+      std::fill(targetHeadings.begin(), targetHeadings.end(), 0);
+      targetHeadings[static_cast<std::size_t>(start.heading)] = 1;
+    }
+    LatticeSpace<kBackward> space(env_, heuristic, target, kBackward ? 1e-9 : radiusCells + 1e-9,
+                                  std::move(targetHeadings));
+    AnytimeSearch<LatticeSpace<kBackward>> search;
+    std::vector<std::uint32_t> expanded;
+    const SearchOutcome o = search.run(space, space.index(root.x, root.y, root.heading), sp, stop, result.stats,
                                        params.recordExpansions ? &expanded : nullptr);
-  result.expanded.reserve(expanded.size());
-  for (std::uint32_t e : expanded) result.expanded.push_back(space.decode(e));
-  result.stats.heuristicCells = heuristic.settledCells();
+    result.expanded.reserve(expanded.size());
+    for (std::uint32_t e : expanded) result.expanded.push_back(space.decode(e));
+    result.stats.heuristicCells = heuristic.settledCells();
+    const bool approximate = !o.hasSolution && params.allowApproximate && !kBackward &&
+                             o.kind != SearchOutcome::Kind::Found;
+    if (o.hasSolution || approximate) {
+      std::vector<std::uint32_t> ids;
+      search.path(o.hasSolution ? o.goal : o.closest, space, ids, tags);
+      if (kBackward) {
+        // The search ran goal -> start; the plan runs start -> goal.
+        std::reverse(ids.begin(), ids.end());
+        std::reverse(tags.begin(), tags.end());
+      }
+      for (std::uint32_t id : ids) states.push_back(space.decode(id));
+    }
+    return o;
+  };
+  const SearchOutcome out = params.backward ? runSearch(std::true_type{}) : runSearch(std::false_type{});
 
-  std::uint32_t endState = out.goal;
   bool havePlan = out.hasSolution;
   if (out.kind == SearchOutcome::Kind::Found) {
     result.status = PlannerStatus::Solved;
@@ -274,22 +328,18 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
     result.status = PlannerStatus::NoPath;
     result.message = "no path: the goal " + stateText(goal) + " cannot be reached from the start " + stateText(start);
   }
-  if (!havePlan && params.allowApproximate && result.status != PlannerStatus::Solved) {
-    endState = out.closest;
+  if (!havePlan && !states.empty()) {
     havePlan = true;
     result.status = PlannerStatus::Approximate;
     result.message += "; approximate plan to the closest state reached";
   }
   if (!havePlan) return result;
 
-  std::vector<std::uint32_t> states;
-  std::vector<std::uint16_t> tags;
-  search.path(endState, space, states, tags);
   Plan& plan = result.plan;
   const auto& prims = env_.primitives().all();
   double cumulative = 0.0;
   for (std::size_t i = 0; i < states.size(); ++i) {
-    const LatticeState st = space.decode(states[i]);
+    const LatticeState st = states[i];
     plan.states.push_back(st);
     plan.poses.push_back(statePose(st));
     if (i > 0) {

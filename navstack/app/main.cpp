@@ -103,7 +103,7 @@ struct PlanOptions {
   double epsilon = 1.0, finalEpsilon = 1.0, epsilonStep = 0.2, timeLimit = 0.0, goalTolerance = 0.0,
          goalHeadingTolerance = 0.0, unknownCost = 50.0, baseCost = 1.0, turnCost = 1.0;
   std::uint64_t maxExpansions = 0;
-  bool unknownLethal = false, approximate = false;
+  bool unknownLethal = false, approximate = false, backward = false;
 };
 
 int runPlan(const PlanOptions& o, bool jsonOut) {
@@ -121,6 +121,7 @@ int runPlan(const PlanOptions& o, bool jsonOut) {
   params.goalTolerance_m = o.goalTolerance;
   params.goalHeadingTolerance_rad = o.goalHeadingTolerance;
   params.allowApproximate = o.approximate;
+  params.backward = o.backward;
   params.recordExpansions = !o.png.empty();
   if (params.algorithm == lattice::PlannerParams::Algorithm::ARAStar && o.epsilon == 1.0) params.epsilon = 3.0;
 
@@ -273,6 +274,7 @@ int main(int argc, char** argv) {
   plan->add_option("--base-cost", po.baseCost, "integral mode: cost per metre on free ground")->capture_default_str();
   plan->add_option("--turn-cost", po.turnCost, "integral mode: cost per radian turned in place")->capture_default_str();
   plan->add_flag("--approximate", po.approximate, "without a path, plan to the state closest to the goal");
+  plan->add_flag("--backward", po.backward, "search from the goal to the start (exact goal only)");
   plan->add_option("--out", po.out, "write the plan as CSV");
   plan->add_option("--png", po.png, "write a picture: costs, expanded states, plan, footprints");
 

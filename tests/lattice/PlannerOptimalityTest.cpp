@@ -102,6 +102,9 @@ TEST_P(PlannerOptimality, MatchesBruteForceOnRandomGrids) {
       PlanResult astar = planner.plan(s, g, p, core::StopCondition{});
       if (!std::isfinite(reference)) {
         EXPECT_EQ(astar.status, PlannerStatus::NoPath) << "seed " << seed;
+        PlannerParams back;
+        back.backward = true;
+        EXPECT_EQ(planner.plan(s, g, back, core::StopCondition{}).status, PlannerStatus::NoPath);
         continue;
       }
       ++solved;
@@ -109,6 +112,15 @@ TEST_P(PlannerOptimality, MatchesBruteForceOnRandomGrids) {
       EXPECT_NEAR(astar.plan.cost, reference, 1e-9 * reference) << "seed " << seed << " trial " << trial;
       EXPECT_LE(astar.stats.expansions, dijkstraExpansions);
       expectConsistentPlan(*env, planner, astar);
+
+      PlannerParams back;
+      back.backward = true;
+      PlanResult backward = planner.plan(s, g, back, core::StopCondition{});
+      ASSERT_EQ(backward.status, PlannerStatus::Solved) << backward.message;
+      EXPECT_NEAR(backward.plan.cost, reference, 1e-9 * reference) << "backward, seed " << seed;
+      EXPECT_EQ(backward.plan.states.front(), s);
+      EXPECT_EQ(backward.plan.states.back(), g);
+      expectConsistentPlan(*env, planner, backward);
 
       p.algorithm = PlannerParams::Algorithm::WeightedAStar;
       p.epsilon = 2.5;

@@ -94,6 +94,15 @@ TEST(SbplAnytime, AraStarReachesTheOptimumOnCubicle) {
   EXPECT_DOUBLE_EQ(r.stats.iterations.back().epsilon, 1.0);
 }
 
+TEST(SbplBackward, BackwardSearchFindsTheSameOptimum) {
+  if (dataDir().empty()) GTEST_SKIP() << "LATNAV_DATA is unset";
+  PlannerParams p;
+  p.backward = true;
+  EXPECT_DOUBLE_EQ(solve({"env1.cfg", "pr2.mprim", 8348}, p).plan.cost, 8348);
+  EXPECT_DOUBLE_EQ(solve({"cubicle-25mm-inflated-env.cfg", "pr2.mprim", 119407}, p).plan.cost, 119407);
+  EXPECT_EQ(solve({"env1.cfg", "unicycle_noturninplace.mprim", 0}, p).status, PlannerStatus::NoPath);
+}
+
 TEST(SbplAnytime, WeightedAStarStaysWithinItsBound) {
   if (dataDir().empty()) GTEST_SKIP() << "LATNAV_DATA is unset";
   PlannerParams p;

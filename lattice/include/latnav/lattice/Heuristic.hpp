@@ -24,16 +24,23 @@ class LatticeHeuristic {
  public:
   //! goalCells: flat cell indices (y * width + x) of the goal region; goalCenter and
   //! goalRadius_m give the Euclidean part.
+  //! `fromRoots`: false (forward search) grows the Dijkstra backwards from the goal cells, a
+  //! lower bound on the cost to reach them; true (backward search) grows it forwards from the
+  //! given cells (the start), a lower bound on the cost from them.
   LatticeHeuristic(const LatticeEnvironment& env, const std::vector<std::uint32_t>& goalCells, core::Point2 goalCenter,
-                   double goalRadius_m, bool useDijkstra);
+                   double goalRadius_m, bool useDijkstra, bool fromRoots = false);
 
   double value(int x, int y) {
     const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
     // The relaxed-lattice distance already dominates the Euclidean bound (every relaxed edge
     // costs at least the minimum cost per metre times its chord), so it is used alone.
     if (!useDijkstra_) return euclidean(x, y);
-    if (!settled_[i]) growUntil(i);
-    return dist_[i];
+    // One load on the hot path: the settled value, rounded down to float (so it stays a lower
+    // bound), NaN until settled.
+    const float v = value_[i];
+    if (v == v) return v;
+    growUntil(i);
+    return value_[i];
   }
   double euclidean(int x, int y) const {
     const double dx = (x + 0.5) * res_ - goalX_;
@@ -50,8 +57,10 @@ class LatticeHeuristic {
   int width_ = 0, height_ = 0;
   double res_ = 1.0, goalX_ = 0, goalY_ = 0, goalRadius_m_ = 0, rate_ = 0;
   bool useDijkstra_ = true;
+  bool fromRoots_ = false;
   std::vector<double> dist_;
   std::vector<std::uint8_t> settled_;
+  std::vector<float> value_;
   struct Node {
     double d;
     std::uint32_t cell;

@@ -81,6 +81,10 @@ class LatticeEnvironment {
   //! Actions from a heading: indices [actionBegin(h), actionBegin(h + 1)).
   std::uint32_t actionBegin(int heading) const { return actionOffsets_[static_cast<std::size_t>(heading)]; }
   const Action& action(std::uint32_t i) const { return actions_[i]; }
+  //! Actions ending in a heading (for backward search): incomingAction(k) for k in
+  //! [incomingBegin(h), incomingBegin(h + 1)).
+  std::uint32_t incomingBegin(int heading) const { return incomingOffsets_[static_cast<std::size_t>(heading)]; }
+  std::uint32_t incomingAction(std::uint32_t k) const { return incoming_[k]; }
   const std::vector<Action>& actions() const { return actions_; }
 
   //! Cost of taking action `a` from cell (x, y); +inf when it leaves the map or collides.
@@ -129,6 +133,7 @@ class LatticeEnvironment {
   int headingCount_ = 0, width_ = 0, height_ = 0;
   std::vector<Action> actions_;
   std::vector<std::uint32_t> actionOffsets_;
+  std::vector<std::uint32_t> incoming_, incomingOffsets_;
   std::vector<CellOffset> centerCells_;
   std::vector<float> centerLengths_;
   std::vector<CellOffset> footprintCellTable_;

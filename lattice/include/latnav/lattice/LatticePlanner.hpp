@@ -31,6 +31,9 @@ struct PlannerParams {
   bool useDijkstraHeuristic = true;  //!< false: Euclidean only
   bool allowApproximate = false;     //!< no path: return the plan to the state closest to the goal
   bool recordExpansions = false;     //!< fill PlanResult::expanded (for pictures; costs memory)
+  //! Backward searches from the goal to the start (as SBPL's planners can); it needs an exact
+  //! goal (no tolerances) and gives no approximate plans. The heuristic then grows from the start.
+  bool backward = false;
 };
 const char* toString(PlannerParams::Algorithm a);
 core::Expected<PlannerParams::Algorithm> parseAlgorithm(const std::string& name);  //!< "astar", "wastar", "arastar"
