@@ -34,6 +34,11 @@ struct Scenario {
 };
 
 lattice::PlannerParams astar() { return {}; }
+lattice::PlannerParams euclideanAstar() {
+  lattice::PlannerParams p;
+  p.useDijkstraHeuristic = false;  // the same-run reference: A* with the Euclidean bound only
+  return p;
+}
 lattice::PlannerParams backwardAstar() {
   lattice::PlannerParams p;
   p.backward = true;
@@ -125,10 +130,12 @@ std::vector<Scenario> scenarios() {
                  }});
   };
   sbpl("sbpl/env1+pr2/astar", "env1.cfg", "pr2.mprim", astar(), false);
+  sbpl("sbpl/cubicle+pr2/astar-euclidean", "cubicle-25mm-inflated-env.cfg", "pr2.mprim", euclideanAstar(), false);
   sbpl("sbpl/cubicle+pr2/astar", "cubicle-25mm-inflated-env.cfg", "pr2.mprim", astar(), false);
   sbpl("sbpl/cubicle+pr2/astar-backward", "cubicle-25mm-inflated-env.cfg", "pr2.mprim", backwardAstar(), false);
   sbpl("sbpl/cubicle+pr2/astar+footprint", "cubicle-25mm-inflated-env.cfg", "pr2.mprim", astar(), true);
   sbpl("sbpl/cubicle+pr2/arastar3", "cubicle-25mm-inflated-env.cfg", "pr2.mprim", arastar(3.0, 0.0), false);
+  sbpl("sbpl/env2+pr2_10cm/astar-euclidean", "env2.cfg", "pr2_10cm.mprim", euclideanAstar(), false);
   sbpl("sbpl/env2+pr2_10cm/astar", "env2.cfg", "pr2_10cm.mprim", astar(), false);
   sbpl("sbpl/env2+pr2_10cm/astar-backward", "env2.cfg", "pr2_10cm.mprim", backwardAstar(), false);
   sbpl("sbpl/env2+pr2_10cm/arastar3", "env2.cfg", "pr2_10cm.mprim", arastar(3.0, 0.0), false);

@@ -22,6 +22,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <new>
+
+#include <sys/mman.h>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -71,23 +74,70 @@ class AnytimeSearch {
     std::uint8_t closedIteration;
     std::uint8_t flags;
   };
+  // 16 bytes, so a node's four children share one cache line. g is kept as float only to
+  // detect stale entries (a state expanded twice is caught by closedIteration) and break ties.
   struct HeapNode {
     double key;
-    double g;
+    float g;
     std::uint32_t state;
   };
-  struct FreeDeleter {
-    void operator()(StateInfo* p) const { std::free(p); }
+  // Anonymous mmap: zero pages on first touch, so states the search never reaches cost no
+  // memory; transparent huge pages where the kernel offers them (fewer page faults and TLB
+  // misses on the random accesses of the search).
+  struct MappedDeleter {
+    std::size_t bytes = 0;
+    void operator()(StateInfo* p) const {
+      if (p) ::munmap(p, bytes);
+    }
   };
+  static std::unique_ptr<StateInfo[], MappedDeleter> allocateStates(std::size_t count) {
+    const std::size_t huge = std::size_t{2} << 20;
+    const std::size_t bytes = ((count * sizeof(StateInfo) + huge - 1) / huge) * huge;
+    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    ::madvise(p, bytes, MADV_HUGEPAGE);
+#endif
+    return std::unique_ptr<StateInfo[], MappedDeleter>(static_cast<StateInfo*>(p), MappedDeleter{bytes});
+  }
   static bool before(const HeapNode& a, const HeapNode& b) { return a.key < b.key || (a.key == b.key && a.g > b.g); }
-  // A function object (not a function pointer) so the heap's comparisons inline.
-  struct After {
-    bool operator()(const HeapNode& a, const HeapNode& b) const { return before(b, a); }
-  };
-  static constexpr After after{};
+  // OPEN: a 4-ary min-heap with lazy deletion (shallower than a binary heap, and the children
+  // of a node sit in one cache line).
   void push(std::uint32_t s, double key) {
-    heap_.push_back({key, info_[s].g, s});
-    std::push_heap(heap_.begin(), heap_.end(), after);
+    heap_.push_back({key, static_cast<float>(info_[s].g), s});
+    siftUp(heap_.size() - 1);
+  }
+  void siftUp(std::size_t i) {
+    const HeapNode n = heap_[i];
+    while (i > 0) {
+      const std::size_t parent = (i - 1) / 4;
+      if (!before(n, heap_[parent])) break;
+      heap_[i] = heap_[parent];
+      i = parent;
+    }
+    heap_[i] = n;
+  }
+  void popTop() {
+    const HeapNode last = heap_.back();
+    heap_.pop_back();
+    const std::size_t size = heap_.size();
+    if (size == 0) return;
+    std::size_t i = 0;
+    for (;;) {
+      const std::size_t first = 4 * i + 1;
+      if (first >= size) break;
+      std::size_t best = first;
+      const std::size_t end = first + 4 < size ? first + 4 : size;
+      for (std::size_t c = first + 1; c < end; ++c)
+        if (before(heap_[c], heap_[best])) best = c;
+      if (!before(heap_[best], last)) break;
+      heap_[i] = heap_[best];
+      i = best;
+    }
+    heap_[i] = last;
+  }
+  void makeHeap() {
+    for (std::size_t i = 1; i < heap_.size(); ++i) siftUp(i);
   }
   struct Successor {
     std::uint32_t state;
@@ -100,13 +150,12 @@ class AnytimeSearch {
     while (!heap_.empty()) {
       const HeapNode& top = heap_.front();
       const StateInfo& si = info_[top.state];
-      if (top.g == si.g && si.closedIteration != iteration) return;
-      std::pop_heap(heap_.begin(), heap_.end(), after);
-      heap_.pop_back();
+      if (top.g == static_cast<float>(si.g) && si.closedIteration != iteration) return;
+      popTop();
     }
   }
 
-  std::unique_ptr<StateInfo[], FreeDeleter> info_;
+  std::unique_ptr<StateInfo[], MappedDeleter> info_;
   std::uint32_t stateCount_ = 0;
   std::vector<HeapNode> heap_;
   std::vector<std::uint32_t> incons_;
@@ -122,12 +171,11 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
   constexpr double kInf = std::numeric_limits<double>::infinity();
 
   stateCount_ = space.stateCount();
-  // calloc: pages the search never touches cost no memory.
-  info_.reset(static_cast<StateInfo*>(std::calloc(stateCount_, sizeof(StateInfo))));
-  if (!info_) throw std::bad_alloc();
+  info_ = allocateStates(stateCount_);
   heap_.clear();
   incons_.clear();
   successors_.reserve(1024);
+  heap_.reserve(std::min<std::size_t>(stateCount_, std::size_t{1} << 20));
 
   SearchOutcome out;
   double bestGoalG = kInf;
@@ -162,8 +210,7 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
         break;
       }
       const std::uint32_t s = heap_.front().state;
-      std::pop_heap(heap_.begin(), heap_.end(), after);
-      heap_.pop_back();
+      popTop();
       StateInfo& si = info_[s];
       si.closedIteration = iteration;
       ++stats.expansions;
@@ -246,7 +293,7 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
     next.reserve(heap_.size() + incons_.size());
     for (const HeapNode& n : heap_) {
       StateInfo& si = info_[n.state];
-      if (n.g != si.g || si.closedIteration == iteration || (si.flags & kQueued)) continue;
+      if (n.g != static_cast<float>(si.g) || si.closedIteration == iteration || (si.flags & kQueued)) continue;
       si.flags |= kQueued;
       next.push_back(n);
     }
@@ -255,16 +302,16 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
       si.flags &= static_cast<std::uint8_t>(~kIncons);
       if (si.flags & kQueued) continue;
       si.flags |= kQueued;
-      next.push_back({0.0, si.g, t});
+      next.push_back({0.0, static_cast<float>(si.g), t});
     }
     incons_.clear();
     ++iteration;
     for (HeapNode& n : next) {
       info_[n.state].flags &= static_cast<std::uint8_t>(~kQueued);
-      n.key = n.g + eps * space.heuristic(n.state);
+      n.key = info_[n.state].g + eps * space.heuristic(n.state);
     }
     heap_ = std::move(next);
-    std::make_heap(heap_.begin(), heap_.end(), after);
+    makeHeap();
   }
   stats.seconds = elapsed();
   return out;

@@ -145,3 +145,5 @@ class LatticeEnvironment {
 };
 
 }  // namespace latnav::lattice
+
+#include "latnav/lattice/LatticeEnvironment-inl.hpp"  // IWYU pragma: export
