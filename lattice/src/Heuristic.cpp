@@ -20,11 +20,10 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
       fromRoots_(fromRoots) {
   if (!useDijkstra_) return;
   dist_.assign(env.geometry().cellCount(), std::numeric_limits<double>::infinity());
-  settled_.assign(env.geometry().cellCount(), 0);
   value_.assign(env.geometry().cellCount(), std::numeric_limits<float>::quiet_NaN());
   const auto& cells = env.offsetCells();
   for (const auto& o : env.offsets()) {
-    Pred p{o.dx, o.dy, o.lengthCost, static_cast<std::uint32_t>(predCells_.size()), 0, 0, 0, 0, 0};
+    Pred p{o.dx, o.dy, o.lengthCost, static_cast<std::uint32_t>(predCells_.size()), 0, 0, 0, 0, 0, 0, 0};
     for (std::uint32_t i = o.cellBegin; i < o.cellEnd; ++i) {
       p.minX = std::min(p.minX, cells[i].dx);
       p.maxX = std::max(p.maxX, cells[i].dx);
@@ -33,6 +32,14 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
       predCells_.push_back({static_cast<std::int64_t>(cells[i].dy) * width_ + cells[i].dx, cells[i].weight});
     }
     p.cellEnd = static_cast<std::uint32_t>(predCells_.size());
+    const std::int64_t flat = static_cast<std::int64_t>(o.dy) * width_ + o.dx;
+    p.sourceOffset = fromRoots_ ? 0 : -flat;
+    p.otherOffset = fromRoots_ ? flat : -flat;
+    // Every cell touched relative to the settled cell: the source box, shifted when the source
+    // is not the settled cell, and the other end.
+    const int sx = fromRoots_ ? 0 : -o.dx, sy = fromRoots_ ? 0 : -o.dy;
+    margin_ = std::max({margin_, std::abs(o.dx), std::abs(o.dy), std::abs(sx + p.minX), std::abs(sx + p.maxX),
+                        std::abs(sy + p.minY), std::abs(sy + p.maxY)});
     preds_.push_back(p);
   }
   for (std::uint32_t c : goalCells) {
@@ -41,79 +48,85 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
   }
 }
 
-void LatticeHeuristic::growUntil(std::size_t target) {
+template <bool Sbpl, bool FromRoots, bool Interior>
+void LatticeHeuristic::relax(std::uint32_t cell, double d) {
   const float* g = env_.grid().data();
-  const bool sbpl = env_.mode().kind == CostMode::Kind::SbplCompatible;
   const float obs = env_.mode().sbpl.obstacleThreshold;
   const float insc = env_.mode().sbpl.inscribedThreshold;
   constexpr float kInfF = std::numeric_limits<float>::infinity();
-  while (!open_.empty() && !settled_[target]) {
-    const Node n = open_.top();
-    open_.pop();
-    if (settled_[n.cell] || n.d > dist_[n.cell]) continue;
-    settled_[n.cell] = 1;
-    ++settledCount_;
-    {
-      float v = static_cast<float>(n.d);
-      if (static_cast<double>(v) > n.d) v = std::nextafter(v, 0.0f);
-      value_[n.cell] = v;
-    }
-    const int nx = static_cast<int>(n.cell % static_cast<std::uint32_t>(width_));
-    const int ny = static_cast<int>(n.cell / static_cast<std::uint32_t>(width_));
-    const float cn = g[n.cell];
-    // Backwards from the goal the settled cell is a primitive's end, forwards from the start
-    // its source: nothing can end (resp. start) on an obstacle.
-    if (fromRoots_ ? (sbpl ? cn >= obs : cn == kInfF) : (sbpl ? (cn >= obs || cn >= insc) : cn == kInfF)) continue;
-    for (const Pred& p : preds_) {
-      const int sx = fromRoots_ ? nx : nx - p.dx, sy = fromRoots_ ? ny : ny - p.dy;
-      const int ox = fromRoots_ ? nx + p.dx : sx, oy = fromRoots_ ? ny + p.dy : sy;  // the other cell
+  const int nx = static_cast<int>(cell % static_cast<std::uint32_t>(width_));
+  const int ny = static_cast<int>(cell / static_cast<std::uint32_t>(width_));
+  const float cn = g[cell];
+  // Backwards from the goal the settled cell is a primitive's end, forwards from the start its
+  // source: nothing can end (resp. start) on an obstacle.
+  if constexpr (Sbpl) {
+    if (cn >= obs || (!FromRoots && cn >= insc)) return;
+  } else {
+    if (cn == kInfF) return;
+  }
+  const std::int64_t c = static_cast<std::int64_t>(cell);
+  for (const Pred& p : preds_) {
+    if constexpr (!Interior) {
+      const int sx = FromRoots ? nx : nx - p.dx, sy = FromRoots ? ny : ny - p.dy;
+      const int ox = FromRoots ? nx + p.dx : sx, oy = FromRoots ? ny + p.dy : sy;
       if (ox < 0 || oy < 0 || ox >= width_ || oy >= height_) continue;
-      const std::size_t oi = static_cast<std::size_t>(oy) * width_ + ox;
-      if (settled_[oi]) continue;
-      const std::size_t si = static_cast<std::size_t>(sy) * width_ + sx;
-      const std::size_t ei = fromRoots_ ? oi : n.cell;
-      const float cs = g[si];
-      const float ce = g[ei];
-      if (sbpl ? (cs >= obs || ce >= obs || ce >= insc) : (cs == kInfF || ce == kInfF)) continue;
-      // Cells the primitive would cross must lie on the map.
       if (sx + p.minX < 0 || sy + p.minY < 0 || sx + p.maxX >= width_ || sy + p.maxY >= height_) continue;
-      const float* base = g + si;
-      double edge;
+    }
+    const std::size_t oi = static_cast<std::size_t>(c + p.otherOffset);
+    if (value_[oi] == value_[oi]) continue;  // settled
+    const std::size_t si = static_cast<std::size_t>(c + p.sourceOffset);
+    const float cs = g[si];
+    const float ce = FromRoots ? g[oi] : cn;
+    const float* base = g + si;
+    double edge;
+    if constexpr (Sbpl) {
+      if (cs >= obs || ce >= obs || ce >= insc) continue;
+      float m = cs > ce ? cs : ce;
       bool blocked = false;
-      if (sbpl) {
-        float m = cs > ce ? cs : ce;
-        for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k) {
-          const float c = base[predCells_[k].offset];
-          if (c >= insc) {
-            blocked = true;
-            break;
-          }
-          m = c > m ? c : m;
-        }
-        edge = p.lengthCost * (static_cast<double>(m) + 1.0);
-      } else {
-        edge = p.lengthCost;
-        for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k) {
-          const float c = base[predCells_[k].offset];
-          if (c == kInfF) {
-            blocked = true;
-            break;
-          }
-          edge += static_cast<double>(c) * static_cast<double>(predCells_[k].weight);
-        }
+      for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k) {
+        const float v = base[predCells_[k].offset];
+        blocked |= v >= insc;
+        m = v > m ? v : m;
       }
       if (blocked) continue;
-      const double nd = n.d + edge;
-      if (nd < dist_[oi]) {
-        dist_[oi] = nd;
-        open_.push({nd, static_cast<std::uint32_t>(oi)});
-      }
+      edge = p.lengthCost * (static_cast<double>(m) + 1.0);
+    } else {
+      if (cs == kInfF || ce == kInfF) continue;
+      edge = p.lengthCost;
+      for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k)
+        edge += static_cast<double>(base[predCells_[k].offset]) * static_cast<double>(predCells_[k].weight);
+      if (!(edge < std::numeric_limits<double>::infinity())) continue;  // a lethal cell on the way
+    }
+    const double nd = d + edge;
+    if (nd < dist_[oi]) {
+      dist_[oi] = nd;
+      open_.push({nd, static_cast<std::uint32_t>(oi)});
     }
   }
-  if (!settled_[target]) {  // unreachable
-    settled_[target] = 1;
-    value_[target] = std::numeric_limits<float>::infinity();
+}
+
+void LatticeHeuristic::growUntil(std::size_t target) {
+  const bool sbpl = env_.mode().kind == CostMode::Kind::SbplCompatible;
+  while (!open_.empty() && value_[target] != value_[target]) {
+    const Node n = open_.top();
+    open_.pop();
+    if (value_[n.cell] == value_[n.cell] || n.d > dist_[n.cell]) continue;
+    float v = static_cast<float>(n.d);
+    if (static_cast<double>(v) > n.d) v = std::nextafter(v, 0.0f);
+    value_[n.cell] = v;
+    ++settledCount_;
+    const int x = static_cast<int>(n.cell % static_cast<std::uint32_t>(width_));
+    const int y = static_cast<int>(n.cell / static_cast<std::uint32_t>(width_));
+    const bool interior = x >= margin_ && y >= margin_ && x < width_ - margin_ && y < height_ - margin_;
+    if (sbpl) {
+      if (fromRoots_) interior ? relax<true, true, true>(n.cell, n.d) : relax<true, true, false>(n.cell, n.d);
+      else interior ? relax<true, false, true>(n.cell, n.d) : relax<true, false, false>(n.cell, n.d);
+    } else {
+      if (fromRoots_) interior ? relax<false, true, true>(n.cell, n.d) : relax<false, true, false>(n.cell, n.d);
+      else interior ? relax<false, false, true>(n.cell, n.d) : relax<false, false, false>(n.cell, n.d);
+    }
   }
+  if (value_[target] != value_[target]) value_[target] = std::numeric_limits<float>::infinity();  // unreachable
 }
 
 }  // namespace latnav::lattice

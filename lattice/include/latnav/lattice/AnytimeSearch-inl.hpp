@@ -82,8 +82,8 @@ class AnytimeSearch {
     std::uint32_t state;
   };
   // Anonymous mmap: zero pages on first touch, so states the search never reaches cost no
-  // memory; transparent huge pages where the kernel offers them (fewer page faults and TLB
-  // misses on the random accesses of the search).
+  // memory. (Not huge pages: a sparse early search, e.g. ARA*'s first iteration across a large
+  // map, would make the kernel zero 2 MB for every state it touches.)
   struct MappedDeleter {
     std::size_t bytes = 0;
     void operator()(StateInfo* p) const {
@@ -91,13 +91,10 @@ class AnytimeSearch {
     }
   };
   static std::unique_ptr<StateInfo[], MappedDeleter> allocateStates(std::size_t count) {
-    const std::size_t huge = std::size_t{2} << 20;
-    const std::size_t bytes = ((count * sizeof(StateInfo) + huge - 1) / huge) * huge;
+    const std::size_t page = 4096;
+    const std::size_t bytes = ((count * sizeof(StateInfo) + page - 1) / page) * page;
     void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
     if (p == MAP_FAILED) throw std::bad_alloc();
-#ifdef MADV_HUGEPAGE
-    ::madvise(p, bytes, MADV_HUGEPAGE);
-#endif
     return std::unique_ptr<StateInfo[], MappedDeleter>(static_cast<StateInfo*>(p), MappedDeleter{bytes});
   }
   static bool before(const HeapNode& a, const HeapNode& b) { return a.key < b.key || (a.key == b.key && a.g > b.g); }

@@ -52,6 +52,8 @@ class LatticeHeuristic {
 
  private:
   void growUntil(std::size_t target);
+  template <bool Sbpl, bool FromRoots, bool Interior>
+  void relax(std::uint32_t cell, double d);
 
   const LatticeEnvironment& env_;
   int width_ = 0, height_ = 0;
@@ -59,8 +61,7 @@ class LatticeHeuristic {
   bool useDijkstra_ = true;
   bool fromRoots_ = false;
   std::vector<double> dist_;
-  std::vector<std::uint8_t> settled_;
-  std::vector<float> value_;
+  std::vector<float> value_;  // settled lower bound (rounded down), NaN until settled
   struct Node {
     double d;
     std::uint32_t cell;
@@ -72,7 +73,10 @@ class LatticeHeuristic {
     double lengthCost;
     std::uint32_t cellBegin, cellEnd;
     int minX, maxX, minY, maxY;  // bounding box of the cells, relative to the source
+    std::int64_t sourceOffset;   // flat offset of the primitive's source from the settled cell
+    std::int64_t otherOffset;    // flat offset of the cell being relaxed from the settled cell
   };
+  int margin_ = 0;  // settled cells at least this far from every border skip bounds checks
   struct PredCell {
     std::int64_t offset;  // flat index offset relative to the source cell
     float weight;

@@ -8,7 +8,7 @@
 
 namespace latnav::lattice {
 
-inline double LatticeEnvironment::integralCost(int x, int y, const Action& a) const {
+[[gnu::always_inline]] inline double LatticeEnvironment::integralCost(int x, int y, const Action& a) const {
   const float* g = grid_->data();
   const int w = width_;
   const bool in = inside(x, y, a);
@@ -29,7 +29,7 @@ inline double LatticeEnvironment::integralCost(int x, int y, const Action& a) co
   return a.multiplier * sum + a.baseCost;
 }
 
-inline double LatticeEnvironment::sbplCost(int x, int y, const Action& a) const {
+[[gnu::always_inline]] inline double LatticeEnvironment::sbplCost(int x, int y, const Action& a) const {
   const float* g = grid_->data();
   const int w = width_;
   const auto& m = mode_.sbpl;

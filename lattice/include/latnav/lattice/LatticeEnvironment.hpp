@@ -88,7 +88,7 @@ class LatticeEnvironment {
   const std::vector<Action>& actions() const { return actions_; }
 
   //! Cost of taking action `a` from cell (x, y); +inf when it leaves the map or collides.
-  double actionCost(int x, int y, const Action& a) const {
+  [[gnu::always_inline]] double actionCost(int x, int y, const Action& a) const {
     return mode_.kind == CostMode::Kind::Integral ? integralCost(x, y, a) : sbplCost(x, y, a);
   }
   //! Whether the footprint at (x, y, heading) is free (Integral: no lethal cell; SBPL: below
