@@ -42,9 +42,37 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
                         std::abs(sy + p.minY), std::abs(sy + p.maxY)});
     preds_.push_back(p);
   }
+  // Bucket width and ring size from the smallest and largest possible relaxed edge.
+  double minEdge = std::numeric_limits<double>::infinity(), maxEdge = 0.0;
+  float maxCost = 0.0f;
+  for (float c : env.grid().values())
+    if (std::isfinite(c)) maxCost = std::max(maxCost, c);
+  const bool sbpl = env.mode().kind == CostMode::Kind::SbplCompatible;
+  for (const Pred& p : preds_) {
+    minEdge = std::min(minEdge, p.lengthCost);
+    double hi = p.lengthCost;
+    if (sbpl) {
+      hi = p.lengthCost * (static_cast<double>(std::min(maxCost, 255.0f)) + 1.0);
+    } else {
+      for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k) hi += static_cast<double>(maxCost) * predCells_[k].weight;
+    }
+    maxEdge = std::max(maxEdge, hi);
+  }
+  if (!(minEdge > 0) || !std::isfinite(minEdge)) minEdge = 1.0;
+  bucketWidth_ = minEdge * (1.0 - 1e-9);
+  // Very high cell costs would need more than 2^22 buckets: widen them instead; the ring holds
+  // every live key as long as it spans more than the largest edge, and a widened bucket is
+  // emptied smallest key first.
+  double buckets = maxEdge / bucketWidth_ + 2.0;
+  if (buckets > 4194304.0) {
+    bucketWidth_ = maxEdge / 4194302.0;
+    buckets = 4194304.0;
+    exactBuckets_ = false;
+  }
+  ring_.resize(static_cast<std::size_t>(buckets));
   for (std::uint32_t c : goalCells) {
     dist_[c] = 0.0;
-    open_.push({0.0, c});
+    push(c, 0.0);
   }
 }
 
@@ -100,17 +128,33 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
     const double nd = d + edge;
     if (nd < dist_[oi]) {
       dist_[oi] = nd;
-      open_.push({nd, static_cast<std::uint32_t>(oi)});
+      push(static_cast<std::uint32_t>(oi), nd);
     }
   }
 }
 
 void LatticeHeuristic::growUntil(std::size_t target) {
   const bool sbpl = env_.mode().kind == CostMode::Kind::SbplCompatible;
-  while (!open_.empty() && value_[target] != value_[target]) {
-    const Node n = open_.top();
-    open_.pop();
-    if (value_[n.cell] == value_[n.cell] || n.d > dist_[n.cell]) continue;
+  while (queued_ > 0 && value_[target] != value_[target]) {
+    auto& bucket = ring_[currentBucket_ % ring_.size()];
+    if (bucket.empty()) {
+      ++currentBucket_;
+      continue;
+    }
+    if (!exactBuckets_) {
+      // Widened buckets are not final in any order: take the smallest key first.
+      std::size_t best = bucket.size() - 1;
+      for (std::size_t i = 0; i + 1 < bucket.size(); ++i)
+        if (dist_[bucket[i]] < dist_[bucket[best]]) best = i;
+      std::swap(bucket[best], bucket.back());
+    }
+    const std::uint32_t cell = bucket.back();
+    bucket.pop_back();
+    --queued_;
+    const double d = dist_[cell];
+    // Stale entries: already settled, or pushed into an earlier bucket than its final key.
+    if (value_[cell] == value_[cell] || static_cast<std::uint64_t>(d / bucketWidth_) != currentBucket_) continue;
+    const Node n{d, cell};
     float v = static_cast<float>(n.d);
     if (static_cast<double>(v) > n.d) v = std::nextafter(v, 0.0f);
     value_[n.cell] = v;

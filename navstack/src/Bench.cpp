@@ -147,6 +147,12 @@ std::vector<Scenario> scenarios() {
                }});
   s.push_back({"willow4x+pr2/arastar3", "willow", true,
                [](const BenchOptions& o, nlohmann::json& j) { runWillow(o, arastar(3.0, 20.0), j); }});
+  s.push_back({"willow4x+pr2/arastar3-euclidean", "willow", true,
+               [](const BenchOptions& o, nlohmann::json& j) {
+                 auto p = arastar(3.0, 20.0);
+                 p.useDijkstraHeuristic = false;
+                 runWillow(o, p, j);
+               }});
   s.push_back({"demo/astar", "demo", false, [](const BenchOptions&, nlohmann::json& j) { runDemoSite(astar(), j); }});
   s.push_back({"demo/arastar3", "demo", false,
                [](const BenchOptions&, nlohmann::json& j) { runDemoSite(arastar(3.0, 10.0), j); }});

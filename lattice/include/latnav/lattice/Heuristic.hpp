@@ -13,7 +13,6 @@
 //!   LatticeHeuristic h(env, goalCells, true);
 //!   double lb = h.value(x, y);   // +inf: the goal cannot be reached from (x, y)
 #include <cstdint>
-#include <queue>
 #include <vector>
 
 #include "latnav/lattice/LatticeEnvironment.hpp"
@@ -62,12 +61,23 @@ class LatticeHeuristic {
   bool fromRoots_ = false;
   std::vector<double> dist_;
   std::vector<float> value_;  // settled lower bound (rounded down), NaN until settled
+  // Dial's bucket queue: bucket width = the smallest relaxed edge, so every cell in the lowest
+  // non-empty bucket is final and the order inside a bucket does not matter. A ring of
+  // (largest edge / width + 2) buckets holds every live key.
+  void push(std::uint32_t cell, double d) {
+    const auto k = static_cast<std::uint64_t>(d / bucketWidth_);
+    ring_[k % ring_.size()].push_back(cell);
+    ++queued_;
+  }
+  double bucketWidth_ = 1.0;
+  std::vector<std::vector<std::uint32_t>> ring_;
+  std::uint64_t currentBucket_ = 0;
+  std::uint64_t queued_ = 0;
+  bool exactBuckets_ = true;
   struct Node {
     double d;
     std::uint32_t cell;
-    bool operator>(const Node& o) const { return d > o.d; }
   };
-  std::priority_queue<Node, std::vector<Node>, std::greater<Node>> open_;
   struct Pred {
     int dx, dy;
     double lengthCost;
