@@ -7,7 +7,7 @@ latnav_module(core
     core/src/Log.cpp
     core/src/Polygon.cpp
     core/src/Trajectory.cpp
-  PUBLIC_DEPS Eigen3::Eigen)
+  PUBLIC_DEPS Eigen3::Eigen yaml-cpp)
 
 latnav_module(primitives
   SOURCES
@@ -34,6 +34,12 @@ latnav_module(lattice
 latnav_module(costlayers
   SOURCES
     costlayers/src/RosMap.cpp
+    costlayers/src/CostLayer.cpp
+    costlayers/src/LayeredCostMap.cpp
+    costlayers/src/StaticLayer.cpp
+    costlayers/src/InflationLayer.cpp
+    costlayers/src/UnknownLayer.cpp
+    costlayers/src/LayerRegistry.cpp
   PUBLIC_DEPS latnav::core
   PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
 

@@ -39,5 +39,6 @@ latnav_test(navstack_tests
   SOURCES
     navstack/CliTest.cpp
     costlayers/RosMapTest.cpp
+    costlayers/LayerConformanceTest.cpp
   DEPS latnav::navstack)
 add_dependencies(navstack_tests latnav)
