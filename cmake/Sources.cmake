@@ -48,6 +48,7 @@ latnav_module(navstack
     navstack/src/PlanImage.cpp
     navstack/src/Bench.cpp
     navstack/src/Demo.cpp
+    navstack/src/Profile.cpp
   PUBLIC_DEPS latnav::lattice latnav::costlayers
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 

@@ -38,6 +38,7 @@ latnav_test(lattice_tests
 latnav_test(navstack_tests
   SOURCES
     navstack/CliTest.cpp
+    navstack/ProfileTest.cpp
     costlayers/RosMapTest.cpp
     costlayers/LayerConformanceTest.cpp
   DEPS latnav::navstack)

@@ -23,6 +23,7 @@
 #include "latnav/navstack/Bench.hpp"
 #include "latnav/navstack/Demo.hpp"
 #include "latnav/navstack/PlanImage.hpp"
+#include "latnav/navstack/Profile.hpp"
 #include "latnav/primitives/Feasibility.hpp"
 #include "latnav/primitives/Nav2LatticeFormat.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
@@ -99,12 +100,38 @@ json resultJson(const lattice::PlanResult& r) {
 }
 
 struct PlanOptions {
+  std::string profile;
   std::string sbplEnv, mprim, map, primitives, start, goal, footprint, footprintBox, algorithm = "astar", out, png;
   double epsilon = 1.0, finalEpsilon = 1.0, epsilonStep = 0.2, timeLimit = 0.0, goalTolerance = 0.0,
          goalHeadingTolerance = 0.0, unknownCost = 50.0, baseCost = 1.0, turnCost = 1.0;
   std::uint64_t maxExpansions = 0;
   bool unknownLethal = false, approximate = false, backward = false;
 };
+
+int reportPlan(const lattice::PlanResult& r, const PlanOptions& o, bool jsonOut, const core::CostGrid& grid,
+               const core::Polygon& footprint) {
+  if (jsonOut) {
+    std::cout << resultJson(r).dump(2) << "\n";
+  } else {
+    std::cout << "status: " << lattice::toString(r.status) << " (" << r.message << ")\n";
+    if (!r.plan.empty()) std::cout << "cost: " << r.plan.cost << "\nstates: " << r.plan.states.size() << "\n";
+    std::cout << "expansions: " << r.stats.expansions << "\ntime: " << r.stats.seconds << " s\n";
+    if (r.stats.epsilonReached > 0) std::cout << "epsilon: " << r.stats.epsilonReached << "\n";
+    for (const auto& it : r.stats.iterations)
+      std::cout << "  iteration eps " << it.epsilon << ": cost " << it.cost << " after " << it.expansions
+                << " expansions, " << it.seconds << " s\n";
+  }
+  if (!o.out.empty() && !r.plan.empty())
+    if (auto s = lattice::writePlanCsv(r.plan, o.out); !s) return fail(s.error().message);
+  if (!o.png.empty()) {
+    navstack::PlanImageOptions img;
+    img.footprint = footprint;
+    for (const auto& e : r.expanded) img.expanded.push_back(grid.geometry().cellCenter(e.x, e.y));
+    img.title = std::string("latnav plan: ") + lattice::toString(r.status);
+    if (auto s = navstack::writePlanImage(o.png, grid, {&r.plan}, img); !s) return fail(s.error().message);
+  }
+  return lattice::exitCode(r.status);
+}
 
 int runPlan(const PlanOptions& o, bool jsonOut) {
   auto footprint = parseFootprint(o.footprint, o.footprintBox);
@@ -125,6 +152,24 @@ int runPlan(const PlanOptions& o, bool jsonOut) {
   params.recordExpansions = !o.png.empty();
   if (params.algorithm == lattice::PlannerParams::Algorithm::ARAStar && o.epsilon == 1.0) params.epsilon = 3.0;
 
+  if (!o.profile.empty()) {
+    if (!o.sbplEnv.empty()) return fail("--profile plans on maps: --sbpl-env is for SBPL's own problems");
+    if (o.start.empty() || o.goal.empty()) return fail("--profile needs --start x,y,theta and --goal x,y,theta");
+    auto profile = navstack::loadProfile(o.profile);
+    if (!profile) return fail(profile.error().message);
+    auto s = parsePose("--start", o.start);
+    if (!s) return fail(s.error().message);
+    auto g = parsePose("--goal", o.goal);
+    if (!g) return fail(g.error().message);
+    auto stack = navstack::buildStack(*profile, {o.map});
+    if (!stack) return fail(stack.error().message);
+    lattice::PlannerParams pp = profile->planner;
+    pp.recordExpansions = !o.png.empty();
+    if (o.timeLimit > 0) pp.timeLimit_s = o.timeLimit;
+    lattice::LatticePlanner planner(stack->environment());
+    const lattice::PlanResult r = planner.plan(*s, *g, pp);
+    return reportPlan(r, o, jsonOut, stack->environment().grid(), profile->footprint);
+  }
   std::shared_ptr<core::CostGrid> grid;
   primitives::MotionPrimitiveSetPtr prims;
   lattice::CostMode mode;
@@ -176,28 +221,9 @@ int runPlan(const PlanOptions& o, bool jsonOut) {
   if (!env) return fail(env.error().message);
   lattice::LatticePlanner planner(*env);
   const lattice::PlanResult r = planner.plan(start, goal, params);
-  if (jsonOut) {
-    std::cout << resultJson(r).dump(2) << "\n";
-  } else {
-    std::cout << "status: " << lattice::toString(r.status) << " (" << r.message << ")\n";
-    if (!r.plan.empty()) std::cout << "cost: " << r.plan.cost << "\nstates: " << r.plan.states.size() << "\n";
-    std::cout << "expansions: " << r.stats.expansions << "\ntime: " << r.stats.seconds << " s\n";
-    if (r.stats.epsilonReached > 0) std::cout << "epsilon: " << r.stats.epsilonReached << "\n";
-    for (const auto& it : r.stats.iterations)
-      std::cout << "  iteration eps " << it.epsilon << ": cost " << it.cost << " after " << it.expansions
-                << " expansions, " << it.seconds << " s\n";
-  }
-  if (!o.out.empty() && !r.plan.empty())
-    if (auto s = lattice::writePlanCsv(r.plan, o.out); !s) return fail(s.error().message);
-  if (!o.png.empty()) {
-    navstack::PlanImageOptions img;
-    img.footprint = *footprint;
-    for (const auto& e : r.expanded) img.expanded.push_back(grid->geometry().cellCenter(e.x, e.y));
-    img.title = std::string("latnav plan: ") + lattice::toString(r.status);
-    if (auto s = navstack::writePlanImage(o.png, *grid, {&r.plan}, img); !s) return fail(s.error().message);
-  }
-  return lattice::exitCode(r.status);
+  return reportPlan(r, o, jsonOut, *grid, *footprint);
 }
+
 
 struct GenerateOptions {
   std::string model = "diff", out;
@@ -253,6 +279,7 @@ int main(int argc, char** argv) {
   // plan
   PlanOptions po;
   auto* plan = app.add_subcommand("plan", "plan with the x-y-theta lattice planner");
+  plan->add_option("--profile", po.profile, "navigation profile YAML (layers, primitives, planner); with --map");
   plan->add_option("--sbpl-env", po.sbplEnv, "SBPL x-y-theta environment .cfg (SBPL-compatible cost mode)");
   plan->add_option("--mprim", po.mprim, "SBPL .mprim primitives (with --sbpl-env)");
   plan->add_option("--map", po.map, "ROS map_server YAML (integral cost mode)");
@@ -311,6 +338,13 @@ int main(int argc, char** argv) {
   feas->add_flag("--no-reverse", noReverse, "the vehicle cannot reverse");
   feas->add_flag("--no-turn-in-place", noTurnInPlace, "the vehicle cannot turn in place");
   feas->add_option("--heading-tolerance", limits.headingTolerance_rad, "[rad]")->capture_default_str();
+
+  // profile
+  std::string profileFile;
+  auto* prof = app.add_subcommand("profile", "navigation profiles");
+  prof->require_subcommand(1);
+  auto* profCheck = prof->add_subcommand("check", "validate a profile; names every problem by file, line and key");
+  profCheck->add_option("file", profileFile, "profile YAML")->required();
 
   // bench
   navstack::BenchOptions bo;
@@ -403,6 +437,21 @@ int main(int argc, char** argv) {
         std::cout << report.summary() << "\n";
       }
       return report.feasible() ? kExitOk : kExitInfeasible;
+    }
+    if (*profCheck) {
+      auto p = navstack::loadProfile(profileFile);
+      if (!p) return fail(p.error().message);
+      if (jsonOut) {
+        json layers = json::array();
+        for (const auto& l : p->layers) layers.push_back({{"name", l.name}, {"type", l.type}});
+        std::cout << json{{"latnav_version", kVersion}, {"profile", p->name}, {"valid", true}, {"layers", layers}}.dump(2)
+                  << "\n";
+      } else {
+        std::cout << profileFile << ": profile '" << p->name << "' is valid: " << p->layers.size() << " layers (";
+        for (std::size_t i = 0; i < p->layers.size(); ++i) std::cout << (i ? ", " : "") << p->layers[i].name;
+        std::cout << "), planner " << lattice::toString(p->planner.algorithm) << "\n";
+      }
+      return kExitOk;
     }
     if (*bench) {
       if (bo.dataDir.empty())

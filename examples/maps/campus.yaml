@@ -1,0 +1,8 @@
+# written by latnav 0.1.0 (format_version 1)
+image: campus.pgm
+mode: trinary
+resolution: 0.1
+origin: [0, 0, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196

@@ -1,0 +1,70 @@
+#pragma once
+//! Profile: one YAML file that composes a navigation stack: the vehicle (footprint), the
+//! primitive set (a file, or generated for the vehicle), the cost layers with their parameters,
+//! the cost mode and the planner with its settings. The paper's baseline and IOC planners are two
+//! profiles of the same stack (profiles/baseline.yaml, later profiles/ioc.yaml). Loading checks
+//! everything and names every problem by file, line and key.
+//!
+//!   auto profile = loadProfile("profiles/baseline.yaml").value();
+//!   auto stack = buildStack(profile, {.mapFile = "depot.yaml"}).value();
+//!   auto result = stack.plan(start, goal);
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "latnav/core/Expected.hpp"
+#include "latnav/core/Polygon.hpp"
+#include "latnav/costlayers/LayeredCostMap.hpp"
+#include "latnav/lattice/LatticePlanner.hpp"
+#include "latnav/primitives/PrimitiveGenerator.hpp"
+
+namespace latnav::navstack {
+
+struct Profile {
+  std::string file;
+  std::string name;
+  std::string description;
+  core::Polygon footprint;
+  std::string primitivesFile;                          //!< either a file ...
+  std::optional<primitives::GeneratorParams> generate;  //!< ... or generated (resolution 0: the map's)
+  struct LayerSpec {
+    std::string name, type;
+    std::string yaml;  //!< the layer's YAML, validated when the profile was loaded
+  };
+  std::vector<LayerSpec> layers;
+  float unknownCost = 50.0f;
+  lattice::CostMode costMode = lattice::CostMode::integralMode();
+  lattice::PlannerParams planner;
+};
+
+core::Expected<Profile> loadProfile(const std::string& path);
+
+struct StackOptions {
+  std::string mapFile;  //!< fills the static layer (replacing its file, or adding one first)
+};
+
+//! A built stack: the layered cost map, the primitives and the lattice environment over the
+//! current master grid.
+class Stack {
+ public:
+  lattice::PlanResult plan(const core::Pose2& start, const core::Pose2& goal,
+                           const std::atomic<bool>* cancel = nullptr) const;
+  //! Recombines the layers and rebuilds the lattice environment on the new master grid.
+  core::Status refresh();
+  const Profile& profile() const { return profile_; }
+  costlayers::LayeredCostMap& costMap() { return *map_; }
+  const lattice::LatticeEnvironment& environment() const { return *env_; }
+  primitives::MotionPrimitiveSetPtr primitives() const { return primitives_; }
+
+ private:
+  friend core::Expected<Stack> buildStack(const Profile&, const StackOptions&);
+  Profile profile_;
+  std::unique_ptr<costlayers::LayeredCostMap> map_;
+  primitives::MotionPrimitiveSetPtr primitives_;
+  std::unique_ptr<lattice::LatticeEnvironment> env_;
+};
+
+core::Expected<Stack> buildStack(const Profile& profile, const StackOptions& options);
+
+}  // namespace latnav::navstack

@@ -1,0 +1,97 @@
+#include "latnav/navstack/Profile.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+namespace latnav::navstack {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kProfiles = std::string(LATNAV_SOURCE_DIR) + "/profiles/";
+
+std::string writeProfile(const std::string& name, const std::string& text) {
+  const fs::path dir = fs::temp_directory_path() / "latnav_profile_test";
+  fs::create_directories(dir);
+  // The example map, so that static layers resolve.
+  fs::copy_file(std::string(LATNAV_SOURCE_DIR) + "/examples/maps/campus.yaml", dir / "campus.yaml",
+                fs::copy_options::overwrite_existing);
+  fs::copy_file(std::string(LATNAV_SOURCE_DIR) + "/examples/maps/campus.pgm", dir / "campus.pgm",
+                fs::copy_options::overwrite_existing);
+  std::ofstream(dir / name) << text;
+  return (dir / name).string();
+}
+
+const char* kGood = R"(format_version: 1
+name: t
+vehicle: {footprint_box: [0.6, 0.4]}
+primitives: {generate: {model: car, turning_radius: 0.5}}
+layers:
+  - {name: static, type: static, file: campus.yaml}
+  - {name: inflation, type: inflation, inflation_radius_m: 0.5}
+cost: {unknown_cost: 30}
+planner: {algorithm: astar, time_limit_s: 10}
+)";
+
+TEST(Profile, BaselineLoadsAndPlansOnItsMap) {
+  auto p = loadProfile(kProfiles + "baseline.yaml");
+  ASSERT_TRUE(p) << p.error().message;
+  EXPECT_EQ(p->name, "baseline");
+  ASSERT_EQ(p->layers.size(), 3u);
+  EXPECT_EQ(p->layers[1].type, "inflation");
+  EXPECT_EQ(p->planner.algorithm, lattice::PlannerParams::Algorithm::ARAStar);
+  auto stack = buildStack(*p, {});
+  ASSERT_TRUE(stack) << stack.error().message;
+  auto r = stack->plan({3.0, 3.0, 0.0}, {57.0, 37.0, 1.5708});
+  ASSERT_EQ(r.status, lattice::PlannerStatus::Solved) << r.message;
+  // Inflation keeps the plan off the lethal cells and their inscribed band.
+  const auto& grid = stack->environment().grid();
+  for (const auto& s : r.plan.states) EXPECT_TRUE(std::isfinite(grid(s.x, s.y)));
+  EXPECT_GT(r.plan.cost, std::hypot(54.0, 34.0));  // at least the straight-line base cost
+}
+
+TEST(Profile, MapFillsTheStaticLayer) {
+  const char* d = std::getenv("LATNAV_DATA");
+  if (!d) GTEST_SKIP() << "LATNAV_DATA is unset";
+  auto p = loadProfile(kProfiles + "baseline.yaml");
+  ASSERT_TRUE(p);
+  auto stack = buildStack(*p, {std::string(d) + "/maps/depot.yaml"});
+  ASSERT_TRUE(stack) << stack.error().message;
+  EXPECT_EQ(stack->environment().geometry().width, 604);
+  EXPECT_DOUBLE_EQ(stack->environment().geometry().resolution_m, 0.05);
+  auto r = stack->plan({2.0, 2.0, 0.0}, {25.0, 12.0, 1.5708});
+  EXPECT_TRUE(r.status == lattice::PlannerStatus::Solved || r.status == lattice::PlannerStatus::NoPath) << r.message;
+}
+
+TEST(Profile, ErrorsNameFileLineAndKey) {
+  auto good = loadProfile(writeProfile("good.yaml", kGood));
+  ASSERT_TRUE(good) << good.error().message;
+  struct Case {
+    std::string from, to, expected;
+  };
+  const std::vector<Case> cases = {
+      {"name: t\n", "name: t\ncolour: blue\n", "bad.yaml:3: colour: unknown key 'colour'"},
+      {"footprint_box: [0.6, 0.4]", "footprint_box: [0.6]", "vehicle.footprint_box: expected [length, width]"},
+      {"type: inflation,", "type: inflate,", "unknown layer type 'inflate'"},
+      {"inflation_radius_m: 0.5", "inflation_radius_m: -1", "layers[1] (inflation).inflation_radius_m: expected"},
+      {"file: campus.yaml", "file: nowhere.yaml", "nowhere.yaml: cannot open map YAML"},
+      {"model: car", "model: tank", "bad.yaml:4: primitives.generate.model: unknown drive model 'tank'"},
+      {"algorithm: astar", "algorithm: dstar", "planner.algorithm: planner algorithm: expected one of astar"},
+      {"format_version: 1", "format_version: 9", "format_version: expected a profile format version (1), got '9'"},
+      {"unknown_cost: 30", "unknown_cost: lots", "cost.unknown_cost: expected a cost >= 0"},
+  };
+  for (const auto& c : cases) {
+    std::string text = kGood;
+    const auto at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    text.replace(at, c.from.size(), c.to);
+    auto p = loadProfile(writeProfile("bad.yaml", text));
+    ASSERT_FALSE(p) << "accepted: " << c.to;
+    EXPECT_NE(p.error().message.find(c.expected), std::string::npos) << p.error().message;
+  }
+}
+
+}  // namespace
+}  // namespace latnav::navstack
