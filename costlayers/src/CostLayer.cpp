@@ -21,30 +21,38 @@ core::Expected<CombineRule> parseCombineRule(const std::string& text) {
   return core::makeError("combine: expected one of max, sum, overwrite, got '" + text + "'");
 }
 
-void combineInto(core::CostGrid& master, const core::CostGrid& layer, CombineRule rule, const CellWindow& window) {
-  const CellWindow w = window.clipped(master.geometry());
-  const int width = master.width();
+namespace {
+template <CombineRule Rule>
+void combineRows(core::CostGrid& master, const core::CostGrid& layer, const CellWindow& w) {
   constexpr float kInf = std::numeric_limits<float>::infinity();
-  float* m = master.data();
-  const float* l = layer.data();
+  const std::size_t width = static_cast<std::size_t>(master.width());
   for (int y = w.y0; y < w.y1; ++y) {
-    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(width);
+    float* m = master.data() + static_cast<std::size_t>(y) * width;
+    const float* l = layer.data() + static_cast<std::size_t>(y) * width;
     for (int x = w.x0; x < w.x1; ++x) {
-      const std::size_t i = row + static_cast<std::size_t>(x);
-      const float v = l[i];
-      if (v != v) continue;  // unknown in the layer: no information
-      float& out = m[i];
-      if (out != out) {      // unknown so far: take the layer's value
+      const float v = l[x];
+      float& out = m[x];
+      if (v != v || out == kInf) continue;  // no information in the layer / lethal wins
+      if (out != out) {                     // unknown so far: take the layer's value
         out = v;
-        continue;
-      }
-      if (out == kInf) continue;  // lethal wins
-      switch (rule) {
-        case CombineRule::Max: out = v > out ? v : out; break;
-        case CombineRule::Sum: out = out + v; break;
-        case CombineRule::Overwrite: out = v; break;
+      } else if constexpr (Rule == CombineRule::Max) {
+        out = v > out ? v : out;
+      } else if constexpr (Rule == CombineRule::Sum) {
+        out = out + v;
+      } else {
+        out = v;
       }
     }
+  }
+}
+}  // namespace
+
+void combineInto(core::CostGrid& master, const core::CostGrid& layer, CombineRule rule, const CellWindow& window) {
+  const CellWindow w = window.clipped(master.geometry());
+  switch (rule) {
+    case CombineRule::Max: combineRows<CombineRule::Max>(master, layer, w); break;
+    case CombineRule::Sum: combineRows<CombineRule::Sum>(master, layer, w); break;
+    case CombineRule::Overwrite: combineRows<CombineRule::Overwrite>(master, layer, w); break;
   }
 }
 

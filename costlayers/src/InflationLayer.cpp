@@ -6,6 +6,10 @@
 
 namespace latnav::costlayers {
 
+struct InflationLayer::Work {
+  cv::Mat freeMask, dist;
+};
+
 InflationLayer::Params InflationLayer::withFootprint(Params p, const core::Polygon& footprint) {
   if (p.inscribedRadius_m < 0) p.inscribedRadius_m = footprint.size() >= 3 ? footprint.inscribedRadius() : 0.0;
   if (p.inflationRadius_m < 0) p.inflationRadius_m = footprint.size() >= 3 ? footprint.circumscribedRadius() : 0.0;
@@ -44,7 +48,10 @@ void InflationLayer::update(const core::CostGrid& master, const CellWindow& wind
   const CellWindow big = w.grown(margin).clipped(g);
   const int bw = big.x1 - big.x0, bh = big.y1 - big.y0;
   // Distance to the nearest lethal cell of the master (the layers below), in cells.
-  cv::Mat freeMask(bh, bw, CV_8UC1);
+  // Work buffers are members: reallocating 5 MB per update costs page faults.
+  if (!work_) work_ = std::make_shared<Work>();
+  cv::Mat& freeMask = work_->freeMask;
+  freeMask.create(bh, bw, CV_8UC1);
   bool anyLethal = false;
   for (int y = 0; y < bh; ++y) {
     unsigned char* row = freeMask.ptr<unsigned char>(y);
@@ -60,11 +67,23 @@ void InflationLayer::update(const core::CostGrid& master, const CellWindow& wind
       for (int x = w.x0; x < w.x1; ++x) costs_(x, y) = nan;
     return;
   }
-  cv::Mat dist;
+  cv::Mat& dist = work_->dist;
   cv::distanceTransform(freeMask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  // The exact transform gives sqrt(k) for integer k = dx^2 + dy^2: tabulate the cost by k.
+  const int maxK = (margin + 1) * (margin + 1) * 2;
+  if (static_cast<int>(table_.size()) != maxK + 1 || tableResolution_ != res) {
+    table_.resize(static_cast<std::size_t>(maxK) + 1);
+    for (int k = 0; k <= maxK; ++k) table_[static_cast<std::size_t>(k)] = costAt(std::sqrt(static_cast<double>(k)) * res);
+    tableResolution_ = res;
+  }
   for (int y = w.y0; y < w.y1; ++y) {
     const float* drow = dist.ptr<float>(y - big.y0);
-    for (int x = w.x0; x < w.x1; ++x) costs_(x, y) = costAt(static_cast<double>(drow[x - big.x0]) * res);
+    float* out = &costs_(w.x0, y);
+    for (int x = w.x0; x < w.x1; ++x) {
+      const float d = drow[x - big.x0];
+      const int k = static_cast<int>(d * d + 0.5f);
+      *out++ = k <= maxK ? table_[static_cast<std::size_t>(k)] : nan;
+    }
   }
 }
 

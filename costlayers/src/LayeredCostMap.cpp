@@ -1,6 +1,7 @@
 #include "latnav/costlayers/LayeredCostMap.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <limits>
 
 namespace latnav::costlayers {
@@ -26,11 +27,13 @@ void LayeredCostMap::update(const CellWindow& window) {
   const CellWindow w = window.clipped(geometry_);
   if (w.empty()) return;
   // Build the new master from a copy of the old one, so cells outside the window are kept and
-  // planners holding the old snapshot are never disturbed.
-  scratch_ = *master_;
+  // planners holding the old snapshot are never disturbed. The buffer of the snapshot before it
+  // is reused when no planner holds it any more.
+  if (!(scratch_.geometry() == geometry_) || scratch_.size() != master_->size())
+    scratch_ = core::CostGrid(geometry_, 0.0f);
+  std::copy(master_->values().begin(), master_->values().end(), scratch_.values().begin());
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (int y = w.y0; y < w.y1; ++y)
-    for (int x = w.x0; x < w.x1; ++x) scratch_(x, y) = nan;
+  for (int y = w.y0; y < w.y1; ++y) std::fill(&scratch_(w.x0, y), &scratch_(w.x0, y) + (w.x1 - w.x0), nan);
   for (auto& layer : layers_) {
     layer->update(scratch_, w);
     combineInto(scratch_, layer->costs(), layer->combineRule(), w);
@@ -40,8 +43,12 @@ void LayeredCostMap::update(const CellWindow& window) {
       float& c = scratch_(x, y);
       if (c != c) c = params_.unknownCost;
     }
+  auto previous = std::move(spare_);
+  spare_ = master_;
   master_ = std::make_shared<const core::CostGrid>(std::move(scratch_));
   scratch_ = core::CostGrid();
+  // The snapshot before last: if nobody holds it, its buffer becomes the next scratch.
+  if (previous && previous.use_count() == 1) scratch_ = std::move(const_cast<core::CostGrid&>(*previous));
 }
 
 void LayeredCostMap::updateDirty(int margin) {

@@ -1,5 +1,6 @@
 #include "latnav/costlayers/StaticLayer.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -27,12 +28,12 @@ void StaticLayer::update(const core::CostGrid&, const CellWindow& window) {
   const CellWindow w = window.clipped(g);
   const bool same = g == source_.geometry();
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  if (same) {
+    for (int y = w.y0; y < w.y1; ++y) std::copy(&source_(w.x0, y), &source_(w.x0, y) + (w.x1 - w.x0), &costs_(w.x0, y));
+    return;
+  }
   for (int y = w.y0; y < w.y1; ++y)
     for (int x = w.x0; x < w.x1; ++x) {
-      if (same) {
-        costs_(x, y) = source_(x, y);
-        continue;
-      }
       const auto c = source_.geometry().worldToCell(g.cellCenter(x, y));
       costs_(x, y) = c ? source_(c->x, c->y) : nan;
     }

@@ -10,6 +10,9 @@
 //!
 //!   InflationLayer::Params p; p.inflationRadius_m = 0.6;
 //!   map.addLayer(std::make_unique<InflationLayer>("inflation", InflationLayer::withFootprint(p, footprint)));
+#include <memory>
+#include <vector>
+
 #include "latnav/core/Polygon.hpp"
 #include "latnav/costlayers/CostLayer.hpp"
 
@@ -38,6 +41,10 @@ class InflationLayer : public CostLayer {
 
  private:
   Params params_;
+  std::vector<float> table_;       // cost by squared distance in cells
+  struct Work;                     // OpenCV buffers, kept out of this header
+  std::shared_ptr<Work> work_;
+  double tableResolution_ = 0.0;
 };
 
 }  // namespace latnav::costlayers

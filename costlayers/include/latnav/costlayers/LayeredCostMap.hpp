@@ -58,6 +58,7 @@ class LayeredCostMap {
   std::vector<std::unique_ptr<CostLayer>> layers_;
   mutable std::mutex mutex_;
   std::shared_ptr<const core::CostGrid> master_;
+  std::shared_ptr<const core::CostGrid> spare_;  // the previous snapshot, recycled when unheld
   core::CostGrid scratch_;
 };
 
