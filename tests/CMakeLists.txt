@@ -43,3 +43,9 @@ latnav_test(navstack_tests
     costlayers/LayerConformanceTest.cpp
   DEPS latnav::navstack)
 add_dependencies(navstack_tests latnav)
+target_compile_definitions(navstack_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
+
+latnav_test(costlayers_format_tests
+  SOURCES
+    costlayers/LayerStackTest.cpp
+  DEPS latnav::costlayers opencv_core opencv_imgcodecs)

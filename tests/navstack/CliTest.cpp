@@ -24,7 +24,7 @@ struct CliRun {
 
 CliRun latnav(const std::string& args) {
   const char* bin = std::getenv("LATNAV_BIN");
-  const std::string cmd = std::string(bin ? bin : "latnav") + " " + args + " 2>&1";
+  const std::string cmd = std::string(bin ? bin : LATNAV_BIN_DEFAULT) + " " + args + " 2>&1";
   CliRun r{-1, {}};
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
