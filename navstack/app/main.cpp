@@ -163,6 +163,8 @@ int runPlan(const PlanOptions& o, bool jsonOut) {
     if (!g) return fail(g.error().message);
     auto stack = navstack::buildStack(*profile, {o.map});
     if (!stack) return fail(stack.error().message);
+    core::logInfo("profile '" + profile->name + "': " + std::to_string(stack->costMap().layerCount()) + " layers, " +
+                  std::to_string(stack->primitives()->size()) + " primitives");
     lattice::PlannerParams pp = profile->planner;
     pp.recordExpansions = !o.png.empty();
     if (o.timeLimit > 0) pp.timeLimit_s = o.timeLimit;
@@ -217,8 +219,14 @@ int runPlan(const PlanOptions& o, bool jsonOut) {
   } else {
     return fail("plan: give --sbpl-env E.cfg --mprim M.mprim, or --map M.yaml --primitives P --start --goal");
   }
+  core::logInfo("map " + std::to_string(grid->width()) + " x " + std::to_string(grid->height()) + " cells at " +
+                std::to_string(grid->resolution()) + " m; " + std::to_string(prims->size()) + " primitives, " +
+                std::to_string(prims->headingCount()) + " headings; " +
+                (mode.kind == lattice::CostMode::Kind::SbplCompatible ? "SBPL-compatible" : "integral") + " cost mode");
   auto env = lattice::LatticeEnvironment::create(grid, prims, *footprint, mode);
   if (!env) return fail(env.error().message);
+  core::logDebug("lattice environment: " + std::to_string(env->actions().size()) + " actions, " +
+                 std::to_string(env->offsets().size()) + " heuristic offsets");
   lattice::LatticePlanner planner(*env);
   const lattice::PlanResult r = planner.plan(start, goal, params);
   return reportPlan(r, o, jsonOut, *grid, *footprint);
