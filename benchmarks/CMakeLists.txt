@@ -5,3 +5,12 @@ target_compile_definitions(latnav_benchmarks PRIVATE LATNAV_SOURCE_DIR="${PROJEC
 
 add_executable(latnav_costmap_benchmarks CostMapBenchmark.cpp)
 target_link_libraries(latnav_costmap_benchmarks PRIVATE latnav::costlayers benchmark::benchmark_main latnav_warnings)
+
+add_executable(latnav_raycast_benchmarks RayCastBenchmark.cpp)
+target_link_libraries(latnav_raycast_benchmarks PRIVATE latnav::costlayers benchmark::benchmark_main latnav_warnings)
+
+add_executable(latnav_feature_benchmarks FeatureBenchmark.cpp)
+target_link_libraries(latnav_feature_benchmarks PRIVATE latnav::costlayers benchmark::benchmark_main latnav_warnings)
+
+add_executable(latnav_projection_benchmarks ProjectionBenchmark.cpp)
+target_link_libraries(latnav_projection_benchmarks PRIVATE latnav::costlayers benchmark::benchmark_main latnav_warnings)

@@ -40,8 +40,19 @@ latnav_module(costlayers
     costlayers/src/InflationLayer.cpp
     costlayers/src/UnknownLayer.cpp
     costlayers/src/LayerRegistry.cpp
+    costlayers/src/ScanLog.cpp
+    costlayers/src/LogOddsLayer.cpp
+    costlayers/src/MapBuild.cpp
+    costlayers/src/LayerStack.cpp
+    costlayers/src/LabelImage.cpp
+    costlayers/src/GroundProjection.cpp
+    costlayers/src/FeatureStack.cpp
+    costlayers/src/Intel.cpp
   PUBLIC_DEPS latnav::core
   PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
+# CARMEN logs are read gzip-compressed as they are published.
+find_package(ZLIB REQUIRED)
+target_link_libraries(latnav_costlayers PRIVATE ZLIB::ZLIB)
 
 latnav_module(navstack
   SOURCES

@@ -49,3 +49,27 @@ latnav_test(costlayers_format_tests
   SOURCES
     costlayers/LayerStackTest.cpp
   DEPS latnav::costlayers opencv_core opencv_imgcodecs)
+
+# Log-odds obstacle layer, scan logs, map building (and `latnav map build`, through LATNAV_BIN).
+latnav_test(costlayers_tests
+  SOURCES
+    costlayers/LogOddsLayerTest.cpp
+    costlayers/ScanLogTest.cpp
+    costlayers/MapBuildTest.cpp
+  DEPS latnav::costlayers ZLIB::ZLIB)
+add_dependencies(costlayers_tests latnav)
+
+# Feature maps: feature sets, Gaussian blur, feature stacks, intel (and `latnav features build`).
+latnav_test(features_tests
+  SOURCES
+    costlayers/FeatureStackTest.cpp
+    costlayers/IntelTest.cpp
+  DEPS latnav::costlayers opencv_core opencv_imgcodecs)
+add_dependencies(features_tests latnav)
+
+# Terrain class maps from label images by ground projection; RUGD label images through LATNAV_DATA.
+latnav_test(projection_tests
+  SOURCES
+    costlayers/GroundProjectionTest.cpp
+    costlayers/LabelImageTest.cpp
+  DEPS latnav::costlayers opencv_core opencv_imgcodecs opencv_imgproc opencv_calib3d)

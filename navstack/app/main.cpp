@@ -3,12 +3,16 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -16,6 +20,10 @@
 #include "latnav/core/Log.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/core/Version.hpp"
+#include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/costlayers/Intel.hpp"
+#include "latnav/costlayers/LayerStack.hpp"
+#include "latnav/costlayers/MapBuild.hpp"
 #include "latnav/costlayers/RosMap.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
 #include "latnav/lattice/PlanIO.hpp"
@@ -271,6 +279,192 @@ void printSetSummary(const primitives::MotionPrimitiveSet& set, bool jsonOut) {
             << kinds[3] << ", sideways " << kinds[4] << "; longest " << maxLen << " m\n";
 }
 
+struct MapBuildOptions {
+  std::string scans, out, png;
+  double resolution = 0.05, maxRange = 0.0, clearingRange = 10.0, padding = 1.0;
+};
+
+// latnav map build: a laser log into a log-odds map, written as ROS YAML + PGM (and a PNG).
+int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
+  if (!(o.resolution > 0) || !std::isfinite(o.resolution))
+    return fail("--resolution: expected a cell size in metres > 0, got " + std::to_string(o.resolution));
+  if (!(o.maxRange >= 0) || !std::isfinite(o.maxRange))
+    return fail("--max-range: expected a range in metres > 0 (0: the log's), got " + std::to_string(o.maxRange));
+  if (!(o.clearingRange >= 0) || !std::isfinite(o.clearingRange))
+    return fail("--clearing-range: expected a range in metres >= 0, got " + std::to_string(o.clearingRange));
+  if (!(o.padding >= 0) || !std::isfinite(o.padding))
+    return fail("--padding: expected a margin in metres >= 0, got " + std::to_string(o.padding));
+  costlayers::CarmenReadOptions readOptions;
+  readOptions.maxRange_m = o.maxRange;
+  auto log = costlayers::readScanLog(o.scans, readOptions);
+  if (!log) return fail(log.error().message);
+  costlayers::MapBuildParams params;
+  params.resolution_m = o.resolution;
+  params.padding_m = o.padding;
+  params.layer.clearingRange_m = o.clearingRange;
+  if (o.maxRange > 0) params.layer.maxRange_m = o.maxRange;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto layer = costlayers::buildMap(*log, params);
+  if (!layer) return fail(layer.error().message);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (auto s = costlayers::writeMapYaml(**layer, o.out, params); !s) return fail(s.error().message);
+  if (!o.png.empty())
+    if (auto s = costlayers::writeMapPng(**layer, o.png, params); !s) return fail(s.error().message);
+  const costlayers::MapStats st = costlayers::computeMapStats(**layer, params.freeLogOdds);
+  const auto& g = (*layer)->geometry();
+  const std::string pgm = std::filesystem::path(o.out).replace_extension(".pgm").string();
+  if (jsonOut) {
+    std::cout << json{{"latnav_version", kVersion},
+                      {"source", log->source},
+                      {"scans", log->scans.size()},
+                      {"beams", (*layer)->counters().beams},
+                      {"cell_visits", (*layer)->counters().cellVisits},
+                      {"width", g.width},
+                      {"height", g.height},
+                      {"resolution_m", g.resolution_m},
+                      {"origin", {g.origin.x, g.origin.y}},
+                      {"occupied", st.occupied},
+                      {"free", st.free},
+                      {"unknown", st.unknown},
+                      {"hit_cells", st.hitCells},
+                      {"contradicted_hit_cells", st.contradictedHitCells},
+                      {"largest_free_component", st.largestFreeComponent},
+                      {"seconds", seconds},
+                      {"yaml", o.out},
+                      {"pgm", pgm},
+                      {"png", o.png}}
+                     .dump(2)
+              << "\n";
+    return kExitOk;
+  }
+  std::cout << log->source << ": " << log->scans.size() << " scans, " << (*layer)->counters().beams << " beams -> "
+            << g.width << " x " << g.height << " cells at " << g.resolution_m << " m, origin (" << g.origin.x << ", "
+            << g.origin.y << ")\n  occupied " << st.occupied << ", free " << st.free << ", unknown " << st.unknown
+            << "; largest free region " << 100.0 * st.largestFreeComponentFraction() << " % of the free cells; "
+            << 100.0 * st.contradictedFraction() << " % of the hit cells seen through\n  integrated in " << seconds
+            << " s; wrote " << o.out << " + " << pgm << (o.png.empty() ? "" : ", " + o.png) << "\n";
+  return kExitOk;
+}
+
+struct FeaturesBuildOptions {
+  std::string set, stack, intel, out, png;
+  std::vector<std::string> maps;  // "map.yaml[:name]"
+  bool missingEmpty = false;
+  int threads = 0;
+  int pngScale = 1;
+};
+
+// latnav features build: binary maps (ROS maps, a layer stack's layers, intel) into a feature
+// stack of a behaviour's feature set, written as a layer stack (and a colour picture).
+int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
+  if (o.maps.empty() && o.stack.empty())
+    return fail("features build: give the binary maps: --maps map.yaml[:name] ... and/or --stack folder");
+  if (o.threads < 0)
+    return fail("--threads: expected a number of threads >= 0 (0: all cores), got " + std::to_string(o.threads));
+  auto set = costlayers::FeatureSet::load(o.set);
+  if (!set) return fail(set.error().message);
+
+  costlayers::BinaryMaps maps;
+  std::map<std::string, std::string> origin;  // map name -> where it came from
+  std::optional<core::GridGeometry> geometry;
+  std::string geometryFrom;
+  const auto describe = [](const core::GridGeometry& g) {
+    std::ostringstream ss;
+    ss << g.width << " x " << g.height << " cells at " << g.resolution_m << " m/cell, origin (" << g.origin.x << ", "
+       << g.origin.y << ")";
+    return ss.str();
+  };
+  const auto add = [&](const std::string& name, core::Grid<std::uint8_t> grid, const std::string& from) -> std::string {
+    if (origin.count(name)) return "map '" + name + "' is given twice: by " + origin[name] + " and by " + from;
+    if (!geometry) {
+      geometry = grid.geometry();
+      geometryFrom = from;
+    } else if (!(grid.geometry() == *geometry)) {
+      return from + " is " + describe(grid.geometry()) + " but " + geometryFrom + " is " + describe(*geometry) +
+             ": all maps need one geometry";
+    }
+    origin[name] = from;
+    maps.emplace(name, std::move(grid));
+    return "";
+  };
+  if (!o.stack.empty()) {
+    auto in = costlayers::readLayerStack(o.stack);
+    if (!in) return fail(in.error().message);
+    for (const auto& l : in->layers())  // every layer: value >= 0.5 is present
+      if (auto e = add(l.name, costlayers::binaryFromLayer(*in->find(l.name)), o.stack + " layer '" + l.name + "'");
+          !e.empty())
+        return fail(e);
+  }
+  for (const std::string& spec : o.maps) {
+    std::string path = spec, name;
+    if (const auto colon = spec.rfind(':'); colon != std::string::npos && spec.find('/', colon) == std::string::npos) {
+      path = spec.substr(0, colon);
+      name = spec.substr(colon + 1);
+    }
+    if (path.empty()) return fail("--maps: expected map.yaml[:name], got '" + spec + "'");
+    if (name.empty()) name = std::filesystem::path(path).stem().string();
+    auto ros = costlayers::readRosMap(path);
+    if (!ros) return fail(ros.error().message);
+    core::Grid<std::uint8_t> grid(ros->occupancy.geometry(), 0);
+    for (std::size_t i = 0; i < grid.size(); ++i)  // occupied = 1; free and unknown (NaN) = 0
+      grid[i] = ros->occupancy[i] >= ros->occupiedThreshold ? 1 : 0;
+    if (auto e = add(name, std::move(grid), path); !e.empty()) return fail("--maps: " + e);
+  }
+  if (!geometry) return fail("features build: " + o.stack + " has no layers to use as binary maps");
+  std::vector<std::string> intelFeatures;
+  if (!o.intel.empty()) {
+    auto intel = costlayers::loadIntel(o.intel);
+    if (!intel) return fail(intel.error().message);
+    intelFeatures = intel->features();
+    if (auto s = costlayers::addIntel(*intel, *geometry, maps); !s) return fail(o.intel + ": " + s.error().message);
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  costlayers::BuildOptions bo;
+  bo.missingMapsEmpty = o.missingEmpty;
+  bo.threads = o.threads;
+  auto stack = costlayers::buildFeatureStack(*set, maps, bo);
+  if (!stack)
+    return fail(stack.error().message + (o.missingEmpty ? "" : " (--missing-empty: treat missing maps as all zeros)"));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  auto layers = stack->toLayerStack();
+  if (!layers) return fail(layers.error().message);
+  layers->metadata["feature_set_file"] = o.set;
+  if (!o.stack.empty()) layers->metadata["source_stack"] = o.stack;
+  if (!o.intel.empty()) layers->metadata["intel"] = o.intel;
+  if (auto s = costlayers::writeLayerStack(*layers, o.out); !s) return fail(s.error().message);
+  if (!o.png.empty()) {
+    costlayers::BinaryMaps drawn;  // the set's maps and the intel's
+    const std::vector<std::string> sources = set->sources();
+    for (const auto& [name, grid] : maps)
+      if (std::find(sources.begin(), sources.end(), name) != sources.end() ||
+          std::find(intelFeatures.begin(), intelFeatures.end(), name) != intelFeatures.end())
+        drawn.emplace(name, grid);
+    if (auto s = costlayers::writeFeatureMapPng(drawn, o.png, o.pngScale); !s) return fail(s.error().message);
+  }
+  const auto& g = stack->geometry();
+  if (jsonOut) {
+    std::cout << json{{"latnav_version", kVersion},
+                      {"feature_set", set->name},
+                      {"features", stack->names()},
+                      {"width", g.width},
+                      {"height", g.height},
+                      {"resolution_m", g.resolution_m},
+                      {"origin", {g.origin.x, g.origin.y}},
+                      {"seconds", seconds},
+                      {"out", o.out},
+                      {"png", o.png}}
+                     .dump(2)
+              << "\n";
+    return kExitOk;
+  }
+  std::cout << "feature set '" << set->name << "': " << stack->count() << " features on " << g.width << " x "
+            << g.height << " cells at " << g.resolution_m << " m/cell (";
+  for (std::size_t i = 0; i < stack->count(); ++i) std::cout << (i ? ", " : "") << stack->info()[i].name;
+  std::cout << ")\n  built in " << seconds << " s; wrote " << o.out << (o.png.empty() ? "" : " and " + o.png) << "\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -369,6 +563,39 @@ int main(int argc, char** argv) {
   auto* demo = app.add_subcommand("demo", "the main job on an embedded site: plans, pictures, tables");
   demo->add_option("--out", dem.outputDir, "output folder")->capture_default_str();
   demo->add_option("--seed", dem.seed, "site seed")->capture_default_str();
+
+  // map
+  MapBuildOptions mo;
+  auto* mapCmd = app.add_subcommand("map", "build maps from sensor logs");
+  mapCmd->require_subcommand(1);
+  auto* mapBuild = mapCmd->add_subcommand(
+      "build", "integrate a laser log (CARMEN .log[.gz] or latnav scan CSV) into a log-odds map; write ROS YAML + PGM");
+  mapBuild->add_option("--scans", mo.scans, "laser log: CARMEN FLASER/ROBOTLASER1 (.gz read directly) or scan CSV")
+      ->required();
+  mapBuild->add_option("--resolution", mo.resolution, "[m/cell]")->capture_default_str();
+  mapBuild->add_option("--out", mo.out, "ROS map YAML to write (the PGM goes beside it)")->required();
+  mapBuild->add_option("--png", mo.png, "also write a picture of the log-odds");
+  mapBuild->add_option("--max-range", mo.maxRange, "[m] readings at or beyond are no return; 0: the log's")
+      ->capture_default_str();
+  mapBuild->add_option("--clearing-range", mo.clearingRange, "[m] how far a no-return beam clears")->capture_default_str();
+  mapBuild->add_option("--padding", mo.padding, "[m] margin around the poses and beam ends")->capture_default_str();
+
+  // features
+  FeaturesBuildOptions fo;
+  auto* featuresCmd = app.add_subcommand("features", "environment feature maps (binary maps, blurred copies, bias)");
+  featuresCmd->require_subcommand(1);
+  auto* featuresBuild = featuresCmd->add_subcommand(
+      "build", "build a behaviour's feature stack from binary maps (+ intel); write it as a layer stack");
+  featuresBuild->add_option("--set", fo.set, "feature set YAML (e.g. features/standard.yaml)")->required();
+  featuresBuild->add_option("--maps", fo.maps,
+                            "ROS map YAMLs, occupied = 1, each map.yaml[:name] (name: the file stem)");
+  featuresBuild->add_option("--stack", fo.stack, "layer stack folder: every layer is a binary map (value >= 0.5)");
+  featuresBuild->add_option("--intel", fo.intel, "zones of danger / polygons YAML, rasterised onto the maps");
+  featuresBuild->add_option("--out", fo.out, "layer stack folder to write")->required();
+  featuresBuild->add_option("--png", fo.png, "also write a colour picture of the binary maps");
+  featuresBuild->add_option("--png-scale", fo.pngScale, "pixels per cell in the picture")->capture_default_str();
+  featuresBuild->add_flag("--missing-empty", fo.missingEmpty, "a map the set needs but nobody gives is all zeros");
+  featuresBuild->add_option("--threads", fo.threads, "build threads; 0: all cores")->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -479,6 +706,8 @@ int main(int argc, char** argv) {
       if (!jsonOut) std::cout << "pictures, plans and tables in " << dem.outputDir << "/\n";
       return report->allSolved ? kExitOk : 1;
     }
+    if (*mapBuild) return runMapBuild(mo, jsonOut);
+    if (*featuresBuild) return runFeaturesBuild(fo, jsonOut);
   } catch (const std::exception& e) {
     return fail(e.what());
   }

@@ -42,6 +42,7 @@ TEST(Profile, BaselineLoadsAndPlansOnItsMap) {
   ASSERT_EQ(p->layers.size(), 3u);
   EXPECT_EQ(p->layers[1].type, "inflation");
   EXPECT_EQ(p->planner.algorithm, lattice::PlannerParams::Algorithm::ARAStar);
+  p->planner.timeLimit_s = 0;  // tests never depend on the clock
   auto stack = buildStack(*p, {});
   ASSERT_TRUE(stack) << stack.error().message;
   auto r = stack->plan({3.0, 3.0, 0.0}, {57.0, 37.0, 1.5708});
@@ -57,12 +58,14 @@ TEST(Profile, MapFillsTheStaticLayer) {
   if (!d) GTEST_SKIP() << "LATNAV_DATA is unset";
   auto p = loadProfile(kProfiles + "baseline.yaml");
   ASSERT_TRUE(p);
+  p->planner.timeLimit_s = 0;  // tests never depend on the clock
   auto stack = buildStack(*p, {std::string(d) + "/maps/depot.yaml"});
   ASSERT_TRUE(stack) << stack.error().message;
   EXPECT_EQ(stack->environment().geometry().width, 604);
   EXPECT_DOUBLE_EQ(stack->environment().geometry().resolution_m, 0.05);
   auto r = stack->plan({2.0, 2.0, 0.0}, {25.0, 12.0, 1.5708});
-  EXPECT_TRUE(r.status == lattice::PlannerStatus::Solved || r.status == lattice::PlannerStatus::NoPath) << r.message;
+  ASSERT_EQ(r.status, lattice::PlannerStatus::Solved) << r.message;
+  EXPECT_DOUBLE_EQ(r.stats.epsilonReached, 1.0);
 }
 
 TEST(Profile, ErrorsNameFileLineAndKey) {
