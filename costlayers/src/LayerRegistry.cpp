@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "latnav/costlayers/InflationLayer.hpp"
+#include "latnav/costlayers/LogOddsLayer.hpp"
 #include "latnav/costlayers/StaticLayer.hpp"
 #include "latnav/costlayers/UnknownLayer.hpp"
 
@@ -46,6 +47,28 @@ LayerRegistry LayerRegistry::withBuiltins() {
           if (auto s = in.finish(); !s) return s.error();
           return std::unique_ptr<CostLayer>(
               std::make_unique<InflationLayer>(name, InflationLayer::withFootprint(p, ctx.footprint)));
+        });
+  r.add("log_odds", CombineRule::Max,
+        [](const std::string& name, CombineRule combine, core::ParamReader& in,
+           const LayerContext&) -> core::Expected<std::unique_ptr<CostLayer>> {
+          LogOddsLayer::Params p;
+          p.combine = combine;
+          in.get("l_hit", p.hitLogOdds, "a log-odds increment > 0", [](float v) { return v > 0; })
+              .get("l_miss", p.missLogOdds, "a log-odds increment < 0", [](float v) { return v < 0; })
+              .get("clamp_min", p.minLogOdds, "a log-odds bound < 0", [](float v) { return v < 0; })
+              .get("clamp_max", p.maxLogOdds, "a log-odds bound > 0", [](float v) { return v > 0; })
+              .get("occupied_log_odds", p.occupiedLogOdds, "a log-odds threshold")
+              .get("alpha", p.alpha, "a prior count > 0", [](float v) { return v > 0; })
+              .get("lethal_opacity", p.lethalOpacity, "an opacity in (0, 1]", [](float v) { return v > 0 && v <= 1; })
+              .get("min_hits_lethal", p.minHitsLethal, "a hit count")
+              .get("max_cost", p.maxCost, "a cost >= 0", [](float v) { return v >= 0; })
+              .get("max_range_m", p.maxRange_m, "a range in metres > 0", [](double v) { return v > 0; })
+              .get("clearing_range_m", p.clearingRange_m, "a range in metres >= 0", [](double v) { return v >= 0; })
+              .get("min_z_m", p.minZ_m, "a height in metres")
+              .get("max_z_m", p.maxZ_m, "a height in metres");
+          if (auto s = in.finish(); !s) return s.error();
+          if (auto s = p.validate(); !s) return core::makeError(in.where(YAML::Node()) + ": " + s.error().message);
+          return std::unique_ptr<CostLayer>(std::make_unique<LogOddsLayer>(name, p));
         });
   r.add("unknown", CombineRule::Max,
         [](const std::string& name, CombineRule combine, core::ParamReader& in,

@@ -197,7 +197,7 @@ TEST(LayerRegistry, CreatesByTypeAndNamesBadKeys) {
 
   auto unknownType = reg.create(YAML::Load("{name: x, type: lidar}"), ctx, "layers[0]");
   ASSERT_FALSE(unknownType);
-  EXPECT_NE(unknownType.error().message.find("unknown layer type 'lidar' (expected one of: inflation, static, unknown)"),
+  EXPECT_NE(unknownType.error().message.find("unknown layer type 'lidar' (expected one of: inflation, log_odds, static, unknown)"),
             std::string::npos)
       << unknownType.error().message;
   auto unknownKey = reg.create(YAML::Load("{name: u, type: unknown, cost: 10, colour: red}"), ctx, "layers[3]");
@@ -216,6 +216,13 @@ TEST(LayerRegistry, CreatesByTypeAndNamesBadKeys) {
   ASSERT_FALSE(badCombine);
   EXPECT_NE(badCombine.error().message.find("combine: expected one of max, sum, overwrite, got 'min'"), std::string::npos)
       << badCombine.error().message;
+  auto logOdds = reg.create(YAML::Load("{name: o, type: log_odds, l_hit: 0.9, lethal_opacity: 0.7}"), ctx, "layers[1]");
+  ASSERT_TRUE(logOdds) << logOdds.error().message;
+  EXPECT_EQ((*logOdds)->type(), "log_odds");
+  auto badOdds = reg.create(YAML::Load("{name: o, type: log_odds, l_miss: 0.4}"), ctx, "layers[1]");
+  ASSERT_FALSE(badOdds);
+  EXPECT_NE(badOdds.error().message.find("l_miss: expected a log-odds increment < 0, got '0.4'"), std::string::npos)
+      << badOdds.error().message;
   auto missing = reg.create(YAML::Load("{name: s, type: static}"), ctx, "layers[0]");
   ASSERT_FALSE(missing);
   EXPECT_NE(missing.error().message.find("missing key 'file'"), std::string::npos) << missing.error().message;

@@ -39,8 +39,9 @@ TEST(Profile, BaselineLoadsAndPlansOnItsMap) {
   auto p = loadProfile(kProfiles + "baseline.yaml");
   ASSERT_TRUE(p) << p.error().message;
   EXPECT_EQ(p->name, "baseline");
-  ASSERT_EQ(p->layers.size(), 3u);
-  EXPECT_EQ(p->layers[1].type, "inflation");
+  ASSERT_EQ(p->layers.size(), 4u);
+  EXPECT_EQ(p->layers[1].type, "log_odds");
+  EXPECT_EQ(p->layers[2].type, "inflation");
   EXPECT_EQ(p->planner.algorithm, lattice::PlannerParams::Algorithm::ARAStar);
   p->planner.timeLimit_s = 0;  // tests never depend on the clock
   auto stack = buildStack(*p, {});
