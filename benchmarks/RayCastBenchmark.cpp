@@ -4,7 +4,8 @@
 // cells touched along rows), a generated 5,000-scan x 360-beam log (mean range ~10 m, 0.05 m
 // cells), and map builds from the real CARMEN logs (LATNAV_DATA).
 //
-//   latnav_raycast_benchmarks --benchmark_counters_tabular=true
+//   LATNAV_DATA=../shared/data latnav_raycast_benchmarks --benchmark_counters_tabular=true
+// Rates are per CPU second (single-threaded work; robust on a shared machine).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -229,7 +230,7 @@ void BM_IntegrateGeneratedLog(benchmark::State& state) {
   setCounters(state, cells, beams);
   state.SetLabel(std::to_string(geometry->width) + "x" + std::to_string(geometry->height) + " cells");
 }
-BENCHMARK(BM_IntegrateGeneratedLog)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_IntegrateGeneratedLog)->Unit(benchmark::kMillisecond);
 
 // The cell updates of the generated log's first 500 scans (46 M, 184 MB of indices), replayed
 // from the classic walk's index list: the log's memory traffic without traversal, the reference
@@ -264,7 +265,7 @@ void BM_ReferenceGeneratedLogReplay(benchmark::State& state) {
   }
   setCounters(state, index.size(), kScans * 360);
 }
-BENCHMARK(BM_ReferenceGeneratedLogReplay)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReferenceGeneratedLogReplay)->Unit(benchmark::kMillisecond);
 
 void BM_BuildMapGeneratedLog(benchmark::State& state) {
   const auto& log = generatedLog();
@@ -276,7 +277,7 @@ void BM_BuildMapGeneratedLog(benchmark::State& state) {
     benchmark::DoNotOptimize(layer->get());
   }
 }
-BENCHMARK(BM_BuildMapGeneratedLog)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BuildMapGeneratedLog)->Unit(benchmark::kMillisecond);
 
 void BM_BuildMapRealLog(benchmark::State& state, const char* name, double resolution) {
   const char* d = std::getenv("LATNAV_DATA");
@@ -295,10 +296,10 @@ void BM_BuildMapRealLog(benchmark::State& state, const char* name, double resolu
   }
   setCounters(state, cells, beams);
 }
-BENCHMARK_CAPTURE(BM_BuildMapRealLog, aces_005, "aces", 0.05)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_BuildMapRealLog, csail_005, "csail", 0.05)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_BuildMapRealLog, aces_010, "aces", 0.1)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_BuildMapRealLog, csail_010, "csail", 0.1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_BuildMapRealLog, aces_005, "aces", 0.05)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BuildMapRealLog, csail_005, "csail", 0.05)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BuildMapRealLog, aces_010, "aces", 0.1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BuildMapRealLog, csail_010, "csail", 0.1)->Unit(benchmark::kMillisecond);
 
 void BM_ReadCarmenLog(benchmark::State& state, const char* name) {
   const char* d = std::getenv("LATNAV_DATA");

@@ -5,8 +5,6 @@
 #include <cstddef>
 #include <limits>
 
-#include "latnav/core/YamlParams.hpp"
-#include "latnav/costlayers/LayerRegistry.hpp"
 
 namespace latnav::costlayers {
 
@@ -121,8 +119,8 @@ std::uint64_t walkColumns(const WalkArgs& w) {
 core::Status LogOddsLayer::Params::validate() const {
   if (!(hitLogOdds > 0) || !std::isfinite(hitLogOdds)) return paramError("l_hit", "a finite log-odds > 0", hitLogOdds);
   if (!(missLogOdds < 0) || !std::isfinite(missLogOdds)) return paramError("l_miss", "a finite log-odds < 0", missLogOdds);
-  if (!(minLogOdds < 0) || !std::isfinite(minLogOdds)) return paramError("l_min", "a finite log-odds < 0", minLogOdds);
-  if (!(maxLogOdds > 0) || !std::isfinite(maxLogOdds)) return paramError("l_max", "a finite log-odds > 0", maxLogOdds);
+  if (!(minLogOdds < 0) || !std::isfinite(minLogOdds)) return paramError("clamp_min", "a finite log-odds < 0", minLogOdds);
+  if (!(maxLogOdds > 0) || !std::isfinite(maxLogOdds)) return paramError("clamp_max", "a finite log-odds > 0", maxLogOdds);
   if (!std::isfinite(occupiedLogOdds)) return paramError("occupied_log_odds", "a finite log-odds", occupiedLogOdds);
   if (!(alpha > 0) || !std::isfinite(alpha)) return paramError("alpha", "a finite prior count > 0", alpha);
   if (!(lethalOpacity > 0 && lethalOpacity <= 1)) return paramError("lethal_opacity", "an opacity in (0, 1]", lethalOpacity);
@@ -217,8 +215,10 @@ void LogOddsLayer::touch(int x0, int y0, int x1, int y1) {
 // branch (the second with a zero increment when it is the first), so the loop has no
 // data-dependent branches, a known trip count and no allocation; v is 32.32 fixed point and the
 // cell a few columns ahead is prefetched (walkColumns). The end column is done apart, because
-// its end cell gets the hit instead of a pass. Measured (RayCastBenchmark, 2-core VM): about
-// 2 ns per cell on the generated 5,000-scan log, 1.4x the bare memory traffic of the same updates.
+// its end cell gets the hit instead of a pass. Measured (RayCastBenchmark, shared 2-core VM,
+// CPU time): about 2.2 ns per cell on the generated 5,000-scan log, twice the bare memory
+// traffic of the same updates replayed from an index list; 1.3x faster than a classic
+// Amanatides-Woo walk on random beams.
 void LogOddsLayer::castGrid(double x0, double y0, double x1, double y1, bool hit) {
   const int width = evidence_.width();
   const int height = evidence_.height();
@@ -379,36 +379,6 @@ void LogOddsLayer::integratePointCloud(const PointCloud& cloud) {
       castGrid(gx, gy, gx + dx * k, gy + dy * k, false);
     }
   }
-}
-
-void registerLogOddsLayer(LayerRegistry& registry) {
-  registry.add("log_odds", CombineRule::Max,
-               [](const std::string& name, CombineRule combine, core::ParamReader& in,
-                  const LayerContext&) -> core::Expected<std::unique_ptr<CostLayer>> {
-                 LogOddsLayer::Params p;
-                 p.combine = combine;
-                 auto finite = [](float v) { return std::isfinite(v); };
-                 int minHits = static_cast<int>(p.minHitsLethal);
-                 in.get("l_hit", p.hitLogOdds, "a log-odds > 0", [](float v) { return v > 0; })
-                     .get("l_miss", p.missLogOdds, "a log-odds < 0", [](float v) { return v < 0; })
-                     .get("l_min", p.minLogOdds, "a log-odds < 0", [](float v) { return v < 0; })
-                     .get("l_max", p.maxLogOdds, "a log-odds > 0", [](float v) { return v > 0; })
-                     .get("occupied_log_odds", p.occupiedLogOdds, "a finite log-odds", finite)
-                     .get("alpha", p.alpha, "a prior count > 0", [](float v) { return v > 0 && std::isfinite(v); })
-                     .get("lethal_opacity", p.lethalOpacity, "an opacity in (0, 1]", [](float v) { return v > 0 && v <= 1; })
-                     .get("min_hits_lethal", minHits, "a hit count >= 0", [](int v) { return v >= 0; })
-                     .get("max_cost", p.maxCost, "a finite cost >= 0", [](float v) { return v >= 0 && std::isfinite(v); })
-                     .get("max_range_m", p.maxRange_m, "a range in metres > 0 (.inf: the sensor's)",
-                          [](double v) { return v > 0; })
-                     .get("clearing_range_m", p.clearingRange_m, "a finite range in metres >= 0",
-                          [](double v) { return v >= 0 && std::isfinite(v); })
-                     .get("min_z_m", p.minZ_m, "a finite height in metres", [](double v) { return std::isfinite(v); })
-                     .get("max_z_m", p.maxZ_m, "a finite height in metres", [](double v) { return std::isfinite(v); });
-                 if (auto s = in.finish(); !s) return s.error();
-                 p.minHitsLethal = static_cast<std::uint32_t>(minHits);
-                 if (auto s = p.validate(); !s) return core::makeError(in.where(YAML::Node()) + ": " + s.error().message);
-                 return std::unique_ptr<CostLayer>(std::make_unique<LogOddsLayer>(name, p));
-               });
 }
 
 }  // namespace latnav::costlayers

@@ -446,8 +446,7 @@ TEST(LogOddsLayer, ConfigureValidatesAndResets) {
 }
 
 TEST(LogOddsLayer, RegistryCreatesItFromYaml) {
-  LayerRegistry reg = LayerRegistry::withBuiltins();
-  registerLogOddsLayer(reg);
+  const LayerRegistry reg = LayerRegistry::withBuiltins();
   EXPECT_TRUE(reg.has("log_odds"));
   const LayerContext ctx{core::Polygon{}, "", "p.yaml"};
   auto ok = reg.create(YAML::Load("{name: lidar, type: log_odds, l_hit: 1.2, max_range_m: 12, min_hits_lethal: 5}"), ctx,
@@ -465,8 +464,12 @@ TEST(LogOddsLayer, RegistryCreatesItFromYaml) {
       << badKey.error().message;
   auto badValue = reg.create(YAML::Load("{name: lidar, type: log_odds, l_miss: 0.4}"), ctx, "layers[1]");
   ASSERT_FALSE(badValue);
-  EXPECT_NE(badValue.error().message.find("l_miss: expected a log-odds < 0, got '0.4'"), std::string::npos)
+  EXPECT_NE(badValue.error().message.find("l_miss: expected a log-odds increment < 0, got '0.4'"), std::string::npos)
       << badValue.error().message;
+  auto infinite = reg.create(YAML::Load("{name: lidar, type: log_odds, l_hit: .inf}"), ctx, "layers[1]");
+  ASSERT_FALSE(infinite);
+  EXPECT_NE(infinite.error().message.find("'l_hit': expected a finite log-odds > 0, got inf"), std::string::npos)
+      << infinite.error().message;
   auto badBand = reg.create(YAML::Load("{name: lidar, type: log_odds, min_z_m: 2, max_z_m: 1}"), ctx, "layers[1]");
   ASSERT_FALSE(badBand);
   EXPECT_NE(badBand.error().message.find("'max_z_m': expected a finite height in metres >= min_z_m (2), got 1"),

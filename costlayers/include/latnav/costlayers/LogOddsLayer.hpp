@@ -37,8 +37,6 @@
 
 namespace latnav::costlayers {
 
-class LayerRegistry;
-
 //! The evidence one cell holds (12 bytes, stored interleaved: a beam touches one cache line per cell).
 struct CellEvidence {
   std::uint32_t hits = 0;    //!< beams that ended in the cell
@@ -64,7 +62,7 @@ class LogOddsLayer : public CostLayer {
     double minZ_m = 0.05;            //!< [m] point clouds: lowest obstacle point above the ground
     double maxZ_m = 2.0;             //!< [m] point clouds: highest obstacle point (>= minZ_m)
     CombineRule combine = CombineRule::Max;
-    //! The first invalid value, named by its YAML key (l_hit, max_range_m, ...), expected and actual.
+    //! The first invalid value, named by its YAML key in the registry (l_hit, clamp_min, max_range_m, ...).
     core::Status validate() const;
   };
 
@@ -121,9 +119,5 @@ class LogOddsLayer : public CostLayer {
   Counters counters_{};
 };
 
-//! Registers type "log_odds" with YAML keys l_hit, l_miss, l_min, l_max, occupied_log_odds,
-//! alpha, lethal_opacity, min_hits_lethal, max_cost, max_range_m, clearing_range_m, min_z_m,
-//! max_z_m (all optional; Params' defaults).
-void registerLogOddsLayer(LayerRegistry& registry);
 
 }  // namespace latnav::costlayers
