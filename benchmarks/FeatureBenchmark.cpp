@@ -65,7 +65,13 @@ void BM_BuildStandard1000x1000(benchmark::State& state) {
   state.counters["features"] = 21;
   state.counters["cells_per_s"] = benchmark::Counter(1e6 * state.iterations(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_BuildStandard1000x1000)->ArgName("threads")->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BuildStandard1000x1000)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->UseRealTime()  // the build threads are not the benchmark thread
+    ->Unit(benchmark::kMillisecond);
 
 //! Rebuilt into the same stack (new scans or intel): the 84 MB are reused, not freshly zeroed pages.
 void BM_RebuildStandard1000x1000(benchmark::State& state) {
@@ -80,7 +86,13 @@ void BM_RebuildStandard1000x1000(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
 }
-BENCHMARK(BM_RebuildStandard1000x1000)->ArgName("threads")->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RebuildStandard1000x1000)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 void BM_BuildEdgeOfRoad1000x1000(benchmark::State& state) {
   const auto maps = makeMaps();
