@@ -65,18 +65,7 @@ bool radiiOk(const std::vector<double>& radii, double maxValue) {
   return true;
 }
 
-//! yaml-cpp keeps one of two equal keys silently; a feature set must not.
-core::Status noRepeatedKeys(const YAML::Node& map, const std::string& file, const std::string& path) {
-  if (!map.IsMap()) return core::Ok{};
-  std::set<std::string> keys;
-  for (const auto& kv : map) {
-    const std::string k = kv.first.Scalar();
-    if (!keys.insert(k).second)
-      return core::makeError(file + ":" + std::to_string(kv.first.Mark().line + 1) + ": " +
-                             (path.empty() ? k : path + "." + k) + ": key '" + k + "' appears twice");
-  }
-  return core::Ok{};
-}
+using core::noRepeatedKeys;
 
 std::string setLabel(const FeatureSet& set) {
   return (set.file.empty() ? std::string("feature set") : set.file) + (set.name.empty() ? "" : " ('" + set.name + "')");

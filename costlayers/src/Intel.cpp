@@ -23,17 +23,7 @@ bool isFeatureName(const std::string& s) {
 
 bool isPoint(const std::vector<double>& v) { return v.size() == 2 && std::isfinite(v[0]) && std::isfinite(v[1]); }
 
-core::Status noRepeatedKeys(const YAML::Node& map, const std::string& file, const std::string& path) {
-  if (!map.IsMap()) return core::Ok{};
-  std::set<std::string> keys;
-  for (const auto& kv : map) {
-    const std::string k = kv.first.Scalar();
-    if (!keys.insert(k).second)
-      return core::makeError(file + ":" + std::to_string(kv.first.Mark().line + 1) + ": " +
-                             (path.empty() ? k : path + "." + k) + ": key '" + k + "' appears twice");
-  }
-  return core::Ok{};
-}
+using core::noRepeatedKeys;
 
 constexpr const char* kFeatureExpected = "a feature map name of letters, digits, '_' or '-', not 'bias'";
 

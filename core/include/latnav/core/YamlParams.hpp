@@ -21,6 +21,19 @@
 
 namespace latnav::core {
 
+//! yaml-cpp keeps one of two equal keys silently; latnav's configuration files must not.
+inline Status noRepeatedKeys(const YAML::Node& map, const std::string& file, const std::string& path) {
+  if (!map || !map.IsMap()) return Ok{};
+  std::set<std::string> keys;
+  for (const auto& kv : map) {
+    const std::string k = kv.first.Scalar();
+    if (!keys.insert(k).second)
+      return makeError(file + ":" + std::to_string(kv.first.Mark().line + 1) + ": " + (path.empty() ? k : path + "." + k) +
+                       ": key '" + k + "' appears twice");
+  }
+  return Ok{};
+}
+
 class ParamReader {
  public:
   ParamReader(YAML::Node node, std::string file, std::string path)
@@ -72,6 +85,7 @@ class ParamReader {
   //! The first error, or an unknown key.
   Status finish() {
     if (!error_.empty()) return makeError(error_);
+    if (auto repeated = noRepeatedKeys(node_, file_, path_); !repeated) return repeated;
     if (node_ && node_.IsMap()) {
       for (const auto& kv : node_) {
         const std::string k = kv.first.Scalar();
