@@ -490,12 +490,9 @@ core::Grid<float> gaussianBlur(const core::Grid<float>& input, double radius_cel
 // FeatureSet
 
 core::Expected<FeatureSet> FeatureSet::parse(const std::string& yamlText, const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yamlText);
-  } catch (const YAML::Exception& e) {
-    return core::makeError(file + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
-  }
+  auto parsed = core::parseYaml(yamlText, file);
+  if (!parsed) return parsed.error();
+  const YAML::Node root = *parsed;
   try {
     return parseRoot(root, file);
   } catch (const YAML::Exception& e) {  // ParamReader catches conversions; this is the backstop

@@ -371,12 +371,9 @@ core::Expected<TerrainClassTable> parseClassTableNode(const YAML::Node& root, co
 
 core::Expected<TerrainClassTable> parseTerrainClassTable(const std::string& yamlText, const std::string& source,
                                                          const ColourTable* vocabulary) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yamlText);
-  } catch (const YAML::Exception& e) {
-    return core::makeError(source + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
-  }
+  auto parsed = core::parseYaml(yamlText, source);
+  if (!parsed) return parsed.error();
+  const YAML::Node root = *parsed;
   return parseClassTableNode(root, source, vocabulary);
 }
 

@@ -416,13 +416,12 @@ Outcome readOnce(const fs::path& folder, const std::string& indexName, core::Exp
     result = core::makeError(osError("cannot read layer stack index", indexPath));
     return Outcome::Done;
   }
-  YAML::Node root;
-  try {
-    root = YAML::Load(*text);
-  } catch (const YAML::Exception& e) {
-    result = core::makeError(indexPath + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+  auto parsed = core::parseYaml(*text, indexPath);
+  if (!parsed) {
+    result = parsed.error();
     return Outcome::Done;
   }
+  const YAML::Node root = *parsed;
   core::Expected<Index> index = core::makeError("");
   try {
     index = parseIndex(root, indexPath);

@@ -152,6 +152,15 @@ class ParamReader {
   std::string error_;
 };
 
+//! Parses YAML text; the error names `source` and the line of a syntax error.
+inline Expected<YAML::Node> parseYaml(const std::string& text, const std::string& source) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    return makeError(source + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+  }
+}
+
 //! Loads a YAML file; the error names the file and line of a syntax error.
 inline Expected<YAML::Node> loadYamlFile(const std::string& path) {
   try {
