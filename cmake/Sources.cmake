@@ -54,13 +54,19 @@ latnav_module(costlayers
 find_package(ZLIB REQUIRED)
 target_link_libraries(latnav_costlayers PRIVATE ZLIB::ZLIB)
 
+latnav_module(learn
+  SOURCES
+    learn/src/Demonstration.cpp
+    learn/src/MaxEntIoc.cpp
+  PUBLIC_DEPS latnav::costlayers)
+
 latnav_module(navstack
   SOURCES
     navstack/src/PlanImage.cpp
     navstack/src/Bench.cpp
     navstack/src/Demo.cpp
     navstack/src/Profile.cpp
-  PUBLIC_DEPS latnav::lattice latnav::costlayers
+  PUBLIC_DEPS latnav::lattice latnav::costlayers latnav::learn
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 
 set(LATNAV_APP_SOURCES

@@ -73,3 +73,10 @@ latnav_test(projection_tests
     costlayers/GroundProjectionTest.cpp
     costlayers/LabelImageTest.cpp
   DEPS latnav::costlayers opencv_core opencv_imgcodecs opencv_imgproc opencv_calib3d)
+
+# The MaxEnt IOC learner: demonstrations, soft value iteration, gradient, training.
+latnav_test(learn_tests
+  SOURCES
+    learn/MaxEntIocTest.cpp
+    learn/DemonstrationTest.cpp
+  DEPS latnav::learn)

@@ -1,0 +1,188 @@
+#pragma once
+//! Maximum-entropy inverse optimal control on 8-connected grids (Ziebart et al. 2008; Wigness et
+//! al. §3.1; ../shared/DESIGN.md, "MaxEnt IOC").
+//!
+//! Model. A cell s with feature vector phi(s) costs, per cell length of travel,
+//!
+//!     c(s) = c_min + exp(theta^T phi(s)),      c_min = kMinStepCost = 2,
+//!
+//! and a step from s to a neighbour s' costs l * c(s'), l = 1 (straight) or sqrt 2 (diagonal), the
+//! planner's integral cost mode. The reward is R = -c. A path from the start to the goal has
+//! probability P(path) = exp(-cost(path)) / Z(start); lethal cells are never entered, the goal is
+//! absorbing. The soft cost-to-go W(s) = -log Z(s) solves W(goal) = 0 and
+//!
+//!     W(s) = -log sum_{s'} exp(-(l c(s') + W(s'))),
+//!
+//! Why this parameterisation: the undiscounted soft Bellman equation on an 8-connected grid has a
+//! finite solution for every map only if 4 exp(-c) + 4 exp(-sqrt 2 c) < 1 for the cheapest cell,
+//! i.e. c > 1.78, and it converges ever more slowly near that limit. A linear reward would need a
+//! constraint on theta that the paper's random start [-5, 5] breaks; with c_min = 2 (4 e^-2 +
+//! 4 e^-2.83 = 0.78) every theta the optimiser can reach, however wild, gives a well-posed model,
+//! and exp(theta^T phi) keeps the learned part positive and scale-free (weights add in log-cost).
+//! The log-likelihood is not concave in theta; the optimiser's line search keeps every accepted
+//! step an ascent step.
+//!
+//! Solving. W by Gauss-Seidel sweeps in the four diagonal orders (fast sweeping: information
+//! travels across the whole grid along any monotone direction in one sweep), starting from +inf
+//! (an upper bound: the iterates decrease monotonically to the solution), in log space with the
+//! log-sum-exp shifted by the neighbourhood's minimum, until the largest change of a sweep is below
+//! the tolerance. Then the forward visitation D from the start under the policy
+//! P(s -> s') = exp(W(s) - l c(s') - W(s')), again by sweeps, until the mass absorbed at the goal
+//! is 1 within the tolerance. A sweep limit that is reached is reported (status NotConverged),
+//! never silently used.
+//!
+//! Log-likelihood of a demonstration path: LL = W(start) - cost(path) <= 0. Its gradient:
+//!
+//!     dLL/dtheta = sum_s (E[l-weighted entries of s] - l-weighted entries of s on the path) * exp(theta^T phi(s)) phi(s),
+//!
+//! expected minus empirical counts, both weighted by step length like the costs.
+//!
+//!   IocWorkspace ws;
+//!   auto eval = evaluateDemonstration(theta, demo, ws, {}, &gradient);   // LL and gradient
+//!   auto result = trainMaxEnt(demos, theta0, {}, StopCondition::afterSeconds(30));
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "latnav/core/Expected.hpp"
+#include "latnav/core/Grid.hpp"
+#include "latnav/core/StopCondition.hpp"
+#include "latnav/learn/Demonstration.hpp"
+
+namespace latnav::learn {
+
+//! c_min: the cost per cell length of the cheapest cell (see the file comment).
+inline constexpr double kMinStepCost = 2.0;
+
+struct SolverOptions {
+  double tolerance = 1e-9;    //!< largest change of W in a sweep [nats]; forward: of the visitation
+  int maxSweeps = 4000;       //!< per pass (backward, forward); reaching it is reported
+  //! Evaluations stop (status Aborted) once this passes: training keeps its time budget.
+  core::StopCondition::Clock::time_point deadline = core::StopCondition::Clock::time_point::max();
+};
+
+enum class SolveStatus { Converged, NotConverged, Unreachable, Aborted };
+const char* toString(SolveStatus s);
+
+//! Scratch for one grid: sized on first use and reused, so evaluations allocate nothing once warm.
+//! Padded by one impassable cell on every side.
+struct IocWorkspace {
+  int width = 0, height = 0;  //!< of the unpadded grid
+  std::vector<double> expU;      //!< exp(theta^T phi) per cell (padded layout); 0 where clamped
+  std::vector<double> cost;      //!< c(s) per cell length; +inf impassable
+  std::vector<double> value;     //!< W(s)
+  std::vector<double> visits;    //!< D(s): expected visits (start counts once)
+  std::vector<double> entries;   //!< expected l-weighted entries
+  std::vector<float> inflow;     //!< 8 per cell: P(neighbour k -> s)
+  void resize(int w, int h);
+  int paddedWidth() const { return width + 2; }
+  std::size_t padded(int x, int y) const {
+    return static_cast<std::size_t>(y + 1) * static_cast<std::size_t>(width + 2) + static_cast<std::size_t>(x + 1);
+  }
+};
+
+struct DemoEvaluation {
+  double logLikelihood = 0.0;  //!< W(start) - cost(path)
+  double pathCost = 0.0;       //!< cost of the demonstration path [nats]
+  double softValue = 0.0;      //!< W(start)
+  double absorbed = 0.0;       //!< mass that reached the goal in the forward pass (1 when converged)
+  int backwardSweeps = 0, forwardSweeps = 0;
+  SolveStatus status = SolveStatus::Converged;
+};
+
+//! Per-cell cost c(s) = c_min + exp(theta^T phi(s)) of a stack ([cells] x 1, row-major). Errors:
+//! a theta of the wrong size or not finite.
+core::Expected<core::Grid<float>> cellCosts(const std::vector<double>& theta, const costlayers::FeatureStack& stack);
+
+//! LL of one demonstration under theta, and (when `gradient` is given, of size theta) its gradient
+//! ADDED to *gradient. Leaves W, D and the expected entries in `ws` (for pictures and sampling).
+DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Demonstration& demo, IocWorkspace& ws,
+                                     const SolverOptions& options = {}, std::vector<double>* gradient = nullptr);
+
+//! Soft values W towards `goal` over `passable` cells with per-cell costs (c per cell length,
+//! unpadded, row-major). Fills ws.cost and ws.value; returns the sweeps used, or -1 when the sweep
+//! limit was reached.
+int solveSoftValues(const std::vector<double>& cellCost, const core::Grid<std::uint8_t>& passable,
+                    core::CellIndex goal, IocWorkspace& ws, const SolverOptions& options = {});
+
+//! A path sampled from the model's policy in ws (after evaluateDemonstration or solveSoftValues
+//! with the same goal), from start until the goal or maxSteps.
+std::vector<core::CellIndex> samplePath(const IocWorkspace& ws, core::CellIndex start, core::CellIndex goal,
+                                        std::mt19937_64& rng, std::size_t maxSteps = 1'000'000);
+
+//! The most likely path, i.e. the minimum-cost path on -R = c by Dijkstra over the 8-connected
+//! passable cells (steps l c(s')). Empty when the goal cannot be reached.
+std::vector<core::CellIndex> mostLikelyPath(const core::Grid<float>& cellCost, const core::Grid<std::uint8_t>& passable,
+                                            core::CellIndex start, core::CellIndex goal, double* cost = nullptr);
+
+//! Per-cell expected visits of the last evaluation in ws, unpadded (for heat maps).
+core::Grid<float> visitationGrid(const IocWorkspace& ws, const core::GridGeometry& geometry);
+
+// ---------------------------------------------------------------------------------------------
+// Training
+
+enum class TrainStatus {
+  Converged,      //!< relative LL change or gradient below tolerance
+  MaxIterations,  //!< the iteration limit was reached
+  Deadline,       //!< the time budget ran out; the best weights so far are returned
+  Cancelled,
+  LineSearchFailed,  //!< no step along the search direction improved the likelihood
+  SolverFailed,      //!< the value iteration did not converge for the initial weights
+};
+const char* toString(TrainStatus s);
+
+struct TrainOptions {
+  int maxIterations = 200;
+  double tolerance = 1e-7;        //!< stop when |dLL| <= tolerance * (1 + |LL|) over an iteration
+  double gradientTolerance = 1e-6;  //!< or when |gradient| (inf norm) per demonstration is below this
+  double l2 = 0.0;                //!< optional ridge penalty l2/2 |theta|^2 on the total LL
+  int threads = 1;                //!< demonstrations are evaluated in parallel
+  int lbfgsMemory = 8;
+  SolverOptions solver{};
+  //! Called after every accepted iteration (progress on the terminal).
+  std::function<void(int iteration, double logLikelihood, double gradNorm, double stepNorm)> onIteration;
+};
+
+struct TrainIteration {
+  int iteration = 0;
+  double logLikelihood = 0.0;  //!< total over the demonstrations (minus the ridge penalty)
+  double gradientNorm = 0.0;   //!< inf norm
+  double step = 0.0;           //!< |theta_k - theta_{k-1}|
+  int evaluations = 0;         //!< LL evaluations so far
+  double seconds = 0.0;        //!< since training started
+};
+
+struct TrainResult {
+  std::vector<double> theta;  //!< the best weights found
+  double logLikelihood = 0.0;  //!< of theta (total)
+  double initialLogLikelihood = 0.0;
+  std::vector<TrainIteration> history;  //!< iteration 0 is the initial weights
+  TrainStatus status = TrainStatus::Converged;
+  int evaluations = 0;
+  std::string message;  //!< what stopped it, in words
+};
+
+//! L-BFGS ascent on the total log-likelihood with a backtracking (Armijo) line search: every
+//! accepted step raises the likelihood; the best weights so far are returned whatever stops it.
+//! Errors: no demonstrations; a theta whose size differs from the demonstrations' features;
+//! demonstrations on feature stacks with different feature names.
+core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos, const std::vector<double>& theta0,
+                                        const TrainOptions& options, core::StopCondition stop);
+
+//! Total LL (and gradient, resized to theta) of a set of demonstrations: one workspace per thread.
+struct Objective {
+  double logLikelihood = 0.0;
+  bool converged = true;
+  int worstSweeps = 0;
+};
+Objective evaluateAll(const std::vector<double>& theta, const std::vector<Demonstration>& demos,
+                      std::vector<IocWorkspace>& workspaces, const SolverOptions& options,
+                      std::vector<double>* gradient, int threads);
+
+//! theta uniform in [-5, 5] from a seed (the paper's initialisation).
+std::vector<double> randomWeights(std::size_t count, std::uint64_t seed, double range = 5.0);
+
+}  // namespace latnav::learn

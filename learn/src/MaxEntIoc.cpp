@@ -1,0 +1,699 @@
+#include "latnav/learn/MaxEntIoc.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <condition_variable>
+#include <limits>
+#include <mutex>
+#include <queue>
+#include <sstream>
+#include <thread>
+
+namespace latnav::learn {
+
+using core::CellIndex;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kSqrt2 = 1.41421356237309504880;
+//! theta^T phi is clamped here: exp(60) = 1.1e26 per cell is impassable in all but name, and the
+//! clamp keeps every sum finite whatever the weights (the gradient is 0 where it clamps).
+constexpr double kMaxExponent = 60.0;
+
+struct Neighbourhood {
+  std::ptrdiff_t offset[8];
+  double length[8];
+  int dx[8], dy[8];
+  explicit Neighbourhood(int paddedWidth) {
+    int k = 0;
+    for (int dy_ = -1; dy_ <= 1; ++dy_)
+      for (int dx_ = -1; dx_ <= 1; ++dx_) {
+        if (dx_ == 0 && dy_ == 0) continue;
+        dx[k] = dx_;
+        dy[k] = dy_;
+        offset[k] = static_cast<std::ptrdiff_t>(dy_) * paddedWidth + dx_;
+        length[k] = (dx_ != 0 && dy_ != 0) ? kSqrt2 : 1.0;
+        ++k;
+      }
+  }
+};
+
+inline bool pastDeadline(const SolverOptions& o) {
+  return o.deadline != core::StopCondition::Clock::time_point::max() && core::StopCondition::Clock::now() >= o.deadline;
+}
+
+//! One Gauss-Seidel sweep of the soft Bellman equation in the order given by the signs; returns
+//! the largest change.
+double backwardSweep(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, bool xForward, bool yForward) {
+  const int w = ws.width, h = ws.height;
+  double* value = ws.value.data();
+  const double* cost = ws.cost.data();
+  double maxDelta = 0.0;
+  for (int yi = 0; yi < h; ++yi) {
+    const int y = yForward ? yi : h - 1 - yi;
+    for (int xi = 0; xi < w; ++xi) {
+      const int x = xForward ? xi : w - 1 - xi;
+      const std::size_t i = ws.padded(x, y);
+      if (cost[i] == kInf || i == goal) continue;
+      double q[8];
+      double m = kInf;
+      for (int k = 0; k < 8; ++k) {
+        const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
+        q[k] = nb.length[k] * cost[j] + value[j];
+        m = std::min(m, q[k]);
+      }
+      if (m == kInf) continue;
+      double s = 0.0;
+      for (int k = 0; k < 8; ++k) s += std::exp(m - q[k]);
+      const double v = m - std::log(s);
+      const double old = value[i];
+      const double delta = old == kInf ? kInf : std::abs(old - v);
+      maxDelta = std::max(maxDelta, delta);
+      value[i] = v;
+    }
+  }
+  return maxDelta;
+}
+
+double forwardSweep(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, bool xForward, bool yForward) {
+  const int w = ws.width, h = ws.height;
+  double* visits = ws.visits.data();
+  const float* inflow = ws.inflow.data();
+  const double* cost = ws.cost.data();
+  double maxDelta = 0.0;
+  for (int yi = 0; yi < h; ++yi) {
+    const int y = yForward ? yi : h - 1 - yi;
+    for (int xi = 0; xi < w; ++xi) {
+      const int x = xForward ? xi : w - 1 - xi;
+      const std::size_t i = ws.padded(x, y);
+      if (cost[i] == kInf) continue;
+      const float* in = inflow + i * 8;
+      double d = i == start ? 1.0 : 0.0;
+      for (int k = 0; k < 8; ++k) d += visits[i + static_cast<std::size_t>(nb.offset[k])] * static_cast<double>(in[k]);
+      const double delta = std::abs(d - visits[i]) / (1.0 + d);
+      maxDelta = std::max(maxDelta, delta);
+      visits[i] = d;
+    }
+  }
+  return maxDelta;
+}
+
+constexpr bool kOrderX[4] = {true, false, true, false};
+constexpr bool kOrderY[4] = {true, true, false, false};
+
+//! Sweeps until converged; returns sweeps used, -1 at the limit, -2 past the deadline.
+int runBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o) {
+  std::fill(ws.value.begin(), ws.value.end(), kInf);
+  ws.value[goal] = 0.0;
+  for (int sweep = 0; sweep < o.maxSweeps; ++sweep) {
+    const double d = backwardSweep(ws, nb, goal, kOrderX[sweep % 4], kOrderY[sweep % 4]);
+    // At least one full round of four orders, so that every reachable cell has a finite value.
+    if (sweep >= 3 && d <= o.tolerance) return sweep + 1;
+    if (pastDeadline(o)) return -2;
+  }
+  return -1;
+}
+
+void computeInflow(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal) {
+  const int w = ws.width, h = ws.height;
+  std::fill(ws.inflow.begin(), ws.inflow.end(), 0.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = ws.padded(x, y);
+      if (ws.cost[i] == kInf || ws.value[i] == kInf) continue;
+      float* in = ws.inflow.data() + i * 8;
+      for (int k = 0; k < 8; ++k) {
+        const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
+        if (j == goal || ws.cost[j] == kInf || ws.value[j] == kInf) continue;
+        in[k] = static_cast<float>(std::exp(ws.value[j] - nb.length[k] * ws.cost[i] - ws.value[i]));
+      }
+    }
+}
+
+int runForward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, const SolverOptions& o) {
+  std::fill(ws.visits.begin(), ws.visits.end(), 0.0);
+  for (int sweep = 0; sweep < o.maxSweeps; ++sweep) {
+    const double d = forwardSweep(ws, nb, start, kOrderX[sweep % 4], kOrderY[sweep % 4]);
+    if (sweep >= 3 && d <= o.tolerance) return sweep + 1;
+    if (pastDeadline(o)) return -2;
+  }
+  return -1;
+}
+
+}  // namespace
+
+const char* toString(SolveStatus s) {
+  switch (s) {
+    case SolveStatus::Converged: return "converged";
+    case SolveStatus::NotConverged: return "not_converged";
+    case SolveStatus::Unreachable: return "unreachable";
+    case SolveStatus::Aborted: return "aborted";
+  }
+  return "?";
+}
+
+const char* toString(TrainStatus s) {
+  switch (s) {
+    case TrainStatus::Converged: return "converged";
+    case TrainStatus::MaxIterations: return "max_iterations";
+    case TrainStatus::Deadline: return "deadline";
+    case TrainStatus::Cancelled: return "cancelled";
+    case TrainStatus::LineSearchFailed: return "line_search_failed";
+    case TrainStatus::SolverFailed: return "solver_failed";
+  }
+  return "?";
+}
+
+void IocWorkspace::resize(int w, int h) {
+  if (w == width && h == height && !value.empty()) return;
+  width = w;
+  height = h;
+  const std::size_t n = static_cast<std::size_t>(w + 2) * static_cast<std::size_t>(h + 2);
+  expU.assign(n, 0.0);
+  cost.assign(n, kInf);
+  value.assign(n, kInf);
+  visits.assign(n, 0.0);
+  entries.assign(n, 0.0);
+  inflow.assign(n * 8, 0.0f);
+}
+
+core::Expected<core::Grid<float>> cellCosts(const std::vector<double>& theta, const costlayers::FeatureStack& stack) {
+  if (theta.size() != stack.count()) {
+    std::ostringstream s;
+    s << "weights: expected " << stack.count() << " (one per feature), got " << theta.size();
+    return core::makeError(s.str());
+  }
+  for (std::size_t f = 0; f < theta.size(); ++f)
+    if (!std::isfinite(theta[f]))
+      return core::makeError("weights: weight " + std::to_string(f) + " (" + stack.info()[f].name + ") is not finite");
+  core::Grid<float> out(stack.geometry());
+  const std::size_t n = stack.count();
+  for (std::size_t c = 0; c < stack.cellCount(); ++c) {
+    const float* phi = stack.features(c);
+    double u = 0.0;
+    for (std::size_t f = 0; f < n; ++f) u += theta[f] * static_cast<double>(phi[f]);
+    out[c] = static_cast<float>(kMinStepCost + std::exp(std::min(u, kMaxExponent)));
+  }
+  return out;
+}
+
+int solveSoftValues(const std::vector<double>& cellCost, const core::Grid<std::uint8_t>& passable, CellIndex goal,
+                    IocWorkspace& ws, const SolverOptions& options) {
+  const auto& g = passable.geometry();
+  ws.resize(g.width, g.height);
+  std::fill(ws.cost.begin(), ws.cost.end(), kInf);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x)
+      if (passable(x, y) != 0) ws.cost[ws.padded(x, y)] = cellCost[g.index(x, y)];
+  const Neighbourhood nb(ws.paddedWidth());
+  return runBackward(ws, nb, ws.padded(goal.x, goal.y), options);
+}
+
+DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Demonstration& demo, IocWorkspace& ws,
+                                     const SolverOptions& options, std::vector<double>* gradient) {
+  DemoEvaluation ev;
+  const auto& stack = *demo.stack;
+  const auto& g = stack.geometry();
+  const std::size_t nf = stack.count();
+  ws.resize(g.width, g.height);
+  // Costs.
+  std::fill(ws.cost.begin(), ws.cost.end(), kInf);
+  for (int y = 0; y < g.height; ++y) {
+    for (int x = 0; x < g.width; ++x) {
+      const std::size_t i = ws.padded(x, y);
+      const float* phi = stack.features(g.index(x, y));
+      double u = 0.0;
+      for (std::size_t f = 0; f < nf; ++f) u += theta[f] * static_cast<double>(phi[f]);
+      const double e = u >= kMaxExponent ? 0.0 : std::exp(u);  // 0: clamped, no gradient
+      ws.expU[i] = e;
+      const double c = kMinStepCost + (u >= kMaxExponent ? std::exp(kMaxExponent) : e);
+      if (demo.passable(x, y) != 0) ws.cost[i] = c;
+    }
+  }
+  const Neighbourhood nb(ws.paddedWidth());
+  const std::size_t goal = ws.padded(demo.goal().x, demo.goal().y);
+  const std::size_t start = ws.padded(demo.start().x, demo.start().y);
+
+  // Empirical path cost.
+  double pathCost = 0.0;
+  for (std::size_t k = 1; k < demo.cells.size(); ++k) {
+    const auto& a = demo.cells[k - 1];
+    const auto& b = demo.cells[k];
+    const double l = (a.x != b.x && a.y != b.y) ? kSqrt2 : 1.0;
+    pathCost += l * ws.cost[ws.padded(b.x, b.y)];
+  }
+  ev.pathCost = pathCost;
+
+  ev.backwardSweeps = runBackward(ws, nb, goal, options);
+  if (ev.backwardSweeps < 0) {
+    ev.status = ev.backwardSweeps == -2 ? SolveStatus::Aborted : SolveStatus::NotConverged;
+    ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+    return ev;
+  }
+  ev.softValue = ws.value[start];
+  if (ev.softValue == kInf) {
+    ev.status = SolveStatus::Unreachable;
+    ev.logLikelihood = -kInf;
+    return ev;
+  }
+  ev.logLikelihood = ev.softValue - pathCost;
+  if (gradient == nullptr) return ev;
+
+  computeInflow(ws, nb, goal);
+  ev.forwardSweeps = runForward(ws, nb, start, options);
+  if (ev.forwardSweeps < 0) {
+    ev.status = ev.forwardSweeps == -2 ? SolveStatus::Aborted : SolveStatus::NotConverged;
+    return ev;
+  }
+  ev.absorbed = ws.visits[goal];
+  // Expected length-weighted entries and the gradient.
+  auto& grad = *gradient;
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const std::size_t i = ws.padded(x, y);
+      if (ws.cost[i] == kInf) {
+        ws.entries[i] = 0.0;
+        continue;
+      }
+      const float* in = ws.inflow.data() + i * 8;
+      double e = 0.0;
+      for (int k = 0; k < 8; ++k)
+        e += ws.visits[i + static_cast<std::size_t>(nb.offset[k])] * static_cast<double>(in[k]) * nb.length[k];
+      ws.entries[i] = e;
+      const double wgt = e * ws.expU[i];
+      if (wgt == 0.0) continue;
+      const float* phi = stack.features(g.index(x, y));
+      for (std::size_t f = 0; f < nf; ++f) grad[f] += wgt * static_cast<double>(phi[f]);
+    }
+  for (std::size_t k = 1; k < demo.cells.size(); ++k) {
+    const auto& a = demo.cells[k - 1];
+    const auto& b = demo.cells[k];
+    const double l = (a.x != b.x && a.y != b.y) ? kSqrt2 : 1.0;
+    const double wgt = l * ws.expU[ws.padded(b.x, b.y)];
+    const float* phi = stack.features(g.index(b.x, b.y));
+    for (std::size_t f = 0; f < nf; ++f) grad[f] -= wgt * static_cast<double>(phi[f]);
+  }
+  return ev;
+}
+
+std::vector<CellIndex> samplePath(const IocWorkspace& ws, CellIndex start, CellIndex goal, std::mt19937_64& rng,
+                                  std::size_t maxSteps) {
+  const Neighbourhood nb(ws.paddedWidth());
+  std::vector<CellIndex> path{start};
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  CellIndex c = start;
+  for (std::size_t step = 0; step < maxSteps && !(c == goal); ++step) {
+    const std::size_t i = ws.padded(c.x, c.y);
+    if (ws.value[i] == kInf) break;
+    double p[8], total = 0.0;
+    for (int k = 0; k < 8; ++k) {
+      const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
+      p[k] = ws.cost[j] == kInf ? 0.0 : std::exp(ws.value[i] - nb.length[k] * ws.cost[j] - ws.value[j]);
+      total += p[k];
+    }
+    if (!(total > 0.0)) break;
+    double r = uni(rng) * total;
+    int k = 0;
+    for (; k < 7; ++k) {
+      if (r < p[k]) break;
+      r -= p[k];
+    }
+    while (p[k] == 0.0 && k > 0) --k;  // rounding at the end of the range
+    c = {c.x + nb.dx[k], c.y + nb.dy[k]};
+    path.push_back(c);
+  }
+  return path;
+}
+
+std::vector<CellIndex> mostLikelyPath(const core::Grid<float>& cellCost, const core::Grid<std::uint8_t>& passable,
+                                      CellIndex start, CellIndex goal, double* cost) {
+  const auto& g = cellCost.geometry();
+  if (!g.contains(start) || !g.contains(goal)) return {};
+  const std::size_t n = g.cellCount();
+  std::vector<double> dist(n, kInf);
+  std::vector<std::int32_t> parent(n, -1);
+  using Item = std::pair<double, std::size_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  const std::size_t s = g.index(start.x, start.y), t = g.index(goal.x, goal.y);
+  dist[s] = 0.0;
+  open.push({0.0, s});
+  while (!open.empty()) {
+    const auto [d, i] = open.top();
+    open.pop();
+    if (d > dist[i]) continue;
+    if (i == t) break;
+    const int x = static_cast<int>(i % static_cast<std::size_t>(g.width));
+    const int y = static_cast<int>(i / static_cast<std::size_t>(g.width));
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0) continue;
+        const int nx = x + dx, ny = y + dy;
+        if (!g.contains(nx, ny) || passable(nx, ny) == 0) continue;
+        const std::size_t j = g.index(nx, ny);
+        const double nd = d + ((dx != 0 && dy != 0) ? kSqrt2 : 1.0) * static_cast<double>(cellCost[j]);
+        if (nd < dist[j]) {
+          dist[j] = nd;
+          parent[j] = static_cast<std::int32_t>(i);
+          open.push({nd, j});
+        }
+      }
+  }
+  if (dist[t] == kInf) return {};
+  if (cost != nullptr) *cost = dist[t];
+  std::vector<CellIndex> path;
+  for (std::int64_t i = static_cast<std::int64_t>(t); i >= 0; i = parent[static_cast<std::size_t>(i)])
+    path.push_back({static_cast<int>(static_cast<std::size_t>(i) % static_cast<std::size_t>(g.width)),
+                    static_cast<int>(static_cast<std::size_t>(i) / static_cast<std::size_t>(g.width))});
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+core::Grid<float> visitationGrid(const IocWorkspace& ws, const core::GridGeometry& geometry) {
+  core::Grid<float> out(geometry, 0.0f);
+  if (geometry.width != ws.width || geometry.height != ws.height) return out;
+  for (int y = 0; y < ws.height; ++y)
+    for (int x = 0; x < ws.width; ++x) out(x, y) = static_cast<float>(ws.visits[ws.padded(x, y)]);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parallel evaluation and training
+
+namespace {
+
+//! Workers that evaluate demonstrations; created once per training run.
+class DemoPool {
+ public:
+  explicit DemoPool(int threads) {
+    for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { loop(t); });
+  }
+  ~DemoPool() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+      ++generation_;
+    }
+    cv_.notify_all();
+    for (auto& w : workers_) w.join();
+  }
+  DemoPool(const DemoPool&) = delete;
+  DemoPool& operator=(const DemoPool&) = delete;
+
+  int threads() const { return static_cast<int>(workers_.size()) + 1; }
+
+  //! Runs job(item, thread) for item in [0, count) on all threads; returns when all are done.
+  template <typename Job>
+  void run(std::size_t count, Job& job) {
+    if (workers_.empty()) {
+      for (std::size_t i = 0; i < count; ++i) job(i, 0);
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      count_ = count;
+      next_.store(0);
+      pending_ = workers_.size();
+      task_ = [&job](std::size_t i, int t) { job(i, t); };
+      ++generation_;
+    }
+    cv_.notify_all();
+    work(0);
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return pending_ == 0; });
+  }
+
+ private:
+  void work(int thread) {
+    for (std::size_t i = next_.fetch_add(1); i < count_; i = next_.fetch_add(1)) task_(i, thread);
+  }
+  void loop(int thread) {
+    std::uint64_t seen = 0;
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [&] { return generation_ != seen; });
+        seen = generation_;
+        if (quit_) return;
+      }
+      work(thread);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        --pending_;
+      }
+      done_.notify_one();
+    }
+  }
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable cv_, done_;
+  std::function<void(std::size_t, int)> task_;
+  std::atomic<std::size_t> next_{0};
+  std::size_t count_ = 0;
+  std::size_t pending_ = 0;
+  std::uint64_t generation_ = 0;
+  bool quit_ = false;
+};
+
+struct EvalScratch {
+  std::vector<IocWorkspace> workspaces;       //!< one per thread
+  std::vector<std::vector<double>> gradients;  //!< one per demonstration (summed in order)
+  std::vector<DemoEvaluation> results;
+};
+
+Objective evaluateWith(DemoPool& pool, EvalScratch& scratch, const std::vector<double>& theta,
+                       const std::vector<Demonstration>& demos, const SolverOptions& options,
+                       std::vector<double>* gradient) {
+  const std::size_t nf = theta.size();
+  scratch.workspaces.resize(static_cast<std::size_t>(pool.threads()));
+  scratch.gradients.resize(demos.size());
+  scratch.results.resize(demos.size());
+  auto job = [&](std::size_t i, int t) {
+    auto& g = scratch.gradients[i];
+    g.assign(nf, 0.0);
+    scratch.results[i] = evaluateDemonstration(theta, demos[i], scratch.workspaces[static_cast<std::size_t>(t)],
+                                               options, gradient != nullptr ? &g : nullptr);
+  };
+  pool.run(demos.size(), job);
+  Objective obj;
+  if (gradient != nullptr) gradient->assign(nf, 0.0);
+  for (std::size_t i = 0; i < demos.size(); ++i) {
+    const auto& r = scratch.results[i];
+    obj.logLikelihood += r.logLikelihood;
+    obj.worstSweeps = std::max({obj.worstSweeps, r.backwardSweeps, r.forwardSweeps});
+    if (r.status != SolveStatus::Converged) obj.converged = false;
+    if (gradient != nullptr)
+      for (std::size_t f = 0; f < nf; ++f) (*gradient)[f] += scratch.gradients[i][f];
+  }
+  if (!std::isfinite(obj.logLikelihood)) obj.converged = false;
+  return obj;
+}
+
+double dot(const std::vector<double>& a, const std::vector<double>& b) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+  return s;
+}
+double infNorm(const std::vector<double>& a) {
+  double m = 0.0;
+  for (double v : a) m = std::max(m, std::abs(v));
+  return m;
+}
+
+}  // namespace
+
+Objective evaluateAll(const std::vector<double>& theta, const std::vector<Demonstration>& demos,
+                      std::vector<IocWorkspace>& workspaces, const SolverOptions& options,
+                      std::vector<double>* gradient, int threads) {
+  DemoPool pool(std::max(1, threads));
+  EvalScratch scratch;
+  scratch.workspaces = std::move(workspaces);
+  auto obj = evaluateWith(pool, scratch, theta, demos, options, gradient);
+  workspaces = std::move(scratch.workspaces);
+  return obj;
+}
+
+std::vector<double> randomWeights(std::size_t count, std::uint64_t seed, double range) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uni(-range, range);
+  std::vector<double> theta(count);
+  for (auto& t : theta) t = uni(rng);
+  return theta;
+}
+
+core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos, const std::vector<double>& theta0,
+                                        const TrainOptions& options, core::StopCondition stop) {
+  if (demos.empty()) return core::makeError("training: no demonstrations (at least one is needed)");
+  const auto names = demos.front().stack->names();
+  for (const auto& d : demos) {
+    if (!d.stack) return core::makeError("training: demonstration " + d.name + " has no feature stack");
+    if (d.stack->names() != names)
+      return core::makeError("training: demonstration " + d.name + " has features that differ from those of " +
+                             demos.front().name + " (all demonstrations need the same feature set)");
+  }
+  if (theta0.size() != names.size()) {
+    std::ostringstream s;
+    s << "training: initial weights: expected " << names.size() << " (one per feature), got " << theta0.size();
+    return core::makeError(s.str());
+  }
+  for (double t : theta0)
+    if (!std::isfinite(t)) return core::makeError("training: initial weights contain a value that is not finite");
+
+  const auto t0 = core::StopCondition::Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(core::StopCondition::Clock::now() - t0).count(); };
+  SolverOptions solver = options.solver;
+  if (stop.hasDeadline())
+    solver.deadline = core::StopCondition::Clock::now() +
+                      std::chrono::duration_cast<core::StopCondition::Clock::duration>(
+                          std::chrono::duration<double>(std::max(0.0, stop.secondsLeft())));
+
+  DemoPool pool(std::max(1, std::min<int>(options.threads, static_cast<int>(demos.size()))));
+  EvalScratch scratch;
+  const std::size_t n = theta0.size();
+  const double nd = static_cast<double>(demos.size());
+  // Minimise F = -LL + l2/2 |theta|^2.
+  auto objective = [&](const std::vector<double>& th, std::vector<double>& grad, bool& ok) {
+    const Objective o = evaluateWith(pool, scratch, th, demos, solver, &grad);
+    ok = o.converged;
+    double f = -o.logLikelihood + 0.5 * options.l2 * dot(th, th);
+    for (std::size_t i = 0; i < n; ++i) grad[i] = -grad[i] + options.l2 * th[i];
+    return f;
+  };
+
+  TrainResult result;
+  std::vector<double> theta = theta0, grad(n), trial(n), trialGrad(n), dir(n);
+  bool ok = true;
+  double f = objective(theta, grad, ok);
+  result.evaluations = 1;
+  if (!ok || !std::isfinite(f)) {
+    result.theta = theta;
+    result.status = stop.checkNow() ? TrainStatus::Deadline : TrainStatus::SolverFailed;
+    result.logLikelihood = -f;
+    result.message = result.status == TrainStatus::Deadline
+                         ? "the time budget ran out during the first evaluation"
+                         : "the soft value iteration did not converge for the initial weights";
+    return result;
+  }
+  result.initialLogLikelihood = -f;
+  result.theta = theta;
+  result.logLikelihood = -f;
+  result.history.push_back({0, -f, infNorm(grad), 0.0, 1, elapsed()});
+
+  std::vector<std::vector<double>> sMem, yMem;
+  std::vector<double> rho, alpha(static_cast<std::size_t>(std::max(1, options.lbfgsMemory)));
+  result.status = TrainStatus::MaxIterations;
+  result.message = "the iteration limit was reached";
+  for (int it = 1; it <= options.maxIterations; ++it) {
+    if (stop.shouldStop(static_cast<std::uint64_t>(it - 1))) {
+      switch (stop.reason()) {
+        case core::StopReason::Cancelled:
+          result.status = TrainStatus::Cancelled;
+          result.message = "cancelled";
+          break;
+        case core::StopReason::MaxIterations:
+          result.status = TrainStatus::MaxIterations;
+          result.message = "the stop condition's iteration limit was reached";
+          break;
+        default:
+          result.status = TrainStatus::Deadline;
+          result.message = "the time budget ran out";
+      }
+      break;
+    }
+    if (infNorm(grad) / nd <= options.gradientTolerance) {
+      result.status = TrainStatus::Converged;
+      result.message = "the gradient is below the tolerance";
+      break;
+    }
+    // L-BFGS direction (two-loop recursion).
+    for (std::size_t i = 0; i < n; ++i) dir[i] = -grad[i];
+    const std::size_t m = sMem.size();
+    for (std::size_t j = m; j-- > 0;) {
+      alpha[j] = rho[j] * dot(sMem[j], dir);
+      for (std::size_t i = 0; i < n; ++i) dir[i] -= alpha[j] * yMem[j][i];
+    }
+    if (m > 0) {
+      const double gamma = dot(sMem[m - 1], yMem[m - 1]) / dot(yMem[m - 1], yMem[m - 1]);
+      for (auto& d : dir) d *= gamma;
+    }
+    for (std::size_t j = 0; j < m; ++j) {
+      const double beta = rho[j] * dot(yMem[j], dir);
+      for (std::size_t i = 0; i < n; ++i) dir[i] += sMem[j][i] * (alpha[j] - beta);
+    }
+    double slope = dot(grad, dir);
+    if (!(slope < 0.0)) {  // not a descent direction: restart from the gradient
+      sMem.clear();
+      yMem.clear();
+      rho.clear();
+      for (std::size_t i = 0; i < n; ++i) dir[i] = -grad[i];
+      slope = dot(grad, dir);
+    }
+    // First step of a fresh memory: length 1 in weight space.
+    double step = sMem.empty() ? 1.0 / std::sqrt(std::max(1e-300, dot(dir, dir))) : 1.0;
+    bool accepted = false;
+    double fNew = f;
+    bool outOfTime = false;
+    for (int ls = 0; ls < 40; ++ls) {
+      for (std::size_t i = 0; i < n; ++i) trial[i] = theta[i] + step * dir[i];
+      bool trialOk = true;
+      fNew = objective(trial, trialGrad, trialOk);
+      ++result.evaluations;
+      if (trialOk && std::isfinite(fNew) && fNew <= f + 1e-4 * step * slope) {
+        accepted = true;
+        break;
+      }
+      if (stop.checkNow()) {
+        outOfTime = true;
+        break;
+      }
+      step *= 0.5;
+    }
+    if (outOfTime) {
+      result.status = stop.reason() == core::StopReason::Cancelled ? TrainStatus::Cancelled : TrainStatus::Deadline;
+      result.message = "the time budget ran out in a line search; the best weights so far are returned";
+      break;
+    }
+    if (!accepted) {
+      result.status = TrainStatus::LineSearchFailed;
+      result.message = "no step along the search direction raised the likelihood";
+      break;
+    }
+    std::vector<double> s(n), y(n);
+    double stepNorm = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      s[i] = trial[i] - theta[i];
+      y[i] = trialGrad[i] - grad[i];
+      stepNorm += s[i] * s[i];
+    }
+    const double sy = dot(s, y);
+    if (sy > 1e-12 * std::sqrt(dot(s, s) * dot(y, y))) {
+      if (static_cast<int>(sMem.size()) == options.lbfgsMemory) {
+        sMem.erase(sMem.begin());
+        yMem.erase(yMem.begin());
+        rho.erase(rho.begin());
+      }
+      sMem.push_back(std::move(s));
+      yMem.push_back(std::move(y));
+      rho.push_back(1.0 / sy);
+    }
+    const double fOld = f;
+    theta.swap(trial);
+    grad.swap(trialGrad);
+    f = fNew;
+    result.theta = theta;
+    result.logLikelihood = -f;
+    result.history.push_back({it, -f, infNorm(grad), std::sqrt(stepNorm), result.evaluations, elapsed()});
+    if (options.onIteration) options.onIteration(it, -f, infNorm(grad), std::sqrt(stepNorm));
+    if (std::abs(fOld - f) <= options.tolerance * (1.0 + std::abs(f))) {
+      result.status = TrainStatus::Converged;
+      result.message = "the likelihood changed by less than the tolerance";
+      break;
+    }
+  }
+  // With a ridge penalty, logLikelihood above is the penalised objective; report the plain one too.
+  return result;
+}
+
+}  // namespace latnav::learn

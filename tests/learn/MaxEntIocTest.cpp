@@ -1,0 +1,249 @@
+#include "latnav/learn/MaxEntIoc.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+
+#include "LearnTestSupport.hpp"
+
+namespace latnav::learn {
+namespace {
+
+using core::CellIndex;
+using core::GridGeometry;
+using testing::blobs;
+using testing::featureSet;
+using testing::makeStack;
+
+constexpr double kSqrt2 = 1.41421356237309504880;
+
+// The soft values from the sweeps equal the exact solution of the linear system in exp space,
+// z(s) = sum_{s'} exp(-l c(s')) z(s'), z(goal) = 1, W = -log z (dense solve on a small grid).
+TEST(SoftValues, MatchDenseLinearSolve) {
+  const GridGeometry g{7, 5, 1.0, {0, 0}};
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> uni(kMinStepCost, kMinStepCost + 3.0);
+  std::vector<double> cost(g.cellCount());
+  for (auto& c : cost) c = uni(rng);
+  core::Grid<std::uint8_t> passable(g, 1);
+  passable(3, 1) = passable(3, 2) = passable(3, 3) = 0;  // a wall with gaps at y = 0 and 4
+  const CellIndex goal{6, 2};
+  IocWorkspace ws;
+  const int sweeps = solveSoftValues(cost, passable, goal, ws, {});
+  ASSERT_GT(sweeps, 0);
+
+  const int n = static_cast<int>(g.cellCount());
+  Eigen::MatrixXd a = Eigen::MatrixXd::Identity(n, n);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const int i = static_cast<int>(g.index(x, y));
+      if (passable(x, y) == 0) continue;
+      if (x == goal.x && y == goal.y) {
+        b(i) = 1.0;
+        continue;
+      }
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if ((dx == 0 && dy == 0) || !g.contains(x + dx, y + dy) || passable(x + dx, y + dy) == 0) continue;
+          const int j = static_cast<int>(g.index(x + dx, y + dy));
+          a(i, j) -= std::exp(-((dx != 0 && dy != 0) ? kSqrt2 : 1.0) * cost[static_cast<std::size_t>(j)]);
+        }
+    }
+  const Eigen::VectorXd z = a.partialPivLu().solve(b);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      if (passable(x, y) == 0) continue;
+      const double expected = -std::log(z(static_cast<int>(g.index(x, y))));
+      EXPECT_NEAR(ws.value[ws.padded(x, y)], expected, 1e-8) << x << "," << y;
+    }
+}
+
+struct World {
+  std::shared_ptr<const costlayers::FeatureStack> stack;
+  core::Grid<std::uint8_t> lethal;
+};
+
+World smallWorld(int size, std::uint64_t seed) {
+  const GridGeometry g{size, size, 0.5, {0, 0}};
+  costlayers::BinaryMaps maps;
+  maps["road"] = blobs(g, seed, 0.35, 3.0);
+  maps["grass"] = blobs(g, seed + 1, 0.4, 2.0);
+  World w;
+  w.stack = makeStack(featureSet("t", {{"road", {2.0}}, {"grass", {3.0}}}), maps);
+  w.lethal = core::Grid<std::uint8_t>(g, 0);
+  return w;
+}
+
+TEST(MaxEntIoc, GradientMatchesFiniteDifferences) {
+  const World w = smallWorld(24, 11);
+  const auto& stack = *w.stack;
+  ASSERT_EQ(stack.count(), 5u);  // road, road_blur2, grass, grass_blur3, bias
+  const std::vector<double> thetaPath{-1.0, 0.5, 1.0, 0.3, 0.2};
+  const auto costs = cellCosts(thetaPath, stack).value();
+  const auto path = mostLikelyPath(costs, core::Grid<std::uint8_t>(stack.geometry(), 1), {2, 3}, {20, 19});
+  ASSERT_GT(path.size(), 10u);
+  const auto demo = makeDemonstrationFromCells("d", path, w.stack, w.lethal).value();
+
+  const std::vector<double> theta{0.3, -0.4, 0.6, -0.2, 0.1};
+  IocWorkspace ws;
+  std::vector<double> grad(theta.size(), 0.0);
+  const auto ev = evaluateDemonstration(theta, demo, ws, {}, &grad);
+  ASSERT_EQ(ev.status, SolveStatus::Converged);
+  EXPECT_LT(ev.logLikelihood, 0.0);
+  EXPECT_NEAR(ev.absorbed, 1.0, 1e-6);
+  for (std::size_t f = 0; f < theta.size(); ++f) {
+    const double h = 1e-5;
+    auto tp = theta, tm = theta;
+    tp[f] += h;
+    tm[f] -= h;
+    const double fp = evaluateDemonstration(tp, demo, ws).logLikelihood;
+    const double fm = evaluateDemonstration(tm, demo, ws).logLikelihood;
+    const double fd = (fp - fm) / (2 * h);
+    EXPECT_NEAR(grad[f], fd, 1e-4 * (1.0 + std::abs(fd))) << "feature " << stack.info()[f].name;
+  }
+}
+
+TEST(MaxEntIoc, UnreachableGoalIsReported) {
+  const World w = smallWorld(16, 5);
+  const auto g = w.stack->geometry();
+  core::Grid<std::uint8_t> lethal(g, 0);
+  for (int y = 0; y < g.height; ++y) lethal(8, y) = 1;  // a wall across the map
+  // The path crosses the wall in one cell (1 of 16 cells: a rejected demonstration) ...
+  std::vector<CellIndex> cells;
+  for (int x = 0; x < 16; ++x) cells.push_back({x, 4});
+  const auto rejected = makeDemonstrationFromCells("crossing", cells, w.stack, lethal);
+  ASSERT_FALSE(rejected);
+  EXPECT_NE(rejected.error().message.find("demonstration crossing: 1 of its 16 cells"), std::string::npos)
+      << rejected.error().message;
+  // ... and the learner reports a goal it cannot reach instead of looping.
+  DemonstrationOptions lenient;
+  lenient.maxLethalFraction = 0.5;
+  auto demo = makeDemonstrationFromCells("crossing", cells, w.stack, lethal, lenient).value();
+  demo.passable(8, 4) = 0;  // as if the map changed under it
+  IocWorkspace ws;
+  std::vector<double> grad(w.stack->count(), 0.0);
+  const auto ev = evaluateDemonstration(std::vector<double>(w.stack->count(), 0.0), demo, ws, {}, &grad);
+  EXPECT_EQ(ev.status, SolveStatus::Unreachable);
+}
+
+TEST(MaxEntIoc, SweepLimitIsReportedNotUsed) {
+  const World w = smallWorld(32, 7);
+  std::vector<CellIndex> cells;
+  for (int x = 0; x < 30; ++x) cells.push_back({x, x / 2});
+  const auto demo = makeDemonstrationFromCells("d", cells, w.stack, w.lethal).value();
+  IocWorkspace ws;
+  SolverOptions tight;
+  tight.maxSweeps = 4;
+  tight.tolerance = 1e-14;
+  const auto ev = evaluateDemonstration(std::vector<double>(w.stack->count(), 0.0), demo, ws, tight);
+  EXPECT_EQ(ev.status, SolveStatus::NotConverged);
+  EXPECT_TRUE(std::isnan(ev.logLikelihood));
+}
+
+// Demonstrations sampled from the model with known weights: training recovers them.
+struct Sampled {
+  std::vector<Demonstration> demos;
+  std::vector<double> thetaStar;
+};
+
+Sampled sampleDemos(const World& w, const std::vector<double>& thetaStar, int count, std::uint64_t seed) {
+  Sampled out;
+  out.thetaStar = thetaStar;
+  const auto& g = w.stack->geometry();
+  const auto costs = cellCosts(thetaStar, *w.stack).value();
+  std::vector<double> cost(costs.values().begin(), costs.values().end());
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> ux(0, g.width - 1), uy(0, g.height - 1);
+  IocWorkspace ws;
+  core::Grid<std::uint8_t> passable(g, 1);
+  for (std::size_t i = 0; i < g.cellCount(); ++i) passable[i] = w.lethal[i] != 0 ? 0 : 1;
+  while (static_cast<int>(out.demos.size()) < count) {
+    const CellIndex s{ux(rng), uy(rng)}, t{ux(rng), uy(rng)};
+    if (std::hypot(s.x - t.x, s.y - t.y) < g.width / 2.0) continue;
+    if (solveSoftValues(cost, passable, t, ws) < 0) continue;
+    auto path = samplePath(ws, s, t, rng);
+    if (!(path.back() == t)) continue;
+    auto demo = makeDemonstrationFromCells("s" + std::to_string(out.demos.size()), path, w.stack, w.lethal);
+    if (demo) out.demos.push_back(std::move(*demo));
+  }
+  return out;
+}
+
+double cosine(const std::vector<double>& a, const std::vector<double>& b) {
+  double ab = 0, aa = 0, bb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ab += a[i] * b[i];
+    aa += a[i] * a[i];
+    bb += b[i] * b[i];
+  }
+  return ab / std::sqrt(aa * bb);
+}
+
+TEST(MaxEntIoc, RecoversKnownWeightsFromSampledDemonstrations) {
+  // Well identified: two independent maps, one blurred copy each (radii far apart), and a bias.
+  const GridGeometry g{40, 40, 0.5, {0, 0}};
+  costlayers::BinaryMaps maps;
+  maps["road"] = blobs(g, 21, 0.4, 3.0);
+  maps["grass"] = blobs(g, 22, 0.4, 2.0);
+  World w;
+  w.stack = makeStack(featureSet("rec", {{"road", {4.0}}, {"grass", {}}}), maps);
+  w.lethal = core::Grid<std::uint8_t>(g, 0);
+  ASSERT_EQ(w.stack->names(), (std::vector<std::string>{"road", "road_blur4", "grass", "bias"}));
+  const std::vector<double> thetaStar{-1.5, 0.8, 1.2, 0.4};
+  const auto sampled = sampleDemos(w, thetaStar, 50, 99);
+
+  TrainOptions options;
+  options.maxIterations = 100;
+  options.threads = 2;
+  const auto result = trainMaxEnt(sampled.demos, randomWeights(4, 7, 1.0), options, core::StopCondition::never()).value();
+  ASSERT_GE(result.history.size(), 3u);
+  for (std::size_t i = 1; i < result.history.size(); ++i)
+    EXPECT_GE(result.history[i].logLikelihood, result.history[i - 1].logLikelihood) << "iteration " << i;
+  std::vector<IocWorkspace> ws;
+  const double llStar = evaluateAll(thetaStar, sampled.demos, ws, {}, nullptr, 1).logLikelihood;
+  EXPECT_GE(result.logLikelihood, llStar);
+  EXPECT_GE(cosine(result.theta, thetaStar), 0.95) << result.message;
+  std::printf("recovered: cosine %.4f, LL %.3f vs LL* %.3f, %zu iterations, %d evaluations, %s; theta",
+              cosine(result.theta, thetaStar), result.logLikelihood, llStar, result.history.size() - 1,
+              result.evaluations, toString(result.status));
+  for (double t : result.theta) std::printf(" %.3f", t);
+  std::printf("\n");
+}
+
+TEST(MaxEntIoc, TrainingRespectsItsTimeBudgetAndReturnsTheBestSoFar) {
+  const World w = smallWorld(48, 31);
+  const auto sampled = sampleDemos(w, {-1.0, 0.5, 1.0, 0.3, 0.2}, 6, 5);
+  TrainOptions options;
+  options.maxIterations = 1000;
+  options.tolerance = 0.0;
+  options.gradientTolerance = 0.0;
+  const auto result =
+      trainMaxEnt(sampled.demos, randomWeights(5, 1), options, core::StopCondition::never().withMaxIterations(3)).value();
+  EXPECT_EQ(result.status, TrainStatus::MaxIterations);  // the iteration cap of the stop condition
+  EXPECT_LE(result.history.size(), 4u);
+  EXPECT_EQ(result.logLikelihood, result.history.back().logLikelihood);
+  EXPECT_GE(result.logLikelihood, result.initialLogLikelihood);
+}
+
+TEST(MaxEntIoc, RejectsMismatchedWeightsAndNoDemonstrations) {
+  const World w = smallWorld(16, 2);
+  auto noDemos = trainMaxEnt({}, {}, {}, core::StopCondition::never());
+  ASSERT_FALSE(noDemos);
+  EXPECT_NE(noDemos.error().message.find("no demonstrations"), std::string::npos);
+  std::vector<CellIndex> cells{{1, 1}, {2, 2}, {3, 3}};
+  std::vector<Demonstration> demos{makeDemonstrationFromCells("d", cells, w.stack, w.lethal).value()};
+  auto wrong = trainMaxEnt(demos, {1.0, 2.0}, {}, core::StopCondition::never());
+  ASSERT_FALSE(wrong);
+  EXPECT_NE(wrong.error().message.find("expected 5 (one per feature), got 2"), std::string::npos)
+      << wrong.error().message;
+  auto nan = trainMaxEnt(demos, {1.0, 2.0, NAN, 0, 0}, {}, core::StopCondition::never());
+  ASSERT_FALSE(nan);
+  EXPECT_NE(nan.error().message.find("not finite"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace latnav::learn
