@@ -58,7 +58,12 @@ latnav_module(learn
   SOURCES
     learn/src/Demonstration.cpp
     learn/src/MaxEntIoc.cpp
-  PUBLIC_DEPS latnav::costlayers)
+    learn/src/Behaviour.cpp
+    learn/src/SiteFeatures.cpp
+    learn/src/RewardLayer.cpp
+    learn/src/RewardMaps.cpp
+  PUBLIC_DEPS latnav::costlayers
+  PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
 
 latnav_module(navstack
   SOURCES
@@ -70,4 +75,5 @@ latnav_module(navstack
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 
 set(LATNAV_APP_SOURCES
-  navstack/app/main.cpp)
+  navstack/app/main.cpp
+  navstack/app/LearnCommands.cpp)

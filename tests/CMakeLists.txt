@@ -79,4 +79,9 @@ latnav_test(learn_tests
   SOURCES
     learn/MaxEntIocTest.cpp
     learn/DemonstrationTest.cpp
-  DEPS latnav::learn)
+    learn/BehaviourTest.cpp
+    learn/RewardLayerTest.cpp
+    learn/TrainCliTest.cpp
+  DEPS latnav::learn nlohmann_json::nlohmann_json yaml-cpp)
+target_compile_definitions(learn_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
+add_dependencies(learn_tests latnav)

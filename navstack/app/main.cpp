@@ -35,6 +35,7 @@
 #include "latnav/primitives/Feasibility.hpp"
 #include "latnav/primitives/Nav2LatticeFormat.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
+#include "LearnCommands.hpp"
 
 using namespace latnav;
 using json = nlohmann::json;
@@ -597,6 +598,8 @@ int main(int argc, char** argv) {
   featuresBuild->add_flag("--missing-empty", fo.missingEmpty, "a map the set needs but nobody gives is all zeros");
   featuresBuild->add_option("--threads", fo.threads, "build threads; 0: all cores")->capture_default_str();
 
+  const auto learnCommands = app::addLearnCommands(app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -608,6 +611,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*plan) return runPlan(po, jsonOut);
+    if (const int code = app::runLearnCommands(*learnCommands, jsonOut); code >= 0) return code;
     if (*gen) {
       auto model = primitives::parseDriveModel(go.model);
       if (!model) return fail("--model: " + model.error().message);

@@ -7,6 +7,7 @@
 #include "latnav/costlayers/LayerRegistry.hpp"
 #include "latnav/costlayers/RosMap.hpp"
 #include "latnav/costlayers/StaticLayer.hpp"
+#include "latnav/learn/RewardLayer.hpp"
 #include "latnav/primitives/Nav2LatticeFormat.hpp"
 
 namespace latnav::navstack {
@@ -18,6 +19,13 @@ namespace {
 std::string dirOf(const std::string& file) {
   const fs::path p = fs::path(file).parent_path();
   return p.empty() ? std::string(".") : p.string();
+}
+
+//! The built-in layers and the learned reward.
+costlayers::LayerRegistry layerRegistry() {
+  auto registry = costlayers::LayerRegistry::withBuiltins();
+  learn::registerLearnLayers(registry);
+  return registry;
 }
 
 std::string resolve(const std::string& base, const std::string& file) {
@@ -128,7 +136,7 @@ core::Expected<Profile> loadProfile(const std::string& path) {
   const YAML::Node layers = top.child("layers");
   if (!layers || !layers.IsSequence() || layers.size() == 0)
     return core::makeError(path + ": 'layers' must be a non-empty list of {name, type, ...}");
-  const auto registry = costlayers::LayerRegistry::withBuiltins();
+  const auto registry = layerRegistry();
   const costlayers::LayerContext ctx{p.footprint, base, path};
   for (std::size_t i = 0; i < layers.size(); ++i) {
     const std::string where = "layers[" + std::to_string(i) + "]";
@@ -140,6 +148,9 @@ core::Expected<Profile> loadProfile(const std::string& path) {
                                ": duplicate layer name '" + other.name + "'");
     YAML::Node copy = YAML::Clone(layers[i]);
     if (copy["file"] && (*layer)->type() == "static") copy["file"] = resolve(base, copy["file"].as<std::string>());
+    if ((*layer)->type() == "ioc_reward")
+      for (const char* key : {"behaviour", "site"})
+        if (copy[key]) copy[key] = resolve(base, copy[key].as<std::string>());
     p.layers.push_back({(*layer)->name(), (*layer)->type(), YAML::Dump(copy)});
   }
 
@@ -201,7 +212,7 @@ core::Expected<Stack> buildStack(const Profile& profile, const StackOptions& opt
   const core::GridGeometry geometry = map->occupancy.geometry();
   stack.map_ = std::make_unique<costlayers::LayeredCostMap>(geometry, costlayers::LayeredCostMapParams{profile.unknownCost});
 
-  const auto registry = costlayers::LayerRegistry::withBuiltins();
+  const auto registry = layerRegistry();
   // File names in the specs were resolved when the profile was loaded.
   const costlayers::LayerContext ctx{profile.footprint, "", profile.file};
   bool haveStatic = false;

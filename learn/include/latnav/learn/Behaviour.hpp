@@ -1,0 +1,59 @@
+#pragma once
+//! Behaviour: what training produces and the reward layer reads: a feature set (which maps, which
+//! blur radii, a bias), one weight per feature, and how the weights were trained. Written as YAML,
+//! atomically (write, fsync, rename), so a crash never leaves a half-written behaviour.
+//!
+//!   format_version: 1
+//!   latnav_version: 0.1.0
+//!   name: edge_of_road
+//!   model: {cost_per_cell: "2 + exp(theta^T phi)", min_step_cost: 2}
+//!   feature_set: {name: edge_of_road, bias: true, maps: [{source: road, radii: [3, 6]}, ...]}
+//!   weights: {road: -1.25, road_blur3: 0.4, ..., bias: 0.1}     # every feature of the set, once
+//!   training: {demonstrations: [d1.csv, ...], iterations: 17, evaluations: 19, status: converged,
+//!              log_likelihood: -1467.85, initial_log_likelihood: -5123.0, seconds: 3.2,
+//!              init: random, seed: 7, held_out_log_likelihood: -312.5}
+//!
+//! Loading is strict: unknown keys, missing or extra weights, weights that are not finite and a
+//! format version this latnav cannot read are errors naming the file, the line and the key.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "latnav/core/Expected.hpp"
+#include "latnav/costlayers/FeatureStack.hpp"
+
+namespace latnav::learn {
+
+struct TrainingRecord {
+  std::vector<std::string> demonstrations;
+  int iterations = 0;
+  int evaluations = 0;
+  std::string status;
+  double logLikelihood = 0.0;
+  double initialLogLikelihood = 0.0;
+  std::optional<double> heldOutLogLikelihood;
+  double seconds = 0.0;
+  std::string init;  //!< "random", "zeros" or the warm-start file
+  std::uint64_t seed = 0;
+};
+
+struct Behaviour {
+  std::string name;
+  costlayers::FeatureSet featureSet;
+  std::vector<double> weights;  //!< in featureSet.featureNames() order
+  std::optional<TrainingRecord> training;
+  std::string file;  //!< where it was loaded from, for messages
+
+  std::vector<std::string> featureNames() const { return featureSet.featureNames(); }
+
+  static core::Expected<Behaviour> load(const std::string& path);
+  static core::Expected<Behaviour> parse(const std::string& yamlText, const std::string& file);
+  std::string toYaml() const;
+  //! Atomic write (see the file comment).
+  core::Status save(const std::string& path) const;
+  //! Errors: a weight count that differs from the set's features, a weight that is not finite.
+  core::Status validate() const;
+};
+
+}  // namespace latnav::learn

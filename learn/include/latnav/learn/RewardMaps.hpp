@@ -1,0 +1,30 @@
+#pragma once
+//! Pictures of what a behaviour learned, like the paper's reward maps: the expected visitation
+//! of the model from a start to a goal as a heat map over the site's feature overlay (terrain in
+//! the paper's colours, pale), and the learned cost per cell on a log scale. Row 0 of a picture is
+//! the top of the map; `scale` pixels per cell; written atomically.
+#include <string>
+#include <vector>
+
+#include "latnav/core/Expected.hpp"
+#include "latnav/core/Grid.hpp"
+#include "latnav/costlayers/FeatureStack.hpp"
+
+namespace latnav::learn {
+
+//! Paths drawn on top of a picture (cells), each in its own colour (BGR).
+struct DrawnPath {
+  std::vector<core::CellIndex> cells;
+  costlayers::Bgr colour{255, 0, 0};
+};
+
+//! Heat map of visits (expected visits per cell, >= 0) over the binary maps (all on one
+//! geometry): log10 of the visits over four decades, inferno colours, transparent where < 1e-4
+//! of the largest.
+core::Status writeVisitationPng(const costlayers::BinaryMaps& overlay, const core::Grid<float>& visits,
+                                const std::string& path, int scale = 2, const std::vector<DrawnPath>& paths = {});
+//! The learned cost per cell length (c_min + exp(theta^T phi)) on a log scale (dark = cheap).
+core::Status writeCostPng(const core::Grid<float>& cellCost, const std::string& path, int scale = 2,
+                          const std::vector<DrawnPath>& paths = {});
+
+}  // namespace latnav::learn

@@ -1,0 +1,179 @@
+#include "latnav/learn/Behaviour.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
+#include <cmath>
+#include <iomanip>
+#include <set>
+#include <sstream>
+
+#include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Version.hpp"
+#include "latnav/core/YamlParams.hpp"
+#include "latnav/learn/MaxEntIoc.hpp"
+
+namespace latnav::learn {
+
+namespace {
+
+//! The shortest text that reads back to the same double.
+std::string number(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+void emitFeatureSet(YAML::Emitter& out, const costlayers::FeatureSet& set) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << set.name;
+  if (!set.description.empty()) out << YAML::Key << "description" << YAML::Value << set.description;
+  out << YAML::Key << "bias" << YAML::Value << set.bias;
+  out << YAML::Key << "maps" << YAML::Value << YAML::BeginSeq;
+  for (const auto& m : set.maps) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "source" << YAML::Value << m.source;
+    out << YAML::Key << (m.radiiInMeters ? "radii_m" : "radii") << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (double r : m.radii) out << YAML::Value << number(r);
+    out << YAML::EndSeq;
+    if (!m.includeMap) out << YAML::Key << "include_map" << YAML::Value << false;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+}
+
+}  // namespace
+
+core::Status Behaviour::validate() const {
+  const auto names = featureNames();
+  if (weights.size() != names.size()) {
+    std::ostringstream s;
+    s << "behaviour " << name << ": " << weights.size() << " weights for the " << names.size()
+      << " features of feature set " << featureSet.name;
+    return core::makeError(s.str());
+  }
+  for (std::size_t i = 0; i < weights.size(); ++i)
+    if (!std::isfinite(weights[i]))
+      return core::makeError("behaviour " + name + ": weight of " + names[i] + " is not finite");
+  return core::Ok{};
+}
+
+std::string Behaviour::toYaml() const {
+  YAML::Emitter out;
+  out << YAML::Comment("latnav behaviour: cost per cell length = 2 + exp(sum of weight * feature)");
+  out << YAML::BeginMap;
+  out << YAML::Key << "format_version" << YAML::Value << kFormatVersion;
+  out << YAML::Key << "latnav_version" << YAML::Value << kVersion;
+  out << YAML::Key << "name" << YAML::Value << name;
+  out << YAML::Key << "model" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "cost_per_cell"
+      << YAML::Value << "2 + exp(theta^T phi)" << YAML::Key << "min_step_cost" << YAML::Value << number(kMinStepCost)
+      << YAML::EndMap;
+  out << YAML::Key << "feature_set" << YAML::Value;
+  emitFeatureSet(out, featureSet);
+  out << YAML::Key << "weights" << YAML::Value << YAML::BeginMap;
+  const auto names = featureNames();
+  for (std::size_t i = 0; i < names.size() && i < weights.size(); ++i)
+    out << YAML::Key << names[i] << YAML::Value << number(weights[i]);
+  out << YAML::EndMap;
+  if (training) {
+    const auto& t = *training;
+    out << YAML::Key << "training" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "demonstrations" << YAML::Value << YAML::BeginSeq;
+    for (const auto& d : t.demonstrations) out << d;
+    out << YAML::EndSeq;
+    out << YAML::Key << "iterations" << YAML::Value << t.iterations;
+    out << YAML::Key << "evaluations" << YAML::Value << t.evaluations;
+    out << YAML::Key << "status" << YAML::Value << t.status;
+    out << YAML::Key << "log_likelihood" << YAML::Value << number(t.logLikelihood);
+    out << YAML::Key << "initial_log_likelihood" << YAML::Value << number(t.initialLogLikelihood);
+    if (t.heldOutLogLikelihood)
+      out << YAML::Key << "held_out_log_likelihood" << YAML::Value << number(*t.heldOutLogLikelihood);
+    out << YAML::Key << "seconds" << YAML::Value << number(t.seconds);
+    out << YAML::Key << "init" << YAML::Value << t.init;
+    out << YAML::Key << "seed" << YAML::Value << t.seed;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+core::Status Behaviour::save(const std::string& path) const {
+  if (auto v = validate(); !v) return v;
+  return core::writeFileAtomic(path, toYaml());
+}
+
+core::Expected<Behaviour> Behaviour::parse(const std::string& yamlText, const std::string& file) {
+  auto parsed = core::parseYaml(yamlText, file);
+  if (!parsed) return parsed.error();
+  const YAML::Node root = *parsed;
+  try {
+    Behaviour b;
+    b.file = file;
+    core::ParamReader r(root, file, "");
+    int format = 0;
+    std::string latnavVersion;
+    r.require("format_version", format, "format version 1", [](int v) { return v == kFormatVersion; })
+        .get("latnav_version", latnavVersion, "a version string")
+        .require("name", b.name, "a behaviour name", [](const std::string& s) { return !s.empty(); })
+        .allow("model")
+        .allow("feature_set")
+        .allow("weights")
+        .allow("training");
+    if (auto s = r.finish(); !s) return s.error();
+    if (const YAML::Node model = root["model"]) {
+      core::ParamReader m(model, file, "model");
+      std::string costForm;
+      double minStep = kMinStepCost;
+      m.get("cost_per_cell", costForm, "\"2 + exp(theta^T phi)\"",
+            [](const std::string& s) { return s == "2 + exp(theta^T phi)"; })
+          .get("min_step_cost", minStep, "2 (the model latnav learns)", [](double v) { return v == kMinStepCost; });
+      if (auto s = m.finish(); !s) return s.error();
+    }
+    const YAML::Node fs = root["feature_set"];
+    if (!fs || !fs.IsMap())
+      return core::makeError(file + ": missing key 'feature_set' (expected the behaviour's feature set as a mapping)");
+    auto set = costlayers::FeatureSet::parse(YAML::Dump(fs), file + " (feature_set, line " +
+                                                                   std::to_string(fs.Mark().line + 1) + " on)");
+    if (!set) return set.error();
+    b.featureSet = std::move(*set);
+    const auto names = b.featureSet.featureNames();
+    const YAML::Node w = root["weights"];
+    if (!w || !w.IsMap())
+      return core::makeError(file + ": missing key 'weights' (expected a mapping of feature name to weight)");
+    core::ParamReader wr(w, file, "weights");
+    b.weights.assign(names.size(), 0.0);
+    for (std::size_t i = 0; i < names.size(); ++i)
+      wr.require(names[i], b.weights[i], "a finite weight", [](double v) { return std::isfinite(v); });
+    if (auto s = wr.finish(); !s) return s.error();
+    if (const YAML::Node t = root["training"]) {
+      core::ParamReader tr(t, file, "training");
+      TrainingRecord rec;
+      double heldOut = 0.0;
+      tr.get("demonstrations", rec.demonstrations, "a list of file names")
+          .get("iterations", rec.iterations, "an integer >= 0")
+          .get("evaluations", rec.evaluations, "an integer >= 0")
+          .get("status", rec.status, "a training status")
+          .get("log_likelihood", rec.logLikelihood, "a number")
+          .get("initial_log_likelihood", rec.initialLogLikelihood, "a number")
+          .get("seconds", rec.seconds, "seconds >= 0")
+          .get("init", rec.init, "random, zeros or a file")
+          .get("seed", rec.seed, "an integer seed");
+      if (t["held_out_log_likelihood"]) {
+        tr.get("held_out_log_likelihood", heldOut, "a number");
+        rec.heldOutLogLikelihood = heldOut;
+      }
+      if (auto s = tr.finish(); !s) return s.error();
+      b.training = std::move(rec);
+    }
+    return b;
+  } catch (const YAML::Exception& e) {
+    return core::makeError(file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
+core::Expected<Behaviour> Behaviour::load(const std::string& path) {
+  auto text = core::readFile(path);
+  if (!text) return text.error();
+  return parse(*text, path);
+}
+
+}  // namespace latnav::learn

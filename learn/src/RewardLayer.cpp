@@ -1,0 +1,127 @@
+#include "latnav/learn/RewardLayer.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "latnav/costlayers/LayerRegistry.hpp"
+#include "latnav/learn/MaxEntIoc.hpp"
+#include "latnav/learn/SiteFeatures.hpp"
+
+namespace latnav::learn {
+
+IocRewardLayer::IocRewardLayer(std::string name, costlayers::CombineRule rule, double scale)
+    : CostLayer(std::move(name), rule), scale_(scale) {}
+
+core::Status IocRewardLayer::configure(const core::GridGeometry& geometry) {
+  costs_ = core::CostGrid(geometry, std::numeric_limits<float>::quiet_NaN());
+  rebuildIndex();
+  dirty_ = true;
+  return core::Ok{};
+}
+
+void IocRewardLayer::rebuildIndex() {
+  const auto& g = costs_.geometry();
+  featureCell_.assign(g.cellCount(), -1);
+  if (!features_) return;
+  const auto& fg = features_->geometry();
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x)
+      if (const auto c = fg.worldToCell(g.cellCenter(x, y)))
+        featureCell_[g.index(x, y)] = static_cast<std::int64_t>(fg.index(c->x, c->y));
+}
+
+core::Status IocRewardLayer::setFeatures(std::shared_ptr<const costlayers::FeatureStack> features) {
+  if (!features) return core::makeError("reward layer " + name() + ": no feature stack");
+  if (auto w = weights_.load(); w && w->size() != features->count())
+    return core::makeError("reward layer " + name() + ": the feature stack has " + std::to_string(features->count()) +
+                           " features but the weights are " + std::to_string(w->size()));
+  features_ = std::move(features);
+  rebuildIndex();
+  dirty_ = true;
+  return core::Ok{};
+}
+
+core::Status IocRewardLayer::setWeights(std::vector<double> weights) {
+  if (features_ && weights.size() != features_->count())
+    return core::makeError("reward layer " + name() + ": expected " + std::to_string(features_->count()) +
+                           " weights (one per feature), got " + std::to_string(weights.size()));
+  for (std::size_t i = 0; i < weights.size(); ++i)
+    if (!std::isfinite(weights[i]))
+      return core::makeError("reward layer " + name() + ": weight " + std::to_string(i) + " is not finite");
+  weights_.store(std::make_shared<const std::vector<double>>(std::move(weights)));
+  dirty_ = true;
+  return core::Ok{};
+}
+
+core::Status IocRewardLayer::setBehaviour(const Behaviour& behaviour) {
+  if (auto v = behaviour.validate(); !v) return v;
+  if (features_ && features_->names() != behaviour.featureNames())
+    return core::makeError("reward layer " + name() + ": behaviour " + behaviour.name +
+                           " has other features than the layer's feature stack");
+  return setWeights(behaviour.weights);
+}
+
+costlayers::CellWindow IocRewardLayer::dirtyWindow() const {
+  return dirty_.load() ? costlayers::CellWindow::all(costs_.geometry()) : costlayers::CellWindow{};
+}
+
+void IocRewardLayer::update(const core::CostGrid& /*master*/, const costlayers::CellWindow& window) {
+  const auto& g = costs_.geometry();
+  const auto w = window.clipped(g);
+  const auto weights = weights_.load();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  if (!features_ || !weights || weights->size() != features_->count()) {
+    for (int y = w.y0; y < w.y1; ++y)
+      for (int x = w.x0; x < w.x1; ++x) costs_(x, y) = nan;
+    return;
+  }
+  const std::size_t nf = features_->count();
+  const double* theta = weights->data();
+  const double perMetre = scale_ / features_->geometry().resolution_m;
+  const float* values = features_->values().data();
+  for (int y = w.y0; y < w.y1; ++y) {
+    const std::size_t row = g.index(0, y);
+    for (int x = w.x0; x < w.x1; ++x) {
+      const std::int64_t fc = featureCell_[row + static_cast<std::size_t>(x)];
+      if (fc < 0) {
+        costs_[row + static_cast<std::size_t>(x)] = nan;
+        continue;
+      }
+      const float* phi = values + static_cast<std::size_t>(fc) * nf;
+      double u = 0.0;
+      for (std::size_t f = 0; f < nf; ++f) u += theta[f] * static_cast<double>(phi[f]);
+      costs_[row + static_cast<std::size_t>(x)] =
+          static_cast<float>(perMetre * (kMinStepCost + std::exp(std::min(u, 60.0))));
+    }
+  }
+  if (w == costlayers::CellWindow::all(g)) dirty_ = false;
+}
+
+void registerLearnLayers(costlayers::LayerRegistry& registry) {
+  registry.add("ioc_reward", costlayers::CombineRule::Sum,
+               [](const std::string& name, costlayers::CombineRule combine, core::ParamReader& params,
+                  const costlayers::LayerContext& context) -> core::Expected<std::unique_ptr<costlayers::CostLayer>> {
+                 std::string behaviourFile, siteFolder;
+                 double scale = 1.0;
+                 params.require("behaviour", behaviourFile, "a behaviour YAML file (latnav train --out)")
+                     .get("site", siteFolder, "a layer-stack folder with the site's binary maps")
+                     .get("scale", scale, "a scale > 0", [](double v) { return v > 0.0 && std::isfinite(v); });
+                 if (auto s = params.finish(); !s) return s.error();
+                 const auto resolve = [&](const std::string& p) {
+                   return std::filesystem::path(p).is_absolute() ? p : (std::filesystem::path(context.baseDir) / p).string();
+                 };
+                 auto behaviour = Behaviour::load(resolve(behaviourFile));
+                 if (!behaviour) return core::makeError(context.file + ": layer " + name + ": " + behaviour.error().message);
+                 auto layer = std::make_unique<IocRewardLayer>(name, combine, scale);
+                 if (!siteFolder.empty()) {
+                   auto site = loadSiteFeatures(behaviour->featureSet, resolve(siteFolder), {.lethalMap = ""});
+                   if (!site) return core::makeError(context.file + ": layer " + name + ": " + site.error().message);
+                   if (auto s = layer->setFeatures(site->stack); !s) return s.error();
+                 }
+                 if (auto s = layer->setWeights(behaviour->weights); !s) return s.error();
+                 return std::unique_ptr<costlayers::CostLayer>(std::move(layer));
+               });
+}
+
+}  // namespace latnav::learn

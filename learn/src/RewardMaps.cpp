@@ -1,0 +1,134 @@
+#include "latnav/learn/RewardMaps.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "latnav/core/AtomicFile.hpp"
+
+namespace latnav::learn {
+
+namespace {
+
+core::Status checkArgs(const core::GridGeometry& g, const std::string& path, int scale) {
+  if (g.cellCount() == 0) return core::makeError(path + ": nothing to draw (an empty grid)");
+  if (scale < 1 || scale > 64)
+    return core::makeError(path + ": expected a scale of 1 to 64 pixels per cell, got " + std::to_string(scale));
+  if (std::filesystem::path(path).extension().string().empty())
+    return core::makeError(path + ": the picture needs an extension (.png)");
+  return core::Ok{};
+}
+
+void paintCell(cv::Mat& image, const core::GridGeometry& g, int x, int y, int scale, cv::Vec3b colour) {
+  const int row0 = (g.height - 1 - y) * scale;
+  for (int dy = 0; dy < scale; ++dy) {
+    auto* px = image.ptr<cv::Vec3b>(row0 + dy) + x * scale;
+    for (int dx = 0; dx < scale; ++dx) px[dx] = colour;
+  }
+}
+
+void drawPaths(cv::Mat& image, const core::GridGeometry& g, int scale, const std::vector<DrawnPath>& paths) {
+  for (const auto& p : paths) {
+    std::vector<cv::Point> pts;
+    pts.reserve(p.cells.size());
+    for (const auto& c : p.cells) pts.emplace_back(c.x * scale + scale / 2, (g.height - 1 - c.y) * scale + scale / 2);
+    if (pts.size() >= 2)
+      cv::polylines(image, pts, false, cv::Scalar(p.colour.b, p.colour.g, p.colour.r), std::max(1, scale / 2),
+                    cv::LINE_AA);
+  }
+}
+
+core::Status encode(const cv::Mat& image, const std::string& path) {
+  std::vector<unsigned char> bytes;
+  const std::string ext = std::filesystem::path(path).extension().string();
+  try {
+    if (!cv::imencode(ext, image, bytes)) return core::makeError(path + ": OpenCV cannot encode a " + ext + " picture");
+  } catch (const cv::Exception& e) {
+    return core::makeError(path + ": cannot encode the picture: " + e.what());
+  }
+  return core::writeFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+cv::Mat logImage(const core::Grid<float>& values, float decades, float& top) {
+  const auto& g = values.geometry();
+  top = 0.0f;
+  for (float v : values.values())
+    if (std::isfinite(v)) top = std::max(top, v);
+  cv::Mat grey(g.height, g.width, CV_8UC1, cv::Scalar(0));
+  if (!(top > 0.0f)) return grey;
+  const float lo = std::log10(top) - decades;
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const float v = values(x, y);
+      const float t = (v > 0.0f && std::isfinite(v)) ? (std::log10(v) - lo) / decades : 0.0f;
+      grey.at<unsigned char>(g.height - 1 - y, x) = static_cast<unsigned char>(std::clamp(t, 0.0f, 1.0f) * 255.0f);
+    }
+  return grey;
+}
+
+}  // namespace
+
+core::Status writeVisitationPng(const costlayers::BinaryMaps& overlay, const core::Grid<float>& visits,
+                                const std::string& path, int scale, const std::vector<DrawnPath>& paths) {
+  const auto& g = visits.geometry();
+  if (auto s = checkArgs(g, path, scale); !s) return s;
+  for (const auto& [name, grid] : overlay)
+    if (!(grid.geometry() == g))
+      return core::makeError(path + ": overlay map '" + name + "' is not on the visitation's geometry");
+  cv::Mat image(g.height * scale, g.width * scale, CV_8UC3, cv::Scalar(255, 255, 255));
+  std::size_t other = 0;
+  // Pale terrain, avoidance, then obstacles (drawn last, so on top).
+  std::vector<std::string> order;
+  for (const auto& [name, grid] : overlay)
+    if (name != "obstacle" && name != "avoidance") order.push_back(name);
+  for (const char* last : {"avoidance", "obstacle"})
+    if (overlay.count(last)) order.emplace_back(last);
+  for (const auto& name : order) {
+    const auto c = costlayers::featureColour(name, other++);
+    const bool pale = name != "obstacle";
+    const cv::Vec3b colour = pale ? cv::Vec3b(static_cast<unsigned char>(155 + c.b * 100 / 255),
+                                              static_cast<unsigned char>(155 + c.g * 100 / 255),
+                                              static_cast<unsigned char>(155 + c.r * 100 / 255))
+                                  : cv::Vec3b(c.b, c.g, c.r);
+    const auto& grid = overlay.at(name);
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x)
+        if (grid(x, y) != 0) paintCell(image, g, x, y, scale, colour);
+  }
+  float top = 0.0f;
+  const cv::Mat grey = logImage(visits, 4.0f, top);
+  cv::Mat heat;
+  cv::applyColorMap(grey, heat, cv::COLORMAP_INFERNO);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const unsigned char t = grey.at<unsigned char>(y, x);
+      if (t == 0) continue;
+      const float a = 0.35f + 0.65f * static_cast<float>(t) / 255.0f;
+      const cv::Vec3b h = heat.at<cv::Vec3b>(y, x);
+      for (int dy = 0; dy < scale; ++dy) {
+        auto* px = image.ptr<cv::Vec3b>(y * scale + dy) + x * scale;
+        for (int dx = 0; dx < scale; ++dx)
+          for (int ch = 0; ch < 3; ++ch)
+            px[dx][ch] = static_cast<unsigned char>(a * static_cast<float>(h[ch]) + (1.0f - a) * static_cast<float>(px[dx][ch]));
+      }
+    }
+  drawPaths(image, g, scale, paths);
+  return encode(image, path);
+}
+
+core::Status writeCostPng(const core::Grid<float>& cellCost, const std::string& path, int scale,
+                          const std::vector<DrawnPath>& paths) {
+  const auto& g = cellCost.geometry();
+  if (auto s = checkArgs(g, path, scale); !s) return s;
+  float top = 0.0f;
+  const cv::Mat grey = logImage(cellCost, 3.0f, top);
+  cv::Mat small, image;
+  cv::applyColorMap(grey, small, cv::COLORMAP_VIRIDIS);
+  cv::resize(small, image, cv::Size(g.width * scale, g.height * scale), 0, 0, cv::INTER_NEAREST);
+  drawPaths(image, g, scale, paths);
+  return encode(image, path);
+}
+
+}  // namespace latnav::learn

@@ -1,0 +1,351 @@
+#include "LearnCommands.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Trajectory.hpp"
+#include "latnav/core/Version.hpp"
+#include "latnav/learn/Behaviour.hpp"
+#include "latnav/learn/MaxEntIoc.hpp"
+#include "latnav/learn/RewardMaps.hpp"
+#include "latnav/learn/SiteFeatures.hpp"
+
+namespace latnav::app {
+
+using json = nlohmann::json;
+
+namespace {
+constexpr int kExitOk = 0;
+constexpr int kExitInvalid = 2;
+constexpr int kExitTimeout = 3;
+constexpr int kExitNoPath = 6;
+
+int fail(const std::string& message) {
+  std::cerr << "latnav: error: " << message << "\n";
+  return kExitInvalid;
+}
+}  // namespace
+
+struct LearnCommands {
+  CLI::App* train = nullptr;
+  CLI::App* behaviour = nullptr;
+  CLI::App* behaviourMap = nullptr;
+  // train
+  std::vector<std::string> demos, heldOut;
+  std::string site, features, lethal = "obstacle", init = "random", out, name, png;
+  std::uint64_t seed = 1;
+  double timeLimit = 30.0;
+  int maxIterations = 200;
+  int threads = 2;
+  double l2 = 0.0;
+  // behaviour map
+  std::string mapBehaviour, mapSite, mapStart, mapGoal, mapPng, mapCostPng, mapOut;
+};
+
+std::shared_ptr<LearnCommands> addLearnCommands(CLI::App& app) {
+  auto c = std::make_shared<LearnCommands>();
+  c->train = app.add_subcommand("train", "learn a behaviour from demonstrations (MaxEnt IOC); writes behaviour YAML");
+  auto* t = c->train;
+  t->add_option("--demos", c->demos, "demonstration trajectories (CSV t,x,y,theta in metres), each TRAJ.csv[@SITE]")
+      ->required();
+  t->add_option("--site", c->site, "layer-stack folder with the binary maps of demonstrations given without @SITE");
+  t->add_option("--features", c->features, "the behaviour's feature set YAML (e.g. features/standard.yaml)")->required();
+  t->add_option("--lethal", c->lethal, "binary map of lethal cells, or 'none'")->capture_default_str();
+  t->add_option("--init", c->init, "initial weights: random (uniform in [-5, 5]), zeros, or a behaviour YAML (warm start)")
+      ->capture_default_str();
+  t->add_option("--seed", c->seed, "seed of the random initial weights")->capture_default_str();
+  t->add_option("--time-limit", c->timeLimit, "seconds; the best weights so far are written when it runs out")
+      ->capture_default_str();
+  t->add_option("--max-iterations", c->maxIterations, "optimiser iterations")->capture_default_str();
+  t->add_option("--threads", c->threads, "demonstrations evaluated in parallel")->capture_default_str();
+  t->add_option("--l2", c->l2, "ridge penalty on the weights (0: none)")->capture_default_str();
+  t->add_option("--held-out", c->heldOut, "demonstrations not trained on: their log-likelihood is reported");
+  t->add_option("--name", c->name, "the behaviour's name (default: the feature set's)");
+  t->add_option("--png", c->png, "heat map of the first demonstration's expected visitation under the learned weights");
+  t->add_option("--out", c->out, "behaviour YAML to write (atomically)")->required();
+
+  c->behaviour = app.add_subcommand("behaviour", "what a learned behaviour does on a site");
+  c->behaviour->require_subcommand(1);
+  auto* m = c->behaviourMap = c->behaviour->add_subcommand(
+      "map", "the learned cost map, the most likely path and the visitation heat map from a start to a goal");
+  m->add_option("--behaviour", c->mapBehaviour, "behaviour YAML (latnav train --out)")->required();
+  m->add_option("--site", c->mapSite, "layer-stack folder with the site's binary maps")->required();
+  m->add_option("--start", c->mapStart, "start x,y [m]");
+  m->add_option("--goal", c->mapGoal, "goal x,y [m]");
+  m->add_option("--png", c->mapPng, "visitation heat map over the feature overlay (needs --start, --goal)");
+  m->add_option("--cost-png", c->mapCostPng, "learned cost per cell, log scale");
+  m->add_option("--out", c->mapOut, "the most likely path as CSV (needs --start, --goal)");
+  return c;
+}
+
+namespace {
+
+struct LoadedDemos {
+  std::vector<learn::Demonstration> demos;
+  std::vector<std::string> names;
+};
+
+core::Expected<LoadedDemos> loadDemos(const std::vector<std::string>& specs, const LearnCommands& c,
+                                      const costlayers::FeatureSet& set,
+                                      std::map<std::string, learn::SiteFeatures>& sites) {
+  LoadedDemos out;
+  for (const auto& spec : specs) {
+    std::string file = spec, site = c.site;
+    if (const auto at = spec.rfind('@'); at != std::string::npos) {
+      file = spec.substr(0, at);
+      site = spec.substr(at + 1);
+    }
+    if (site.empty())
+      return core::makeError("--demos " + spec + ": no site for this demonstration (give TRAJ.csv@SITE or --site)");
+    auto it = sites.find(site);
+    if (it == sites.end()) {
+      learn::SiteOptions so;
+      so.lethalMap = c.lethal == "none" ? "" : c.lethal;
+      so.lethalRequired = c.lethal != "obstacle" && c.lethal != "none";
+      auto loaded = learn::loadSiteFeatures(set, site, so);
+      if (!loaded) return loaded.error();
+      it = sites.emplace(site, std::move(*loaded)).first;
+    }
+    auto traj = core::readTrajectoryCsv(file);
+    if (!traj) return traj.error();
+    auto demo = learn::makeDemonstration(file, *traj, it->second.stack, it->second.lethal);
+    if (!demo) return demo.error();
+    for (const auto& w : demo->warnings) std::cerr << "latnav: warning: " << w << "\n";
+    out.names.push_back(file);
+    out.demos.push_back(std::move(*demo));
+  }
+  return out;
+}
+
+core::Expected<core::Point2> parsePoint(const std::string& option, const std::string& text) {
+  std::stringstream ss(text);
+  std::string a, b;
+  if (std::getline(ss, a, ',') && std::getline(ss, b, ',')) {
+    try {
+      std::size_t ua = 0, ub = 0;
+      const double x = std::stod(a, &ua), y = std::stod(b, &ub);
+      if (ua == a.size() && ub == b.size() && std::isfinite(x) && std::isfinite(y)) return core::Point2{x, y};
+    } catch (const std::exception&) {
+    }
+  }
+  return core::makeError(option + ": expected x,y in metres (finite numbers), got '" + text + "'");
+}
+
+int runTrain(const LearnCommands& c, bool jsonOut) {
+  if (c.timeLimit < 0 || !std::isfinite(c.timeLimit))
+    return fail("--time-limit: expected seconds >= 0, got " + std::to_string(c.timeLimit));
+  if (c.threads < 1 || c.threads > 64) return fail("--threads: expected 1 to 64, got " + std::to_string(c.threads));
+  if (c.maxIterations < 1) return fail("--max-iterations: expected >= 1, got " + std::to_string(c.maxIterations));
+  auto set = costlayers::FeatureSet::load(c.features);
+  if (!set) return fail(set.error().message);
+  std::map<std::string, learn::SiteFeatures> sites;
+  auto demos = loadDemos(c.demos, c, *set, sites);
+  if (!demos) return fail(demos.error().message);
+  auto heldOut = loadDemos(c.heldOut, c, *set, sites);
+  if (!heldOut) return fail(heldOut.error().message);
+
+  const std::size_t nf = set->featureCount();
+  std::vector<double> theta0;
+  if (c.init == "random") {
+    theta0 = learn::randomWeights(nf, c.seed);
+  } else if (c.init == "zeros") {
+    theta0.assign(nf, 0.0);
+  } else {
+    auto warm = learn::Behaviour::load(c.init);
+    if (!warm) return fail("--init: " + warm.error().message);
+    if (warm->featureNames() != set->featureNames())
+      return fail("--init: " + c.init + " has features of set '" + warm->featureSet.name + "' (" +
+                  std::to_string(warm->weights.size()) + ") but --features " + c.features + " has other features");
+    theta0 = warm->weights;
+  }
+
+  learn::TrainOptions options;
+  options.maxIterations = c.maxIterations;
+  options.threads = c.threads;
+  options.l2 = c.l2;
+  const double nDemos = static_cast<double>(demos->demos.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  options.onIteration = [&](int it, double ll, double g, double step) {
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "iteration %3d  log-likelihood %.4f (%.4f per demonstration)  |gradient| %.3g  step %.3g  %.2f s\n",
+                 it, ll, ll / nDemos, g, step, s);
+  };
+  std::fprintf(stderr, "training %s on %zu demonstrations, %zu features, from %s weights, budget %.1f s\n",
+               set->name.c_str(), demos->demos.size(), nf, c.init.c_str(), c.timeLimit);
+  auto stop = c.timeLimit > 0 ? core::StopCondition::afterSeconds(c.timeLimit) : core::StopCondition::never();
+  auto result = learn::trainMaxEnt(demos->demos, theta0, options, stop);
+  if (!result) return fail(result.error().message);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  learn::Behaviour b;
+  b.name = c.name.empty() ? set->name : c.name;
+  b.featureSet = *set;
+  b.weights = result->theta;
+  learn::TrainingRecord rec;
+  rec.demonstrations = demos->names;
+  rec.iterations = static_cast<int>(result->history.size()) - 1;
+  rec.evaluations = result->evaluations;
+  rec.status = learn::toString(result->status);
+  rec.logLikelihood = result->logLikelihood;
+  rec.initialLogLikelihood = result->initialLogLikelihood;
+  rec.seconds = seconds;
+  rec.init = c.init;
+  rec.seed = c.seed;
+  std::optional<double> heldOutLL;
+  if (!heldOut->demos.empty()) {
+    std::vector<learn::IocWorkspace> ws;
+    const auto obj = learn::evaluateAll(result->theta, heldOut->demos, ws, {}, nullptr, c.threads);
+    heldOutLL = obj.logLikelihood;
+    rec.heldOutLogLikelihood = heldOutLL;
+  }
+  b.training = rec;
+  if (auto s = b.save(c.out); !s) return fail(s.error().message);
+
+  // Weight report: each feature's share of the learned log-cost exponent along the demonstrations.
+  const auto names = set->featureNames();
+  std::vector<double> contribution(nf, 0.0);
+  double steps = 0.0;
+  for (const auto& d : demos->demos)
+    for (const auto& cell : d.cells) {
+      const float* phi = d.stack->features(cell.x, cell.y);
+      for (std::size_t f = 0; f < nf; ++f) contribution[f] += std::abs(result->theta[f] * phi[f]);
+      steps += 1.0;
+    }
+  double total = 0.0;
+  for (double v : contribution) total += v;
+
+  if (!c.png.empty()) {
+    learn::IocWorkspace ws;
+    std::vector<double> grad(nf, 0.0);
+    const auto& d = demos->demos.front();
+    learn::evaluateDemonstration(result->theta, d, ws, {}, &grad);
+    const auto costs = learn::cellCosts(result->theta, *d.stack).value();
+    auto best = learn::mostLikelyPath(costs, d.passable, d.start(), d.goal());
+    std::vector<learn::DrawnPath> paths{{d.cells, {255, 80, 0}}, {best, {255, 0, 255}}};
+    const auto& site = sites.begin()->second;
+    costlayers::BinaryMaps overlay;
+    for (const auto& [k, s] : sites)
+      if (s.stack == d.stack) overlay = s.maps;
+    if (overlay.empty()) overlay = site.maps;
+    if (auto s = learn::writeVisitationPng(overlay, learn::visitationGrid(ws, d.stack->geometry()), c.png, 2, paths); !s)
+      return fail(s.error().message);
+  }
+
+  const int code = result->status == learn::TrainStatus::Deadline ? kExitTimeout : kExitOk;
+  if (jsonOut) {
+    json weights = json::array();
+    for (std::size_t f = 0; f < nf; ++f)
+      weights.push_back({{"feature", names[f]}, {"weight", result->theta[f]},
+                         {"share", total > 0 ? contribution[f] / total : 0.0}});
+    json history = json::array();
+    for (const auto& h : result->history)
+      history.push_back({{"iteration", h.iteration}, {"log_likelihood", h.logLikelihood},
+                         {"gradient_norm", h.gradientNorm}, {"seconds", h.seconds}});
+    json j{{"latnav_version", kVersion},
+           {"status", learn::toString(result->status)},
+           {"message", result->message},
+           {"demonstrations", demos->demos.size()},
+           {"log_likelihood", result->logLikelihood},
+           {"initial_log_likelihood", result->initialLogLikelihood},
+           {"iterations", rec.iterations},
+           {"evaluations", result->evaluations},
+           {"seconds", seconds},
+           {"weights", weights},
+           {"history", history},
+           {"out", c.out}};
+    if (heldOutLL) j["held_out_log_likelihood"] = *heldOutLL;
+    std::cout << j.dump(2) << "\n";
+    return code;
+  }
+  std::printf("status: %s (%s) after %d iterations, %d evaluations, %.2f s\n", learn::toString(result->status),
+              result->message.c_str(), rec.iterations, result->evaluations, seconds);
+  std::printf("log-likelihood: %.4f (%.4f per demonstration), initial %.4f\n", result->logLikelihood,
+              result->logLikelihood / nDemos, result->initialLogLikelihood);
+  if (heldOutLL)
+    std::printf("held-out log-likelihood: %.4f over %zu demonstrations (%.4f each)\n", *heldOutLL,
+                heldOut->demos.size(), *heldOutLL / static_cast<double>(heldOut->demos.size()));
+  std::printf("%-24s %12s %8s\n", "feature", "weight", "share");
+  for (std::size_t f = 0; f < nf; ++f)
+    std::printf("%-24s %12.4f %7.1f%%\n", names[f].c_str(), result->theta[f],
+                total > 0 ? 100.0 * contribution[f] / total : 0.0);
+  std::printf("(share: the feature's part of |weight x feature| summed along the demonstrations, i.e. of the learned\n"
+              " log-cost exponent; cost per cell length = 2 + exp(sum of weight x feature))\nwrote %s%s\n",
+              c.out.c_str(), c.png.empty() ? "" : (" and " + c.png).c_str());
+  return code;
+}
+
+int runBehaviourMap(const LearnCommands& c, bool jsonOut) {
+  auto b = learn::Behaviour::load(c.mapBehaviour);
+  if (!b) return fail(b.error().message);
+  auto site = learn::loadSiteFeatures(b->featureSet, c.mapSite, {});
+  if (!site) return fail(site.error().message);
+  const auto& g = site->stack->geometry();
+  auto costs = learn::cellCosts(b->weights, *site->stack);
+  if (!costs) return fail(c.mapBehaviour + ": " + costs.error().message);
+  if (!c.mapCostPng.empty())
+    if (auto s = learn::writeCostPng(*costs, c.mapCostPng, 2); !s) return fail(s.error().message);
+  const bool wantPath = !c.mapPng.empty() || !c.mapOut.empty();
+  if (!wantPath) return kExitOk;
+  if (c.mapStart.empty() || c.mapGoal.empty()) return fail("behaviour map: --png and --out need --start and --goal");
+  auto s = parsePoint("--start", c.mapStart);
+  if (!s) return fail(s.error().message);
+  auto t = parsePoint("--goal", c.mapGoal);
+  if (!t) return fail(t.error().message);
+  const auto sc = g.worldToCell(*s), tc = g.worldToCell(*t);
+  if (!sc) return fail("--start " + c.mapStart + " is off the site's map");
+  if (!tc) return fail("--goal " + c.mapGoal + " is off the site's map");
+  core::Grid<std::uint8_t> passable(g, 1);
+  for (std::size_t i = 0; i < g.cellCount(); ++i) passable[i] = site->lethal[i] ? 0 : 1;
+  if (!passable(sc->x, sc->y)) return fail("--start " + c.mapStart + " is on a lethal cell (start in collision)");
+  if (!passable(tc->x, tc->y)) return fail("--goal " + c.mapGoal + " is on a lethal cell (goal in collision)");
+  double cost = 0.0;
+  const auto path = learn::mostLikelyPath(*costs, passable, *sc, *tc, &cost);
+  if (path.empty()) {
+    std::cerr << "latnav: no path from " << c.mapStart << " to " << c.mapGoal << " on " << c.mapSite << "\n";
+    return kExitNoPath;
+  }
+  if (!c.mapOut.empty()) {
+    std::ostringstream csv;
+    csv << "# latnav most likely path, format_version " << kFormatVersion << "\nx,y,theta\n" << std::setprecision(10);
+    for (const auto& p : learn::cellsToTrajectory(path, g).poses) csv << p.x << "," << p.y << "," << p.theta << "\n";
+    if (auto w = core::writeFileAtomic(c.mapOut, csv.str()); !w) return fail(w.error().message);
+  }
+  if (!c.mapPng.empty()) {
+    learn::IocWorkspace ws;
+    std::vector<double> cellCost(costs->values().begin(), costs->values().end());
+    if (learn::solveSoftValues(cellCost, passable, *tc, ws) < 0) return fail("behaviour map: the value iteration did not converge");
+    // Visitation from the start: a demonstration made of the most likely path gives the forward pass.
+    auto demo = learn::makeDemonstrationFromCells("most likely path", path, site->stack, site->lethal);
+    if (!demo) return fail(demo.error().message);
+    std::vector<double> grad(b->weights.size(), 0.0);
+    learn::evaluateDemonstration(b->weights, *demo, ws, {}, &grad);
+    if (auto w = learn::writeVisitationPng(site->maps, learn::visitationGrid(ws, g), c.mapPng, 2, {{path, {255, 0, 255}}}); !w)
+      return fail(w.error().message);
+  }
+  if (jsonOut) {
+    std::cout << json{{"latnav_version", kVersion}, {"cells", path.size()}, {"cost", cost}}.dump(2) << "\n";
+  } else {
+    std::printf("most likely path: %zu cells, cost %.3f nats\n", path.size(), cost);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int runLearnCommands(const LearnCommands& c, bool jsonOut) {
+  if (*c.train) return runTrain(c, jsonOut);
+  if (*c.behaviourMap) return runBehaviourMap(c, jsonOut);
+  return -1;
+}
+
+}  // namespace latnav::app

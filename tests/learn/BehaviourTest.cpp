@@ -1,0 +1,93 @@
+#include "latnav/learn/Behaviour.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "LearnTestSupport.hpp"
+#include "latnav/core/AtomicFile.hpp"
+
+namespace latnav::learn {
+namespace {
+
+namespace fs = std::filesystem;
+
+Behaviour sample() {
+  Behaviour b;
+  b.name = "edge";
+  b.featureSet = testing::featureSet("edge_set", {{"road", {3.0, 6.0}}, {"grass", {}}});
+  b.weights = {-1.25, 0.5, 1.0 / 3.0, 2.0, -0.1};
+  TrainingRecord r;
+  r.demonstrations = {"a.csv", "b.csv"};
+  r.iterations = 12;
+  r.evaluations = 15;
+  r.status = "converged";
+  r.logLikelihood = -123.456789012345;
+  r.initialLogLikelihood = -999.5;
+  r.heldOutLogLikelihood = -55.5;
+  r.seconds = 1.5;
+  r.init = "random";
+  r.seed = 42;
+  b.training = r;
+  return b;
+}
+
+TEST(Behaviour, RoundTripsExactlyThroughAnAtomicWrite) {
+  const fs::path dir = fs::temp_directory_path() / "latnav_behaviour_test";
+  fs::create_directories(dir);
+  const std::string path = (dir / "edge.yaml").string();
+  const Behaviour b = sample();
+  ASSERT_TRUE(b.save(path));
+  const auto back = Behaviour::load(path).value();
+  EXPECT_EQ(back.name, "edge");
+  EXPECT_EQ(back.featureNames(), (std::vector<std::string>{"road", "road_blur3", "road_blur6", "grass", "bias"}));
+  EXPECT_EQ(back.weights, b.weights);  // bit-exact (17 significant digits)
+  ASSERT_TRUE(back.training.has_value());
+  EXPECT_EQ(back.training->demonstrations, b.training->demonstrations);
+  EXPECT_EQ(back.training->logLikelihood, b.training->logLikelihood);
+  EXPECT_EQ(back.training->heldOutLogLikelihood, b.training->heldOutLogLikelihood);
+  EXPECT_EQ(back.training->seed, 42u);
+  EXPECT_EQ(back.toYaml(), b.toYaml());
+  // No temporary files are left beside it.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.path().filename() == "edge.yaml" ? 1 : 100;
+  EXPECT_EQ(files, 1);
+}
+
+TEST(Behaviour, BadFilesNameTheKey) {
+  const std::string good = sample().toYaml();
+  auto replace = [&](const std::string& from, const std::string& to) {
+    std::string s = good;
+    const auto at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return s.replace(at, from.size(), to);
+  };
+  auto nan = Behaviour::parse(replace("road_blur3: 0.5", "road_blur3: .nan"), "b.yaml");
+  ASSERT_FALSE(nan);
+  EXPECT_NE(nan.error().message.find("b.yaml:"), std::string::npos);
+  EXPECT_NE(nan.error().message.find("weights.road_blur3: expected a finite weight, got '.nan'"), std::string::npos)
+      << nan.error().message;
+  auto missing = Behaviour::parse(replace("  road_blur6: 0.3333333333333333\n", ""), "b.yaml");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find("missing key 'road_blur6'"), std::string::npos) << missing.error().message;
+  auto extra = Behaviour::parse(replace("  bias: -0.1\n", "  bias: -0.1\n  water: 1\n"), "b.yaml");
+  ASSERT_FALSE(extra);
+  EXPECT_NE(extra.error().message.find("unknown key 'water'"), std::string::npos) << extra.error().message;
+  auto version = Behaviour::parse(replace("format_version: 1", "format_version: 7"), "b.yaml");
+  ASSERT_FALSE(version);
+  EXPECT_NE(version.error().message.find("format_version: expected format version 1, got '7'"), std::string::npos)
+      << version.error().message;
+  auto model = Behaviour::parse(replace("min_step_cost: 2", "min_step_cost: 3"), "b.yaml");
+  ASSERT_FALSE(model);
+  EXPECT_NE(model.error().message.find("model.min_step_cost"), std::string::npos) << model.error().message;
+  auto malformed = Behaviour::parse("name: [unclosed", "b.yaml");
+  ASSERT_FALSE(malformed);
+  EXPECT_NE(malformed.error().message.find("b.yaml:1: malformed YAML"), std::string::npos) << malformed.error().message;
+  Behaviour wrongCount = sample();
+  wrongCount.weights.pop_back();
+  EXPECT_FALSE(wrongCount.save("/tmp/never_written.yaml"));
+  EXPECT_FALSE(fs::exists("/tmp/never_written.yaml"));
+}
+
+}  // namespace
+}  // namespace latnav::learn

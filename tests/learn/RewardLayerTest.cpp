@@ -1,0 +1,105 @@
+#include "latnav/learn/RewardLayer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "LearnTestSupport.hpp"
+#include "latnav/costlayers/LayerRegistry.hpp"
+#include "latnav/costlayers/LayeredCostMap.hpp"
+#include "latnav/learn/MaxEntIoc.hpp"
+
+namespace latnav::learn {
+namespace {
+
+using costlayers::CellWindow;
+
+std::shared_ptr<const costlayers::FeatureStack> stack4x4() {
+  const core::GridGeometry g{4, 4, 0.5, {0, 0}};
+  costlayers::BinaryMaps maps;
+  maps["road"] = core::Grid<std::uint8_t>(g, 0);
+  for (int y = 0; y < 4; ++y) maps["road"](1, y) = 1;
+  return testing::makeStack(testing::featureSet("r", {{"road", {}}}), maps);  // road, bias
+}
+
+TEST(IocRewardLayer, CostPerMetreIsTheLearnedCostPerCellOverTheResolution) {
+  IocRewardLayer layer("reward");
+  // Master grid at 0.25 m over the same 2 m x 2 m, plus one column outside the features.
+  const core::GridGeometry master{9, 8, 0.25, {0, 0}};
+  ASSERT_TRUE(layer.configure(master));
+  ASSERT_TRUE(layer.setFeatures(stack4x4()));
+  ASSERT_TRUE(layer.setWeights({-1.0, 0.5}));
+  core::CostGrid m(master, 0.0f);
+  layer.update(m, CellWindow::all(master));
+  const double road = (kMinStepCost + std::exp(-0.5)) / 0.5, off = (kMinStepCost + std::exp(0.5)) / 0.5;
+  EXPECT_NEAR(layer.costs()(2, 0), road, 1e-5);  // x in [0.5, 0.75): feature column 1
+  EXPECT_NEAR(layer.costs()(3, 7), road, 1e-5);
+  EXPECT_NEAR(layer.costs()(0, 0), off, 1e-5);
+  EXPECT_NEAR(layer.costs()(7, 3), off, 1e-5);
+  EXPECT_TRUE(std::isnan(layer.costs()(8, 3)));  // outside the feature stack: unknown
+  EXPECT_TRUE(layer.dirtyWindow().empty());
+  // Swapping weights marks the layer dirty and the next update uses them.
+  ASSERT_TRUE(layer.setWeights({0.0, 0.0}));
+  EXPECT_EQ(layer.dirtyWindow(), CellWindow::all(master));
+  layer.update(m, CellWindow::all(master));
+  EXPECT_NEAR(layer.costs()(2, 0), (kMinStepCost + 1.0) / 0.5, 1e-5);
+}
+
+TEST(IocRewardLayer, RejectsBadWeights) {
+  IocRewardLayer layer("reward");
+  ASSERT_TRUE(layer.setFeatures(stack4x4()));
+  auto wrong = layer.setWeights({1.0});
+  ASSERT_FALSE(wrong);
+  EXPECT_EQ(wrong.error().message, "reward layer reward: expected 2 weights (one per feature), got 1");
+  auto nan = layer.setWeights({1.0, NAN});
+  ASSERT_FALSE(nan);
+  EXPECT_EQ(nan.error().message, "reward layer reward: weight 1 is not finite");
+}
+
+TEST(IocRewardLayer, WeightsSwapWhileAnotherThreadUpdates) {
+  IocRewardLayer layer("reward");
+  const core::GridGeometry master{4, 4, 0.5, {0, 0}};
+  ASSERT_TRUE(layer.configure(master));
+  ASSERT_TRUE(layer.setFeatures(stack4x4()));
+  ASSERT_TRUE(layer.setWeights({0.0, 0.0}));
+  std::atomic<bool> done{false};
+  std::thread swapper([&] {
+    for (int i = 0; i < 2000; ++i) {
+      const double w = i % 2 == 0 ? 1.0 : -1.0;
+      (void)layer.setWeights({w, w});
+    }
+    done = true;
+  });
+  core::CostGrid m(master, 0.0f);
+  auto cost = [](double u) { return static_cast<float>((kMinStepCost + std::exp(u)) / 0.5); };
+  int updates = 0;
+  while (!done || updates == 0) {
+    layer.update(m, CellWindow::all(master));
+    ++updates;
+    // One update uses one whole weight vector: road (u = 2w) and off-road (u = w) agree on w.
+    const float road = layer.costs()(1, 2), off = layer.costs()(3, 0);
+    const bool plus = std::abs(road - cost(2.0)) < 1e-4 && std::abs(off - cost(1.0)) < 1e-4;
+    const bool minus = std::abs(road - cost(-2.0)) < 1e-4 && std::abs(off - cost(-1.0)) < 1e-4;
+    const bool zero = std::abs(road - cost(0.0)) < 1e-4 && std::abs(off - cost(0.0)) < 1e-4;
+    EXPECT_TRUE(plus || minus || zero) << road << " " << off;
+  }
+  swapper.join();
+}
+
+TEST(IocRewardLayer, RegistryCreatesItFromAProfileEntry) {
+  auto reg = costlayers::LayerRegistry::withBuiltins();
+  registerLearnLayers(reg);
+  EXPECT_TRUE(reg.has("ioc_reward"));
+  const YAML::Node missing = YAML::Load("{name: reward, type: ioc_reward}");
+  auto m = reg.create(missing, {{}, ".", "p.yaml"}, "layers[3]");
+  ASSERT_FALSE(m);
+  EXPECT_NE(m.error().message.find("missing key 'behaviour'"), std::string::npos) << m.error().message;
+  const YAML::Node bad = YAML::Load("{name: reward, type: ioc_reward, behaviour: nowhere.yaml, colour: red}");
+  auto b = reg.create(bad, {{}, ".", "p.yaml"}, "layers[3]");
+  ASSERT_FALSE(b);
+  EXPECT_NE(b.error().message.find("unknown key 'colour'"), std::string::npos) << b.error().message;
+}
+
+}  // namespace
+}  // namespace latnav::learn

@@ -1,0 +1,176 @@
+// latnav train and latnav behaviour map, end to end through the command-line tool.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "../support/RunLatnav.hpp"
+#include "LearnTestSupport.hpp"
+#include "latnav/core/AtomicFile.hpp"
+#include "latnav/costlayers/LayerStack.hpp"
+#include "latnav/learn/Behaviour.hpp"
+#include "latnav/learn/MaxEntIoc.hpp"
+
+namespace latnav::learn {
+namespace {
+
+namespace fs = std::filesystem;
+using latnav::testing::runLatnav;
+
+struct Site {
+  fs::path dir, stack, features;
+  std::vector<std::string> demos;
+};
+
+void writeTrajectory(const fs::path& path, const core::Trajectory& t) {
+  std::ofstream f(path);
+  f << "t,x,y,theta\n";
+  for (std::size_t i = 0; i < t.poses.size(); ++i)
+    f << i * 0.5 << "," << t.poses[i].x << "," << t.poses[i].y << "," << t.poses[i].theta << "\n";
+}
+
+// A site with road, grass and obstacle maps; demonstrations sampled from known weights.
+const Site& site() {
+  static const Site s = [] {
+    Site out;
+    out.dir = fs::temp_directory_path() / "latnav_train_cli";
+    fs::remove_all(out.dir);
+    fs::create_directories(out.dir);
+    const core::GridGeometry g{36, 30, 0.5, {10.0, 20.0}};
+    costlayers::BinaryMaps maps;
+    maps["road"] = testing::blobs(g, 41, 0.4, 3.0);
+    maps["grass"] = testing::blobs(g, 42, 0.4, 2.0);
+    maps["obstacle"] = core::Grid<std::uint8_t>(g, 0);
+    for (int y = 12; y < 18; ++y) maps["obstacle"](18, y) = 1;
+    costlayers::LayerStack stack(g);
+    for (const auto& [name, grid] : maps) {
+      core::Grid<float> f(g, 0.0f);
+      for (std::size_t i = 0; i < g.cellCount(); ++i) f[i] = grid[i];
+      EXPECT_TRUE(stack.add({name, "binary", "1"}, std::move(f)));
+    }
+    out.stack = out.dir / "site";
+    EXPECT_TRUE(costlayers::writeLayerStack(stack, out.stack.string()));
+    out.features = out.dir / "set.yaml";
+    EXPECT_TRUE(core::writeFileAtomic(out.features.string(),
+                                      "name: cli_test\nmaps:\n  - source: road\n    radii: [3]\n  - source: grass\n"));
+    const auto set = costlayers::FeatureSet::load(out.features.string()).value();
+    auto stackPtr = testing::makeStack(set, maps);
+    const std::vector<double> thetaStar{-1.2, 0.6, 1.0, 0.3};
+    const auto costs = cellCosts(thetaStar, *stackPtr).value();
+    std::vector<double> cost(costs.values().begin(), costs.values().end());
+    core::Grid<std::uint8_t> passable(g, 1);
+    for (std::size_t i = 0; i < g.cellCount(); ++i) passable[i] = maps["obstacle"][i] ? 0 : 1;
+    std::mt19937_64 rng(5);
+    IocWorkspace ws;
+    const core::CellIndex ends[][2] = {{{1, 1}, {34, 28}}, {{2, 27}, {33, 3}}, {{1, 15}, {34, 15}},
+                                       {{30, 1}, {3, 26}}, {{17, 1}, {17, 28}}, {{34, 20}, {1, 5}}};
+    for (int i = 0; i < 6; ++i) {
+      const auto [s0, t0] = std::pair{ends[i][0], ends[i][1]};
+      EXPECT_GT(solveSoftValues(cost, passable, t0, ws), 0);
+      const auto path = samplePath(ws, s0, t0, rng);
+      const fs::path p = out.dir / ("demo" + std::to_string(i) + ".csv");
+      writeTrajectory(p, cellsToTrajectory(path, g));
+      out.demos.push_back(p.string());
+    }
+    return out;
+  }();
+  return s;
+}
+
+TEST(TrainCli, LearnsWritesABehaviourAndReportsWeightsAndHeldOutLikelihood) {
+  const Site& s = site();
+  const std::string out = (s.dir / "b.yaml").string();
+  std::string demos;
+  for (int i = 0; i < 5; ++i) demos += " " + s.demos[static_cast<std::size_t>(i)];
+  const auto r = runLatnav("--json train --demos" + demos + " --held-out " + s.demos[5] + " --site " + s.stack.string() +
+                           " --features " + s.features.string() + " --init zeros --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto jsonStart = r.out.find("{\n");
+  ASSERT_NE(jsonStart, std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(jsonStart));
+  EXPECT_EQ(j["status"], "converged") << r.out;
+  EXPECT_GT(j["log_likelihood"].get<double>(), j["initial_log_likelihood"].get<double>());
+  EXPECT_LT(j["held_out_log_likelihood"].get<double>(), 0.0);
+  ASSERT_EQ(j["weights"].size(), 4u);
+  EXPECT_EQ(j["weights"][0]["feature"], "road");
+  double share = 0.0;
+  for (const auto& w : j["weights"]) share += w["share"].get<double>();
+  EXPECT_NEAR(share, 1.0, 1e-9);
+  // Progress per iteration went to the terminal.
+  EXPECT_NE(r.out.find("iteration   1  log-likelihood"), std::string::npos) << r.out;
+  const auto b = Behaviour::load(out).value();
+  EXPECT_EQ(b.featureNames(), (std::vector<std::string>{"road", "road_blur3", "grass", "bias"}));
+  EXPECT_EQ(b.training->demonstrations.size(), 5u);
+  EXPECT_TRUE(b.training->heldOutLogLikelihood.has_value());
+  // Road is cheaper than grass in the learned costs, as in the weights that made the demonstrations.
+  EXPECT_LT(b.weights[0], b.weights[2]);
+
+  // Warm start from it: already converged, so the likelihood starts where it ended.
+  const auto warm = runLatnav("--json train --demos" + demos + " --site " + s.stack.string() + " --features " +
+                              s.features.string() + " --init " + out + " --out " + (s.dir / "b2.yaml").string());
+  ASSERT_EQ(warm.code, 0) << warm.out;
+  const auto jw = nlohmann::json::parse(warm.out.substr(warm.out.find("{\n")));
+  EXPECT_NEAR(jw["initial_log_likelihood"].get<double>(), j["log_likelihood"].get<double>(), 1e-6);
+
+  // The behaviour on the site: cost picture, most likely path, visitation heat map.
+  const std::string png = (s.dir / "visits.png").string(), costPng = (s.dir / "cost.png").string(),
+                    pathCsv = (s.dir / "path.csv").string();
+  const auto m = runLatnav("behaviour map --behaviour " + out + " --site " + s.stack.string() +
+                           " --start 10.75,20.75 --goal 27.25,34.25 --png " + png + " --cost-png " + costPng +
+                           " --out " + pathCsv);
+  ASSERT_EQ(m.code, 0) << m.out;
+  EXPECT_GT(fs::file_size(png), 1000u);
+  EXPECT_GT(fs::file_size(costPng), 500u);
+  const auto path = core::readTrajectoryCsv(pathCsv).value();
+  EXPECT_NEAR(path.poses.front().x, 10.75, 1e-9);
+  EXPECT_NEAR(path.poses.back().y, 34.25, 1e-9);
+  const auto blocked = runLatnav("behaviour map --behaviour " + out + " --site " + s.stack.string() +
+                                 " --start 19.25,27.25 --goal 27.25,34.25 --out " + pathCsv);
+  EXPECT_EQ(blocked.code, 2);
+  EXPECT_NE(blocked.out.find("--start 19.25,27.25 is on a lethal cell (start in collision)"), std::string::npos)
+      << blocked.out;
+}
+
+TEST(TrainCli, TimeBudgetReturnsTheBestWeightsSoFar) {
+  const Site& s = site();
+  const std::string out = (s.dir / "budget.yaml").string();
+  const auto r = runLatnav("train --demos " + s.demos[0] + " " + s.demos[1] + " --site " + s.stack.string() +
+                           " --features " + s.features.string() + " --max-iterations 2 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("status: max_iterations"), std::string::npos) << r.out;
+  const auto b = Behaviour::load(out).value();
+  EXPECT_GE(b.training->logLikelihood, b.training->initialLogLikelihood);
+  EXPECT_EQ(b.training->iterations, 2);
+}
+
+TEST(TrainCli, BadDemonstrationsAreRejectedWithTheirMessage) {
+  const Site& s = site();
+  const fs::path off = s.dir / "off.csv", empty = s.dir / "empty.csv", nan = s.dir / "nan.csv";
+  ASSERT_TRUE(core::writeFileAtomic(off.string(), "x,y\n11,21\n11,60\n"));
+  ASSERT_TRUE(core::writeFileAtomic(empty.string(), "x,y\n"));
+  ASSERT_TRUE(core::writeFileAtomic(nan.string(), "x,y\n11,21\nnan,22\n"));
+  const std::string common = " --site " + s.stack.string() + " --features " + s.features.string() + " --out " +
+                             (s.dir / "never.yaml").string();
+  const auto a = runLatnav("train --demos " + off.string() + common);
+  EXPECT_EQ(a.code, 2);
+  EXPECT_NE(a.out.find("demonstration " + off.string() + ": pose 1 at (11, 60) m is off the map (extent [10, 28] x [20, 35] m)"),
+            std::string::npos)
+      << a.out;
+  const auto e = runLatnav("train --demos " + empty.string() + common);
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.out.find(empty.string() + ": trajectory has a header but no poses"), std::string::npos) << e.out;
+  const auto n = runLatnav("train --demos " + nan.string() + common);
+  EXPECT_EQ(n.code, 2);
+  EXPECT_NE(n.out.find(nan.string() + ":3"), std::string::npos) << n.out;
+  const auto noSite = runLatnav("train --demos " + s.demos[0] + " --features " + s.features.string() + " --out x.yaml");
+  EXPECT_EQ(noSite.code, 2);
+  EXPECT_NE(noSite.out.find("no site for this demonstration"), std::string::npos) << noSite.out;
+  const auto badInit = runLatnav("train --demos " + s.demos[0] + common + " --init " + s.features.string());
+  EXPECT_EQ(badInit.code, 2);
+  EXPECT_NE(badInit.out.find("--init: "), std::string::npos) << badInit.out;
+  EXPECT_FALSE(fs::exists(s.dir / "never.yaml"));
+}
+
+}  // namespace
+}  // namespace latnav::learn
