@@ -14,3 +14,7 @@ target_link_libraries(latnav_feature_benchmarks PRIVATE latnav::costlayers bench
 
 add_executable(latnav_projection_benchmarks ProjectionBenchmark.cpp)
 target_link_libraries(latnav_projection_benchmarks PRIVATE latnav::costlayers benchmark::benchmark_main latnav_warnings)
+
+add_executable(latnav_learn_benchmarks LearnBenchmark.cpp)
+target_link_libraries(latnav_learn_benchmarks PRIVATE latnav::learn benchmark::benchmark_main latnav_warnings)
+target_compile_definitions(latnav_learn_benchmarks PRIVATE LATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

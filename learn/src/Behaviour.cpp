@@ -41,6 +41,9 @@ void emitFeatureSet(YAML::Emitter& out, const costlayers::FeatureSet& set) {
   out << YAML::EndSeq << YAML::EndMap;
 }
 
+//! The model's cost per cell length, as written in behaviour files: "3 + exp(theta^T phi)".
+std::string costForm() { return number(kMinStepCost) + " + exp(theta^T phi)"; }
+
 }  // namespace
 
 core::Status Behaviour::validate() const {
@@ -59,13 +62,13 @@ core::Status Behaviour::validate() const {
 
 std::string Behaviour::toYaml() const {
   YAML::Emitter out;
-  out << YAML::Comment("latnav behaviour: cost per cell length = 2 + exp(sum of weight * feature)");
+  out << YAML::Comment("latnav behaviour: cost per cell length = " + costForm() + " (theta: the weights, phi: the features)");
   out << YAML::BeginMap;
   out << YAML::Key << "format_version" << YAML::Value << kFormatVersion;
   out << YAML::Key << "latnav_version" << YAML::Value << kVersion;
   out << YAML::Key << "name" << YAML::Value << name;
   out << YAML::Key << "model" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "cost_per_cell"
-      << YAML::Value << "2 + exp(theta^T phi)" << YAML::Key << "min_step_cost" << YAML::Value << number(kMinStepCost)
+      << YAML::Value << costForm() << YAML::Key << "min_step_cost" << YAML::Value << number(kMinStepCost)
       << YAML::EndMap;
   out << YAML::Key << "feature_set" << YAML::Value;
   emitFeatureSet(out, featureSet);
@@ -121,11 +124,11 @@ core::Expected<Behaviour> Behaviour::parse(const std::string& yamlText, const st
     if (auto s = r.finish(); !s) return s.error();
     if (const YAML::Node model = root["model"]) {
       core::ParamReader m(model, file, "model");
-      std::string costForm;
+      std::string form;
       double minStep = kMinStepCost;
-      m.get("cost_per_cell", costForm, "\"2 + exp(theta^T phi)\"",
-            [](const std::string& s) { return s == "2 + exp(theta^T phi)"; })
-          .get("min_step_cost", minStep, "2 (the model latnav learns)", [](double v) { return v == kMinStepCost; });
+      const std::string expected = "'" + costForm() + "' (the model latnav learns)";
+      m.get("cost_per_cell", form, expected.c_str(), [](const std::string& s) { return s == costForm(); })
+          .get("min_step_cost", minStep, expected.c_str(), [](double v) { return v == kMinStepCost; });
       if (auto s = m.finish(); !s) return s.error();
     }
     const YAML::Node fs = root["feature_set"];

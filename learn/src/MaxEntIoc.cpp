@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <queue>
@@ -44,9 +45,26 @@ inline bool pastDeadline(const SolverOptions& o) {
   return o.deadline != core::StopCondition::Clock::time_point::max() && core::StopCondition::Clock::now() >= o.deadline;
 }
 
-//! One Gauss-Seidel sweep of the soft Bellman equation in the order given by the signs; returns
-//! the largest change.
-double backwardSweep(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, bool xForward, bool yForward) {
+//! The soft Bellman update of one cell from its neighbours' current values; +inf when no
+//! neighbour has a finite value.
+inline double softUpdate(const double* value, const double* cost, std::size_t i, const Neighbourhood& nb) {
+  double q[8];
+  double m = kInf;
+  for (int k = 0; k < 8; ++k) {
+    const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
+    q[k] = nb.length[k] * cost[j] + value[j];
+    m = std::min(m, q[k]);
+  }
+  if (m == kInf) return kInf;
+  double s = 0.0;
+  for (int k = 0; k < 8; ++k) s += std::exp(m - q[k]);
+  return m - std::log(s);
+}
+
+//! One Gauss-Seidel sweep in raster order with the given directions. Returns the largest change;
+//! counts cells that went from +inf to finite.
+double backwardSweep(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, bool xForward, bool yForward,
+                     std::size_t& newlyFinite) {
   const int w = ws.width, h = ws.height;
   double* value = ws.value.data();
   const double* cost = ws.cost.data();
@@ -57,89 +75,247 @@ double backwardSweep(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal
       const int x = xForward ? xi : w - 1 - xi;
       const std::size_t i = ws.padded(x, y);
       if (cost[i] == kInf || i == goal) continue;
-      double q[8];
-      double m = kInf;
-      for (int k = 0; k < 8; ++k) {
-        const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
-        q[k] = nb.length[k] * cost[j] + value[j];
-        m = std::min(m, q[k]);
-      }
-      if (m == kInf) continue;
-      double s = 0.0;
-      for (int k = 0; k < 8; ++k) s += std::exp(m - q[k]);
-      const double v = m - std::log(s);
+      const double v = softUpdate(value, cost, i, nb);
+      if (v == kInf) continue;
       const double old = value[i];
-      const double delta = old == kInf ? kInf : std::abs(old - v);
-      maxDelta = std::max(maxDelta, delta);
+      if (old == kInf) {
+        ++newlyFinite;
+        maxDelta = kInf;
+      } else {
+        maxDelta = std::max(maxDelta, std::abs(old - v));
+      }
       value[i] = v;
     }
   }
   return maxDelta;
 }
 
-double forwardSweep(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, bool xForward, bool yForward) {
-  const int w = ws.width, h = ws.height;
-  double* visits = ws.visits.data();
-  const float* inflow = ws.inflow.data();
-  const double* cost = ws.cost.data();
-  double maxDelta = 0.0;
-  for (int yi = 0; yi < h; ++yi) {
-    const int y = yForward ? yi : h - 1 - yi;
-    for (int xi = 0; xi < w; ++xi) {
-      const int x = xForward ? xi : w - 1 - xi;
-      const std::size_t i = ws.padded(x, y);
-      if (cost[i] == kInf) continue;
-      const float* in = inflow + i * 8;
-      double d = i == start ? 1.0 : 0.0;
-      for (int k = 0; k < 8; ++k) d += visits[i + static_cast<std::size_t>(nb.offset[k])] * static_cast<double>(in[k]);
-      const double delta = std::abs(d - visits[i]) / (1.0 + d);
-      maxDelta = std::max(maxDelta, delta);
-      visits[i] = d;
-    }
-  }
-  return maxDelta;
-}
+constexpr double kResortAbove = 1e-3;
 
 constexpr bool kOrderX[4] = {true, false, true, false};
 constexpr bool kOrderY[4] = {true, true, false, false};
 
-//! Sweeps until converged; returns sweeps used, -1 at the limit, -2 past the deadline.
-int runBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o) {
-  std::fill(ws.value.begin(), ws.value.end(), kInf);
-  ws.value[goal] = 0.0;
-  for (int sweep = 0; sweep < o.maxSweeps; ++sweep) {
-    const double d = backwardSweep(ws, nb, goal, kOrderX[sweep % 4], kOrderY[sweep % 4]);
-    // At least one full round of four orders, so that every reachable cell has a finite value.
-    if (sweep >= 3 && d <= o.tolerance) return sweep + 1;
-    if (pastDeadline(o)) return -2;
-  }
-  return -1;
-}
-
-void computeInflow(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal) {
+//! ws.order = the cells with a finite value, by increasing value (LSD radix sort on the float
+//! value's bits: non-negative floats order like their bit patterns).
+void sortByKey(IocWorkspace& ws, const std::vector<double>& key) {
+  ws.order.clear();
+  ws.keys.clear();
   const int w = ws.width, h = ws.height;
-  std::fill(ws.inflow.begin(), ws.inflow.end(), 0.0f);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const std::size_t i = ws.padded(x, y);
-      if (ws.cost[i] == kInf || ws.value[i] == kInf) continue;
-      float* in = ws.inflow.data() + i * 8;
-      for (int k = 0; k < 8; ++k) {
-        const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
-        if (j == goal || ws.cost[j] == kInf || ws.value[j] == kInf) continue;
-        in[k] = static_cast<float>(std::exp(ws.value[j] - nb.length[k] * ws.cost[i] - ws.value[i]));
-      }
+      if (key[i] == kInf || ws.cost[i] == kInf) continue;
+      const float v = static_cast<float>(std::max(0.0, key[i]));
+      std::uint32_t bits;
+      std::memcpy(&bits, &v, sizeof bits);
+      ws.keys.push_back(bits);
+      ws.order.push_back(static_cast<std::uint32_t>(i));
     }
+  const std::size_t n = ws.order.size();
+  ws.orderScratch.resize(n);
+  ws.keyScratch.resize(n);
+  constexpr int kBits = 11;
+  constexpr std::uint32_t kBuckets = 1u << kBits;
+  std::uint32_t count[kBuckets];
+  for (int shift = 0; shift < 32; shift += kBits) {
+    std::fill(count, count + kBuckets, 0u);
+    for (std::size_t k = 0; k < n; ++k) ++count[(ws.keys[k] >> shift) & (kBuckets - 1)];
+    std::uint32_t sum = 0;
+    for (auto& c : count) {
+      const std::uint32_t t = c;
+      c = sum;
+      sum += t;
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t b = (ws.keys[k] >> shift) & (kBuckets - 1);
+      ws.keyScratch[count[b]] = ws.keys[k];
+      ws.orderScratch[count[b]++] = ws.order[k];
+    }
+    ws.keys.swap(ws.keyScratch);
+    ws.order.swap(ws.orderScratch);
+  }
 }
 
-int runForward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, const SolverOptions& o) {
-  std::fill(ws.visits.begin(), ws.visits.end(), 0.0);
+//! Soft values: raster sweeps in the four diagonal orders from +inf until every reachable cell
+//! has a (finite, upper-bound) value, then Gauss-Seidel passes over the cells in order of
+//! increasing value until the largest change is below the tolerance. Returns the sweeps and
+//! passes used, -1 at the limit, -2 past the deadline.
+int runBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o) {
+  std::fill(ws.value.begin(), ws.value.end(), kInf);
+  ws.value[goal] = 0.0;
+  int sweep = 0;
+  for (;; ++sweep) {
+    if (sweep >= o.maxSweeps) return -1;
+    std::size_t newlyFinite = 0;
+    const double d = backwardSweep(ws, nb, goal, kOrderX[sweep % 4], kOrderY[sweep % 4], newlyFinite);
+    if (sweep >= 3 && newlyFinite == 0) {
+      if (d <= o.tolerance) return sweep + 1;
+      break;
+    }
+    if (pastDeadline(o)) return -2;
+  }
+  ++sweep;
+  sortByKey(ws, ws.value);
+  double* value = ws.value.data();
+  const double* cost = ws.cost.data();
+  for (; sweep < o.maxSweeps; ++sweep) {
+    double maxDelta = 0.0;
+    for (const std::uint32_t i : ws.order) {
+      if (i == goal) continue;
+      const double v = softUpdate(value, cost, i, nb);
+      maxDelta = std::max(maxDelta, std::abs(value[i] - v));
+      value[i] = v;
+    }
+    if (maxDelta <= o.tolerance) return sweep + 1;
+    if (pastDeadline(o)) return -2;
+    // While values still move a lot, their order does too: sort again (a radix sort costs
+    // about a fifth of a pass).
+    if (maxDelta > kResortAbove) sortByKey(ws, ws.value);
+  }
+  return -1;
+}
+
+//! Hard (min-plus) cost-to-go B by raster sweeps in the four diagonal orders until nothing
+//! changes: an upper bound of the soft value W and a good order for the soft passes. Cheap: no
+//! transcendental functions. Returns the sweeps used, -1 at the limit, -2 past the deadline.
+int hardSweeps(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o) {
+  std::fill(ws.hard.begin(), ws.hard.end(), kInf);
+  ws.hard[goal] = 0.0;
+  const int w = ws.width, h = ws.height;
+  double* hard = ws.hard.data();
+  const double* cost = ws.cost.data();
   for (int sweep = 0; sweep < o.maxSweeps; ++sweep) {
-    const double d = forwardSweep(ws, nb, start, kOrderX[sweep % 4], kOrderY[sweep % 4]);
-    if (sweep >= 3 && d <= o.tolerance) return sweep + 1;
+    bool changed = false;
+    const bool xf = kOrderX[sweep % 4], yf = kOrderY[sweep % 4];
+    for (int yi = 0; yi < h; ++yi) {
+      const int y = yf ? yi : h - 1 - yi;
+      for (int xi = 0; xi < w; ++xi) {
+        const int x = xf ? xi : w - 1 - xi;
+        const std::size_t i = ws.padded(x, y);
+        if (cost[i] == kInf || i == goal) continue;
+        double m = hard[i];
+        for (int k = 0; k < 8; ++k) {
+          const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
+          m = std::min(m, nb.length[k] * cost[j] + hard[j]);
+        }
+        if (m < hard[i]) {
+          hard[i] = m;
+          changed = true;
+        }
+      }
+    }
+    if (!changed && sweep >= 3) return sweep + 1;
     if (pastDeadline(o)) return -2;
   }
   return -1;
+}
+
+//! coef[s][k] = exp(B(s) - B(n) - l_k c(n)) for the step s -> n = neighbour k (0 where n cannot
+//! be entered; none out of the goal). With y = exp(B - W) the soft Bellman equation becomes the
+//! linear y(s) = sum_k coef[s][k] y(n_k), y(goal) = 1, and the policy P(s -> n) = coef y(n) / y(s).
+void computeCoefficients(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const std::vector<double>& b) {
+  for (const std::uint32_t i : ws.order) {
+    double* c = ws.coef.data() + static_cast<std::size_t>(i) * 8;
+    for (int k = 0; k < 8; ++k) {
+      const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
+      c[k] = (i == goal || ws.cost[j] == kInf || b[j] == kInf) ? 0.0 : std::exp(b[i] - b[j] - nb.length[k] * ws.cost[j]);
+    }
+  }
+}
+
+//! Gauss-Seidel passes of the linear equation for y in order of increasing B, from y = 1 (a lower
+//! bound: the iterates grow monotonically to the solution; the same iterates as the log-space
+//! passes, without an exp or a log per neighbour). Returns passes, -1 at the limit, -2 past the
+//! deadline, -3 when y would overflow (soft corrections beyond ~690 nats: log space instead).
+int linearBackward(IocWorkspace& ws, std::size_t goal, const Neighbourhood& nb, const SolverOptions& o) {
+  double* y = ws.scaled.data();
+  std::fill(ws.scaled.begin(), ws.scaled.end(), 0.0);
+  for (const std::uint32_t i : ws.order) y[i] = 1.0;
+  const double* coef = ws.coef.data();
+  double top = 0.0;
+  for (int pass = 0; pass < o.maxSweeps; ++pass) {
+    double maxRel = 0.0;
+    auto update = [&](std::uint32_t i) {
+      if (i == goal) return;
+      const double* c = coef + static_cast<std::size_t>(i) * 8;
+      double v = 0.0;
+      for (int k = 0; k < 8; ++k) v += c[k] * y[i + static_cast<std::size_t>(nb.offset[k])];
+      maxRel = std::max(maxRel, std::abs(v - y[i]) / v);  // = 1 - exp(-dW): about the change of W
+      y[i] = v;
+      top = std::max(top, v);
+    };
+    for (const std::uint32_t i : ws.order) update(i);
+    if (!(top < 1e290)) return -3;
+    if (maxRel <= o.tolerance) {
+      for (const std::uint32_t i : ws.order) {
+        if (!(y[i] < 1e300)) return -3;
+        ws.value[i] = ws.hard[i] - std::log(y[i]);
+      }
+      return pass + 1;
+    }
+    if (pastDeadline(o)) return -2;
+  }
+  return -1;
+}
+
+//! Expected visits D = G y from G(s) = [s = start] / y(s) + sum_k G(n_k) coef[n_k][7 - k]
+//! (the transposed system), by passes in order of decreasing B: mass flows mostly downhill.
+int linearForward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, const SolverOptions& o) {
+  double* gv = ws.visits.data();  // holds G during the passes, D = G y after
+  std::fill(ws.visits.begin(), ws.visits.end(), 0.0);
+  const double* coef = ws.coef.data();
+  const double* y = ws.scaled.data();
+  for (int pass = 0; pass < o.maxSweeps; ++pass) {
+    double maxRel = 0.0;
+    for (auto it = ws.order.rbegin(); it != ws.order.rend(); ++it) {
+      const std::size_t i = *it;
+      double v = i == start ? 1.0 / y[i] : 0.0;
+      for (int k = 0; k < 8; ++k) {
+        const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
+        v += gv[j] * coef[j * 8 + static_cast<std::size_t>(7 - k)];
+      }
+      maxRel = std::max(maxRel, std::abs(v - gv[i]) * y[i]);  // the change of D = G y
+      gv[i] = v;
+    }
+    if (pass >= 1 && maxRel <= o.tolerance) {
+      // Expected l-weighted entries (before G becomes D).
+      for (const std::uint32_t i : ws.order) {
+        double e = 0.0;
+        for (int k = 0; k < 8; ++k) {
+          const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
+          e += gv[j] * coef[j * 8 + static_cast<std::size_t>(7 - k)] * nb.length[k];
+        }
+        ws.entries[i] = e * y[i];
+      }
+      for (const std::uint32_t i : ws.order) gv[i] *= y[i];
+      return pass + 1;
+    }
+    if (pastDeadline(o)) return -2;
+  }
+  return -1;
+}
+
+//! The soft values W (ws.value), the order, y and the coefficients for the forward pass.
+//! Returns sweeps + passes, -1 at the limit, -2 past the deadline.
+int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o) {
+  const int hs = hardSweeps(ws, nb, goal, o);
+  if (hs < 0) return hs;
+  sortByKey(ws, ws.hard);
+  computeCoefficients(ws, nb, goal, ws.hard);
+  std::fill(ws.value.begin(), ws.value.end(), kInf);
+  ws.value[goal] = 0.0;
+  const int lin = o.logSpace ? -3 : linearBackward(ws, goal, nb, o);
+  if (lin >= 0) return hs + lin;
+  if (lin != -3) return lin;
+  // Soft corrections too large for exp(B - W): iterate in log space, then rescale with B = W.
+  const int logPasses = runBackward(ws, nb, goal, o);
+  if (logPasses < 0) return logPasses;
+  ws.hard = ws.value;
+  sortByKey(ws, ws.hard);
+  computeCoefficients(ws, nb, goal, ws.hard);
+  std::fill(ws.scaled.begin(), ws.scaled.end(), 0.0);
+  for (const std::uint32_t i : ws.order) ws.scaled[i] = 1.0;
+  return hs + logPasses;
 }
 
 }  // namespace
@@ -176,7 +352,13 @@ void IocWorkspace::resize(int w, int h) {
   value.assign(n, kInf);
   visits.assign(n, 0.0);
   entries.assign(n, 0.0);
-  inflow.assign(n * 8, 0.0f);
+  coef.assign(n * 8, 0.0);
+  hard.assign(n, kInf);
+  scaled.assign(n, 0.0);
+  for (auto* v : {&order, &orderScratch, &keys, &keyScratch}) {
+    v->clear();
+    v->reserve(n);
+  }
 }
 
 core::Expected<core::Grid<float>> cellCosts(const std::vector<double>& theta, const costlayers::FeatureStack& stack) {
@@ -208,7 +390,7 @@ int solveSoftValues(const std::vector<double>& cellCost, const core::Grid<std::u
     for (int x = 0; x < g.width; ++x)
       if (passable(x, y) != 0) ws.cost[ws.padded(x, y)] = cellCost[g.index(x, y)];
   const Neighbourhood nb(ws.paddedWidth());
-  return runBackward(ws, nb, ws.padded(goal.x, goal.y), options);
+  return solveBackward(ws, nb, ws.padded(goal.x, goal.y), options);
 }
 
 DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Demonstration& demo, IocWorkspace& ws,
@@ -246,7 +428,7 @@ DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Dem
   }
   ev.pathCost = pathCost;
 
-  ev.backwardSweeps = runBackward(ws, nb, goal, options);
+  ev.backwardSweeps = solveBackward(ws, nb, goal, options);
   if (ev.backwardSweeps < 0) {
     ev.status = ev.backwardSweeps == -2 ? SolveStatus::Aborted : SolveStatus::NotConverged;
     ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
@@ -261,32 +443,22 @@ DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Dem
   ev.logLikelihood = ev.softValue - pathCost;
   if (gradient == nullptr) return ev;
 
-  computeInflow(ws, nb, goal);
-  ev.forwardSweeps = runForward(ws, nb, start, options);
+  ev.forwardSweeps = linearForward(ws, nb, start, options);
   if (ev.forwardSweeps < 0) {
     ev.status = ev.forwardSweeps == -2 ? SolveStatus::Aborted : SolveStatus::NotConverged;
     return ev;
   }
   ev.absorbed = ws.visits[goal];
-  // Expected length-weighted entries and the gradient.
+  // The gradient's expected part.
   auto& grad = *gradient;
-  for (int y = 0; y < g.height; ++y)
-    for (int x = 0; x < g.width; ++x) {
-      const std::size_t i = ws.padded(x, y);
-      if (ws.cost[i] == kInf) {
-        ws.entries[i] = 0.0;
-        continue;
-      }
-      const float* in = ws.inflow.data() + i * 8;
-      double e = 0.0;
-      for (int k = 0; k < 8; ++k)
-        e += ws.visits[i + static_cast<std::size_t>(nb.offset[k])] * static_cast<double>(in[k]) * nb.length[k];
-      ws.entries[i] = e;
-      const double wgt = e * ws.expU[i];
-      if (wgt == 0.0) continue;
-      const float* phi = stack.features(g.index(x, y));
-      for (std::size_t f = 0; f < nf; ++f) grad[f] += wgt * static_cast<double>(phi[f]);
-    }
+  for (const std::uint32_t i : ws.order) {
+    const double wgt = ws.entries[i] * ws.expU[i];
+    if (wgt == 0.0) continue;
+    const std::size_t pw = static_cast<std::size_t>(ws.paddedWidth());
+    const int x = static_cast<int>(i % pw) - 1, y = static_cast<int>(i / pw) - 1;
+    const float* phi = stack.features(g.index(x, y));
+    for (std::size_t f = 0; f < nf; ++f) grad[f] += wgt * static_cast<double>(phi[f]);
+  }
   for (std::size_t k = 1; k < demo.cells.size(); ++k) {
     const auto& a = demo.cells[k - 1];
     const auto& b = demo.cells[k];

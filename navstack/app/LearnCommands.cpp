@@ -279,7 +279,7 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
     std::printf("%-24s %12.4f %7.1f%%\n", names[f].c_str(), result->theta[f],
                 total > 0 ? 100.0 * contribution[f] / total : 0.0);
   std::printf("(share: the feature's part of |weight x feature| summed along the demonstrations, i.e. of the learned\n"
-              " log-cost exponent; cost per cell length = 2 + exp(sum of weight x feature))\nwrote %s%s\n",
+              " log-cost exponent; cost per cell length = 3 + exp(sum of weight x feature))\nwrote %s%s\n",
               c.out.c_str(), c.png.empty() ? "" : (" and " + c.png).c_str());
   return code;
 }

@@ -77,7 +77,7 @@ TEST(Behaviour, BadFilesNameTheKey) {
   ASSERT_FALSE(version);
   EXPECT_NE(version.error().message.find("format_version: expected format version 1, got '7'"), std::string::npos)
       << version.error().message;
-  auto model = Behaviour::parse(replace("min_step_cost: 2", "min_step_cost: 3"), "b.yaml");
+  auto model = Behaviour::parse(replace("min_step_cost: 3", "min_step_cost: 2"), "b.yaml");
   ASSERT_FALSE(model);
   EXPECT_NE(model.error().message.find("model.min_step_cost"), std::string::npos) << model.error().message;
   auto malformed = Behaviour::parse("name: [unclosed", "b.yaml");

@@ -107,6 +107,26 @@ TEST(MaxEntIoc, GradientMatchesFiniteDifferences) {
   }
 }
 
+// The linear (scaled) passes and the log-space passes the solver falls back to agree.
+TEST(MaxEntIoc, LinearAndLogSpaceSolversAgree) {
+  const World w = smallWorld(40, 17);
+  std::vector<CellIndex> cells;
+  for (int x = 2; x < 38; ++x) cells.push_back({x, 3 + x / 2});
+  const auto demo = makeDemonstrationFromCells("d", cells, w.stack, w.lethal).value();
+  const std::vector<double> theta{0.5, -1.0, 0.8, 0.2, -0.3};
+  IocWorkspace a, b;
+  std::vector<double> ga(theta.size(), 0.0), gb(theta.size(), 0.0);
+  SolverOptions logSpace;
+  logSpace.logSpace = true;
+  const auto ea = evaluateDemonstration(theta, demo, a, {}, &ga);
+  const auto eb = evaluateDemonstration(theta, demo, b, logSpace, &gb);
+  ASSERT_EQ(ea.status, SolveStatus::Converged);
+  ASSERT_EQ(eb.status, SolveStatus::Converged);
+  EXPECT_NEAR(ea.logLikelihood, eb.logLikelihood, 1e-7);
+  EXPECT_NEAR(eb.absorbed, 1.0, 1e-6);
+  for (std::size_t f = 0; f < theta.size(); ++f) EXPECT_NEAR(ga[f], gb[f], 1e-6 * (1 + std::abs(ga[f])));
+}
+
 TEST(MaxEntIoc, UnreachableGoalIsReported) {
   const World w = smallWorld(16, 5);
   const auto g = w.stack->geometry();

@@ -3,10 +3,11 @@
 //! blur radii, a bias), one weight per feature, and how the weights were trained. Written as YAML,
 //! atomically (write, fsync, rename), so a crash never leaves a half-written behaviour.
 //!
+//!   # latnav behaviour: cost per cell length = 3 + exp(theta^T phi) ...
 //!   format_version: 1
 //!   latnav_version: 0.1.0
 //!   name: edge_of_road
-//!   model: {cost_per_cell: "2 + exp(theta^T phi)", min_step_cost: 2}
+//!   model: {cost_per_cell: 3 + exp(theta^T phi), min_step_cost: 3}
 //!   feature_set: {name: edge_of_road, bias: true, maps: [{source: road, radii: [3, 6]}, ...]}
 //!   weights: {road: -1.25, road_blur3: 0.4, ..., bias: 0.1}     # every feature of the set, once
 //!   training: {demonstrations: [d1.csv, ...], iterations: 17, evaluations: 19, status: converged,

@@ -4,7 +4,7 @@
 //!
 //! Model. A cell s with feature vector phi(s) costs, per cell length of travel,
 //!
-//!     c(s) = c_min + exp(theta^T phi(s)),      c_min = kMinStepCost = 2,
+//!     c(s) = c_min + exp(theta^T phi(s)),      c_min = kMinStepCost = 3,
 //!
 //! and a step from s to a neighbour s' costs l * c(s'), l = 1 (straight) or sqrt 2 (diagonal), the
 //! planner's integral cost mode. The reward is R = -c. A path from the start to the goal has
@@ -16,20 +16,30 @@
 //! Why this parameterisation: the undiscounted soft Bellman equation on an 8-connected grid has a
 //! finite solution for every map only if 4 exp(-c) + 4 exp(-sqrt 2 c) < 1 for the cheapest cell,
 //! i.e. c > 1.78, and it converges ever more slowly near that limit. A linear reward would need a
-//! constraint on theta that the paper's random start [-5, 5] breaks; with c_min = 2 (4 e^-2 +
-//! 4 e^-2.83 = 0.78) every theta the optimiser can reach, however wild, gives a well-posed model,
+//! constraint on theta that the paper's random start [-5, 5] breaks; with c_min = 3 (4 e^-3 +
+//! 4 e^-4.24 = 0.26) every theta the optimiser can reach, however wild, gives a well-posed model,
+//! and the iterations converge fast (c_min = 2, 4 e^-2 + 4 e^-2.83 = 0.78, needed 2-3 times the
+//! passes on the benchmark's 400 x 400 site),
 //! and exp(theta^T phi) keeps the learned part positive and scale-free (weights add in log-cost).
 //! The log-likelihood is not concave in theta; the optimiser's line search keeps every accepted
 //! step an ascent step.
 //!
-//! Solving. W by Gauss-Seidel sweeps in the four diagonal orders (fast sweeping: information
-//! travels across the whole grid along any monotone direction in one sweep), starting from +inf
-//! (an upper bound: the iterates decrease monotonically to the solution), in log space with the
-//! log-sum-exp shifted by the neighbourhood's minimum, until the largest change of a sweep is below
-//! the tolerance. Then the forward visitation D from the start under the policy
-//! P(s -> s') = exp(W(s) - l c(s') - W(s')), again by sweeps, until the mass absorbed at the goal
-//! is 1 within the tolerance. A sweep limit that is reached is reported (status NotConverged),
-//! never silently used.
+//! Solving, in three steps, none with an exp or a log per neighbour per iteration:
+//!  1. the hard (min-plus) cost-to-go B by raster sweeps in the four diagonal orders until
+//!     nothing changes (fast sweeping); B >= W;
+//!  2. with y = exp(B - W) the soft Bellman equation is linear, y(s) = sum_n a(s, n) y(n),
+//!     a(s, n) = exp(B(s) - B(n) - l c(n)) <= 1, y(goal) = 1: Gauss-Seidel passes over the cells
+//!     sorted by B (a radix sort), from y = 1 (a lower bound, so the iterates grow monotonically
+//!     to the solution; they are exactly the log-space Gauss-Seidel iterates), until W changes by
+//!     less than the tolerance in a pass. Information flows along the order in one pass; only
+//!     the policy's uphill moves need further passes. When y would overflow (soft corrections
+//!     beyond ~690 nats, very large maps), the passes run in log space instead (log-sum-exp
+//!     shifted by the neighbourhood's minimum, then the same ordered passes);
+//!  3. the expected visits D from the start: D = G y with G solving the transposed system, by
+//!     passes in order of decreasing B (mass flows mostly downhill), until D changes by less
+//!     than the tolerance; the mass absorbed at the goal is then 1.
+//! A pass limit or deadline that is reached is reported (status NotConverged / Aborted, LL NaN),
+//! never silently used. Unreachable cells keep W = +inf and are never entered.
 //!
 //! Log-likelihood of a demonstration path: LL = W(start) - cost(path) <= 0. Its gradient:
 //!
@@ -55,11 +65,12 @@
 namespace latnav::learn {
 
 //! c_min: the cost per cell length of the cheapest cell (see the file comment).
-inline constexpr double kMinStepCost = 2.0;
+inline constexpr double kMinStepCost = 3.0;  // NOLINT: see the file comment
 
 struct SolverOptions {
-  double tolerance = 1e-9;    //!< largest change of W in a sweep [nats]; forward: of the visitation
+  double tolerance = 1e-8;    //!< largest change of W in a pass [nats]; forward: of the expected visits
   int maxSweeps = 4000;       //!< per pass (backward, forward); reaching it is reported
+  bool logSpace = false;      //!< iterate in log space (what very large maps fall back to), e.g. to compare
   //! Evaluations stop (status Aborted) once this passes: training keeps its time budget.
   core::StopCondition::Clock::time_point deadline = core::StopCondition::Clock::time_point::max();
 };
@@ -76,7 +87,11 @@ struct IocWorkspace {
   std::vector<double> value;     //!< W(s)
   std::vector<double> visits;    //!< D(s): expected visits (start counts once)
   std::vector<double> entries;   //!< expected l-weighted entries
-  std::vector<float> inflow;     //!< 8 per cell: P(neighbour k -> s)
+  std::vector<double> hard;      //!< B(s): the hard (min-plus) cost-to-go, an upper bound of W
+  std::vector<double> scaled;    //!< y(s) = exp(B(s) - W(s))
+  std::vector<double> coef;      //!< 8 per cell: exp(B(s) - B(n) - l c(n)) for the step to neighbour k
+  std::vector<std::uint32_t> order, orderScratch;  //!< reachable cells by increasing W
+  std::vector<std::uint32_t> keys, keyScratch;
   void resize(int w, int h);
   int paddedWidth() const { return width + 2; }
   std::size_t padded(int x, int y) const {

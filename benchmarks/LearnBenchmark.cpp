@@ -1,0 +1,175 @@
+// MaxEnt IOC speed (issue 5): one log-likelihood-and-gradient evaluation of a 400 x 400
+// demonstration with the standard 21-feature set on one core, against a plain reference measured
+// in the same run (Jacobi sweeps with scalar std::exp / std::log per cell, to the same tolerance);
+// and full training on 12 demonstrations from random weights on 2 threads.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/learn/MaxEntIoc.hpp"
+
+using namespace latnav;
+
+namespace {
+
+core::Grid<std::uint8_t> blobs(const core::GridGeometry& g, std::uint64_t seed, double fraction, double radius) {
+  std::mt19937_64 rng(seed);
+  core::Grid<float> noise(g, 0.0f);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  for (auto& v : noise.values()) v = uni(rng);
+  const auto smooth = costlayers::gaussianBlur(noise, radius);
+  std::vector<float> sorted = smooth.values();
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>((1.0 - fraction) * sorted.size()),
+                   sorted.end());
+  const float t = sorted[static_cast<std::size_t>((1.0 - fraction) * sorted.size())];
+  core::Grid<std::uint8_t> out(g, 0);
+  for (std::size_t i = 0; i < g.cellCount(); ++i) out[i] = smooth[i] > t ? 1 : 0;
+  return out;
+}
+
+struct Fixture {
+  std::shared_ptr<const costlayers::FeatureStack> stack;
+  core::Grid<std::uint8_t> lethal;
+  std::vector<learn::Demonstration> demos;
+  std::vector<double> theta;
+};
+
+const Fixture& fixture() {
+  static const Fixture f = [] {
+    Fixture out;
+    const core::GridGeometry g{400, 400, 0.25, {0, 0}};
+    costlayers::BinaryMaps maps;
+    maps["obstacle"] = blobs(g, 1, 0.05, 6.0);
+    maps["road"] = blobs(g, 2, 0.3, 12.0);
+    maps["grass"] = blobs(g, 3, 0.4, 8.0);
+    maps["avoidance"] = blobs(g, 4, 0.1, 20.0);
+    for (std::size_t i = 0; i < g.cellCount(); ++i)
+      if (maps["obstacle"][i]) maps["road"][i] = maps["grass"][i] = 0;
+    auto set = costlayers::FeatureSet::load(LATNAV_SOURCE_DIR "/features/standard.yaml").value();
+    out.stack = std::make_shared<const costlayers::FeatureStack>(costlayers::buildFeatureStack(set, maps).value());
+    out.lethal = maps["obstacle"];
+    out.theta = learn::randomWeights(out.stack->count(), 3, 1.0);
+    const auto costs = learn::cellCosts(out.theta, *out.stack).value();
+    core::Grid<std::uint8_t> passable(g, 1);
+    for (std::size_t i = 0; i < g.cellCount(); ++i) passable[i] = out.lethal[i] ? 0 : 1;
+    std::mt19937_64 rng(9);
+    std::uniform_int_distribution<int> u(5, 394);
+    while (out.demos.size() < 12) {
+      const core::CellIndex s{u(rng), u(rng)}, t{u(rng), u(rng)};
+      if (!passable(s.x, s.y) || !passable(t.x, t.y) || std::hypot(s.x - t.x, s.y - t.y) < 250) continue;
+      auto path = learn::mostLikelyPath(costs, passable, s, t);
+      if (path.empty()) continue;
+      auto d = learn::makeDemonstrationFromCells("d" + std::to_string(out.demos.size()), path, out.stack, out.lethal);
+      if (d) out.demos.push_back(std::move(*d));
+    }
+    return out;
+  }();
+  return f;
+}
+
+void BM_LikelihoodAndGradient(benchmark::State& state) {
+  const auto& f = fixture();
+  learn::IocWorkspace ws;
+  std::vector<double> grad(f.theta.size());
+  learn::DemoEvaluation ev;
+  for (auto _ : state) {
+    std::fill(grad.begin(), grad.end(), 0.0);
+    ev = learn::evaluateDemonstration(f.theta, f.demos[0], ws, {}, &grad);
+    benchmark::DoNotOptimize(grad.data());
+  }
+  state.counters["backward_sweeps"] = ev.backwardSweeps;
+  state.counters["forward_sweeps"] = ev.forwardSweeps;
+  state.counters["cells"] = 160000;
+  state.counters["converged"] = ev.status == learn::SolveStatus::Converged;
+}
+BENCHMARK(BM_LikelihoodAndGradient)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_SoftValuesOnly(benchmark::State& state) {
+  const auto& f = fixture();
+  learn::IocWorkspace ws;
+  learn::DemoEvaluation ev;
+  for (auto _ : state) {
+    ev = learn::evaluateDemonstration(f.theta, f.demos[0], ws, {}, nullptr);
+    benchmark::DoNotOptimize(ev.logLikelihood);
+  }
+  state.counters["backward_sweeps"] = ev.backwardSweeps;
+}
+BENCHMARK(BM_SoftValuesOnly)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The plain reference: synchronous (Jacobi) sweeps of the same soft Bellman update, scalar
+// std::exp / std::log per neighbour, to the same tolerance, from the same +inf start.
+void BM_ReferenceJacobiSoftValues(benchmark::State& state) {
+  const auto& f = fixture();
+  const auto& d = f.demos[0];
+  const auto& g = f.stack->geometry();
+  const auto costs = learn::cellCosts(f.theta, *f.stack).value();
+  const int w = g.width, h = g.height;
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> v(g.cellCount()), next(g.cellCount());
+  int sweeps = 0;
+  for (auto _ : state) {
+    std::fill(v.begin(), v.end(), inf);
+    const std::size_t goal = g.index(d.goal().x, d.goal().y);
+    v[goal] = 0.0;
+    for (sweeps = 0; sweeps < 100000; ++sweeps) {
+      double maxDelta = 0.0;
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          const std::size_t i = g.index(x, y);
+          if (i == goal || !d.passable[i]) {
+            next[i] = v[i];
+            continue;
+          }
+          double q[8];
+          int n = 0;
+          double m = inf;
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              if (dx == 0 && dy == 0) continue;
+              const int nx = x + dx, ny = y + dy;
+              if (!g.contains(nx, ny) || !d.passable(nx, ny)) continue;
+              const std::size_t j = g.index(nx, ny);
+              q[n] = ((dx != 0 && dy != 0) ? std::sqrt(2.0) : 1.0) * costs[j] + v[j];
+              m = std::min(m, q[n]);
+              ++n;
+            }
+          if (m == inf) {
+            next[i] = inf;
+            continue;
+          }
+          double s = 0.0;
+          for (int k = 0; k < n; ++k) s += std::exp(m - q[k]);
+          next[i] = m - std::log(s);
+          maxDelta = std::max(maxDelta, v[i] == inf ? inf : std::abs(v[i] - next[i]));
+        }
+      v.swap(next);
+      if (maxDelta <= 1e-9) break;
+    }
+    benchmark::DoNotOptimize(v.data());
+  }
+  state.counters["sweeps"] = sweeps;
+}
+BENCHMARK(BM_ReferenceJacobiSoftValues)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_TrainTwelveDemonstrations(benchmark::State& state) {
+  const auto& f = fixture();
+  learn::TrainResult r;
+  for (auto _ : state) {
+    learn::TrainOptions o;
+    o.threads = 2;
+    o.maxIterations = 100;
+    r = learn::trainMaxEnt(f.demos, learn::randomWeights(f.stack->count(), 11), o, core::StopCondition::never()).value();
+  }
+  state.counters["iterations"] = static_cast<double>(r.history.size() - 1);
+  state.counters["evaluations"] = r.evaluations;
+  state.counters["ll_per_demo"] = r.logLikelihood / 12.0;
+  state.counters["initial_ll_per_demo"] = r.initialLogLikelihood / 12.0;
+  state.SetLabel(learn::toString(r.status));
+}
+BENCHMARK(BM_TrainTwelveDemonstrations)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
+}  // namespace
