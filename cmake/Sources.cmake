@@ -48,6 +48,8 @@ latnav_module(costlayers
     costlayers/src/GroundProjection.cpp
     costlayers/src/FeatureStack.cpp
     costlayers/src/Intel.cpp
+    costlayers/src/CameraConfig.cpp
+    costlayers/src/FeatureSources.cpp
   PUBLIC_DEPS latnav::core
   PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
 # CARMEN logs are read gzip-compressed as they are published.

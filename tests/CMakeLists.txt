@@ -72,4 +72,6 @@ latnav_test(projection_tests
   SOURCES
     costlayers/GroundProjectionTest.cpp
     costlayers/LabelImageTest.cpp
+    costlayers/CameraConfigTest.cpp
+    costlayers/FeatureSourcesTest.cpp
   DEPS latnav::costlayers opencv_core opencv_imgcodecs opencv_imgproc opencv_calib3d)

@@ -1,0 +1,57 @@
+#pragma once
+//! FeatureSources: the binary feature maps of paper §3.2 made from their raw sources, on one grid:
+//! obstacle from a laser log (the log-odds layer's thresholded occupancy), terrain classes from
+//! label images projected through a camera and its keyframes, and any binary mask image. Intel
+//! (zones of danger) is Intel.hpp's. `latnav features build` puts these together.
+//!
+//!   auto obstacle = obstacleFromScans(log, geometry, {}).value();
+//!   auto terrain = terrainFromKeyframes(geometry, camera, keyframes, classes, nullptr).value();
+//!   auto mask = readMaskImage("comms.png", geometry).value();
+#include <cstdint>
+#include <string>
+
+#include "latnav/core/Expected.hpp"
+#include "latnav/core/Grid.hpp"
+#include "latnav/costlayers/CameraConfig.hpp"
+#include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/costlayers/LabelImage.hpp"
+#include "latnav/costlayers/LogOddsLayer.hpp"
+#include "latnav/costlayers/ScanLog.hpp"
+
+namespace latnav::costlayers {
+
+struct ObstacleFromScansParams {
+  //! The layer's parameters; occupiedLogOdds is the threshold: a cell is an obstacle when it was
+  //! observed and its log-odds reach it.
+  LogOddsLayer::Params layer{};
+};
+
+//! Integrates every scan of the log into a log-odds layer on `geometry` (beams clipped to the
+//! grid) and returns its thresholded occupancy (1 obstacle, 0 free or never observed).
+core::Expected<core::Grid<std::uint8_t>> obstacleFromScans(const ScanLogData& log, const core::GridGeometry& geometry,
+                                                           const ObstacleFromScansParams& params = {});
+
+//! What terrain projection gives: one disjoint binary map per terrain class (named after the
+//! class) and how much was seen.
+struct TerrainMaps {
+  BinaryMaps maps;                  //!< class name -> 1 where the cell's majority label is the class
+  std::size_t labelledCells = 0;    //!< cells that got any vote
+  std::size_t unknownPixels = 0;    //!< colour pixels in no colour-table entry (over all images)
+};
+
+//! Projects every keyframe's label image (a class-id image, or a colour image decoded through
+//! `colours` when it is not nullptr) into `geometry` through `camera` (its max range, else
+//! GroundProjectionParams' default) and takes the majority label per cell. Errors name the
+//! keyframe list's file, line and keyframe: an unreadable image, an image of another size than
+//! the camera's.
+core::Expected<TerrainMaps> terrainFromKeyframes(const core::GridGeometry& geometry, const CameraConfig& camera,
+                                                 const KeyframeList& keyframes, const TerrainClassTable& classes,
+                                                 const ColourTable* colours);
+
+//! A binary mask image on `geometry`: a single-channel (or colour, any channel counted) 8- or
+//! 16-bit image of width x height pixels, one per cell, row 0 = the top of the map (y = height -
+//! 1) as in a ROS PGM; a pixel > 0 is present. Errors: unreadable, another size (expected and
+//! actual given).
+core::Expected<core::Grid<std::uint8_t>> readMaskImage(const std::string& path, const core::GridGeometry& geometry);
+
+}  // namespace latnav::costlayers

@@ -1,0 +1,139 @@
+#include "latnav/costlayers/FeatureSources.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+namespace latnav::costlayers {
+namespace {
+
+namespace fs = std::filesystem;
+using core::kPi;
+
+fs::path dir() {
+  const fs::path d = fs::temp_directory_path() / "latnav_feature_sources_test";
+  fs::create_directories(d);
+  return d;
+}
+
+const core::GridGeometry kGrid{40, 20, 0.25, {0.0, 0.0}};  // 10 m x 5 m
+
+TEST(FeatureSources, ObstacleFromScansMarksTheWallOnly) {
+  // A sensor at (1, 2.5) facing +x, a wall 4 m ahead: every beam of a 60-degree fan ends on it.
+  ScanLogData log;
+  log.source = "wall.csv";
+  for (int s = 0; s < 5; ++s) {
+    LaserScan scan;
+    scan.sensorPose = {1.0, 2.5, 0.0};
+    scan.angleMin_rad = -kPi / 6;
+    scan.angleIncrement_rad = kPi / 180;
+    scan.rangeMax_m = 20.0;
+    for (int i = 0; i <= 60; ++i) scan.ranges_m.push_back(static_cast<float>(4.1 / std::cos(scan.beamAngle(i))));
+    log.scans.push_back(scan);
+  }
+  auto obstacle = obstacleFromScans(log, kGrid);
+  ASSERT_TRUE(obstacle) << obstacle.error().message;
+  // x = 5.1 m is in column 20; the fan covers y in 2.5 +- 4.1 tan(30 deg) = [0.13, 4.87].
+  int wall = 0, elsewhere = 0;
+  for (int y = 0; y < kGrid.height; ++y)
+    for (int x = 0; x < kGrid.width; ++x) (x == 20 ? wall : elsewhere) += (*obstacle)(x, y);
+  EXPECT_GE(wall, 17);
+  EXPECT_EQ(elsewhere, 0);
+  EXPECT_EQ((*obstacle)(20, 10), 1);
+  EXPECT_EQ((*obstacle)(10, 10), 0);  // crossed by beams: free
+}
+
+TEST(FeatureSources, MaskImagesAreReadTopRowFirstAndMustFitTheGrid) {
+  cv::Mat m(kGrid.height, kGrid.width, CV_8UC1, cv::Scalar(0));
+  m.at<std::uint8_t>(0, 3) = 255;   // top row: y = height - 1
+  m.at<std::uint8_t>(19, 7) = 1;    // bottom row: y = 0
+  const std::string path = (dir() / "mask.png").string();
+  ASSERT_TRUE(cv::imwrite(path, m));
+  auto mask = readMaskImage(path, kGrid);
+  ASSERT_TRUE(mask) << mask.error().message;
+  EXPECT_EQ((*mask)(3, kGrid.height - 1), 1);
+  EXPECT_EQ((*mask)(7, 0), 1);
+  int total = 0;
+  for (auto v : mask->values()) total += v;
+  EXPECT_EQ(total, 2);
+
+  const std::string small = (dir() / "small_mask.png").string();
+  ASSERT_TRUE(cv::imwrite(small, cv::Mat(10, 30, CV_8UC1, cv::Scalar(0))));
+  auto bad = readMaskImage(small, kGrid);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find(small + ": expected a mask of 40 x 20 px (one per cell of the grid), got 30 x 10 px"),
+            std::string::npos)
+      << bad.error().message;
+  auto missing = readMaskImage((dir() / "none.png").string(), kGrid);
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find("none.png: no such mask image"), std::string::npos);
+  std::ofstream(dir() / "garbage.png") << "not a png";
+  auto garbage = readMaskImage((dir() / "garbage.png").string(), kGrid);
+  ASSERT_FALSE(garbage);
+  EXPECT_NE(garbage.error().message.find("garbage.png: cannot read the mask image"), std::string::npos);
+}
+
+TEST(FeatureSources, TerrainFromKeyframesVotesEachImageIntoItsCells) {
+  CameraConfig camera;
+  camera.file = "camera.yaml";
+  camera.intrinsics.width = 16;
+  camera.intrinsics.height = 12;
+  camera.intrinsics.fx = camera.intrinsics.fy = 8.0;
+  camera.intrinsics.cx = 7.5;
+  camera.intrinsics.cy = 5.5;
+  camera.maxRange_m = 3.0;
+  // Straight down from 2 m: the image covers 4 m x 3 m of ground around (x, 2.5).
+  const auto keyframe = [](const std::string& image, double x, int line) {
+    KeyframeEntry k;
+    k.image = image;
+    k.pose = {x, 2.5, 2.0, 0.0, kPi / 2, 0.0};
+    k.line = line;
+    k.where = "kf.yaml:" + std::to_string(line) + ": keyframes[" + std::to_string(line - 2) + "]";
+    return k;
+  };
+  const std::string road = (dir() / "road.png").string(), grass = (dir() / "grass.png").string();
+  ASSERT_TRUE(cv::imwrite(road, cv::Mat(12, 16, CV_8UC1, cv::Scalar(0))));
+  ASSERT_TRUE(cv::imwrite(grass, cv::Mat(12, 16, CV_8UC1, cv::Scalar(1))));
+  KeyframeList list;
+  list.file = "kf.yaml";
+  list.keyframes = {keyframe(road, 2.5, 2), keyframe(grass, 7.5, 3)};
+  const TerrainClassTable classes = TerrainClassTable::identity({"road", "grass"}).value();
+  auto t = terrainFromKeyframes(kGrid, camera, list, classes, nullptr);
+  ASSERT_TRUE(t) << t.error().message;
+  ASSERT_EQ(t->maps.size(), 2u);
+  const auto& r = t->maps.at("road");
+  const auto& g = t->maps.at("grass");
+  EXPECT_EQ(r(10, 10), 1);  // (2.6, 2.6) under the first camera
+  EXPECT_EQ(g(10, 10), 0);
+  EXPECT_EQ(g(30, 10), 1);  // (7.6, 2.6) under the second
+  EXPECT_EQ(r(30, 10), 0);
+  EXPECT_EQ(r(39, 19) + g(39, 19), 0);  // (9.9, 4.9): beyond both views
+  EXPECT_GT(t->labelledCells, 200u);
+
+  // An image of the wrong size names the keyframe and both sizes.
+  const std::string wrong = (dir() / "wrong.png").string();
+  ASSERT_TRUE(cv::imwrite(wrong, cv::Mat(10, 16, CV_8UC1, cv::Scalar(0))));
+  list.keyframes.push_back(keyframe(wrong, 5.0, 4));
+  auto bad = terrainFromKeyframes(kGrid, camera, list, classes, nullptr);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("kf.yaml:4: keyframes[2].image: " + wrong +
+                                     ": expected the camera's 16 x 12 px (camera.yaml), got 16 x 10 px"),
+            std::string::npos)
+      << bad.error().message;
+  // A colour image where class ids are expected.
+  const std::string colour = (dir() / "colour.png").string();
+  ASSERT_TRUE(cv::imwrite(colour, cv::Mat(12, 16, CV_8UC3, cv::Scalar(0, 0, 0))));
+  list.keyframes.back() = keyframe(colour, 5.0, 4);
+  bad = terrainFromKeyframes(kGrid, camera, list, classes, nullptr);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("kf.yaml:4: keyframes[2].image: " + colour + ": expected a class-id image"),
+            std::string::npos)
+      << bad.error().message;
+}
+
+}  // namespace
+}  // namespace latnav::costlayers
