@@ -39,9 +39,10 @@ latnav_test(navstack_tests
   SOURCES
     navstack/CliTest.cpp
     navstack/ProfileTest.cpp
+    navstack/SourcesCliTest.cpp
     costlayers/RosMapTest.cpp
     costlayers/LayerConformanceTest.cpp
-  DEPS latnav::navstack)
+  DEPS latnav::navstack opencv_core opencv_imgcodecs)
 add_dependencies(navstack_tests latnav)
 target_compile_definitions(navstack_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 

@@ -20,6 +20,8 @@
 #include "latnav/core/Log.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/core/Version.hpp"
+#include "latnav/costlayers/CameraConfig.hpp"
+#include "latnav/costlayers/FeatureSources.hpp"
 #include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/costlayers/Intel.hpp"
 #include "latnav/costlayers/LayerStack.hpp"
@@ -109,7 +111,7 @@ json resultJson(const lattice::PlanResult& r) {
 
 struct PlanOptions {
   std::string profile;
-  std::string sbplEnv, mprim, map, primitives, start, goal, footprint, footprintBox, algorithm = "astar", out, png;
+  std::string sbplEnv, mprim, map, scans, primitives, start, goal, footprint, footprintBox, algorithm = "astar", out, png;
   double epsilon = 1.0, finalEpsilon = 1.0, epsilonStep = 0.2, timeLimit = 0.0, goalTolerance = 0.0,
          goalHeadingTolerance = 0.0, unknownCost = 50.0, baseCost = 1.0, turnCost = 1.0;
   std::uint64_t maxExpansions = 0;
@@ -160,6 +162,8 @@ int runPlan(const PlanOptions& o, bool jsonOut) {
   params.recordExpansions = !o.png.empty();
   if (params.algorithm == lattice::PlannerParams::Algorithm::ARAStar && o.epsilon == 1.0) params.epsilon = 3.0;
 
+  if (!o.scans.empty() && o.profile.empty())
+    return fail("--scans feeds the log_odds layer of a profile: give --profile P.yaml");
   if (!o.profile.empty()) {
     if (!o.sbplEnv.empty()) return fail("--profile plans on maps: --sbpl-env is for SBPL's own problems");
     if (o.start.empty() || o.goal.empty()) return fail("--profile needs --start x,y,theta and --goal x,y,theta");
@@ -169,7 +173,7 @@ int runPlan(const PlanOptions& o, bool jsonOut) {
     if (!s) return fail(s.error().message);
     auto g = parsePose("--goal", o.goal);
     if (!g) return fail(g.error().message);
-    auto stack = navstack::buildStack(*profile, {o.map});
+    auto stack = navstack::buildStack(*profile, {o.map, o.scans});
     if (!stack) return fail(stack.error().message);
     core::logInfo("profile '" + profile->name + "': " + std::to_string(stack->costMap().layerCount()) + " layers, " +
                   std::to_string(stack->primitives()->size()) + " primitives");
@@ -348,19 +352,81 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
 
 struct FeaturesBuildOptions {
   std::string set, stack, intel, out, png;
-  std::vector<std::string> maps;  // "map.yaml[:name]"
+  std::vector<std::string> maps;   // "map.yaml[:name]"
+  std::vector<std::string> masks;  // "mask.png[:name]"
+  std::string grid;                // "width,height,resolution,origin_x,origin_y"
+  // Obstacle from a laser log.
+  std::string scans;
+  double resolution = 0.25, maxRange = 0.0, clearingRange = 10.0, padding = 1.0;
+  double obstacleLogOdds = costlayers::LogOddsLayer::Params{}.occupiedLogOdds;
+  // Terrain from label images.
+  std::string camera, keyframes, classes, colours;
   bool missingEmpty = false;
   int threads = 0;
   int pngScale = 1;
 };
 
-// latnav features build: binary maps (ROS maps, a layer stack's layers, intel) into a feature
-// stack of a behaviour's feature set, written as a layer stack (and a colour picture).
+// "path[:name]" (a colon followed by no '/' names the map); name defaults to the file's stem.
+core::Expected<std::pair<std::string, std::string>> splitNamedPath(const std::string& option, const std::string& spec,
+                                                                   const char* form) {
+  std::string path = spec, name;
+  if (const auto colon = spec.rfind(':'); colon != std::string::npos && spec.find('/', colon) == std::string::npos) {
+    path = spec.substr(0, colon);
+    name = spec.substr(colon + 1);
+  }
+  if (path.empty()) return core::makeError(option + ": expected " + form + ", got '" + spec + "'");
+  if (name.empty()) name = std::filesystem::path(path).stem().string();
+  return std::make_pair(path, name);
+}
+
+// "width,height,resolution,origin_x,origin_y" -> a grid geometry.
+core::Expected<core::GridGeometry> parseGrid(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  const std::string expected = "--grid: expected width,height,resolution,origin_x,origin_y (cells, cells, m/cell, m, m)";
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      return core::makeError(expected + ", got '" + text + "'");
+    }
+  }
+  if (v.size() != 5) return core::makeError(expected + ", got '" + text + "'");
+  for (double x : v)
+    if (!std::isfinite(x)) return core::makeError(expected + " (finite numbers), got '" + text + "'");
+  if (v[0] < 1 || v[1] < 1 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]) || v[0] > 100000 || v[1] > 100000)
+    return core::makeError(expected + ": width and height whole numbers of cells in [1, 100000], got '" + text + "'");
+  if (!(v[2] > 0)) return core::makeError(expected + ": resolution > 0, got '" + text + "'");
+  return core::GridGeometry{static_cast<int>(v[0]), static_cast<int>(v[1]), v[2], {v[3], v[4]}};
+}
+
+// latnav features build: binary maps from their sources (ROS maps, a layer stack's layers, a laser
+// log, label images through a camera and keyframes, mask images, intel) into a feature stack of a
+// behaviour's feature set, written as a layer stack (and a colour picture).
 int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
-  if (o.maps.empty() && o.stack.empty())
-    return fail("features build: give the binary maps: --maps map.yaml[:name] ... and/or --stack folder");
+  if (o.maps.empty() && o.stack.empty() && o.scans.empty() && o.keyframes.empty() && o.masks.empty() &&
+      o.intel.empty())
+    return fail("features build: give the sources of the binary maps: --maps map.yaml[:name], --stack folder, "
+                "--scans LOG, --camera C --keyframes K --classes T, --masks mask.png[:name] and/or --intel zones.yaml");
   if (o.threads < 0)
     return fail("--threads: expected a number of threads >= 0 (0: all cores), got " + std::to_string(o.threads));
+  if (!o.keyframes.empty() && (o.camera.empty() || o.classes.empty()))
+    return fail("--keyframes needs --camera camera.yaml and --classes terrain_classes.yaml");
+  if (o.keyframes.empty() && (!o.camera.empty() || !o.classes.empty() || !o.colours.empty()))
+    return fail("--camera, --classes and --colours go with --keyframes K (the label images to project)");
+  if (!(o.resolution > 0) || !std::isfinite(o.resolution))
+    return fail("--resolution: expected a cell size in metres > 0, got " + std::to_string(o.resolution));
+  if (!(o.maxRange >= 0) || !std::isfinite(o.maxRange))
+    return fail("--max-range: expected a range in metres > 0 (0: the log's), got " + std::to_string(o.maxRange));
+  if (!(o.clearingRange >= 0) || !std::isfinite(o.clearingRange))
+    return fail("--clearing-range: expected a range in metres >= 0, got " + std::to_string(o.clearingRange));
+  if (!(o.padding >= 0) || !std::isfinite(o.padding))
+    return fail("--padding: expected a margin in metres >= 0, got " + std::to_string(o.padding));
+  if (!std::isfinite(o.obstacleLogOdds))
+    return fail("--obstacle-log-odds: expected a finite log-odds threshold, got " + std::to_string(o.obstacleLogOdds));
   auto set = costlayers::FeatureSet::load(o.set);
   if (!set) return fail(set.error().message);
 
@@ -387,6 +453,12 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     maps.emplace(name, std::move(grid));
     return "";
   };
+  if (!o.grid.empty()) {
+    auto g = parseGrid(o.grid);
+    if (!g) return fail(g.error().message);
+    geometry = *g;
+    geometryFrom = "--grid " + o.grid;
+  }
   if (!o.stack.empty()) {
     auto in = costlayers::readLayerStack(o.stack);
     if (!in) return fail(in.error().message);
@@ -396,13 +468,9 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
         return fail(e);
   }
   for (const std::string& spec : o.maps) {
-    std::string path = spec, name;
-    if (const auto colon = spec.rfind(':'); colon != std::string::npos && spec.find('/', colon) == std::string::npos) {
-      path = spec.substr(0, colon);
-      name = spec.substr(colon + 1);
-    }
-    if (path.empty()) return fail("--maps: expected map.yaml[:name], got '" + spec + "'");
-    if (name.empty()) name = std::filesystem::path(path).stem().string();
+    auto named = splitNamedPath("--maps", spec, "map.yaml[:name]");
+    if (!named) return fail(named.error().message);
+    const auto& [path, name] = *named;
     auto ros = costlayers::readRosMap(path);
     if (!ros) return fail(ros.error().message);
     core::Grid<std::uint8_t> grid(ros->occupancy.geometry(), 0);
@@ -410,14 +478,80 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
       grid[i] = ros->occupancy[i] >= ros->occupiedThreshold ? 1 : 0;
     if (auto e = add(name, std::move(grid), path); !e.empty()) return fail("--maps: " + e);
   }
-  if (!geometry) return fail("features build: " + o.stack + " has no layers to use as binary maps");
+  std::size_t scanCount = 0;
+  if (!o.scans.empty()) {  // obstacle: the log-odds layer's thresholded occupancy
+    costlayers::CarmenReadOptions readOptions;
+    readOptions.maxRange_m = o.maxRange;
+    auto log = costlayers::readScanLog(o.scans, readOptions);
+    if (!log) return fail(log.error().message);
+    scanCount = log->scans.size();
+    costlayers::ObstacleFromScansParams sp;
+    sp.layer.clearingRange_m = o.clearingRange;
+    if (o.maxRange > 0) sp.layer.maxRange_m = o.maxRange;
+    sp.layer.occupiedLogOdds = static_cast<float>(o.obstacleLogOdds);
+    if (!geometry) {
+      costlayers::MapBuildParams bp;
+      bp.resolution_m = o.resolution;
+      bp.padding_m = o.padding;
+      bp.layer = sp.layer;
+      auto bounds = costlayers::mapBounds(*log, bp);
+      if (!bounds) return fail(bounds.error().message);
+      geometry = *bounds;
+      geometryFrom = o.scans + " (the poses and beam ends)";
+    }
+    auto obstacle = costlayers::obstacleFromScans(*log, *geometry, sp);
+    if (!obstacle) return fail(obstacle.error().message);
+    if (auto e = add("obstacle", std::move(*obstacle), o.scans); !e.empty()) return fail("--scans: " + e);
+  }
+  const auto needGeometry = [&](const std::string& what) -> std::string {
+    return geometry ? "" : what + " needs a grid: give --grid width,height,resolution,origin_x,origin_y, or a map "
+                                  "(--maps, --stack) or a laser log (--scans) to take it from";
+  };
+  std::size_t labelledCells = 0, unknownPixels = 0;
+  if (!o.keyframes.empty()) {  // terrain: label images projected to the ground
+    if (auto e = needGeometry("--keyframes"); !e.empty()) return fail(e);
+    auto camera = costlayers::loadCameraConfig(o.camera);
+    if (!camera) return fail(camera.error().message);
+    auto keyframes = costlayers::loadKeyframeList(o.keyframes, *camera);
+    if (!keyframes) return fail(keyframes.error().message);
+    std::optional<costlayers::ColourTable> colours;
+    if (!o.colours.empty()) {
+      auto t = costlayers::readColourTable(o.colours);
+      if (!t) return fail(t.error().message);
+      colours = std::move(*t);
+    }
+    auto classes = costlayers::readTerrainClassTable(o.classes, colours ? &*colours : nullptr);
+    if (!classes) return fail(classes.error().message);
+    auto terrain =
+        costlayers::terrainFromKeyframes(*geometry, *camera, *keyframes, *classes, colours ? &*colours : nullptr);
+    if (!terrain) return fail(terrain.error().message);
+    labelledCells = terrain->labelledCells;
+    unknownPixels = terrain->unknownPixels;
+    for (auto& [name, grid] : terrain->maps)
+      if (auto e = add(name, std::move(grid), o.keyframes + " (terrain class '" + name + "')"); !e.empty())
+        return fail("--keyframes: " + e);
+  }
+  std::vector<std::string> maskNames;
+  for (const std::string& spec : o.masks) {
+    auto named = splitNamedPath("--masks", spec, "mask.png[:name]");
+    if (!named) return fail(named.error().message);
+    const auto& [path, name] = *named;
+    if (auto e = needGeometry("--masks " + spec); !e.empty()) return fail(e);
+    auto mask = costlayers::readMaskImage(path, *geometry);
+    if (!mask) return fail("--masks: " + mask.error().message);
+    if (auto e = add(name, std::move(*mask), path); !e.empty()) return fail("--masks: " + e);
+    maskNames.push_back(name);
+  }
   std::vector<std::string> intelFeatures;
   if (!o.intel.empty()) {
+    if (auto e = needGeometry("--intel"); !e.empty()) return fail(e);
     auto intel = costlayers::loadIntel(o.intel);
     if (!intel) return fail(intel.error().message);
     intelFeatures = intel->features();
     if (auto s = costlayers::addIntel(*intel, *geometry, maps); !s) return fail(o.intel + ": " + s.error().message);
+    for (const auto& f : intelFeatures) origin[f] = origin.count(f) ? origin[f] + " + " + o.intel : o.intel;
   }
+  if (maps.empty()) return fail("features build: " + o.stack + " has no layers to use as binary maps");
 
   const auto t0 = std::chrono::steady_clock::now();
   costlayers::BuildOptions bo;
@@ -432,25 +566,44 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   layers->metadata["feature_set_file"] = o.set;
   if (!o.stack.empty()) layers->metadata["source_stack"] = o.stack;
   if (!o.intel.empty()) layers->metadata["intel"] = o.intel;
+  if (!o.scans.empty()) layers->metadata["scans"] = o.scans;
+  if (!o.keyframes.empty()) {
+    layers->metadata["camera"] = o.camera;
+    layers->metadata["keyframes"] = o.keyframes;
+    layers->metadata["terrain_classes"] = o.classes;
+  }
+  for (const auto& [name, from] : origin) layers->metadata["map." + name + ".source"] = from;
   if (auto s = costlayers::writeLayerStack(*layers, o.out); !s) return fail(s.error().message);
   if (!o.png.empty()) {
-    costlayers::BinaryMaps drawn;  // the set's maps and the intel's
+    costlayers::BinaryMaps drawn;  // the set's maps, the intel's and the masks
     const std::vector<std::string> sources = set->sources();
+    const auto listed = [](const std::vector<std::string>& v, const std::string& n) {
+      return std::find(v.begin(), v.end(), n) != v.end();
+    };
     for (const auto& [name, grid] : maps)
-      if (std::find(sources.begin(), sources.end(), name) != sources.end() ||
-          std::find(intelFeatures.begin(), intelFeatures.end(), name) != intelFeatures.end())
-        drawn.emplace(name, grid);
+      if (listed(sources, name) || listed(intelFeatures, name) || listed(maskNames, name)) drawn.emplace(name, grid);
     if (auto s = costlayers::writeFeatureMapPng(drawn, o.png, o.pngScale); !s) return fail(s.error().message);
   }
   const auto& g = stack->geometry();
+  json mapsJson = json::object();
+  for (const auto& [name, grid] : maps) {
+    std::size_t cells = 0;
+    for (const std::uint8_t v : grid.values()) cells += v != 0;
+    mapsJson[name] = {{"source", origin[name]}, {"cells", cells}};
+  }
   if (jsonOut) {
     std::cout << json{{"latnav_version", kVersion},
                       {"feature_set", set->name},
                       {"features", stack->names()},
+                      {"maps", mapsJson},
                       {"width", g.width},
                       {"height", g.height},
                       {"resolution_m", g.resolution_m},
                       {"origin", {g.origin.x, g.origin.y}},
+                      {"geometry_from", geometryFrom},
+                      {"scans", scanCount},
+                      {"labelled_cells", labelledCells},
+                      {"unknown_pixels", unknownPixels},
                       {"seconds", seconds},
                       {"out", o.out},
                       {"png", o.png}}
@@ -461,7 +614,14 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   std::cout << "feature set '" << set->name << "': " << stack->count() << " features on " << g.width << " x "
             << g.height << " cells at " << g.resolution_m << " m/cell (";
   for (std::size_t i = 0; i < stack->count(); ++i) std::cout << (i ? ", " : "") << stack->info()[i].name;
-  std::cout << ")\n  built in " << seconds << " s; wrote " << o.out << (o.png.empty() ? "" : " and " + o.png) << "\n";
+  std::cout << ")\n  maps:";
+  for (const auto& [name, info] : mapsJson.items())
+    std::cout << "\n    " << name << ": " << info["cells"].get<std::size_t>() << " cells from "
+              << info["source"].get<std::string>();
+  if (!o.keyframes.empty())
+    std::cout << "\n  terrain: " << labelledCells << " cells labelled"
+              << (unknownPixels ? ", " + std::to_string(unknownPixels) + " pixels of unknown colours" : "");
+  std::cout << "\n  built in " << seconds << " s; wrote " << o.out << (o.png.empty() ? "" : " and " + o.png) << "\n";
   return kExitOk;
 }
 
@@ -485,6 +645,8 @@ int main(int argc, char** argv) {
   plan->add_option("--sbpl-env", po.sbplEnv, "SBPL x-y-theta environment .cfg (SBPL-compatible cost mode)");
   plan->add_option("--mprim", po.mprim, "SBPL .mprim primitives (with --sbpl-env)");
   plan->add_option("--map", po.map, "ROS map_server YAML (integral cost mode)");
+  plan->add_option("--scans", po.scans,
+                   "--profile: laser log (CARMEN .log[.gz] or scan CSV) fed into the profile's log_odds layer");
   plan->add_option("--primitives", po.primitives, "primitives (.mprim or Nav2 .json) for --map");
   plan->add_option("--start", po.start, "start x,y,theta [m, rad] (default: the .cfg's)");
   plan->add_option("--goal", po.goal, "goal x,y,theta [m, rad] (default: the .cfg's)");
@@ -585,11 +747,37 @@ int main(int argc, char** argv) {
   auto* featuresCmd = app.add_subcommand("features", "environment feature maps (binary maps, blurred copies, bias)");
   featuresCmd->require_subcommand(1);
   auto* featuresBuild = featuresCmd->add_subcommand(
-      "build", "build a behaviour's feature stack from binary maps (+ intel); write it as a layer stack");
+      "build",
+      "build a behaviour's feature stack from its sources (maps, laser log, label images, masks, intel); write it as "
+      "a layer stack");
   featuresBuild->add_option("--set", fo.set, "feature set YAML (e.g. features/standard.yaml)")->required();
   featuresBuild->add_option("--maps", fo.maps,
                             "ROS map YAMLs, occupied = 1, each map.yaml[:name] (name: the file stem)");
   featuresBuild->add_option("--stack", fo.stack, "layer stack folder: every layer is a binary map (value >= 0.5)");
+  featuresBuild->add_option("--grid", fo.grid,
+                            "the grid: width,height,resolution,origin_x,origin_y (cells, m/cell, m); default: the "
+                            "first map's, else the laser log's bounds");
+  featuresBuild->add_option("--scans", fo.scans,
+                            "laser log (CARMEN .log[.gz] or scan CSV): the 'obstacle' map, the log-odds occupancy");
+  featuresBuild->add_option("--resolution", fo.resolution, "[m/cell] of a grid taken from the laser log's bounds")
+      ->capture_default_str();
+  featuresBuild->add_option("--padding", fo.padding, "[m] margin of a grid taken from the laser log's bounds")
+      ->capture_default_str();
+  featuresBuild->add_option("--max-range", fo.maxRange, "[m] laser readings at or beyond are no return; 0: the log's")
+      ->capture_default_str();
+  featuresBuild->add_option("--clearing-range", fo.clearingRange, "[m] how far a no-return beam clears")
+      ->capture_default_str();
+  featuresBuild->add_option("--obstacle-log-odds", fo.obstacleLogOdds,
+                            "observed cells with log-odds >= this are obstacles")
+      ->capture_default_str();
+  featuresBuild->add_option("--camera", fo.camera, "camera YAML: intrinsics, max range, mounting (with --keyframes)");
+  featuresBuild->add_option("--keyframes", fo.keyframes,
+                            "keyframe list YAML: label images and camera or robot poses; one map per terrain class");
+  featuresBuild->add_option("--classes", fo.classes, "terrain class table YAML: segmenter labels -> terrain classes");
+  featuresBuild->add_option("--colours", fo.colours,
+                            "colour table (id name R G B lines, e.g. RUGD's): label images are colour-coded");
+  featuresBuild->add_option("--masks", fo.masks,
+                            "binary mask images, one pixel per cell, row 0 = top: mask.png[:name] (name: the stem)");
   featuresBuild->add_option("--intel", fo.intel, "zones of danger / polygons YAML, rasterised onto the maps");
   featuresBuild->add_option("--out", fo.out, "layer stack folder to write")->required();
   featuresBuild->add_option("--png", fo.png, "also write a colour picture of the binary maps");

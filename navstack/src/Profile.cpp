@@ -5,6 +5,7 @@
 #include "latnav/core/Version.hpp"
 #include "latnav/core/YamlParams.hpp"
 #include "latnav/costlayers/LayerRegistry.hpp"
+#include "latnav/costlayers/LogOddsLayer.hpp"
 #include "latnav/costlayers/RosMap.hpp"
 #include "latnav/costlayers/StaticLayer.hpp"
 #include "latnav/primitives/Nav2LatticeFormat.hpp"
@@ -229,8 +230,31 @@ core::Expected<Stack> buildStack(const Profile& profile, const StackOptions& opt
     if (!set) return core::makeError(profile.file + ": primitives.generate: " + set.error().message);
     stack.primitives_ = std::make_shared<const primitives::MotionPrimitiveSet>(std::move(*set));
   }
+  if (!options.scansFile.empty()) {
+    auto log = costlayers::readScanLog(options.scansFile);
+    if (!log) return log.error();
+    if (auto fed = stack.integrateScans(*log); !fed) return fed.error();
+    return stack;
+  }
   if (auto s = stack.refresh(); !s) return s.error();
   return stack;
+}
+
+core::Expected<std::size_t> Stack::integrateScans(const costlayers::ScanLogData& log) {
+  std::size_t fed = 0;
+  for (std::size_t i = 0; i < map_->layerCount(); ++i) {
+    auto* layer = dynamic_cast<costlayers::LogOddsLayer*>(&map_->layer(i));
+    if (!layer) continue;
+    map_->withLayer(*layer, [&](costlayers::CostLayer&) {
+      for (const costlayers::LaserScan& scan : log.scans) layer->integrateScan(scan);
+    });
+    ++fed;
+  }
+  if (fed == 0)
+    return core::makeError(profile_.file + ": profile '" + profile_.name + "' has no log_odds layer to feed " +
+                           (log.source.empty() ? std::string("the scans") : log.source) + " into");
+  if (auto s = refresh(); !s) return s.error();
+  return fed;
 }
 
 core::Status Stack::refresh() {

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <string>
 
+#include "CliRun.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/primitives/Nav2LatticeFormat.hpp"
 
@@ -17,24 +18,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code;
-  std::string out;  // stdout + stderr
-};
+using latnav::testing::CliRun;
 
-CliRun latnav(const std::string& args) {
-  const char* bin = std::getenv("LATNAV_BIN");
-  const std::string cmd = std::string(bin ? bin : LATNAV_BIN_DEFAULT) + " " + args + " 2>&1";
-  CliRun r{-1, {}};
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CliRun latnav(const std::string& args) { return latnav::testing::runLatnav(args); }
 
 std::string data() {
   const char* d = std::getenv("LATNAV_DATA");

@@ -16,6 +16,7 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Polygon.hpp"
 #include "latnav/costlayers/LayeredCostMap.hpp"
+#include "latnav/costlayers/ScanLog.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
 
@@ -42,6 +43,9 @@ core::Expected<Profile> loadProfile(const std::string& path);
 
 struct StackOptions {
   std::string mapFile;  //!< fills the static layer (replacing its file, or adding one first)
+  //! A laser log (CARMEN or scan CSV) fed into the profile's log_odds layers before the first
+  //! master update (Stack::integrateScans).
+  std::string scansFile = {};  // (a default: one-element {map} initialisers stay warning-free)
 };
 
 //! A built stack: the layered cost map, the primitives and the lattice environment over the
@@ -52,6 +56,10 @@ class Stack {
                            const std::atomic<bool>* cancel = nullptr) const;
   //! Recombines the layers and rebuilds the lattice environment on the new master grid.
   core::Status refresh();
+  //! Integrates every scan of the log, in order, into each log_odds layer of the profile (beams
+  //! clipped to the map), then refreshes. Error: the profile has no log_odds layer. Returns the
+  //! number of layers fed.
+  core::Expected<std::size_t> integrateScans(const costlayers::ScanLogData& log);
   const Profile& profile() const { return profile_; }
   costlayers::LayeredCostMap& costMap() { return *map_; }
   const lattice::LatticeEnvironment& environment() const { return *env_; }
