@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/core.hpp>
@@ -133,6 +134,22 @@ TEST(FeatureSources, TerrainFromKeyframesVotesEachImageIntoItsCells) {
   EXPECT_NE(bad.error().message.find("kf.yaml:4: keyframes[2].image: " + colour + ": expected a class-id image"),
             std::string::npos)
       << bad.error().message;
+}
+
+TEST(FeatureSources, TheShippedRugdClassTableCoversEveryRugdLabel) {
+  const char* data = std::getenv("LATNAV_DATA");
+  if (!data) GTEST_SKIP() << "LATNAV_DATA is unset: RUGD's colour table is not available";
+  auto colours = readColourTable(std::string(data) + "/segmentation/rugd/RUGD_annotation-colormap.txt");
+  ASSERT_TRUE(colours) << colours.error().message;
+  // unlisted: error, so this fails if a RUGD label is in neither the classes nor the ignore list.
+  auto classes = readTerrainClassTable(std::string(LATNAV_SOURCE_DIR) + "/features/rugd_terrain.yaml", &*colours);
+  ASSERT_TRUE(classes) << classes.error().message;
+  EXPECT_EQ(classes->classNames(), (std::vector<std::string>{"road", "grass", "tree", "building", "water"}));
+  EXPECT_EQ(classes->classOf(colours->findName("asphalt")->id), classes->classIndex("road"));
+  EXPECT_EQ(classes->classOf(colours->findName("gravel")->id), classes->classIndex("road"));
+  EXPECT_EQ(classes->classOf(colours->findName("grass")->id), classes->classIndex("grass"));
+  EXPECT_EQ(classes->classOf(colours->findName("person")->id), TerrainClassTable::kNoClass);
+  EXPECT_EQ(classes->classOf(colours->findName("sky")->id), TerrainClassTable::kNoClass);
 }
 
 }  // namespace
