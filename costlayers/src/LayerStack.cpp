@@ -413,6 +413,10 @@ Outcome readOnce(const fs::path& folder, const std::string& indexName, core::Exp
   }
   const std::optional<std::string> text = handle.read(indexName);
   if (!text) {
+    const int saved = errno;
+    // The folder opened was swapped out (and is being removed) before its index could be read.
+    if (handle.replaced()) return Outcome::FolderSwapped;
+    errno = saved;
     result = core::makeError(osError("cannot read layer stack index", indexPath));
     return Outcome::Done;
   }
