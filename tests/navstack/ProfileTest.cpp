@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -67,6 +68,47 @@ TEST(Profile, MapFillsTheStaticLayer) {
   auto r = stack->plan({2.0, 2.0, 0.0}, {25.0, 12.0, 1.5708});
   ASSERT_EQ(r.status, lattice::PlannerStatus::Solved) << r.message;
   EXPECT_DOUBLE_EQ(r.stats.epsilonReached, 1.0);
+}
+
+TEST(Profile, ScansFeedTheBaselinesLogOddsLayer) {
+  auto p = loadProfile(kProfiles + "baseline.yaml");
+  ASSERT_TRUE(p) << p.error().message;
+  // The campus map (60 m x 40 m at 0.1 m) is free along its top; ten scans from (10, 38.5) of a wall 3 m east.
+  costlayers::ScanLogData log;
+  log.source = "wall";
+  for (int s = 0; s < 10; ++s) {
+    costlayers::LaserScan scan;
+    scan.sensorPose = {10.0, 38.5, 0.0};
+    scan.angleMin_rad = -0.3;
+    scan.angleIncrement_rad = 0.01;
+    scan.rangeMax_m = 20.0;
+    for (int i = 0; i <= 60; ++i) scan.ranges_m.push_back(static_cast<float>(3.05 / std::cos(scan.beamAngle(i))));
+    log.scans.push_back(scan);
+  }
+  auto stack = buildStack(*p, {});
+  ASSERT_TRUE(stack) << stack.error().message;
+  const auto& before = stack->environment().grid();
+  const auto wall = before.geometry().worldToCell({13.05, 38.5}).value();
+  const auto front = before.geometry().worldToCell({11.5, 38.5}).value();
+  ASSERT_TRUE(std::isfinite(before(wall.x, wall.y)));
+  const float frontBefore = before(front.x, front.y);
+  auto fed = stack->integrateScans(log);
+  ASSERT_TRUE(fed) << fed.error().message;
+  EXPECT_EQ(*fed, 1u);  // the baseline has one log_odds layer
+  const auto& after = stack->environment().grid();
+  EXPECT_TRUE(std::isinf(after(wall.x, wall.y)));  // lethal: every beam stopped there
+  EXPECT_TRUE(std::isfinite(after(front.x, front.y)));
+  EXPECT_GE(after(front.x, front.y), frontBefore);  // seen through: a little evidence cost, never less
+
+  auto noLogOdds = loadProfile(writeProfile("no_log_odds.yaml", kGood));
+  ASSERT_TRUE(noLogOdds);
+  auto plain = buildStack(*noLogOdds, {});
+  ASSERT_TRUE(plain);
+  auto none = plain->integrateScans(log);
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message.find("no_log_odds.yaml: profile 't' has no log_odds layer to feed wall into"),
+            std::string::npos)
+      << none.error().message;
 }
 
 TEST(Profile, ErrorsNameFileLineAndKey) {
