@@ -39,9 +39,10 @@ latnav_test(navstack_tests
   SOURCES
     navstack/CliTest.cpp
     navstack/ProfileTest.cpp
+    navstack/SourcesCliTest.cpp
     costlayers/RosMapTest.cpp
     costlayers/LayerConformanceTest.cpp
-  DEPS latnav::navstack)
+  DEPS latnav::navstack opencv_core opencv_imgcodecs)
 add_dependencies(navstack_tests latnav)
 target_compile_definitions(navstack_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 
@@ -72,6 +73,8 @@ latnav_test(projection_tests
   SOURCES
     costlayers/GroundProjectionTest.cpp
     costlayers/LabelImageTest.cpp
+    costlayers/CameraConfigTest.cpp
+    costlayers/FeatureSourcesTest.cpp
   DEPS latnav::costlayers opencv_core opencv_imgcodecs opencv_imgproc opencv_calib3d)
 
 # The MaxEnt IOC learner: demonstrations, soft value iteration, gradient, training.
