@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "LearnTestSupport.hpp"
@@ -33,7 +35,8 @@ Behaviour sample() {
 }
 
 TEST(Behaviour, RoundTripsExactlyThroughAnAtomicWrite) {
-  const fs::path dir = fs::temp_directory_path() / "latnav_behaviour_test";
+  const fs::path dir = fs::temp_directory_path() / ("latnav_behaviour_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string path = (dir / "edge.yaml").string();
   const Behaviour b = sample();
@@ -85,8 +88,9 @@ TEST(Behaviour, BadFilesNameTheKey) {
   EXPECT_NE(malformed.error().message.find("b.yaml:1: malformed YAML"), std::string::npos) << malformed.error().message;
   Behaviour wrongCount = sample();
   wrongCount.weights.pop_back();
-  EXPECT_FALSE(wrongCount.save("/tmp/never_written.yaml"));
-  EXPECT_FALSE(fs::exists("/tmp/never_written.yaml"));
+  const fs::path never = fs::temp_directory_path() / ("latnav_never_" + std::to_string(::getpid()) + ".yaml");
+  EXPECT_FALSE(wrongCount.save(never.string()));
+  EXPECT_FALSE(fs::exists(never));
 }
 
 }  // namespace

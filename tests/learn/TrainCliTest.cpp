@@ -1,11 +1,13 @@
 // latnav train and latnav behaviour map, end to end through the command-line tool.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "../support/RunLatnav.hpp"
+#include "../navstack/CliRun.hpp"
 #include "LearnTestSupport.hpp"
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/costlayers/LayerStack.hpp"
@@ -34,7 +36,8 @@ void writeTrajectory(const fs::path& path, const core::Trajectory& t) {
 const Site& site() {
   static const Site s = [] {
     Site out;
-    out.dir = fs::temp_directory_path() / "latnav_train_cli";
+    // One folder per process: ctest runs the tests of this file in parallel processes.
+    out.dir = fs::temp_directory_path() / ("latnav_train_cli_" + std::to_string(::getpid()));
     fs::remove_all(out.dir);
     fs::create_directories(out.dir);
     const core::GridGeometry g{36, 30, 0.5, {10.0, 20.0}};
