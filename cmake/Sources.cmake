@@ -7,6 +7,7 @@ latnav_module(core
     core/src/Log.cpp
     core/src/Polygon.cpp
     core/src/Trajectory.cpp
+    core/src/Metrics.cpp
   PUBLIC_DEPS Eigen3::Eigen yaml-cpp)
 
 latnav_module(primitives

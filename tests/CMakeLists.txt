@@ -16,6 +16,7 @@ latnav_test(core_tests
     core/PolygonTest.cpp
     core/TrajectoryTest.cpp
     core/AtomicFileTest.cpp
+    core/MetricsTest.cpp
   DEPS latnav::core)
 
 latnav_test(primitives_tests
@@ -85,6 +86,6 @@ latnav_test(learn_tests
     learn/BehaviourTest.cpp
     learn/RewardLayerTest.cpp
     learn/TrainCliTest.cpp
-  DEPS latnav::learn nlohmann_json::nlohmann_json yaml-cpp)
+  DEPS latnav::learn nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen)
 target_compile_definitions(learn_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(learn_tests latnav)

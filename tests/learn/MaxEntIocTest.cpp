@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "LearnTestSupport.hpp"
+#include "latnav/core/Metrics.hpp"
 
 namespace latnav::learn {
 namespace {
@@ -232,6 +233,68 @@ TEST(MaxEntIoc, RecoversKnownWeightsFromSampledDemonstrations) {
               result.evaluations, toString(result.status));
   for (double t : result.theta) std::printf(" %.3f", t);
   std::printf("\n");
+}
+
+// The paper's standard set (21 features, near-collinear blurred copies, so the weights are not
+// identified): 10 sampled demonstrations give plans as close to held-out sampled paths as the
+// plans of the weights that generated them (MHD within 10 %).
+TEST(MaxEntIoc, StandardSetPlansMatchHeldOutPathsAsWellAsTheTrueWeights) {
+  const GridGeometry g{80, 80, 0.5, {0, 0}};
+  costlayers::BinaryMaps maps;
+  maps["obstacle"] = blobs(g, 61, 0.06, 2.0);
+  maps["road"] = blobs(g, 62, 0.3, 3.0);
+  maps["grass"] = blobs(g, 63, 0.4, 2.5);
+  maps["avoidance"] = blobs(g, 64, 0.1, 4.0);
+  auto set = costlayers::FeatureSet::load(LATNAV_SOURCE_DIR "/features/standard.yaml").value();
+  World w;
+  w.stack = makeStack(set, maps);
+  w.lethal = core::Grid<std::uint8_t>(g, 0);
+  ASSERT_EQ(w.stack->count(), 21u);
+  // Obstacles and zones of danger expensive, road cheap, grass in between; blurred copies add a margin.
+  std::vector<double> thetaStar(21, 0.0);
+  const auto idx = [&](const std::string& n) { return w.stack->indexOf(n).value(); };
+  thetaStar[idx("obstacle")] = 3.0;
+  thetaStar[idx("obstacle_blur2")] = 1.5;
+  thetaStar[idx("road")] = -1.5;
+  thetaStar[idx("road_blur3")] = -0.5;
+  thetaStar[idx("grass")] = 0.5;
+  thetaStar[idx("avoidance")] = 2.0;
+  thetaStar[idx("avoidance_blur4")] = 1.0;
+  thetaStar[idx("bias")] = 0.5;
+  const auto train = sampleDemos(w, thetaStar, 10, 1234);
+  const auto heldOut = sampleDemos(w, thetaStar, 20, 4321);
+
+  TrainOptions options;
+  options.threads = 2;
+  options.maxIterations = 150;
+  options.l2 = 1.0;  // a little ridge: 21 weights, several near-collinear, from 10 demonstrations
+  const auto result = trainMaxEnt(train.demos, randomWeights(21, 3, 1.0), options, core::StopCondition::never()).value();
+  EXPECT_GT(result.logLikelihood, result.initialLogLikelihood);
+
+  const auto learned = cellCosts(result.theta, *w.stack).value();
+  const auto truth = cellCosts(thetaStar, *w.stack).value();
+  const core::Grid<std::uint8_t> passable(g, 1);
+  auto points = [&](const std::vector<CellIndex>& cells) {
+    std::vector<core::Point2> p;
+    for (const auto& c : cells) p.push_back(g.cellCenter(c.x, c.y));
+    return p;
+  };
+  double mhdLearned = 0.0, mhdTruth = 0.0;
+  for (const auto& d : heldOut.demos) {
+    const auto gt = points(d.cells);
+    mhdLearned += core::modifiedHausdorff(points(mostLikelyPath(learned, passable, d.start(), d.goal())), gt);
+    mhdTruth += core::modifiedHausdorff(points(mostLikelyPath(truth, passable, d.start(), d.goal())), gt);
+  }
+  mhdLearned /= static_cast<double>(heldOut.demos.size());
+  mhdTruth /= static_cast<double>(heldOut.demos.size());
+  std::vector<IocWorkspace> wsAll;
+  const double heldLearned = evaluateAll(result.theta, heldOut.demos, wsAll, {}, nullptr, 1).logLikelihood;
+  const double heldTruth = evaluateAll(thetaStar, heldOut.demos, wsAll, {}, nullptr, 1).logLikelihood;
+  std::printf("held-out LL: learned %.2f, true weights %.2f\n", heldLearned, heldTruth);
+  EXPECT_GE(heldLearned, 1.05 * heldTruth);  // both negative: within 5 %
+  std::printf("standard set: mean MHD to held-out paths: learned %.3f m, true weights %.3f m (%s, %zu iterations)\n",
+              mhdLearned, mhdTruth, toString(result.status), result.history.size() - 1);
+  EXPECT_LE(mhdLearned, 1.10 * mhdTruth);
 }
 
 TEST(MaxEntIoc, TrainingRespectsItsTimeBudgetAndReturnsTheBestSoFar) {

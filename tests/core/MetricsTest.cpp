@@ -1,0 +1,35 @@
+#include "latnav/core/Metrics.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace latnav::core {
+namespace {
+
+TEST(Metrics, ModifiedHausdorffIsTheMeanNearestDistance) {
+  const std::vector<Point2> b{{0, 0}, {1, 0}, {2, 0}, {3, 0}};
+  const std::vector<Point2> a{{0, 1}, {1, 2}, {5, 0}};  // nearest: 1, 2, 2
+  EXPECT_DOUBLE_EQ(modifiedHausdorff(a, b), 5.0 / 3.0);
+  // Directed: B to A is another number.
+  EXPECT_NEAR(modifiedHausdorff(b, a), (1.0 + std::sqrt(2.0) + std::sqrt(5.0) + 2.0) / 4.0, 1e-12);
+  EXPECT_DOUBLE_EQ(symmetricModifiedHausdorff(a, b), 5.0 / 3.0);
+  EXPECT_DOUBLE_EQ(modifiedHausdorff(b, b), 0.0);
+  EXPECT_TRUE(std::isnan(modifiedHausdorff({}, b)));
+  const std::vector<Pose2> pa{{0, 1, 0.3}, {1, 2, 0.0}, {5, 0, 1.0}}, pb{{0, 0, 0}, {3, 0, 0}};
+  EXPECT_NEAR(modifiedHausdorff(pa, pb), (1.0 + std::sqrt(5.0) + 2.0) / 3.0, 1e-12);
+}
+
+TEST(Metrics, ResamplingKeepsTheEndsAndTheSpacing) {
+  const auto r = resamplePolyline({{0, 0}, {1, 0}, {1, 1.5}}, 0.5);
+  ASSERT_EQ(r.size(), 6u);  // 0, 0.5, 1 | 1.5, 2, 2.5 along the line
+  EXPECT_DOUBLE_EQ(r[2].x, 1.0);
+  EXPECT_DOUBLE_EQ(r[3].y, 0.5);
+  EXPECT_DOUBLE_EQ(r.back().y, 1.5);
+  const auto r2 = resamplePolyline({{0, 0}, {1.2, 0}}, 0.5);
+  ASSERT_EQ(r2.size(), 4u);  // 0, 0.5, 1.0, 1.2
+  EXPECT_DOUBLE_EQ(r2.back().x, 1.2);
+}
+
+}  // namespace
+}  // namespace latnav::core
