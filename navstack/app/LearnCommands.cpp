@@ -28,6 +28,8 @@ namespace {
 constexpr int kExitOk = 0;
 constexpr int kExitInvalid = 2;
 constexpr int kExitTimeout = 3;
+constexpr int kExitStartInCollision = 4;
+constexpr int kExitGoalInCollision = 5;
 constexpr int kExitNoPath = 6;
 
 int fail(const std::string& message) {
@@ -306,8 +308,14 @@ int runBehaviourMap(const LearnCommands& c, bool jsonOut) {
   if (!tc) return fail("--goal " + c.mapGoal + " is off the site's map");
   core::Grid<std::uint8_t> passable(g, 1);
   for (std::size_t i = 0; i < g.cellCount(); ++i) passable[i] = site->lethal[i] ? 0 : 1;
-  if (!passable(sc->x, sc->y)) return fail("--start " + c.mapStart + " is on a lethal cell (start in collision)");
-  if (!passable(tc->x, tc->y)) return fail("--goal " + c.mapGoal + " is on a lethal cell (goal in collision)");
+  if (!passable(sc->x, sc->y)) {
+    fail("--start " + c.mapStart + " is on a lethal cell (start in collision)");
+    return kExitStartInCollision;
+  }
+  if (!passable(tc->x, tc->y)) {
+    fail("--goal " + c.mapGoal + " is on a lethal cell (goal in collision)");
+    return kExitGoalInCollision;
+  }
   double cost = 0.0;
   const auto path = learn::mostLikelyPath(*costs, passable, *sc, *tc, &cost);
   if (path.empty()) {

@@ -11,6 +11,7 @@
 #include "LearnTestSupport.hpp"
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/costlayers/LayerStack.hpp"
+#include "latnav/costlayers/RosMap.hpp"
 #include "latnav/learn/Behaviour.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
 
@@ -130,9 +131,50 @@ TEST(TrainCli, LearnsWritesABehaviourAndReportsWeightsAndHeldOutLikelihood) {
   EXPECT_NEAR(path.poses.back().y, 34.25, 1e-9);
   const auto blocked = runLatnav("behaviour map --behaviour " + out + " --site " + s.stack.string() +
                                  " --start 19.25,27.25 --goal 27.25,34.25 --out " + pathCsv);
-  EXPECT_EQ(blocked.code, 2);
+  EXPECT_EQ(blocked.code, 4);
   EXPECT_NE(blocked.out.find("--start 19.25,27.25 is on a lethal cell (start in collision)"), std::string::npos)
       << blocked.out;
+}
+
+// The learned behaviour in a navigation profile: the IOC planner is the lattice planner over the
+// ioc_reward layer beside the obstacle layer.
+TEST(TrainCli, IocProfilePlansOverTheRewardLayer) {
+  const Site& s = site();
+  const std::string behaviour = (s.dir / "ioc_b.yaml").string();
+  const auto t = runLatnav("train --demos " + s.demos[0] + " " + s.demos[1] + " " + s.demos[2] + " --site " +
+                           s.stack.string() + " --features " + s.features.string() + " --init zeros --out " + behaviour);
+  ASSERT_EQ(t.code, 0) << t.out;
+  // The site's obstacles as a ROS map for the static layer.
+  const auto stack = costlayers::readLayerStack(s.stack.string()).value();
+  ASSERT_TRUE(costlayers::writeRosMap(*stack.find("obstacle"), (s.dir / "site_map.yaml").string()));
+  const std::string profile = (s.dir / "ioc.yaml").string();
+  ASSERT_TRUE(core::writeFileAtomic(profile, R"(format_version: 1
+name: ioc
+vehicle: {footprint_box: [0.6, 0.4]}
+primitives:
+  generate: {model: diff, headings: 16, turning_radius: 0.6, turn_in_place_cost: 2.0}
+layers:
+  - {name: static, type: static, file: site_map.yaml}
+  - {name: obstacles, type: log_odds, lethal_opacity: 0.8, min_hits_lethal: 3, max_cost: 100}
+  - {name: reward, type: ioc_reward, behaviour: ioc_b.yaml, site: site}
+cost: {mode: integral, base_cost_per_m: 0.01, turn_in_place_cost_per_rad: 0.5, unknown_cost: 20}
+planner: {algorithm: astar, time_limit_s: 20.0}
+)"));
+  const auto check = runLatnav("profile check " + profile);
+  ASSERT_EQ(check.code, 0) << check.out;
+  const auto plan = runLatnav("--json plan --profile " + profile + " --start 11.25,21.25,0 --goal 26.75,33.75,0");
+  ASSERT_EQ(plan.code, 0) << plan.out;
+  const auto j = nlohmann::json::parse(plan.out.substr(plan.out.find('{')));
+  EXPECT_EQ(j["status"], "solved");
+  // Every metre costs at least c_min / resolution = 6 in the reward layer: the plan's cost says the
+  // layer was there (the straight-line distance is 19.3 m).
+  EXPECT_GT(j["cost"].get<double>(), 6.0 * 19.3);
+  // A behaviour with other features than the layer's site is refused by name.
+  ASSERT_TRUE(core::writeFileAtomic((s.dir / "other_set.yaml").string(), "name: other\nmaps:\n  - source: water\n"));
+  const auto bad = runLatnav("train --demos " + s.demos[0] + " --site " + s.stack.string() + " --features " +
+                             (s.dir / "other_set.yaml").string() + " --out " + (s.dir / "never2.yaml").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("water"), std::string::npos) << bad.out;
 }
 
 TEST(TrainCli, TimeBudgetReturnsTheBestWeightsSoFar) {
