@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <random>
 
@@ -162,12 +164,24 @@ void BM_TrainTwelveDemonstrations(benchmark::State& state) {
     learn::TrainOptions o;
     o.threads = 2;
     o.maxIterations = 100;
-    r = learn::trainMaxEnt(f.demos, learn::randomWeights(f.stack->count(), 11), o, core::StopCondition::never()).value();
+    if (std::getenv("LATNAV_BENCH_PROGRESS"))
+      o.onIteration = [](int it, double ll, double g, double step) {
+        std::fprintf(stderr, "iteration %d LL %.3f |g| %.3g step %.3g\n", it, ll, g, step);
+      };
+    // The paper's on-line budget: 30 s; the result is the best so far when it runs out.
+    r = learn::trainMaxEnt(f.demos, learn::randomWeights(f.stack->count(), 11), o, core::StopCondition::afterSeconds(30.0))
+            .value();
   }
   state.counters["iterations"] = static_cast<double>(r.history.size() - 1);
   state.counters["evaluations"] = r.evaluations;
   state.counters["ll_per_demo"] = r.logLikelihood / 12.0;
   state.counters["initial_ll_per_demo"] = r.initialLogLikelihood / 12.0;
+  state.counters["seconds_to_99pct"] = [&] {  // first iteration within 1 % of the final LL gain
+    const double target = r.initialLogLikelihood + 0.99 * (r.logLikelihood - r.initialLogLikelihood);
+    for (const auto& h : r.history)
+      if (h.logLikelihood >= target) return h.seconds;
+    return r.history.back().seconds;
+  }();
   state.SetLabel(learn::toString(r.status));
 }
 BENCHMARK(BM_TrainTwelveDemonstrations)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();

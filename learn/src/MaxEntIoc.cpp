@@ -245,10 +245,10 @@ int linearBackward(IocWorkspace& ws, std::size_t goal, const Neighbourhood& nb, 
       top = std::max(top, v);
     };
     for (const std::uint32_t i : ws.order) update(i);
-    if (!(top < 1e290)) return -3;
+    if (!(top < o.scaledLimit)) return -3;
     if (maxRel <= o.tolerance) {
       for (const std::uint32_t i : ws.order) {
-        if (!(y[i] < 1e300)) return -3;
+        if (!(y[i] < o.scaledLimit)) return -3;
         ws.value[i] = ws.hard[i] - std::log(y[i]);
       }
       return pass + 1;
@@ -295,6 +295,26 @@ int linearForward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, 
   return -1;
 }
 
+//! Log-space Gauss-Seidel passes over ws.order on ws.value until a pass changes W by less than
+//! `untilDelta`. Returns the passes, -1 at the limit, -2 past the deadline.
+int logSpacePasses(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o,
+                   double untilDelta) {
+  double* value = ws.value.data();
+  const double* cost = ws.cost.data();
+  for (int pass = 0; pass < o.maxSweeps; ++pass) {
+    double maxDelta = 0.0;
+    for (const std::uint32_t i : ws.order) {
+      if (i == goal) continue;
+      const double v = softUpdate(value, cost, i, nb);
+      maxDelta = std::max(maxDelta, std::abs(value[i] - v));
+      value[i] = v;
+    }
+    if (maxDelta <= untilDelta) return pass + 1;
+    if (pastDeadline(o)) return -2;
+  }
+  return -1;
+}
+
 //! The soft values W (ws.value), the order, y and the coefficients for the forward pass.
 //! Returns sweeps + passes, -1 at the limit, -2 past the deadline.
 int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o) {
@@ -302,20 +322,32 @@ int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, c
   if (hs < 0) return hs;
   sortByKey(ws, ws.hard);
   computeCoefficients(ws, nb, goal, ws.hard);
-  std::fill(ws.value.begin(), ws.value.end(), kInf);
-  ws.value[goal] = 0.0;
-  const int lin = o.logSpace ? -3 : linearBackward(ws, goal, nb, o);
-  if (lin >= 0) return hs + lin;
-  if (lin != -3) return lin;
-  // Soft corrections too large for exp(B - W): iterate in log space, then rescale with B = W.
-  const int logPasses = runBackward(ws, nb, goal, o);
-  if (logPasses < 0) return logPasses;
-  ws.hard = ws.value;
-  sortByKey(ws, ws.hard);
-  computeCoefficients(ws, nb, goal, ws.hard);
-  std::fill(ws.scaled.begin(), ws.scaled.end(), 0.0);
-  for (const std::uint32_t i : ws.order) ws.scaled[i] = 1.0;
-  return hs + logPasses;
+  if (o.logSpace) {  // the plain log-space solver, e.g. to compare
+    const int logPasses = runBackward(ws, nb, goal, o);
+    if (logPasses < 0) return logPasses;
+    ws.hard = ws.value;  // same size: no allocation
+    sortByKey(ws, ws.hard);
+    computeCoefficients(ws, nb, goal, ws.hard);
+    std::fill(ws.scaled.begin(), ws.scaled.end(), 0.0);
+    for (const std::uint32_t i : ws.order) ws.scaled[i] = 1.0;
+    return hs + logPasses;
+  }
+  int used = hs;
+  ws.value = ws.hard;  // W <= B: the log-space passes below start from an upper bound
+  for (double threshold = 16.0;; threshold /= 16.0) {
+    const int lin = linearBackward(ws, goal, nb, o);
+    if (lin >= 0) return used + lin;
+    if (lin != -3) return lin;
+    // Soft corrections B - W too large for exp: a few log-space passes (monotone from above)
+    // bring W within `threshold` nats of its fixed point per pass, then B := W and again.
+    const int lp = logSpacePasses(ws, nb, goal, o, threshold);
+    if (lp < 0) return lp;
+    used += lp;
+    ws.hard = ws.value;
+    sortByKey(ws, ws.hard);
+    computeCoefficients(ws, nb, goal, ws.hard);
+    if (threshold < o.tolerance) return -1;
+  }
 }
 
 }  // namespace

@@ -108,6 +108,13 @@ TEST(MaxEntIoc, GradientMatchesFiniteDifferences) {
   }
 }
 
+double ws_max(const IocWorkspace& ws) {  // largest soft correction B - W of a solve
+  double m = 0.0;
+  for (std::size_t i = 0; i < ws.value.size(); ++i)
+    if (std::isfinite(ws.value[i]) && std::isfinite(ws.hard[i])) m = std::max(m, ws.hard[i] - ws.value[i]);
+  return m;
+}
+
 // The linear (scaled) passes and the log-space passes the solver falls back to agree.
 TEST(MaxEntIoc, LinearAndLogSpaceSolversAgree) {
   const World w = smallWorld(40, 17);
@@ -126,6 +133,17 @@ TEST(MaxEntIoc, LinearAndLogSpaceSolversAgree) {
   EXPECT_NEAR(ea.logLikelihood, eb.logLikelihood, 1e-7);
   EXPECT_NEAR(eb.absorbed, 1.0, 1e-6);
   for (std::size_t f = 0; f < theta.size(); ++f) EXPECT_NEAR(ga[f], gb[f], 1e-6 * (1 + std::abs(ga[f])));
+  // The overflow fallback (log-space passes, then rescaling) when exp(B - W) exceeds a limit:
+  // forced here with a limit of e^2, the same answer.
+  SolverOptions smallLimit;
+  smallLimit.scaledLimit = std::exp(2.0);
+  IocWorkspace c;
+  std::vector<double> gc(theta.size(), 0.0);
+  const auto ec = evaluateDemonstration(theta, demo, c, smallLimit, &gc);
+  ASSERT_EQ(ec.status, SolveStatus::Converged);
+  EXPECT_GT(ws_max(a), 2.0);  // the corrections B - W do exceed 2 nats on this map
+  EXPECT_NEAR(ea.logLikelihood, ec.logLikelihood, 1e-7);
+  for (std::size_t f = 0; f < theta.size(); ++f) EXPECT_NEAR(ga[f], gc[f], 1e-6 * (1 + std::abs(ga[f])));
 }
 
 TEST(MaxEntIoc, UnreachableGoalIsReported) {

@@ -70,6 +70,8 @@ inline constexpr double kMinStepCost = 3.0;  // NOLINT: see the file comment
 struct SolverOptions {
   double tolerance = 1e-8;    //!< largest change of W in a pass [nats]; forward: of the expected visits
   int maxSweeps = 4000;       //!< per pass (backward, forward); reaching it is reported
+  //! y = exp(B - W) above this switches to log-space passes (then B := W): ~ exp(668) by default.
+  double scaledLimit = 1e290;
   bool logSpace = false;      //!< iterate in log space (what very large maps fall back to), e.g. to compare
   //! Evaluations stop (status Aborted) once this passes: training keeps its time budget.
   core::StopCondition::Clock::time_point deadline = core::StopCondition::Clock::time_point::max();
