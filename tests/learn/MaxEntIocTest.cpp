@@ -330,6 +330,16 @@ TEST(MaxEntIoc, TrainingRespectsItsTimeBudgetAndReturnsTheBestSoFar) {
   EXPECT_GE(result.logLikelihood, result.initialLogLikelihood);
 }
 
+TEST(MaxEntIoc, AnExpiredBudgetReturnsTheInitialWeightsWithAStatus) {
+  const World w = smallWorld(48, 31);
+  const auto sampled = sampleDemos(w, {-1.0, 0.5, 1.0, 0.3, 0.2}, 4, 8);
+  const auto theta0 = randomWeights(5, 2);
+  const auto result = trainMaxEnt(sampled.demos, theta0, {}, core::StopCondition::afterSeconds(0.0)).value();
+  EXPECT_EQ(result.status, TrainStatus::Deadline) << result.message;
+  EXPECT_EQ(result.theta, theta0);
+  EXPECT_FALSE(result.message.empty());
+}
+
 TEST(MaxEntIoc, RejectsMismatchedWeightsAndNoDemonstrations) {
   const World w = smallWorld(16, 2);
   auto noDemos = trainMaxEnt({}, {}, {}, core::StopCondition::never());
