@@ -785,8 +785,13 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
   result.logLikelihood = -f;
   result.history.push_back({0, -f, infNorm(grad), 0.0, 1, elapsed()});
 
-  std::vector<std::vector<double>> sMem, yMem;
-  std::vector<double> rho, alpha(static_cast<std::size_t>(std::max(1, options.lbfgsMemory)));
+  // L-BFGS memory: a ring of the last M steps, allocated once (no allocation per iteration).
+  const std::size_t memory = static_cast<std::size_t>(std::max(1, options.lbfgsMemory));
+  std::vector<std::vector<double>> sMem(memory, std::vector<double>(n)), yMem(memory, std::vector<double>(n));
+  std::vector<double> rho(memory), alpha(memory), sStep(n), yStep(n);
+  std::size_t stored = 0, next = 0;  // entries in the ring; slot of the next one
+  const auto slot = [&](std::size_t j) { return (next + memory - stored + j) % memory; };  // j = 0: oldest
+  result.history.reserve(static_cast<std::size_t>(std::max(0, options.maxIterations)) + 1);
   result.status = TrainStatus::MaxIterations;
   result.message = "the iteration limit was reached";
   for (int it = 1; it <= options.maxIterations; ++it) {
@@ -813,29 +818,29 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
     }
     // L-BFGS direction (two-loop recursion).
     for (std::size_t i = 0; i < n; ++i) dir[i] = -grad[i];
-    const std::size_t m = sMem.size();
-    for (std::size_t j = m; j-- > 0;) {
-      alpha[j] = rho[j] * dot(sMem[j], dir);
-      for (std::size_t i = 0; i < n; ++i) dir[i] -= alpha[j] * yMem[j][i];
+    for (std::size_t j = stored; j-- > 0;) {
+      const std::size_t q = slot(j);
+      alpha[q] = rho[q] * dot(sMem[q], dir);
+      for (std::size_t i = 0; i < n; ++i) dir[i] -= alpha[q] * yMem[q][i];
     }
-    if (m > 0) {
-      const double gamma = dot(sMem[m - 1], yMem[m - 1]) / dot(yMem[m - 1], yMem[m - 1]);
+    if (stored > 0) {
+      const std::size_t q = slot(stored - 1);
+      const double gamma = dot(sMem[q], yMem[q]) / dot(yMem[q], yMem[q]);
       for (auto& d : dir) d *= gamma;
     }
-    for (std::size_t j = 0; j < m; ++j) {
-      const double beta = rho[j] * dot(yMem[j], dir);
-      for (std::size_t i = 0; i < n; ++i) dir[i] += sMem[j][i] * (alpha[j] - beta);
+    for (std::size_t j = 0; j < stored; ++j) {
+      const std::size_t q = slot(j);
+      const double beta = rho[q] * dot(yMem[q], dir);
+      for (std::size_t i = 0; i < n; ++i) dir[i] += sMem[q][i] * (alpha[q] - beta);
     }
     double slope = dot(grad, dir);
     if (!(slope < 0.0)) {  // not a descent direction: restart from the gradient
-      sMem.clear();
-      yMem.clear();
-      rho.clear();
+      stored = 0;
       for (std::size_t i = 0; i < n; ++i) dir[i] = -grad[i];
       slope = dot(grad, dir);
     }
     // First step of a fresh memory: length 1 in weight space.
-    double step = sMem.empty() ? 1.0 / std::sqrt(std::max(1e-300, dot(dir, dir))) : 1.0;
+    double step = stored == 0 ? 1.0 / std::sqrt(std::max(1e-300, dot(dir, dir))) : 1.0;
     bool accepted = false;
     double fNew = f;
     bool outOfTime = false;
@@ -864,23 +869,19 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
       result.message = "no step along the search direction raised the likelihood";
       break;
     }
-    std::vector<double> s(n), y(n);
     double stepNorm = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-      s[i] = trial[i] - theta[i];
-      y[i] = trialGrad[i] - grad[i];
-      stepNorm += s[i] * s[i];
+      sStep[i] = trial[i] - theta[i];
+      yStep[i] = trialGrad[i] - grad[i];
+      stepNorm += sStep[i] * sStep[i];
     }
-    const double sy = dot(s, y);
-    if (sy > 1e-12 * std::sqrt(dot(s, s) * dot(y, y))) {
-      if (static_cast<int>(sMem.size()) == options.lbfgsMemory) {
-        sMem.erase(sMem.begin());
-        yMem.erase(yMem.begin());
-        rho.erase(rho.begin());
-      }
-      sMem.push_back(std::move(s));
-      yMem.push_back(std::move(y));
-      rho.push_back(1.0 / sy);
+    const double sy = dot(sStep, yStep);
+    if (sy > 1e-12 * std::sqrt(dot(sStep, sStep) * dot(yStep, yStep))) {
+      sMem[next].swap(sStep);
+      yMem[next].swap(yStep);
+      rho[next] = 1.0 / sy;
+      next = (next + 1) % memory;
+      stored = std::min(stored + 1, memory);
     }
     const double fOld = f;
     theta.swap(trial);
