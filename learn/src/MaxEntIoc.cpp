@@ -780,10 +780,12 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
                          : "the soft value iteration did not converge for the initial weights";
     return result;
   }
-  result.initialLogLikelihood = -f;
+  // Reported likelihoods are without the ridge penalty (the search maximises LL - l2/2 |theta|^2).
+  const auto plain = [&](const std::vector<double>& th, double fv) { return -fv + 0.5 * options.l2 * dot(th, th); };
+  result.initialLogLikelihood = plain(theta, f);
   result.theta = theta;
-  result.logLikelihood = -f;
-  result.history.push_back({0, -f, infNorm(grad), 0.0, 1, elapsed()});
+  result.logLikelihood = plain(theta, f);
+  result.history.push_back({0, result.logLikelihood, infNorm(grad), 0.0, 1, elapsed()});
 
   // L-BFGS memory: a ring of the last M steps, allocated once (no allocation per iteration).
   const std::size_t memory = static_cast<std::size_t>(std::max(1, options.lbfgsMemory));
@@ -888,16 +890,15 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
     grad.swap(trialGrad);
     f = fNew;
     result.theta = theta;
-    result.logLikelihood = -f;
-    result.history.push_back({it, -f, infNorm(grad), std::sqrt(stepNorm), result.evaluations, elapsed()});
-    if (options.onIteration) options.onIteration(it, -f, infNorm(grad), std::sqrt(stepNorm));
+    result.logLikelihood = plain(theta, f);
+    result.history.push_back({it, result.logLikelihood, infNorm(grad), std::sqrt(stepNorm), result.evaluations, elapsed()});
+    if (options.onIteration) options.onIteration(it, result.logLikelihood, infNorm(grad), std::sqrt(stepNorm));
     if (std::abs(fOld - f) <= options.tolerance * (1.0 + std::abs(f))) {
       result.status = TrainStatus::Converged;
       result.message = "the likelihood changed by less than the tolerance";
       break;
     }
   }
-  // With a ridge penalty, logLikelihood above is the penalised objective; report the plain one too.
   return result;
 }
 

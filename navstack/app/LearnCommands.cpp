@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Metrics.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/learn/Behaviour.hpp"
@@ -50,6 +51,12 @@ struct LearnCommands {
   int maxIterations = 200;
   int threads = 2;
   double l2 = 0.0;
+  // evaluate mhd
+  CLI::App* evaluate = nullptr;
+  CLI::App* evaluateMhd = nullptr;
+  std::string reference;
+  std::vector<std::string> trajectories;
+  double spacing = 0.1;
   // behaviour map
   std::string mapBehaviour, mapSite, mapStart, mapGoal, mapPng, mapCostPng, mapOut;
 };
@@ -87,6 +94,15 @@ std::shared_ptr<LearnCommands> addLearnCommands(CLI::App& app) {
   m->add_option("--png", c->mapPng, "visitation heat map over the feature overlay (needs --start, --goal)");
   m->add_option("--cost-png", c->mapCostPng, "learned cost per cell, log scale");
   m->add_option("--out", c->mapOut, "the most likely path as CSV (needs --start, --goal)");
+  c->evaluate = app.add_subcommand("evaluate", "compare trajectories with a ground truth (the paper's metrics)");
+  c->evaluate->require_subcommand(1);
+  auto* e = c->evaluateMhd = c->evaluate->add_subcommand(
+      "mhd", "modified Hausdorff distance of each trajectory to the reference: mean distance to its nearest point");
+  e->add_option("--reference", c->reference, "ground-truth trajectory CSV (x,y in metres)")->required();
+  e->add_option("--trajectories", c->trajectories, "trajectories under test, each [NAME=]FILE.csv (plans, runs)")
+      ->required();
+  e->add_option("--spacing", c->spacing, "resample every trajectory to points this far apart [m]; 0: as given")
+      ->capture_default_str();
   return c;
 }
 
@@ -348,10 +364,51 @@ int runBehaviourMap(const LearnCommands& c, bool jsonOut) {
   return kExitOk;
 }
 
+int runEvaluateMhd(const LearnCommands& c, bool jsonOut) {
+  if (c.spacing < 0 || !std::isfinite(c.spacing))
+    return fail("--spacing: expected metres >= 0, got " + std::to_string(c.spacing));
+  auto points = [&](const std::string& file) -> core::Expected<std::vector<core::Point2>> {
+    auto t = core::readTrajectoryCsv(file);
+    if (!t) return t.error();
+    if (t->poses.empty()) return core::makeError(file + ": no poses");
+    std::vector<core::Point2> p;
+    for (const auto& q : t->poses) p.push_back({q.x, q.y});
+    return c.spacing > 0 ? core::resamplePolyline(p, c.spacing) : p;
+  };
+  auto ref = points(c.reference);
+  if (!ref) return fail(ref.error().message);
+  json rows = json::array();
+  std::ostringstream table;
+  table << "| trajectory | MHD to reference [m] | symmetric MHD [m] | length [m] |\n|---|---|---|---|\n";
+  for (const auto& spec : c.trajectories) {
+    std::string name = spec, file = spec;
+    if (const auto eq = spec.find('='); eq != std::string::npos) {
+      name = spec.substr(0, eq);
+      file = spec.substr(eq + 1);
+    }
+    auto pts = points(file);
+    if (!pts) return fail(pts.error().message);
+    double length = 0.0;
+    for (std::size_t i = 1; i < pts->size(); ++i)
+      length += std::hypot((*pts)[i].x - (*pts)[i - 1].x, (*pts)[i].y - (*pts)[i - 1].y);
+    const double h = core::modifiedHausdorff(*pts, *ref), hs = core::symmetricModifiedHausdorff(*pts, *ref);
+    rows.push_back({{"name", name}, {"file", file}, {"mhd_m", h}, {"symmetric_mhd_m", hs}, {"length_m", length}});
+    table << "| " << name << " | " << std::fixed << std::setprecision(3) << h << " | " << hs << " | "
+          << std::setprecision(2) << length << " |\n";
+  }
+  if (jsonOut) {
+    std::cout << json{{"latnav_version", kVersion}, {"reference", c.reference}, {"results", rows}}.dump(2) << "\n";
+  } else {
+    std::cout << table.str();
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int runLearnCommands(const LearnCommands& c, bool jsonOut) {
   if (*c.train) return runTrain(c, jsonOut);
+  if (*c.evaluateMhd) return runEvaluateMhd(c, jsonOut);
   if (*c.behaviourMap) return runBehaviourMap(c, jsonOut);
   return -1;
 }

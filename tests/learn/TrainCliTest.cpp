@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -175,6 +176,42 @@ planner: {algorithm: astar, time_limit_s: 20.0}
                              (s.dir / "other_set.yaml").string() + " --out " + (s.dir / "never2.yaml").string());
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.out.find("water"), std::string::npos) << bad.out;
+}
+
+// The main job's learning experiment (scripts/learn-demo.sh): on the example site, the IOC plan
+// from four hand-driven edge-of-road demonstrations follows the held-out demonstration much more
+// closely than the baseline plan.
+TEST(TrainCli, EdgeOfRoadExperimentOnTheExampleSite) {
+  const char* bin = std::getenv("LATNAV_BIN");
+  const fs::path out = fs::temp_directory_path() / ("latnav_learn_demo_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string cmd = std::string("bash ") + LATNAV_SOURCE_DIR + "/scripts/learn-demo.sh " +
+                          (bin ? bin : LATNAV_BIN_DEFAULT) + " " + out.string() + " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const auto r = runLatnav("--json evaluate mhd --reference " + std::string(LATNAV_SOURCE_DIR) +
+                           "/examples/site/demos/heldout.csv --trajectories baseline=" + (out / "baseline.csv").string() +
+                           " ioc=" + (out / "ioc.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  const double baseline = j["results"][0]["mhd_m"], ioc = j["results"][1]["mhd_m"];
+  std::printf("edge of road on the example site: MHD baseline %.3f m, IOC %.3f m\n", baseline, ioc);
+  EXPECT_GT(baseline, 0.5);  // the baseline cuts across the grass
+  EXPECT_LT(ioc, 0.5 * baseline);
+  EXPECT_LT(ioc, 0.3);  // the IOC plan keeps to the road edge like the demonstration
+  EXPECT_TRUE(fs::exists(out / "mhd.md"));
+  EXPECT_TRUE(fs::exists(out / "heldout_visits.png"));
+}
+
+TEST(TrainCli, EvaluateMhdRejectsBadTrajectories) {
+  const Site& s = site();
+  const fs::path empty = s.dir / "mhd_empty.csv";
+  ASSERT_TRUE(core::writeFileAtomic(empty.string(), "x,y\n"));
+  const auto r = runLatnav("evaluate mhd --reference " + s.demos[0] + " --trajectories a=" + empty.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find(empty.string()), std::string::npos) << r.out;
+  const auto ok = runLatnav("--json evaluate mhd --reference " + s.demos[0] + " --trajectories same=" + s.demos[0]);
+  ASSERT_EQ(ok.code, 0) << ok.out;
+  EXPECT_NEAR(nlohmann::json::parse(ok.out)["results"][0]["mhd_m"].get<double>(), 0.0, 1e-12);
 }
 
 TEST(TrainCli, TimeBudgetReturnsTheBestWeightsSoFar) {

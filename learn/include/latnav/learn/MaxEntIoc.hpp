@@ -165,7 +165,7 @@ struct TrainOptions {
 
 struct TrainIteration {
   int iteration = 0;
-  double logLikelihood = 0.0;  //!< total over the demonstrations (minus the ridge penalty)
+  double logLikelihood = 0.0;  //!< total over the demonstrations (without the ridge penalty)
   double gradientNorm = 0.0;   //!< inf norm
   double step = 0.0;           //!< |theta_k - theta_{k-1}|
   int evaluations = 0;         //!< LL evaluations so far
