@@ -210,46 +210,69 @@ int hardSweeps(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, cons
   return -1;
 }
 
-//! coef[s][k] = exp(B(s) - B(n) - l_k c(n)) for the step s -> n = neighbour k (0 where n cannot
-//! be entered; none out of the goal). With y = exp(B - W) the soft Bellman equation becomes the
-//! linear y(s) = sum_k coef[s][k] y(n_k), y(goal) = 1, and the policy P(s -> n) = coef y(n) / y(s).
+//! The linear system in rank space (cells numbered by their place in ws.order, so that every pass
+//! streams through memory): coef[r][k] = exp(B(s) - B(n) - l_k c(n)) for the step from s = cell of
+//! rank r to its neighbour k (0 where n cannot be entered; none out of the goal), and the
+//! neighbours' ranks (nOrder where n is not in the order: a slot that stays 0). With y = exp(B - W)
+//! the soft Bellman equation becomes the linear y(s) = sum_k coef[s][k] y(n_k), y(goal) = 1, and
+//! the policy is P(s -> n) = coef y(n) / y(s). coefIn[r][k] is the coefficient of the step from
+//! neighbour k into s (the transposed system of the forward pass), also streamed.
 void computeCoefficients(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const std::vector<double>& b) {
-  for (const std::uint32_t i : ws.order) {
-    double* c = ws.coef.data() + static_cast<std::size_t>(i) * 8;
+  const std::size_t n = ws.order.size();
+  const auto sentinel = static_cast<std::uint32_t>(n);
+  std::fill(ws.rank.begin(), ws.rank.end(), sentinel);
+  for (std::size_t r = 0; r < n; ++r) ws.rank[ws.order[r]] = static_cast<std::uint32_t>(r);
+  ws.neighbourRank.resize(n * 8);
+  ws.coef.resize(n * 8);
+  ws.coefIn.resize(n * 8);
+  for (std::size_t r = 0; r < n; ++r) {
+    const std::size_t i = ws.order[r];
+    double* c = ws.coef.data() + r * 8;
+    std::uint32_t* nr = ws.neighbourRank.data() + r * 8;
     for (int k = 0; k < 8; ++k) {
       const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
-      c[k] = (i == goal || ws.cost[j] == kInf || b[j] == kInf) ? 0.0 : std::exp(b[i] - b[j] - nb.length[k] * ws.cost[j]);
+      nr[k] = ws.rank[j];
+      c[k] = (i == goal || nr[k] == sentinel) ? 0.0 : std::exp(b[i] - b[j] - nb.length[k] * ws.cost[j]);
     }
   }
+  for (std::size_t r = 0; r < n; ++r) {
+    const std::uint32_t* nr = ws.neighbourRank.data() + r * 8;
+    double* in = ws.coefIn.data() + r * 8;
+    for (int k = 0; k < 8; ++k)
+      in[k] = nr[k] == sentinel ? 0.0 : ws.coef[static_cast<std::size_t>(nr[k]) * 8 + static_cast<std::size_t>(7 - k)];
+  }
+  ws.scaled.assign(n + 1, 1.0);  // within capacity: no allocation once warm
+  ws.scaled[n] = 0.0;
 }
 
 //! Gauss-Seidel passes of the linear equation for y in order of increasing B, from y = 1 (a lower
 //! bound: the iterates grow monotonically to the solution; the same iterates as the log-space
 //! passes, without an exp or a log per neighbour). Returns passes, -1 at the limit, -2 past the
 //! deadline, -3 when y would overflow (soft corrections beyond ~690 nats: log space instead).
-int linearBackward(IocWorkspace& ws, std::size_t goal, const Neighbourhood& nb, const SolverOptions& o) {
+int linearBackward(IocWorkspace& ws, std::size_t goal, const SolverOptions& o) {
+  const std::size_t n = ws.order.size();
   double* y = ws.scaled.data();
-  std::fill(ws.scaled.begin(), ws.scaled.end(), 0.0);
-  for (const std::uint32_t i : ws.order) y[i] = 1.0;
   const double* coef = ws.coef.data();
+  const std::uint32_t* nr = ws.neighbourRank.data();
+  const std::size_t goalRank = ws.rank[goal];
   double top = 0.0;
   for (int pass = 0; pass < o.maxSweeps; ++pass) {
     double maxRel = 0.0;
-    auto update = [&](std::uint32_t i) {
-      if (i == goal) return;
-      const double* c = coef + static_cast<std::size_t>(i) * 8;
+    for (std::size_t r = 0; r < n; ++r) {
+      if (r == goalRank) continue;
+      const double* c = coef + r * 8;
+      const std::uint32_t* q = nr + r * 8;
       double v = 0.0;
-      for (int k = 0; k < 8; ++k) v += c[k] * y[i + static_cast<std::size_t>(nb.offset[k])];
-      maxRel = std::max(maxRel, std::abs(v - y[i]) / v);  // = 1 - exp(-dW): about the change of W
-      y[i] = v;
+      for (int k = 0; k < 8; ++k) v += c[k] * y[q[k]];
+      maxRel = std::max(maxRel, std::abs(v - y[r]) / v);  // = 1 - exp(-dW): about the change of W
+      y[r] = v;
       top = std::max(top, v);
-    };
-    for (const std::uint32_t i : ws.order) update(i);
+    }
     if (!(top < o.scaledLimit)) return -3;
     if (maxRel <= o.tolerance) {
-      for (const std::uint32_t i : ws.order) {
-        if (!(y[i] < o.scaledLimit)) return -3;
-        ws.value[i] = ws.hard[i] - std::log(y[i]);
+      for (std::size_t r = 0; r < n; ++r) {
+        if (!(y[r] < o.scaledLimit)) return -3;
+        ws.value[ws.order[r]] = ws.hard[ws.order[r]] - std::log(y[r]);
       }
       return pass + 1;
     }
@@ -258,36 +281,37 @@ int linearBackward(IocWorkspace& ws, std::size_t goal, const Neighbourhood& nb, 
   return -1;
 }
 
-//! Expected visits D = G y from G(s) = [s = start] / y(s) + sum_k G(n_k) coef[n_k][7 - k]
-//! (the transposed system), by passes in order of decreasing B: mass flows mostly downhill.
+//! Expected visits D = G y from G(s) = [s = start] / y(s) + sum_k G(n_k) coefIn[s][k] (the
+//! transposed system), by passes in order of decreasing B: mass flows mostly downhill.
 int linearForward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, const SolverOptions& o) {
-  double* gv = ws.visits.data();  // holds G during the passes, D = G y after
-  std::fill(ws.visits.begin(), ws.visits.end(), 0.0);
-  const double* coef = ws.coef.data();
+  const std::size_t n = ws.order.size();
+  ws.flow.assign(n + 1, 0.0);  // G by rank; within capacity
+  double* g = ws.flow.data();
+  const double* in = ws.coefIn.data();
+  const std::uint32_t* nr = ws.neighbourRank.data();
   const double* y = ws.scaled.data();
+  const std::size_t startRank = ws.rank[start];
   for (int pass = 0; pass < o.maxSweeps; ++pass) {
     double maxRel = 0.0;
-    for (auto it = ws.order.rbegin(); it != ws.order.rend(); ++it) {
-      const std::size_t i = *it;
-      double v = i == start ? 1.0 / y[i] : 0.0;
-      for (int k = 0; k < 8; ++k) {
-        const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
-        v += gv[j] * coef[j * 8 + static_cast<std::size_t>(7 - k)];
-      }
-      maxRel = std::max(maxRel, std::abs(v - gv[i]) * y[i]);  // the change of D = G y
-      gv[i] = v;
+    for (std::size_t r = n; r-- > 0;) {
+      const double* c = in + r * 8;
+      const std::uint32_t* q = nr + r * 8;
+      double v = r == startRank ? 1.0 / y[r] : 0.0;
+      for (int k = 0; k < 8; ++k) v += g[q[k]] * c[k];
+      maxRel = std::max(maxRel, std::abs(v - g[r]) * y[r]);  // the change of D = G y
+      g[r] = v;
     }
     if (pass >= 1 && maxRel <= o.tolerance) {
-      // Expected l-weighted entries (before G becomes D).
-      for (const std::uint32_t i : ws.order) {
+      std::fill(ws.visits.begin(), ws.visits.end(), 0.0);
+      std::fill(ws.entries.begin(), ws.entries.end(), 0.0);
+      for (std::size_t r = 0; r < n; ++r) {
+        const double* c = in + r * 8;
+        const std::uint32_t* q = nr + r * 8;
         double e = 0.0;
-        for (int k = 0; k < 8; ++k) {
-          const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
-          e += gv[j] * coef[j * 8 + static_cast<std::size_t>(7 - k)] * nb.length[k];
-        }
-        ws.entries[i] = e * y[i];
+        for (int k = 0; k < 8; ++k) e += g[q[k]] * c[k] * nb.length[k];
+        ws.entries[ws.order[r]] = e * y[r];  // expected l-weighted entries
+        ws.visits[ws.order[r]] = g[r] * y[r];
       }
-      for (const std::uint32_t i : ws.order) gv[i] *= y[i];
       return pass + 1;
     }
     if (pastDeadline(o)) return -2;
@@ -327,15 +351,13 @@ int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, c
     if (logPasses < 0) return logPasses;
     ws.hard = ws.value;  // same size: no allocation
     sortByKey(ws, ws.hard);
-    computeCoefficients(ws, nb, goal, ws.hard);
-    std::fill(ws.scaled.begin(), ws.scaled.end(), 0.0);
-    for (const std::uint32_t i : ws.order) ws.scaled[i] = 1.0;
+    computeCoefficients(ws, nb, goal, ws.hard);  // y = 1: B = W
     return hs + logPasses;
   }
   int used = hs;
   ws.value = ws.hard;  // W <= B: the log-space passes below start from an upper bound
   for (double threshold = 16.0;; threshold /= 16.0) {
-    const int lin = linearBackward(ws, goal, nb, o);
+    const int lin = linearBackward(ws, goal, o);
     if (lin >= 0) return used + lin;
     if (lin != -3) return lin;
     // Soft corrections B - W too large for exp: a few log-space passes (monotone from above)
@@ -384,9 +406,18 @@ void IocWorkspace::resize(int w, int h) {
   value.assign(n, kInf);
   visits.assign(n, 0.0);
   entries.assign(n, 0.0);
-  coef.assign(n * 8, 0.0);
   hard.assign(n, kInf);
-  scaled.assign(n, 0.0);
+  rank.assign(n, 0);
+  for (auto* v : {&coef, &coefIn}) {
+    v->clear();
+    v->reserve(n * 8);
+  }
+  neighbourRank.clear();
+  neighbourRank.reserve(n * 8);
+  for (auto* v : {&scaled, &flow}) {
+    v->clear();
+    v->reserve(n + 1);
+  }
   for (auto* v : {&order, &orderScratch, &keys, &keyScratch}) {
     v->clear();
     v->reserve(n);

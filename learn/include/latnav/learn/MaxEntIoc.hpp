@@ -90,8 +90,13 @@ struct IocWorkspace {
   std::vector<double> visits;    //!< D(s): expected visits (start counts once)
   std::vector<double> entries;   //!< expected l-weighted entries
   std::vector<double> hard;      //!< B(s): the hard (min-plus) cost-to-go, an upper bound of W
-  std::vector<double> scaled;    //!< y(s) = exp(B(s) - W(s))
-  std::vector<double> coef;      //!< 8 per cell: exp(B(s) - B(n) - l c(n)) for the step to neighbour k
+  // The linear system in rank space (index = place in `order`; one extra slot that stays 0):
+  std::vector<std::uint32_t> rank;           //!< per padded cell: its rank, or order.size()
+  std::vector<std::uint32_t> neighbourRank;  //!< 8 per rank
+  std::vector<double> coef;                  //!< 8 per rank: exp(B(s) - B(n) - l c(n)), step to neighbour k
+  std::vector<double> coefIn;                //!< 8 per rank: the coefficient of the step from neighbour k
+  std::vector<double> scaled;                //!< y = exp(B - W) per rank
+  std::vector<double> flow;                  //!< G = D / y per rank (forward pass)
   std::vector<std::uint32_t> order, orderScratch;  //!< reachable cells by increasing W
   std::vector<std::uint32_t> keys, keyScratch;
   void resize(int w, int h);
