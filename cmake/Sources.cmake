@@ -61,6 +61,7 @@ latnav_module(learn
   SOURCES
     learn/src/Demonstration.cpp
     learn/src/MaxEntIoc.cpp
+    learn/src/VectorExp.cpp
     learn/src/Behaviour.cpp
     learn/src/SiteFeatures.cpp
     learn/src/RewardLayer.cpp

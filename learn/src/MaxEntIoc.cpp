@@ -1,5 +1,7 @@
 #include "latnav/learn/MaxEntIoc.hpp"
 
+#include "VectorExp.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -225,6 +227,7 @@ void computeCoefficients(IocWorkspace& ws, const Neighbourhood& nb, std::size_t 
   ws.neighbourRank.resize(n * 8);
   ws.coef.resize(n * 8);
   ws.coefIn.resize(n * 8);
+  // The exponents first, then one vectorised exp over all of them, then the exact zeros.
   for (std::size_t r = 0; r < n; ++r) {
     const std::size_t i = ws.order[r];
     double* c = ws.coef.data() + r * 8;
@@ -232,8 +235,16 @@ void computeCoefficients(IocWorkspace& ws, const Neighbourhood& nb, std::size_t 
     for (int k = 0; k < 8; ++k) {
       const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
       nr[k] = ws.rank[j];
-      c[k] = (i == goal || nr[k] == sentinel) ? 0.0 : std::exp(b[i] - b[j] - nb.length[k] * ws.cost[j]);
+      c[k] = nr[k] == sentinel ? 0.0 : b[i] - b[j] - nb.length[k] * ws.cost[j];
     }
+  }
+  detail::expArray(ws.coef.data(), ws.coef.data(), n * 8);
+  for (std::size_t r = 0; r < n; ++r) {
+    double* c = ws.coef.data() + r * 8;
+    const std::uint32_t* nr = ws.neighbourRank.data() + r * 8;
+    const bool isGoal = ws.order[r] == goal;  // absorbing: no step out of the goal
+    for (int k = 0; k < 8; ++k)
+      if (isGoal || nr[k] == sentinel) c[k] = 0.0;
   }
   for (std::size_t r = 0; r < n; ++r) {
     const std::uint32_t* nr = ws.neighbourRank.data() + r * 8;
@@ -463,17 +474,24 @@ DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Dem
   const auto& g = stack.geometry();
   const std::size_t nf = stack.count();
   ws.resize(g.width, g.height);
-  // Costs.
+  // Costs: theta^T phi per cell (in ws.hard as scratch: the hard sweeps refill it), one
+  // vectorised exp over all cells, then c = c_min + exp(u).
   std::fill(ws.cost.begin(), ws.cost.end(), kInf);
+  std::fill(ws.hard.begin(), ws.hard.end(), 0.0);
   for (int y = 0; y < g.height; ++y) {
     for (int x = 0; x < g.width; ++x) {
-      const std::size_t i = ws.padded(x, y);
       const float* phi = stack.features(g.index(x, y));
       double u = 0.0;
       for (std::size_t f = 0; f < nf; ++f) u += theta[f] * static_cast<double>(phi[f]);
-      const double e = u >= kMaxExponent ? 0.0 : std::exp(u);  // 0: clamped, no gradient
-      ws.expU[i] = e;
-      const double c = kMinStepCost + (u >= kMaxExponent ? std::exp(kMaxExponent) : e);
+      ws.hard[ws.padded(x, y)] = std::min(u, kMaxExponent);
+    }
+  }
+  detail::expArray(ws.hard.data(), ws.expU.data(), ws.hard.size());
+  for (int y = 0; y < g.height; ++y) {
+    for (int x = 0; x < g.width; ++x) {
+      const std::size_t i = ws.padded(x, y);
+      const double c = kMinStepCost + ws.expU[i];
+      if (ws.hard[i] >= kMaxExponent) ws.expU[i] = 0.0;  // clamped: no gradient
       if (demo.passable(x, y) != 0) ws.cost[i] = c;
     }
   }

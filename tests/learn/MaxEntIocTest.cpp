@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "../../learn/src/VectorExp.hpp"
 #include "LearnTestSupport.hpp"
 #include "latnav/core/Metrics.hpp"
 
@@ -20,6 +21,19 @@ using testing::featureSet;
 using testing::makeStack;
 
 constexpr double kSqrt2 = 1.41421356237309504880;
+
+TEST(VectorExp, MatchesStdExpToTheLastBits) {
+  std::vector<double> x;
+  for (double v = -720.0; v <= 5.0; v += 0.0137) x.push_back(v);
+  x.push_back(0.0);
+  x.push_back(-1e-300);
+  std::vector<double> fast(x.size()), ref(x.size());
+  detail::expArray(x.data(), fast.data(), x.size());
+  detail::expArrayScalar(x.data(), ref.data(), x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) ASSERT_NEAR(fast[i], ref[i], 1e-14 * ref[i]) << "exp(" << x[i] << ")";
+  EXPECT_EQ(fast[x.size() - 2], 1.0);
+  std::printf("expArray: %s path\n", detail::expArrayVectorised() ? "AVX2 + FMA" : "scalar");
+}
 
 // The soft values from the sweeps equal the exact solution of the linear system in exp space,
 // z(s) = sum_{s'} exp(-l c(s')) z(s'), z(goal) = 1, W = -log z (dense solve on a small grid).
