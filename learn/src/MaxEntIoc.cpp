@@ -807,7 +807,13 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
   const std::size_t n = theta0.size();
   const double nd = static_cast<double>(demos.size());
   // Minimise F = -LL + l2/2 |theta|^2.
+  // Inexact evaluations while far from the optimum: the solver's tolerance follows the last
+  // iteration's gain (its error in the total LL stays about 1/50 of that gain), down to the
+  // configured tolerance near convergence.
+  double lastGain = 0.0;  // the first evaluation (the initial likelihood reported) is exact
   auto objective = [&](const std::vector<double>& th, std::vector<double>& grad, bool& ok) {
+    if (options.adaptiveTolerance)
+      solver.tolerance = std::clamp(0.01 * lastGain / nd, options.solver.tolerance, std::max(options.solver.tolerance, 1e-4));
     const Objective o = evaluateWith(pool, scratch, th, demos, solver, &grad);
     ok = o.converged;
     double f = -o.logLikelihood + 0.5 * options.l2 * dot(th, th);
@@ -938,6 +944,7 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
     theta.swap(trial);
     grad.swap(trialGrad);
     f = fNew;
+    lastGain = fOld - f;
     result.theta = theta;
     result.logLikelihood = plain(theta, f);
     result.history.push_back({it, result.logLikelihood, infNorm(grad), std::sqrt(stepNorm), result.evaluations, elapsed()});
@@ -946,6 +953,17 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
       result.status = TrainStatus::Converged;
       result.message = "the likelihood changed by less than the tolerance";
       break;
+    }
+  }
+  // The reported likelihood at the configured tolerance (the last evaluations may have been looser).
+  if (options.adaptiveTolerance && solver.tolerance > options.solver.tolerance &&
+      result.status != TrainStatus::Deadline && result.status != TrainStatus::Cancelled) {
+    solver.tolerance = options.solver.tolerance;
+    const Objective o = evaluateWith(pool, scratch, result.theta, demos, solver, nullptr);
+    ++result.evaluations;
+    if (o.converged) {
+      result.logLikelihood = o.logLikelihood;
+      result.history.back().logLikelihood = o.logLikelihood;
     }
   }
   return result;

@@ -164,6 +164,9 @@ struct TrainOptions {
   int threads = 1;                //!< demonstrations are evaluated in parallel
   int lbfgsMemory = 8;
   SolverOptions solver{};
+  //! Looser solver tolerances while far from the optimum (1/100 of the last gain per
+  //! demonstration, at most 1e-4), solver.tolerance near convergence.
+  bool adaptiveTolerance = true;
   //! Called after every accepted iteration (progress on the terminal).
   std::function<void(int iteration, double logLikelihood, double gradNorm, double stepNorm)> onIteration;
 };
