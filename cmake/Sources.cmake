@@ -66,8 +66,10 @@ latnav_module(learn
     learn/src/SiteFeatures.cpp
     learn/src/RewardLayer.cpp
     learn/src/RewardMaps.cpp
+    learn/src/DemonstrationStore.cpp
+    learn/src/OnlineTrainer.cpp
   PUBLIC_DEPS latnav::costlayers
-  PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
+  PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc ZLIB::ZLIB)
 
 latnav_module(navstack
   SOURCES

@@ -86,6 +86,7 @@ latnav_test(learn_tests
     learn/BehaviourTest.cpp
     learn/RewardLayerTest.cpp
     learn/TrainCliTest.cpp
+    learn/OnlineTest.cpp
   DEPS latnav::learn nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen)
 target_compile_definitions(learn_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(learn_tests latnav)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/learn/MaxEntIoc.hpp"
 
 namespace latnav::learn::testing {
 
@@ -44,6 +45,51 @@ inline costlayers::FeatureSet featureSet(const std::string& name,
 inline std::shared_ptr<const costlayers::FeatureStack> makeStack(const costlayers::FeatureSet& set,
                                                                  const costlayers::BinaryMaps& maps) {
   return std::make_shared<const costlayers::FeatureStack>(costlayers::buildFeatureStack(set, maps).value());
+}
+
+struct World {
+  std::shared_ptr<const costlayers::FeatureStack> stack;
+  core::Grid<std::uint8_t> lethal;
+};
+
+inline World smallWorld(int size, std::uint64_t seed) {
+  const core::GridGeometry g{size, size, 0.5, {0, 0}};
+  costlayers::BinaryMaps maps;
+  maps["road"] = blobs(g, seed, 0.35, 3.0);
+  maps["grass"] = blobs(g, seed + 1, 0.4, 2.0);
+  World w;
+  w.stack = makeStack(featureSet("t", {{"road", {2.0}}, {"grass", {3.0}}}), maps);
+  w.lethal = core::Grid<std::uint8_t>(g, 0);
+  return w;
+}
+
+// Demonstrations sampled from the model with known weights.
+struct Sampled {
+  std::vector<Demonstration> demos;
+  std::vector<double> thetaStar;
+};
+
+inline Sampled sampleDemos(const World& w, const std::vector<double>& thetaStar, int count, std::uint64_t seed) {
+  Sampled out;
+  out.thetaStar = thetaStar;
+  const auto& g = w.stack->geometry();
+  const auto costs = cellCosts(thetaStar, *w.stack).value();
+  std::vector<double> cost(costs.values().begin(), costs.values().end());
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> ux(0, g.width - 1), uy(0, g.height - 1);
+  IocWorkspace ws;
+  core::Grid<std::uint8_t> passable(g, 1);
+  for (std::size_t i = 0; i < g.cellCount(); ++i) passable[i] = w.lethal[i] != 0 ? 0 : 1;
+  while (static_cast<int>(out.demos.size()) < count) {
+    const core::CellIndex s{ux(rng), uy(rng)}, t{ux(rng), uy(rng)};
+    if (std::hypot(s.x - t.x, s.y - t.y) < g.width / 2.0) continue;
+    if (solveSoftValues(cost, passable, t, ws) < 0) continue;
+    auto path = samplePath(ws, s, t, rng);
+    if (!(path.back() == t)) continue;
+    auto demo = makeDemonstrationFromCells("s" + std::to_string(out.demos.size()), path, w.stack, w.lethal);
+    if (demo) out.demos.push_back(std::move(*demo));
+  }
+  return out;
 }
 
 }  // namespace latnav::learn::testing

@@ -19,6 +19,9 @@ using core::GridGeometry;
 using testing::blobs;
 using testing::featureSet;
 using testing::makeStack;
+using testing::sampleDemos;
+using testing::smallWorld;
+using testing::World;
 
 constexpr double kSqrt2 = 1.41421356237309504880;
 
@@ -75,22 +78,6 @@ TEST(SoftValues, MatchDenseLinearSolve) {
       const double expected = -std::log(z(static_cast<int>(g.index(x, y))));
       EXPECT_NEAR(ws.value[ws.padded(x, y)], expected, 1e-8) << x << "," << y;
     }
-}
-
-struct World {
-  std::shared_ptr<const costlayers::FeatureStack> stack;
-  core::Grid<std::uint8_t> lethal;
-};
-
-World smallWorld(int size, std::uint64_t seed) {
-  const GridGeometry g{size, size, 0.5, {0, 0}};
-  costlayers::BinaryMaps maps;
-  maps["road"] = blobs(g, seed, 0.35, 3.0);
-  maps["grass"] = blobs(g, seed + 1, 0.4, 2.0);
-  World w;
-  w.stack = makeStack(featureSet("t", {{"road", {2.0}}, {"grass", {3.0}}}), maps);
-  w.lethal = core::Grid<std::uint8_t>(g, 0);
-  return w;
 }
 
 TEST(MaxEntIoc, GradientMatchesFiniteDifferences) {
@@ -195,35 +182,6 @@ TEST(MaxEntIoc, SweepLimitIsReportedNotUsed) {
   const auto ev = evaluateDemonstration(std::vector<double>(w.stack->count(), 0.0), demo, ws, tight);
   EXPECT_EQ(ev.status, SolveStatus::NotConverged);
   EXPECT_TRUE(std::isnan(ev.logLikelihood));
-}
-
-// Demonstrations sampled from the model with known weights: training recovers them.
-struct Sampled {
-  std::vector<Demonstration> demos;
-  std::vector<double> thetaStar;
-};
-
-Sampled sampleDemos(const World& w, const std::vector<double>& thetaStar, int count, std::uint64_t seed) {
-  Sampled out;
-  out.thetaStar = thetaStar;
-  const auto& g = w.stack->geometry();
-  const auto costs = cellCosts(thetaStar, *w.stack).value();
-  std::vector<double> cost(costs.values().begin(), costs.values().end());
-  std::mt19937_64 rng(seed);
-  std::uniform_int_distribution<int> ux(0, g.width - 1), uy(0, g.height - 1);
-  IocWorkspace ws;
-  core::Grid<std::uint8_t> passable(g, 1);
-  for (std::size_t i = 0; i < g.cellCount(); ++i) passable[i] = w.lethal[i] != 0 ? 0 : 1;
-  while (static_cast<int>(out.demos.size()) < count) {
-    const CellIndex s{ux(rng), uy(rng)}, t{ux(rng), uy(rng)};
-    if (std::hypot(s.x - t.x, s.y - t.y) < g.width / 2.0) continue;
-    if (solveSoftValues(cost, passable, t, ws) < 0) continue;
-    auto path = samplePath(ws, s, t, rng);
-    if (!(path.back() == t)) continue;
-    auto demo = makeDemonstrationFromCells("s" + std::to_string(out.demos.size()), path, w.stack, w.lethal);
-    if (demo) out.demos.push_back(std::move(*demo));
-  }
-  return out;
 }
 
 double cosine(const std::vector<double>& a, const std::vector<double>& b) {
