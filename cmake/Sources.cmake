@@ -53,6 +53,10 @@ latnav_module(costlayers
 # CARMEN logs are read gzip-compressed as they are published.
 find_package(ZLIB REQUIRED)
 target_link_libraries(latnav_costlayers PRIVATE ZLIB::ZLIB)
+# The layer combination selects per cell between results it computes for every cell; with trapping
+# math GCC may not compute a sum it then discards, and leaves the loop scalar. Results are the
+# same (latnav never reads floating-point exception flags).
+set_source_files_properties(costlayers/src/CostLayer.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 
 latnav_module(navstack
   SOURCES

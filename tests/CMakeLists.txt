@@ -56,6 +56,8 @@ latnav_test(costlayers_tests
     costlayers/LogOddsLayerTest.cpp
     costlayers/ScanLogTest.cpp
     costlayers/MapBuildTest.cpp
+    costlayers/InflationLayerTest.cpp
+    costlayers/LayeredCostMapTest.cpp
   DEPS latnav::costlayers ZLIB::ZLIB)
 add_dependencies(costlayers_tests latnav)
 

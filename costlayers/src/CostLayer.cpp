@@ -29,19 +29,23 @@ void combineRows(core::CostGrid& master, const core::CostGrid& layer, const Cell
   for (int y = w.y0; y < w.y1; ++y) {
     float* m = master.data() + static_cast<std::size_t>(y) * width;
     const float* l = layer.data() + static_cast<std::size_t>(y) * width;
+    // Branch-free selects, so the compiler vectorises the row (NaN and lethal cells are
+    // scattered, and branches on them mispredict). The file is built with -fno-trapping-math:
+    // otherwise GCC will not compute the sum for cells whose result is then discarded.
     for (int x = w.x0; x < w.x1; ++x) {
       const float v = l[x];
-      float& out = m[x];
-      if (v != v || out == kInf) continue;  // no information in the layer / lethal wins
-      if (out != out) {                     // unknown so far: take the layer's value
-        out = v;
-      } else if constexpr (Rule == CombineRule::Max) {
-        out = v > out ? v : out;
+      const float old = m[x];
+      float combined;
+      if constexpr (Rule == CombineRule::Max) {
+        combined = v > old ? v : old;
       } else if constexpr (Rule == CombineRule::Sum) {
-        out = out + v;
+        combined = old + v;
       } else {
-        out = v;
+        combined = v;
       }
+      combined = old != old ? v : combined;                  // unknown so far: take the layer's value
+      const bool keep = (v != v) | (old == kInf);          // no information in the layer / lethal wins
+      m[x] = keep ? old : combined;
     }
   }
 }

@@ -160,13 +160,21 @@ void LogOddsLayer::clearEvidence() {
   counters_ = {};
 }
 
-float LogOddsLayer::costFor(std::uint32_t hitCount, std::uint32_t passCount) const {
+namespace {
+// The documented cost (header) of a cell with these counts; inline so update() computes a whole
+// window without a call per cell (costFor() is exported, so calls to it go through the PLT).
+inline float cellCost(const LogOddsLayer::Params& params, std::uint32_t hitCount, std::uint32_t passCount) {
   if (hitCount == 0 && passCount == 0) return kNaN;
-  const double a = params_.alpha;
+  const double a = params.alpha;
   const double h = hitCount;
   const double o = (h + a) / (h + static_cast<double>(passCount) + 2.0 * a);
-  if (o >= static_cast<double>(params_.lethalOpacity) && hitCount >= params_.minHitsLethal) return kInf;
-  return static_cast<float>(static_cast<double>(params_.maxCost) * o);
+  if (o >= static_cast<double>(params.lethalOpacity) && hitCount >= params.minHitsLethal) return kInf;
+  return static_cast<float>(static_cast<double>(params.maxCost) * o);
+}
+}  // namespace
+
+float LogOddsLayer::costFor(std::uint32_t hitCount, std::uint32_t passCount) const {
+  return cellCost(params_, hitCount, passCount);
 }
 
 float LogOddsLayer::opacity(int x, int y) const {
@@ -178,11 +186,12 @@ float LogOddsLayer::opacity(int x, int y) const {
 
 void LogOddsLayer::update(const core::CostGrid& /*master*/, const CellWindow& window) {
   const CellWindow w = window.clipped(evidence_.geometry());
-  for (int y = w.y0; y < w.y1; ++y)
-    for (int x = w.x0; x < w.x1; ++x) {
-      const CellEvidence& c = evidence_(x, y);
-      costs_(x, y) = costFor(c.hits, c.passes);
-    }
+  const Params p = params_;
+  for (int y = w.y0; y < w.y1; ++y) {
+    const CellEvidence* e = &evidence_(w.x0, y);
+    float* out = &costs_(w.x0, y);
+    for (int x = 0; x < w.x1 - w.x0; ++x) out[x] = cellCost(p, e[x].hits, e[x].passes);
+  }
   if (!w.empty() && w.x0 <= dirty_.x0 && w.y0 <= dirty_.y0 && w.x1 >= dirty_.x1 && w.y1 >= dirty_.y1) dirty_ = {};
 }
 

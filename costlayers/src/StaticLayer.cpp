@@ -19,24 +19,22 @@ core::Expected<std::unique_ptr<StaticLayer>> StaticLayer::fromFile(std::string n
 }
 
 core::Status StaticLayer::configure(const core::GridGeometry& geometry) {
+  // The prior never changes: sample it onto the master's geometry once, here, so an update has
+  // nothing to recompute (copying it again on every update was a tenth of a full update).
+  const auto& src = source_.geometry();
+  if (geometry == src) {
+    costs_ = source_;
+    return core::Ok{};
+  }
   costs_ = core::CostGrid(geometry, std::numeric_limits<float>::quiet_NaN());
+  for (int y = 0; y < geometry.height; ++y)
+    for (int x = 0; x < geometry.width; ++x) {
+      const auto c = src.worldToCell(geometry.cellCenter(x, y));
+      if (c) costs_(x, y) = source_(c->x, c->y);
+    }
   return core::Ok{};
 }
 
-void StaticLayer::update(const core::CostGrid&, const CellWindow& window) {
-  const auto& g = costs_.geometry();
-  const CellWindow w = window.clipped(g);
-  const bool same = g == source_.geometry();
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  if (same) {
-    for (int y = w.y0; y < w.y1; ++y) std::copy(&source_(w.x0, y), &source_(w.x0, y) + (w.x1 - w.x0), &costs_(w.x0, y));
-    return;
-  }
-  for (int y = w.y0; y < w.y1; ++y)
-    for (int x = w.x0; x < w.x1; ++x) {
-      const auto c = source_.geometry().worldToCell(g.cellCenter(x, y));
-      costs_(x, y) = c ? source_(c->x, c->y) : nan;
-    }
-}
+void StaticLayer::update(const core::CostGrid&, const CellWindow&) {}
 
 }  // namespace latnav::costlayers

@@ -56,6 +56,11 @@ class CostLayer {
   const core::CostGrid& costs() const { return costs_; }
   //! The window changed since the last update (e.g. by new scans); empty when nothing changed.
   virtual CellWindow dirtyWindow() const { return {}; }
+  //! How far [cells, in x and y] update() reads the master around a cell of its window: a cell's
+  //! cost depends only on the master within this distance (0: only on the cell itself; the
+  //! inflation radius for inflation). Valid after configure(). LayeredCostMap uses it to give
+  //! each layer correct inputs and to grow dirty windows, so windowed updates are exact.
+  virtual int influenceRadiusCells() const { return 0; }
 
  protected:
   core::CostGrid costs_;

@@ -9,6 +9,8 @@
 //!   map.addLayer(std::make_unique<StaticLayer>(...));
 //!   map.update();
 //!   auto grid = map.master();   // immutable snapshot for the planner
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -31,10 +33,13 @@ class LayeredCostMap {
   //! Configures the layer on the map's geometry and appends it; the error names the layer.
   core::Status addLayer(std::unique_ptr<CostLayer> layer);
   //! Every layer updates `window` (default: the whole map) in order, then the master is
-  //! recombined there. Cells outside the window keep their values.
+  //! recombined there. Cells outside the window keep their values. Inside it the result equals
+  //! a full update's (layers that read around a cell get their inputs from the window grown by
+  //! their influence radius), provided the layers changed nothing outside it.
   void update(const CellWindow& window);
   void update() { update(CellWindow::all(geometry_)); }
-  //! Updates only the union of the layers' dirty windows, grown by `margin` cells (inflation).
+  //! Updates only the union of the layers' dirty windows, grown by the layers' influence radii
+  //! (so the master equals a full update's everywhere) plus `margin` cells.
   void updateDirty(int margin = 0);
 
   std::shared_ptr<const core::CostGrid> master() const;
@@ -53,6 +58,9 @@ class LayeredCostMap {
   }
 
  private:
+  static constexpr std::uint64_t kNoGeneration = ~std::uint64_t{0};
+  int totalInfluenceCells() const;
+
   core::GridGeometry geometry_;
   LayeredCostMapParams params_;
   std::vector<std::unique_ptr<CostLayer>> layers_;
@@ -60,6 +68,9 @@ class LayeredCostMap {
   std::shared_ptr<const core::CostGrid> master_;
   std::shared_ptr<const core::CostGrid> spare_;  // the previous snapshot, recycled when unheld
   core::CostGrid scratch_;
+  std::uint64_t generation_ = 0;                   // updates that built master_
+  std::uint64_t scratchGeneration_ = kNoGeneration;  // the update that built scratch_'s contents, if known
+  std::array<CellWindow, 2> recentWindows_{};      // windows of the updates that built master_ and spare_
 };
 
 }  // namespace latnav::costlayers

@@ -25,7 +25,9 @@ class StaticLayer : public CostLayer {
   static core::Expected<std::unique_ptr<StaticLayer>> fromFile(std::string name, const Params& params);
 
   std::string type() const override { return "static"; }
+  //! Samples the source onto `geometry` once; the prior never changes afterwards.
   core::Status configure(const core::GridGeometry& geometry) override;
+  //! Nothing to recompute: the costs were sampled in configure().
   void update(const core::CostGrid& master, const CellWindow& window) override;
   const core::CostGrid& source() const { return source_; }
 
