@@ -1,10 +1,22 @@
 #include "latnav/lattice/Heuristic.hpp"
 
-#include <cmath>
 #include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace latnav::lattice {
+
+namespace {
+// d rounded down to float: a lower bound stays one.
+inline float floatBelow(double d) {
+  float v = static_cast<float>(d);
+  // v > d >= 0 here, so the next float towards zero is one bit pattern below.
+  if (static_cast<double>(v) > d) v = std::bit_cast<float>(std::bit_cast<std::uint32_t>(v) - 1u);
+  return v;
+}
+}  // namespace
 
 LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vector<std::uint32_t>& goalCells,
                                    core::Point2 goalCenter, double goalRadius_m, bool useDijkstra, bool fromRoots)
@@ -19,8 +31,8 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
       useDijkstra_(useDijkstra),
       fromRoots_(fromRoots) {
   if (!useDijkstra_) return;
-  dist_.assign(env.geometry().cellCount(), std::numeric_limits<double>::infinity());
   value_.assign(env.geometry().cellCount(), std::numeric_limits<float>::quiet_NaN());
+  dist_.assign(env.geometry().cellCount(), std::numeric_limits<float>::infinity());
   const auto& cells = env.offsetCells();
   for (const auto& o : env.offsets()) {
     Pred p{o.dx, o.dy, o.lengthCost, static_cast<std::uint32_t>(predCells_.size()), 0, 0, 0, 0, 0, 0, 0};
@@ -42,6 +54,7 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
                         std::abs(sy + p.minY), std::abs(sy + p.maxY)});
     preds_.push_back(p);
   }
+  computePlainCells();
   // Bucket width and ring size from the smallest and largest possible relaxed edge.
   double minEdge = std::numeric_limits<double>::infinity(), maxEdge = 0.0;
   float maxCost = 0.0f;
@@ -59,20 +72,87 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
     maxEdge = std::max(maxEdge, hi);
   }
   if (!(minEdge > 0) || !std::isfinite(minEdge)) minEdge = 1.0;
-  bucketWidth_ = minEdge * (1.0 - 1e-9);
+  bucketWidth_ = 0.5 * minEdge;
   // Very high cell costs would need more than 2^22 buckets: widen them instead; the ring holds
   // every live key as long as it spans more than the largest edge, and a widened bucket is
   // emptied smallest key first.
+  constexpr double kMaxBuckets = 4194304.0;
   double buckets = maxEdge / bucketWidth_ + 2.0;
-  if (buckets > 4194304.0) {
-    bucketWidth_ = maxEdge / 4194302.0;
-    buckets = 4194304.0;
+  if (buckets > kMaxBuckets) {
+    bucketWidth_ = maxEdge / (kMaxBuckets - 2.0);
+    buckets = kMaxBuckets;
     exactBuckets_ = false;
   }
-  ring_.resize(static_cast<std::size_t>(buckets));
+  std::size_t ringSize = 1;
+  while (static_cast<double>(ringSize) < buckets) ringSize *= 2;
+  ring_.resize(ringSize);
+  ringMask_ = ringSize - 1;
+  inverseBucketWidth_ = 1.0 / bucketWidth_;
   for (std::uint32_t c : goalCells) {
-    dist_[c] = 0.0;
+    dist_[c] = 0.0f;
     push(c, 0.0);
+  }
+}
+
+void LatticeHeuristic::computePlainCells() {
+  // A cell is plain when every cell within margin_ (in x and y) costs exactly 0: then every
+  // relaxed edge it settles costs its length cost alone (SBPL: base x (0 + 1); Integral: base x
+  // length + 0), the same value the full loop computes, without reading a cell.
+  const bool sbpl = env_.mode().kind == CostMode::Kind::SbplCompatible;
+  if (margin_ >= 255 || (sbpl && !(env_.mode().sbpl.obstacleThreshold > 0 && env_.mode().sbpl.inscribedThreshold > 0)))
+    return;
+  const int w = width_, h = height_, m = margin_;
+  const float* g = env_.grid().data();
+  plain_.assign(static_cast<std::size_t>(w) * h, 0);
+  std::vector<std::uint8_t> up(static_cast<std::size_t>(w) * h), run(static_cast<std::size_t>(w));
+  // Rows: 1 where no non-zero cell lies within m in the same row.
+  for (int y = 0; y < h; ++y) {
+    const float* row = g + static_cast<std::size_t>(y) * w;
+    std::uint8_t* ok = plain_.data() + static_cast<std::size_t>(y) * w;
+    int left = 255;
+    for (int x = 0; x < w; ++x) {
+      left = row[x] != 0.0f ? 0 : std::min(left + 1, 255);
+      run[static_cast<std::size_t>(x)] = static_cast<std::uint8_t>(left);
+    }
+    int right = 255;
+    for (int x = w - 1; x >= 0; --x) {
+      right = row[x] != 0.0f ? 0 : std::min(right + 1, 255);
+      ok[x] = std::min<int>(run[static_cast<std::size_t>(x)], right) > m ? 1 : 0;
+    }
+  }
+  // Columns: plain where the m rows above and below (and the cell's) are all 1.
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* ok = plain_.data() + static_cast<std::size_t>(y) * w;
+    std::uint8_t* u = up.data() + static_cast<std::size_t>(y) * w;
+    const std::uint8_t* above = y > 0 ? u - w : nullptr;
+    for (int x = 0; x < w; ++x)
+      u[x] = ok[x] ? static_cast<std::uint8_t>(std::min(255, (above ? above[x] : 0) + 1)) : std::uint8_t{0};
+  }
+  std::fill(run.begin(), run.end(), std::uint8_t{0});
+  for (int y = h - 1; y >= 0; --y) {
+    std::uint8_t* ok = plain_.data() + static_cast<std::size_t>(y) * w;
+    const std::uint8_t* u = up.data() + static_cast<std::size_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      const int down = ok[x] ? std::min(255, run[static_cast<std::size_t>(x)] + 1) : 0;
+      run[static_cast<std::size_t>(x)] = static_cast<std::uint8_t>(down);
+      ok[x] = (u[x] > m && down > m && x >= m && x < w - m && y >= m && y < h - m) ? 1 : 0;
+    }
+  }
+}
+
+template <bool FromRoots>
+void LatticeHeuristic::relaxPlain(std::uint32_t cell, double d) {
+  const float* const value = value_.data();
+  float* const dist = dist_.data();
+  const std::int64_t c = static_cast<std::int64_t>(cell);
+  for (const Pred& p : preds_) {
+    const std::size_t oi = static_cast<std::size_t>(c + p.otherOffset);
+    if (value[oi] == value[oi]) continue;  // settled
+    const float nd = floatBelow(d + p.lengthCost);
+    if (nd < dist[oi]) {
+      dist[oi] = nd;
+      push(static_cast<std::uint32_t>(oi), nd);
+    }
   }
 }
 
@@ -92,16 +172,21 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
   } else {
     if (cn == kInfF) return;
   }
+  // Locals, not members: the pushes below write memory the compiler cannot tell apart from them.
+  const float* const value = value_.data();
+  float* const dist = dist_.data();
+  const PredCell* const predCells = predCells_.data();
+  const int width = width_, height = height_;
   const std::int64_t c = static_cast<std::int64_t>(cell);
   for (const Pred& p : preds_) {
     if constexpr (!Interior) {
       const int sx = FromRoots ? nx : nx - p.dx, sy = FromRoots ? ny : ny - p.dy;
       const int ox = FromRoots ? nx + p.dx : sx, oy = FromRoots ? ny + p.dy : sy;
-      if (ox < 0 || oy < 0 || ox >= width_ || oy >= height_) continue;
-      if (sx + p.minX < 0 || sy + p.minY < 0 || sx + p.maxX >= width_ || sy + p.maxY >= height_) continue;
+      if (ox < 0 || oy < 0 || ox >= width || oy >= height) continue;
+      if (sx + p.minX < 0 || sy + p.minY < 0 || sx + p.maxX >= width || sy + p.maxY >= height) continue;
     }
     const std::size_t oi = static_cast<std::size_t>(c + p.otherOffset);
-    if (value_[oi] == value_[oi]) continue;  // settled
+    if (value[oi] == value[oi]) continue;  // settled
     const std::size_t si = static_cast<std::size_t>(c + p.sourceOffset);
     const float cs = g[si];
     const float ce = FromRoots ? g[oi] : cn;
@@ -112,7 +197,7 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
       float m = cs > ce ? cs : ce;
       bool blocked = false;
       for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k) {
-        const float v = base[predCells_[k].offset];
+        const float v = base[predCells[k].offset];
         blocked |= v >= insc;
         m = v > m ? v : m;
       }
@@ -122,12 +207,12 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
       if (cs == kInfF || ce == kInfF) continue;
       edge = p.lengthCost;
       for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k)
-        edge += static_cast<double>(base[predCells_[k].offset]) * static_cast<double>(predCells_[k].weight);
+        edge += static_cast<double>(base[predCells[k].offset]) * static_cast<double>(predCells[k].weight);
       if (!(edge < std::numeric_limits<double>::infinity())) continue;  // a lethal cell on the way
     }
-    const double nd = d + edge;
-    if (nd < dist_[oi]) {
-      dist_[oi] = nd;
+    const float nd = floatBelow(d + edge);
+    if (nd < dist[oi]) {
+      dist[oi] = nd;
       push(static_cast<std::uint32_t>(oi), nd);
     }
   }
@@ -135,8 +220,10 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
 
 void LatticeHeuristic::growUntil(std::size_t target) {
   const bool sbpl = env_.mode().kind == CostMode::Kind::SbplCompatible;
-  while (queued_ > 0 && value_[target] != value_[target]) {
-    auto& bucket = ring_[currentBucket_ % ring_.size()];
+  float* const value = value_.data();
+  const float* const dist = dist_.data();
+  while (queued_ > 0 && value[target] != value[target]) {
+    auto& bucket = ring_[currentBucket_ & ringMask_];
     if (bucket.empty()) {
       ++currentBucket_;
       continue;
@@ -145,32 +232,31 @@ void LatticeHeuristic::growUntil(std::size_t target) {
       // Widened buckets are not final in any order: take the smallest key first.
       std::size_t best = bucket.size() - 1;
       for (std::size_t i = 0; i + 1 < bucket.size(); ++i)
-        if (dist_[bucket[i]] < dist_[bucket[best]]) best = i;
+        if (dist[bucket[i]] < dist[bucket[best]]) best = i;
       std::swap(bucket[best], bucket.back());
     }
     const std::uint32_t cell = bucket.back();
     bucket.pop_back();
     --queued_;
-    const double d = dist_[cell];
+    const float d = dist[cell];
     // Stale entries: already settled, or pushed into an earlier bucket than its final key.
-    if (value_[cell] == value_[cell] || static_cast<std::uint64_t>(d / bucketWidth_) != currentBucket_) continue;
-    const Node n{d, cell};
-    float v = static_cast<float>(n.d);
-    if (static_cast<double>(v) > n.d) v = std::nextafter(v, 0.0f);
-    value_[n.cell] = v;
+    if (value[cell] == value[cell] || bucketOf(d) != currentBucket_) continue;
+    value[cell] = d;
     ++settledCount_;
-    const int x = static_cast<int>(n.cell % static_cast<std::uint32_t>(width_));
-    const int y = static_cast<int>(n.cell / static_cast<std::uint32_t>(width_));
+    const int x = static_cast<int>(cell % static_cast<std::uint32_t>(width_));
+    const int y = static_cast<int>(cell / static_cast<std::uint32_t>(width_));
     const bool interior = x >= margin_ && y >= margin_ && x < width_ - margin_ && y < height_ - margin_;
-    if (sbpl) {
-      if (fromRoots_) interior ? relax<true, true, true>(n.cell, n.d) : relax<true, true, false>(n.cell, n.d);
-      else interior ? relax<true, false, true>(n.cell, n.d) : relax<true, false, false>(n.cell, n.d);
+    if (!plain_.empty() && plain_[cell]) {
+      fromRoots_ ? relaxPlain<true>(cell, d) : relaxPlain<false>(cell, d);
+    } else if (sbpl) {
+      if (fromRoots_) interior ? relax<true, true, true>(cell, d) : relax<true, true, false>(cell, d);
+      else interior ? relax<true, false, true>(cell, d) : relax<true, false, false>(cell, d);
     } else {
-      if (fromRoots_) interior ? relax<false, true, true>(n.cell, n.d) : relax<false, true, false>(n.cell, n.d);
-      else interior ? relax<false, false, true>(n.cell, n.d) : relax<false, false, false>(n.cell, n.d);
+      if (fromRoots_) interior ? relax<false, true, true>(cell, d) : relax<false, true, false>(cell, d);
+      else interior ? relax<false, false, true>(cell, d) : relax<false, false, false>(cell, d);
     }
   }
-  if (value_[target] != value_[target]) value_[target] = std::numeric_limits<float>::infinity();  // unreachable
+  if (value[target] != value[target]) value[target] = std::numeric_limits<float>::infinity();  // unreachable
 }
 
 }  // namespace latnav::lattice

@@ -1,1 +1,136 @@
-// placeholder: filled in by the module's implementation
+// The 2D relaxed-lattice heuristic against brute force: on grids with open zero-cost space
+// (where the heuristic skips reading cells), cost patches and obstacles, its value at every cell
+// is at most the exact lattice cost to the goal (from the root, backwards), and it is
+// consistent along every valid action.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <random>
+
+#include "TestPrimitives.hpp"
+#include "latnav/lattice/Heuristic.hpp"
+
+namespace latnav::lattice {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Open space (cost 0) with rectangles of random cost and lethal blobs.
+std::shared_ptr<core::CostGrid> makePatchyGrid(int w, int h, double res, unsigned seed, bool sbpl) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> px(0, w - 1), py(0, h - 1), size(1, 5);
+  std::uniform_real_distribution<float> cost(0.0f, sbpl ? 3.0f : 4.0f);
+  auto grid = std::make_shared<core::CostGrid>(core::GridGeometry{w, h, res, {0.0, 0.0}}, 0.0f);
+  const float lethal = sbpl ? 3.0f : std::numeric_limits<float>::infinity();
+  for (int r = 0; r < 10; ++r) {
+    const int x0 = px(rng), y0 = py(rng), sw = size(rng), sh = size(rng);
+    const bool wall = r % 3 == 0;
+    for (int y = y0; y < std::min(h, y0 + sh); ++y)
+      for (int x = x0; x < std::min(w, x0 + sw); ++x) {
+        float c = cost(rng);
+        if (sbpl) c = std::floor(c);
+        (*grid)(x, y) = wall ? lethal : c;
+      }
+  }
+  return grid;
+}
+
+// Exact cost between every state and the root cell (any heading): to it (toRoot) or from it.
+std::vector<double> exactCosts(const LatticeEnvironment& env, int rootCell, bool toRoot) {
+  const int w = env.width(), nh = env.headingCount();
+  std::vector<double> dist(static_cast<std::size_t>(w) * env.height() * nh, kInf);
+  using Item = std::pair<double, std::size_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+  for (int t = 0; t < nh; ++t) {
+    const std::size_t i = static_cast<std::size_t>(rootCell) * nh + t;
+    dist[i] = 0;
+    q.push({0.0, i});
+  }
+  while (!q.empty()) {
+    auto [d, i] = q.top();
+    q.pop();
+    if (d > dist[i]) continue;
+    const int t = static_cast<int>(i % nh), cell = static_cast<int>(i / nh), x = cell % w, y = cell / w;
+    for (const Action& a : env.actions()) {
+      if ((toRoot ? a.endHeading : a.startHeading) != t) continue;
+      const int sx = toRoot ? x - a.dx : x, sy = toRoot ? y - a.dy : y;
+      if (sx < 0 || sy < 0 || sx >= w || sy >= env.height()) continue;
+      const double c = env.actionCost(sx, sy, a);
+      if (!std::isfinite(c)) continue;
+      const int ox = toRoot ? sx : x + a.dx, oy = toRoot ? sy : y + a.dy;
+      const int ot = toRoot ? a.startHeading : a.endHeading;
+      const std::size_t j = (static_cast<std::size_t>(oy) * w + ox) * nh + ot;
+      if (d + c < dist[j]) {
+        dist[j] = d + c;
+        q.push({d + c, j});
+      }
+    }
+  }
+  return dist;
+}
+
+class RelaxedLatticeHeuristic : public ::testing::TestWithParam<int> {};
+
+TEST_P(RelaxedLatticeHeuristic, IsAdmissibleAndConsistent) {
+  const int variant = GetParam();
+  const bool sbpl = variant % 2 == 1, withFootprint = (variant / 2) % 2 == 1, fromRoots = variant >= 4;
+  const double res = 0.1;
+  auto prims = latnav::testing::makeTestPrimitives(res);
+  const core::Polygon footprint = withFootprint ? core::Polygon::rectangle(-0.12, 0.12, -0.07, 0.07) : core::Polygon{};
+  const CostMode mode = sbpl ? CostMode::sbplMode({3.0f, 3.0f, 0.0f, 1.0, 2.0}) : CostMode::integralMode({1.0, 0.5});
+  int checkedCells = 0, finiteCells = 0;
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const int w = 40, h = 30;
+    auto grid = makePatchyGrid(w, h, res, seed * 131u + static_cast<unsigned>(variant), sbpl);
+    auto env = LatticeEnvironment::create(grid, prims, footprint, mode);
+    ASSERT_TRUE(env) << env.error().message;
+    std::mt19937 rng(seed);
+    for (int trial = 0; trial < 3; ++trial) {
+      const int rx = static_cast<int>(rng() % w), ry = static_cast<int>(rng() % h);
+      if (!std::isfinite((*grid)(rx, ry)) || (sbpl && (*grid)(rx, ry) >= 3.0f)) continue;
+      const int root = ry * w + rx;
+      LatticeHeuristic heuristic(*env, {static_cast<std::uint32_t>(root)}, {(rx + 0.5) * res, (ry + 0.5) * res}, 0.0,
+                                 true, fromRoots);
+      const std::vector<double> exact = exactCosts(*env, root, !fromRoots);
+      const int nh = env->headingCount();
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          const double hv = heuristic.value(x, y);
+          double best = kInf;
+          for (int t = 0; t < nh; ++t) best = std::min(best, exact[(static_cast<std::size_t>(y) * w + x) * nh + t]);
+          ++checkedCells;
+          finiteCells += std::isfinite(best);
+          // Admissible: never above the exact cost (a few ulps of slack for the float sum order).
+          if (std::isfinite(best)) {
+            ASSERT_LE(hv, best * (1 + 1e-6)) << "cell " << x << "," << y << " seed " << seed;
+          }
+          // Consistent along every valid action (forward: h(s) <= c + h(s'); from the roots: h(s') <= h(s) + c).
+          for (const Action& a : env->actions()) {
+            const double c = env->actionCost(x, y, a);
+            if (!std::isfinite(c)) continue;
+            const double he = heuristic.value(x + a.dx, y + a.dy);
+            if (fromRoots) {
+              if (std::isfinite(hv)) {
+                ASSERT_LE(he, hv + c * (1 + 1e-6)) << "cell " << x << "," << y;
+              }
+            } else if (std::isfinite(he)) {
+              ASSERT_LE(hv, c + he * (1 + 1e-6)) << "cell " << x << "," << y;
+            }
+          }
+        }
+    }
+  }
+  EXPECT_GT(finiteCells, checkedCells / 4) << "most cells reach the root";
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, RelaxedLatticeHeuristic, ::testing::Range(0, 8),
+                         [](const ::testing::TestParamInfo<int>& i) {
+                           const int v = i.param;
+                           return std::string(v % 2 ? "sbpl" : "integral") + ((v / 2) % 2 ? "_footprint" : "_point") +
+                                  (v >= 4 ? "_from_root" : "_to_root");
+                         });
+
+}  // namespace
+}  // namespace latnav::lattice

@@ -34,8 +34,7 @@ class LatticeHeuristic {
     // The relaxed-lattice distance already dominates the Euclidean bound (every relaxed edge
     // costs at least the minimum cost per metre times its chord), so it is used alone.
     if (!useDijkstra_) return euclidean(x, y);
-    // One load on the hot path: the settled value, rounded down to float (so it stays a lower
-    // bound), NaN until settled.
+    // One load on the hot path: the settled value (a float lower bound), NaN until settled.
     const float v = value_[i];
     if (v == v) return v;
     growUntil(i);
@@ -53,31 +52,39 @@ class LatticeHeuristic {
   void growUntil(std::size_t target);
   template <bool Sbpl, bool FromRoots, bool Interior>
   void relax(std::uint32_t cell, double d);
+  template <bool FromRoots>
+  void relaxPlain(std::uint32_t cell, double d);
+  void computePlainCells();
 
   const LatticeEnvironment& env_;
   int width_ = 0, height_ = 0;
   double res_ = 1.0, goalX_ = 0, goalY_ = 0, goalRadius_m_ = 0, rate_ = 0;
   bool useDijkstra_ = true;
   bool fromRoots_ = false;
-  std::vector<double> dist_;
-  std::vector<float> value_;  // settled lower bound (rounded down), NaN until settled
-  // Dial's bucket queue: bucket width = the smallest relaxed edge, so every cell in the lowest
-  // non-empty bucket is final and the order inside a bucket does not matter. A ring of
-  // (largest edge / width + 2) buckets holds every live key.
+  // Per cell: the settled value and the tentative distance, floats rounded down (so each stays a
+  // lower bound), NaN / +inf until settled / reached. Apart, so the search's lookups of settled
+  // values touch 4 bytes per cell.
+  std::vector<float> value_;
+  std::vector<float> dist_;
+  // 1 where every cell within margin_ costs 0 (the relaxed edges are their length costs); empty
+  // when the shortcut does not apply.
+  std::vector<std::uint8_t> plain_;
+  // Dial's bucket queue: bucket width = half the smallest relaxed edge (half, so a distance
+  // rounded down to float still lands in a later bucket), so every cell in the lowest
+  // non-empty bucket is final and the order inside a bucket does not matter. A ring of a power
+  // of two buckets, spanning more than the largest edge, holds every live key.
+  std::uint64_t bucketOf(double d) const { return static_cast<std::uint64_t>(d * inverseBucketWidth_); }
   void push(std::uint32_t cell, double d) {
-    const auto k = static_cast<std::uint64_t>(d / bucketWidth_);
-    ring_[k % ring_.size()].push_back(cell);
+    ring_[bucketOf(d) & ringMask_].push_back(cell);
     ++queued_;
   }
   double bucketWidth_ = 1.0;
+  double inverseBucketWidth_ = 1.0;
+  std::uint64_t ringMask_ = 0;
   std::vector<std::vector<std::uint32_t>> ring_;
   std::uint64_t currentBucket_ = 0;
   std::uint64_t queued_ = 0;
   bool exactBuckets_ = true;
-  struct Node {
-    double d;
-    std::uint32_t cell;
-  };
   struct Pred {
     int dx, dy;
     double lengthCost;
