@@ -31,8 +31,8 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
       useDijkstra_(useDijkstra),
       fromRoots_(fromRoots) {
   if (!useDijkstra_) return;
-  value_.assign(env.geometry().cellCount(), std::numeric_limits<float>::quiet_NaN());
-  dist_.assign(env.geometry().cellCount(), std::numeric_limits<float>::infinity());
+  value_ = ZeroedBuffer<float>(env.geometry().cellCount(), true);
+  dist_ = ZeroedBuffer<std::uint32_t>(env.geometry().cellCount(), true);
   const auto& cells = env.offsetCells();
   for (const auto& o : env.offsets()) {
     Pred p{o.dx, o.dy, o.lengthCost, static_cast<std::uint32_t>(predCells_.size()), 0, 0, 0, 0, 0, 0, 0};
@@ -83,13 +83,10 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
     buckets = kMaxBuckets;
     exactBuckets_ = false;
   }
-  std::size_t ringSize = 1;
-  while (static_cast<double>(ringSize) < buckets) ringSize *= 2;
-  ring_.resize(ringSize);
-  ringMask_ = ringSize - 1;
+  ring_.resize(static_cast<std::size_t>(buckets));
   inverseBucketWidth_ = 1.0 / bucketWidth_;
   for (std::uint32_t c : goalCells) {
-    dist_[c] = 0.0f;
+    dist_[c] = encodeDistance(0.0f);
     push(c, 0.0);
   }
 }
@@ -103,8 +100,9 @@ void LatticeHeuristic::computePlainCells() {
     return;
   const int w = width_, h = height_, m = margin_;
   const float* g = env_.grid().data();
-  plain_.assign(static_cast<std::size_t>(w) * h, 0);
-  std::vector<std::uint8_t> up(static_cast<std::size_t>(w) * h), run(static_cast<std::size_t>(w));
+  plain_ = ZeroedBuffer<std::uint8_t>(static_cast<std::size_t>(w) * h, true);
+  ZeroedBuffer<std::uint8_t> up(static_cast<std::size_t>(w) * h, true);
+  std::vector<std::uint8_t> run(static_cast<std::size_t>(w));
   // Rows: 1 where no non-zero cell lies within m in the same row.
   for (int y = 0; y < h; ++y) {
     const float* row = g + static_cast<std::size_t>(y) * w;
@@ -143,14 +141,15 @@ void LatticeHeuristic::computePlainCells() {
 template <bool FromRoots>
 void LatticeHeuristic::relaxPlain(std::uint32_t cell, double d) {
   const float* const value = value_.data();
-  float* const dist = dist_.data();
+  std::uint32_t* const dist = dist_.data();
   const std::int64_t c = static_cast<std::int64_t>(cell);
   for (const Pred& p : preds_) {
     const std::size_t oi = static_cast<std::size_t>(c + p.otherOffset);
-    if (value[oi] == value[oi]) continue;  // settled
+    if (std::signbit(value[oi])) continue;  // settled
     const float nd = floatBelow(d + p.lengthCost);
-    if (nd < dist[oi]) {
-      dist[oi] = nd;
+    // Not reached (0) wraps to the largest value: any distance improves on it.
+    if (std::bit_cast<std::uint32_t>(nd) < dist[oi] - 1u) {
+      dist[oi] = encodeDistance(nd);
       push(static_cast<std::uint32_t>(oi), nd);
     }
   }
@@ -174,7 +173,7 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
   }
   // Locals, not members: the pushes below write memory the compiler cannot tell apart from them.
   const float* const value = value_.data();
-  float* const dist = dist_.data();
+  std::uint32_t* const dist = dist_.data();
   const PredCell* const predCells = predCells_.data();
   const int width = width_, height = height_;
   const std::int64_t c = static_cast<std::int64_t>(cell);
@@ -186,7 +185,7 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
       if (sx + p.minX < 0 || sy + p.minY < 0 || sx + p.maxX >= width || sy + p.maxY >= height) continue;
     }
     const std::size_t oi = static_cast<std::size_t>(c + p.otherOffset);
-    if (value[oi] == value[oi]) continue;  // settled
+    if (std::signbit(value[oi])) continue;  // settled
     const std::size_t si = static_cast<std::size_t>(c + p.sourceOffset);
     const float cs = g[si];
     const float ce = FromRoots ? g[oi] : cn;
@@ -211,8 +210,8 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
       if (!(edge < std::numeric_limits<double>::infinity())) continue;  // a lethal cell on the way
     }
     const float nd = floatBelow(d + edge);
-    if (nd < dist[oi]) {
-      dist[oi] = nd;
+    if (std::bit_cast<std::uint32_t>(nd) < dist[oi] - 1u) {
+      dist[oi] = encodeDistance(nd);
       push(static_cast<std::uint32_t>(oi), nd);
     }
   }
@@ -221,9 +220,9 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
 void LatticeHeuristic::growUntil(std::size_t target) {
   const bool sbpl = env_.mode().kind == CostMode::Kind::SbplCompatible;
   float* const value = value_.data();
-  const float* const dist = dist_.data();
-  while (queued_ > 0 && value[target] != value[target]) {
-    auto& bucket = ring_[currentBucket_ & ringMask_];
+  const std::uint32_t* const dist = dist_.data();
+  while (queued_ > 0 && !std::signbit(value[target])) {
+    auto& bucket = ring_[currentBucket_ % ring_.size()];
     if (bucket.empty()) {
       ++currentBucket_;
       continue;
@@ -232,16 +231,16 @@ void LatticeHeuristic::growUntil(std::size_t target) {
       // Widened buckets are not final in any order: take the smallest key first.
       std::size_t best = bucket.size() - 1;
       for (std::size_t i = 0; i + 1 < bucket.size(); ++i)
-        if (dist[bucket[i]] < dist[bucket[best]]) best = i;
+        if (dist[bucket[i]] < dist[bucket[best]]) best = i;  // the encoding keeps the order
       std::swap(bucket[best], bucket.back());
     }
     const std::uint32_t cell = bucket.back();
     bucket.pop_back();
     --queued_;
-    const float d = dist[cell];
+    const float d = decodeDistance(dist[cell]);
     // Stale entries: already settled, or pushed into an earlier bucket than its final key.
-    if (value[cell] == value[cell] || bucketOf(d) != currentBucket_) continue;
-    value[cell] = d;
+    if (std::signbit(value[cell]) || bucketOf(d) != currentBucket_) continue;
+    value[cell] = -d;
     ++settledCount_;
     const int x = static_cast<int>(cell % static_cast<std::uint32_t>(width_));
     const int y = static_cast<int>(cell / static_cast<std::uint32_t>(width_));
@@ -256,7 +255,7 @@ void LatticeHeuristic::growUntil(std::size_t target) {
       else interior ? relax<false, false, true>(cell, d) : relax<false, false, false>(cell, d);
     }
   }
-  if (value[target] != value[target]) value[target] = std::numeric_limits<float>::infinity();  // unreachable
+  if (!std::signbit(value[target])) value[target] = -std::numeric_limits<float>::infinity();  // unreachable
 }
 
 }  // namespace latnav::lattice

@@ -250,6 +250,8 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
     o.cellEnd = static_cast<std::uint32_t>(env.offsetCells_.size());
     env.offsets_.push_back(o);
   }
+  for (const CellOffset& c : env.centerCells_) env.centerFlat_.push_back(c.dy * env.width_ + c.dx);
+  for (const CellOffset& c : env.footprintCellTable_) env.footprintFlat_.push_back(c.dy * env.width_ + c.dx);
   env.minCostPerMeter_ = std::isfinite(minRate) ? minRate : 0.0;
   env.minMultiplier_ = 1.0;
   for (const auto& p : all) env.minMultiplier_ = std::min(env.minMultiplier_, p.costMultiplier);

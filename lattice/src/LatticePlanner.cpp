@@ -1,5 +1,6 @@
 #include "latnav/lattice/LatticePlanner.hpp"
 
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -77,6 +78,14 @@ class LatticeSpace {
         if (goalHeadings_[gh]) best = std::min(best, env.turnCostLowerBound(static_cast<int>(t), static_cast<int>(gh)));
       turnBound_[t] = best;
     }
+    // Heading counts are usually powers of two (8, 16, 32): then a state's cell and heading
+    // are a shift and a mask, not an integer division per generated successor.
+    if ((nh_ & (nh_ - 1)) == 0) {
+      headingShift_ = static_cast<std::uint32_t>(std::countr_zero(nh_));
+      headingMask_ = nh_ - 1;
+    }
+    // An exact goal (radius below one cell) is one cell: isGoal compares the cell index.
+    if (goalRadius2_ < 1.0) goalCell_ = static_cast<std::uint32_t>(goal_.y) * w_ + static_cast<std::uint32_t>(goal_.x);
   }
 
   std::uint32_t stateCount() const {
@@ -85,30 +94,36 @@ class LatticeSpace {
   std::uint32_t index(int x, int y, int heading) const {
     return (static_cast<std::uint32_t>(y) * w_ + static_cast<std::uint32_t>(x)) * nh_ + static_cast<std::uint32_t>(heading);
   }
+  std::uint32_t cellOf(std::uint32_t s) const { return headingMask_ != kNoMask ? s >> headingShift_ : s / nh_; }
+  std::uint32_t headingOf(std::uint32_t s) const { return headingMask_ != kNoMask ? s & headingMask_ : s % nh_; }
   LatticeState decode(std::uint32_t s) const {
-    const std::uint32_t cell = s / nh_;
-    return {static_cast<int>(cell % w_), static_cast<int>(cell / w_), static_cast<int>(s % nh_)};
+    const std::uint32_t cell = cellOf(s);
+    return {static_cast<int>(cell % w_), static_cast<int>(cell / w_), static_cast<int>(headingOf(s))};
   }
   double heuristic(std::uint32_t s) {
-    const std::uint32_t cell = s / nh_;
-    const double h2d = h_.value(static_cast<int>(cell % w_), static_cast<int>(cell / w_));
-    const double turn = turnBound_[s % nh_];
+    const std::uint32_t cell = cellOf(s);
+    const double h2d = h_.usesDijkstra() ? h_.valueAtCell(cell)
+                                         : h_.value(static_cast<int>(cell % w_), static_cast<int>(cell / w_));
+    const double turn = turnBound_[headingOf(s)];
     return h2d > turn ? h2d : turn;
   }
+  //! The squared distance [cells^2] to the goal cell: only compared, to find the closest state.
   double goalDistance(std::uint32_t s) const {
     const LatticeState st = decode(s);
-    return std::hypot(st.x - goal_.x, st.y - goal_.y);
+    const double dx = st.x - goal_.x, dy = st.y - goal_.y;
+    return dx * dx + dy * dy;
   }
   bool isGoal(std::uint32_t s) const {
+    if (goalCell_ != kNoCell) return cellOf(s) == goalCell_ && goalHeadings_[headingOf(s)];
     const LatticeState st = decode(s);
     const double dx = st.x - goal_.x, dy = st.y - goal_.y;
     return dx * dx + dy * dy <= goalRadius2_ && goalHeadings_[static_cast<std::size_t>(st.heading)];
   }
   template <class F>
   void forEachSuccessor(std::uint32_t s, F&& f) const {
-    const std::uint32_t cell = s / nh_;
+    const std::uint32_t cell = cellOf(s);
     const int x = static_cast<int>(cell % w_), y = static_cast<int>(cell / w_);
-    const int heading = static_cast<int>(s % nh_);
+    const int heading = static_cast<int>(headingOf(s));
     if constexpr (Backward) {
       const int w = env_.width(), h = env_.height();
       const std::uint32_t end = env_.incomingBegin(heading + 1);
@@ -146,6 +161,10 @@ class LatticeSpace {
   double goalRadius2_;
   std::vector<std::uint8_t> goalHeadings_;
   std::vector<double> turnBound_;
+  static constexpr std::uint32_t kNoMask = std::numeric_limits<std::uint32_t>::max();
+  static constexpr std::uint32_t kNoCell = std::numeric_limits<std::uint32_t>::max();
+  std::uint32_t headingShift_ = 0, headingMask_ = kNoMask;
+  std::uint32_t goalCell_ = kNoCell;
 };
 
 bool finitePose(const core::Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); }

@@ -12,7 +12,7 @@
 //!   bool isGoal(std::uint32_t s) const;
 //!   template <class F> void forEachSuccessor(std::uint32_t s, F&& f);  // f(succ, cost, tag)
 //!   std::uint32_t predecessor(std::uint32_t s, std::uint16_t tag) const;
-//!   double goalDistance(std::uint32_t s) const;           // for approximate plans: closest state
+//!   double goalDistance(std::uint32_t s) const;           // only compared: approximate plans end at the closest state
 //!
 //!   AnytimeSearch<MySpace> search;
 //!   SearchOutcome out = search.run(space, start, {3.0, 1.0, 0.2, true}, stop, stats);
@@ -97,6 +97,27 @@ class AnytimeSearch {
     if (p == MAP_FAILED) throw std::bad_alloc();
     return std::unique_ptr<StateInfo[], MappedDeleter>(static_cast<StateInfo*>(p), MappedDeleter{bytes});
   }
+  // Places element 0 three nodes past a 64-byte boundary, so the four children of any node
+  // (elements 4i+1 .. 4i+4) fill exactly one cache line: a sift-down touches one line per level.
+  template <class T>
+  struct ChildAlignedAllocator {
+    using value_type = T;
+    static constexpr std::size_t kLine = 64, kSkip = 3;
+    static_assert(sizeof(T) * 4 == kLine);
+    ChildAlignedAllocator() = default;
+    template <class U>
+    ChildAlignedAllocator(const ChildAlignedAllocator<U>&) {}
+    T* allocate(std::size_t n) {
+      void* p = ::operator new((n + kSkip) * sizeof(T), std::align_val_t{kLine});
+      return static_cast<T*>(p) + kSkip;
+    }
+    void deallocate(T* p, std::size_t) { ::operator delete(p - kSkip, std::align_val_t{kLine}); }
+    template <class U>
+    bool operator==(const ChildAlignedAllocator<U>&) const {
+      return true;
+    }
+  };
+  using HeapVector = std::vector<HeapNode, ChildAlignedAllocator<HeapNode>>;
   static bool before(const HeapNode& a, const HeapNode& b) { return a.key < b.key || (a.key == b.key && a.g > b.g); }
   // OPEN: a 4-ary min-heap with lazy deletion (shallower than a binary heap, and the children
   // of a node sit in one cache line).
@@ -154,7 +175,7 @@ class AnytimeSearch {
 
   std::unique_ptr<StateInfo[], MappedDeleter> info_;
   std::uint32_t stateCount_ = 0;
-  std::vector<HeapNode> heap_;
+  HeapVector heap_;
   std::vector<std::uint32_t> incons_;
 };
 
@@ -286,7 +307,7 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
     }
     eps = std::max(finalEps, eps - params.epsilonStep);
     // OPEN for the next iteration: the live entries (one per state) plus INCONS, rekeyed.
-    std::vector<HeapNode> next;
+    HeapVector next;
     next.reserve(heap_.size() + incons_.size());
     for (const HeapNode& n : heap_) {
       StateInfo& si = info_[n.state];

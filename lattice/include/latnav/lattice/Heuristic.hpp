@@ -12,10 +12,13 @@
 //!
 //!   LatticeHeuristic h(env, goalCells, true);
 //!   double lb = h.value(x, y);   // +inf: the goal cannot be reached from (x, y)
+#include <bit>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include "latnav/lattice/LatticeEnvironment.hpp"
+#include "latnav/lattice/ZeroedBuffer.hpp"
 
 namespace latnav::lattice {
 
@@ -34,12 +37,17 @@ class LatticeHeuristic {
     // The relaxed-lattice distance already dominates the Euclidean bound (every relaxed edge
     // costs at least the minimum cost per metre times its chord), so it is used alone.
     if (!useDijkstra_) return euclidean(x, y);
-    // One load on the hot path: the settled value (a float lower bound), NaN until settled.
-    const float v = value_[i];
-    if (v == v) return v;
-    growUntil(i);
-    return value_[i];
+    return valueAtCell(static_cast<std::uint32_t>(i));
   }
+  //! value() by flat cell index (y * width + x), when usesDijkstra().
+  double valueAtCell(std::uint32_t cell) {
+    // One load on the hot path: the settled value, stored negated (see value_).
+    const float v = value_[cell];
+    if (std::signbit(v)) return -v;
+    growUntil(cell);
+    return -value_[cell];
+  }
+  bool usesDijkstra() const { return useDijkstra_; }
   double euclidean(int x, int y) const {
     const double dx = (x + 0.5) * res_ - goalX_;
     const double dy = (y + 0.5) * res_ - goalY_;
@@ -61,26 +69,29 @@ class LatticeHeuristic {
   double res_ = 1.0, goalX_ = 0, goalY_ = 0, goalRadius_m_ = 0, rate_ = 0;
   bool useDijkstra_ = true;
   bool fromRoots_ = false;
-  // Per cell: the settled value and the tentative distance, floats rounded down (so each stays a
-  // lower bound), NaN / +inf until settled / reached. Apart, so the search's lookups of settled
-  // values touch 4 bytes per cell.
-  std::vector<float> value_;
-  std::vector<float> dist_;
+  // Per cell, the settled value and the tentative distance: floats rounded down (so each stays a
+  // lower bound), encoded so that zero bytes mean "not yet" and the arrays need no filling pass:
+  // value_ holds -value once settled (+0.0: not settled; -inf: unreachable); dist_ holds the
+  // float's bits + 1 (0: not reached; non-negative floats order like their bits). Apart, so the
+  // search's lookups of settled values touch 4 bytes per cell.
+  ZeroedBuffer<float> value_;
+  ZeroedBuffer<std::uint32_t> dist_;
+  static std::uint32_t encodeDistance(float d) { return std::bit_cast<std::uint32_t>(d) + 1u; }
+  static float decodeDistance(std::uint32_t e) { return std::bit_cast<float>(e - 1u); }
   // 1 where every cell within margin_ costs 0 (the relaxed edges are their length costs); empty
   // when the shortcut does not apply.
-  std::vector<std::uint8_t> plain_;
+  ZeroedBuffer<std::uint8_t> plain_;
   // Dial's bucket queue: bucket width = half the smallest relaxed edge (half, so a distance
-  // rounded down to float still lands in a later bucket), so every cell in the lowest
-  // non-empty bucket is final and the order inside a bucket does not matter. A ring of a power
-  // of two buckets, spanning more than the largest edge, holds every live key.
+  // rounded down to float still lands in a later bucket while distances stay below 2^22
+  // smallest edges), so every cell in the lowest non-empty bucket is final and the order inside
+  // a bucket does not matter. A ring spanning more than the largest edge holds every live key.
   std::uint64_t bucketOf(double d) const { return static_cast<std::uint64_t>(d * inverseBucketWidth_); }
   void push(std::uint32_t cell, double d) {
-    ring_[bucketOf(d) & ringMask_].push_back(cell);
+    ring_[bucketOf(d) % ring_.size()].push_back(cell);
     ++queued_;
   }
   double bucketWidth_ = 1.0;
   double inverseBucketWidth_ = 1.0;
-  std::uint64_t ringMask_ = 0;
   std::vector<std::vector<std::uint32_t>> ring_;
   std::uint64_t currentBucket_ = 0;
   std::uint64_t queued_ = 0;

@@ -137,6 +137,8 @@ class LatticeEnvironment {
   std::vector<CellOffset> centerCells_;
   std::vector<float> centerLengths_;
   std::vector<CellOffset> footprintCellTable_;
+  // The same offsets as flat index offsets (dy * width + dx), for actions that stay inside the map.
+  std::vector<std::int32_t> centerFlat_, footprintFlat_;
   std::vector<std::vector<CellOffset>> stateFootprints_;  // per heading, at the cell centre
   std::vector<Offset> offsets_;
   std::vector<WeightedCell> offsetCells_;
