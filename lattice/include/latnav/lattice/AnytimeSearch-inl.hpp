@@ -18,6 +18,8 @@
 //!   SearchOutcome out = search.run(space, start, {3.0, 1.0, 0.2, true}, stop, stats);
 //!   std::vector<std::uint32_t> states; std::vector<std::uint16_t> tags; search.path(out.goal, space, states, tags);
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -163,13 +165,89 @@ class AnytimeSearch {
     double cost;
   };
   std::vector<Successor> successors_;
+  // OPEN at epsilon 1: with a consistent heuristic keys never decrease, so a radix heap serves:
+  // a push appends to the bucket of the highest bit in which the key's bits differ from the last
+  // minimum's (non-negative doubles order like their bits), and only the lowest non-empty
+  // bucket is ever scanned or split. Appends instead of the 4-ary heap's sift-downs, which miss
+  // the cache at every level once OPEN outgrows it. Same order: smallest key, then largest g.
+  struct RadixOpen {
+    std::array<std::vector<HeapNode>, 65> buckets;
+    std::uint64_t last = 0;  // bits of the current minimum key
+    std::size_t count = 0;
+    static std::uint64_t bits(double k) { return std::bit_cast<std::uint64_t>(k); }
+    static std::size_t bucketOf(std::uint64_t b, std::uint64_t minimum) {
+      return b == minimum ? 0 : static_cast<std::size_t>(64 - std::countl_zero(b ^ minimum));
+    }
+    void clear() {
+      for (auto& b : buckets) b.clear();
+      last = 0;
+      count = 0;
+    }
+    void push(HeapNode n) {
+      std::uint64_t b = bits(n.key);
+      // A key rounded below the minimum (consistency holds up to rounding) is the minimum.
+      if (b < last) {
+        b = last;
+        n.key = std::bit_cast<double>(last);
+      }
+      const std::size_t i = bucketOf(b, last);
+      buckets[i].push_back(n);
+      if (i == 0) std::push_heap(buckets[0].begin(), buckets[0].end(), smallerG);
+      ++count;
+    }
+    // buckets[0] (all at the minimum key) is a max-heap on g: ties go to the larger g.
+    static bool smallerG(const HeapNode& a, const HeapNode& b) { return a.g < b.g; }
+    const HeapNode& top() {
+      if (buckets[0].empty()) {
+        std::size_t i = 1;
+        while (buckets[i].empty()) ++i;
+        std::uint64_t m = ~std::uint64_t{0};
+        for (const HeapNode& n : buckets[i]) m = std::min(m, bits(n.key));
+        last = m;
+        // Every entry shares more leading bits with the new minimum: it moves to a lower bucket.
+        for (const HeapNode& n : buckets[i]) buckets[bucketOf(bits(n.key), last)].push_back(n);
+        // A large emptied bucket gives its memory back: the upper buckets are split rarely, and
+        // keeping each one's high-water capacity would hold OPEN's memory several times over.
+        if (buckets[i].capacity() > 4096) {
+          std::vector<HeapNode>().swap(buckets[i]);
+        } else {
+          buckets[i].clear();
+        }
+        std::make_heap(buckets[0].begin(), buckets[0].end(), smallerG);
+      }
+      return buckets[0].front();
+    }
+    void pop() {  // the entry of the last top()
+      std::pop_heap(buckets[0].begin(), buckets[0].end(), smallerG);
+      buckets[0].pop_back();
+      --count;
+    }
+  };
+  RadixOpen radix_;
+  bool useRadix_ = false;
+  void pushOpen(std::uint32_t s, double key) {
+    if (useRadix_) {
+      radix_.push({key, static_cast<float>(info_[s].g), s});
+    } else {
+      push(s, key);
+    }
+  }
+  bool openEmpty() const { return useRadix_ ? radix_.count == 0 : heap_.empty(); }
+  const HeapNode& openTop() { return useRadix_ ? radix_.top() : heap_.front(); }
+  void popOpen() {
+    if (useRadix_) {
+      radix_.pop();
+    } else {
+      popTop();
+    }
+  }
   //! Drops stale entries (a better g was pushed since, or already expanded this iteration).
   void dropStale(std::uint8_t iteration) {
-    while (!heap_.empty()) {
-      const HeapNode& top = heap_.front();
+    while (!openEmpty()) {
+      const HeapNode& top = openTop();
       const StateInfo& si = info_[top.state];
       if (top.g == static_cast<float>(si.g) && si.closedIteration != iteration) return;
-      popTop();
+      popOpen();
     }
   }
 
@@ -191,6 +269,7 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
   stateCount_ = space.stateCount();
   info_ = allocateStates(stateCount_);
   heap_.clear();
+  radix_.clear();
   incons_.clear();
   successors_.reserve(1024);
   heap_.reserve(std::min<std::size_t>(stateCount_, std::size_t{1} << 20));
@@ -214,7 +293,8 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
       out.goal = start;
       out.hasSolution = true;
     }
-    if (std::isfinite(h)) push(start, eps * h);
+    useRadix_ = eps == 1.0;
+    if (std::isfinite(h)) pushOpen(start, eps * h);
   }
 
   bool stopped = false;
@@ -222,13 +302,15 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
     // ImprovePath
     for (;;) {
       dropStale(iteration);
-      if (heap_.empty() || bestGoalG <= heap_.front().key) break;
+      if (openEmpty() || bestGoalG <= openTop().key) break;
       if (stop.shouldStop(stats.expansions)) {
         stopped = true;
         break;
       }
-      const std::uint32_t s = heap_.front().state;
-      popTop();
+      const std::uint32_t s = openTop().state;
+      popOpen();
+      // The next candidate's state is read by dropStale() after this expansion: fetch it now.
+      if (!useRadix_ && !heap_.empty()) __builtin_prefetch(&info_[heap_.front().state]);
       StateInfo& si = info_[s];
       si.closedIteration = iteration;
       ++stats.expansions;
@@ -274,7 +356,7 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
             incons_.push_back(t);
           }
         } else {
-          push(t, ng + eps * h);
+          pushOpen(t, ng + eps * h);
         }
       }
     }
@@ -308,12 +390,18 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
     eps = std::max(finalEps, eps - params.epsilonStep);
     // OPEN for the next iteration: the live entries (one per state) plus INCONS, rekeyed.
     HeapVector next;
-    next.reserve(heap_.size() + incons_.size());
-    for (const HeapNode& n : heap_) {
+    next.reserve((useRadix_ ? radix_.count : heap_.size()) + incons_.size());
+    auto keepLive = [&](const HeapNode& n) {
       StateInfo& si = info_[n.state];
-      if (n.g != static_cast<float>(si.g) || si.closedIteration == iteration || (si.flags & kQueued)) continue;
+      if (n.g != static_cast<float>(si.g) || si.closedIteration == iteration || (si.flags & kQueued)) return;
       si.flags |= kQueued;
       next.push_back(n);
+    };
+    if (useRadix_) {
+      for (const auto& bucket : radix_.buckets)
+        for (const HeapNode& n : bucket) keepLive(n);
+    } else {
+      for (const HeapNode& n : heap_) keepLive(n);
     }
     for (std::uint32_t t : incons_) {
       StateInfo& si = info_[t];
@@ -328,8 +416,15 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
       info_[n.state].flags &= static_cast<std::uint8_t>(~kQueued);
       n.key = info_[n.state].g + eps * space.heuristic(n.state);
     }
-    heap_ = std::move(next);
-    makeHeap();
+    useRadix_ = eps == 1.0;
+    if (useRadix_) {
+      heap_.clear();
+      radix_.clear();
+      for (const HeapNode& n : next) radix_.push(n);
+    } else {
+      heap_ = std::move(next);
+      makeHeap();
+    }
   }
   stats.seconds = elapsed();
   return out;
