@@ -186,11 +186,16 @@ float LogOddsLayer::opacity(int x, int y) const {
 
 void LogOddsLayer::update(const core::CostGrid& /*master*/, const CellWindow& window) {
   const CellWindow w = window.clipped(evidence_.geometry());
+  // Every change of the counts grows the dirty window, and the costs were computed from the
+  // counts everywhere else (all NaN = no counts after configure / clearEvidence): only the part
+  // of the window that is dirty can differ.
+  const CellWindow r{std::max(w.x0, dirty_.x0), std::max(w.y0, dirty_.y0), std::min(w.x1, dirty_.x1),
+                     std::min(w.y1, dirty_.y1)};
   const Params p = params_;
-  for (int y = w.y0; y < w.y1; ++y) {
-    const CellEvidence* e = &evidence_(w.x0, y);
-    float* out = &costs_(w.x0, y);
-    for (int x = 0; x < w.x1 - w.x0; ++x) out[x] = cellCost(p, e[x].hits, e[x].passes);
+  for (int y = r.y0; y < r.y1 && r.x0 < r.x1; ++y) {
+    const CellEvidence* e = &evidence_(r.x0, y);
+    float* out = &costs_(r.x0, y);
+    for (int x = 0; x < r.x1 - r.x0; ++x) out[x] = cellCost(p, e[x].hits, e[x].passes);
   }
   if (!w.empty() && w.x0 <= dirty_.x0 && w.y0 <= dirty_.y0 && w.x1 >= dirty_.x1 && w.y1 >= dirty_.y1) dirty_ = {};
 }

@@ -479,3 +479,58 @@ TEST(LogOddsLayer, RegistryCreatesItFromYaml) {
 
 }  // namespace
 }  // namespace latnav::costlayers
+
+namespace latnav::costlayers {
+namespace {
+
+// update() computes only the dirty part of its window: after any sequence of scans and partial
+// or covering updates, every cell an update covered holds the documented cost of its counts.
+TEST(LogOddsLayer, PartialUpdatesKeepEveryUpdatedCellEqualToItsCounts) {
+  LogOddsLayer::Params p;
+  p.minHitsLethal = 2;
+  LogOddsLayer layer("obstacles", p);
+  const core::GridGeometry g{60, 45, 0.1, {0.0, 0.0}};
+  ASSERT_TRUE(layer.configure(g));
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::uniform_int_distribution<int> px(0, g.width - 1), py(0, g.height - 1);
+  core::Grid<std::uint8_t> covered(g, 0);  // cells some update covered after their last change
+  auto expectMatchesCounts = [&](const char* when) {
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        const float want = layer.costFor(layer.hits(x, y), layer.passes(x, y));
+        const float got = layer.costs()(x, y);
+        if (covered(x, y)) {
+          ASSERT_TRUE((want != want && got != got) || want == got) << when << " at " << x << "," << y;
+        }
+      }
+  };
+  for (int step = 0; step < 30; ++step) {
+    for (int b = 0; b < 8; ++b) {
+      const core::Point2 from{6 * u(rng), 4.5 * u(rng)};
+      const core::Point2 to{from.x + 3 * (u(rng) - 0.5), from.y + 3 * (u(rng) - 0.5)};
+      layer.integrateBeam(from, to, u(rng) < 0.7);
+    }
+    const CellWindow d = layer.dirtyWindow();
+    for (int y = d.y0; y < d.y1; ++y)
+      for (int x = d.x0; x < d.x1; ++x) covered(x, y) = 0;
+    // A random window, a covering one every third step.
+    CellWindow w{px(rng), py(rng), 0, 0};
+    w.x1 = std::min(g.width, w.x0 + 1 + px(rng) / 2);
+    w.y1 = std::min(g.height, w.y0 + 1 + py(rng) / 2);
+    if (step % 3 == 2) w = CellWindow::all(g);
+    layer.update(core::CostGrid(), w);
+    for (int y = w.y0; y < w.y1; ++y)
+      for (int x = w.x0; x < w.x1; ++x) covered(x, y) = 1;
+    expectMatchesCounts("after a partial update");
+    if (step % 3 == 2) {
+      EXPECT_TRUE(layer.dirtyWindow().empty());
+    }
+  }
+  layer.update(core::CostGrid(), CellWindow::all(g));
+  covered.fill(1);
+  expectMatchesCounts("after a full update");
+}
+
+}  // namespace
+}  // namespace latnav::costlayers

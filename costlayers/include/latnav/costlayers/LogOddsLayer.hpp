@@ -76,8 +76,10 @@ class LogOddsLayer : public CostLayer {
   std::string type() const override { return "log_odds"; }
   //! Validates the parameters and the geometry; resets all evidence (unknown everywhere).
   core::Status configure(const core::GridGeometry& geometry) override;
-  //! Recomputes costs in `window` (clipped) from the counts; `master` is not read. Clears the
-  //! dirty window when `window` covers it (otherwise the dirty window stays as it was).
+  //! Recomputes costs in `window` (clipped) from the counts; `master` is not read. Only the part
+  //! inside the dirty window is computed: elsewhere the costs already are the counts' (every
+  //! change of a count grows the dirty window). Clears the dirty window when `window` covers it
+  //! (otherwise the dirty window stays as it was).
   void update(const core::CostGrid& master, const CellWindow& window) override;
   //! Bounding window of the cells touched by beams since the last update that covered it.
   CellWindow dirtyWindow() const override { return dirty_; }
