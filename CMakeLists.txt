@@ -41,6 +41,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(ompl REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(CLI11 REQUIRED)
+# URDF (urdfdom) and exact collision checks (FCL) stay inside latnav_primitives' sources.
+find_package(urdfdom REQUIRED)
+find_package(fcl 0.6 REQUIRED)
 find_package(Threads REQUIRED)
 
 configure_file(cmake/Version.hpp.in ${CMAKE_BINARY_DIR}/generated/latnav/core/Version.hpp @ONLY)

@@ -18,9 +18,11 @@ latnav_module(primitives
     primitives/src/Nav2LatticeFormat.cpp
     primitives/src/PrimitiveGenerator.cpp
     primitives/src/Feasibility.cpp
+    primitives/src/Vehicle.cpp
+    primitives/src/UrdfModel.cpp
   PUBLIC_DEPS latnav::core
-  PRIVATE_DEPS nlohmann_json::nlohmann_json ${OMPL_LIBRARIES})
-target_include_directories(latnav_primitives SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+  PRIVATE_DEPS nlohmann_json::nlohmann_json ${OMPL_LIBRARIES} ${urdfdom_LIBRARIES})
+target_include_directories(latnav_primitives SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
 
 latnav_module(lattice
   SOURCES

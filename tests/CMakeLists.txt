@@ -26,6 +26,7 @@ latnav_test(primitives_tests
     primitives/Nav2LatticeFormatTest.cpp
     primitives/PrimitiveGeneratorTest.cpp
     primitives/FeasibilityTest.cpp
+    primitives/VehicleTest.cpp
   DEPS latnav::primitives)
 
 latnav_test(lattice_tests

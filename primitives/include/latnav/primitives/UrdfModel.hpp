@@ -1,0 +1,66 @@
+#pragma once
+//! UrdfModel: what latnav takes from a URDF (read with urdfdom, kept inside the .cpp): the
+//! footprint, the wheels, the steering joints and every link's pose in the base frame, all at the
+//! zero joint configuration.
+//!
+//!   Expected<UrdfModel> m = readUrdfFile("husky.urdf");              // base frame: the root link
+//!   if (!m) { std::cerr << m.error().message << "\n"; return 2; }   // "husky.urdf: ..."
+//!   const Pose3* lidar = m->linkPose("base_scan");
+//!
+//! Footprint: the convex hull of the vertical projection of every link's collision geometry
+//! (boxes, cylinders, spheres, with their <origin> composed through the joint chain). Circles are
+//! drawn as circumscribed 32-gons whose sides touch the circle at its extreme points along the
+//! shape's own axes, so the polygon contains the exact projection and is exact for axis-aligned
+//! wheels. Meshes: an STL file (binary or ASCII; `file://`, absolute or relative to the URDF's
+//! folder) adds its vertices; a mesh that cannot be read (e.g. `package://` without ROS) is left
+//! out with a warning naming the link and the file.
+//! Wheels: continuous or revolute joints whose axis is lateral (|y| >= 0.9 in the base frame) and
+//! whose joint or child link is named *wheel* or whose child has a cylinder collision. Steering
+//! joints: revolute joints with a vertical axis (|z| >= 0.9) above a wheel.
+//! Errors: unexpanded xacro (an <xacro:...> element, or a ${...} / $(...) expression outside
+//! comments), a file urdfdom rejects (its messages are quoted), no root link, an unknown base frame.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "latnav/core/Expected.hpp"
+#include "latnav/core/Polygon.hpp"
+#include "latnav/primitives/Vehicle.hpp"
+
+namespace latnav::primitives {
+
+struct SteeringJoint {
+  std::string name;
+  double lower_rad = 0.0;
+  double upper_rad = 0.0;
+};
+
+struct UrdfModel {
+  std::string robotName;
+  std::string rootLink;
+  std::string baseFrame;
+  core::Polygon footprint;  //!< convex, counter-clockwise; empty when no link has collision geometry
+  std::vector<Wheel> wheels;
+  std::vector<SteeringJoint> steering;
+  std::vector<std::pair<std::string, Pose3>> links;  //!< every link's pose in the base frame, by name
+  std::vector<std::string> warnings;
+  std::string source;
+
+  //! nullptr when there is no such link.
+  const Pose3* linkPose(const std::string& name) const;
+  //! Link names, comma separated, for messages.
+  std::string linkNames() const;
+};
+
+//! The first line of an unexpanded xacro construct, or an error-free Status. Comments are skipped.
+core::Status checkNotXacro(const std::string& xml, const std::string& source);
+
+//! `baseFrame` empty: the root link. `meshFolder`: where relative mesh paths are looked up.
+core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& source,
+                                    const std::string& baseFrame = "", const std::string& meshFolder = "");
+core::Expected<UrdfModel> readUrdfFile(const std::string& path, const std::string& baseFrame = "");
+
+//! Convex hull of points, counter-clockwise, without collinear vertices.
+core::Polygon convexHull(std::vector<core::Point2> points);
+
+}  // namespace latnav::primitives
