@@ -76,6 +76,7 @@ latnav_module(navstack
     navstack/src/Bench.cpp
     navstack/src/Demo.cpp
     navstack/src/Profile.cpp
+    navstack/src/VehicleImage.cpp
   PUBLIC_DEPS latnav::lattice latnav::costlayers latnav::learn
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 

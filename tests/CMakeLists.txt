@@ -42,6 +42,7 @@ latnav_test(navstack_tests
     navstack/CliTest.cpp
     navstack/ProfileTest.cpp
     navstack/SourcesCliTest.cpp
+    navstack/VehicleCliTest.cpp
     costlayers/RosMapTest.cpp
     costlayers/LayerConformanceTest.cpp
   DEPS latnav::navstack opencv_core opencv_imgcodecs)

@@ -37,6 +37,8 @@
 #include "latnav/primitives/Feasibility.hpp"
 #include "latnav/primitives/Nav2LatticeFormat.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
+#include "latnav/primitives/Vehicle.hpp"
+#include "latnav/navstack/VehicleImage.hpp"
 #include "LearnCommands.hpp"
 
 using namespace latnav;
@@ -247,7 +249,7 @@ int runPlan(const PlanOptions& o, bool jsonOut) {
 
 
 struct GenerateOptions {
-  std::string model = "diff", out;
+  std::string model = "diff", out, vehicle, limits;
   double resolution = 0.05, turningRadius = 1.0, maxLength = 0.0, reverseCost = 2.0, turnInPlaceCost = 1.0;
   int headings = 16;
   bool uniform = false;
@@ -282,6 +284,81 @@ void printSetSummary(const primitives::MotionPrimitiveSet& set, bool jsonOut) {
             << (set.headings().isUniform() ? "uniform" : "non-uniform") << "), resolution " << set.resolution()
             << " m\n  straight " << kinds[0] << ", turn " << kinds[1] << ", turn in place " << kinds[2] << ", reverse "
             << kinds[3] << ", sideways " << kinds[4] << "; longest " << maxLen << " m\n";
+}
+
+// Loads a vehicle and prints its warnings (mesh not read, drive inferred) to standard error.
+core::Expected<primitives::Vehicle> loadVehicleWarn(const std::string& urdf, const std::string& limits) {
+  auto v = primitives::loadVehicle(urdf, limits);
+  if (v)
+    for (const auto& w : v->warnings) core::logWarn(urdf + ": " + w);
+  return v;
+}
+
+json poseJson(const primitives::Pose3& p) {
+  return {{"x", p.x}, {"y", p.y}, {"z", p.z}, {"roll", p.roll}, {"pitch", p.pitch}, {"yaw", p.yaw}};
+}
+
+// latnav vehicle show: footprint, dimensions, wheels, drive, limits and sensors of a URDF vehicle.
+int runVehicleShow(const std::string& urdf, const std::string& limitsFile, const std::string& png, bool jsonOut) {
+  auto v = loadVehicleWarn(urdf, limitsFile);
+  if (!v) return fail(v.error().message);
+  if (!png.empty())
+    if (auto s = navstack::writeVehicleImage(png, *v); !s) return fail(s.error().message);
+  double x0, x1, y0, y1;
+  v->footprint.bounds(x0, x1, y0, y1);
+  const auto& l = v->limits;
+  if (jsonOut) {
+    json fp = json::array(), wheels = json::array(), sensors = json::array();
+    for (const auto& p : v->footprint.vertices()) fp.push_back({p.x, p.y});
+    for (const auto& w : v->wheels)
+      wheels.push_back({{"joint", w.joint}, {"x", w.position.x}, {"y", w.position.y}, {"radius_m", w.radius_m},
+                        {"steered", w.steered}});
+    for (const auto& s : v->sensors)
+      sensors.push_back({{"name", s.name}, {"type", primitives::toString(s.type)}, {"frame", s.frame}, {"pose", poseJson(s.pose)}});
+    std::cout << json{{"latnav_version", kVersion},
+                      {"name", v->name},
+                      {"urdf", v->urdfPath},
+                      {"limits_file", v->limitsPath.empty() ? json(nullptr) : json(v->limitsPath)},
+                      {"base_frame", v->baseFrame},
+                      {"drive", primitives::toString(v->drive)},
+                      {"footprint", fp},
+                      {"length_m", v->length_m()},
+                      {"width_m", v->width_m()},
+                      {"footprint_area_m2", v->footprint.area()},
+                      {"wheelbase_m", v->wheelbase_m},
+                      {"track_m", v->track_m},
+                      {"wheel_radius_m", v->wheelRadius_m},
+                      {"wheels", wheels},
+                      {"limits",
+                       {{"min_turning_radius_m", l.minTurningRadius_m},
+                        {"max_steering_angle_rad", l.maxSteeringAngle_rad},
+                        {"max_speed_mps", l.maxSpeed_mps},
+                        {"reverse_allowed", l.reverseAllowed},
+                        {"turn_in_place_allowed", l.turnInPlaceAllowed}}},
+                      {"sensors", sensors},
+                      {"warnings", v->warnings}}
+                     .dump(2)
+              << "\n";
+    return kExitOk;
+  }
+  std::cout << v->name << " (" << urdf << "; limits: " << (v->limitsPath.empty() ? "none, defaults" : v->limitsPath) << ")\n"
+            << "  base frame " << v->baseFrame << ", drive " << primitives::toString(v->drive) << "\n"
+            << "  footprint: " << v->footprint.size() << " vertices, " << v->length_m() << " x " << v->width_m()
+            << " m (x " << x0 << " .. " << x1 << ", y " << y0 << " .. " << y1 << "), area " << v->footprint.area()
+            << " m^2\n"
+            << "  wheels: " << v->wheels.size() << ", wheelbase " << v->wheelbase_m << " m, track " << v->track_m
+            << " m, wheel radius " << v->wheelRadius_m << " m\n"
+            << "  limits: min turning radius " << l.minTurningRadius_m << " m";
+  if (v->drive == primitives::DriveType::Ackermann) std::cout << " (steering +-" << l.maxSteeringAngle_rad << " rad)";
+  std::cout << ", max speed " << l.maxSpeed_mps << " m/s, reverse " << (l.reverseAllowed ? "yes" : "no")
+            << ", turn in place " << (l.turnInPlaceAllowed ? "yes" : "no") << "\n";
+  if (v->sensors.empty()) std::cout << "  sensors: none\n";
+  for (const auto& s : v->sensors)
+    std::cout << "  sensor " << s.name << " (" << primitives::toString(s.type) << ", frame " << s.frame << "): x " << s.pose.x
+              << " y " << s.pose.y << " z " << s.pose.z << ", roll " << s.pose.roll << " pitch " << s.pose.pitch << " yaw "
+              << s.pose.yaw << "\n";
+  if (!png.empty()) std::cout << "  picture: " << png << "\n";
+  return kExitOk;
 }
 
 struct MapBuildOptions {
@@ -684,6 +761,11 @@ int main(int argc, char** argv) {
   gen->add_option("--reverse-cost", go.reverseCost, "cost multiplier of reverse primitives")->capture_default_str();
   gen->add_option("--turn-in-place-cost", go.turnInPlaceCost, "cost multiplier of turns in place")->capture_default_str();
   gen->add_option("--out", go.out, "output file: .mprim (SBPL) or .json (Nav2)")->required();
+  gen->add_option("--vehicle", go.vehicle,
+                  "vehicle URDF: the drive sets the model, its minimum turning radius the radius");
+  gen->add_option("--limits", go.limits, "the vehicle's limits YAML (default: ROBOT.limits.yaml beside ROBOT.urdf)");
+  auto* genModel = gen->get_option("--model");
+  auto* genRadius = gen->get_option("--turning-radius");
   std::string checkFile;
   auto* check = prim->add_subcommand("check", "load and validate a primitive set, print a summary");
   check->add_option("file", checkFile, ".mprim or .json")->required();
@@ -691,6 +773,16 @@ int main(int argc, char** argv) {
   auto* convert = prim->add_subcommand("convert", "convert between SBPL .mprim and Nav2 .json");
   convert->add_option("input", convertIn, "input file")->required();
   convert->add_option("output", convertOut, "output file")->required();
+
+  // vehicle
+  std::string vehicleUrdf, vehicleLimits, vehiclePng;
+  auto* vehicleCmd = app.add_subcommand("vehicle", "vehicles from URDF plus a limits YAML");
+  vehicleCmd->require_subcommand(1);
+  auto* vehicleShow = vehicleCmd->add_subcommand(
+      "show", "print footprint, dimensions, wheelbase, track, drive, limits and sensor frames; draw the footprint");
+  vehicleShow->add_option("urdf", vehicleUrdf, "robot URDF (expanded: run xacro first)")->required();
+  vehicleShow->add_option("--limits", vehicleLimits, "limits YAML (default: ROBOT.limits.yaml beside ROBOT.urdf)");
+  vehicleShow->add_option("--png", vehiclePng, "draw the footprint, wheels and sensors to this PNG");
 
   // feasibility
   std::string feasPrims, feasPath;
@@ -800,7 +892,11 @@ int main(int argc, char** argv) {
   try {
     if (*plan) return runPlan(po, jsonOut);
     if (const int code = app::runLearnCommands(*learnCommands, jsonOut); code >= 0) return code;
+    if (*vehicleShow) return runVehicleShow(vehicleUrdf, vehicleLimits, vehiclePng, jsonOut);
     if (*gen) {
+      if (!go.limits.empty() && go.vehicle.empty()) return fail("--limits needs --vehicle");
+      if (!go.vehicle.empty() && genModel->count() > 0)
+        return fail("--model and --vehicle: give one; the vehicle's drive sets the model");
       auto model = primitives::parseDriveModel(go.model);
       if (!model) return fail("--model: " + model.error().message);
       primitives::GeneratorParams gp;
@@ -812,11 +908,34 @@ int main(int argc, char** argv) {
       gp.maxLength_m = go.maxLength;
       gp.reverseCostMultiplier = go.reverseCost;
       gp.turnInPlaceCostMultiplier = go.turnInPlaceCost;
-      auto set = primitives::generatePrimitives(gp);
+      std::optional<primitives::Vehicle> vehicle;
+      if (!go.vehicle.empty()) {
+        auto v = loadVehicleWarn(go.vehicle, go.limits);
+        if (!v) return fail(v.error().message);
+        const double r = v->limits.minTurningRadius_m;
+        if (genRadius->count() > 0 && r > 0 && go.turningRadius < r)
+          return fail("--turning-radius: expected >= the vehicle's minimum turning radius " + std::to_string(r) +
+                      " m, got " + std::to_string(go.turningRadius));
+        vehicle = std::move(*v);
+      }
+      auto set = vehicle ? primitives::generateVehiclePrimitives(*vehicle, gp) : primitives::generatePrimitives(gp);
       if (!set) return fail(set.error().message);
+      if (vehicle && genRadius->count() > 0 && vehicle->limits.minTurningRadius_m > 0 &&
+          go.turningRadius > vehicle->limits.minTurningRadius_m) {
+        // A wider radius than the vehicle needs was asked for: regenerate at it.
+        primitives::Vehicle wider = *vehicle;
+        wider.limits.minTurningRadius_m = go.turningRadius;
+        set = primitives::generateVehiclePrimitives(wider, gp);
+        if (!set) return fail(set.error().message);
+      }
       if (auto s = primitives::writePrimitiveFile(*set, go.out); !s) return fail(s.error().message);
-      const auto report = primitives::checkPrimitiveSet(*set, primitives::vehicleLimitsFor(gp));
+      const auto report = primitives::checkPrimitiveSet(
+          *set, vehicle ? vehicle->feasibilityLimits() : primitives::vehicleLimitsFor(gp));
       printSetSummary(*set, jsonOut);
+      if (vehicle && !jsonOut)
+        std::cout << "  vehicle " << vehicle->name << ": drive " << primitives::toString(vehicle->drive)
+                  << ", model " << primitives::toString(primitives::generatorParamsFor(*vehicle, gp).model)
+                  << ", turning radius " << set->minTurningRadius_m.value_or(0.0) << " m\n";
       if (!jsonOut) std::cout << "  feasibility: " << report.summary() << "\n  written to " << go.out << "\n";
       return report.feasible() ? kExitOk : kExitInfeasible;
     }

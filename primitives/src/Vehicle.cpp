@@ -36,7 +36,7 @@ Eigen::Isometry3d toIsometry(const Pose3& p) {
 Pose3 toPose3(const Eigen::Isometry3d& t) {
   const Eigen::Matrix3d r = t.rotation();
   Pose3 p{t.translation().x(), t.translation().y(), t.translation().z(), 0, 0, 0};
-  p.pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
+  p.pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0)) + 0.0;  // + 0.0: no "-0" in output
   if (std::fabs(r(2, 0)) < 1.0 - 1e-12) {
     p.roll = std::atan2(r(2, 1), r(2, 2));
     p.yaw = std::atan2(r(1, 0), r(0, 0));
