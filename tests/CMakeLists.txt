@@ -27,6 +27,7 @@ latnav_test(primitives_tests
     primitives/PrimitiveGeneratorTest.cpp
     primitives/FeasibilityTest.cpp
     primitives/VehicleTest.cpp
+    primitives/CollisionCheckerTest.cpp
   DEPS latnav::primitives)
 
 latnav_test(lattice_tests
