@@ -36,6 +36,7 @@ latnav_test(lattice_tests
     lattice/PlannerOptimalityTest.cpp
     lattice/SbplCompatibilityTest.cpp
     lattice/HeuristicTest.cpp
+    lattice/SweptCellsFclTest.cpp
   DEPS latnav::lattice)
 
 latnav_test(navstack_tests

@@ -51,14 +51,27 @@ void traverseSegment(double ax, double ay, double bx, double by, double res, F&&
   if (t < 1.0) f(CellOffset{ex, ey}, (1.0 - t) * segLen);
 }
 
-void addPolygonCells(const core::Polygon& fp, double res, std::vector<CellOffset>& out) {
+void addPolygonCells(const core::Polygon& fp, double res, std::vector<CellOffset>& out, double margin = 0.0) {
   const auto& v = fp.vertices();
   const std::size_t n = v.size();
+  // Outward normals point right of each edge for a counter-clockwise polygon.
+  const double orientation = fp.area() >= 0 ? 1.0 : -1.0;
   for (std::size_t i = 0; i < n; ++i) {
     const auto& a = v[i];
     const auto& b = v[(i + 1) % n];
     out.push_back(cellOf(a.x, a.y, res));
     traverseSegment(a.x, a.y, b.x, b.y, res, [&](CellOffset c, double) { out.push_back(c); });
+    if (margin > 0) {
+      // The boundary of the polygon grown by `margin`: each edge shifted outwards, and around each
+      // vertex the square of half-side `margin` that holds its rounded corner.
+      const double len = std::hypot(b.x - a.x, b.y - a.y);
+      if (len > 0) {
+        const double nx = orientation * (b.y - a.y) / len * margin, ny = -orientation * (b.x - a.x) / len * margin;
+        traverseSegment(a.x + nx, a.y + ny, b.x + nx, b.y + ny, res, [&](CellOffset c, double) { out.push_back(c); });
+      }
+      for (double sx : {-margin, margin})
+        for (double sy : {-margin, margin}) out.push_back(cellOf(a.x + sx, a.y + sy, res));
+    }
   }
   double minX, maxX, minY, maxY;
   fp.bounds(minX, maxX, minY, maxY);
@@ -86,19 +99,25 @@ std::vector<CellOffset> footprintCells(const core::Polygon& footprint, const cor
 
 std::vector<CellOffset> sweptCells(const core::Polygon& footprint, const std::vector<core::Pose2>& poses, double res) {
   std::vector<CellOffset> out;
+  const bool hasFootprint = footprint.size() >= 3;
+  const double radius = hasFootprint ? footprint.circumscribedRadius() : 0.0;
+  const double step = kSweepStep * res;
+  const double margin = 0.5 * step + 1e-9 * res;
   for (std::size_t i = 0; i < poses.size(); ++i) {
     const core::Pose2& a = poses[i];
-    if (footprint.size() >= 3) addPolygonCells(footprint.transformed(a), res, out);
+    if (hasFootprint) addPolygonCells(footprint.transformed(a), res, out, margin);
     out.push_back(cellOf(a.x, a.y, res));
     if (i + 1 == poses.size()) break;
     const core::Pose2& b = poses[i + 1];
     const double dTheta = core::normalizeAngle(b.theta - a.theta);
     const double dist = std::hypot(b.x - a.x, b.y - a.y);
-    const int steps = std::max(1, static_cast<int>(std::ceil(std::max(dist / (0.25 * res), std::fabs(dTheta) / 0.05))));
-    for (int k = 1; k < steps; ++k) {
+    // No footprint point moves more than `step` between samples (translation plus rotation about
+    // the pose), so each intermediate footprint lies within step / 2 of a sampled one.
+    const int steps = std::max(1, static_cast<int>(std::ceil((dist + std::fabs(dTheta) * radius) / step)));
+    for (int k = 1; hasFootprint && k < steps; ++k) {
       const double t = static_cast<double>(k) / steps;
       const core::Pose2 p{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), a.theta + t * dTheta};
-      if (footprint.size() >= 3) addPolygonCells(footprint.transformed(p), res, out);
+      addPolygonCells(footprint.transformed(p), res, out, margin);
     }
     traverseSegment(a.x, a.y, b.x, b.y, res, [&](CellOffset c, double) { out.push_back(c); });
   }

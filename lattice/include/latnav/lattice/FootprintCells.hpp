@@ -28,8 +28,17 @@ CellOffset cellOf(double x, double y, double resolution_m);
 //! Sorted, unique.
 std::vector<CellOffset> footprintCells(const core::Polygon& footprint, const core::Pose2& pose, double resolution_m);
 
-//! Union of footprintCells over the poses, densified so consecutive poses are at most a quarter
-//! cell and 0.05 rad apart. Sorted, unique.
+//! Largest motion of any footprint point between two samples of sweptCells() [cells].
+inline constexpr double kSweepStep = 0.125;
+
+//! Cells the footprint overlaps anywhere along the poses (linear interpolation of x, y and the
+//! shortest heading change between consecutive poses), conservatively: samples are taken so that
+//! no footprint point moves more than kSweepStep cells between them (translation plus rotation
+//! times the footprint's circumscribed radius), and each sampled footprint is grown by half that
+//! (its edges shifted outwards, its corners boxed), which contains every footprint in between. So no
+//! cell the moving footprint overlaps is missed, and every extra cell lies within kSweepStep / 2 of
+//! it, i.e. in the ring of cells around the exact swept cells (verified against FCL in
+//! tests/lattice/SweptCellsFclTest.cpp). Plus the cells of the centre line. Sorted, unique.
 std::vector<CellOffset> sweptCells(const core::Polygon& footprint, const std::vector<core::Pose2>& poses,
                                    double resolution_m);
 
