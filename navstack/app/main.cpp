@@ -34,6 +34,7 @@
 #include "latnav/navstack/Demo.hpp"
 #include "latnav/navstack/PlanImage.hpp"
 #include "latnav/navstack/Profile.hpp"
+#include "latnav/primitives/CollisionChecker.hpp"
 #include "latnav/primitives/Feasibility.hpp"
 #include "latnav/primitives/Nav2LatticeFormat.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
@@ -785,7 +786,7 @@ int main(int argc, char** argv) {
   vehicleShow->add_option("--png", vehiclePng, "draw the footprint, wheels and sensors to this PNG");
 
   // feasibility
-  std::string feasPrims, feasPath;
+  std::string feasPrims, feasPath, feasMap, feasVehicle, feasLimits;
   primitives::VehicleLimits limits;
   bool noReverse = false, noTurnInPlace = false;
   auto* feas = app.add_subcommand("feasibility", "check a primitive set or a path against a vehicle's limits");
@@ -795,6 +796,12 @@ int main(int argc, char** argv) {
   feas->add_flag("--no-reverse", noReverse, "the vehicle cannot reverse");
   feas->add_flag("--no-turn-in-place", noTurnInPlace, "the vehicle cannot turn in place");
   feas->add_option("--heading-tolerance", limits.headingTolerance_rad, "[rad]")->capture_default_str();
+  feas->add_option("--vehicle", feasVehicle, "vehicle URDF: its limits replace the limit options; with --map its footprint");
+  feas->add_option("--limits", feasLimits, "the vehicle's limits YAML (default: ROBOT.limits.yaml beside ROBOT.urdf)");
+  feas->add_option("--map", feasMap,
+                   "ROS map YAML: --path is also checked for collisions of the --vehicle footprint (exact, FCL) against "
+                   "its occupied cells; outside the map counts as occupied");
+  auto* feasRadius = feas->get_option("--min-turning-radius");
 
   // profile
   std::string profileFile;
@@ -956,6 +963,20 @@ int main(int argc, char** argv) {
       if (feasPrims.empty() == feasPath.empty()) return fail("feasibility: give exactly one of --primitives or --path");
       limits.reverseAllowed = !noReverse;
       limits.turnInPlaceAllowed = !noTurnInPlace;
+      if (!feasLimits.empty() && feasVehicle.empty()) return fail("--limits needs --vehicle");
+      if (!feasMap.empty() && (feasVehicle.empty() || feasPath.empty()))
+        return fail("--map needs --vehicle (the footprint) and --path");
+      std::optional<primitives::Vehicle> vehicle;
+      if (!feasVehicle.empty()) {
+        if (feasRadius->count() > 0 || noReverse || noTurnInPlace)
+          return fail("--vehicle sets the limits: give it or --min-turning-radius / --no-reverse / --no-turn-in-place");
+        auto v = loadVehicleWarn(feasVehicle, feasLimits);
+        if (!v) return fail(v.error().message);
+        const double tolerance = limits.headingTolerance_rad;
+        limits = v->feasibilityLimits();
+        limits.headingTolerance_rad = tolerance;
+        vehicle = std::move(*v);
+      }
       primitives::FeasibilityReport report;
       if (!feasPrims.empty()) {
         auto set = primitives::readPrimitiveFile(feasPrims);
@@ -965,6 +986,21 @@ int main(int argc, char** argv) {
         auto traj = core::readTrajectoryCsv(feasPath);
         if (!traj) return fail(traj.error().message);
         report = primitives::checkPath(traj->poses, traj->hasTheta, limits);
+        if (!feasMap.empty()) {
+          auto map = costlayers::readRosMap(feasMap);
+          if (!map) return fail(map.error().message);
+          core::Grid<std::uint8_t> occupied(map->occupancy.geometry(), 0);
+          for (std::size_t i = 0; i < occupied.size(); ++i)
+            occupied[i] = map->occupancy[i] >= map->occupiedThreshold ? 1 : 0;  // NaN (unknown) is not occupied
+          auto checker = primitives::CollisionChecker::create(vehicle->footprint);
+          if (!checker) return fail(feasVehicle + ": " + checker.error().message);
+          checker->setObstacles(occupied);
+          for (const auto& p : traj->poses)
+            if (!std::isfinite(p.x) || !std::isfinite(p.y) || (traj->hasTheta && !std::isfinite(p.theta)))
+              return fail(feasPath + ": a pose is not finite: the collision check needs finite poses");
+          const auto poses = traj->hasTheta ? traj->poses : primitives::headingsFromTravel(traj->poses);
+          primitives::appendCollisionViolations(*checker, poses, report);
+        }
       }
       if (jsonOut) {
         json v = json::array();

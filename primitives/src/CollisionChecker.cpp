@@ -211,4 +211,46 @@ std::vector<CellXY> CollisionChecker::sweptCells(const std::vector<core::Pose2>&
   return out;
 }
 
+std::vector<core::Pose2> headingsFromTravel(const std::vector<core::Pose2>& path) {
+  std::vector<core::Pose2> out = path;
+  double heading = path.empty() ? 0.0 : path[0].theta;
+  bool first = true;
+  double prevTravel = 0.0;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double dx = path[i + 1].x - path[i].x, dy = path[i + 1].y - path[i].y;
+    if (std::hypot(dx, dy) <= kSamePoint_m) {
+      out[i].theta = heading;
+      continue;
+    }
+    const double travel = std::atan2(dy, dx);
+    if (first) heading = travel;
+    else if (core::angleDistance(travel, prevTravel) <= core::kPi / 2) heading += core::normalizeAngle(travel - prevTravel);
+    // else: a cusp, the vehicle reverses along the line it came: the heading stays.
+    first = false;
+    prevTravel = travel;
+    out[i].theta = heading;
+  }
+  if (!out.empty()) out.back().theta = heading;
+  return out;
+}
+
+void appendCollisionViolations(const CollisionChecker& checker, const std::vector<core::Pose2>& path,
+                               FeasibilityReport& report) {
+  for (const CollisionHit& h : checker.checkPath(path)) {
+    FeasibilityViolation v;
+    v.type = FeasibilityViolation::Type::Collision;
+    v.poseIndex = h.poseIndex;
+    v.pose = h.pose;
+    v.value = 1.0;
+    v.limit = 0.0;
+    std::ostringstream m;
+    m << "collision: path " << (h.poseIndex == 0 ? "pose 0" : "segment " + std::to_string(h.poseIndex - 1) + " -> " +
+                                                              std::to_string(h.poseIndex))
+      << ": the footprint at (" << h.pose.x << ", " << h.pose.y << ", " << h.pose.theta << ") "
+      << (h.outsideMap ? "leaves the map at cell (" : "overlaps occupied cell (") << h.cell.x << ", " << h.cell.y << ")";
+    v.message = m.str();
+    report.violations.push_back(std::move(v));
+  }
+}
+
 }  // namespace latnav::primitives

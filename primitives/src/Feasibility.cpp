@@ -15,7 +15,7 @@ using Type = FeasibilityViolation::Type;
 using core::kPi;
 using core::normalizeAngle;
 
-constexpr std::size_t kTypeCount = 6;
+constexpr std::size_t kTypeCount = 7;
 constexpr std::size_t kSummaryLines = 10;
 //! A yaw change smaller than this at one point is not a turn in place [rad].
 constexpr double kSameHeading_rad = 1e-9;
@@ -180,6 +180,8 @@ std::string describe(const FeasibilityViolation& v, const VehicleLimits& limits)
              " rad (yaw vs direction of travel, or yaw change the turning radius allows plus the heading tolerance)";
     case Type::InvalidPose:
       return "pose is not finite";
+    case Type::Collision:
+      return "the footprint collides";
   }
   return "unknown violation";
 }
@@ -198,6 +200,7 @@ const char* toString(FeasibilityViolation::Type type) {
     case Type::Sideways: return "sideways";
     case Type::HeadingDiscontinuity: return "heading_discontinuity";
     case Type::InvalidPose: return "invalid_pose";
+    case Type::Collision: return "collision";
   }
   return "unknown";
 }

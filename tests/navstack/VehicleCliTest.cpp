@@ -101,4 +101,57 @@ TEST(VehicleCli, GeneratePrimitivesForEachDrive) {
   EXPECT_NE(tight.out.find("expected >= the vehicle's minimum turning radius 0.771707 m"), std::string::npos) << tight.out;
 }
 
+// A 4 x 4 m map at 0.1 m with a wall x in [2.0, 2.2), y in [1.0, 3.0).
+std::string wallMap() {
+  const int w = 40, h = 40;
+  std::string img(static_cast<std::size_t>(w * h), static_cast<char>(254));
+  for (int y = 10; y < 30; ++y)
+    for (int x = 20; x < 22; ++x) img[static_cast<std::size_t>((h - 1 - y) * w + x)] = 0;
+  std::ofstream(tmp("wall.pgm"), std::ios::binary) << "P5\n40 40\n255\n" << img;
+  std::ofstream(tmp("wall.yaml")) << "image: wall.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+                                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  return tmp("wall.yaml").string();
+}
+
+TEST(VehicleCli, FeasibilityOfPathsOnAMapWithTheFootprint) {
+  const std::string map = wallMap();
+  const std::string rover = kExamples + "skid_steer_rover.urdf";
+  // Straight at the wall (no theta: headings from the travel): the rover's front (x + 0.495)
+  // reaches x = 2.0 on the segment 1.5 -> 2.5 (first sample past it: 1.5 + 0.1 / 8), and the
+  // segment 2.5 -> 3.2 still overlaps the wall.
+  std::ofstream(tmp("through.csv")) << "x,y\n0.8,2.0\n1.5,2.0\n2.5,2.0\n3.2,2.0\n";
+  CliRun through = runLatnav("--json feasibility --path " + tmp("through.csv").string() + " --map " + map + " --vehicle " + rover);
+  ASSERT_EQ(through.code, 7) << through.out;
+  auto j = nlohmann::json::parse(through.out);
+  ASSERT_EQ(j["violations"].size(), 2u) << through.out;
+  EXPECT_EQ(j["violations"][0]["type"], "collision");
+  EXPECT_EQ(j["violations"][0]["pose_index"], 2);
+  EXPECT_EQ(j["violations"][0]["message"],
+            "collision: path segment 1 -> 2: the footprint at (1.5125, 2, 0) overlaps occupied cell (20, 17)");
+  EXPECT_EQ(j["violations"][1]["pose_index"], 3);
+  // Beside the wall, 0.6 m above it (half width 0.335): free.
+  std::ofstream(tmp("beside.csv")) << "x,y,theta\n0.8,3.6,0\n1.6,3.6,0\n2.4,3.6,0\n3.0,3.6,0\n";
+  CliRun beside = runLatnav("feasibility --path " + tmp("beside.csv").string() + " --map " + map + " --vehicle " + rover);
+  EXPECT_EQ(beside.code, 0) << beside.out;
+  EXPECT_NE(beside.out.find("feasible: no violations"), std::string::npos) << beside.out;
+  // The car's base frame is its rear axle: its nose (x + 0.8) leaves the map at x = 3.2 + 0.8.
+  std::ofstream(tmp("edge.csv")) << "x,y,theta\n0.8,3.6,0\n2.0,3.6,0\n3.25,3.6,0\n";
+  CliRun edge = runLatnav("feasibility --path " + tmp("edge.csv").string() + " --map " + map + " --vehicle " + kExamples +
+                          "ackermann_car.urdf");
+  EXPECT_EQ(edge.code, 7) << edge.out;
+  EXPECT_NE(edge.out.find("leaves the map at cell (40, 33)"), std::string::npos) << edge.out;
+  // The car cannot turn in place: its limits come with it.
+  std::ofstream(tmp("spin.csv")) << "x,y,theta\n1.0,3.5,0\n1.0,3.5,0.5\n";
+  CliRun spin = runLatnav("feasibility --path " + tmp("spin.csv").string() + " --vehicle " + kExamples + "ackermann_car.urdf");
+  EXPECT_EQ(spin.code, 7) << spin.out;
+  EXPECT_NE(spin.out.find("turn_in_place"), std::string::npos) << spin.out;
+
+  CliRun noVehicle = runLatnav("feasibility --path " + tmp("beside.csv").string() + " --map " + map);
+  EXPECT_EQ(noVehicle.code, 2);
+  EXPECT_NE(noVehicle.out.find("--map needs --vehicle (the footprint) and --path"), std::string::npos) << noVehicle.out;
+  CliRun both = runLatnav("feasibility --path " + tmp("beside.csv").string() + " --vehicle " + rover + " --no-reverse");
+  EXPECT_EQ(both.code, 2);
+  EXPECT_NE(both.out.find("--vehicle sets the limits"), std::string::npos) << both.out;
+}
+
 }  // namespace

@@ -94,4 +94,34 @@ TEST(CollisionChecker, RejectsNonConvexFootprints) {
   EXPECT_TRUE(CollisionChecker::create(Polygon({{0, 0}, {0, 1}, {1, 1}, {1, 0}})));
 }
 
+TEST(CollisionChecker, HeadingsFromTravelKeepTheHeadingAtACusp) {
+  // Forward along +x, then back (a cusp: reversing keeps heading 0), then travel along +y: the
+  // travel direction turns by -pi/2 (not more than pi/2: no cusp), so the vehicle keeps reversing
+  // and its heading turns with it, to -pi/2.
+  const auto h = headingsFromTravel({{0, 0, 9}, {1, 0, 9}, {0.5, 0, 9}, {0.5, 0, 9}, {0.5, 1, 9}});
+  ASSERT_EQ(h.size(), 5u);
+  EXPECT_DOUBLE_EQ(h[0].theta, 0.0);
+  EXPECT_DOUBLE_EQ(h[1].theta, 0.0);   // leaving backwards: still facing +x
+  EXPECT_DOUBLE_EQ(h[2].theta, 0.0);   // a repeated point keeps it
+  EXPECT_DOUBLE_EQ(h[3].theta, -latnav::core::kPi / 2);
+  EXPECT_DOUBLE_EQ(h[4].theta, -latnav::core::kPi / 2);
+  const auto turn = headingsFromTravel({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}});
+  EXPECT_DOUBLE_EQ(turn[1].theta, latnav::core::kPi / 2);
+  EXPECT_DOUBLE_EQ(turn[2].theta, latnav::core::kPi / 2);
+}
+
+TEST(CollisionChecker, CollisionViolationsJoinTheFeasibilityReport) {
+  auto c = CollisionChecker::create(Polygon::rectangle(-0.1, 0.1, -0.1, 0.1));
+  ASSERT_TRUE(c);
+  c->setObstacles(oneObstacle());
+  FeasibilityReport report;
+  appendCollisionViolations(*c, {{2.05, 2.05, 0}, {2.05, 3.0, 0}}, report);
+  ASSERT_EQ(report.violations.size(), 2u);
+  EXPECT_EQ(report.violations[0].type, FeasibilityViolation::Type::Collision);
+  EXPECT_EQ(report.violations[0].message,
+            "collision: path pose 0: the footprint at (2.05, 2.05, 0) overlaps occupied cell (20, 20)");
+  EXPECT_EQ(report.violations[1].poseIndex, 1u);
+  EXPECT_EQ(report.summary().substr(0, 27), "2 violations (collision 2)\n");
+}
+
 }  // namespace

@@ -22,6 +22,7 @@
 #include "latnav/core/Grid.hpp"
 #include "latnav/core/Polygon.hpp"
 #include "latnav/core/Pose2.hpp"
+#include "latnav/primitives/Feasibility.hpp"
 
 namespace latnav::primitives {
 
@@ -72,5 +73,15 @@ class CollisionChecker {
   explicit CollisionChecker(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+//! Headings for a path without theta: the direction of travel of the segment leaving each pose
+//! (the last pose keeps the previous one); at a cusp (a turn of more than pi / 2 between segments)
+//! the vehicle reverses, so the heading stays and the travel is backwards.
+std::vector<core::Pose2> headingsFromTravel(const std::vector<core::Pose2>& path);
+
+//! checker.checkPath() as feasibility violations of type Collision (value: 1, limit: 0), one per
+//! colliding segment, the message naming the path index, the colliding pose and the cell.
+void appendCollisionViolations(const CollisionChecker& checker, const std::vector<core::Pose2>& path,
+                               FeasibilityReport& report);
 
 }  // namespace latnav::primitives

@@ -44,7 +44,8 @@ struct VehicleLimits {
 };
 
 struct FeasibilityViolation {
-  enum class Type { Curvature, Reverse, TurnInPlace, Sideways, HeadingDiscontinuity, InvalidPose };
+  //! Collision: the footprint overlaps an obstacle (CollisionChecker, paths on a map).
+  enum class Type { Curvature, Reverse, TurnInPlace, Sideways, HeadingDiscontinuity, InvalidPose, Collision };
   Type type = Type::InvalidPose;
   int primitiveId = -1;       //!< -1 for paths
   int startHeading = -1;      //!< -1 for paths
@@ -72,7 +73,7 @@ FeasibilityReport checkPrimitiveSet(const MotionPrimitiveSet& set, const Vehicle
 //! theta is ignored and headings are estimated from the direction of travel.
 FeasibilityReport checkPath(const std::vector<core::Pose2>& path, bool hasTheta, const VehicleLimits& limits);
 
-//! "curvature", "reverse", "turn_in_place", "sideways", "heading_discontinuity", "invalid_pose".
+//! "curvature", "reverse", "turn_in_place", "sideways", "heading_discontinuity", "invalid_pose", "collision".
 const char* toString(FeasibilityViolation::Type type);
 
 }  // namespace latnav::primitives
