@@ -18,3 +18,6 @@ target_link_libraries(latnav_projection_benchmarks PRIVATE latnav::costlayers be
 add_executable(latnav_learn_benchmarks LearnBenchmark.cpp)
 target_link_libraries(latnav_learn_benchmarks PRIVATE latnav::learn benchmark::benchmark_main latnav_warnings)
 target_compile_definitions(latnav_learn_benchmarks PRIVATE LATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(latnav_collision_benchmarks CollisionBenchmark.cpp)
+target_link_libraries(latnav_collision_benchmarks PRIVATE latnav::lattice benchmark::benchmark_main latnav_warnings)
