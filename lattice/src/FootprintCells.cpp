@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <map>
 
 namespace latnav::lattice {
@@ -51,7 +53,9 @@ void traverseSegment(double ax, double ay, double bx, double by, double res, F&&
   if (t < 1.0) f(CellOffset{ex, ey}, (1.0 - t) * segLen);
 }
 
-void addPolygonCells(const core::Polygon& fp, double res, std::vector<CellOffset>& out, double margin = 0.0) {
+// Adds the polygon's cells to `out`: anything with push_back(CellOffset).
+template <typename Out>
+void addPolygonCells(const core::Polygon& fp, double res, Out& out, double margin = 0.0, bool fillInterior = true) {
   const auto& v = fp.vertices();
   const std::size_t n = v.size();
   // Outward normals point right of each edge for a counter-clockwise polygon.
@@ -73,6 +77,7 @@ void addPolygonCells(const core::Polygon& fp, double res, std::vector<CellOffset
         for (double sy : {-margin, margin}) out.push_back(cellOf(a.x + sx, a.y + sy, res));
     }
   }
+  if (!fillInterior) return;
   double minX, maxX, minY, maxY;
   fp.bounds(minX, maxX, minY, maxY);
   const CellOffset lo = cellOf(minX, minY, res);
@@ -81,6 +86,28 @@ void addPolygonCells(const core::Polygon& fp, double res, std::vector<CellOffset
     for (int x = lo.dx; x <= hi.dx; ++x)
       if (fp.contains({x * res, y * res})) out.push_back({x, y});
 }
+
+// Collects cells once each through a dense bitmap over a known window (sweptCells pushes the
+// same cells from hundreds of samples).
+class CellSet {
+ public:
+  CellSet(CellOffset lo, CellOffset hi)
+      : lo_(lo), width_(hi.dx - lo.dx + 1), seen_(static_cast<std::size_t>(width_) * static_cast<std::size_t>(hi.dy - lo.dy + 1), 0) {}
+  void push_back(CellOffset c) {
+    const int x = c.dx - lo_.dx, y = c.dy - lo_.dy;
+    std::uint8_t& s = seen_[static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x)];
+    if (!s) {
+      s = 1;
+      cells.push_back(c);
+    }
+  }
+  std::vector<CellOffset> cells;
+
+ private:
+  CellOffset lo_;
+  int width_;
+  std::vector<std::uint8_t> seen_;
+};
 
 void sortUnique(std::vector<CellOffset>& cells) {
   std::sort(cells.begin(), cells.end());
@@ -98,9 +125,13 @@ std::vector<CellOffset> footprintCells(const core::Polygon& footprint, const cor
 }
 
 std::vector<CellOffset> sweptCells(const core::Polygon& footprint, const std::vector<core::Pose2>& poses, double res) {
-  std::vector<CellOffset> out;
+  if (poses.empty()) return {};
   const bool hasFootprint = footprint.size() >= 3;
   const double radius = hasFootprint ? footprint.circumscribedRadius() : 0.0;
+  double x0 = poses[0].x, x1 = x0, y0 = poses[0].y, y1 = y0;
+  for (const auto& p : poses) x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+  const double reach = radius + res;  // footprint, margin and rounding
+  CellSet out(cellOf(x0 - reach, y0 - reach, res), cellOf(x1 + reach, y1 + reach, res));
   const double step = kSweepStep * res;
   const double margin = 0.5 * step + 1e-9 * res;
   for (std::size_t i = 0; i < poses.size(); ++i) {
@@ -114,15 +145,18 @@ std::vector<CellOffset> sweptCells(const core::Polygon& footprint, const std::ve
     // No footprint point moves more than `step` between samples (translation plus rotation about
     // the pose), so each intermediate footprint lies within step / 2 of a sampled one.
     const int steps = std::max(1, static_cast<int>(std::ceil((dist + std::fabs(dTheta) * radius) / step)));
+    // Between the given poses only the boundaries: a cell wholly inside an intermediate footprint
+    // was inside the one at pose i or was crossed by a boundary on the way, since no boundary moves
+    // more than `step` (under a cell) between samples.
     for (int k = 1; hasFootprint && k < steps; ++k) {
       const double t = static_cast<double>(k) / steps;
       const core::Pose2 p{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), a.theta + t * dTheta};
-      addPolygonCells(footprint.transformed(p), res, out, margin);
+      addPolygonCells(footprint.transformed(p), res, out, margin, false);
     }
     traverseSegment(a.x, a.y, b.x, b.y, res, [&](CellOffset c, double) { out.push_back(c); });
   }
-  sortUnique(out);
-  return out;
+  std::sort(out.cells.begin(), out.cells.end());
+  return std::move(out.cells);
 }
 
 std::vector<CellLength> centerlineCells(const std::vector<core::Pose2>& poses, double res) {
