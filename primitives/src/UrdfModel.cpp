@@ -1,6 +1,7 @@
 // URDF through urdfdom: footprint, wheels, steering joints and link poses at zero joint angles.
 #include "latnav/primitives/UrdfModel.hpp"
 
+#include "Pose3Eigen.hpp"
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
@@ -21,6 +22,7 @@ namespace latnav::primitives {
 namespace {
 
 namespace fs = std::filesystem;
+using detail::toPose3;
 
 // Sides of the polygon that stands in for a circle: circumscribed, so it contains the circle.
 constexpr int kCircleSides = 32;
@@ -49,22 +51,6 @@ Eigen::Isometry3d toIsometry(const urdf::Pose& p) {
   return t;
 }
 
-Pose3 toPose3(const Eigen::Isometry3d& t) {
-  const Eigen::Matrix3d r = t.rotation();
-  Pose3 p;
-  p.x = t.translation().x();
-  p.y = t.translation().y();
-  p.z = t.translation().z();
-  p.pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0)) + 0.0;  // + 0.0: no "-0" in output
-  if (std::fabs(r(2, 0)) < 1.0 - 1e-12) {
-    p.roll = std::atan2(r(2, 1), r(2, 2));
-    p.yaw = std::atan2(r(1, 0), r(0, 0));
-  } else {  // gimbal lock: put everything into yaw
-    p.roll = 0.0;
-    p.yaw = std::atan2(-r(0, 1), r(1, 1));
-  }
-  return p;
-}
 
 // A circle of radius r about c in the plane spanned by unit vectors u, v, as a circumscribed
 // polygon whose sides touch the circle at +-u and +-v.

@@ -12,12 +12,15 @@
 
 #include "latnav/core/YamlParams.hpp"
 #include "latnav/primitives/UrdfModel.hpp"
+#include "Pose3Eigen.hpp"
 
 namespace latnav::primitives {
 
 namespace {
 
 namespace fs = std::filesystem;
+using detail::toIsometry;
+using detail::toPose3;
 
 std::string fmt(double v) {
   std::ostringstream s;
@@ -25,26 +28,7 @@ std::string fmt(double v) {
   return s.str();
 }
 
-Eigen::Isometry3d toIsometry(const Pose3& p) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translate(Eigen::Vector3d(p.x, p.y, p.z));
-  t.rotate(Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(p.pitch, Eigen::Vector3d::UnitY()) *
-           Eigen::AngleAxisd(p.roll, Eigen::Vector3d::UnitX()));
-  return t;
-}
 
-Pose3 toPose3(const Eigen::Isometry3d& t) {
-  const Eigen::Matrix3d r = t.rotation();
-  Pose3 p{t.translation().x(), t.translation().y(), t.translation().z(), 0, 0, 0};
-  p.pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0)) + 0.0;  // + 0.0: no "-0" in output
-  if (std::fabs(r(2, 0)) < 1.0 - 1e-12) {
-    p.roll = std::atan2(r(2, 1), r(2, 2));
-    p.yaw = std::atan2(r(1, 0), r(0, 0));
-  } else {
-    p.yaw = std::atan2(-r(0, 1), r(1, 1));
-  }
-  return p;
-}
 
 const char* kDriveExpected = "one of differential, skid_steer, ackermann";
 

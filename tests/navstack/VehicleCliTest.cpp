@@ -25,6 +25,18 @@ fs::path tmp(const std::string& name) {
   return dir / name;
 }
 
+TEST(VehicleCli, HelpNamesTheNewOptions) {
+  CliRun show = runLatnav("vehicle show --help");
+  EXPECT_EQ(show.code, 0);
+  EXPECT_NE(show.out.find("--limits"), std::string::npos) << show.out;
+  EXPECT_NE(show.out.find("--png"), std::string::npos) << show.out;
+  CliRun gen = runLatnav("primitives generate --help");
+  EXPECT_NE(gen.out.find("--vehicle"), std::string::npos) << gen.out;
+  CliRun feas = runLatnav("feasibility --help");
+  EXPECT_NE(feas.out.find("--map"), std::string::npos) << feas.out;
+  EXPECT_NE(feas.out.find("--vehicle"), std::string::npos) << feas.out;
+}
+
 TEST(VehicleCli, ShowSkidSteerRoverJsonAndPicture) {
   CliRun r = runLatnav("--json vehicle show " + kExamples + "skid_steer_rover.urdf --png " + tmp("rover.png").string());
   ASSERT_EQ(r.code, 0) << r.out;
