@@ -14,6 +14,8 @@ namespace {
 
 // Prism and boxes share the slab z in [-0.5, 0.5] m, so only the planar overlap decides.
 constexpr double kSlabHeight_m = 1.0;
+// Path sampling without a grid to take a cell size from [m].
+constexpr double kPolygonOnlyStep_m = 0.01;
 
 std::string fmt(double v) {
   std::ostringstream s;
@@ -34,6 +36,11 @@ struct CollisionChecker::Impl {
   mutable fcl::CollisionResultd result;
   core::Grid<std::uint8_t> occupied;
   bool outsideIsObstacle = true;
+  struct PolygonObstacle {
+    fcl::CollisionObjectd object;
+    double x0, x1, y0, y1;  // bounds [m]
+  };
+  std::vector<PolygonObstacle> polygons;
 
   Impl(core::Polygon fp, std::shared_ptr<fcl::Convexd> convex)
       : footprint(std::move(fp)),
@@ -91,11 +98,22 @@ struct CollisionChecker::Impl {
   }
 
   std::optional<CollisionHit> collision(const core::Pose2& pose) const {
-    const core::GridGeometry& g = occupied.geometry();
-    if (g.cellCount() == 0 && !outsideIsObstacle) return std::nullopt;
-    setBoxSize(g.resolution_m);
     double x0, x1, y0, y1;
     bounds(pose, x0, x1, y0, y1);
+    if (!polygons.empty()) placePrism(pose);
+    for (std::size_t i = 0; i < polygons.size(); ++i) {
+      const PolygonObstacle& o = polygons[i];
+      if (o.x0 > x1 || o.x1 < x0 || o.y0 > y1 || o.y1 < y0) continue;
+      result.clear();
+      if (fcl::collide(&prismObject, &o.object, request, result) > 0) {
+        CollisionHit h{0, pose, {-1, -1}, false};
+        h.polygon = static_cast<int>(i);
+        return h;
+      }
+    }
+    const core::GridGeometry& g = occupied.geometry();
+    if (g.cellCount() == 0) return std::nullopt;  // no grid: no cells, and no outside
+    setBoxSize(g.resolution_m);
     const core::CellIndex lo = g.worldToCellUnchecked({x0, y0});
     const core::CellIndex hi = g.worldToCellUnchecked({x1, y1});
     placePrism(pose);
@@ -115,28 +133,35 @@ CollisionChecker::CollisionChecker(CollisionChecker&&) noexcept = default;
 CollisionChecker& CollisionChecker::operator=(CollisionChecker&&) noexcept = default;
 CollisionChecker::~CollisionChecker() = default;
 
-core::Expected<CollisionChecker> CollisionChecker::create(const core::Polygon& footprint) {
-  const std::size_t n = footprint.size();
+namespace {
+
+// The polygon counter-clockwise, or the reason it is not convex with >= 3 vertices.
+core::Expected<std::vector<core::Point2>> convexCounterClockwise(const core::Polygon& polygon, const std::string& what) {
+  const std::size_t n = polygon.size();
   if (n < 3)
-    return core::makeError("collision checker: footprint: expected a convex polygon with >= 3 vertices, got " +
-                           std::to_string(n) + " vertices");
-  std::vector<core::Point2> v = footprint.vertices();
-  if (footprint.area() < 0) std::reverse(v.begin(), v.end());
+    return core::makeError(what + ": expected a convex polygon with >= 3 vertices, got " + std::to_string(n) + " vertices");
+  std::vector<core::Point2> v = polygon.vertices();
+  if (polygon.area() < 0) std::reverse(v.begin(), v.end());
   for (std::size_t i = 0; i < n; ++i) {
     const auto& a = v[i];
     const auto& b = v[(i + 1) % n];
     const auto& c = v[(i + 2) % n];
     const double cross = (b.x - a.x) * (c.y - b.y) - (b.y - a.y) * (c.x - b.x);
     if (cross < -1e-12)
-      return core::makeError("collision checker: footprint: expected a convex polygon, vertex " +
-                             std::to_string((i + 1) % n) + " (" + fmt(b.x) + ", " + fmt(b.y) + ") is a reflex corner");
+      return core::makeError(what + ": expected a convex polygon, vertex " + std::to_string((i + 1) % n) + " (" +
+                             fmt(b.x) + ", " + fmt(b.y) + ") is a reflex corner");
   }
+  return v;
+}
+
+// A prism over a counter-clockwise convex polygon, z in the shared slab.
+std::shared_ptr<fcl::Convexd> makePrism(const std::vector<core::Point2>& v) {
   auto vertices = std::make_shared<std::vector<fcl::Vector3d>>();
   for (const auto& p : v) vertices->emplace_back(p.x, p.y, -0.5 * kSlabHeight_m);
   for (const auto& p : v) vertices->emplace_back(p.x, p.y, 0.5 * kSlabHeight_m);
   // Faces, counter-clockwise seen from outside: bottom (reversed), top, then one quad per edge.
   auto faces = std::make_shared<std::vector<int>>();
-  const int m = static_cast<int>(n);
+  const int m = static_cast<int>(v.size());
   faces->push_back(m);
   for (int i = m - 1; i >= 0; --i) faces->push_back(i);
   faces->push_back(m);
@@ -145,8 +170,30 @@ core::Expected<CollisionChecker> CollisionChecker::create(const core::Polygon& f
     const int j = (i + 1) % m;
     faces->insert(faces->end(), {4, i, j, m + j, m + i});
   }
-  auto convex = std::make_shared<fcl::Convexd>(vertices, m + 2, faces);
-  return CollisionChecker(std::make_unique<Impl>(core::Polygon(std::move(v)), std::move(convex)));
+  return std::make_shared<fcl::Convexd>(vertices, m + 2, faces);
+}
+
+}  // namespace
+
+core::Expected<CollisionChecker> CollisionChecker::create(const core::Polygon& footprint) {
+  auto v = convexCounterClockwise(footprint, "collision checker: footprint");
+  if (!v) return v.error();
+  auto convex = makePrism(*v);
+  return CollisionChecker(std::make_unique<Impl>(core::Polygon(std::move(*v)), std::move(convex)));
+}
+
+core::Status CollisionChecker::setPolygonObstacles(const std::vector<core::Polygon>& polygons) {
+  std::vector<Impl::PolygonObstacle> obstacles;
+  for (std::size_t i = 0; i < polygons.size(); ++i) {
+    auto v = convexCounterClockwise(polygons[i], "collision checker: obstacle polygon " + std::to_string(i));
+    if (!v) return v.error();
+    Impl::PolygonObstacle o{fcl::CollisionObjectd(makePrism(*v)), 0, 0, 0, 0};
+    polygons[i].bounds(o.x0, o.x1, o.y0, o.y1);
+    o.object.setTransform(fcl::Transform3d::Identity());
+    obstacles.push_back(std::move(o));
+  }
+  impl_->polygons = std::move(obstacles);
+  return core::Ok{};
 }
 
 const core::Polygon& CollisionChecker::footprint() const { return impl_->footprint; }
@@ -162,7 +209,9 @@ std::optional<CollisionHit> CollisionChecker::collision(const core::Pose2& pose)
 std::vector<CollisionHit> CollisionChecker::checkPath(const std::vector<core::Pose2>& poses, double maxStep_m) const {
   std::vector<CollisionHit> hits;
   if (poses.empty()) return hits;
-  const double step = maxStep_m > 0 ? maxStep_m : impl_->occupied.resolution() / 8.0;
+  const double step = maxStep_m > 0 ? maxStep_m
+                     : impl_->occupied.size() > 0 ? impl_->occupied.resolution() / 8.0
+                                                  : kPolygonOnlyStep_m;
   if (auto h = impl_->collision(poses[0])) hits.push_back(*h);
   for (std::size_t i = 1; i < poses.size(); ++i) {
     impl_->sampleSegment(poses[i - 1], poses[i], step, [&](const core::Pose2& p) {
@@ -246,8 +295,9 @@ void appendCollisionViolations(const CollisionChecker& checker, const std::vecto
     std::ostringstream m;
     m << "collision: path " << (h.poseIndex == 0 ? "pose 0" : "segment " + std::to_string(h.poseIndex - 1) + " -> " +
                                                               std::to_string(h.poseIndex))
-      << ": the footprint at (" << h.pose.x << ", " << h.pose.y << ", " << h.pose.theta << ") "
-      << (h.outsideMap ? "leaves the map at cell (" : "overlaps occupied cell (") << h.cell.x << ", " << h.cell.y << ")";
+      << ": the footprint at (" << h.pose.x << ", " << h.pose.y << ", " << h.pose.theta << ") ";
+    if (h.polygon >= 0) m << "overlaps obstacle polygon " << h.polygon;
+    else m << (h.outsideMap ? "leaves the map at cell (" : "overlaps occupied cell (") << h.cell.x << ", " << h.cell.y << ")";
     v.message = m.str();
     report.violations.push_back(std::move(v));
   }

@@ -82,6 +82,30 @@ TEST(CollisionChecker, ExactSweptCellsOfAStraightMove) {
   EXPECT_EQ(cells.back(), (CellXY{4, 1}));
 }
 
+TEST(CollisionChecker, PolygonObstacles) {
+  auto c = CollisionChecker::create(Polygon::rectangle(-0.5, 0.5, -0.25, 0.25));
+  ASSERT_TRUE(c);
+  // A triangle whose left tip is at (2, 0): the footprint's front edge at x = 1.99 misses, 2.01 hits.
+  ASSERT_TRUE(c->setPolygonObstacles({Polygon({{2.0, 0.0}, {3.0, -1.0}, {3.0, 1.0}})}));
+  EXPECT_FALSE(c->collision({1.49, 0.0, 0.0}));
+  auto hit = c->collision({1.51, 0.0, 0.0});
+  ASSERT_TRUE(hit);
+  EXPECT_EQ(hit->polygon, 0);
+  // Along a path, sampled every 0.01 m without a grid: first contact within a step of x = 1.5.
+  const auto hits = c->checkPath({{0.0, 0.0, 0.0}, {2.0, 0.0, 0.0}});
+  ASSERT_EQ(hits.size(), 1u);
+  EXPECT_NEAR(hits[0].pose.x, 1.5, 0.01 + 1e-9);
+  FeasibilityReport report;
+  appendCollisionViolations(*c, {{1.6, 0.0, 0.0}}, report);
+  ASSERT_EQ(report.violations.size(), 1u);
+  EXPECT_EQ(report.violations[0].message, "collision: path pose 0: the footprint at (1.6, 0, 0) overlaps obstacle polygon 0");
+  auto bad = c->setPolygonObstacles({Polygon({{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}})});
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().message,
+            "collision checker: obstacle polygon 0: expected a convex polygon, vertex 3 (1, 1) is a reflex corner");
+  EXPECT_TRUE(c->collision({1.6, 0.0, 0.0}));  // the previous obstacles stay
+}
+
 TEST(CollisionChecker, RejectsNonConvexFootprints) {
   auto tooFew = CollisionChecker::create(Polygon({{0, 0}, {1, 0}}));
   ASSERT_FALSE(tooFew);

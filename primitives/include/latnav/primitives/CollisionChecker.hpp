@@ -1,6 +1,6 @@
 #pragma once
 //! CollisionChecker: exact collision of a vehicle's footprint, as a convex prism, against obstacle
-//! cells as boxes, through FCL (kept inside the .cpp). It is the reference the grid swept-cell
+//! cells as boxes (and convex obstacle polygons), through FCL (kept inside the .cpp). It is the reference the grid swept-cell
 //! model (lattice/FootprintCells.hpp) is verified against, and what `latnav feasibility --map`
 //! checks paths with.
 //!
@@ -31,6 +31,7 @@ struct CollisionHit {
   core::Pose2 pose;           //!< the sampled pose that collides
   core::CellIndex cell;       //!< the obstacle cell hit (grid indices; may lie outside the grid)
   bool outsideMap = false;    //!< the cell lies outside the grid (outside counts as an obstacle)
+  int polygon = -1;           //!< index of the obstacle polygon hit (setPolygonObstacles), -1 for a cell
 };
 
 //! Cell offset relative to the cell whose centre is (0, 0), as lattice::CellOffset.
@@ -53,11 +54,15 @@ class CollisionChecker {
   //! Occupied cells (value != 0) of a grid in world coordinates. Cells outside it are obstacles
   //! when `outsideIsObstacle`.
   void setObstacles(const core::Grid<std::uint8_t>& occupied, bool outsideIsObstacle = true);
+  //! Obstacles as convex polygons in world coordinates (checked before the cells; a non-convex one
+  //! is an error naming its index and reflex vertex, and leaves the previous ones in place).
+  core::Status setPolygonObstacles(const std::vector<core::Polygon>& polygons);
 
   //! The first obstacle cell the footprint at `pose` (world frame) overlaps, if any.
   std::optional<CollisionHit> collision(const core::Pose2& pose) const;
   //! Every colliding segment of a path, one hit per segment (its first sample that collides); the
-  //! first pose on its own is index 0. maxStep_m: see the header comment; 0 means resolution / 8.
+  //! first pose on its own is index 0. maxStep_m: see the header comment; 0 means resolution / 8
+  //! (0.01 m without a grid).
   std::vector<CollisionHit> checkPath(const std::vector<core::Pose2>& poses, double maxStep_m = 0.0) const;
 
   //! Cells (offsets from the cell centred on the origin, cell size `resolution_m`) that the
