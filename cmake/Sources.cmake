@@ -18,9 +18,12 @@ latnav_module(primitives
     primitives/src/Nav2LatticeFormat.cpp
     primitives/src/PrimitiveGenerator.cpp
     primitives/src/Feasibility.cpp
+    primitives/src/Vehicle.cpp
+    primitives/src/UrdfModel.cpp
+    primitives/src/CollisionChecker.cpp
   PUBLIC_DEPS latnav::core
-  PRIVATE_DEPS nlohmann_json::nlohmann_json ${OMPL_LIBRARIES})
-target_include_directories(latnav_primitives SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+  PRIVATE_DEPS nlohmann_json::nlohmann_json ${OMPL_LIBRARIES} ${urdfdom_LIBRARIES} fcl)
+target_include_directories(latnav_primitives SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
 
 latnav_module(lattice
   SOURCES
@@ -81,6 +84,7 @@ latnav_module(navstack
     navstack/src/Bench.cpp
     navstack/src/Demo.cpp
     navstack/src/Profile.cpp
+    navstack/src/VehicleImage.cpp
   PUBLIC_DEPS latnav::lattice latnav::costlayers latnav::learn
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 

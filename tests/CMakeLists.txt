@@ -26,6 +26,8 @@ latnav_test(primitives_tests
     primitives/Nav2LatticeFormatTest.cpp
     primitives/PrimitiveGeneratorTest.cpp
     primitives/FeasibilityTest.cpp
+    primitives/VehicleTest.cpp
+    primitives/CollisionCheckerTest.cpp
   DEPS latnav::primitives)
 
 latnav_test(lattice_tests
@@ -34,6 +36,7 @@ latnav_test(lattice_tests
     lattice/PlannerOptimalityTest.cpp
     lattice/SbplCompatibilityTest.cpp
     lattice/HeuristicTest.cpp
+    lattice/SweptCellsFclTest.cpp
   DEPS latnav::lattice)
 
 latnav_test(navstack_tests
@@ -41,6 +44,7 @@ latnav_test(navstack_tests
     navstack/CliTest.cpp
     navstack/ProfileTest.cpp
     navstack/SourcesCliTest.cpp
+    navstack/VehicleCliTest.cpp
     costlayers/RosMapTest.cpp
     costlayers/LayerConformanceTest.cpp
   DEPS latnav::navstack opencv_core opencv_imgcodecs)
