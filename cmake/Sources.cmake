@@ -1,5 +1,6 @@
 # Explicit source lists, one module per top-level folder. Dependencies point one way:
-# core <- primitives <- lattice; core <- costlayers; everything <- navstack.
+# core <- primitives <- lattice; core <- costlayers; {lattice, costlayers} <- baselines;
+# everything <- navstack.
 
 latnav_module(core
   SOURCES
@@ -56,6 +57,16 @@ latnav_module(costlayers
 # CARMEN logs are read gzip-compressed as they are published.
 find_package(ZLIB REQUIRED)
 target_link_libraries(latnav_costlayers PRIVATE ZLIB::ZLIB)
+
+# Baselines the lattice planner is compared against: grid A* / Dijkstra and OMPL planners.
+# OMPL headers stay private to baselines/src.
+latnav_module(baselines
+  SOURCES
+    baselines/src/GridPlanner.cpp
+    baselines/src/MovingAi.cpp
+  PUBLIC_DEPS latnav::lattice latnav::costlayers
+  PRIVATE_DEPS ${OMPL_LIBRARIES})
+target_include_directories(latnav_baselines SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 
 latnav_module(learn
   SOURCES

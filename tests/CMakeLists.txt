@@ -90,3 +90,9 @@ latnav_test(learn_tests
   DEPS latnav::learn nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen)
 target_compile_definitions(learn_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(learn_tests latnav)
+
+# Baselines: grid A* / Dijkstra (movingai scenarios through LATNAV_DATA) and the OMPL planners.
+latnav_test(baselines_tests
+  SOURCES
+    baselines/GridPlannerTest.cpp
+  DEPS latnav::baselines)
