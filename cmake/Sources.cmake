@@ -64,6 +64,7 @@ latnav_module(baselines
   SOURCES
     baselines/src/GridPlanner.cpp
     baselines/src/MovingAi.cpp
+    baselines/src/OmplPlanner.cpp
   PUBLIC_DEPS latnav::lattice latnav::costlayers
   PRIVATE_DEPS ${OMPL_LIBRARIES})
 target_include_directories(latnav_baselines SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})

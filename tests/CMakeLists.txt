@@ -91,8 +91,10 @@ latnav_test(learn_tests
 target_compile_definitions(learn_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(learn_tests latnav)
 
-# Baselines: grid A* / Dijkstra (movingai scenarios through LATNAV_DATA) and the OMPL planners.
+# Baselines: grid A* / Dijkstra (movingai scenarios through LATNAV_DATA) and the OMPL planners
+# (iteration-capped, seeded runs; about a minute in all).
 latnav_test(baselines_tests
   SOURCES
     baselines/GridPlannerTest.cpp
+    baselines/OmplPlannerTest.cpp
   DEPS latnav::baselines)
