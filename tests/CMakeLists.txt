@@ -41,6 +41,7 @@ latnav_test(navstack_tests
     navstack/CliTest.cpp
     navstack/ProfileTest.cpp
     navstack/SourcesCliTest.cpp
+    navstack/BaselineCliTest.cpp
     costlayers/RosMapTest.cpp
     costlayers/LayerConformanceTest.cpp
   DEPS latnav::navstack opencv_core opencv_imgcodecs)

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "latnav/baselines/GridPlanner.hpp"
+#include "latnav/baselines/OmplPlanner.hpp"
 #include "latnav/core/Log.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/core/Version.hpp"
@@ -113,6 +115,8 @@ json resultJson(const lattice::PlanResult& r) {
 struct PlanOptions {
   std::string profile;
   std::string sbplEnv, mprim, map, scans, primitives, start, goal, footprint, footprintBox, algorithm = "astar", out, png;
+  std::string planner = "lattice", space = "reeds_shepp";
+  double turningRadius = 1.0;
   double epsilon = 1.0, finalEpsilon = 1.0, epsilonStep = 0.2, timeLimit = 0.0, goalTolerance = 0.0,
          goalHeadingTolerance = 0.0, unknownCost = 50.0, baseCost = 1.0, turnCost = 1.0;
   std::uint64_t maxExpansions = 0;
@@ -144,9 +148,79 @@ int reportPlan(const lattice::PlanResult& r, const PlanOptions& o, bool jsonOut,
   return lattice::exitCode(r.status);
 }
 
+// --planner grid|rrtstar|bitstar|prmstar: a baseline over the --map master grid.
+int runBaselinePlan(const PlanOptions& o, bool jsonOut, const core::Polygon& footprint) {
+  if (o.map.empty() || !o.profile.empty() || !o.sbplEnv.empty())
+    return fail("--planner " + o.planner + " plans on --map M.yaml (not with --profile or --sbpl-env)");
+  if (o.start.empty() || o.goal.empty()) return fail("--planner " + o.planner + " needs --start and --goal");
+  auto map = costlayers::readRosMap(o.map);
+  if (!map) return fail(map.error().message);
+  costlayers::RosMap::CostParams cp;
+  cp.unknownCost = o.unknownLethal ? std::numeric_limits<float>::infinity() : static_cast<float>(o.unknownCost);
+  const core::CostGrid grid = map->toCostGrid(cp);
+  auto s = parsePose("--start", o.start);
+  if (!s) return fail(s.error().message);
+  auto g = parsePose("--goal", o.goal);
+  if (!g) return fail(g.error().message);
+  lattice::PlannerStatus status;
+  std::string message;
+  double cost = 0.0, length = 0.0;
+  std::vector<core::Pose2> poses;
+  if (o.planner == "grid") {
+    baselines::GridPlannerParams gp;
+    gp.baseCostPerMeter = o.baseCost;
+    gp.timeLimit_s = o.timeLimit;
+    gp.maxExpansions = o.maxExpansions;
+    const auto r = baselines::GridPlanner(grid).plan(core::Point2{s->x, s->y}, core::Point2{g->x, g->y}, gp);
+    status = r.status;
+    message = r.message;
+    cost = r.path.cost;
+    length = r.path.length_m;
+    for (const auto& p : r.path.points) poses.push_back({p.x, p.y, 0.0});
+  } else {
+    auto alg = baselines::parseOmplAlgorithm(o.planner);
+    if (!alg) return fail("--planner: unknown planner '" + o.planner + "' (expected lattice, grid, rrtstar, bitstar or prmstar)");
+    auto space = baselines::parseOmplSpace(o.space);
+    if (!space) return fail("--space: " + space.error().message);
+    baselines::OmplPlannerParams op;
+    op.algorithm = *alg;
+    op.space = *space;
+    op.turningRadius_m = o.turningRadius;
+    op.timeLimit_s = o.timeLimit > 0 ? o.timeLimit : 1.0;
+    op.baseCostPerMeter = o.baseCost;
+    const auto r = baselines::OmplPlanner(grid, footprint).plan(*s, *g, op);
+    status = r.status;
+    message = r.message;
+    cost = r.cost;
+    length = r.length_m;
+    poses = r.densePoses;
+  }
+  const bool havePath = !poses.empty();
+  if (jsonOut) {
+    json j = {{"latnav_version", kVersion}, {"planner", o.planner}, {"status", lattice::toString(status)},
+              {"message", message}, {"cost", havePath ? json(cost) : json(nullptr)},
+              {"length_m", havePath ? json(length) : json(nullptr)}, {"poses", poses.size()}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << "planner: " << o.planner << "\nstatus: " << lattice::toString(status) << "\n";
+    if (!message.empty()) std::cout << "message: " << message << "\n";
+    if (havePath) std::cout << "cost: " << cost << "\nlength_m: " << length << "\nposes: " << poses.size() << "\n";
+  }
+  if (!o.out.empty() && havePath) {
+    std::ofstream f(o.out);
+    if (!f) return fail("--out: cannot write '" + o.out + "'");
+    f << "x,y,theta\n";
+    f.precision(10);
+    for (const auto& p : poses) f << p.x << "," << p.y << "," << p.theta << "\n";
+    if (!f) return fail("--out: cannot write '" + o.out + "'");
+  }
+  return lattice::exitCode(status);
+}
+
 int runPlan(const PlanOptions& o, bool jsonOut) {
   auto footprint = parseFootprint(o.footprint, o.footprintBox);
   if (!footprint) return fail(footprint.error().message);
+  if (o.planner != "lattice") return runBaselinePlan(o, jsonOut, *footprint);
   auto algorithm = lattice::parseAlgorithm(o.algorithm);
   if (!algorithm) return fail("--algorithm: " + algorithm.error().message);
   lattice::PlannerParams params;
@@ -654,6 +728,11 @@ int main(int argc, char** argv) {
   plan->add_option("--footprint", po.footprint, "footprint polygon 'x1,y1;x2,y2;...' [m] (default: point)");
   plan->add_option("--footprint-box", po.footprintBox, "footprint box 'length,width' [m] centred on the origin");
   plan->add_option("--algorithm", po.algorithm, "astar, wastar or arastar")->capture_default_str();
+  plan->add_option("--planner", po.planner,
+                   "lattice, or a baseline on --map: grid (8-connected A*), rrtstar, bitstar, prmstar (OMPL)")
+      ->capture_default_str();
+  plan->add_option("--space", po.space, "OMPL baselines: dubins or reeds_shepp")->capture_default_str();
+  plan->add_option("--turning-radius", po.turningRadius, "OMPL baselines: turning radius [m]")->capture_default_str();
   plan->add_option("--epsilon", po.epsilon, "weighted A*: weight; ARA*: initial epsilon (default 3)");
   plan->add_option("--final-epsilon", po.finalEpsilon, "ARA*: final epsilon")->capture_default_str();
   plan->add_option("--epsilon-step", po.epsilonStep, "ARA*: decrease per iteration")->capture_default_str();
