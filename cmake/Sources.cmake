@@ -1,5 +1,6 @@
 # Explicit source lists, one module per top-level folder. Dependencies point one way:
-# core <- primitives <- lattice; core <- costlayers; everything <- navstack.
+# core <- primitives <- lattice; core <- costlayers; {lattice, costlayers} <- baselines;
+# everything <- navstack.
 
 latnav_module(core
   SOURCES
@@ -63,6 +64,17 @@ target_link_libraries(latnav_costlayers PRIVATE ZLIB::ZLIB)
 # math GCC may not compute a sum it then discards, and leaves the loop scalar. Results are the
 # same (latnav never reads floating-point exception flags).
 set_source_files_properties(costlayers/src/CostLayer.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+
+# Baselines the lattice planner is compared against: grid A* / Dijkstra and OMPL planners.
+# OMPL headers stay private to baselines/src.
+latnav_module(baselines
+  SOURCES
+    baselines/src/GridPlanner.cpp
+    baselines/src/MovingAi.cpp
+    baselines/src/OmplPlanner.cpp
+  PUBLIC_DEPS latnav::lattice latnav::costlayers
+  PRIVATE_DEPS ${OMPL_LIBRARIES})
+target_include_directories(latnav_baselines SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 
 latnav_module(learn
   SOURCES

@@ -45,6 +45,7 @@ latnav_test(navstack_tests
     navstack/ProfileTest.cpp
     navstack/SourcesCliTest.cpp
     navstack/VehicleCliTest.cpp
+    navstack/BaselineCliTest.cpp
     costlayers/RosMapTest.cpp
     costlayers/LayerConformanceTest.cpp
   DEPS latnav::navstack opencv_core opencv_imgcodecs)
@@ -96,3 +97,11 @@ latnav_test(learn_tests
   DEPS latnav::learn nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen)
 target_compile_definitions(learn_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(learn_tests latnav)
+
+# Baselines: grid A* / Dijkstra (movingai scenarios through LATNAV_DATA) and the OMPL planners
+# (iteration-capped, seeded runs; about a minute in all).
+latnav_test(baselines_tests
+  SOURCES
+    baselines/GridPlannerTest.cpp
+    baselines/OmplPlannerTest.cpp
+  DEPS latnav::baselines)
