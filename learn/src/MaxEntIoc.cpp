@@ -92,8 +92,6 @@ double backwardSweep(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal
   return maxDelta;
 }
 
-constexpr double kResortAbove = 1e-3;
-
 constexpr bool kOrderX[4] = {true, false, true, false};
 constexpr bool kOrderY[4] = {true, true, false, false};
 
@@ -138,6 +136,26 @@ void sortByKey(IocWorkspace& ws, const std::vector<double>& key) {
   }
 }
 
+//! Log-space Gauss-Seidel passes over ws.order on ws.value until a pass changes W by less than
+//! `untilDelta`. Returns the passes, -1 at the limit, -2 past the deadline.
+int logSpacePasses(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o,
+                   double untilDelta) {
+  double* value = ws.value.data();
+  const double* cost = ws.cost.data();
+  for (int pass = 0; pass < o.maxSweeps; ++pass) {
+    double maxDelta = 0.0;
+    for (const std::uint32_t i : ws.order) {
+      if (i == goal) continue;
+      const double v = softUpdate(value, cost, i, nb);
+      maxDelta = std::max(maxDelta, std::abs(value[i] - v));
+      value[i] = v;
+    }
+    if (maxDelta <= untilDelta) return pass + 1;
+    if (pastDeadline(o)) return -2;
+  }
+  return -1;
+}
+
 //! Soft values: raster sweeps in the four diagonal orders from +inf until every reachable cell
 //! has a (finite, upper-bound) value, then Gauss-Seidel passes over the cells in order of
 //! increasing value until the largest change is below the tolerance. Returns the sweeps and
@@ -158,23 +176,8 @@ int runBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, con
   }
   ++sweep;
   sortByKey(ws, ws.value);
-  double* value = ws.value.data();
-  const double* cost = ws.cost.data();
-  for (; sweep < o.maxSweeps; ++sweep) {
-    double maxDelta = 0.0;
-    for (const std::uint32_t i : ws.order) {
-      if (i == goal) continue;
-      const double v = softUpdate(value, cost, i, nb);
-      maxDelta = std::max(maxDelta, std::abs(value[i] - v));
-      value[i] = v;
-    }
-    if (maxDelta <= o.tolerance) return sweep + 1;
-    if (pastDeadline(o)) return -2;
-    // While values still move a lot, their order does too: sort again (a radix sort costs
-    // about a fifth of a pass).
-    if (maxDelta > kResortAbove) sortByKey(ws, ws.value);
-  }
-  return -1;
+  const int passes = logSpacePasses(ws, nb, goal, o, o.tolerance);
+  return passes < 0 ? passes : sweep + passes;
 }
 
 //! Hard (min-plus) cost-to-go B by raster sweeps in the four diagonal orders until nothing
@@ -325,26 +328,6 @@ int linearForward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, 
       }
       return pass + 1;
     }
-    if (pastDeadline(o)) return -2;
-  }
-  return -1;
-}
-
-//! Log-space Gauss-Seidel passes over ws.order on ws.value until a pass changes W by less than
-//! `untilDelta`. Returns the passes, -1 at the limit, -2 past the deadline.
-int logSpacePasses(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o,
-                   double untilDelta) {
-  double* value = ws.value.data();
-  const double* cost = ws.cost.data();
-  for (int pass = 0; pass < o.maxSweeps; ++pass) {
-    double maxDelta = 0.0;
-    for (const std::uint32_t i : ws.order) {
-      if (i == goal) continue;
-      const double v = softUpdate(value, cost, i, nb);
-      maxDelta = std::max(maxDelta, std::abs(value[i] - v));
-      value[i] = v;
-    }
-    if (maxDelta <= untilDelta) return pass + 1;
     if (pastDeadline(o)) return -2;
   }
   return -1;
