@@ -67,6 +67,7 @@ latnav_test(costlayers_tests
     costlayers/LayeredCostMapTest.cpp
   DEPS latnav::costlayers ZLIB::ZLIB)
 add_dependencies(costlayers_tests latnav)
+target_compile_definitions(costlayers_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 
 # Feature maps: feature sets, Gaussian blur, feature stacks, intel (and `latnav features build`).
 latnav_test(features_tests
@@ -75,6 +76,7 @@ latnav_test(features_tests
     costlayers/IntelTest.cpp
   DEPS latnav::costlayers opencv_core opencv_imgcodecs)
 add_dependencies(features_tests latnav)
+target_compile_definitions(features_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 
 # Terrain class maps from label images by ground projection; RUGD label images through LATNAV_DATA.
 latnav_test(projection_tests

@@ -1,6 +1,8 @@
 #include "latnav/costlayers/FeatureStack.hpp"
 
 #include <gtest/gtest.h>
+
+#include "../navstack/CliRun.hpp"
 #include <unistd.h>
 
 #include <array>
@@ -19,6 +21,10 @@
 
 namespace latnav::costlayers {
 namespace {
+
+using latnav::testing::CliRun;
+using latnav::testing::runLatnav;
+
 
 namespace fs = std::filesystem;
 
@@ -500,24 +506,6 @@ TEST(FeatureStack, ColourPictureInThePapersColours) {
 // ---------------------------------------------------------------------------------------------
 // latnav features build
 
-struct CliRun {
-  int exitCode;
-  std::string output;
-};
-
-CliRun runLatnav(const std::string& args) {
-  const char* bin = std::getenv("LATNAV_BIN");
-  const std::string cmd = std::string(bin ? bin : "latnav") + " " + args + " 2>&1";
-  CliRun r{-1, {}};
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
 
 TEST(FeaturesCli, BuildsFromALayerStackPlusIntel) {
   const char* bin = std::getenv("LATNAV_BIN");
@@ -543,8 +531,8 @@ TEST(FeaturesCli, BuildsFromALayerStackPlusIntel) {
 
   const std::string common = "features build --set " + shipped("standard.yaml") + " --stack " + inFolder.string();
   auto r = runLatnav(common + " --intel " + zones.string() + " --out " + outFolder.string() + " --png " + png.string());
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  EXPECT_NE(r.output.find("21 features"), std::string::npos) << r.output;
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("21 features"), std::string::npos) << r.out;
   auto read = readLayerStack(outFolder.string());
   ASSERT_TRUE(read) << read.error().message;
   auto stack = FeatureStack::fromLayerStack(*read);
@@ -564,19 +552,19 @@ TEST(FeaturesCli, BuildsFromALayerStackPlusIntel) {
 
   // Without intel the standard set lacks "avoidance": exit 2 naming it, unless --missing-empty.
   auto noIntel = runLatnav(common + " --out " + tmp("cli_out2").string());
-  EXPECT_EQ(noIntel.exitCode, 2) << noIntel.output;
-  EXPECT_NE(noIntel.output.find("avoidance"), std::string::npos) << noIntel.output;
+  EXPECT_EQ(noIntel.code, 2) << noIntel.out;
+  EXPECT_NE(noIntel.out.find("avoidance"), std::string::npos) << noIntel.out;
   auto empty = runLatnav(common + " --missing-empty --out " + tmp("cli_out2").string());
-  EXPECT_EQ(empty.exitCode, 0) << empty.output;
+  EXPECT_EQ(empty.code, 0) << empty.out;
 
   // Invalid input: exit 2 with the message.
   std::ofstream(tmp("bad_zones.yaml")) << "circles:\n  - {center: [1, 2], radius: -1}\n";
   auto bad = runLatnav(common + " --intel " + tmp("bad_zones.yaml").string() + " --out " + tmp("cli_out3").string());
-  EXPECT_EQ(bad.exitCode, 2) << bad.output;
-  EXPECT_NE(bad.output.find("bad_zones.yaml:2"), std::string::npos) << bad.output;
-  EXPECT_NE(bad.output.find("circles[0].radius"), std::string::npos) << bad.output;
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("bad_zones.yaml:2"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("circles[0].radius"), std::string::npos) << bad.out;
   auto noInput = runLatnav("features build --set " + shipped("standard.yaml") + " --out " + tmp("cli_out4").string());
-  EXPECT_EQ(noInput.exitCode, 2) << noInput.output;
+  EXPECT_EQ(noInput.code, 2) << noInput.out;
   EXPECT_FALSE(fs::exists(tmp("cli_out3")));
   fs::remove_all(inFolder);
   fs::remove_all(outFolder);
@@ -598,7 +586,7 @@ TEST(FeaturesCli, BuildsFromRosMaps) {
   fs::remove_all(out);
   auto r = runLatnav("features build --set " + set.string() + " --maps " + tmp("obstacles.yaml").string() +
                      ":obstacle " + tmp("roads.yaml").string() + ":road --out " + out.string());
-  ASSERT_EQ(r.exitCode, 0) << r.output;
+  ASSERT_EQ(r.code, 0) << r.out;
   auto read = readLayerStack(out.string());
   ASSERT_TRUE(read) << read.error().message;
   auto stack = FeatureStack::fromLayerStack(*read);
@@ -613,8 +601,8 @@ TEST(FeaturesCli, BuildsFromRosMaps) {
   // A map that does not exist: exit 2 naming it.
   auto missing = runLatnav("features build --set " + set.string() + " --maps /nonexistent/m.yaml:obstacle --out " +
                            tmp("ros_out2").string());
-  EXPECT_EQ(missing.exitCode, 2) << missing.output;
-  EXPECT_NE(missing.output.find("/nonexistent/m.yaml"), std::string::npos) << missing.output;
+  EXPECT_EQ(missing.code, 2) << missing.out;
+  EXPECT_NE(missing.out.find("/nonexistent/m.yaml"), std::string::npos) << missing.out;
   fs::remove_all(out);
 }
 

@@ -3,6 +3,8 @@
 #include "latnav/costlayers/MapBuild.hpp"
 
 #include <gtest/gtest.h>
+
+#include "../navstack/CliRun.hpp"
 #include <sys/wait.h>
 
 #include <array>
@@ -20,6 +22,10 @@
 
 namespace latnav::costlayers {
 namespace {
+
+using latnav::testing::CliRun;
+using latnav::testing::runLatnav;
+
 
 namespace fs = std::filesystem;
 
@@ -263,24 +269,7 @@ TEST(MapBuild, ErrorsNameTheProblem) {
       << stopped.error().message;
 }
 
-struct CliRun {
-  int code;
-  std::string out;
-};
-
-CliRun latnav(const std::string& args) {
-  const char* bin = std::getenv("LATNAV_BIN");
-  const std::string cmd = std::string(bin ? bin : "latnav") + " " + args + " 2>&1";
-  CliRun r{-1, {}};
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CliRun latnav(const std::string& args) { return runLatnav(args); }
 
 TEST(MapBuild, CommandLine) {
   const char* bin = std::getenv("LATNAV_BIN");
