@@ -73,7 +73,7 @@ install(FILES ${CMAKE_BINARY_DIR}/generated/latnav/core/Version.hpp
 
 # The command-line tool.
 add_executable(latnav ${LATNAV_APP_SOURCES})
-target_link_libraries(latnav PRIVATE latnav::navstack latnav::baselines CLI11::CLI11 latnav_warnings)
+target_link_libraries(latnav PRIVATE latnav::navstack latnav::baselines latnav::sim CLI11::CLI11 latnav_warnings)
 install(TARGETS latnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY profiles/ DESTINATION ${CMAKE_INSTALL_DATADIR}/latnav/profiles OPTIONAL)
 

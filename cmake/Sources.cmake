@@ -100,6 +100,13 @@ latnav_module(navstack
   PUBLIC_DEPS latnav::lattice latnav::costlayers latnav::learn
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 
+# The simulator: worlds, sensors, the demonstrator, the executor, and the paper's experiments.
+latnav_module(sim
+  SOURCES
+    sim/src/World.cpp
+  PUBLIC_DEPS latnav::navstack
+  PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
+
 set(LATNAV_APP_SOURCES
   navstack/app/main.cpp
   navstack/app/LearnCommands.cpp)

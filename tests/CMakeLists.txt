@@ -107,3 +107,11 @@ latnav_test(baselines_tests
     baselines/GridPlannerTest.cpp
     baselines/OmplPlannerTest.cpp
   DEPS latnav::baselines)
+
+# The simulator: worlds, sensors, the demonstrator and the executor (and `latnav sim`).
+latnav_test(sim_tests
+  SOURCES
+    sim/WorldTest.cpp
+  DEPS latnav::sim)
+target_compile_definitions(sim_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
+add_dependencies(sim_tests latnav)
