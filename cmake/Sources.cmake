@@ -104,9 +104,12 @@ latnav_module(navstack
 latnav_module(sim
   SOURCES
     sim/src/World.cpp
+    sim/src/WorldGen.cpp
+    sim/src/WorldIO.cpp
   PUBLIC_DEPS latnav::navstack
   PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
 
 set(LATNAV_APP_SOURCES
   navstack/app/main.cpp
-  navstack/app/LearnCommands.cpp)
+  navstack/app/LearnCommands.cpp
+  navstack/app/SimCommands.cpp)

@@ -43,6 +43,7 @@
 #include "latnav/primitives/Vehicle.hpp"
 #include "latnav/navstack/VehicleImage.hpp"
 #include "LearnCommands.hpp"
+#include "SimCommands.hpp"
 
 using namespace latnav;
 using json = nlohmann::json;
@@ -965,6 +966,7 @@ int main(int argc, char** argv) {
   featuresBuild->add_option("--threads", fo.threads, "build threads; 0: all cores")->capture_default_str();
 
   const auto learnCommands = app::addLearnCommands(app);
+  const auto simCommands = app::addSimCommands(app);
 
   try {
     app.parse(argc, argv);
@@ -978,6 +980,7 @@ int main(int argc, char** argv) {
   try {
     if (*plan) return runPlan(po, jsonOut);
     if (const int code = app::runLearnCommands(*learnCommands, jsonOut); code >= 0) return code;
+    if (const int code = app::runSimCommands(*simCommands, jsonOut); code >= 0) return code;
     if (*vehicleShow) return runVehicleShow(vehicleUrdf, vehicleLimits, vehiclePng, jsonOut);
     if (*gen) {
       if (!go.limits.empty() && go.vehicle.empty()) return fail("--limits needs --vehicle");

@@ -1,0 +1,15 @@
+#pragma once
+// latnav sim (worlds, the demonstrator's drives) and latnav experiment (the paper's experiments).
+#include <CLI/CLI.hpp>
+
+#include <memory>
+
+namespace latnav::app {
+
+struct SimCommands;
+//! Registers `sim world`, `sim drive` and `experiment run` on the app.
+std::shared_ptr<SimCommands> addSimCommands(CLI::App& app);
+//! Runs whichever of them was given; -1 when none was.
+int runSimCommands(const SimCommands& commands, bool jsonOut);
+
+}  // namespace latnav::app
