@@ -104,16 +104,23 @@ void registerLearnLayers(costlayers::LayerRegistry& registry) {
                   const costlayers::LayerContext& context) -> core::Expected<std::unique_ptr<costlayers::CostLayer>> {
                  std::string behaviourFile, siteFolder;
                  double scale = 1.0;
-                 params.require("behaviour", behaviourFile, "a behaviour YAML file (latnav train --out)")
+                 params.get("behaviour", behaviourFile, "a behaviour YAML file (latnav train --out)")
                      .get("site", siteFolder, "a layer-stack folder with the site's binary maps")
                      .get("scale", scale, "a scale > 0", [](double v) { return v > 0.0 && std::isfinite(v); });
                  if (auto s = params.finish(); !s) return s.error();
                  const auto resolve = [&](const std::string& p) {
                    return std::filesystem::path(p).is_absolute() ? p : (std::filesystem::path(context.baseDir) / p).string();
                  };
+                 auto layer = std::make_unique<IocRewardLayer>(name, combine, scale);
+                 // Without a behaviour file the weights (and maps) come from the caller (buildStack's
+                 // options, `latnav plan --behaviour --site`), which checks that they did.
+                 if (behaviourFile.empty()) {
+                   if (!siteFolder.empty())
+                     return core::makeError(context.file + ": layer " + name + ": `site:` needs `behaviour:` (its feature set)");
+                   return std::unique_ptr<costlayers::CostLayer>(std::move(layer));
+                 }
                  auto behaviour = Behaviour::load(resolve(behaviourFile));
                  if (!behaviour) return core::makeError(context.file + ": layer " + name + ": " + behaviour.error().message);
-                 auto layer = std::make_unique<IocRewardLayer>(name, combine, scale);
                  if (!siteFolder.empty()) {
                    auto site = loadSiteFeatures(behaviour->featureSet, resolve(siteFolder), {.lethalMap = ""});
                    if (!site) return core::makeError(context.file + ": layer " + name + ": " + site.error().message);

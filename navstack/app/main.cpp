@@ -42,6 +42,8 @@
 #include "latnav/primitives/PrimitiveGenerator.hpp"
 #include "latnav/primitives/Vehicle.hpp"
 #include "latnav/navstack/VehicleImage.hpp"
+#include "latnav/learn/Behaviour.hpp"
+#include "latnav/learn/SiteFeatures.hpp"
 #include "LearnCommands.hpp"
 #include "SimCommands.hpp"
 
@@ -118,6 +120,7 @@ json resultJson(const lattice::PlanResult& r) {
 
 struct PlanOptions {
   std::string profile;
+  std::string behaviour, site;
   std::string sbplEnv, mprim, map, scans, primitives, start, goal, footprint, footprintBox, algorithm = "astar", out, png;
   std::string planner = "lattice", space = "reeds_shepp";
   double turningRadius = 1.0;
@@ -252,7 +255,19 @@ int runPlan(const PlanOptions& o, bool jsonOut) {
     if (!s) return fail(s.error().message);
     auto g = parsePose("--goal", o.goal);
     if (!g) return fail(g.error().message);
-    auto stack = navstack::buildStack(*profile, {o.map, o.scans});
+    navstack::StackOptions so{o.map, o.scans};
+    if (!o.site.empty() && o.behaviour.empty()) return fail("--site needs --behaviour (its feature set)");
+    if (!o.behaviour.empty()) {
+      auto b = learn::Behaviour::load(o.behaviour);
+      if (!b) return fail("--behaviour: " + b.error().message);
+      so.behaviour = std::make_shared<const learn::Behaviour>(*b);
+      if (!o.site.empty()) {
+        auto site = learn::loadSiteFeatures(b->featureSet, o.site, {.lethalMap = ""});
+        if (!site) return fail("--site: " + site.error().message);
+        so.features = site->stack;
+      }
+    }
+    auto stack = navstack::buildStack(*profile, so);
     if (!stack) return fail(stack.error().message);
     core::logInfo("profile '" + profile->name + "': " + std::to_string(stack->costMap().layerCount()) + " layers, " +
                   std::to_string(stack->primitives()->size()) + " primitives");
@@ -799,6 +814,8 @@ int main(int argc, char** argv) {
   plan->add_option("--sbpl-env", po.sbplEnv, "SBPL x-y-theta environment .cfg (SBPL-compatible cost mode)");
   plan->add_option("--mprim", po.mprim, "SBPL .mprim primitives (with --sbpl-env)");
   plan->add_option("--map", po.map, "ROS map_server YAML (integral cost mode)");
+  plan->add_option("--behaviour", po.behaviour, "with --profile: the weights of its ioc_reward layers (latnav train --out)");
+  plan->add_option("--site", po.site, "with --behaviour: the feature maps (layer stack) the weights apply to");
   plan->add_option("--scans", po.scans,
                    "--profile: laser log (CARMEN .log[.gz] or scan CSV) fed into the profile's log_odds layer");
   plan->add_option("--primitives", po.primitives, "primitives (.mprim or Nav2 .json) for --map");

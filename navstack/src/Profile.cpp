@@ -200,17 +200,26 @@ core::Expected<Stack> buildStack(const Profile& profile, const StackOptions& opt
   stack.profile_ = profile;
   // Geometry: the --map, else the first static layer's map.
   std::string geometryFile = options.mapFile;
-  if (geometryFile.empty())
+  if (options.geometry && !options.mapFile.empty())
+    return core::makeError(profile.file + ": give a map file or a geometry, not both");
+  if (geometryFile.empty() && !options.geometry)
     for (const auto& l : profile.layers)
       if (l.type == "static") {
         geometryFile = YAML::Load(l.yaml)["file"].as<std::string>();
         break;
       }
-  if (geometryFile.empty())
+  if (geometryFile.empty() && !options.geometry)
     return core::makeError(profile.file + ": no map: give --map M.yaml or a static layer with a file");
-  auto map = costlayers::readRosMap(geometryFile);
-  if (!map) return map.error();
-  const core::GridGeometry geometry = map->occupancy.geometry();
+  core::GridGeometry geometry;
+  if (options.geometry) {
+    geometry = *options.geometry;
+    if (geometry.width < 1 || geometry.height < 1 || !(geometry.resolution_m > 0.0))
+      return core::makeError(profile.file + ": the stack's geometry has no cells or a resolution <= 0");
+  } else {
+    auto map = costlayers::readRosMap(geometryFile);
+    if (!map) return map.error();
+    geometry = map->occupancy.geometry();
+  }
   stack.map_ = std::make_unique<costlayers::LayeredCostMap>(geometry, costlayers::LayeredCostMapParams{profile.unknownCost});
 
   const auto registry = layerRegistry();
@@ -219,12 +228,25 @@ core::Expected<Stack> buildStack(const Profile& profile, const StackOptions& opt
   bool haveStatic = false;
   for (std::size_t i = 0; i < profile.layers.size(); ++i) {
     YAML::Node node = YAML::Load(profile.layers[i].yaml);
+    if (profile.layers[i].type == "static" && options.geometry) continue;
     if (profile.layers[i].type == "static" && !options.mapFile.empty() && !haveStatic) {
       node["file"] = fs::absolute(options.mapFile).string();
       haveStatic = true;
     }
     auto layer = registry.create(node, ctx, "layers[" + std::to_string(i) + "]");
     if (!layer) return layer.error();
+    if (auto* reward = dynamic_cast<learn::IocRewardLayer*>(layer->get())) {
+      if (options.features)
+        if (auto s = reward->setFeatures(options.features); !s) return core::makeError(profile.file + ": " + s.error().message);
+      if (options.behaviour)
+        if (auto s = reward->setBehaviour(*options.behaviour); !s) return core::makeError(profile.file + ": " + s.error().message);
+      if (!reward->weights())
+        return core::makeError(profile.file + ": layers[" + std::to_string(i) + "] (" + profile.layers[i].name +
+                               "): an ioc_reward layer without weights: give `behaviour:` in the profile or a behaviour file");
+      if (!reward->features())
+        return core::makeError(profile.file + ": layers[" + std::to_string(i) + "] (" + profile.layers[i].name +
+                               "): an ioc_reward layer without feature maps: give `site:` in the profile or a site folder");
+    }
     if (auto s = stack.map_->addLayer(std::move(*layer)); !s) return s.error();
   }
   if (!options.mapFile.empty() && !haveStatic)

@@ -91,10 +91,13 @@ TEST(IocRewardLayer, RegistryCreatesItFromAProfileEntry) {
   auto reg = costlayers::LayerRegistry::withBuiltins();
   registerLearnLayers(reg);
   EXPECT_TRUE(reg.has("ioc_reward"));
-  const YAML::Node missing = YAML::Load("{name: reward, type: ioc_reward}");
+  // Without a behaviour the layer waits for weights from its stack's builder (which insists).
+  const YAML::Node bare = YAML::Load("{name: reward, type: ioc_reward}");
+  EXPECT_TRUE(reg.create(bare, {{}, ".", "p.yaml"}, "layers[3]").hasValue());
+  const YAML::Node missing = YAML::Load("{name: reward, type: ioc_reward, site: somewhere}");
   auto m = reg.create(missing, {{}, ".", "p.yaml"}, "layers[3]");
   ASSERT_FALSE(m);
-  EXPECT_NE(m.error().message.find("missing key 'behaviour'"), std::string::npos) << m.error().message;
+  EXPECT_NE(m.error().message.find("`site:` needs `behaviour:`"), std::string::npos) << m.error().message;
   const YAML::Node bad = YAML::Load("{name: reward, type: ioc_reward, behaviour: nowhere.yaml, colour: red}");
   auto b = reg.create(bad, {{}, ".", "p.yaml"}, "layers[3]");
   ASSERT_FALSE(b);

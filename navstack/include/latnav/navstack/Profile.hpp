@@ -20,6 +20,13 @@
 #include "latnav/lattice/LatticePlanner.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
 
+namespace latnav::learn {
+struct Behaviour;
+}
+namespace latnav::costlayers {
+class FeatureStack;
+}
+
 namespace latnav::navstack {
 
 struct Profile {
@@ -46,6 +53,13 @@ struct StackOptions {
   //! A laser log (CARMEN or scan CSV) fed into the profile's log_odds layers before the first
   //! master update (Stack::integrateScans).
   std::string scansFile = {};  // (a default: one-element {map} initialisers stay warning-free)
+  //! The map's geometry when there is no map file (the simulator builds its maps from sensors):
+  //! the profile's static layers are then left out, and every other layer starts empty.
+  std::optional<core::GridGeometry> geometry = {};
+  //! Weights for every ioc_reward layer (replacing the profile's `behaviour:`), and the feature
+  //! stack they apply to (replacing `site:`). An ioc_reward layer left without weights is an error.
+  std::shared_ptr<const learn::Behaviour> behaviour = {};
+  std::shared_ptr<const costlayers::FeatureStack> features = {};
 };
 
 //! A built stack: the layered cost map, the primitives and the lattice environment over the
