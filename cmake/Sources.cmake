@@ -104,6 +104,7 @@ latnav_module(navstack
 latnav_module(sim
   SOURCES
     sim/src/World.cpp
+    sim/src/Sensors.cpp
   PUBLIC_DEPS latnav::navstack
   PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
 
