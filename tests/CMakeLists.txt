@@ -112,6 +112,7 @@ latnav_test(baselines_tests
 latnav_test(sim_tests
   SOURCES
     sim/WorldTest.cpp
+    sim/SensorsTest.cpp
   DEPS latnav::sim)
 target_compile_definitions(sim_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(sim_tests latnav)
