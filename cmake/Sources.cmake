@@ -106,6 +106,7 @@ latnav_module(sim
     sim/src/World.cpp
     sim/src/WorldGen.cpp
     sim/src/WorldIO.cpp
+    sim/src/Sensors.cpp
   PUBLIC_DEPS latnav::navstack
   PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
 
