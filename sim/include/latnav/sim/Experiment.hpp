@@ -1,0 +1,163 @@
+#pragma once
+//! Experiment: the paper's protocol (Wigness et al. §4.5-§6) in the simulator, for one behaviour:
+//!  1. demonstrations: the demonstrator (Demonstrator.hpp, its own preferences) drives between
+//!     waypoints of the world's training area; the robot's sensors (Sensors.hpp) along each drive
+//!     give that demonstration its own feature maps (LiDAR obstacles, projected terrain, intel);
+//!  2. training: MaxEnt IOC from random weights (learn/MaxEntIoc.hpp) within a time budget;
+//!  3. test sites outside the training area: per site four (or seven) trials in the paper's order
+//!     (trialProtocol), the ground truth first so the maps are populated; each run is planned by
+//!     the baseline or the IOC profile (the same lattice stack, navstack/Profile.hpp) on the maps
+//!     the robot has built so far at 0.25 m, executed by the path tracker on the kinematic model
+//!     (Drive.hpp), and the executed trajectory, logged like GPS, is scored by its modified
+//!     Hausdorff distance to that trial's ground truth (resampled at 0.1 m).
+//!
+//!   ExperimentSetup setup = loadExperimentSetup(repoRoot).value();
+//!   auto trained = trainBehaviour(world, DemoBehaviour::EdgeOfRoad, featureSet, pairs, setup, 1).value();
+//!   auto site = runSite(world, {"A", "B"}, trained.behaviour, setup, 4, 7).value();
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "latnav/core/Expected.hpp"
+#include "latnav/core/Grid.hpp"
+#include "latnav/core/Trajectory.hpp"
+#include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/costlayers/GroundProjection.hpp"
+#include "latnav/costlayers/LogOddsLayer.hpp"
+#include "latnav/learn/Behaviour.hpp"
+#include "latnav/learn/MaxEntIoc.hpp"
+#include "latnav/navstack/Profile.hpp"
+#include "latnav/sim/Demonstrator.hpp"
+#include "latnav/sim/Drive.hpp"
+#include "latnav/sim/Sensors.hpp"
+#include "latnav/sim/World.hpp"
+
+namespace latnav::sim {
+
+//! Who drives a run of a trial.
+enum class Driver { GroundTruth, Ioc, Baseline };
+const char* toString(Driver d);  //!< "gt", "ioc", "baseline"
+
+struct TrialStep {
+  int trial = 1;           //!< 1-based
+  Driver driver = Driver::GroundTruth;
+  bool forward = true;     //!< from the site's first waypoint to its second
+};
+
+//! The paper's run order for `trials` trials at a site (i, g): trial 1 = GT (i->g), IOC (g->i),
+//! baseline (i->g); trial 2 starts from g: GT (g->i), IOC (i->g), baseline (g->i); trials 3 and
+//! 4 are 1 and 2 with the planners swapped; further trials repeat the cycle. Each trial begins
+//! where the previous run ended, so directions alternate as a robot driving back and forth.
+std::vector<TrialStep> trialProtocol(int trials);
+
+//! The robot's maps of one area, populated by driving: a log-odds layer fed with every scan
+//! (its thresholded occupancy is the `obstacle` map), the camera's label keyframes projected onto
+//! the ground (the `road`, `grass`, `building`, `tree` maps: majority vote per cell), and the
+//! zones of danger as intel (`avoidance`).
+class SiteMapper {
+ public:
+  static core::Expected<SiteMapper> create(const core::GridGeometry& geometry, const SensorRig& rig);
+  //! Integrates a drive's sensor log (scans clipped to the grid).
+  core::Status integrate(const SensorLog& log);
+  //! obstacle, road, grass, building, tree, and avoidance when zones are given.
+  costlayers::BinaryMaps binaryMaps(const std::vector<ZoneOfDanger>& zones) const;
+  const core::GridGeometry& geometry() const { return geometry_; }
+  std::size_t scanCount() const { return scans_; }
+  std::size_t keyframeCount() const { return projection_->keyframeCount(); }
+
+ private:
+  SiteMapper() = default;
+  core::GridGeometry geometry_;
+  std::shared_ptr<costlayers::LogOddsLayer> lidar_;
+  std::shared_ptr<costlayers::GroundProjection> projection_;
+  std::size_t scans_ = 0;
+};
+
+//! Everything the runs share, fixed before any result is looked at.
+struct ExperimentSetup {
+  DemonstratorParams demonstrator;  //!< sim/demonstrator.yaml
+  SensorRig rig;
+  navstack::Profile baseline;       //!< profiles/baseline.yaml
+  navstack::Profile ioc;            //!< profiles/ioc.yaml
+  double gridResolution_m = 0.25;   //!< the robot's maps, learning and planning (Husky scale)
+  double siteMargin_m = 20.0;       //!< the site's map extends this far beyond its waypoints
+  double demoMargin_m = 12.0;       //!< a demonstration's own maps extend this far beyond it
+  double trainTimeLimit_s = 30.0;   //!< the paper's on-line budget
+  double l2 = 0.1;                  //!< ridge penalty of the learner
+  int trainThreads = 2;
+};
+
+//! The demonstrator parameters, profiles and defaults from a latnav source (or install) tree:
+//! `root`/sim/demonstrator.yaml, `root`/profiles/baseline.yaml and ioc.yaml. Both profiles plan
+//! to any goal heading (the trials give positions).
+core::Expected<ExperimentSetup> loadExperimentSetup(const std::string& root);
+
+//! A grid at `resolution_m` covering the box around the points grown by margin_m, clipped to the
+//! world, its origin a multiple of the resolution.
+core::GridGeometry areaAround(const World& world, const std::vector<core::Point2>& points, double margin_m,
+                              double resolution_m);
+
+struct DemoRecord {
+  std::string name;   //!< e.g. "T1-T2"
+  core::Trajectory trajectory;
+  std::vector<core::Pose2> plan;  //!< the demonstrator's own plan before driving
+};
+
+struct TrainedBehaviour {
+  learn::Behaviour behaviour;
+  std::vector<DemoRecord> demos;
+  learn::TrainResult training;
+  double seconds = 0.0;
+  //! Feature maps of the first demonstration (for figures).
+  std::shared_ptr<const costlayers::FeatureStack> firstDemoFeatures;
+  costlayers::BinaryMaps firstDemoMaps;
+};
+
+//! Demonstrations between each pair of waypoints (from, to), each on its own sensed maps, then
+//! MaxEnt training from weights uniform in [-5, 5] (seeded). Errors: no pairs, unknown waypoints,
+//! a demonstration the learner rejects (named), training that fails outright.
+core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviour behaviour,
+                                                const costlayers::FeatureSet& featureSet,
+                                                const std::vector<std::pair<std::string, std::string>>& pairs,
+                                                const ExperimentSetup& setup, std::uint64_t seed);
+
+struct RunRecord {
+  TrialStep step;
+  core::Trajectory trajectory;     //!< executed (GT: the demonstrator's drive)
+  std::vector<core::Pose2> plan;   //!< what was planned (dense poses)
+  std::string status;              //!< planner / drive status in words
+  bool ok = false;                 //!< planned and reached the goal
+  double mhd_m = std::nan("");     //!< to the trial's ground truth (NaN for GT and failures)
+  std::size_t zoneSamples = 0;     //!< executed samples inside a zone of danger
+  double planSeconds = 0.0;
+};
+
+struct SiteResult {
+  std::string from, to;
+  double distance_m = 0.0;  //!< straight-line distance between the waypoints
+  std::vector<RunRecord> runs;
+  core::GridGeometry geometry;
+  //! The maps after the last run, and the learned cost on them (for figures).
+  costlayers::BinaryMaps maps;
+  core::Grid<float> iocCost;
+  //! mean / median / best MHD over the trials, per planner (NaN when no run succeeded).
+  struct Summary {
+    double mean = std::nan(""), median = std::nan(""), best = std::nan("");
+    int runs = 0, failures = 0;
+    std::size_t zoneSamples = 0;
+    int runsEnteringZones = 0;
+  };
+  Summary ioc, baseline;
+};
+
+//! Runs the trials at the site (from, to) with the learned behaviour. Errors: unknown waypoints,
+//! a ground-truth drive that fails (the world admits no path: the site is unusable).
+core::Expected<SiteResult> runSite(const World& world, const std::string& from, const std::string& to,
+                                   DemoBehaviour behaviour, const learn::Behaviour& learned,
+                                   const ExperimentSetup& setup, int trials, std::uint64_t seed);
+
+}  // namespace latnav::sim

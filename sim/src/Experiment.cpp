@@ -1,0 +1,341 @@
+#include "latnav/sim/Experiment.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "latnav/core/Log.hpp"
+#include "latnav/core/Metrics.hpp"
+#include "latnav/costlayers/Intel.hpp"
+#include "latnav/learn/Demonstration.hpp"
+#include "latnav/learn/RewardLayer.hpp"
+#include "latnav/learn/SiteFeatures.hpp"
+
+namespace latnav::sim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+//! Seeds for the parts of an experiment, derived from one seed (splitmix64), so adding a part
+//! does not shift the others' random streams.
+std::uint64_t subSeed(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+std::vector<core::Point2> points(const std::vector<core::Pose2>& poses) {
+  std::vector<core::Point2> out;
+  out.reserve(poses.size());
+  for (const auto& p : poses) out.push_back({p.x, p.y});
+  return out;
+}
+
+//! MHD of a trajectory to the ground truth, both resampled at 0.1 m of arc length.
+double mhdToGroundTruth(const core::Trajectory& test, const core::Trajectory& gt) {
+  return core::modifiedHausdorff(core::resamplePolyline(points(test.poses), 0.1),
+                                 core::resamplePolyline(points(gt.poses), 0.1));
+}
+
+SiteResult::Summary summarise(const std::vector<RunRecord>& runs, Driver who) {
+  SiteResult::Summary s;
+  std::vector<double> v;
+  for (const auto& r : runs) {
+    if (r.step.driver != who) continue;
+    ++s.runs;
+    s.zoneSamples += r.zoneSamples;
+    if (r.zoneSamples > 0) ++s.runsEnteringZones;
+    if (!r.ok || !std::isfinite(r.mhd_m)) {
+      ++s.failures;
+      continue;
+    }
+    v.push_back(r.mhd_m);
+  }
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  s.mean = sum / static_cast<double>(v.size());
+  s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  s.best = v.front();
+  return s;
+}
+
+//! Heading from a to b (0 when they coincide).
+double headingTo(core::Point2 a, core::Point2 b) {
+  return (a.x == b.x && a.y == b.y) ? 0.0 : std::atan2(b.y - a.y, b.x - a.x);
+}
+
+}  // namespace
+
+const char* toString(Driver d) {
+  switch (d) {
+    case Driver::GroundTruth: return "gt";
+    case Driver::Ioc: return "ioc";
+    case Driver::Baseline: return "baseline";
+  }
+  return "invalid";
+}
+
+std::vector<TrialStep> trialProtocol(int trials) {
+  std::vector<TrialStep> steps;
+  for (int t = 1; t <= trials; ++t) {
+    const int cycle = (t - 1) % 4;
+    const bool fwd = cycle % 2 == 0;  // trials 1 and 3 start from the first waypoint
+    const bool iocFirst = cycle < 2;
+    steps.push_back({t, Driver::GroundTruth, fwd});
+    steps.push_back({t, iocFirst ? Driver::Ioc : Driver::Baseline, !fwd});
+    steps.push_back({t, iocFirst ? Driver::Baseline : Driver::Ioc, fwd});
+  }
+  return steps;
+}
+
+core::Expected<SiteMapper> SiteMapper::create(const core::GridGeometry& geometry, const SensorRig& rig) {
+  SiteMapper m;
+  m.geometry_ = geometry;
+  costlayers::LogOddsLayer::Params lp;
+  lp.maxRange_m = rig.lidar.rangeMax_m;
+  m.lidar_ = std::make_shared<costlayers::LogOddsLayer>("obstacle", lp);
+  if (auto s = m.lidar_->configure(geometry); !s) return s.error();
+  costlayers::GroundProjection::Params gp;
+  gp.maxRange_m = rig.camera.maxRange_m;
+  auto proj = costlayers::GroundProjection::create(geometry, rig.camera.intrinsics, simTerrainClasses(), gp);
+  if (!proj) return proj.error();
+  m.projection_ = std::make_shared<costlayers::GroundProjection>(std::move(*proj));
+  return m;
+}
+
+core::Status SiteMapper::integrate(const SensorLog& log) {
+  for (const auto& scan : log.scans.scans) lidar_->integrateScan(scan);
+  scans_ += log.scans.scans.size();
+  for (const auto& [image, pose] : log.keyframes)
+    if (auto id = projection_->addKeyframe(image, pose); !id) return id.error();
+  return core::Ok{};
+}
+
+costlayers::BinaryMaps SiteMapper::binaryMaps(const std::vector<ZoneOfDanger>& zones) const {
+  costlayers::BinaryMaps maps;
+  maps["obstacle"] = lidar_->occupancy();
+  const auto& classes = projection_->classes();
+  for (const char* name : {"road", "grass", "building", "tree"}) {
+    const int i = classes.classIndex(name);
+    if (i >= 0) maps[name] = projection_->classMask(i);
+  }
+  core::Grid<std::uint8_t> avoidance(geometry_, 0);
+  for (const auto& z : zones) costlayers::rasterise(costlayers::IntelCircle{z.centre, z.radius_m, "avoidance", ""}, avoidance);
+  maps["avoidance"] = std::move(avoidance);
+  return maps;
+}
+
+core::Expected<ExperimentSetup> loadExperimentSetup(const std::string& root) {
+  ExperimentSetup s;
+  const fs::path r(root);
+  auto demo = readDemonstratorParams((r / "sim" / "demonstrator.yaml").string());
+  if (!demo) return demo.error();
+  s.demonstrator = *demo;
+  auto baseline = navstack::loadProfile((r / "profiles" / "baseline.yaml").string());
+  if (!baseline) return baseline.error();
+  auto ioc = navstack::loadProfile((r / "profiles" / "ioc.yaml").string());
+  if (!ioc) return ioc.error();
+  s.baseline = *baseline;
+  s.ioc = *ioc;
+  for (auto* p : {&s.baseline, &s.ioc}) {
+    p->planner.goalHeadingTolerance_rad = core::kPi;
+    p->planner.goalTolerance_m = std::max(p->planner.goalTolerance_m, 0.5);
+  }
+  return s;
+}
+
+core::GridGeometry areaAround(const World& world, const std::vector<core::Point2>& pts, double margin_m,
+                              double resolution_m) {
+  const auto& g = world.geometry();
+  double minX = g.origin.x + g.widthMeters(), minY = g.origin.y + g.heightMeters(), maxX = g.origin.x, maxY = g.origin.y;
+  for (const auto& p : pts) {
+    minX = std::min(minX, p.x), minY = std::min(minY, p.y);
+    maxX = std::max(maxX, p.x), maxY = std::max(maxY, p.y);
+  }
+  minX = std::max(g.origin.x, minX - margin_m), minY = std::max(g.origin.y, minY - margin_m);
+  maxX = std::min(g.origin.x + g.widthMeters(), maxX + margin_m);
+  maxY = std::min(g.origin.y + g.heightMeters(), maxY + margin_m);
+  const double ox = std::floor(minX / resolution_m) * resolution_m, oy = std::floor(minY / resolution_m) * resolution_m;
+  return core::GridGeometry{std::max(1, static_cast<int>(std::ceil((maxX - ox) / resolution_m))),
+                            std::max(1, static_cast<int>(std::ceil((maxY - oy) / resolution_m))), resolution_m, {ox, oy}};
+}
+
+core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviour behaviour,
+                                                const costlayers::FeatureSet& featureSet,
+                                                const std::vector<std::pair<std::string, std::string>>& pairs,
+                                                const ExperimentSetup& setup, std::uint64_t seed) {
+  const auto t0 = Clock::now();
+  if (pairs.empty()) return core::makeError("trainBehaviour: no demonstrations to take (empty waypoint pairs)");
+  auto cost = demonstratorCost(world, behaviour, setup.demonstrator);
+  if (!cost) return cost.error();
+  TrainedBehaviour out;
+  std::vector<learn::Demonstration> demos;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto& [a, b] = pairs[k];
+    const Waypoint* wa = world.waypoint(a);
+    const Waypoint* wb = world.waypoint(b);
+    if (!wa || !wb) return core::makeError("trainBehaviour: unknown waypoint '" + (wa ? b : a) + "'");
+    const std::string name = a + "-" + b;
+    auto plan = planOnCost(*cost, wa->position, wb->position, setup.demonstrator, &world);
+    if (!plan) return core::makeError("demonstration " + name + ": " + plan.error().message);
+    auto driven = drive(world, *plan, setup.demonstrator.drive, subSeed(seed, 2 * k));
+    if (!driven) return core::makeError("demonstration " + name + ": " + driven.error().message);
+    if (!driven->reachedGoal) return core::makeError("demonstration " + name + ": " + driven->status);
+    // The robot's sensors along the demonstration give it its own maps.
+    const auto geometry = areaAround(world, points(driven->trajectory.poses), setup.demoMargin_m, setup.gridResolution_m);
+    auto mapper = SiteMapper::create(geometry, setup.rig);
+    if (!mapper) return mapper.error();
+    std::mt19937_64 rng(subSeed(seed, 2 * k + 1));
+    auto sensed = senseAlong(world, driven->trajectory.poses, driven->trajectory.times, setup.rig, rng);
+    if (!sensed) return core::makeError("demonstration " + name + ": sensors: " + sensed.error().message);
+    if (auto s = mapper->integrate(*sensed); !s) return s.error();
+    auto maps = mapper->binaryMaps(world.zones);
+    auto site = learn::siteFeaturesFromMaps(featureSet, maps, {.lethalMap = "obstacle"});
+    if (!site) return core::makeError("demonstration " + name + ": features: " + site.error().message);
+    auto demo = learn::makeDemonstration(name, driven->trajectory, site->stack, site->lethal);
+    if (!demo) return core::makeError(demo.error().message);
+    for (const auto& w : demo->warnings) core::logWarn("demonstration " + name + ": " + w);
+    if (k == 0) {
+      out.firstDemoFeatures = site->stack;
+      out.firstDemoMaps = maps;
+    }
+    demos.push_back(std::move(*demo));
+    out.demos.push_back({name, driven->trajectory, *plan});
+  }
+  learn::TrainOptions options;
+  options.l2 = setup.l2;
+  options.threads = setup.trainThreads;
+  const auto theta0 = learn::randomWeights(featureSet.featureCount(), subSeed(seed, 1000));
+  auto trained = learn::trainMaxEnt(demos, theta0, options, core::StopCondition::afterSeconds(setup.trainTimeLimit_s));
+  if (!trained) return trained.error();
+  out.training = *trained;
+  out.behaviour.name = featureSet.name;
+  out.behaviour.featureSet = featureSet;
+  out.behaviour.weights = trained->theta;
+  learn::TrainingRecord rec;
+  for (const auto& d : out.demos) rec.demonstrations.push_back(d.name);
+  rec.iterations = trained->history.empty() ? 0 : trained->history.back().iteration;
+  rec.evaluations = trained->evaluations;
+  rec.status = learn::toString(trained->status);
+  rec.logLikelihood = trained->logLikelihood;
+  rec.initialLogLikelihood = trained->initialLogLikelihood;
+  rec.seconds = secondsSince(t0);
+  rec.init = "random";
+  rec.seed = subSeed(seed, 1000);
+  out.behaviour.training = rec;
+  out.seconds = secondsSince(t0);
+  return out;
+}
+
+core::Expected<SiteResult> runSite(const World& world, const std::string& from, const std::string& to,
+                                   DemoBehaviour behaviour, const learn::Behaviour& learned,
+                                   const ExperimentSetup& setup, int trials, std::uint64_t seed) {
+  const Waypoint* wi = world.waypoint(from);
+  const Waypoint* wg = world.waypoint(to);
+  if (!wi || !wg) return core::makeError("site (" + from + ", " + to + "): unknown waypoint '" + (wi ? to : from) + "'");
+  if (trials < 1) return core::makeError("site (" + from + ", " + to + "): trials must be >= 1");
+  SiteResult result;
+  result.from = from;
+  result.to = to;
+  result.distance_m = std::hypot(wg->position.x - wi->position.x, wg->position.y - wi->position.y);
+  result.geometry = areaAround(world, {wi->position, wg->position}, setup.siteMargin_m, setup.gridResolution_m);
+  auto mapper = SiteMapper::create(result.geometry, setup.rig);
+  if (!mapper) return mapper.error();
+  auto cost = demonstratorCost(world, behaviour, setup.demonstrator);
+  if (!cost) return cost.error();
+
+  // The two stacks on the site's grid; their log-odds layers get every scan as it comes.
+  navstack::StackOptions bo;
+  bo.geometry = result.geometry;
+  auto baseline = navstack::buildStack(setup.baseline, bo);
+  if (!baseline) return baseline.error();
+  const auto behaviourPtr = std::make_shared<const learn::Behaviour>(learned);
+  auto features = learn::siteFeaturesFromMaps(learned.featureSet, mapper->binaryMaps(world.zones), {.lethalMap = ""});
+  if (!features) return features.error();
+  navstack::StackOptions io = bo;
+  io.behaviour = behaviourPtr;
+  io.features = features->stack;
+  auto ioc = navstack::buildStack(setup.ioc, io);
+  if (!ioc) return ioc.error();
+
+  core::Trajectory gt;
+  std::uint64_t stream = 0;
+  for (const TrialStep& step : trialProtocol(trials)) {
+    RunRecord run;
+    run.step = step;
+    const Waypoint* a = step.forward ? wi : wg;
+    const Waypoint* b = step.forward ? wg : wi;
+    std::vector<core::Pose2> path;
+    if (step.driver == Driver::GroundTruth) {
+      auto plan = planOnCost(*cost, a->position, b->position, setup.demonstrator, &world);
+      if (!plan) return core::makeError("site (" + from + ", " + to + "): ground truth: " + plan.error().message);
+      path = std::move(*plan);
+    } else {
+      navstack::Stack& stack = step.driver == Driver::Ioc ? *ioc : *baseline;
+      if (step.driver == Driver::Ioc) {
+        auto f = learn::siteFeaturesFromMaps(learned.featureSet, mapper->binaryMaps(world.zones), {.lethalMap = ""});
+        if (!f) return f.error();
+        auto* layer = dynamic_cast<learn::IocRewardLayer*>(stack.costMap().findLayer("reward"));
+        for (std::size_t i = 0; !layer && i < stack.costMap().layerCount(); ++i)
+          layer = dynamic_cast<learn::IocRewardLayer*>(&stack.costMap().layer(i));
+        if (!layer) return core::makeError(setup.ioc.file + ": the IOC profile has no ioc_reward layer");
+        if (auto s = layer->setFeatures(f->stack); !s) return s.error();
+        if (auto s = stack.refresh(); !s) return s.error();
+      }
+      const core::Pose2 start{a->position.x, a->position.y, headingTo(a->position, b->position)};
+      const core::Pose2 goal{b->position.x, b->position.y, headingTo(a->position, b->position)};
+      const auto t0 = Clock::now();
+      const auto planned = stack.plan(start, goal);
+      run.planSeconds = secondsSince(t0);
+      run.status = lattice::toString(planned.status) + std::string(": ") + planned.message;
+      if (planned.plan.empty()) {
+        run.ok = false;
+        result.runs.push_back(std::move(run));
+        continue;
+      }
+      path = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
+      run.plan = path;
+    }
+    auto driven = drive(world, path, setup.demonstrator.drive, subSeed(seed, stream++));
+    if (!driven) return core::makeError("site (" + from + ", " + to + "): " + toString(step.driver) + ": " + driven.error().message);
+    run.trajectory = driven->trajectory;
+    run.zoneSamples = driven->zoneSamples;
+    run.ok = driven->reachedGoal;
+    if (step.driver == Driver::GroundTruth) {
+      if (!driven->reachedGoal)
+        return core::makeError("site (" + from + ", " + to + "): the ground-truth drive failed: " + driven->status);
+      gt = driven->trajectory;
+      run.status = driven->status;
+    } else {
+      run.status += "; drive: " + driven->status;
+      run.mhd_m = mhdToGroundTruth(driven->trajectory, gt);
+    }
+    // The robot senses along every drive; the maps grow for the runs after it.
+    std::mt19937_64 rng(subSeed(seed, 10000 + stream++));
+    auto sensed = senseAlong(world, driven->trajectory.poses, driven->trajectory.times, setup.rig, rng);
+    if (!sensed) return core::makeError("site (" + from + ", " + to + "): sensors: " + sensed.error().message);
+    if (auto s = mapper->integrate(*sensed); !s) return s.error();
+    for (navstack::Stack* st : {&*baseline, &*ioc})
+      if (auto fed = st->integrateScans(sensed->scans); !fed) return fed.error();
+    result.runs.push_back(std::move(run));
+  }
+  result.maps = mapper->binaryMaps(world.zones);
+  auto f = learn::siteFeaturesFromMaps(learned.featureSet, result.maps, {.lethalMap = ""});
+  if (f) {
+    auto c = learn::cellCosts(learned.weights, *f->stack);
+    if (c) result.iocCost = std::move(*c);
+  }
+  result.ioc = summarise(result.runs, Driver::Ioc);
+  result.baseline = summarise(result.runs, Driver::Baseline);
+  return result;
+}
+
+}  // namespace latnav::sim
