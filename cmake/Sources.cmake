@@ -97,6 +97,7 @@ latnav_module(navstack
     navstack/src/Demo.cpp
     navstack/src/Profile.cpp
     navstack/src/VehicleImage.cpp
+    navstack/src/PathTracker.cpp
   PUBLIC_DEPS latnav::lattice latnav::costlayers latnav::learn
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 
@@ -104,6 +105,8 @@ latnav_module(navstack
 latnav_module(sim
   SOURCES
     sim/src/World.cpp
+    sim/src/Drive.cpp
+    sim/src/Demonstrator.cpp
   PUBLIC_DEPS latnav::navstack
   PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
 

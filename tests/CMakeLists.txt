@@ -46,6 +46,7 @@ latnav_test(navstack_tests
     navstack/SourcesCliTest.cpp
     navstack/VehicleCliTest.cpp
     navstack/BaselineCliTest.cpp
+    navstack/PathTrackerTest.cpp
     costlayers/RosMapTest.cpp
     costlayers/LayerConformanceTest.cpp
   DEPS latnav::navstack opencv_core opencv_imgcodecs)
@@ -112,6 +113,8 @@ latnav_test(baselines_tests
 latnav_test(sim_tests
   SOURCES
     sim/WorldTest.cpp
+    sim/DriveTest.cpp
+    sim/DemonstratorTest.cpp
   DEPS latnav::sim)
 target_compile_definitions(sim_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(sim_tests latnav)
