@@ -280,10 +280,19 @@ core::Expected<std::vector<core::Pose2>> planOnCost(const core::CostGrid& cost, 
       std::string why = "on a lethal cell";
       if (world) {
         const auto t = world->terrainAt(p);
+        const core::GridGeometry& wg = world->geometry();
+        bool nearSolid = false;
+        const double reach = params.vehicleHalfWidth_m + wg.resolution_m;
+        const core::CellIndex lo = wg.worldToCellUnchecked({p.x - reach, p.y - reach});
+        const core::CellIndex hi = wg.worldToCellUnchecked({p.x + reach, p.y + reach});
+        for (int y = std::max(0, lo.y); y <= std::min(wg.height - 1, hi.y) && !nearSolid; ++y)
+          for (int x = std::max(0, lo.x); x <= std::min(wg.width - 1, hi.x) && !nearSolid; ++x)
+            nearSolid = isSolid(world->cell(x, y)) && core::distance(wg.cellCenter(x, y), p) <= reach;
         if (t && !isDrivable(*t)) why = std::string("on ") + toString(*t);
-        else if (world->inZone(p) || world->zoneClearance(p) < params.zoneMargin_m) why = "inside a zone of danger or its margin";
-        else why = "within the vehicle's half-width (vehicleHalfWidth_m = " + num(params.vehicleHalfWidth_m) +
-                   " m) of a solid cell";
+        else if (nearSolid) why = "within the vehicle's half-width (vehicleHalfWidth_m = " + num(params.vehicleHalfWidth_m) +
+                                  " m) of a solid cell";
+        else if (world->zoneClearance(p) < params.zoneMargin_m) why = "inside a zone of danger or its margin (zoneMargin_m = " +
+                                                                      num(params.zoneMargin_m) + " m)";
       }
       return core::makeError(std::string("demonstratorPlan: ") + name + " " + pt(p) + " lies " + why +
                              " (expected a drivable, non-lethal position)");

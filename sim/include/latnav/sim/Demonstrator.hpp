@@ -80,8 +80,9 @@ core::Expected<DemonstratorParams> parseDemonstratorParams(const std::string& te
 core::Expected<core::CostGrid> demonstratorCost(const World& world, DemoBehaviour behaviour,
                                                 const DemonstratorParams& params);
 
-//! A* from `from` to `to` on any cost grid (costs >= 1 per metre or +inf; the heuristic assumes
-//! 1), then smoothing as above. Errors: from/to off the grid or on a lethal cell (named, with the
+//! A* from `from` to `to` on any cost grid (costs per metre >= 0 or +inf; the heuristic is the
+//! straight-line distance times the grid's smallest cost, so it stays admissible), then smoothing
+//! as above. Errors: from/to off the grid or on a lethal cell (named, with the
 //! cost's reason when `world` is given), goal unreachable.
 core::Expected<std::vector<core::Pose2>> planOnCost(const core::CostGrid& cost, core::Point2 from, core::Point2 to,
                                                     const DemonstratorParams& params, const World* world = nullptr);
