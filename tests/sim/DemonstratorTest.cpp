@@ -272,7 +272,7 @@ TEST(DemonstratorTest, MalformedParameterFilesNameFileLineAndKey) {
 }
 
 //! A 200 m x 200 m world at 0.1 m (4M cells): a grid of roads, buildings in the blocks.
-TEST(DemonstratorTest, PlansA200MetreWorldQuickly) {
+TEST(DemonstratorTest, PlansA200MetreWorld) {
   World w = blank(200.0, 200.0);
   auto& t = w.terrain;
   for (int y = 0; y < t.height(); ++y)
@@ -286,13 +286,16 @@ TEST(DemonstratorTest, PlansA200MetreWorldQuickly) {
     }
   const DemonstratorParams p;
   for (auto b : {DemoBehaviour::EdgeOfRoad, DemoBehaviour::Covert}) {
-    const auto t0 = std::chrono::steady_clock::now();
     auto path = demonstratorPlan(w, b, {3.0, 3.0}, {197.0, 153.0}, p);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_TRUE(path.hasValue()) << path.error().message;
-    std::cout << "[ plan ] " << toString(b) << " on a 200 m world at 0.1 m (4M cells): " << s << " s, "
-              << path->size() << " poses\n";
-    EXPECT_LT(s, 6.0);  // generous: the build machine is shared; typically well under 2 s
+    // It ends at the goal, every pose is drivable, and it is no shorter than the straight line.
+    EXPECT_LT(std::hypot(path->back().x - 197.0, path->back().y - 153.0), 0.3) << toString(b);
+    double length = 0.0;
+    for (std::size_t i = 0; i < path->size(); ++i) {
+      ASSERT_TRUE(isDrivable(*w.terrainAt({(*path)[i].x, (*path)[i].y}))) << toString(b) << " pose " << i;
+      if (i > 0) length += std::hypot((*path)[i].x - (*path)[i - 1].x, (*path)[i].y - (*path)[i - 1].y);
+    }
+    EXPECT_GE(length, std::hypot(194.0, 150.0) - 1e-6);
   }
 }
 
