@@ -73,9 +73,13 @@ install(FILES ${CMAKE_BINARY_DIR}/generated/latnav/core/Version.hpp
 
 # The command-line tool.
 add_executable(latnav ${LATNAV_APP_SOURCES})
+target_compile_definitions(latnav PRIVATE LATNAV_SOURCE_ROOT="${PROJECT_SOURCE_DIR}"
+  LATNAV_SHARE_ROOT="${CMAKE_INSTALL_FULL_DATADIR}/latnav")
 target_link_libraries(latnav PRIVATE latnav::navstack latnav::baselines latnav::sim CLI11::CLI11 latnav_warnings)
 install(TARGETS latnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY profiles/ DESTINATION ${CMAKE_INSTALL_DATADIR}/latnav/profiles OPTIONAL)
+install(DIRECTORY features/ DESTINATION ${CMAKE_INSTALL_DATADIR}/latnav/features)
+install(FILES sim/demonstrator.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/latnav/sim)
 
 install(EXPORT latnavTargets NAMESPACE latnav:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/latnav)
 configure_package_config_file(cmake/latnavConfig.cmake.in

@@ -111,8 +111,9 @@ latnav_module(sim
     sim/src/Drive.cpp
     sim/src/Demonstrator.cpp
     sim/src/Experiment.cpp
+    sim/src/PaperSuite.cpp
   PUBLIC_DEPS latnav::navstack
-  PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
+  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 
 set(LATNAV_APP_SOURCES
   navstack/app/main.cpp

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "latnav/core/Version.hpp"
+#include "latnav/sim/PaperSuite.hpp"
 #include "latnav/sim/World.hpp"
 #include "latnav/sim/WorldGen.hpp"
 
@@ -32,6 +33,13 @@ struct SimCommands {
   std::uint64_t seed = 1;
   double size = 200.0, resolution = 0.1, pngScale = 2.0;
   int zones = 6;
+  // experiment run
+  CLI::App* experiment = nullptr;
+  CLI::App* experimentRun = nullptr;
+  std::string suite = "paper", reportOut = "out/experiments", root;
+  bool quick = false;
+  std::vector<std::string> only;
+  std::uint64_t experimentSeed = 1;
 };
 
 std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
@@ -47,10 +55,48 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->world->add_option("--out", c->out, "world folder to write (world.yaml + layers/)")->required();
   c->world->add_option("--png", c->png, "aerial-style picture (default: OUT/world.png)");
   c->world->add_option("--png-scale", c->pngScale, "picture pixels per metre")->capture_default_str();
+  c->experiment = app.add_subcommand("experiment", "the paper's experiments in the simulator");
+  c->experiment->require_subcommand(1);
+  c->experimentRun = c->experiment->add_subcommand("run", "run an experiment suite and write its report (tables, figures)");
+  c->experimentRun->add_option("suite", c->suite, "suite: paper")->capture_default_str();
+  c->experimentRun->add_flag("--quick", c->quick, "the reduced suite (smaller worlds, fewer sites and trials)");
+  c->experimentRun->add_option("--out", c->reportOut, "report folder (report.md, results.json, PNGs, CSVs)")->capture_default_str();
+  c->experimentRun->add_option("--seed", c->experimentSeed, "seed of worlds, demonstrations, noise")->capture_default_str();
+  c->experimentRun->add_option("--only", c->only, "experiments to run: edge_of_road_a, edge_of_road_b, covert, zod");
+  c->experimentRun->add_option("--root", c->root, "latnav's folder with profiles/, features/ and sim/ (default: found from the binary)");
   return c;
 }
 
 namespace {
+
+//! The folder with profiles/, features/ and sim/demonstrator.yaml: --root, else the source tree
+//! the binary was built in, else the installed share folder, else the working directory.
+std::string findRoot(const std::string& given) {
+  if (!given.empty()) return given;
+  for (const fs::path& p : {fs::path(LATNAV_SOURCE_ROOT), fs::path(LATNAV_SHARE_ROOT), fs::current_path()})
+    if (fs::exists(p / "sim" / "demonstrator.yaml") && fs::exists(p / "profiles" / "ioc.yaml")) return p.string();
+  return ".";
+}
+
+int runExperiment(const SimCommands& c, bool jsonOut) {
+  if (c.suite != "paper") return fail("experiment run: unknown suite '" + c.suite + "' (expected paper)");
+  sim::SuiteOptions o;
+  o.root = findRoot(c.root);
+  o.out = c.reportOut;
+  o.quick = c.quick;
+  o.seed = c.experimentSeed;
+  o.only = c.only;
+  o.progress = [](const std::string& s) { std::cerr << "experiment: " << s << "\n"; };
+  auto report = sim::runPaperSuite(o);
+  if (!report) return fail(report.error().message);
+  if (jsonOut) {
+    std::cout << "{\"report\": \"" << (fs::path(c.reportOut) / "report.md").string() << "\", \"seconds\": " << report->seconds << "}\n";
+  } else {
+    std::cout << report->markdown;
+    std::cout << "wrote " << (fs::path(c.reportOut) / "report.md").string() << " (and results.json, figures)\n";
+  }
+  return kExitOk;
+}
 
 int runWorld(const SimCommands& c, bool jsonOut) {
   auto kind = sim::parseWorldKind(c.kind);
@@ -90,6 +136,7 @@ int runWorld(const SimCommands& c, bool jsonOut) {
 
 int runSimCommands(const SimCommands& c, bool jsonOut) {
   if (*c.world) return runWorld(c, jsonOut);
+  if (*c.experimentRun) return runExperiment(c, jsonOut);
   return -1;
 }
 

@@ -1,0 +1,75 @@
+#pragma once
+//! The paper's experiments (Wigness et al. §5) in the simulator, with its protocol, and a report
+//! folder with markdown tables in the layout of its Tables 2, 3, 4 and 6 (the paper's numbers
+//! beside the reproduced ones), PNG figures and a JSON record. `latnav experiment run paper`.
+//!
+//!   SuiteOptions o;  o.root = ".";  o.out = "out/experiments";  o.quick = true;
+//!   auto report = runPaperSuite(o).value();   // report.markdown, files under o.out
+//!
+//! Experiments (names for SuiteOptions::only):
+//!  - edge_of_road_a: 6 demonstrations in environment A's training area (feature set
+//!    features/edge_of_road.yaml); test site (A, B) at about twice the training distance, 7 trials;
+//!  - edge_of_road_b: the same learned behaviour in environment B, at 9 sites of 60-250 m, 4 trials;
+//!  - covert: 4 covert demonstrations in B's training area (features/covert.yaml); 1 site, 4 trials;
+//!  - zod: 12 zone-avoidance demonstrations in B's training area (features/standard.yaml, zones of
+//!    danger as intel); 3 sites whose plain edge-of-road route crosses a zone, 4 trials.
+//! Sites are drawn from the world's lettered waypoints (outside the training area) by a seeded
+//! shuffle; the paper's site names label the rows they stand in for. --quick: smaller worlds at
+//! 0.2 m, fewer sites and 2 trials per site, shorter training.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "latnav/core/Expected.hpp"
+#include "latnav/sim/Experiment.hpp"
+#include "latnav/sim/World.hpp"
+
+namespace latnav::sim {
+
+struct SuiteOptions {
+  std::string root = ".";   //!< latnav's source or share folder (profiles/, features/, sim/)
+  std::string out;          //!< report folder ("" writes nothing)
+  bool quick = false;
+  std::uint64_t seed = 1;
+  std::vector<std::string> only;  //!< experiment names; empty: all
+  std::function<void(const std::string&)> progress;  //!< one line per step (may be empty)
+};
+
+//! One row of a paper table: its site and numbers (NaN where the paper gives none).
+struct PaperRow {
+  std::string site;
+  int trials = 4;
+  double baselineMean, baselineMedian, baselineBest, iocMean, iocMedian, iocBest;
+};
+
+struct ExperimentOutcome {
+  std::string name, title;
+  DemoBehaviour behaviour = DemoBehaviour::EdgeOfRoad;
+  std::string worldName;  //!< "A" or "B"
+  std::vector<SiteResult> sites;
+  std::vector<PaperRow> paper;  //!< parallel to sites where the paper has a row
+  TrainedBehaviour trained;
+  double seconds = 0.0;
+  //! Headline checks: IOC mean below the baseline's over all sites (edge of road, covert);
+  //! IOC never in a zone while the baseline enters one (zod).
+  bool iocBetter = false;
+  bool iocAvoidsZones = false;
+  bool baselineEntersZone = false;
+  double iocMeanAll = 0.0, baselineMeanAll = 0.0;
+};
+
+struct SuiteReport {
+  std::vector<ExperimentOutcome> experiments;
+  std::string markdown;
+  double seconds = 0.0;
+};
+
+core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& options);
+
+//! Sites for a world: pairs of lettered waypoints outside the training area, straight-line
+//! distance in [minDistance_m, maxDistance_m], in a seeded order.
+std::vector<std::pair<std::string, std::string>> candidateSites(const World& world, double minDistance_m,
+                                                                double maxDistance_m, std::uint64_t seed);
+
+}  // namespace latnav::sim

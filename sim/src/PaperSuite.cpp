@@ -1,0 +1,416 @@
+#include "latnav/sim/PaperSuite.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <limits>
+#include <random>
+#include <sstream>
+
+#include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Version.hpp"
+#include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/learn/RewardMaps.hpp"
+#include "latnav/sim/WorldGen.hpp"
+
+namespace latnav::sim {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The paper's numbers (Tables 2, 3, 4 and 6), from a real Husky in the field.
+const std::vector<PaperRow> kPaperA = {{"(A,B)", 7, 4.114, 3.488, 1.447, 3.036, 2.827, 1.376}};
+const std::vector<PaperRow> kPaperB = {
+    {"(D,E)", 4, 5.908, 5.636, 4.122, 3.648, 3.460, 3.233}, {"(B,I)", 4, 3.222, 3.698, 1.713, 4.174, 3.597, 2.263},
+    {"(A,J)", 4, 4.242, 3.786, 3.530, 3.626, 3.836, 1.025}, {"(F,G)", 4, 2.641, 2.413, 1.871, 1.738, 1.844, 1.018},
+    {"(Q,R)", 4, 2.443, 2.470, 1.341, 2.003, 1.988, 0.723}, {"(L,M)", 4, 2.913, 3.169, 1.178, 1.748, 1.373, 1.344},
+    {"(P,Q)", 2, 1.496, 1.496, 1.246, 1.130, 1.130, 1.086}, {"(L,O)", 1, kNaN, kNaN, 3.604, kNaN, kNaN, 1.993},
+    {"(M,N)", 1, kNaN, kNaN, 4.682, kNaN, kNaN, 2.164}};
+const std::vector<PaperRow> kPaperCovert = {{"(P,Q)", 4, 5.201, 4.457, 3.422, 1.415, 1.362, 1.160}};
+const std::vector<PaperRow> kPaperZod = {{"(Q,U)", 4, 1.703, 1.703, 1.320, 1.682, 1.666, 1.381},
+                                         {"(B,V)", 2, 1.047, 1.047, 0.904, 0.775, 0.775, 0.720},
+                                         {"(C,V)", 4, 1.263, 1.251, 1.127, 1.100, 1.204, 0.677}};
+
+std::string fmt(double v) {
+  if (!std::isfinite(v)) return "--";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(3) << v;
+  return s.str();
+}
+
+std::vector<std::string> trainingWaypoints(const World& w) {
+  std::vector<std::string> out;
+  for (const auto& wp : w.waypoints)
+    if (w.trainingArea && w.trainingArea->contains(wp.position)) out.push_back(wp.name);
+  return out;
+}
+
+//! Ordered pairs of training waypoints at least minDistance apart, in a seeded order, repeated
+//! (other seeds give other drives) until there are `count`.
+std::vector<std::pair<std::string, std::string>> trainingPairs(const World& w, int count, double minDistance,
+                                                               double maxDistance, std::uint64_t seed) {
+  const auto names = trainingWaypoints(w);
+  std::vector<std::pair<std::string, std::string>> all;
+  for (const auto& a : names)
+    for (const auto& b : names) {
+      if (a == b) continue;
+      const auto pa = w.waypoint(a)->position, pb = w.waypoint(b)->position;
+      const double d = std::hypot(pa.x - pb.x, pa.y - pb.y);
+      if (d >= minDistance && d <= maxDistance) all.push_back({a, b});
+    }
+  std::mt19937_64 rng(seed);
+  for (std::size_t i = all.size(); i > 1; --i) std::swap(all[i - 1], all[static_cast<std::size_t>(rng() % i)]);
+  std::vector<std::pair<std::string, std::string>> out;
+  for (int k = 0; !all.empty() && k < count; ++k) out.push_back(all[static_cast<std::size_t>(k) % all.size()]);
+  return out;
+}
+
+//! Crops an aerial picture to a grid's extent.
+WorldImage crop(const WorldImage& img, const core::GridGeometry& g) {
+  const auto [u0, v1] = img.toPixel(g.origin);
+  const auto [u1, v0] = img.toPixel({g.origin.x + g.widthMeters(), g.origin.y + g.heightMeters()});
+  const int x0 = std::clamp(static_cast<int>(std::floor(u0)), 0, img.width - 1);
+  const int x1 = std::clamp(static_cast<int>(std::ceil(u1)), x0 + 1, img.width);
+  const int y0 = std::clamp(static_cast<int>(std::floor(v0)), 0, img.height - 1);
+  const int y1 = std::clamp(static_cast<int>(std::ceil(v1)), y0 + 1, img.height);
+  WorldImage out;
+  out.width = x1 - x0;
+  out.height = y1 - y0;
+  out.pixelsPerMeter = img.pixelsPerMeter;
+  out.origin = {img.origin.x + x0 / img.pixelsPerMeter, img.origin.y + (img.height - y1) / img.pixelsPerMeter};
+  out.bgr.resize(static_cast<std::size_t>(out.width) * out.height * 3);
+  for (int y = 0; y < out.height; ++y)
+    std::copy_n(&img.bgr[(static_cast<std::size_t>(y + y0) * img.width + x0) * 3], static_cast<std::size_t>(out.width) * 3,
+                &out.bgr[static_cast<std::size_t>(y) * out.width * 3]);
+  return out;
+}
+
+struct ExperimentPlan {
+  std::string name, title, worldName, featureFile;
+  DemoBehaviour behaviour;
+  int demos;
+  int sites;
+  int trials;
+  std::vector<PaperRow> paper;
+  bool reuseEdgeOfRoad = false;  //!< edge_of_road_b: the behaviour learned in A
+};
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> candidateSites(const World& world, double minDistance_m,
+                                                                double maxDistance_m, std::uint64_t seed) {
+  std::vector<std::pair<std::string, std::string>> all;
+  for (std::size_t i = 0; i < world.waypoints.size(); ++i)
+    for (std::size_t j = i + 1; j < world.waypoints.size(); ++j) {
+      const auto& a = world.waypoints[i];
+      const auto& b = world.waypoints[j];
+      if (world.trainingArea && (world.trainingArea->contains(a.position) || world.trainingArea->contains(b.position)))
+        continue;
+      const double d = std::hypot(a.position.x - b.position.x, a.position.y - b.position.y);
+      if (d >= minDistance_m && d <= maxDistance_m) all.push_back({a.name, b.name});
+    }
+  std::mt19937_64 rng(seed);
+  for (std::size_t i = all.size(); i > 1; --i) std::swap(all[i - 1], all[static_cast<std::size_t>(rng() % i)]);
+  return all;
+}
+
+core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
+  const auto t0 = Clock::now();
+  auto say = [&](const std::string& s) {
+    if (o.progress) o.progress(s);
+  };
+  auto setup = loadExperimentSetup(o.root);
+  if (!setup) return setup.error();
+  if (o.quick) setup->trainTimeLimit_s = 10.0;
+
+  const std::vector<ExperimentPlan> plans = {
+      {"edge_of_road_a", "Edge of road, environment A (paper Table 2)", "A", "edge_of_road.yaml", DemoBehaviour::EdgeOfRoad,
+       6, 1, o.quick ? 2 : 7, kPaperA, false},
+      {"edge_of_road_b", "Edge of road, environment B (paper Table 3)", "B", "edge_of_road.yaml", DemoBehaviour::EdgeOfRoad,
+       6, o.quick ? 2 : 9, o.quick ? 2 : 4, kPaperB, true},
+      {"covert", "Covert traversal, environment B (paper Table 4)", "B", "covert.yaml", DemoBehaviour::Covert, 4, 1,
+       o.quick ? 2 : 4, kPaperCovert, false},
+      {"zod", "Zone-of-danger avoidance, environment B (paper Table 6)", "B", "standard.yaml", DemoBehaviour::ZoneAvoidance,
+       o.quick ? 8 : 12, o.quick ? 1 : 3, o.quick ? 2 : 4, kPaperZod, false},
+  };
+  for (const auto& name : o.only)
+    if (std::none_of(plans.begin(), plans.end(), [&](const ExperimentPlan& p) { return p.name == name; }))
+      return core::makeError("experiment '" + name + "' is not one of edge_of_road_a, edge_of_road_b, covert, zod");
+  auto wanted = [&](const std::string& name) {
+    return o.only.empty() || std::find(o.only.begin(), o.only.end(), name) != o.only.end();
+  };
+
+  // The two worlds, generated once (seeded) and saved with the report.
+  WorldGenParams pa{WorldKind::Intersection, o.seed, o.quick ? 110.0 : 160.0, o.quick ? 0.2 : 0.1, 4};
+  WorldGenParams pb{WorldKind::Village, o.seed + 1, o.quick ? 150.0 : 220.0, o.quick ? 0.2 : 0.1, o.quick ? 8 : 12};
+  std::optional<World> worldA, worldB;
+  const bool needA = wanted("edge_of_road_a") || wanted("edge_of_road_b");
+  const bool needB = wanted("edge_of_road_b") || wanted("covert") || wanted("zod");
+  if (needA) {
+    auto w = generateWorld(pa);
+    if (!w) return w.error();
+    worldA = std::move(*w);
+  }
+  if (needB) {
+    auto w = generateWorld(pb);
+    if (!w) return w.error();
+    worldB = std::move(*w);
+  }
+  if (!o.out.empty()) {
+    std::error_code ec;
+    fs::create_directories(o.out, ec);
+    if (ec) return core::makeError(o.out + ": cannot create the report folder: " + ec.message());
+    if (worldA) {
+      if (auto s = writeWorld(*worldA, (fs::path(o.out) / "world_a").string()); !s) return s.error();
+      if (auto s = writeWorldImage(renderWorld(*worldA, 3.0), (fs::path(o.out) / "world_a.png").string()); !s) return s.error();
+    }
+    if (worldB) {
+      if (auto s = writeWorld(*worldB, (fs::path(o.out) / "world_b").string()); !s) return s.error();
+      if (auto s = writeWorldImage(renderWorld(*worldB, 3.0), (fs::path(o.out) / "world_b.png").string()); !s) return s.error();
+    }
+  }
+
+  SuiteReport report;
+  std::optional<TrainedBehaviour> edgeA;
+  for (std::size_t e = 0; e < plans.size(); ++e) {
+    const ExperimentPlan& plan = plans[e];
+    if (!wanted(plan.name) && !(plan.name == "edge_of_road_a" && wanted("edge_of_road_b"))) continue;
+    const auto te = Clock::now();
+    const World& world = plan.worldName == "A" ? *worldA : *worldB;
+    ExperimentOutcome out;
+    out.name = plan.name;
+    out.title = plan.title;
+    out.behaviour = plan.behaviour;
+    out.worldName = plan.worldName;
+    auto featureSet = costlayers::FeatureSet::load((fs::path(o.root) / "features" / plan.featureFile).string());
+    if (!featureSet) return featureSet.error();
+    // 1. Demonstrations and training.
+    if (plan.reuseEdgeOfRoad && edgeA) {
+      out.trained = *edgeA;
+    } else {
+      const World& trainWorld = world;
+      std::vector<std::pair<std::string, std::string>> pairs;
+      if (plan.behaviour == DemoBehaviour::ZoneAvoidance) {
+        // Prefer demonstrations whose plain route meets a zone: they show the avoidance.
+        auto all = trainingPairs(trainWorld, 1000, 15.0, 80.0, o.seed + 17 * e);
+        auto plainCost = demonstratorCost(trainWorld, DemoBehaviour::EdgeOfRoad, setup->demonstrator);
+        if (!plainCost) return plainCost.error();
+        std::vector<std::pair<std::string, std::string>> crossing, other;
+        for (const auto& pr : all) {
+          if (std::find(crossing.begin(), crossing.end(), pr) != crossing.end() ||
+              std::find(other.begin(), other.end(), pr) != other.end())
+            continue;
+          auto p = planOnCost(*plainCost, trainWorld.waypoint(pr.first)->position, trainWorld.waypoint(pr.second)->position,
+                              setup->demonstrator, &trainWorld);
+          if (!p) continue;
+          bool meets = false;
+          for (const auto& q : *p) meets = meets || trainWorld.inZone({q.x, q.y});
+          (meets ? crossing : other).push_back(pr);
+        }
+        for (int k = 0; static_cast<int>(pairs.size()) < plan.demos && k < plan.demos; ++k) {
+          if (k < static_cast<int>(crossing.size()) * 2 && !crossing.empty())
+            pairs.push_back(crossing[static_cast<std::size_t>(k) % crossing.size()]);
+          else if (!other.empty())
+            pairs.push_back(other[static_cast<std::size_t>(k) % other.size()]);
+        }
+      } else {
+        pairs = trainingPairs(trainWorld, plan.demos, 15.0, plan.worldName == "A" ? 45.0 : 80.0, o.seed + 17 * e);
+      }
+      say(plan.name + ": " + std::to_string(pairs.size()) + " demonstrations in environment " + plan.worldName);
+      auto trained = trainBehaviour(trainWorld, plan.behaviour, *featureSet, pairs, *setup, o.seed + 101 * e);
+      if (!trained) return core::makeError(plan.name + ": " + trained.error().message);
+      out.trained = std::move(*trained);
+      say(plan.name + ": trained in " + fmt(out.trained.seconds) + " s (" + learn::toString(out.trained.training.status) +
+          ", " + std::to_string(out.trained.training.evaluations) + " evaluations, LL " +
+          fmt(out.trained.training.initialLogLikelihood) + " -> " + fmt(out.trained.training.logLikelihood) + ")");
+      if (plan.name == "edge_of_road_a") edgeA = out.trained;
+    }
+    if (!wanted(plan.name)) continue;
+    // 2. Sites.
+    std::vector<std::pair<std::string, std::string>> sites;
+    if (plan.worldName == "A") {
+      sites.push_back({"A", "B"});
+    } else if (plan.behaviour == DemoBehaviour::ZoneAvoidance) {
+      auto plainCost = demonstratorCost(world, DemoBehaviour::EdgeOfRoad, setup->demonstrator);
+      if (!plainCost) return plainCost.error();
+      for (const auto& s : candidateSites(world, 40.0, o.quick ? 110.0 : 200.0, o.seed + 31 * e)) {
+        if (static_cast<int>(sites.size()) >= plan.sites) break;
+        auto p = planOnCost(*plainCost, world.waypoint(s.first)->position, world.waypoint(s.second)->position,
+                            setup->demonstrator, &world);
+        if (!p) continue;
+        bool meets = false;
+        for (const auto& q : *p) meets = meets || world.inZone({q.x, q.y});
+        if (meets) sites.push_back(s);
+      }
+    } else {
+      for (const auto& s : candidateSites(world, o.quick ? 45.0 : 60.0, o.quick ? 110.0 : 250.0, o.seed + 31 * e))
+        if (static_cast<int>(sites.size()) < plan.sites) sites.push_back(s);
+    }
+    if (sites.empty()) return core::makeError(plan.name + ": the world has no usable test site");
+    for (std::size_t s = 0; s < sites.size(); ++s) {
+      say(plan.name + ": site (" + sites[s].first + ", " + sites[s].second + "), " + std::to_string(plan.trials) + " trials");
+      auto site = runSite(world, sites[s].first, sites[s].second, plan.behaviour, out.trained.behaviour, *setup, plan.trials,
+                          o.seed + 1000 * (e + 1) + s);
+      if (!site) return core::makeError(plan.name + ": " + site.error().message);
+      say(plan.name + ": site (" + sites[s].first + ", " + sites[s].second + "): baseline mean MHD " +
+          fmt(site->baseline.mean) + " m, IOC " + fmt(site->ioc.mean) + " m");
+      out.sites.push_back(std::move(*site));
+      if (s < plan.paper.size()) out.paper.push_back(plan.paper[s]);
+    }
+    // Headline checks.
+    double si = 0.0, sb = 0.0;
+    int ni = 0, nb = 0;
+    bool iocInZone = false, baselineInZone = false;
+    for (const auto& s : out.sites)
+      for (const auto& r : s.runs) {
+        if (r.step.driver == Driver::Ioc && std::isfinite(r.mhd_m)) si += r.mhd_m, ++ni;
+        if (r.step.driver == Driver::Baseline && std::isfinite(r.mhd_m)) sb += r.mhd_m, ++nb;
+        if (r.step.driver == Driver::Ioc && r.zoneSamples > 0) iocInZone = true;
+        if (r.step.driver == Driver::Baseline && r.zoneSamples > 0) baselineInZone = true;
+      }
+    out.iocMeanAll = ni ? si / ni : kNaN;
+    out.baselineMeanAll = nb ? sb / nb : kNaN;
+    out.iocBetter = ni > 0 && nb > 0 && out.iocMeanAll < out.baselineMeanAll;
+    out.iocAvoidsZones = !iocInZone;
+    out.baselineEntersZone = baselineInZone;
+    out.seconds = secondsSince(te);
+    report.experiments.push_back(std::move(out));
+  }
+  report.seconds = secondsSince(t0);
+
+  // The report.
+  std::ostringstream md;
+  md << "# latnav: the paper's experiments in simulation\n\n";
+  md << "Wigness, Rogers, Navarro-Serment, \"Robot navigation from human demonstration: learning control behaviors "
+        "with environment feature maps\", reproduced by latnav " << kVersion << " in its simulator"
+     << (o.quick ? " (**--quick**: smaller worlds at 0.2 m, fewer sites, 2 trials per site, 10 s training)" : "")
+     << ".\n\n";
+  md << "- seed " << o.seed << "; environment A: intersection world " << pa.size_m << " m at " << pa.resolution_m
+     << " m (seed " << pa.seed << "); environment B: village world " << pb.size_m << " m at " << pb.resolution_m
+     << " m (seed " << pb.seed << ")\n";
+  md << "- robot maps, learning and planning at " << setup->gridResolution_m
+     << " m; the demonstrator (sim/demonstrator.yaml) plans at the world's resolution with its own costs, not latnav's "
+        "features; every trajectory is executed by the path tracker with steering noise and logged at "
+     << setup->demonstrator.drive.logRate_hz << " Hz\n";
+  md << "- MHD: mean over the executed trajectory's points of the distance to the nearest ground-truth point, both "
+        "resampled at 0.1 m; per trial against that trial's ground truth (driven first, so the maps are populated)\n";
+  md << "- the paper ran fewer trials at some sites (its trial counts are in the table); latnav runs the same count "
+        "everywhere and says so. Sites here are drawn from the simulated world; the paper's site names label the rows "
+        "they stand in for.\n";
+  md << "- total time " << fmt(report.seconds) << " s\n\n";
+  for (const auto& x : report.experiments) {
+    md << "## " << x.title << "\n\n";
+    const auto& tr = x.trained.training;
+    md << "Training: " << x.trained.demos.size() << " demonstrations (";
+    for (std::size_t i = 0; i < x.trained.demos.size(); ++i) md << (i ? ", " : "") << x.trained.demos[i].name;
+    md << "), " << x.trained.behaviour.featureSet.featureCount() << " features, status " << learn::toString(tr.status) << ", "
+       << tr.evaluations << " evaluations, log-likelihood " << fmt(tr.initialLogLikelihood) << " -> " << fmt(tr.logLikelihood)
+       << ", " << fmt(x.trained.seconds) << " s" << (x.name == "edge_of_road_b" ? " (the behaviour learned in environment A)" : "")
+       << ".\n\n";
+    md << "| Test site (paper) | site here | length [m] | trials | Baseline mean | median | best | IOC mean | median | best | "
+          "paper Baseline mean / median / best | paper IOC mean / median / best |\n";
+    md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (std::size_t s = 0; s < x.sites.size(); ++s) {
+      const auto& r = x.sites[s];
+      const int trials = static_cast<int>(r.runs.size() / 3);
+      md << "| " << (s < x.paper.size() ? x.paper[s].site + (x.paper[s].trials != trials ? " (" + std::to_string(x.paper[s].trials) + " trials in the paper)" : "") : "-")
+         << " | (" << r.from << "," << r.to << ") | " << fmt(r.distance_m) << " | " << trials << " | " << fmt(r.baseline.mean)
+         << " | " << fmt(r.baseline.median) << " | " << fmt(r.baseline.best) << " | " << fmt(r.ioc.mean) << " | "
+         << fmt(r.ioc.median) << " | " << fmt(r.ioc.best) << " | ";
+      if (s < x.paper.size())
+        md << fmt(x.paper[s].baselineMean) << " / " << fmt(x.paper[s].baselineMedian) << " / " << fmt(x.paper[s].baselineBest)
+           << " | " << fmt(x.paper[s].iocMean) << " / " << fmt(x.paper[s].iocMedian) << " / " << fmt(x.paper[s].iocBest) << " |\n";
+      else
+        md << "- | - |\n";
+    }
+    md << "\n";
+    int failures = 0;
+    for (const auto& r : x.sites) failures += r.ioc.failures + r.baseline.failures;
+    md << "Over all sites: baseline mean MHD " << fmt(x.baselineMeanAll) << " m, IOC " << fmt(x.iocMeanAll) << " m";
+    if (failures > 0) md << "; " << failures << " planner run(s) failed (no plan or goal not reached; left out of the means)";
+    md << ".\n";
+    if (x.behaviour == DemoBehaviour::ZoneAvoidance) {
+      md << "Zones of danger: IOC trajectories " << (x.iocAvoidsZones ? "never enter a zone" : "**enter a zone**")
+         << "; baseline trajectories " << (x.baselineEntersZone ? "enter at least one" : "enter none") << ".\n";
+    }
+    // Where the reproduction contradicts the paper at a site, say so (nothing is tuned to win).
+    for (std::size_t s = 0; s < x.sites.size() && s < x.paper.size(); ++s) {
+      const auto& r = x.sites[s];
+      const auto& p = x.paper[s];
+      const double paperB = std::isfinite(p.baselineMean) ? p.baselineMean : p.baselineBest;
+      const double paperI = std::isfinite(p.iocMean) ? p.iocMean : p.iocBest;
+      if (std::isfinite(r.ioc.mean) && std::isfinite(r.baseline.mean) && ((r.ioc.mean < r.baseline.mean) != (paperI < paperB)))
+        md << "- At " << p.site << " (here (" << r.from << "," << r.to << ")) the reproduction disagrees with the paper: "
+           << (r.ioc.mean < r.baseline.mean ? "IOC" : "the baseline") << " has the lower mean here.\n";
+    }
+    md << "\nFigures: `" << x.name << "_site*.png` (GT white, IOC blue, baseline red; zones red circles), `" << x.name
+       << "_cost*.png` (learned cost per cell on the site's sensed maps, dark = cheap), `" << x.name
+       << "_features.png` (the first demonstration's sensed binary maps). Time " << fmt(x.seconds) << " s.\n\n";
+  }
+  report.markdown = md.str();
+
+  if (!o.out.empty()) {
+    const fs::path out(o.out);
+    json j{{"latnav_version", kVersion}, {"format", "latnav_experiment_report"}, {"format_version", 1},
+           {"seed", o.seed}, {"quick", o.quick}, {"seconds", report.seconds}};
+    for (const auto& x : report.experiments) {
+      json je{{"name", x.name}, {"world", x.worldName}, {"seconds", x.seconds}, {"ioc_mean_all", x.iocMeanAll},
+              {"baseline_mean_all", x.baselineMeanAll}, {"ioc_better", x.iocBetter},
+              {"ioc_avoids_zones", x.iocAvoidsZones}, {"baseline_enters_zone", x.baselineEntersZone}};
+      je["weights"] = json::object();
+      const auto names = x.trained.behaviour.featureNames();
+      for (std::size_t f = 0; f < names.size(); ++f) je["weights"][names[f]] = x.trained.behaviour.weights[f];
+      for (const auto& s : x.sites) {
+        json js{{"from", s.from}, {"to", s.to}, {"distance_m", s.distance_m}};
+        for (const auto& r : s.runs)
+          js["runs"].push_back({{"trial", r.step.trial}, {"driver", toString(r.step.driver)}, {"forward", r.step.forward},
+                                {"ok", r.ok}, {"mhd_m", std::isfinite(r.mhd_m) ? json(r.mhd_m) : json(nullptr)},
+                                {"zone_samples", r.zoneSamples}, {"plan_seconds", r.planSeconds}, {"status", r.status}});
+        je["sites"].push_back(js);
+      }
+      j["experiments"].push_back(je);
+      // Figures and the learned behaviour.
+      if (auto s = x.trained.behaviour.save((out / (x.name + "_behaviour.yaml")).string()); !s) return s.error();
+      if (!x.trained.firstDemoMaps.empty())
+        if (auto s = costlayers::writeFeatureMapPng(x.trained.firstDemoMaps, (out / (x.name + "_features.png")).string(), 2); !s)
+          return s.error();
+      const World& world = x.worldName == "A" ? *worldA : *worldB;
+      const WorldImage full = renderWorld(world, 3.0);
+      for (std::size_t s = 0; s < x.sites.size(); ++s) {
+        const auto& site = x.sites[s];
+        WorldImage img = crop(full, site.geometry);
+        for (const auto& r : site.runs) {
+          if (r.trajectory.poses.empty()) continue;
+          if (r.step.driver == Driver::GroundTruth) drawPolyline(img, r.trajectory.poses, 255, 255, 255, 2);
+          if (r.step.driver == Driver::Ioc) drawPolyline(img, r.trajectory.poses, 230, 120, 20, 2);
+          if (r.step.driver == Driver::Baseline) drawPolyline(img, r.trajectory.poses, 40, 40, 230, 2);
+        }
+        const std::string tag = std::to_string(s + 1);
+        if (auto st = writeWorldImage(img, (out / (x.name + "_site" + tag + ".png")).string()); !st) return st.error();
+        if (site.iocCost.size() > 0)
+          if (auto st = learn::writeCostPng(site.iocCost, (out / (x.name + "_cost" + tag + ".png")).string(), 2); !st)
+            return st.error();
+        for (const auto& r : site.runs) {
+          const std::string f = x.name + "_site" + tag + "_trial" + std::to_string(r.step.trial) + "_" + toString(r.step.driver) + ".csv";
+          if (!r.trajectory.poses.empty())
+            if (auto st = writeTrajectoryCsv(r.trajectory, (out / f).string()); !st) return st.error();
+        }
+      }
+    }
+    if (auto s = core::writeFileAtomic((out / "report.md").string(), report.markdown); !s) return s.error();
+    if (auto s = core::writeFileAtomic((out / "results.json").string(), j.dump(2) + "\n"); !s) return s.error();
+  }
+  return report;
+}
+
+}  // namespace latnav::sim
