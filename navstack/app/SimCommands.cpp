@@ -40,6 +40,7 @@ struct SimCommands {
   bool quick = false;
   std::vector<std::string> only;
   std::uint64_t experimentSeed = 1;
+  double l2 = -1.0, trainTime = -1.0;
 };
 
 std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
@@ -63,6 +64,8 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->experimentRun->add_option("--out", c->reportOut, "report folder (report.md, results.json, PNGs, CSVs)")->capture_default_str();
   c->experimentRun->add_option("--seed", c->experimentSeed, "seed of worlds, demonstrations, noise")->capture_default_str();
   c->experimentRun->add_option("--only", c->only, "experiments to run: edge_of_road_a, edge_of_road_b, covert, zod");
+  c->experimentRun->add_option("--l2", c->l2, "the learner's ridge penalty (default 0.1)");
+  c->experimentRun->add_option("--train-time", c->trainTime, "training budget per behaviour [s] (default 30, quick 10)");
   c->experimentRun->add_option("--root", c->root, "latnav's folder with profiles/, features/ and sim/ (default: found from the binary)");
   return c;
 }
@@ -86,6 +89,8 @@ int runExperiment(const SimCommands& c, bool jsonOut) {
   o.quick = c.quick;
   o.seed = c.experimentSeed;
   o.only = c.only;
+  if (c.l2 >= 0.0) o.l2 = c.l2;
+  if (c.trainTime > 0.0) o.trainTimeLimit_s = c.trainTime;
   o.progress = [](const std::string& s) { std::cerr << "experiment: " << s << "\n"; };
   auto report = sim::runPaperSuite(o);
   if (!report) return fail(report.error().message);

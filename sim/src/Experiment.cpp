@@ -51,6 +51,7 @@ SiteResult::Summary summarise(const std::vector<RunRecord>& runs, Driver who) {
     ++s.runs;
     s.zoneSamples += r.zoneSamples;
     if (r.zoneSamples > 0) ++s.runsEnteringZones;
+    if (r.collisionSamples > 0) ++s.runsColliding;
     if (!r.ok || !std::isfinite(r.mhd_m)) {
       ++s.failures;
       continue;
@@ -65,6 +66,18 @@ SiteResult::Summary summarise(const std::vector<RunRecord>& runs, Driver who) {
   s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
   s.best = v.front();
   return s;
+}
+
+//! The samples of a trajectory on drivable cells (a sensor cannot sit inside a wall the tracker
+//! clipped; those samples are counted as collisions elsewhere).
+void drivablePart(const World& world, const core::Trajectory& t, std::vector<core::Pose2>& poses,
+                  std::vector<double>& times) {
+  for (std::size_t i = 0; i < t.poses.size(); ++i) {
+    const auto terrain = world.terrainAt({t.poses[i].x, t.poses[i].y});
+    if (!terrain || !isDrivable(*terrain)) continue;
+    poses.push_back(t.poses[i]);
+    times.push_back(i < t.times.size() ? t.times[i] : static_cast<double>(i));
+  }
 }
 
 //! Heading from a to b (0 when they coincide).
@@ -194,7 +207,10 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
     auto mapper = SiteMapper::create(geometry, setup.rig);
     if (!mapper) return mapper.error();
     std::mt19937_64 rng(subSeed(seed, 2 * k + 1));
-    auto sensed = senseAlong(world, driven->trajectory.poses, driven->trajectory.times, setup.rig, rng);
+    std::vector<core::Pose2> sensePoses;
+    std::vector<double> senseTimes;
+    drivablePart(world, driven->trajectory, sensePoses, senseTimes);
+    auto sensed = senseAlong(world, sensePoses, senseTimes, setup.rig, rng);
     if (!sensed) return core::makeError("demonstration " + name + ": sensors: " + sensed.error().message);
     if (auto s = mapper->integrate(*sensed); !s) return s.error();
     auto maps = mapper->binaryMaps(world.zones);
@@ -308,6 +324,7 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
     if (!driven) return core::makeError("site (" + from + ", " + to + "): " + toString(step.driver) + ": " + driven.error().message);
     run.trajectory = driven->trajectory;
     run.zoneSamples = driven->zoneSamples;
+    run.collisionSamples = driven->collisionSamples;
     run.ok = driven->reachedGoal;
     if (step.driver == Driver::GroundTruth) {
       if (!driven->reachedGoal)
@@ -320,7 +337,10 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
     }
     // The robot senses along every drive; the maps grow for the runs after it.
     std::mt19937_64 rng(subSeed(seed, 10000 + stream++));
-    auto sensed = senseAlong(world, driven->trajectory.poses, driven->trajectory.times, setup.rig, rng);
+    std::vector<core::Pose2> sensePoses;
+    std::vector<double> senseTimes;
+    drivablePart(world, driven->trajectory, sensePoses, senseTimes);
+    auto sensed = senseAlong(world, sensePoses, senseTimes, setup.rig, rng);
     if (!sensed) return core::makeError("site (" + from + ", " + to + "): sensors: " + sensed.error().message);
     if (auto s = mapper->integrate(*sensed); !s) return s.error();
     for (navstack::Stack* st : {&*baseline, &*ioc})

@@ -132,6 +132,8 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
   auto setup = loadExperimentSetup(o.root);
   if (!setup) return setup.error();
   if (o.quick) setup->trainTimeLimit_s = 10.0;
+  if (o.trainTimeLimit_s) setup->trainTimeLimit_s = *o.trainTimeLimit_s;
+  if (o.l2) setup->l2 = *o.l2;
 
   const std::vector<ExperimentPlan> plans = {
       {"edge_of_road_a", "Edge of road, environment A (paper Table 2)", "A", "edge_of_road.yaml", DemoBehaviour::EdgeOfRoad,
@@ -334,11 +336,18 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
         md << "- | - |\n";
     }
     md << "\n";
-    int failures = 0;
-    for (const auto& r : x.sites) failures += r.ioc.failures + r.baseline.failures;
+    int failures = 0, iocCollisions = 0, baselineCollisions = 0;
+    for (const auto& r : x.sites) {
+      failures += r.ioc.failures + r.baseline.failures;
+      iocCollisions += r.ioc.runsColliding;
+      baselineCollisions += r.baseline.runsColliding;
+    }
     md << "Over all sites: baseline mean MHD " << fmt(x.baselineMeanAll) << " m, IOC " << fmt(x.iocMeanAll) << " m";
     if (failures > 0) md << "; " << failures << " planner run(s) failed (no plan or goal not reached; left out of the means)";
     md << ".\n";
+    if (iocCollisions + baselineCollisions > 0)
+      md << "Executed runs that touched a solid cell (tracking error and steering noise near obstacles): IOC "
+         << iocCollisions << ", baseline " << baselineCollisions << ".\n";
     if (x.behaviour == DemoBehaviour::ZoneAvoidance) {
       md << "Zones of danger: IOC trajectories " << (x.iocAvoidsZones ? "never enter a zone" : "**enter a zone**")
          << "; baseline trajectories " << (x.baselineEntersZone ? "enter at least one" : "enter none") << ".\n";
@@ -375,7 +384,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
         for (const auto& r : s.runs)
           js["runs"].push_back({{"trial", r.step.trial}, {"driver", toString(r.step.driver)}, {"forward", r.step.forward},
                                 {"ok", r.ok}, {"mhd_m", std::isfinite(r.mhd_m) ? json(r.mhd_m) : json(nullptr)},
-                                {"zone_samples", r.zoneSamples}, {"plan_seconds", r.planSeconds}, {"status", r.status}});
+                                {"zone_samples", r.zoneSamples}, {"collision_samples", r.collisionSamples}, {"plan_seconds", r.planSeconds}, {"status", r.status}});
         je["sites"].push_back(js);
       }
       j["experiments"].push_back(je);
@@ -385,7 +394,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
         if (auto s = costlayers::writeFeatureMapPng(x.trained.firstDemoMaps, (out / (x.name + "_features.png")).string(), 2); !s)
           return s.error();
       const World& world = x.worldName == "A" ? *worldA : *worldB;
-      const WorldImage full = renderWorld(world, 3.0);
+      const WorldImage full = renderWorld(world, 6.0);
       for (std::size_t s = 0; s < x.sites.size(); ++s) {
         const auto& site = x.sites[s];
         WorldImage img = crop(full, site.geometry);

@@ -351,7 +351,10 @@ World generateVillage(const WorldGenParams& p, core::GridGeometry geo) {
     for (std::size_t i = 0; i + 1 < bx.size(); ++i) {
       const double x0 = bx[i] + 6.0, x1 = bx[i + 1] - 6.0, y0 = by[j] + 6.0, y1 = by[j + 1] - 6.0;
       if (x1 - x0 < 6.0 || y1 - y0 < 6.0) continue;
-      const double kind = rnd.uniform();
+      // The training area's blocks are always built up: demonstrations of every behaviour need
+      // the features it responds to (buildings for covert); elsewhere the mix is random.
+      const double drawn = rnd.uniform();
+      const double kind = (i <= 1 && j <= 1) ? std::max(drawn, 0.5) : drawn;
       if (kind < 0.2) {  // open area, a rock or two
         for (int k = 0; k < 2; ++k) {
           const Point2 c{rnd.uniform(x0, x1), rnd.uniform(y0, y1)};

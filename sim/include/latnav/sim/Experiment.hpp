@@ -133,6 +133,7 @@ struct RunRecord {
   bool ok = false;                 //!< planned and reached the goal
   double mhd_m = std::nan("");     //!< to the trial's ground truth (NaN for GT and failures)
   std::size_t zoneSamples = 0;     //!< executed samples inside a zone of danger
+  std::size_t collisionSamples = 0;  //!< executed samples on a solid cell (the tracker clipped an obstacle)
   double planSeconds = 0.0;
 };
 
@@ -150,6 +151,7 @@ struct SiteResult {
     int runs = 0, failures = 0;
     std::size_t zoneSamples = 0;
     int runsEnteringZones = 0;
+    int runsColliding = 0;  //!< runs with a sample on a solid cell
   };
   Summary ioc, baseline;
 };

@@ -18,6 +18,7 @@
 //! 0.2 m, fewer sites and 2 trials per site, shorter training.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,8 @@ struct SuiteOptions {
   bool quick = false;
   std::uint64_t seed = 1;
   std::vector<std::string> only;  //!< experiment names; empty: all
+  std::optional<double> l2;       //!< the learner's ridge penalty (default ExperimentSetup's)
+  std::optional<double> trainTimeLimit_s;  //!< default 30 s (10 s with quick)
   std::function<void(const std::string&)> progress;  //!< one line per step (may be empty)
 };
 
