@@ -65,7 +65,7 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->experimentRun->add_option("--seed", c->experimentSeed, "seed of worlds, demonstrations, noise")->capture_default_str();
   c->experimentRun->add_option("--only", c->only, "experiments to run: edge_of_road_a, edge_of_road_b, covert, zod");
   c->experimentRun->add_option("--l2", c->l2, "the learner's ridge penalty (default 0.1)");
-  c->experimentRun->add_option("--train-time", c->trainTime, "training budget per behaviour [s] (default 30, quick 10)");
+  c->experimentRun->add_option("--train-time", c->trainTime, "training time limit per behaviour [s] (default 300; iterations bound it first: 40 quick, 150)");
   c->experimentRun->add_option("--root", c->root, "latnav's folder with profiles/, features/ and sim/ (default: found from the binary)");
   return c;
 }

@@ -229,6 +229,7 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
   learn::TrainOptions options;
   options.l2 = setup.l2;
   options.threads = setup.trainThreads;
+  options.maxIterations = setup.trainMaxIterations;
   const auto theta0 = learn::randomWeights(featureSet.featureCount(), subSeed(seed, 1000));
   auto trained = learn::trainMaxEnt(demos, theta0, options, core::StopCondition::afterSeconds(setup.trainTimeLimit_s));
   if (!trained) return trained.error();
@@ -262,11 +263,19 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
   result.from = from;
   result.to = to;
   result.distance_m = std::hypot(wg->position.x - wi->position.x, wg->position.y - wi->position.y);
-  result.geometry = areaAround(world, {wi->position, wg->position}, setup.siteMargin_m, setup.gridResolution_m);
-  auto mapper = SiteMapper::create(result.geometry, setup.rig);
-  if (!mapper) return mapper.error();
   auto cost = demonstratorCost(world, behaviour, setup.demonstrator);
   if (!cost) return cost.error();
+  // The site's map covers its waypoints and the ground truth's route (the robot drives it first
+  // and maps what it sees), plus the margin.
+  std::vector<core::Point2> extent{wi->position, wg->position};
+  {
+    auto route = planOnCost(*cost, wi->position, wg->position, setup.demonstrator, &world);
+    if (!route) return core::makeError("site (" + from + ", " + to + "): ground truth: " + route.error().message);
+    for (const auto& p : *route) extent.push_back({p.x, p.y});
+  }
+  result.geometry = areaAround(world, extent, setup.siteMargin_m, setup.gridResolution_m);
+  auto mapper = SiteMapper::create(result.geometry, setup.rig);
+  if (!mapper) return mapper.error();
 
   // The two stacks on the site's grid; their log-odds layers get every scan as it comes.
   navstack::StackOptions bo;

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Metrics.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/learn/RewardMaps.hpp"
@@ -131,7 +132,9 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
   };
   auto setup = loadExperimentSetup(o.root);
   if (!setup) return setup.error();
-  if (o.quick) setup->trainTimeLimit_s = 10.0;
+  // Iteration caps, not time, bound the suite's training (reproducible on any machine).
+  setup->trainTimeLimit_s = 300.0;
+  setup->trainMaxIterations = o.quick ? 40 : 150;
   if (o.trainTimeLimit_s) setup->trainTimeLimit_s = *o.trainTimeLimit_s;
   if (o.l2) setup->l2 = *o.l2;
 
@@ -225,6 +228,29 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
           else if (!other.empty())
             pairs.push_back(other[static_cast<std::size_t>(k) % other.size()]);
         }
+      } else if (plan.behaviour == DemoBehaviour::Covert) {
+        // A demonstrator shows the behaviour where it matters: the pairs whose covert route differs
+        // most from the shortest drivable route (the directed MHD between the two plans).
+        auto all = trainingPairs(trainWorld, 1000, 15.0, 80.0, o.seed + 17 * e);
+        auto covertCost = demonstratorCost(trainWorld, DemoBehaviour::Covert, setup->demonstrator);
+        if (!covertCost) return covertCost.error();
+        core::CostGrid shortest = *covertCost;
+        for (auto& c : shortest.values()) c = std::isfinite(c) ? 1.0f : c;
+        std::vector<std::pair<double, std::pair<std::string, std::string>>> scored;
+        for (const auto& pr : all) {
+          if (std::any_of(scored.begin(), scored.end(), [&](const auto& x) { return x.second == pr; })) continue;
+          const auto a = trainWorld.waypoint(pr.first)->position, b = trainWorld.waypoint(pr.second)->position;
+          auto pc = planOnCost(*covertCost, a, b, setup->demonstrator, &trainWorld);
+          auto ps = planOnCost(shortest, a, b, setup->demonstrator, &trainWorld);
+          if (!pc || !ps) continue;
+          std::vector<core::Point2> qc, qs;
+          for (const auto& q : *pc) qc.push_back({q.x, q.y});
+          for (const auto& q : *ps) qs.push_back({q.x, q.y});
+          scored.push_back({core::modifiedHausdorff(qc, qs), pr});
+        }
+        std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+        for (int k = 0; !scored.empty() && k < plan.demos; ++k)
+          pairs.push_back(scored[static_cast<std::size_t>(k) % scored.size()].second);
       } else {
         pairs = trainingPairs(trainWorld, plan.demos, 15.0, plan.worldName == "A" ? 45.0 : 80.0, o.seed + 17 * e);
       }
@@ -254,6 +280,28 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
         for (const auto& q : *p) meets = meets || world.inZone({q.x, q.y});
         if (meets) sites.push_back(s);
       }
+    } else if (plan.behaviour == DemoBehaviour::Covert) {
+      // Covert is tested where it shows: of the first candidates (seeded order), the site whose
+      // covert route differs most from the shortest drivable route.
+      auto covertCost = demonstratorCost(world, DemoBehaviour::Covert, setup->demonstrator);
+      if (!covertCost) return covertCost.error();
+      core::CostGrid shortest = *covertCost;
+      for (auto& c : shortest.values()) c = std::isfinite(c) ? 1.0f : c;
+      std::vector<std::pair<double, std::pair<std::string, std::string>>> scored;
+      for (const auto& s : candidateSites(world, o.quick ? 45.0 : 60.0, o.quick ? 110.0 : 250.0, o.seed + 31 * e)) {
+        if (scored.size() >= 12) break;
+        const auto a = world.waypoint(s.first)->position, b = world.waypoint(s.second)->position;
+        auto pc = planOnCost(*covertCost, a, b, setup->demonstrator, &world);
+        auto ps = planOnCost(shortest, a, b, setup->demonstrator, &world);
+        if (!pc || !ps) continue;
+        std::vector<core::Point2> qc, qs;
+        for (const auto& q : *pc) qc.push_back({q.x, q.y});
+        for (const auto& q : *ps) qs.push_back({q.x, q.y});
+        scored.push_back({core::modifiedHausdorff(qc, qs), s});
+      }
+      std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+      for (std::size_t k = 0; k < scored.size() && static_cast<int>(sites.size()) < plan.sites; ++k)
+        sites.push_back(scored[k].second);
     } else {
       for (const auto& s : candidateSites(world, o.quick ? 45.0 : 60.0, o.quick ? 110.0 : 250.0, o.seed + 31 * e))
         if (static_cast<int>(sites.size()) < plan.sites) sites.push_back(s);
@@ -295,7 +343,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
   md << "# latnav: the paper's experiments in simulation\n\n";
   md << "Wigness, Rogers, Navarro-Serment, \"Robot navigation from human demonstration: learning control behaviors "
         "with environment feature maps\", reproduced by latnav " << kVersion << " in its simulator"
-     << (o.quick ? " (**--quick**: smaller worlds at 0.2 m, fewer sites, 2 trials per site, 10 s training)" : "")
+     << (o.quick ? " (**--quick**: smaller worlds at 0.2 m, fewer sites, 2 trials per site, 40 training iterations)" : "")
      << ".\n\n";
   md << "- seed " << o.seed << "; environment A: intersection world " << pa.size_m << " m at " << pa.resolution_m
      << " m (seed " << pa.seed << "); environment B: village world " << pb.size_m << " m at " << pb.resolution_m
@@ -398,12 +446,14 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       for (std::size_t s = 0; s < x.sites.size(); ++s) {
         const auto& site = x.sites[s];
         WorldImage img = crop(full, site.geometry);
-        for (const auto& r : site.runs) {
-          if (r.trajectory.poses.empty()) continue;
-          if (r.step.driver == Driver::GroundTruth) drawPolyline(img, r.trajectory.poses, 255, 255, 255, 2);
-          if (r.step.driver == Driver::Ioc) drawPolyline(img, r.trajectory.poses, 230, 120, 20, 2);
-          if (r.step.driver == Driver::Baseline) drawPolyline(img, r.trajectory.poses, 40, 40, 230, 2);
-        }
+        // Ground truth underneath (wider), then the baseline, then IOC on top.
+        for (const Driver who : {Driver::GroundTruth, Driver::Baseline, Driver::Ioc})
+          for (const auto& r : site.runs) {
+            if (r.trajectory.poses.empty() || r.step.driver != who) continue;
+            if (who == Driver::GroundTruth) drawPolyline(img, r.trajectory.poses, 255, 255, 255, 4);
+            if (who == Driver::Baseline) drawPolyline(img, r.trajectory.poses, 40, 40, 230, 2);
+            if (who == Driver::Ioc) drawPolyline(img, r.trajectory.poses, 230, 120, 20, 2);
+          }
         const std::string tag = std::to_string(s + 1);
         if (auto st = writeWorldImage(img, (out / (x.name + "_site" + tag + ".png")).string()); !st) return st.error();
         if (site.iocCost.size() > 0)

@@ -194,6 +194,25 @@ void placeZones(World& w, const std::vector<std::pair<Point2, Point2>>& roads, c
   }
 }
 
+//! A quarter of the zones (at least one when there are any) on the training area's roads, so
+//! that zone-avoidance demonstrations can show the avoidance; the rest anywhere.
+void placeZonesWithTraining(World& w, const std::vector<std::pair<Point2, Point2>>& roads,
+                            const std::vector<double>& halfWidths, int count, Rand& rnd) {
+  if (count <= 0) return;
+  std::vector<std::pair<Point2, Point2>> trainingRoads;
+  std::vector<double> trainingWidths;
+  for (std::size_t i = 0; i < roads.size(); ++i) {
+    const auto& [a, b] = roads[i];
+    const Point2 m{(a.x + b.x) / 2, (a.y + b.y) / 2};
+    if (w.trainingArea && w.trainingArea->contains(m)) {
+      trainingRoads.push_back(roads[i]);
+      trainingWidths.push_back(halfWidths[i]);
+    }
+  }
+  placeZones(w, trainingRoads, trainingWidths, std::max(1, count / 4), rnd);
+  placeZones(w, roads, halfWidths, count, rnd);
+}
+
 void scatterTrees(World& w, Canvas& canvas, Rand& rnd, int count, double minX, double minY, double maxX, double maxY,
                   double minR, double maxR) {
   for (int i = 0; i < count; ++i) {
@@ -259,7 +278,7 @@ World generateIntersection(const WorldGenParams& p, core::GridGeometry geo) {
   w.waypoints.push_back({"B", onEW(std::min(n - 4.0, cx + train))});
   w.waypoints.push_back({"C", {cx, std::max(4.0, cy - train)}});
   w.waypoints.push_back({"D", onEW(std::min(n - 4.0, cx + 2.0 * train))});
-  placeZones(w, roads, halfWidths, p.zoneCount, rnd);
+  placeZonesWithTraining(w, roads, halfWidths, p.zoneCount, rnd);
   return w;
 }
 
@@ -405,7 +424,7 @@ World generateVillage(const WorldGenParams& p, core::GridGeometry geo) {
     if (w.trainingArea->contains(m) && w.terrainAt(m) && isRoad(*w.terrainAt(m)))
       w.waypoints.push_back({"T" + std::to_string(++training), m});
   }
-  placeZones(w, roads, halfWidths, p.zoneCount, rnd);
+  placeZonesWithTraining(w, roads, halfWidths, p.zoneCount, rnd);
   return w;
 }
 

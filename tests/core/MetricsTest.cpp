@@ -31,5 +31,25 @@ TEST(Metrics, ResamplingKeepsTheEndsAndTheSpacing) {
   EXPECT_DOUBLE_EQ(r2.back().x, 1.2);
 }
 
+TEST(Metrics, ParallelOffsetGivesTheOffsetWithinTheResamplingError) {
+  // Two 20 m trajectories d apart, logged at different rates, resampled at 0.1 m as the suite does.
+  for (double d : {0.25, 1.0, 3.0}) {
+    std::vector<Point2> gt, test;
+    for (int i = 0; i <= 40; ++i) gt.push_back({0.5 * i, 0.0});
+    for (int i = 0; i <= 27; ++i) test.push_back({20.0 * i / 27.0, d});
+    const auto a = resamplePolyline(test, 0.1), b = resamplePolyline(gt, 0.1);
+    // The nearest ground-truth point is at most 0.05 m along the line from the foot of the normal.
+    EXPECT_GE(modifiedHausdorff(a, b), d - 1e-12);
+    EXPECT_LE(modifiedHausdorff(a, b), std::hypot(d, 0.05) + 1e-12);
+  }
+  // Directedness: a short test trajectory along part of a long ground truth is close to it, not
+  // the other way round.
+  std::vector<Point2> longGt, shortTest;
+  for (int i = 0; i <= 100; ++i) longGt.push_back({0.1 * i, 0.0});
+  for (int i = 0; i <= 10; ++i) shortTest.push_back({0.1 * i, 0.0});
+  EXPECT_DOUBLE_EQ(modifiedHausdorff(shortTest, longGt), 0.0);
+  EXPECT_GT(modifiedHausdorff(longGt, shortTest), 4.0);
+}
+
 }  // namespace
 }  // namespace latnav::core

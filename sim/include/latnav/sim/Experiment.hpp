@@ -84,9 +84,12 @@ struct ExperimentSetup {
   navstack::Profile baseline;       //!< profiles/baseline.yaml
   navstack::Profile ioc;            //!< profiles/ioc.yaml
   double gridResolution_m = 0.25;   //!< the robot's maps, learning and planning (Husky scale)
-  double siteMargin_m = 20.0;       //!< the site's map extends this far beyond its waypoints
+  double siteMargin_m = 20.0;       //!< the site's map extends this far beyond its waypoints and the ground truth's route
   double demoMargin_m = 12.0;       //!< a demonstration's own maps extend this far beyond it
   double trainTimeLimit_s = 30.0;   //!< the paper's on-line budget
+  //! L-BFGS iterations at most. The suite caps iterations rather than time so that its results
+  //! do not depend on the machine's speed (the time limit stays as a safety net).
+  int trainMaxIterations = 200;
   double l2 = 0.1;                  //!< ridge penalty of the learner
   int trainThreads = 2;
 };

@@ -15,7 +15,7 @@
 //!    danger as intel); 3 sites whose plain edge-of-road route crosses a zone, 4 trials.
 //! Sites are drawn from the world's lettered waypoints (outside the training area) by a seeded
 //! shuffle; the paper's site names label the rows they stand in for. --quick: smaller worlds at
-//! 0.2 m, fewer sites and 2 trials per site, shorter training.
+//! 0.2 m, fewer sites and 2 trials per site, 40 training iterations (150 in the full suite).
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -35,7 +35,7 @@ struct SuiteOptions {
   std::uint64_t seed = 1;
   std::vector<std::string> only;  //!< experiment names; empty: all
   std::optional<double> l2;       //!< the learner's ridge penalty (default ExperimentSetup's)
-  std::optional<double> trainTimeLimit_s;  //!< default 30 s (10 s with quick)
+  std::optional<double> trainTimeLimit_s;  //!< default 300 s; training is bounded by iterations (40 quick, 150)
   std::function<void(const std::string&)> progress;  //!< one line per step (may be empty)
 };
 

@@ -1,0 +1,139 @@
+#include "latnav/sim/Experiment.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "latnav/sim/PaperSuite.hpp"
+
+namespace latnav::sim {
+namespace {
+
+TEST(ExperimentTest, TrialProtocolIsThePapersRunOrder) {
+  const auto steps = trialProtocol(4);
+  ASSERT_EQ(steps.size(), 12u);
+  // trial 1: GT (i->g), IOC (g->i), baseline (i->g); trial 2 the reverse; 3 and 4 swap the planners.
+  const std::vector<std::tuple<int, Driver, bool>> expected = {
+      {1, Driver::GroundTruth, true},  {1, Driver::Ioc, false},      {1, Driver::Baseline, true},
+      {2, Driver::GroundTruth, false}, {2, Driver::Ioc, true},       {2, Driver::Baseline, false},
+      {3, Driver::GroundTruth, true},  {3, Driver::Baseline, false}, {3, Driver::Ioc, true},
+      {4, Driver::GroundTruth, false}, {4, Driver::Baseline, true},  {4, Driver::Ioc, false}};
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    EXPECT_EQ(steps[i].trial, std::get<0>(expected[i])) << i;
+    EXPECT_EQ(steps[i].driver, std::get<1>(expected[i])) << i;
+    EXPECT_EQ(steps[i].forward, std::get<2>(expected[i])) << i;
+  }
+  // Every run starts where the previous one ended (the robot drives back and forth), and every
+  // trial begins with its ground truth.
+  for (int trials : {1, 4, 7}) {
+    const auto s = trialProtocol(trials);
+    ASSERT_EQ(s.size(), static_cast<std::size_t>(3 * trials));
+    for (std::size_t i = 1; i < s.size(); ++i) EXPECT_NE(s[i].forward, s[i - 1].forward) << trials << " " << i;
+    for (std::size_t i = 0; i < s.size(); i += 3) EXPECT_EQ(s[i].driver, Driver::GroundTruth);
+  }
+}
+
+World corridorWorld() {
+  World w;
+  w.terrain = core::Grid<std::uint8_t>(core::GridGeometry{400, 200, 0.1, {0.0, 0.0}}, static_cast<std::uint8_t>(Terrain::Grass));
+  for (int y = 80; y < 120; ++y)
+    for (int x = 0; x < 400; ++x) w.terrain(x, y) = static_cast<std::uint8_t>(Terrain::Paved);
+  for (int y = 150; y < 170; ++y)
+    for (int x = 150; x < 250; ++x) w.terrain(x, y) = static_cast<std::uint8_t>(Terrain::Building);
+  return w;
+}
+
+TEST(ExperimentTest, SiteMapperBuildsTheFeatureMapsFromTheSensors) {
+  const World w = corridorWorld();
+  SensorRig rig;
+  auto mapper = SiteMapper::create(areaAround(w, {{2.0, 10.0}, {38.0, 10.0}}, 10.0, 0.25), rig);
+  ASSERT_TRUE(mapper.hasValue()) << mapper.error().message;
+  std::vector<core::Pose2> poses;
+  std::vector<double> times;
+  for (int i = 0; i <= 360; ++i) poses.push_back({2.0 + 0.1 * i, 10.0, 0.0}), times.push_back(0.1 * i);
+  std::mt19937_64 rng(5);
+  auto log = senseAlong(w, poses, times, rig, rng);
+  ASSERT_TRUE(log.hasValue()) << log.error().message;
+  ASSERT_TRUE(mapper->integrate(*log).hasValue());
+  EXPECT_GT(mapper->scanCount(), 300u);
+  const auto maps = mapper->binaryMaps({ZoneOfDanger{{30.0, 10.0}, 2.0}});
+  for (const char* name : {"obstacle", "road", "grass", "building", "tree", "avoidance"}) EXPECT_TRUE(maps.count(name)) << name;
+  const auto& g = mapper->geometry();
+  auto at = [&](const char* name, double x, double y) {
+    const auto c = g.worldToCell({x, y}).value();
+    return maps.at(name)(c.x, c.y);
+  };
+  EXPECT_EQ(at("road", 20.0, 10.0), 1);
+  EXPECT_EQ(at("grass", 20.0, 10.0), 0);
+  EXPECT_EQ(at("grass", 20.0, 13.0), 1);
+  // The building's face toward the road is an obstacle (LiDAR); the road is not.
+  int faceHits = 0;
+  for (double x = 15.5; x < 24.5; x += 0.25) faceHits += at("obstacle", x, 15.05) || at("obstacle", x, 14.9);
+  EXPECT_GT(faceHits, 20);
+  EXPECT_EQ(at("obstacle", 20.0, 10.0), 0);
+  EXPECT_EQ(at("avoidance", 30.0, 10.0), 1);
+  EXPECT_EQ(at("avoidance", 33.0, 10.0), 0);
+}
+
+TEST(ExperimentTest, BadInputIsNamed) {
+  const World w = corridorWorld();
+  auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
+  ASSERT_TRUE(setup.hasValue()) << setup.error().message;
+  auto set = costlayers::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/edge_of_road.yaml").value();
+  auto none = trainBehaviour(w, DemoBehaviour::EdgeOfRoad, set, {}, *setup, 1);
+  ASSERT_FALSE(none.hasValue());
+  EXPECT_NE(none.error().message.find("no demonstrations"), std::string::npos) << none.error().message;
+  auto unknown = trainBehaviour(w, DemoBehaviour::EdgeOfRoad, set, {{"A", "Nowhere"}}, *setup, 1);
+  ASSERT_FALSE(unknown.hasValue());
+  EXPECT_NE(unknown.error().message.find("'A'"), std::string::npos) << unknown.error().message;
+  learn::Behaviour b;
+  b.featureSet = set;
+  b.weights.assign(set.featureCount(), 0.0);
+  auto site = runSite(w, "A", "B", DemoBehaviour::EdgeOfRoad, b, *setup, 1, 1);
+  ASSERT_FALSE(site.hasValue());
+  EXPECT_NE(site.error().message.find("unknown waypoint 'A'"), std::string::npos) << site.error().message;
+  EXPECT_FALSE(loadExperimentSetup("/nonexistent").hasValue());
+}
+
+// The reduced paper suite: the headline results the issue asks the tests to hold. Nothing in the
+// worlds or the demonstrator is chosen per result (sim/demonstrator.yaml, seeded worlds).
+TEST(ExperimentTest, ReducedSuiteHoldsTheHeadlineResults) {
+  SuiteOptions o;
+  o.root = LATNAV_SOURCE_DIR;
+  o.quick = true;
+  o.seed = 1;
+  auto report = runPaperSuite(o);
+  ASSERT_TRUE(report.hasValue()) << report.error().message;
+  double iocEdge = 0.0, baselineEdge = 0.0;
+  int nEdge = 0;
+  for (const auto& x : report->experiments) {
+    SCOPED_TRACE(x.name);
+    ASSERT_FALSE(x.sites.empty());
+    for (const auto& s : x.sites)
+      for (const auto& r : s.runs)
+        if (r.step.driver != Driver::GroundTruth) {
+          EXPECT_TRUE(r.ok) << s.from << "-" << s.to << " " << r.status;
+        }
+    if (x.name == "edge_of_road_a" || x.name == "edge_of_road_b") {
+      for (const auto& s : x.sites)
+        for (const auto& r : s.runs) {
+          if (r.step.driver == Driver::Ioc) iocEdge += r.mhd_m, ++nEdge;
+          if (r.step.driver == Driver::Baseline) baselineEdge += r.mhd_m;
+        }
+    }
+    if (x.name == "covert") {
+      EXPECT_TRUE(x.iocBetter) << "IOC " << x.iocMeanAll << " baseline " << x.baselineMeanAll;
+    }
+    if (x.name == "zod") {
+      EXPECT_TRUE(x.iocAvoidsZones);
+      EXPECT_TRUE(x.baselineEntersZone);
+    }
+  }
+  ASSERT_GT(nEdge, 0);
+  EXPECT_LT(iocEdge, baselineEdge) << "edge of road, all sites: IOC " << iocEdge / nEdge << " baseline " << baselineEdge / nEdge;
+  EXPECT_NE(report->markdown.find("Table 2"), std::string::npos);
+  EXPECT_NE(report->markdown.find("4.114"), std::string::npos);  // the paper's number beside ours
+}
+
+}  // namespace
+}  // namespace latnav::sim
