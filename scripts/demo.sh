@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# The main job: builds latnav and runs the demo into out/:
+# The main job: builds latnav and runs the paper's experiments in simulation into out/experiments/
+# (report.md: the paper's Tables 2, 3, 4 and 6 reproduced, with its numbers beside; figures;
+# results.json; FULL=1 for the full suite), then the demos into out/:
 #  - out/demo/: plans across an embedded procedural site with A*, weighted A* and ARA*
 #    (pictures, plan CSVs, results.md / results.json);
 #  - out/baseline/: the paper's baseline profile (profiles/baseline.yaml) on the example map,
@@ -7,13 +9,19 @@
 #  - out/bench.jsonl: the SBPL benchmark suite (with ../shared/data).
 #  - out/learn/: the edge-of-road experiment in miniature on examples/site (scripts/learn-demo.sh):
 #    learned behaviour, reward and visitation pictures, baseline vs IOC plans, MHD table (mhd.md).
-# Later issues extend this to the paper's experiments in simulation (tables and figures).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DLATNAV_BUILD_TESTS=OFF
 cmake --build build -j"$(nproc)" --target latnav
 mkdir -p out/baseline
+# The paper's experiments in the simulator: tables beside the paper's, figures, JSON.
+if [ "${FULL:-0}" = "1" ]; then
+  ./build/latnav experiment run paper --out out/experiments > out/experiments.txt
+else
+  ./build/latnav experiment run paper --quick --out out/experiments > out/experiments.txt
+fi
+cat out/experiments/report.md
 ./build/latnav demo --out out/demo
 # The edge-of-road experiment in miniature: features from raw sources, a behaviour learned from four
 # demonstrations, baseline vs IOC plans and their MHD to a held-out demonstration (out/learn/mhd.md).
@@ -28,4 +36,4 @@ if [ -n "${LATNAV_DATA:-}" ]; then
   ./build/latnav bench --suite sbpl --out out/bench.jsonl > /dev/null
   echo "benchmark results: out/bench.jsonl"
 fi
-echo "main job done: see out/demo, out/baseline, out/learn (mhd.md)"
+echo "main job done: see out/experiments/report.md, out/demo, out/baseline, out/learn (mhd.md)"

@@ -29,7 +29,7 @@ struct SimCommands {
   CLI::App* sim = nullptr;
   CLI::App* world = nullptr;
   // sim world
-  std::string kind = "village", out, png;
+  std::string kind = "village", out, png, importMap, importTerrain, importIntel;
   std::uint64_t seed = 1;
   double size = 200.0, resolution = 0.1, pngScale = 2.0;
   int zones = 6;
@@ -53,6 +53,9 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->world->add_option("--size", c->size, "side of the square world [m]")->capture_default_str();
   c->world->add_option("--resolution", c->resolution, "ground-truth cell size [m]")->capture_default_str();
   c->world->add_option("--zones", c->zones, "zones of danger to place over roads")->capture_default_str();
+  c->world->add_option("--import", c->importMap, "a user's site instead: a ROS map YAML (occupied -> obstacle, free -> grass)");
+  c->world->add_option("--terrain", c->importTerrain, "with --import: an 8-bit image of terrain class ids (0 grass, 1 paved, 2 gravel, 3 dirt, 4 building, 5 tree, 6 obstacle), the map's size");
+  c->world->add_option("--intel", c->importIntel, "with --import: waypoints {A: [x, y]} and zones [{x, y, radius}] YAML");
   c->world->add_option("--out", c->out, "world folder to write (world.yaml + layers/)")->required();
   c->world->add_option("--png", c->png, "aerial-style picture (default: OUT/world.png)");
   c->world->add_option("--png-scale", c->pngScale, "picture pixels per metre")->capture_default_str();
@@ -104,15 +107,22 @@ int runExperiment(const SimCommands& c, bool jsonOut) {
 }
 
 int runWorld(const SimCommands& c, bool jsonOut) {
-  auto kind = sim::parseWorldKind(c.kind);
-  if (!kind) return fail("--kind: " + kind.error().message);
-  sim::WorldGenParams p;
-  p.kind = *kind;
-  p.seed = c.seed;
-  p.size_m = c.size;
-  p.resolution_m = c.resolution;
-  p.zoneCount = c.zones;
-  auto world = sim::generateWorld(p);
+  if (c.importMap.empty() && (!c.importTerrain.empty() || !c.importIntel.empty()))
+    return fail("--terrain and --intel need --import MAP.yaml");
+  core::Expected<sim::World> world = core::makeError("no world");
+  if (!c.importMap.empty()) {
+    world = sim::importWorld(c.importMap, c.importTerrain, c.importIntel);
+  } else {
+    auto kind = sim::parseWorldKind(c.kind);
+    if (!kind) return fail("--kind: " + kind.error().message);
+    sim::WorldGenParams p;
+    p.kind = *kind;
+    p.seed = c.seed;
+    p.size_m = c.size;
+    p.resolution_m = c.resolution;
+    p.zoneCount = c.zones;
+    world = sim::generateWorld(p);
+  }
   if (!world) return fail(world.error().message);
   if (auto ok = sim::writeWorld(*world, c.out); !ok) return fail(ok.error().message);
   const std::string png = c.png.empty() ? (fs::path(c.out) / "world.png").string() : c.png;
