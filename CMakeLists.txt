@@ -45,6 +45,19 @@ find_package(CLI11 REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(fcl 0.6 REQUIRED)
 find_package(Threads REQUIRED)
+# GPS (latitude, longitude) to UTM metres (core/src/Gps.cpp; headers kept private). Debian's
+# libgeographiclib-dev ships a find module (no CMake config) that sets GeographicLib_LIBRARIES and
+# GeographicLib_INCLUDE_DIRS; an upstream install's config gives the target itself.
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib REQUIRED)
+if(NOT TARGET GeographicLib::GeographicLib)
+  add_library(GeographicLib::GeographicLib UNKNOWN IMPORTED)
+  set_target_properties(GeographicLib::GeographicLib PROPERTIES IMPORTED_LOCATION "${GeographicLib_LIBRARIES}")
+  if(NOT GeographicLib_INCLUDE_DIRS STREQUAL "/usr/include")
+    set_target_properties(GeographicLib::GeographicLib PROPERTIES
+      INTERFACE_INCLUDE_DIRECTORIES "${GeographicLib_INCLUDE_DIRS}")
+  endif()
+endif()
 
 configure_file(cmake/Version.hpp.in ${CMAKE_BINARY_DIR}/generated/latnav/core/Version.hpp @ONLY)
 

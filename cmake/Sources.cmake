@@ -9,7 +9,9 @@ latnav_module(core
     core/src/Polygon.cpp
     core/src/Trajectory.cpp
     core/src/Metrics.cpp
-  PUBLIC_DEPS Eigen3::Eigen yaml-cpp)
+    core/src/Gps.cpp
+  PUBLIC_DEPS Eigen3::Eigen yaml-cpp
+  PRIVATE_DEPS GeographicLib::GeographicLib)
 
 latnav_module(primitives
   SOURCES
@@ -98,6 +100,7 @@ latnav_module(navstack
     navstack/src/Profile.cpp
     navstack/src/VehicleImage.cpp
     navstack/src/PathTracker.cpp
+    navstack/src/Navigator.cpp
   PUBLIC_DEPS latnav::lattice latnav::costlayers latnav::learn
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 

@@ -17,6 +17,7 @@ latnav_test(core_tests
     core/TrajectoryTest.cpp
     core/AtomicFileTest.cpp
     core/MetricsTest.cpp
+    core/GpsTest.cpp
   DEPS latnav::core)
 
 latnav_test(primitives_tests
@@ -47,6 +48,7 @@ latnav_test(navstack_tests
     navstack/VehicleCliTest.cpp
     navstack/BaselineCliTest.cpp
     navstack/PathTrackerTest.cpp
+    navstack/NavigatorTest.cpp
     costlayers/RosMapTest.cpp
     costlayers/LayerConformanceTest.cpp
   DEPS latnav::navstack opencv_core opencv_imgcodecs)

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Gps.hpp"
 #include "latnav/core/Metrics.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/core/Version.hpp"
@@ -57,6 +58,8 @@ struct LearnCommands {
   std::string reference;
   std::vector<std::string> trajectories;
   double spacing = 0.1;
+  // train and evaluate mhd: lat,lon trajectories in metres from this point (its UTM zone)
+  std::string gpsOrigin;
   // behaviour map
   std::string mapBehaviour, mapSite, mapStart, mapGoal, mapPng, mapCostPng, mapOut;
 };
@@ -82,6 +85,9 @@ std::shared_ptr<LearnCommands> addLearnCommands(CLI::App& app) {
   t->add_option("--name", c->name, "the behaviour's name (default: the feature set's)");
   t->add_option("--png", c->png, "heat map of the first demonstration's expected visitation under the learned weights");
   t->add_option("--out", c->out, "behaviour YAML to write (atomically)")->required();
+  t->add_option("--gps-origin", c->gpsOrigin,
+                "lat,lon [deg]: demonstrations given as lat,lon CSV become metres from this point's UTM "
+                "coordinates (default: absolute UTM, each file in its first point's zone)");
 
   c->behaviour = app.add_subcommand("behaviour", "what a learned behaviour does on a site");
   c->behaviour->require_subcommand(1);
@@ -103,10 +109,24 @@ std::shared_ptr<LearnCommands> addLearnCommands(CLI::App& app) {
       ->required();
   e->add_option("--spacing", c->spacing, "resample every trajectory to points this far apart [m]; 0: as given")
       ->capture_default_str();
+  e->add_option("--gps-origin", c->gpsOrigin,
+                "lat,lon [deg]: trajectories given as lat,lon CSV become metres from this point's UTM "
+                "coordinates (default: absolute UTM, each file in its first point's zone)");
   return c;
 }
 
 namespace {
+
+//! How lat,lon trajectory files become metres (--gps-origin).
+core::Expected<core::GpsOptions> gpsOptions(const LearnCommands& c) {
+  core::GpsOptions o;
+  if (c.gpsOrigin.empty()) return o;
+  auto origin = core::parseLatLon(c.gpsOrigin, "--gps-origin");
+  if (!origin) return origin.error();
+  o.origin = core::GpsOptions::Origin::LatLon;
+  o.originLatLon = *origin;
+  return o;
+}
 
 struct LoadedDemos {
   std::vector<learn::Demonstration> demos;
@@ -134,7 +154,9 @@ core::Expected<LoadedDemos> loadDemos(const std::vector<std::string>& specs, con
       if (!loaded) return loaded.error();
       it = sites.emplace(site, std::move(*loaded)).first;
     }
-    auto traj = core::readTrajectoryCsv(file);
+    auto gps = gpsOptions(c);
+    if (!gps) return gps.error();
+    auto traj = core::readTrajectoryCsvAuto(file, *gps);
     if (!traj) return traj.error();
     auto demo = learn::makeDemonstration(file, *traj, it->second.stack, it->second.lethal);
     if (!demo) return demo.error();
@@ -367,8 +389,10 @@ int runBehaviourMap(const LearnCommands& c, bool jsonOut) {
 int runEvaluateMhd(const LearnCommands& c, bool jsonOut) {
   if (c.spacing < 0 || !std::isfinite(c.spacing))
     return fail("--spacing: expected metres >= 0, got " + std::to_string(c.spacing));
+  auto gps = gpsOptions(c);
+  if (!gps) return fail(gps.error().message);
   auto points = [&](const std::string& file) -> core::Expected<std::vector<core::Point2>> {
-    auto t = core::readTrajectoryCsv(file);
+    auto t = core::readTrajectoryCsvAuto(file, *gps);
     if (!t) return t.error();
     if (t->poses.empty()) return core::makeError(file + ": no poses");
     std::vector<core::Point2> p;

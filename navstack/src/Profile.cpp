@@ -298,6 +298,11 @@ core::Status Stack::refresh() {
   return core::Ok{};
 }
 
+core::Status Stack::refreshDirty() {
+  map_->updateDirty();
+  return env_->setCostGrid(map_->master());
+}
+
 lattice::PlanResult Stack::plan(const core::Pose2& start, const core::Pose2& goal, const std::atomic<bool>* cancel) const {
   lattice::LatticePlanner planner(*env_);
   return planner.plan(start, goal, profile_.planner, cancel);

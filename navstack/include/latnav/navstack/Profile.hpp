@@ -70,6 +70,9 @@ class Stack {
                            const std::atomic<bool>* cancel = nullptr) const;
   //! Recombines the layers and rebuilds the lattice environment on the new master grid.
   core::Status refresh();
+  //! Recombines only the layers' dirty windows (LayeredCostMap::updateDirty) and gives the
+  //! lattice environment the new master, keeping its precomputed actions.
+  core::Status refreshDirty();
   //! Integrates every scan of the log, in order, into each log_odds layer of the profile (beams
   //! clipped to the map), then refreshes. Error: the profile has no log_odds layer. Returns the
   //! number of layers fed.

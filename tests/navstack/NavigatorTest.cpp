@@ -1,0 +1,188 @@
+#include "latnav/navstack/Navigator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace latnav::navstack {
+namespace {
+
+const std::string kProfiles = std::string(LATNAV_SOURCE_DIR) + "/profiles/";
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+//! The baseline profile on an open 30 m x 20 m map at 0.2 m (no static layer: every other layer
+//! starts empty), planned without a time budget so the test never depends on the clock.
+Navigator makeNavigator(NavigatorParams params = {}) {
+  Profile profile = loadProfile(kProfiles + "baseline.yaml").value();
+  profile.planner.timeLimit_s = 0.0;
+  StackOptions options;
+  options.geometry = core::GridGeometry{150, 100, 0.2, {0.0, 0.0}};
+  return Navigator::create(profile, options, params).value();
+}
+
+//! A fan of beams from `pose`; each ends on the wall segment x = wallX, y in [y0, y1] when it
+//! meets it there, otherwise it is a no-return (inf).
+costlayers::LaserScan wallScan(const core::Pose2& pose, double wallX, double y0, double y1) {
+  costlayers::LaserScan scan;
+  scan.sensorPose = pose;
+  scan.angleMin_rad = -core::kPi / 3;
+  scan.angleIncrement_rad = core::kPi / 720;  // 0.25 degrees
+  scan.rangeMax_m = 20.0;
+  for (int i = 0; i <= 480; ++i) {
+    const double a = pose.theta + scan.angleMin_rad + i * scan.angleIncrement_rad;
+    const double c = std::cos(a);
+    float r = kInf;
+    if (c > 1e-9) {
+      const double t = (wallX - pose.x) / c;
+      const double y = pose.y + t * std::sin(a);
+      if (t > 0 && y >= y0 && y <= y1) r = static_cast<float>(t);
+    }
+    scan.ranges_m.push_back(r);
+  }
+  return scan;
+}
+
+//! A perfect unicycle following the navigator's commands; `hook(step, pose)` runs before each tick.
+struct DriveLog {
+  std::vector<core::Pose2> poses;
+  std::vector<NavStatus> statuses;
+  bool done = false;
+  core::Pose2 last{};
+};
+template <class Hook>
+DriveLog drive(Navigator& nav, core::Pose2 pose, Hook hook, double dt = 0.05, int maxSteps = 4000) {
+  DriveLog log;
+  double v = 0.0;
+  for (int k = 0; k < maxSteps; ++k) {
+    hook(k, pose);
+    const Navigator::Command c = nav.tick(pose, v, dt);
+    log.statuses.push_back(c.status);
+    if (c.done) {
+      log.done = true;
+      break;
+    }
+    const double mid = pose.theta + 0.5 * c.omega_radps * dt;
+    pose.x += c.v_mps * std::cos(mid) * dt;
+    pose.y += c.v_mps * std::sin(mid) * dt;
+    pose.theta = core::normalizeAngle(pose.theta + c.omega_radps * dt);
+    v = c.v_mps;
+    log.poses.push_back(pose);
+  }
+  log.last = pose;
+  return log;
+}
+
+bool crossesWall(const std::vector<core::Pose2>& path, double wallX, double y0, double y1, double margin) {
+  for (const auto& p : path)
+    if (std::fabs(p.x - wallX) < margin && p.y > y0 - margin && p.y < y1 + margin) return true;
+  return false;
+}
+
+TEST(Navigator, PlansAndDrivesToTheGoalInTheOpen) {
+  Navigator nav = makeNavigator();
+  const core::Pose2 start{3.1, 10.1, 0.0}, goal{25.1, 10.1, 0.0};
+  ASSERT_EQ(nav.setGoal(start, goal), NavStatus::Following) << nav.lastResult().message;
+  ASSERT_TRUE(nav.hasPath());
+  EXPECT_EQ(nav.lastResult().status, lattice::PlannerStatus::Solved);
+  EXPECT_NEAR(nav.path().front().x, 3.1, 0.2);
+  EXPECT_NEAR(nav.path().back().x, 25.1, 0.2);
+  EXPECT_NEAR(nav.tracker().pathLength(), 22.0, 1.0);  // straight across open ground
+  // Scans of open space (no returns) along the way only make cells cheaper: no replan.
+  const DriveLog log = drive(nav, start, [&](int k, const core::Pose2& p) {
+    if (k % 20 == 0) {
+      ASSERT_TRUE(nav.addScan(wallScan(p, 1e9, 0, 0)).hasValue());
+    }
+  });
+  ASSERT_TRUE(log.done);
+  EXPECT_EQ(log.statuses.back(), NavStatus::GoalReached);
+  EXPECT_NEAR(log.last.x, goal.x, 0.35);
+  EXPECT_NEAR(log.last.y, goal.y, 0.35);
+  EXPECT_EQ(nav.replanCount(), 0u);
+  EXPECT_EQ(nav.planCount(), 1u);
+  EXPECT_FALSE(nav.goal().has_value());
+  // After the goal: stop commands.
+  const auto c = nav.tick(log.last, 0.0, 0.05);
+  EXPECT_TRUE(c.done);
+  EXPECT_EQ(c.v_mps, 0.0);
+  // The scans cleared the cells along the way: free space costs less than unknown (20).
+  const auto master = nav.master();
+  const auto cell = master->geometry().worldToCell({10.0, 10.0}).value();
+  EXPECT_LT((*master)(cell.x, cell.y), 20.0f);
+}
+
+TEST(Navigator, AWallAcrossThePathTriggersAReplanAroundIt) {
+  Navigator nav = makeNavigator();
+  const core::Pose2 start{3.1, 10.1, 0.0}, goal{25.1, 10.1, 0.0};
+  const double wallX = 15.1, y0 = 6.0, y1 = 14.0;  // through cell centres
+  ASSERT_EQ(nav.setGoal(start, goal), NavStatus::Following);
+  ASSERT_TRUE(crossesWall(nav.path(), wallX, y0, y1, 0.1));  // the first plan runs straight through
+  bool injected = false;
+  std::size_t replannedAt = 0;
+  const DriveLog log = drive(nav, start, [&](int k, const core::Pose2& p) {
+    if (!injected && p.x > 7.0) {
+      for (int i = 0; i < 5; ++i) ASSERT_TRUE(nav.addScan(wallScan(p, wallX, y0, y1)).hasValue());
+      injected = true;
+      EXPECT_TRUE(nav.mapDirty());
+      replannedAt = static_cast<std::size_t>(k);
+    }
+  });
+  ASSERT_TRUE(injected);
+  // The tick right after the scans replanned.
+  ASSERT_GT(log.statuses.size(), replannedAt);
+  EXPECT_EQ(log.statuses[replannedAt], NavStatus::Replanned);
+  EXPECT_EQ(nav.replanCount(), 1u);
+  EXPECT_EQ(nav.failedReplanCount(), 0u);
+  ASSERT_TRUE(nav.lastTrigger().has_value());
+  EXPECT_NEAR(nav.lastTrigger()->x, wallX, 0.3);
+  // The wall is lethal in the master, and the new path and the drive keep off it.
+  const auto master = nav.master();
+  const auto wc = master->geometry().worldToCell({wallX, 10.0}).value();
+  EXPECT_EQ((*master)(wc.x, wc.y), kInf);
+  EXPECT_FALSE(crossesWall(nav.plan().densePoses, wallX, y0, y1, 0.3));
+  ASSERT_TRUE(log.done);
+  EXPECT_EQ(log.statuses.back(), NavStatus::GoalReached);
+  EXPECT_FALSE(crossesWall(log.poses, wallX, y0, y1, 0.3));
+  EXPECT_NEAR(log.last.x, goal.x, 0.35);
+  EXPECT_NEAR(log.last.y, goal.y, 0.35);
+}
+
+TEST(Navigator, GoalOrStartInCollisionIsAClearStatus) {
+  Navigator nav = makeNavigator();
+  const core::Pose2 robot{7.1, 10.1, 0.0};
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(nav.addScan(wallScan(robot, 15.1, 6.0, 14.0)).hasValue());
+  EXPECT_EQ(nav.setGoal(robot, {15.1, 10.1, 0.0}), NavStatus::GoalInCollision);
+  EXPECT_EQ(nav.lastResult().status, lattice::PlannerStatus::GoalInCollision);
+  EXPECT_FALSE(nav.hasPath());
+  EXPECT_FALSE(nav.goal().has_value());
+  const auto c = nav.tick(robot, 0.0, 0.05);
+  EXPECT_TRUE(c.done);
+  EXPECT_EQ(c.status, NavStatus::Idle);
+  EXPECT_EQ(nav.setGoal({15.1, 10.1, 0.0}, {20.1, 10.1, 0.0}), NavStatus::StartInCollision);
+  EXPECT_EQ(nav.setGoal(robot, {100.0, 10.0, 0.0}), NavStatus::InvalidInput);  // off the map
+  EXPECT_EQ(toString(NavStatus::GoalInCollision), std::string("goal in collision"));
+}
+
+TEST(Navigator, ErrorsNameWhatIsMissing) {
+  Navigator nav = makeNavigator();
+  auto w = nav.setWeights({1.0, 2.0});
+  ASSERT_FALSE(w.hasValue());
+  EXPECT_NE(w.error().message.find("no ioc_reward layer"), std::string::npos) << w.error().message;
+  auto l = nav.addLabelImage(costlayers::LabelImage(4, 4), costlayers::CameraPose{});
+  ASSERT_FALSE(l.hasValue());
+  EXPECT_NE(l.error().message.find("no perception enabled"), std::string::npos) << l.error().message;
+  auto r = nav.setRewardFeatures(nullptr);
+  ASSERT_FALSE(r.hasValue());
+
+  NavigatorParams bad;
+  bad.costRiseThreshold = 0.0;
+  Profile profile = loadProfile(kProfiles + "baseline.yaml").value();
+  auto n = Navigator::create(profile, {.mapFile = "", .geometry = core::GridGeometry{10, 10, 0.2, {}}}, bad);
+  ASSERT_FALSE(n.hasValue());
+  EXPECT_NE(n.error().message.find("costRiseThreshold"), std::string::npos) << n.error().message;
+}
+
+}  // namespace
+}  // namespace latnav::navstack
