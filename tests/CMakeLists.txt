@@ -49,9 +49,10 @@ latnav_test(navstack_tests
     navstack/BaselineCliTest.cpp
     navstack/PathTrackerTest.cpp
     navstack/NavigatorTest.cpp
+    navstack/GpsCliTest.cpp
     costlayers/RosMapTest.cpp
     costlayers/LayerConformanceTest.cpp
-  DEPS latnav::navstack opencv_core opencv_imgcodecs)
+  DEPS latnav::navstack opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 add_dependencies(navstack_tests latnav)
 target_compile_definitions(navstack_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 

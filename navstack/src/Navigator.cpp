@@ -228,8 +228,8 @@ NavStatus Navigator::planFrom(const core::Pose2& start, bool isReplan) {
   lastResult_ = stack_->plan(start, *goal_);
   ++plans_;
   NavStatus st = fromPlanner(lastResult_.status);
-  const bool usable = !lastResult_.plan.empty() &&
-                      (st == NavStatus::Following || (st == NavStatus::Timeout && !lastResult_.plan.empty()));
+  // Solved / Approximate, or a timeout that still has a best-so-far plan.
+  const bool usable = !lastResult_.plan.empty() && (st == NavStatus::Following || st == NavStatus::Timeout);
   if (usable) {
     adoptPlan(std::move(lastResult_.plan));
     lastResult_.plan = plan_;

@@ -1,5 +1,8 @@
 #include "latnav/navstack/Navigator.hpp"
 
+#include "latnav/learn/Behaviour.hpp"
+#include "latnav/learn/SiteFeatures.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -163,6 +166,61 @@ TEST(Navigator, GoalOrStartInCollisionIsAClearStatus) {
   EXPECT_EQ(nav.setGoal({15.1, 10.1, 0.0}, {20.1, 10.1, 0.0}), NavStatus::StartInCollision);
   EXPECT_EQ(nav.setGoal(robot, {100.0, 10.0, 0.0}), NavStatus::InvalidInput);  // off the map
   EXPECT_EQ(toString(NavStatus::GoalInCollision), std::string("goal in collision"));
+}
+
+//! The IOC profile on an open 20 m x 20 m map at 0.2 m with the standard feature set: weight 3 on
+//! every avoidance feature, -1 on every road feature, 0 elsewhere; features start all empty.
+Navigator makeIocNavigator() {
+  Profile profile = loadProfile(kProfiles + "ioc.yaml").value();
+  profile.planner.timeLimit_s = 0.0;
+  const core::GridGeometry g{100, 100, 0.2, {0.0, 0.0}};
+  auto behaviour = std::make_shared<learn::Behaviour>();
+  behaviour->featureSet = costlayers::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/standard.yaml").value();
+  for (const std::string& n : behaviour->featureNames())
+    behaviour->weights.push_back(n.rfind("avoidance", 0) == 0 ? 3.0 : n.rfind("road", 0) == 0 ? -1.0 : 0.0);
+  costlayers::BinaryMaps empty;
+  empty["obstacle"] = core::Grid<std::uint8_t>(g, 0);
+  auto site = learn::siteFeaturesFromMaps(behaviour->featureSet, empty, {.lethalMap = "", .missingMapsEmpty = true});
+  StackOptions options;
+  options.geometry = g;
+  options.behaviour = behaviour;
+  options.features = site.value().stack;
+  Navigator nav = Navigator::create(profile, options).value();
+  costlayers::CameraIntrinsics cam{.width = 64, .height = 48, .fx = 50, .fy = 50, .cx = 31.5, .cy = 23.5};
+  auto classes = costlayers::TerrainClassTable::identity({"road", "grass"}).value();
+  auto proj = costlayers::GroundProjection::create(g, cam, classes).value();
+  EXPECT_TRUE(nav.enablePerception(std::move(proj), behaviour->featureSet).hasValue());
+  return nav;
+}
+
+float costAt(const Navigator& nav, double x, double y) {
+  const auto m = nav.master();
+  const auto c = m->geometry().worldToCell({x, y}).value();
+  return (*m)(c.x, c.y);
+}
+
+TEST(Navigator, IntelAndLabelImagesRebuildTheRewardFeatures) {
+  Navigator nav = makeIocNavigator();
+  ASSERT_TRUE(nav.refresh().hasValue());
+  const float open = costAt(nav, 10.1, 10.1);
+  EXPECT_FLOAT_EQ(costAt(nav, 3.1, 3.1), open);  // nothing known yet: the same cost everywhere
+  // A zone of danger on the straight line: its cells cost more, and the plan goes around it.
+  costlayers::Intel intel;
+  intel.circles.push_back({{10.0, 10.0}, 1.5, "avoidance", "zod"});
+  ASSERT_TRUE(nav.setIntel(intel).hasValue());
+  EXPECT_TRUE(nav.mapDirty());
+  ASSERT_EQ(nav.setGoal({3.1, 10.1, 0.0}, {17.1, 10.1, 0.0}), NavStatus::Following) << nav.lastResult().message;
+  EXPECT_GT(costAt(nav, 10.1, 10.1), 5.0f * open);
+  EXPECT_FLOAT_EQ(costAt(nav, 3.1, 3.1), open);
+  for (const auto& p : nav.path()) EXPECT_GT(std::hypot(p.x - 10.0, p.y - 10.0), 1.5) << p.x << ", " << p.y;
+  // A camera looking along +x labels the ground ahead road (id 0): cheaper there, not behind.
+  costlayers::LabelImage road(64, 48, 0);
+  ASSERT_TRUE(nav.addLabelImage(road, {2.0, 3.0, 1.5, 0.0, 30.0 * core::kPi / 180.0, 0.0}).hasValue());
+  ASSERT_TRUE(nav.refresh().hasValue());
+  EXPECT_LT(costAt(nav, 6.1, 3.1), open);
+  EXPECT_FLOAT_EQ(costAt(nav, 1.1, 3.1), open);
+  // A label image of another size is an error naming the projection's complaint.
+  EXPECT_FALSE(nav.addLabelImage(costlayers::LabelImage(8, 8, 0), {2.0, 3.0, 1.5, 0.0, 0.5, 0.0}).hasValue());
 }
 
 TEST(Navigator, ErrorsNameWhatIsMissing) {
