@@ -258,6 +258,19 @@ NavStatus Navigator::setGoal(const core::Pose2& start, const core::Pose2& goal) 
   return lastStatus_;
 }
 
+NavStatus Navigator::setGoal(const core::Pose2& goal) {
+  if (!pose_) {
+    goal_.reset();
+    plan_ = {};
+    pathCells_.clear();
+    lastResult_ = {};
+    lastResult_.status = lattice::PlannerStatus::InvalidInput;
+    lastResult_.message = "setGoal: no robot pose yet (call tick() or setPose() first, or give the start)";
+    return lastStatus_ = NavStatus::InvalidInput;
+  }
+  return setGoal(*pose_, goal);
+}
+
 void Navigator::cancel() {
   goal_.reset();
   plan_ = {};
@@ -296,6 +309,7 @@ bool Navigator::pathBlocked() {
 
 Navigator::Command Navigator::tick(const core::Pose2& robotPose, double speed_mps, double dt_s) {
   Command out;
+  pose_ = robotPose;
   if (std::isfinite(dt_s) && dt_s > 0.0) clock_s_ += dt_s;
   if (!goal_ || plan_.empty()) {
     out.done = true;

@@ -166,6 +166,13 @@ TEST(Navigator, GoalOrStartInCollisionIsAClearStatus) {
   EXPECT_EQ(nav.setGoal({15.1, 10.1, 0.0}, {20.1, 10.1, 0.0}), NavStatus::StartInCollision);
   EXPECT_EQ(nav.setGoal(robot, {100.0, 10.0, 0.0}), NavStatus::InvalidInput);  // off the map
   EXPECT_EQ(toString(NavStatus::GoalInCollision), std::string("goal in collision"));
+  // From the last pose given: none yet on a fresh navigator, then the one set.
+  Navigator fresh = makeNavigator();
+  EXPECT_EQ(fresh.setGoal(core::Pose2{20.1, 10.1, 0.0}), NavStatus::InvalidInput);
+  EXPECT_NE(fresh.lastResult().message.find("no robot pose yet"), std::string::npos);
+  fresh.setPose(robot);
+  EXPECT_EQ(fresh.setGoal(core::Pose2{12.1, 10.1, 0.0}), NavStatus::Following);
+  EXPECT_NEAR(fresh.path().front().x, robot.x, 0.2);
 }
 
 //! The IOC profile on an open 20 m x 20 m map at 0.2 m with the standard feature set: weight 3 on

@@ -8,6 +8,7 @@
 //!                                {.geometry = core::GridGeometry{400, 400, 0.1, {0, 0}}}).value();
 //!   nav.addScan(scan);                         // as scans arrive: marks the map dirty
 //!   auto planned = nav.setGoal(robotPose, goal);   // plans now (planner budget of the profile)
+//!   // or nav.setGoal(goal): from the last pose given to tick() / setPose()
 //!   for (;;) {                                 // at the control rate
 //!     Navigator::Command c = nav.tick(robotPose, measuredSpeed, 0.05);
 //!     if (c.done) break;
@@ -131,6 +132,11 @@ class Navigator {
   //! budget. On success (Solved, Approximate, or Timeout with a plan) the tracker follows the new
   //! path; otherwise the navigator keeps no path and reports the status (Idle until a new goal).
   NavStatus setGoal(const core::Pose2& start, const core::Pose2& goal);
+  //! The same from the last robot pose given to tick() or setPose(); InvalidInput (lastResult()
+  //! says why) when none was given yet.
+  NavStatus setGoal(const core::Pose2& goal);
+  //! Records the robot's pose without a control step (e.g. from localisation before the first goal).
+  void setPose(const core::Pose2& robotPose) { pose_ = robotPose; }
   //! Drops the goal and the path.
   void cancel();
   //! One control step (dt [s] > 0): updates the map if dirty, checks the path ahead for cells
@@ -184,6 +190,7 @@ class Navigator {
   std::unique_ptr<Perception> perception_;
 
   std::optional<core::Pose2> goal_;
+  std::optional<core::Pose2> pose_;  //!< the last robot pose given
   lattice::Plan plan_;
   std::shared_ptr<const core::CostGrid> planGrid_;  //!< the master the plan was made on
   std::vector<PathCell> pathCells_;
