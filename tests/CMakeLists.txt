@@ -17,6 +17,7 @@ latnav_test(core_tests
     core/TrajectoryTest.cpp
     core/AtomicFileTest.cpp
     core/MetricsTest.cpp
+    core/GpsTest.cpp
   DEPS latnav::core)
 
 latnav_test(primitives_tests
@@ -47,9 +48,11 @@ latnav_test(navstack_tests
     navstack/VehicleCliTest.cpp
     navstack/BaselineCliTest.cpp
     navstack/PathTrackerTest.cpp
+    navstack/NavigatorTest.cpp
+    navstack/GpsCliTest.cpp
     costlayers/RosMapTest.cpp
     costlayers/LayerConformanceTest.cpp
-  DEPS latnav::navstack opencv_core opencv_imgcodecs)
+  DEPS latnav::navstack opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 add_dependencies(navstack_tests latnav)
 target_compile_definitions(navstack_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 
