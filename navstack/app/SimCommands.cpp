@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "latnav/core/Version.hpp"
+#include "latnav/sim/Demonstrator.hpp"
 #include "latnav/sim/PaperSuite.hpp"
 #include "latnav/sim/World.hpp"
 #include "latnav/sim/WorldGen.hpp"
@@ -41,6 +42,10 @@ struct SimCommands {
   std::vector<std::string> only;
   std::uint64_t experimentSeed = 1;
   double l2 = -1.0, trainTime = -1.0;
+  // experiment run custom
+  std::string customWorld, customFeatures, customBehaviour = "edge_of_road", customName = "custom";
+  std::vector<std::string> customDemoPairs, customDemoFiles, customSites;
+  int customTrials = 4, customIterations = 150;
 };
 
 std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
@@ -62,7 +67,16 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->experiment = app.add_subcommand("experiment", "the paper's experiments in the simulator");
   c->experiment->require_subcommand(1);
   c->experimentRun = c->experiment->add_subcommand("run", "run an experiment suite and write its report (tables, figures)");
-  c->experimentRun->add_option("suite", c->suite, "suite: paper")->capture_default_str();
+  c->experimentRun->add_option("suite", c->suite, "suite: paper, or custom (your own world, demonstrations, sites)")->capture_default_str();
+  c->experimentRun->add_option("--world", c->customWorld, "custom: world folder (latnav sim world)");
+  c->experimentRun->add_option("--features", c->customFeatures, "custom: feature set YAML");
+  c->experimentRun->add_option("--behaviour", c->customBehaviour, "custom: the demonstrator's behaviour (edge_of_road, covert, zod)")->capture_default_str();
+  c->experimentRun->add_option("--demos", c->customDemoPairs, "custom: demonstrations as waypoint pairs FROM:TO (the demonstrator drives them)");
+  c->experimentRun->add_option("--demo-csv", c->customDemoFiles, "custom: demonstrations as trajectory CSVs in the world's frame");
+  c->experimentRun->add_option("--sites", c->customSites, "custom: test sites as waypoint pairs FROM:TO");
+  c->experimentRun->add_option("--trials", c->customTrials, "custom: trials per site")->capture_default_str();
+  c->experimentRun->add_option("--iterations", c->customIterations, "custom: training iterations at most")->capture_default_str();
+  c->experimentRun->add_option("--name", c->customName, "custom: the experiment's name in the report")->capture_default_str();
   c->experimentRun->add_flag("--quick", c->quick, "the reduced suite (smaller worlds, fewer sites and trials)");
   c->experimentRun->add_option("--out", c->reportOut, "report folder (report.md, results.json, PNGs, CSVs)")->capture_default_str();
   c->experimentRun->add_option("--seed", c->experimentSeed, "seed of worlds, demonstrations, noise")->capture_default_str();
@@ -84,8 +98,53 @@ std::string findRoot(const std::string& given) {
   return ".";
 }
 
+core::Expected<std::vector<std::pair<std::string, std::string>>> parsePairs(const std::vector<std::string>& items,
+                                                                           const std::string& option) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& item : items) {
+    const auto colon = item.find(':');
+    if (colon == std::string::npos || colon == 0 || colon + 1 == item.size() || item.find(':', colon + 1) != std::string::npos)
+      return core::makeError(option + ": expected FROM:TO waypoint names, got '" + item + "'");
+    out.push_back({item.substr(0, colon), item.substr(colon + 1)});
+  }
+  return out;
+}
+
+int runCustom(const SimCommands& c, bool jsonOut) {
+  if (c.customWorld.empty()) return fail("experiment run custom: --world is required");
+  if (c.customFeatures.empty()) return fail("experiment run custom: --features is required");
+  sim::CustomExperimentOptions o;
+  o.root = findRoot(c.root);
+  o.out = c.reportOut;
+  o.world = c.customWorld;
+  o.featureSet = c.customFeatures;
+  o.name = c.customName;
+  auto b = sim::parseDemoBehaviour(c.customBehaviour);
+  if (!b) return fail("--behaviour: " + b.error().message);
+  o.behaviour = *b;
+  auto demos = parsePairs(c.customDemoPairs, "--demos");
+  if (!demos) return fail(demos.error().message);
+  auto sites = parsePairs(c.customSites, "--sites");
+  if (!sites) return fail(sites.error().message);
+  o.demoPairs = *demos;
+  o.demoFiles = c.customDemoFiles;
+  o.sites = *sites;
+  o.trials = c.customTrials;
+  o.trainIterations = c.customIterations;
+  o.seed = c.experimentSeed;
+  o.progress = [](const std::string& s) { std::cerr << "experiment: " << s << "\n"; };
+  auto report = sim::runCustomExperiment(o);
+  if (!report) return fail(report.error().message);
+  if (jsonOut)
+    std::cout << "{\"report\": \"" << (fs::path(c.reportOut) / "report.md").string() << "\", \"seconds\": " << report->seconds << "}\n";
+  else
+    std::cout << report->markdown << "wrote " << (fs::path(c.reportOut) / "report.md").string() << "\n";
+  return kExitOk;
+}
+
 int runExperiment(const SimCommands& c, bool jsonOut) {
-  if (c.suite != "paper") return fail("experiment run: unknown suite '" + c.suite + "' (expected paper)");
+  if (c.suite == "custom") return runCustom(c, jsonOut);
+  if (c.suite != "paper") return fail("experiment run: unknown suite '" + c.suite + "' (expected paper or custom)");
   sim::SuiteOptions o;
   o.root = findRoot(c.root);
   o.out = c.reportOut;

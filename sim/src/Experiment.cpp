@@ -184,24 +184,47 @@ core::GridGeometry areaAround(const World& world, const std::vector<core::Point2
 core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviour behaviour,
                                                 const costlayers::FeatureSet& featureSet,
                                                 const std::vector<std::pair<std::string, std::string>>& pairs,
-                                                const ExperimentSetup& setup, std::uint64_t seed) {
+                                                const ExperimentSetup& setup, std::uint64_t seed,
+                                                const std::vector<std::pair<std::string, core::Trajectory>>& recorded) {
   const auto t0 = Clock::now();
-  if (pairs.empty()) return core::makeError("trainBehaviour: no demonstrations to take (empty waypoint pairs)");
+  if (pairs.empty() && recorded.empty())
+    return core::makeError("trainBehaviour: no demonstrations to take (empty waypoint pairs, no recorded trajectories)");
   auto cost = demonstratorCost(world, behaviour, setup.demonstrator);
   if (!cost) return cost.error();
   TrainedBehaviour out;
   std::vector<learn::Demonstration> demos;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const auto& [a, b] = pairs[k];
-    const Waypoint* wa = world.waypoint(a);
-    const Waypoint* wb = world.waypoint(b);
-    if (!wa || !wb) return core::makeError("trainBehaviour: unknown waypoint '" + (wa ? b : a) + "'");
-    const std::string name = a + "-" + b;
-    auto plan = planOnCost(*cost, wa->position, wb->position, setup.demonstrator, &world);
-    if (!plan) return core::makeError("demonstration " + name + ": " + plan.error().message);
-    auto driven = drive(world, *plan, setup.demonstrator.drive, subSeed(seed, 2 * k));
-    if (!driven) return core::makeError("demonstration " + name + ": " + driven.error().message);
-    if (!driven->reachedGoal) return core::makeError("demonstration " + name + ": " + driven->status);
+  for (std::size_t k = 0; k < pairs.size() + recorded.size(); ++k) {
+    std::string name;
+    std::vector<core::Pose2> demoPlan;
+    std::optional<DriveResult> driven;
+    if (k < pairs.size()) {
+      const auto& [a, b] = pairs[k];
+      const Waypoint* wa = world.waypoint(a);
+      const Waypoint* wb = world.waypoint(b);
+      if (!wa || !wb) return core::makeError("trainBehaviour: unknown waypoint '" + (wa ? b : a) + "'");
+      name = a + "-" + b;
+      auto plan = planOnCost(*cost, wa->position, wb->position, setup.demonstrator, &world);
+      if (!plan) return core::makeError("demonstration " + name + ": " + plan.error().message);
+      auto d = drive(world, *plan, setup.demonstrator.drive, subSeed(seed, 2 * k));
+      if (!d) return core::makeError("demonstration " + name + ": " + d.error().message);
+      if (!d->reachedGoal) return core::makeError("demonstration " + name + ": " + d->status);
+      demoPlan = std::move(*plan);
+      driven = std::move(*d);
+    } else {
+      const auto& [n, t] = recorded[k - pairs.size()];
+      name = n;
+      if (t.poses.size() < 2) return core::makeError("demonstration " + name + ": fewer than two poses (empty demonstration)");
+      for (std::size_t i = 0; i < t.poses.size(); ++i)
+        if (!world.terrainAt({t.poses[i].x, t.poses[i].y}))
+          return core::makeError("demonstration " + name + ": pose " + std::to_string(i) + " (" +
+                                 std::to_string(t.poses[i].x) + ", " + std::to_string(t.poses[i].y) + ") is off the world");
+      driven = DriveResult{};
+      driven->trajectory = t;
+      if (driven->trajectory.times.size() != t.poses.size()) {
+        driven->trajectory.times.clear();  // no t column: 1 s per pose for the sensors' clocks
+        for (std::size_t i = 0; i < t.poses.size(); ++i) driven->trajectory.times.push_back(static_cast<double>(i));
+      }
+    }
     // The robot's sensors along the demonstration give it its own maps.
     const auto geometry = areaAround(world, points(driven->trajectory.poses), setup.demoMargin_m, setup.gridResolution_m);
     auto mapper = SiteMapper::create(geometry, setup.rig);
@@ -224,7 +247,7 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
       out.firstDemoMaps = maps;
     }
     demos.push_back(std::move(*demo));
-    out.demos.push_back({name, driven->trajectory, *plan});
+    out.demos.push_back({name, driven->trajectory, demoPlan});
   }
   learn::TrainOptions options;
   options.l2 = setup.l2;

@@ -106,6 +106,129 @@ struct ExperimentPlan {
   bool reuseEdgeOfRoad = false;  //!< edge_of_road_b: the behaviour learned in A
 };
 
+void finishOutcome(ExperimentOutcome& out) {
+  double si = 0.0, sb = 0.0;
+  int ni = 0, nb = 0;
+  bool iocInZone = false, baselineInZone = false;
+  for (const auto& s : out.sites)
+    for (const auto& r : s.runs) {
+      if (r.step.driver == Driver::Ioc && std::isfinite(r.mhd_m)) si += r.mhd_m, ++ni;
+      if (r.step.driver == Driver::Baseline && std::isfinite(r.mhd_m)) sb += r.mhd_m, ++nb;
+      if (r.step.driver == Driver::Ioc && r.zoneSamples > 0) iocInZone = true;
+      if (r.step.driver == Driver::Baseline && r.zoneSamples > 0) baselineInZone = true;
+    }
+  out.iocMeanAll = ni ? si / ni : kNaN;
+  out.baselineMeanAll = nb ? sb / nb : kNaN;
+  out.iocBetter = ni > 0 && nb > 0 && out.iocMeanAll < out.baselineMeanAll;
+  out.iocAvoidsZones = !iocInZone;
+  out.baselineEntersZone = baselineInZone;
+}
+
+std::string experimentMarkdown(const ExperimentOutcome& x) {
+  std::ostringstream md;
+  md << "## " << x.title << "\n\n";
+  const auto& tr = x.trained.training;
+  md << "Training: " << x.trained.demos.size() << " demonstrations (";
+  for (std::size_t i = 0; i < x.trained.demos.size(); ++i) md << (i ? ", " : "") << x.trained.demos[i].name;
+  md << "), " << x.trained.behaviour.featureSet.featureCount() << " features, status " << learn::toString(tr.status) << ", "
+     << tr.evaluations << " evaluations, log-likelihood " << fmt(tr.initialLogLikelihood) << " -> " << fmt(tr.logLikelihood)
+     << ", " << fmt(x.trained.seconds) << " s" << (x.name == "edge_of_road_b" ? " (the behaviour learned in environment A)" : "")
+     << ".\n\n";
+  md << "| Test site (paper) | site here | length [m] | trials | Baseline mean | median | best | IOC mean | median | best | "
+        "paper Baseline mean / median / best | paper IOC mean / median / best |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (std::size_t s = 0; s < x.sites.size(); ++s) {
+    const auto& r = x.sites[s];
+    const int trials = static_cast<int>(r.runs.size() / 3);
+    md << "| " << (s < x.paper.size() ? x.paper[s].site + (x.paper[s].trials != trials ? " (" + std::to_string(x.paper[s].trials) + " trials in the paper)" : "") : "-")
+       << " | (" << r.from << "," << r.to << ") | " << fmt(r.distance_m) << " | " << trials << " | " << fmt(r.baseline.mean)
+       << " | " << fmt(r.baseline.median) << " | " << fmt(r.baseline.best) << " | " << fmt(r.ioc.mean) << " | "
+       << fmt(r.ioc.median) << " | " << fmt(r.ioc.best) << " | ";
+    if (s < x.paper.size())
+      md << fmt(x.paper[s].baselineMean) << " / " << fmt(x.paper[s].baselineMedian) << " / " << fmt(x.paper[s].baselineBest)
+         << " | " << fmt(x.paper[s].iocMean) << " / " << fmt(x.paper[s].iocMedian) << " / " << fmt(x.paper[s].iocBest) << " |\n";
+    else
+      md << "- | - |\n";
+  }
+  md << "\n";
+  int failures = 0, iocCollisions = 0, baselineCollisions = 0;
+  for (const auto& r : x.sites) {
+    failures += r.ioc.failures + r.baseline.failures;
+    iocCollisions += r.ioc.runsColliding;
+    baselineCollisions += r.baseline.runsColliding;
+  }
+  md << "Over all sites: baseline mean MHD " << fmt(x.baselineMeanAll) << " m, IOC " << fmt(x.iocMeanAll) << " m";
+  if (failures > 0) md << "; " << failures << " planner run(s) failed (no plan or goal not reached; left out of the means)";
+  md << ".\n";
+  if (iocCollisions + baselineCollisions > 0)
+    md << "Executed runs that touched a solid cell (tracking error and steering noise near obstacles): IOC "
+       << iocCollisions << ", baseline " << baselineCollisions << ".\n";
+  if (x.behaviour == DemoBehaviour::ZoneAvoidance) {
+    md << "Zones of danger: IOC trajectories " << (x.iocAvoidsZones ? "never enter a zone" : "**enter a zone**")
+       << "; baseline trajectories " << (x.baselineEntersZone ? "enter at least one" : "enter none") << ".\n";
+  }
+  // Where the reproduction contradicts the paper at a site, say so (nothing is tuned to win).
+  for (std::size_t s = 0; s < x.sites.size() && s < x.paper.size(); ++s) {
+    const auto& r = x.sites[s];
+    const auto& p = x.paper[s];
+    const double paperB = std::isfinite(p.baselineMean) ? p.baselineMean : p.baselineBest;
+    const double paperI = std::isfinite(p.iocMean) ? p.iocMean : p.iocBest;
+    if (std::isfinite(r.ioc.mean) && std::isfinite(r.baseline.mean) && ((r.ioc.mean < r.baseline.mean) != (paperI < paperB)))
+      md << "- At " << p.site << " (here (" << r.from << "," << r.to << ")) the reproduction disagrees with the paper: "
+         << (r.ioc.mean < r.baseline.mean ? "IOC" : "the baseline") << " has the lower mean here.\n";
+  }
+  md << "\nFigures: `" << x.name << "_site*.png` (GT white, IOC blue, baseline red; zones red circles), `" << x.name
+     << "_cost*.png` (learned cost per cell on the site's sensed maps, dark = cheap), `" << x.name
+     << "_features.png` (the first demonstration's sensed binary maps). Time " << fmt(x.seconds) << " s.\n\n";
+  return md.str();
+}
+
+core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentOutcome& x, const World& world) {
+  json je{{"name", x.name}, {"world", x.worldName}, {"seconds", x.seconds}, {"ioc_mean_all", x.iocMeanAll},
+          {"baseline_mean_all", x.baselineMeanAll}, {"ioc_better", x.iocBetter},
+          {"ioc_avoids_zones", x.iocAvoidsZones}, {"baseline_enters_zone", x.baselineEntersZone}};
+  je["weights"] = json::object();
+  const auto names = x.trained.behaviour.featureNames();
+  for (std::size_t f = 0; f < names.size(); ++f) je["weights"][names[f]] = x.trained.behaviour.weights[f];
+  for (const auto& s : x.sites) {
+    json js{{"from", s.from}, {"to", s.to}, {"distance_m", s.distance_m}};
+    for (const auto& r : s.runs)
+      js["runs"].push_back({{"trial", r.step.trial}, {"driver", toString(r.step.driver)}, {"forward", r.step.forward},
+                            {"ok", r.ok}, {"mhd_m", std::isfinite(r.mhd_m) ? json(r.mhd_m) : json(nullptr)},
+                            {"zone_samples", r.zoneSamples}, {"collision_samples", r.collisionSamples}, {"plan_seconds", r.planSeconds}, {"status", r.status}});
+    je["sites"].push_back(js);
+  }
+  // Figures and the learned behaviour.
+  if (auto s = x.trained.behaviour.save((out / (x.name + "_behaviour.yaml")).string()); !s) return s.error();
+  if (!x.trained.firstDemoMaps.empty())
+    if (auto s = costlayers::writeFeatureMapPng(x.trained.firstDemoMaps, (out / (x.name + "_features.png")).string(), 2); !s)
+      return s.error();
+  const WorldImage full = renderWorld(world, 6.0);
+  for (std::size_t s = 0; s < x.sites.size(); ++s) {
+    const auto& site = x.sites[s];
+    WorldImage img = crop(full, site.geometry);
+    // Ground truth underneath (wider), then the baseline, then IOC on top.
+    for (const Driver who : {Driver::GroundTruth, Driver::Baseline, Driver::Ioc})
+      for (const auto& r : site.runs) {
+        if (r.trajectory.poses.empty() || r.step.driver != who) continue;
+        if (who == Driver::GroundTruth) drawPolyline(img, r.trajectory.poses, 255, 255, 255, 4);
+        if (who == Driver::Baseline) drawPolyline(img, r.trajectory.poses, 40, 40, 230, 2);
+        if (who == Driver::Ioc) drawPolyline(img, r.trajectory.poses, 230, 120, 20, 2);
+      }
+    const std::string tag = std::to_string(s + 1);
+    if (auto st = writeWorldImage(img, (out / (x.name + "_site" + tag + ".png")).string()); !st) return st.error();
+    if (site.iocCost.size() > 0)
+      if (auto st = learn::writeCostPng(site.iocCost, (out / (x.name + "_cost" + tag + ".png")).string(), 2); !st)
+        return st.error();
+    for (const auto& r : site.runs) {
+      const std::string f = x.name + "_site" + tag + "_trial" + std::to_string(r.step.trial) + "_" + toString(r.step.driver) + ".csv";
+      if (!r.trajectory.poses.empty())
+        if (auto st = writeTrajectoryCsv(r.trajectory, (out / f).string()); !st) return st.error();
+    }
+  }
+  return je;
+}
+
 }  // namespace
 
 std::vector<std::pair<std::string, std::string>> candidateSites(const World& world, double minDistance_m,
@@ -317,22 +440,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       out.sites.push_back(std::move(*site));
       if (s < plan.paper.size()) out.paper.push_back(plan.paper[s]);
     }
-    // Headline checks.
-    double si = 0.0, sb = 0.0;
-    int ni = 0, nb = 0;
-    bool iocInZone = false, baselineInZone = false;
-    for (const auto& s : out.sites)
-      for (const auto& r : s.runs) {
-        if (r.step.driver == Driver::Ioc && std::isfinite(r.mhd_m)) si += r.mhd_m, ++ni;
-        if (r.step.driver == Driver::Baseline && std::isfinite(r.mhd_m)) sb += r.mhd_m, ++nb;
-        if (r.step.driver == Driver::Ioc && r.zoneSamples > 0) iocInZone = true;
-        if (r.step.driver == Driver::Baseline && r.zoneSamples > 0) baselineInZone = true;
-      }
-    out.iocMeanAll = ni ? si / ni : kNaN;
-    out.baselineMeanAll = nb ? sb / nb : kNaN;
-    out.iocBetter = ni > 0 && nb > 0 && out.iocMeanAll < out.baselineMeanAll;
-    out.iocAvoidsZones = !iocInZone;
-    out.baselineEntersZone = baselineInZone;
+    finishOutcome(out);
     out.seconds = secondsSince(te);
     report.experiments.push_back(std::move(out));
   }
@@ -358,62 +466,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
         "everywhere and says so. Sites here are drawn from the simulated world; the paper's site names label the rows "
         "they stand in for.\n";
   md << "- total time " << fmt(report.seconds) << " s\n\n";
-  for (const auto& x : report.experiments) {
-    md << "## " << x.title << "\n\n";
-    const auto& tr = x.trained.training;
-    md << "Training: " << x.trained.demos.size() << " demonstrations (";
-    for (std::size_t i = 0; i < x.trained.demos.size(); ++i) md << (i ? ", " : "") << x.trained.demos[i].name;
-    md << "), " << x.trained.behaviour.featureSet.featureCount() << " features, status " << learn::toString(tr.status) << ", "
-       << tr.evaluations << " evaluations, log-likelihood " << fmt(tr.initialLogLikelihood) << " -> " << fmt(tr.logLikelihood)
-       << ", " << fmt(x.trained.seconds) << " s" << (x.name == "edge_of_road_b" ? " (the behaviour learned in environment A)" : "")
-       << ".\n\n";
-    md << "| Test site (paper) | site here | length [m] | trials | Baseline mean | median | best | IOC mean | median | best | "
-          "paper Baseline mean / median / best | paper IOC mean / median / best |\n";
-    md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (std::size_t s = 0; s < x.sites.size(); ++s) {
-      const auto& r = x.sites[s];
-      const int trials = static_cast<int>(r.runs.size() / 3);
-      md << "| " << (s < x.paper.size() ? x.paper[s].site + (x.paper[s].trials != trials ? " (" + std::to_string(x.paper[s].trials) + " trials in the paper)" : "") : "-")
-         << " | (" << r.from << "," << r.to << ") | " << fmt(r.distance_m) << " | " << trials << " | " << fmt(r.baseline.mean)
-         << " | " << fmt(r.baseline.median) << " | " << fmt(r.baseline.best) << " | " << fmt(r.ioc.mean) << " | "
-         << fmt(r.ioc.median) << " | " << fmt(r.ioc.best) << " | ";
-      if (s < x.paper.size())
-        md << fmt(x.paper[s].baselineMean) << " / " << fmt(x.paper[s].baselineMedian) << " / " << fmt(x.paper[s].baselineBest)
-           << " | " << fmt(x.paper[s].iocMean) << " / " << fmt(x.paper[s].iocMedian) << " / " << fmt(x.paper[s].iocBest) << " |\n";
-      else
-        md << "- | - |\n";
-    }
-    md << "\n";
-    int failures = 0, iocCollisions = 0, baselineCollisions = 0;
-    for (const auto& r : x.sites) {
-      failures += r.ioc.failures + r.baseline.failures;
-      iocCollisions += r.ioc.runsColliding;
-      baselineCollisions += r.baseline.runsColliding;
-    }
-    md << "Over all sites: baseline mean MHD " << fmt(x.baselineMeanAll) << " m, IOC " << fmt(x.iocMeanAll) << " m";
-    if (failures > 0) md << "; " << failures << " planner run(s) failed (no plan or goal not reached; left out of the means)";
-    md << ".\n";
-    if (iocCollisions + baselineCollisions > 0)
-      md << "Executed runs that touched a solid cell (tracking error and steering noise near obstacles): IOC "
-         << iocCollisions << ", baseline " << baselineCollisions << ".\n";
-    if (x.behaviour == DemoBehaviour::ZoneAvoidance) {
-      md << "Zones of danger: IOC trajectories " << (x.iocAvoidsZones ? "never enter a zone" : "**enter a zone**")
-         << "; baseline trajectories " << (x.baselineEntersZone ? "enter at least one" : "enter none") << ".\n";
-    }
-    // Where the reproduction contradicts the paper at a site, say so (nothing is tuned to win).
-    for (std::size_t s = 0; s < x.sites.size() && s < x.paper.size(); ++s) {
-      const auto& r = x.sites[s];
-      const auto& p = x.paper[s];
-      const double paperB = std::isfinite(p.baselineMean) ? p.baselineMean : p.baselineBest;
-      const double paperI = std::isfinite(p.iocMean) ? p.iocMean : p.iocBest;
-      if (std::isfinite(r.ioc.mean) && std::isfinite(r.baseline.mean) && ((r.ioc.mean < r.baseline.mean) != (paperI < paperB)))
-        md << "- At " << p.site << " (here (" << r.from << "," << r.to << ")) the reproduction disagrees with the paper: "
-           << (r.ioc.mean < r.baseline.mean ? "IOC" : "the baseline") << " has the lower mean here.\n";
-    }
-    md << "\nFigures: `" << x.name << "_site*.png` (GT white, IOC blue, baseline red; zones red circles), `" << x.name
-       << "_cost*.png` (learned cost per cell on the site's sensed maps, dark = cheap), `" << x.name
-       << "_features.png` (the first demonstration's sensed binary maps). Time " << fmt(x.seconds) << " s.\n\n";
-  }
+  for (const auto& x : report.experiments) md << experimentMarkdown(x);
   report.markdown = md.str();
 
   if (!o.out.empty()) {
@@ -421,54 +474,76 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
     json j{{"latnav_version", kVersion}, {"format", "latnav_experiment_report"}, {"format_version", 1},
            {"seed", o.seed}, {"quick", o.quick}, {"seconds", report.seconds}};
     for (const auto& x : report.experiments) {
-      json je{{"name", x.name}, {"world", x.worldName}, {"seconds", x.seconds}, {"ioc_mean_all", x.iocMeanAll},
-              {"baseline_mean_all", x.baselineMeanAll}, {"ioc_better", x.iocBetter},
-              {"ioc_avoids_zones", x.iocAvoidsZones}, {"baseline_enters_zone", x.baselineEntersZone}};
-      je["weights"] = json::object();
-      const auto names = x.trained.behaviour.featureNames();
-      for (std::size_t f = 0; f < names.size(); ++f) je["weights"][names[f]] = x.trained.behaviour.weights[f];
-      for (const auto& s : x.sites) {
-        json js{{"from", s.from}, {"to", s.to}, {"distance_m", s.distance_m}};
-        for (const auto& r : s.runs)
-          js["runs"].push_back({{"trial", r.step.trial}, {"driver", toString(r.step.driver)}, {"forward", r.step.forward},
-                                {"ok", r.ok}, {"mhd_m", std::isfinite(r.mhd_m) ? json(r.mhd_m) : json(nullptr)},
-                                {"zone_samples", r.zoneSamples}, {"collision_samples", r.collisionSamples}, {"plan_seconds", r.planSeconds}, {"status", r.status}});
-        je["sites"].push_back(js);
-      }
-      j["experiments"].push_back(je);
-      // Figures and the learned behaviour.
-      if (auto s = x.trained.behaviour.save((out / (x.name + "_behaviour.yaml")).string()); !s) return s.error();
-      if (!x.trained.firstDemoMaps.empty())
-        if (auto s = costlayers::writeFeatureMapPng(x.trained.firstDemoMaps, (out / (x.name + "_features.png")).string(), 2); !s)
-          return s.error();
-      const World& world = x.worldName == "A" ? *worldA : *worldB;
-      const WorldImage full = renderWorld(world, 6.0);
-      for (std::size_t s = 0; s < x.sites.size(); ++s) {
-        const auto& site = x.sites[s];
-        WorldImage img = crop(full, site.geometry);
-        // Ground truth underneath (wider), then the baseline, then IOC on top.
-        for (const Driver who : {Driver::GroundTruth, Driver::Baseline, Driver::Ioc})
-          for (const auto& r : site.runs) {
-            if (r.trajectory.poses.empty() || r.step.driver != who) continue;
-            if (who == Driver::GroundTruth) drawPolyline(img, r.trajectory.poses, 255, 255, 255, 4);
-            if (who == Driver::Baseline) drawPolyline(img, r.trajectory.poses, 40, 40, 230, 2);
-            if (who == Driver::Ioc) drawPolyline(img, r.trajectory.poses, 230, 120, 20, 2);
-          }
-        const std::string tag = std::to_string(s + 1);
-        if (auto st = writeWorldImage(img, (out / (x.name + "_site" + tag + ".png")).string()); !st) return st.error();
-        if (site.iocCost.size() > 0)
-          if (auto st = learn::writeCostPng(site.iocCost, (out / (x.name + "_cost" + tag + ".png")).string(), 2); !st)
-            return st.error();
-        for (const auto& r : site.runs) {
-          const std::string f = x.name + "_site" + tag + "_trial" + std::to_string(r.step.trial) + "_" + toString(r.step.driver) + ".csv";
-          if (!r.trajectory.poses.empty())
-            if (auto st = writeTrajectoryCsv(r.trajectory, (out / f).string()); !st) return st.error();
-        }
-      }
+      auto je = writeExperimentFiles(out, x, x.worldName == "A" ? *worldA : *worldB);
+      if (!je) return je.error();
+      j["experiments"].push_back(*je);
     }
     if (auto s = core::writeFileAtomic((out / "report.md").string(), report.markdown); !s) return s.error();
     if (auto s = core::writeFileAtomic((out / "results.json").string(), j.dump(2) + "\n"); !s) return s.error();
   }
+  return report;
+}
+
+core::Expected<SuiteReport> runCustomExperiment(const CustomExperimentOptions& o) {
+  const auto t0 = Clock::now();
+  auto say = [&](const std::string& m) {
+    if (o.progress) o.progress(m);
+  };
+  auto setup = loadExperimentSetup(o.root);
+  if (!setup) return setup.error();
+  setup->trainTimeLimit_s = 300.0;
+  setup->trainMaxIterations = o.trainIterations;
+  auto world = readWorld(o.world);
+  if (!world) return world.error();
+  auto featureSet = costlayers::FeatureSet::load(o.featureSet);
+  if (!featureSet) return featureSet.error();
+  if (o.sites.empty()) return core::makeError("experiment " + o.name + ": no test sites (give --sites A:B,...)");
+  if (o.trials < 1) return core::makeError("experiment " + o.name + ": trials must be >= 1, got " + std::to_string(o.trials));
+  std::vector<std::pair<std::string, core::Trajectory>> recorded;
+  for (const auto& f : o.demoFiles) {
+    auto t = core::readTrajectoryCsv(f);
+    if (!t) return t.error();
+    recorded.push_back({fs::path(f).stem().string(), std::move(*t)});
+  }
+  ExperimentOutcome out;
+  out.name = o.name;
+  out.title = "Experiment " + o.name + " (" + toString(o.behaviour) + ") on " + o.world;
+  out.behaviour = o.behaviour;
+  out.worldName = o.world;
+  say(o.name + ": " + std::to_string(o.demoPairs.size() + recorded.size()) + " demonstrations");
+  auto trained = trainBehaviour(*world, o.behaviour, *featureSet, o.demoPairs, *setup, o.seed, recorded);
+  if (!trained) return core::makeError(o.name + ": " + trained.error().message);
+  out.trained = std::move(*trained);
+  for (std::size_t s = 0; s < o.sites.size(); ++s) {
+    say(o.name + ": site (" + o.sites[s].first + ", " + o.sites[s].second + ")");
+    auto site = runSite(*world, o.sites[s].first, o.sites[s].second, o.behaviour, out.trained.behaviour, *setup, o.trials,
+                        o.seed + 1000 + s);
+    if (!site) return core::makeError(o.name + ": " + site.error().message);
+    out.sites.push_back(std::move(*site));
+  }
+  finishOutcome(out);
+  out.seconds = secondsSince(t0);
+  SuiteReport report;
+  report.seconds = out.seconds;
+  std::ostringstream md;
+  md << "# latnav experiment " << o.name << "\n\n- world " << o.world << ", feature set " << o.featureSet << ", seed "
+     << o.seed << ", " << o.trials << " trials per site, " << o.trainIterations << " training iterations at most\n\n";
+  md << experimentMarkdown(out);
+  report.markdown = md.str();
+  if (!o.out.empty()) {
+    std::error_code ec;
+    fs::create_directories(o.out, ec);
+    if (ec) return core::makeError(o.out + ": cannot create the report folder: " + ec.message());
+    auto je = writeExperimentFiles(o.out, out, *world);
+    if (!je) return je.error();
+    json j{{"latnav_version", kVersion}, {"format", "latnav_experiment_report"}, {"format_version", 1},
+           {"seed", o.seed}, {"seconds", report.seconds}};
+    j["experiments"].push_back(*je);
+    if (auto st = core::writeFileAtomic((fs::path(o.out) / "report.md").string(), report.markdown); !st) return st.error();
+    if (auto st = core::writeFileAtomic((fs::path(o.out) / "results.json").string(), j.dump(2) + "\n"); !st) return st.error();
+  }
+  report.experiments.push_back(std::move(out));
+  (void)t0;
   return report;
 }
 

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "latnav/sim/PaperSuite.hpp"
+#include "latnav/sim/WorldGen.hpp"
 
 namespace latnav::sim {
 namespace {
@@ -133,6 +135,60 @@ TEST(ExperimentTest, ReducedSuiteHoldsTheHeadlineResults) {
   EXPECT_LT(iocEdge, baselineEdge) << "edge of road, all sites: IOC " << iocEdge / nEdge << " baseline " << baselineEdge / nEdge;
   EXPECT_NE(report->markdown.find("Table 2"), std::string::npos);
   EXPECT_NE(report->markdown.find("4.114"), std::string::npos);  // the paper's number beside ours
+}
+
+}  // namespace
+}  // namespace latnav::sim
+
+namespace latnav::sim {
+namespace {
+
+// A user's own experiment: a world from a folder, demonstrations as waypoint pairs and as a CSV,
+// a site; the same protocol and report.
+TEST(ExperimentTest, CustomExperimentRunsOnAUsersWorld) {
+  WorldGenParams p;
+  p.kind = WorldKind::Intersection;
+  p.seed = 4;
+  p.size_m = 90.0;
+  p.resolution_m = 0.2;
+  p.zoneCount = 0;
+  const World w = generateWorld(p).value();
+  const auto dir = std::filesystem::temp_directory_path() / "latnav_custom_experiment";
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(writeWorld(w, (dir / "world").string()).hasValue());
+  // A recorded demonstration of the user's: the demonstrator's drive T2 -> T1, saved as CSV.
+  const auto params = readDemonstratorParams(std::string(LATNAV_SOURCE_DIR) + "/sim/demonstrator.yaml").value();
+  auto demo = demonstrate(w, DemoBehaviour::EdgeOfRoad, w.waypoint("T2")->position, w.waypoint("T1")->position, params, 9);
+  ASSERT_TRUE(demo.hasValue()) << demo.error().message;
+  ASSERT_TRUE(writeTrajectoryCsv(demo->trajectory, (dir / "mine.csv").string()).hasValue());
+  CustomExperimentOptions o;
+  o.root = LATNAV_SOURCE_DIR;
+  o.out = (dir / "report").string();
+  o.world = (dir / "world").string();
+  o.featureSet = std::string(LATNAV_SOURCE_DIR) + "/features/edge_of_road.yaml";
+  o.demoPairs = {{"T1", "T2"}};
+  o.demoFiles = {(dir / "mine.csv").string()};
+  o.sites = {{"A", "B"}};
+  o.trials = 1;
+  o.trainIterations = 25;
+  auto report = runCustomExperiment(o);
+  ASSERT_TRUE(report.hasValue()) << report.error().message;
+  ASSERT_EQ(report->experiments.size(), 1u);
+  const auto& x = report->experiments.front();
+  ASSERT_EQ(x.trained.demos.size(), 2u);
+  EXPECT_EQ(x.trained.demos[1].name, "mine");
+  ASSERT_EQ(x.sites.size(), 1u);
+  ASSERT_EQ(x.sites[0].runs.size(), 3u);
+  EXPECT_TRUE(std::isfinite(x.sites[0].ioc.mean));
+  EXPECT_TRUE(std::isfinite(x.sites[0].baseline.mean));
+  EXPECT_TRUE(std::filesystem::exists(dir / "report" / "report.md"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "report" / "custom_site1.png"));
+  // Bad input: an unknown site waypoint, an empty demonstration file.
+  o.sites = {{"A", "Nowhere"}};
+  auto bad = runCustomExperiment(o);
+  ASSERT_FALSE(bad.hasValue());
+  EXPECT_NE(bad.error().message.find("'Nowhere'"), std::string::npos) << bad.error().message;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -120,13 +120,16 @@ struct TrainedBehaviour {
   costlayers::BinaryMaps firstDemoMaps;
 };
 
-//! Demonstrations between each pair of waypoints (from, to), each on its own sensed maps, then
+//! Demonstrations between each pair of waypoints (from, to) and the recorded ones, each on its own sensed maps, then
 //! MaxEnt training from weights uniform in [-5, 5] (seeded). Errors: no pairs, unknown waypoints,
 //! a demonstration the learner rejects (named), training that fails outright.
+//! `recorded`: demonstrations given as trajectories (a user's own, e.g. GPS logs converted to the
+//! world's frame), named; the robot's sensors run along them as along the demonstrator's.
 core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviour behaviour,
                                                 const costlayers::FeatureSet& featureSet,
                                                 const std::vector<std::pair<std::string, std::string>>& pairs,
-                                                const ExperimentSetup& setup, std::uint64_t seed);
+                                                const ExperimentSetup& setup, std::uint64_t seed,
+                                                const std::vector<std::pair<std::string, core::Trajectory>>& recorded = {});
 
 struct RunRecord {
   TrialStep step;

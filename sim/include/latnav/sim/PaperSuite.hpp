@@ -70,6 +70,27 @@ struct SuiteReport {
 
 core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& options);
 
+//! A user's own experiment: a world (a folder written by `latnav sim world`, generated or
+//! imported), demonstrations as waypoint pairs the demonstrator drives and/or trajectory CSVs of
+//! the user's own (in the world's frame), a feature set, sites (waypoint pairs) and the trial
+//! count; the same protocol and report as the paper suite.
+struct CustomExperimentOptions {
+  std::string root = ".";
+  std::string out;
+  std::string world;       //!< world folder
+  std::string featureSet;  //!< feature set YAML
+  std::string name = "custom";
+  DemoBehaviour behaviour = DemoBehaviour::EdgeOfRoad;  //!< the demonstrator's (ground truth, pairs)
+  std::vector<std::pair<std::string, std::string>> demoPairs;
+  std::vector<std::string> demoFiles;
+  std::vector<std::pair<std::string, std::string>> sites;
+  int trials = 4;
+  std::uint64_t seed = 1;
+  int trainIterations = 150;
+  std::function<void(const std::string&)> progress;
+};
+core::Expected<SuiteReport> runCustomExperiment(const CustomExperimentOptions& options);
+
 //! Sites for a world: pairs of lettered waypoints outside the training area, straight-line
 //! distance in [minDistance_m, maxDistance_m], in a seeded order.
 std::vector<std::pair<std::string, std::string>> candidateSites(const World& world, double minDistance_m,
