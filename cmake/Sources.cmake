@@ -101,7 +101,7 @@ latnav_module(navstack
     navstack/src/VehicleImage.cpp
     navstack/src/PathTracker.cpp
     navstack/src/Navigator.cpp
-  PUBLIC_DEPS latnav::lattice latnav::costlayers latnav::learn
+  PUBLIC_DEPS latnav::lattice latnav::costlayers latnav::learn latnav::baselines
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 
 # The simulator: worlds, sensors, the demonstrator, the executor, and the paper's experiments.

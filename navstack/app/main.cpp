@@ -136,7 +136,9 @@ int reportPlan(const lattice::PlanResult& r, const PlanOptions& o, bool jsonOut,
     std::cout << resultJson(r).dump(2) << "\n";
   } else {
     std::cout << "status: " << lattice::toString(r.status) << " (" << r.message << ")\n";
-    if (!r.plan.empty()) std::cout << "cost: " << r.plan.cost << "\nstates: " << r.plan.states.size() << "\n";
+    if (!r.plan.empty())
+      std::cout << "cost: " << r.plan.cost << "\n" << (r.plan.states.empty() ? "poses: " : "states: ")
+                << (r.plan.states.empty() ? r.plan.poses.size() : r.plan.states.size()) << "\n";
     std::cout << "expansions: " << r.stats.expansions << "\ntime: " << r.stats.seconds << " s\n";
     if (r.stats.epsilonReached > 0) std::cout << "epsilon: " << r.stats.epsilonReached << "\n";
     for (const auto& it : r.stats.iterations)
@@ -267,10 +269,21 @@ int runPlan(const PlanOptions& o, bool jsonOut) {
         so.features = site->stack;
       }
     }
+    if (o.timeLimit > 0) {  // --time-limit overrides the profile's budget, whichever planner it names
+      profile->planner.timeLimit_s = o.timeLimit;
+      profile->grid.timeLimit_s = o.timeLimit;
+      profile->ompl.timeLimit_s = o.timeLimit;
+    }
     auto stack = navstack::buildStack(*profile, so);
     if (!stack) return fail(stack.error().message);
     core::logInfo("profile '" + profile->name + "': " + std::to_string(stack->costMap().layerCount()) + " layers, " +
                   std::to_string(stack->primitives()->size()) + " primitives");
+    if (profile->plannerKind != navstack::Profile::PlannerKind::Lattice) {
+      // A baseline profile (grid search or OMPL) over the same layers.
+      const lattice::PlanResult r = stack->plan(*s, *g);
+      std::cout << "planner: " << profile->plannerName << "\n";
+      return reportPlan(r, o, jsonOut, stack->environment().grid(), profile->footprint);
+    }
     lattice::PlannerParams pp = profile->planner;
     pp.recordExpansions = !o.png.empty();
     if (o.timeLimit > 0) pp.timeLimit_s = o.timeLimit;

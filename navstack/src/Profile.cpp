@@ -177,7 +177,13 @@ core::Expected<Profile> loadProfile(const std::string& path) {
   pp.epsilon = 3.0;
   auto atLeastOne = [](double v) { return v >= 1.0; };
   auto nonNegative = [](double v) { return v >= 0.0; };
-  pl.get("algorithm", algorithm, "astar, wastar or arastar")
+  std::string space = "reeds_shepp";
+  double turningRadius = p.generate && p.generate->turningRadius_m > 0 ? p.generate->turningRadius_m : 1.0;
+  std::uint64_t maxIterations = 0;
+  pl.get("algorithm", algorithm, "astar, wastar, arastar (lattice), grid, dijkstra, rrtstar, bitstar or prmstar")
+      .get("space", space, "dubins or reeds_shepp (OMPL planners)")
+      .get("turning_radius", turningRadius, "a radius > 0 [m] (OMPL planners)", [](double v) { return v > 0; })
+      .get("max_iterations", maxIterations, "an iteration count (OMPL planners; 0: none)")
       .get("epsilon", pp.epsilon, "an epsilon >= 1", atLeastOne)
       .get("final_epsilon", pp.finalEpsilon, "an epsilon >= 1", atLeastOne)
       .get("epsilon_step", pp.epsilonStep, "a step > 0", [](double v) { return v > 0; })
@@ -188,9 +194,33 @@ core::Expected<Profile> loadProfile(const std::string& path) {
       .get("backward", pp.backward, "true or false")
       .get("allow_approximate", pp.allowApproximate, "true or false");
   if (auto s = pl.finish(); !s) return s.error();
-  auto alg = lattice::parseAlgorithm(algorithm);
-  if (!alg) return core::makeError(pl.where(pl.child("algorithm"), "algorithm") + ": " + alg.error().message);
-  pp.algorithm = *alg;
+  p.plannerName = algorithm;
+  if (algorithm == "grid" || algorithm == "dijkstra") {
+    p.plannerKind = Profile::PlannerKind::Grid;
+    p.grid.useHeuristic = algorithm == "grid";
+    p.grid.baseCostPerMeter = ic.baseCostPerMeter;
+    p.grid.timeLimit_s = pp.timeLimit_s;
+    p.grid.maxExpansions = pp.maxExpansions;
+  } else if (auto omplAlg = baselines::parseOmplAlgorithm(algorithm)) {
+    p.plannerKind = Profile::PlannerKind::Ompl;
+    auto sp = baselines::parseOmplSpace(space);
+    if (!sp) return core::makeError(pl.where(pl.child("space"), "space") + ": " + sp.error().message);
+    if (*omplAlg == baselines::OmplPlannerParams::Algorithm::PRMStar && *sp == baselines::OmplPlannerParams::Space::Dubins)
+      return core::makeError(pl.where(pl.child("space"), "space") +
+                             ": prmstar needs reeds_shepp (its roadmap is undirected; Dubins motions are not reversible)");
+    p.ompl.algorithm = *omplAlg;
+    p.ompl.space = *sp;
+    p.ompl.turningRadius_m = turningRadius;
+    p.ompl.timeLimit_s = pp.timeLimit_s > 0 ? pp.timeLimit_s : 1.0;
+    p.ompl.maxIterations = maxIterations;
+    p.ompl.baseCostPerMeter = ic.baseCostPerMeter;
+  } else {
+    auto alg = lattice::parseAlgorithm(algorithm);
+    if (!alg)
+      return core::makeError(pl.where(pl.child("algorithm"), "algorithm") + ": expected astar, wastar, arastar, grid, "
+                             "dijkstra, rrtstar, bitstar or prmstar, got '" + algorithm + "'");
+    pp.algorithm = *alg;
+  }
   if (auto s = top.finish(); !s) return s.error();
   return p;
 }
@@ -304,8 +334,45 @@ core::Status Stack::refreshDirty() {
 }
 
 lattice::PlanResult Stack::plan(const core::Pose2& start, const core::Pose2& goal, const std::atomic<bool>* cancel) const {
-  lattice::LatticePlanner planner(*env_);
-  return planner.plan(start, goal, profile_.planner, cancel);
+  if (profile_.plannerKind == Profile::PlannerKind::Lattice) {
+    lattice::LatticePlanner planner(*env_);
+    return planner.plan(start, goal, profile_.planner, cancel);
+  }
+  // The baselines search the same master grid; their paths come back in the lattice planner's
+  // result type (poses and dense poses; no lattice states).
+  lattice::PlanResult out;
+  const auto masterSnapshot = map_->master();
+  const core::CostGrid& master = *masterSnapshot;
+  if (profile_.plannerKind == Profile::PlannerKind::Grid) {
+    const auto r = baselines::GridPlanner(master).plan(core::Point2{start.x, start.y}, core::Point2{goal.x, goal.y},
+                                                       profile_.grid, cancel);
+    out.status = r.status;
+    out.message = r.message;
+    out.stats.expansions = r.expansions;
+    out.stats.seconds = r.seconds;
+    const auto& pts = r.path.points;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const std::size_t j = i + 1 < pts.size() ? i + 1 : i;
+      const std::size_t k = i + 1 < pts.size() ? i : (i > 0 ? i - 1 : i);
+      const double theta = (j == k) ? start.theta : std::atan2(pts[j].y - pts[k].y, pts[j].x - pts[k].x);
+      out.plan.poses.push_back({pts[i].x, pts[i].y, theta});
+    }
+    if (!out.plan.poses.empty()) {
+      out.plan.poses.front().theta = start.theta;
+      out.plan.densePoses = out.plan.poses;
+      out.plan.cost = r.path.cost;
+      out.plan.cumulativeCost = r.path.cumulativeCost;
+    }
+    return out;
+  }
+  const auto r = baselines::OmplPlanner(master, profile_.footprint).plan(start, goal, profile_.ompl, cancel);
+  out.status = r.status;
+  out.message = r.message;
+  out.stats.seconds = r.seconds;
+  out.plan.poses = r.poses;
+  out.plan.densePoses = r.densePoses;
+  out.plan.cost = r.cost;
+  return out;
 }
 
 }  // namespace latnav::navstack

@@ -56,7 +56,8 @@ struct Plan {
   std::vector<core::Pose2> poses;        //!< world pose of each state (cell centre, bin angle)
   std::vector<core::Pose2> densePoses;   //!< every intermediate pose of every primitive, in the world
   double cost = 0.0;
-  bool empty() const { return states.empty(); }
+  //! No plan: neither lattice states nor poses (the baselines fill poses only).
+  bool empty() const { return states.empty() && poses.empty(); }
 };
 
 struct PlanResult {

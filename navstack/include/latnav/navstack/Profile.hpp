@@ -17,6 +17,8 @@
 #include "latnav/core/Polygon.hpp"
 #include "latnav/costlayers/LayeredCostMap.hpp"
 #include "latnav/costlayers/ScanLog.hpp"
+#include "latnav/baselines/GridPlanner.hpp"
+#include "latnav/baselines/OmplPlanner.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
 
@@ -44,6 +46,15 @@ struct Profile {
   float unknownCost = 50.0f;
   lattice::CostMode costMode = lattice::CostMode::integralMode();
   lattice::PlannerParams planner;
+  //! Which planner searches the master grid: the lattice planner (algorithm astar, wastar,
+  //! arastar), or a baseline of baselines/ (issue 10): the 8-connected grid search (algorithm
+  //! grid or dijkstra) or an OMPL planner (rrtstar, bitstar, prmstar; keys space and
+  //! turning_radius). All share the layers, the footprint and planner.time_limit_s.
+  enum class PlannerKind { Lattice, Grid, Ompl };
+  PlannerKind plannerKind = PlannerKind::Lattice;
+  std::string plannerName = "arastar";  //!< the `planner.algorithm` value
+  baselines::GridPlannerParams grid;
+  baselines::OmplPlannerParams ompl;
 };
 
 core::Expected<Profile> loadProfile(const std::string& path);
