@@ -117,6 +117,7 @@ latnav_test(sim_tests
     sim/SensorsTest.cpp
     sim/DriveTest.cpp
     sim/DemonstratorTest.cpp
+    sim/SimCliTest.cpp
   DEPS latnav::sim)
 target_compile_definitions(sim_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(sim_tests latnav)

@@ -68,6 +68,17 @@ cv::Mat logImage(const core::Grid<float>& values, float decades, float& top) {
   return grey;
 }
 
+cv::Mat costImage(const core::Grid<float>& cellCost, int scale, const std::vector<DrawnPath>& paths) {
+  const auto& g = cellCost.geometry();
+  float top = 0.0f;
+  const cv::Mat grey = logImage(cellCost, 3.0f, top);
+  cv::Mat small, image;
+  cv::applyColorMap(grey, small, cv::COLORMAP_VIRIDIS);
+  cv::resize(small, image, cv::Size(g.width * scale, g.height * scale), 0, 0, cv::INTER_NEAREST);
+  drawPaths(image, g, scale, paths);
+  return image;
+}
+
 }  // namespace
 
 core::Status writeVisitationPng(const costlayers::BinaryMaps& overlay, const core::Grid<float>& visits,
@@ -122,13 +133,24 @@ core::Status writeCostPng(const core::Grid<float>& cellCost, const std::string& 
                           const std::vector<DrawnPath>& paths) {
   const auto& g = cellCost.geometry();
   if (auto s = checkArgs(g, path, scale); !s) return s;
-  float top = 0.0f;
-  const cv::Mat grey = logImage(cellCost, 3.0f, top);
-  cv::Mat small, image;
-  cv::applyColorMap(grey, small, cv::COLORMAP_VIRIDIS);
-  cv::resize(small, image, cv::Size(g.width * scale, g.height * scale), 0, 0, cv::INTER_NEAREST);
-  drawPaths(image, g, scale, paths);
-  return encode(image, path);
+  return encode(costImage(cellCost, scale, paths), path);
+}
+
+core::Expected<Picture> renderCostPicture(const core::Grid<float>& cellCost, int scale,
+                                          const std::vector<DrawnPath>& paths) {
+  const auto& g = cellCost.geometry();
+  if (g.cellCount() == 0) return core::makeError("renderCostPicture: nothing to draw (an empty grid)");
+  if (scale < 1 || scale > 64)
+    return core::makeError("renderCostPicture: expected a scale of 1 to 64 pixels per cell, got " + std::to_string(scale));
+  const cv::Mat image = costImage(cellCost, scale, paths);
+  Picture p;
+  p.width = image.cols;
+  p.height = image.rows;
+  p.bgr.resize(static_cast<std::size_t>(p.width) * static_cast<std::size_t>(p.height) * 3);
+  for (int y = 0; y < p.height; ++y)
+    std::copy_n(image.ptr<unsigned char>(y), static_cast<std::size_t>(p.width) * 3,
+                p.bgr.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(p.width) * 3);
+  return p;
 }
 
 }  // namespace latnav::learn

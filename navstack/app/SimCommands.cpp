@@ -2,11 +2,32 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
+#include <limits>
+#include <optional>
+#include <random>
+#include <sstream>
 
+#include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Metrics.hpp"
+#include "latnav/core/Trajectory.hpp"
 #include "latnav/core/Version.hpp"
+#include "latnav/costlayers/ScanLog.hpp"
+#include "latnav/learn/Behaviour.hpp"
+#include "latnav/learn/MaxEntIoc.hpp"
+#include "latnav/learn/RewardMaps.hpp"
+#include "latnav/learn/SiteFeatures.hpp"
+#include "latnav/navstack/Profile.hpp"
+#include "latnav/sim/Demonstrator.hpp"
+#include "latnav/sim/Drive.hpp"
+#include "latnav/sim/Experiment.hpp"
 #include "latnav/sim/PaperSuite.hpp"
+#include "latnav/sim/Sensors.hpp"
 #include "latnav/sim/World.hpp"
 #include "latnav/sim/WorldGen.hpp"
 
@@ -41,6 +62,19 @@ struct SimCommands {
   std::vector<std::string> only;
   std::uint64_t experimentSeed = 1;
   double l2 = -1.0, trainTime = -1.0;
+  // sim drive
+  CLI::App* drive = nullptr;
+  std::string driveWorld, driveBehaviour, driveFrom, driveTo, driveOut, driveParams, drivePng, sensorsOut, driveRoot;
+  std::uint64_t driveSeed = 1;
+  double drivePngScale = 4.0;
+  // compare
+  CLI::App* compare = nullptr;
+  std::vector<std::string> profiles;
+  std::string cmpBehaviour, cmpWorld, cmpFrom, cmpTo, cmpMap, cmpStart, cmpGoal, cmpSite, cmpGt, cmpOut, cmpPng,
+      cmpParams, cmpDemoBehaviour, cmpRoot;
+  int cmpTrials = 1;
+  std::uint64_t cmpSeed = 1;
+  double cmpPngScale = 4.0;
 };
 
 std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
@@ -56,6 +90,45 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->world->add_option("--out", c->out, "world folder to write (world.yaml + layers/)")->required();
   c->world->add_option("--png", c->png, "aerial-style picture (default: OUT/world.png)");
   c->world->add_option("--png-scale", c->pngScale, "picture pixels per metre")->capture_default_str();
+  c->drive = c->sim->add_subcommand("drive", "the demonstrator plans and drives from one point to another; writes the trajectory");
+  c->drive->add_option("--world", c->driveWorld, "world folder (latnav sim world --out)")->required();
+  c->drive->add_option("--behaviour", c->driveBehaviour, "edge_of_road, covert or zod")->required();
+  c->drive->add_option("--from", c->driveFrom, "start: a waypoint name of the world or x,y [m]")->required();
+  c->drive->add_option("--to", c->driveTo, "goal: a waypoint name of the world or x,y [m]")->required();
+  c->drive->add_option("--out", c->driveOut, "trajectory CSV to write (t,x,y,theta)")->required();
+  c->drive->add_option("--seed", c->driveSeed, "drive noise seed: the same seed gives the same file")->capture_default_str();
+  c->drive->add_option("--params", c->driveParams, "demonstrator parameters YAML (default: ROOT/sim/demonstrator.yaml)");
+  c->drive->add_option("--png", c->drivePng, "picture of the world around the drive, the trajectory in red");
+  c->drive->add_option("--png-scale", c->drivePngScale, "picture pixels per metre")->capture_default_str();
+  c->drive->add_option("--sensors-out", c->sensorsOut, "the robot's laser scans along the drive as a scan CSV");
+  c->drive->add_option("--root", c->driveRoot, "latnav's folder with sim/demonstrator.yaml (default: found from the binary)");
+
+  c->compare = app.add_subcommand(
+      "compare", "two profiles on one task: executed in the simulator (--world) or planned on a map (--map)");
+  c->compare->add_option("--profiles", c->profiles, "the two profile YAMLs (first drawn red, second blue)")
+      ->required()
+      ->expected(2);
+  c->compare->add_option("--behaviour", c->cmpBehaviour, "behaviour YAML: the weights of ioc_reward layers")->required();
+  c->compare->add_option("--world", c->cmpWorld, "world folder: plans are executed in the simulator");
+  c->compare->add_option("--from", c->cmpFrom, "world mode: start, a waypoint name or x,y [m]");
+  c->compare->add_option("--to", c->cmpTo, "world mode: goal, a waypoint name or x,y [m]");
+  c->compare->add_option("--map", c->cmpMap, "ROS map YAML: plans are compared on the map (no execution)");
+  c->compare->add_option("--start", c->cmpStart, "map mode: x,y,theta");
+  c->compare->add_option("--goal", c->cmpGoal, "map mode: x,y,theta");
+  c->compare->add_option("--site", c->cmpSite, "map mode: the site's layer stack folder (features of ioc_reward layers)");
+  c->compare->add_option("--gt", c->cmpGt, "ground-truth trajectory CSV (required with --map; world mode: "
+                                           "replaces the demonstrator, one trial)");
+  c->compare->add_option("--trials", c->cmpTrials, "world mode: trials (directions alternate)")->capture_default_str();
+  c->compare->add_option("--seed", c->cmpSeed, "world mode: noise seed")->capture_default_str();
+  c->compare->add_option("--demonstrator-behaviour", c->cmpDemoBehaviour,
+                         "world mode: the demonstrator's behaviour for the ground truth (default: the behaviour's name)");
+  c->compare->add_option("--params", c->cmpParams, "world mode: demonstrator parameters YAML (default: ROOT/sim/demonstrator.yaml)");
+  c->compare->add_option("--out", c->cmpOut, "folder for the trajectories and plans (CSV) and results.json");
+  c->compare->add_option("--png", c->cmpPng, "picture: left the world (or cost map) with the ground truth (white) and the "
+                                             "profiles (red, blue), right the learned cost");
+  c->compare->add_option("--png-scale", c->cmpPngScale, "world mode: picture pixels per metre")->capture_default_str();
+  c->compare->add_option("--root", c->cmpRoot, "latnav's folder with profiles/, sim/ (default: found from the binary)");
+
   c->experiment = app.add_subcommand("experiment", "the paper's experiments in the simulator");
   c->experiment->require_subcommand(1);
   c->experimentRun = c->experiment->add_subcommand("run", "run an experiment suite and write its report (tables, figures)");
@@ -137,11 +210,527 @@ int runWorld(const SimCommands& c, bool jsonOut) {
   return kExitOk;
 }
 
+constexpr int kExitStartCollision = 4;
+constexpr int kExitGoalCollision = 5;
+constexpr int kExitNoPath = 6;
+constexpr int kExitTimeout = 3;
+
+//! Comma-separated numbers; nullopt when the text is not exactly `count` finite numbers.
+std::optional<std::vector<double>> parseNumbers(const std::string& text, std::size_t minCount, std::size_t maxCount) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      const double x = std::stod(item, &used);
+      if (used != item.size() || !std::isfinite(x)) return std::nullopt;
+      v.push_back(x);
+    } catch (const std::exception&) {
+      return std::nullopt;
+    }
+  }
+  if (!text.empty() && text.back() == ',') return std::nullopt;
+  if (v.size() < minCount || v.size() > maxCount) return std::nullopt;
+  return v;
+}
+
+//! A waypoint name of the world or "x,y" in metres.
+core::Expected<core::Point2> parsePlace(const sim::World& world, const std::string& option, const std::string& text) {
+  if (text.find(',') != std::string::npos) {
+    auto v = parseNumbers(text, 2, 2);
+    if (!v) return core::makeError(option + ": expected a waypoint name or x,y in metres, got '" + text + "'");
+    return core::Point2{(*v)[0], (*v)[1]};
+  }
+  if (const sim::Waypoint* w = world.waypoint(text)) return w->position;
+  std::string known;
+  for (const auto& w : world.waypoints) known += (known.empty() ? "" : ", ") + w.name;
+  return core::makeError(option + ": unknown waypoint '" + text + "' (known: " + (known.empty() ? "none" : known) + ")");
+}
+
+core::Expected<core::Pose2> parsePoseOption(const std::string& option, const std::string& text) {
+  auto v = parseNumbers(text, 2, 3);
+  if (!v) return core::makeError(option + ": expected x,y[,theta] numbers, got '" + text + "'");
+  return core::Pose2{(*v)[0], (*v)[1], v->size() == 3 ? (*v)[2] : 0.0};
+}
+
+//! Exit code for a demonstrator error (its message names from / to, or no path).
+int demonstratorExitCode(const std::string& message) {
+  if (message.find("demonstratorPlan: from ") != std::string::npos) return kExitStartCollision;
+  if (message.find("demonstratorPlan: to ") != std::string::npos) return kExitGoalCollision;
+  if (message.find("no path") != std::string::npos) return kExitNoPath;
+  return kExitInvalid;
+}
+
+std::vector<core::Point2> pointsOf(const std::vector<core::Pose2>& poses) {
+  std::vector<core::Point2> out;
+  out.reserve(poses.size());
+  for (const auto& p : poses) out.push_back({p.x, p.y});
+  return out;
+}
+
+double mhdResampled(const std::vector<core::Pose2>& test, const std::vector<core::Pose2>& gt) {
+  return core::modifiedHausdorff(core::resamplePolyline(pointsOf(test), 0.1), core::resamplePolyline(pointsOf(gt), 0.1));
+}
+
+double polylineLength(const std::vector<core::Pose2>& poses) {
+  double s = 0.0;
+  for (std::size_t i = 1; i < poses.size(); ++i) s += std::hypot(poses[i].x - poses[i - 1].x, poses[i].y - poses[i - 1].y);
+  return s;
+}
+
+json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+core::Expected<sim::DemonstratorParams> demonstratorParams(const std::string& given, const std::string& root) {
+  const std::string path = given.empty() ? (fs::path(findRoot(root)) / "sim" / "demonstrator.yaml").string() : given;
+  auto p = sim::readDemonstratorParams(path);
+  if (!p) return core::makeError("--params: " + p.error().message);
+  return p;
+}
+
+core::Expected<sim::World> loadWorld(const std::string& folder) {
+  if (!fs::exists(folder)) return core::makeError("--world: cannot read '" + folder + "': no such folder or file");
+  auto w = sim::readWorld(folder);
+  if (!w) return core::makeError("--world: " + w.error().message);
+  return w;
+}
+
+int runDrive(const SimCommands& c, bool jsonOut) {
+  auto world = loadWorld(c.driveWorld);
+  if (!world) return fail(world.error().message);
+  auto behaviour = sim::parseDemoBehaviour(c.driveBehaviour);
+  if (!behaviour) return fail("--behaviour: " + behaviour.error().message);
+  auto from = parsePlace(*world, "--from", c.driveFrom);
+  if (!from) return fail(from.error().message);
+  auto to = parsePlace(*world, "--to", c.driveTo);
+  if (!to) return fail(to.error().message);
+  auto params = demonstratorParams(c.driveParams, c.driveRoot);
+  if (!params) return fail(params.error().message);
+  if (!c.drivePng.empty() && !(c.drivePngScale > 0.0 && std::isfinite(c.drivePngScale)))
+    return fail("--png-scale: expected pixels per metre > 0, got " + std::to_string(c.drivePngScale));
+  auto result = sim::demonstrate(*world, *behaviour, *from, *to, *params, c.driveSeed);
+  if (!result) {
+    std::cerr << "latnav: error: " << result.error().message << "\n";
+    return demonstratorExitCode(result.error().message);
+  }
+  if (auto s = sim::writeTrajectoryCsv(result->trajectory, c.driveOut); !s) return fail("--out: " + s.error().message);
+  std::size_t scans = 0;
+  if (!c.sensorsOut.empty()) {
+    std::vector<core::Pose2> poses;
+    std::vector<double> times;
+    const auto& t = result->trajectory;
+    for (std::size_t i = 0; i < t.poses.size(); ++i) {
+      const auto terrain = world->terrainAt({t.poses[i].x, t.poses[i].y});
+      if (!terrain || !sim::isDrivable(*terrain)) continue;  // a sensor never sits inside a wall
+      poses.push_back(t.poses[i]);
+      times.push_back(i < t.times.size() ? t.times[i] : static_cast<double>(i));
+    }
+    sim::SensorRig rig;
+    rig.keyframeTravel_m = 1e9;  // only laser scans are written: one camera keyframe at most
+    std::mt19937_64 rng(c.driveSeed ^ 0x5E50F5ull);
+    sim::SensorLog log;
+    if (!poses.empty()) {
+      auto sensed = sim::senseAlong(*world, poses, times, rig, rng);
+      if (!sensed) return fail("--sensors-out: " + sensed.error().message);
+      log = std::move(*sensed);
+    }
+    if (auto s = costlayers::writeScanCsv(log.scans, c.sensorsOut); !s) return fail("--sensors-out: " + s.error().message);
+    scans = log.scans.scans.size();
+  }
+  if (!c.drivePng.empty()) {
+    const auto full = sim::renderWorld(*world, c.drivePngScale);
+    std::vector<core::Point2> extent = pointsOf(result->trajectory.poses);
+    extent.push_back(*from);
+    extent.push_back(*to);
+    auto img = sim::cropImage(full, sim::areaAround(*world, extent, 10.0, world->geometry().resolution_m));
+    sim::drawPolyline(img, result->trajectory.poses, 40, 40, 230, 2);
+    if (auto s = sim::writeWorldImage(img, c.drivePng); !s) return fail("--png: " + s.error().message);
+  }
+  const auto& r = *result;
+  if (jsonOut) {
+    json j{{"latnav_version", kVersion}, {"behaviour", sim::toString(*behaviour)},
+           {"from", {from->x, from->y}}, {"to", {to->x, to->y}}, {"seed", c.driveSeed},
+           {"reached_goal", r.reachedGoal}, {"status", r.status}, {"length_m", r.length_m},
+           {"duration_s", r.duration_s}, {"samples", r.trajectory.poses.size()}, {"zone_samples", r.zoneSamples},
+           {"collision_samples", r.collisionSamples}, {"out", c.driveOut}};
+    if (!c.drivePng.empty()) j["png"] = c.drivePng;
+    if (!c.sensorsOut.empty()) j["sensors_out"] = c.sensorsOut, j["scans"] = scans;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << "drive: " << sim::toString(*behaviour) << " from (" << from->x << ", " << from->y << ") to (" << to->x
+              << ", " << to->y << "): " << r.status << "\n"
+              << "length: " << r.length_m << " m\nduration: " << r.duration_s << " s\nsamples: "
+              << r.trajectory.poses.size() << "\nzone samples: " << r.zoneSamples
+              << "\ncollision samples: " << r.collisionSamples << "\nwrote " << c.driveOut;
+    if (!c.sensorsOut.empty()) std::cout << ", " << c.sensorsOut << " (" << scans << " scans)";
+    if (!c.drivePng.empty()) std::cout << ", " << c.drivePng;
+    std::cout << "\n";
+  }
+  return r.reachedGoal ? kExitOk : kExitTimeout;
+}
+
+// ---------------------------------------------------------------------------------------------
+// compare
+
+//! A picture of a grid's values as a WorldImage (so trajectories draw on it in metres).
+sim::WorldImage asWorldImage(const learn::Picture& p, const core::GridGeometry& g) {
+  sim::WorldImage img;
+  img.width = p.width;
+  img.height = p.height;
+  img.bgr = p.bgr;
+  img.pixelsPerMeter = static_cast<double>(p.width) / g.widthMeters();
+  img.origin = g.origin;
+  return img;
+}
+
+//! The cost map in grey: white free, darker costlier, black lethal.
+sim::WorldImage costMapImage(const core::CostGrid& grid, int scale) {
+  const auto& g = grid.geometry();
+  float top = 0.0f;
+  for (float v : grid.values())
+    if (std::isfinite(v)) top = std::max(top, v);
+  learn::Picture p;
+  p.width = g.width * scale;
+  p.height = g.height * scale;
+  p.bgr.assign(static_cast<std::size_t>(p.width) * static_cast<std::size_t>(p.height) * 3, 255);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const float v = grid(x, y);
+      const auto grey = static_cast<std::uint8_t>(
+          std::isfinite(v) ? 255.0f - 200.0f * (top > 0.0f ? std::clamp(v / top, 0.0f, 1.0f) : 0.0f) : 0.0f);
+      for (int dy = 0; dy < scale; ++dy)
+        for (int dx = 0; dx < scale; ++dx) {
+          const std::size_t i = (static_cast<std::size_t>((g.height - 1 - y) * scale + dy) * static_cast<std::size_t>(p.width) +
+                                 static_cast<std::size_t>(x * scale + dx)) * 3;
+          p.bgr[i] = p.bgr[i + 1] = p.bgr[i + 2] = grey;
+        }
+    }
+  return asWorldImage(p, g);
+}
+
+//! Left and right side by side, the right scaled (nearest) to the left's height, 8 px apart.
+sim::WorldImage sideBySide(const sim::WorldImage& left, const sim::WorldImage& right) {
+  const int h = std::max(1, left.height);
+  const int rw = right.height > 0 ? std::max(1, static_cast<int>(std::lround(static_cast<double>(right.width) * h / right.height))) : 0;
+  const int gap = rw > 0 ? 8 : 0;
+  sim::WorldImage out;
+  out.width = left.width + gap + rw;
+  out.height = h;
+  out.pixelsPerMeter = left.pixelsPerMeter;
+  out.origin = left.origin;
+  out.bgr.assign(static_cast<std::size_t>(out.width) * static_cast<std::size_t>(h) * 3, 255);
+  auto px = [&](int x, int y) { return (static_cast<std::size_t>(y) * static_cast<std::size_t>(out.width) + static_cast<std::size_t>(x)) * 3; };
+  for (int y = 0; y < left.height; ++y)
+    std::copy_n(&left.bgr[static_cast<std::size_t>(y) * static_cast<std::size_t>(left.width) * 3],
+                static_cast<std::size_t>(left.width) * 3, &out.bgr[px(0, y)]);
+  for (int y = 0; y < h && rw > 0; ++y) {
+    const int sy = std::min(right.height - 1, y * right.height / h);
+    for (int x = 0; x < rw; ++x) {
+      const int sx = std::min(right.width - 1, x * right.width / rw);
+      std::copy_n(&right.bgr[(static_cast<std::size_t>(sy) * static_cast<std::size_t>(right.width) + static_cast<std::size_t>(sx)) * 3], 3,
+                  &out.bgr[px(left.width + gap + x, y)]);
+    }
+  }
+  return out;
+}
+
+struct CompareRow {
+  int trial = 1;
+  std::size_t index = 0;  //!< the profile's position in --profiles
+  std::string profile;
+  lattice::PlannerStatus status = lattice::PlannerStatus::InvalidInput;
+  std::string message;
+  bool planned = false, reached = false;
+  double length_m = std::nan(""), mhd_m = std::nan(""), planSeconds = 0.0;
+  std::size_t zoneSamples = 0, collisionSamples = 0;
+  bool executed = false;
+  std::string file;
+};
+
+//! The drawing colours (BGR): first profile red, second blue, further ones green, magenta, ...
+void profileColour(std::size_t k, std::uint8_t& b, std::uint8_t& g, std::uint8_t& r) {
+  static const std::uint8_t colours[][3] = {{40, 40, 230}, {230, 120, 20}, {40, 180, 40}, {200, 40, 200}};
+  const auto& c = colours[k % 4];
+  b = c[0], g = c[1], r = c[2];
+}
+
+int reportCompare(const std::string& mode, const std::vector<std::string>& names, const std::vector<CompareRow>& rows,
+                  const std::string& out, const std::string& png, bool jsonOut) {
+  int code = kExitOk;
+  for (const auto& r : rows)
+    if (!r.planned && code == kExitOk) {
+      const int e = lattice::exitCode(r.status);
+      code = (e == kExitTimeout || e == kExitStartCollision || e == kExitGoalCollision) ? e : kExitNoPath;
+    }
+  json j{{"latnav_version", kVersion}, {"mode", mode}, {"profiles", names}, {"runs", json::array()}};
+  for (const auto& r : rows) {
+    json run{{"trial", r.trial}, {"profile", r.profile}, {"status", lattice::toString(r.status)}, {"message", r.message},
+             {"planned", r.planned}, {"length_m", number(r.length_m)}, {"mhd_m", number(r.mhd_m)},
+             {"plan_seconds", r.planSeconds}};
+    if (r.executed)
+      run["reached_goal"] = r.reached, run["zone_samples"] = r.zoneSamples, run["collision_samples"] = r.collisionSamples;
+    if (!r.file.empty()) run["file"] = r.file;
+    j["runs"].push_back(run);
+  }
+  j["summary"] = json::array();
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    double sum = 0.0;
+    int count = 0, failures = 0;
+    for (const auto& r : rows)
+      if (r.index == k) {
+        if (r.planned && std::isfinite(r.mhd_m) && (!r.executed || r.reached)) sum += r.mhd_m, ++count;
+        else ++failures;
+      }
+    j["summary"].push_back({{"profile", names[k]}, {"mean_mhd_m", count ? json(sum / count) : json(nullptr)},
+                            {"runs", count + failures}, {"failures", failures}});
+  }
+  if (!png.empty()) j["png"] = png;
+  if (!out.empty()) {
+    if (auto s = core::writeFileAtomic((fs::path(out) / "results.json").string(), j.dump(2) + "\n"); !s)
+      return fail("--out: " + s.error().message);
+  }
+  if (jsonOut) {
+    std::cout << j.dump(2) << "\n";
+    return code;
+  }
+  std::ostringstream t;
+  t << std::fixed << std::setprecision(2);
+  t << std::left << std::setw(6) << "trial" << std::setw(16) << "profile" << std::setw(22) << "status" << std::right
+    << std::setw(12) << "length [m]" << std::setw(10) << "MHD [m]" << std::setw(14) << "plan time [s]" << "\n";
+  for (const auto& r : rows) {
+    std::string status = lattice::toString(r.status);
+    if (r.executed && r.planned && !r.reached) status += ", not reached";
+    if (r.executed && r.collisionSamples > 0) status += ", collided";
+    auto num = [](double v) { return std::isfinite(v) ? [&] { std::ostringstream s; s << std::fixed << std::setprecision(2) << v; return s.str(); }() : std::string("-"); };
+    t << std::left << std::setw(6) << r.trial << std::setw(16) << r.profile << std::setw(22) << status << std::right
+      << std::setw(12) << num(r.length_m) << std::setw(10) << num(r.mhd_m) << std::setw(14) << r.planSeconds << "\n";
+  }
+  for (const auto& s : j["summary"]) {
+    t << s["profile"].get<std::string>() << ": mean MHD " << (s["mean_mhd_m"].is_null() ? std::string("-") : std::to_string(s["mean_mhd_m"].get<double>()))
+      << " m over " << s["runs"].get<int>() - s["failures"].get<int>() << " of " << s["runs"].get<int>() << " runs\n";
+  }
+  std::cout << t.str();
+  if (!out.empty()) std::cout << "wrote " << out << "/ (CSVs, results.json)\n";
+  if (!png.empty()) std::cout << "wrote " << png << "\n";
+  return code;
+}
+
+std::string fileTag(std::size_t k, const std::string& name) { return std::to_string(k + 1) + "-" + name; }
+
+core::Trajectory asTrajectory(const std::vector<core::Pose2>& poses) {
+  core::Trajectory t;
+  t.poses = poses;
+  t.hasTheta = true;
+  return t;
+}
+
+int runCompareWorld(const SimCommands& c, const std::vector<navstack::Profile>& profiles, const learn::Behaviour& learned,
+                    bool jsonOut) {
+  if (!c.cmpMap.empty() || !c.cmpStart.empty() || !c.cmpGoal.empty() || !c.cmpSite.empty())
+    return fail("compare: --world executes plans between --from and --to; --map, --start, --goal and --site are for map mode");
+  if (c.cmpFrom.empty() || c.cmpTo.empty()) return fail("compare: --world needs --from and --to (waypoint names or x,y)");
+  if (c.cmpTrials < 1) return fail("--trials: expected >= 1, got " + std::to_string(c.cmpTrials));
+  auto world = loadWorld(c.cmpWorld);
+  if (!world) return fail(world.error().message);
+  auto from = parsePlace(*world, "--from", c.cmpFrom);
+  if (!from) return fail(from.error().message);
+  auto to = parsePlace(*world, "--to", c.cmpTo);
+  if (!to) return fail(to.error().message);
+  if (!c.cmpPng.empty() && !(c.cmpPngScale > 0.0 && std::isfinite(c.cmpPngScale)))
+    return fail("--png-scale: expected pixels per metre > 0, got " + std::to_string(c.cmpPngScale));
+  const std::string root = findRoot(c.cmpRoot);
+  auto setup = sim::loadExperimentSetup(root);
+  if (!setup) return fail("--root: " + setup.error().message);
+  if (!c.cmpParams.empty()) {
+    auto p = demonstratorParams(c.cmpParams, root);
+    if (!p) return fail(p.error().message);
+    setup->demonstrator = *p;
+  }
+  std::optional<core::Trajectory> gt;
+  sim::DemoBehaviour demo = sim::DemoBehaviour::EdgeOfRoad;
+  if (!c.cmpGt.empty()) {
+    auto t = core::readTrajectoryCsv(c.cmpGt);
+    if (!t) return fail("--gt: " + t.error().message);
+    if (t->poses.empty()) return fail("--gt: " + c.cmpGt + " has no poses");
+    gt = std::move(*t);
+  } else {
+    const std::string name = c.cmpDemoBehaviour.empty() ? learned.name : c.cmpDemoBehaviour;
+    auto b = sim::parseDemoBehaviour(name);
+    if (!b)
+      return fail(c.cmpDemoBehaviour.empty()
+                      ? "--demonstrator-behaviour: the behaviour's name '" + name +
+                            "' is no demonstrator behaviour (expected edge_of_road, covert or zod): give "
+                            "--demonstrator-behaviour or --gt"
+                      : "--demonstrator-behaviour: " + b.error().message);
+    demo = *b;
+  }
+  auto cmp = sim::compareProfiles(*world, *from, *to, profiles, learned, demo, gt, *setup, c.cmpTrials, c.cmpSeed);
+  if (!cmp) {
+    std::cerr << "latnav: error: compare: " << cmp.error().message << "\n";
+    return demonstratorExitCode(cmp.error().message);
+  }
+  std::vector<std::string> names;
+  for (const auto& p : profiles) names.push_back(p.name);
+  if (!c.cmpOut.empty()) {
+    std::error_code ec;
+    fs::create_directories(c.cmpOut, ec);
+    if (ec) return fail("--out: cannot create '" + c.cmpOut + "': " + ec.message());
+    for (std::size_t i = 0; i < cmp->groundTruths.size(); ++i)
+      if (auto s = sim::writeTrajectoryCsv(cmp->groundTruths[i], (fs::path(c.cmpOut) / ("gt_trial" + std::to_string(i + 1) + ".csv")).string()); !s)
+        return fail("--out: " + s.error().message);
+  }
+  std::vector<CompareRow> rows;
+  for (const auto& run : cmp->runs) {
+    CompareRow r;
+    r.trial = run.trial;
+    r.index = run.profile;
+    r.profile = profiles[run.profile].name;
+    r.status = run.plannerStatus;
+    r.message = run.status;
+    r.planned = !run.plan.empty();
+    r.executed = true;
+    r.reached = run.ok;
+    if (r.planned) r.length_m = run.length_m, r.mhd_m = run.mhd_m;
+    r.planSeconds = run.planSeconds;
+    r.zoneSamples = run.zoneSamples;
+    r.collisionSamples = run.collisionSamples;
+    if (!c.cmpOut.empty() && r.planned) {
+      const std::string base = fileTag(run.profile, r.profile) + "_trial" + std::to_string(run.trial);
+      r.file = (fs::path(c.cmpOut) / (base + ".csv")).string();
+      if (auto s = sim::writeTrajectoryCsv(run.trajectory, r.file); !s) return fail("--out: " + s.error().message);
+      if (auto s = sim::writeTrajectoryCsv(asTrajectory(run.plan), (fs::path(c.cmpOut) / (base + "_plan.csv")).string()); !s)
+        return fail("--out: " + s.error().message);
+    }
+    rows.push_back(std::move(r));
+  }
+  if (!c.cmpPng.empty()) {
+    auto left = sim::cropImage(sim::renderWorld(*world, c.cmpPngScale), cmp->geometry);
+    sim::WorldImage right;
+    if (cmp->rewardCost.size() > 0)
+      if (auto pic = learn::renderCostPicture(cmp->rewardCost, 1)) right = asWorldImage(*pic, cmp->rewardCost.geometry());
+    for (sim::WorldImage* img : {&left, &right}) {
+      if (img->width == 0) continue;
+      for (const auto& g : cmp->groundTruths) sim::drawPolyline(*img, g.poses, 255, 255, 255, 2);
+      for (const auto& run : cmp->runs) {
+        std::uint8_t b, g, r;
+        profileColour(run.profile, b, g, r);
+        sim::drawPolyline(*img, run.trajectory.poses, b, g, r, 2);
+      }
+    }
+    if (auto s = sim::writeWorldImage(sideBySide(left, right), c.cmpPng); !s) return fail("--png: " + s.error().message);
+  }
+  return reportCompare("world", names, rows, c.cmpOut, c.cmpPng, jsonOut);
+}
+
+int runCompareMap(const SimCommands& c, const std::vector<navstack::Profile>& profiles, const learn::Behaviour& learned,
+                  bool jsonOut) {
+  if (!c.cmpFrom.empty() || !c.cmpTo.empty())
+    return fail("compare: --from and --to are for world mode (--world); with --map give --start and --goal");
+  if (c.cmpStart.empty() || c.cmpGoal.empty()) return fail("compare: --map needs --start x,y,theta and --goal x,y,theta");
+  auto start = parsePoseOption("--start", c.cmpStart);
+  if (!start) return fail(start.error().message);
+  auto goal = parsePoseOption("--goal", c.cmpGoal);
+  if (!goal) return fail(goal.error().message);
+  auto gt = core::readTrajectoryCsv(c.cmpGt);
+  if (!gt) return fail("--gt: " + gt.error().message);
+  if (gt->poses.empty()) return fail("--gt: " + c.cmpGt + " has no poses");
+  const auto behaviourPtr = std::make_shared<const learn::Behaviour>(learned);
+  std::shared_ptr<const costlayers::FeatureStack> features;
+  if (!c.cmpSite.empty()) {
+    auto site = learn::loadSiteFeatures(learned.featureSet, c.cmpSite, {.lethalMap = ""});
+    if (!site) return fail("--site: " + site.error().message);
+    features = site->stack;
+  }
+  std::vector<std::string> names;
+  std::vector<CompareRow> rows;
+  std::vector<std::vector<core::Pose2>> plans;
+  std::optional<core::CostGrid> firstGrid, lastGrid;
+  if (!c.cmpOut.empty()) {
+    std::error_code ec;
+    fs::create_directories(c.cmpOut, ec);
+    if (ec) return fail("--out: cannot create '" + c.cmpOut + "': " + ec.message());
+  }
+  for (std::size_t k = 0; k < profiles.size(); ++k) {
+    const auto& profile = profiles[k];
+    names.push_back(profile.name);
+    navstack::StackOptions so{c.cmpMap};
+    so.behaviour = behaviourPtr;
+    so.features = features;
+    auto stack = navstack::buildStack(profile, so);
+    if (!stack) return fail(stack.error().message);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto planned = stack->plan(*start, *goal);
+    CompareRow r;
+    r.index = k;
+    r.profile = profile.name;
+    r.planSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.status = planned.status;
+    r.message = planned.message;
+    r.planned = !planned.plan.empty();
+    std::vector<core::Pose2> poses = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
+    if (r.planned) {
+      r.length_m = polylineLength(poses);
+      r.mhd_m = mhdResampled(poses, gt->poses);
+      if (!c.cmpOut.empty()) {
+        r.file = (fs::path(c.cmpOut) / (fileTag(k, profile.name) + "_plan.csv")).string();
+        if (auto s = sim::writeTrajectoryCsv(asTrajectory(poses), r.file); !s) return fail("--out: " + s.error().message);
+      }
+    }
+    if (k == 0) firstGrid = stack->environment().grid();
+    lastGrid = stack->environment().grid();
+    plans.push_back(std::move(poses));
+    rows.push_back(std::move(r));
+  }
+  if (!c.cmpPng.empty()) {
+    auto left = costMapImage(*firstGrid, std::max(1, static_cast<int>(std::lround(1600.0 / std::max(firstGrid->width(), firstGrid->height())))));
+    core::Grid<float> reward;
+    if (features)
+      if (auto cc = learn::cellCosts(learned.weights, *features)) reward = std::move(*cc);
+    sim::WorldImage right;
+    const core::Grid<float>& shown = reward.size() > 0 ? reward : *lastGrid;
+    if (auto pic = learn::renderCostPicture(shown, 1)) right = asWorldImage(*pic, shown.geometry());
+    for (sim::WorldImage* img : {&left, &right}) {
+      if (img->width == 0) continue;
+      sim::drawPolyline(*img, gt->poses, 255, 255, 255, 2);
+      for (std::size_t k = 0; k < plans.size(); ++k) {
+        std::uint8_t b, g, r;
+        profileColour(k, b, g, r);
+        sim::drawPolyline(*img, plans[k], b, g, r, 2);
+      }
+    }
+    if (auto s = sim::writeWorldImage(sideBySide(left, right), c.cmpPng); !s) return fail("--png: " + s.error().message);
+  }
+  return reportCompare("map", names, rows, c.cmpOut, c.cmpPng, jsonOut);
+}
+
+int runCompare(const SimCommands& c, bool jsonOut) {
+  if (c.cmpWorld.empty() == c.cmpMap.empty())
+    return fail("compare: give --world W (execute in the simulator) or --map M.yaml (compare plans), exactly one");
+  if (!c.cmpMap.empty() && c.cmpGt.empty())
+    return fail("compare: --gt gt.csv is required with --map (the plans are scored against it)");
+  auto learned = learn::Behaviour::load(c.cmpBehaviour);
+  if (!learned) return fail("--behaviour: " + learned.error().message);
+  std::vector<navstack::Profile> profiles;
+  for (const auto& file : c.profiles) {
+    auto p = navstack::loadProfile(file);
+    if (!p) return fail("--profiles: " + p.error().message);
+    if (!c.cmpWorld.empty()) {  // the simulator's trials give positions: any goal heading
+      p->planner.goalHeadingTolerance_rad = core::kPi;
+      p->planner.goalTolerance_m = std::max(p->planner.goalTolerance_m, 0.5);
+    }
+    profiles.push_back(std::move(*p));
+  }
+  return c.cmpWorld.empty() ? runCompareMap(c, profiles, *learned, jsonOut)
+                            : runCompareWorld(c, profiles, *learned, jsonOut);
+}
+
 }  // namespace
 
 int runSimCommands(const SimCommands& c, bool jsonOut) {
   if (*c.world) return runWorld(c, jsonOut);
   if (*c.experimentRun) return runExperiment(c, jsonOut);
+  if (*c.drive) return runDrive(c, jsonOut);
+  if (*c.compare) return runCompare(c, jsonOut);
   return -1;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
-// latnav sim (worlds, the demonstrator's drives) and latnav experiment (the paper's experiments).
+// latnav sim (worlds, the demonstrator's drives), latnav compare (two profiles on one task) and latnav
+// experiment (the paper's experiments).
 #include <CLI/CLI.hpp>
 
 #include <memory>
@@ -7,7 +8,7 @@
 namespace latnav::app {
 
 struct SimCommands;
-//! Registers `sim world`, `sim drive` and `experiment run` on the app.
+//! Registers `sim world`, `sim drive`, `compare` and `experiment run` on the app.
 std::shared_ptr<SimCommands> addSimCommands(CLI::App& app);
 //! Runs whichever of them was given; -1 when none was.
 int runSimCommands(const SimCommands& commands, bool jsonOut);

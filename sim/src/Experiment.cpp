@@ -358,4 +358,134 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
   return result;
 }
 
+namespace {
+
+//! Every ioc_reward layer of a stack gets the features; the stack is refreshed when there was one.
+core::Status updateRewardFeatures(navstack::Stack& stack, const std::shared_ptr<const costlayers::FeatureStack>& features) {
+  bool any = false;
+  for (std::size_t i = 0; i < stack.costMap().layerCount(); ++i)
+    if (auto* layer = dynamic_cast<learn::IocRewardLayer*>(&stack.costMap().layer(i))) {
+      if (auto s = layer->setFeatures(features); !s) return s;
+      any = true;
+    }
+  return any ? stack.refresh() : core::Status(core::Ok{});
+}
+
+bool hasRewardLayer(const navstack::Profile& p) {
+  return std::any_of(p.layers.begin(), p.layers.end(), [](const auto& l) { return l.type == "ioc_reward"; });
+}
+
+}  // namespace
+
+core::Expected<ProfileComparison> compareProfiles(const World& world, core::Point2 from, core::Point2 to,
+                                                  const std::vector<navstack::Profile>& profiles,
+                                                  const learn::Behaviour& learned, DemoBehaviour groundTruthBehaviour,
+                                                  const std::optional<core::Trajectory>& groundTruth,
+                                                  const ExperimentSetup& setup, int trials, std::uint64_t seed) {
+  if (profiles.empty()) return core::makeError("compareProfiles: no profiles to compare");
+  if (trials < 1) return core::makeError("compareProfiles: trials must be >= 1, got " + std::to_string(trials));
+  if (groundTruth && groundTruth->poses.empty()) return core::makeError("compareProfiles: the ground truth has no poses");
+  if (groundTruth) trials = 1;
+  ProfileComparison result;
+  std::vector<core::Point2> extent{from, to};
+  if (groundTruth)
+    for (const auto& p : groundTruth->poses) extent.push_back({p.x, p.y});
+  result.geometry = areaAround(world, extent, setup.siteMargin_m, setup.gridResolution_m);
+  auto mapper = SiteMapper::create(result.geometry, setup.rig);
+  if (!mapper) return mapper.error();
+  std::optional<core::CostGrid> cost;
+  if (!groundTruth) {
+    auto c = demonstratorCost(world, groundTruthBehaviour, setup.demonstrator);
+    if (!c) return c.error();
+    cost = std::move(*c);
+  }
+  const auto behaviourPtr = std::make_shared<const learn::Behaviour>(learned);
+  auto features = learn::siteFeaturesFromMaps(learned.featureSet, mapper->binaryMaps(world.zones), {.lethalMap = ""});
+  if (!features) return features.error();
+  std::vector<navstack::Stack> stacks;
+  for (const auto& profile : profiles) {
+    navstack::StackOptions so;
+    so.geometry = result.geometry;
+    if (hasRewardLayer(profile)) {
+      so.behaviour = behaviourPtr;
+      so.features = features->stack;
+    }
+    auto stack = navstack::buildStack(profile, so);
+    if (!stack) return stack.error();
+    stacks.push_back(std::move(*stack));
+  }
+
+  std::uint64_t stream = 0;
+  // Senses along a drive; every stack's log-odds layers get the scans.
+  auto sense = [&](const core::Trajectory& t) -> core::Status {
+    std::mt19937_64 rng(subSeed(seed, 10000 + stream++));
+    std::vector<core::Pose2> poses;
+    std::vector<double> times;
+    drivablePart(world, t, poses, times);
+    if (poses.empty()) return core::Ok{};
+    auto sensed = senseAlong(world, poses, times, setup.rig, rng);
+    if (!sensed) return core::makeError("sensors: " + sensed.error().message);
+    if (auto s = mapper->integrate(*sensed); !s) return s;
+    for (std::size_t k = 0; k < stacks.size(); ++k)
+      if (std::any_of(profiles[k].layers.begin(), profiles[k].layers.end(), [](const auto& l) { return l.type == "log_odds"; }))
+        if (auto fed = stacks[k].integrateScans(sensed->scans); !fed) return fed.error();
+    return core::Ok{};
+  };
+
+  for (int trial = 1; trial <= trials; ++trial) {
+    const bool forward = trial % 2 == 1;
+    const core::Point2 a = forward ? from : to, b = forward ? to : from;
+    core::Trajectory gt;
+    if (groundTruth) {
+      gt = *groundTruth;
+    } else {
+      auto plan = planOnCost(*cost, a, b, setup.demonstrator, &world);
+      if (!plan) return core::makeError("ground truth: " + plan.error().message);
+      auto driven = drive(world, *plan, setup.demonstrator.drive, subSeed(seed, stream++));
+      if (!driven) return core::makeError("ground truth: " + driven.error().message);
+      if (!driven->reachedGoal) return core::makeError("the ground-truth drive failed: " + driven->status);
+      gt = driven->trajectory;
+    }
+    if (auto s = sense(gt); !s) return s.error();
+    result.groundTruths.push_back(gt);
+    for (std::size_t k = 0; k < stacks.size(); ++k) {
+      ProfileComparison::Run run;
+      run.trial = trial;
+      run.profile = k;
+      run.forward = forward;
+      if (hasRewardLayer(profiles[k])) {
+        auto f = learn::siteFeaturesFromMaps(learned.featureSet, mapper->binaryMaps(world.zones), {.lethalMap = ""});
+        if (!f) return f.error();
+        if (auto s = updateRewardFeatures(stacks[k], f->stack); !s) return s.error();
+      }
+      const core::Pose2 start{a.x, a.y, headingTo(a, b)}, goal{b.x, b.y, headingTo(a, b)};
+      const auto t0 = Clock::now();
+      const auto planned = stacks[k].plan(start, goal);
+      run.planSeconds = secondsSince(t0);
+      run.plannerStatus = planned.status;
+      run.status = lattice::toString(planned.status) + std::string(": ") + planned.message;
+      if (planned.plan.empty()) {
+        result.runs.push_back(std::move(run));
+        continue;
+      }
+      run.plan = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
+      auto driven = drive(world, run.plan, setup.demonstrator.drive, subSeed(seed, stream++));
+      if (!driven) return core::makeError(profiles[k].name + ": " + driven.error().message);
+      run.trajectory = driven->trajectory;
+      run.zoneSamples = driven->zoneSamples;
+      run.collisionSamples = driven->collisionSamples;
+      run.length_m = driven->length_m;
+      run.ok = driven->reachedGoal;
+      run.status += "; drive: " + driven->status;
+      run.mhd_m = mhdToGroundTruth(driven->trajectory, gt);
+      if (auto s = sense(driven->trajectory); !s) return s.error();
+      result.runs.push_back(std::move(run));
+    }
+  }
+  result.maps = mapper->binaryMaps(world.zones);
+  if (auto f = learn::siteFeaturesFromMaps(learned.featureSet, result.maps, {.lethalMap = ""}))
+    if (auto c = learn::cellCosts(learned.weights, *f->stack)) result.rewardCost = std::move(*c);
+  return result;
+}
+
 }  // namespace latnav::sim

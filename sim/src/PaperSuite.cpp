@@ -75,26 +75,6 @@ std::vector<std::pair<std::string, std::string>> trainingPairs(const World& w, i
   return out;
 }
 
-//! Crops an aerial picture to a grid's extent.
-WorldImage crop(const WorldImage& img, const core::GridGeometry& g) {
-  const auto [u0, v1] = img.toPixel(g.origin);
-  const auto [u1, v0] = img.toPixel({g.origin.x + g.widthMeters(), g.origin.y + g.heightMeters()});
-  const int x0 = std::clamp(static_cast<int>(std::floor(u0)), 0, img.width - 1);
-  const int x1 = std::clamp(static_cast<int>(std::ceil(u1)), x0 + 1, img.width);
-  const int y0 = std::clamp(static_cast<int>(std::floor(v0)), 0, img.height - 1);
-  const int y1 = std::clamp(static_cast<int>(std::ceil(v1)), y0 + 1, img.height);
-  WorldImage out;
-  out.width = x1 - x0;
-  out.height = y1 - y0;
-  out.pixelsPerMeter = img.pixelsPerMeter;
-  out.origin = {img.origin.x + x0 / img.pixelsPerMeter, img.origin.y + (img.height - y1) / img.pixelsPerMeter};
-  out.bgr.resize(static_cast<std::size_t>(out.width) * out.height * 3);
-  for (int y = 0; y < out.height; ++y)
-    std::copy_n(&img.bgr[(static_cast<std::size_t>(y + y0) * img.width + x0) * 3], static_cast<std::size_t>(out.width) * 3,
-                &out.bgr[static_cast<std::size_t>(y) * out.width * 3]);
-  return out;
-}
-
 struct ExperimentPlan {
   std::string name, title, worldName, featureFile;
   DemoBehaviour behaviour;
@@ -397,7 +377,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       const WorldImage full = renderWorld(world, 6.0);
       for (std::size_t s = 0; s < x.sites.size(); ++s) {
         const auto& site = x.sites[s];
-        WorldImage img = crop(full, site.geometry);
+        WorldImage img = cropImage(full, site.geometry);
         for (const auto& r : site.runs) {
           if (r.trajectory.poses.empty()) continue;
           if (r.step.driver == Driver::GroundTruth) drawPolyline(img, r.trajectory.poses, 255, 255, 255, 2);

@@ -1,6 +1,7 @@
 // World files (world.yaml + a LayerStack), import from a ROS map, and aerial-style pictures.
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -302,6 +303,25 @@ void drawPolyline(WorldImage& image, const std::vector<core::Pose2>& poses, std:
     pts.emplace_back(static_cast<int>(std::lround(u)), static_cast<int>(std::lround(v)));
   }
   cv::polylines(m, pts, false, cv::Scalar(b, g, r), thickness, cv::LINE_AA);
+}
+
+WorldImage cropImage(const WorldImage& img, const core::GridGeometry& g) {
+  const auto [u0, v1] = img.toPixel(g.origin);
+  const auto [u1, v0] = img.toPixel({g.origin.x + g.widthMeters(), g.origin.y + g.heightMeters()});
+  const int x0 = std::clamp(static_cast<int>(std::floor(u0)), 0, img.width - 1);
+  const int x1 = std::clamp(static_cast<int>(std::ceil(u1)), x0 + 1, img.width);
+  const int y0 = std::clamp(static_cast<int>(std::floor(v0)), 0, img.height - 1);
+  const int y1 = std::clamp(static_cast<int>(std::ceil(v1)), y0 + 1, img.height);
+  WorldImage out;
+  out.width = x1 - x0;
+  out.height = y1 - y0;
+  out.pixelsPerMeter = img.pixelsPerMeter;
+  out.origin = {img.origin.x + x0 / img.pixelsPerMeter, img.origin.y + (img.height - y1) / img.pixelsPerMeter};
+  out.bgr.resize(static_cast<std::size_t>(out.width) * out.height * 3);
+  for (int y = 0; y < out.height; ++y)
+    std::copy_n(&img.bgr[(static_cast<std::size_t>(y + y0) * img.width + x0) * 3], static_cast<std::size_t>(out.width) * 3,
+                &out.bgr[static_cast<std::size_t>(y) * out.width * 3]);
+  return out;
 }
 
 core::Status writeWorldImage(const WorldImage& image, const std::string& pngPath) {

@@ -3,6 +3,7 @@
 //! of the model from a start to a goal as a heat map over the site's feature overlay (terrain in
 //! the paper's colours, pale), and the learned cost per cell on a log scale. Row 0 of a picture is
 //! the top of the map; `scale` pixels per cell; written atomically.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,14 @@ struct DrawnPath {
 //! of the largest.
 core::Status writeVisitationPng(const costlayers::BinaryMaps& overlay, const core::Grid<float>& visits,
                                 const std::string& path, int scale = 2, const std::vector<DrawnPath>& paths = {});
+//! A picture in memory: BGR, row-major, 3 bytes per pixel, row 0 the top of the map.
+struct Picture {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> bgr;
+};
+//! writeCostPng's picture, in memory. Errors: an empty grid, a scale outside 1 to 64.
+core::Expected<Picture> renderCostPicture(const core::Grid<float>& cellCost, int scale = 1,
+                                          const std::vector<DrawnPath>& paths = {});
 //! The learned cost per cell length (c_min + exp(theta^T phi)) on a log scale (dark = cheap).
 core::Status writeCostPng(const core::Grid<float>& cellCost, const std::string& path, int scale = 2,
                           const std::vector<DrawnPath>& paths = {});

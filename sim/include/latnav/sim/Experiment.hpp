@@ -162,4 +162,38 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
                                    DemoBehaviour behaviour, const learn::Behaviour& learned,
                                    const ExperimentSetup& setup, int trials, std::uint64_t seed);
 
+//! `latnav compare` in the simulator: any profiles (each with an ioc_reward layer gets `learned`
+//! and the site's sensed feature maps) planned and executed between two points, scored like
+//! runSite. Per trial (directions alternate, trial 1 from -> to): the ground truth (the
+//! demonstrator's drive with `groundTruthBehaviour`, or `groundTruth` when given: then one trial
+//! only, from -> to), sensed so the maps are populated, then each profile in order: planned on
+//! the maps built so far, driven, scored by MHD to the trial's ground truth, sensed.
+struct ProfileComparison {
+  struct Run {
+    int trial = 1;
+    std::size_t profile = 0;  //!< index into the profiles given
+    bool forward = true;
+    lattice::PlannerStatus plannerStatus = lattice::PlannerStatus::InvalidInput;
+    core::Trajectory trajectory;    //!< executed
+    std::vector<core::Pose2> plan;  //!< dense poses
+    std::string status;
+    bool ok = false;                //!< planned and reached the goal
+    double mhd_m = std::nan("");
+    std::size_t zoneSamples = 0, collisionSamples = 0;
+    double planSeconds = 0.0, length_m = 0.0;
+  };
+  core::GridGeometry geometry;
+  std::vector<core::Trajectory> groundTruths;  //!< one per trial
+  std::vector<Run> runs;
+  costlayers::BinaryMaps maps;  //!< after the last run
+  core::Grid<float> rewardCost; //!< the learned cost per cell on those maps (empty when it cannot be built)
+};
+
+//! Errors: no profiles, trials < 1, a ground-truth drive that fails, sensing or stack errors.
+core::Expected<ProfileComparison> compareProfiles(const World& world, core::Point2 from, core::Point2 to,
+                                                  const std::vector<navstack::Profile>& profiles,
+                                                  const learn::Behaviour& learned, DemoBehaviour groundTruthBehaviour,
+                                                  const std::optional<core::Trajectory>& groundTruth,
+                                                  const ExperimentSetup& setup, int trials, std::uint64_t seed);
+
 }  // namespace latnav::sim

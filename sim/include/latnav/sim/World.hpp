@@ -127,6 +127,8 @@ WorldImage renderWorld(const World& world, double pixelsPerMeter);
 //! Draws a polyline (trajectory) in a colour; points off the image are clipped.
 void drawPolyline(WorldImage& image, const std::vector<core::Pose2>& poses, std::uint8_t b, std::uint8_t g,
                   std::uint8_t r, int thickness = 2);
+//! The part of a picture covering a grid's extent (clipped to the picture; at least one pixel).
+WorldImage cropImage(const WorldImage& image, const core::GridGeometry& geometry);
 core::Status writeWorldImage(const WorldImage& image, const std::string& pngPath);
 
 }  // namespace latnav::sim

@@ -1,0 +1,222 @@
+// latnav sim drive and latnav compare, end to end through the command-line tool.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "../navstack/CliRun.hpp"
+#include "latnav/core/Trajectory.hpp"
+#include "latnav/costlayers/ScanLog.hpp"
+#include "latnav/learn/Behaviour.hpp"
+
+namespace latnav::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using latnav::testing::runLatnav;
+
+const fs::path kSource(LATNAV_SOURCE_DIR);
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+// A PNG's size from its IHDR chunk (bytes 16-23, big-endian).
+std::pair<std::uint32_t, std::uint32_t> pngSize(const fs::path& p) {
+  const std::string s = slurp(p);
+  if (s.size() < 24 || s.compare(1, 3, "PNG") != 0) return {0, 0};
+  auto be = [&](std::size_t i) {
+    return (static_cast<std::uint32_t>(static_cast<unsigned char>(s[i])) << 24) |
+           (static_cast<std::uint32_t>(static_cast<unsigned char>(s[i + 1])) << 16) |
+           (static_cast<std::uint32_t>(static_cast<unsigned char>(s[i + 2])) << 8) |
+           static_cast<std::uint32_t>(static_cast<unsigned char>(s[i + 3]));
+  };
+  return {be(16), be(20)};
+}
+
+struct Fixture {
+  fs::path dir, world, behaviour;
+  core::Point2 a, b;
+};
+
+// One world (environment A, 80 m at 0.2 m) and one hand-weighted edge-of-road behaviour per process.
+const Fixture& fixture() {
+  static const Fixture f = [] {
+    Fixture out;
+    out.dir = fs::temp_directory_path() / ("latnav_sim_cli_" + std::to_string(::getpid()));
+    fs::remove_all(out.dir);
+    fs::create_directories(out.dir);
+    out.world = out.dir / "w";
+    const auto r = runLatnav("--json sim world --kind intersection --size 80 --resolution 0.2 --seed 3 --out " + q(out.world));
+    EXPECT_EQ(r.code, 0) << r.out;
+    const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+    out.a = {j["waypoints"]["A"][0].get<double>(), j["waypoints"]["A"][1].get<double>()};
+    out.b = {j["waypoints"]["B"][0].get<double>(), j["waypoints"]["B"][1].get<double>()};
+    learn::Behaviour b;
+    b.name = "edge_of_road";
+    b.featureSet = costlayers::FeatureSet::load((kSource / "features" / "edge_of_road.yaml").string()).value();
+    // obstacle, obstacle_blur4, road, road_blur3, road_blur6, grass, grass_blur3, grass_blur6, grass_blur9, bias
+    for (const auto& name : b.featureNames())
+      b.weights.push_back(name == "road" ? -2.0 : name == "grass" ? 1.5 : name == "obstacle" ? 2.0 : 0.0);
+    out.behaviour = out.dir / "edge_of_road.yaml";
+    EXPECT_TRUE(b.save(out.behaviour.string()));
+    return out;
+  }();
+  return f;
+}
+
+double distance(const core::Pose2& p, core::Point2 q) { return std::hypot(p.x - q.x, p.y - q.y); }
+
+TEST(SimDriveCli, WritesADriveFromAToBAndItsScans) {
+  const auto& f = fixture();
+  const fs::path out = f.dir / "drive.csv", png = f.dir / "drive.png", scans = f.dir / "scans.csv";
+  const auto r = runLatnav("sim drive --world " + q(f.world) + " --behaviour edge_of_road --from A --to B --seed 4 --out " +
+                           q(out) + " --png " + q(png) + " --sensors-out " + q(scans));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("length:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("zone samples:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("collision samples:"), std::string::npos) << r.out;
+  auto t = core::readTrajectoryCsv(out.string());
+  ASSERT_TRUE(t) << t.error().message;
+  ASSERT_GE(t->poses.size(), 10u);
+  EXPECT_EQ(t->times.size(), t->poses.size());
+  EXPECT_LT(distance(t->poses.front(), f.a), 0.5);
+  EXPECT_LT(distance(t->poses.back(), f.b), 1.0);
+  const auto [w, h] = pngSize(png);
+  EXPECT_GT(w, 0u);
+  EXPECT_GT(h, 0u);
+  auto log = costlayers::readScanCsv(scans.string());
+  ASSERT_TRUE(log) << log.error().message;
+  EXPECT_GT(log->scans.size(), 5u);
+}
+
+TEST(SimDriveCli, SameSeedSameBytesAndXyPlaces) {
+  const auto& f = fixture();
+  const fs::path one = f.dir / "seed1.csv", two = f.dir / "seed2.csv", xy = f.dir / "xy.csv";
+  const std::string common = "sim drive --world " + q(f.world) + " --behaviour edge_of_road --from A --to B --seed 9 --out ";
+  ASSERT_EQ(runLatnav(common + q(one)).code, 0);
+  ASSERT_EQ(runLatnav(common + q(two)).code, 0);
+  EXPECT_FALSE(slurp(one).empty());
+  EXPECT_EQ(slurp(one), slurp(two));
+  // The same places given as x,y drive the same.
+  const auto r = runLatnav("--json sim drive --world " + q(f.world) + " --behaviour edge_of_road --from " + std::to_string(f.a.x) +
+                           "," + std::to_string(f.a.y) + " --to " + std::to_string(f.b.x) + "," + std::to_string(f.b.y) +
+                           " --seed 9 --out " + q(xy));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_TRUE(j["reached_goal"].get<bool>());
+  EXPECT_GT(j["length_m"].get<double>(), 0.0);
+}
+
+TEST(SimDriveCli, BadInputExitsTwoNamingTheProblem) {
+  const auto& f = fixture();
+  const std::string base = "sim drive --world " + q(f.world) + " --behaviour edge_of_road --out " + q(f.dir / "bad.csv");
+  auto r = runLatnav(base + " --from A --to Nowhere");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--to: unknown waypoint 'Nowhere'"), std::string::npos) << r.out;
+  for (const char* name : {"A", "B", "C", "T1"}) EXPECT_NE(r.out.find(name), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("known: "), std::string::npos) << r.out;
+  r = runLatnav(base + " --from 1,x --to B");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--from: expected a waypoint name or x,y"), std::string::npos) << r.out;
+  r = runLatnav("sim drive --world " + q(f.dir / "no_such_world") + " --behaviour edge_of_road --from A --to B --out " +
+                q(f.dir / "bad.csv"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--world"), std::string::npos) << r.out;
+  r = runLatnav(base + " --from A --to B --behaviour sideways");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_FALSE(fs::exists(f.dir / "bad.csv"));
+}
+
+TEST(CompareCli, WorldModeExecutesBothProfiles) {
+  const auto& f = fixture();
+  const fs::path out = f.dir / "cmp", png = f.dir / "cmp.png";
+  const std::string args = "compare --profiles " + q(kSource / "profiles" / "baseline.yaml") + " " +
+                           q(kSource / "profiles" / "ioc.yaml") + " --behaviour " + q(f.behaviour) + " --world " +
+                           q(f.world) + " --from A --to B --out " + q(out) + " --png " + q(png);
+  const auto r = runLatnav(args);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("MHD [m]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("baseline"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ioc"), std::string::npos) << r.out;
+  const auto [w, h] = pngSize(png);
+  EXPECT_GT(h, 0u);
+  EXPECT_GT(w, h) << "two panels side by side";
+  EXPECT_TRUE(fs::exists(out / "gt_trial1.csv"));
+  EXPECT_TRUE(fs::exists(out / "1-baseline_trial1.csv"));
+  EXPECT_TRUE(fs::exists(out / "2-ioc_trial1.csv"));
+
+  const auto js = runLatnav("--json " + args);
+  ASSERT_EQ(js.code, 0) << js.out;
+  const auto j = nlohmann::json::parse(js.out.substr(js.out.find('{')));
+  EXPECT_EQ(j["mode"], "world");
+  ASSERT_EQ(j["runs"].size(), 2u);
+  EXPECT_EQ(j["runs"][0]["profile"], "baseline");
+  EXPECT_EQ(j["runs"][1]["profile"], "ioc");
+  for (const auto& run : j["runs"]) {
+    ASSERT_TRUE(run["mhd_m"].is_number()) << run.dump();
+    EXPECT_TRUE(std::isfinite(run["mhd_m"].get<double>()));
+    EXPECT_GE(run["mhd_m"].get<double>(), 0.0);
+    EXPECT_GT(run["length_m"].get<double>(), 0.0);
+  }
+  // A given ground truth replaces the demonstrator: one run per profile, scored against it.
+  const auto gt = runLatnav("--json " + args + " --gt " + q(out / "gt_trial1.csv") + " --trials 3");
+  ASSERT_EQ(gt.code, 0) << gt.out;
+  const auto jg = nlohmann::json::parse(gt.out.substr(gt.out.find('{')));
+  EXPECT_EQ(jg["runs"].size(), 2u);
+}
+
+TEST(CompareCli, BadInputExitsTwo) {
+  const auto& f = fixture();
+  const std::string profiles = "compare --profiles " + q(kSource / "profiles" / "baseline.yaml") + " " +
+                               q(kSource / "profiles" / "ioc.yaml") + " --behaviour " + q(f.behaviour);
+  auto r = runLatnav(profiles + " --map " + q(kSource / "examples" / "maps" / "campus.yaml") +
+                     " --start 2,2,0 --goal 10,10,0");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--gt"), std::string::npos) << r.out;
+  r = runLatnav(profiles + " --world " + q(f.world) + " --from A --to Nowhere");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("unknown waypoint 'Nowhere'"), std::string::npos) << r.out;
+  r = runLatnav(profiles + " --world " + q(f.world) + " --map " + q(kSource / "examples" / "maps" / "campus.yaml") +
+                " --from A --to B");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = runLatnav("compare --profiles " + q(kSource / "profiles" / "baseline.yaml") + " --behaviour " + q(f.behaviour) +
+                " --world " + q(f.world) + " --from A --to B");
+  EXPECT_EQ(r.code, 2) << r.out;
+}
+
+TEST(CompareCli, MapModeScoresPlansAgainstTheGroundTruth) {
+  const auto& f = fixture();
+  const fs::path gt = f.dir / "map_gt.csv", png = f.dir / "map.png";
+  {
+    std::ofstream o(gt);
+    o << "x,y\n2,2\n6,6\n10,10\n";
+  }
+  const auto baseline = q(kSource / "profiles" / "baseline.yaml");
+  const auto r = runLatnav("--json compare --profiles " + baseline + " " + baseline + " --behaviour " + q(f.behaviour) +
+                           " --map " + q(kSource / "examples" / "maps" / "campus.yaml") +
+                           " --start 2,2,0 --goal 10,10,0 --gt " + q(gt) + " --png " + q(png));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(j["mode"], "map");
+  ASSERT_EQ(j["runs"].size(), 2u);
+  for (const auto& run : j["runs"]) {
+    ASSERT_TRUE(run["mhd_m"].is_number()) << run.dump();
+    EXPECT_LT(run["mhd_m"].get<double>(), 2.0);  // the straight diagonal is the plan's way too
+  }
+  const auto [w, h] = pngSize(png);
+  EXPECT_GT(w, h);
+}
+
+}  // namespace
+}  // namespace latnav::sim
