@@ -254,8 +254,9 @@ core::Expected<core::Pose2> parsePoseOption(const std::string& option, const std
   return core::Pose2{(*v)[0], (*v)[1], v->size() == 3 ? (*v)[2] : 0.0};
 }
 
-//! Exit code for a demonstrator error (its message names from / to, or no path).
+//! Exit code for a demonstrator error: off the map 2, from / to on a lethal cell 4 / 5, no path 6.
 int demonstratorExitCode(const std::string& message) {
+  if (message.find("lies off the map") != std::string::npos) return kExitInvalid;
   if (message.find("demonstratorPlan: from ") != std::string::npos) return kExitStartCollision;
   if (message.find("demonstratorPlan: to ") != std::string::npos) return kExitGoalCollision;
   if (message.find("no path") != std::string::npos) return kExitNoPath;
@@ -460,7 +461,7 @@ int reportCompare(const std::string& mode, const std::vector<std::string>& names
   for (const auto& r : rows)
     if (!r.planned && code == kExitOk) {
       const int e = lattice::exitCode(r.status);
-      code = (e == kExitTimeout || e == kExitStartCollision || e == kExitGoalCollision) ? e : kExitNoPath;
+      code = (e == kExitInvalid || e == kExitTimeout || e == kExitStartCollision || e == kExitGoalCollision) ? e : kExitNoPath;
     }
   json j{{"latnav_version", kVersion}, {"mode", mode}, {"profiles", names}, {"runs", json::array()}};
   for (const auto& r : rows) {

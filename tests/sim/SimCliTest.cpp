@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -15,6 +16,7 @@
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/costlayers/ScanLog.hpp"
 #include "latnav/learn/Behaviour.hpp"
+#include "latnav/sim/World.hpp"
 
 namespace latnav::sim {
 namespace {
@@ -136,6 +138,29 @@ TEST(SimDriveCli, BadInputExitsTwoNamingTheProblem) {
   r = runLatnav(base + " --from A --to B --behaviour sideways");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_FALSE(fs::exists(f.dir / "bad.csv"));
+}
+
+TEST(SimDriveCli, PlacesOnSolidCellsOrOffTheMap) {
+  const auto& f = fixture();
+  auto world = readWorld(f.world.string());
+  ASSERT_TRUE(world) << world.error().message;
+  const auto& g = world->geometry();
+  std::optional<core::Point2> solid;
+  for (int y = 0; y < g.height && !solid; ++y)
+    for (int x = 0; x < g.width && !solid; ++x)
+      if (isSolid(world->cell(x, y))) solid = g.cellCenter(x, y);
+  ASSERT_TRUE(solid.has_value());
+  const std::string xy = std::to_string(solid->x) + "," + std::to_string(solid->y);
+  const std::string base = "sim drive --world " + q(f.world) + " --behaviour edge_of_road --out " + q(f.dir / "solid.csv");
+  auto r = runLatnav(base + " --from " + xy + " --to B");
+  EXPECT_EQ(r.code, 4) << r.out;
+  EXPECT_NE(r.out.find("from"), std::string::npos) << r.out;
+  r = runLatnav(base + " --from A --to " + xy);
+  EXPECT_EQ(r.code, 5) << r.out;
+  r = runLatnav(base + " --from A --to 500,500");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("off the map"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(f.dir / "solid.csv"));
 }
 
 TEST(CompareCli, WorldModeExecutesBothProfiles) {
