@@ -498,16 +498,21 @@ int reportCompare(const std::string& mode, const std::vector<std::string>& names
   t << std::fixed << std::setprecision(2);
   t << std::left << std::setw(6) << "trial" << std::setw(16) << "profile" << std::setw(22) << "status" << std::right
     << std::setw(12) << "length [m]" << std::setw(10) << "MHD [m]" << std::setw(14) << "plan time [s]" << "\n";
+  auto num = [](double v) {
+    if (!std::isfinite(v)) return std::string("-");
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(2) << v;
+    return s.str();
+  };
   for (const auto& r : rows) {
     std::string status = lattice::toString(r.status);
     if (r.executed && r.planned && !r.reached) status += ", not reached";
     if (r.executed && r.collisionSamples > 0) status += ", collided";
-    auto num = [](double v) { return std::isfinite(v) ? [&] { std::ostringstream s; s << std::fixed << std::setprecision(2) << v; return s.str(); }() : std::string("-"); };
     t << std::left << std::setw(6) << r.trial << std::setw(16) << r.profile << std::setw(22) << status << std::right
       << std::setw(12) << num(r.length_m) << std::setw(10) << num(r.mhd_m) << std::setw(14) << r.planSeconds << "\n";
   }
   for (const auto& s : j["summary"]) {
-    t << s["profile"].get<std::string>() << ": mean MHD " << (s["mean_mhd_m"].is_null() ? std::string("-") : std::to_string(s["mean_mhd_m"].get<double>()))
+    t << s["profile"].get<std::string>() << ": mean MHD " << (s["mean_mhd_m"].is_null() ? std::string("-") : num(s["mean_mhd_m"].get<double>()))
       << " m over " << s["runs"].get<int>() - s["failures"].get<int>() << " of " << s["runs"].get<int>() << " runs\n";
   }
   std::cout << t.str();

@@ -227,14 +227,23 @@ TEST(CompareCli, MapModeScoresPlansAgainstTheGroundTruth) {
     std::ofstream o(gt);
     o << "x,y\n2,2\n6,6\n10,10\n";
   }
-  const auto baseline = q(kSource / "profiles" / "baseline.yaml");
-  const auto r = runLatnav("--json compare --profiles " + baseline + " " + baseline + " --behaviour " + q(f.behaviour) +
-                           " --map " + q(kSource / "examples" / "maps" / "campus.yaml") +
-                           " --start 2,2,0 --goal 10,10,0 --gt " + q(gt) + " --png " + q(png));
+  const auto map = q(kSource / "examples" / "maps" / "campus.yaml");
+  const fs::path site = f.dir / "campus_site";
+  const auto built = runLatnav("features build --set " + q(kSource / "features" / "edge_of_road.yaml") + " --maps " + map +
+                               ":obstacle --missing-empty --out " + q(site));
+  ASSERT_EQ(built.code, 0) << built.out;
+  const auto r = runLatnav("--json compare --profiles " + q(kSource / "profiles" / "baseline.yaml") + " " +
+                           q(kSource / "profiles" / "ioc.yaml") + " --behaviour " + q(f.behaviour) + " --map " + map +
+                           " --site " + q(site) + " --start 2,2,0 --goal 10,10,0 --gt " + q(gt) + " --png " + q(png) +
+                           " --out " + q(f.dir / "map_cmp"));
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   EXPECT_EQ(j["mode"], "map");
   ASSERT_EQ(j["runs"].size(), 2u);
+  EXPECT_EQ(j["runs"][0]["profile"], "baseline");
+  EXPECT_EQ(j["runs"][1]["profile"], "ioc");
+  EXPECT_TRUE(fs::exists(f.dir / "map_cmp" / "2-ioc_plan.csv"));
+  EXPECT_TRUE(fs::exists(f.dir / "map_cmp" / "results.json"));
   for (const auto& run : j["runs"]) {
     ASSERT_TRUE(run["mhd_m"].is_number()) << run.dump();
     EXPECT_LT(run["mhd_m"].get<double>(), 2.0);  // the straight diagonal is the plan's way too
