@@ -21,9 +21,13 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kSqrt2 = 1.41421356237309504880;
-//! theta^T phi is clamped here: exp(60) = 1.1e26 per cell is impassable in all but name, and the
-//! clamp keeps every sum finite whatever the weights (the gradient is 0 where it clamps).
-constexpr double kMaxExponent = 60.0;
+//! theta^T phi is clamped here: exp(20) = 4.9e8 nats per cell is impassable in all but name, and
+//! the clamp keeps every sum finite whatever the weights (the gradient is 0 where it clamps). It
+//! also keeps the values' rounding small: behind such cells values are ~1e9-1e11, rounded to
+//! ~1e-5 nats, while with exp(60) they were rounded to more than c_min and the differences
+//! B(s) - B(n) in the coefficients were noise (exp(+noise): y overflowed in every fallback round,
+//! and training from random weights spent 19 s in one evaluation that then failed).
+constexpr double kMaxExponent = 20.0;
 
 struct Neighbourhood {
   std::ptrdiff_t offset[8];
@@ -95,29 +99,35 @@ double backwardSweep(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal
 constexpr bool kOrderX[4] = {true, false, true, false};
 constexpr bool kOrderY[4] = {true, true, false, false};
 
-//! ws.order = the cells with a finite value, by increasing value (LSD radix sort on the float
-//! value's bits: non-negative floats order like their bit patterns).
+//! ws.order = the cells with a finite value, by increasing value: an LSD radix sort on the value
+//! quantised to kKeyStep nats (64-bit keys; only the passes that the largest key needs, two for
+//! values up to ~5e5 nats). Ties are broken by raster order. An absolute resolution (not a float's
+//! relative one) keeps the order meaningful where values are large, e.g. behind near-impassable
+//! cells; neighbours on a path differ by at least c_min, far more than the step.
+constexpr double kKeyStep = 0.25;
 void sortByKey(IocWorkspace& ws, const std::vector<double>& key) {
   ws.order.clear();
   ws.keys.clear();
   const int w = ws.width, h = ws.height;
+  constexpr double kKeyScale = 1.0 / kKeyStep;
+  constexpr double kKeyMax = 9.0e18;  // < 2^63
+  std::uint64_t top = 0;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const std::size_t i = ws.padded(x, y);
       if (key[i] == kInf || ws.cost[i] == kInf) continue;
-      const float v = static_cast<float>(std::max(0.0, key[i]));
-      std::uint32_t bits;
-      std::memcpy(&bits, &v, sizeof bits);
-      ws.keys.push_back(bits);
+      const auto k = static_cast<std::uint64_t>(std::clamp(key[i] * kKeyScale, 0.0, kKeyMax));
+      top = std::max(top, k);
+      ws.keys.push_back(k);
       ws.order.push_back(static_cast<std::uint32_t>(i));
     }
   const std::size_t n = ws.order.size();
   ws.orderScratch.resize(n);
   ws.keyScratch.resize(n);
   constexpr int kBits = 11;
-  constexpr std::uint32_t kBuckets = 1u << kBits;
+  constexpr std::uint64_t kBuckets = std::uint64_t{1} << kBits;
   std::uint32_t count[kBuckets];
-  for (int shift = 0; shift < 32; shift += kBits) {
+  for (int shift = 0; shift < 64 && (top >> shift) != 0; shift += kBits) {
     std::fill(count, count + kBuckets, 0u);
     for (std::size_t k = 0; k < n; ++k) ++count[(ws.keys[k] >> shift) & (kBuckets - 1)];
     std::uint32_t sum = 0;
@@ -127,7 +137,7 @@ void sortByKey(IocWorkspace& ws, const std::vector<double>& key) {
       sum += t;
     }
     for (std::size_t k = 0; k < n; ++k) {
-      const std::uint32_t b = (ws.keys[k] >> shift) & (kBuckets - 1);
+      const auto b = static_cast<std::size_t>((ws.keys[k] >> shift) & (kBuckets - 1));
       ws.keyScratch[count[b]] = ws.keys[k];
       ws.orderScratch[count[b]++] = ws.order[k];
     }
@@ -412,7 +422,11 @@ void IocWorkspace::resize(int w, int h) {
     v->clear();
     v->reserve(n + 1);
   }
-  for (auto* v : {&order, &orderScratch, &keys, &keyScratch}) {
+  for (auto* v : {&order, &orderScratch}) {
+    v->clear();
+    v->reserve(n);
+  }
+  for (auto* v : {&keys, &keyScratch}) {
     v->clear();
     v->reserve(n);
   }

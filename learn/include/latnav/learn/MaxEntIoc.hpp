@@ -98,7 +98,7 @@ struct IocWorkspace {
   std::vector<double> scaled;                //!< y = exp(B - W) per rank
   std::vector<double> flow;                  //!< G = D / y per rank (forward pass)
   std::vector<std::uint32_t> order, orderScratch;  //!< reachable cells by increasing W
-  std::vector<std::uint32_t> keys, keyScratch;
+  std::vector<std::uint64_t> keys, keyScratch;
   void resize(int w, int h);
   int paddedWidth() const { return width + 2; }
   std::size_t padded(int x, int y) const {
