@@ -345,9 +345,18 @@ int linearForward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, 
 
 //! The soft values W (ws.value), the order, y and the coefficients for the forward pass.
 //! Returns sweeps + passes, -1 at the limit, -2 past the deadline.
-int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o) {
-  const int hs = hardSweeps(ws, nb, goal, o);
-  if (hs < 0) return hs;
+//! With `warm` (the soft values of an earlier solve on the same cells and goal), those values are
+//! the reference potential and the order instead of B: y starts at 1, i.e. at the earlier W, and
+//! there are no hard sweeps. The passes converge from any start (a contraction); not monotonically.
+int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o,
+                  const std::vector<double>* warm = nullptr) {
+  int hs = 0;
+  if (warm != nullptr && warm->size() == ws.hard.size() && !o.logSpace) {
+    ws.hard = *warm;  // same size: no allocation
+  } else {
+    hs = hardSweeps(ws, nb, goal, o);
+    if (hs < 0) return hs;
+  }
   sortByKey(ws, ws.hard);
   computeCoefficients(ws, nb, goal, ws.hard);
   if (o.logSpace) {  // the plain log-space solver, e.g. to compare
@@ -359,7 +368,7 @@ int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, c
     return hs + logPasses;
   }
   int used = hs;
-  ws.value = ws.hard;  // W <= B: the log-space passes below start from an upper bound
+  ws.value = ws.hard;  // W <= B: the log-space passes below start from an upper bound (cold)
   for (double threshold = 16.0;; threshold /= 16.0) {
     const int lin = linearBackward(ws, goal, o);
     if (lin >= 0) return used + lin;
@@ -465,7 +474,8 @@ int solveSoftValues(const std::vector<double>& cellCost, const core::Grid<std::u
 }
 
 DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Demonstration& demo, IocWorkspace& ws,
-                                     const SolverOptions& options, std::vector<double>* gradient) {
+                                     const SolverOptions& options, std::vector<double>* gradient,
+                                     std::vector<double>* warmValues) {
   DemoEvaluation ev;
   const auto& stack = *demo.stack;
   const auto& g = stack.geometry();
@@ -506,12 +516,14 @@ DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Dem
   }
   ev.pathCost = pathCost;
 
-  ev.backwardSweeps = solveBackward(ws, nb, goal, options);
+  ev.backwardSweeps = solveBackward(ws, nb, goal, options, warmValues);
   if (ev.backwardSweeps < 0) {
     ev.status = ev.backwardSweeps == -2 ? SolveStatus::Aborted : SolveStatus::NotConverged;
     ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+    if (warmValues != nullptr) warmValues->clear();  // next time from the hard sweeps
     return ev;
   }
+  if (warmValues != nullptr) *warmValues = ws.value;
   ev.softValue = ws.value[start];
   if (ev.softValue == kInf) {
     ev.status = SolveStatus::Unreachable;
@@ -709,6 +721,8 @@ class DemoPool {
 
 struct EvalScratch {
   std::vector<IocWorkspace> workspaces;       //!< one per thread
+  std::vector<std::vector<double>> warm;       //!< per demonstration: W of its last solve (training)
+  bool useWarm = false;
   std::vector<std::vector<double>> gradients;  //!< one per demonstration (summed in order)
   std::vector<DemoEvaluation> results;
 };
@@ -720,11 +734,13 @@ Objective evaluateWith(DemoPool& pool, EvalScratch& scratch, const std::vector<d
   scratch.workspaces.resize(static_cast<std::size_t>(pool.threads()));
   scratch.gradients.resize(demos.size());
   scratch.results.resize(demos.size());
+  scratch.warm.resize(demos.size());
   auto job = [&](std::size_t i, int t) {
     auto& g = scratch.gradients[i];
     g.assign(nf, 0.0);
     scratch.results[i] = evaluateDemonstration(theta, demos[i], scratch.workspaces[static_cast<std::size_t>(t)],
-                                               options, gradient != nullptr ? &g : nullptr);
+                                               options, gradient != nullptr ? &g : nullptr,
+                                               scratch.useWarm ? &scratch.warm[i] : nullptr);
   };
   pool.run(demos.size(), job);
   Objective obj;
@@ -801,6 +817,7 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
 
   DemoPool pool(std::max(1, std::min<int>(options.threads, static_cast<int>(demos.size()))));
   EvalScratch scratch;
+  scratch.useWarm = options.warmStart;
   const std::size_t n = theta0.size();
   const double nd = static_cast<double>(demos.size());
   // Minimise F = -LL + l2/2 |theta|^2.
@@ -917,6 +934,20 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
       result.status = stop.reason() == core::StopReason::Cancelled ? TrainStatus::Cancelled : TrainStatus::Deadline;
       result.message = "the time budget ran out in a line search; the best weights so far are returned";
       break;
+    }
+    if (!accepted && scratch.useWarm) {
+      // Warm-started solves err (within the tolerance) differently from point to point, which
+      // can mislead the line search near the optimum: from here on every solve starts cold, and
+      // this iteration is redone from an exact-as-cold evaluation at theta.
+      scratch.useWarm = false;
+      bool again = true;
+      f = objective(theta, grad, again);
+      ++result.evaluations;
+      if (again && std::isfinite(f)) {
+        stored = 0;
+        --it;
+        continue;
+      }
     }
     if (!accepted) {
       result.status = TrainStatus::LineSearchFailed;

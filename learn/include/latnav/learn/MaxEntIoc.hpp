@@ -121,8 +121,14 @@ core::Expected<core::Grid<float>> cellCosts(const std::vector<double>& theta, co
 
 //! LL of one demonstration under theta, and (when `gradient` is given, of size theta) its gradient
 //! ADDED to *gradient. Leaves W, D and the expected entries in `ws` (for pictures and sampling).
+//! `warmValues` (optional, per demonstration): W of an earlier evaluation of the same
+//! demonstration (as left in ws.value; empty: none). When given it replaces the hard sweeps as the
+//! reference potential and starting point of the passes (far fewer passes when theta moved
+//! little; the same answer to the tolerance), and is set to this evaluation's W (cleared when it
+//! fails).
 DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Demonstration& demo, IocWorkspace& ws,
-                                     const SolverOptions& options = {}, std::vector<double>* gradient = nullptr);
+                                     const SolverOptions& options = {}, std::vector<double>* gradient = nullptr,
+                                     std::vector<double>* warmValues = nullptr);
 
 //! Soft values W towards `goal` over `passable` cells with per-cell costs (c per cell length,
 //! unpadded, row-major). Fills ws.cost and ws.value; returns the sweeps used, or -1 when the sweep
@@ -167,6 +173,8 @@ struct TrainOptions {
   //! Looser solver tolerances while far from the optimum (1/100 of the last gain per
   //! demonstration, at most 1e-4), solver.tolerance near convergence.
   bool adaptiveTolerance = true;
+  //! Each demonstration's solve starts from its previous evaluation's soft values (warmValues).
+  bool warmStart = true;
   //! Called after every accepted iteration (progress on the terminal).
   std::function<void(int iteration, double logLikelihood, double gradNorm, double stepNorm)> onIteration;
 };
