@@ -174,7 +174,9 @@ struct TrainOptions {
   //! demonstration, at most 1e-4), solver.tolerance near convergence.
   bool adaptiveTolerance = true;
   //! Each demonstration's solve starts from its previous evaluation's soft values (warmValues).
-  bool warmStart = true;
+  //! Off by default: on the 400 x 400 benchmark from random weights it halves the backward passes
+  //! per solve but the line search then stalls (its inexact values differ from point to point).
+  bool warmStart = false;
   //! Called after every accepted iteration (progress on the terminal).
   std::function<void(int iteration, double logLikelihood, double gradNorm, double stepNorm)> onIteration;
 };
