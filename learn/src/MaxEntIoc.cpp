@@ -272,14 +272,15 @@ void computeCoefficients(IocWorkspace& ws, const Neighbourhood& nb, std::size_t 
 //! Gauss-Seidel passes of the linear equation for y in order of increasing B, from y = 1 (a lower
 //! bound: the iterates grow monotonically to the solution; the same iterates as the log-space
 //! passes, without an exp or a log per neighbour). Returns passes, -1 at the limit, -2 past the
-//! deadline, -3 when y would overflow (soft corrections beyond ~690 nats: log space instead).
+//! deadline, -3 when y would overflow (soft corrections beyond ~690 nats: log space instead) or,
+//! from a warm start, underflow.
 int linearBackward(IocWorkspace& ws, std::size_t goal, const SolverOptions& o) {
   const std::size_t n = ws.order.size();
   double* y = ws.scaled.data();
   const double* coef = ws.coef.data();
   const std::uint32_t* nr = ws.neighbourRank.data();
   const std::size_t goalRank = ws.rank[goal];
-  double top = 0.0;
+  double top = 0.0, bottom = kInf;
   for (int pass = 0; pass < o.maxSweeps; ++pass) {
     double maxRel = 0.0;
     for (std::size_t r = 0; r < n; ++r) {
@@ -291,8 +292,11 @@ int linearBackward(IocWorkspace& ws, std::size_t goal, const SolverOptions& o) {
       maxRel = std::max(maxRel, std::abs(v - y[r]) / v);  // = 1 - exp(-dW): about the change of W
       y[r] = v;
       top = std::max(top, v);
+      bottom = std::min(bottom, v);
     }
-    if (!(top < o.scaledLimit)) return -3;
+    // Cold, y >= 1; from a warm start y < 1 where W rose above the reference, and it must not
+    // underflow either.
+    if (!(top < o.scaledLimit) || !(bottom * o.scaledLimit > 1.0)) return -3;
     if (maxRel <= o.tolerance) {
       for (std::size_t r = 0; r < n; ++r) {
         if (!(y[r] < o.scaledLimit)) return -3;
@@ -351,7 +355,8 @@ int linearForward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, 
 int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o,
                   const std::vector<double>* warm = nullptr) {
   int hs = 0;
-  if (warm != nullptr && warm->size() == ws.hard.size() && !o.logSpace) {
+  const bool warmStart = warm != nullptr && warm->size() == ws.hard.size() && !o.logSpace;
+  if (warmStart) {
     ws.hard = *warm;  // same size: no allocation
   } else {
     hs = hardSweeps(ws, nb, goal, o);
@@ -368,7 +373,13 @@ int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, c
     return hs + logPasses;
   }
   int used = hs;
-  ws.value = ws.hard;  // W <= B: the log-space passes below start from an upper bound (cold)
+  if (warmStart) {
+    const int lin = linearBackward(ws, goal, o);
+    if (lin != -3) return lin;
+    // W moved too far from the reference for y (over- or underflow): cold, from the hard sweeps.
+    return solveBackward(ws, nb, goal, o, nullptr);
+  }
+  ws.value = ws.hard;  // W <= B: the log-space passes below start from an upper bound
   for (double threshold = 16.0;; threshold /= 16.0) {
     const int lin = linearBackward(ws, goal, o);
     if (lin >= 0) return used + lin;
@@ -523,7 +534,12 @@ DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Dem
     if (warmValues != nullptr) warmValues->clear();  // next time from the hard sweeps
     return ev;
   }
-  if (warmValues != nullptr) *warmValues = ws.value;
+  if (warmValues != nullptr) {  // only a converged solve that reaches the start is kept
+    if (ws.value[start] == kInf)
+      warmValues->clear();
+    else
+      *warmValues = ws.value;
+  }
   ev.softValue = ws.value[start];
   if (ev.softValue == kInf) {
     ev.status = SolveStatus::Unreachable;

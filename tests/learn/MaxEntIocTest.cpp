@@ -147,6 +147,34 @@ TEST(MaxEntIoc, LinearAndLogSpaceSolversAgree) {
   for (std::size_t f = 0; f < theta.size(); ++f) EXPECT_NEAR(ga[f], gc[f], 1e-6 * (1 + std::abs(ga[f])));
 }
 
+// A solve warm-started from an earlier evaluation's soft values (other weights) gives the cold
+// answer, in fewer passes; one whose values rose by more than exp can hold (y would underflow)
+// falls back to log space and still does.
+TEST(MaxEntIoc, WarmStartedSolvesMatchColdOnes) {
+  const World w = smallWorld(40, 17);
+  std::vector<CellIndex> cells;
+  for (int x = 2; x < 38; ++x) cells.push_back({x, 3 + x / 2});
+  const auto demo = makeDemonstrationFromCells("d", cells, w.stack, w.lethal).value();
+  const std::vector<double> theta0{0.5, -1.0, 0.8, 0.2, -0.3};
+  for (const double shift : {0.05, 4.0}) {
+    std::vector<double> theta = theta0;
+    for (auto& t : theta) t += shift;
+    IocWorkspace a, b;
+    std::vector<double> warm, ga(theta.size(), 0.0), gb(theta.size(), 0.0);
+    ASSERT_EQ(evaluateDemonstration(theta0, demo, a, {}, nullptr, &warm).status, SolveStatus::Converged);
+    ASSERT_FALSE(warm.empty());
+    const auto cold = evaluateDemonstration(theta, demo, b, {}, &gb);
+    const auto hot = evaluateDemonstration(theta, demo, a, {}, &ga, &warm);
+    ASSERT_EQ(hot.status, SolveStatus::Converged) << shift;
+    EXPECT_NEAR(hot.logLikelihood, cold.logLikelihood, 1e-6 * (1 + std::abs(cold.logLikelihood))) << shift;
+    for (std::size_t f = 0; f < theta.size(); ++f) EXPECT_NEAR(ga[f], gb[f], 1e-5 * (1 + std::abs(gb[f]))) << shift;
+    if (shift < 1.0) {
+      EXPECT_LT(hot.backwardSweeps, cold.backwardSweeps);
+    }
+    EXPECT_NEAR(warm[a.padded(5, 5)], a.value[a.padded(5, 5)], 0.0);  // updated to this solve's W
+  }
+}
+
 TEST(MaxEntIoc, UnreachableGoalIsReported) {
   const World w = smallWorld(16, 5);
   const auto g = w.stack->geometry();
