@@ -21,9 +21,13 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kSqrt2 = 1.41421356237309504880;
-//! theta^T phi is clamped here: exp(60) = 1.1e26 per cell is impassable in all but name, and the
-//! clamp keeps every sum finite whatever the weights (the gradient is 0 where it clamps).
-constexpr double kMaxExponent = 60.0;
+//! theta^T phi is clamped here: exp(20) = 4.9e8 nats per cell is impassable in all but name, and
+//! the clamp keeps every sum finite whatever the weights (the gradient is 0 where it clamps). It
+//! also keeps the values' rounding small: behind such cells values are ~1e9-1e11, rounded to
+//! ~1e-5 nats, while with exp(60) they were rounded to more than c_min and the differences
+//! B(s) - B(n) in the coefficients were noise (exp(+noise): y overflowed in every fallback round,
+//! and training from random weights spent 19 s in one evaluation that then failed).
+constexpr double kMaxExponent = 20.0;
 
 struct Neighbourhood {
   std::ptrdiff_t offset[8];
@@ -95,29 +99,35 @@ double backwardSweep(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal
 constexpr bool kOrderX[4] = {true, false, true, false};
 constexpr bool kOrderY[4] = {true, true, false, false};
 
-//! ws.order = the cells with a finite value, by increasing value (LSD radix sort on the float
-//! value's bits: non-negative floats order like their bit patterns).
+//! ws.order = the cells with a finite value, by increasing value: an LSD radix sort on the value
+//! quantised to kKeyStep nats (64-bit keys; only the passes that the largest key needs, two for
+//! values up to ~5e5 nats). Ties are broken by raster order. An absolute resolution (not a float's
+//! relative one) keeps the order meaningful where values are large, e.g. behind near-impassable
+//! cells; neighbours on a path differ by at least c_min, far more than the step.
+constexpr double kKeyStep = 0.25;
 void sortByKey(IocWorkspace& ws, const std::vector<double>& key) {
   ws.order.clear();
   ws.keys.clear();
   const int w = ws.width, h = ws.height;
+  constexpr double kKeyScale = 1.0 / kKeyStep;
+  constexpr double kKeyMax = 9.0e18;  // < 2^63
+  std::uint64_t top = 0;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const std::size_t i = ws.padded(x, y);
       if (key[i] == kInf || ws.cost[i] == kInf) continue;
-      const float v = static_cast<float>(std::max(0.0, key[i]));
-      std::uint32_t bits;
-      std::memcpy(&bits, &v, sizeof bits);
-      ws.keys.push_back(bits);
+      const auto k = static_cast<std::uint64_t>(std::clamp(key[i] * kKeyScale, 0.0, kKeyMax));
+      top = std::max(top, k);
+      ws.keys.push_back(k);
       ws.order.push_back(static_cast<std::uint32_t>(i));
     }
   const std::size_t n = ws.order.size();
   ws.orderScratch.resize(n);
   ws.keyScratch.resize(n);
   constexpr int kBits = 11;
-  constexpr std::uint32_t kBuckets = 1u << kBits;
+  constexpr std::uint64_t kBuckets = std::uint64_t{1} << kBits;
   std::uint32_t count[kBuckets];
-  for (int shift = 0; shift < 32; shift += kBits) {
+  for (int shift = 0; shift < 64 && (top >> shift) != 0; shift += kBits) {
     std::fill(count, count + kBuckets, 0u);
     for (std::size_t k = 0; k < n; ++k) ++count[(ws.keys[k] >> shift) & (kBuckets - 1)];
     std::uint32_t sum = 0;
@@ -127,7 +137,7 @@ void sortByKey(IocWorkspace& ws, const std::vector<double>& key) {
       sum += t;
     }
     for (std::size_t k = 0; k < n; ++k) {
-      const std::uint32_t b = (ws.keys[k] >> shift) & (kBuckets - 1);
+      const auto b = static_cast<std::size_t>((ws.keys[k] >> shift) & (kBuckets - 1));
       ws.keyScratch[count[b]] = ws.keys[k];
       ws.orderScratch[count[b]++] = ws.order[k];
     }
@@ -262,14 +272,15 @@ void computeCoefficients(IocWorkspace& ws, const Neighbourhood& nb, std::size_t 
 //! Gauss-Seidel passes of the linear equation for y in order of increasing B, from y = 1 (a lower
 //! bound: the iterates grow monotonically to the solution; the same iterates as the log-space
 //! passes, without an exp or a log per neighbour). Returns passes, -1 at the limit, -2 past the
-//! deadline, -3 when y would overflow (soft corrections beyond ~690 nats: log space instead).
+//! deadline, -3 when y would overflow (soft corrections beyond ~690 nats: log space instead) or,
+//! from a warm start, underflow.
 int linearBackward(IocWorkspace& ws, std::size_t goal, const SolverOptions& o) {
   const std::size_t n = ws.order.size();
   double* y = ws.scaled.data();
   const double* coef = ws.coef.data();
   const std::uint32_t* nr = ws.neighbourRank.data();
   const std::size_t goalRank = ws.rank[goal];
-  double top = 0.0;
+  double top = 0.0, bottom = kInf;
   for (int pass = 0; pass < o.maxSweeps; ++pass) {
     double maxRel = 0.0;
     for (std::size_t r = 0; r < n; ++r) {
@@ -281,8 +292,11 @@ int linearBackward(IocWorkspace& ws, std::size_t goal, const SolverOptions& o) {
       maxRel = std::max(maxRel, std::abs(v - y[r]) / v);  // = 1 - exp(-dW): about the change of W
       y[r] = v;
       top = std::max(top, v);
+      bottom = std::min(bottom, v);
     }
-    if (!(top < o.scaledLimit)) return -3;
+    // Cold, y >= 1; from a warm start y < 1 where W rose above the reference, and it must not
+    // underflow either.
+    if (!(top < o.scaledLimit) || !(bottom * o.scaledLimit > 1.0)) return -3;
     if (maxRel <= o.tolerance) {
       for (std::size_t r = 0; r < n; ++r) {
         if (!(y[r] < o.scaledLimit)) return -3;
@@ -335,9 +349,19 @@ int linearForward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, 
 
 //! The soft values W (ws.value), the order, y and the coefficients for the forward pass.
 //! Returns sweeps + passes, -1 at the limit, -2 past the deadline.
-int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o) {
-  const int hs = hardSweeps(ws, nb, goal, o);
-  if (hs < 0) return hs;
+//! With `warm` (the soft values of an earlier solve on the same cells and goal), those values are
+//! the reference potential and the order instead of B: y starts at 1, i.e. at the earlier W, and
+//! there are no hard sweeps. The passes converge from any start (a contraction); not monotonically.
+int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o,
+                  const std::vector<double>* warm = nullptr) {
+  int hs = 0;
+  const bool warmStart = warm != nullptr && warm->size() == ws.hard.size() && !o.logSpace;
+  if (warmStart) {
+    ws.hard = *warm;  // same size: no allocation
+  } else {
+    hs = hardSweeps(ws, nb, goal, o);
+    if (hs < 0) return hs;
+  }
   sortByKey(ws, ws.hard);
   computeCoefficients(ws, nb, goal, ws.hard);
   if (o.logSpace) {  // the plain log-space solver, e.g. to compare
@@ -349,6 +373,12 @@ int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, c
     return hs + logPasses;
   }
   int used = hs;
+  if (warmStart) {
+    const int lin = linearBackward(ws, goal, o);
+    if (lin != -3) return lin;
+    // W moved too far from the reference for y (over- or underflow): cold, from the hard sweeps.
+    return solveBackward(ws, nb, goal, o, nullptr);
+  }
   ws.value = ws.hard;  // W <= B: the log-space passes below start from an upper bound
   for (double threshold = 16.0;; threshold /= 16.0) {
     const int lin = linearBackward(ws, goal, o);
@@ -412,7 +442,11 @@ void IocWorkspace::resize(int w, int h) {
     v->clear();
     v->reserve(n + 1);
   }
-  for (auto* v : {&order, &orderScratch, &keys, &keyScratch}) {
+  for (auto* v : {&order, &orderScratch}) {
+    v->clear();
+    v->reserve(n);
+  }
+  for (auto* v : {&keys, &keyScratch}) {
     v->clear();
     v->reserve(n);
   }
@@ -451,7 +485,8 @@ int solveSoftValues(const std::vector<double>& cellCost, const core::Grid<std::u
 }
 
 DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Demonstration& demo, IocWorkspace& ws,
-                                     const SolverOptions& options, std::vector<double>* gradient) {
+                                     const SolverOptions& options, std::vector<double>* gradient,
+                                     std::vector<double>* warmValues) {
   DemoEvaluation ev;
   const auto& stack = *demo.stack;
   const auto& g = stack.geometry();
@@ -492,11 +527,18 @@ DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Dem
   }
   ev.pathCost = pathCost;
 
-  ev.backwardSweeps = solveBackward(ws, nb, goal, options);
+  ev.backwardSweeps = solveBackward(ws, nb, goal, options, warmValues);
   if (ev.backwardSweeps < 0) {
     ev.status = ev.backwardSweeps == -2 ? SolveStatus::Aborted : SolveStatus::NotConverged;
     ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+    if (warmValues != nullptr) warmValues->clear();  // next time from the hard sweeps
     return ev;
+  }
+  if (warmValues != nullptr) {  // only a converged solve that reaches the start is kept
+    if (ws.value[start] == kInf)
+      warmValues->clear();
+    else
+      *warmValues = ws.value;
   }
   ev.softValue = ws.value[start];
   if (ev.softValue == kInf) {
@@ -695,6 +737,8 @@ class DemoPool {
 
 struct EvalScratch {
   std::vector<IocWorkspace> workspaces;       //!< one per thread
+  std::vector<std::vector<double>> warm;       //!< per demonstration: W of its last solve (training)
+  bool useWarm = false;
   std::vector<std::vector<double>> gradients;  //!< one per demonstration (summed in order)
   std::vector<DemoEvaluation> results;
 };
@@ -706,11 +750,13 @@ Objective evaluateWith(DemoPool& pool, EvalScratch& scratch, const std::vector<d
   scratch.workspaces.resize(static_cast<std::size_t>(pool.threads()));
   scratch.gradients.resize(demos.size());
   scratch.results.resize(demos.size());
+  scratch.warm.resize(demos.size());
   auto job = [&](std::size_t i, int t) {
     auto& g = scratch.gradients[i];
     g.assign(nf, 0.0);
     scratch.results[i] = evaluateDemonstration(theta, demos[i], scratch.workspaces[static_cast<std::size_t>(t)],
-                                               options, gradient != nullptr ? &g : nullptr);
+                                               options, gradient != nullptr ? &g : nullptr,
+                                               scratch.useWarm ? &scratch.warm[i] : nullptr);
   };
   pool.run(demos.size(), job);
   Objective obj;
@@ -787,6 +833,7 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
 
   DemoPool pool(std::max(1, std::min<int>(options.threads, static_cast<int>(demos.size()))));
   EvalScratch scratch;
+  scratch.useWarm = options.warmStart;
   const std::size_t n = theta0.size();
   const double nd = static_cast<double>(demos.size());
   // Minimise F = -LL + l2/2 |theta|^2.
@@ -903,6 +950,20 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
       result.status = stop.reason() == core::StopReason::Cancelled ? TrainStatus::Cancelled : TrainStatus::Deadline;
       result.message = "the time budget ran out in a line search; the best weights so far are returned";
       break;
+    }
+    if (!accepted && scratch.useWarm) {
+      // Warm-started solves err (within the tolerance) differently from point to point, which
+      // can mislead the line search near the optimum: from here on every solve starts cold, and
+      // this iteration is redone from an exact-as-cold evaluation at theta.
+      scratch.useWarm = false;
+      bool again = true;
+      f = objective(theta, grad, again);
+      ++result.evaluations;
+      if (again && std::isfinite(f)) {
+        stored = 0;
+        --it;
+        continue;
+      }
     }
     if (!accepted) {
       result.status = TrainStatus::LineSearchFailed;
