@@ -27,7 +27,7 @@ constexpr double kSqrt2 = 1.41421356237309504880;
 //! ~1e-5 nats, while with exp(60) they were rounded to more than c_min and the differences
 //! B(s) - B(n) in the coefficients were noise (exp(+noise): y overflowed in every fallback round,
 //! and training from random weights spent 19 s in one evaluation that then failed).
-constexpr double kMaxExponent = 20.0;
+// kMaxExponent (MaxEntIoc.hpp) is 20.
 
 struct Neighbourhood {
   std::ptrdiff_t offset[8];

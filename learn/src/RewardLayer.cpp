@@ -92,7 +92,7 @@ void IocRewardLayer::update(const core::CostGrid& /*master*/, const costlayers::
       double u = 0.0;
       for (std::size_t f = 0; f < nf; ++f) u += theta[f] * static_cast<double>(phi[f]);
       costs_[row + static_cast<std::size_t>(x)] =
-          static_cast<float>(perMetre * (kMinStepCost + std::exp(std::min(u, 60.0))));
+          static_cast<float>(perMetre * (kMinStepCost + std::exp(std::min(u, kMaxExponent))));
     }
   }
   if (w == costlayers::CellWindow::all(g)) dirty_ = false;

@@ -66,6 +66,9 @@ namespace latnav::learn {
 
 //! c_min: the cost per cell length of the cheapest cell (see the file comment).
 inline constexpr double kMinStepCost = 3.0;  // NOLINT: see the file comment
+//! theta^T phi is clamped at this value in the model (exp(20) = 4.9e8 per cell: impassable in
+//! practice), by the learner and the reward layer alike; the gradient is 0 where it clamps.
+inline constexpr double kMaxExponent = 20.0;
 
 struct SolverOptions {
   double tolerance = 1e-8;    //!< largest change of W in a pass [nats]; forward: of the expected visits
