@@ -16,12 +16,12 @@ layers:
   - {name: static, type: static, file: ../examples/maps/campus.yaml}
   - {name: obstacles, type: log_odds, lethal_opacity: 0.8, min_hits_lethal: 3, max_cost: 0}
   - {name: reward, type: ioc_reward}
-  - {name: unknown, type: unknown, cost: 20}
+  - {name: unknown, type: unknown, cost: 200}
 cost:
   mode: integral
   base_cost_per_m: 0.01
   turn_in_place_cost_per_rad: 0.5
-  unknown_cost: 20
+  unknown_cost: 200
 planner:
   algorithm: arastar
   epsilon: 3.0
