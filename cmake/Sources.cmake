@@ -112,6 +112,7 @@ latnav_module(sim
     sim/src/Demonstrator.cpp
     sim/src/Experiment.cpp
     sim/src/PaperSuite.cpp
+    sim/src/Online.cpp
   PUBLIC_DEPS latnav::navstack
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 

@@ -118,6 +118,7 @@ latnav_test(sim_tests
     sim/DriveTest.cpp
     sim/DemonstratorTest.cpp
     sim/ExperimentTest.cpp
+    sim/OnlineTest.cpp
   DEPS latnav::sim)
 target_compile_definitions(sim_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(sim_tests latnav)

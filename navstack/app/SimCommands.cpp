@@ -2,10 +2,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 
 #include "latnav/core/Version.hpp"
+#include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/sim/Online.hpp"
 #include "latnav/sim/PaperSuite.hpp"
 #include "latnav/sim/World.hpp"
 #include "latnav/sim/WorldGen.hpp"
@@ -41,6 +44,14 @@ struct SimCommands {
   std::vector<std::string> only;
   std::uint64_t experimentSeed = 1;
   double l2 = -1.0, trainTime = -1.0;
+  // online
+  CLI::App* online = nullptr;
+  std::string onlineProfile, onlineWorld, onlineEvents, onlineWriteEvents, onlineOut = "out/online", onlineStore,
+      onlineFeatures, onlineRoot;
+  std::uint64_t onlineSeed = 1;
+  bool onlineAsync = false;
+  int onlineIterations = 30;
+  double onlineBudget = 30.0;
 };
 
 std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
@@ -70,6 +81,19 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->experimentRun->add_option("--l2", c->l2, "the learner's ridge penalty (default 0.1)");
   c->experimentRun->add_option("--train-time", c->trainTime, "training time limit per behaviour [s] (default 300; iterations bound it first: 40 quick, 150)");
   c->experimentRun->add_option("--root", c->root, "latnav's folder with profiles/, features/ and sim/ (default: found from the binary)");
+  c->online = app.add_subcommand("online", "the paper's on-line human-in-the-loop scenario (section 6) from an operator event stream");
+  c->online->add_option("--world", c->onlineWorld, "world folder (latnav sim world --kind village)")->required();
+  c->online->add_option("--events", c->onlineEvents, "operator event stream (JSON lines, format latnav_events 1; - reads stdin)");
+  c->online->add_option("--write-events", c->onlineWriteEvents, "instead: write the scripted operator's stream for the scenario (- for stdout)");
+  c->online->add_option("--profile", c->onlineProfile, "IOC profile the tests plan with (default ROOT/profiles/ioc.yaml)");
+  c->online->add_option("--features", c->onlineFeatures, "feature set (default ROOT/features/standard.yaml)");
+  c->online->add_option("--out", c->onlineOut, "report folder: step_NN_*.png, online.md, online.json")->capture_default_str();
+  c->online->add_option("--store", c->onlineStore, "demonstration store folder (default OUT/demos)");
+  c->online->add_option("--seed", c->onlineSeed, "seed of the scenario's choice, initial weights and noise")->capture_default_str();
+  c->online->add_option("--iterations", c->onlineIterations, "L-BFGS iterations per training run at most")->capture_default_str();
+  c->online->add_option("--budget", c->onlineBudget, "time per training run at most [s]")->capture_default_str();
+  c->online->add_flag("--async", c->onlineAsync, "do not wait for retraining before tests (tests use the weights deployed then)");
+  c->online->add_option("--root", c->onlineRoot, "latnav's folder with profiles/, features/ and sim/ (default: found from the binary)");
   return c;
 }
 
@@ -102,6 +126,61 @@ int runExperiment(const SimCommands& c, bool jsonOut) {
   } else {
     std::cout << report->markdown;
     std::cout << "wrote " << (fs::path(c.reportOut) / "report.md").string() << " (and results.json, figures)\n";
+  }
+  return kExitOk;
+}
+
+int runOnline(const SimCommands& c, bool jsonOut) {
+  const std::string root = findRoot(c.onlineRoot);
+  auto world = sim::readWorld(c.onlineWorld);
+  if (!world) return fail(world.error().message);
+  auto setup = sim::loadExperimentSetup(root);
+  if (!setup) return fail(setup.error().message);
+  sim::ScenarioOptions so;
+  so.seed = c.onlineSeed;
+  if (!c.onlineWriteEvents.empty()) {
+    if (!c.onlineEvents.empty()) return fail("online: give --events or --write-events, not both");
+    auto events = sim::scriptScenario(*world, *setup, so);
+    if (!events) return fail(events.error().message);
+    if (auto ok = sim::writeEventStream(*events, c.onlineWriteEvents); !ok) return fail(ok.error().message);
+    if (c.onlineWriteEvents != "-")
+      std::cerr << "wrote " << c.onlineWriteEvents << " (" << events->events.size() << " events)\n";
+    return kExitOk;
+  }
+  if (c.onlineEvents.empty()) return fail("online: --events E.jsonl (or --write-events E.jsonl) is required");
+  auto events = sim::readEventStream(c.onlineEvents);
+  if (!events) return fail(events.error().message);
+  sim::OnlineConfig config;
+  auto set = costlayers::FeatureSet::load(c.onlineFeatures.empty() ? (fs::path(root) / "features" / "standard.yaml").string()
+                                                                   : c.onlineFeatures);
+  if (!set) return fail(set.error().message);
+  config.featureSet = *set;
+  if (!c.onlineProfile.empty()) {
+    auto profile = navstack::loadProfile(c.onlineProfile);
+    if (!profile) return fail(profile.error().message);
+    profile->planner.goalHeadingTolerance_rad = core::kPi;  // tests give positions
+    profile->planner.goalTolerance_m = std::max(profile->planner.goalTolerance_m, 0.5);
+    config.profile = *profile;
+  } else {
+    config.profile = setup->ioc;
+  }
+  config.store = c.onlineStore.empty() ? (fs::path(c.onlineOut) / "demos").string() : c.onlineStore;
+  config.waitForTraining = !c.onlineAsync;
+  if (c.onlineIterations < 1) return fail("--iterations: expected >= 1, got " + std::to_string(c.onlineIterations));
+  if (!(c.onlineBudget > 0.0)) return fail("--budget: expected seconds > 0");
+  config.maxIterations = c.onlineIterations;
+  config.budgetSeconds = c.onlineBudget;
+  config.seed = c.onlineSeed;
+  auto result = sim::runOnlineSession(*world, *events, *setup, config);
+  if (!result) return fail(result.error().message);
+  if (auto ok = sim::writeOnlineReport(*world, *result, c.onlineOut); !ok) return fail(ok.error().message);
+  const std::string md = (fs::path(c.onlineOut) / "online.md").string();
+  if (jsonOut) {
+    std::cout << json{{"report", md}, {"json", (fs::path(c.onlineOut) / "online.json").string()}, {"store", config.store},
+                      {"demonstrations", result->demos.size()}, {"steps", result->steps.size()}}.dump() << "\n";
+  } else {
+    std::cout << sim::onlineMarkdown(*result) << "wrote " << md << " (and online.json, figures); demonstrations in "
+              << config.store << "\n";
   }
   return kExitOk;
 }
@@ -152,6 +231,7 @@ int runWorld(const SimCommands& c, bool jsonOut) {
 int runSimCommands(const SimCommands& c, bool jsonOut) {
   if (*c.world) return runWorld(c, jsonOut);
   if (*c.experimentRun) return runExperiment(c, jsonOut);
+  if (*c.online) return runOnline(c, jsonOut);
   return -1;
 }
 

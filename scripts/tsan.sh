@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# ThreadSanitizer build of learn_tests and a run of the on-line trainer's tests (planning and
+# retraining concurrently; a plan sees one whole weight vector). Not part of .ci/run.
+#   scripts/tsan.sh [build-dir] [gtest filter]
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+build="${1:-$root/build-tsan}"
+filter="${2:-Online*:DemonstrationStore*}"
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLATNAV_TSAN=ON -DLATNAV_WERROR=ON \
+  -DLATNAV_BUILD_BENCHMARKS=OFF
+ninja -C "$build" -j"${JOBS:-1}" learn_tests
+# halt_on_error: the first race fails the run; second_deadlock_stack for lock-order reports.
+TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 ${TSAN_OPTIONS:-}" \
+  "$build/tests/learn_tests" --gtest_filter="$filter"
