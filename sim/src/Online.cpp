@@ -108,25 +108,23 @@ costlayers::BinaryMaps cropMaps(const costlayers::BinaryMaps& maps, const core::
 }
 
 //! Tracks a path on the noise-free unicycle at `rate_hz`, appending its commands as samples.
+//! Sample n is at t = n / rate_hz (no drift of the clock over a long stream).
 void trackPath(const std::vector<core::Pose2>& path, bool left, bool right, const navstack::PathTrackerParams& params,
-               double rate_hz, core::Pose2& pose, double& t, std::vector<OperatorEvent>& out) {
+               double rate_hz, core::Pose2& pose, std::int64_t& n, std::vector<OperatorEvent>& out) {
   navstack::PathTracker tracker(params);
   if (!tracker.setPath(path)) return;
-  const double dt = 1.0 / rate_hz;
-  const double t0 = t;
   double v = 0.0;
   const auto limit = static_cast<std::int64_t>(std::ceil(600.0 * rate_hz));
-  for (std::int64_t k = 1; k <= limit; ++k) {
-    const auto c = tracker.update(pose, v, dt);
+  for (std::int64_t k = 1; k <= limit; ++k, ++n) {
+    const double t = static_cast<double>(n) / rate_hz, next = static_cast<double>(n + 1) / rate_hz;
+    const auto c = tracker.update(pose, v, next - t);
     if (c.done) break;
     OperatorEvent e;
     e.t = t;
     e.left = left, e.right = right, e.v = c.v_mps, e.w = c.omega_radps;
     out.push_back(e);
-    const double next = t0 + static_cast<double>(k) * dt;
     pose = integrateUnicycle(pose, e.v, e.w, next - t);
     v = e.v;
-    t = next;
   }
 }
 
@@ -220,10 +218,15 @@ core::Expected<EventStream> readEventStream(const std::string& path) {
 
 std::string formatEventStream(const EventStream& s) {
   std::string out;
-  out += json{{"format", "latnav_events"}, {"format_version", s.formatVersion}, {"start", {s.start.x, s.start.y, s.start.theta}}}.dump();
+  using ordered = nlohmann::ordered_json;
+  ordered header;
+  header["format"] = "latnav_events";
+  header["format_version"] = s.formatVersion;
+  header["start"] = {s.start.x, s.start.y, s.start.theta};
+  out += header.dump();
   out += '\n';
   for (const auto& e : s.events) {
-    json j;
+    ordered j;
     j["t"] = e.t;
     switch (e.kind) {
       case OperatorEvent::Kind::Sample:
@@ -232,7 +235,10 @@ std::string formatEventStream(const EventStream& s) {
         j["v"] = e.v;
         j["w"] = e.w;
         break;
-      case OperatorEvent::Kind::Test: j["test"] = {{"from", e.from}, {"to", e.to}}; break;
+      case OperatorEvent::Kind::Test:
+        j["test"]["from"] = e.from;
+        j["test"]["to"] = e.to;
+        break;
       case OperatorEvent::Kind::Intel: j["intel"] = e.intel; break;
     }
     out += j.dump();
@@ -396,15 +402,14 @@ core::Expected<EventStream> scriptEvents(const World& world, const ExperimentSet
     if (p && p->size() > 1) pose.theta = headingTo(*first, {(*p)[1].x, (*p)[1].y});
   }
   s.start = pose;
-  double t = 0.0;
+  std::int64_t n = 0;  // the next sample's number: t = n / rate_hz
   const auto& tracker = setup.demonstrator.drive.tracker;
   auto idle = [&](double seconds) {
-    const auto n = static_cast<int>(std::lround(seconds * o.rate_hz));
-    for (int k = 0; k < n; ++k) {
+    const auto count = static_cast<int>(std::lround(seconds * o.rate_hz));
+    for (int k = 0; k < count; ++k, ++n) {
       OperatorEvent e;
-      e.t = t;
+      e.t = static_cast<double>(n) / o.rate_hz;
       s.events.push_back(e);
-      t += 1.0 / o.rate_hz;
     }
   };
   auto demo = [&](const std::pair<std::string, std::string>& pr, bool zones) -> core::Status {
@@ -415,12 +420,12 @@ core::Expected<EventStream> scriptEvents(const World& world, const ExperimentSet
     if (std::hypot(pose.x - a->x, pose.y - a->y) > 1.0) {  // drive there by teleoperation
       auto transit = planOnCost(*plain, {pose.x, pose.y}, *a, setup.demonstrator, &world);
       if (!transit) return core::makeError("scriptEvents: to " + pr.first + ": " + transit.error().message);
-      trackPath(*transit, true, false, tracker, o.rate_hz, pose, t, s.events);
+      trackPath(*transit, true, false, tracker, o.rate_hz, pose, n, s.events);
       idle(1.0);
     }
     auto plan = planOnCost(zones ? *zod : *plain, {pose.x, pose.y}, *b, setup.demonstrator, &world);
     if (!plan) return core::makeError("scriptEvents: demonstration " + pr.first + "-" + pr.second + ": " + plan.error().message);
-    trackPath(*plan, true, true, tracker, o.rate_hz, pose, t, s.events);
+    trackPath(*plan, true, true, tracker, o.rate_hz, pose, n, s.events);
     idle(1.0);  // released: triggers up
     return core::Ok{};
   };
@@ -431,7 +436,7 @@ core::Expected<EventStream> scriptEvents(const World& world, const ExperimentSet
     if (!b) return b.error();
     OperatorEvent e;
     e.kind = OperatorEvent::Kind::Test;
-    e.t = t;
+    e.t = static_cast<double>(n) / o.rate_hz;
     e.from = pr.first;
     e.to = pr.second;
     s.events.push_back(e);
@@ -446,7 +451,7 @@ core::Expected<EventStream> scriptEvents(const World& world, const ExperimentSet
   if (auto st = test(sc.test); !st) return st.error();
   OperatorEvent intel;
   intel.kind = OperatorEvent::Kind::Intel;
-  intel.t = t;
+  intel.t = static_cast<double>(n) / o.rate_hz;
   intel.intel = "zones";
   s.events.push_back(intel);
   idle(1.0);

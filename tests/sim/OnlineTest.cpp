@@ -153,7 +153,21 @@ TEST(OnlineScenario, LearnsOnlineAndAvoidsTheZonesOnceShown) {
   ASSERT_TRUE(world.hasValue()) << world.error().message;
   auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
   ASSERT_TRUE(setup.hasValue()) << setup.error().message;
-  auto events = scriptScenario(*world, *setup, {});
+  auto scenario = chooseScenario(*world, *setup, {});
+  ASSERT_TRUE(scenario.hasValue()) << scenario.error().message;
+  // The zone tests are not vacuous: the edge-of-road demonstrator's route between their waypoints
+  // meets a zone of danger.
+  auto plain = demonstratorCost(*world, DemoBehaviour::EdgeOfRoad, setup->demonstrator);
+  ASSERT_TRUE(plain.hasValue());
+  ASSERT_EQ(scenario->zoneTests.size(), 2u);
+  for (const auto& [a, b] : scenario->zoneTests) {
+    auto route = planOnCost(*plain, world->waypoint(a)->position, world->waypoint(b)->position, setup->demonstrator, &*world);
+    ASSERT_TRUE(route.hasValue()) << a << "-" << b;
+    bool meets = false;
+    for (const auto& q : *route) meets = meets || world->inZone({q.x, q.y});
+    EXPECT_TRUE(meets) << a << "-" << b;
+  }
+  auto events = scriptEvents(*world, *setup, *scenario, {});
   ASSERT_TRUE(events.hasValue()) << events.error().message;
   // The scenario runs from its file form.
   auto parsed = parseEventStream(formatEventStream(*events), "scenario.jsonl");
