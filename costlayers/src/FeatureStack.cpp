@@ -138,8 +138,10 @@ core::Expected<FeatureSet> parseRoot(const YAML::Node& root, const std::string& 
 }
 
 // The two 1D passes carry the arithmetic; on x86-64 they also get an AVX2 version chosen at load
-// time. Without FMA contraction (ISO C++ mode) both versions round identically.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// time. Without FMA contraction (ISO C++ mode) both versions round identically. Not under
+// ThreadSanitizer: the clones' resolver (an ifunc) runs while the library is relocated, before
+// the TSan runtime is initialised, and its instrumented code crashes the program at load.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
 #define LATNAV_FEATURE_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define LATNAV_FEATURE_CLONES

@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <thread>
 
 #include "LearnTestSupport.hpp"
@@ -178,6 +181,75 @@ TEST(OnlineTrainer, ANewDemonstrationRestartsARunWarm) {
   std::vector<IocWorkspace> ws;
   const double zeros = evaluateAll(std::vector<double>(5, 0.0), sampled.demos, ws, {}, nullptr, 1).logLikelihood;
   EXPECT_GT(runs.back().initialLogLikelihood, zeros);
+}
+
+
+// What a planner does with the weights while retraining runs: the reward layer's update (the
+// master cost map's recompute before a plan) on a planner thread, against the trainer's deploys
+// on its own thread. Every cost grid an update produced is the grid of exactly one deployed weight
+// vector, all its cells from the same vector (run it under ThreadSanitizer: scripts/tsan.sh).
+TEST(OnlineTrainer, LayerUpdatesDuringRetrainingUseOneWholeWeightVector) {
+  const auto w = testing::smallWorld(24, 91);
+  const std::vector<double> thetaStar{-1.0, 0.5, 1.0, 0.3, 0.2};
+  const auto sampled = testing::sampleDemos(w, thetaStar, 4, 5);
+  const std::vector<double> theta0(5, 0.0);
+  const core::GridGeometry master = w.stack->geometry();
+  IocRewardLayer layer("reward");
+  ASSERT_TRUE(layer.configure(master));
+  ASSERT_TRUE(layer.setFeatures(w.stack));
+  ASSERT_TRUE(layer.setWeights(theta0));
+  std::mutex deployedMutex;
+  std::vector<std::vector<double>> deployed{theta0};
+  OnlineOptions options;
+  options.train.threads = 1;
+  options.train.maxIterations = 4;
+  OnlineTrainer trainer(theta0, options, [&](const std::vector<double>& weights, const TrainResult&) {
+    {
+      std::lock_guard<std::mutex> lock(deployedMutex);
+      deployed.push_back(weights);
+    }
+    (void)layer.setWeights(weights);
+  });
+  std::atomic<bool> stop{false};
+  std::atomic<int> updates{0};
+  std::vector<std::vector<float>> grids;  // owned by the planner thread until it is joined
+  std::thread planner([&] {
+    const core::CostGrid m(master, 0.0f);
+    while (!stop) {
+      layer.update(m, costlayers::CellWindow::all(master));
+      // Every grid that differs from the last one kept (a mixed one would differ from all).
+      if (grids.size() < 400 && (grids.empty() || grids.back() != layer.costs().values()))
+        grids.push_back(layer.costs().values());
+      ++updates;
+    }
+  });
+  for (const auto& d : sampled.demos) {
+    trainer.addDemonstration(d);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // some arrive during a run, some after
+  }
+  trainer.waitIdle();
+  // The planner runs one more whole update after the last deploy before it stops.
+  for (const int n = updates.load(); updates.load() < n + 2;) std::this_thread::yield();
+  stop = true;
+  planner.join();
+  ASSERT_FALSE(grids.empty());
+  // The grid of each deployed vector, from a layer nobody else touches.
+  std::vector<std::vector<float>> expected;
+  IocRewardLayer reference("reference");
+  ASSERT_TRUE(reference.configure(master));
+  ASSERT_TRUE(reference.setFeatures(w.stack));
+  for (const auto& v : deployed) {
+    ASSERT_TRUE(reference.setWeights(v));
+    reference.update(core::CostGrid(master, 0.0f), costlayers::CellWindow::all(master));
+    expected.push_back(reference.costs().values());
+  }
+  for (std::size_t i = 0; i < grids.size(); ++i) {
+    const bool whole = std::any_of(expected.begin(), expected.end(), [&](const auto& e) { return e == grids[i]; });
+    EXPECT_TRUE(whole) << "update " << i << " mixed weight vectors or used one never deployed";
+  }
+  EXPECT_GE(trainer.runsCompleted(), 1);
+  std::printf("online: %zu distinct cost grids seen by the planner, %zu weight vectors deployed, %d runs cancelled\n",
+              grids.size(), deployed.size(), trainer.runsCancelled());
 }
 
 }  // namespace
