@@ -347,20 +347,27 @@ core::Expected<Scenario> chooseScenario(const World& world, const ExperimentSetu
   };
   Scenario s;
   std::vector<std::pair<std::string, std::string>> picked;
+  // A pair not picked yet in either direction; failing that, one not picked in this direction
+  // (the same road driven the other way).
   auto pick = [&](const std::vector<std::pair<std::string, std::string>>& from) -> std::optional<std::pair<std::string, std::string>> {
-    for (const auto& pr : from)
-      if (std::none_of(picked.begin(), picked.end(), [&](const auto& x) { return same(x, pr); })) {
-        picked.push_back(pr);
-        return pr;
-      }
+    for (const bool reverseOk : {false, true})
+      for (const auto& pr : from)
+        if (std::none_of(picked.begin(), picked.end(), [&](const auto& x) { return reverseOk ? x == pr : same(x, pr); })) {
+          picked.push_back(pr);
+          return pr;
+        }
     return std::nullopt;
   };
-  if (clear.size() < 5) return core::makeError("online scenario: " + std::to_string(clear.size()) +
-                                               " waypoint pairs with routes clear of zones, expected at least 5");
   if (crossing.empty()) return core::makeError("online scenario: no pair of training waypoints whose route meets a zone");
-  for (int k = 0; k < 3; ++k) s.edgeDemos.push_back(*pick(clear));
-  s.test = *pick(clear);
-  s.fourthDemo = *pick(clear);
+  for (int k = 0; k < 5; ++k) {
+    auto pr = pick(clear);
+    if (!pr)
+      return core::makeError("online scenario: " + std::to_string(clear.size()) + " waypoint pairs " + num(o.minDistance_m) +
+                             "-" + num(o.maxDistance_m) + " m apart with routes clear of zones, expected 5 different ones");
+    if (k < 3) s.edgeDemos.push_back(*pr);
+    else if (k == 3) s.test = *pr;
+    else s.fourthDemo = *pr;
+  }
   // Zone demonstrations and tests: routes that meet a zone; tests prefer pairs not demonstrated,
   // and fall back to a demonstrated pair driven the other way.
   for (int k = 0; k < 2; ++k) {
