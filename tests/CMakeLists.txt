@@ -122,6 +122,7 @@ latnav_test(sim_tests
     sim/DemonstratorTest.cpp
     sim/ExperimentTest.cpp
     sim/SimCliTest.cpp
+    sim/OnlineTest.cpp
   DEPS latnav::sim)
 target_compile_definitions(sim_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(sim_tests latnav)
