@@ -16,6 +16,7 @@
 #include "latnav/core/Version.hpp"
 #include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/learn/RewardMaps.hpp"
+#include "latnav/sim/Online.hpp"
 #include "latnav/sim/WorldGen.hpp"
 
 namespace latnav::sim {
@@ -252,8 +253,8 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
        o.quick ? 8 : 12, o.quick ? 1 : 3, o.quick ? 2 : 4, kPaperZod, false},
   };
   for (const auto& name : o.only)
-    if (std::none_of(plans.begin(), plans.end(), [&](const ExperimentPlan& p) { return p.name == name; }))
-      return core::makeError("experiment '" + name + "' is not one of edge_of_road_a, edge_of_road_b, covert, zod");
+    if (name != "online" && std::none_of(plans.begin(), plans.end(), [&](const ExperimentPlan& p) { return p.name == name; }))
+      return core::makeError("experiment '" + name + "' is not one of edge_of_road_a, edge_of_road_b, covert, zod, online");
   auto wanted = [&](const std::string& name) {
     return o.only.empty() || std::find(o.only.begin(), o.only.end(), name) != o.only.end();
   };
@@ -424,6 +425,66 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
     out.seconds = secondsSince(te);
     report.experiments.push_back(std::move(out));
   }
+  // The on-line experiment (paper §6).
+  if (wanted("online")) {
+    const auto to = Clock::now();
+    say("online: the paper's §6 scenario");
+    WorldGenParams pc{WorldKind::Village, o.seed + 2, 130.0, 0.2, 6};
+    auto w = generateWorld(pc);
+    if (!w) return w.error();
+    ScenarioOptions so;
+    so.seed = o.seed;
+    std::ostringstream om;
+    om << "## On-line retraining, environment B (paper §6, Figures 14-15)\n\n";
+    auto events = scriptScenario(*w, *setup, so);
+    auto featureSet = costlayers::FeatureSet::load((fs::path(o.root) / "features" / "standard.yaml").string());
+    if (!featureSet) return featureSet.error();
+    if (!events) {
+      om << "Not run: the world (village seed " << pc.seed << ") admits no scenario: " << events.error().message << "\n\n";
+    } else {
+      OnlineConfig config;
+      config.featureSet = *featureSet;
+      config.profile = setup->ioc;
+      config.seed = o.seed;
+      const fs::path folder = o.out.empty() ? fs::temp_directory_path() / ("latnav_online_" + std::to_string(o.seed))
+                                            : fs::path(o.out) / "online";
+      config.store = (folder / "demos").string();
+      std::error_code ec;
+      fs::remove_all(config.store, ec);  // a fresh store: the scenario starts from random weights
+      auto result = runOnlineSession(*w, *events, *setup, config);
+      if (!result) return core::makeError("online: " + result.error().message);
+      if (!o.out.empty())
+        if (auto st = writeOnlineReport(*w, *result, folder.string()); !st) return st.error();
+      std::vector<double> tests;
+      bool zonesClear = true;
+      bool afterIntel = false;
+      int zoneTests = 0;
+      for (const auto& step : result->steps) {
+        if (step.kind == "intel") afterIntel = true;
+        if (step.kind != "test") continue;
+        if (!afterIntel) tests.push_back(step.mhd_m);
+        if (afterIntel) {
+          ++zoneTests;
+          zonesClear = zonesClear && step.ok && step.zoneSamples == 0;
+        }
+      }
+      report.onlineRan = true;
+      report.onlineImproved = tests.size() >= 2 && tests[1] < tests[0];
+      report.onlineAvoidsZones = zoneTests > 0 && zonesClear;
+      om << "Village world (seed " << pc.seed << ", " << pc.size_m << " m at " << pc.resolution_m
+         << " m); the scripted operator's event stream (sim/Online.hpp); retraining warm-started after each "
+            "demonstration, waiting for it before each test (at most "
+         << config.maxIterations << " iterations or " << config.budgetSeconds << " s per run).\n\n";
+      std::string table = onlineMarkdown(*result);
+      if (table.rfind("# ", 0) == 0) table = table.substr(table.find('\n') + 1);  // its own title: this section's
+      om << table << "\n";
+      om << "After the fourth demonstration the MHD to the demonstrator is "
+         << (report.onlineImproved ? "lower" : "**not lower**") << " than after the third; after the zone demonstrations "
+         << (report.onlineAvoidsZones ? "the test plans avoid every zone" : "**a test enters a zone or fails**")
+         << ". Figures: `online/step_*.png`. Time " << fmt(secondsSince(to)) << " s.\n\n";
+    }
+    report.onlineMarkdown = om.str();
+  }
   report.seconds = secondsSince(t0);
 
   // The report.
@@ -447,6 +508,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
         "they stand in for.\n";
   md << "- total time " << fmt(report.seconds) << " s\n\n";
   for (const auto& x : report.experiments) md << experimentMarkdown(x);
+  md << report.onlineMarkdown;
   report.markdown = md.str();
 
   if (!o.out.empty()) {

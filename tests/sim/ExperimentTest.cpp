@@ -104,6 +104,7 @@ TEST(ExperimentTest, ReducedSuiteHoldsTheHeadlineResults) {
   o.root = LATNAV_SOURCE_DIR;
   o.quick = true;
   o.seed = 1;
+  o.only = {"edge_of_road_a", "edge_of_road_b", "covert", "zod"};  // online: OnlineTest's scenario
   auto report = runPaperSuite(o);
   ASSERT_TRUE(report.hasValue()) << report.error().message;
   double iocEdge = 0.0, baselineEdge = 0.0;

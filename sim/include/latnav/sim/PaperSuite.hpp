@@ -12,7 +12,10 @@
 //!  - edge_of_road_b: the same learned behaviour in environment B, at 9 sites of 60-250 m, 4 trials;
 //!  - covert: 4 covert demonstrations in B's training area (features/covert.yaml); 1 site, 4 trials;
 //!  - zod: 12 zone-avoidance demonstrations in B's training area (features/standard.yaml, zones of
-//!    danger as intel); 3 sites whose plain edge-of-road route crosses a zone, 4 trials.
+//!    danger as intel); 3 sites whose plain edge-of-road route crosses a zone, 4 trials;
+//!  - online: the paper's §6 scenario (sim/Online.hpp) in a village world: random weights, three
+//!    edge-of-road demonstrations, a test, a fourth, a test, zones appear, two demonstrations
+//!    around them, two tests; retraining warm-started after each demonstration.
 //! Sites are drawn from the world's lettered waypoints (outside the training area) by a seeded
 //! shuffle; the paper's site names label the rows they stand in for. --quick: smaller worlds at
 //! 0.2 m, fewer sites and 2 trials per site, 40 training iterations (150 in the full suite).
@@ -64,6 +67,10 @@ struct ExperimentOutcome {
 
 struct SuiteReport {
   std::vector<ExperimentOutcome> experiments;
+  //! The on-line experiment (paper §6; sim/Online.hpp): its table, and whether its headline held
+  //! (MHD after the 4th demonstration below that after the 3rd; zone tests in no zone).
+  std::string onlineMarkdown;
+  bool onlineRan = false, onlineImproved = false, onlineAvoidsZones = false;
   std::string markdown;
   double seconds = 0.0;
 };
