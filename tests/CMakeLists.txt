@@ -47,6 +47,7 @@ latnav_test(navstack_tests
     navstack/SourcesCliTest.cpp
     navstack/VehicleCliTest.cpp
     navstack/BaselineCliTest.cpp
+    navstack/BenchCliTest.cpp
     navstack/PathTrackerTest.cpp
     navstack/NavigatorTest.cpp
     navstack/GpsCliTest.cpp

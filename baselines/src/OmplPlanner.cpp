@@ -13,12 +13,14 @@
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
+#include <ompl/config.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
 #include <type_traits>
 
 #include "latnav/lattice/FootprintCells.hpp"
@@ -257,6 +259,18 @@ core::Expected<OmplPlannerParams::Algorithm> parseOmplAlgorithm(const std::strin
   if (name == "bitstar") return OmplPlannerParams::Algorithm::BITStar;
   if (name == "prmstar") return OmplPlannerParams::Algorithm::PRMStar;
   return core::makeError("unknown OMPL planner '" + name + "' (expected rrtstar, bitstar or prmstar)");
+}
+
+const char* omplVersion() {
+  // OMPL_VERSION is empty in some distributions' config.h; the numeric parts are always there.
+#define LATNAV_STR2(x) #x
+#define LATNAV_STR(x) LATNAV_STR2(x)
+  static const std::string v = std::string(OMPL_VERSION).empty()
+                                   ? LATNAV_STR(OMPL_MAJOR_VERSION) "." LATNAV_STR(OMPL_MINOR_VERSION) "." LATNAV_STR(OMPL_PATCH_VERSION)
+                                   : std::string(OMPL_VERSION);
+#undef LATNAV_STR
+#undef LATNAV_STR2
+  return v.c_str();
 }
 
 core::Expected<OmplPlannerParams::Space> parseOmplSpace(const std::string& name) {

@@ -66,6 +66,7 @@ struct SimCommands {
   // experiment run custom
   std::string customWorld, customFeatures, customBehaviour = "edge_of_road", customName = "custom";
   std::vector<std::string> customDemoPairs, customDemoFiles, customSites;
+  std::vector<std::string> expProfiles;  //!< further profiles for the trials (issue 10's baselines)
   int customTrials = 4, customIterations = 150;
   // sim drive
   CLI::App* drive = nullptr;
@@ -78,6 +79,7 @@ struct SimCommands {
   std::string cmpBehaviour, cmpWorld, cmpFrom, cmpTo, cmpMap, cmpStart, cmpGoal, cmpSite, cmpGt, cmpOut, cmpPng,
       cmpParams, cmpDemoBehaviour, cmpRoot;
   int cmpTrials = 1;
+  double cmpTimeLimit = 0.0;  //!< 0: each profile's own planner.time_limit_s
   std::uint64_t cmpSeed = 1;
   double cmpPngScale = 4.0;
 };
@@ -112,10 +114,14 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->drive->add_option("--root", c->driveRoot, "latnav's folder with sim/demonstrator.yaml (default: found from the binary)");
 
   c->compare = app.add_subcommand(
-      "compare", "two profiles on one task: executed in the simulator (--world) or planned on a map (--map)");
-  c->compare->add_option("--profiles", c->profiles, "the two profile YAMLs (first drawn red, second blue)")
-      ->required()
-      ->expected(2);
+      "compare", "two or more profiles on one task: executed in the simulator (--world) or planned on a map (--map)");
+  c->compare->add_option("--profiles", c->profiles,
+                         "two or more profile YAMLs (the lattice planner or a baseline each; drawn red, blue, green, "
+                         "magenta, yellow, cyan, orange, grey, in order)")
+      ->required();
+  c->compare->add_option("--time-limit", c->cmpTimeLimit,
+                         "one planning time budget [s] for every profile (replaces planner.time_limit_s; 0: each profile's own)")
+      ->capture_default_str();
   c->compare->add_option("--behaviour", c->cmpBehaviour, "behaviour YAML: the weights of ioc_reward layers")->required();
   c->compare->add_option("--world", c->cmpWorld, "world folder: plans are executed in the simulator");
   c->compare->add_option("--from", c->cmpFrom, "world mode: start, a waypoint name or x,y [m]");
@@ -133,7 +139,7 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->compare->add_option("--params", c->cmpParams, "world mode: demonstrator parameters YAML (default: ROOT/sim/demonstrator.yaml)");
   c->compare->add_option("--out", c->cmpOut, "folder for the trajectories and plans (CSV) and results.json");
   c->compare->add_option("--png", c->cmpPng, "picture: left the world (or cost map) with the ground truth (white) and the "
-                                             "profiles (red, blue), right the learned cost");
+                                             "profiles (in the --profiles colours, a legend top left), right the learned cost");
   c->compare->add_option("--png-scale", c->cmpPngScale, "world mode: picture pixels per metre")->capture_default_str();
   c->compare->add_option("--root", c->cmpRoot, "latnav's folder with profiles/, sim/ (default: found from the binary)");
 
@@ -156,6 +162,9 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->experimentRun->add_option("--only", c->only, "experiments to run: edge_of_road_a, edge_of_road_b, covert, zod");
   c->experimentRun->add_option("--l2", c->l2, "the learner's ridge penalty (default 0.1)");
   c->experimentRun->add_option("--train-time", c->trainTime, "training time limit per behaviour [s] (default 300; iterations bound it first: 40 quick, 150)");
+  c->experimentRun->add_option("--profiles", c->expProfiles,
+                               "further profiles (e.g. profiles/grid.yaml profiles/rrtstar.yaml): per trial a run of "
+                               "each after the ground truth, IOC and baseline runs; rows in the tables, colours in the figures");
   c->experimentRun->add_option("--root", c->root, "latnav's folder with profiles/, features/ and sim/ (default: found from the binary)");
   return c;
 }
@@ -205,6 +214,7 @@ int runCustom(const SimCommands& c, bool jsonOut) {
   o.trials = c.customTrials;
   o.trainIterations = c.customIterations;
   o.seed = c.experimentSeed;
+  o.extraProfiles = c.expProfiles;
   o.progress = [](const std::string& s) { std::cerr << "experiment: " << s << "\n"; };
   auto report = sim::runCustomExperiment(o);
   if (!report) return fail(report.error().message);
@@ -226,6 +236,7 @@ int runExperiment(const SimCommands& c, bool jsonOut) {
   o.only = c.only;
   if (c.l2 >= 0.0) o.l2 = c.l2;
   if (c.trainTime > 0.0) o.trainTimeLimit_s = c.trainTime;
+  o.extraProfiles = c.expProfiles;
   o.progress = [](const std::string& s) { std::cerr << "experiment: " << s << "\n"; };
   auto report = sim::runPaperSuite(o);
   if (!report) return fail(report.error().message);
@@ -512,16 +523,30 @@ struct CompareRow {
   std::string message;
   bool planned = false, reached = false;
   double length_m = std::nan(""), mhd_m = std::nan(""), planSeconds = 0.0;
+  double cost = std::nan("");  //!< the plan's cost under its planner's objective
   std::size_t zoneSamples = 0, collisionSamples = 0;
   bool executed = false;
   std::string file;
 };
 
-//! The drawing colours (BGR): first profile red, second blue, further ones green, magenta, ...
+//! The drawing colours (BGR) of the profiles in order: red, blue, green, magenta, yellow, cyan,
+//! orange, grey, then again from red.
 void profileColour(std::size_t k, std::uint8_t& b, std::uint8_t& g, std::uint8_t& r) {
-  static const std::uint8_t colours[][3] = {{40, 40, 230}, {230, 120, 20}, {40, 180, 40}, {200, 40, 200}};
-  const auto& c = colours[k % 4];
+  static const std::uint8_t colours[][3] = {{40, 40, 230},  {230, 120, 20}, {40, 180, 40},  {200, 40, 200},
+                                            {0, 200, 230},  {230, 200, 0},  {0, 120, 255},  {140, 140, 140}};
+  const auto& c = colours[k % 8];
   b = c[0], g = c[1], r = c[2];
+}
+
+//! The picture's legend: the ground truth and each profile (numbered as in --profiles) in its colour.
+std::vector<sim::LegendEntry> compareLegend(const std::vector<navstack::Profile>& profiles) {
+  std::vector<sim::LegendEntry> legend{{"ground truth", 255, 255, 255}};
+  for (std::size_t k = 0; k < profiles.size(); ++k) {
+    sim::LegendEntry e{std::to_string(k + 1) + " " + profiles[k].name + " (" + profiles[k].plannerName + ")", 0, 0, 0};
+    profileColour(k, e.b, e.g, e.r);
+    legend.push_back(e);
+  }
+  return legend;
 }
 
 int reportCompare(const std::string& mode, const std::vector<std::string>& names, const std::vector<CompareRow>& rows,
@@ -535,7 +560,7 @@ int reportCompare(const std::string& mode, const std::vector<std::string>& names
   json j{{"latnav_version", kVersion}, {"mode", mode}, {"profiles", names}, {"runs", json::array()}};
   for (const auto& r : rows) {
     json run{{"trial", r.trial}, {"profile", r.profile}, {"status", lattice::toString(r.status)}, {"message", r.message},
-             {"planned", r.planned}, {"length_m", number(r.length_m)}, {"mhd_m", number(r.mhd_m)},
+             {"planned", r.planned}, {"cost", number(r.cost)}, {"length_m", number(r.length_m)}, {"mhd_m", number(r.mhd_m)},
              {"plan_seconds", r.planSeconds}};
     if (r.executed)
       run["reached_goal"] = r.reached, run["zone_samples"] = r.zoneSamples, run["collision_samples"] = r.collisionSamples;
@@ -565,8 +590,12 @@ int reportCompare(const std::string& mode, const std::vector<std::string>& names
   }
   std::ostringstream t;
   t << std::fixed << std::setprecision(2);
-  t << std::left << std::setw(6) << "trial" << std::setw(16) << "profile" << std::setw(22) << "status" << std::right
-    << std::setw(12) << "length [m]" << std::setw(10) << "MHD [m]" << std::setw(14) << "plan time [s]" << "\n";
+  std::size_t nameWidth = 16;
+  for (const auto& r : rows) nameWidth = std::max(nameWidth, r.profile.size() + 2);
+  const int nw = static_cast<int>(nameWidth);
+  t << std::left << std::setw(6) << "trial" << std::setw(nw) << "profile" << std::setw(22) << "status" << std::right
+    << std::setw(12) << "cost" << std::setw(12) << "length [m]" << std::setw(10) << "MHD [m]" << std::setw(14)
+    << "plan time [s]" << "\n";
   auto num = [](double v) {
     if (!std::isfinite(v)) return std::string("-");
     std::ostringstream s;
@@ -577,8 +606,8 @@ int reportCompare(const std::string& mode, const std::vector<std::string>& names
     std::string status = lattice::toString(r.status);
     if (r.executed && r.planned && !r.reached) status += ", not reached";
     if (r.executed && r.collisionSamples > 0) status += ", collided";
-    t << std::left << std::setw(6) << r.trial << std::setw(16) << r.profile << std::setw(22) << status << std::right
-      << std::setw(12) << num(r.length_m) << std::setw(10) << num(r.mhd_m) << std::setw(14) << r.planSeconds << "\n";
+    t << std::left << std::setw(6) << r.trial << std::setw(nw) << r.profile << std::setw(22) << status << std::right
+      << std::setw(12) << num(r.cost) << std::setw(12) << num(r.length_m) << std::setw(10) << num(r.mhd_m) << std::setw(14) << r.planSeconds << "\n";
   }
   for (const auto& s : j["summary"]) {
     t << s["profile"].get<std::string>() << ": mean MHD " << (s["mean_mhd_m"].is_null() ? std::string("-") : num(s["mean_mhd_m"].get<double>()))
@@ -665,7 +694,7 @@ int runCompareWorld(const SimCommands& c, const std::vector<navstack::Profile>& 
     r.planned = !run.plan.empty();
     r.executed = true;
     r.reached = run.ok;
-    if (r.planned) r.length_m = run.length_m, r.mhd_m = run.mhd_m;
+    if (r.planned) r.length_m = run.length_m, r.mhd_m = run.mhd_m, r.cost = run.cost;
     r.planSeconds = run.planSeconds;
     r.zoneSamples = run.zoneSamples;
     r.collisionSamples = run.collisionSamples;
@@ -692,6 +721,7 @@ int runCompareWorld(const SimCommands& c, const std::vector<navstack::Profile>& 
         sim::drawPolyline(*img, run.trajectory.poses, b, g, r, 2);
       }
     }
+    sim::drawLegend(left, compareLegend(profiles));
     if (auto s = sim::writeWorldImage(sideBySide(left, right), c.cmpPng); !s) return fail("--png: " + s.error().message);
   }
   return reportCompare("world", names, rows, c.cmpOut, c.cmpPng, jsonOut);
@@ -745,6 +775,7 @@ int runCompareMap(const SimCommands& c, const std::vector<navstack::Profile>& pr
     std::vector<core::Pose2> poses = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
     if (r.planned) {
       r.length_m = polylineLength(poses);
+      r.cost = planned.plan.cost;
       r.mhd_m = mhdResampled(poses, gt->poses);
       if (!c.cmpOut.empty()) {
         r.file = (fs::path(c.cmpOut) / (fileTag(k, profile.name) + "_plan.csv")).string();
@@ -773,6 +804,7 @@ int runCompareMap(const SimCommands& c, const std::vector<navstack::Profile>& pr
         sim::drawPolyline(*img, plans[k], b, g, r, 2);
       }
     }
+    sim::drawLegend(left, compareLegend(profiles));
     if (auto s = sim::writeWorldImage(sideBySide(left, right), c.cmpPng); !s) return fail("--png: " + s.error().message);
   }
   return reportCompare("map", names, rows, c.cmpOut, c.cmpPng, jsonOut);
@@ -783,6 +815,10 @@ int runCompare(const SimCommands& c, bool jsonOut) {
     return fail("compare: give --world W (execute in the simulator) or --map M.yaml (compare plans), exactly one");
   if (!c.cmpMap.empty() && c.cmpGt.empty())
     return fail("compare: --gt gt.csv is required with --map (the plans are scored against it)");
+  if (c.profiles.size() < 2)
+    return fail("--profiles: expected two or more profile YAMLs, got " + std::to_string(c.profiles.size()));
+  if (!(c.cmpTimeLimit >= 0.0 && std::isfinite(c.cmpTimeLimit)))
+    return fail("--time-limit: expected seconds >= 0 (0: each profile's own), got " + std::to_string(c.cmpTimeLimit));
   auto learned = learn::Behaviour::load(c.cmpBehaviour);
   if (!learned) return fail("--behaviour: " + learned.error().message);
   std::vector<navstack::Profile> profiles;
@@ -792,6 +828,11 @@ int runCompare(const SimCommands& c, bool jsonOut) {
     if (!c.cmpWorld.empty()) {  // the simulator's trials give positions: any goal heading
       p->planner.goalHeadingTolerance_rad = core::kPi;
       p->planner.goalTolerance_m = std::max(p->planner.goalTolerance_m, 0.5);
+    }
+    if (c.cmpTimeLimit > 0.0) {  // one budget for every planner
+      p->planner.timeLimit_s = c.cmpTimeLimit;
+      p->grid.timeLimit_s = c.cmpTimeLimit;
+      p->ompl.timeLimit_s = c.cmpTimeLimit;
     }
     profiles.push_back(std::move(*p));
   }

@@ -926,9 +926,23 @@ int main(int argc, char** argv) {
   bench->add_option("--data", bo.dataDir, "../shared/data (default: $LATNAV_DATA)");
   bench->add_option("--suite", bo.suite, "all, sbpl, willow or demo")->capture_default_str();
   bench->add_option("--filter", bo.filter, "only scenarios whose name contains this");
-  bench->add_option("--repeat", bo.repeat, "runs per scenario")->capture_default_str();
-  std::string benchOut;
+  bench->add_option("--repeat", bo.repeat, "runs per scenario and planner")->capture_default_str();
+  std::string benchOut, benchPlanners;
   bench->add_option("--out", benchOut, "also append the JSON lines to this file");
+  bench->add_option("--planners", benchPlanners,
+                    "comma-separated planners on every scenario's problem: lattice (the scenario's own search), grid, "
+                    "dijkstra, rrtstar, bitstar, prmstar (default: lattice)");
+  bench->add_option("--profiles", bo.profiles, "profile YAMLs whose planner (lattice or baseline) runs on every scenario");
+  bench->add_option("--time-limit", bo.timeLimit_s, "the baselines' time budget per run [s] (0: grid unbounded, OMPL 1 s)")
+      ->capture_default_str();
+  bench->add_option("--max-iterations", bo.maxIterations, "OMPL planners: iterations at most (0: none)")->capture_default_str();
+  bench->add_option("--turning-radius", bo.turningRadius_m, "OMPL planners: turning radius [m] (0: the scenario's)")
+      ->capture_default_str();
+  bench->add_option("--ompl-space", bo.omplSpace, "OMPL planners: dubins or reeds_shepp")->capture_default_str();
+  bench->add_option("--seed", bo.seed, "OMPL's random seed (run r uses seed + r)")->capture_default_str();
+  bench->add_option("--ompl-log", bo.omplLog,
+                    "also write OMPL benchmark logs (ompl_benchmark_statistics.py, Planner Arena): this file, or "
+                    "one per scenario beside it (FILE's stem.SCENARIO.log) when several run");
 
   // demo
   navstack::DemoOptions dem;
@@ -1154,6 +1168,14 @@ int main(int argc, char** argv) {
       if (!benchOut.empty()) {
         file.open(benchOut, std::ios::app);
         if (!file) return fail("--out: cannot open '" + benchOut + "' for appending");
+      }
+      bo.planners.clear();
+      for (std::size_t at = 0; !benchPlanners.empty() && at <= benchPlanners.size();) {
+        const std::size_t comma = std::min(benchPlanners.find(',', at), benchPlanners.size());
+        const std::string name = benchPlanners.substr(at, comma - at);
+        if (name.empty()) return fail("--planners: expected comma-separated planner names, got '" + benchPlanners + "'");
+        bo.planners.push_back(name);
+        at = comma + 1;
       }
       auto s = navstack::runBench(bo, std::cout, benchOut.empty() ? nullptr : &file);
       return s ? kExitOk : fail(s.error().message);

@@ -43,11 +43,11 @@ double mhdToGroundTruth(const core::Trajectory& test, const core::Trajectory& gt
                                  core::resamplePolyline(points(gt.poses), 0.1));
 }
 
-SiteResult::Summary summarise(const std::vector<RunRecord>& runs, Driver who) {
+SiteResult::Summary summarise(const std::vector<RunRecord>& runs, Driver who, int extra = -1) {
   SiteResult::Summary s;
   std::vector<double> v;
   for (const auto& r : runs) {
-    if (r.step.driver != who) continue;
+    if (r.step.driver != who || (who == Driver::Extra && r.extra != extra)) continue;
     ++s.runs;
     s.zoneSamples += r.zoneSamples;
     if (r.zoneSamples > 0) ++s.runsEnteringZones;
@@ -92,6 +92,7 @@ const char* toString(Driver d) {
     case Driver::GroundTruth: return "gt";
     case Driver::Ioc: return "ioc";
     case Driver::Baseline: return "baseline";
+    case Driver::Extra: return "extra";
   }
   return "invalid";
 }
@@ -163,6 +164,14 @@ core::Expected<ExperimentSetup> loadExperimentSetup(const std::string& root) {
     p->planner.goalTolerance_m = std::max(p->planner.goalTolerance_m, 0.5);
   }
   return s;
+}
+
+core::Expected<navstack::Profile> loadTrialProfile(const std::string& file) {
+  auto p = navstack::loadProfile(file);
+  if (!p) return p.error();
+  p->planner.goalHeadingTolerance_rad = core::kPi;
+  p->planner.goalTolerance_m = std::max(p->planner.goalTolerance_m, 0.5);
+  return p;
 }
 
 core::GridGeometry areaAround(const World& world, const std::vector<core::Point2>& pts, double margin_m,
@@ -275,6 +284,29 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
   return out;
 }
 
+namespace {
+
+//! Every ioc_reward layer of a stack gets the features; the stack is refreshed when there was one.
+core::Status updateRewardFeatures(navstack::Stack& stack, const std::shared_ptr<const costlayers::FeatureStack>& features) {
+  bool any = false;
+  for (std::size_t i = 0; i < stack.costMap().layerCount(); ++i)
+    if (auto* layer = dynamic_cast<learn::IocRewardLayer*>(&stack.costMap().layer(i))) {
+      if (auto s = layer->setFeatures(features); !s) return s;
+      any = true;
+    }
+  return any ? stack.refresh() : core::Status(core::Ok{});
+}
+
+bool hasRewardLayer(const navstack::Profile& p) {
+  return std::any_of(p.layers.begin(), p.layers.end(), [](const auto& l) { return l.type == "ioc_reward"; });
+}
+
+bool hasLogOddsLayer(const navstack::Profile& p) {
+  return std::any_of(p.layers.begin(), p.layers.end(), [](const auto& l) { return l.type == "log_odds"; });
+}
+
+}  // namespace
+
 core::Expected<SiteResult> runSite(const World& world, const std::string& from, const std::string& to,
                                    DemoBehaviour behaviour, const learn::Behaviour& learned,
                                    const ExperimentSetup& setup, int trials, std::uint64_t seed) {
@@ -313,12 +345,68 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
   io.features = features->stack;
   auto ioc = navstack::buildStack(setup.ioc, io);
   if (!ioc) return ioc.error();
+  std::vector<navstack::Stack> extras;
+  for (const auto& profile : setup.extraProfiles) {
+    navstack::StackOptions eo = bo;
+    if (hasRewardLayer(profile)) eo = io;
+    auto stack = navstack::buildStack(profile, eo);
+    if (!stack) return core::makeError("site (" + from + ", " + to + "): " + stack.error().message);
+    extras.push_back(std::move(*stack));
+    result.extraNames.push_back(profile.name);
+  }
 
   core::Trajectory gt;
   std::uint64_t stream = 0;
+  // The further profiles' runs of a trial: after its three, in the ground truth's direction, on
+  // the maps built so far; they neither sense nor draw from the paper runs' noise streams.
+  auto runExtras = [&](int trial, bool forward) -> core::Status {
+    const Waypoint* a = forward ? wi : wg;
+    const Waypoint* b = forward ? wg : wi;
+    for (std::size_t k = 0; k < extras.size(); ++k) {
+      const navstack::Profile& profile = setup.extraProfiles[k];
+      RunRecord run;
+      run.step = {trial, Driver::Extra, forward};
+      run.profile = profile.name;
+      run.extra = static_cast<int>(k);
+      if (hasRewardLayer(profile)) {
+        auto f = learn::siteFeaturesFromMaps(learned.featureSet, mapper->binaryMaps(world.zones), {.lethalMap = ""});
+        if (!f) return f.error();
+        if (auto s = updateRewardFeatures(extras[k], f->stack); !s) return s;
+      }
+      const core::Pose2 start{a->position.x, a->position.y, headingTo(a->position, b->position)};
+      const core::Pose2 goal{b->position.x, b->position.y, headingTo(a->position, b->position)};
+      const auto t0 = Clock::now();
+      const auto planned = extras[k].plan(start, goal);
+      run.planSeconds = secondsSince(t0);
+      run.status = lattice::toString(planned.status) + std::string(": ") + planned.message;
+      if (planned.plan.empty()) {
+        result.runs.push_back(std::move(run));
+        continue;
+      }
+      run.cost = planned.plan.cost;
+      run.plan = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
+      auto driven = drive(world, run.plan, setup.demonstrator.drive,
+                          subSeed(seed, 1000000 + 1000 * static_cast<std::uint64_t>(trial) + k));
+      if (!driven) return core::makeError("site (" + from + ", " + to + "): " + profile.name + ": " + driven.error().message);
+      run.trajectory = driven->trajectory;
+      run.zoneSamples = driven->zoneSamples;
+      run.collisionSamples = driven->collisionSamples;
+      run.length_m = driven->length_m;
+      run.ok = driven->reachedGoal;
+      run.status += "; drive: " + driven->status;
+      run.mhd_m = mhdToGroundTruth(driven->trajectory, gt);
+      result.runs.push_back(std::move(run));
+    }
+    return core::Ok{};
+  };
+  bool gtForward = true;
   for (const TrialStep& step : trialProtocol(trials)) {
+    if (step.driver == Driver::GroundTruth && step.trial > 1)
+      if (auto s = runExtras(step.trial - 1, gtForward); !s) return s.error();
     RunRecord run;
     run.step = step;
+    run.profile = step.driver == Driver::GroundTruth ? "gt" : step.driver == Driver::Ioc ? setup.ioc.name : setup.baseline.name;
+    if (step.driver == Driver::GroundTruth) gtForward = step.forward;
     const Waypoint* a = step.forward ? wi : wg;
     const Waypoint* b = step.forward ? wg : wi;
     std::vector<core::Pose2> path;
@@ -351,12 +439,14 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
       }
       path = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
       run.plan = path;
+      run.cost = planned.plan.cost;
     }
     auto driven = drive(world, path, setup.demonstrator.drive, subSeed(seed, stream++));
     if (!driven) return core::makeError("site (" + from + ", " + to + "): " + toString(step.driver) + ": " + driven.error().message);
     run.trajectory = driven->trajectory;
     run.zoneSamples = driven->zoneSamples;
     run.collisionSamples = driven->collisionSamples;
+    run.length_m = driven->length_m;
     run.ok = driven->reachedGoal;
     if (step.driver == Driver::GroundTruth) {
       if (!driven->reachedGoal)
@@ -377,8 +467,12 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
     if (auto s = mapper->integrate(*sensed); !s) return s.error();
     for (navstack::Stack* st : {&*baseline, &*ioc})
       if (auto fed = st->integrateScans(sensed->scans); !fed) return fed.error();
+    for (std::size_t k = 0; k < extras.size(); ++k)
+      if (hasLogOddsLayer(setup.extraProfiles[k]))
+        if (auto fed = extras[k].integrateScans(sensed->scans); !fed) return fed.error();
     result.runs.push_back(std::move(run));
   }
+  if (auto s = runExtras(trials, gtForward); !s) return s.error();
   result.maps = mapper->binaryMaps(world.zones);
   auto f = learn::siteFeaturesFromMaps(learned.featureSet, result.maps, {.lethalMap = ""});
   if (f) {
@@ -387,27 +481,10 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
   }
   result.ioc = summarise(result.runs, Driver::Ioc);
   result.baseline = summarise(result.runs, Driver::Baseline);
+  for (std::size_t k = 0; k < extras.size(); ++k)
+    result.extras.push_back(summarise(result.runs, Driver::Extra, static_cast<int>(k)));
   return result;
 }
-
-namespace {
-
-//! Every ioc_reward layer of a stack gets the features; the stack is refreshed when there was one.
-core::Status updateRewardFeatures(navstack::Stack& stack, const std::shared_ptr<const costlayers::FeatureStack>& features) {
-  bool any = false;
-  for (std::size_t i = 0; i < stack.costMap().layerCount(); ++i)
-    if (auto* layer = dynamic_cast<learn::IocRewardLayer*>(&stack.costMap().layer(i))) {
-      if (auto s = layer->setFeatures(features); !s) return s;
-      any = true;
-    }
-  return any ? stack.refresh() : core::Status(core::Ok{});
-}
-
-bool hasRewardLayer(const navstack::Profile& p) {
-  return std::any_of(p.layers.begin(), p.layers.end(), [](const auto& l) { return l.type == "ioc_reward"; });
-}
-
-}  // namespace
 
 core::Expected<ProfileComparison> compareProfiles(const World& world, core::Point2 from, core::Point2 to,
                                                   const std::vector<navstack::Profile>& profiles,
@@ -459,7 +536,7 @@ core::Expected<ProfileComparison> compareProfiles(const World& world, core::Poin
     if (!sensed) return core::makeError("sensors: " + sensed.error().message);
     if (auto s = mapper->integrate(*sensed); !s) return s;
     for (std::size_t k = 0; k < stacks.size(); ++k)
-      if (std::any_of(profiles[k].layers.begin(), profiles[k].layers.end(), [](const auto& l) { return l.type == "log_odds"; }))
+      if (hasLogOddsLayer(profiles[k]))
         if (auto fed = stacks[k].integrateScans(sensed->scans); !fed) return fed.error();
     return core::Ok{};
   };
@@ -500,6 +577,7 @@ core::Expected<ProfileComparison> compareProfiles(const World& world, core::Poin
         result.runs.push_back(std::move(run));
         continue;
       }
+      run.cost = planned.plan.cost;
       run.plan = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
       auto driven = drive(world, run.plan, setup.demonstrator.drive, subSeed(seed, stream++));
       if (!driven) return core::makeError(profiles[k].name + ": " + driven.error().message);

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -102,6 +103,42 @@ void finishOutcome(ExperimentOutcome& out) {
   out.iocBetter = ni > 0 && nb > 0 && out.iocMeanAll < out.baselineMeanAll;
   out.iocAvoidsZones = !iocInZone;
   out.baselineEntersZone = baselineInZone;
+  out.extraNames = out.sites.empty() ? std::vector<std::string>{} : out.sites.front().extraNames;
+  out.extraMeanAll.assign(out.extraNames.size(), kNaN);
+  for (std::size_t k = 0; k < out.extraNames.size(); ++k) {
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& s : out.sites)
+      for (const auto& r : s.runs)
+        if (r.step.driver == Driver::Extra && r.extra == static_cast<int>(k) && std::isfinite(r.mhd_m)) sum += r.mhd_m, ++n;
+    if (n > 0) out.extraMeanAll[k] = sum / n;
+  }
+}
+
+//! The drawing colour (BGR) of the k-th extra profile in the site figures (after GT white, IOC
+//! blue, baseline red).
+void extraColour(std::size_t k, std::uint8_t& b, std::uint8_t& g, std::uint8_t& r) {
+  static const std::uint8_t colours[][3] = {{40, 180, 40}, {200, 40, 200}, {0, 200, 230}, {230, 200, 0}, {0, 120, 255}, {140, 140, 140}};
+  const auto& c = colours[k % 6];
+  b = c[0], g = c[1], r = c[2];
+}
+const char* extraColourName(std::size_t k) {
+  static const char* names[] = {"green", "magenta", "yellow", "cyan", "orange", "grey"};
+  return names[k % 6];
+}
+
+//! A name with every character but letters, digits, '-' and '_' replaced by '_' (for file names).
+std::string fileSafe(std::string name) {
+  for (char& ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
+  return name;
+}
+
+//! The profile name of a site's runs by a driver ("baseline" or "ioc"), the driver's word when none ran.
+std::string setupName(const SiteResult& r, const std::string& driver) {
+  for (const auto& run : r.runs)
+    if (toString(run.step.driver) == driver && !run.profile.empty()) return run.profile;
+  return driver;
 }
 
 std::string experimentMarkdown(const ExperimentOutcome& x) {
@@ -119,7 +156,8 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t s = 0; s < x.sites.size(); ++s) {
     const auto& r = x.sites[s];
-    const int trials = static_cast<int>(r.runs.size() / 3);
+    const int trials = static_cast<int>(
+        std::count_if(r.runs.begin(), r.runs.end(), [](const RunRecord& run) { return run.step.driver == Driver::GroundTruth; }));
     md << "| " << (s < x.paper.size() ? x.paper[s].site + (x.paper[s].trials != trials ? " (" + std::to_string(x.paper[s].trials) + " trials in the paper)" : "") : "-")
        << " | (" << r.from << "," << r.to << ") | " << fmt(r.distance_m) << " | " << trials << " | " << fmt(r.baseline.mean)
        << " | " << fmt(r.baseline.median) << " | " << fmt(r.baseline.best) << " | " << fmt(r.ioc.mean) << " | "
@@ -131,6 +169,26 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
       md << "- | - |\n";
   }
   md << "\n";
+  if (!x.extraNames.empty()) {
+    md << "Further planners (per trial after the paper's three runs, in the ground truth's direction, on the maps "
+          "built so far; MHD in m):\n\n";
+    md << "| site here | planner | runs | failures | mean | median | best |\n|---|---|---|---|---|---|---|\n";
+    for (const auto& r : x.sites) {
+      md << "| (" << r.from << "," << r.to << ") | " << setupName(r, "baseline") << " (paper baseline) | " << r.baseline.runs
+         << " | " << r.baseline.failures << " | " << fmt(r.baseline.mean) << " | " << fmt(r.baseline.median) << " | "
+         << fmt(r.baseline.best) << " |\n";
+      md << "| (" << r.from << "," << r.to << ") | " << setupName(r, "ioc") << " (IOC) | " << r.ioc.runs << " | "
+         << r.ioc.failures << " | " << fmt(r.ioc.mean) << " | " << fmt(r.ioc.median) << " | " << fmt(r.ioc.best) << " |\n";
+      for (std::size_t k = 0; k < r.extras.size() && k < r.extraNames.size(); ++k)
+        md << "| (" << r.from << "," << r.to << ") | " << r.extraNames[k] << " | " << r.extras[k].runs << " | "
+           << r.extras[k].failures << " | " << fmt(r.extras[k].mean) << " | " << fmt(r.extras[k].median) << " | "
+           << fmt(r.extras[k].best) << " |\n";
+    }
+    md << "\nOver all sites:";
+    for (std::size_t k = 0; k < x.extraNames.size(); ++k)
+      md << (k ? "," : "") << " " << x.extraNames[k] << " mean MHD " << fmt(x.extraMeanAll[k]) << " m";
+    md << ".\n\n";
+  }
   int failures = 0, iocCollisions = 0, baselineCollisions = 0;
   for (const auto& r : x.sites) {
     failures += r.ioc.failures + r.baseline.failures;
@@ -157,7 +215,10 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
       md << "- At " << p.site << " (here (" << r.from << "," << r.to << ")) the reproduction disagrees with the paper: "
          << (r.ioc.mean < r.baseline.mean ? "IOC" : "the baseline") << " has the lower mean here.\n";
   }
-  md << "\nFigures: `" << x.name << "_site*.png` (GT white, IOC blue, baseline red; zones red circles), `" << x.name
+  std::string extraLegend;
+  for (std::size_t k = 0; k < x.extraNames.size(); ++k) extraLegend += std::string(", ") + x.extraNames[k] + " " + extraColourName(k);
+  md << "\nFigures: `" << x.name << "_site*.png` (GT white, IOC blue, baseline red" << extraLegend
+     << "; zones red circles), `" << x.name
      << "_cost*.png` (learned cost per cell on the site's sensed maps, dark = cheap), `" << x.name
      << "_features.png` (the first demonstration's sensed binary maps). Time " << fmt(x.seconds) << " s.\n\n";
   return md.str();
@@ -167,13 +228,20 @@ core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentO
   json je{{"name", x.name}, {"world", x.worldName}, {"seconds", x.seconds}, {"ioc_mean_all", x.iocMeanAll},
           {"baseline_mean_all", x.baselineMeanAll}, {"ioc_better", x.iocBetter},
           {"ioc_avoids_zones", x.iocAvoidsZones}, {"baseline_enters_zone", x.baselineEntersZone}};
+  je["extra_profiles"] = json::array();
+  for (std::size_t k = 0; k < x.extraNames.size(); ++k)
+    je["extra_profiles"].push_back({{"profile", x.extraNames[k]},
+                                    {"mean_all", std::isfinite(x.extraMeanAll[k]) ? json(x.extraMeanAll[k]) : json(nullptr)}});
   je["weights"] = json::object();
   const auto names = x.trained.behaviour.featureNames();
   for (std::size_t f = 0; f < names.size(); ++f) je["weights"][names[f]] = x.trained.behaviour.weights[f];
   for (const auto& s : x.sites) {
     json js{{"from", s.from}, {"to", s.to}, {"distance_m", s.distance_m}};
     for (const auto& r : s.runs)
-      js["runs"].push_back({{"trial", r.step.trial}, {"driver", toString(r.step.driver)}, {"forward", r.step.forward},
+      js["runs"].push_back({{"trial", r.step.trial}, {"driver", toString(r.step.driver)}, {"profile", r.profile},
+                            {"forward", r.step.forward},
+                            {"cost", std::isfinite(r.cost) ? json(r.cost) : json(nullptr)},
+                            {"length_m", std::isfinite(r.length_m) ? json(r.length_m) : json(nullptr)},
                             {"ok", r.ok}, {"mhd_m", std::isfinite(r.mhd_m) ? json(r.mhd_m) : json(nullptr)},
                             {"zone_samples", r.zoneSamples}, {"collision_samples", r.collisionSamples}, {"plan_seconds", r.planSeconds}, {"status", r.status}});
     je["sites"].push_back(js);
@@ -187,21 +255,39 @@ core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentO
   for (std::size_t s = 0; s < x.sites.size(); ++s) {
     const auto& site = x.sites[s];
     WorldImage img = cropImage(full, site.geometry);
-    // Ground truth underneath (wider), then the baseline, then IOC on top.
-    for (const Driver who : {Driver::GroundTruth, Driver::Baseline, Driver::Ioc})
+    // Ground truth underneath (wider), then the extra profiles, the baseline, and IOC on top.
+    for (const Driver who : {Driver::GroundTruth, Driver::Extra, Driver::Baseline, Driver::Ioc})
       for (const auto& r : site.runs) {
         if (r.trajectory.poses.empty() || r.step.driver != who) continue;
         if (who == Driver::GroundTruth) drawPolyline(img, r.trajectory.poses, 255, 255, 255, 4);
         if (who == Driver::Baseline) drawPolyline(img, r.trajectory.poses, 40, 40, 230, 2);
         if (who == Driver::Ioc) drawPolyline(img, r.trajectory.poses, 230, 120, 20, 2);
+        if (who == Driver::Extra) {
+          std::uint8_t b, g, rr;
+          extraColour(static_cast<std::size_t>(std::max(0, r.extra)), b, g, rr);
+          drawPolyline(img, r.trajectory.poses, b, g, rr, 2);
+        }
       }
+    if (!site.extraNames.empty()) {
+      std::vector<LegendEntry> legend{{"ground truth", 255, 255, 255}, {setupName(site, "ioc"), 230, 120, 20},
+                                      {setupName(site, "baseline"), 40, 40, 230}};
+      for (std::size_t k = 0; k < site.extraNames.size(); ++k) {
+        LegendEntry e{site.extraNames[k], 0, 0, 0};
+        extraColour(k, e.b, e.g, e.r);
+        legend.push_back(e);
+      }
+      drawLegend(img, legend);
+    }
     const std::string tag = std::to_string(s + 1);
     if (auto st = writeWorldImage(img, (out / (x.name + "_site" + tag + ".png")).string()); !st) return st.error();
     if (site.iocCost.size() > 0)
       if (auto st = learn::writeCostPng(site.iocCost, (out / (x.name + "_cost" + tag + ".png")).string(), 2); !st)
         return st.error();
     for (const auto& r : site.runs) {
-      const std::string f = x.name + "_site" + tag + "_trial" + std::to_string(r.step.trial) + "_" + toString(r.step.driver) + ".csv";
+      const std::string who = r.step.driver == Driver::Extra
+                                  ? "extra" + std::to_string(r.extra + 1) + "-" + fileSafe(r.profile)
+                                  : std::string(toString(r.step.driver));
+      const std::string f = x.name + "_site" + tag + "_trial" + std::to_string(r.step.trial) + "_" + who + ".csv";
       if (!r.trajectory.poses.empty())
         if (auto st = writeTrajectoryCsv(r.trajectory, (out / f).string()); !st) return st.error();
     }
@@ -240,6 +326,11 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
   setup->trainMaxIterations = o.quick ? 40 : 150;
   if (o.trainTimeLimit_s) setup->trainTimeLimit_s = *o.trainTimeLimit_s;
   if (o.l2) setup->l2 = *o.l2;
+  for (const auto& file : o.extraProfiles) {
+    auto p = loadTrialProfile(file);
+    if (!p) return core::makeError("--profiles: " + p.error().message);
+    setup->extraProfiles.push_back(std::move(*p));
+  }
 
   const std::vector<ExperimentPlan> plans = {
       {"edge_of_road_a", "Edge of road, environment A (paper Table 2)", "A", "edge_of_road.yaml", DemoBehaviour::EdgeOfRoad,
@@ -415,8 +506,11 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       auto site = runSite(world, sites[s].first, sites[s].second, plan.behaviour, out.trained.behaviour, *setup, plan.trials,
                           o.seed + 1000 * (e + 1) + s);
       if (!site) return core::makeError(plan.name + ": " + site.error().message);
+      std::string extraText;
+      for (std::size_t k = 0; k < site->extras.size(); ++k)
+        extraText += ", " + site->extraNames[k] + " " + fmt(site->extras[k].mean) + " m";
       say(plan.name + ": site (" + sites[s].first + ", " + sites[s].second + "): baseline mean MHD " +
-          fmt(site->baseline.mean) + " m, IOC " + fmt(site->ioc.mean) + " m");
+          fmt(site->baseline.mean) + " m, IOC " + fmt(site->ioc.mean) + " m" + extraText);
       out.sites.push_back(std::move(*site));
       if (s < plan.paper.size()) out.paper.push_back(plan.paper[s]);
     }
@@ -473,6 +567,11 @@ core::Expected<SuiteReport> runCustomExperiment(const CustomExperimentOptions& o
   if (!setup) return setup.error();
   setup->trainTimeLimit_s = 300.0;
   setup->trainMaxIterations = o.trainIterations;
+  for (const auto& file : o.extraProfiles) {
+    auto p = loadTrialProfile(file);
+    if (!p) return core::makeError("--profiles: " + p.error().message);
+    setup->extraProfiles.push_back(std::move(*p));
+  }
   auto world = readWorld(o.world);
   if (!world) return world.error();
   auto featureSet = costlayers::FeatureSet::load(o.featureSet);

@@ -305,6 +305,30 @@ void drawPolyline(WorldImage& image, const std::vector<core::Pose2>& poses, std:
   cv::polylines(m, pts, false, cv::Scalar(b, g, r), thickness, cv::LINE_AA);
 }
 
+void drawLegend(WorldImage& image, const std::vector<LegendEntry>& entries) {
+  if (entries.empty() || image.width < 8 || image.height < 8) return;
+  cv::Mat m(image.height, image.width, CV_8UC3, image.bgr.data());
+  const double fontScale = std::clamp(std::min(image.width, image.height) / 900.0, 0.35, 0.7);
+  int baseline = 0, textWidth = 0;
+  const int lineHeight = cv::getTextSize("Ag", cv::FONT_HERSHEY_SIMPLEX, fontScale, 1, &baseline).height + baseline + 6;
+  for (const auto& e : entries)
+    textWidth = std::max(textWidth, cv::getTextSize(e.label, cv::FONT_HERSHEY_SIMPLEX, fontScale, 1, &baseline).width);
+  const int swatch = 22, pad = 6;
+  const int boxW = std::min(image.width - 1, pad + swatch + pad + textWidth + pad);
+  const int boxH = std::min(image.height - 1, pad + lineHeight * static_cast<int>(entries.size()));
+  cv::Mat roi = m(cv::Rect(0, 0, boxW, boxH));
+  cv::Mat dark(roi.size(), roi.type(), cv::Scalar(30, 30, 30));
+  cv::addWeighted(dark, 0.75, roi, 0.25, 0.0, roi);
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const auto& e = entries[i];
+    const int y = pad + lineHeight * static_cast<int>(i) + lineHeight / 2;
+    const cv::Scalar colour(e.b, e.g, e.r);
+    cv::line(m, {pad, y}, {pad + swatch, y}, colour, 3, cv::LINE_AA);
+    cv::putText(m, e.label, {pad + swatch + pad, y + lineHeight / 3}, cv::FONT_HERSHEY_SIMPLEX, fontScale,
+                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  }
+}
+
 WorldImage cropImage(const WorldImage& img, const core::GridGeometry& g) {
   const auto [u0, v1] = img.toPixel(g.origin);
   const auto [u1, v0] = img.toPixel({g.origin.x + g.widthMeters(), g.origin.y + g.heightMeters()});

@@ -124,9 +124,15 @@ TEST(Profile, ErrorsNameFileLineAndKey) {
       {"inflation_radius_m: 0.5", "inflation_radius_m: -1", "layers[1] (inflation).inflation_radius_m: expected"},
       {"file: campus.yaml", "file: nowhere.yaml", "nowhere.yaml: cannot open map YAML"},
       {"model: car", "model: tank", "bad.yaml:4: primitives.generate.model: unknown drive model 'tank'"},
-      {"algorithm: astar", "algorithm: dstar", "planner.algorithm: planner algorithm: expected one of astar"},
+      {"algorithm: astar", "algorithm: dstar", "planner.algorithm: expected astar, wastar, arastar, grid"},
       {"format_version: 1", "format_version: 9", "format_version: expected a profile format version (1), got '9'"},
       {"unknown_cost: 30", "unknown_cost: lots", "cost.unknown_cost: expected a cost >= 0"},
+      // The baselines' planner keys (issue 10).
+      {"algorithm: astar", "algorithm: foo",
+       "bad.yaml:9: planner.algorithm: expected astar, wastar, arastar, grid, dijkstra, rrtstar, bitstar or prmstar, got 'foo'"},
+      {"algorithm: astar", "algorithm: prmstar, space: dubins", "bad.yaml:9: planner.space: prmstar needs reeds_shepp"},
+      {"algorithm: astar", "algorithm: rrtstar, space: se2", "planner.space: "},
+      {"algorithm: astar", "algorithm: rrtstar, turning_radius: -1", "planner.turning_radius: expected a radius > 0"},
   };
   for (const auto& c : cases) {
     std::string text = kGood;

@@ -4,6 +4,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 #include "latnav/sim/PaperSuite.hpp"
 #include "latnav/sim/WorldGen.hpp"
@@ -97,6 +101,74 @@ TEST(ExperimentTest, BadInputIsNamed) {
   EXPECT_FALSE(loadExperimentSetup("/nonexistent").hasValue());
 }
 
+// Extra profiles (issue 10's baselines) in the trials: per trial one run each after the paper's
+// three, scored against that trial's ground truth; the paper's runs are the same without them.
+TEST(ExperimentTest, ExtraProfilesRunAfterEachTrialsThreeRuns) {
+  WorldGenParams p;
+  p.kind = WorldKind::Intersection;
+  p.seed = 4;
+  p.size_m = 90.0;
+  p.resolution_m = 0.2;
+  p.zoneCount = 0;
+  const World w = generateWorld(p).value();
+  auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
+  ASSERT_TRUE(setup.hasValue()) << setup.error().message;
+  // No time limits: ARA* runs to its final epsilon, so both runs below plan the same (no clock in the result).
+  setup->baseline.planner.timeLimit_s = 0.0;
+  setup->ioc.planner.timeLimit_s = 0.0;
+  auto set = costlayers::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/edge_of_road.yaml").value();
+  learn::Behaviour b;
+  b.name = "edge_of_road";
+  b.featureSet = set;
+  b.weights.assign(set.featureCount(), 0.5);
+  auto plain = runSite(w, "A", "B", DemoBehaviour::EdgeOfRoad, b, *setup, 2, 3);
+  ASSERT_TRUE(plain.hasValue()) << plain.error().message;
+  auto grid = loadTrialProfile(std::string(LATNAV_SOURCE_DIR) + "/profiles/grid.yaml");
+  ASSERT_TRUE(grid.hasValue()) << grid.error().message;
+  setup->extraProfiles = {*grid};
+  auto site = runSite(w, "A", "B", DemoBehaviour::EdgeOfRoad, b, *setup, 2, 3);
+  ASSERT_TRUE(site.hasValue()) << site.error().message;
+  ASSERT_EQ(site->runs.size(), 8u);
+  ASSERT_EQ(site->extraNames, std::vector<std::string>{"grid"});
+  ASSERT_EQ(site->extras.size(), 1u);
+  EXPECT_EQ(site->extras[0].runs, 2);
+  EXPECT_EQ(site->extras[0].failures, 0);
+  EXPECT_TRUE(std::isfinite(site->extras[0].mean));
+  const auto protocol = trialProtocol(2);
+  std::size_t paper = 0;
+  for (std::size_t i = 0; i < site->runs.size(); ++i) {
+    const auto& r = site->runs[i];
+    if (i % 4 == 3) {  // after each trial's three
+      EXPECT_EQ(r.step.driver, Driver::Extra);
+      EXPECT_EQ(r.step.trial, static_cast<int>(i / 4) + 1);
+      EXPECT_EQ(r.profile, "grid");
+      EXPECT_EQ(r.extra, 0);
+      EXPECT_TRUE(r.ok) << r.status;
+      EXPECT_TRUE(std::isfinite(r.mhd_m)) << r.status;
+      EXPECT_TRUE(std::isfinite(r.cost)) << r.status;
+      EXPECT_EQ(r.step.forward, site->runs[i - 3].step.forward) << "the ground truth's direction";
+      continue;
+    }
+    ASSERT_LT(paper, protocol.size());
+    EXPECT_EQ(r.step.driver, protocol[paper].driver);
+    EXPECT_EQ(r.step.trial, protocol[paper].trial);
+    EXPECT_EQ(r.step.forward, protocol[paper].forward);
+    EXPECT_EQ(r.profile, r.step.driver == Driver::GroundTruth ? "gt" : r.step.driver == Driver::Ioc ? setup->ioc.name
+                                                                                                    : setup->baseline.name);
+    // The same run as without the extra profile.
+    const auto& q = plain->runs[paper];
+    EXPECT_EQ(r.step.driver, q.step.driver);
+    EXPECT_EQ(r.trajectory.poses.size(), q.trajectory.poses.size());
+    if (std::isfinite(q.mhd_m)) {
+      EXPECT_DOUBLE_EQ(r.mhd_m, q.mhd_m);
+    }
+    ++paper;
+  }
+  EXPECT_EQ(paper, protocol.size());
+  EXPECT_DOUBLE_EQ(site->baseline.mean, plain->baseline.mean);
+  EXPECT_DOUBLE_EQ(site->ioc.mean, plain->ioc.mean);
+}
+
 // The reduced paper suite: the headline results the issue asks the tests to hold. Nothing in the
 // worlds or the demonstrator is chosen per result (sim/demonstrator.yaml, seeded worlds).
 TEST(ExperimentTest, ReducedSuiteHoldsTheHeadlineResults) {
@@ -171,6 +243,7 @@ TEST(ExperimentTest, CustomExperimentRunsOnAUsersWorld) {
   o.sites = {{"A", "B"}};
   o.trials = 1;
   o.trainIterations = 25;
+  o.extraProfiles = {std::string(LATNAV_SOURCE_DIR) + "/profiles/grid.yaml"};
   auto report = runCustomExperiment(o);
   ASSERT_TRUE(report.hasValue()) << report.error().message;
   ASSERT_EQ(report->experiments.size(), 1u);
@@ -178,10 +251,20 @@ TEST(ExperimentTest, CustomExperimentRunsOnAUsersWorld) {
   ASSERT_EQ(x.trained.demos.size(), 2u);
   EXPECT_EQ(x.trained.demos[1].name, "mine");
   ASSERT_EQ(x.sites.size(), 1u);
-  ASSERT_EQ(x.sites[0].runs.size(), 3u);
+  ASSERT_EQ(x.sites[0].runs.size(), 4u);  // GT, IOC, baseline, then the extra profile
   EXPECT_TRUE(std::isfinite(x.sites[0].ioc.mean));
   EXPECT_TRUE(std::isfinite(x.sites[0].baseline.mean));
+  ASSERT_EQ(x.extraNames, std::vector<std::string>{"grid"});
+  EXPECT_TRUE(std::isfinite(x.extraMeanAll[0]));
   EXPECT_TRUE(std::filesystem::exists(dir / "report" / "report.md"));
+  {
+    std::ifstream md(dir / "report" / "report.md");
+    const std::string text{std::istreambuf_iterator<char>(md), std::istreambuf_iterator<char>()};
+    EXPECT_NE(text.find("| (A,B) | grid |"), std::string::npos) << text;
+    EXPECT_NE(text.find("grid mean MHD"), std::string::npos) << text;
+    EXPECT_NE(text.find("grid green"), std::string::npos) << text;
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir / "report" / "custom_site1_trial1_extra1-grid.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir / "report" / "custom_site1.png"));
   // Bad input: an unknown site waypoint, an empty demonstration file.
   o.sites = {{"A", "Nowhere"}};

@@ -11,6 +11,7 @@
 #include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "../navstack/CliRun.hpp"
 #include "latnav/core/Trajectory.hpp"
@@ -201,6 +202,50 @@ TEST(CompareCli, WorldModeExecutesBothProfiles) {
   EXPECT_EQ(jg["runs"].size(), 2u);
 }
 
+// Any number of profiles, the baselines among them: one row and one colour per profile, every
+// planner on the same problem and time budget, each scored against the same ground truth.
+TEST(CompareCli, WorldModeComparesThreeProfilesIncludingTheGridBaseline) {
+  const auto& f = fixture();
+  const fs::path out = f.dir / "cmp3", png = f.dir / "cmp3.png";
+  const std::string args = "compare --profiles " + q(kSource / "profiles" / "baseline.yaml") + " " +
+                           q(kSource / "profiles" / "ioc.yaml") + " " + q(kSource / "profiles" / "grid.yaml") +
+                           " --behaviour " + q(f.behaviour) + " --world " + q(f.world) +
+                           " --from A --to B --time-limit 5 --out " + q(out) + " --png " + q(png);
+  const auto r = runLatnav(args);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("cost"), std::string::npos) << r.out;
+  for (const char* name : {"baseline", "ioc", "grid"}) {
+    EXPECT_NE(r.out.find(std::string(name) + ": mean MHD"), std::string::npos) << name << "\n" << r.out;
+  }
+  EXPECT_EQ(r.out.find(": mean MHD - m"), std::string::npos) << "a profile without a finite MHD\n" << r.out;
+  EXPECT_TRUE(fs::exists(out / "3-grid_trial1.csv"));
+  const auto [w, h] = pngSize(png);
+  EXPECT_GT(h, 0u);
+  EXPECT_GT(w, h);
+
+  const auto j = nlohmann::json::parse(slurp(out / "results.json"));
+  ASSERT_EQ(j["profiles"].size(), 3u);
+  ASSERT_EQ(j["runs"].size(), 3u);
+  const std::vector<std::string> names{"baseline", "ioc", "grid"};
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto& run = j["runs"][k];
+    EXPECT_EQ(run["profile"], names[k]);
+    EXPECT_EQ(run["status"], "solved") << run.dump();
+    ASSERT_TRUE(run["mhd_m"].is_number()) << run.dump();
+    EXPECT_TRUE(std::isfinite(run["mhd_m"].get<double>()));
+    ASSERT_TRUE(run["cost"].is_number()) << run.dump();
+    EXPECT_GT(run["cost"].get<double>(), 0.0);
+    EXPECT_GT(run["length_m"].get<double>(), 0.0);
+    EXPECT_TRUE(run["plan_seconds"].is_number());
+    ASSERT_TRUE(j["summary"][k]["mean_mhd_m"].is_number()) << j["summary"][k].dump();
+  }
+  // Fewer than two profiles is refused, naming the option.
+  const auto one = runLatnav("compare --profiles " + q(kSource / "profiles" / "grid.yaml") + " --behaviour " +
+                             q(f.behaviour) + " --world " + q(f.world) + " --from A --to B");
+  EXPECT_EQ(one.code, 2) << one.out;
+  EXPECT_NE(one.out.find("--profiles: expected two or more"), std::string::npos) << one.out;
+}
+
 TEST(CompareCli, BadInputExitsTwo) {
   const auto& f = fixture();
   const std::string profiles = "compare --profiles " + q(kSource / "profiles" / "baseline.yaml") + " " +
@@ -233,20 +278,25 @@ TEST(CompareCli, MapModeScoresPlansAgainstTheGroundTruth) {
                                ":obstacle --missing-empty --out " + q(site));
   ASSERT_EQ(built.code, 0) << built.out;
   const auto r = runLatnav("--json compare --profiles " + q(kSource / "profiles" / "baseline.yaml") + " " +
-                           q(kSource / "profiles" / "ioc.yaml") + " --behaviour " + q(f.behaviour) + " --map " + map +
+                           q(kSource / "profiles" / "ioc.yaml") + " " + q(kSource / "profiles" / "grid.yaml") +
+                           " --behaviour " + q(f.behaviour) + " --map " + map +
                            " --site " + q(site) + " --start 2,2,0 --goal 10,10,0 --gt " + q(gt) + " --png " + q(png) +
                            " --out " + q(f.dir / "map_cmp"));
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   EXPECT_EQ(j["mode"], "map");
-  ASSERT_EQ(j["runs"].size(), 2u);
+  ASSERT_EQ(j["runs"].size(), 3u);
   EXPECT_EQ(j["runs"][0]["profile"], "baseline");
   EXPECT_EQ(j["runs"][1]["profile"], "ioc");
+  EXPECT_EQ(j["runs"][2]["profile"], "grid");
+  EXPECT_TRUE(fs::exists(f.dir / "map_cmp" / "3-grid_plan.csv"));
   EXPECT_TRUE(fs::exists(f.dir / "map_cmp" / "2-ioc_plan.csv"));
   EXPECT_TRUE(fs::exists(f.dir / "map_cmp" / "results.json"));
   for (const auto& run : j["runs"]) {
     ASSERT_TRUE(run["mhd_m"].is_number()) << run.dump();
     EXPECT_LT(run["mhd_m"].get<double>(), 2.0);  // the straight diagonal is the plan's way too
+    ASSERT_TRUE(run["cost"].is_number()) << run.dump();
+    EXPECT_GT(run["cost"].get<double>(), 0.0);
   }
   const auto [w, h] = pngSize(png);
   EXPECT_GT(w, h);

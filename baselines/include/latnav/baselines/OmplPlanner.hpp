@@ -48,6 +48,8 @@ const char* toString(OmplPlannerParams::Space s);
 core::Expected<OmplPlannerParams::Algorithm> parseOmplAlgorithm(const std::string& name);
 //! "dubins", "reeds_shepp".
 core::Expected<OmplPlannerParams::Space> parseOmplSpace(const std::string& name);
+//! The version of the OMPL library latnav was built with (e.g. "1.5.2").
+const char* omplVersion();
 
 struct OmplPlanResult {
   lattice::PlannerStatus status = lattice::PlannerStatus::InvalidInput;

@@ -1,11 +1,23 @@
 #pragma once
-//! `latnav bench`: scenario runs of the lattice planner that write one JSON line per run
-//! (scenario, planner, epsilon, status, cost, expansions, expansions per second, seconds, first
-//! solution seconds, peak resident memory). Each run executes in a forked child so its peak
-//! memory is its own. Scenarios needing ../shared/data are skipped, saying so, without it.
+//! `latnav bench`: scenario runs of the lattice planner, and of the baselines on the same
+//! problems (issue 10), that write one JSON line per run (scenario, planner, epsilon, status,
+//! cost, length, expansions, expansions per second, seconds, first solution seconds, peak
+//! resident memory). Each run executes in a forked child so its peak memory is its own.
+//! Scenarios needing ../shared/data are skipped, saying so, without it.
+//!
+//! Planners per scenario (BenchOptions::planners, ::profiles): "lattice" (the scenario's own
+//! lattice search, as its name says), "grid" / "dijkstra" (baselines::GridPlanner), "rrtstar",
+//! "bitstar", "prmstar" (baselines::OmplPlanner), and profiles, whose planner section (the lattice
+//! planner or a baseline, with its settings) runs on the scenario's map, footprint, start and goal.
+//!
+//! With BenchOptions::omplLog the runs are also written in OMPL's benchmark log format
+//! (ompl_benchmark_statistics.py, Planner Arena): one experiment per scenario, one block per
+//! planner, the same values as the JSON lines.
 //!
 //!   BenchOptions o; o.dataDir = "/path/to/shared/data"; o.suite = "sbpl";
+//!   o.planners = {"lattice", "grid", "rrtstar"}; o.omplLog = "bench.log";
 //!   Status s = runBench(o, std::cout);
+#include <cstdint>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -19,11 +31,25 @@ struct BenchOptions {
   std::string suite = "all";  //!< "sbpl", "willow", "demo" or "all"
   int repeat = 1;
   std::string filter;         //!< run only scenarios whose name contains this
+  //! lattice, grid, dijkstra, rrtstar, bitstar, prmstar; empty (and no profiles): {"lattice"}.
+  std::vector<std::string> planners;
+  std::vector<std::string> profiles;  //!< profile YAMLs whose planners run on every scenario
+  //! The baselines' time budget per run [s] (0: the grid search unbounded, OMPL 1 s). The lattice
+  //! planner keeps its scenario's settings; profiles keep their own.
+  double timeLimit_s = 0.0;
+  std::uint64_t maxIterations = 0;  //!< OMPL planners: at most this many iterations (0: none)
+  double turningRadius_m = 0.0;     //!< OMPL planners: the turning radius [m] (0: the scenario's)
+  std::string omplSpace = "reeds_shepp";  //!< OMPL planners: dubins or reeds_shepp
+  std::uint32_t seed = 1;           //!< OMPL's random seed (run r of a planner uses seed + r)
+  //! Also write OMPL benchmark logs here: this file for one scenario; for several, one file per
+  //! scenario beside it (FILE's stem, '.', the scenario's name with '/' and '+' as '_', '.log').
+  std::string omplLog;
 };
 
 //! Names of the scenarios in a suite (for --help and tests).
 std::vector<std::string> benchScenarioNames(const std::string& suite);
-//! Writes each line to `out` as its run ends, and to `copy` when given.
+//! Writes each line to `out` as its run ends, and to `copy` when given. Errors: a bad suite,
+//! repeat, planner name, profile or OMPL space (named), an OMPL log that cannot be written.
 core::Status runBench(const BenchOptions& options, std::ostream& out, std::ostream* copy = nullptr);
 
 }  // namespace latnav::navstack

@@ -38,9 +38,10 @@
 
 namespace latnav::sim {
 
-//! Who drives a run of a trial.
-enum class Driver { GroundTruth, Ioc, Baseline };
-const char* toString(Driver d);  //!< "gt", "ioc", "baseline"
+//! Who drives a run of a trial: the demonstrator, the two planners of the paper, or one of the
+//! further profiles (ExperimentSetup::extraProfiles; issue 10's baselines).
+enum class Driver { GroundTruth, Ioc, Baseline, Extra };
+const char* toString(Driver d);  //!< "gt", "ioc", "baseline", "extra"
 
 struct TrialStep {
   int trial = 1;           //!< 1-based
@@ -83,6 +84,11 @@ struct ExperimentSetup {
   SensorRig rig;
   navstack::Profile baseline;       //!< profiles/baseline.yaml
   navstack::Profile ioc;            //!< profiles/ioc.yaml
+  //! Further profiles (e.g. profiles/grid.yaml, rrtstar.yaml): per trial, after its ground truth,
+  //! IOC and baseline runs, each plans and drives the trial's ground-truth direction on the maps
+  //! built so far and is scored like them. These runs do not sense, and their noise comes from
+  //! streams of their own, so the paper's three runs are the same with or without them.
+  std::vector<navstack::Profile> extraProfiles;
   double gridResolution_m = 0.25;   //!< the robot's maps, learning and planning (Husky scale)
   double siteMargin_m = 20.0;       //!< the site's map extends this far beyond its waypoints and the ground truth's route
   double demoMargin_m = 12.0;       //!< a demonstration's own maps extend this far beyond it
@@ -98,6 +104,10 @@ struct ExperimentSetup {
 //! `root`/sim/demonstrator.yaml, `root`/profiles/baseline.yaml and ioc.yaml. Both profiles plan
 //! to any goal heading (the trials give positions).
 core::Expected<ExperimentSetup> loadExperimentSetup(const std::string& root);
+
+//! A profile for the simulator's trials: loaded, then planning to any goal heading within 0.5 m
+//! (the trials give positions), as loadExperimentSetup does for its two.
+core::Expected<navstack::Profile> loadTrialProfile(const std::string& file);
 
 //! A grid at `resolution_m` covering the box around the points grown by margin_m, clipped to the
 //! world, its origin a multiple of the resolution.
@@ -133,6 +143,8 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
 
 struct RunRecord {
   TrialStep step;
+  std::string profile;             //!< "gt", or the name of the profile that planned the run
+  int extra = -1;                  //!< Driver::Extra: the index into ExperimentSetup::extraProfiles
   core::Trajectory trajectory;     //!< executed (GT: the demonstrator's drive)
   std::vector<core::Pose2> plan;   //!< what was planned (dense poses)
   std::string status;              //!< planner / drive status in words
@@ -141,6 +153,8 @@ struct RunRecord {
   std::size_t zoneSamples = 0;     //!< executed samples inside a zone of danger
   std::size_t collisionSamples = 0;  //!< executed samples on a solid cell (the tracker clipped an obstacle)
   double planSeconds = 0.0;
+  double cost = std::nan("");      //!< the plan's cost under its planner's objective
+  double length_m = std::nan("");  //!< executed length
 };
 
 struct SiteResult {
@@ -160,6 +174,8 @@ struct SiteResult {
     int runsColliding = 0;  //!< runs with a sample on a solid cell
   };
   Summary ioc, baseline;
+  std::vector<std::string> extraNames;  //!< the extra profiles' names, in ExperimentSetup's order
+  std::vector<Summary> extras;          //!< parallel to extraNames
 };
 
 //! Runs the trials at the site (from, to) with the learned behaviour. Errors: unknown waypoints,
@@ -187,6 +203,7 @@ struct ProfileComparison {
     double mhd_m = std::nan("");
     std::size_t zoneSamples = 0, collisionSamples = 0;
     double planSeconds = 0.0, length_m = 0.0;
+    double cost = std::nan("");  //!< the plan's cost under its planner's objective (NaN without a plan)
   };
   core::GridGeometry geometry;
   std::vector<core::Trajectory> groundTruths;  //!< one per trial

@@ -36,6 +36,9 @@ struct SuiteOptions {
   std::vector<std::string> only;  //!< experiment names; empty: all
   std::optional<double> l2;       //!< the learner's ridge penalty (default ExperimentSetup's)
   std::optional<double> trainTimeLimit_s;  //!< default 300 s; training is bounded by iterations (40 quick, 150)
+  //! Further profiles (e.g. profiles/grid.yaml): per trial a run of each after the paper's three
+  //! (ExperimentSetup::extraProfiles), a row per profile in each report table, a colour in the figures.
+  std::vector<std::string> extraProfiles;
   std::function<void(const std::string&)> progress;  //!< one line per step (may be empty)
 };
 
@@ -60,6 +63,9 @@ struct ExperimentOutcome {
   bool iocAvoidsZones = false;
   bool baselineEntersZone = false;
   double iocMeanAll = 0.0, baselineMeanAll = 0.0;
+  //! The extra profiles' names and mean MHD over all sites (NaN when none succeeded), in order.
+  std::vector<std::string> extraNames;
+  std::vector<double> extraMeanAll;
 };
 
 struct SuiteReport {
@@ -87,6 +93,7 @@ struct CustomExperimentOptions {
   int trials = 4;
   std::uint64_t seed = 1;
   int trainIterations = 150;
+  std::vector<std::string> extraProfiles;  //!< as SuiteOptions::extraProfiles
   std::function<void(const std::string&)> progress;
 };
 core::Expected<SuiteReport> runCustomExperiment(const CustomExperimentOptions& options);

@@ -129,6 +129,14 @@ void drawPolyline(WorldImage& image, const std::vector<core::Pose2>& poses, std:
                   std::uint8_t r, int thickness = 2);
 //! The part of a picture covering a grid's extent (clipped to the picture; at least one pixel).
 WorldImage cropImage(const WorldImage& image, const core::GridGeometry& geometry);
+//! One line of a picture's legend: a colour (BGR) and its label.
+struct LegendEntry {
+  std::string label;
+  std::uint8_t b = 0, g = 0, r = 0;
+};
+//! Draws a legend in the image's top-left corner: per entry a line in its colour and the label,
+//! on a dark box (the text scaled to the image's size).
+void drawLegend(WorldImage& image, const std::vector<LegendEntry>& entries);
 core::Status writeWorldImage(const WorldImage& image, const std::string& pngPath);
 
 }  // namespace latnav::sim
