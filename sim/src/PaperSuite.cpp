@@ -184,7 +184,7 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
            << r.extras[k].failures << " | " << fmt(r.extras[k].mean) << " | " << fmt(r.extras[k].median) << " | "
            << fmt(r.extras[k].best) << " |\n";
     }
-    md << "\nOver all sites:";
+    md << "\nFurther planners over all sites:";
     for (std::size_t k = 0; k < x.extraNames.size(); ++k)
       md << (k ? "," : "") << " " << x.extraNames[k] << " mean MHD " << fmt(x.extraMeanAll[k]) << " m";
     md << ".\n\n";

@@ -178,8 +178,11 @@ struct SiteResult {
   std::vector<Summary> extras;          //!< parallel to extraNames
 };
 
-//! Runs the trials at the site (from, to) with the learned behaviour. Errors: unknown waypoints,
-//! a ground-truth drive that fails (the world admits no path: the site is unusable).
+//! Runs the trials at the site (from, to) with the learned behaviour. With setup.extraProfiles,
+//! each trial's three runs (trialProtocol) are followed by one run per extra profile (Driver::Extra,
+//! RunRecord::extra its index), in that trial's ground-truth direction; SiteResult::extras
+//! summarises them. Errors: unknown waypoints, a ground-truth drive that fails (the world admits no
+//! path: the site is unusable), an extra profile whose stack cannot be built (named).
 core::Expected<SiteResult> runSite(const World& world, const std::string& from, const std::string& to,
                                    DemoBehaviour behaviour, const learn::Behaviour& learned,
                                    const ExperimentSetup& setup, int trials, std::uint64_t seed);
