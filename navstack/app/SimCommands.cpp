@@ -550,7 +550,7 @@ std::vector<sim::LegendEntry> compareLegend(const std::vector<navstack::Profile>
 }
 
 int reportCompare(const std::string& mode, const std::vector<std::string>& names, const std::vector<CompareRow>& rows,
-                  const std::string& out, const std::string& png, bool jsonOut) {
+                  const std::string& out, const std::string& png, bool jsonOut, double timeLimit_s) {
   int code = kExitOk;
   for (const auto& r : rows)
     if (!r.planned && code == kExitOk) {
@@ -558,6 +558,7 @@ int reportCompare(const std::string& mode, const std::vector<std::string>& names
       code = (e == kExitInvalid || e == kExitTimeout || e == kExitStartCollision || e == kExitGoalCollision) ? e : kExitNoPath;
     }
   json j{{"latnav_version", kVersion}, {"mode", mode}, {"profiles", names}, {"runs", json::array()}};
+  if (timeLimit_s > 0.0) j["time_limit_s"] = timeLimit_s;  // one budget for every profile
   for (const auto& r : rows) {
     json run{{"trial", r.trial}, {"profile", r.profile}, {"status", lattice::toString(r.status)}, {"message", r.message},
              {"planned", r.planned}, {"cost", number(r.cost)}, {"length_m", number(r.length_m)}, {"mhd_m", number(r.mhd_m)},
@@ -724,7 +725,7 @@ int runCompareWorld(const SimCommands& c, const std::vector<navstack::Profile>& 
     sim::drawLegend(left, compareLegend(profiles));
     if (auto s = sim::writeWorldImage(sideBySide(left, right), c.cmpPng); !s) return fail("--png: " + s.error().message);
   }
-  return reportCompare("world", names, rows, c.cmpOut, c.cmpPng, jsonOut);
+  return reportCompare("world", names, rows, c.cmpOut, c.cmpPng, jsonOut, c.cmpTimeLimit);
 }
 
 int runCompareMap(const SimCommands& c, const std::vector<navstack::Profile>& profiles, const learn::Behaviour& learned,
@@ -807,7 +808,7 @@ int runCompareMap(const SimCommands& c, const std::vector<navstack::Profile>& pr
     sim::drawLegend(left, compareLegend(profiles));
     if (auto s = sim::writeWorldImage(sideBySide(left, right), c.cmpPng); !s) return fail("--png: " + s.error().message);
   }
-  return reportCompare("map", names, rows, c.cmpOut, c.cmpPng, jsonOut);
+  return reportCompare("map", names, rows, c.cmpOut, c.cmpPng, jsonOut, c.cmpTimeLimit);
 }
 
 int runCompare(const SimCommands& c, bool jsonOut) {

@@ -225,6 +225,7 @@ TEST(CompareCli, WorldModeComparesThreeProfilesIncludingTheGridBaseline) {
 
   const auto j = nlohmann::json::parse(slurp(out / "results.json"));
   ASSERT_EQ(j["profiles"].size(), 3u);
+  EXPECT_EQ(j["time_limit_s"], 5.0);
   ASSERT_EQ(j["runs"].size(), 3u);
   const std::vector<std::string> names{"baseline", "ioc", "grid"};
   for (std::size_t k = 0; k < 3; ++k) {
