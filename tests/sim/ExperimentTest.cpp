@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "latnav/sim/PaperSuite.hpp"
 #include "latnav/sim/WorldGen.hpp"
 
@@ -265,6 +267,24 @@ TEST(ExperimentTest, CustomExperimentRunsOnAUsersWorld) {
     EXPECT_NE(text.find("grid green"), std::string::npos) << text;
   }
   EXPECT_TRUE(std::filesystem::exists(dir / "report" / "custom_site1_trial1_extra1-grid.csv"));
+  {
+    std::ifstream in(dir / "report" / "results.json");
+    const auto j = nlohmann::json::parse(in);
+    const auto& e = j["experiments"][0];
+    ASSERT_EQ(e["extra_profiles"].size(), 1u);
+    EXPECT_EQ(e["extra_profiles"][0]["profile"], "grid");
+    EXPECT_TRUE(e["extra_profiles"][0]["mean_all"].is_number());
+    EXPECT_FALSE(e["ioc_better"].is_null());  // the headline still compares IOC with the paper's baseline
+    int extraRuns = 0;
+    for (const auto& run : e["sites"][0]["runs"])
+      if (run["driver"] == "extra") {
+        ++extraRuns;
+        EXPECT_EQ(run["profile"], "grid");
+        EXPECT_TRUE(run["mhd_m"].is_number());
+        EXPECT_TRUE(run["cost"].is_number());
+      }
+    EXPECT_EQ(extraRuns, 1);
+  }
   EXPECT_TRUE(std::filesystem::exists(dir / "report" / "custom_site1.png"));
   // Bad input: an unknown site waypoint, an empty demonstration file.
   o.sites = {{"A", "Nowhere"}};
