@@ -42,6 +42,7 @@
 #include "latnav/primitives/PrimitiveGenerator.hpp"
 #include "latnav/primitives/Vehicle.hpp"
 #include "latnav/navstack/VehicleImage.hpp"
+#include "latnav/core/Gps.hpp"
 #include "latnav/learn/Behaviour.hpp"
 #include "latnav/learn/SiteFeatures.hpp"
 #include "LearnCommands.hpp"
@@ -120,7 +121,7 @@ json resultJson(const lattice::PlanResult& r) {
 
 struct PlanOptions {
   std::string profile;
-  std::string behaviour, site;
+  std::string behaviour, site, gpsOrigin;
   std::string sbplEnv, mprim, map, scans, primitives, start, goal, footprint, footprintBox, algorithm = "astar", out, png;
   std::string planner = "lattice", space = "reeds_shepp";
   double turningRadius = 1.0;
@@ -226,7 +227,41 @@ int runBaselinePlan(const PlanOptions& o, bool jsonOut, const core::Polygon& foo
   return lattice::exitCode(status);
 }
 
-int runPlan(const PlanOptions& o, bool jsonOut) {
+//! --gps-origin LAT,LON: --start and --goal are lat,lon[,theta] (degrees, radians), converted to
+//! metres in that point's UTM zone relative to it (core/Gps.hpp), as the trajectories are.
+core::Expected<std::string> gpsPoseToLocal(const std::string& option, const std::string& text, const core::UtmFrame& frame) {
+  auto p = parsePose(option, text);
+  if (!p) return p.error();
+  auto local = core::latLonToLocal(core::LatLon{p->x, p->y}, frame);
+  if (!local) return core::makeError(option + ": " + local.error().message);
+  std::ostringstream out;
+  out.precision(17);
+  out << local->x << "," << local->y << "," << p->theta;
+  return out.str();
+}
+
+int runPlanLocal(const PlanOptions& o, bool jsonOut);
+
+int runPlan(const PlanOptions& given, bool jsonOut) {
+  if (given.gpsOrigin.empty()) return runPlanLocal(given, jsonOut);
+  auto origin = core::parseLatLon(given.gpsOrigin, "--gps-origin");
+  if (!origin) return fail(origin.error().message);
+  core::GpsOptions go;
+  go.origin = core::GpsOptions::Origin::LatLon;
+  go.originLatLon = *origin;
+  auto frame = core::makeUtmFrame(*origin, go);
+  if (!frame) return fail("--gps-origin: " + frame.error().message);
+  PlanOptions o = given;
+  for (auto [option, value] : {std::pair{"--start", &o.start}, std::pair{"--goal", &o.goal}}) {
+    if (value->empty()) continue;
+    auto local = gpsPoseToLocal(option, *value, *frame);
+    if (!local) return fail(local.error().message);
+    *value = *local;
+  }
+  return runPlanLocal(o, jsonOut);
+}
+
+int runPlanLocal(const PlanOptions& o, bool jsonOut) {
   auto footprint = parseFootprint(o.footprint, o.footprintBox);
   if (!footprint) return fail(footprint.error().message);
   if (o.planner != "lattice") return runBaselinePlan(o, jsonOut, *footprint);
@@ -827,6 +862,8 @@ int main(int argc, char** argv) {
   plan->add_option("--sbpl-env", po.sbplEnv, "SBPL x-y-theta environment .cfg (SBPL-compatible cost mode)");
   plan->add_option("--mprim", po.mprim, "SBPL .mprim primitives (with --sbpl-env)");
   plan->add_option("--map", po.map, "ROS map_server YAML (integral cost mode)");
+  plan->add_option("--gps-origin", po.gpsOrigin,
+                   "LAT,LON: --start and --goal are lat,lon[,theta] (WGS84 degrees), in metres from this point (UTM)");
   plan->add_option("--behaviour", po.behaviour, "with --profile: the weights of its ioc_reward layers (latnav train --out)");
   plan->add_option("--site", po.site, "with --behaviour: the feature maps (layer stack) the weights apply to");
   plan->add_option("--scans", po.scans,

@@ -77,5 +77,37 @@ TEST(GpsCli, EvaluateMhdReadsLatLonLogsAsMetresFromTheOrigin) {
   fs::remove_all(dir);
 }
 
+// Waypoints as GPS: `latnav plan --gps-origin` takes --start and --goal as lat,lon[,theta].
+TEST(GpsCli, PlanTakesGpsWaypoints) {
+  const fs::path dir = testDir();
+  const LatLon origin{40.0, -80.0};
+  GpsOptions opt;
+  opt.origin = GpsOptions::Origin::LatLon;
+  opt.originLatLon = origin;
+  const UtmFrame frame = makeUtmFrame(origin, opt).value();
+  const LatLon start = localToLatLon({3.0, 3.0}, frame).value(), goal = localToLatLon({30.0, 20.0}, frame).value();
+  char args[512];
+  std::snprintf(args, sizeof args,
+                "plan --profile %s/profiles/baseline.yaml --gps-origin 40.0,-80.0 --start %.10f,%.10f,0 "
+                "--goal %.10f,%.10f,1.5707963 --out %s",
+                LATNAV_SOURCE_DIR, start.lat_deg, start.lon_deg, goal.lat_deg, goal.lon_deg,
+                (dir / "plan.csv").string().c_str());
+  const auto r = runLatnav(args);
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream f(dir / "plan.csv");
+  std::string line, last;
+  while (std::getline(f, line))
+    if (!line.empty()) last = line;
+  double x = 0, y = 0;
+  ASSERT_EQ(std::sscanf(last.c_str(), "%lf,%lf", &x, &y), 2) << last;
+  EXPECT_NEAR(x, 30.0, 0.1);  // the goal cell's centre (0.1 m cells)
+  EXPECT_NEAR(y, 20.0, 0.1);
+  const auto bad = runLatnav("plan --profile " + std::string(LATNAV_SOURCE_DIR) +
+                             "/profiles/baseline.yaml --gps-origin 40.0,-80.0 --start 95,-80,0 --goal 40.0001,-80,0");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("--start"), std::string::npos) << bad.out;
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace latnav::core
