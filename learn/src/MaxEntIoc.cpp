@@ -269,11 +269,53 @@ void computeCoefficients(IocWorkspace& ws, const Neighbourhood& nb, std::size_t 
   ws.scaled[n] = 0.0;
 }
 
+//! Over-relaxation of the linear passes (SolverOptions::relaxation; off by default: it does not
+//! pay on this system). From y = 1 the passes first go through a long transient (the soft
+//! corrections grow along every path by nearly the same factor per pass while paths with more
+//! uphill steps keep adding weight); near the fixed point the residual decays by q ~ 0.3-0.45 per
+//! pass. SOR compounds its overshoot along every chain of downhill reads (hundreds of cells): on
+//! the 400 x 400 benchmark omega = 1.3 / 1.5 / 1.7 from the 5th pass raised the residual 50-100
+//! fold and the passes from 32 to 45 / 61 / 76; even in the tail (residual < 1e-2, 1e-4 or 1e-5,
+//! omega 1.08-1.2) the residual grew 10-35 fold in one pass and the safeguard's fallback cost 2-8
+//! passes. What this implements: Gauss-Seidel until the residual is below kRelaxBelow and decays
+//! at a settled ratio q, then omega = 2 / (1 + sqrt(1 - q)) or the configured omega; the residual
+//! is always the plain Gauss-Seidel change at the current iterate (the plain stopping rule), y and
+//! G stay positive (a relaxed value <= 0 is replaced by the plain one), and a residual that grows
+//! while relaxed switches back to omega = 1 for the rest of the solve, so the answer is the plain
+//! solver's to the tolerance.
+constexpr double kRelaxBelow = 1e-2;
+class Relaxation {
+ public:
+  explicit Relaxation(double setting) : setting_(setting) {}
+  double omega() const { return omega_; }
+  void afterPass(double residual) {
+    if (setting_ == 1.0 || off_) return;
+    if (omega_ > 1.0) {
+      if (residual > prev_) {
+        omega_ = 1.0;
+        off_ = true;
+      }
+    } else if (prev_ > 0.0 && residual > 0.0) {
+      const double ratio = residual / prev_;
+      if (residual < kRelaxBelow && ratio < 1.0 && std::abs(ratio - prevRatio_) < 0.1 * ratio)
+        omega_ = setting_ > 1.0 && setting_ < 2.0 ? setting_ : std::min(1.8, 2.0 / (1.0 + std::sqrt(1.0 - ratio)));
+      prevRatio_ = ratio;
+    }
+    prev_ = residual;
+  }
+
+ private:
+  double setting_;
+  double omega_ = 1.0;
+  double prev_ = 0.0, prevRatio_ = -1.0;
+  bool off_ = false;
+};
+
 //! Gauss-Seidel passes of the linear equation for y in order of increasing B, from y = 1 (a lower
-//! bound: the iterates grow monotonically to the solution; the same iterates as the log-space
-//! passes, without an exp or a log per neighbour). Returns passes, -1 at the limit, -2 past the
-//! deadline, -3 when y would overflow (soft corrections beyond ~690 nats: log space instead) or,
-//! from a warm start, underflow.
+//! bound; without over-relaxation the iterates grow monotonically to the solution and are the
+//! log-space Gauss-Seidel iterates, without an exp or a log per neighbour). Returns passes, -1 at
+//! the limit, -2 past the deadline, -3 when y would overflow (soft corrections beyond ~690 nats:
+//! log space instead) or underflow.
 int linearBackward(IocWorkspace& ws, std::size_t goal, const SolverOptions& o) {
   const std::size_t n = ws.order.size();
   double* y = ws.scaled.data();
@@ -281,8 +323,10 @@ int linearBackward(IocWorkspace& ws, std::size_t goal, const SolverOptions& o) {
   const std::uint32_t* nr = ws.neighbourRank.data();
   const std::size_t goalRank = ws.rank[goal];
   double top = 0.0, bottom = kInf;
+  Relaxation relax(o.relaxation);
   for (int pass = 0; pass < o.maxSweeps; ++pass) {
     double maxRel = 0.0;
+    const double omega = relax.omega();
     for (std::size_t r = 0; r < n; ++r) {
       if (r == goalRank) continue;
       const double* c = coef + r * 8;
@@ -290,12 +334,15 @@ int linearBackward(IocWorkspace& ws, std::size_t goal, const SolverOptions& o) {
       double v = 0.0;
       for (int k = 0; k < 8; ++k) v += c[k] * y[q[k]];
       maxRel = std::max(maxRel, std::abs(v - y[r]) / v);  // = 1 - exp(-dW): about the change of W
+      const double relaxed = y[r] + omega * (v - y[r]);
+      if (relaxed > 0.0) v = relaxed;  // y > 0 (W finite) whatever omega does
       y[r] = v;
       top = std::max(top, v);
       bottom = std::min(bottom, v);
     }
-    // Cold, y >= 1; from a warm start y < 1 where W rose above the reference, and it must not
-    // underflow either.
+    relax.afterPass(maxRel);
+    // Cold, y >= 1 (about, when relaxed); from a warm start y < 1 where W rose above the
+    // reference, and it must not underflow either.
     if (!(top < o.scaledLimit) || !(bottom * o.scaledLimit > 1.0)) return -3;
     if (maxRel <= o.tolerance) {
       for (std::size_t r = 0; r < n; ++r) {
@@ -310,7 +357,8 @@ int linearBackward(IocWorkspace& ws, std::size_t goal, const SolverOptions& o) {
 }
 
 //! Expected visits D = G y from G(s) = [s = start] / y(s) + sum_k G(n_k) coefIn[s][k] (the
-//! transposed system), by passes in order of decreasing B: mass flows mostly downhill.
+//! transposed system), by passes in order of decreasing B: mass flows mostly downhill. The same
+//! optional over-relaxation.
 int linearForward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, const SolverOptions& o) {
   const std::size_t n = ws.order.size();
   ws.flow.assign(n + 1, 0.0);  // G by rank; within capacity
@@ -319,16 +367,20 @@ int linearForward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, 
   const std::uint32_t* nr = ws.neighbourRank.data();
   const double* y = ws.scaled.data();
   const std::size_t startRank = ws.rank[start];
+  Relaxation relax(o.relaxation);
   for (int pass = 0; pass < o.maxSweeps; ++pass) {
     double maxRel = 0.0;
+    const double omega = relax.omega();
     for (std::size_t r = n; r-- > 0;) {
       const double* c = in + r * 8;
       const std::uint32_t* q = nr + r * 8;
       double v = r == startRank ? 1.0 / y[r] : 0.0;
       for (int k = 0; k < 8; ++k) v += g[q[k]] * c[k];
       maxRel = std::max(maxRel, std::abs(v - g[r]) * y[r]);  // the change of D = G y
-      g[r] = v;
+      const double relaxed = g[r] + omega * (v - g[r]);
+      g[r] = relaxed >= 0.0 ? relaxed : v;  // G >= 0 whatever omega does
     }
+    if (pass >= 1) relax.afterPass(maxRel);
     if (pass >= 1 && maxRel <= o.tolerance) {
       std::fill(ws.visits.begin(), ws.visits.end(), 0.0);
       std::fill(ws.entries.begin(), ws.entries.end(), 0.0);

@@ -147,6 +147,45 @@ TEST(MaxEntIoc, LinearAndLogSpaceSolversAgree) {
   for (std::size_t f = 0; f < theta.size(); ++f) EXPECT_NEAR(ga[f], gc[f], 1e-6 * (1 + std::abs(ga[f])));
 }
 
+// Over-relaxed passes (opt-in, safeguarded) converge to the plain Gauss-Seidel answer; they are
+// off by default because they need more passes, not fewer (counts are deterministic).
+TEST(MaxEntIoc, RelaxedPassesMatchPlainGaussSeidel) {
+  const World w = smallWorld(40, 17);
+  std::vector<CellIndex> cells;
+  for (int x = 2; x < 38; ++x) cells.push_back({x, 3 + x / 2});
+  const auto demo = makeDemonstrationFromCells("d", cells, w.stack, w.lethal).value();
+  const std::vector<double> theta{0.5, -1.0, 0.8, 0.2, -0.3};
+  ASSERT_EQ(SolverOptions{}.relaxation, 1.0);
+  SolverOptions tight;  // a long tail: the relaxation engages
+  tight.tolerance = 1e-13;
+  IocWorkspace a;
+  std::vector<double> ga(theta.size(), 0.0);
+  const auto plain = evaluateDemonstration(theta, demo, a, tight, &ga);
+  ASSERT_EQ(plain.status, SolveStatus::Converged);
+  for (const double omega : {0.0, 1.2, 1.5, 1.9}) {
+    SolverOptions relaxed = tight;
+    relaxed.relaxation = omega;
+    IocWorkspace b;
+    std::vector<double> gb(theta.size(), 0.0);
+    const auto ev = evaluateDemonstration(theta, demo, b, relaxed, &gb);
+    ASSERT_EQ(ev.status, SolveStatus::Converged) << omega;
+    EXPECT_NEAR(ev.logLikelihood, plain.logLikelihood, 1e-6 * (1 + std::abs(plain.logLikelihood))) << omega;
+    EXPECT_NEAR(ev.absorbed, 1.0, 1e-6) << omega;
+    for (std::size_t f = 0; f < theta.size(); ++f) EXPECT_NEAR(gb[f], ga[f], 1e-6 * (1 + std::abs(ga[f]))) << omega;
+    for (std::size_t i = 0; i < a.value.size(); ++i)
+      if (std::isfinite(a.value[i])) {
+        ASSERT_NEAR(b.value[i], a.value[i], 1e-6) << omega;
+      }
+    // Counts on this fixture (plain: 22 backward, 14 forward): adaptive 22 / 13; a fixed omega of
+    // 1.2-1.9 overshoots, the safeguard falls back, and the passes rise (25 / 16-17).
+    if (omega > 1.0) {
+      EXPECT_GT(ev.backwardSweeps, plain.backwardSweeps) << omega;
+    } else {
+      EXPECT_LE(ev.backwardSweeps + ev.forwardSweeps, plain.backwardSweeps + plain.forwardSweeps);
+    }
+  }
+}
+
 // A solve warm-started from an earlier evaluation's soft values (other weights) gives the cold
 // answer, in fewer passes; one whose values rose by more than exp can hold (y would underflow)
 // falls back to log space and still does.

@@ -76,6 +76,13 @@ struct SolverOptions {
   //! y = exp(B - W) above this switches to log-space passes (then B := W): ~ exp(668) by default.
   double scaledLimit = 1e290;
   bool logSpace = false;      //!< iterate in log space (what very large maps fall back to), e.g. to compare
+  //! Over-relaxation (SOR) of the linear passes, backward and forward, once near the fixed point:
+  //! 1 = plain Gauss-Seidel (the default); 0 = omega from the residual's decay rate; a value in
+  //! (1, 2) = that omega. Safeguarded (back to omega = 1 for the rest of the solve when the
+  //! residual grows), same fixed point and stopping rule. It does not pay: SOR's overshoot
+  //! compounds along the chains of downhill reads, and on the 400 x 400 benchmark every omega
+  //! tried needed more passes than plain Gauss-Seidel (see MaxEntIoc.cpp, Relaxation).
+  double relaxation = 1.0;
   //! Evaluations stop (status Aborted) once this passes: training keeps its time budget.
   core::StopCondition::Clock::time_point deadline = core::StopCondition::Clock::time_point::max();
 };
