@@ -86,9 +86,31 @@ void BM_LikelihoodAndGradient(benchmark::State& state) {
   state.counters["backward_sweeps"] = ev.backwardSweeps;
   state.counters["forward_sweeps"] = ev.forwardSweeps;
   state.counters["cells"] = 160000;
+  state.counters["ll"] = ev.logLikelihood;
+  state.counters["grad0"] = grad[0];
   state.counters["converged"] = ev.status == learn::SolveStatus::Converged;
 }
 BENCHMARK(BM_LikelihoodAndGradient)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The same with the opt-in over-relaxation (SolverOptions::relaxation): state.range(0) / 100 is
+// omega, 0 = adaptive. Pass counts are deterministic; compare them with the plain run above.
+void BM_LikelihoodAndGradientRelaxed(benchmark::State& state) {
+  const auto& f = fixture();
+  learn::IocWorkspace ws;
+  std::vector<double> grad(f.theta.size());
+  learn::DemoEvaluation ev;
+  learn::SolverOptions o;
+  o.relaxation = static_cast<double>(state.range(0)) / 100.0;
+  for (auto _ : state) {
+    std::fill(grad.begin(), grad.end(), 0.0);
+    ev = learn::evaluateDemonstration(f.theta, f.demos[0], ws, o, &grad);
+    benchmark::DoNotOptimize(grad.data());
+  }
+  state.counters["backward_sweeps"] = ev.backwardSweeps;
+  state.counters["forward_sweeps"] = ev.forwardSweeps;
+  state.counters["converged"] = ev.status == learn::SolveStatus::Converged;
+}
+BENCHMARK(BM_LikelihoodAndGradientRelaxed)->Unit(benchmark::kMillisecond)->MinTime(1.0)->Arg(0)->Arg(130)->Arg(150);
 
 void BM_SoftValuesOnly(benchmark::State& state) {
   const auto& f = fixture();
@@ -163,13 +185,15 @@ void BM_TrainTwelveDemonstrations(benchmark::State& state) {
   for (auto _ : state) {
     learn::TrainOptions o;
     o.threads = 2;
-    o.maxIterations = 100;
+    o.maxIterations = std::getenv("LATNAV_BENCH_ITERS") ? std::atoi(std::getenv("LATNAV_BENCH_ITERS")) : 100;
     if (std::getenv("LATNAV_BENCH_PROGRESS"))
       o.onIteration = [](int it, double ll, double g, double step) {
         std::fprintf(stderr, "iteration %d LL %.3f |g| %.3g step %.3g\n", it, ll, g, step);
       };
-    // The paper's on-line budget: 30 s; the result is the best so far when it runs out.
-    r = learn::trainMaxEnt(f.demos, learn::randomWeights(f.stack->count(), 11), o, core::StopCondition::afterSeconds(30.0))
+    // The paper's on-line budget: 30 s (LATNAV_BENCH_SECONDS, LATNAV_BENCH_ITERS override it and the
+    // iteration cap, to see where training converges); the result is the best so far when it runs out.
+    const double seconds = std::getenv("LATNAV_BENCH_SECONDS") ? std::atof(std::getenv("LATNAV_BENCH_SECONDS")) : 30.0;
+    r = learn::trainMaxEnt(f.demos, learn::randomWeights(f.stack->count(), 11), o, core::StopCondition::afterSeconds(seconds))
             .value();
   }
   state.counters["iterations"] = static_cast<double>(r.history.size() - 1);

@@ -105,7 +105,7 @@ constexpr bool kOrderY[4] = {true, true, false, false};
 //! relative one) keeps the order meaningful where values are large, e.g. behind near-impassable
 //! cells; neighbours on a path differ by at least c_min, far more than the step.
 constexpr double kKeyStep = 0.25;
-void sortByKey(IocWorkspace& ws, const std::vector<double>& key) {
+void sortByKey(IocWorkspace& ws, const std::vector<double>& key, double limit = kInf) {
   ws.order.clear();
   ws.keys.clear();
   const int w = ws.width, h = ws.height;
@@ -115,7 +115,7 @@ void sortByKey(IocWorkspace& ws, const std::vector<double>& key) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const std::size_t i = ws.padded(x, y);
-      if (key[i] == kInf || ws.cost[i] == kInf) continue;
+      if (key[i] == kInf || ws.cost[i] == kInf || key[i] > limit) continue;
       const auto k = static_cast<std::uint64_t>(std::clamp(key[i] * kKeyScale, 0.0, kKeyMax));
       top = std::max(top, k);
       ws.keys.push_back(k);
@@ -404,8 +404,23 @@ int linearForward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, 
 //! With `warm` (the soft values of an earlier solve on the same cells and goal), those values are
 //! the reference potential and the order instead of B: y starts at 1, i.e. at the earlier W, and
 //! there are no hard sweeps. The passes converge from any start (a contraction); not monotonically.
+//! `relevant` (optional): the cells whose values matter (the start and the demonstration's
+//! cells). Then only the cells whose reference value is at most kRelevantMargin nats above theirs
+//! are solved for; the others are left out like impassable cells (W there is the reference).
+//! Every path through a left-out cell costs at least that margin more than the start's cheapest
+//! path, so it weighs about exp(-margin) relative to Z(start): the LL changes by ~1e-13 at most,
+//! and LL and gradient are exact for the model without those cells (consistent for the search).
+constexpr double kRelevantMargin = 30.0;
+double relevantLimit(const std::vector<double>& key, const std::vector<std::size_t>* relevant) {
+  if (relevant == nullptr || relevant->empty()) return kInf;
+  double top = 0.0;
+  for (const std::size_t i : *relevant)
+    if (key[i] < kInf) top = std::max(top, key[i]);  // lethal cells on the path: never entered
+  return top + kRelevantMargin;
+}
+
 int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o,
-                  const std::vector<double>* warm = nullptr) {
+                  const std::vector<double>* warm = nullptr, const std::vector<std::size_t>* relevant = nullptr) {
   int hs = 0;
   const bool warmStart = warm != nullptr && warm->size() == ws.hard.size() && !o.logSpace;
   if (warmStart) {
@@ -414,7 +429,7 @@ int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, c
     hs = hardSweeps(ws, nb, goal, o);
     if (hs < 0) return hs;
   }
-  sortByKey(ws, ws.hard);
+  sortByKey(ws, ws.hard, o.logSpace ? kInf : relevantLimit(ws.hard, relevant));
   computeCoefficients(ws, nb, goal, ws.hard);
   if (o.logSpace) {  // the plain log-space solver, e.g. to compare
     const int logPasses = runBackward(ws, nb, goal, o);
@@ -426,10 +441,11 @@ int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, c
   }
   int used = hs;
   if (warmStart) {
+    ws.value = ws.hard;  // the left-out cells keep their reference values
     const int lin = linearBackward(ws, goal, o);
     if (lin != -3) return lin;
     // W moved too far from the reference for y (over- or underflow): cold, from the hard sweeps.
-    return solveBackward(ws, nb, goal, o, nullptr);
+    return solveBackward(ws, nb, goal, o, nullptr, relevant);
   }
   ws.value = ws.hard;  // W <= B: the log-space passes below start from an upper bound
   for (double threshold = 16.0;; threshold /= 16.0) {
@@ -442,7 +458,7 @@ int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, c
     if (lp < 0) return lp;
     used += lp;
     ws.hard = ws.value;
-    sortByKey(ws, ws.hard);
+    sortByKey(ws, ws.hard, relevantLimit(ws.hard, relevant));
     computeCoefficients(ws, nb, goal, ws.hard);
     if (threshold < o.tolerance) return -1;
   }
@@ -579,7 +595,10 @@ DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Dem
   }
   ev.pathCost = pathCost;
 
-  ev.backwardSweeps = solveBackward(ws, nb, goal, options, warmValues);
+  ws.relevant.clear();
+  ws.relevant.push_back(start);
+  for (const auto& c : demo.cells) ws.relevant.push_back(ws.padded(c.x, c.y));
+  ev.backwardSweeps = solveBackward(ws, nb, goal, options, warmValues, options.wholeMap ? nullptr : &ws.relevant);
   if (ev.backwardSweeps < 0) {
     ev.status = ev.backwardSweeps == -2 ? SolveStatus::Aborted : SolveStatus::NotConverged;
     ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();

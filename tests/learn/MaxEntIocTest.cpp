@@ -186,6 +186,37 @@ TEST(MaxEntIoc, RelaxedPassesMatchPlainGaussSeidel) {
   }
 }
 
+// The solve leaves out the cells more than 30 nats above the start and the demonstration: the
+// same LL, gradient and visits as the whole map's solve, on fewer cells.
+TEST(MaxEntIoc, RelevantCellsOnlyMatchWholeMap) {
+  const World w = smallWorld(40, 17);
+  std::vector<CellIndex> cells;
+  for (int x = 2; x < 9; ++x) cells.push_back({x, 3});
+  const auto demo = makeDemonstrationFromCells("d", cells, w.stack, w.lethal).value();
+  const std::vector<double> theta{0.5, -1.0, 0.8, 0.2, -0.3};
+  SolverOptions whole;
+  whole.wholeMap = true;
+  IocWorkspace a, b;
+  std::vector<double> ga(theta.size(), 0.0), gb(theta.size(), 0.0);
+  const auto ea = evaluateDemonstration(theta, demo, a, {}, &ga);
+  const auto eb = evaluateDemonstration(theta, demo, b, whole, &gb);
+  ASSERT_EQ(ea.status, SolveStatus::Converged);
+  ASSERT_EQ(eb.status, SolveStatus::Converged);
+  EXPECT_LT(a.order.size() * 2, b.order.size());  // at most half the cells solved for
+  EXPECT_NEAR(ea.logLikelihood, eb.logLikelihood, 1e-6 * (1 + std::abs(eb.logLikelihood)));
+  EXPECT_NEAR(ea.absorbed, 1.0, 1e-6);
+  for (std::size_t f = 0; f < theta.size(); ++f) EXPECT_NEAR(ga[f], gb[f], 1e-6 * (1 + std::abs(gb[f])));
+  for (std::size_t i = 0; i < a.visits.size(); ++i) ASSERT_NEAR(a.visits[i], b.visits[i], 1e-8);
+  // Warm-started from its own earlier solve, still the whole map's answer.
+  std::vector<double> warm;
+  ASSERT_EQ(evaluateDemonstration(theta, demo, a, {}, nullptr, &warm).status, SolveStatus::Converged);
+  std::vector<double> gc(theta.size(), 0.0);
+  const auto ec = evaluateDemonstration(theta, demo, a, {}, &gc, &warm);
+  ASSERT_EQ(ec.status, SolveStatus::Converged);
+  EXPECT_NEAR(ec.logLikelihood, eb.logLikelihood, 1e-6 * (1 + std::abs(eb.logLikelihood)));
+  for (std::size_t f = 0; f < theta.size(); ++f) EXPECT_NEAR(gc[f], gb[f], 1e-5 * (1 + std::abs(gb[f])));
+}
+
 // A solve warm-started from an earlier evaluation's soft values (other weights) gives the cold
 // answer, in fewer passes; one whose values rose by more than exp can hold (y would underflow)
 // falls back to log space and still does.

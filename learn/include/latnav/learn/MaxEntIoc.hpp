@@ -38,6 +38,9 @@
 //!  3. the expected visits D from the start: D = G y with G solving the transposed system, by
 //!     passes in order of decreasing B (mass flows mostly downhill), until D changes by less
 //!     than the tolerance; the mass absorbed at the goal is then 1.
+//! For a demonstration only the cells whose B is at most 30 nats above the start's and the
+//! demonstration cells' are solved for (SolverOptions::wholeMap): paths through the others weigh
+//! ~exp(-30) relative to Z(start).
 //! A pass limit or deadline that is reached is reported (status NotConverged / Aborted, LL NaN),
 //! never silently used. Unreachable cells keep W = +inf and are never entered.
 //!
@@ -83,6 +86,10 @@ struct SolverOptions {
   //! compounds along the chains of downhill reads, and on the 400 x 400 benchmark every omega
   //! tried needed more passes than plain Gauss-Seidel (see MaxEntIoc.cpp, Relaxation).
   double relaxation = 1.0;
+  //! evaluateDemonstration solves only for the cells within 30 nats (hard cost-to-go) above the
+  //! start and the demonstration's cells (the others weigh ~exp(-30) in the likelihood and are
+  //! left out like impassable cells); true: every reachable cell, e.g. to compare.
+  bool wholeMap = false;
   //! Evaluations stop (status Aborted) once this passes: training keeps its time budget.
   core::StopCondition::Clock::time_point deadline = core::StopCondition::Clock::time_point::max();
 };
@@ -109,6 +116,7 @@ struct IocWorkspace {
   std::vector<double> flow;                  //!< G = D / y per rank (forward pass)
   std::vector<std::uint32_t> order, orderScratch;  //!< reachable cells by increasing W
   std::vector<std::uint64_t> keys, keyScratch;
+  std::vector<std::size_t> relevant;  //!< the start and the demonstration's cells (padded)
   void resize(int w, int h);
   int paddedWidth() const { return width + 2; }
   std::size_t padded(int x, int y) const {
