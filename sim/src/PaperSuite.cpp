@@ -325,6 +325,12 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
   // Iteration caps, not time, bound the suite's training (reproducible on any machine).
   setup->trainTimeLimit_s = 300.0;
   setup->trainMaxIterations = o.quick ? 40 : 150;
+  // The same for planning: ARA* runs to its final epsilon (a 60 s safety limit instead of the
+  // profiles' 5 s), so a loaded machine does not change which plans the suite scores.
+  for (auto* p : {&setup->baseline, &setup->ioc}) {
+    p->planner.timeLimit_s = 60.0;
+    p->grid.timeLimit_s = 60.0;
+  }
   if (o.trainTimeLimit_s) setup->trainTimeLimit_s = *o.trainTimeLimit_s;
   if (o.l2) setup->l2 = *o.l2;
   for (const auto& file : o.extraProfiles) {
@@ -593,7 +599,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
      << " m (seed " << pb.seed << ")\n";
   md << "- robot maps, learning and planning at " << setup->gridResolution_m
      << " m; the demonstrator (sim/demonstrator.yaml) plans at the world's resolution with its own costs, not latnav's "
-        "features; every trajectory is executed by the path tracker with steering noise and logged at "
+        "features; planning runs ARA* to its final epsilon (60 s safety limit) and training to its iteration cap, so the numbers do not depend on the machine's load; every trajectory is executed by the path tracker with steering noise and logged at "
      << setup->demonstrator.drive.logRate_hz << " Hz\n";
   md << "- MHD: mean over the executed trajectory's points of the distance to the nearest ground-truth point, both "
         "resampled at 0.1 m; per trial against that trial's ground truth (driven first, so the maps are populated)\n";
@@ -629,6 +635,10 @@ core::Expected<SuiteReport> runCustomExperiment(const CustomExperimentOptions& o
   if (!setup) return setup.error();
   setup->trainTimeLimit_s = 300.0;
   setup->trainMaxIterations = o.trainIterations;
+  for (auto* p : {&setup->baseline, &setup->ioc}) {  // as in the paper suite: load-independent plans
+    p->planner.timeLimit_s = 60.0;
+    p->grid.timeLimit_s = 60.0;
+  }
   for (const auto& file : o.extraProfiles) {
     auto p = loadTrialProfile(file);
     if (!p) return core::makeError("--profiles: " + p.error().message);
