@@ -68,16 +68,21 @@ SiteResult::Summary summarise(const std::vector<RunRecord>& runs, Driver who, in
   return s;
 }
 
-//! The samples of a trajectory on drivable cells (a sensor cannot sit inside a wall the tracker
-//! clipped; those samples are counted as collisions elsewhere).
-void drivablePart(const World& world, const core::Trajectory& t, std::vector<core::Pose2>& poses,
-                  std::vector<double>& times) {
+//! The robot's sensors along the drivable samples of a trajectory (a sensor cannot sit inside a
+//! wall the tracker clipped; those samples are counted as collisions elsewhere). An empty log when
+//! no sample is drivable.
+core::Expected<SensorLog> senseDrivable(const World& world, const core::Trajectory& t, const SensorRig& rig,
+                                        std::mt19937_64& rng) {
+  std::vector<core::Pose2> poses;
+  std::vector<double> times;
   for (std::size_t i = 0; i < t.poses.size(); ++i) {
     const auto terrain = world.terrainAt({t.poses[i].x, t.poses[i].y});
     if (!terrain || !isDrivable(*terrain)) continue;
     poses.push_back(t.poses[i]);
     times.push_back(i < t.times.size() ? t.times[i] : static_cast<double>(i));
   }
+  if (poses.empty()) return SensorLog{};
+  return senseAlong(world, poses, times, rig, rng);
 }
 
 //! Heading from a to b (0 when they coincide).
@@ -239,10 +244,7 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
     auto mapper = SiteMapper::create(geometry, setup.rig);
     if (!mapper) return mapper.error();
     std::mt19937_64 rng(subSeed(seed, 2 * k + 1));
-    std::vector<core::Pose2> sensePoses;
-    std::vector<double> senseTimes;
-    drivablePart(world, driven->trajectory, sensePoses, senseTimes);
-    auto sensed = senseAlong(world, sensePoses, senseTimes, setup.rig, rng);
+    auto sensed = senseDrivable(world, driven->trajectory, setup.rig, rng);
     if (!sensed) return core::makeError("demonstration " + name + ": sensors: " + sensed.error().message);
     if (auto s = mapper->integrate(*sensed); !s) return s.error();
     auto maps = mapper->binaryMaps(world.zones);
@@ -305,6 +307,42 @@ bool hasLogOddsLayer(const navstack::Profile& p) {
   return std::any_of(p.layers.begin(), p.layers.end(), [](const auto& l) { return l.type == "log_odds"; });
 }
 
+//! The reward layers' features from the robot's maps so far (they grow with every drive).
+core::Status refreshRewardFeatures(navstack::Stack& stack, const learn::Behaviour& learned, const SiteMapper& mapper,
+                                   const World& world) {
+  auto f = learn::siteFeaturesFromMaps(learned.featureSet, mapper.binaryMaps(world.zones), {.lethalMap = ""});
+  if (!f) return f.error();
+  return updateRewardFeatures(stack, f->stack);
+}
+
+//! Plans a -> b on the stack (headings along a -> b), executes the plan with the path tracker and
+//! scores the executed trajectory against the ground truth, filling `run` (RunRecord or
+//! ProfileComparison::Run). nullopt when there is no plan (the run is recorded as failed).
+template <typename Run>
+core::Expected<std::optional<DriveResult>> planAndDrive(const navstack::Stack& stack, core::Point2 a, core::Point2 b,
+                                                        const World& world, const DriveParams& params,
+                                                        std::uint64_t seed, const core::Trajectory& gt, Run& run) {
+  const core::Pose2 start{a.x, a.y, headingTo(a, b)}, goal{b.x, b.y, headingTo(a, b)};
+  const auto t0 = Clock::now();
+  const auto planned = stack.plan(start, goal);
+  run.planSeconds = secondsSince(t0);
+  if constexpr (requires { run.plannerStatus; }) run.plannerStatus = planned.status;
+  run.status = lattice::toString(planned.status) + std::string(": ") + planned.message;
+  if (planned.plan.empty()) return std::optional<DriveResult>{};
+  run.cost = planned.plan.cost;
+  run.plan = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
+  auto driven = drive(world, run.plan, params, seed);
+  if (!driven) return driven.error();
+  run.trajectory = driven->trajectory;
+  run.zoneSamples = driven->zoneSamples;
+  run.collisionSamples = driven->collisionSamples;
+  run.length_m = driven->length_m;
+  run.ok = driven->reachedGoal;
+  run.status += "; drive: " + driven->status;
+  run.mhd_m = mhdToGroundTruth(driven->trajectory, gt);
+  return std::optional<DriveResult>(std::move(*driven));
+}
+
 }  // namespace
 
 core::Expected<SiteResult> runSite(const World& world, const std::string& from, const std::string& to,
@@ -345,6 +383,7 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
   io.features = features->stack;
   auto ioc = navstack::buildStack(setup.ioc, io);
   if (!ioc) return ioc.error();
+  if (!hasRewardLayer(setup.ioc)) return core::makeError(setup.ioc.file + ": the IOC profile has no ioc_reward layer");
   std::vector<navstack::Stack> extras;
   for (const auto& profile : setup.extraProfiles) {
     navstack::StackOptions eo = bo;
@@ -368,33 +407,11 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
       run.step = {trial, Driver::Extra, forward};
       run.profile = profile.name;
       run.extra = static_cast<int>(k);
-      if (hasRewardLayer(profile)) {
-        auto f = learn::siteFeaturesFromMaps(learned.featureSet, mapper->binaryMaps(world.zones), {.lethalMap = ""});
-        if (!f) return f.error();
-        if (auto s = updateRewardFeatures(extras[k], f->stack); !s) return s;
-      }
-      const core::Pose2 start{a->position.x, a->position.y, headingTo(a->position, b->position)};
-      const core::Pose2 goal{b->position.x, b->position.y, headingTo(a->position, b->position)};
-      const auto t0 = Clock::now();
-      const auto planned = extras[k].plan(start, goal);
-      run.planSeconds = secondsSince(t0);
-      run.status = lattice::toString(planned.status) + std::string(": ") + planned.message;
-      if (planned.plan.empty()) {
-        result.runs.push_back(std::move(run));
-        continue;
-      }
-      run.cost = planned.plan.cost;
-      run.plan = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
-      auto driven = drive(world, run.plan, setup.demonstrator.drive,
-                          subSeed(seed, 1000000 + 1000 * static_cast<std::uint64_t>(trial) + k));
+      if (hasRewardLayer(profile))
+        if (auto st = refreshRewardFeatures(extras[k], learned, *mapper, world); !st) return st;
+      auto driven = planAndDrive(extras[k], a->position, b->position, world, setup.demonstrator.drive,
+                                 subSeed(seed, 1000000 + 1000 * static_cast<std::uint64_t>(trial) + k), gt, run);
       if (!driven) return core::makeError("site (" + from + ", " + to + "): " + profile.name + ": " + driven.error().message);
-      run.trajectory = driven->trajectory;
-      run.zoneSamples = driven->zoneSamples;
-      run.collisionSamples = driven->collisionSamples;
-      run.length_m = driven->length_m;
-      run.ok = driven->reachedGoal;
-      run.status += "; drive: " + driven->status;
-      run.mhd_m = mhdToGroundTruth(driven->trajectory, gt);
       result.runs.push_back(std::move(run));
     }
     return core::Ok{};
@@ -409,60 +426,40 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
     if (step.driver == Driver::GroundTruth) gtForward = step.forward;
     const Waypoint* a = step.forward ? wi : wg;
     const Waypoint* b = step.forward ? wg : wi;
-    std::vector<core::Pose2> path;
+    std::optional<DriveResult> driven;
     if (step.driver == Driver::GroundTruth) {
       auto plan = planOnCost(*cost, a->position, b->position, setup.demonstrator, &world);
       if (!plan) return core::makeError("site (" + from + ", " + to + "): ground truth: " + plan.error().message);
-      path = std::move(*plan);
+      auto d = drive(world, *plan, setup.demonstrator.drive, subSeed(seed, stream++));
+      if (!d) return core::makeError("site (" + from + ", " + to + "): gt: " + d.error().message);
+      if (!d->reachedGoal)
+        return core::makeError("site (" + from + ", " + to + "): the ground-truth drive failed: " + d->status);
+      run.trajectory = d->trajectory;
+      run.zoneSamples = d->zoneSamples;
+      run.collisionSamples = d->collisionSamples;
+      run.length_m = d->length_m;
+      run.ok = true;
+      run.status = d->status;
+      gt = d->trajectory;
+      driven = std::move(*d);
     } else {
       navstack::Stack& stack = step.driver == Driver::Ioc ? *ioc : *baseline;
-      if (step.driver == Driver::Ioc) {
-        auto f = learn::siteFeaturesFromMaps(learned.featureSet, mapper->binaryMaps(world.zones), {.lethalMap = ""});
-        if (!f) return f.error();
-        auto* layer = dynamic_cast<learn::IocRewardLayer*>(stack.costMap().findLayer("reward"));
-        for (std::size_t i = 0; !layer && i < stack.costMap().layerCount(); ++i)
-          layer = dynamic_cast<learn::IocRewardLayer*>(&stack.costMap().layer(i));
-        if (!layer) return core::makeError(setup.ioc.file + ": the IOC profile has no ioc_reward layer");
-        if (auto s = layer->setFeatures(f->stack); !s) return s.error();
-        if (auto s = stack.refresh(); !s) return s.error();
-      }
-      const core::Pose2 start{a->position.x, a->position.y, headingTo(a->position, b->position)};
-      const core::Pose2 goal{b->position.x, b->position.y, headingTo(a->position, b->position)};
-      const auto t0 = Clock::now();
-      const auto planned = stack.plan(start, goal);
-      run.planSeconds = secondsSince(t0);
-      run.status = lattice::toString(planned.status) + std::string(": ") + planned.message;
-      if (planned.plan.empty()) {
-        run.ok = false;
+      if (step.driver == Driver::Ioc)
+        if (auto st = refreshRewardFeatures(stack, learned, *mapper, world); !st) return st.error();
+      // A run's noise stream is taken only when it drives.
+      const std::uint64_t driveSeed = subSeed(seed, stream);
+      auto d = planAndDrive(stack, a->position, b->position, world, setup.demonstrator.drive, driveSeed, gt, run);
+      if (!d) return core::makeError("site (" + from + ", " + to + "): " + toString(step.driver) + ": " + d.error().message);
+      if (!*d) {
         result.runs.push_back(std::move(run));
         continue;
       }
-      path = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
-      run.plan = path;
-      run.cost = planned.plan.cost;
-    }
-    auto driven = drive(world, path, setup.demonstrator.drive, subSeed(seed, stream++));
-    if (!driven) return core::makeError("site (" + from + ", " + to + "): " + toString(step.driver) + ": " + driven.error().message);
-    run.trajectory = driven->trajectory;
-    run.zoneSamples = driven->zoneSamples;
-    run.collisionSamples = driven->collisionSamples;
-    run.length_m = driven->length_m;
-    run.ok = driven->reachedGoal;
-    if (step.driver == Driver::GroundTruth) {
-      if (!driven->reachedGoal)
-        return core::makeError("site (" + from + ", " + to + "): the ground-truth drive failed: " + driven->status);
-      gt = driven->trajectory;
-      run.status = driven->status;
-    } else {
-      run.status += "; drive: " + driven->status;
-      run.mhd_m = mhdToGroundTruth(driven->trajectory, gt);
+      ++stream;
+      driven = std::move(**d);
     }
     // The robot senses along every drive; the maps grow for the runs after it.
     std::mt19937_64 rng(subSeed(seed, 10000 + stream++));
-    std::vector<core::Pose2> sensePoses;
-    std::vector<double> senseTimes;
-    drivablePart(world, driven->trajectory, sensePoses, senseTimes);
-    auto sensed = senseAlong(world, sensePoses, senseTimes, setup.rig, rng);
+    auto sensed = senseDrivable(world, driven->trajectory, setup.rig, rng);
     if (!sensed) return core::makeError("site (" + from + ", " + to + "): sensors: " + sensed.error().message);
     if (auto s = mapper->integrate(*sensed); !s) return s.error();
     for (navstack::Stack* st : {&*baseline, &*ioc})
@@ -528,11 +525,7 @@ core::Expected<ProfileComparison> compareProfiles(const World& world, core::Poin
   // Senses along a drive; every stack's log-odds layers get the scans.
   auto sense = [&](const core::Trajectory& t) -> core::Status {
     std::mt19937_64 rng(subSeed(seed, 10000 + stream++));
-    std::vector<core::Pose2> poses;
-    std::vector<double> times;
-    drivablePart(world, t, poses, times);
-    if (poses.empty()) return core::Ok{};
-    auto sensed = senseAlong(world, poses, times, setup.rig, rng);
+    auto sensed = senseDrivable(world, t, setup.rig, rng);
     if (!sensed) return core::makeError("sensors: " + sensed.error().message);
     if (auto s = mapper->integrate(*sensed); !s) return s;
     for (std::size_t k = 0; k < stacks.size(); ++k)
@@ -562,33 +555,17 @@ core::Expected<ProfileComparison> compareProfiles(const World& world, core::Poin
       run.trial = trial;
       run.profile = k;
       run.forward = forward;
-      if (hasRewardLayer(profiles[k])) {
-        auto f = learn::siteFeaturesFromMaps(learned.featureSet, mapper->binaryMaps(world.zones), {.lethalMap = ""});
-        if (!f) return f.error();
-        if (auto s = updateRewardFeatures(stacks[k], f->stack); !s) return s.error();
-      }
-      const core::Pose2 start{a.x, a.y, headingTo(a, b)}, goal{b.x, b.y, headingTo(a, b)};
-      const auto t0 = Clock::now();
-      const auto planned = stacks[k].plan(start, goal);
-      run.planSeconds = secondsSince(t0);
-      run.plannerStatus = planned.status;
-      run.status = lattice::toString(planned.status) + std::string(": ") + planned.message;
-      if (planned.plan.empty()) {
+      if (hasRewardLayer(profiles[k]))
+        if (auto st = refreshRewardFeatures(stacks[k], learned, *mapper, world); !st) return st.error();
+      const std::uint64_t driveSeed = subSeed(seed, stream);
+      auto driven = planAndDrive(stacks[k], a, b, world, setup.demonstrator.drive, driveSeed, gt, run);
+      if (!driven) return core::makeError(profiles[k].name + ": " + driven.error().message);
+      if (!*driven) {
         result.runs.push_back(std::move(run));
         continue;
       }
-      run.cost = planned.plan.cost;
-      run.plan = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
-      auto driven = drive(world, run.plan, setup.demonstrator.drive, subSeed(seed, stream++));
-      if (!driven) return core::makeError(profiles[k].name + ": " + driven.error().message);
-      run.trajectory = driven->trajectory;
-      run.zoneSamples = driven->zoneSamples;
-      run.collisionSamples = driven->collisionSamples;
-      run.length_m = driven->length_m;
-      run.ok = driven->reachedGoal;
-      run.status += "; drive: " + driven->status;
-      run.mhd_m = mhdToGroundTruth(driven->trajectory, gt);
-      if (auto s = sense(driven->trajectory); !s) return s.error();
+      ++stream;
+      if (auto s = sense((*driven)->trajectory); !s) return s.error();
       result.runs.push_back(std::move(run));
     }
   }
