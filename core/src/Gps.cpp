@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "CsvCells.hpp"
 #include "latnav/core/AtomicFile.hpp"
 
 namespace latnav::core {
@@ -25,18 +26,7 @@ std::string fmt(double v) {
   return o.str();
 }
 
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream ss(line);
-  while (std::getline(ss, cell, ',')) {
-    const auto b = cell.find_first_not_of(" \t\r");
-    const auto e = cell.find_last_not_of(" \t\r");
-    out.push_back(b == std::string::npos ? std::string() : cell.substr(b, e - b + 1));
-  }
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
+using detail::splitCsv;
 
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });

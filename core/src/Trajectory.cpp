@@ -4,23 +4,13 @@
 #include <cmath>
 #include <sstream>
 
+#include "CsvCells.hpp"
 #include "latnav/core/AtomicFile.hpp"
 
 namespace latnav::core {
 
 namespace {
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream ss(line);
-  while (std::getline(ss, cell, ',')) {
-    const auto b = cell.find_first_not_of(" \t\r");
-    const auto e = cell.find_last_not_of(" \t\r");
-    out.push_back(b == std::string::npos ? std::string() : cell.substr(b, e - b + 1));
-  }
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
+using detail::splitCsv;
 }  // namespace
 
 Expected<Trajectory> parseTrajectoryCsv(const std::string& text, const std::string& source) {
