@@ -36,7 +36,8 @@ core::Grid<std::uint8_t> blobs(const core::GridGeometry& g, std::uint64_t seed, 
 struct Fixture {
   std::shared_ptr<const costlayers::FeatureStack> stack;
   core::Grid<std::uint8_t> lethal;
-  std::vector<learn::Demonstration> demos;
+  std::vector<learn::Demonstration> demos;    //!< minimum-cost paths under theta (a driver without noise)
+  std::vector<learn::Demonstration> sampled;  //!< paths sampled from the model with theta (MaxEnt's own assumption)
   std::vector<double> theta;
 };
 
@@ -67,6 +68,18 @@ const Fixture& fixture() {
       if (path.empty()) continue;
       auto d = learn::makeDemonstrationFromCells("d" + std::to_string(out.demos.size()), path, out.stack, out.lethal);
       if (d) out.demos.push_back(std::move(*d));
+    }
+    // The same start/goal pairs, paths drawn from the model's policy: the maximum-likelihood
+    // weights are finite (for minimum-cost paths the likelihood rises without bound as the cost
+    // scale grows, so training on those never converges).
+    std::vector<double> cost(costs.values().begin(), costs.values().end());
+    learn::IocWorkspace ws;
+    for (const auto& d : out.demos) {
+      if (learn::solveSoftValues(cost, passable, d.goal(), ws) < 0) continue;
+      auto path = learn::samplePath(ws, d.start(), d.goal(), rng);
+      if (!(path.back() == d.goal())) continue;
+      auto s = learn::makeDemonstrationFromCells("s" + std::to_string(out.sampled.size()), path, out.stack, out.lethal);
+      if (s) out.sampled.push_back(std::move(*s));
     }
     return out;
   }();
@@ -179,27 +192,35 @@ void BM_ReferenceJacobiSoftValues(benchmark::State& state) {
 }
 BENCHMARK(BM_ReferenceJacobiSoftValues)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-void BM_TrainTwelveDemonstrations(benchmark::State& state) {
+// Training from the paper's random start, 2 threads, until converged (TrainOptions' tolerances),
+// the iteration cap (100; LATNAV_BENCH_ITERS) or the paper's on-line budget of 30 s
+// (LATNAV_BENCH_SECONDS); the result is the best so far when it stops. Wall time is what the
+// target is about (real_time); the counters say how far it got.
+void trainTwelve(benchmark::State& state, const std::vector<learn::Demonstration>& demos, bool whiten) {
   const auto& f = fixture();
   learn::TrainResult r;
   for (auto _ : state) {
     learn::TrainOptions o;
     o.threads = 2;
+    o.whiten = whiten;
     o.maxIterations = std::getenv("LATNAV_BENCH_ITERS") ? std::atoi(std::getenv("LATNAV_BENCH_ITERS")) : 100;
     if (std::getenv("LATNAV_BENCH_PROGRESS"))
       o.onIteration = [](int it, double ll, double g, double step) {
         std::fprintf(stderr, "iteration %d LL %.3f |g| %.3g step %.3g\n", it, ll, g, step);
       };
-    // The paper's on-line budget: 30 s (LATNAV_BENCH_SECONDS, LATNAV_BENCH_ITERS override it and the
-    // iteration cap, to see where training converges); the result is the best so far when it runs out.
     const double seconds = std::getenv("LATNAV_BENCH_SECONDS") ? std::atof(std::getenv("LATNAV_BENCH_SECONDS")) : 30.0;
-    r = learn::trainMaxEnt(f.demos, learn::randomWeights(f.stack->count(), 11), o, core::StopCondition::afterSeconds(seconds))
+    r = learn::trainMaxEnt(demos, learn::randomWeights(f.stack->count(), 11), o, core::StopCondition::afterSeconds(seconds))
             .value();
+  }
+  {  // the likelihood of the weights the demonstrations came from, for scale
+    std::vector<learn::IocWorkspace> ws;
+    state.counters["ll_star_per_demo"] =
+        learn::evaluateAll(f.theta, demos, ws, {}, nullptr, 2).logLikelihood / static_cast<double>(demos.size());
   }
   state.counters["iterations"] = static_cast<double>(r.history.size() - 1);
   state.counters["evaluations"] = r.evaluations;
-  state.counters["ll_per_demo"] = r.logLikelihood / 12.0;
-  state.counters["initial_ll_per_demo"] = r.initialLogLikelihood / 12.0;
+  state.counters["ll_per_demo"] = r.logLikelihood / static_cast<double>(demos.size());
+  state.counters["initial_ll_per_demo"] = r.initialLogLikelihood / static_cast<double>(demos.size());
   state.counters["seconds_to_99pct"] = [&] {  // first iteration within 1 % of the final LL gain
     const double target = r.initialLogLikelihood + 0.99 * (r.logLikelihood - r.initialLogLikelihood);
     for (const auto& h : r.history)
@@ -208,6 +229,15 @@ void BM_TrainTwelveDemonstrations(benchmark::State& state) {
   }();
   state.SetLabel(learn::toString(r.status));
 }
-BENCHMARK(BM_TrainTwelveDemonstrations)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
+//! The target: 12 demonstrations sampled from the model (Arg 1: whitened search, the default;
+//! Arg 0: plain L-BFGS on theta, the reference in the same run).
+void BM_TrainTwelveDemonstrations(benchmark::State& state) { trainTwelve(state, fixture().sampled, state.range(0) != 0); }
+BENCHMARK(BM_TrainTwelveDemonstrations)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime()->Arg(1)->Arg(0);
+
+//! Minimum-cost paths (a driver without noise): the likelihood rises without bound as the cost
+//! scale grows, so this runs to the iteration cap or the budget, never to convergence.
+void BM_TrainTwelveMinimumCostPaths(benchmark::State& state) { trainTwelve(state, fixture().demos, true); }
+BENCHMARK(BM_TrainTwelveMinimumCostPaths)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 }  // namespace

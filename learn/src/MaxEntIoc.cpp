@@ -13,6 +13,8 @@
 #include <sstream>
 #include <thread>
 
+#include <Eigen/Eigenvalues>
+
 namespace latnav::learn {
 
 using core::CellIndex;
@@ -564,12 +566,25 @@ DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Dem
   // vectorised exp over all cells, then c = c_min + exp(u).
   std::fill(ws.cost.begin(), ws.cost.end(), kInf);
   std::fill(ws.hard.begin(), ws.hard.end(), 0.0);
+  // theta^T phi of kLanes cells at a time: independent sums the compiler keeps in vector lanes
+  // (one cell's sum alone is a chain of dependent additions).
+  constexpr int kLanes = 8;
   for (int y = 0; y < g.height; ++y) {
-    for (int x = 0; x < g.width; ++x) {
-      const float* phi = stack.features(g.index(x, y));
+    const float* row = stack.features(g.index(0, y));
+    double* out = ws.hard.data() + ws.padded(0, y);
+    int x = 0;
+    for (; x + kLanes <= g.width; x += kLanes) {
+      double u[kLanes] = {};
+      const float* phi = row + static_cast<std::size_t>(x) * nf;
+      for (std::size_t f = 0; f < nf; ++f)
+        for (int j = 0; j < kLanes; ++j) u[j] += theta[f] * static_cast<double>(phi[static_cast<std::size_t>(j) * nf + f]);
+      for (int j = 0; j < kLanes; ++j) out[x + j] = std::min(u[j], kMaxExponent);
+    }
+    for (; x < g.width; ++x) {
+      const float* phi = row + static_cast<std::size_t>(x) * nf;
       double u = 0.0;
       for (std::size_t f = 0; f < nf; ++f) u += theta[f] * static_cast<double>(phi[f]);
-      ws.hard[ws.padded(x, y)] = std::min(u, kMaxExponent);
+      out[x] = std::min(u, kMaxExponent);
     }
   }
   detail::expArray(ws.hard.data(), ws.expU.data(), ws.hard.size());
@@ -627,14 +642,18 @@ DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Dem
   }
   ev.absorbed = ws.visits[goal];
   // The gradient's expected part.
+  // In raster order (the features are read in the order they are stored); cells outside the
+  // order have no expected entries.
   auto& grad = *gradient;
-  for (const std::uint32_t i : ws.order) {
-    const double wgt = ws.entries[i] * ws.expU[i];
-    if (wgt == 0.0) continue;
-    const std::size_t pw = static_cast<std::size_t>(ws.paddedWidth());
-    const int x = static_cast<int>(i % pw) - 1, y = static_cast<int>(i / pw) - 1;
-    const float* phi = stack.features(g.index(x, y));
-    for (std::size_t f = 0; f < nf; ++f) grad[f] += wgt * static_cast<double>(phi[f]);
+  for (int y = 0; y < g.height; ++y) {
+    const float* row = stack.features(g.index(0, y));
+    const std::size_t base = ws.padded(0, y);
+    for (int x = 0; x < g.width; ++x) {
+      const double wgt = ws.entries[base + static_cast<std::size_t>(x)] * ws.expU[base + static_cast<std::size_t>(x)];
+      if (wgt == 0.0) continue;
+      const float* phi = row + static_cast<std::size_t>(x) * nf;
+      for (std::size_t f = 0; f < nf; ++f) grad[f] += wgt * static_cast<double>(phi[f]);
+    }
   }
   for (std::size_t k = 1; k < demo.cells.size(); ++k) {
     const auto& a = demo.cells[k - 1];
@@ -876,6 +895,50 @@ std::vector<double> randomWeights(std::size_t count, std::uint64_t seed, double 
   return theta;
 }
 
+namespace {
+
+//! The optimiser's coordinates z with theta = T z, T = (M + (l2 / N) I)^(-1/2) for M the second
+//! moment of the features over the demonstrations' maps (cells sampled on a stride) and paths:
+//! the weights of correlated features (blurred copies of one map, the bias) become independent
+//! directions of about equal scale. The ridge penalty l2/2 |theta|^2 on the total likelihood of
+//! N demonstrated cells adds l2 / N to the per-cell curvature in every direction; without it the
+//! directions M hardly sees would make the ridge's curvature in z dominate (the search then
+//! spends its iterations shrinking weights). Eigenvalues are floored at 1e-6 of the largest.
+Eigen::MatrixXd whiteningTransform(const std::vector<Demonstration>& demos, double l2) {
+  const std::size_t nf = demos.front().stack->count();
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nf), static_cast<Eigen::Index>(nf));
+  Eigen::VectorXd phi(static_cast<Eigen::Index>(nf));
+  double count = 0.0;
+  auto add = [&](const float* f) {
+    for (std::size_t k = 0; k < nf; ++k) phi[static_cast<Eigen::Index>(k)] = static_cast<double>(f[k]);
+    m.selfadjointView<Eigen::Lower>().rankUpdate(phi);
+    count += 1.0;
+  };
+  const costlayers::FeatureStack* last = nullptr;
+  for (const auto& d : demos) {
+    const auto& st = *d.stack;
+    const auto& g = st.geometry();
+    for (const auto& c : d.cells) add(st.features(g.index(c.x, c.y)));
+    if (d.stack.get() == last) continue;  // each map once
+    last = d.stack.get();
+    const std::size_t cells = g.cellCount();
+    const std::size_t stride = std::max<std::size_t>(1, cells / 20000) | 1;  // odd: not aligned with rows
+    for (std::size_t i = 0; i < cells; i += stride) add(st.features(i));
+  }
+  m = m.selfadjointView<Eigen::Lower>();
+  m /= std::max(1.0, count);
+  double pathCells = 0.0;
+  for (const auto& d : demos) pathCells += static_cast<double>(d.cells.size());
+  m.diagonal().array() += l2 / std::max(1.0, pathCells);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(m);
+  Eigen::VectorXd lambda = eig.eigenvalues();
+  const double floor = std::max(1e-300, 1e-6 * lambda.maxCoeff());
+  for (Eigen::Index k = 0; k < lambda.size(); ++k) lambda[k] = 1.0 / std::sqrt(std::max(lambda[k], floor));
+  return eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+}
+
+}  // namespace
+
 core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos, const std::vector<double>& theta0,
                                         const TrainOptions& options, core::StopCondition stop) {
   if (demos.empty()) return core::makeError("training: no demonstrations (at least one is needed)");
@@ -912,23 +975,38 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
   // iteration's gain (its error in the total LL stays about 1/50 of that gain), down to the
   // configured tolerance near convergence.
   double lastGain = 0.0;  // the first evaluation (the initial likelihood reported) is exact
-  auto objective = [&](const std::vector<double>& th, std::vector<double>& grad, bool& ok) {
+  // The search runs in coordinates z, theta = T z (whitened features, or T = I).
+  const Eigen::MatrixXd transform = options.whiten ? whiteningTransform(demos, options.l2)
+                                                   : Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(n),
+                                                                               static_cast<Eigen::Index>(n));
+  const auto ni = static_cast<Eigen::Index>(n);
+  std::vector<double> thetaAt(n), gradTheta(n);
+  const auto toTheta = [&](const std::vector<double>& z, std::vector<double>& th) {
+    Eigen::Map<Eigen::VectorXd>(th.data(), ni).noalias() = transform * Eigen::Map<const Eigen::VectorXd>(z.data(), ni);
+  };
+  auto objective = [&](const std::vector<double>& z, std::vector<double>& grad, bool& ok) {
     if (options.adaptiveTolerance)
       solver.tolerance = std::clamp(0.01 * lastGain / nd, options.solver.tolerance, std::max(options.solver.tolerance, 1e-4));
-    const Objective o = evaluateWith(pool, scratch, th, demos, solver, &grad);
+    toTheta(z, thetaAt);
+    const Objective o = evaluateWith(pool, scratch, thetaAt, demos, solver, &gradTheta);
     ok = o.converged;
-    double f = -o.logLikelihood + 0.5 * options.l2 * dot(th, th);
-    for (std::size_t i = 0; i < n; ++i) grad[i] = -grad[i] + options.l2 * th[i];
+    double f = -o.logLikelihood + 0.5 * options.l2 * dot(thetaAt, thetaAt);
+    for (std::size_t i = 0; i < n; ++i) gradTheta[i] = -gradTheta[i] + options.l2 * thetaAt[i];
+    // dF/dz = T^T dF/dtheta (T is symmetric).
+    Eigen::Map<Eigen::VectorXd>(grad.data(), ni).noalias() =
+        transform.transpose() * Eigen::Map<const Eigen::VectorXd>(gradTheta.data(), ni);
     return f;
   };
 
   TrainResult result;
-  std::vector<double> theta = theta0, grad(n), trial(n), trialGrad(n), dir(n);
+  std::vector<double> theta(n), grad(n), trial(n), trialGrad(n), dir(n), thetaNew(n);
+  Eigen::Map<Eigen::VectorXd>(theta.data(), ni) =
+      transform.partialPivLu().solve(Eigen::Map<const Eigen::VectorXd>(theta0.data(), ni));
   bool ok = true;
   double f = objective(theta, grad, ok);
   result.evaluations = 1;
   if (!ok || !std::isfinite(f)) {
-    result.theta = theta;
+    result.theta = theta0;
     result.status = stop.checkNow() ? TrainStatus::Deadline : TrainStatus::SolverFailed;
     result.logLikelihood = -f;
     result.message = result.status == TrainStatus::Deadline
@@ -938,10 +1016,10 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
   }
   // Reported likelihoods are without the ridge penalty (the search maximises LL - l2/2 |theta|^2).
   const auto plain = [&](const std::vector<double>& th, double fv) { return -fv + 0.5 * options.l2 * dot(th, th); };
-  result.initialLogLikelihood = plain(theta, f);
-  result.theta = theta;
-  result.logLikelihood = plain(theta, f);
-  result.history.push_back({0, result.logLikelihood, infNorm(grad), 0.0, 1, elapsed()});
+  result.initialLogLikelihood = plain(theta0, f);
+  result.theta = theta0;
+  result.logLikelihood = plain(theta0, f);
+  result.history.push_back({0, result.logLikelihood, infNorm(gradTheta), 0.0, 1, elapsed()});
 
   // L-BFGS memory: a ring of the last M steps, allocated once (no allocation per iteration).
   const std::size_t memory = static_cast<std::size_t>(std::max(1, options.lbfgsMemory));
@@ -969,7 +1047,7 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
       }
       break;
     }
-    if (infNorm(grad) / nd <= options.gradientTolerance) {
+    if (infNorm(gradTheta) / nd <= options.gradientTolerance) {
       result.status = TrainStatus::Converged;
       result.message = "the gradient is below the tolerance";
       break;
@@ -1041,12 +1119,13 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
       result.message = "no step along the search direction raised the likelihood";
       break;
     }
-    double stepNorm = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       sStep[i] = trial[i] - theta[i];
       yStep[i] = trialGrad[i] - grad[i];
-      stepNorm += sStep[i] * sStep[i];
     }
+    toTheta(trial, thetaNew);
+    double stepNorm = 0.0;  // in weight space
+    for (std::size_t i = 0; i < n; ++i) stepNorm += (thetaNew[i] - result.theta[i]) * (thetaNew[i] - result.theta[i]);
     const double sy = dot(sStep, yStep);
     if (sy > 1e-12 * std::sqrt(dot(sStep, sStep) * dot(yStep, yStep))) {
       sMem[next].swap(sStep);
@@ -1060,10 +1139,10 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
     grad.swap(trialGrad);
     f = fNew;
     lastGain = fOld - f;
-    result.theta = theta;
-    result.logLikelihood = plain(theta, f);
-    result.history.push_back({it, result.logLikelihood, infNorm(grad), std::sqrt(stepNorm), result.evaluations, elapsed()});
-    if (options.onIteration) options.onIteration(it, result.logLikelihood, infNorm(grad), std::sqrt(stepNorm));
+    result.theta = thetaNew;
+    result.logLikelihood = plain(thetaNew, f);
+    result.history.push_back({it, result.logLikelihood, infNorm(gradTheta), std::sqrt(stepNorm), result.evaluations, elapsed()});
+    if (options.onIteration) options.onIteration(it, result.logLikelihood, infNorm(gradTheta), std::sqrt(stepNorm));
     if (std::abs(fOld - f) <= options.tolerance * (1.0 + std::abs(f))) {
       result.status = TrainStatus::Converged;
       result.message = "the likelihood changed by less than the tolerance";

@@ -385,6 +385,48 @@ TEST(MaxEntIoc, StandardSetPlansMatchHeldOutPathsAsWellAsTheTrueWeights) {
   EXPECT_LE(mhdLearned, 1.10 * mhdTruth);
 }
 
+// The paper's random start on the standard set: the search on whitened weights converges, in
+// fewer likelihood evaluations than plain L-BFGS on theta needs to get as far, and its result
+// is in weight space (the likelihood re-evaluated at result.theta is the one reported).
+TEST(MaxEntIoc, WhitenedSearchConvergesInFewerEvaluationsThanPlainLbfgs) {
+  const GridGeometry g{64, 64, 0.5, {0, 0}};
+  costlayers::BinaryMaps maps;
+  maps["obstacle"] = blobs(g, 71, 0.06, 2.0);
+  maps["road"] = blobs(g, 72, 0.3, 3.0);
+  maps["grass"] = blobs(g, 73, 0.4, 2.5);
+  maps["avoidance"] = blobs(g, 74, 0.1, 4.0);
+  auto set = costlayers::FeatureSet::load(LATNAV_SOURCE_DIR "/features/standard.yaml").value();
+  World w;
+  w.stack = makeStack(set, maps);
+  w.lethal = core::Grid<std::uint8_t>(g, 0);
+  const auto sampled = sampleDemos(w, randomWeights(21, 5, 1.0), 8, 77);
+  TrainOptions options;
+  options.threads = 2;
+  options.maxIterations = 400;
+  auto run = [&](bool whiten) {
+    TrainOptions o = options;
+    o.whiten = whiten;
+    return trainMaxEnt(sampled.demos, randomWeights(21, 11), o, core::StopCondition::never()).value();
+  };
+  const auto whitened = run(true);
+  const auto plain = run(false);
+  std::printf("whitened: %s, %d evaluations, LL %.4f; plain: %s, %d evaluations, LL %.4f\n", toString(whitened.status),
+              whitened.evaluations, whitened.logLikelihood, toString(plain.status), plain.evaluations, plain.logLikelihood);
+  EXPECT_EQ(whitened.status, TrainStatus::Converged) << whitened.message;
+  EXPECT_GE(whitened.logLikelihood, plain.logLikelihood - 1e-4 * std::abs(plain.logLikelihood));
+  // The evaluations plain L-BFGS needed to come within 0.01 % of the whitened search's likelihood.
+  int plainEvaluations = plain.evaluations + 1;
+  for (const auto& h : plain.history)
+    if (h.logLikelihood >= whitened.logLikelihood - 1e-4 * std::abs(whitened.logLikelihood)) {
+      plainEvaluations = h.evaluations;
+      break;
+    }
+  EXPECT_LT(whitened.evaluations, plainEvaluations);
+  std::vector<IocWorkspace> ws;
+  const double again = evaluateAll(whitened.theta, sampled.demos, ws, {}, nullptr, 1).logLikelihood;
+  EXPECT_NEAR(again, whitened.logLikelihood, 1e-6 * std::abs(again));
+}
+
 TEST(MaxEntIoc, TrainingRespectsItsTimeBudgetAndReturnsTheBestSoFar) {
   const World w = smallWorld(48, 31);
   const auto sampled = sampleDemos(w, {-1.0, 0.5, 1.0, 0.3, 0.2}, 6, 5);

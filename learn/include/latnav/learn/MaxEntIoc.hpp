@@ -187,6 +187,12 @@ struct TrainOptions {
   double l2 = 0.0;                //!< optional ridge penalty l2/2 |theta|^2 on the total LL
   int threads = 1;                //!< demonstrations are evaluated in parallel
   int lbfgsMemory = 8;
+  //! The search runs on whitened weights, theta = (M + l2/N I)^(-1/2) z with M the features'
+  //! second moment on the demonstrations' maps and N the demonstrated cells: blurred copies of one
+  //! map and the bias are strongly correlated, which leaves plain L-BFGS on theta crawling along
+  //! narrow valleys (on the 400 x 400 benchmark from random weights: converged after 43 iterations
+  //! instead of still rising after 124). Results are reported in theta.
+  bool whiten = true;
   SolverOptions solver{};
   //! Looser solver tolerances while far from the optimum (1/100 of the last gain per
   //! demonstration, at most 1e-4), solver.tolerance near convergence.
@@ -218,8 +224,9 @@ struct TrainResult {
   std::string message;  //!< what stopped it, in words
 };
 
-//! L-BFGS ascent on the total log-likelihood with a backtracking (Armijo) line search: every
-//! accepted step raises the likelihood; the best weights so far are returned whatever stops it.
+//! L-BFGS ascent on the total log-likelihood (on whitened weights, TrainOptions::whiten) with a
+//! backtracking (Armijo) line search: every accepted step raises the objective (the likelihood
+//! minus the ridge penalty); the best weights so far are returned whatever stops it.
 //! Errors: no demonstrations; a theta whose size differs from the demonstrations' features;
 //! demonstrations on feature stacks with different feature names.
 core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos, const std::vector<double>& theta0,
