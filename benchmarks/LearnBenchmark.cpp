@@ -203,6 +203,7 @@ void trainTwelve(benchmark::State& state, const std::vector<learn::Demonstration
     learn::TrainOptions o;
     o.threads = 2;
     o.whiten = whiten;
+    if (std::getenv("LATNAV_BENCH_TOL")) o.solver.tolerance = std::atof(std::getenv("LATNAV_BENCH_TOL"));
     o.maxIterations = std::getenv("LATNAV_BENCH_ITERS") ? std::atoi(std::getenv("LATNAV_BENCH_ITERS")) : 100;
     if (std::getenv("LATNAV_BENCH_PROGRESS"))
       o.onIteration = [](int it, double ll, double g, double step) {

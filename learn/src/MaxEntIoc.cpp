@@ -107,7 +107,8 @@ constexpr bool kOrderY[4] = {true, true, false, false};
 //! relative one) keeps the order meaningful where values are large, e.g. behind near-impassable
 //! cells; neighbours on a path differ by at least c_min, far more than the step.
 constexpr double kKeyStep = 0.25;
-void sortByKey(IocWorkspace& ws, const std::vector<double>& key, double limit = kInf) {
+void sortByKey(IocWorkspace& ws, const std::vector<double>& key, double limit = kInf,
+               const std::vector<double>* filter = nullptr) {
   ws.order.clear();
   ws.keys.clear();
   const int w = ws.width, h = ws.height;
@@ -117,7 +118,7 @@ void sortByKey(IocWorkspace& ws, const std::vector<double>& key, double limit = 
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const std::size_t i = ws.padded(x, y);
-      if (key[i] == kInf || ws.cost[i] == kInf || key[i] > limit) continue;
+      if (key[i] == kInf || ws.cost[i] == kInf || (filter != nullptr ? (*filter)[i] : key[i]) > limit) continue;
       const auto k = static_cast<std::uint64_t>(std::clamp(key[i] * kKeyScale, 0.0, kKeyMax));
       top = std::max(top, k);
       ws.keys.push_back(k);
@@ -192,14 +193,18 @@ int runBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, con
   return passes < 0 ? passes : sweep + passes;
 }
 
-//! Hard (min-plus) cost-to-go B by raster sweeps in the four diagonal orders until nothing
-//! changes: an upper bound of the soft value W and a good order for the soft passes. Cheap: no
-//! transcendental functions. Returns the sweeps used, -1 at the limit, -2 past the deadline.
-int hardSweeps(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o) {
-  std::fill(ws.hard.begin(), ws.hard.end(), kInf);
-  ws.hard[goal] = 0.0;
+//! Hard (min-plus) costs by raster sweeps in the four diagonal orders until nothing changes.
+//! kToGoal: the cost-to-go B towards `source` (entering a neighbour n costs l c(n)), an upper
+//! bound of the soft value W and a good order for the soft passes; otherwise the cost F from
+//! `source` (entering s costs l c(s)). Cheap: no transcendental functions. Returns the sweeps
+//! used, -1 at the limit, -2 past the deadline.
+template <bool kToGoal>
+int hardSweepsInto(IocWorkspace& ws, const Neighbourhood& nb, std::size_t source, const SolverOptions& o,
+                   std::vector<double>& out) {
+  std::fill(out.begin(), out.end(), kInf);
+  out[source] = 0.0;
   const int w = ws.width, h = ws.height;
-  double* hard = ws.hard.data();
+  double* hard = out.data();
   const double* cost = ws.cost.data();
   for (int sweep = 0; sweep < o.maxSweeps; ++sweep) {
     bool changed = false;
@@ -209,11 +214,14 @@ int hardSweeps(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, cons
       for (int xi = 0; xi < w; ++xi) {
         const int x = xf ? xi : w - 1 - xi;
         const std::size_t i = ws.padded(x, y);
-        if (cost[i] == kInf || i == goal) continue;
+        if (cost[i] == kInf || i == source) continue;
         double m = hard[i];
         for (int k = 0; k < 8; ++k) {
           const std::size_t j = i + static_cast<std::size_t>(nb.offset[k]);
-          m = std::min(m, nb.length[k] * cost[j] + hard[j]);
+          if constexpr (kToGoal)
+            m = std::min(m, nb.length[k] * cost[j] + hard[j]);
+          else
+            m = std::min(m, hard[j] + nb.length[k] * cost[i]);
         }
         if (m < hard[i]) {
           hard[i] = m;
@@ -225,6 +233,9 @@ int hardSweeps(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, cons
     if (pastDeadline(o)) return -2;
   }
   return -1;
+}
+int hardSweeps(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, const SolverOptions& o) {
+  return hardSweepsInto<true>(ws, nb, goal, o, ws.hard);
 }
 
 //! The linear system in rank space (cells numbered by their place in ws.order, so that every pass
@@ -406,12 +417,16 @@ int linearForward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t start, 
 //! With `warm` (the soft values of an earlier solve on the same cells and goal), those values are
 //! the reference potential and the order instead of B: y starts at 1, i.e. at the earlier W, and
 //! there are no hard sweeps. The passes converge from any start (a contraction); not monotonically.
-//! `relevant` (optional): the cells whose values matter (the start and the demonstration's
-//! cells). Then only the cells whose reference value is at most kRelevantMargin nats above theirs
+//! `relevant` (optional): the start, then the other cells whose values matter (the
+//! demonstration's). Then only the cells s whose hard cost through them, F(s) + B(s) (F: the hard
+//! cost from the start), is at most kRelevantMargin nats above the largest of the relevant cells'
 //! are solved for; the others are left out like impassable cells (W there is the reference).
-//! Every path through a left-out cell costs at least that margin more than the start's cheapest
-//! path, so it weighs about exp(-margin) relative to Z(start): the LL changes by ~1e-13 at most,
-//! and LL and gradient are exact for the model without those cells (consistent for the search).
+//! Every path from the start through a left-out cell costs at least F(s) + B(s), i.e. more than
+//! the margin above the start's cheapest path, so those paths weigh about exp(-margin) relative
+//! to Z(start): the LL changes by ~1e-13 at most, and LL and gradient are exact for the model
+//! without those cells (consistent for the search). The region is an ellipse-like band around
+//! the cheap routes from the start to the goal (and around the demonstration), a fraction of the
+//! cells within the margin of the goal's cost-to-go alone.
 constexpr double kRelevantMargin = 30.0;
 double relevantLimit(const std::vector<double>& key, const std::vector<std::size_t>* relevant) {
   if (relevant == nullptr || relevant->empty()) return kInf;
@@ -431,7 +446,19 @@ int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, c
     hs = hardSweeps(ws, nb, goal, o);
     if (hs < 0) return hs;
   }
-  sortByKey(ws, ws.hard, o.logSpace ? kInf : relevantLimit(ws.hard, relevant));
+  // The cells solved for: F + B within the margin (through[] holds F + B), the same set for every
+  // re-sort below.
+  const std::vector<double>* filter = nullptr;
+  double limit = kInf;
+  if (relevant != nullptr && !relevant->empty() && !o.logSpace) {
+    const int fs = hardSweepsInto<false>(ws, nb, relevant->front(), o, ws.through);
+    if (fs < 0) return fs;
+    hs += fs;
+    for (std::size_t i = 0; i < ws.through.size(); ++i) ws.through[i] += ws.hard[i];  // inf + finite = inf
+    limit = relevantLimit(ws.through, relevant);
+    filter = &ws.through;
+  }
+  sortByKey(ws, ws.hard, limit, filter);
   computeCoefficients(ws, nb, goal, ws.hard);
   if (o.logSpace) {  // the plain log-space solver, e.g. to compare
     const int logPasses = runBackward(ws, nb, goal, o);
@@ -460,7 +487,7 @@ int solveBackward(IocWorkspace& ws, const Neighbourhood& nb, std::size_t goal, c
     if (lp < 0) return lp;
     used += lp;
     ws.hard = ws.value;
-    sortByKey(ws, ws.hard, relevantLimit(ws.hard, relevant));
+    sortByKey(ws, ws.hard, limit, filter);
     computeCoefficients(ws, nb, goal, ws.hard);
     if (threshold < o.tolerance) return -1;
   }
@@ -501,6 +528,7 @@ void IocWorkspace::resize(int w, int h) {
   visits.assign(n, 0.0);
   entries.assign(n, 0.0);
   hard.assign(n, kInf);
+  through.assign(n, kInf);
   rank.assign(n, 0);
   for (auto* v : {&coef, &coefIn}) {
     v->clear();

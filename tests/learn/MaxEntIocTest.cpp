@@ -220,6 +220,42 @@ TEST(MaxEntIoc, RelevantCellsOnlyMatchWholeMap) {
 // A solve warm-started from an earlier evaluation's soft values (other weights) gives the cold
 // answer, in fewer passes; one whose values rose by more than exp can hold (y would underflow)
 // falls back to log space and still does.
+// A demonstration across a map with the standard set, at the paper's random start and at mild
+// weights: the band of cells solved for (hard cost through a cell within the margin) gives the
+// whole map's likelihood and gradient, from a fraction of its cells.
+TEST(MaxEntIoc, RelevantBandMatchesWholeMapAcrossAMap) {
+  const GridGeometry g{96, 96, 0.5, {0, 0}};
+  costlayers::BinaryMaps maps;
+  maps["obstacle"] = blobs(g, 81, 0.06, 2.0);
+  maps["road"] = blobs(g, 82, 0.3, 3.0);
+  maps["grass"] = blobs(g, 83, 0.4, 2.5);
+  maps["avoidance"] = blobs(g, 84, 0.1, 4.0);
+  auto set = costlayers::FeatureSet::load(LATNAV_SOURCE_DIR "/features/standard.yaml").value();
+  World w;
+  w.stack = makeStack(set, maps);
+  w.lethal = maps["obstacle"];
+  const auto sampled = sampleDemos(w, randomWeights(21, 7, 1.0), 3, 99);
+  SolverOptions whole;
+  whole.wholeMap = true;
+  for (const double range : {5.0, 1.0}) {
+    const auto theta = randomWeights(21, 13, range);
+    for (const auto& demo : sampled.demos) {
+      SCOPED_TRACE(demo.name + " range " + std::to_string(range));
+      IocWorkspace a, b;
+      std::vector<double> ga(21, 0.0), gb(21, 0.0);
+      const auto ea = evaluateDemonstration(theta, demo, a, {}, &ga);
+      const auto eb = evaluateDemonstration(theta, demo, b, whole, &gb);
+      ASSERT_EQ(ea.status, SolveStatus::Converged);
+      ASSERT_EQ(eb.status, SolveStatus::Converged);
+      EXPECT_LT(a.order.size(), b.order.size());
+      EXPECT_NEAR(ea.logLikelihood, eb.logLikelihood, 1e-6 * (1 + std::abs(eb.logLikelihood)));
+      EXPECT_NEAR(ea.absorbed, 1.0, 1e-6);
+      for (std::size_t f = 0; f < 21; ++f) EXPECT_NEAR(ga[f], gb[f], 1e-6 * (1 + std::abs(gb[f])));
+      std::printf("%s range %.0f: %zu of %zu cells solved for\n", demo.name.c_str(), range, a.order.size(), b.order.size());
+    }
+  }
+}
+
 TEST(MaxEntIoc, WarmStartedSolvesMatchColdOnes) {
   const World w = smallWorld(40, 17);
   std::vector<CellIndex> cells;

@@ -107,6 +107,7 @@ struct IocWorkspace {
   std::vector<double> visits;    //!< D(s): expected visits (start counts once)
   std::vector<double> entries;   //!< expected l-weighted entries
   std::vector<double> hard;      //!< B(s): the hard (min-plus) cost-to-go, an upper bound of W
+  std::vector<double> through;   //!< F(s) + B(s): the hard cost from the start through s to the goal
   // The linear system in rank space (index = place in `order`; one extra slot that stays 0):
   std::vector<std::uint32_t> rank;           //!< per padded cell: its rank, or order.size()
   std::vector<std::uint32_t> neighbourRank;  //!< 8 per rank
