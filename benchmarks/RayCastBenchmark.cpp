@@ -7,6 +7,7 @@
 //   LATNAV_DATA=../shared/data latnav_raycast_benchmarks --benchmark_counters_tabular=true
 // Rates are per CPU second (single-threaded work; robust on a shared machine).
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -22,6 +23,7 @@
 #include "latnav/costlayers/LogOddsLayer.hpp"
 #include "latnav/costlayers/MapBuild.hpp"
 #include "latnav/costlayers/ScanLog.hpp"
+#include "RayCastReference.hpp"
 
 namespace {
 
@@ -231,6 +233,80 @@ void BM_IntegrateGeneratedLog(benchmark::State& state) {
   state.SetLabel(std::to_string(geometry->width) + "x" + std::to_string(geometry->height) + " cells");
 }
 BENCHMARK(BM_IntegrateGeneratedLog)->Unit(benchmark::kMillisecond);
+
+// The same log into the layer as it was before the split storage (RayCastReference.hpp): the
+// in-run reference of BM_IntegrateGeneratedLog.
+void BM_ReferenceIntegrateGeneratedLogOld(benchmark::State& state) {
+  const auto& log = generatedLog();
+  costlayers::MapBuildParams p;
+  p.resolution_m = 0.05;
+  auto geometry = costlayers::mapBounds(log, p);
+  if (!geometry) return state.SkipWithError(geometry.error().message.c_str());
+  bench::ReferenceLogOddsLayer layer(*geometry, p.layer);
+  std::uint64_t cells = 0, beams = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    layer.clearEvidence();
+    state.ResumeTiming();
+    for (const auto& s : log.scans) layer.integrateScan(s);
+    benchmark::ClobberMemory();
+    cells = layer.cellVisits();
+    beams = layer.beams();
+  }
+  setCounters(state, cells, beams);
+}
+BENCHMARK(BM_ReferenceIntegrateGeneratedLogOld)->Unit(benchmark::kMillisecond);
+
+double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// New against old, alternating within each iteration so both see the same machine load: the
+// counters are each one's CPU milliseconds for the whole log and new_over_old, their ratio
+// (over all iterations). Also checks that both give the same evidence in every cell.
+void BM_IntegrateGeneratedLogNewVsOld(benchmark::State& state) {
+  const auto& log = generatedLog();
+  costlayers::MapBuildParams p;
+  p.resolution_m = 0.05;
+  auto geometry = costlayers::mapBounds(log, p);
+  if (!geometry) return state.SkipWithError(geometry.error().message.c_str());
+  LogOddsLayer layer("bench", p.layer);
+  if (!layer.configure(*geometry)) return state.SkipWithError("configure failed");
+  bench::ReferenceLogOddsLayer old(*geometry, p.layer);
+  double newSeconds = 0, oldSeconds = 0;
+  int round = 0;
+  for (auto _ : state) {
+    // Each cleared just before its run (clearing leaves part of the grid in the cache), and the
+    // order alternates between iterations.
+    for (int k = 0; k < 2; ++k) {
+      const bool runOld = (k == 0) == (round % 2 == 0);
+      if (runOld) old.clearEvidence();
+      else layer.clearEvidence();
+      const double t0 = threadCpuSeconds();
+      if (runOld)
+        for (const auto& s : log.scans) old.integrateScan(s);
+      else
+        for (const auto& s : log.scans) layer.integrateScan(s);
+      benchmark::ClobberMemory();
+      (runOld ? oldSeconds : newSeconds) += threadCpuSeconds() - t0;
+    }
+    ++round;
+  }
+  const auto& ref = old.cells();
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const CellEvidence c = layer.cell(i);
+    if (c.hits != ref[i].hits || c.passes != ref[i].passes || c.logOdds != ref[i].logOdds)
+      return state.SkipWithError(("new and old evidence differ in cell " + std::to_string(i)).c_str());
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["new_cpu_ms"] = 1e3 * newSeconds / n;
+  state.counters["old_cpu_ms"] = 1e3 * oldSeconds / n;
+  state.counters["new_over_old"] = newSeconds / oldSeconds;
+  state.counters["new_ns_per_cell"] = 1e9 * newSeconds / n / static_cast<double>(layer.counters().cellVisits);
+}
+BENCHMARK(BM_IntegrateGeneratedLogNewVsOld)->Unit(benchmark::kMillisecond)->Iterations(4);
 
 // The cell updates of the generated log's first 500 scans (46 M, 184 MB of indices), replayed
 // from the classic walk's index list: the log's memory traffic without traversal, the reference

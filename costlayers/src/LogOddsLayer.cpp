@@ -3,7 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
+#include <new>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 
 namespace latnav::costlayers {
@@ -59,8 +66,9 @@ constexpr double kFixedOne = 4294967296.0;
 // v >= 0 up to rounding; truncation keeps -1e-17 at 0.
 inline std::int64_t toFixed(double v) { return static_cast<std::int64_t>(v * kFixedOne); }
 
+template <typename Cell>
 struct WalkArgs {
-  CellEvidence* cells;
+  Cell* cells;
   std::ptrdiff_t column, columnStep, sv;
   std::int64_t vIn, vOut, dv;
   int columns, vMax;
@@ -71,9 +79,9 @@ struct WalkArgs {
 // [lo, hi] = [v_in, v_out] (rising) or [v_out, v_in] (falling): rows floor(lo) and, when
 // ceil(hi) - 1 > floor(lo), the one above it. kClamp: rows clamped to [0, vMax] for beams
 // along the bottom or top border.
-template <bool kRising, bool kClamp>
-std::uint64_t walkColumns(const WalkArgs& w) {
-  CellEvidence* const cells = w.cells;
+template <bool kRising, bool kClamp, typename Cell>
+std::uint64_t walkColumns(const WalkArgs<Cell>& w) {
+  Cell* const cells = w.cells;
   const std::ptrdiff_t columnStep = w.columnStep, sv = w.sv;
   const std::int64_t dv = w.dv;
   const float miss = w.miss, floorLogOdds = w.floorLogOdds;
@@ -90,7 +98,7 @@ std::uint64_t walkColumns(const WalkArgs& w) {
   const std::ptrdiff_t aheadColumns = kAhead * columnStep;
   for (int k = 0; k < w.columns; ++k) {
     const std::ptrdiff_t ahead = column + aheadColumns + ((vOut + aheadDv) >> 32) * sv;
-    __builtin_prefetch(reinterpret_cast<const void*>(base + static_cast<std::uintptr_t>(ahead) * sizeof(CellEvidence)), 1);
+    __builtin_prefetch(reinterpret_cast<const void*>(base + static_cast<std::uintptr_t>(ahead) * sizeof(Cell)), 1);
     const std::int64_t lo = kRising ? vIn : vOut, hi = kRising ? vOut : vIn;
     std::int64_t r1 = lo >> 32;       // floor
     std::int64_t r2 = (hi - 1) >> 32;  // ceil - 1
@@ -99,11 +107,15 @@ std::uint64_t walkColumns(const WalkArgs& w) {
       r2 = std::min<std::int64_t>(r2, w.vMax);
     }
     const std::uint32_t second = r2 > r1 ? 1u : 0u;
-    CellEvidence* const a = cells + column + r1 * sv;
+    Cell* const a = cells + column + r1 * sv;
     a->passes += 1;
     a->logOdds = std::max(a->logOdds + miss, floorLogOdds);
-    // The row above, or the same cell again with nothing added: no branch.
-    CellEvidence* const b = a + (second != 0 ? sv : 0);
+    // The row above, always: with nothing added when the beam does not reach it, an update that
+    // leaves it as it is (log-odds never lie below floorLogOdds, and x + 0.0f == x). Always a
+    // different cell from a, so its load never waits for a's store, and there is nothing to
+    // select: the compiler made a branch of "a + (second ? sv : 0)", mispredicted on about a
+    // third of the columns. The row above the top row is the storage's padding row.
+    Cell* const b = a + sv;
     b->passes += second;
     b->logOdds = std::max(b->logOdds + missIf[second], floorLogOdds);
     seconds += second;
@@ -134,8 +146,53 @@ core::Status LogOddsLayer::Params::validate() const {
   return core::Ok{};
 }
 
+namespace detail {
+
+namespace {
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
+}
+
+void HugePageBuffer::Free::operator()(void* p) const { std::free(p); }
+
+void HugePageBuffer::reset(std::size_t bytes) {
+  data_.reset();
+  bytes_ = 0;
+  if (bytes == 0) return;
+  // Whole huge pages (aligned_alloc wants a multiple of the alignment); small grids stay small.
+  const bool huge = bytes >= kHugePage;
+  const std::size_t alignment = huge ? kHugePage : 64;
+  const std::size_t rounded = (bytes + alignment - 1) / alignment * alignment;
+  void* p = std::aligned_alloc(alignment, rounded);
+  if (p == nullptr) throw std::bad_alloc();
+#if defined(MADV_HUGEPAGE)
+  if (huge) (void)madvise(p, rounded, MADV_HUGEPAGE);  // advice only: 4 KiB pages work the same, slower
+#endif
+  data_.reset(p);
+  bytes_ = rounded;
+  zero();
+}
+
+void HugePageBuffer::zero() {
+  if (bytes_ != 0) std::memset(data_.get(), 0, bytes_);
+}
+
+}  // namespace detail
+
 LogOddsLayer::LogOddsLayer(std::string name, const Params& params)
     : CostLayer(std::move(name), params.combine), params_(params) {}
+
+// The zero bytes are the empty evidence: 0 hits, 0 passes, log-odds +0.0f.
+static_assert(sizeof(float) == 4 && std::numeric_limits<float>::is_iec559);
+
+void LogOddsLayer::allocate() {
+  const std::size_t n = geometry_.cellCount();
+  // One padding row above the top row: the column walk updates "the row above" unconditionally
+  // (walkColumns), with a no-op where the beam does not reach it.
+  cellBuffer_.reset((n + static_cast<std::size_t>(geometry_.width)) * sizeof(PassCell));
+  hitBuffer_.reset(n * sizeof(std::uint32_t));
+  cells_ = static_cast<PassCell*>(cellBuffer_.data());
+  hits_ = static_cast<std::uint32_t*>(hitBuffer_.data());
+}
 
 core::Status LogOddsLayer::configure(const core::GridGeometry& geometry) {
   if (auto s = params_.validate(); !s) return s;
@@ -146,7 +203,8 @@ core::Status LogOddsLayer::configure(const core::GridGeometry& geometry) {
       !std::isfinite(geometry.origin.y))
     return core::makeError("log_odds: expected a finite resolution > 0 and a finite origin, got resolution " +
                            num(geometry.resolution_m));
-  evidence_ = core::Grid<CellEvidence>(geometry, CellEvidence{});
+  geometry_ = geometry;
+  allocate();
   costs_ = core::CostGrid(geometry, kNaN);
   dirty_ = {};
   counters_ = {};
@@ -154,7 +212,8 @@ core::Status LogOddsLayer::configure(const core::GridGeometry& geometry) {
 }
 
 void LogOddsLayer::clearEvidence() {
-  evidence_.fill(CellEvidence{});
+  cellBuffer_.zero();
+  hitBuffer_.zero();
   costs_.fill(kNaN);
   dirty_ = {};
   counters_ = {};
@@ -178,14 +237,14 @@ float LogOddsLayer::costFor(std::uint32_t hitCount, std::uint32_t passCount) con
 }
 
 float LogOddsLayer::opacity(int x, int y) const {
-  const CellEvidence& c = evidence_(x, y);
+  const CellEvidence c = cell(geometry_.index(x, y));
   if (c.hits == 0 && c.passes == 0) return kNaN;
   const double a = params_.alpha;
   return static_cast<float>((c.hits + a) / (static_cast<double>(c.hits) + c.passes + 2.0 * a));
 }
 
 void LogOddsLayer::update(const core::CostGrid& /*master*/, const CellWindow& window) {
-  const CellWindow w = window.clipped(evidence_.geometry());
+  const CellWindow w = window.clipped(geometry_);
   // Every change of the counts grows the dirty window, and the costs were computed from the
   // counts everywhere else (all NaN = no counts after configure / clearEvidence): only the part
   // of the window that is dirty can differ.
@@ -193,25 +252,33 @@ void LogOddsLayer::update(const core::CostGrid& /*master*/, const CellWindow& wi
                      std::min(w.y1, dirty_.y1)};
   const Params p = params_;
   for (int y = r.y0; y < r.y1 && r.x0 < r.x1; ++y) {
-    const CellEvidence* e = &evidence_(r.x0, y);
+    const std::size_t i0 = geometry_.index(r.x0, y);
+    const std::uint32_t* h = hits_ + i0;
+    const PassCell* e = cells_ + i0;
     float* out = &costs_(r.x0, y);
-    for (int x = 0; x < r.x1 - r.x0; ++x) out[x] = cellCost(p, e[x].hits, e[x].passes);
+    for (int x = 0; x < r.x1 - r.x0; ++x) out[x] = cellCost(p, h[x], e[x].passes);
   }
   if (!w.empty() && w.x0 <= dirty_.x0 && w.y0 <= dirty_.y0 && w.x1 >= dirty_.x1 && w.y1 >= dirty_.y1) dirty_ = {};
 }
 
+core::Grid<CellEvidence> LogOddsLayer::evidence() const {
+  core::Grid<CellEvidence> out(geometry_, CellEvidence{});
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = cell(i);
+  return out;
+}
+
 core::Grid<float> LogOddsLayer::logOddsGrid() const {
-  core::Grid<float> out(evidence_.geometry(), 0.0f);
-  for (std::size_t i = 0; i < out.size(); ++i) out[i] = evidence_[i].logOdds;
+  core::Grid<float> out(geometry_, 0.0f);
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = cells_[i].logOdds;
   return out;
 }
 
 core::Grid<std::uint8_t> LogOddsLayer::occupancy() const {
-  core::Grid<std::uint8_t> out(evidence_.geometry(), 0);
+  core::Grid<std::uint8_t> out(geometry_, 0);
   const float threshold = params_.occupiedLogOdds;
   for (std::size_t i = 0; i < out.size(); ++i) {
-    const CellEvidence& c = evidence_[i];
-    out[i] = (c.hits + c.passes > 0 && c.logOdds >= threshold) ? 1 : 0;
+    const PassCell& c = cells_[i];
+    out[i] = (hits_[i] + c.passes > 0 && c.logOdds >= threshold) ? 1 : 0;
   }
   return out;
 }
@@ -225,17 +292,18 @@ void LogOddsLayer::touch(int x0, int y0, int x1, int y1) {
 
 // The hot path. The segment is walked column by column along its major axis u (x or y): in
 // each column its minor coordinate v spans [v_in, v_out], so it crosses the interiors of rows
-// floor(min) .. ceil(max) - 1: one or two cells, since |dv/du| <= 1. Both are updated without a
-// branch (the second with a zero increment when it is the first), so the loop has no
-// data-dependent branches, a known trip count and no allocation; v is 32.32 fixed point and the
-// cell a few columns ahead is prefetched (walkColumns). The end column is done apart, because
-// its end cell gets the hit instead of a pass. Measured (RayCastBenchmark, shared 2-core VM,
-// CPU time): about 2.2 ns per cell on the generated 5,000-scan log, twice the bare memory
-// traffic of the same updates replayed from an index list; 1.3x faster than a classic
-// Amanatides-Woo walk on random beams.
+// floor(min) .. ceil(max) - 1: one or two cells, since |dv/du| <= 1. Both the first row and the
+// row above it are updated without a branch (the row above with zero increments when the beam
+// does not reach it), so the loop has no data-dependent branches, a known trip count and no
+// allocation; v is 32.32 fixed point and the cell a few columns ahead is prefetched
+// (walkColumns). The end column is done apart, because its end cell gets the hit instead of a
+// pass. Measured (RayCastBenchmark, BM_IntegrateGeneratedLogNewVsOld, shared 2-core VM, CPU
+// time): about 1.5 ns per cell on the generated 5,000-scan log, 0.76 of the time of the
+// previous walk (whose "same cell again" select GCC compiled into a mispredicted branch, 12-byte
+// cells on 4 KiB pages); without the prefetch it is 1.3 times slower than that walk.
 void LogOddsLayer::castGrid(double x0, double y0, double x1, double y1, bool hit) {
-  const int width = evidence_.width();
-  const int height = evidence_.height();
+  const int width = geometry_.width;
+  const int height = geometry_.height;
   const double fw = width, fh = height;
   const bool startInside = x0 >= 0.0 && x0 < fw && y0 >= 0.0 && y0 < fh;
   const bool endInside = x1 >= 0.0 && x1 < fw && y1 >= 0.0 && y1 < fh;
@@ -268,8 +336,12 @@ void LogOddsLayer::castGrid(double x0, double y0, double x1, double y1, bool hit
   const int cv0 = cellOf(va, vMax), cv1 = cellOf(vb, vMax);
   if (xMajor) touch(cu0, cv0, cu1, cv1);
   else touch(cv0, cu0, cv1, cu1);
+  // The end cell's hit count lives apart from the cells the walk prefetches: fetch it now, so
+  // it has arrived when the walk gets there.
+  const std::ptrdiff_t endIndex = static_cast<std::ptrdiff_t>(cu1) * su + static_cast<std::ptrdiff_t>(cv1) * sv;
+  __builtin_prefetch(hits_ + endIndex, 1);
 
-  CellEvidence* const cells = evidence_.data();
+  PassCell* const cells = cells_;
   const float miss = params_.missLogOdds;
   const float floorLogOdds = params_.minLogOdds;
   const int step = cu1 >= cu0 ? 1 : -1;
@@ -290,7 +362,7 @@ void LogOddsLayer::castGrid(double x0, double y0, double x1, double y1, bool hit
     // Rows stay in [0, vMax] unless the beam runs along the bottom or top border (clipped there).
     const bool inside = lo >= 0 && hi < (static_cast<std::int64_t>(vMax) + 1) * kFixed;
     const std::ptrdiff_t columnStep = step * su;
-    const WalkArgs w{cells, column, columnStep, sv, vStart, vFirst, dv, columns, vMax, miss, floorLogOdds};
+    const WalkArgs<PassCell> w{cells, column, columnStep, sv, vStart, vFirst, dv, columns, vMax, miss, floorLogOdds};
     if (dv >= 0) visits += inside ? walkColumns<true, false>(w) : walkColumns<true, true>(w);
     else visits += inside ? walkColumns<false, false>(w) : walkColumns<false, true>(w);
     vIn = static_cast<double>(vLast) / kFixedOne;
@@ -302,14 +374,14 @@ void LogOddsLayer::castGrid(double x0, double y0, double x1, double y1, bool hit
   const int rB = std::max(std::min(lastRow(hi, rA), vMax), cv1);
   for (int r = rA; r <= rB; ++r) {
     if (r == cv1) continue;
-    CellEvidence& c = cells[column + r * sv];
+    PassCell& c = cells[column + r * sv];
     c.passes += 1;
     c.logOdds = std::max(c.logOdds + miss, floorLogOdds);
     ++visits;
   }
-  CellEvidence& e = cells[column + cv1 * sv];
+  PassCell& e = cells[endIndex];
   if (hit) {
-    e.hits += 1;
+    hits_[endIndex] += 1;
     e.logOdds = std::min(e.logOdds + params_.hitLogOdds, params_.maxLogOdds);
   } else {
     e.passes += 1;
@@ -321,21 +393,21 @@ void LogOddsLayer::castGrid(double x0, double y0, double x1, double y1, bool hit
 }
 
 void LogOddsLayer::integrateBeam(core::Point2 from, core::Point2 to, bool hit) {
-  if (evidence_.size() == 0) return;
+  if (cells_ == nullptr) return;
   if (!std::isfinite(from.x) || !std::isfinite(from.y) || !std::isfinite(to.x) || !std::isfinite(to.y)) return;
   // Divides like GridGeometry::worldToCell, so the end cell is the one it names.
-  const auto& g = evidence_.geometry();
+  const auto& g = geometry_;
   const double r = g.resolution_m;
   castGrid((from.x - g.origin.x) / r, (from.y - g.origin.y) / r, (to.x - g.origin.x) / r, (to.y - g.origin.y) / r, hit);
 }
 
 void LogOddsLayer::castFan(double sx, double sy, double firstAngle, double increment, const float* ranges,
                            std::size_t count, double rangeMax) {
-  if (evidence_.size() == 0 || count == 0) return;
+  if (cells_ == nullptr || count == 0) return;
   const double maxRange = std::min(rangeMax, params_.maxRange_m);
   if (!(maxRange > 0)) return;
   const double clearLength = std::min(params_.clearingRange_m, maxRange);
-  const auto& g = evidence_.geometry();
+  const auto& g = geometry_;
   const double inv = 1.0 / g.resolution_m;
   const double gx = (sx - g.origin.x) * inv, gy = (sy - g.origin.y) * inv;
   // Beam directions by rotation (two multiplications per beam instead of sin and cos); the
@@ -365,10 +437,10 @@ void LogOddsLayer::integrateScan(const LaserScan& scan) {
 }
 
 void LogOddsLayer::integratePointCloud(const PointCloud& cloud) {
-  if (evidence_.size() == 0) return;
+  if (cells_ == nullptr) return;
   const core::Pose2& p = cloud.sensorPose;
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta)) return;
-  const auto& g = evidence_.geometry();
+  const auto& g = geometry_;
   const double inv = 1.0 / g.resolution_m;
   const double gx = (p.x - g.origin.x) * inv, gy = (p.y - g.origin.y) * inv;
   const double c = std::cos(p.theta), s = std::sin(p.theta);

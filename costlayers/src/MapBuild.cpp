@@ -93,11 +93,10 @@ core::Expected<std::unique_ptr<LogOddsLayer>> buildMap(const ScanLogData& log, c
 }
 
 core::Grid<float> trinaryOccupancy(const LogOddsLayer& layer, float freeLogOdds) {
-  const auto& ev = layer.evidence();
-  core::Grid<float> out(ev.geometry(), std::numeric_limits<float>::quiet_NaN());
+  core::Grid<float> out(layer.geometry(), std::numeric_limits<float>::quiet_NaN());
   const float occupied = layer.params().occupiedLogOdds;
-  for (std::size_t i = 0; i < ev.size(); ++i) {
-    const CellEvidence& c = ev[i];
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const CellEvidence c = layer.cell(i);
     if (c.hits + c.passes == 0) continue;
     if (c.logOdds >= occupied) out[i] = 1.0f;
     else if (c.logOdds <= freeLogOdds) out[i] = 0.0f;
@@ -110,14 +109,14 @@ core::Status writeMapYaml(const LogOddsLayer& layer, const std::string& yamlPath
 }
 
 core::Status writeMapPng(const LogOddsLayer& layer, const std::string& pngPath, const MapBuildParams& /*params*/) {
-  const auto& ev = layer.evidence();
-  const int w = ev.width(), h = ev.height();
+  const core::GridGeometry& geometry = layer.geometry();
+  const int w = geometry.width, h = geometry.height;
   cv::Mat img(h, w, CV_8UC3);
   const cv::Vec3b unknown(235, 206, 160);  // BGR pale blue
   for (int y = 0; y < h; ++y) {
     cv::Vec3b* row = img.ptr<cv::Vec3b>(h - 1 - y);  // first image row = top of the map
     for (int x = 0; x < w; ++x) {
-      const CellEvidence& c = ev(x, y);
+      const CellEvidence c = layer.cell(geometry.index(x, y));
       if (c.hits + c.passes == 0) {
         row[x] = unknown;
         continue;
@@ -149,13 +148,12 @@ double MapStats::largestFreeComponentFraction() const {
 MapStats computeMapStats(const LogOddsLayer& layer, float freeLogOdds, std::uint32_t contradictionPasses) {
   MapStats s;
   const core::Grid<float> tri = trinaryOccupancy(layer, freeLogOdds);
-  const auto& ev = layer.evidence();
   for (std::size_t i = 0; i < tri.size(); ++i) {
     const float v = tri[i];
     if (v != v) ++s.unknown;
     else if (v >= 1.0f) ++s.occupied;
     else ++s.free;
-    const CellEvidence& c = ev[i];
+    const CellEvidence c = layer.cell(i);
     if (c.hits > 0) {
       ++s.hitCells;
       if (c.passes >= contradictionPasses && c.passes > c.hits) ++s.contradictedHitCells;

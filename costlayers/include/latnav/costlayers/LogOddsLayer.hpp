@@ -29,6 +29,7 @@
 //! A beam exactly through a cell corner crosses diagonally, touching neither side cell.
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "latnav/core/Grid.hpp"
@@ -37,12 +38,34 @@
 
 namespace latnav::costlayers {
 
-//! The evidence one cell holds (12 bytes, stored interleaved: a beam touches one cache line per cell).
+//! The evidence one cell holds (a value: the layer stores the parts apart, see Storage below).
 struct CellEvidence {
   std::uint32_t hits = 0;    //!< beams that ended in the cell
   std::uint32_t passes = 0;  //!< beams that crossed it
   float logOdds = 0.0f;      //!< log(p / (1 - p)) of occupancy, clamped
 };
+
+namespace detail {
+//! Zero-filled storage for a layer's cells: 2 MiB-aligned and advised for transparent huge pages
+//! (Linux madvise; elsewhere plain aligned memory). A beam along y steps a whole row (kilobytes)
+//! per cell: with 4 KiB pages nearly every such cell would need its own TLB entry.
+class HugePageBuffer {
+ public:
+  HugePageBuffer() = default;
+  //! `bytes` zero bytes (the old contents are dropped). Throws std::bad_alloc like a vector.
+  void reset(std::size_t bytes);
+  void zero();
+  void* data() { return data_.get(); }
+  const void* data() const { return data_.get(); }
+
+ private:
+  struct Free {
+    void operator()(void* p) const;
+  };
+  std::unique_ptr<void, Free> data_;
+  std::size_t bytes_ = 0;
+};
+}  // namespace detail
 
 class LogOddsLayer : public CostLayer {
  public:
@@ -93,12 +116,14 @@ class LogOddsLayer : public CostLayer {
   void clearEvidence();
 
   const Params& params() const { return params_; }
-  const core::GridGeometry& geometry() const { return evidence_.geometry(); }
-  //! Zero-copy view of all evidence, row-major like every grid.
-  const core::Grid<CellEvidence>& evidence() const { return evidence_; }
-  std::uint32_t hits(int x, int y) const { return evidence_(x, y).hits; }
-  std::uint32_t passes(int x, int y) const { return evidence_(x, y).passes; }
-  float logOdds(int x, int y) const { return evidence_(x, y).logOdds; }
+  const core::GridGeometry& geometry() const { return geometry_; }
+  //! All evidence as one grid, row-major like every grid (a copy: the layer stores the parts apart).
+  core::Grid<CellEvidence> evidence() const;
+  //! The evidence of the cell with row-major index i (i < geometry().cellCount()).
+  CellEvidence cell(std::size_t i) const { return {hits_[i], cells_[i].passes, cells_[i].logOdds}; }
+  std::uint32_t hits(int x, int y) const { return hits_[geometry_.index(x, y)]; }
+  std::uint32_t passes(int x, int y) const { return cells_[geometry_.index(x, y)].passes; }
+  float logOdds(int x, int y) const { return cells_[geometry_.index(x, y)].logOdds; }
   core::Grid<float> logOddsGrid() const;
   //! The thresholded obstacle map: 1 where the cell was observed and logOdds >= occupiedLogOdds.
   core::Grid<std::uint8_t> occupancy() const;
@@ -115,8 +140,20 @@ class LogOddsLayer : public CostLayer {
   void castFan(double sx, double sy, double firstAngle, double increment, const float* ranges, std::size_t count,
                double rangeMax);
 
+  // Storage: what every crossing beam updates, the pass count and the log-odds, 8 bytes per
+  // cell (8 cells per cache line, never straddling two), row-major; the hit counts, updated once
+  // per beam, in their own array. Both on huge pages.
+  struct PassCell {
+    std::uint32_t passes;
+    float logOdds;
+  };
+  void allocate();
+
   Params params_;
-  core::Grid<CellEvidence> evidence_;
+  core::GridGeometry geometry_{};
+  detail::HugePageBuffer cellBuffer_, hitBuffer_;
+  PassCell* cells_ = nullptr;
+  std::uint32_t* hits_ = nullptr;
   CellWindow dirty_{};
   Counters counters_{};
 };
