@@ -48,6 +48,7 @@ latnav_module(costlayers
     costlayers/src/UnknownLayer.cpp
     costlayers/src/LayerRegistry.cpp
     costlayers/src/ScanLog.cpp
+    costlayers/src/PcdFile.cpp
     costlayers/src/LogOddsLayer.cpp
     costlayers/src/MapBuild.cpp
     costlayers/src/LayerStack.cpp

@@ -67,6 +67,7 @@ latnav_test(costlayers_tests
   SOURCES
     costlayers/LogOddsLayerTest.cpp
     costlayers/ScanLogTest.cpp
+    costlayers/PcdFileTest.cpp
     costlayers/MapBuildTest.cpp
     costlayers/InflationLayerTest.cpp
     costlayers/LayeredCostMapTest.cpp
