@@ -32,8 +32,14 @@ std::string scanName(const ScanLogData& log, std::size_t i) {
 }  // namespace
 
 core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const MapBuildParams& params) {
+  return mapBounds(log, {}, params);
+}
+
+core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const std::vector<PcdCloud>& clouds,
+                                             const MapBuildParams& params) {
   if (auto s = validate(params); !s) return s.error();
-  if (log.scans.empty()) return core::makeError(log.source + ": no laser scans (FLASER or ROBOTLASER1 lines) to build a map from");
+  if (log.scans.empty() && clouds.empty())
+    return core::makeError(log.source + ": no laser scans (FLASER or ROBOTLASER1 lines) to build a map from");
   double minX = std::numeric_limits<double>::infinity(), minY = minX;
   double maxX = -minX, maxY = -minX;
   auto include = [&](double x, double y) {
@@ -62,6 +68,33 @@ core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const MapBu
       include(p.x + length * std::cos(a), p.y + length * std::sin(a));
     }
   }
+  const LogOddsLayer::Params& lp = params.layer;
+  for (const PcdCloud& pc : clouds) {
+    // The same point rules as LogOddsLayer::integratePointCloud.
+    const PointCloud& cloud = pc.cloud;
+    const core::Pose2& p = cloud.sensorPose;
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta) || !std::isfinite(cloud.sensorHeight_m))
+      return core::makeError(pc.source + ": expected a finite sensor pose and height");
+    include(p.x, p.y);
+    const double c = std::cos(p.theta), s = std::sin(p.theta);
+    const bool sensorFrame = cloud.frame == PointCloud::Frame::Sensor;
+    const double clearLength = std::min(lp.clearingRange_m, lp.maxRange_m);
+    for (const Point3f& q : cloud.points) {
+      double wx = q.x, wy = q.y, wz = q.z;
+      if (sensorFrame) {
+        wx = p.x + c * q.x - s * q.y;
+        wy = p.y + s * q.x + c * q.y;
+        wz = q.z + cloud.sensorHeight_m;
+      }
+      if (!std::isfinite(wx) || !std::isfinite(wy) || !(wz >= lp.minZ_m && wz <= lp.maxZ_m)) continue;
+      const double dx = wx - p.x, dy = wy - p.y;
+      const double d = std::hypot(dx, dy);
+      if (!(d > 0.0)) continue;
+      if (d < lp.maxRange_m) include(wx, wy);
+      else if (clearLength > 0.0) include(p.x + dx * clearLength / d, p.y + dy * clearLength / d);
+    }
+  }
+  const std::string source = log.scans.empty() ? clouds.front().source : log.source;
   const double res = params.resolution_m;
   const double ox = std::floor((minX - params.padding_m) / res) * res;
   const double oy = std::floor((minY - params.padding_m) / res) * res;
@@ -69,7 +102,7 @@ core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const MapBu
   const double h = std::ceil((maxY + params.padding_m - oy) / res);
   const double cells = std::max(1.0, w) * std::max(1.0, h);
   if (!(cells <= static_cast<double>(params.maxCells)))
-    return core::makeError(log.source + ": the map would be " + std::to_string(static_cast<long long>(w)) + " x " +
+    return core::makeError(source + ": the map would be " + std::to_string(static_cast<long long>(w)) + " x " +
                            std::to_string(static_cast<long long>(h)) + " cells at " + std::to_string(res) +
                            " m, more than the limit of " + std::to_string(params.maxCells) +
                            " (a coarser resolution, or check the poses)");
@@ -78,7 +111,12 @@ core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const MapBu
 
 core::Expected<std::unique_ptr<LogOddsLayer>> buildMap(const ScanLogData& log, const MapBuildParams& params,
                                                        core::StopCondition stop) {
-  auto geometry = mapBounds(log, params);
+  return buildMap(log, {}, params, stop);
+}
+
+core::Expected<std::unique_ptr<LogOddsLayer>> buildMap(const ScanLogData& log, const std::vector<PcdCloud>& clouds,
+                                                       const MapBuildParams& params, core::StopCondition stop) {
+  auto geometry = mapBounds(log, clouds, params);
   if (!geometry) return geometry.error();
   auto layer = std::make_unique<LogOddsLayer>("log_odds", params.layer);
   if (auto s = layer->configure(*geometry); !s) return core::makeError("map build: " + s.error().message);
@@ -87,6 +125,12 @@ core::Expected<std::unique_ptr<LogOddsLayer>> buildMap(const ScanLogData& log, c
       return core::makeError(log.source + ": map build stopped after " + std::to_string(i) + " of " +
                              std::to_string(log.scans.size()) + " scans");
     layer->integrateScan(log.scans[i]);
+  }
+  for (std::size_t i = 0; i < clouds.size(); ++i) {
+    if (stop.shouldStop(log.scans.size() + i))
+      return core::makeError(clouds[i].source + ": map build stopped after " + std::to_string(i) + " of " +
+                             std::to_string(clouds.size()) + " point clouds");
+    layer->integratePointCloud(clouds[i].cloud);
   }
   layer->update(core::CostGrid(), CellWindow::all(*geometry));
   return layer;

@@ -28,6 +28,7 @@
 #include "latnav/costlayers/Intel.hpp"
 #include "latnav/costlayers/LayerStack.hpp"
 #include "latnav/costlayers/MapBuild.hpp"
+#include "latnav/costlayers/PcdFile.hpp"
 #include "latnav/costlayers/RosMap.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
 #include "latnav/lattice/PlanIO.hpp"
@@ -123,6 +124,7 @@ struct PlanOptions {
   std::string profile;
   std::string behaviour, site, gpsOrigin;
   std::string sbplEnv, mprim, map, scans, primitives, start, goal, footprint, footprintBox, algorithm = "astar", out, png;
+  std::vector<std::string> clouds;  // PCD files, with --profile
   std::string planner = "lattice", space = "reeds_shepp";
   double turningRadius = 1.0;
   double epsilon = 1.0, finalEpsilon = 1.0, epsilonStep = 0.2, timeLimit = 0.0, goalTolerance = 0.0,
@@ -283,6 +285,8 @@ int runPlanLocal(const PlanOptions& o, bool jsonOut) {
 
   if (!o.scans.empty() && o.profile.empty())
     return fail("--scans feeds the log_odds layer of a profile: give --profile P.yaml");
+  if (!o.clouds.empty() && o.profile.empty())
+    return fail("--clouds feeds the log_odds layer of a profile: give --profile P.yaml");
   if (!o.profile.empty()) {
     if (!o.sbplEnv.empty()) return fail("--profile plans on maps: --sbpl-env is for SBPL's own problems");
     if (o.start.empty() || o.goal.empty()) return fail("--profile needs --start x,y,theta and --goal x,y,theta");
@@ -293,6 +297,7 @@ int runPlanLocal(const PlanOptions& o, bool jsonOut) {
     auto g = parsePose("--goal", o.goal);
     if (!g) return fail(g.error().message);
     navstack::StackOptions so{o.map, o.scans};
+    so.cloudFiles = o.clouds;
     if (!o.site.empty() && o.behaviour.empty()) return fail("--site needs --behaviour (its feature set)");
     if (!o.behaviour.empty()) {
       auto b = learn::Behaviour::load(o.behaviour);
@@ -502,11 +507,15 @@ int runVehicleShow(const std::string& urdf, const std::string& limitsFile, const
 
 struct MapBuildOptions {
   std::string scans, out, png;
+  std::vector<std::string> clouds;  // PCD files
   double resolution = 0.05, maxRange = 0.0, clearingRange = 10.0, padding = 1.0;
 };
 
-// latnav map build: a laser log into a log-odds map, written as ROS YAML + PGM (and a PNG).
+// latnav map build: a laser log and/or point clouds into a log-odds map, written as ROS YAML +
+// PGM (and a PNG).
 int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
+  if (o.scans.empty() && o.clouds.empty())
+    return fail("map build: expected a laser log (--scans LOG) and/or point clouds (--clouds A.pcd ...)");
   if (!(o.resolution > 0) || !std::isfinite(o.resolution))
     return fail("--resolution: expected a cell size in metres > 0, got " + std::to_string(o.resolution));
   if (!(o.maxRange >= 0) || !std::isfinite(o.maxRange))
@@ -517,15 +526,27 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
     return fail("--padding: expected a margin in metres >= 0, got " + std::to_string(o.padding));
   costlayers::CarmenReadOptions readOptions;
   readOptions.maxRange_m = o.maxRange;
-  auto log = costlayers::readScanLog(o.scans, readOptions);
+  costlayers::ScanLogData noScans;
+  auto log = o.scans.empty() ? core::Expected<costlayers::ScanLogData>(noScans) : costlayers::readScanLog(o.scans, readOptions);
   if (!log) return fail(log.error().message);
+  std::vector<costlayers::PcdCloud> clouds;
+  std::size_t cloudPoints = 0, skippedPoints = 0;
+  for (const std::string& file : o.clouds) {
+    auto cloud = costlayers::readPcd(file);
+    if (!cloud) return fail("--clouds: " + cloud.error().message);
+    cloudPoints += cloud->cloud.points.size();
+    skippedPoints += cloud->skippedPoints;
+    clouds.push_back(std::move(*cloud));
+  }
+  const std::string source =
+      !o.scans.empty() ? log->source : (clouds.size() == 1 ? clouds[0].source : std::to_string(clouds.size()) + " point clouds");
   costlayers::MapBuildParams params;
   params.resolution_m = o.resolution;
   params.padding_m = o.padding;
   params.layer.clearingRange_m = o.clearingRange;
   if (o.maxRange > 0) params.layer.maxRange_m = o.maxRange;
   const auto t0 = std::chrono::steady_clock::now();
-  auto layer = costlayers::buildMap(*log, params);
+  auto layer = costlayers::buildMap(*log, clouds, params);
   if (!layer) return fail(layer.error().message);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (auto s = costlayers::writeMapYaml(**layer, o.out, params); !s) return fail(s.error().message);
@@ -536,8 +557,11 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
   const std::string pgm = std::filesystem::path(o.out).replace_extension(".pgm").string();
   if (jsonOut) {
     std::cout << json{{"latnav_version", kVersion},
-                      {"source", log->source},
+                      {"source", source},
                       {"scans", log->scans.size()},
+                      {"clouds", clouds.size()},
+                      {"cloud_points", cloudPoints},
+                      {"cloud_points_skipped", skippedPoints},
                       {"beams", (*layer)->counters().beams},
                       {"cell_visits", (*layer)->counters().cellVisits},
                       {"width", g.width},
@@ -558,7 +582,11 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
               << "\n";
     return kExitOk;
   }
-  std::cout << log->source << ": " << log->scans.size() << " scans, " << (*layer)->counters().beams << " beams -> "
+  std::cout << source << ": " << log->scans.size() << " scans";
+  if (!clouds.empty())
+    std::cout << ", " << clouds.size() << " point clouds (" << cloudPoints << " points, " << skippedPoints
+              << " NaN points skipped)";
+  std::cout << ", " << (*layer)->counters().beams << " beams -> "
             << g.width << " x " << g.height << " cells at " << g.resolution_m << " m, origin (" << g.origin.x << ", "
             << g.origin.y << ")\n  occupied " << st.occupied << ", free " << st.free << ", unknown " << st.unknown
             << "; largest free region " << 100.0 * st.largestFreeComponentFraction() << " % of the free cells; "
@@ -868,6 +896,8 @@ int main(int argc, char** argv) {
   plan->add_option("--site", po.site, "with --behaviour: the feature maps (layer stack) the weights apply to");
   plan->add_option("--scans", po.scans,
                    "--profile: laser log (CARMEN .log[.gz] or scan CSV) fed into the profile's log_odds layer");
+  plan->add_option("--clouds", po.clouds,
+                   "--profile: point clouds (PCD files) fed into the profile's log_odds layer after --scans");
   plan->add_option("--primitives", po.primitives, "primitives (.mprim or Nav2 .json) for --map");
   plan->add_option("--start", po.start, "start x,y,theta [m, rad] (default: the .cfg's)");
   plan->add_option("--goal", po.goal, "goal x,y,theta [m, rad] (default: the .cfg's)");
@@ -992,9 +1022,13 @@ int main(int argc, char** argv) {
   auto* mapCmd = app.add_subcommand("map", "build maps from sensor logs");
   mapCmd->require_subcommand(1);
   auto* mapBuild = mapCmd->add_subcommand(
-      "build", "integrate a laser log (CARMEN .log[.gz] or latnav scan CSV) into a log-odds map; write ROS YAML + PGM");
-  mapBuild->add_option("--scans", mo.scans, "laser log: CARMEN FLASER/ROBOTLASER1 (.gz read directly) or scan CSV")
-      ->required();
+      "build",
+      "integrate a laser log (CARMEN .log[.gz] or latnav scan CSV) and/or PCD point clouds into a log-odds map; write "
+      "ROS YAML + PGM");
+  mapBuild->add_option("--scans", mo.scans, "laser log: CARMEN FLASER/ROBOTLASER1 (.gz read directly) or scan CSV");
+  mapBuild->add_option("--clouds", mo.clouds,
+                       "point clouds: PCD files (0.7, DATA ascii or binary; VIEWPOINT = sensor pose), integrated after "
+                       "the scans in the order given; with or instead of --scans");
   mapBuild->add_option("--resolution", mo.resolution, "[m/cell]")->capture_default_str();
   mapBuild->add_option("--out", mo.out, "ROS map YAML to write (the PGM goes beside it)")->required();
   mapBuild->add_option("--png", mo.png, "also write a picture of the log-odds");

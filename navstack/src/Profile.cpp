@@ -293,10 +293,20 @@ core::Expected<Stack> buildStack(const Profile& profile, const StackOptions& opt
     if (!set) return core::makeError(profile.file + ": primitives.generate: " + set.error().message);
     stack.primitives_ = std::make_shared<const primitives::MotionPrimitiveSet>(std::move(*set));
   }
-  if (!options.scansFile.empty()) {
-    auto log = costlayers::readScanLog(options.scansFile);
-    if (!log) return log.error();
-    if (auto fed = stack.integrateScans(*log); !fed) return fed.error();
+  if (!options.scansFile.empty() || !options.cloudFiles.empty()) {
+    costlayers::ScanLogData log;
+    if (!options.scansFile.empty()) {
+      auto read = costlayers::readScanLog(options.scansFile);
+      if (!read) return read.error();
+      log = std::move(*read);
+    }
+    std::vector<costlayers::PcdCloud> clouds;
+    for (const std::string& file : options.cloudFiles) {
+      auto cloud = costlayers::readPcd(file);
+      if (!cloud) return cloud.error();
+      clouds.push_back(std::move(*cloud));
+    }
+    if (auto fed = stack.integrateSensorData(log, clouds); !fed) return fed.error();
     return stack;
   }
   if (auto s = stack.refresh(); !s) return s.error();
@@ -304,18 +314,28 @@ core::Expected<Stack> buildStack(const Profile& profile, const StackOptions& opt
 }
 
 core::Expected<std::size_t> Stack::integrateScans(const costlayers::ScanLogData& log) {
+  return integrateSensorData(log, {});
+}
+
+core::Expected<std::size_t> Stack::integrateSensorData(const costlayers::ScanLogData& log,
+                                                       const std::vector<costlayers::PcdCloud>& clouds) {
   std::size_t fed = 0;
   for (std::size_t i = 0; i < map_->layerCount(); ++i) {
     auto* layer = dynamic_cast<costlayers::LogOddsLayer*>(&map_->layer(i));
     if (!layer) continue;
     map_->withLayer(*layer, [&](costlayers::CostLayer&) {
       for (const costlayers::LaserScan& scan : log.scans) layer->integrateScan(scan);
+      for (const costlayers::PcdCloud& cloud : clouds) layer->integratePointCloud(cloud.cloud);
     });
     ++fed;
   }
-  if (fed == 0)
-    return core::makeError(profile_.file + ": profile '" + profile_.name + "' has no log_odds layer to feed " +
-                           (log.source.empty() ? std::string("the scans") : log.source) + " into");
+  if (fed == 0) {
+    std::string what = log.source.empty() ? std::string("the scans") : log.source;
+    if (log.scans.empty() && !clouds.empty())
+      what = clouds.size() == 1 ? clouds[0].source : std::to_string(clouds.size()) + " point clouds";
+    return core::makeError(profile_.file + ": profile '" + profile_.name + "' has no log_odds layer to feed " + what +
+                           " into");
+  }
   if (auto s = refresh(); !s) return s.error();
   return fed;
 }

@@ -68,6 +68,18 @@ double rayBox(double x, double y, double c, double s, const Box& b, bool fromIns
 const Box kRoom{0.02, 0.02, 10.02, 8.02};
 const Box kPillar{4.52, 3.52, 5.52, 4.52};
 
+// A wall 3.02 m in front of a sensor at (1, 2), 0.5 m up, facing +x: points y in [-1, 1],
+// 0.1 to 1.0 m above the ground.
+PointCloud wallCloud() {
+  PointCloud c;
+  c.frame = PointCloud::Frame::Sensor;
+  c.sensorPose = {1.0, 2.0, 0.0};
+  c.sensorHeight_m = 0.5;
+  for (int i = 0; i <= 40; ++i)
+    for (int k = 0; k < 4; ++k) c.points.push_back({3.02f, -1.0f + 0.05f * i, 0.3f * k - 0.4f});
+  return c;
+}
+
 ScanLogData simulatedRoom() {
   ScanLogData log;
   log.source = "room";
@@ -269,6 +281,28 @@ TEST(MapBuild, ErrorsNameTheProblem) {
       << stopped.error().message;
 }
 
+TEST(MapBuild, PointCloudsExtendTheBoundsAndMarkTheWall) {
+  const PointCloud wall = wallCloud();
+  const PcdCloud pcd{"wall.pcd", wall, wall.points.size(), 0};
+  MapBuildParams p;
+  auto g = mapBounds(ScanLogData{}, {pcd}, p);
+  ASSERT_TRUE(g) << g.error().message;
+  // Sensor at (1, 2), wall points 3 m ahead along +x: x in [0, 4 + 1 m padding].
+  EXPECT_NEAR(g->origin.x, 0.0, 1e-9);
+  EXPECT_NEAR(g->origin.x + g->widthMeters(), 5.05, 0.05 + 1e-9);
+  auto layer = buildMap(ScanLogData{}, {pcd}, p);
+  ASSERT_TRUE(layer) << layer.error().message;
+  LogOddsLayer direct("direct", p.layer);
+  ASSERT_TRUE(direct.configure(*g));
+  direct.integratePointCloud(wall);
+  EXPECT_EQ((*layer)->counters().cellVisits, direct.counters().cellVisits);
+  const auto wallCell = g->worldToCell({4.02, 2.0}).value();
+  EXPECT_GE((*layer)->hits(wallCell.x, wallCell.y), 1u);
+  auto none = mapBounds(ScanLogData{"empty.log", {}, 0}, {}, p);
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message.find("empty.log: no laser scans"), std::string::npos) << none.error().message;
+}
+
 CliRun latnav(const std::string& args) { return runLatnav(args); }
 
 TEST(MapBuild, CommandLine) {
@@ -298,6 +332,36 @@ TEST(MapBuild, CommandLine) {
   CliRun help = latnav("map build --help");
   EXPECT_EQ(help.code, 0);
   EXPECT_NE(help.out.find("--scans"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--clouds"), std::string::npos) << help.out;
+
+  // Point clouds, alone and beside the scans.
+  PointCloud wall = wallCloud();
+  const fs::path a = tmp("cli_a.pcd"), b = tmp("cli_b.pcd");
+  ASSERT_TRUE(writePcd(wall, a.string(), PcdData::Binary));
+  wall.points.push_back({std::numeric_limits<float>::quiet_NaN(), 0.0f, 0.0f});
+  ASSERT_TRUE(writePcd(wall, b.string(), PcdData::Ascii));
+  CliRun clouds = latnav("--json map build --clouds " + a.string() + " " + b.string() + " --resolution 0.05 --out " +
+                         yaml.string());
+  EXPECT_EQ(clouds.code, 0) << clouds.out;
+  EXPECT_NE(clouds.out.find("\"clouds\": 2"), std::string::npos) << clouds.out;
+  EXPECT_NE(clouds.out.find("\"cloud_points_skipped\": 1"), std::string::npos) << clouds.out;
+  EXPECT_NE(clouds.out.find("\"scans\": 0"), std::string::npos) << clouds.out;
+  auto cloudMap = readRosMap(yaml.string());
+  ASSERT_TRUE(cloudMap) << cloudMap.error().message;
+  CliRun mixed = latnav("map build --scans " + fixture + " --clouds " + a.string() + " --resolution 0.1 --out " + yaml.string());
+  EXPECT_EQ(mixed.code, 0) << mixed.out;
+  EXPECT_NE(mixed.out.find("2 scans, 1 point clouds"), std::string::npos) << mixed.out;
+  std::ofstream(tmp("cli_bad.pcd")) << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n"
+                                       "DATA ascii\n1 2 3\n";
+  CliRun bad = latnav("map build --clouds " + tmp("cli_bad.pcd").string() + " --out " + yaml.string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("cli_bad.pcd: DATA ascii: expected 2 points (POINTS), the file ends after 1"), std::string::npos)
+      << bad.out;
+  CliRun nothing = latnav("map build --out " + yaml.string());
+  EXPECT_EQ(nothing.code, 2);
+  EXPECT_NE(nothing.out.find("expected a laser log (--scans LOG) and/or point clouds (--clouds A.pcd ...)"),
+            std::string::npos)
+      << nothing.out;
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/costlayers/LayerStack.hpp"
+#include "latnav/costlayers/PcdFile.hpp"
 #include "latnav/costlayers/RosMap.hpp"
 #include "latnav/costlayers/ScanLog.hpp"
 
@@ -276,6 +277,24 @@ std::string writeWallScans() {
   return tmp("wall.csv").string();
 }
 
+//! The same wall as point clouds: five PCD files (alternately ascii and binary) from (2, 3),
+//! facing +x, sensor 0.5 m up; points on x = 5.05, y in [1.27, 4.73], 0.1 to 1 m high.
+std::string writeWallClouds() {
+  std::string files;
+  for (int s = 0; s < 5; ++s) {
+    costlayers::PointCloud c;
+    c.frame = costlayers::PointCloud::Frame::Sensor;
+    c.sensorPose = {2.0, 3.0, 0.0};
+    c.sensorHeight_m = 0.5;
+    for (int i = 0; i <= 69; ++i)
+      for (int k = 0; k < 4; ++k) c.points.push_back({3.05f, -1.73f + 0.05f * i + 0.01f * s, 0.3f * k - 0.4f});
+    const std::string path = tmp("wall_" + std::to_string(s) + ".pcd").string();
+    EXPECT_TRUE(costlayers::writePcd(c, path, s % 2 == 0 ? costlayers::PcdData::Binary : costlayers::PcdData::Ascii));
+    files += " " + path;
+  }
+  return files;
+}
+
 struct PlanRun {
   CliRun run;
   std::vector<core::Pose2> states;
@@ -338,6 +357,35 @@ TEST(PlanScansCli, AnObstacleOnlyTheScansSeeMakesThePlanGoAroundIt) {
   EXPECT_TRUE(after[0] < 1.27 || after[0] > 4.73) << "crosses the wall at y = " << after[0];
   EXPECT_GT(maxOffset(with.states), 1.5);  // around an end of the wall
   EXPECT_GT(with.cost, without.cost + 0.5);
+}
+
+TEST(PlanScansCli, PointCloudsOfTheObstacleMakeThePlanGoAroundItToo) {
+  const std::string profile = writeOpenSite(true);
+  const PlanRun without = plan(profile, "");
+  ASSERT_EQ(without.run.code, 0) << without.run.out;
+  const PlanRun with = plan(profile, "--clouds" + writeWallClouds());
+  ASSERT_EQ(with.run.code, 0) << with.run.out;
+  const std::vector<double> after = wallLineCrossings(with.states);
+  ASSERT_EQ(after.size(), 1u);
+  EXPECT_TRUE(after[0] < 1.27 || after[0] > 4.73) << "crosses the wall at y = " << after[0];
+  EXPECT_GT(with.cost, without.cost + 0.5);
+  // Scans and clouds together.
+  const PlanRun both = plan(profile, "--scans " + writeWallScans() + " --clouds" + writeWallClouds());
+  ASSERT_EQ(both.run.code, 0) << both.run.out;
+  EXPECT_EQ(wallLineCrossings(both.states).size(), 1u);
+
+  std::ofstream(tmp("bad_cloud.pcd")) << "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nWIDTH 0\nHEIGHT 1\nPOINTS 0\nDATA ascii\n";
+  PlanRun bad = plan(profile, "--clouds " + tmp("bad_cloud.pcd").string());
+  EXPECT_EQ(bad.run.code, 2);
+  EXPECT_NE(bad.run.out.find("bad_cloud.pcd:2: FIELDS: expected x y z among the fields, found 'x y'"), std::string::npos)
+      << bad.run.out;
+  bad = plan(writeOpenSite(false), "--clouds" + writeWallClouds());
+  EXPECT_EQ(bad.run.code, 2);
+  EXPECT_NE(bad.run.out.find("static_profile.yaml: profile 'scans_test' has no log_odds layer to feed"), std::string::npos)
+      << bad.run.out;
+  const CliRun noProfile = runLatnav("plan --map " + tmp("open.yaml").string() + " --clouds" + writeWallClouds());
+  EXPECT_EQ(noProfile.code, 2);
+  EXPECT_NE(noProfile.out.find("--clouds feeds the log_odds layer of a profile"), std::string::npos) << noProfile.out;
 }
 
 TEST(PlanScansCli, BadLogsAndProfilesWithoutALogOddsLayerAreClearErrors) {

@@ -1,8 +1,8 @@
 #pragma once
-//! Map building from a whole laser log: the grid's bounds from the sensor poses and beam ends,
-//! every scan integrated into a LogOddsLayer, then the map written as a ROS map_server YAML +
-//! PGM (occupied / free / unknown from the log-odds) and a PNG picture. `latnav map build` is
-//! this module on the command line.
+//! Map building from a whole laser log and/or point clouds (PCD files): the grid's bounds from
+//! the sensor poses and beam ends, every scan and then every cloud integrated into a
+//! LogOddsLayer, then the map written as a ROS map_server YAML + PGM (occupied / free / unknown
+//! from the log-odds) and a PNG picture. `latnav map build` is this module on the command line.
 //!
 //!   auto log = readScanLog("aces-corrected.log.gz").value();
 //!   auto layer = buildMap(log, MapBuildParams{.resolution_m = 0.05}).value();
@@ -20,7 +20,10 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
 #include "latnav/core/StopCondition.hpp"
+#include <vector>
+
 #include "latnav/costlayers/LogOddsLayer.hpp"
+#include "latnav/costlayers/PcdFile.hpp"
 #include "latnav/costlayers/ScanLog.hpp"
 
 namespace latnav::costlayers {
@@ -38,10 +41,20 @@ struct MapBuildParams {
 //! The grid that holds every sensor pose and beam end (returns at their range, no-returns at
 //! the clearing range) plus the padding, its origin a multiple of the resolution.
 core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const MapBuildParams& params);
+//! Also every cloud's sensor position and the ends of the beams it casts (points in the height
+//! band, as LogOddsLayer::integratePointCloud casts them). `log` may have no scans when there
+//! are clouds.
+core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const std::vector<PcdCloud>& clouds,
+                                             const MapBuildParams& params);
 
 //! Integrates every scan, in order, into a fresh layer on mapBounds() and updates its costs.
 //! The stop condition is polled once per scan; stopping is an error that says how far it got.
 core::Expected<std::unique_ptr<LogOddsLayer>> buildMap(const ScanLogData& log, const MapBuildParams& params,
+                                                       core::StopCondition stop = core::StopCondition::never());
+//! The scans, then the clouds in order, on mapBounds(log, clouds); the stop condition is polled
+//! once per scan and once per cloud.
+core::Expected<std::unique_ptr<LogOddsLayer>> buildMap(const ScanLogData& log, const std::vector<PcdCloud>& clouds,
+                                                       const MapBuildParams& params,
                                                        core::StopCondition stop = core::StopCondition::never());
 
 //! 1 occupied, 0 free, NaN unknown (the table in the header), as writeRosMap() takes it.

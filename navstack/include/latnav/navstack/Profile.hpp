@@ -16,6 +16,7 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Polygon.hpp"
 #include "latnav/costlayers/LayeredCostMap.hpp"
+#include "latnav/costlayers/PcdFile.hpp"
 #include "latnav/costlayers/ScanLog.hpp"
 #include "latnav/baselines/GridPlanner.hpp"
 #include "latnav/baselines/OmplPlanner.hpp"
@@ -64,6 +65,9 @@ struct StackOptions {
   //! A laser log (CARMEN or scan CSV) fed into the profile's log_odds layers before the first
   //! master update (Stack::integrateScans).
   std::string scansFile = {};  // (a default: one-element {map} initialisers stay warning-free)
+  //! PCD point clouds fed into the same layers after the scans, in this order
+  //! (Stack::integrateSensorData).
+  std::vector<std::string> cloudFiles = {};
   //! The map's geometry when there is no map file (the simulator builds its maps from sensors):
   //! the profile's static layers are then left out, and every other layer starts empty.
   std::optional<core::GridGeometry> geometry = {};
@@ -88,6 +92,10 @@ class Stack {
   //! clipped to the map), then refreshes. Error: the profile has no log_odds layer. Returns the
   //! number of layers fed.
   core::Expected<std::size_t> integrateScans(const costlayers::ScanLogData& log);
+  //! As integrateScans, then every cloud in order (LogOddsLayer::integratePointCloud), with one
+  //! refresh at the end.
+  core::Expected<std::size_t> integrateSensorData(const costlayers::ScanLogData& log,
+                                                  const std::vector<costlayers::PcdCloud>& clouds);
   const Profile& profile() const { return profile_; }
   costlayers::LayeredCostMap& costMap() { return *map_; }
   const lattice::LatticeEnvironment& environment() const { return *env_; }
