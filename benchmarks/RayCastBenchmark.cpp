@@ -2,9 +2,12 @@
 // three references on the same beams (a classic branchy Amanatides-Woo walk with the same cell
 // update, the same cell updates replayed from a precomputed index list, and the same number of
 // cells touched along rows), a generated 5,000-scan x 360-beam log (mean range ~10 m, 0.05 m
-// cells), and map builds from the real CARMEN logs (LATNAV_DATA).
+// cells) against the layer's previous implementation (RayCastReference.hpp: separately, and
+// alternating in one benchmark whose new_over_old counter is the ratio), and map builds from
+// the real CARMEN logs (LATNAV_DATA).
 //
 //   LATNAV_DATA=../shared/data latnav_raycast_benchmarks --benchmark_counters_tabular=true
+//   latnav_raycast_benchmarks --benchmark_filter=NewVsOld      # the ratio alone, ~10 s
 // Rates are per CPU second (single-threaded work; robust on a shared machine).
 #include <benchmark/benchmark.h>
 #include <time.h>
