@@ -185,6 +185,37 @@ TEST(LogOddsLayer, RandomBeamsVisitTheCellsABruteForceCrossingTestFinds) {
   EXPECT_GT(clipped, 500);
 }
 
+// The column walk also updates the cell beside each one (with nothing added where the beam does
+// not reach it): along the last column and the top row that neighbour is the next row's first
+// cell or storage past the grid. Those beams must still touch exactly their own cells, and the
+// evidence grid must agree with the per-cell accessors.
+TEST(LogOddsLayer, BeamsAlongTheTopRowAndTheLastColumnTouchOnlyTheirCells) {
+  const core::GridGeometry g{7, 5, 1.0, {0.0, 0.0}};
+  auto layerOwner = makeLayer(g);
+  LogOddsLayer& layer = *layerOwner;
+  layer.integrateBeam({6.5, 0.5}, {6.5, 4.5}, true);  // up the last column
+  EXPECT_EQ(touchedCells(layer), (std::set<Cell>{{6, 0}, {6, 1}, {6, 2}, {6, 3}, {6, 4}}));
+  layer.integrateBeam({0.5, 4.5}, {6.5, 4.5}, false);  // along the top row
+  layer.integrateBeam({6.9, 0.2}, {6.2, 4.9}, true);   // steep, inside the last column
+  layer.integrateBeam({0.2, 4.9}, {6.9, 4.1}, true);   // shallow, inside the top row
+  std::set<Cell> expected;
+  for (int y = 0; y < 5; ++y) expected.insert({6, y});
+  for (int x = 0; x < 7; ++x) expected.insert({x, 4});
+  EXPECT_EQ(touchedCells(layer), expected);
+  EXPECT_EQ(layer.hits(6, 4), 3u);
+  EXPECT_EQ(layer.passes(6, 4), 1u);
+  EXPECT_EQ(layer.counters().cellVisits, 5u + 7u + 5u + 7u);
+  const core::Grid<CellEvidence> all = layer.evidence();
+  EXPECT_EQ(all.geometry(), g);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      EXPECT_EQ(all(x, y).hits, layer.hits(x, y));
+      EXPECT_EQ(all(x, y).passes, layer.passes(x, y));
+      EXPECT_EQ(all(x, y).logOdds, layer.logOdds(x, y));
+      EXPECT_EQ(layer.cell(g.index(x, y)).passes, layer.passes(x, y));
+    }
+}
+
 TEST(LogOddsLayer, BeamsAreClippedAtTheBorder) {
   const core::GridGeometry g{10, 5, 1.0, {0.0, 0.0}};
   auto layerOwner = makeLayer(g);
