@@ -38,9 +38,9 @@
 //!  3. the expected visits D from the start: D = G y with G solving the transposed system, by
 //!     passes in order of decreasing B (mass flows mostly downhill), until D changes by less
 //!     than the tolerance; the mass absorbed at the goal is then 1.
-//! For a demonstration only the cells whose B is at most 30 nats above the start's and the
-//! demonstration cells' are solved for (SolverOptions::wholeMap): paths through the others weigh
-//! ~exp(-30) relative to Z(start).
+//! For a demonstration only the cells s with F(s) + B(s) (F: the hard cost from the start) at
+//! most 30 nats above the start's and the demonstration cells' are solved for
+//! (SolverOptions::wholeMap): paths through the others weigh ~exp(-30) relative to Z(start).
 //! A pass limit or deadline that is reached is reported (status NotConverged / Aborted, LL NaN),
 //! never silently used. Unreachable cells keep W = +inf and are never entered.
 //!
@@ -86,8 +86,9 @@ struct SolverOptions {
   //! compounds along the chains of downhill reads, and on the 400 x 400 benchmark every omega
   //! tried needed more passes than plain Gauss-Seidel (see MaxEntIoc.cpp, Relaxation).
   double relaxation = 1.0;
-  //! evaluateDemonstration solves only for the cells within 30 nats (hard cost-to-go) above the
-  //! start and the demonstration's cells (the others weigh ~exp(-30) in the likelihood and are
+  //! evaluateDemonstration solves only for the cells s whose hard cost through them (from the
+  //! start to s, then to the goal) is within 30 nats of the largest among the start and the
+  //! demonstration's cells (paths through the others weigh ~exp(-30) in the likelihood; they are
   //! left out like impassable cells); true: every reachable cell, e.g. to compare.
   bool wholeMap = false;
   //! Evaluations stop (status Aborted) once this passes: training keeps its time budget.
