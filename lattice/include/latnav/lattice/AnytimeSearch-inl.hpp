@@ -171,17 +171,71 @@ class AnytimeSearch {
   // bucket is ever scanned or split. Appends instead of the 4-ary heap's sift-downs, which miss
   // the cache at every level once OPEN outgrows it. Same order: smallest key, then largest g.
   struct RadixOpen {
-    std::array<std::vector<HeapNode>, 65> buckets;
+    // Buckets 1..64 are lists of fixed-size chunks from one pool, recycled as buckets are split:
+    // OPEN's memory follows its live entries, where growable vectors would each keep up to twice
+    // their high-water size (and briefly three times while growing). Bucket 0 (all at the
+    // minimum key) is a vector kept as a max-heap on g: ties go to the larger g.
+    static constexpr std::size_t kChunk = 1024;  // entries per chunk: 16 KB
+    struct Chunk {
+      std::array<HeapNode, kChunk> nodes;
+      Chunk* next = nullptr;
+      std::size_t size = 0;
+    };
+    struct List {
+      Chunk* head = nullptr;
+      Chunk* tail = nullptr;
+      bool empty() const { return head == nullptr; }
+    };
+    std::array<List, 65> buckets;  // [0] unused: see minimum
+    std::vector<HeapNode> minimum;
+    std::vector<std::unique_ptr<Chunk>> pool;  // owns every chunk
+    Chunk* spare = nullptr;                    // free chunks, linked through next
     std::uint64_t last = 0;  // bits of the current minimum key
     std::size_t count = 0;
     static std::uint64_t bits(double k) { return std::bit_cast<std::uint64_t>(k); }
     static std::size_t bucketOf(std::uint64_t b, std::uint64_t minimum) {
       return b == minimum ? 0 : static_cast<std::size_t>(64 - std::countl_zero(b ^ minimum));
     }
+    void release(Chunk* c) {
+      c->size = 0;
+      c->next = spare;
+      spare = c;
+    }
     void clear() {
-      for (auto& b : buckets) b.clear();
+      for (List& l : buckets) {
+        for (Chunk* c = l.head; c;) {
+          Chunk* next = c->next;
+          release(c);
+          c = next;
+        }
+        l = List{};
+      }
+      minimum.clear();
       last = 0;
       count = 0;
+    }
+    void append(List& l, const HeapNode& n) {
+      if (!l.tail || l.tail->size == kChunk) {
+        Chunk* c = spare;
+        if (c) {
+          spare = c->next;
+          c->next = nullptr;
+        } else {
+          pool.push_back(std::make_unique<Chunk>());  // once per kChunk entries at most
+          c = pool.back().get();
+        }
+        (l.tail ? l.tail->next : l.head) = c;
+        l.tail = c;
+      }
+      l.tail->nodes[l.tail->size++] = n;
+    }
+    void place(const HeapNode& n, std::size_t i) {
+      if (i == 0) {
+        minimum.push_back(n);
+        std::push_heap(minimum.begin(), minimum.end(), smallerG);
+      } else {
+        append(buckets[i], n);
+      }
     }
     void push(HeapNode n) {
       std::uint64_t b = bits(n.key);
@@ -190,36 +244,50 @@ class AnytimeSearch {
         b = last;
         n.key = std::bit_cast<double>(last);
       }
-      const std::size_t i = bucketOf(b, last);
-      buckets[i].push_back(n);
-      if (i == 0) std::push_heap(buckets[0].begin(), buckets[0].end(), smallerG);
+      place(n, bucketOf(b, last));
       ++count;
     }
-    // buckets[0] (all at the minimum key) is a max-heap on g: ties go to the larger g.
+    template <class F>
+    void forEach(F&& f) const {
+      for (const HeapNode& n : minimum) f(n);
+      for (const List& l : buckets)
+        for (const Chunk* c = l.head; c; c = c->next)
+          for (std::size_t k = 0; k < c->size; ++k) f(c->nodes[k]);
+    }
     static bool smallerG(const HeapNode& a, const HeapNode& b) { return a.g < b.g; }
     const HeapNode& top() {
-      if (buckets[0].empty()) {
+      if (minimum.empty()) {
         std::size_t i = 1;
         while (buckets[i].empty()) ++i;
+        const List split = buckets[i];
+        buckets[i] = List{};
         std::uint64_t m = ~std::uint64_t{0};
-        for (const HeapNode& n : buckets[i]) m = std::min(m, bits(n.key));
+        for (const Chunk* c = split.head; c; c = c->next)
+          for (std::size_t k = 0; k < c->size; ++k) m = std::min(m, bits(c->nodes[k].key));
         last = m;
         // Every entry shares more leading bits with the new minimum: it moves to a lower bucket.
-        for (const HeapNode& n : buckets[i]) buckets[bucketOf(bits(n.key), last)].push_back(n);
-        // A large emptied bucket gives its memory back: the upper buckets are split rarely, and
-        // keeping each one's high-water capacity would hold OPEN's memory several times over.
-        if (buckets[i].capacity() > 4096) {
-          std::vector<HeapNode>().swap(buckets[i]);
-        } else {
-          buckets[i].clear();
+        // Each chunk goes back to the pool once moved, so the split needs no memory of its own.
+        for (Chunk* c = split.head; c;) {
+          for (std::size_t k = 0; k < c->size; ++k) {
+            const HeapNode& n = c->nodes[k];
+            const std::size_t j = bucketOf(bits(n.key), last);
+            if (j == 0) {
+              minimum.push_back(n);
+            } else {
+              append(buckets[j], n);
+            }
+          }
+          Chunk* next = c->next;
+          release(c);
+          c = next;
         }
-        std::make_heap(buckets[0].begin(), buckets[0].end(), smallerG);
+        std::make_heap(minimum.begin(), minimum.end(), smallerG);
       }
-      return buckets[0].front();
+      return minimum.front();
     }
     void pop() {  // the entry of the last top()
-      std::pop_heap(buckets[0].begin(), buckets[0].end(), smallerG);
-      buckets[0].pop_back();
+      std::pop_heap(minimum.begin(), minimum.end(), smallerG);
+      minimum.pop_back();
       --count;
     }
   };
@@ -398,8 +466,7 @@ SearchOutcome AnytimeSearch<Space>::run(Space& space, std::uint32_t start, const
       next.push_back(n);
     };
     if (useRadix_) {
-      for (const auto& bucket : radix_.buckets)
-        for (const HeapNode& n : bucket) keepLive(n);
+      radix_.forEach(keepLive);
     } else {
       for (const HeapNode& n : heap_) keepLive(n);
     }
