@@ -35,7 +35,7 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
   dist_ = ZeroedBuffer<std::uint32_t>(env.geometry().cellCount(), true);
   const auto& cells = env.offsetCells();
   for (const auto& o : env.offsets()) {
-    Pred p{o.dx, o.dy, o.lengthCost, static_cast<std::uint32_t>(predCells_.size()), 0, 0, 0, 0, 0, 0, 0};
+    Pred p{o.dx, o.dy, o.lengthCost, static_cast<std::uint32_t>(predCells_.size()), 0, 0, 0, 0, 0, 0, 0, 0};
     for (std::uint32_t i = o.cellBegin; i < o.cellEnd; ++i) {
       p.minX = std::min(p.minX, cells[i].dx);
       p.maxX = std::max(p.maxX, cells[i].dx);
@@ -50,11 +50,15 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
     // Every cell touched relative to the settled cell: the source box, shifted when the source
     // is not the settled cell, and the other end.
     const int sx = fromRoots_ ? 0 : -o.dx, sy = fromRoots_ ? 0 : -o.dy;
-    margin_ = std::max({margin_, std::abs(o.dx), std::abs(o.dy), std::abs(sx + p.minX), std::abs(sx + p.maxX),
+    p.reach = std::max({std::abs(o.dx), std::abs(o.dy), std::abs(sx + p.minX), std::abs(sx + p.maxX),
                         std::abs(sy + p.minY), std::abs(sy + p.maxY)});
+    margin_ = std::max(margin_, p.reach);
     preds_.push_back(p);
   }
-  computePlainCells();
+  // Shortest reach first: a cell near a costly cell still takes the short edges without reading
+  // cells (see clearance_).
+  std::stable_sort(preds_.begin(), preds_.end(), [](const Pred& a, const Pred& b) { return a.reach < b.reach; });
+  computeClearance();
   // Bucket width and ring size from the smallest and largest possible relaxed edge.
   double minEdge = std::numeric_limits<double>::infinity(), maxEdge = 0.0;
   float maxCost = 0.0f;
@@ -73,79 +77,76 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
   }
   if (!(minEdge > 0) || !std::isfinite(minEdge)) minEdge = 1.0;
   bucketWidth_ = 0.5 * minEdge;
-  // Very high cell costs would need more than 2^22 buckets: widen them instead; the ring holds
-  // every live key as long as it spans more than the largest edge, and a widened bucket is
-  // emptied smallest key first.
-  constexpr double kMaxBuckets = 4194304.0;
-  double buckets = maxEdge / bucketWidth_ + 2.0;
-  if (buckets > kMaxBuckets) {
-    bucketWidth_ = maxEdge / (kMaxBuckets - 2.0);
-    buckets = kMaxBuckets;
-    exactBuckets_ = false;
-  }
-  ring_.resize(static_cast<std::size_t>(buckets));
   inverseBucketWidth_ = 1.0 / bucketWidth_;
+  // A ring spanning more than the largest edge holds every live key (no far keys).
+  const double buckets = maxEdge / bucketWidth_ + 2.0;
+  std::size_t ringSize = 1;
+  while (ringSize < kRingBuckets && static_cast<double>(ringSize) < buckets) ringSize *= 2;
+  ring_.resize(ringSize);
+  ringMask_ = ringSize - 1;
   for (std::uint32_t c : goalCells) {
     dist_[c] = encodeDistance(0.0f);
     push(c, 0.0);
   }
 }
 
-void LatticeHeuristic::computePlainCells() {
-  // A cell is plain when every cell within margin_ (in x and y) costs exactly 0: then every
-  // relaxed edge it settles costs its length cost alone (SBPL: base x (0 + 1); Integral: base x
-  // length + 0), the same value the full loop computes, without reading a cell.
+void LatticeHeuristic::computeClearance() {
+  // A relaxed edge whose every cell (source, end, those between) costs exactly 0 costs its length
+  // cost alone (SBPL: base x (0 + 1); Integral: base x length + 0), the value the full loop
+  // computes, without reading a cell. clearance_ says for which edges of a cell that holds: the
+  // Chebyshev distance to the closest cell that costs more than 0 or lies off the map, capped at
+  // margin_ + 1, so the edges with reach below it.
   const bool sbpl = env_.mode().kind == CostMode::Kind::SbplCompatible;
-  if (margin_ >= 255 || (sbpl && !(env_.mode().sbpl.obstacleThreshold > 0 && env_.mode().sbpl.inscribedThreshold > 0)))
+  if (margin_ >= 254 || (sbpl && !(env_.mode().sbpl.obstacleThreshold > 0 && env_.mode().sbpl.inscribedThreshold > 0)))
     return;
-  const int w = width_, h = height_, m = margin_;
+  const int w = width_, h = height_;
+  const int cap = margin_ + 1;
   const float* g = env_.grid().data();
-  plain_ = ZeroedBuffer<std::uint8_t>(static_cast<std::size_t>(w) * h, true);
-  ZeroedBuffer<std::uint8_t> up(static_cast<std::size_t>(w) * h, true);
-  std::vector<std::uint8_t> run(static_cast<std::size_t>(w));
-  // Rows: 1 where no non-zero cell lies within m in the same row.
+  plainPreds_.assign(static_cast<std::size_t>(cap) + 1, 0);
+  for (int c = 0; c <= cap; ++c)
+    for (const Pred& p : preds_) plainPreds_[static_cast<std::size_t>(c)] += p.reach < c ? 1u : 0u;
+  // Rows: the distance to the closest costly cell in the same row (the map's ends count).
+  std::vector<std::uint8_t> across(static_cast<std::size_t>(w) * h);
   for (int y = 0; y < h; ++y) {
     const float* row = g + static_cast<std::size_t>(y) * w;
-    std::uint8_t* ok = plain_.data() + static_cast<std::size_t>(y) * w;
-    int left = 255;
+    std::uint8_t* out = across.data() + static_cast<std::size_t>(y) * w;
+    int left = 0;
     for (int x = 0; x < w; ++x) {
-      left = row[x] != 0.0f ? 0 : std::min(left + 1, 255);
-      run[static_cast<std::size_t>(x)] = static_cast<std::uint8_t>(left);
+      left = row[x] != 0.0f ? 0 : std::min(left + 1, cap);
+      out[x] = static_cast<std::uint8_t>(left);
     }
-    int right = 255;
+    int right = 0;
     for (int x = w - 1; x >= 0; --x) {
-      right = row[x] != 0.0f ? 0 : std::min(right + 1, 255);
-      ok[x] = std::min<int>(run[static_cast<std::size_t>(x)], right) > m ? 1 : 0;
+      right = row[x] != 0.0f ? 0 : std::min(right + 1, cap);
+      out[x] = std::min(out[x], static_cast<std::uint8_t>(right));
     }
   }
-  // Columns: plain where the m rows above and below (and the cell's) are all 1.
+  // Columns: the Chebyshev distance is the smallest over the rows within cap of
+  // max(row distance, rows apart); rows off the map count as costly.
+  clearance_ = ZeroedBuffer<std::uint8_t>(static_cast<std::size_t>(w) * h, true);
   for (int y = 0; y < h; ++y) {
-    const std::uint8_t* ok = plain_.data() + static_cast<std::size_t>(y) * w;
-    std::uint8_t* u = up.data() + static_cast<std::size_t>(y) * w;
-    const std::uint8_t* above = y > 0 ? u - w : nullptr;
-    for (int x = 0; x < w; ++x)
-      u[x] = ok[x] ? static_cast<std::uint8_t>(std::min(255, (above ? above[x] : 0) + 1)) : std::uint8_t{0};
-  }
-  std::fill(run.begin(), run.end(), std::uint8_t{0});
-  for (int y = h - 1; y >= 0; --y) {
-    std::uint8_t* ok = plain_.data() + static_cast<std::size_t>(y) * w;
-    const std::uint8_t* u = up.data() + static_cast<std::size_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
-      const int down = ok[x] ? std::min(255, run[static_cast<std::size_t>(x)] + 1) : 0;
-      run[static_cast<std::size_t>(x)] = static_cast<std::uint8_t>(down);
-      ok[x] = (u[x] > m && down > m && x >= m && x < w - m && y >= m && y < h - m) ? 1 : 0;
+    std::uint8_t* out = clearance_.data() + static_cast<std::size_t>(y) * w;
+    const std::uint8_t edge = static_cast<std::uint8_t>(std::min({cap, y + 1, h - y}));
+    for (int x = 0; x < w; ++x) out[x] = edge;
+    for (int dy = -cap + 1; dy < cap; ++dy) {
+      const int yy = y + dy;
+      if (yy < 0 || yy >= h) continue;
+      const std::uint8_t apart = static_cast<std::uint8_t>(std::abs(dy));
+      const std::uint8_t* in = across.data() + static_cast<std::size_t>(yy) * w;
+      for (int x = 0; x < w; ++x) out[x] = std::min(out[x], std::max(in[x], apart));
     }
   }
 }
 
-template <bool FromRoots>
-void LatticeHeuristic::relaxPlain(std::uint32_t cell, double d) {
-  const float* const value = value_.data();
+void LatticeHeuristic::relaxPlain(std::uint32_t cell, double d, std::size_t count) {
   std::uint32_t* const dist = dist_.data();
   const std::int64_t c = static_cast<std::int64_t>(cell);
-  for (const Pred& p : preds_) {
+  const Pred* const preds = preds_.data();
+  for (std::size_t i = 0; i < count; ++i) {
+    const Pred& p = preds[i];
     const std::size_t oi = static_cast<std::size_t>(c + p.otherOffset);
-    if (std::signbit(value[oi])) continue;  // settled
+    // No check for settled cells: a settled cell's distance is below d plus half the smallest
+    // edge (Dijkstra order, half-edge buckets), so below nd, and the test below fails for it.
     const float nd = floatBelow(d + p.lengthCost);
     // Not reached (0) wraps to the largest value: any distance improves on it.
     if (std::bit_cast<std::uint32_t>(nd) < dist[oi] - 1u) {
@@ -156,7 +157,7 @@ void LatticeHeuristic::relaxPlain(std::uint32_t cell, double d) {
 }
 
 template <bool Sbpl, bool FromRoots, bool Interior>
-void LatticeHeuristic::relax(std::uint32_t cell, double d) {
+void LatticeHeuristic::relax(std::uint32_t cell, double d, std::size_t plainCount) {
   const float* g = env_.grid().data();
   const float obs = env_.mode().sbpl.obstacleThreshold;
   const float insc = env_.mode().sbpl.inscribedThreshold;
@@ -177,7 +178,10 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
   const PredCell* const predCells = predCells_.data();
   const int width = width_, height = height_;
   const std::int64_t c = static_cast<std::int64_t>(cell);
-  for (const Pred& p : preds_) {
+  // The edges whose cells all cost 0 (within the clearance; they stay on the map), then the rest.
+  relaxPlain(cell, d, plainCount);
+  for (auto it = preds_.begin() + static_cast<std::ptrdiff_t>(plainCount); it != preds_.end(); ++it) {
+    const Pred& p = *it;
     if constexpr (!Interior) {
       const int sx = FromRoots ? nx : nx - p.dx, sy = FromRoots ? ny : ny - p.dy;
       const int ox = FromRoots ? nx + p.dx : sx, oy = FromRoots ? ny + p.dy : sy;
@@ -217,22 +221,32 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
   }
 }
 
+void LatticeHeuristic::pushFar(std::uint64_t bucket, std::uint32_t cell) {
+  far_.push_back({bucket, cell});
+  std::push_heap(far_.begin(), far_.end(), [](const FarEntry& a, const FarEntry& b) { return a.bucket > b.bucket; });
+}
+
+void LatticeHeuristic::admitFar() {
+  auto later = [](const FarEntry& a, const FarEntry& b) { return a.bucket > b.bucket; };
+  // Only the ring's own buckets are ever empty here: with nothing in them, skip to the next far key.
+  if (queued_ == far_.size()) currentBucket_ = std::max(currentBucket_, far_.front().bucket);
+  while (!far_.empty() && far_.front().bucket < currentBucket_ + ring_.size()) {
+    ring_[far_.front().bucket & ringMask_].push_back(far_.front().cell);
+    std::pop_heap(far_.begin(), far_.end(), later);
+    far_.pop_back();
+  }
+}
+
 void LatticeHeuristic::growUntil(std::size_t target) {
   const bool sbpl = env_.mode().kind == CostMode::Kind::SbplCompatible;
   float* const value = value_.data();
   const std::uint32_t* const dist = dist_.data();
   while (queued_ > 0 && !std::signbit(value[target])) {
-    auto& bucket = ring_[currentBucket_ % ring_.size()];
+    auto& bucket = ring_[currentBucket_ & ringMask_];
     if (bucket.empty()) {
       ++currentBucket_;
+      if (!far_.empty()) admitFar();
       continue;
-    }
-    if (!exactBuckets_) {
-      // Widened buckets are not final in any order: take the smallest key first.
-      std::size_t best = bucket.size() - 1;
-      for (std::size_t i = 0; i + 1 < bucket.size(); ++i)
-        if (dist[bucket[i]] < dist[bucket[best]]) best = i;  // the encoding keeps the order
-      std::swap(bucket[best], bucket.back());
     }
     const std::uint32_t cell = bucket.back();
     bucket.pop_back();
@@ -245,14 +259,15 @@ void LatticeHeuristic::growUntil(std::size_t target) {
     const int x = static_cast<int>(cell % static_cast<std::uint32_t>(width_));
     const int y = static_cast<int>(cell / static_cast<std::uint32_t>(width_));
     const bool interior = x >= margin_ && y >= margin_ && x < width_ - margin_ && y < height_ - margin_;
-    if (!plain_.empty() && plain_[cell]) {
-      fromRoots_ ? relaxPlain<true>(cell, d) : relaxPlain<false>(cell, d);
+    const std::size_t k = clearance_.empty() ? 0 : plainPreds_[clearance_[cell]];
+    if (k == preds_.size()) {
+      relaxPlain(cell, d, k);
     } else if (sbpl) {
-      if (fromRoots_) interior ? relax<true, true, true>(cell, d) : relax<true, true, false>(cell, d);
-      else interior ? relax<true, false, true>(cell, d) : relax<true, false, false>(cell, d);
+      if (fromRoots_) interior ? relax<true, true, true>(cell, d, k) : relax<true, true, false>(cell, d, k);
+      else interior ? relax<true, false, true>(cell, d, k) : relax<true, false, false>(cell, d, k);
     } else {
-      if (fromRoots_) interior ? relax<false, true, true>(cell, d) : relax<false, true, false>(cell, d);
-      else interior ? relax<false, false, true>(cell, d) : relax<false, false, false>(cell, d);
+      if (fromRoots_) interior ? relax<false, true, true>(cell, d, k) : relax<false, true, false>(cell, d, k);
+      else interior ? relax<false, false, true>(cell, d, k) : relax<false, false, false>(cell, d, k);
     }
   }
   if (!std::signbit(value[target])) value[target] = -std::numeric_limits<float>::infinity();  // unreachable

@@ -59,10 +59,10 @@ class LatticeHeuristic {
  private:
   void growUntil(std::size_t target);
   template <bool Sbpl, bool FromRoots, bool Interior>
-  void relax(std::uint32_t cell, double d);
-  template <bool FromRoots>
-  void relaxPlain(std::uint32_t cell, double d);
-  void computePlainCells();
+  void relax(std::uint32_t cell, double d, std::size_t plainCount);
+  //! The first `count` predecessors (by reach), as edges over cells that all cost 0.
+  void relaxPlain(std::uint32_t cell, double d, std::size_t count);
+  void computeClearance();
 
   const LatticeEnvironment& env_;
   int width_ = 0, height_ = 0;
@@ -78,29 +78,49 @@ class LatticeHeuristic {
   ZeroedBuffer<std::uint32_t> dist_;
   static std::uint32_t encodeDistance(float d) { return std::bit_cast<std::uint32_t>(d) + 1u; }
   static float decodeDistance(std::uint32_t e) { return std::bit_cast<float>(e - 1u); }
-  // 1 where every cell within margin_ costs 0 (the relaxed edges are their length costs); empty
-  // when the shortcut does not apply.
-  ZeroedBuffer<std::uint8_t> plain_;
+  // Per cell, the Chebyshev distance (capped at margin_ + 1) to the closest cell that costs more
+  // than 0 or lies off the map: the relaxed edges reaching less far cost their length costs.
+  // Empty when the shortcut does not apply. plainPreds_[c]: how many of preds_ (sorted by
+  // reach) reach less than c.
+  ZeroedBuffer<std::uint8_t> clearance_;
+  std::vector<std::uint32_t> plainPreds_;
   // Dial's bucket queue: bucket width = half the smallest relaxed edge (half, so a distance
   // rounded down to float still lands in a later bucket while distances stay below 2^22
   // smallest edges), so every cell in the lowest non-empty bucket is final and the order inside
-  // a bucket does not matter. A ring spanning more than the largest edge holds every live key.
+  // a bucket does not matter. A ring of a power of two buckets (at most kRingBuckets) holds the
+  // keys within its span of the current bucket; keys beyond it (edges through costly cells, when
+  // the largest edge spans more) wait in a min-heap and move into the ring as it advances.
+  static constexpr std::size_t kRingBuckets = 4096;
   std::uint64_t bucketOf(double d) const { return static_cast<std::uint64_t>(d * inverseBucketWidth_); }
   void push(std::uint32_t cell, double d) {
-    ring_[bucketOf(d) % ring_.size()].push_back(cell);
+    const std::uint64_t b = bucketOf(d);
+    if (b < currentBucket_ + ring_.size()) {
+      ring_[b & ringMask_].push_back(cell);
+    } else {
+      pushFar(b, cell);
+    }
     ++queued_;
   }
+  void pushFar(std::uint64_t bucket, std::uint32_t cell);
+  //! Moves the far keys that the ring now spans into it.
+  void admitFar();
   double bucketWidth_ = 1.0;
   double inverseBucketWidth_ = 1.0;
   std::vector<std::vector<std::uint32_t>> ring_;
+  std::uint64_t ringMask_ = 0;
+  struct FarEntry {
+    std::uint64_t bucket;
+    std::uint32_t cell;
+  };
+  std::vector<FarEntry> far_;  // min-heap on bucket
   std::uint64_t currentBucket_ = 0;
-  std::uint64_t queued_ = 0;
-  bool exactBuckets_ = true;
+  std::uint64_t queued_ = 0;  // in the ring and far_
   struct Pred {
     int dx, dy;
     double lengthCost;
     std::uint32_t cellBegin, cellEnd;
     int minX, maxX, minY, maxY;  // bounding box of the cells, relative to the source
+    int reach;                   // Chebyshev distance of the farthest cell read from the settled cell
     std::int64_t sourceOffset;   // flat offset of the primitive's source from the settled cell
     std::int64_t otherOffset;    // flat offset of the cell being relaxed from the settled cell
   };
