@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <queue>
+#include <utility>
 
 namespace latnav::lattice {
 
@@ -35,7 +37,7 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
   dist_ = ZeroedBuffer<std::uint32_t>(env.geometry().cellCount(), true);
   const auto& cells = env.offsetCells();
   for (const auto& o : env.offsets()) {
-    Pred p{o.dx, o.dy, o.lengthCost, static_cast<std::uint32_t>(predCells_.size()), 0, 0, 0, 0, 0, 0, 0, 0};
+    Pred p{o.dx, o.dy, o.lengthCost, static_cast<std::uint32_t>(predCells_.size()), 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
     for (std::uint32_t i = o.cellBegin; i < o.cellEnd; ++i) {
       p.minX = std::min(p.minX, cells[i].dx);
       p.maxX = std::max(p.maxX, cells[i].dx);
@@ -52,12 +54,18 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
     const int sx = fromRoots_ ? 0 : -o.dx, sy = fromRoots_ ? 0 : -o.dy;
     p.reach = std::max({std::abs(o.dx), std::abs(o.dy), std::abs(sx + p.minX), std::abs(sx + p.maxX),
                         std::abs(sy + p.minY), std::abs(sy + p.maxY)});
+    // The box of every cell read (the settled cell and the other end included), its middle cell
+    // and how far the box reaches from it.
+    const int ex = fromRoots_ ? o.dx : sx, ey = fromRoots_ ? o.dy : sy;
+    const int x0 = std::min({0, ex, sx + p.minX}), x1 = std::max({0, ex, sx + p.maxX});
+    const int y0 = std::min({0, ey, sy + p.minY}), y1 = std::max({0, ey, sy + p.maxY});
+    const int mx = x0 + (x1 - x0) / 2, my = y0 + (y1 - y0) / 2;
+    p.middleOffset = static_cast<std::int64_t>(my) * width_ + mx;
+    p.middleReach = std::max({x1 - mx, mx - x0, y1 - my, my - y0});
     margin_ = std::max(margin_, p.reach);
     preds_.push_back(p);
   }
-  // Shortest reach first: a cell near a costly cell still takes the short edges without reading
-  // cells (see clearance_).
-  std::stable_sort(preds_.begin(), preds_.end(), [](const Pred& a, const Pred& b) { return a.reach < b.reach; });
+  computeDetours();
   computeClearance();
   // Bucket width and ring size from the smallest and largest possible relaxed edge.
   double minEdge = std::numeric_limits<double>::infinity(), maxEdge = 0.0;
@@ -90,6 +98,92 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
   }
 }
 
+void LatticeHeuristic::computeDetours() {
+  // A relaxed edge is redundant where a chain of other edges, each over cells that cost 0, leads
+  // to the same cell for no more: the distances stay the same without it. Find, longest first,
+  // the edges such a chain of the edges kept replaces, and the clearance from which the whole
+  // chain is plain: the farthest cell any of its edges reads, from the settled cell.
+  const int span = 2 * margin_ + 2, side = 2 * span + 1;
+  auto at = [&](int x, int y) { return static_cast<std::size_t>(y + span) * static_cast<std::size_t>(side) + (x + span); };
+  struct Node {
+    double cost;
+    int reach;
+  };
+  std::vector<Node> best;
+  using Item = std::pair<double, std::size_t>;
+  std::vector<std::uint8_t> kept(preds_.size(), 1);
+  // The cheapest chain of kept edges (all but `skip`) from the settled cell to (tx, ty), its cost
+  // bounded by `limit`; returns its cost (+inf: none) and the farthest reach along it.
+  auto chain = [&](std::size_t skip, int tx, int ty, double limit) {
+    best.assign(static_cast<std::size_t>(side) * side, Node{std::numeric_limits<double>::infinity(), 0});
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+    best[at(0, 0)] = {0.0, 0};
+    open.push({0.0, at(0, 0)});
+    while (!open.empty()) {
+      const auto [cost, i] = open.top();
+      open.pop();
+      if (cost > best[i].cost) continue;
+      const int x = static_cast<int>(i % static_cast<std::size_t>(side)) - span;
+      const int y = static_cast<int>(i / static_cast<std::size_t>(side)) - span;
+      if (x == tx && y == ty) break;
+      const int here = std::max(std::abs(x), std::abs(y));
+      for (std::size_t k = 0; k < preds_.size(); ++k) {
+        if (!kept[k] || k == skip) continue;
+        const Pred& q = preds_[k];
+        const int nx = x + (fromRoots_ ? q.dx : -q.dx), ny = y + (fromRoots_ ? q.dy : -q.dy);
+        if (std::abs(nx) > span || std::abs(ny) > span) continue;
+        const double nc = cost + q.lengthCost;
+        if (nc > limit) continue;
+        const int reach = std::max(best[i].reach, here + q.reach);
+        Node& n = best[at(nx, ny)];
+        if (nc < n.cost || (nc == n.cost && reach < n.reach)) {
+          n = {nc, reach};
+          open.push({nc, at(nx, ny)});
+        }
+      }
+    }
+    return best[at(tx, ty)];
+  };
+  std::vector<std::size_t> order(preds_.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return preds_[a].lengthCost > preds_[b].lengthCost; });
+  // Relative slack for the chain's cost: the sums differ from the edge's only by rounding.
+  constexpr double kSlack = 1e-12;
+  auto target = [&](const Pred& p) { return std::make_pair(fromRoots_ ? p.dx : -p.dx, fromRoots_ ? p.dy : -p.dy); };
+  for (std::size_t k : order) {
+    const auto [tx, ty] = target(preds_[k]);
+    if (chain(k, tx, ty, preds_[k].lengthCost * (1 + kSlack)).cost <= preds_[k].lengthCost * (1 + kSlack)) kept[k] = 0;
+  }
+  for (std::size_t k = 0; k < preds_.size(); ++k) {
+    Pred& p = preds_[k];
+    p.skipFrom = std::numeric_limits<int>::max();
+    if (kept[k]) continue;
+    const auto [tx, ty] = target(p);
+    // Against the final kept set: a chain found earlier may have used edges removed since.
+    const Node n = chain(preds_.size(), tx, ty, p.lengthCost * (1 + kSlack));
+    if (n.cost <= p.lengthCost * (1 + kSlack)) {
+      p.skipFrom = n.reach + 1;
+    } else {
+      kept[k] = 1;
+    }
+  }
+}
+
+void LatticeHeuristic::buildSets(int cap) {
+  // Per clearance c: the edges skipped (their chain is plain), those taken as length costs
+  // (reach below c) and those that read cells. Shortest reach first within each.
+  plainSets_.assign(static_cast<std::size_t>(cap) + 1, {});
+  fullSets_.assign(static_cast<std::size_t>(cap) + 1, {});
+  std::vector<Pred> byReach = preds_;
+  std::stable_sort(byReach.begin(), byReach.end(), [](const Pred& a, const Pred& b) { return a.reach < b.reach; });
+  for (int c = 0; c <= cap; ++c)
+    for (const Pred& p : byReach) {
+      if (p.skipFrom <= c) continue;
+      (p.reach < c ? plainSets_ : fullSets_)[static_cast<std::size_t>(c)].push_back(p);
+    }
+}
+
 void LatticeHeuristic::computeClearance() {
   // A relaxed edge whose every cell (source, end, those between) costs exactly 0 costs its length
   // cost alone (SBPL: base x (0 + 1); Integral: base x length + 0), the value the full loop
@@ -97,14 +191,17 @@ void LatticeHeuristic::computeClearance() {
   // Chebyshev distance to the closest cell that costs more than 0 or lies off the map, capped at
   // margin_ + 1, so the edges with reach below it.
   const bool sbpl = env_.mode().kind == CostMode::Kind::SbplCompatible;
-  if (margin_ >= 254 || (sbpl && !(env_.mode().sbpl.obstacleThreshold > 0 && env_.mode().sbpl.inscribedThreshold > 0)))
+  if (margin_ >= 254 || (sbpl && !(env_.mode().sbpl.obstacleThreshold > 0 && env_.mode().sbpl.inscribedThreshold > 0))) {
+    buildSets(0);  // every edge reads its cells
     return;
+  }
   const int w = width_, h = height_;
-  const int cap = margin_ + 1;
+  int cap = margin_ + 1;
+  for (const Pred& p : preds_)
+    if (p.skipFrom < 255) cap = std::max(cap, p.skipFrom);
+  if (cap > 255) cap = 255;
+  buildSets(cap);
   const float* g = env_.grid().data();
-  plainPreds_.assign(static_cast<std::size_t>(cap) + 1, 0);
-  for (int c = 0; c <= cap; ++c)
-    for (const Pred& p : preds_) plainPreds_[static_cast<std::size_t>(c)] += p.reach < c ? 1u : 0u;
   // Rows: the distance to the closest costly cell in the same row (the map's ends count).
   std::vector<std::uint8_t> across(static_cast<std::size_t>(w) * h);
   for (int y = 0; y < h; ++y) {
@@ -138,12 +235,10 @@ void LatticeHeuristic::computeClearance() {
   }
 }
 
-void LatticeHeuristic::relaxPlain(std::uint32_t cell, double d, std::size_t count) {
+void LatticeHeuristic::relaxPlain(std::uint32_t cell, double d, const std::vector<Pred>& preds) {
   std::uint32_t* const dist = dist_.data();
   const std::int64_t c = static_cast<std::int64_t>(cell);
-  const Pred* const preds = preds_.data();
-  for (std::size_t i = 0; i < count; ++i) {
-    const Pred& p = preds[i];
+  for (const Pred& p : preds) {
     const std::size_t oi = static_cast<std::size_t>(c + p.otherOffset);
     // No check for settled cells: a settled cell's distance is below d plus half the smallest
     // edge (Dijkstra order, half-edge buckets), so below nd, and the test below fails for it.
@@ -157,7 +252,7 @@ void LatticeHeuristic::relaxPlain(std::uint32_t cell, double d, std::size_t coun
 }
 
 template <bool Sbpl, bool FromRoots, bool Interior>
-void LatticeHeuristic::relax(std::uint32_t cell, double d, std::size_t plainCount) {
+void LatticeHeuristic::relax(std::uint32_t cell, double d, std::size_t clearance) {
   const float* g = env_.grid().data();
   const float obs = env_.mode().sbpl.obstacleThreshold;
   const float insc = env_.mode().sbpl.inscribedThreshold;
@@ -173,15 +268,16 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d, std::size_t plainCoun
     if (cn == kInfF) return;
   }
   // Locals, not members: the pushes below write memory the compiler cannot tell apart from them.
-  const float* const value = value_.data();
   std::uint32_t* const dist = dist_.data();
+  // Every settled cell's distance lies below d plus one bucket width (Dijkstra order).
+  const std::uint32_t settledBits = std::bit_cast<std::uint32_t>(floatBelow(d + bucketWidth_));
   const PredCell* const predCells = predCells_.data();
+  const std::uint8_t* const clear = clearance_.empty() ? nullptr : clearance_.data();
   const int width = width_, height = height_;
   const std::int64_t c = static_cast<std::int64_t>(cell);
   // The edges whose cells all cost 0 (within the clearance; they stay on the map), then the rest.
-  relaxPlain(cell, d, plainCount);
-  for (auto it = preds_.begin() + static_cast<std::ptrdiff_t>(plainCount); it != preds_.end(); ++it) {
-    const Pred& p = *it;
+  relaxPlain(cell, d, plainSets_[clearance]);
+  for (const Pred& p : fullSets_[clearance]) {
     if constexpr (!Interior) {
       const int sx = FromRoots ? nx : nx - p.dx, sy = FromRoots ? ny : ny - p.dy;
       const int ox = FromRoots ? nx + p.dx : sx, oy = FromRoots ? ny + p.dy : sy;
@@ -189,13 +285,17 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d, std::size_t plainCoun
       if (sx + p.minX < 0 || sy + p.minY < 0 || sx + p.maxX >= width || sy + p.maxY >= height) continue;
     }
     const std::size_t oi = static_cast<std::size_t>(c + p.otherOffset);
-    if (std::signbit(value[oi])) continue;  // settled
+    // Settled, or no edge can improve it (every edge is at least two bucket widths long).
+    if (dist[oi] - 1u <= settledBits) continue;
     const std::size_t si = static_cast<std::size_t>(c + p.sourceOffset);
-    const float cs = g[si];
-    const float ce = FromRoots ? g[oi] : cn;
-    const float* base = g + si;
     double edge;
-    if constexpr (Sbpl) {
+    if (clear && clear[c + p.middleOffset] > p.middleReach) {
+      // Every cell it reads costs 0 (the clearance around the middle of its box says so).
+      edge = p.lengthCost;
+    } else if constexpr (Sbpl) {
+      const float cs = g[si];
+      const float ce = FromRoots ? g[oi] : cn;
+      const float* base = g + si;
       if (cs >= obs || ce >= obs || ce >= insc) continue;
       float m = cs > ce ? cs : ce;
       bool blocked = false;
@@ -207,11 +307,26 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d, std::size_t plainCoun
       if (blocked) continue;
       edge = p.lengthCost * (static_cast<double>(m) + 1.0);
     } else {
+      const float cs = g[si];
+      const float ce = FromRoots ? g[oi] : cn;
+      const float* base = g + si;
       if (cs == kInfF || ce == kInfF) continue;
+      // Cells mostly cost 0 or are lethal (occupancy maps): tell those apart first, without the
+      // sum's chain of dependent additions. The same edge either way.
+      std::uint32_t costly = 0;
+      bool lethal = false;
+      for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k) {
+        const float v = base[predCells[k].offset];
+        costly |= std::bit_cast<std::uint32_t>(v);
+        lethal |= v == kInfF;
+      }
+      if (lethal) continue;
       edge = p.lengthCost;
-      for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k)
-        edge += static_cast<double>(base[predCells[k].offset]) * static_cast<double>(predCells[k].weight);
-      if (!(edge < std::numeric_limits<double>::infinity())) continue;  // a lethal cell on the way
+      if (costly != 0) {
+        for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k)
+          edge += static_cast<double>(base[predCells[k].offset]) * static_cast<double>(predCells[k].weight);
+        if (!(edge < std::numeric_limits<double>::infinity())) continue;  // the sum overflowed
+      }
     }
     const float nd = floatBelow(d + edge);
     if (std::bit_cast<std::uint32_t>(nd) < dist[oi] - 1u) {
@@ -259,9 +374,9 @@ void LatticeHeuristic::growUntil(std::size_t target) {
     const int x = static_cast<int>(cell % static_cast<std::uint32_t>(width_));
     const int y = static_cast<int>(cell / static_cast<std::uint32_t>(width_));
     const bool interior = x >= margin_ && y >= margin_ && x < width_ - margin_ && y < height_ - margin_;
-    const std::size_t k = clearance_.empty() ? 0 : plainPreds_[clearance_[cell]];
-    if (k == preds_.size()) {
-      relaxPlain(cell, d, k);
+    const std::size_t k = clearance_.empty() ? 0 : clearance_[cell];
+    if (fullSets_[k].empty()) {
+      relaxPlain(cell, d, plainSets_[k]);
     } else if (sbpl) {
       if (fromRoots_) interior ? relax<true, true, true>(cell, d, k) : relax<true, true, false>(cell, d, k);
       else interior ? relax<true, false, true>(cell, d, k) : relax<true, false, false>(cell, d, k);

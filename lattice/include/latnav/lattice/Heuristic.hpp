@@ -58,11 +58,14 @@ class LatticeHeuristic {
 
  private:
   void growUntil(std::size_t target);
+  struct Pred;
   template <bool Sbpl, bool FromRoots, bool Interior>
-  void relax(std::uint32_t cell, double d, std::size_t plainCount);
-  //! The first `count` predecessors (by reach), as edges over cells that all cost 0.
-  void relaxPlain(std::uint32_t cell, double d, std::size_t count);
+  void relax(std::uint32_t cell, double d, std::size_t clearance);
+  //! `preds` as edges over cells that all cost 0.
+  void relaxPlain(std::uint32_t cell, double d, const std::vector<Pred>& preds);
+  void computeDetours();
   void computeClearance();
+  void buildSets(int cap);
 
   const LatticeEnvironment& env_;
   int width_ = 0, height_ = 0;
@@ -78,12 +81,12 @@ class LatticeHeuristic {
   ZeroedBuffer<std::uint32_t> dist_;
   static std::uint32_t encodeDistance(float d) { return std::bit_cast<std::uint32_t>(d) + 1u; }
   static float decodeDistance(std::uint32_t e) { return std::bit_cast<float>(e - 1u); }
-  // Per cell, the Chebyshev distance (capped at margin_ + 1) to the closest cell that costs more
-  // than 0 or lies off the map: the relaxed edges reaching less far cost their length costs.
-  // Empty when the shortcut does not apply. plainPreds_[c]: how many of preds_ (sorted by
-  // reach) reach less than c.
+  // Per cell, the Chebyshev distance (capped) to the closest cell that costs more than 0 or lies
+  // off the map: the relaxed edges reaching less far cost their length costs, and those a chain
+  // of such edges replaces (Pred::skipFrom) need no relaxing. Empty when the shortcut does not
+  // apply. Per clearance: the edges taken as length costs and those that read cells.
   ZeroedBuffer<std::uint8_t> clearance_;
-  std::vector<std::uint32_t> plainPreds_;
+  std::vector<std::vector<Pred>> plainSets_, fullSets_;
   // Dial's bucket queue: bucket width = half the smallest relaxed edge (half, so a distance
   // rounded down to float still lands in a later bucket while distances stay below 2^22
   // smallest edges), so every cell in the lowest non-empty bucket is final and the order inside
@@ -121,6 +124,9 @@ class LatticeHeuristic {
     std::uint32_t cellBegin, cellEnd;
     int minX, maxX, minY, maxY;  // bounding box of the cells, relative to the source
     int reach;                   // Chebyshev distance of the farthest cell read from the settled cell
+    int skipFrom;                // clearance from which a plain chain of other edges replaces it
+    int middleReach;             // how far the cells read reach from the middle of their box
+    std::int64_t middleOffset;   // flat offset of that middle cell from the settled cell
     std::int64_t sourceOffset;   // flat offset of the primitive's source from the settled cell
     std::int64_t otherOffset;    // flat offset of the cell being relaxed from the settled cell
   };
