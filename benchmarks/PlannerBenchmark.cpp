@@ -1,12 +1,14 @@
-// Google Benchmark micro-benchmarks of the lattice planner on SBPL's own problems (needs
-// LATNAV_DATA) and on a generated random map (always available).
+// Google Benchmark micro-benchmarks of the lattice planner on SBPL's own problems and the
+// Willow Garage building (need LATNAV_DATA) and on a generated random map (always available).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
 
+#include "latnav/costlayers/RosMap.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
 #include "latnav/lattice/SbplEnvironment.hpp"
 #include "latnav/primitives/MprimFormat.hpp"
@@ -54,6 +56,47 @@ void runSbpl(benchmark::State& state, const char* envName, const char* mprim, la
   state.counters["expansions_per_s"] = benchmark::Counter(expansions * state.iterations(), benchmark::Counter::kIsRate);
 }
 
+// `latnav bench`'s willow4x+pr2 problem (the 0.1 m map upsampled 4x, unknown lethal, integral
+// costs), ARA* from epsilon 3 stopped after its first solution: the time to a first plan, most of
+// it the relaxed-lattice Dijkstra (counter heuristic_cells).
+void BM_WillowPr2AraStarFirst(benchmark::State& state) {
+  const char* d = std::getenv("LATNAV_DATA");
+  if (!d) {
+    state.SkipWithError("LATNAV_DATA unset");
+    return;
+  }
+  auto map = costlayers::readRosMap(std::string(d) + "/maps/willow-2010-02-18-0.10.yaml");
+  auto prims = primitives::readMprimFile(std::string(d) + "/sbpl/mprim/pr2.mprim");
+  if (!map || !prims) {
+    state.SkipWithError("LATNAV_DATA unreadable");
+    return;
+  }
+  costlayers::RosMap::CostParams cp;
+  cp.unknownCost = std::numeric_limits<float>::infinity();
+  auto grid = std::make_shared<core::CostGrid>(costlayers::upsample(map->toCostGrid(cp), 4));
+  auto env = lattice::LatticeEnvironment::create(grid, *prims, {}, lattice::CostMode::integralMode({1.0, 0.5}));
+  if (!env) {
+    state.SkipWithError(env.error().message.c_str());
+    return;
+  }
+  lattice::LatticePlanner planner(*env);
+  lattice::PlannerParams params;
+  params.algorithm = lattice::PlannerParams::Algorithm::ARAStar;
+  params.epsilon = 3.0;
+  params.finalEpsilon = 3.0;
+  double cost = 0, expansions = 0, cells = 0;
+  for (auto _ : state) {
+    auto r = planner.plan(core::Pose2{16.05, 56.25, 0.0}, core::Pose2{26.55, 4.75, -core::kPi / 2}, params);
+    cost = r.plan.cost;
+    expansions = static_cast<double>(r.stats.expansions);
+    cells = static_cast<double>(r.stats.heuristicCells);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["cost"] = cost;
+  state.counters["expansions"] = expansions;
+  state.counters["heuristic_cells"] = cells;
+}
+
 lattice::PlannerParams astar() { return {}; }
 lattice::PlannerParams arastar() {
   lattice::PlannerParams p;
@@ -77,5 +120,6 @@ BENCHMARK(BM_CubiclePr2AStarFootprint)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CubiclePr2AraStar)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Env2Pr2AStar)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Env2Pr2AraStar)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WillowPr2AraStarFirst)->Unit(benchmark::kMillisecond);
 
 }  // namespace
