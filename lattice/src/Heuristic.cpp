@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <queue>
+#include <utility>
 
 namespace latnav::lattice {
 
@@ -35,7 +37,7 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
   dist_ = ZeroedBuffer<std::uint32_t>(env.geometry().cellCount(), true);
   const auto& cells = env.offsetCells();
   for (const auto& o : env.offsets()) {
-    Pred p{o.dx, o.dy, o.lengthCost, static_cast<std::uint32_t>(predCells_.size()), 0, 0, 0, 0, 0, 0, 0};
+    Pred p{o.dx, o.dy, o.lengthCost, static_cast<std::uint32_t>(predCells_.size()), 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
     for (std::uint32_t i = o.cellBegin; i < o.cellEnd; ++i) {
       p.minX = std::min(p.minX, cells[i].dx);
       p.maxX = std::max(p.maxX, cells[i].dx);
@@ -50,11 +52,21 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
     // Every cell touched relative to the settled cell: the source box, shifted when the source
     // is not the settled cell, and the other end.
     const int sx = fromRoots_ ? 0 : -o.dx, sy = fromRoots_ ? 0 : -o.dy;
-    margin_ = std::max({margin_, std::abs(o.dx), std::abs(o.dy), std::abs(sx + p.minX), std::abs(sx + p.maxX),
+    p.reach = std::max({std::abs(o.dx), std::abs(o.dy), std::abs(sx + p.minX), std::abs(sx + p.maxX),
                         std::abs(sy + p.minY), std::abs(sy + p.maxY)});
+    // The box of every cell read (the settled cell and the other end included), its middle cell
+    // and how far the box reaches from it.
+    const int ex = fromRoots_ ? o.dx : sx, ey = fromRoots_ ? o.dy : sy;
+    const int x0 = std::min({0, ex, sx + p.minX}), x1 = std::max({0, ex, sx + p.maxX});
+    const int y0 = std::min({0, ey, sy + p.minY}), y1 = std::max({0, ey, sy + p.maxY});
+    const int mx = x0 + (x1 - x0) / 2, my = y0 + (y1 - y0) / 2;
+    p.middleOffset = static_cast<std::int64_t>(my) * width_ + mx;
+    p.middleReach = std::max({x1 - mx, mx - x0, y1 - my, my - y0});
+    margin_ = std::max(margin_, p.reach);
     preds_.push_back(p);
   }
-  computePlainCells();
+  computeDetours();
+  computeClearance();
   // Bucket width and ring size from the smallest and largest possible relaxed edge.
   double minEdge = std::numeric_limits<double>::infinity(), maxEdge = 0.0;
   float maxCost = 0.0f;
@@ -73,79 +85,163 @@ LatticeHeuristic::LatticeHeuristic(const LatticeEnvironment& env, const std::vec
   }
   if (!(minEdge > 0) || !std::isfinite(minEdge)) minEdge = 1.0;
   bucketWidth_ = 0.5 * minEdge;
-  // Very high cell costs would need more than 2^22 buckets: widen them instead; the ring holds
-  // every live key as long as it spans more than the largest edge, and a widened bucket is
-  // emptied smallest key first.
-  constexpr double kMaxBuckets = 4194304.0;
-  double buckets = maxEdge / bucketWidth_ + 2.0;
-  if (buckets > kMaxBuckets) {
-    bucketWidth_ = maxEdge / (kMaxBuckets - 2.0);
-    buckets = kMaxBuckets;
-    exactBuckets_ = false;
-  }
-  ring_.resize(static_cast<std::size_t>(buckets));
   inverseBucketWidth_ = 1.0 / bucketWidth_;
+  // A ring spanning more than the largest edge holds every live key (no far keys).
+  const double buckets = maxEdge / bucketWidth_ + 2.0;
+  std::size_t ringSize = 1;
+  while (ringSize < kRingBuckets && static_cast<double>(ringSize) < buckets) ringSize *= 2;
+  ring_.resize(ringSize);
+  ringMask_ = ringSize - 1;
   for (std::uint32_t c : goalCells) {
     dist_[c] = encodeDistance(0.0f);
     push(c, 0.0);
   }
 }
 
-void LatticeHeuristic::computePlainCells() {
-  // A cell is plain when every cell within margin_ (in x and y) costs exactly 0: then every
-  // relaxed edge it settles costs its length cost alone (SBPL: base x (0 + 1); Integral: base x
-  // length + 0), the same value the full loop computes, without reading a cell.
-  const bool sbpl = env_.mode().kind == CostMode::Kind::SbplCompatible;
-  if (margin_ >= 255 || (sbpl && !(env_.mode().sbpl.obstacleThreshold > 0 && env_.mode().sbpl.inscribedThreshold > 0)))
-    return;
-  const int w = width_, h = height_, m = margin_;
-  const float* g = env_.grid().data();
-  plain_ = ZeroedBuffer<std::uint8_t>(static_cast<std::size_t>(w) * h, true);
-  ZeroedBuffer<std::uint8_t> up(static_cast<std::size_t>(w) * h, true);
-  std::vector<std::uint8_t> run(static_cast<std::size_t>(w));
-  // Rows: 1 where no non-zero cell lies within m in the same row.
-  for (int y = 0; y < h; ++y) {
-    const float* row = g + static_cast<std::size_t>(y) * w;
-    std::uint8_t* ok = plain_.data() + static_cast<std::size_t>(y) * w;
-    int left = 255;
-    for (int x = 0; x < w; ++x) {
-      left = row[x] != 0.0f ? 0 : std::min(left + 1, 255);
-      run[static_cast<std::size_t>(x)] = static_cast<std::uint8_t>(left);
+void LatticeHeuristic::computeDetours() {
+  // A relaxed edge is redundant where a chain of other edges, each over cells that cost 0, leads
+  // to the same cell for no more: the distances stay the same without it. Find, longest first,
+  // the edges such a chain of the edges kept replaces, and the clearance from which the whole
+  // chain is plain: the farthest cell any of its edges reads, from the settled cell.
+  const int span = 2 * margin_ + 2, side = 2 * span + 1;
+  auto at = [&](int x, int y) { return static_cast<std::size_t>(y + span) * static_cast<std::size_t>(side) + (x + span); };
+  struct Node {
+    double cost;
+    int reach;
+  };
+  std::vector<Node> best;
+  using Item = std::pair<double, std::size_t>;
+  std::vector<std::uint8_t> kept(preds_.size(), 1);
+  // The cheapest chain of kept edges (all but `skip`) from the settled cell to (tx, ty), its cost
+  // bounded by `limit`; returns its cost (+inf: none) and the farthest reach along it.
+  auto chain = [&](std::size_t skip, int tx, int ty, double limit) {
+    best.assign(static_cast<std::size_t>(side) * side, Node{std::numeric_limits<double>::infinity(), 0});
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+    best[at(0, 0)] = {0.0, 0};
+    open.push({0.0, at(0, 0)});
+    while (!open.empty()) {
+      const auto [cost, i] = open.top();
+      open.pop();
+      if (cost > best[i].cost) continue;
+      const int x = static_cast<int>(i % static_cast<std::size_t>(side)) - span;
+      const int y = static_cast<int>(i / static_cast<std::size_t>(side)) - span;
+      if (x == tx && y == ty) break;
+      const int here = std::max(std::abs(x), std::abs(y));
+      for (std::size_t k = 0; k < preds_.size(); ++k) {
+        if (!kept[k] || k == skip) continue;
+        const Pred& q = preds_[k];
+        const int nx = x + (fromRoots_ ? q.dx : -q.dx), ny = y + (fromRoots_ ? q.dy : -q.dy);
+        if (std::abs(nx) > span || std::abs(ny) > span) continue;
+        const double nc = cost + q.lengthCost;
+        if (nc > limit) continue;
+        const int reach = std::max(best[i].reach, here + q.reach);
+        Node& n = best[at(nx, ny)];
+        if (nc < n.cost || (nc == n.cost && reach < n.reach)) {
+          n = {nc, reach};
+          open.push({nc, at(nx, ny)});
+        }
+      }
     }
-    int right = 255;
-    for (int x = w - 1; x >= 0; --x) {
-      right = row[x] != 0.0f ? 0 : std::min(right + 1, 255);
-      ok[x] = std::min<int>(run[static_cast<std::size_t>(x)], right) > m ? 1 : 0;
-    }
+    return best[at(tx, ty)];
+  };
+  std::vector<std::size_t> order(preds_.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return preds_[a].lengthCost > preds_[b].lengthCost; });
+  // Relative slack for the chain's cost: the sums differ from the edge's only by rounding.
+  constexpr double kSlack = 1e-12;
+  auto target = [&](const Pred& p) { return std::make_pair(fromRoots_ ? p.dx : -p.dx, fromRoots_ ? p.dy : -p.dy); };
+  for (std::size_t k : order) {
+    const auto [tx, ty] = target(preds_[k]);
+    if (chain(k, tx, ty, preds_[k].lengthCost * (1 + kSlack)).cost <= preds_[k].lengthCost * (1 + kSlack)) kept[k] = 0;
   }
-  // Columns: plain where the m rows above and below (and the cell's) are all 1.
-  for (int y = 0; y < h; ++y) {
-    const std::uint8_t* ok = plain_.data() + static_cast<std::size_t>(y) * w;
-    std::uint8_t* u = up.data() + static_cast<std::size_t>(y) * w;
-    const std::uint8_t* above = y > 0 ? u - w : nullptr;
-    for (int x = 0; x < w; ++x)
-      u[x] = ok[x] ? static_cast<std::uint8_t>(std::min(255, (above ? above[x] : 0) + 1)) : std::uint8_t{0};
-  }
-  std::fill(run.begin(), run.end(), std::uint8_t{0});
-  for (int y = h - 1; y >= 0; --y) {
-    std::uint8_t* ok = plain_.data() + static_cast<std::size_t>(y) * w;
-    const std::uint8_t* u = up.data() + static_cast<std::size_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
-      const int down = ok[x] ? std::min(255, run[static_cast<std::size_t>(x)] + 1) : 0;
-      run[static_cast<std::size_t>(x)] = static_cast<std::uint8_t>(down);
-      ok[x] = (u[x] > m && down > m && x >= m && x < w - m && y >= m && y < h - m) ? 1 : 0;
+  for (std::size_t k = 0; k < preds_.size(); ++k) {
+    Pred& p = preds_[k];
+    p.skipFrom = std::numeric_limits<int>::max();
+    if (kept[k]) continue;
+    const auto [tx, ty] = target(p);
+    // Against the final kept set: a chain found earlier may have used edges removed since.
+    const Node n = chain(preds_.size(), tx, ty, p.lengthCost * (1 + kSlack));
+    if (n.cost <= p.lengthCost * (1 + kSlack)) {
+      p.skipFrom = n.reach + 1;
+    } else {
+      kept[k] = 1;
     }
   }
 }
 
-template <bool FromRoots>
-void LatticeHeuristic::relaxPlain(std::uint32_t cell, double d) {
-  const float* const value = value_.data();
+void LatticeHeuristic::buildSets(int cap) {
+  // Per clearance c: the edges skipped (their chain is plain), those taken as length costs
+  // (reach below c) and those that read cells. Shortest reach first within each.
+  plainSets_.assign(static_cast<std::size_t>(cap) + 1, {});
+  fullSets_.assign(static_cast<std::size_t>(cap) + 1, {});
+  std::vector<Pred> byReach = preds_;
+  std::stable_sort(byReach.begin(), byReach.end(), [](const Pred& a, const Pred& b) { return a.reach < b.reach; });
+  for (int c = 0; c <= cap; ++c)
+    for (const Pred& p : byReach) {
+      if (p.skipFrom <= c) continue;
+      (p.reach < c ? plainSets_ : fullSets_)[static_cast<std::size_t>(c)].push_back(p);
+    }
+}
+
+void LatticeHeuristic::computeClearance() {
+  // A relaxed edge whose every cell (source, end, those between) costs exactly 0 costs its length
+  // cost alone (SBPL: base x (0 + 1); Integral: base x length + 0), the value the full loop
+  // computes, without reading a cell. clearance_ says for which edges of a cell that holds: the
+  // Chebyshev distance to the closest cell that costs more than 0 or lies off the map, capped at
+  // margin_ + 1, so the edges with reach below it.
+  const bool sbpl = env_.mode().kind == CostMode::Kind::SbplCompatible;
+  if (margin_ >= 254 || (sbpl && !(env_.mode().sbpl.obstacleThreshold > 0 && env_.mode().sbpl.inscribedThreshold > 0))) {
+    buildSets(0);  // every edge reads its cells
+    return;
+  }
+  const int w = width_, h = height_;
+  int cap = margin_ + 1;
+  for (const Pred& p : preds_)
+    if (p.skipFrom < 255) cap = std::max(cap, p.skipFrom);
+  if (cap > 255) cap = 255;
+  buildSets(cap);
+  const float* g = env_.grid().data();
+  // Rows: the distance to the closest costly cell in the same row (the map's ends count).
+  std::vector<std::uint8_t> across(static_cast<std::size_t>(w) * h);
+  for (int y = 0; y < h; ++y) {
+    const float* row = g + static_cast<std::size_t>(y) * w;
+    std::uint8_t* out = across.data() + static_cast<std::size_t>(y) * w;
+    int left = 0;
+    for (int x = 0; x < w; ++x) {
+      left = row[x] != 0.0f ? 0 : std::min(left + 1, cap);
+      out[x] = static_cast<std::uint8_t>(left);
+    }
+    int right = 0;
+    for (int x = w - 1; x >= 0; --x) {
+      right = row[x] != 0.0f ? 0 : std::min(right + 1, cap);
+      out[x] = std::min(out[x], static_cast<std::uint8_t>(right));
+    }
+  }
+  // Columns: the Chebyshev distance is the smallest over the rows within cap of
+  // max(row distance, rows apart); rows off the map count as costly.
+  clearance_ = ZeroedBuffer<std::uint8_t>(static_cast<std::size_t>(w) * h, true);
+  for (int y = 0; y < h; ++y) {
+    std::uint8_t* out = clearance_.data() + static_cast<std::size_t>(y) * w;
+    const std::uint8_t edge = static_cast<std::uint8_t>(std::min({cap, y + 1, h - y}));
+    for (int x = 0; x < w; ++x) out[x] = edge;
+    for (int dy = -cap + 1; dy < cap; ++dy) {
+      const int yy = y + dy;
+      if (yy < 0 || yy >= h) continue;
+      const std::uint8_t apart = static_cast<std::uint8_t>(std::abs(dy));
+      const std::uint8_t* in = across.data() + static_cast<std::size_t>(yy) * w;
+      for (int x = 0; x < w; ++x) out[x] = std::min(out[x], std::max(in[x], apart));
+    }
+  }
+}
+
+void LatticeHeuristic::relaxPlain(std::uint32_t cell, double d, const std::vector<Pred>& preds) {
   std::uint32_t* const dist = dist_.data();
   const std::int64_t c = static_cast<std::int64_t>(cell);
-  for (const Pred& p : preds_) {
+  for (const Pred& p : preds) {
     const std::size_t oi = static_cast<std::size_t>(c + p.otherOffset);
-    if (std::signbit(value[oi])) continue;  // settled
+    // No check for settled cells: a settled cell's distance is below d plus half the smallest
+    // edge (Dijkstra order, half-edge buckets), so below nd, and the test below fails for it.
     const float nd = floatBelow(d + p.lengthCost);
     // Not reached (0) wraps to the largest value: any distance improves on it.
     if (std::bit_cast<std::uint32_t>(nd) < dist[oi] - 1u) {
@@ -156,7 +252,7 @@ void LatticeHeuristic::relaxPlain(std::uint32_t cell, double d) {
 }
 
 template <bool Sbpl, bool FromRoots, bool Interior>
-void LatticeHeuristic::relax(std::uint32_t cell, double d) {
+void LatticeHeuristic::relax(std::uint32_t cell, double d, std::size_t clearance) {
   const float* g = env_.grid().data();
   const float obs = env_.mode().sbpl.obstacleThreshold;
   const float insc = env_.mode().sbpl.inscribedThreshold;
@@ -172,12 +268,16 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
     if (cn == kInfF) return;
   }
   // Locals, not members: the pushes below write memory the compiler cannot tell apart from them.
-  const float* const value = value_.data();
   std::uint32_t* const dist = dist_.data();
+  // Every settled cell's distance lies below d plus one bucket width (Dijkstra order).
+  const std::uint32_t settledBits = std::bit_cast<std::uint32_t>(floatBelow(d + bucketWidth_));
   const PredCell* const predCells = predCells_.data();
+  const std::uint8_t* const clear = clearance_.empty() ? nullptr : clearance_.data();
   const int width = width_, height = height_;
   const std::int64_t c = static_cast<std::int64_t>(cell);
-  for (const Pred& p : preds_) {
+  // The edges whose cells all cost 0 (within the clearance; they stay on the map), then the rest.
+  relaxPlain(cell, d, plainSets_[clearance]);
+  for (const Pred& p : fullSets_[clearance]) {
     if constexpr (!Interior) {
       const int sx = FromRoots ? nx : nx - p.dx, sy = FromRoots ? ny : ny - p.dy;
       const int ox = FromRoots ? nx + p.dx : sx, oy = FromRoots ? ny + p.dy : sy;
@@ -185,13 +285,17 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
       if (sx + p.minX < 0 || sy + p.minY < 0 || sx + p.maxX >= width || sy + p.maxY >= height) continue;
     }
     const std::size_t oi = static_cast<std::size_t>(c + p.otherOffset);
-    if (std::signbit(value[oi])) continue;  // settled
+    // Settled, or no edge can improve it (every edge is at least two bucket widths long).
+    if (dist[oi] - 1u <= settledBits) continue;
     const std::size_t si = static_cast<std::size_t>(c + p.sourceOffset);
-    const float cs = g[si];
-    const float ce = FromRoots ? g[oi] : cn;
-    const float* base = g + si;
     double edge;
-    if constexpr (Sbpl) {
+    if (clear && clear[c + p.middleOffset] > p.middleReach) {
+      // Every cell it reads costs 0 (the clearance around the middle of its box says so).
+      edge = p.lengthCost;
+    } else if constexpr (Sbpl) {
+      const float cs = g[si];
+      const float ce = FromRoots ? g[oi] : cn;
+      const float* base = g + si;
       if (cs >= obs || ce >= obs || ce >= insc) continue;
       float m = cs > ce ? cs : ce;
       bool blocked = false;
@@ -203,11 +307,26 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
       if (blocked) continue;
       edge = p.lengthCost * (static_cast<double>(m) + 1.0);
     } else {
+      const float cs = g[si];
+      const float ce = FromRoots ? g[oi] : cn;
+      const float* base = g + si;
       if (cs == kInfF || ce == kInfF) continue;
+      // Cells mostly cost 0 or are lethal (occupancy maps): tell those apart first, without the
+      // sum's chain of dependent additions. The same edge either way.
+      std::uint32_t costly = 0;
+      bool lethal = false;
+      for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k) {
+        const float v = base[predCells[k].offset];
+        costly |= std::bit_cast<std::uint32_t>(v);
+        lethal |= v == kInfF;
+      }
+      if (lethal) continue;
       edge = p.lengthCost;
-      for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k)
-        edge += static_cast<double>(base[predCells[k].offset]) * static_cast<double>(predCells[k].weight);
-      if (!(edge < std::numeric_limits<double>::infinity())) continue;  // a lethal cell on the way
+      if (costly != 0) {
+        for (std::uint32_t k = p.cellBegin; k < p.cellEnd; ++k)
+          edge += static_cast<double>(base[predCells[k].offset]) * static_cast<double>(predCells[k].weight);
+        if (!(edge < std::numeric_limits<double>::infinity())) continue;  // the sum overflowed
+      }
     }
     const float nd = floatBelow(d + edge);
     if (std::bit_cast<std::uint32_t>(nd) < dist[oi] - 1u) {
@@ -217,22 +336,32 @@ void LatticeHeuristic::relax(std::uint32_t cell, double d) {
   }
 }
 
+void LatticeHeuristic::pushFar(std::uint64_t bucket, std::uint32_t cell) {
+  far_.push_back({bucket, cell});
+  std::push_heap(far_.begin(), far_.end(), [](const FarEntry& a, const FarEntry& b) { return a.bucket > b.bucket; });
+}
+
+void LatticeHeuristic::admitFar() {
+  auto later = [](const FarEntry& a, const FarEntry& b) { return a.bucket > b.bucket; };
+  // Only the ring's own buckets are ever empty here: with nothing in them, skip to the next far key.
+  if (queued_ == far_.size()) currentBucket_ = std::max(currentBucket_, far_.front().bucket);
+  while (!far_.empty() && far_.front().bucket < currentBucket_ + ring_.size()) {
+    ring_[far_.front().bucket & ringMask_].push_back(far_.front().cell);
+    std::pop_heap(far_.begin(), far_.end(), later);
+    far_.pop_back();
+  }
+}
+
 void LatticeHeuristic::growUntil(std::size_t target) {
   const bool sbpl = env_.mode().kind == CostMode::Kind::SbplCompatible;
   float* const value = value_.data();
   const std::uint32_t* const dist = dist_.data();
   while (queued_ > 0 && !std::signbit(value[target])) {
-    auto& bucket = ring_[currentBucket_ % ring_.size()];
+    auto& bucket = ring_[currentBucket_ & ringMask_];
     if (bucket.empty()) {
       ++currentBucket_;
+      if (!far_.empty()) admitFar();
       continue;
-    }
-    if (!exactBuckets_) {
-      // Widened buckets are not final in any order: take the smallest key first.
-      std::size_t best = bucket.size() - 1;
-      for (std::size_t i = 0; i + 1 < bucket.size(); ++i)
-        if (dist[bucket[i]] < dist[bucket[best]]) best = i;  // the encoding keeps the order
-      std::swap(bucket[best], bucket.back());
     }
     const std::uint32_t cell = bucket.back();
     bucket.pop_back();
@@ -245,14 +374,15 @@ void LatticeHeuristic::growUntil(std::size_t target) {
     const int x = static_cast<int>(cell % static_cast<std::uint32_t>(width_));
     const int y = static_cast<int>(cell / static_cast<std::uint32_t>(width_));
     const bool interior = x >= margin_ && y >= margin_ && x < width_ - margin_ && y < height_ - margin_;
-    if (!plain_.empty() && plain_[cell]) {
-      fromRoots_ ? relaxPlain<true>(cell, d) : relaxPlain<false>(cell, d);
+    const std::size_t k = clearance_.empty() ? 0 : clearance_[cell];
+    if (fullSets_[k].empty()) {
+      relaxPlain(cell, d, plainSets_[k]);
     } else if (sbpl) {
-      if (fromRoots_) interior ? relax<true, true, true>(cell, d) : relax<true, true, false>(cell, d);
-      else interior ? relax<true, false, true>(cell, d) : relax<true, false, false>(cell, d);
+      if (fromRoots_) interior ? relax<true, true, true>(cell, d, k) : relax<true, true, false>(cell, d, k);
+      else interior ? relax<true, false, true>(cell, d, k) : relax<true, false, false>(cell, d, k);
     } else {
-      if (fromRoots_) interior ? relax<false, true, true>(cell, d) : relax<false, true, false>(cell, d);
-      else interior ? relax<false, false, true>(cell, d) : relax<false, false, false>(cell, d);
+      if (fromRoots_) interior ? relax<false, true, true>(cell, d, k) : relax<false, true, false>(cell, d, k);
+      else interior ? relax<false, false, true>(cell, d, k) : relax<false, false, false>(cell, d, k);
     }
   }
   if (!std::signbit(value[target])) value[target] = -std::numeric_limits<float>::infinity();  // unreachable
