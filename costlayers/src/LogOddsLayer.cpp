@@ -12,6 +12,8 @@
 #include <sys/mman.h>
 #endif
 
+#include "CloudReturns.hpp"
+
 
 namespace latnav::costlayers {
 
@@ -445,28 +447,16 @@ void LogOddsLayer::integratePointCloud(const PointCloud& cloud) {
   const auto& g = geometry_;
   const double inv = 1.0 / g.resolution_m;
   const double gx = (p.x - g.origin.x) * inv, gy = (p.y - g.origin.y) * inv;
-  const double c = std::cos(p.theta), s = std::sin(p.theta);
-  const bool sensorFrame = cloud.frame == PointCloud::Frame::Sensor;
   const double maxRange = params_.maxRange_m;
   const double clearLength = std::min(params_.clearingRange_m, maxRange);
-  for (const Point3f& q : cloud.points) {
-    double wx = q.x, wy = q.y, wz = q.z;
-    if (sensorFrame) {
-      wx = p.x + c * q.x - s * q.y;
-      wy = p.y + s * q.x + c * q.y;
-      wz = q.z + cloud.sensorHeight_m;
-    }
-    if (!std::isfinite(wx) || !std::isfinite(wy) || !(wz >= params_.minZ_m && wz <= params_.maxZ_m)) continue;
-    const double dx = wx - p.x, dy = wy - p.y;
-    const double d = std::hypot(dx, dy);
-    if (!(d > 0.0)) continue;
+  detail::forEachCloudReturn(cloud, params_, [&](double wx, double wy, double dx, double dy, double d) {
     if (d < maxRange) {
       castGrid(gx, gy, (wx - g.origin.x) * inv, (wy - g.origin.y) * inv, true);
     } else if (clearLength > 0.0) {
       const double k = clearLength / d * inv;
       castGrid(gx, gy, gx + dx * k, gy + dy * k, false);
     }
-  }
+  });
 }
 
 }  // namespace latnav::costlayers

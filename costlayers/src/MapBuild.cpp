@@ -8,6 +8,7 @@
 
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/costlayers/RosMap.hpp"
+#include "CloudReturns.hpp"
 
 namespace latnav::costlayers {
 
@@ -70,29 +71,17 @@ core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const std::
   }
   const LogOddsLayer::Params& lp = params.layer;
   for (const PcdCloud& pc : clouds) {
-    // The same point rules as LogOddsLayer::integratePointCloud.
+    // The points LogOddsLayer::integratePointCloud integrates, and where their rays end.
     const PointCloud& cloud = pc.cloud;
     const core::Pose2& p = cloud.sensorPose;
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta) || !std::isfinite(cloud.sensorHeight_m))
       return core::makeError(pc.source + ": expected a finite sensor pose and height");
     include(p.x, p.y);
-    const double c = std::cos(p.theta), s = std::sin(p.theta);
-    const bool sensorFrame = cloud.frame == PointCloud::Frame::Sensor;
     const double clearLength = std::min(lp.clearingRange_m, lp.maxRange_m);
-    for (const Point3f& q : cloud.points) {
-      double wx = q.x, wy = q.y, wz = q.z;
-      if (sensorFrame) {
-        wx = p.x + c * q.x - s * q.y;
-        wy = p.y + s * q.x + c * q.y;
-        wz = q.z + cloud.sensorHeight_m;
-      }
-      if (!std::isfinite(wx) || !std::isfinite(wy) || !(wz >= lp.minZ_m && wz <= lp.maxZ_m)) continue;
-      const double dx = wx - p.x, dy = wy - p.y;
-      const double d = std::hypot(dx, dy);
-      if (!(d > 0.0)) continue;
+    detail::forEachCloudReturn(cloud, lp, [&](double wx, double wy, double dx, double dy, double d) {
       if (d < lp.maxRange_m) include(wx, wy);
       else if (clearLength > 0.0) include(p.x + dx * clearLength / d, p.y + dy * clearLength / d);
-    }
+    });
   }
   const std::string source = log.scans.empty() ? clouds.front().source : log.source;
   const double res = params.resolution_m;

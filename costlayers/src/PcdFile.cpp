@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "TextLines.hpp"
 
 namespace latnav::costlayers {
 
@@ -18,24 +19,9 @@ namespace {
 constexpr std::uint64_t kMaxDimension = 4'294'967'295ull;  // PCL's WIDTH, HEIGHT and POINTS are uint32
 constexpr std::uint64_t kMaxCount = 1'000'000;              // values per field: more is a corrupt header
 
-std::string quoted(std::string_view s) {
-  constexpr std::size_t kMaxShown = 60;
-  std::string out = "'";
-  out += s.size() > kMaxShown ? std::string(s.substr(0, kMaxShown)) + "..." : std::string(s);
-  out += "'";
-  return out;
-}
+std::string quoted(std::string_view s) { return detail::quoted(s, 60); }
 
-void splitWhitespace(std::string_view line, std::vector<std::string_view>& out) {
-  out.clear();
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    const std::size_t b = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
-    if (i > b) out.push_back(line.substr(b, i - b));
-  }
-}
+using detail::splitWhitespace;
 
 template <typename T>
 bool parseNumber(std::string_view s, T& out) {
@@ -128,13 +114,8 @@ class HeaderParser {
       return core::makeError(source_ + ": empty file: expected a PCD header (" + std::string(kKeyList) + ")");
     std::vector<std::string_view> tokens;
     std::size_t pos = 0, lineNo = 0;
-    while (pos < bytes.size()) {
-      std::size_t end = bytes.find('\n', pos);
-      if (end == std::string_view::npos) end = bytes.size();
-      std::string_view line = bytes.substr(pos, end - pos);
-      pos = end < bytes.size() ? end + 1 : bytes.size();
-      ++lineNo;
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    std::string_view line;
+    while (detail::nextLine(bytes, pos, lineNo, line)) {
       splitWhitespace(line, tokens);
       if (tokens.empty() || tokens[0][0] == '#') continue;
       int key = 0;
@@ -382,13 +363,8 @@ core::Status readAscii(std::string_view bytes, const HeaderParser& h, const std:
   std::vector<std::string_view> tokens;
   std::size_t pos = h.dataStart(), lineNo = h.dataLine();
   std::uint64_t read = 0;
-  while (pos < bytes.size()) {
-    std::size_t end = bytes.find('\n', pos);
-    if (end == std::string_view::npos) end = bytes.size();
-    std::string_view line = bytes.substr(pos, end - pos);
-    pos = end < bytes.size() ? end + 1 : bytes.size();
-    ++lineNo;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  std::string_view line;
+  while (detail::nextLine(bytes, pos, lineNo, line)) {
     splitWhitespace(line, tokens);
     if (tokens.empty()) continue;
     const std::string at = source + ":" + std::to_string(lineNo) + ": ";

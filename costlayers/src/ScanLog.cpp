@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "TextLines.hpp"
 
 namespace latnav::costlayers {
 
@@ -19,25 +20,9 @@ namespace {
 constexpr double kDegree = core::kPi / 180.0;
 constexpr long kMaxBeams = 1'000'000;  // more beams than any real scanner: a corrupt count
 
-std::string quoted(std::string_view s) {
-  constexpr std::size_t kMaxShown = 40;
-  std::string out = "'";
-  out += s.size() > kMaxShown ? std::string(s.substr(0, kMaxShown)) + "..." : std::string(s);
-  out += "'";
-  return out;
-}
+std::string quoted(std::string_view s) { return detail::quoted(s, 40); }
 
-// Splits on spaces and tabs (CARMEN) without copying.
-void splitWhitespace(std::string_view line, std::vector<std::string_view>& out) {
-  out.clear();
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    const std::size_t b = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
-    if (i > b) out.push_back(line.substr(b, i - b));
-  }
-}
+using detail::splitWhitespace;
 
 void splitOn(std::string_view text, char sep, std::vector<std::string_view>& out) {
   out.clear();
@@ -245,13 +230,8 @@ core::Expected<ScanLogData> parseCarmenLog(std::string_view text, const std::str
   std::vector<std::string_view> tokens;
   std::size_t lineNo = 0;
   std::size_t pos = 0;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++lineNo;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  std::string_view line;
+  while (detail::nextLine(text, pos, lineNo, line)) {
     splitWhitespace(line, tokens);
     if (tokens.empty() || tokens[0][0] == '#') continue;
     const LineParser p(source, lineNo, tokens);
@@ -288,13 +268,8 @@ core::Expected<ScanLogData> parseScanCsv(std::string_view text, const std::strin
   std::vector<std::string_view> fields, ranges;
   std::size_t lineNo = 0, pos = 0;
   bool sawVersion = false, sawHeader = false;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++lineNo;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  std::string_view line;
+  while (detail::nextLine(text, pos, lineNo, line)) {
     const std::string at = source + ":" + std::to_string(lineNo) + ": ";
     if (!sawVersion) {
       if (line != kScanCsvVersionLine) {

@@ -63,6 +63,22 @@ inline World smallWorld(int size, std::uint64_t seed) {
   return w;
 }
 
+//! The paper's standard feature set (features/standard.yaml, 21 features) on a size x size grid
+//! at 0.5 m: obstacle, road, grass and avoidance blobs from seeds seed+1 .. seed+4; obstacles
+//! lethal or not.
+inline World standardSetWorld(int size, std::uint64_t seed, bool obstaclesLethal) {
+  const core::GridGeometry g{size, size, 0.5, {0, 0}};
+  costlayers::BinaryMaps maps;
+  maps["obstacle"] = blobs(g, seed + 1, 0.06, 2.0);
+  maps["road"] = blobs(g, seed + 2, 0.3, 3.0);
+  maps["grass"] = blobs(g, seed + 3, 0.4, 2.5);
+  maps["avoidance"] = blobs(g, seed + 4, 0.1, 4.0);
+  World w;
+  w.stack = makeStack(costlayers::FeatureSet::load(LATNAV_SOURCE_DIR "/features/standard.yaml").value(), maps);
+  w.lethal = obstaclesLethal ? maps["obstacle"] : core::Grid<std::uint8_t>(g, 0);
+  return w;
+}
+
 // Demonstrations sampled from the model with known weights.
 struct Sampled {
   std::vector<Demonstration> demos;

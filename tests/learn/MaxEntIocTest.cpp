@@ -21,6 +21,7 @@ using testing::featureSet;
 using testing::makeStack;
 using testing::sampleDemos;
 using testing::smallWorld;
+using testing::standardSetWorld;
 using testing::World;
 
 constexpr double kSqrt2 = 1.41421356237309504880;
@@ -224,16 +225,7 @@ TEST(MaxEntIoc, RelevantCellsOnlyMatchWholeMap) {
 // weights: the band of cells solved for (hard cost through a cell within the margin) gives the
 // whole map's likelihood and gradient, from a fraction of its cells.
 TEST(MaxEntIoc, RelevantBandMatchesWholeMapAcrossAMap) {
-  const GridGeometry g{96, 96, 0.5, {0, 0}};
-  costlayers::BinaryMaps maps;
-  maps["obstacle"] = blobs(g, 81, 0.06, 2.0);
-  maps["road"] = blobs(g, 82, 0.3, 3.0);
-  maps["grass"] = blobs(g, 83, 0.4, 2.5);
-  maps["avoidance"] = blobs(g, 84, 0.1, 4.0);
-  auto set = costlayers::FeatureSet::load(LATNAV_SOURCE_DIR "/features/standard.yaml").value();
-  World w;
-  w.stack = makeStack(set, maps);
-  w.lethal = maps["obstacle"];
+  const World w = standardSetWorld(96, 80, true);
   const auto sampled = sampleDemos(w, randomWeights(21, 7, 1.0), 3, 99);
   SolverOptions whole;
   whole.wholeMap = true;
@@ -363,16 +355,8 @@ TEST(MaxEntIoc, RecoversKnownWeightsFromSampledDemonstrations) {
 // identified): 10 sampled demonstrations give plans as close to held-out sampled paths as the
 // plans of the weights that generated them (MHD within 10 %).
 TEST(MaxEntIoc, StandardSetPlansMatchHeldOutPathsAsWellAsTheTrueWeights) {
-  const GridGeometry g{80, 80, 0.5, {0, 0}};
-  costlayers::BinaryMaps maps;
-  maps["obstacle"] = blobs(g, 61, 0.06, 2.0);
-  maps["road"] = blobs(g, 62, 0.3, 3.0);
-  maps["grass"] = blobs(g, 63, 0.4, 2.5);
-  maps["avoidance"] = blobs(g, 64, 0.1, 4.0);
-  auto set = costlayers::FeatureSet::load(LATNAV_SOURCE_DIR "/features/standard.yaml").value();
-  World w;
-  w.stack = makeStack(set, maps);
-  w.lethal = core::Grid<std::uint8_t>(g, 0);
+  const World w = standardSetWorld(80, 60, false);
+  const GridGeometry& g = w.stack->geometry();
   ASSERT_EQ(w.stack->count(), 21u);
   // Obstacles and zones of danger expensive, road cheap, grass in between; blurred copies add a margin.
   std::vector<double> thetaStar(21, 0.0);
@@ -425,16 +409,7 @@ TEST(MaxEntIoc, StandardSetPlansMatchHeldOutPathsAsWellAsTheTrueWeights) {
 // fewer likelihood evaluations than plain L-BFGS on theta needs to get as far, and its result
 // is in weight space (the likelihood re-evaluated at result.theta is the one reported).
 TEST(MaxEntIoc, WhitenedSearchConvergesInFewerEvaluationsThanPlainLbfgs) {
-  const GridGeometry g{64, 64, 0.5, {0, 0}};
-  costlayers::BinaryMaps maps;
-  maps["obstacle"] = blobs(g, 71, 0.06, 2.0);
-  maps["road"] = blobs(g, 72, 0.3, 3.0);
-  maps["grass"] = blobs(g, 73, 0.4, 2.5);
-  maps["avoidance"] = blobs(g, 74, 0.1, 4.0);
-  auto set = costlayers::FeatureSet::load(LATNAV_SOURCE_DIR "/features/standard.yaml").value();
-  World w;
-  w.stack = makeStack(set, maps);
-  w.lethal = core::Grid<std::uint8_t>(g, 0);
+  const World w = standardSetWorld(64, 70, false);
   const auto sampled = sampleDemos(w, randomWeights(21, 5, 1.0), 8, 77);
   TrainOptions options;
   options.threads = 2;
