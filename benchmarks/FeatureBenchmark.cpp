@@ -4,13 +4,21 @@
 // memcpy of a single 4 MB float grid.
 //
 //   latnav_feature_benchmarks --benchmark_filter='Standard|Reference' --benchmark_repetitions=5
+//
+// The navigator's live update (costlayers::LiveFeatures): one camera keyframe's view (60 x 60
+// cells, 15 m at 0.25 m) rebuilt with rebuildFeatureStackWindow, against the full rebuild of the
+// same stack in the same run (BM_LiveWindowVsFullRebuild reports the ratio).
+//
+//   latnav_feature_benchmarks --benchmark_filter='Live' --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cstring>
 #include <random>
 #include <vector>
 
 #include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/costlayers/LiveFeatures.hpp"
 
 namespace {
 
@@ -134,5 +142,40 @@ void BM_ReferenceMemcpyGrid4MB(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ReferenceMemcpyGrid4MB)->Unit(benchmark::kMillisecond);
+
+// --- live updates ------------------------------------------------------------------------------
+
+void BM_LiveWindowVsFullRebuild(benchmark::State& state) {
+  auto maps = makeMaps();
+  const auto set = standardSet();
+  auto stack = costlayers::buildFeatureStack(set, maps).value();
+  const costlayers::CellWindow view{470, 470, 530, 530};
+  double windowSeconds = 0.0, fullSeconds = 0.0;
+  std::size_t n = 0;
+  for (auto _ : state) {
+    // Alternate: the same change, rebuilt over its window, then over the whole map.
+    for (int y = view.y0; y < view.y1; ++y)
+      for (int x = view.x0; x < view.x1; ++x) maps.at("grass")(x, y) ^= 1;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto w = costlayers::rebuildFeatureStackWindow(stack, set, maps, view);
+    const auto t1 = std::chrono::steady_clock::now();
+    auto s = costlayers::rebuildFeatureStack(stack, set, maps);
+    const auto t2 = std::chrono::steady_clock::now();
+    if (!w || !s) {
+      state.SkipWithError("rebuild failed");
+      break;
+    }
+    benchmark::DoNotOptimize(stack.values().data());
+    windowSeconds += std::chrono::duration<double>(t1 - t0).count();
+    fullSeconds += std::chrono::duration<double>(t2 - t1).count();
+    ++n;
+  }
+  if (n > 0) {
+    state.counters["window_ms"] = 1e3 * windowSeconds / static_cast<double>(n);
+    state.counters["full_ms"] = 1e3 * fullSeconds / static_cast<double>(n);
+    state.counters["window_over_full"] = windowSeconds / fullSeconds;
+  }
+}
+BENCHMARK(BM_LiveWindowVsFullRebuild)->Unit(benchmark::kMillisecond)->Iterations(20);
 
 }  // namespace

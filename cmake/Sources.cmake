@@ -58,6 +58,7 @@ latnav_module(costlayers
     costlayers/src/Intel.cpp
     costlayers/src/CameraConfig.cpp
     costlayers/src/FeatureSources.cpp
+    costlayers/src/LiveFeatures.cpp
   PUBLIC_DEPS latnav::core
   PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
 # CARMEN logs are read gzip-compressed as they are published.
@@ -114,6 +115,7 @@ latnav_module(sim
     sim/src/Sensors.cpp
     sim/src/Drive.cpp
     sim/src/Demonstrator.cpp
+    sim/src/SiteRobot.cpp
     sim/src/Experiment.cpp
     sim/src/PaperSuite.cpp
     sim/src/Online.cpp

@@ -12,7 +12,9 @@ primitives:
 layers:
   - {name: static, type: static, file: ../examples/maps/campus.yaml}
   # The paper's obstacle evidence: unthresholded laser opacity from scans (latnav map build / sensors).
-  - {name: obstacles, type: log_odds, lethal_opacity: 0.8, min_hits_lethal: 3, max_cost: 100}
+  # Lethal from opacity 0.35 with 3 hits: a tree, which lets most beams through, still stops the
+  # robot (at 0.8 the baseline drove through trees it had seen; measured in the quick suite).
+  - {name: obstacles, type: log_odds, lethal_opacity: 0.35, min_hits_lethal: 3, max_cost: 100}
   - {name: inflation, type: inflation, inflation_radius_m: 1.2, cost_scaling_factor: 3.0, max_cost: 50}
   - {name: unknown, type: unknown, cost: 20}
 cost:

@@ -9,7 +9,7 @@ primitives:
   generate: {model: diff, headings: 16, turning_radius: 0.6, turn_in_place_cost: 2.0}
 layers:
   - {name: static, type: static, file: ../examples/maps/campus.yaml}
-  - {name: obstacles, type: log_odds, lethal_opacity: 0.8, min_hits_lethal: 3, max_cost: 100}
+  - {name: obstacles, type: log_odds, lethal_opacity: 0.35, min_hits_lethal: 3, max_cost: 100}
   - {name: inflation, type: inflation, inflation_radius_m: 1.2, cost_scaling_factor: 3.0, max_cost: 50}
   - {name: unknown, type: unknown, cost: 20}
 cost:

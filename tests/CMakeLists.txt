@@ -71,6 +71,7 @@ latnav_test(costlayers_tests
     costlayers/MapBuildTest.cpp
     costlayers/InflationLayerTest.cpp
     costlayers/LayeredCostMapTest.cpp
+    costlayers/LiveFeaturesTest.cpp
   DEPS latnav::costlayers ZLIB::ZLIB)
 add_dependencies(costlayers_tests latnav)
 target_compile_definitions(costlayers_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
@@ -123,6 +124,7 @@ latnav_test(sim_tests
     sim/DriveTest.cpp
     sim/DemonstratorTest.cpp
     sim/ExperimentTest.cpp
+    sim/PaperSuiteSeedsTest.cpp
     sim/SimCliTest.cpp
     sim/OnlineTest.cpp
   DEPS latnav::sim)

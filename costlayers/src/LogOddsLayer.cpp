@@ -287,6 +287,17 @@ core::Grid<std::uint8_t> LogOddsLayer::occupancy() const {
   return out;
 }
 
+void LogOddsLayer::occupancyInto(core::Grid<std::uint8_t>& out, const CellWindow& window) const {
+  const CellWindow w = window.clipped(geometry_);
+  const float threshold = params_.occupiedLogOdds;
+  for (int y = w.y0; y < w.y1; ++y)
+    for (int x = w.x0; x < w.x1; ++x) {
+      const std::size_t i = geometry_.index(x, y);
+      const PassCell& c = cells_[i];
+      out[i] = (hits_[i] + c.passes > 0 && c.logOdds >= threshold) ? 1 : 0;
+    }
+}
+
 void LogOddsLayer::touch(int x0, int y0, int x1, int y1) {
   const CellWindow b{std::min(x0, x1), std::min(y0, y1), std::max(x0, x1) + 1, std::max(y0, y1) + 1};
   dirty_ = dirty_.empty() ? b

@@ -1,5 +1,6 @@
 #include "latnav/learn/RewardLayer.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -36,15 +37,19 @@ core::Status IocRewardLayer::setFeatures(std::shared_ptr<const costlayers::Featu
   if (auto w = weights_.load(); w && w->size() != features->count())
     return core::makeError("reward layer " + name() + ": the feature stack has " + std::to_string(features->count()) +
                            " features but the weights are " + std::to_string(w->size()));
+  featureCount_.store(features->count());
   features_ = std::move(features);
   rebuildIndex();
   dirty_ = true;
+  partialDirty_ = {};
   return core::Ok{};
 }
 
 core::Status IocRewardLayer::setWeights(std::vector<double> weights) {
-  if (features_ && weights.size() != features_->count())
-    return core::makeError("reward layer " + name() + ": expected " + std::to_string(features_->count()) +
+  // Any thread: only atomics are read or written here.
+  const std::size_t n = featureCount_.load();
+  if (n > 0 && weights.size() != n)
+    return core::makeError("reward layer " + name() + ": expected " + std::to_string(n) +
                            " weights (one per feature), got " + std::to_string(weights.size()));
   for (std::size_t i = 0; i < weights.size(); ++i)
     if (!std::isfinite(weights[i]))
@@ -62,8 +67,36 @@ core::Status IocRewardLayer::setBehaviour(const Behaviour& behaviour) {
   return setWeights(behaviour.weights);
 }
 
+void IocRewardLayer::setObservedMask(std::shared_ptr<const core::Grid<std::uint8_t>> mask, float unobservedCost_per_m) {
+  observed_ = std::move(mask);
+  unobservedCost_ = unobservedCost_per_m;
+  dirty_ = true;
+}
+
+void IocRewardLayer::setLethalMask(std::shared_ptr<const core::Grid<std::uint8_t>> mask) {
+  lethal_ = std::move(mask);
+  dirty_ = true;
+}
+
 costlayers::CellWindow IocRewardLayer::dirtyWindow() const {
-  return dirty_.load() ? costlayers::CellWindow::all(costs_.geometry()) : costlayers::CellWindow{};
+  return dirty_.load() ? costlayers::CellWindow::all(costs_.geometry()) : partialDirty_;
+}
+
+void IocRewardLayer::markFeaturesChanged(const costlayers::CellWindow& fw) {
+  if (!features_ || fw.empty()) return;
+  const auto& g = costs_.geometry();
+  const auto& fg = features_->geometry();
+  // The master cells whose centres fall in the feature window (one cell of slack per side).
+  const double r = g.resolution_m;
+  const int x0 = static_cast<int>(std::floor((fg.origin.x + fw.x0 * fg.resolution_m - g.origin.x) / r)) - 1;
+  const int y0 = static_cast<int>(std::floor((fg.origin.y + fw.y0 * fg.resolution_m - g.origin.y) / r)) - 1;
+  const int x1 = static_cast<int>(std::ceil((fg.origin.x + fw.x1 * fg.resolution_m - g.origin.x) / r)) + 1;
+  const int y1 = static_cast<int>(std::ceil((fg.origin.y + fw.y1 * fg.resolution_m - g.origin.y) / r)) + 1;
+  const costlayers::CellWindow w = costlayers::CellWindow{x0, y0, x1, y1}.clipped(g);
+  if (w.empty()) return;
+  partialDirty_ = partialDirty_.empty() ? w
+                                        : costlayers::CellWindow{std::min(partialDirty_.x0, w.x0), std::min(partialDirty_.y0, w.y0),
+                                                                 std::max(partialDirty_.x1, w.x1), std::max(partialDirty_.y1, w.y1)};
 }
 
 void IocRewardLayer::update(const core::CostGrid& /*master*/, const costlayers::CellWindow& window) {
@@ -80,12 +113,25 @@ void IocRewardLayer::update(const core::CostGrid& /*master*/, const costlayers::
   const double* theta = weights->data();
   const double perMetre = scale_ / features_->geometry().resolution_m;
   const float* values = features_->values().data();
+  const std::uint8_t* seen =
+      observed_ && observed_->geometry() == features_->geometry() ? observed_->values().data() : nullptr;
+  const std::uint8_t* solid =
+      lethal_ && lethal_->geometry() == features_->geometry() ? lethal_->values().data() : nullptr;
+  const float inf = std::numeric_limits<float>::infinity();
   for (int y = w.y0; y < w.y1; ++y) {
     const std::size_t row = g.index(0, y);
     for (int x = w.x0; x < w.x1; ++x) {
       const std::int64_t fc = featureCell_[row + static_cast<std::size_t>(x)];
       if (fc < 0) {
         costs_[row + static_cast<std::size_t>(x)] = nan;
+        continue;
+      }
+      if (solid && solid[fc]) {
+        costs_[row + static_cast<std::size_t>(x)] = inf;
+        continue;
+      }
+      if (seen && !seen[fc]) {
+        costs_[row + static_cast<std::size_t>(x)] = unobservedCost_;
         continue;
       }
       const float* phi = values + static_cast<std::size_t>(fc) * nf;
@@ -96,6 +142,8 @@ void IocRewardLayer::update(const core::CostGrid& /*master*/, const costlayers::
     }
   }
   if (w == costlayers::CellWindow::all(g)) dirty_ = false;
+  const auto& p = partialDirty_;
+  if (w.x0 <= p.x0 && w.y0 <= p.y0 && w.x1 >= p.x1 && w.y1 >= p.y1) partialDirty_ = {};
 }
 
 void registerLearnLayers(costlayers::LayerRegistry& registry) {

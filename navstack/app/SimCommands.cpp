@@ -64,6 +64,9 @@ struct SimCommands {
   bool quick = false;
   std::vector<std::string> only;
   std::uint64_t experimentSeed = 1;
+  CLI::Option* experimentSeedOption = nullptr;  //!< to tell --seed given from its default
+  std::string experimentSeeds;                  //!< --seeds 1,2,3
+  CLI::Option* experimentSeedsOption = nullptr;
   double l2 = -1.0, trainTime = -1.0;
   // experiment run custom
   std::string customWorld, customFeatures, customBehaviour = "edge_of_road", customName = "custom";
@@ -168,7 +171,13 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->experimentRun->add_option("--name", c->customName, "custom: the experiment's name in the report")->capture_default_str();
   c->experimentRun->add_flag("--quick", c->quick, "the reduced suite (smaller worlds, fewer sites and trials)");
   c->experimentRun->add_option("--out", c->reportOut, "report folder (report.md, results.json, PNGs, CSVs)")->capture_default_str();
-  c->experimentRun->add_option("--seed", c->experimentSeed, "seed of worlds, demonstrations, noise")->capture_default_str();
+  c->experimentSeedOption =
+      c->experimentRun->add_option("--seed", c->experimentSeed, "seed of worlds, demonstrations, noise")
+          ->capture_default_str();
+  c->experimentSeedsOption = c->experimentRun->add_option(
+      "--seeds", c->experimentSeeds,
+      "paper: several seeds, e.g. 1,2,3: the suite per seed under OUT/seedN, and OUT/report.md "
+      "and results.json pooled over them (mean, standard deviation); one seed runs as --seed N");
   c->experimentRun->add_option("--only", c->only, "experiments to run: edge_of_road_a, edge_of_road_b, covert, zod");
   c->experimentRun->add_option("--l2", c->l2, "the learner's ridge penalty (default 0.1)");
   c->experimentRun->add_option("--train-time", c->trainTime, "training time limit per behaviour [s] (default 300; iterations bound it first: 40 quick, 150)");
@@ -249,18 +258,44 @@ int runCustom(const SimCommands& c, bool jsonOut) {
 }
 
 int runExperiment(const SimCommands& c, bool jsonOut) {
+  const bool seedsGiven = c.experimentSeedsOption->count() > 0;
+  if (c.suite == "custom" && seedsGiven)
+    return fail("--seeds: only for the paper suite; expected --seed N with experiment run custom");
   if (c.suite == "custom") return runCustom(c, jsonOut);
   if (c.suite != "paper") return fail("experiment run: unknown suite '" + c.suite + "' (expected paper or custom)");
+  std::vector<std::uint64_t> seeds{c.experimentSeed};
+  if (seedsGiven) {
+    if (c.experimentSeedOption->count() > 0)
+      return fail(
+          "--seed and --seeds together: expected one of them (--seed N for one seed, --seeds N,M,... for several)");
+    auto parsed = sim::parseSeedList(c.experimentSeeds, "--seeds");
+    if (!parsed) return fail(parsed.error().message);
+    seeds = *parsed;
+  }
   sim::SuiteOptions o;
   o.root = findRoot(c.root);
   o.out = c.reportOut;
   o.quick = c.quick;
-  o.seed = c.experimentSeed;
+  o.seed = seeds.front();
   o.only = c.only;
   if (c.l2 >= 0.0) o.l2 = c.l2;
   if (c.trainTime > 0.0) o.trainTimeLimit_s = c.trainTime;
   o.extraProfiles = c.expProfiles;
   o.progress = [](const std::string& s) { std::cerr << "experiment: " << s << "\n"; };
+  if (seeds.size() > 1) {
+    auto pooled = sim::runPaperSuiteSeeds(o, seeds);
+    if (!pooled) return fail(pooled.error().message);
+    const std::string reportFile = (fs::path(c.reportOut) / "report.md").string();
+    if (jsonOut) {
+      std::cout << json{{"report", reportFile}, {"seeds", seeds}, {"seconds", pooled->seconds}}.dump() << "\n";
+    } else {
+      std::cout << pooled->markdown;
+      std::cout << "wrote " << reportFile << " and results.json (pooled over " << seeds.size()
+                << " seeds); each seed's report and figures under " << (fs::path(c.reportOut) / "seedN").string()
+                << "/\n";
+    }
+    return kExitOk;
+  }
   auto report = sim::runPaperSuite(o);
   if (!report) return fail(report.error().message);
   if (jsonOut) {

@@ -27,6 +27,7 @@
 #include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/costlayers/Intel.hpp"
 #include "latnav/costlayers/LayerStack.hpp"
+#include "latnav/costlayers/LiveFeatures.hpp"
 #include "latnav/costlayers/MapBuild.hpp"
 #include "latnav/costlayers/PcdFile.hpp"
 #include "latnav/costlayers/RosMap.hpp"
@@ -606,6 +607,9 @@ struct FeaturesBuildOptions {
   double obstacleLogOdds = costlayers::LogOddsLayer::Params{}.occupiedLogOdds;
   // Terrain from label images.
   std::string camera, keyframes, classes, colours;
+  // Camera classes fused into `obstacle` (the navigator's rule, costlayers::LiveFeatures).
+  std::vector<std::string> solidClasses = costlayers::LiveFeaturesOptions{}.solidClasses;
+  bool noSolidFusion = false;
   bool missingEmpty = false;
   int threads = 0;
   int pngScale = 1;
@@ -772,9 +776,35 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     if (!terrain) return fail(terrain.error().message);
     labelledCells = terrain->labelledCells;
     unknownPixels = terrain->unknownPixels;
-    for (auto& [name, grid] : terrain->maps)
+    const std::vector<std::string> solid = o.noSolidFusion ? std::vector<std::string>{} : o.solidClasses;
+    const auto isSolid = [&](const std::string& n) { return std::find(solid.begin(), solid.end(), n) != solid.end(); };
+    for (auto& [name, grid] : terrain->maps) {
+      if (name == "obstacle" && isSolid(name) && maps.count("obstacle")) {
+        // The camera's obstacle class joins the LiDAR's obstacle map (fused below with the rest).
+        costlayers::BinaryMaps one{{"obstacle_camera", std::move(grid)}};
+        one.emplace("obstacle", std::move(maps.at("obstacle")));
+        costlayers::fuseSolidClasses(one, {"obstacle_camera"});
+        maps.at("obstacle") = std::move(one.at("obstacle"));
+        origin["obstacle"] += " + " + o.keyframes + " (terrain class 'obstacle')";
+        continue;
+      }
       if (auto e = add(name, std::move(grid), o.keyframes + " (terrain class '" + name + "')"); !e.empty())
         return fail("--keyframes: " + e);
+    }
+    const bool hadObstacle = maps.count("obstacle") > 0;
+    const auto sources = set->sources();
+    if (hadObstacle || std::find(sources.begin(), sources.end(), "obstacle") != sources.end()) {
+      if (!hadObstacle && geometry) maps.emplace("obstacle", core::Grid<std::uint8_t>(*geometry, 0));
+      const auto fused = costlayers::fuseSolidClasses(maps, solid);
+      if (!fused.empty()) {
+        std::string names;
+        for (const auto& n : fused) names += (names.empty() ? "" : ", ") + n;
+        origin["obstacle"] = (hadObstacle ? origin["obstacle"] + " + " : std::string()) + o.keyframes +
+                             " (solid terrain classes " + names + ")";
+      } else if (!hadObstacle) {
+        maps.erase("obstacle");
+      }
+    }
   }
   std::vector<std::string> maskNames;
   for (const std::string& spec : o.masks) {
@@ -1062,6 +1092,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   featuresBuild->add_option("--clearing-range", fo.clearingRange, "[m] how far a no-return beam clears")
       ->capture_default_str();
+  featuresBuild->add_option("--solid-classes", fo.solidClasses,
+                            "terrain classes of --keyframes that join the obstacle map (the navigator's rule)")
+      ->capture_default_str();
+  featuresBuild->add_flag("--no-solid-fusion", fo.noSolidFusion, "keep the obstacle map the LiDAR's alone");
   featuresBuild->add_option("--obstacle-log-odds", fo.obstacleLogOdds,
                             "observed cells with log-odds >= this are obstacles")
       ->capture_default_str();

@@ -46,6 +46,13 @@ core::Status NavigatorParams::validate() const {
   if (!(minReplanInterval_s >= 0.0) || !std::isfinite(minReplanInterval_s))
     return core::makeError("NavigatorParams.minReplanInterval_s: expected a finite value >= 0, got " +
                            num(minReplanInterval_s));
+  if (!(mapUpdatePeriod_s >= 0.0) || !std::isfinite(mapUpdatePeriod_s))
+    return core::makeError("NavigatorParams.mapUpdatePeriod_s: expected a finite value >= 0, got " + num(mapUpdatePeriod_s));
+  if (!(replanFinalEpsilon == 0.0 || replanFinalEpsilon >= 1.0) || !std::isfinite(replanFinalEpsilon))
+    return core::makeError("NavigatorParams.replanFinalEpsilon: expected 0 (the profile's) or a finite epsilon >= 1, got " +
+                           num(replanFinalEpsilon));
+  if (!(replanPeriod_s >= 0.0) || !std::isfinite(replanPeriod_s))
+    return core::makeError("NavigatorParams.replanPeriod_s: expected a finite value >= 0, got " + num(replanPeriod_s));
   return core::Ok{};
 }
 
@@ -79,7 +86,7 @@ core::Status Navigator::addScan(const costlayers::LaserScan& scan) {
   }
   mapDirty_ = true;
   // The obstacle map is one of the site's binary maps.
-  if (perception_) featuresDirty_ = true;
+  if (live_) featuresDirty_ = true;
   return core::Ok{};
 }
 
@@ -95,47 +102,52 @@ core::Status Navigator::enablePerception(costlayers::GroundProjection projection
                            std::to_string(pg.height) + " cells of " + num(pg.resolution_m) +
                            " m) must be the map's (" + std::to_string(g.width) + " x " + std::to_string(g.height) +
                            " cells of " + num(g.resolution_m) + " m, same origin)");
-  perception_ = std::make_unique<Perception>(Perception{std::move(projection), std::move(featureSet), {}});
+  auto live = costlayers::LiveFeatures::create(std::move(featureSet), std::move(projection));
+  if (!live) return core::makeError("enablePerception: " + live.error().message);
+  live_ = std::make_unique<costlayers::LiveFeatures>(std::move(*live));
+  rewardHasLiveStack_ = false;
   featuresDirty_ = true;
   return core::Ok{};
 }
 
 core::Status Navigator::addLabelImage(const costlayers::LabelImage& labels, const costlayers::CameraPose& pose) {
-  if (!perception_)
+  if (!live_)
     return core::makeError("addLabelImage: no perception enabled (call enablePerception with a ground projection "
                            "and the behaviour's feature set; the profile needs an ioc_reward layer)");
-  auto id = perception_->projection.addKeyframe(labels, pose);
-  if (!id) return core::makeError("addLabelImage: " + id.error().message);
+  if (auto s = live_->addKeyframe(labels, pose); !s) return core::makeError("addLabelImage: " + s.error().message);
   featuresDirty_ = true;
   return core::Ok{};
 }
 
 core::Status Navigator::setIntel(const costlayers::Intel& intel) {
-  if (!perception_)
+  if (!live_)
     return core::makeError("setIntel: no perception enabled (call enablePerception with a ground projection "
                            "and the behaviour's feature set; the profile needs an ioc_reward layer)");
-  perception_->intel = intel;
+  if (auto s = live_->setIntel(intel); !s) return core::makeError("setIntel: " + s.error().message);
   featuresDirty_ = true;
   return core::Ok{};
 }
 
 core::Status Navigator::rebuildFeatures() {
   featuresDirty_ = false;
-  if (!perception_ || !reward_) return core::Ok{};
-  const auto& g = stack_->costMap().geometry();
-  costlayers::BinaryMaps maps;
-  const auto& classes = perception_->projection.classes().classNames();
-  auto masks = perception_->projection.classMasks();
-  for (std::size_t i = 0; i < classes.size() && i < masks.size(); ++i) maps[classes[i]] = std::move(masks[i]);
+  if (!live_ || !reward_) return core::Ok{};
   if (!logOddsLayers_.empty()) {
     auto& layer = static_cast<costlayers::LogOddsLayer&>(stack_->costMap().layer(logOddsLayers_.front()));
-    maps["obstacle"] = layer.occupancy();
+    // The cells the scans since the last map update touched (the layered map clears it).
+    if (auto s = live_->updateObstacles(layer, layer.dirtyWindow()); !s) return core::makeError("perception: " + s.error().message);
   }
-  if (auto s = costlayers::addIntel(perception_->intel, g, maps); !s) return s.error();
-  auto site = learn::siteFeaturesFromMaps(perception_->featureSet, std::move(maps),
-                                          {.lethalMap = "", .lethalRequired = false, .missingMapsEmpty = true});
-  if (!site) return core::makeError("perception: " + site.error().message);
-  if (auto s = reward_->setFeatures(site->stack); !s) return s.error();
+  auto changed = live_->update();
+  if (!changed) return core::makeError("perception: " + changed.error().message);
+  if (!rewardHasLiveStack_) {
+    if (auto s = reward_->setFeatures(live_->stack()); !s) return s.error();
+    // Cells the robot has no evidence of are unknown (the profile's unknown cost), not bias-only.
+    if (params_.unobservedUnknown) reward_->setObservedMask(live_->observed(), stack_->profile().unknownCost);
+    // The solid cells the features were learned with (training never enters them) are lethal.
+    reward_->setLethalMask(live_->solid());
+    rewardHasLiveStack_ = true;
+  } else {
+    reward_->markFeaturesChanged(*changed);
+  }
   mapDirty_ = true;
   return core::Ok{};
 }
@@ -147,6 +159,7 @@ core::Status Navigator::setRewardFeatures(std::shared_ptr<const costlayers::Feat
   if (!reward_) return core::makeError(p.file + ": profile '" + p.name + "' has no ioc_reward layer for feature maps");
   if (!features) return core::makeError("setRewardFeatures: expected a feature stack, got none");
   if (auto s = reward_->setFeatures(std::move(features)); !s) return s.error();
+  rewardHasLiveStack_ = false;
   mapDirty_ = true;
   return core::Ok{};
 }
@@ -167,15 +180,36 @@ core::Status Navigator::setWeights(std::vector<double> weights) {
   return core::Ok{};
 }
 
+std::shared_ptr<const std::vector<double>> Navigator::rewardWeights() const {
+  return reward_ ? reward_->weights() : nullptr;
+}
+
+core::Expected<std::function<core::Status(std::vector<double>)>> Navigator::weightDeployer() {
+  const Profile& p = stack_->profile();
+  if (!reward_) return core::makeError(p.file + ": profile '" + p.name + "' has no ioc_reward layer for weights");
+  learn::IocRewardLayer* layer = reward_;
+  std::shared_ptr<std::atomic<std::size_t>> counter = deployed_;
+  return std::function<core::Status(std::vector<double>)>([layer, counter](std::vector<double> w) -> core::Status {
+    if (auto s = layer->setWeights(std::move(w)); !s) return s;
+    counter->fetch_add(1);
+    return core::Ok{};
+  });
+}
+
 // --- planning ----------------------------------------------------------------------------------
 
 std::shared_ptr<const core::CostGrid> Navigator::master() const { return stack_->costMap().master(); }
 
 core::Status Navigator::refresh() {
+  if (const std::size_t d = deployed_->load(); d != deployedTaken_) {
+    deployedTaken_ = d;  // new weights in the reward layer: it recomputes everything
+    mapDirty_ = true;
+  }
   if (featuresDirty_)
     if (auto s = rebuildFeatures(); !s) return s;
   if (!mapDirty_) return core::Ok{};
   mapDirty_ = false;
+  lastMapUpdate_s_ = clock_s_;
   if (auto s = stack_->refreshDirty(); !s) return s;
   checkPending_ = true;
   return core::Ok{};
@@ -225,12 +259,19 @@ void Navigator::adoptPlan(lattice::Plan plan) {
 }
 
 NavStatus Navigator::planFrom(const core::Pose2& start, bool isReplan) {
-  lastResult_ = stack_->plan(start, *goal_);
+  if (isReplan && params_.replanFinalEpsilon >= 1.0) {
+    lattice::PlannerParams p = stack_->profile().planner;
+    p.finalEpsilon = std::max(p.finalEpsilon, params_.replanFinalEpsilon);
+    lastResult_ = stack_->plan(start, *goal_, p);
+  } else {
+    lastResult_ = stack_->plan(start, *goal_);
+  }
   ++plans_;
   NavStatus st = fromPlanner(lastResult_.status);
   // Solved / Approximate, or a timeout that still has a best-so-far plan.
   const bool usable = !lastResult_.plan.empty() && (st == NavStatus::Following || st == NavStatus::Timeout);
   if (usable) {
+    lastPlan_s_ = clock_s_;
     adoptPlan(std::move(lastResult_.plan));
     lastResult_.plan = plan_;
     if (isReplan) st = NavStatus::Replanned;
@@ -317,11 +358,25 @@ Navigator::Command Navigator::tick(const core::Pose2& robotPose, double speed_mp
     return out;
   }
   NavStatus status = NavStatus::Following;
-  if (auto s = refresh(); !s) {
-    // A map that cannot be updated leaves the last master in place; keep following.
-    status = NavStatus::ReplanFailed;
-  }
-  if (checkPending_ && clock_s_ - lastReplan_s_ >= params_.minReplanInterval_s) {
+  if (mapDirty() && clock_s_ - lastMapUpdate_s_ >= params_.mapUpdatePeriod_s - 1e-9)
+    if (auto s = refresh(); !s) {
+      // A map that cannot be updated leaves the last master in place; keep following.
+      status = NavStatus::ReplanFailed;
+    }
+  if (params_.replanPeriod_s > 0.0 && clock_s_ - lastPlan_s_ >= params_.replanPeriod_s - 1e-9 &&
+      clock_s_ - lastReplan_s_ >= params_.minReplanInterval_s) {
+    // The fixed-rate replan: what the robot has seen since the last plan may offer a better path.
+    lastReplan_s_ = clock_s_;
+    lastPlan_s_ = clock_s_;  // a failed try waits a period as well
+    checkPending_ = false;
+    status = planFrom(robotPose, true);
+    if (status == NavStatus::Replanned) {
+      ++replans_;
+      ++periodicReplans_;
+    } else {
+      ++failedReplans_;
+    }
+  } else if (checkPending_ && clock_s_ - lastReplan_s_ >= params_.minReplanInterval_s) {
     checkPending_ = false;
     if (pathBlocked()) {
       lastReplan_s_ = clock_s_;

@@ -354,9 +354,14 @@ core::Status Stack::refreshDirty() {
 }
 
 lattice::PlanResult Stack::plan(const core::Pose2& start, const core::Pose2& goal, const std::atomic<bool>* cancel) const {
+  return plan(start, goal, profile_.planner, cancel);
+}
+
+lattice::PlanResult Stack::plan(const core::Pose2& start, const core::Pose2& goal, const lattice::PlannerParams& params,
+                                const std::atomic<bool>* cancel) const {
   if (profile_.plannerKind == Profile::PlannerKind::Lattice) {
     lattice::LatticePlanner planner(*env_);
-    return planner.plan(start, goal, profile_.planner, cancel);
+    return planner.plan(start, goal, params, cancel);
   }
   // The baselines search the same master grid; their paths come back in the lattice planner's
   // result type (poses and dense poses; no lattice states).

@@ -59,21 +59,14 @@ void countSamples(const World& world, const std::vector<core::Pose2>& poses, std
   }
 }
 
-core::Expected<DriveResult> drive(const World& world, const std::vector<core::Pose2>& path, const DriveParams& params,
-                                  std::uint64_t seed) {
+core::Expected<DriveResult> driveClosedLoop(const World& world, const core::Pose2& start, core::Point2 goal,
+                                            const DriveParams& params, std::uint64_t seed,
+                                            const DriveController& controller, const DriveObserver& observer) {
   if (auto s = params.validate(); !s) return s.error();
-  navstack::PathTracker tracker(params.tracker);
-  if (auto s = tracker.setPath(path); !s) return core::makeError("drive: " + s.error().message);
-
-  core::Pose2 pose = path.front();
-  if (!std::isfinite(pose.theta)) {
-    pose.theta = 0.0;
-    for (std::size_t i = 1; i < path.size(); ++i)
-      if (std::hypot(path[i].x - pose.x, path[i].y - pose.y) > 1e-9) {
-        pose.theta = std::atan2(path[i].y - pose.y, path[i].x - pose.x);
-        break;
-      }
-  }
+  if (!std::isfinite(start.x) || !std::isfinite(start.y) || !std::isfinite(start.theta))
+    return core::makeError("drive: expected a finite start pose, got (" + num(start.x) + ", " + num(start.y) + ", " +
+                           num(start.theta) + ")");
+  core::Pose2 pose = start;
   pose.theta = core::normalizeAngle(pose.theta);
 
   const double dt = params.dt_s;
@@ -94,13 +87,17 @@ core::Expected<DriveResult> drive(const World& world, const std::vector<core::Po
   traj.poses.push_back(pose);
   traj.times.push_back(0.0);
   std::uint64_t nextLog = 1;
+  if (observer)
+    if (auto s = observer(pose, 0.0); !s) return s.error();
 
   double t = 0.0;
-  bool reached = false;
+  bool stopped = false, reached = false;
   for (std::uint64_t step = 1; step <= maxSteps; ++step) {
-    const navstack::PathTracker::Command cmd = tracker.update(pose, v, dt);
+    const double tPrev = static_cast<double>(step - 1) * dt;
+    const DriveCommand cmd = controller(pose, v, tPrev, dt);
     if (cmd.done) {
-      reached = true;
+      stopped = true;
+      reached = cmd.reached;
       break;
     }
     // Two draws every step whatever the command: the random stream does not depend on it.
@@ -116,28 +113,55 @@ core::Expected<DriveResult> drive(const World& world, const std::vector<core::Po
     pose.theta = core::normalizeAngle(pose.theta + wAct * dt);
     result.length_m += vAct * dt;
     v = vAct;
-    const double tPrev = static_cast<double>(step - 1) * dt;
     t = static_cast<double>(step) * dt;
     for (double tk = static_cast<double>(nextLog) * logPeriod; tk <= t + 1e-9;
          tk = static_cast<double>(++nextLog) * logPeriod) {
       traj.poses.push_back(interpolate(prev, pose, std::clamp((tk - tPrev) / dt, 0.0, 1.0)));
       traj.times.push_back(tk);
     }
+    if (observer)
+      if (auto s = observer(pose, t); !s) return s.error();
   }
   if (t > traj.times.back() + 1e-9) {
     traj.poses.push_back(pose);
     traj.times.push_back(t);
   }
-  result.reachedGoal = reached;
+  result.reachedGoal = stopped && reached;
   result.duration_s = t;
   countSamples(world, traj.poses, result.zoneSamples, result.collisionSamples);
-  const core::Pose2& goal = path.back();
   const double left = std::hypot(pose.x - goal.x, pose.y - goal.y);
-  if (reached)
+  if (result.reachedGoal)
     result.status = "reached the goal after " + num(t) + " s, " + num(result.length_m) + " m, " + num(left) + " m from it";
+  else if (stopped)
+    result.status = "the controller stopped after " + num(t) + " s, " + num(left) + " m from the goal";
   else
-    result.status = "time limit " + num(params.timeLimit_s) + " s reached " + num(left) + " m from the goal (" +
-                    num(tracker.remaining()) + " m of path left)";
+    result.status = "time limit " + num(params.timeLimit_s) + " s reached " + num(left) + " m from the goal";
+  return result;
+}
+
+core::Expected<DriveResult> drive(const World& world, const std::vector<core::Pose2>& path, const DriveParams& params,
+                                  std::uint64_t seed, const DriveObserver& observer) {
+  if (auto s = params.validate(); !s) return s.error();
+  navstack::PathTracker tracker(params.tracker);
+  if (auto s = tracker.setPath(path); !s) return core::makeError("drive: " + s.error().message);
+
+  core::Pose2 pose = path.front();
+  if (!std::isfinite(pose.theta)) {
+    pose.theta = 0.0;
+    for (std::size_t i = 1; i < path.size(); ++i)
+      if (std::hypot(path[i].x - pose.x, path[i].y - pose.y) > 1e-9) {
+        pose.theta = std::atan2(path[i].y - pose.y, path[i].x - pose.x);
+        break;
+      }
+  }
+  const core::Pose2& goal = path.back();
+  auto result = driveClosedLoop(world, pose, {goal.x, goal.y}, params, seed,
+                                [&](const core::Pose2& p, double speed, double, double dt) {
+                                  const navstack::PathTracker::Command c = tracker.update(p, speed, dt);
+                                  return DriveCommand{c.v_mps, c.omega_radps, c.done, true};
+                                },
+                                observer);
+  if (result && !result->reachedGoal) result->status += " (" + num(tracker.remaining()) + " m of path left)";
   return result;
 }
 

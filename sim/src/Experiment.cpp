@@ -11,6 +11,9 @@
 #include "latnav/learn/Demonstration.hpp"
 #include "latnav/learn/RewardLayer.hpp"
 #include "latnav/learn/SiteFeatures.hpp"
+#include "latnav/costlayers/LiveFeatures.hpp"
+#include "latnav/costlayers/LogOddsLayer.hpp"
+#include "latnav/sim/SiteRobot.hpp"
 
 namespace latnav::sim {
 
@@ -68,23 +71,6 @@ SiteResult::Summary summarise(const std::vector<RunRecord>& runs, Driver who, in
   return s;
 }
 
-//! The robot's sensors along the drivable samples of a trajectory (a sensor cannot sit inside a
-//! wall the tracker clipped; those samples are counted as collisions elsewhere). An empty log when
-//! no sample is drivable.
-core::Expected<SensorLog> senseDrivable(const World& world, const core::Trajectory& t, const SensorRig& rig,
-                                        std::mt19937_64& rng) {
-  std::vector<core::Pose2> poses;
-  std::vector<double> times;
-  for (std::size_t i = 0; i < t.poses.size(); ++i) {
-    const auto terrain = world.terrainAt({t.poses[i].x, t.poses[i].y});
-    if (!terrain || !isDrivable(*terrain)) continue;
-    poses.push_back(t.poses[i]);
-    times.push_back(i < t.times.size() ? t.times[i] : static_cast<double>(i));
-  }
-  if (poses.empty()) return SensorLog{};
-  return senseAlong(world, poses, times, rig, rng);
-}
-
 //! Heading from a to b (0 when they coincide).
 double headingTo(core::Point2 a, core::Point2 b) {
   return (a.x == b.x && a.y == b.y) ? 0.0 : std::atan2(b.y - a.y, b.x - a.x);
@@ -115,43 +101,6 @@ std::vector<TrialStep> trialProtocol(int trials) {
   return steps;
 }
 
-core::Expected<SiteMapper> SiteMapper::create(const core::GridGeometry& geometry, const SensorRig& rig) {
-  SiteMapper m;
-  m.geometry_ = geometry;
-  costlayers::LogOddsLayer::Params lp;
-  lp.maxRange_m = rig.lidar.rangeMax_m;
-  m.lidar_ = std::make_shared<costlayers::LogOddsLayer>("obstacle", lp);
-  if (auto s = m.lidar_->configure(geometry); !s) return s.error();
-  costlayers::GroundProjection::Params gp;
-  gp.maxRange_m = rig.camera.maxRange_m;
-  auto proj = costlayers::GroundProjection::create(geometry, rig.camera.intrinsics, simTerrainClasses(), gp);
-  if (!proj) return proj.error();
-  m.projection_ = std::make_shared<costlayers::GroundProjection>(std::move(*proj));
-  return m;
-}
-
-core::Status SiteMapper::integrate(const SensorLog& log) {
-  for (const auto& scan : log.scans.scans) lidar_->integrateScan(scan);
-  scans_ += log.scans.scans.size();
-  for (const auto& [image, pose] : log.keyframes)
-    if (auto id = projection_->addKeyframe(image, pose); !id) return id.error();
-  return core::Ok{};
-}
-
-costlayers::BinaryMaps SiteMapper::binaryMaps(const std::vector<ZoneOfDanger>& zones) const {
-  costlayers::BinaryMaps maps;
-  maps["obstacle"] = lidar_->occupancy();
-  const auto& classes = projection_->classes();
-  for (const char* name : {"road", "grass", "building", "tree"}) {
-    const int i = classes.classIndex(name);
-    if (i >= 0) maps[name] = projection_->classMask(i);
-  }
-  core::Grid<std::uint8_t> avoidance(geometry_, 0);
-  for (const auto& z : zones) costlayers::rasterise(costlayers::IntelCircle{z.centre, z.radius_m, "avoidance", ""}, avoidance);
-  maps["avoidance"] = std::move(avoidance);
-  return maps;
-}
-
 core::Expected<ExperimentSetup> loadExperimentSetup(const std::string& root) {
   ExperimentSetup s;
   const fs::path r(root);
@@ -164,6 +113,15 @@ core::Expected<ExperimentSetup> loadExperimentSetup(const std::string& root) {
   if (!ioc) return ioc.error();
   s.baseline = *baseline;
   s.ioc = *ioc;
+  s.navigator.tracker = s.demonstrator.drive.tracker;
+  s.navigator.mapUpdatePeriod_s = 1.0;
+  s.navigator.replanPeriod_s = 15.0;
+  s.navigator.minReplanInterval_s = 1.0;
+  s.navigator.replanFinalEpsilon = 1.5;
+  s.navigator.unobservedUnknown = true;
+  // The experiments' LiDAR scans at 5 Hz, the rate the executed trajectories are logged at (and
+  // the rate earlier versions sensed at); ray casting at the world's 0.1 m is a third of the suite.
+  s.rig.lidarRate_hz = 5.0;
   for (auto* p : {&s.baseline, &s.ioc}) {
     p->planner.goalHeadingTolerance_rad = core::kPi;
     p->planner.goalTolerance_m = std::max(p->planner.goalTolerance_m, 0.5);
@@ -194,6 +152,46 @@ core::GridGeometry areaAround(const World& world, const std::vector<core::Point2
   return core::GridGeometry{std::max(1, static_cast<int>(std::ceil((maxX - ox) / resolution_m))),
                             std::max(1, static_cast<int>(std::ceil((maxY - oy) / resolution_m))), resolution_m, {ox, oy}};
 }
+
+namespace {
+
+//! The features the robot computes from its sensors along a trajectory (a demonstration): its
+//! LiDAR into a log-odds layer, its camera through the ground projection, the zones as intel,
+//! assembled by costlayers::LiveFeatures as on the navigator. Lethal cells: the solid ones (LiDAR
+//! occupancy, solid camera classes), lethal for the navigator's reward layer too.
+core::Expected<learn::SiteFeatures> sensedFeatures(const World& world, const core::Trajectory& trajectory,
+                                                   const core::GridGeometry& geometry,
+                                                   const costlayers::FeatureSet& featureSet, const SensorRig& rig,
+                                                   std::mt19937_64& rng) {
+  costlayers::LogOddsLayer::Params lp;
+  lp.maxRange_m = rig.lidar.rangeMax_m;
+  costlayers::LogOddsLayer lidar("obstacle", lp);
+  if (auto s = lidar.configure(geometry); !s) return s.error();
+  auto proj = groundProjectionFor(geometry, rig);
+  if (!proj) return proj.error();
+  auto live = costlayers::LiveFeatures::create(featureSet, std::move(*proj));
+  if (!live) return core::makeError("features: " + live.error().message);
+  if (auto s = live->setIntel(zoneIntel(world.zones)); !s) return s.error();
+  auto sensors = SensorStream::create(rig);
+  if (!sensors) return sensors.error();
+  for (std::size_t i = 0; i < trajectory.poses.size(); ++i) {
+    const double t = i < trajectory.times.size() ? trajectory.times[i] : static_cast<double>(i);
+    auto r = sensors->sense(world, trajectory.poses[i], t, rng);
+    if (!r) return core::makeError("sensors: pose " + std::to_string(i) + ": " + r.error().message);
+    if (r->scan) lidar.integrateScan(*r->scan);
+    if (r->keyframe)
+      if (auto s = live->addKeyframe(r->keyframe->first, r->keyframe->second); !s) return s.error();
+  }
+  if (auto s = live->updateObstacles(lidar, costlayers::CellWindow::all(geometry)); !s) return s.error();
+  if (auto w = live->update(); !w) return core::makeError("features: " + w.error().message);
+  learn::SiteFeatures site;
+  site.stack = std::make_shared<const costlayers::FeatureStack>(*live->stack());
+  site.lethal = *live->solid();
+  site.maps = live->maps();
+  return site;
+}
+
+}  // namespace
 
 core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviour behaviour,
                                                 const costlayers::FeatureSet& featureSet,
@@ -241,15 +239,10 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
     }
     // The robot's sensors along the demonstration give it its own maps.
     const auto geometry = areaAround(world, points(driven->trajectory.poses), setup.demoMargin_m, setup.gridResolution_m);
-    auto mapper = SiteMapper::create(geometry, setup.rig);
-    if (!mapper) return mapper.error();
     std::mt19937_64 rng(subSeed(seed, 2 * k + 1));
-    auto sensed = senseDrivable(world, driven->trajectory, setup.rig, rng);
-    if (!sensed) return core::makeError("demonstration " + name + ": sensors: " + sensed.error().message);
-    if (auto s = mapper->integrate(*sensed); !s) return s.error();
-    auto maps = mapper->binaryMaps(world.zones);
-    auto site = learn::siteFeaturesFromMaps(featureSet, maps, {.lethalMap = "obstacle"});
-    if (!site) return core::makeError("demonstration " + name + ": features: " + site.error().message);
+    auto site = sensedFeatures(world, driven->trajectory, geometry, featureSet, setup.rig, rng);
+    if (!site) return core::makeError("demonstration " + name + ": " + site.error().message);
+    const auto& maps = site->maps;
     auto demo = learn::makeDemonstration(name, driven->trajectory, site->stack, site->lethal);
     if (!demo) return core::makeError(demo.error().message);
     for (const auto& w : demo->warnings) core::logWarn("demonstration " + name + ": " + w);
@@ -288,59 +281,98 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
 
 namespace {
 
-//! Every ioc_reward layer of a stack gets the features; the stack is refreshed when there was one.
-core::Status updateRewardFeatures(navstack::Stack& stack, const std::shared_ptr<const costlayers::FeatureStack>& features) {
-  bool any = false;
-  for (std::size_t i = 0; i < stack.costMap().layerCount(); ++i)
-    if (auto* layer = dynamic_cast<learn::IocRewardLayer*>(&stack.costMap().layer(i))) {
-      if (auto s = layer->setFeatures(features); !s) return s;
-      any = true;
-    }
-  return any ? stack.refresh() : core::Status(core::Ok{});
-}
-
 bool hasRewardLayer(const navstack::Profile& p) {
   return std::any_of(p.layers.begin(), p.layers.end(), [](const auto& l) { return l.type == "ioc_reward"; });
 }
 
-bool hasLogOddsLayer(const navstack::Profile& p) {
-  return std::any_of(p.layers.begin(), p.layers.end(), [](const auto& l) { return l.type == "log_odds"; });
+//! The experiments' robot on an area: the setup's rig and navigator, the world's zones as intel.
+SiteRobot::Options robotOptions(const World& world, const core::GridGeometry& geometry, const ExperimentSetup& setup,
+                                std::uint64_t seed) {
+  SiteRobot::Options ro;
+  ro.geometry = geometry;
+  ro.rig = setup.rig;
+  ro.navigator = setup.navigator;
+  ro.sensorSeed = subSeed(seed, 10000);
+  ro.zones = world.zones;
+  return ro;
 }
 
-//! The reward layers' features from the robot's maps so far (they grow with every drive).
-core::Status refreshRewardFeatures(navstack::Stack& stack, const learn::Behaviour& learned, const SiteMapper& mapper,
-                                   const World& world) {
-  auto f = learn::siteFeaturesFromMaps(learned.featureSet, mapper.binaryMaps(world.zones), {.lethalMap = ""});
-  if (!f) return f.error();
-  return updateRewardFeatures(stack, f->stack);
-}
-
-//! Plans a -> b on the stack (headings along a -> b), executes the plan with the path tracker and
-//! scores the executed trajectory against the ground truth, filling `run` (RunRecord or
-//! ProfileComparison::Run). nullopt when there is no plan (the run is recorded as failed).
+//! Profile k of the robot drives a -> b (headings along a -> b), closed loop; the executed
+//! trajectory is scored against the ground truth, filling `run` (RunRecord or
+//! ProfileComparison::Run). False when there was no plan (the run is recorded as failed).
 template <typename Run>
-core::Expected<std::optional<DriveResult>> planAndDrive(const navstack::Stack& stack, core::Point2 a, core::Point2 b,
-                                                        const World& world, const DriveParams& params,
-                                                        std::uint64_t seed, const core::Trajectory& gt, Run& run) {
+core::Expected<bool> navigateAndScore(SiteRobot& robot, std::size_t k, core::Point2 a, core::Point2 b,
+                                      const DriveParams& params, std::uint64_t seed, const core::Trajectory& gt, Run& run,
+                                      SiteRobot::Sensing sensing) {
   const core::Pose2 start{a.x, a.y, headingTo(a, b)}, goal{b.x, b.y, headingTo(a, b)};
-  const auto t0 = Clock::now();
-  const auto planned = stack.plan(start, goal);
-  run.planSeconds = secondsSince(t0);
-  if constexpr (requires { run.plannerStatus; }) run.plannerStatus = planned.status;
-  run.status = lattice::toString(planned.status) + std::string(": ") + planned.message;
-  if (planned.plan.empty()) return std::optional<DriveResult>{};
-  run.cost = planned.plan.cost;
-  run.plan = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
-  auto driven = drive(world, run.plan, params, seed);
-  if (!driven) return driven.error();
-  run.trajectory = driven->trajectory;
-  run.zoneSamples = driven->zoneSamples;
-  run.collisionSamples = driven->collisionSamples;
-  run.length_m = driven->length_m;
-  run.ok = driven->reachedGoal;
-  run.status += "; drive: " + driven->status;
-  run.mhd_m = mhdToGroundTruth(driven->trajectory, gt);
-  return std::optional<DriveResult>(std::move(*driven));
+  auto r = robot.navigate(k, start, goal, params, seed, sensing);
+  if (!r) return r.error();
+  run.planSeconds = r->planSeconds;
+  if constexpr (requires { run.plannerStatus; }) run.plannerStatus = r->plannerStatus;
+  run.status = r->status;
+  run.replans = r->replans;
+  if (!r->drive) return false;
+  run.cost = r->cost;
+  run.plan = r->plan;
+  const DriveResult& driven = *r->drive;
+  run.trajectory = driven.trajectory;
+  run.zoneSamples = driven.zoneSamples;
+  run.collisionSamples = driven.collisionSamples;
+  run.length_m = driven.length_m;
+  run.ok = driven.reachedGoal;
+  run.mhd_m = mhdToGroundTruth(driven.trajectory, gt);
+  return true;
+}
+
+//! The site's binary maps and the learned cost on them as the IOC planner sees it, from the
+//! robot's live features: per cell length, solid cells at the top of the scale, cells the camera
+//! never labelled at the profile's unknown cost (with `unobservedUnknown`).
+void siteFigures(const SiteRobot& robot, const learn::Behaviour& learned, const ExperimentSetup& setup,
+                 costlayers::BinaryMaps& maps, core::Grid<float>& cost, double* nearCost = nullptr,
+                 double* farCost = nullptr) {
+  const auto* f = robot.features();
+  if (!f) return;
+  maps = f->maps();
+  auto c = learn::cellCosts(learned.weights, *f->stack());
+  if (!c) return;
+  const auto& seen = *f->observed();
+  const auto& solid = *f->solid();
+  if (nearCost && farCost) {
+    // Squared distance (cells) to the nearest solid cell, up to the far radius.
+    const auto& g = c->geometry();
+    const int far = static_cast<int>(std::ceil(5.5 / g.resolution_m)), nearR = static_cast<int>(std::floor(2.5 / g.resolution_m));
+    std::vector<int> d2(g.cellCount(), far * far + 1);
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        if (!solid(x, y)) continue;
+        for (int dy = -far; dy <= far; ++dy)
+          for (int dx = -far; dx <= far; ++dx) {
+            const int xx = x + dx, yy = y + dy;
+            if (xx < 0 || yy < 0 || xx >= g.width || yy >= g.height) continue;
+            int& v = d2[g.index(xx, yy)];
+            v = std::min(v, dx * dx + dy * dy);
+          }
+      }
+    double sn = 0.0, sf = 0.0;
+    std::size_t nn = 0, nf = 0;
+    for (std::size_t i = 0; i < c->size(); ++i) {
+      if (solid[i] || !seen[i] || !std::isfinite((*c)[i])) continue;
+      if (d2[i] > 0 && d2[i] <= nearR * nearR) sn += (*c)[i], ++nn;
+      if (d2[i] > far * far) sf += (*c)[i], ++nf;
+    }
+    *nearCost = nn ? sn / static_cast<double>(nn) : std::nan("");
+    *farCost = nf ? sf / static_cast<double>(nf) : std::nan("");
+  }
+  const float unknown = setup.ioc.unknownCost * static_cast<float>(c->geometry().resolution_m);
+  float top = 0.0f;
+  for (float v : c->values())
+    if (std::isfinite(v)) top = std::max(top, v);
+  if (setup.navigator.unobservedUnknown) top = std::max(top, unknown);
+  for (std::size_t i = 0; i < c->size(); ++i) {
+    if (solid[i]) (*c)[i] = top;
+    else if (setup.navigator.unobservedUnknown && !seen[i]) (*c)[i] = unknown;
+  }
+  cost = std::move(*c);
 }
 
 }  // namespace
@@ -352,6 +384,7 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
   const Waypoint* wg = world.waypoint(to);
   if (!wi || !wg) return core::makeError("site (" + from + ", " + to + "): unknown waypoint '" + (wi ? to : from) + "'");
   if (trials < 1) return core::makeError("site (" + from + ", " + to + "): trials must be >= 1");
+  if (!hasRewardLayer(setup.ioc)) return core::makeError(setup.ioc.file + ": the IOC profile has no ioc_reward layer");
   SiteResult result;
   result.from = from;
   result.to = to;
@@ -367,51 +400,33 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
     for (const auto& p : *route) extent.push_back({p.x, p.y});
   }
   result.geometry = areaAround(world, extent, setup.siteMargin_m, setup.gridResolution_m);
-  auto mapper = SiteMapper::create(result.geometry, setup.rig);
-  if (!mapper) return mapper.error();
 
-  // The two stacks on the site's grid; their log-odds layers get every scan as it comes.
-  navstack::StackOptions bo;
-  bo.geometry = result.geometry;
-  auto baseline = navstack::buildStack(setup.baseline, bo);
-  if (!baseline) return baseline.error();
-  const auto behaviourPtr = std::make_shared<const learn::Behaviour>(learned);
-  auto features = learn::siteFeaturesFromMaps(learned.featureSet, mapper->binaryMaps(world.zones), {.lethalMap = ""});
-  if (!features) return features.error();
-  navstack::StackOptions io = bo;
-  io.behaviour = behaviourPtr;
-  io.features = features->stack;
-  auto ioc = navstack::buildStack(setup.ioc, io);
-  if (!ioc) return ioc.error();
-  if (!hasRewardLayer(setup.ioc)) return core::makeError(setup.ioc.file + ": the IOC profile has no ioc_reward layer");
-  std::vector<navstack::Stack> extras;
-  for (const auto& profile : setup.extraProfiles) {
-    navstack::StackOptions eo = bo;
-    if (hasRewardLayer(profile)) eo = io;
-    auto stack = navstack::buildStack(profile, eo);
-    if (!stack) return core::makeError("site (" + from + ", " + to + "): " + stack.error().message);
-    extras.push_back(std::move(*stack));
-    result.extraNames.push_back(profile.name);
+  // One robot: a navigator per profile (0 baseline, 1 IOC, then the extras), one set of sensors.
+  std::vector<navstack::Profile> profiles{setup.baseline, setup.ioc};
+  for (const auto& p : setup.extraProfiles) {
+    profiles.push_back(p);
+    result.extraNames.push_back(p.name);
   }
+  auto robot = SiteRobot::create(world, robotOptions(world, result.geometry, setup, seed), profiles, &learned);
+  if (!robot) return core::makeError("site (" + from + ", " + to + "): " + robot.error().message);
 
   core::Trajectory gt;
   std::uint64_t stream = 0;
   // The further profiles' runs of a trial: after its three, in the ground truth's direction, on
-  // the maps built so far; they neither sense nor draw from the paper runs' noise streams.
+  // the maps built so far; they do not sense and draw from noise streams of their own, so the
+  // paper's runs are the same with or without them.
   auto runExtras = [&](int trial, bool forward) -> core::Status {
     const Waypoint* a = forward ? wi : wg;
     const Waypoint* b = forward ? wg : wi;
-    for (std::size_t k = 0; k < extras.size(); ++k) {
-      const navstack::Profile& profile = setup.extraProfiles[k];
+    for (std::size_t k = 0; k < setup.extraProfiles.size(); ++k) {
       RunRecord run;
       run.step = {trial, Driver::Extra, forward};
-      run.profile = profile.name;
+      run.profile = setup.extraProfiles[k].name;
       run.extra = static_cast<int>(k);
-      if (hasRewardLayer(profile))
-        if (auto st = refreshRewardFeatures(extras[k], learned, *mapper, world); !st) return st;
-      auto driven = planAndDrive(extras[k], a->position, b->position, world, setup.demonstrator.drive,
-                                 subSeed(seed, 1000000 + 1000 * static_cast<std::uint64_t>(trial) + k), gt, run);
-      if (!driven) return core::makeError("site (" + from + ", " + to + "): " + profile.name + ": " + driven.error().message);
+      auto driven = navigateAndScore(*robot, 2 + k, a->position, b->position, setup.demonstrator.drive,
+                                     subSeed(seed, 1000000 + 1000 * static_cast<std::uint64_t>(trial) + k), gt, run,
+                                     SiteRobot::Sensing::None);
+      if (!driven) return core::makeError("site (" + from + ", " + to + "): " + run.profile + ": " + driven.error().message);
       result.runs.push_back(std::move(run));
     }
     return core::Ok{};
@@ -426,11 +441,10 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
     if (step.driver == Driver::GroundTruth) gtForward = step.forward;
     const Waypoint* a = step.forward ? wi : wg;
     const Waypoint* b = step.forward ? wg : wi;
-    std::optional<DriveResult> driven;
     if (step.driver == Driver::GroundTruth) {
       auto plan = planOnCost(*cost, a->position, b->position, setup.demonstrator, &world);
       if (!plan) return core::makeError("site (" + from + ", " + to + "): ground truth: " + plan.error().message);
-      auto d = drive(world, *plan, setup.demonstrator.drive, subSeed(seed, stream++));
+      auto d = robot->driveAlong(*plan, setup.demonstrator.drive, subSeed(seed, stream++));
       if (!d) return core::makeError("site (" + from + ", " + to + "): gt: " + d.error().message);
       if (!d->reachedGoal)
         return core::makeError("site (" + from + ", " + to + "): the ground-truth drive failed: " + d->status);
@@ -441,44 +455,21 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
       run.ok = true;
       run.status = d->status;
       gt = d->trajectory;
-      driven = std::move(*d);
     } else {
-      navstack::Stack& stack = step.driver == Driver::Ioc ? *ioc : *baseline;
-      if (step.driver == Driver::Ioc)
-        if (auto st = refreshRewardFeatures(stack, learned, *mapper, world); !st) return st.error();
+      const std::size_t k = step.driver == Driver::Baseline ? 0 : 1;
       // A run's noise stream is taken only when it drives.
-      const std::uint64_t driveSeed = subSeed(seed, stream);
-      auto d = planAndDrive(stack, a->position, b->position, world, setup.demonstrator.drive, driveSeed, gt, run);
+      auto d = navigateAndScore(*robot, k, a->position, b->position, setup.demonstrator.drive, subSeed(seed, stream), gt,
+                                run, SiteRobot::Sensing::All);
       if (!d) return core::makeError("site (" + from + ", " + to + "): " + toString(step.driver) + ": " + d.error().message);
-      if (!*d) {
-        result.runs.push_back(std::move(run));
-        continue;
-      }
-      ++stream;
-      driven = std::move(**d);
+      if (*d) ++stream;
     }
-    // The robot senses along every drive; the maps grow for the runs after it.
-    std::mt19937_64 rng(subSeed(seed, 10000 + stream++));
-    auto sensed = senseDrivable(world, driven->trajectory, setup.rig, rng);
-    if (!sensed) return core::makeError("site (" + from + ", " + to + "): sensors: " + sensed.error().message);
-    if (auto s = mapper->integrate(*sensed); !s) return s.error();
-    for (navstack::Stack* st : {&*baseline, &*ioc})
-      if (auto fed = st->integrateScans(sensed->scans); !fed) return fed.error();
-    for (std::size_t k = 0; k < extras.size(); ++k)
-      if (hasLogOddsLayer(setup.extraProfiles[k]))
-        if (auto fed = extras[k].integrateScans(sensed->scans); !fed) return fed.error();
     result.runs.push_back(std::move(run));
   }
   if (auto s = runExtras(trials, gtForward); !s) return s.error();
-  result.maps = mapper->binaryMaps(world.zones);
-  auto f = learn::siteFeaturesFromMaps(learned.featureSet, result.maps, {.lethalMap = ""});
-  if (f) {
-    auto c = learn::cellCosts(learned.weights, *f->stack);
-    if (c) result.iocCost = std::move(*c);
-  }
+  siteFigures(*robot, learned, setup, result.maps, result.iocCost, &result.nearSolidCost, &result.farFromSolidCost);
   result.ioc = summarise(result.runs, Driver::Ioc);
   result.baseline = summarise(result.runs, Driver::Baseline);
-  for (std::size_t k = 0; k < extras.size(); ++k)
+  for (std::size_t k = 0; k < setup.extraProfiles.size(); ++k)
     result.extras.push_back(summarise(result.runs, Driver::Extra, static_cast<int>(k)));
   return result;
 }
@@ -497,81 +488,49 @@ core::Expected<ProfileComparison> compareProfiles(const World& world, core::Poin
   if (groundTruth)
     for (const auto& p : groundTruth->poses) extent.push_back({p.x, p.y});
   result.geometry = areaAround(world, extent, setup.siteMargin_m, setup.gridResolution_m);
-  auto mapper = SiteMapper::create(result.geometry, setup.rig);
-  if (!mapper) return mapper.error();
   std::optional<core::CostGrid> cost;
   if (!groundTruth) {
     auto c = demonstratorCost(world, groundTruthBehaviour, setup.demonstrator);
     if (!c) return c.error();
     cost = std::move(*c);
   }
-  const auto behaviourPtr = std::make_shared<const learn::Behaviour>(learned);
-  auto features = learn::siteFeaturesFromMaps(learned.featureSet, mapper->binaryMaps(world.zones), {.lethalMap = ""});
-  if (!features) return features.error();
-  std::vector<navstack::Stack> stacks;
-  for (const auto& profile : profiles) {
-    navstack::StackOptions so;
-    so.geometry = result.geometry;
-    if (hasRewardLayer(profile)) {
-      so.behaviour = behaviourPtr;
-      so.features = features->stack;
-    }
-    auto stack = navstack::buildStack(profile, so);
-    if (!stack) return stack.error();
-    stacks.push_back(std::move(*stack));
-  }
+  auto robot = SiteRobot::create(world, robotOptions(world, result.geometry, setup, seed), profiles, &learned);
+  if (!robot) return robot.error();
 
   std::uint64_t stream = 0;
-  // Senses along a drive; every stack's log-odds layers get the scans.
-  auto sense = [&](const core::Trajectory& t) -> core::Status {
-    std::mt19937_64 rng(subSeed(seed, 10000 + stream++));
-    auto sensed = senseDrivable(world, t, setup.rig, rng);
-    if (!sensed) return core::makeError("sensors: " + sensed.error().message);
-    if (auto s = mapper->integrate(*sensed); !s) return s;
-    for (std::size_t k = 0; k < stacks.size(); ++k)
-      if (hasLogOddsLayer(profiles[k]))
-        if (auto fed = stacks[k].integrateScans(sensed->scans); !fed) return fed.error();
-    return core::Ok{};
-  };
-
   for (int trial = 1; trial <= trials; ++trial) {
     const bool forward = trial % 2 == 1;
     const core::Point2 a = forward ? from : to, b = forward ? to : from;
     core::Trajectory gt;
     if (groundTruth) {
+      // The robot drives the given ground truth first, sensing, so the maps are populated.
       gt = *groundTruth;
+      auto d = robot->driveAlong(gt.poses, setup.demonstrator.drive, subSeed(seed, stream++));
+      if (!d) return core::makeError("ground truth: " + d.error().message);
     } else {
       auto plan = planOnCost(*cost, a, b, setup.demonstrator, &world);
       if (!plan) return core::makeError("ground truth: " + plan.error().message);
-      auto driven = drive(world, *plan, setup.demonstrator.drive, subSeed(seed, stream++));
+      auto driven = robot->driveAlong(*plan, setup.demonstrator.drive, subSeed(seed, stream++));
       if (!driven) return core::makeError("ground truth: " + driven.error().message);
       if (!driven->reachedGoal) return core::makeError("the ground-truth drive failed: " + driven->status);
       gt = driven->trajectory;
     }
-    if (auto s = sense(gt); !s) return s.error();
     result.groundTruths.push_back(gt);
-    for (std::size_t k = 0; k < stacks.size(); ++k) {
+    for (std::size_t k = 0; k < profiles.size(); ++k) {
       ProfileComparison::Run run;
       run.trial = trial;
       run.profile = k;
       run.forward = forward;
-      if (hasRewardLayer(profiles[k]))
-        if (auto st = refreshRewardFeatures(stacks[k], learned, *mapper, world); !st) return st.error();
-      const std::uint64_t driveSeed = subSeed(seed, stream);
-      auto driven = planAndDrive(stacks[k], a, b, world, setup.demonstrator.drive, driveSeed, gt, run);
+      auto driven = navigateAndScore(*robot, k, a, b, setup.demonstrator.drive, subSeed(seed, stream), gt, run,
+                                     SiteRobot::Sensing::All);
       if (!driven) return core::makeError(profiles[k].name + ": " + driven.error().message);
-      if (!*driven) {
-        result.runs.push_back(std::move(run));
-        continue;
-      }
-      ++stream;
-      if (auto s = sense((*driven)->trajectory); !s) return s.error();
+      if (*driven) ++stream;
       result.runs.push_back(std::move(run));
     }
   }
-  result.maps = mapper->binaryMaps(world.zones);
-  if (auto f = learn::siteFeaturesFromMaps(learned.featureSet, result.maps, {.lethalMap = ""}))
-    if (auto c = learn::cellCosts(learned.weights, *f->stack)) result.rewardCost = std::move(*c);
+  costlayers::BinaryMaps maps;
+  siteFigures(*robot, learned, setup, maps, result.rewardCost);
+  result.maps = std::move(maps);
   return result;
 }
 

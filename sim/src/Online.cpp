@@ -21,6 +21,7 @@
 #include "latnav/navstack/PathTracker.hpp"
 #include "latnav/sim/Demonstrator.hpp"
 #include "latnav/sim/Drive.hpp"
+#include "latnav/sim/SiteRobot.hpp"
 
 namespace latnav::sim {
 
@@ -489,8 +490,6 @@ core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStr
                                                       {world.geometry().origin.x + world.geometry().widthMeters(),
                                                        world.geometry().origin.y + world.geometry().heightMeters()}},
                                               0.0, res);
-  auto mapper = SiteMapper::create(whole, setup.rig);
-  if (!mapper) return mapper.error();
   auto store = learn::DemonstrationStore::open(config.store);
   if (!store) return store.error();
   for (const auto& w : store->warnings()) core::logWarn("online: demonstration store: " + w);
@@ -505,31 +504,33 @@ core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStr
   oo.train.l2 = setup.l2;
   oo.train.threads = setup.trainThreads;
   const auto theta0 = learn::randomWeights(config.featureSet.featureCount(), subSeed(config.seed, 1000));
-  learn::OnlineTrainer trainer(theta0, oo, [](const std::vector<double>&, const learn::TrainResult&) {});
+  // The robot: the IOC profile's navigator on the whole world, fed by its sensors as the operator
+  // and the planner drive; the zones of danger reach it as intel when the operator gives them.
+  learn::Behaviour initial;
+  initial.name = config.featureSet.name;
+  initial.featureSet = config.featureSet;
+  initial.weights = theta0;
+  SiteRobot::Options ro;
+  ro.geometry = whole;
+  ro.rig = setup.rig;
+  ro.navigator = setup.navigator;
+  ro.sensorSeed = subSeed(config.seed, 10000);
+  auto robot = SiteRobot::create(world, ro, {config.profile}, &initial);
+  if (!robot) return core::makeError("online: " + robot.error().message);
+  auto deploy = robot->navigator(0).weightDeployer();
+  if (!deploy) return core::makeError("online: " + deploy.error().message);
+  // Training runs in the background; each finished run's weights go to the planner through the
+  // reward layer's atomic swap (never by rebuilding the stack).
+  learn::OnlineTrainer trainer(theta0, oo, [fn = *deploy](const std::vector<double>& w, const learn::TrainResult&) {
+    if (auto s = fn(w); !s) core::logWarn("online: deploying weights: " + s.error().message);
+  });
 
   OperatorState op(events.start);
   bool zonesVisible = false;
-  costlayers::ScanLogData allScans;
   std::uint64_t stream = 0;
-  const std::vector<ZoneOfDanger> noZones;
 
   auto sense = [&](const core::Trajectory& t) -> core::Status {
-    std::vector<core::Pose2> poses;
-    std::vector<double> times;
-    for (std::size_t i = 0; i < t.poses.size(); ++i) {
-      const auto terrain = world.terrainAt({t.poses[i].x, t.poses[i].y});
-      if (!terrain || !isDrivable(*terrain)) continue;
-      if (!times.empty() && t.times[i] < times.back()) continue;
-      poses.push_back(t.poses[i]);
-      times.push_back(t.times[i]);
-    }
-    if (poses.empty()) return core::Ok{};
-    std::mt19937_64 rng(subSeed(config.seed, 10000 + stream++));
-    auto log = senseAlong(world, poses, times, setup.rig, rng);
-    if (!log) return core::makeError("sensors: " + log.error().message);
-    if (auto s = mapper->integrate(*log); !s) return s.error();
-    allScans.source = log->scans.source;
-    for (auto& sc : log->scans.scans) allScans.scans.push_back(std::move(sc));
+    if (auto s = robot->senseTrajectory(t); !s) return core::makeError("sensors: " + s.error().message);
     return core::Ok{};
   };
   auto fillTraining = [&](OnlineStep& step) {
@@ -551,7 +552,7 @@ core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStr
     const std::string where = "event " + std::to_string(index + 1) + ": " + name;
     if (traj.poses.size() < 2) return core::makeError(where + ": fewer than two poses recorded");
     const auto geometry = areaAround(world, points(traj.poses), setup.demoMargin_m, res);
-    auto maps = cropMaps(mapper->binaryMaps(zonesVisible ? world.zones : noZones), geometry);
+    auto maps = cropMaps(robot->features()->maps(), geometry);
     auto site = learn::siteFeaturesFromMaps(config.featureSet, maps, {.lethalMap = "obstacle"});
     if (!site) return core::makeError(where + ": features: " + site.error().message);
     auto demo = learn::makeDemonstration(name, traj, site->stack, site->lethal);
@@ -593,39 +594,20 @@ core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStr
     auto gt = drive(world, *gtPlan, setup.demonstrator.drive, subSeed(config.seed, 20000 + stream++));
     if (!gt) return core::makeError(where + ": demonstrator: " + gt.error().message);
     step.demonstrator = gt->trajectory;
-    // The IOC stack on the test's area with the sensed maps and every scan so far.
-    std::vector<core::Point2> extent{a->position, b->position};
-    for (const auto& p : *gtPlan) extent.push_back({p.x, p.y});
-    const auto geometry = areaAround(world, extent, setup.siteMargin_m, res);
-    auto behaviour = std::make_shared<learn::Behaviour>();
-    behaviour->name = config.featureSet.name;
-    behaviour->featureSet = config.featureSet;
-    behaviour->weights = step.weights;
-    auto features = learn::siteFeaturesFromMaps(config.featureSet,
-                                                cropMaps(mapper->binaryMaps(zonesVisible ? world.zones : noZones), geometry),
-                                                {.lethalMap = ""});
-    if (!features) return core::makeError(where + ": features: " + features.error().message);
-    navstack::StackOptions so;
-    so.geometry = geometry;
-    so.behaviour = behaviour;
-    so.features = features->stack;
-    auto stack = navstack::buildStack(config.profile, so);
-    if (!stack) return core::makeError(where + ": " + stack.error().message);
-    if (!allScans.scans.empty())
-      if (auto fed = stack->integrateScans(allScans); !fed) return core::makeError(where + ": " + fed.error().message);
+    // The robot's navigator drives the test, closed loop, with the weights deployed so far
+    // (the reward layer's: what the planner uses).
+    if (auto w = robot->navigator(0).rewardWeights()) step.weights = *w;
     const double h = headingTo(a->position, b->position);
-    const auto planned = stack->plan({a->position.x, a->position.y, h}, {b->position.x, b->position.y, h});
-    step.status = lattice::toString(planned.status) + std::string(": ") + planned.message;
-    if (!planned.plan.empty()) {
-      step.plan = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
-      auto driven = drive(world, step.plan, setup.demonstrator.drive, subSeed(config.seed, 30000 + stream++));
-      if (!driven) return core::makeError(where + ": " + driven.error().message);
-      step.trajectory = driven->trajectory;
-      step.zoneSamples = driven->zoneSamples;
-      step.ok = driven->reachedGoal;
-      step.status += "; drive: " + driven->status;
-      step.mhd_m = mhd(driven->trajectory, gt->trajectory);
-      if (auto s = sense(driven->trajectory); !s) return core::makeError(where + ": " + s.error().message);
+    auto run = robot->navigate(0, {a->position.x, a->position.y, h}, {b->position.x, b->position.y, h},
+                               setup.demonstrator.drive, subSeed(config.seed, 30000 + stream++));
+    if (!run) return core::makeError(where + ": " + run.error().message);
+    step.status = run->status;
+    step.plan = run->plan;
+    if (run->drive) {
+      step.trajectory = run->drive->trajectory;
+      step.zoneSamples = run->drive->zoneSamples;
+      step.ok = run->drive->reachedGoal;
+      step.mhd_m = mhd(run->drive->trajectory, gt->trajectory);
     }
     op.setPose({b->position.x, b->position.y, h});
     (void)op.takeDriven();
@@ -649,6 +631,8 @@ core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStr
       if (auto s = runTest(e, i); !s) return s.error();
     } else if (e.kind == OperatorEvent::Kind::Intel) {
       zonesVisible = true;
+      if (auto st = robot->navigator(0).setIntel(zoneIntel(world.zones)); !st)
+        return core::makeError("event " + std::to_string(i + 1) + ": intel: " + st.error().message);
       OnlineStep step;
       step.index = static_cast<int>(result.steps.size()) + 1;
       step.kind = "intel";

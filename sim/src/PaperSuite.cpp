@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -206,6 +207,19 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
     md << "Zones of danger: IOC trajectories " << (x.iocAvoidsZones ? "never enter a zone" : "**enter a zone**")
        << "; baseline trajectories " << (x.baselineEntersZone ? "enter at least one" : "enter none") << ".\n";
   }
+  // Covert: the learned contrast between cover and open ground, beside the demonstrator's own.
+  if (x.behaviour == DemoBehaviour::Covert)
+    for (const auto& r : x.sites)
+      if (std::isfinite(r.nearSolidCost) && std::isfinite(r.farFromSolidCost))
+        md << "Learned contrast at (" << r.from << "," << r.to << "): an observed cell within 2.5 m of a solid cell costs "
+           << fmt(r.nearSolidCost) << " per cell on average, one farther than 5.5 m " << fmt(r.farFromSolidCost)
+           << " (ratio " << fmt(r.farFromSolidCost / r.nearSolidCost)
+           << "); the demonstrator's own costs are 1 and 10 (ratio 10)."
+           << (r.ioc.mean >= r.baseline.mean
+                   ? " The learned ratio is too weak to keep IOC by the buildings across open stretches: it takes "
+                     "the shorter open route the demonstrator avoids (docs/transfer.md)."
+                   : "")
+           << "\n";
   // Where the reproduction contradicts the paper at a site, say so (nothing is tuned to win).
   for (std::size_t s = 0; s < x.sites.size() && s < x.paper.size(); ++s) {
     const auto& r = x.sites[s];
@@ -220,7 +234,7 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
   for (std::size_t k = 0; k < x.extraNames.size(); ++k) extraLegend += std::string(", ") + x.extraNames[k] + " " + extraColourName(k);
   md << "\nFigures: `" << x.name << "_site*.png` (GT white, IOC blue, baseline red" << extraLegend
      << "; zones red circles), `" << x.name
-     << "_cost*.png` (learned cost per cell on the site's sensed maps, dark = cheap), `" << x.name
+     << "_cost*.png` (the learned cost per cell on the site's sensed maps as the IOC planner sees it, dark = cheap; solid cells and cells the camera never labelled (unknown cost) bright), `" << x.name
      << "_features.png` (the first demonstration's sensed binary maps). Time " << fmt(x.seconds) << " s.\n\n";
   return md.str();
 }
@@ -599,7 +613,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
      << " m (seed " << pb.seed << ")\n";
   md << "- robot maps, learning and planning at " << setup->gridResolution_m
      << " m; the demonstrator (sim/demonstrator.yaml) plans at the world's resolution with its own costs, not latnav's "
-        "features; planning runs ARA* to its final epsilon (60 s safety limit) and training to its iteration cap, so the numbers do not depend on the machine's load; every trajectory is executed by the path tracker with steering noise and logged at "
+        "features; planning runs ARA* to its final epsilon (60 s safety limit) and training to its iteration cap, so the numbers do not depend on the machine's load; the baseline and IOC runs are driven closed loop by navstack::Navigator (the stack a robot runs: LiDAR into the log-odds layer, camera keyframes through the ground projection into the live feature maps, zones as intel, map updates every " << setup->navigator.mapUpdatePeriod_s << " s, replanning when the path's cells change and every " << setup->navigator.replanPeriod_s << " s, PathTracker commands on the simulated vehicle with steering noise); every trajectory is logged at "
      << setup->demonstrator.drive.logRate_hz << " Hz\n";
   md << "- MHD: mean over the executed trajectory's points of the distance to the nearest ground-truth point, both "
         "resampled at 0.1 m; per trial against that trial's ground truth (driven first, so the maps are populated)\n";
@@ -624,6 +638,393 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
     if (auto s = core::writeFileAtomic((out / "results.json").string(), j.dump(2) + "\n"); !s) return s.error();
   }
   return report;
+}
+
+// ---- Several seeds (latnav experiment run paper --seeds 1,2,3) ----
+
+SeedSpread seedSpread(const std::vector<double>& values) {
+  SeedSpread out;
+  double sum = 0.0;
+  for (const double v : values)
+    if (std::isfinite(v)) sum += v, ++out.n;
+  if (out.n == 0) return out;
+  out.mean = sum / out.n;
+  if (out.n < 2) return out;
+  double squares = 0.0;
+  for (const double v : values)
+    if (std::isfinite(v)) squares += (v - out.mean) * (v - out.mean);
+  out.stddev = std::sqrt(squares / (out.n - 1));
+  return out;
+}
+
+core::Expected<std::vector<std::uint64_t>> parseSeedList(const std::string& text, const std::string& option) {
+  const std::string expected = "expected a comma-separated list of distinct seeds (non-negative integers), e.g. 1,2,3";
+  std::vector<std::uint64_t> seeds;
+  std::size_t begin = 0;
+  for (int entry = 1;; ++entry) {
+    const std::size_t comma = text.find(',', begin);
+    const std::size_t end = comma == std::string::npos ? text.size() : comma;
+    std::size_t a = begin, b = end;
+    while (a < b && std::isspace(static_cast<unsigned char>(text[a]))) ++a;
+    while (b > a && std::isspace(static_cast<unsigned char>(text[b - 1]))) --b;
+    const std::string item = text.substr(a, b - a);
+    if (item.empty())
+      return core::makeError(option + ": entry " + std::to_string(entry) + " is empty; " + expected + ", got '" + text +
+                             "'");
+    std::uint64_t value = 0;
+    const auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), value);
+    if (ec == std::errc::result_out_of_range)
+      return core::makeError(option + ": entry " + std::to_string(entry) + " '" + item +
+                             "' is out of range; expected a seed of at most " +
+                             std::to_string(std::numeric_limits<std::uint64_t>::max()) + ", got '" + text + "'");
+    if (ec != std::errc() || ptr != item.data() + item.size())
+      return core::makeError(option + ": entry " + std::to_string(entry) + " '" + item + "' is not a seed; " +
+                             expected + ", got '" + text + "'");
+    if (std::find(seeds.begin(), seeds.end(), value) != seeds.end())
+      return core::makeError(option + ": entry " + std::to_string(entry) + ": seed " + std::to_string(value) +
+                             " is given twice; " + expected + ", got '" + text + "'");
+    seeds.push_back(value);
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  return seeds;
+}
+
+namespace {
+
+//! "1.234 ± 0.056", "1.234" with one value, "--" with none; " (n of m)" when values are missing.
+std::string fmtSpread(const SeedSpread& s, int of = 0) {
+  if (s.n == 0) return "--";
+  std::string text = std::isfinite(s.stddev) ? fmt(s.mean) + " ± " + fmt(s.stddev) : fmt(s.mean);
+  if (of > 0 && s.n < of) text += " (" + std::to_string(s.n) + " of " + std::to_string(of) + ")";
+  return text;
+}
+
+json numberOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json spreadJson(const SeedSpread& s) {
+  return {{"mean", numberOrNull(s.mean)}, {"stddev", numberOrNull(s.stddev)}, {"n", s.n}};
+}
+
+std::string seedList(const std::vector<std::uint64_t>& seeds, const std::string& sep = ", ") {
+  std::string out;
+  for (std::size_t i = 0; i < seeds.size(); ++i) out += (i ? sep : "") + std::to_string(seeds[i]);
+  return out;
+}
+
+SeedRow seedRow(std::uint64_t seed, const ExperimentOutcome& x) {
+  SeedRow r;
+  r.seed = seed;
+  r.baselineMean = x.baselineMeanAll;
+  r.iocMean = x.iocMeanAll;
+  r.gap = r.baselineMean - r.iocMean;
+  r.sites = static_cast<int>(x.sites.size());
+  for (const auto& s : x.sites) {
+    if (std::isfinite(s.ioc.mean) && std::isfinite(s.baseline.mean) && s.ioc.mean < s.baseline.mean) ++r.sitesIocLower;
+    r.iocRunsColliding += s.ioc.runsColliding;
+    r.baselineRunsColliding += s.baseline.runsColliding;
+    r.iocRunsEnteringZones += s.ioc.runsEnteringZones;
+    r.baselineRunsEnteringZones += s.baseline.runsEnteringZones;
+  }
+  return r;
+}
+
+//! At least one seed, none twice.
+core::Status checkSeeds(const std::vector<std::uint64_t>& seeds) {
+  if (seeds.empty()) return core::makeError("seeds: expected at least one seed, got none");
+  for (std::size_t i = 0; i < seeds.size(); ++i)
+    if (std::count(seeds.begin(), seeds.end(), seeds[i]) > 1)
+      return core::makeError("seeds: expected distinct seeds, got seed " + std::to_string(seeds[i]) + " twice in " +
+                             seedList(seeds, ","));
+  return core::Ok{};
+}
+
+bool iocBelow(const SeedRow& r) {
+  return std::isfinite(r.iocMean) && std::isfinite(r.baselineMean) && r.iocMean < r.baselineMean;
+}
+
+//! The report without what the pooling never reads (maps, costs, trajectories, demonstrations' feature maps).
+SuiteReport lightCopy(SuiteReport report) {
+  for (auto& x : report.experiments) {
+    x.trained.firstDemoFeatures.reset();
+    x.trained.firstDemoMaps.clear();
+    for (auto& d : x.trained.demos) d.trajectory = {}, d.plan.clear();
+    for (auto& s : x.sites) {
+      s.maps.clear();
+      s.iocCost = {};
+      for (auto& r : s.runs) r.trajectory = {}, r.plan.clear();
+    }
+  }
+  return report;
+}
+
+std::string pooledMarkdown(const MultiSeedReport& m, bool quick) {
+  const int nSeeds = static_cast<int>(m.seeds.size());
+  std::ostringstream md;
+  md << "# latnav: the paper's experiments in simulation, pooled over " << nSeeds << " seeds\n\n";
+  md << "- seeds " << seedList(m.seeds) << (quick ? " (**--quick**)" : "")
+     << "; each seed is the suite `latnav experiment run paper --seed N` runs (its worlds, demonstrations, sites and "
+        "noise), with its full report, figures and JSON in its own folder: ";
+  for (std::size_t i = 0; i < m.seeds.size(); ++i) md << (i ? ", " : "") << "`seed" << m.seeds[i] << "/report.md`";
+  md << "\n";
+  md << "- per seed: baseline and IOC mean MHD over all the experiment's runs (m), the gap baseline − IOC, the sites "
+        "where IOC's mean is lower, runs touching a solid cell and runs entering a zone of danger; pooled: mean ± "
+        "sample standard deviation (n − 1) across seeds of the per-seed values, and the site counts summed over "
+        "seeds\n";
+  md << "- the sites differ by seed (drawn from each seed's world); the per-row pooling pools the same table row\n";
+  md << "- total time " << fmt(m.seconds) << " s\n\n";
+
+  // Targets, from the numbers.
+  md << "## Targets\n\n";
+  for (const auto& x : m.experiments) {
+    md << "- " << x.name
+       << ": IOC's mean below the baseline's on every seed: " << (x.iocBelowOnEverySeed ? "yes" : "**no**") << " ("
+       << x.seedsIocBelow << " of " << x.rows.size() << (x.rows.size() == 1 ? " seed" : " seeds");
+    std::vector<std::uint64_t> missed;
+    for (const auto& r : x.rows)
+      if (!iocBelow(r)) missed.push_back(r.seed);
+    if (!missed.empty()) md << "; not on seed " << seedList(missed);
+    md << ")\n";
+  }
+  for (const auto& x : m.experiments) {
+    if (x.name == "covert")
+      md << "- covert: pooled gap baseline − IOC " << fmtSpread(x.gap, static_cast<int>(x.rows.size())) << " m\n";
+    if (x.name == "edge_of_road_b")
+      md << "- edge_of_road_b: IOC lower at " << x.sitesIocLowerTotal << " of " << x.sitesTotal
+         << " sites, pooled over seeds\n";
+  }
+  md << "- solid contacts (runs touching a solid cell, all experiments and seeds): IOC " << m.solidContactsIoc
+     << ", baseline " << m.solidContactsBaseline << "\n";
+  md << "- zone entries (runs entering a zone of danger, all experiments and seeds): IOC " << m.zoneEntriesIoc
+     << ", baseline " << m.zoneEntriesBaseline << "\n";
+  if (!m.online.empty()) {
+    const auto improved =
+        std::count_if(m.online.begin(), m.online.end(), [](const OnlineSeedRow& r) { return r.improved; });
+    const auto avoids =
+        std::count_if(m.online.begin(), m.online.end(), [](const OnlineSeedRow& r) { return r.avoidsZones; });
+    md << "- on-line: MHD lower after the fourth demonstration on " << improved << " of " << m.online.size()
+       << " seeds; zone tests clear of every zone on " << avoids << " of " << m.online.size() << " seeds\n";
+  }
+  md << "\n";
+
+  for (const auto& x : m.experiments) {
+    const int n = static_cast<int>(x.rows.size());
+    md << "## " << x.title << "\n\n";
+    md << "| seed | baseline mean | IOC mean | gap (baseline − IOC) | sites IOC lower | solid contacts IOC / baseline "
+          "| "
+          "runs in a zone IOC / baseline |\n";
+    md << "|---|---|---|---|---|---|---|\n";
+    for (const auto& r : x.rows)
+      md << "| " << r.seed << " | " << fmt(r.baselineMean) << " | " << fmt(r.iocMean) << " | " << fmt(r.gap) << " | "
+         << r.sitesIocLower << " / " << r.sites << " | " << r.iocRunsColliding << " / " << r.baselineRunsColliding
+         << " | " << r.iocRunsEnteringZones << " / " << r.baselineRunsEnteringZones << " |\n";
+    md << "| pooled (" << n << (n == 1 ? " seed) | " : " seeds) | ") << fmtSpread(x.baselineMean, n) << " | "
+       << fmtSpread(x.iocMean, n) << " | " << fmtSpread(x.gap, n) << " | " << x.sitesIocLowerTotal << " / "
+       << x.sitesTotal << " | " << fmtSpread(x.iocRunsColliding, n) << " / " << fmtSpread(x.baselineRunsColliding, n)
+       << " | " << fmtSpread(x.iocRunsEnteringZones, n) << " / " << fmtSpread(x.baselineRunsEnteringZones, n)
+       << " |\n\n";
+    if (!x.siteRows.empty()) {
+      md << "Per table row, across the seeds that have it (mean MHD per site, m):\n\n";
+      md << "| row | paper site | sites here (seed: site) | seeds | baseline mean | IOC mean | IOC lower |\n";
+      md << "|---|---|---|---|---|---|---|\n";
+      for (const auto& s : x.siteRows) {
+        md << "| " << s.index + 1 << " | " << (s.paperSite.empty() ? "-" : s.paperSite) << " | ";
+        for (std::size_t k = 0; k < s.sitesHere.size() && k < s.seedsWithRow.size(); ++k)
+          md << (k ? ", " : "") << s.seedsWithRow[k] << ": " << s.sitesHere[k];
+        md << " | " << s.seeds << " | " << fmtSpread(s.baseline, s.seeds) << " | " << fmtSpread(s.ioc, s.seeds) << " | "
+           << s.seedsIocLower << " of " << s.seeds << " |\n";
+      }
+      md << "\n";
+    }
+  }
+  if (!m.online.empty()) {
+    md << "## On-line retraining, environment B (paper §6), per seed\n\n";
+    md << "| seed | ran | MHD lower after the 4th demonstration | zone tests clear of every zone "
+          "|\n|---|---|---|---|\n";
+    for (const auto& r : m.online)
+      md << "| " << r.seed << " | " << (r.ran ? "yes" : "no (no scenario in the world)") << " | "
+         << (r.ran ? (r.improved ? "yes" : "**no**") : "-") << " | "
+         << (r.ran ? (r.avoidsZones ? "yes" : "**no**") : "-") << " |\n";
+    md << "\n";
+  }
+  return md.str();
+}
+
+std::string pooledJson(const MultiSeedReport& m, bool quick) {
+  json j{{"latnav_version", kVersion},
+         {"format", "latnav_experiment_seeds_report"},
+         {"format_version", 1},
+         {"seeds", m.seeds},
+         {"quick", quick},
+         {"seconds", m.seconds}};
+  j["seed_reports"] = json::array();
+  for (const auto seed : m.seeds) j["seed_reports"].push_back("seed" + std::to_string(seed) + "/results.json");
+  j["experiments"] = json::array();
+  json targets{{"ioc_below_on_every_seed", json::object()},
+               {"covert_gap", nullptr},
+               {"edge_of_road_b_sites", nullptr},
+               {"solid_contacts", {{"ioc", m.solidContactsIoc}, {"baseline", m.solidContactsBaseline}}},
+               {"zone_entries", {{"ioc", m.zoneEntriesIoc}, {"baseline", m.zoneEntriesBaseline}}}};
+  for (const auto& x : m.experiments) {
+    json je{{"name", x.name}, {"title", x.title}};
+    je["seeds"] = json::array();
+    for (const auto& r : x.rows)
+      je["seeds"].push_back({{"seed", r.seed},
+                             {"baseline_mean", numberOrNull(r.baselineMean)},
+                             {"ioc_mean", numberOrNull(r.iocMean)},
+                             {"gap", numberOrNull(r.gap)},
+                             {"sites_ioc_lower", r.sitesIocLower},
+                             {"sites", r.sites},
+                             {"ioc_runs_colliding", r.iocRunsColliding},
+                             {"baseline_runs_colliding", r.baselineRunsColliding},
+                             {"ioc_runs_entering_zones", r.iocRunsEnteringZones},
+                             {"baseline_runs_entering_zones", r.baselineRunsEnteringZones}});
+    je["pooled"] = {{"baseline_mean", spreadJson(x.baselineMean)},
+                    {"ioc_mean", spreadJson(x.iocMean)},
+                    {"gap", spreadJson(x.gap)},
+                    {"sites_ioc_lower", spreadJson(x.sitesIocLower)},
+                    {"ioc_runs_colliding", spreadJson(x.iocRunsColliding)},
+                    {"baseline_runs_colliding", spreadJson(x.baselineRunsColliding)},
+                    {"ioc_runs_entering_zones", spreadJson(x.iocRunsEnteringZones)},
+                    {"baseline_runs_entering_zones", spreadJson(x.baselineRunsEnteringZones)},
+                    {"sites_ioc_lower_total", x.sitesIocLowerTotal},
+                    {"sites_total", x.sitesTotal},
+                    {"ioc_below_on_every_seed", x.iocBelowOnEverySeed},
+                    {"seeds_ioc_below", x.seedsIocBelow}};
+    je["site_rows"] = json::array();
+    for (const auto& s : x.siteRows)
+      je["site_rows"].push_back({{"row", s.index + 1},
+                                 {"paper_site", s.paperSite.empty() ? json(nullptr) : json(s.paperSite)},
+                                 {"seeds_with_row", s.seedsWithRow},
+                                 {"sites_here", s.sitesHere},
+                                 {"seeds", s.seeds},
+                                 {"seeds_ioc_lower", s.seedsIocLower},
+                                 {"baseline_mean", spreadJson(s.baseline)},
+                                 {"ioc_mean", spreadJson(s.ioc)}});
+    j["experiments"].push_back(je);
+    targets["ioc_below_on_every_seed"][x.name] = x.iocBelowOnEverySeed;
+    if (x.name == "covert") targets["covert_gap"] = spreadJson(x.gap);
+    if (x.name == "edge_of_road_b")
+      targets["edge_of_road_b_sites"] = {{"ioc_lower", x.sitesIocLowerTotal}, {"total", x.sitesTotal}};
+  }
+  j["online"] = json::array();
+  int improved = 0, avoids = 0;
+  for (const auto& r : m.online) {
+    j["online"].push_back(
+        {{"seed", r.seed}, {"ran", r.ran}, {"improved", r.improved}, {"avoids_zones", r.avoidsZones}});
+    improved += r.improved ? 1 : 0;
+    avoids += r.avoidsZones ? 1 : 0;
+  }
+  if (!m.online.empty())
+    targets["online"] = {{"seeds", m.online.size()}, {"improved", improved}, {"avoids_zones", avoids}};
+  j["targets"] = targets;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace
+
+core::Expected<MultiSeedReport> poolSeedReports(const std::vector<std::uint64_t>& seeds,
+                                                const std::vector<SuiteReport>& reports, bool quick) {
+  if (auto st = checkSeeds(seeds); !st) return st.error();
+  if (seeds.size() != reports.size())
+    return core::makeError("seeds: expected one suite report per seed (" + std::to_string(seeds.size()) +
+                           " seeds), got " + std::to_string(reports.size()) + " reports");
+  MultiSeedReport m;
+  m.seeds = seeds;
+  // The paper's experiments in the suite's order, then any others in the order they first appear.
+  std::vector<std::string> names = {"edge_of_road_a", "edge_of_road_b", "covert", "zod"};
+  for (const auto& r : reports)
+    for (const auto& x : r.experiments)
+      if (std::find(names.begin(), names.end(), x.name) == names.end()) names.push_back(x.name);
+  for (const auto& name : names) {
+    PooledExperiment px;
+    px.name = name;
+    std::vector<std::pair<std::uint64_t, const ExperimentOutcome*>> outcomes;
+    for (std::size_t i = 0; i < reports.size(); ++i)
+      for (const auto& x : reports[i].experiments)
+        if (x.name == name) {
+          if (px.title.empty()) px.title = x.title;
+          px.rows.push_back(seedRow(seeds[i], x));
+          outcomes.push_back({seeds[i], &x});
+          break;
+        }
+    if (px.rows.empty()) continue;
+    std::vector<double> baselines, iocs, gaps, lower, iocColliding, baselineColliding, iocZones, baselineZones;
+    for (const auto& r : px.rows) {
+      baselines.push_back(r.baselineMean), iocs.push_back(r.iocMean), gaps.push_back(r.gap);
+      lower.push_back(r.sitesIocLower);
+      iocColliding.push_back(r.iocRunsColliding), baselineColliding.push_back(r.baselineRunsColliding);
+      iocZones.push_back(r.iocRunsEnteringZones), baselineZones.push_back(r.baselineRunsEnteringZones);
+      px.sitesIocLowerTotal += r.sitesIocLower;
+      px.sitesTotal += r.sites;
+      px.seedsIocBelow += iocBelow(r) ? 1 : 0;
+      m.solidContactsIoc += r.iocRunsColliding;
+      m.solidContactsBaseline += r.baselineRunsColliding;
+      m.zoneEntriesIoc += r.iocRunsEnteringZones;
+      m.zoneEntriesBaseline += r.baselineRunsEnteringZones;
+    }
+    px.baselineMean = seedSpread(baselines), px.iocMean = seedSpread(iocs), px.gap = seedSpread(gaps);
+    px.sitesIocLower = seedSpread(lower);
+    px.iocRunsColliding = seedSpread(iocColliding), px.baselineRunsColliding = seedSpread(baselineColliding);
+    px.iocRunsEnteringZones = seedSpread(iocZones), px.baselineRunsEnteringZones = seedSpread(baselineZones);
+    px.iocBelowOnEverySeed = px.seedsIocBelow == static_cast<int>(px.rows.size());
+    std::size_t rowCount = 0;
+    for (const auto& [seed, x] : outcomes) rowCount = std::max(rowCount, x->sites.size());
+    for (std::size_t k = 0; k < rowCount; ++k) {
+      PooledSiteRow row;
+      row.index = k;
+      std::vector<double> sb, si;
+      for (const auto& [seed, x] : outcomes) {
+        if (k >= x->sites.size()) continue;
+        const auto& s = x->sites[k];
+        if (row.paperSite.empty() && k < x->paper.size()) row.paperSite = x->paper[k].site;
+        row.seedsWithRow.push_back(seed);
+        row.sitesHere.push_back("(" + s.from + "," + s.to + ")");
+        sb.push_back(s.baseline.mean), si.push_back(s.ioc.mean);
+        ++row.seeds;
+        if (std::isfinite(s.ioc.mean) && std::isfinite(s.baseline.mean) && s.ioc.mean < s.baseline.mean)
+          ++row.seedsIocLower;
+      }
+      row.baseline = seedSpread(sb), row.ioc = seedSpread(si);
+      px.siteRows.push_back(std::move(row));
+    }
+    m.experiments.push_back(std::move(px));
+  }
+  for (std::size_t i = 0; i < reports.size(); ++i) {
+    m.seconds += reports[i].seconds;
+    if (!reports[i].onlineRan && reports[i].onlineMarkdown.empty()) continue;  // not asked for
+    m.online.push_back({seeds[i], reports[i].onlineRan, reports[i].onlineImproved, reports[i].onlineAvoidsZones});
+  }
+  m.markdown = pooledMarkdown(m, quick);
+  m.resultsJson = pooledJson(m, quick);
+  return m;
+}
+
+core::Expected<MultiSeedReport> runPaperSuiteSeeds(const SuiteOptions& base, const std::vector<std::uint64_t>& seeds) {
+  if (auto st = checkSeeds(seeds); !st) return st.error();
+  std::vector<SuiteReport> reports;
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    const std::string tag = "seed " + std::to_string(seeds[i]);
+    SuiteOptions o = base;
+    o.seed = seeds[i];
+    if (!base.out.empty()) o.out = (fs::path(base.out) / ("seed" + std::to_string(seeds[i]))).string();
+    if (base.progress) {
+      o.progress = [&base, tag](const std::string& line) { base.progress(tag + ": " + line); };
+      base.progress(tag + " (" + std::to_string(i + 1) + " of " + std::to_string(seeds.size()) + ")" +
+                    (o.out.empty() ? "" : ": report folder " + o.out));
+    }
+    auto report = runPaperSuite(o);
+    if (!report) return core::makeError(tag + ": " + report.error().message);
+    reports.push_back(lightCopy(std::move(*report)));
+  }
+  auto pooled = poolSeedReports(seeds, reports, base.quick);
+  if (!pooled) return pooled.error();
+  if (!base.out.empty()) {
+    const fs::path out(base.out);
+    if (auto s = core::writeFileAtomic((out / "report.md").string(), pooled->markdown); !s) return s.error();
+    if (auto s = core::writeFileAtomic((out / "results.json").string(), pooled->resultsJson); !s) return s.error();
+  }
+  return pooled;
 }
 
 core::Expected<SuiteReport> runCustomExperiment(const CustomExperimentOptions& o) {

@@ -39,23 +39,6 @@ core::Pose2 compose(const core::Pose2& a, const core::Pose2& b) {
   return {a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, core::normalizeAngle(a.theta + b.theta)};
 }
 
-//! Ticks of a clock at `rate_hz` starting at t0: due(t) says whether time t reached the next tick
-//! (then advances past t, so one tick fires once however many it spans).
-class Ticker {
- public:
-  Ticker(double t0, double rate_hz) : t0_(t0), period_(1.0 / rate_hz) {}
-  bool due(double t) {
-    constexpr double kEps = 1e-9;
-    if (t < t0_ + static_cast<double>(next_) * period_ - kEps) return false;
-    next_ = static_cast<long long>(std::floor((t - t0_) / period_ + kEps)) + 1;
-    return true;
-  }
-
- private:
-  double t0_, period_;
-  long long next_ = 0;
-};
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -331,9 +314,77 @@ SensorRig rigFor(const primitives::Vehicle& vehicle, const SensorRig& defaults) 
   return rig;
 }
 
+core::Expected<costlayers::GroundProjection> groundProjectionFor(const core::GridGeometry& grid, const SensorRig& rig) {
+  costlayers::GroundProjection::Params gp;
+  gp.maxRange_m = rig.camera.maxRange_m;
+  return costlayers::GroundProjection::create(grid, rig.camera.intrinsics, simTerrainClasses(), gp);
+}
+
+core::Expected<SensorStream> SensorStream::create(const SensorRig& rig) {
+  if (auto ok = rig.validate(); !ok) return ok.error();
+  SensorStream s;
+  s.rig_ = rig;
+  s.lidarPeriod_s_ = 1.0 / rig.lidarRate_hz;
+  s.cameraPeriod_s_ = 1.0 / rig.camera.rate_hz;
+  s.policy_ = costlayers::KeyframePolicy(rig.keyframeTravel_m);
+  return s;
+}
+
+core::Expected<SensorStream::Reading> SensorStream::sense(const World& world, const core::Pose2& robot, double t,
+                                                         std::mt19937_64& rng) {
+  return senseImpl(world, robot, t, rng, true);
+}
+
+core::Expected<SensorStream::Reading> SensorStream::senseStrict(const World& world, const core::Pose2& robot, double t,
+                                                               std::mt19937_64& rng) {
+  return senseImpl(world, robot, t, rng, false);
+}
+
+core::Expected<SensorStream::Reading> SensorStream::senseImpl(const World& world, const core::Pose2& robot, double t,
+                                                             std::mt19937_64& rng, bool skipSolid) {
+  if (!std::isfinite(t)) return core::makeError("SensorStream: expected a finite time, got " + num(t));
+  if (last_ && t < *last_)
+    return core::makeError("SensorStream: expected non-decreasing times, got " + num(t) + " after " + num(*last_));
+  if (!finitePose(robot))
+    return core::makeError("SensorStream: expected a finite pose, got (" + num(robot.x) + ", " + num(robot.y) + ", " +
+                           num(robot.theta) + ")");
+  if (!t0_) t0_ = t;
+  last_ = t;
+  Reading out;
+  if (skipSolid) {
+    const auto terrain = world.terrainAt({robot.x, robot.y});
+    if (!terrain || !isDrivable(*terrain)) return out;
+  }
+  // Each clock is due when t reaches its next tick; the next tick is then the first one after t.
+  constexpr double kEps = 1e-9;
+  auto due = [&](long long& next, double period) {
+    if (t < *t0_ + static_cast<double>(next) * period - kEps) return false;
+    next = static_cast<long long>(std::floor((t - *t0_) / period + kEps)) + 1;
+    return true;
+  };
+  if (due(nextLidar_, lidarPeriod_s_)) {
+    auto scan = simulateScan(world, compose(robot, rig_.lidarMount), rig_.lidar, rng, t);
+    if (!scan) return scan.error();
+    out.scan = std::move(*scan);
+    ++scans_;
+  }
+  if (due(nextCamera_, cameraPeriod_s_)) {
+    const costlayers::CameraPose camera =
+        costlayers::composePose({robot.x, robot.y, 0.0, 0.0, 0.0, robot.theta}, rig_.cameraMount);
+    if (policy_.offer(camera)) {
+      auto labels = renderLabels(world, camera, rig_.camera, rng);
+      if (!labels) return labels.error();
+      out.keyframe.emplace(std::move(*labels), camera);
+      ++keyframes_;
+    }
+  }
+  return out;
+}
+
 core::Expected<SensorLog> senseAlong(const World& world, const std::vector<core::Pose2>& robotPoses,
                                      const std::vector<double>& times, const SensorRig& rig, std::mt19937_64& rng) {
-  if (auto ok = rig.validate(); !ok) return ok.error();
+  auto stream = SensorStream::create(rig);
+  if (!stream) return stream.error();
   if (robotPoses.size() != times.size())
     return core::makeError("senseAlong: expected one time per robot pose, got " + std::to_string(robotPoses.size()) +
                            " poses and " + std::to_string(times.size()) + " times");
@@ -347,31 +398,18 @@ core::Expected<SensorLog> senseAlong(const World& world, const std::vector<core:
   }
   SensorLog log;
   log.scans.source = "simulated";
-  if (robotPoses.empty()) return log;
-
-  Ticker lidarClock(times.front(), rig.lidarRate_hz);
-  Ticker cameraClock(times.front(), rig.camera.rate_hz);
-  costlayers::KeyframePolicy policy(rig.keyframeTravel_m);
   for (std::size_t i = 0; i < robotPoses.size(); ++i) {
     const core::Pose2& robot = robotPoses[i];
     const auto where = [i] { return "senseAlong: robot pose " + std::to_string(i) + ": "; };
     if (!finitePose(robot))
       return core::makeError(where() + "expected a finite pose, got (" + num(robot.x) + ", " + num(robot.y) + ", " +
                              num(robot.theta) + ")");
-    if (lidarClock.due(times[i])) {
-      auto scan = simulateScan(world, compose(robot, rig.lidarMount), rig.lidar, rng, times[i]);
-      if (!scan) return core::makeError(where() + scan.error().message);
-      log.scans.scans.push_back(std::move(*scan));
-    }
-    if (cameraClock.due(times[i])) {
-      const costlayers::CameraPose camera =
-          costlayers::composePose({robot.x, robot.y, 0.0, 0.0, 0.0, robot.theta}, rig.cameraMount);
-      if (policy.offer(camera)) {
-        auto labels = renderLabels(world, camera, rig.camera, rng);
-        if (!labels) return core::makeError(where() + labels.error().message);
-        log.keyframes.emplace_back(std::move(*labels), camera);
-        log.keyframeTimes_s.push_back(times[i]);
-      }
+    auto r = stream->senseStrict(world, robot, times[i], rng);
+    if (!r) return core::makeError(where() + r.error().message);
+    if (r->scan) log.scans.scans.push_back(std::move(*r->scan));
+    if (r->keyframe) {
+      log.keyframes.push_back(std::move(*r->keyframe));
+      log.keyframeTimes_s.push_back(times[i]);
     }
   }
   return log;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include <cmath>
 #include <limits>
 #include <string>
@@ -228,6 +230,33 @@ TEST(Navigator, IntelAndLabelImagesRebuildTheRewardFeatures) {
   EXPECT_FLOAT_EQ(costAt(nav, 1.1, 3.1), open);
   // A label image of another size is an error naming the projection's complaint.
   EXPECT_FALSE(nav.addLabelImage(costlayers::LabelImage(8, 8, 0), {2.0, 3.0, 1.5, 0.0, 0.5, 0.0}).hasValue());
+}
+
+TEST(Navigator, WeightsDeployedFromAnotherThreadReachThePlannerThroughTheSwap) {
+  Navigator nav = makeIocNavigator();
+  costlayers::Intel intel;
+  intel.circles.push_back({{10.0, 10.0}, 1.5, "avoidance", "zod"});
+  ASSERT_TRUE(nav.setIntel(intel).hasValue());
+  ASSERT_TRUE(nav.refresh().hasValue());
+  const auto features = nav.features()->stack();
+  const float zoneBefore = costAt(nav, 10.1, 10.1);
+  auto deploy = nav.weightDeployer();
+  ASSERT_TRUE(deploy.hasValue()) << deploy.error().message;
+  // The avoidance weights drop to 0 on another thread (as OnlineTrainer's callback does).
+  std::vector<double> w(nav.rewardWeights()->size(), 0.0);
+  std::thread trainer([&] { EXPECT_TRUE((*deploy)(w).hasValue()); });
+  trainer.join();
+  EXPECT_TRUE(nav.mapDirty());
+  EXPECT_EQ(*nav.rewardWeights(), w);
+  ASSERT_TRUE(nav.refresh().hasValue());
+  EXPECT_EQ(nav.deployedWeightCount(), 1u);
+  // The zone is no dearer than open ground now, and the features were not rebuilt: same stack.
+  EXPECT_LT(costAt(nav, 10.1, 10.1), zoneBefore);
+  EXPECT_FLOAT_EQ(costAt(nav, 10.1, 10.1), costAt(nav, 3.1, 3.1));
+  EXPECT_EQ(nav.features()->stack(), features);
+  // A wrong count is refused by the swap and changes nothing.
+  EXPECT_FALSE((*deploy)({1.0, 2.0}).hasValue());
+  EXPECT_EQ(nav.deployedWeightCount(), 1u);
 }
 
 TEST(Navigator, ErrorsNameWhatIsMissing) {

@@ -2,6 +2,7 @@
 // masks and intel (the example site), and `plan --profile --scans` with an obstacle only the
 // scans see.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -33,7 +34,9 @@ const std::string kSource = LATNAV_SOURCE_DIR;
 const std::string kSite = kSource + "/examples/site/";
 
 fs::path tmp(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "latnav_sources_cli_test";
+  // One folder per test process: ctest runs this file's tests in parallel, and two of them writing
+  // the same profile or cloud file under one shared folder made the plan read a half-written file.
+  const fs::path dir = fs::temp_directory_path() / ("latnav_sources_cli_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   return dir / name;
 }
@@ -177,6 +180,35 @@ TEST(FeaturesBuildCli, ColourLabelImagesThroughAColourTableGiveTheSameTerrain) {
   double road = 0;
   for (float v : a.find("road")->values()) road += v;
   EXPECT_GT(road, 1000);  // not two empty maps
+}
+
+TEST(FeaturesBuildCli, SolidCameraClassesJoinTheObstacleMapAsOnTheNavigator) {
+  // The example's grass pixels relabelled `building`: with the navigator's fusion rule
+  // (costlayers::LiveFeatures) they join the LiDAR's obstacle map; --no-solid-fusion keeps it apart.
+  const fs::path site = tmp("solid_site");
+  fs::remove_all(site);
+  fs::create_directories(site);
+  std::ofstream(site / "classes.yaml") << "classes:\n  - {name: road, labels: [1, 3]}\n  - {name: building, labels: [2]}\n"
+                                          "ignore: [0]\n";
+  const std::string common = "--json features build --set " + kSource + "/features/standard.yaml --grid 80,80,0.25,0,0 "
+                             "--missing-empty --scans " + kSite + "scans.csv --camera " + kSite + "camera.yaml --keyframes " +
+                             kSite + "keyframes.yaml --classes " + (site / "classes.yaml").string() + " --out ";
+  CliRun fused = runLatnav(common + (site / "fused").string());
+  ASSERT_EQ(fused.code, 0) << fused.out;
+  CliRun apart = runLatnav(common + (site / "apart").string() + " --no-solid-fusion");
+  ASSERT_EQ(apart.code, 0) << apart.out;
+  const auto jf = nlohmann::json::parse(fused.out.substr(fused.out.find('{')));
+  const auto ja = nlohmann::json::parse(apart.out.substr(apart.out.find('{')));
+  const std::size_t lidar = ja["maps"]["obstacle"]["cells"].get<std::size_t>();
+  const std::size_t building = jf["maps"]["building"]["cells"].get<std::size_t>();
+  const std::size_t both = jf["maps"]["obstacle"]["cells"].get<std::size_t>();
+  EXPECT_GT(building, 100u);
+  EXPECT_GE(both, building);
+  EXPECT_GT(both, lidar);
+  EXPECT_LE(both, lidar + building);
+  EXPECT_NE(jf["maps"]["obstacle"]["source"].get<std::string>().find("solid terrain classes building"), std::string::npos)
+      << jf["maps"]["obstacle"]["source"];
+  EXPECT_EQ(ja["maps"]["obstacle"]["source"].get<std::string>().find("solid"), std::string::npos);
 }
 
 TEST(FeaturesBuildCli, MasksAndTheirOwnSet) {

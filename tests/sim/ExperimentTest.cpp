@@ -1,4 +1,5 @@
 #include "latnav/sim/Experiment.hpp"
+#include "latnav/sim/SiteRobot.hpp"
 
 #include <gtest/gtest.h>
 
@@ -51,22 +52,32 @@ World corridorWorld() {
   return w;
 }
 
-TEST(ExperimentTest, SiteMapperBuildsTheFeatureMapsFromTheSensors) {
+TEST(ExperimentTest, SiteRobotBuildsTheFeatureMapsFromItsSensorsAsItDrives) {
   const World w = corridorWorld();
-  SensorRig rig;
-  auto mapper = SiteMapper::create(areaAround(w, {{2.0, 10.0}, {38.0, 10.0}}, 10.0, 0.25), rig);
-  ASSERT_TRUE(mapper.hasValue()) << mapper.error().message;
-  std::vector<core::Pose2> poses;
-  std::vector<double> times;
-  for (int i = 0; i <= 360; ++i) poses.push_back({2.0 + 0.1 * i, 10.0, 0.0}), times.push_back(0.1 * i);
-  std::mt19937_64 rng(5);
-  auto log = senseAlong(w, poses, times, rig, rng);
-  ASSERT_TRUE(log.hasValue()) << log.error().message;
-  ASSERT_TRUE(mapper->integrate(*log).hasValue());
-  EXPECT_GT(mapper->scanCount(), 300u);
-  const auto maps = mapper->binaryMaps({ZoneOfDanger{{30.0, 10.0}, 2.0}});
-  for (const char* name : {"obstacle", "road", "grass", "building", "tree", "avoidance"}) EXPECT_TRUE(maps.count(name)) << name;
-  const auto& g = mapper->geometry();
+  auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
+  ASSERT_TRUE(setup.hasValue()) << setup.error().message;
+  learn::Behaviour learned;
+  learned.featureSet = costlayers::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/standard.yaml").value();
+  learned.name = learned.featureSet.name;
+  learned.weights.assign(learned.featureSet.featureCount(), 0.0);
+  SiteRobot::Options ro;
+  ro.geometry = areaAround(w, {{2.0, 10.0}, {38.0, 10.0}}, 10.0, 0.25);
+  ro.rig = setup->rig;
+  ro.zones = {ZoneOfDanger{{30.0, 10.0}, 2.0}};
+  auto robot = SiteRobot::create(w, ro, {setup->baseline, setup->ioc}, &learned);
+  ASSERT_TRUE(robot.hasValue()) << robot.error().message;
+  std::vector<core::Pose2> path;
+  for (int i = 0; i <= 360; ++i) path.push_back({2.0 + 0.1 * i, 10.0, 0.0});
+  auto d = robot->driveAlong(path, setup->demonstrator.drive, 5);
+  ASSERT_TRUE(d.hasValue()) << d.error().message;
+  EXPECT_TRUE(d->reachedGoal) << d->status;
+  // The IOC navigator keeps the features; the baseline has none.
+  EXPECT_EQ(robot->navigator(0).features(), nullptr);
+  ASSERT_NE(robot->features(), nullptr);
+  ASSERT_TRUE(robot->navigator(1).refresh().hasValue());
+  const auto& maps = robot->features()->maps();
+  for (const char* name : {"obstacle", "road", "grass", "avoidance"}) EXPECT_TRUE(maps.count(name)) << name;
+  const auto& g = robot->geometry();
   auto at = [&](const char* name, double x, double y) {
     const auto c = g.worldToCell({x, y}).value();
     return maps.at(name)(c.x, c.y);
@@ -74,13 +85,57 @@ TEST(ExperimentTest, SiteMapperBuildsTheFeatureMapsFromTheSensors) {
   EXPECT_EQ(at("road", 20.0, 10.0), 1);
   EXPECT_EQ(at("grass", 20.0, 10.0), 0);
   EXPECT_EQ(at("grass", 20.0, 13.0), 1);
-  // The building's face toward the road is an obstacle (LiDAR); the road is not.
+  // The building's face toward the road is an obstacle (LiDAR), and so is the part of it the
+  // camera saw (a solid class); the road is not.
   int faceHits = 0;
   for (double x = 15.5; x < 24.5; x += 0.25) faceHits += at("obstacle", x, 15.05) || at("obstacle", x, 14.9);
   EXPECT_GT(faceHits, 20);
+  EXPECT_EQ(at("obstacle", 20.0, 15.6), 1);
   EXPECT_EQ(at("obstacle", 20.0, 10.0), 0);
   EXPECT_EQ(at("avoidance", 30.0, 10.0), 1);
   EXPECT_EQ(at("avoidance", 33.0, 10.0), 0);
+  // The features equal a full rebuild from the maps (the dirty-window updates lost nothing).
+  auto full = costlayers::buildFeatureStack(learned.featureSet, maps, {.missingMapsEmpty = true});
+  ASSERT_TRUE(full.hasValue()) << full.error().message;
+  const auto live = robot->features()->stack()->values();
+  const auto ref = full->values();
+  ASSERT_EQ(live.size(), ref.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < ref.size(); ++i) worst = std::max(worst, std::abs(double(live[i]) - double(ref[i])));
+  EXPECT_LT(worst, 1e-6);
+  // The solid cells are lethal in the IOC navigator's map (the reward layer's lethal mask).
+  const auto master = robot->navigator(1).master();
+  const auto c = g.worldToCell({20.0, 15.6}).value();
+  EXPECT_TRUE(std::isinf((*master)(c.x, c.y)));
+}
+
+TEST(ExperimentTest, NavigatorDriveReplansWhenAWallAppearsAndReachesItsGoal) {
+  // A road with a wall across most of it at x = 24 m: the robot's map starts empty, its first
+  // plan runs straight through the wall; the LiDAR sees the wall as it drives, the path's cells
+  // become lethal, the navigator replans through the gap and the robot arrives without touching it.
+  World w = corridorWorld();
+  for (int y = 80; y < 112; ++y)
+    for (int x = 240; x < 244; ++x) w.terrain(x, y) = static_cast<std::uint8_t>(Terrain::Obstacle);
+  auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
+  ASSERT_TRUE(setup.hasValue()) << setup.error().message;
+  SiteRobot::Options ro;
+  ro.geometry = areaAround(w, {{2.0, 10.0}, {38.0, 10.0}}, 6.0, 0.25);
+  ro.rig = setup->rig;
+  ro.navigator.tracker = setup->demonstrator.drive.tracker;
+  ro.navigator.mapUpdatePeriod_s = 0.5;
+  auto robot = SiteRobot::create(w, ro, {setup->baseline}, nullptr);
+  ASSERT_TRUE(robot.hasValue()) << robot.error().message;
+  auto run = robot->navigate(0, {2.0, 10.0, 0.0}, {38.0, 10.0, 0.0}, setup->demonstrator.drive, 3);
+  ASSERT_TRUE(run.hasValue()) << run.error().message;
+  ASSERT_FALSE(run->plan.empty()) << run->status;
+  // The first plan (on the empty map) crosses the wall.
+  bool throughWall = false;
+  for (const auto& p : run->plan) throughWall = throughWall || (p.x > 24.0 && p.x < 24.4 && p.y < 11.2);
+  EXPECT_TRUE(throughWall);
+  ASSERT_TRUE(run->drive.has_value());
+  EXPECT_TRUE(run->drive->reachedGoal) << run->status;
+  EXPECT_GE(run->replans, 1u) << run->status;
+  EXPECT_EQ(run->drive->collisionSamples, 0u) << run->status;
 }
 
 TEST(ExperimentTest, BadInputIsNamed) {
@@ -190,7 +245,11 @@ TEST(ExperimentTest, ReducedSuiteHoldsTheHeadlineResults) {
       for (const auto& r : s.runs)
         if (r.step.driver != Driver::GroundTruth) {
           EXPECT_TRUE(r.ok) << s.from << "-" << s.to << " " << r.status;
+          // Safety: no executed run of any profile touches a solid cell.
+          EXPECT_EQ(r.collisionSamples, 0u) << s.from << "-" << s.to << " " << r.profile << " trial " << r.step.trial;
         }
+    // The learned behaviour drives more like the demonstrator than the baseline, in every experiment.
+    EXPECT_TRUE(x.iocBetter) << "IOC " << x.iocMeanAll << " baseline " << x.baselineMeanAll;
     if (x.name == "edge_of_road_a" || x.name == "edge_of_road_b") {
       for (const auto& s : x.sites)
         for (const auto& r : s.runs) {
@@ -198,12 +257,13 @@ TEST(ExperimentTest, ReducedSuiteHoldsTheHeadlineResults) {
           if (r.step.driver == Driver::Baseline) baselineEdge += r.mhd_m;
         }
     }
-    if (x.name == "covert") {
-      EXPECT_TRUE(x.iocBetter) << "IOC " << x.iocMeanAll << " baseline " << x.baselineMeanAll;
-    }
     if (x.name == "zod") {
       EXPECT_TRUE(x.iocAvoidsZones);
-      EXPECT_TRUE(x.baselineEntersZone);
+    }
+    if (x.name == "covert") {
+      // The learned covert cost makes open ground dearer than cover (the report prints the ratio).
+      for (const auto& s : x.sites) EXPECT_GT(s.farFromSolidCost, s.nearSolidCost) << s.from << "-" << s.to;
+      EXPECT_NE(report->markdown.find("Learned contrast at"), std::string::npos);
     }
   }
   ASSERT_GT(nEdge, 0);

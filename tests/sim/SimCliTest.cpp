@@ -303,5 +303,50 @@ TEST(CompareCli, MapModeScoresPlansAgainstTheGroundTruth) {
   EXPECT_GT(w, h);
 }
 
+// `experiment run paper --seeds`: list errors exit 2 naming the option, the entry and what was
+// expected, before anything runs or is written.
+TEST(ExperimentCli, SeedsBadInputExitsTwoNamingTheProblem) {
+  const fs::path out = fs::temp_directory_path() / ("latnav_seeds_cli_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string base = "experiment run paper --quick --out " + q(out);
+  struct Bad {
+    std::string args, part;
+  };
+  for (const Bad& bad : {
+           Bad{" --seeds 1,,2", "--seeds: entry 2 is empty; expected a comma-separated list of distinct seeds"},
+           Bad{" --seeds 1,2,", "--seeds: entry 3 is empty"},
+           Bad{" --seeds ''", "--seeds: entry 1 is empty"},
+           Bad{" --seeds 1,x", "--seeds: entry 2 'x' is not a seed; expected a comma-separated list"},
+           Bad{" --seeds 2,3,2", "--seeds: entry 3: seed 2 is given twice"},
+           Bad{" --seed 3 --seeds 1,2", "--seed and --seeds together: expected one of them"},
+           Bad{" --seeds 1,2 --seed 3", "--seed and --seeds together"},
+       }) {
+    SCOPED_TRACE(bad.args);
+    const auto r = runLatnav(base + bad.args);
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("latnav: error: " + bad.part), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  const auto r = runLatnav("experiment run custom --seeds 1,2 --out " + q(out));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--seeds: only for the paper suite"), std::string::npos) << r.out;
+}
+
+// One seed in --seeds is --seed: the suite as today (errors unprefixed); several seeds name the
+// seed whose suite failed. An unknown experiment fails at once, before any world is generated.
+TEST(ExperimentCli, OneSeedRunsAsTodaySeveralNameTheSeed) {
+  const fs::path out = fs::temp_directory_path() / ("latnav_seeds_cli1_" + std::to_string(::getpid()));
+  const std::string base = "experiment run paper --quick --only nonsense --out " + q(out);
+  auto r = runLatnav(base + " --seeds 7");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("latnav: error: experiment 'nonsense' is not one of"), std::string::npos) << r.out;
+  r = runLatnav(base + " --seeds 7,8");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("experiment: seed 7 (1 of 2)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("latnav: error: seed 7: experiment 'nonsense' is not one of"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(out / "report.md"));
+  fs::remove_all(out);
+}
+
 }  // namespace
 }  // namespace latnav::sim

@@ -127,6 +127,9 @@ class LogOddsLayer : public CostLayer {
   core::Grid<float> logOddsGrid() const;
   //! The thresholded obstacle map: 1 where the cell was observed and logOdds >= occupiedLogOdds.
   core::Grid<std::uint8_t> occupancy() const;
+  //! occupancy() inside `window` (clipped) written into `out` (on the layer's geometry); the rest
+  //! of `out` is left as it is.
+  void occupancyInto(core::Grid<std::uint8_t>& out, const CellWindow& window) const;
   //! (h + alpha) / (h + p + 2 alpha); NaN when never observed.
   float opacity(int x, int y) const;
   //! The documented cost of a cell with these counts.

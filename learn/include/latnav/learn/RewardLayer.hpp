@@ -44,6 +44,20 @@ class IocRewardLayer : public costlayers::CostLayer {
 
   //! The feature stack (any geometry; sampled at master cell centres). Marks everything dirty.
   core::Status setFeatures(std::shared_ptr<const costlayers::FeatureStack> features);
+  //! Cells where the mask is 0 cost `unobservedCost_per_m` (e.g. the profile's unknown cost)
+  //! instead of what an all-zero feature vector costs: the robot has no evidence of their terrain.
+  //! (Not NaN: in a sum the layers below would then decide, and a free LiDAR cell costs nothing.)
+  //! On the feature stack's geometry; shared with its owner (costlayers::LiveFeatures::observed()),
+  //! read at updates. nullptr: every cell known.
+  void setObservedMask(std::shared_ptr<const core::Grid<std::uint8_t>> mask, float unobservedCost_per_m);
+  //! Cells where the mask is 1 are lethal (+inf): the robot's solid cells (LiDAR occupancy and
+  //! solid camera classes, costlayers::LiveFeatures::solid()), as they were in training, where the
+  //! learner never entered them. On the feature stack's geometry; nullptr: none.
+  void setLethalMask(std::shared_ptr<const core::Grid<std::uint8_t>> mask);
+  //! The stack's values changed in place inside `featureWindow` (feature-stack cells, e.g.
+  //! costlayers::LiveFeatures::update()): only the master cells there are recomputed. Call from
+  //! the thread that updates the map.
+  void markFeaturesChanged(const costlayers::CellWindow& featureWindow);
   //! New weights, one per feature of the stack; thread-safe. Errors: wrong count, not finite.
   core::Status setWeights(std::vector<double> weights);
   core::Status setBehaviour(const Behaviour& behaviour);
@@ -56,7 +70,11 @@ class IocRewardLayer : public costlayers::CostLayer {
   double scale_;
   std::shared_ptr<const costlayers::FeatureStack> features_;
   std::atomic<std::shared_ptr<const std::vector<double>>> weights_;
-  std::atomic<bool> dirty_{true};
+  std::atomic<std::size_t> featureCount_{0};  //!< the stack's, for setWeights from other threads
+  std::atomic<bool> dirty_{true};             //!< everything (weights or the stack replaced)
+  costlayers::CellWindow partialDirty_{};      //!< master cells whose features changed in place
+  std::shared_ptr<const core::Grid<std::uint8_t>> observed_, lethal_;
+  float unobservedCost_ = 0.0f;
   std::vector<std::int64_t> featureCell_;  //!< per master cell: its feature-stack cell, -1 outside
 };
 

@@ -34,15 +34,18 @@
 //! layer's feature stack and setBehaviour() / setWeights() swap its weights atomically (the
 //! on-line learner deploys new weights this way); both mark the whole map dirty. With
 //! enablePerception() (a ground projection on the map's geometry and the behaviour's feature
-//! set), addLabelImage() and setIntel() keep the site's binary maps — the terrain classes from the
-//! projection, `obstacle` from the first log_odds layer's occupancy, the intel features — and the
-//! reward layer's feature stack is rebuilt from them (learn::siteFeaturesFromMaps) lazily, before
-//! the next plan or replan check.
+//! set), addLabelImage() and setIntel() keep the site's binary maps in a costlayers::LiveFeatures
+//! — the terrain classes from the projection, `obstacle` from the first log_odds layer's
+//! occupancy, the intel features — and the reward layer's feature stack is brought up to date
+//! lazily, before the next plan or map update, over the cells the new data changed (grown by the
+//! blur kernels) only; the reward layer recomputes those cells only.
 //!
 //! Threading: a Navigator is driven from one thread. Errors never throw: they are core::Status
 //! values naming the parameter and what was expected.
 #include <cstddef>
+#include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -54,6 +57,7 @@
 #include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/costlayers/GroundProjection.hpp"
 #include "latnav/costlayers/Intel.hpp"
+#include "latnav/costlayers/LiveFeatures.hpp"
 #include "latnav/costlayers/ScanLog.hpp"
 #include "latnav/lattice/PlannerTypes.hpp"
 #include "latnav/navstack/PathTracker.hpp"
@@ -75,6 +79,19 @@ struct NavigatorParams {
   double replanBehind_m = 0.0;
   //! Tick time between two replans [s], >= 0 (a failed replan waits as long before the next try).
   double minReplanInterval_s = 0.5;
+  //! While following a path, a dirty map is recombined at most once per this much tick time [s],
+  //! >= 0 (0: every tick). setGoal() and refresh() always bring it up to date.
+  double mapUpdatePeriod_s = 0.0;
+  //! Replan from the robot's pose at this fixed rate of tick time [s] as well as when the path's
+  //! cells change, >= 0 (0: only when they change). The new plan replaces the path when it is
+  //! found; otherwise the old one is kept.
+  double replanPeriod_s = 0.0;
+  //! With perception: cells the robot has no evidence of (no camera label, no LiDAR obstacle) cost
+  //! the profile's unknown cost per metre instead of what an all-zero feature vector costs.
+  bool unobservedUnknown = false;
+  //! Replans (not the first plan of a goal) stop ARA* at this epsilon, >= 1 (0: the profile's
+  //! final epsilon): a bounded-suboptimal replan is cheaper while the robot moves.
+  double replanFinalEpsilon = 0.0;
   //! Names the offending field, what was expected and the value (tracker fields included).
   core::Status validate() const;
 };
@@ -126,6 +143,15 @@ class Navigator {
   //! New weights for the ioc_reward layer, swapped atomically; the map is recombined lazily.
   core::Status setBehaviour(const learn::Behaviour& behaviour);
   core::Status setWeights(std::vector<double> weights);
+  //! A function that deploys new weights from ANY thread (e.g. learn::OnlineTrainer's deploy
+  //! callback): the reward layer's atomic swap; the navigator notices it at its next tick or plan
+  //! and recombines the map then. Valid while the navigator lives (it shares nothing else).
+  //! Error: the profile has no ioc_reward layer.
+  core::Expected<std::function<core::Status(std::vector<double>)>> weightDeployer();
+  //! The ioc_reward layer's current weights (nullptr without one or before any).
+  std::shared_ptr<const std::vector<double>> rewardWeights() const;
+  //! Weight vectors deployed through weightDeployer() and taken up by the map so far.
+  std::size_t deployedWeightCount() const { return deployedTaken_; }
 
   // --- planning and control ------------------------------------------------------------------
   //! Brings the map up to date and plans from `start` to `goal` within the profile's planner
@@ -160,9 +186,13 @@ class Navigator {
   std::size_t planCount() const { return plans_; }
   const lattice::PlanResult& lastResult() const { return lastResult_; }
   NavStatus lastStatus() const { return lastStatus_; }
-  bool mapDirty() const { return mapDirty_ || featuresDirty_; }
+  bool mapDirty() const { return mapDirty_ || featuresDirty_ || deployed_->load() != deployedTaken_; }
   //! The first path cell (world centre) that triggered the last replan, for logs and tests.
   const std::optional<core::Point2>& lastTrigger() const { return lastTrigger_; }
+  //! Replans made at the fixed rate (replanPeriod_s), included in replanCount().
+  std::size_t periodicReplanCount() const { return periodicReplans_; }
+  //! The site's binary maps and features (enablePerception); nullptr without perception.
+  const costlayers::LiveFeatures* features() const { return live_.get(); }
 
  private:
   Navigator() = default;
@@ -182,12 +212,8 @@ class Navigator {
   learn::IocRewardLayer* reward_ = nullptr;
   std::vector<std::size_t> logOddsLayers_;
 
-  struct Perception {
-    costlayers::GroundProjection projection;
-    costlayers::FeatureSet featureSet;
-    costlayers::Intel intel;
-  };
-  std::unique_ptr<Perception> perception_;
+  std::unique_ptr<costlayers::LiveFeatures> live_;
+  bool rewardHasLiveStack_ = false;  //!< the reward layer holds live_'s stack
 
   std::optional<core::Pose2> goal_;
   std::optional<core::Pose2> pose_;  //!< the last robot pose given
@@ -199,10 +225,15 @@ class Navigator {
   std::optional<core::Point2> lastTrigger_;
   bool mapDirty_ = false;
   bool featuresDirty_ = false;
+  //! Set by weightDeployer()'s function (other threads), taken by refresh().
+  std::shared_ptr<std::atomic<std::size_t>> deployed_ = std::make_shared<std::atomic<std::size_t>>(0);
+  std::size_t deployedTaken_ = 0;
   bool checkPending_ = false;  //!< the master changed since the last path check
   double clock_s_ = 0.0;
   double lastReplan_s_ = -1e300;
-  std::size_t replans_ = 0, failedReplans_ = 0, plans_ = 0;
+  double lastMapUpdate_s_ = -1e300;
+  double lastPlan_s_ = 0.0;  //!< tick time of the last plan adopted (fixed-rate replanning)
+  std::size_t replans_ = 0, failedReplans_ = 0, plans_ = 0, periodicReplans_ = 0;
 };
 
 }  // namespace latnav::navstack

@@ -83,6 +83,10 @@ class Stack {
  public:
   lattice::PlanResult plan(const core::Pose2& start, const core::Pose2& goal,
                            const std::atomic<bool>* cancel = nullptr) const;
+  //! The same with other lattice planner parameters (e.g. a replan's looser final epsilon); the
+  //! grid and OMPL planners keep their own.
+  lattice::PlanResult plan(const core::Pose2& start, const core::Pose2& goal, const lattice::PlannerParams& lattice,
+                           const std::atomic<bool>* cancel = nullptr) const;
   //! Recombines the layers and rebuilds the lattice environment on the new master grid.
   core::Status refresh();
   //! Recombines only the layers' dirty windows (LayeredCostMap::updateDirty) and gives the

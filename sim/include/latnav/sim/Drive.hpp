@@ -18,6 +18,7 @@
 //! appended at its own time when it is not on the grid of log times.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -52,10 +53,32 @@ struct DriveResult {
   std::string status;               //!< "reached the goal ..." or why not
 };
 
-//! Errors: invalid parameters, an empty path or non-finite poses. A time limit is not an error:
-//! the result has reachedGoal = false, the partial trajectory and the status.
+//! Called with the start pose at t = 0 and after every step with the new pose (the robot's
+//! sensors); an error stops the drive and is returned.
+using DriveObserver = std::function<core::Status(const core::Pose2& pose, double t_s)>;
+
+//! Errors: invalid parameters, an empty path or non-finite poses, the observer's errors. A time
+//! limit is not an error: the result has reachedGoal = false, the partial trajectory and the status.
 core::Expected<DriveResult> drive(const World& world, const std::vector<core::Pose2>& path, const DriveParams& params,
-                                  std::uint64_t seed);
+                                  std::uint64_t seed, const DriveObserver& observer = {});
+
+//! One control step's command to the simulated vehicle.
+struct DriveCommand {
+  double v_mps = 0.0;
+  double omega_radps = 0.0;
+  bool done = false;     //!< stop driving now
+  bool reached = true;   //!< with done: the goal was reached (false: the controller gave up)
+};
+//! The closed loop's controller, called every step with the measured pose and speed, the time of
+//! the step's start and dt (e.g. navstack::Navigator::tick).
+using DriveController = std::function<DriveCommand(const core::Pose2& pose, double speed_mps, double t_s, double dt_s)>;
+//! The simulated vehicle in a closed loop: from `start`, each step of dt the controller's command
+//! is applied with drive()'s noise model and logging; the observer sees every pose. drive() is
+//! this loop with a PathTracker as the controller. `goal` is only used for the status text.
+//! Errors: invalid parameters, a non-finite start, the observer's errors.
+core::Expected<DriveResult> driveClosedLoop(const World& world, const core::Pose2& start, core::Point2 goal,
+                                            const DriveParams& params, std::uint64_t seed,
+                                            const DriveController& controller, const DriveObserver& observer = {});
 
 //! Counts samples in zones and on non-drivable terrain (as drive() does).
 void countSamples(const World& world, const std::vector<core::Pose2>& poses, std::size_t& zoneSamples,

@@ -26,10 +26,9 @@
 #include "latnav/core/Grid.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/costlayers/FeatureStack.hpp"
-#include "latnav/costlayers/GroundProjection.hpp"
-#include "latnav/costlayers/LogOddsLayer.hpp"
 #include "latnav/learn/Behaviour.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
+#include "latnav/navstack/Navigator.hpp"
 #include "latnav/navstack/Profile.hpp"
 #include "latnav/sim/Demonstrator.hpp"
 #include "latnav/sim/Drive.hpp"
@@ -55,29 +54,6 @@ struct TrialStep {
 //! where the previous run ended, so directions alternate as a robot driving back and forth.
 std::vector<TrialStep> trialProtocol(int trials);
 
-//! The robot's maps of one area, populated by driving: a log-odds layer fed with every scan
-//! (its thresholded occupancy is the `obstacle` map), the camera's label keyframes projected onto
-//! the ground (the `road`, `grass`, `building`, `tree` maps: majority vote per cell), and the
-//! zones of danger as intel (`avoidance`).
-class SiteMapper {
- public:
-  static core::Expected<SiteMapper> create(const core::GridGeometry& geometry, const SensorRig& rig);
-  //! Integrates a drive's sensor log (scans clipped to the grid).
-  core::Status integrate(const SensorLog& log);
-  //! obstacle, road, grass, building, tree, and avoidance when zones are given.
-  costlayers::BinaryMaps binaryMaps(const std::vector<ZoneOfDanger>& zones) const;
-  const core::GridGeometry& geometry() const { return geometry_; }
-  std::size_t scanCount() const { return scans_; }
-  std::size_t keyframeCount() const { return projection_->keyframeCount(); }
-
- private:
-  SiteMapper() = default;
-  core::GridGeometry geometry_;
-  std::shared_ptr<costlayers::LogOddsLayer> lidar_;
-  std::shared_ptr<costlayers::GroundProjection> projection_;
-  std::size_t scans_ = 0;
-};
-
 //! Everything the runs share, fixed before any result is looked at.
 struct ExperimentSetup {
   DemonstratorParams demonstrator;  //!< sim/demonstrator.yaml
@@ -98,6 +74,12 @@ struct ExperimentSetup {
   int trainMaxIterations = 200;
   double l2 = 0.1;                  //!< ridge penalty of the learner
   int trainThreads = 2;
+  //! How the experiments' robot runs its navigation stack (loadExperimentSetup): the tracker is
+  //! the demonstrator's (sim/demonstrator.yaml drive.tracker); the map is recombined at most once
+  //! a second; replans every 15 s besides those on path changes, at most one a second, stopping
+  //! ARA* at epsilon 1.5 (the first plan of a run goes to the profile's 1.0); cells the camera
+  //! never labelled cost the profile's unknown cost.
+  navstack::NavigatorParams navigator;
 };
 
 //! The demonstrator parameters, profiles and defaults from a latnav source (or install) tree:
@@ -152,9 +134,10 @@ struct RunRecord {
   double mhd_m = std::nan("");     //!< to the trial's ground truth (NaN for GT and failures)
   std::size_t zoneSamples = 0;     //!< executed samples inside a zone of danger
   std::size_t collisionSamples = 0;  //!< executed samples on a solid cell (the tracker clipped an obstacle)
-  double planSeconds = 0.0;
-  double cost = std::nan("");      //!< the plan's cost under its planner's objective
+  double planSeconds = 0.0;        //!< the first plan's planning time
+  double cost = std::nan("");      //!< the first plan's cost under its planner's objective
   double length_m = std::nan("");  //!< executed length
+  std::size_t replans = 0;         //!< replans while driving (map changes along the path, fixed rate)
 };
 
 struct SiteResult {
@@ -165,6 +148,11 @@ struct SiteResult {
   //! The maps after the last run, and the learned cost on them (for figures).
   costlayers::BinaryMaps maps;
   core::Grid<float> iocCost;
+  //! The learned cost per cell length, averaged over the observed, non-solid cells within 2.5 m of
+  //! a solid cell (near) and farther than 5.5 m from any (far): the learned contrast the covert
+  //! demonstrator's 1 (within 2.5 m of a building) and 10 (beyond 5.5 m) are compared with. NaN
+  //! when no cell is of the kind.
+  double nearSolidCost = std::nan(""), farFromSolidCost = std::nan("");
   //! mean / median / best MHD over the trials, per planner (NaN when no run succeeded).
   struct Summary {
     double mean = std::nan(""), median = std::nan(""), best = std::nan("");
@@ -207,6 +195,7 @@ struct ProfileComparison {
     std::size_t zoneSamples = 0, collisionSamples = 0;
     double planSeconds = 0.0, length_m = 0.0;
     double cost = std::nan("");  //!< the plan's cost under its planner's objective (NaN without a plan)
+    std::size_t replans = 0;
   };
   core::GridGeometry geometry;
   std::vector<core::Trajectory> groundTruths;  //!< one per trial

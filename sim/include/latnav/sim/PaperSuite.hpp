@@ -5,6 +5,7 @@
 //!
 //!   SuiteOptions o;  o.root = ".";  o.out = "out/experiments";  o.quick = true;
 //!   auto report = runPaperSuite(o).value();   // report.markdown, files under o.out
+//!   auto pooled = runPaperSuiteSeeds(o, {1, 2, 3}).value();  // o.out/seed1/..., o.out/report.md pooled
 //!
 //! Experiments (names for SuiteOptions::only):
 //!  - edge_of_road_a: 6 demonstrations in environment A's training area (feature set
@@ -19,6 +20,7 @@
 //! Sites are drawn from the world's lettered waypoints (outside the training area) by a seeded
 //! shuffle; the paper's site names label the rows they stand in for. --quick: smaller worlds at
 //! 0.2 m, fewer sites and 2 trials per site, 40 training iterations (150 in the full suite).
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -82,6 +84,86 @@ struct SuiteReport {
 };
 
 core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& options);
+
+//! Mean and spread across seeds of one per-seed number; NaN values (no successful run) are left
+//! out and `n` says how many were pooled. `stddev` is the sample standard deviation (n - 1);
+//! NaN when n < 2, `mean` NaN when n == 0.
+struct SeedSpread {
+  double mean = std::nan(""), stddev = std::nan("");
+  int n = 0;
+};
+SeedSpread seedSpread(const std::vector<double>& values);
+
+//! One seed's row of an experiment's pooled table (from that seed's ExperimentOutcome).
+struct SeedRow {
+  std::uint64_t seed = 0;
+  double baselineMean = std::nan(""), iocMean = std::nan("");  //!< ExperimentOutcome::*MeanAll [m]
+  double gap = std::nan("");                                   //!< baselineMean - iocMean [m]
+  int sitesIocLower = 0;                                       //!< sites where the IOC mean is below the baseline mean
+  int sites = 0;
+  int iocRunsColliding = 0, baselineRunsColliding = 0;  //!< SiteResult::Summary::runsColliding, summed over sites
+  int iocRunsEnteringZones = 0, baselineRunsEnteringZones = 0;
+};
+
+//! One table row index (site k of the experiment) pooled across the seeds that have it.
+struct PooledSiteRow {
+  std::size_t index = 0;                    //!< 0-based row of the experiment's table
+  std::string paperSite;                    //!< the paper's site name for the row, "" when none
+  std::vector<std::uint64_t> seedsWithRow;  //!< the seeds whose table has the row, in SeedRow order
+  std::vector<std::string> sitesHere;       //!< parallel to seedsWithRow: that seed's site, "(D,E)"
+  SeedSpread baseline, ioc;                 //!< across seeds of SiteResult::Summary::mean
+  int seedsIocLower = 0, seeds = 0;
+};
+
+struct PooledExperiment {
+  std::string name, title;
+  std::vector<SeedRow> rows;  //!< one per seed that ran the experiment, in the seeds' order
+  SeedSpread baselineMean, iocMean, gap, sitesIocLower, iocRunsColliding, baselineRunsColliding, iocRunsEnteringZones,
+      baselineRunsEnteringZones;
+  int sitesIocLowerTotal = 0, sitesTotal = 0;  //!< summed over seeds
+  std::vector<PooledSiteRow> siteRows;
+  //! The IOC mean below the baseline's (both finite) on every seed that ran the experiment.
+  bool iocBelowOnEverySeed = false;
+  int seedsIocBelow = 0;
+};
+
+struct OnlineSeedRow {
+  std::uint64_t seed = 0;
+  bool ran = false, improved = false, avoidsZones = false;
+};
+
+//! `latnav experiment run paper --seeds 1,2,3`: the suite once per seed, pooled.
+struct MultiSeedReport {
+  std::vector<std::uint64_t> seeds;
+  std::vector<PooledExperiment> experiments;            //!< edge_of_road_a, edge_of_road_b, covert, zod: those that ran
+  std::vector<OnlineSeedRow> online;                    //!< one per seed where the on-line experiment was asked for
+  int solidContactsIoc = 0, solidContactsBaseline = 0;  //!< runs touching a solid cell, all experiments and seeds
+  int zoneEntriesIoc = 0, zoneEntriesBaseline = 0;      //!< runs entering a zone, all experiments and seeds
+  std::string markdown;                                 //!< the pooled report (report.md)
+  std::string resultsJson;                              //!< results.json (format latnav_experiment_seeds_report)
+  double seconds = 0.0;                                 //!< all seeds together
+};
+
+//! The pooling alone (no runs, no files): per experiment a row per seed and the pooled rows,
+//! per site row the spread across seeds, the on-line experiment per seed, the targets, the
+//! markdown and the JSON. `reports[i]` is seed `seeds[i]`'s suite; the reports' heavy parts (maps,
+//! trajectories) are not read. Errors: no seeds, a count that differs from the reports', a seed
+//! given twice.
+core::Expected<MultiSeedReport> poolSeedReports(const std::vector<std::uint64_t>& seeds,
+                                                const std::vector<SuiteReport>& reports, bool quick);
+
+//! runPaperSuite once per seed, `base` with seed = N and out = `base.out`/seedN (each seed's full
+//! report, figures and JSON in its own folder), then poolSeedReports, writing `base.out`/report.md
+//! and results.json (none when base.out is ""). base.seed is ignored. Progress lines are the
+//! suite's, each prefixed "seed N: ". Only a light copy of each seed's report is kept between seeds
+//! (no maps or trajectories). Errors: no seeds, a duplicate seed, a seed's suite failing (named).
+//!
+//!   auto pooled = runPaperSuiteSeeds(options, {1, 2, 3}).value();  // pooled.markdown, files under options.out
+core::Expected<MultiSeedReport> runPaperSuiteSeeds(const SuiteOptions& base, const std::vector<std::uint64_t>& seeds);
+
+//! "1,2,3" as seeds, for `option` (its name in messages, e.g. "--seeds"). Errors name the option,
+//! the entry and what was expected: an empty entry, a non-number, out of range, a seed given twice.
+core::Expected<std::vector<std::uint64_t>> parseSeedList(const std::string& text, const std::string& option);
 
 //! A user's own experiment: a world (a folder written by `latnav sim world`, generated or
 //! imported), demonstrations as waypoint pairs the demonstrator drives and/or trajectory CSVs of

@@ -24,6 +24,7 @@
 //! same seed gives bit-identical output.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <utility>
 #include <vector>
@@ -140,6 +141,10 @@ struct SensorRig {
 //! default mount.
 SensorRig rigFor(const primitives::Vehicle& vehicle, const SensorRig& defaults);
 
+//! The ground projection of the rig's camera on `grid`: its intrinsics and maximum range, the
+//! simulator's terrain classes (simTerrainClasses). Errors: GroundProjection::create's.
+core::Expected<costlayers::GroundProjection> groundProjectionFor(const core::GridGeometry& grid, const SensorRig& rig);
+
 struct SensorLog {
   costlayers::ScanLogData scans;  //!< source "simulated"; sensor poses = robot pose o lidarMount
   //! Label image and the camera body's world pose (robot pose o cameraMount).
@@ -157,5 +162,47 @@ struct SensorLog {
 core::Expected<SensorLog> senseAlong(const World& world, const std::vector<core::Pose2>& robotPoses,
                                      const std::vector<double>& times, const SensorRig& rig,
                                      std::mt19937_64& rng);
+
+//! The rig as a live sensor feed: the robot's pose at each control step in, the readings that are
+//! due out, on senseAlong's schedule (a scan at the first pose and then at the first pose at or
+//! after each lidar tick; camera frames at the camera's ticks, kept as keyframes by a
+//! costlayers::KeyframePolicy). senseAlong(poses, times) gives exactly what feeding the same poses
+//! and times to sense() one by one gives. A pose on solid or off-map terrain (the vehicle clipped
+//! an obstacle) senses nothing: a sensor cannot sit inside a wall.
+//!
+//!   SensorStream sensors = SensorStream::create(rig).value();
+//!   for (each control step) {
+//!     auto r = sensors.sense(world, pose, t, rng).value();
+//!     if (r.scan) navigator.addScan(*r.scan);
+//!     if (r.keyframe) navigator.addLabelImage(r.keyframe->first, r.keyframe->second);
+//!   }
+class SensorStream {
+ public:
+  struct Reading {
+    std::optional<costlayers::LaserScan> scan;
+    std::optional<std::pair<costlayers::LabelImage, costlayers::CameraPose>> keyframe;
+  };
+  //! Error: an invalid rig.
+  static core::Expected<SensorStream> create(const SensorRig& rig);
+  //! Times must be finite and non-decreasing (the first call starts both clocks). Errors:
+  //! non-finite pose or time, time going back, and the sensors' own errors.
+  core::Expected<Reading> sense(const World& world, const core::Pose2& robotPose, double time_s, std::mt19937_64& rng);
+  //! As sense(), but a pose that is off the map or on solid terrain is an error (senseAlong's rule).
+  core::Expected<Reading> senseStrict(const World& world, const core::Pose2& robotPose, double time_s,
+                                      std::mt19937_64& rng);
+  std::size_t scanCount() const { return scans_; }
+  std::size_t keyframeCount() const { return keyframes_; }
+
+ private:
+  SensorStream() = default;
+  core::Expected<Reading> senseImpl(const World& world, const core::Pose2& robotPose, double time_s,
+                                    std::mt19937_64& rng, bool skipSolid);
+  SensorRig rig_;
+  double lidarPeriod_s_ = 0.1, cameraPeriod_s_ = 0.5;
+  std::optional<double> t0_, last_;
+  long long nextLidar_ = 0, nextCamera_ = 0;
+  costlayers::KeyframePolicy policy_;
+  std::size_t scans_ = 0, keyframes_ = 0;
+};
 
 }  // namespace latnav::sim
