@@ -10,6 +10,7 @@ latnav_module(core
     core/src/Trajectory.cpp
     core/src/Metrics.cpp
     core/src/Gps.cpp
+    core/src/JsonNesting.cpp
   PUBLIC_DEPS Eigen3::Eigen yaml-cpp
   PRIVATE_DEPS GeographicLib::GeographicLib)
 

@@ -18,6 +18,7 @@ latnav_test(core_tests
     core/AtomicFileTest.cpp
     core/MetricsTest.cpp
     core/GpsTest.cpp
+    core/JsonNestingTest.cpp
   DEPS latnav::core)
 
 latnav_test(primitives_tests

@@ -334,6 +334,8 @@ OmplPlanResult OmplPlanner::plan(const core::Pose2& start, const core::Pose2& go
   };
   if (std::string e = checkParams(params); !e.empty()) return finish(lattice::PlannerStatus::InvalidInput, e);
   const auto& geo = costs_.geometry();
+  if (auto fits = lattice::checkFootprintFits(footprint_, geo, "OMPL planner"); !fits)
+    return finish(lattice::PlannerStatus::InvalidInput, fits.error().message);
   for (const auto* which : {&start, &goal}) {
     if (!geo.worldToCell({which->x, which->y}) || !std::isfinite(which->theta))
       return finish(lattice::PlannerStatus::InvalidInput, std::string("OMPL planner: ") +

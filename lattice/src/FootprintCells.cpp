@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <string>
 
 namespace latnav::lattice {
 
@@ -115,6 +116,22 @@ void sortUnique(std::vector<CellOffset>& cells) {
 }
 
 }  // namespace
+
+core::Status checkFootprintFits(const core::Polygon& footprint, const core::GridGeometry& geometry, const char* who) {
+  const double diagonal = std::hypot(geometry.width, geometry.height) * geometry.resolution_m;
+  double reach = 0.0;
+  for (const auto& v : footprint.vertices()) {
+    if (!std::isfinite(v.x) || !std::isfinite(v.y))
+      return core::makeError(std::string(who) + ": footprint vertex (" + std::to_string(v.x) + ", " +
+                             std::to_string(v.y) + ") is not finite");
+    reach = std::max(reach, std::hypot(v.x, v.y));
+  }
+  if (reach > diagonal)
+    return core::makeError(std::string(who) + ": the footprint reaches " + std::to_string(reach) +
+                           " m from the vehicle's origin, more than the map's diagonal (" + std::to_string(diagonal) +
+                           " m); footprints are in metres");
+  return core::Ok{};
+}
 
 std::vector<CellOffset> footprintCells(const core::Polygon& footprint, const core::Pose2& pose, double res) {
   std::vector<CellOffset> out;

@@ -68,6 +68,7 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
   }
   for (const float c : grid->values())
     if (std::isnan(c) || c < 0) return core::makeError("lattice environment: cost grid holds a NaN or negative cost");
+  if (auto fits = checkFootprintFits(footprint, grid->geometry(), "lattice environment"); !fits) return fits.error();
 
   LatticeEnvironment env;
   env.grid_ = std::move(grid);

@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -79,6 +80,8 @@ core::Expected<core::Pose2> parsePose(const std::string& option, const std::stri
     }
   }
   if (v.size() < 2 || v.size() > 3) return core::makeError(option + ": expected x,y[,theta], got '" + text + "'");
+  for (const double x : v)
+    if (!std::isfinite(x)) return core::makeError(option + ": expected finite numbers, got '" + text + "'");
   return core::Pose2{v[0], v[1], v.size() == 3 ? v[2] : 0.0};
 }
 
@@ -96,7 +99,9 @@ core::Expected<core::Polygon> parseFootprint(const std::string& polygon, const s
   std::string vertex;
   while (std::getline(ss, vertex, ';')) {
     auto p = parsePose("--footprint", vertex);
-    if (!p) return core::makeError("--footprint: expected 'x1,y1;x2,y2;...' with at least 3 vertices, got '" + polygon + "'");
+    if (!p)
+      return core::makeError("--footprint: expected 'x1,y1;x2,y2;...' with at least 3 finite vertices, got '" + polygon +
+                             "' (vertex '" + vertex + "')");
     pts.push_back({p->x, p->y});
   }
   if (pts.size() < 3) return core::makeError("--footprint: expected at least 3 vertices, got " + std::to_string(pts.size()));
@@ -132,7 +137,55 @@ struct PlanOptions {
          goalHeadingTolerance = 0.0, unknownCost = 50.0, baseCost = 1.0, turnCost = 1.0;
   std::uint64_t maxExpansions = 0;
   bool unknownLethal = false, approximate = false, backward = false;
+  std::set<std::string> given;  //!< the options given on the command line (e.g. "--epsilon")
 };
+
+//! `plan --profile`: options the profile sets in its own keys are refused, naming the key, rather
+//! than silently ignored; the lattice search's options override the profile's planner section.
+int checkProfileOptions(const PlanOptions& o, const navstack::Profile& profile, lattice::PlannerParams& pp) {
+  static const std::pair<const char*, const char*> kProfileKeys[] = {
+      {"--footprint", "vehicle.footprint"},
+      {"--footprint-box", "vehicle.footprint_box"},
+      {"--unknown-cost", "cost.unknown_cost and the unknown layer's cost"},
+      {"--unknown-lethal", "cost.unknown_cost: .inf"},
+      {"--base-cost", "cost.base_cost_per_m"},
+      {"--turn-cost", "cost.turn_in_place_cost_per_rad"},
+      {"--primitives", "primitives"},
+      {"--mprim", "primitives"},
+      {"--planner", "planner.algorithm"},
+      {"--space", "planner.space"},
+      {"--turning-radius", "planner.turning_radius"}};
+  for (const auto& [option, key] : kProfileKeys)
+    if (o.given.count(option))
+      return fail(std::string(option) + ": the profile sets this (" + key + " in " + o.profile +
+                  "); change it there, or plan without --profile");
+  static const char* kSearchOptions[] = {"--algorithm",    "--epsilon",        "--final-epsilon",
+                                         "--epsilon-step", "--max-expansions", "--goal-tolerance",
+                                         "--goal-heading-tolerance", "--approximate", "--backward"};
+  const bool lattice = profile.plannerKind == navstack::Profile::PlannerKind::Lattice;
+  for (const char* option : kSearchOptions) {
+    if (!o.given.count(option)) continue;
+    if (!lattice)
+      return fail(std::string(option) + ": applies to the lattice planner; " + o.profile + " plans with '" +
+                  profile.plannerName + "' (its planner section sets that planner's options)");
+  }
+  if (o.given.count("--algorithm")) {
+    auto a = lattice::parseAlgorithm(o.algorithm);
+    if (!a) return fail("--algorithm: " + a.error().message);
+    pp.algorithm = *a;
+  }
+  if (o.given.count("--epsilon")) pp.epsilon = o.epsilon;
+  if (o.given.count("--final-epsilon")) pp.finalEpsilon = o.finalEpsilon;
+  if (o.given.count("--epsilon-step")) pp.epsilonStep = o.epsilonStep;
+  if (o.given.count("--max-expansions")) pp.maxExpansions = o.maxExpansions;
+  if (o.given.count("--goal-tolerance")) pp.goalTolerance_m = o.goalTolerance;
+  if (o.given.count("--goal-heading-tolerance")) pp.goalHeadingTolerance_rad = o.goalHeadingTolerance;
+  if (o.given.count("--approximate")) pp.allowApproximate = o.approximate;
+  if (o.given.count("--backward")) pp.backward = o.backward;
+  if (pp.epsilon < 1.0 || pp.finalEpsilon < 1.0 || !(pp.epsilonStep > 0))
+    return fail("--epsilon, --final-epsilon: expected >= 1, --epsilon-step > 0");
+  return -1;
+}
 
 int reportPlan(const lattice::PlanResult& r, const PlanOptions& o, bool jsonOut, const core::CostGrid& grid,
                const core::Polygon& footprint) {
@@ -293,6 +346,8 @@ int runPlanLocal(const PlanOptions& o, bool jsonOut) {
     if (o.start.empty() || o.goal.empty()) return fail("--profile needs --start x,y,theta and --goal x,y,theta");
     auto profile = navstack::loadProfile(o.profile);
     if (!profile) return fail(profile.error().message);
+    lattice::PlannerParams pp = profile->planner;
+    if (const int rc = checkProfileOptions(o, *profile, pp); rc >= 0) return rc;
     auto s = parsePose("--start", o.start);
     if (!s) return fail(s.error().message);
     auto g = parsePose("--goal", o.goal);
@@ -325,7 +380,6 @@ int runPlanLocal(const PlanOptions& o, bool jsonOut) {
       std::cout << "planner: " << profile->plannerName << "\n";
       return reportPlan(r, o, jsonOut, stack->environment().grid(), profile->footprint);
     }
-    lattice::PlannerParams pp = profile->planner;
     pp.recordExpansions = !o.png.empty();
     if (o.timeLimit > 0) pp.timeLimit_s = o.timeLimit;
     lattice::LatticePlanner planner(stack->environment());
@@ -1127,7 +1181,11 @@ int main(int argc, char** argv) {
   core::setLogLevel(level);
 
   try {
-    if (*plan) return runPlan(po, jsonOut);
+    if (*plan) {
+      for (const CLI::Option* opt : plan->get_options())
+        if (opt->count() > 0) po.given.insert(opt->get_name());
+      return runPlan(po, jsonOut);
+    }
     if (const int code = app::runLearnCommands(*learnCommands, jsonOut); code >= 0) return code;
     if (const int code = app::runSimCommands(*simCommands, jsonOut); code >= 0) return code;
     if (*vehicleShow) return runVehicleShow(vehicleUrdf, vehicleLimits, vehiclePng, jsonOut);

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/JsonNesting.hpp"
 #include "latnav/core/Pose2.hpp"
 #include "latnav/core/Version.hpp"
 
@@ -64,6 +65,10 @@ class Nav2Parser {
   explicit Nav2Parser(const std::string& source) : source_(source) {}
 
   MotionPrimitiveSet parse(std::string_view text) {
+    if (const auto deep = core::jsonNestingExcess(text))
+      throw ParseFailure{source_ + ":" + std::to_string(deep->line) + ":" + std::to_string(deep->column) +
+                         ": JSON nested deeper than " + std::to_string(core::kMaxJsonDepth) +
+                         " levels (a Nav2 lattice file nests 4)"};
     Json root;
     try {
       root = Json::parse(text.begin(), text.end());

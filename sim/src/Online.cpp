@@ -11,6 +11,7 @@
 #include <random>
 #include <sstream>
 
+#include "latnav/core/JsonNesting.hpp"
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/Log.hpp"
 #include "latnav/core/Metrics.hpp"
@@ -144,6 +145,9 @@ core::Expected<EventStream> parseEventStream(const std::string& text, const std:
   while (std::getline(in, raw)) {
     ++line;
     if (raw.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (const auto deep = core::jsonNestingExcess(raw))
+      return lineError(source, line, "JSON nested deeper than " + std::to_string(core::kMaxJsonDepth) + " levels (column " +
+                                         std::to_string(deep->column) + "); an event nests at most 3");
     json j = json::parse(raw, nullptr, false);
     if (j.is_discarded()) return lineError(source, line, "not a JSON object: " + raw.substr(0, 80));
     if (!j.is_object()) return lineError(source, line, "expected a JSON object, got " + j.dump().substr(0, 80));

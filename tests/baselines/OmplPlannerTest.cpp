@@ -138,6 +138,18 @@ TEST(OmplPlanner, StartOrGoalInCollision) {
   EXPECT_TRUE(planner.isValid({8.6, 6.0, latnav::core::kPi / 2}));
 }
 
+TEST(OmplPlanner, RejectsAFootprintLargerThanTheMap) {
+  const CostGrid g = testMap(false);
+  // A 1e6 m box (a footprint given in millimetres, say) would take hours per state check.
+  OmplPlanner planner(g, latnav::core::Polygon::rectangle(-5e5, 5e5, -5e5, 5e5));
+  const auto r = planner.plan({2.0, 6.0, 0.0}, {18.0, 6.0, 0.0}, params(Algorithm::RRTStar, Space::ReedsShepp));
+  EXPECT_EQ(r.status, PlannerStatus::InvalidInput);
+  EXPECT_NE(r.message.find("OMPL planner: the footprint reaches 707106.781187 m from the vehicle's origin"),
+            std::string::npos)
+      << r.message;
+  EXPECT_TRUE(r.empty());
+}
+
 TEST(OmplPlanner, RejectsBadParameters) {
   const CostGrid g = testMap(false);
   OmplPlanner planner(g, kFootprint);

@@ -391,6 +391,34 @@ TEST(PlanScansCli, AnObstacleOnlyTheScansSeeMakesThePlanGoAroundIt) {
   EXPECT_GT(with.cost, without.cost + 0.5);
 }
 
+TEST(PlanProfileCli, SearchOptionsOverrideTheProfileAndProfileKeysAreRefused) {
+  const std::string profile = writeOpenSite(false);  // planner: {algorithm: astar}
+  const std::string base = "--json plan --profile " + profile + " --start 1,3,0 --goal 9,3,0 ";
+  const CliRun astar = runLatnav(base);
+  ASSERT_EQ(astar.code, 0) << astar.out;
+  const auto a = nlohmann::json::parse(astar.out);
+  // --algorithm and --epsilon reach the search: weighted A* at 5 expands fewer states and costs no less.
+  const CliRun weighted = runLatnav(base + "--algorithm wastar --epsilon 5");
+  ASSERT_EQ(weighted.code, 0) << weighted.out;
+  const auto w = nlohmann::json::parse(weighted.out);
+  EXPECT_LT(w["expansions"].get<long>(), a["expansions"].get<long>());
+  EXPECT_GE(w["cost"].get<double>(), a["cost"].get<double>() - 1e-9);
+  EXPECT_DOUBLE_EQ(w["epsilon"].get<double>(), 5.0);
+  // --max-expansions 1 reaches it too: the search stops (timeout) after one expansion.
+  const CliRun capped = runLatnav(base + "--max-expansions 1");
+  EXPECT_EQ(capped.code, 3) << capped.out;
+  // Options the profile sets in its own keys are refused, naming the key, instead of being ignored.
+  const CliRun box = runLatnav(base + "--footprint-box 2,1");
+  EXPECT_EQ(box.code, 2);
+  EXPECT_NE(box.out.find("--footprint-box: the profile sets this (vehicle.footprint_box in " + profile + ")"),
+            std::string::npos)
+      << box.out;
+  const CliRun unknown = runLatnav(base + "--unknown-cost 5");
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.out.find("--unknown-cost: the profile sets this (cost.unknown_cost"), std::string::npos)
+      << unknown.out;
+}
+
 TEST(PlanScansCli, PointCloudsOfTheObstacleMakeThePlanGoAroundItToo) {
   const std::string profile = writeOpenSite(true);
   const PlanRun without = plan(profile, "");

@@ -207,6 +207,15 @@ TEST(Nav2LatticeFormatErrors, LengthMustIncludeTheSegmentFromTheOrigin) {
                   "the poses are 0.1 m long"});
 }
 
+TEST(Nav2LatticeFormatErrors, DeepNestingIsRejectedWithItsPosition) {
+  // 10^5 levels: nlohmann parses them, but printing the value for the message would overflow the stack.
+  std::string text = "{\n  \"lattice_metadata\": " + std::string(100000, '[') + std::string(100000, ']') + "\n}\n";
+  EXPECT_EQ(errorOf(text), "synthetic.json:2:86: JSON nested deeper than 64 levels (a Nav2 lattice file nests 4)");
+  // Brackets inside strings do not count.
+  EXPECT_EQ(errorOf("{\"x\": \"" + std::string(200, '[') + "\"}"),
+            "synthetic.json: missing key 'lattice_metadata' at the top level");
+}
+
 TEST(Nav2LatticeFormatErrors, LastPoseOffGrid) {
   expectContains(errorOf(with("[0.2, 0.0, 0.0]]", "[0.2, 0.01, 0.0]]")),
                  {"synthetic.json: primitives[0] (trajectory_id 0, start heading 0): last pose (0.2, 0.01) is not on "

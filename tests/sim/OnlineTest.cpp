@@ -88,6 +88,8 @@ TEST(OnlineEvents, MalformedLinesNameTheLine) {
   expectError("{\"t\": 2.0, \"left\": 1, \"right\": 0, \"v\": 0.5}\n", "missing \"w\"");
   expectError("{\"t\": 2.0, \"left\": 1, \"right\": 0, \"v\": 0.5, \"w\": 0, \"x\": 1}\n", "unknown key \"x\"");
   expectError("{\"t\": 2.0, \"test\": {\"from\": \"A\"}}\n", "\"test\"");
+  // 10^5 levels of nesting: rejected before parsing, not printed (printing it would recurse per level).
+  expectError(std::string(100000, '[') + std::string(100000, ']') + "\n", "JSON nested deeper than 64 levels (column 65)");
   // The header: missing, wrong version.
   auto noHeader = parseEventStream(good, "E.jsonl");
   ASSERT_FALSE(noHeader.hasValue());

@@ -9,6 +9,8 @@
 //!   auto swept = sweptCells(footprint, primitive.poses, 0.05);  // excludes nothing
 #include <vector>
 
+#include "latnav/core/Expected.hpp"
+#include "latnav/core/Grid.hpp"
 #include "latnav/core/Polygon.hpp"
 #include "latnav/core/Pose2.hpp"
 
@@ -20,6 +22,12 @@ struct CellOffset {
   bool operator==(const CellOffset&) const = default;
   auto operator<=>(const CellOffset&) const = default;
 };
+
+//! A footprint a planner on `geometry` can use: finite vertices (metres about the vehicle's
+//! origin) that reach no farther than the map's diagonal. A larger one fits nowhere, and its cell
+//! lists would grow with its area in cells (a 1e6 m box would never finish). `who` starts the
+//! message, e.g. "lattice environment".
+core::Status checkFootprintFits(const core::Polygon& footprint, const core::GridGeometry& geometry, const char* who);
 
 //! Cell offset containing a point given relative to the centre of cell (0, 0).
 CellOffset cellOf(double x, double y, double resolution_m);
