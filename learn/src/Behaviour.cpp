@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <iomanip>
 #include <set>
 #include <sstream>
@@ -86,10 +87,17 @@ std::string Behaviour::toYaml() const {
     out << YAML::Key << "iterations" << YAML::Value << t.iterations;
     out << YAML::Key << "evaluations" << YAML::Value << t.evaluations;
     out << YAML::Key << "status" << YAML::Value << t.status;
-    out << YAML::Key << "log_likelihood" << YAML::Value << number(t.logLikelihood);
-    out << YAML::Key << "initial_log_likelihood" << YAML::Value << number(t.initialLogLikelihood);
-    if (t.heldOutLogLikelihood)
-      out << YAML::Key << "held_out_log_likelihood" << YAML::Value << number(*t.heldOutLogLikelihood);
+    // A likelihood that was not evaluated (a budget ran out mid-solve) is written as null, read back as NaN.
+    const auto likelihood = [&out](const char* key, double v) {
+      out << YAML::Key << key << YAML::Value;
+      if (std::isfinite(v))
+        out << number(v);
+      else
+        out << YAML::Null;
+    };
+    likelihood("log_likelihood", t.logLikelihood);
+    likelihood("initial_log_likelihood", t.initialLogLikelihood);
+    if (t.heldOutLogLikelihood) likelihood("held_out_log_likelihood", *t.heldOutLogLikelihood);
     out << YAML::Key << "seconds" << YAML::Value << number(t.seconds);
     out << YAML::Key << "init" << YAML::Value << t.init;
     out << YAML::Key << "seed" << YAML::Value << t.seed;
@@ -151,17 +159,26 @@ core::Expected<Behaviour> Behaviour::parse(const std::string& yamlText, const st
       core::ParamReader tr(t, file, "training");
       TrainingRecord rec;
       double heldOut = 0.0;
+      // null: not evaluated (NaN in memory); otherwise a finite number.
+      const auto likelihood = [&](const char* key, double& v) {
+        if (t[key] && t[key].IsNull()) {
+          tr.allow(key);
+          v = std::numeric_limits<double>::quiet_NaN();
+        } else {
+          tr.get(key, v, "a finite number, or null (not evaluated)", [](double x) { return std::isfinite(x); });
+        }
+      };
       tr.get("demonstrations", rec.demonstrations, "a list of file names")
           .get("iterations", rec.iterations, "an integer >= 0")
           .get("evaluations", rec.evaluations, "an integer >= 0")
           .get("status", rec.status, "a training status")
-          .get("log_likelihood", rec.logLikelihood, "a number")
-          .get("initial_log_likelihood", rec.initialLogLikelihood, "a number")
           .get("seconds", rec.seconds, "seconds >= 0")
           .get("init", rec.init, "random, zeros or a file")
           .get("seed", rec.seed, "an integer seed");
+      likelihood("log_likelihood", rec.logLikelihood);
+      likelihood("initial_log_likelihood", rec.initialLogLikelihood);
       if (t["held_out_log_likelihood"]) {
-        tr.get("held_out_log_likelihood", heldOut, "a number");
+        likelihood("held_out_log_likelihood", heldOut);
         rec.heldOutLogLikelihood = heldOut;
       }
       if (auto s = tr.finish(); !s) return s.error();

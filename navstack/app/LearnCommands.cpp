@@ -51,7 +51,7 @@ struct LearnCommands {
   double timeLimit = 30.0;
   int maxIterations = 200;
   int threads = 2;
-  double l2 = 0.0;
+  double l2 = 0.1;  // the experiments' ridge: without one, weights of features that barely vary run off to 1e5
   // evaluate mhd
   CLI::App* evaluate = nullptr;
   CLI::App* evaluateMhd = nullptr;
@@ -80,7 +80,10 @@ std::shared_ptr<LearnCommands> addLearnCommands(CLI::App& app) {
       ->capture_default_str();
   t->add_option("--max-iterations", c->maxIterations, "optimiser iterations")->capture_default_str();
   t->add_option("--threads", c->threads, "demonstrations evaluated in parallel")->capture_default_str();
-  t->add_option("--l2", c->l2, "ridge penalty on the weights (0: none)")->capture_default_str();
+  t->add_option("--l2", c->l2,
+                "ridge penalty l2/2 |theta|^2 on the weights (0: none; 0.1, the experiment suite's, keeps the "
+                "weights of rare features bounded)")
+      ->capture_default_str();
   t->add_option("--held-out", c->heldOut, "demonstrations not trained on: their log-likelihood is reported");
   t->add_option("--name", c->name, "the behaviour's name (default: the feature set's)");
   t->add_option("--png", c->png, "heat map of the first demonstration's expected visitation under the learned weights");

@@ -60,6 +60,13 @@ constexpr int kExitOk = 0;
 constexpr int kExitInvalid = 2;
 constexpr int kExitInfeasible = 7;
 
+//! A number for messages, six significant digits ("50", "0.25").
+std::string shortNumber(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 int fail(const std::string& message) {
   std::cerr << "latnav: error: " << message << "\n";
   return kExitInvalid;
@@ -419,6 +426,16 @@ int runPlanLocal(const PlanOptions& o, bool jsonOut) {
     if (!map) return fail(map.error().message);
     costlayers::RosMap::CostParams cp;
     cp.unknownCost = o.unknownLethal ? std::numeric_limits<float>::infinity() : static_cast<float>(o.unknownCost);
+    if (!o.unknownLethal) {
+      // A map whose walls are drawn grey (unknown) is planned through at a finite unknown cost.
+      std::size_t occupied = 0, freeCells = 0, unknown = 0;
+      map->countTrinary(occupied, freeCells, unknown);
+      const double fraction = static_cast<double>(unknown) / static_cast<double>(std::max<std::size_t>(1, map->occupancy.size()));
+      if (fraction > 0.5)
+        core::logWarn(o.map + ": " + std::to_string(static_cast<int>(std::lround(100.0 * fraction))) +
+                      " % of the cells are unknown and cost " + shortNumber(o.unknownCost) +
+                      " each (--unknown-cost); plans may cross unmapped space: give --unknown-lethal to forbid it");
+    }
     grid = std::make_shared<core::CostGrid>(map->toCostGrid(cp));
     auto p = primitives::readPrimitiveFile(o.primitives.empty() ? o.mprim : o.primitives);
     if (!p) return fail(p.error().message);
@@ -830,6 +847,13 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     if (!terrain) return fail(terrain.error().message);
     labelledCells = terrain->labelledCells;
     unknownPixels = terrain->unknownPixels;
+    const double range = camera->maxRange_m ? *camera->maxRange_m : costlayers::GroundProjectionParams{}.maxRange_m;
+    core::logInfo("--keyframes: " + std::to_string(keyframes->keyframes.size()) + " keyframes, camera range " + shortNumber(range) +
+                  " m" + (camera->maxRange_m ? "" : " (the default: give max_range_m in " + o.camera + ")") + ", " +
+                  std::to_string(labelledCells) + " of " + std::to_string(geometry->cellCount()) + " cells labelled");
+    if (labelledCells == 0)
+      core::logWarn("--keyframes: no cell of the grid got a label: the camera's views (range " + shortNumber(range) +
+                    " m) miss the grid; check the keyframes' poses against the grid's origin and extent");
     const std::vector<std::string> solid = o.noSolidFusion ? std::vector<std::string>{} : o.solidClasses;
     const auto isSolid = [&](const std::string& n) { return std::find(solid.begin(), solid.end(), n) != solid.end(); };
     for (auto& [name, grid] : terrain->maps) {
@@ -1325,8 +1349,21 @@ int main(int argc, char** argv) {
       return kExitOk;
     }
     if (*bench) {
-      if (bo.dataDir.empty())
-        if (const char* d = std::getenv("LATNAV_DATA")) bo.dataDir = d;
+      if (bo.dataDir.empty()) {
+        if (const char* d = std::getenv("LATNAV_DATA")) {
+          bo.dataDir = d;
+        } else {
+          // The documented layout: ../shared/data beside the clone (or beside the working directory).
+          namespace stdfs = std::filesystem;
+          for (const stdfs::path& p : {stdfs::path(LATNAV_SOURCE_ROOT) / ".." / "shared" / "data",
+                                       stdfs::path("..") / "shared" / "data"})
+            if (stdfs::exists(p / "sbpl" / "mprim" / "pr2.mprim")) {
+              bo.dataDir = stdfs::weakly_canonical(p).string();
+              core::logInfo("bench: data from " + bo.dataDir + " (no --data, no LATNAV_DATA)");
+              break;
+            }
+        }
+      }
       std::ofstream file;
       if (!benchOut.empty()) {
         file.open(benchOut, std::ios::app);

@@ -486,9 +486,12 @@ core::Status runBench(const BenchOptions& o, std::ostream& out, std::ostream* co
   auto specs = plannerSpecs(o);
   if (!specs) return specs.error();
   std::vector<ScenarioLog> logs;
+  std::size_t selected = 0, needData = 0;
   for (const auto& sc : scenarios()) {
     if (o.suite != "all" && sc.suite != o.suite) continue;
     if (!o.filter.empty() && sc.name.find(o.filter) == std::string::npos) continue;
+    ++selected;
+    if (sc.needsData && o.dataDir.empty()) ++needData;
     ScenarioLog log;
     log.scenario = sc.name;
     log.date = logDate();
@@ -556,6 +559,12 @@ core::Status runBench(const BenchOptions& o, std::ostream& out, std::ostream* co
     log.seconds = since(t0);
     if (!skipped) logs.push_back(std::move(log));
   }
+  if (selected == 0)
+    return core::makeError("bench: no scenario of suite '" + o.suite + "' matches --filter '" + o.filter + "'");
+  if (needData == selected)
+    return core::makeError("bench: every scenario selected (" + std::to_string(selected) +
+                           ") needs the shared data and none was found: give --data DIR (../shared/data) or set "
+                           "LATNAV_DATA");
   if (!o.omplLog.empty()) {
     if (logs.empty()) return core::makeError("bench: --ompl-log " + o.omplLog + ": no scenario ran (nothing to write)");
     const fs::path base(o.omplLog);

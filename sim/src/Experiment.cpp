@@ -205,6 +205,7 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
   if (!cost) return cost.error();
   TrainedBehaviour out;
   std::vector<learn::Demonstration> demos;
+  std::vector<core::Grid<std::uint8_t>> sensedLethal;  //!< per demonstration: its maps' lethal cells
   for (std::size_t k = 0; k < pairs.size() + recorded.size(); ++k) {
     std::string name;
     std::vector<core::Pose2> demoPlan;
@@ -251,6 +252,7 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
       out.firstDemoMaps = maps;
     }
     demos.push_back(std::move(*demo));
+    sensedLethal.push_back(site->lethal);
     out.demos.push_back({name, driven->trajectory, demoPlan});
   }
   learn::TrainOptions options;
@@ -261,6 +263,36 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
   auto trained = learn::trainMaxEnt(demos, theta0, options, core::StopCondition::afterSeconds(setup.trainTimeLimit_s));
   if (!trained) return trained.error();
   out.training = *trained;
+  {
+    // The learned model's view of the demonstrator's intent: its planned paths against the drives.
+    double executed = 0.0, planned = 0.0;
+    int withPlan = 0;
+    bool failed = false;
+    learn::IocWorkspace ws;
+    for (std::size_t k = 0; k < demos.size() && !failed; ++k) {
+      const auto& plan = out.demos[k].plan;
+      if (plan.size() < 2) continue;
+      core::Trajectory t;
+      t.poses = plan;
+      learn::DemonstrationOptions lenient;
+      lenient.maxLethalFraction = 1.0;  // a plan may graze a cell the robot's maps call solid
+      auto planDemo = learn::makeDemonstration(demos[k].name + " (plan)", t, demos[k].stack, sensedLethal[k], lenient);
+      if (!planDemo) {
+        failed = true;
+        break;
+      }
+      const auto e = learn::evaluateDemonstration(trained->theta, demos[k], ws, {});
+      const auto p = learn::evaluateDemonstration(trained->theta, *planDemo, ws, {});
+      failed = e.status != learn::SolveStatus::Converged || p.status != learn::SolveStatus::Converged;
+      executed += e.logLikelihood;
+      planned += p.logLikelihood;
+      ++withPlan;
+    }
+    if (withPlan > 0 && !failed) {
+      out.executedLogLikelihood = executed;
+      out.plannedLogLikelihood = planned;
+    }
+  }
   out.behaviour.name = featureSet.name;
   out.behaviour.featureSet = featureSet;
   out.behaviour.weights = trained->theta;

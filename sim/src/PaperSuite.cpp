@@ -153,6 +153,10 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
      << tr.evaluations << " evaluations, log-likelihood " << fmt(tr.initialLogLikelihood) << " -> " << fmt(tr.logLikelihood)
      << ", " << fmt(x.trained.seconds) << " s" << (x.name == "edge_of_road_b" ? " (the behaviour learned in environment A)" : "")
      << ".\n\n";
+  if (std::isfinite(x.trained.plannedLogLikelihood))
+    md << "With the learned weights, the executed demonstrations have log-likelihood " << fmt(x.trained.executedLogLikelihood)
+       << " and the demonstrator's own planned paths (what it meant to drive, on the same maps) "
+       << fmt(x.trained.plannedLogLikelihood) << " (summed over the demonstrations).\n\n";
   md << "| Test site (paper) | site here | length [m] | trials | Baseline mean | median | best | IOC mean | median | best | "
         "paper Baseline mean / median / best | paper IOC mean / median / best |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -453,7 +457,11 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
         for (auto& c : shortest.values()) c = std::isfinite(c) ? 1.0f : c;
         std::vector<std::pair<double, std::pair<std::string, std::string>>> scored;
         for (const auto& pr : all) {
-          if (std::any_of(scored.begin(), scored.end(), [&](const auto& x) { return x.second == pr; })) continue;
+          // One route once: a pair and its reverse are the same route (driven back), no new information.
+          if (std::any_of(scored.begin(), scored.end(), [&](const auto& x) {
+                return x.second == pr || (x.second.first == pr.second && x.second.second == pr.first);
+              }))
+            continue;
           const auto a = trainWorld.waypoint(pr.first)->position, b = trainWorld.waypoint(pr.second)->position;
           auto pc = planOnCost(*covertCost, a, b, setup->demonstrator, &trainWorld);
           auto ps = planOnCost(shortest, a, b, setup->demonstrator, &trainWorld);

@@ -227,10 +227,11 @@ TEST(FeatureSet, ShippedSetsHaveThePapersFeatures) {
 
   auto covert = FeatureSet::load(shipped("covert.yaml"));
   ASSERT_TRUE(covert) << covert.error().message;
-  EXPECT_EQ(covert->featureCount(), 3u * (1 + 2) + 1);  // 10
+  EXPECT_EQ(covert->featureCount(), 4u * (1 + 2) + 1);  // 13: Table 1's set plus the building map
   EXPECT_EQ(covert->featureNames(),
-            (std::vector<std::string>{"obstacle", "obstacle_blur5", "obstacle_blur10", "road", "road_blur5",
-                                      "road_blur10", "grass", "grass_blur5", "grass_blur10", "bias"}));
+            (std::vector<std::string>{"obstacle", "obstacle_blur5", "obstacle_blur10", "building", "building_blur10",
+                                      "building_blur20", "road", "road_blur5", "road_blur10", "grass", "grass_blur5",
+                                      "grass_blur10", "bias"}));
 
   auto standard = FeatureSet::load(shipped("standard.yaml"));
   ASSERT_TRUE(standard) << standard.error().message;

@@ -4,7 +4,10 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <limits>
 
 #include "LearnTestSupport.hpp"
 #include "latnav/core/AtomicFile.hpp"
@@ -55,6 +58,34 @@ TEST(Behaviour, RoundTripsExactlyThroughAnAtomicWrite) {
   int files = 0;
   for (const auto& e : fs::directory_iterator(dir)) files += e.path().filename() == "edge.yaml" ? 1 : 100;
   EXPECT_EQ(files, 1);
+}
+
+TEST(Behaviour, ALikelihoodNotEvaluatedIsWrittenAsNullAndLoadsAgain) {
+  // Training stopped by its time limit mid-solve has no likelihood for its best weights (NaN).
+  const fs::path dir = fs::temp_directory_path() / ("latnav_behaviour_nan_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = (dir / "timed_out.yaml").string();
+  Behaviour b = sample();
+  b.training->logLikelihood = std::numeric_limits<double>::quiet_NaN();
+  b.training->heldOutLogLikelihood = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(b.toYaml().find("log_likelihood: ~"), std::string::npos) << b.toYaml();
+  ASSERT_TRUE(b.save(path));
+  const auto back = Behaviour::load(path);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_TRUE(std::isnan(back->training->logLikelihood));
+  ASSERT_TRUE(back->training->heldOutLogLikelihood.has_value());
+  EXPECT_TRUE(std::isnan(*back->training->heldOutLogLikelihood));
+  EXPECT_EQ(back->training->initialLogLikelihood, -999.5);
+  EXPECT_EQ(back->weights, b.weights);
+  // A number that is not finite is still an error, naming the key.
+  std::string text = b.toYaml();
+  text.replace(text.find("initial_log_likelihood: -999.5"), 30, "initial_log_likelihood: .nan");
+  std::ofstream(path) << text;
+  const auto bad = Behaviour::load(path);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("initial_log_likelihood"), std::string::npos) << bad.error().message;
+  fs::remove_all(dir);
 }
 
 TEST(Behaviour, BadFilesNameTheKey) {

@@ -16,6 +16,7 @@
 //!   auto site = runSite(world, {"A", "B"}, trained.behaviour, setup, 4, 7).value();
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <random>
@@ -106,6 +107,13 @@ struct TrainedBehaviour {
   learn::Behaviour behaviour;
   std::vector<DemoRecord> demos;
   learn::TrainResult training;
+  //! With the learned weights: the log-likelihood of the executed demonstrations (what was
+  //! trained on) and of the demonstrator's own planned paths on the same maps, summed over the
+  //! demonstrations that have a plan (NaN when none has or an evaluation failed). The planned paths
+  //! are what the demonstrator meant to drive; a model that fits the execution noise rather than the
+  //! preference gives them a much lower likelihood than the executions.
+  double executedLogLikelihood = std::numeric_limits<double>::quiet_NaN();
+  double plannedLogLikelihood = std::numeric_limits<double>::quiet_NaN();
   double seconds = 0.0;
   //! Feature maps of the first demonstration (for figures).
   std::shared_ptr<const costlayers::FeatureStack> firstDemoFeatures;
