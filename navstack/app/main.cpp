@@ -384,7 +384,7 @@ int runPlanLocal(const PlanOptions& o, bool jsonOut) {
     if (profile->plannerKind != navstack::Profile::PlannerKind::Lattice) {
       // A baseline profile (grid search or OMPL) over the same layers.
       const lattice::PlanResult r = stack->plan(*s, *g);
-      std::cout << "planner: " << profile->plannerName << "\n";
+      if (!jsonOut) std::cout << "planner: " << profile->plannerName << "\n";
       return reportPlan(r, o, jsonOut, stack->environment().grid(), profile->footprint);
     }
     pp.recordExpansions = !o.png.empty();
