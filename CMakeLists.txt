@@ -96,7 +96,7 @@ install(FILES ${CMAKE_BINARY_DIR}/generated/latnav/core/Version.hpp
 add_executable(latnav ${LATNAV_APP_SOURCES})
 target_compile_definitions(latnav PRIVATE LATNAV_SOURCE_ROOT="${PROJECT_SOURCE_DIR}"
   LATNAV_SHARE_ROOT="${CMAKE_INSTALL_FULL_DATADIR}/latnav")
-target_link_libraries(latnav PRIVATE latnav::navstack latnav::baselines latnav::sim CLI11::CLI11 latnav_warnings)
+target_link_libraries(latnav PRIVATE latnav::navstack latnav::baselines latnav::sim CLI11::CLI11 opencv_core latnav_warnings)
 install(TARGETS latnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY profiles/ DESTINATION ${CMAKE_INSTALL_DATADIR}/latnav/profiles OPTIONAL)
 install(DIRECTORY features/ DESTINATION ${CMAKE_INSTALL_DATADIR}/latnav/features)

@@ -2,8 +2,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <zlib.h>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -16,6 +22,21 @@ namespace latnav::costlayers {
 namespace fs = std::filesystem;
 
 namespace {
+
+//! The YAML key with the image file's CRC-32, written by writeRosMap and checked when present.
+constexpr const char* kCrcKey = "latnav_image_crc32";
+
+std::uint32_t imageCrc32(const unsigned char* data, std::size_t size) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  while (size > 0) {
+    const uInt n = static_cast<uInt>(std::min<std::size_t>(size, 1u << 30));
+    crc = crc32(crc, data, n);
+    data += n;
+    size -= n;
+  }
+  return static_cast<std::uint32_t>(crc);
+}
+
 template <typename T>
 core::Expected<T> get(const YAML::Node& root, const char* key, const std::string& file, const char* expected) {
   const YAML::Node n = root[key];
@@ -41,7 +62,8 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
     return core::makeError(yamlPath + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
   if (!root.IsMap()) return core::makeError(yamlPath + ": expected a YAML mapping with image, resolution, origin");
-  static const char* const kKnown[] = {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"};
+  static const char* const kKnown[] = {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode",
+                                       kCrcKey};
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
     bool known = false;
@@ -104,6 +126,18 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
     img = fallback;
   }
   map.imagePath = img.string();
+  if (root[kCrcKey]) {
+    auto recorded = get<std::uint32_t>(root, kCrcKey, yamlPath, "the image's CRC-32, an integer");
+    if (!recorded) return recorded.error();
+    std::ifstream in(map.imagePath, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::uint32_t actual = imageCrc32(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
+    if (actual != *recorded)
+      return core::makeError(yamlPath + ": key '" + kCrcKey + "': the image " + map.imagePath + " has CRC-32 " +
+                             std::to_string(actual) + ", not the " + std::to_string(*recorded) +
+                             " written with this YAML: the pair is inconsistent (written apart, or interrupted "
+                             "between the image and the YAML); rebuild the map");
+  }
   cv::Mat pixels;
   try {
     pixels = cv::imread(map.imagePath, cv::IMREAD_GRAYSCALE);
@@ -175,12 +209,17 @@ core::Status writeRosMap(const core::Grid<float>& occupancy, const std::string& 
   const fs::path pgm = fs::path(yamlPath).replace_extension(".pgm");
   std::vector<unsigned char> buf;
   if (!cv::imencode(".pgm", img, buf)) return core::makeError(pgm.string() + ": cannot encode PGM");
+  // Two files, each written atomically, image first: a crash between the two renames leaves the old
+  // YAML beside the new image. The YAML records the image's CRC-32 (a key ROS tools ignore) so that
+  // readRosMap refuses such a pair instead of using it.
+  const std::uint32_t crc = imageCrc32(buf.data(), buf.size());
   if (auto s = core::writeFileAtomic(pgm.string(), std::string(buf.begin(), buf.end())); !s) return s;
   std::ostringstream y;
   y.precision(10);
   y << "# written by latnav " << kVersion << " (format_version " << kFormatVersion << ")\n"
     << "image: " << pgm.filename().string() << "\nmode: trinary\nresolution: " << g.resolution_m << "\norigin: ["
-    << g.origin.x << ", " << g.origin.y << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+    << g.origin.x << ", " << g.origin.y << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    << kCrcKey << ": " << crc << "\n";
   return core::writeFileAtomic(yamlPath, y.str());
 }
 

@@ -2,6 +2,7 @@
 // feasibility, bench, demo. Exit codes are documented in docs/cli.md.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/utils/logger.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -981,6 +982,9 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // OpenCV's own decoder warnings ("imread_(...): can't read header") would print beside latnav's
+  // message for the same file; latnav reports unreadable images itself, naming the file.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   CLI::App app{"latnav: lattice planning with costs learned from demonstrations"};
   app.set_version_flag("--version", std::string("latnav ") + kVersion);
   app.require_subcommand(1);

@@ -1,6 +1,7 @@
 #include "latnav/costlayers/RosMap.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -83,6 +84,34 @@ TEST(RosMap, WriteReadRoundTrip) {
   EXPECT_EQ(back->occupancy(1, 0), 1.0f);
   EXPECT_TRUE(std::isnan(back->occupancy(4, 2)));
   EXPECT_EQ(back->occupancy(0, 0), 0.0f);
+}
+
+TEST(RosMap, AYamlAndAnImageWrittenApartAreRefused) {
+  // writeRosMap renames the image first, then the YAML: a crash between the two leaves the old YAML
+  // naming the new image. The YAML's CRC-32 of its image catches that.
+  const auto dir = std::filesystem::temp_directory_path() / ("latnav_rosmap_pair_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  core::Grid<float> before(core::GridGeometry{6, 4, 0.25, {0.0, 0.0}}, 0.0f);
+  core::Grid<float> after(core::GridGeometry{6, 4, 0.25, {0.0, 0.0}}, 0.0f);
+  after(2, 2) = 1.0f;
+  const std::string map = (dir / "map.yaml").string(), other = (dir / "other.yaml").string();
+  ASSERT_TRUE(writeRosMap(before, map));
+  ASSERT_TRUE(writeRosMap(after, other));
+  ASSERT_TRUE(readRosMap(map));
+  // The new image in place, the old YAML beside it.
+  std::filesystem::copy_file(dir / "other.pgm", dir / "map.pgm", std::filesystem::copy_options::overwrite_existing);
+  const auto torn = readRosMap(map);
+  ASSERT_FALSE(torn);
+  EXPECT_NE(torn.error().message.find(map + ": key 'latnav_image_crc32': the image "), std::string::npos)
+      << torn.error().message;
+  EXPECT_NE(torn.error().message.find("the pair is inconsistent"), std::string::npos) << torn.error().message;
+  // Maps written by other tools have no such key and load as before (the real ones above too).
+  std::ofstream(dir / "plain.yaml") << "image: other.pgm\nresolution: 0.25\norigin: [0, 0, 0]\n";
+  const auto plain = readRosMap((dir / "plain.yaml").string());
+  ASSERT_TRUE(plain) << plain.error().message;
+  EXPECT_EQ(plain->occupancy(2, 2), 1.0f);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
