@@ -400,7 +400,17 @@ int runEvaluateMhd(const LearnCommands& c, bool jsonOut) {
     if (t->poses.empty()) return core::makeError(file + ": no poses");
     std::vector<core::Point2> p;
     for (const auto& q : t->poses) p.push_back({q.x, q.y});
-    return c.spacing > 0 ? core::resamplePolyline(p, c.spacing) : p;
+    if (c.spacing > 0) {
+      // A pose far out (a coordinate of 1e308, say) would make resampling run without end.
+      constexpr double kMaxPoints = 1e7;
+      double length = 0.0;
+      for (std::size_t i = 1; i < p.size(); ++i) length += std::hypot(p[i].x - p[i - 1].x, p[i].y - p[i - 1].y);
+      if (!std::isfinite(length) || length / c.spacing > kMaxPoints)
+        return core::makeError(file + ": the trajectory is " + std::to_string(length) + " m long: resampling every " +
+                               std::to_string(c.spacing) + " m would give more than 1e7 points; check its coordinates");
+      return core::resamplePolyline(p, c.spacing);
+    }
+    return p;
   };
   auto ref = points(c.reference);
   if (!ref) return fail(ref.error().message);

@@ -234,6 +234,20 @@ core::Expected<Vehicle> loadVehicle(const std::string& urdfPath, const std::stri
     return core::makeError(urdfPath + ": no collision geometry (box, cylinder, sphere or a readable STL mesh) in any link: "
                            "the footprint would be empty");
 
+  {
+    // A ground vehicle's footprint spans metres, not kilometres: a dimension of 1e9 (millimetres
+    // taken for metres, or a corrupted file) is refused rather than drawn or planned with.
+    constexpr double kMaxExtent_m = 1000.0;
+    double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+    model->footprint.bounds(x0, x1, y0, y1);
+    for (const double c : {x0, x1, y0, y1})
+      if (!std::isfinite(c) || std::fabs(c) > kMaxExtent_m) {
+        std::ostringstream s;
+        s << urdfPath << ": the collision geometry spans x " << x0 << " .. " << x1 << ", y " << y0 << " .. " << y1
+          << " m; expected a footprint within " << kMaxExtent_m << " m of the base frame (URDF lengths are in metres)";
+        return core::makeError(s.str());
+      }
+  }
   Vehicle v;
   v.name = model->robotName;
   v.baseFrame = model->baseFrame;

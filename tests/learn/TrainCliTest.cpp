@@ -212,13 +212,20 @@ TEST(TrainCli, EvaluateMhdRejectsBadTrajectories) {
   const auto ok = runLatnav("--json evaluate mhd --reference " + s.demos[0] + " --trajectories same=" + s.demos[0]);
   ASSERT_EQ(ok.code, 0) << ok.out;
   EXPECT_NEAR(nlohmann::json::parse(ok.out)["results"][0]["mhd_m"].get<double>(), 0.0, 1e-12);
+  // A pose at 1e308 m: refused (resampling at 0.1 m would never end), naming the file.
+  const fs::path far = s.dir / "mhd_far.csv";
+  ASSERT_TRUE(core::writeFileAtomic(far.string(), "x,y\n0,0\n1e308,0\n2,0\n"));
+  const auto huge = runLatnav("evaluate mhd --spacing 0.1 --reference " + s.demos[0] + " --trajectories a=" + far.string());
+  EXPECT_EQ(huge.code, 2) << huge.out;
+  EXPECT_NE(huge.out.find(far.string() + ": the trajectory is "), std::string::npos) << huge.out;
+  EXPECT_NE(huge.out.find("more than 1e7 points"), std::string::npos) << huge.out;
 }
 
 TEST(TrainCli, TimeBudgetReturnsTheBestWeightsSoFar) {
   const Site& s = site();
   const std::string out = (s.dir / "budget.yaml").string();
   const auto r = runLatnav("train --demos " + s.demos[0] + " " + s.demos[1] + " --site " + s.stack.string() +
-                           " --features " + s.features.string() + " --max-iterations 2 --out " + out);
+                           " --features " + s.features.string() + " --max-iterations 2 --l2 0 --out " + out);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("status: max_iterations"), std::string::npos) << r.out;
   const auto b = Behaviour::load(out).value();

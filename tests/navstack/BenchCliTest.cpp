@@ -225,7 +225,9 @@ TEST(BenchCli, BadPlannersAreNamed) {
   EXPECT_NE(r.out.find("prmstar needs --ompl-space reeds_shepp"), std::string::npos) << r.out;
   r = runLatnav("bench --suite demo --filter no-such-scenario --ompl-log /tmp/never.log");
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("--ompl-log /tmp/never.log: no scenario ran"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bench: no scenario of suite 'demo' matches --filter 'no-such-scenario'"), std::string::npos)
+      << r.out;
+  EXPECT_FALSE(fs::exists("/tmp/never.log"));
 }
 
 }  // namespace

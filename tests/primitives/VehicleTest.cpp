@@ -243,6 +243,22 @@ TEST(Vehicle, SkidSteerFromUrdfAndDefaultLimitsFile) {
   EXPECT_NE(bad.error().message.find("got 'roof'"), std::string::npos) << bad.error().message;
 }
 
+TEST(Vehicle, AFootprintKilometresWideIsRefused) {
+  // 1e9 m (millimetres read as metres, or a corrupted number) once made `vehicle show --png` run without end.
+  for (const char* size : {"1e9 0.5 0.2", "1e308 0.5 0.2"}) {
+    std::string text = kBoxBot;
+    text.replace(text.find("0.8 0.5 0.2"), 11, size);
+    const fs::path urdf = write("huge.urdf", text);
+    write("huge.limits.yaml", "drive: skid_steer\n");
+    const auto v = loadVehicle(urdf.string());
+    ASSERT_FALSE(v) << size;
+    EXPECT_NE(v.error().message.find(urdf.string() + ": the collision geometry spans x "), std::string::npos)
+        << v.error().message;
+    EXPECT_NE(v.error().message.find("expected a footprint within 1000 m of the base frame"), std::string::npos)
+        << v.error().message;
+  }
+}
+
 TEST(Vehicle, AckermannTurningRadiusFromSteeringJoints) {
   const fs::path urdf = write("car.urdf", kCar);
   fs::remove(tmpDir() / "car.limits.yaml");
