@@ -1,5 +1,7 @@
 #include "LearnCommands.hpp"
 
+#include "CliSupport.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -26,19 +28,6 @@ namespace latnav::app {
 
 using json = nlohmann::json;
 
-namespace {
-constexpr int kExitOk = 0;
-constexpr int kExitInvalid = 2;
-constexpr int kExitTimeout = 3;
-constexpr int kExitStartInCollision = 4;
-constexpr int kExitGoalInCollision = 5;
-constexpr int kExitNoPath = 6;
-
-int fail(const std::string& message) {
-  std::cerr << "latnav: error: " << message << "\n";
-  return kExitInvalid;
-}
-}  // namespace
 
 struct LearnCommands {
   CLI::App* train = nullptr;

@@ -1,5 +1,7 @@
 #include "SimCommands.hpp"
 
+#include "CliSupport.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -39,15 +41,6 @@ namespace latnav::app {
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
-namespace {
-constexpr int kExitOk = 0;
-constexpr int kExitInvalid = 2;
-
-int fail(const std::string& message) {
-  std::cerr << "latnav: error: " << message << "\n";
-  return kExitInvalid;
-}
-}  // namespace
 
 struct SimCommands {
   CLI::App* sim = nullptr;
