@@ -86,6 +86,8 @@ function(latnav_module name)
 endfunction()
 
 include(cmake/Sources.cmake)
+# File I/O with optional third-party readers (ROS 1 bags); LATNAV_WITH_ROSBAG.
+include(io/CMakeLists.txt)
 
 target_include_directories(latnav_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>)
@@ -97,6 +99,10 @@ add_executable(latnav ${LATNAV_APP_SOURCES})
 target_compile_definitions(latnav PRIVATE LATNAV_SOURCE_ROOT="${PROJECT_SOURCE_DIR}"
   LATNAV_SHARE_ROOT="${CMAKE_INSTALL_FULL_DATADIR}/latnav")
 target_link_libraries(latnav PRIVATE latnav::navstack latnav::baselines latnav::sim CLI11::CLI11 opencv_core latnav_warnings)
+if(TARGET latnav_io)
+  target_link_libraries(latnav PRIVATE latnav::io)
+  target_compile_definitions(latnav PRIVATE LATNAV_WITH_ROSBAG=1)
+endif()
 install(TARGETS latnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY profiles/ DESTINATION ${CMAKE_INSTALL_DATADIR}/latnav/profiles OPTIONAL)
 install(DIRECTORY features/ DESTINATION ${CMAKE_INSTALL_DATADIR}/latnav/features)

@@ -126,4 +126,5 @@ latnav_module(sim
 set(LATNAV_APP_SOURCES
   navstack/app/main.cpp
   navstack/app/LearnCommands.cpp
-  navstack/app/SimCommands.cpp)
+  navstack/app/SimCommands.cpp
+  navstack/app/BagCommands.cpp)

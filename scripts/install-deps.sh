@@ -9,6 +9,7 @@ packages=(
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev zlib1g-dev libgeographiclib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  librosbag-storage-dev libnav-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
   pybind11-dev python3-numpy python3-pytest python3-matplotlib
 )
 

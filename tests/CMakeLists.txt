@@ -131,3 +131,16 @@ latnav_test(sim_tests
   DEPS latnav::sim)
 target_compile_definitions(sim_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(sim_tests latnav)
+
+# ROS 1 bags (latnav::io, LATNAV_WITH_ROSBAG): bags written with Debian's rosbag writer and read
+# back; `latnav demos extract` and `latnav bag scans` through LATNAV_BIN.
+if(TARGET latnav_io)
+  latnav_test(io_tests
+    SOURCES
+      io/RosBagTest.cpp
+    DEPS latnav::io ${LATNAV_ROS1_LIBRARIES})
+  target_include_directories(io_tests SYSTEM PRIVATE ${LATNAV_ROS1_INCLUDE_DIRS})
+  target_include_directories(io_tests PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
+  target_compile_definitions(io_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
+  add_dependencies(io_tests latnav)
+endif()

@@ -396,11 +396,6 @@ int runWorld(const SimCommands& c, bool jsonOut) {
   return kExitOk;
 }
 
-constexpr int kExitStartCollision = 4;
-constexpr int kExitGoalCollision = 5;
-constexpr int kExitNoPath = 6;
-constexpr int kExitTimeout = 3;
-
 //! Comma-separated numbers; nullopt when the text is not exactly `count` finite numbers.
 std::optional<std::vector<double>> parseNumbers(const std::string& text, std::size_t minCount, std::size_t maxCount) {
   std::vector<double> v;
@@ -443,8 +438,8 @@ core::Expected<core::Pose2> parsePoseOption(const std::string& option, const std
 //! Exit code for a demonstrator error: off the map 2, from / to on a lethal cell 4 / 5, no path 6.
 int demonstratorExitCode(const std::string& message) {
   if (message.find("lies off the map") != std::string::npos) return kExitInvalid;
-  if (message.find("demonstratorPlan: from ") != std::string::npos) return kExitStartCollision;
-  if (message.find("demonstratorPlan: to ") != std::string::npos) return kExitGoalCollision;
+  if (message.find("demonstratorPlan: from ") != std::string::npos) return kExitStartInCollision;
+  if (message.find("demonstratorPlan: to ") != std::string::npos) return kExitGoalInCollision;
   if (message.find("no path") != std::string::npos) return kExitNoPath;
   return kExitInvalid;
 }
@@ -661,7 +656,7 @@ int reportCompare(const std::string& mode, const std::vector<std::string>& names
   for (const auto& r : rows)
     if (!r.planned && code == kExitOk) {
       const int e = lattice::exitCode(r.status);
-      code = (e == kExitInvalid || e == kExitTimeout || e == kExitStartCollision || e == kExitGoalCollision) ? e : kExitNoPath;
+      code = (e == kExitInvalid || e == kExitTimeout || e == kExitStartInCollision || e == kExitGoalInCollision) ? e : kExitNoPath;
     }
   json j{{"latnav_version", kVersion}, {"mode", mode}, {"profiles", names}, {"runs", json::array()}};
   if (timeLimit_s > 0.0) j["time_limit_s"] = timeLimit_s;  // one budget for every profile

@@ -49,6 +49,8 @@
 #include "latnav/core/Gps.hpp"
 #include "latnav/learn/Behaviour.hpp"
 #include "latnav/learn/SiteFeatures.hpp"
+#include "BagCommands.hpp"
+#include "CliSupport.hpp"
 #include "LearnCommands.hpp"
 #include "SimCommands.hpp"
 
@@ -57,9 +59,10 @@ using json = nlohmann::json;
 
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitInvalid = 2;
-constexpr int kExitInfeasible = 7;
+using app::fail;
+using app::kExitInfeasible;
+using app::kExitInvalid;
+using app::kExitOk;
 
 //! A number for messages, six significant digits ("50", "0.25").
 std::string shortNumber(double v) {
@@ -68,10 +71,6 @@ std::string shortNumber(double v) {
   return s.str();
 }
 
-int fail(const std::string& message) {
-  std::cerr << "latnav: error: " << message << "\n";
-  return kExitInvalid;
-}
 
 // "x,y,theta" -> Pose2; error names the option and the text.
 core::Expected<core::Pose2> parsePose(const std::string& option, const std::string& text) {
@@ -1198,6 +1197,7 @@ int main(int argc, char** argv) {
 
   const auto learnCommands = app::addLearnCommands(app);
   const auto simCommands = app::addSimCommands(app);
+  const auto bagCommands = app::addBagCommands(app);
 
   try {
     app.parse(argc, argv);
@@ -1216,6 +1216,7 @@ int main(int argc, char** argv) {
     }
     if (const int code = app::runLearnCommands(*learnCommands, jsonOut); code >= 0) return code;
     if (const int code = app::runSimCommands(*simCommands, jsonOut); code >= 0) return code;
+    if (const int code = app::runBagCommands(*bagCommands, jsonOut); code >= 0) return code;
     if (*vehicleShow) return runVehicleShow(vehicleUrdf, vehicleLimits, vehiclePng, jsonOut);
     if (*gen) {
       if (!go.limits.empty() && go.vehicle.empty()) return fail("--limits needs --vehicle");
