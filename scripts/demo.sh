@@ -26,11 +26,19 @@ cat out/experiments/report.md
 # The edge-of-road experiment in miniature: features from raw sources, a behaviour learned from four
 # demonstrations, baseline vs IOC plans and their MHD to a held-out demonstration (out/learn/mhd.md).
 bash scripts/learn-demo.sh ./build/latnav out/learn
-./build/latnav plan --profile profiles/baseline.yaml --start 3,3,0 --goal 57,37,1.57 \
+# ARA* is anytime: when the profile's time limit (5 s) ends the search before epsilon 1 (a loaded
+# machine), latnav writes the best plan so far and exits 3. That is a result here, not a failure.
+plan_anytime() {
+  local rc=0
+  "$@" || rc=$?
+  if [ "$rc" -eq 3 ]; then echo "(the profile's time limit ended the search first: status and the best plan so far above)"; rc=0; fi
+  return "$rc"
+}
+plan_anytime ./build/latnav plan --profile profiles/baseline.yaml --start 3,3,0 --goal 57,37,1.57 \
   --out out/baseline/campus.csv --png out/baseline/campus.png | tee out/baseline/campus.txt
 if [ -z "${LATNAV_DATA:-}" ] && [ -d ../shared/data ]; then export LATNAV_DATA="$(cd ../shared/data && pwd)"; fi
 if [ -n "${LATNAV_DATA:-}" ]; then
-  ./build/latnav plan --profile profiles/baseline.yaml --map "$LATNAV_DATA/maps/depot.yaml" \
+  plan_anytime ./build/latnav plan --profile profiles/baseline.yaml --map "$LATNAV_DATA/maps/depot.yaml" \
     --start 2,2,0 --goal 25,12,1.57 --out out/baseline/depot.csv --png out/baseline/depot.png | tee out/baseline/depot.txt
   rm -f out/bench.jsonl
   ./build/latnav bench --suite sbpl --out out/bench.jsonl > /dev/null
