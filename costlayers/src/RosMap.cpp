@@ -13,6 +13,7 @@
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <vector>
 
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/Version.hpp"
@@ -126,12 +127,14 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
     img = fallback;
   }
   map.imagePath = img.string();
+  // One read of the image file: its bytes are checked against the YAML's CRC-32 (when given) and
+  // decoded from memory.
+  std::ifstream in(map.imagePath, std::ios::binary);
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (root[kCrcKey]) {
     auto recorded = get<std::uint32_t>(root, kCrcKey, yamlPath, "the image's CRC-32, an integer");
     if (!recorded) return recorded.error();
-    std::ifstream in(map.imagePath, std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const std::uint32_t actual = imageCrc32(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
+    const std::uint32_t actual = imageCrc32(bytes.data(), bytes.size());
     if (actual != *recorded)
       return core::makeError(yamlPath + ": key '" + kCrcKey + "': the image " + map.imagePath + " has CRC-32 " +
                              std::to_string(actual) + ", not the " + std::to_string(*recorded) +
@@ -140,7 +143,7 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
   }
   cv::Mat pixels;
   try {
-    pixels = cv::imread(map.imagePath, cv::IMREAD_GRAYSCALE);
+    if (!bytes.empty()) pixels = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
   } catch (const cv::Exception& e) {
     return core::makeError(map.imagePath + ": cannot decode image: " + e.what());
   }
