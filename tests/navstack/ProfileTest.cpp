@@ -1,6 +1,7 @@
 #include "latnav/navstack/Profile.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -14,7 +15,9 @@ namespace fs = std::filesystem;
 const std::string kProfiles = std::string(LATNAV_SOURCE_DIR) + "/profiles/";
 
 std::string writeProfile(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / "latnav_profile_test";
+  // One folder per process: ctest runs these tests in parallel, and a map copied over while another
+  // test reads it would be torn.
+  const fs::path dir = fs::temp_directory_path() / ("latnav_profile_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   // The example map, so that static layers resolve.
   fs::copy_file(std::string(LATNAV_SOURCE_DIR) + "/examples/maps/campus.yaml", dir / "campus.yaml",
