@@ -2,6 +2,8 @@
 // Willow Garage building (need LATNAV_DATA) and on a generated random map (always available).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <limits>
 #include <memory>
@@ -97,6 +99,45 @@ void BM_WillowPr2AraStarFirst(benchmark::State& state) {
   state.counters["heuristic_cells"] = cells;
 }
 
+// The same problem with optimal A* and a 0.2 s budget (issue 19): the relaxed-lattice Dijkstra
+// must stop with the search. Counters: elapsed_over_budget (plan time / budget, the target is
+// <= 1.1 + 0.05 s / budget = 1.35), timed_out (1 when the plan reported the time limit).
+void BM_WillowPr2AStarBudget(benchmark::State& state) {
+  const char* d = std::getenv("LATNAV_DATA");
+  if (!d) {
+    state.SkipWithError("LATNAV_DATA unset");
+    return;
+  }
+  auto map = costlayers::readRosMap(std::string(d) + "/maps/willow-2010-02-18-0.10.yaml");
+  auto prims = primitives::readMprimFile(std::string(d) + "/sbpl/mprim/pr2.mprim");
+  if (!map || !prims) {
+    state.SkipWithError("LATNAV_DATA unreadable");
+    return;
+  }
+  costlayers::RosMap::CostParams cp;
+  cp.unknownCost = std::numeric_limits<float>::infinity();
+  auto grid = std::make_shared<core::CostGrid>(costlayers::upsample(map->toCostGrid(cp), 4));
+  auto env = lattice::LatticeEnvironment::create(grid, *prims, {}, lattice::CostMode::integralMode({1.0, 0.5}));
+  if (!env) {
+    state.SkipWithError(env.error().message.c_str());
+    return;
+  }
+  lattice::LatticePlanner planner(*env);
+  lattice::PlannerParams params;
+  params.timeLimit_s = 0.2;
+  double worst = 0.0, timedOut = 0.0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto r = planner.plan(core::Pose2{16.05, 56.25, 0.0}, core::Pose2{26.55, 4.75, -core::kPi / 2}, params);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    worst = std::max(worst, s / params.timeLimit_s);
+    timedOut = r.status == lattice::PlannerStatus::Timeout ? 1.0 : 0.0;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["elapsed_over_budget"] = worst;
+  state.counters["timed_out"] = timedOut;
+}
+
 lattice::PlannerParams astar() { return {}; }
 lattice::PlannerParams arastar() {
   lattice::PlannerParams p;
@@ -121,5 +162,6 @@ BENCHMARK(BM_CubiclePr2AraStar)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Env2Pr2AStar)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Env2Pr2AraStar)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WillowPr2AraStarFirst)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WillowPr2AStarBudget)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace

@@ -356,7 +356,18 @@ void LatticeHeuristic::growUntil(std::size_t target) {
   const bool sbpl = env_.mode().kind == CostMode::Kind::SbplCompatible;
   float* const value = value_.data();
   const std::uint32_t* const dist = dist_.data();
+  if (stopped_) return;
+  // Settled cells until the next look at the stop condition (deadline, cancel flag).
+  constexpr std::uint32_t kStopCheckCells = 4096;
+  std::uint32_t untilCheck = kStopCheckCells;
   while (queued_ > 0 && !std::signbit(value[target])) {
+    if (stop_ != nullptr && --untilCheck == 0) {
+      untilCheck = kStopCheckCells;
+      if (stop_->checkNow()) {
+        stopped_ = true;
+        return;  // target stays unsettled: valueAtCell falls back to the Euclidean bound
+      }
+    }
     auto& bucket = ring_[currentBucket_ & ringMask_];
     if (bucket.empty()) {
       ++currentBucket_;

@@ -278,6 +278,7 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
     // The relaxed-lattice Dijkstra prunes every state that cannot reach the goal; an approximate
     // plan needs those explored, so when the start is cut off fall back to the Euclidean bound.
     LatticeHeuristic probe(env_, goalCells, {(goal.x + 0.5) * res, (goal.y + 0.5) * res}, params.goalTolerance_m, true);
+    probe.stopWith(&stop);
     if (!std::isfinite(probe.value(start.x, start.y))) useDijkstra = false;
   }
   SearchParams sp;
@@ -300,6 +301,8 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
     LatticeHeuristic heuristic(env_, kBackward ? roots : goalCells,
                                {(target.x + 0.5) * res, (target.y + 0.5) * res},
                                kBackward ? 0.0 : params.goalTolerance_m, useDijkstra, kBackward);
+    // The relaxed-lattice Dijkstra grows inside the search: its set-up counts against the budget.
+    heuristic.stopWith(&stop);
     std::vector<std::uint8_t> targetHeadings = goalHeadings;
     if (kBackward) {
       std::fill(targetHeadings.begin(), targetHeadings.end(), 0);

@@ -5,6 +5,7 @@
 // equals the relaxed lattice's distance computed plainly (every edge, every cell read).
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -15,6 +16,7 @@
 
 #include "TestPrimitives.hpp"
 #include "latnav/lattice/Heuristic.hpp"
+#include "latnav/lattice/LatticePlanner.hpp"
 #include "latnav/primitives/MprimFormat.hpp"
 
 namespace latnav::lattice {
@@ -222,6 +224,45 @@ TEST(RelaxedLatticeHeuristicPr2, EqualsThePlainRelaxedDistance) {
       EXPECT_GT(finite, w * h / 2) << "variant " << variant;
     }
   }
+}
+
+// Issue 19: the relaxed-lattice Dijkstra grows inside the planner's budget. With the stop
+// condition already holding (a cancel flag), the growth settles at most one check interval of
+// cells, the unsettled cells get the Euclidean bound (still a lower bound), and the planner
+// reports the stop instead of finishing the heuristic first.
+TEST(RelaxedLatticeHeuristicStop, GrowthStopsWithTheCondition) {
+  const int w = 400, h = 400;
+  const double res = 0.1;
+  auto grid = std::make_shared<core::CostGrid>(core::GridGeometry{w, h, res, {0.0, 0.0}}, 0.0f);
+  auto env = LatticeEnvironment::create(grid, latnav::testing::makeTestPrimitives(res), {}, CostMode::integralMode({1.0, 0.5}));
+  ASSERT_TRUE(env) << env.error().message;
+  const std::uint32_t goal = static_cast<std::uint32_t>(5 * w + 5);
+  std::atomic<bool> cancel{true};
+  core::StopCondition stop = core::StopCondition{}.withCancel(&cancel);
+  LatticeHeuristic stopped(*env, {goal}, {0.55, 0.55}, 0.0, true);
+  stopped.stopWith(&stop);
+  const double far = stopped.value(w - 5, h - 5);
+  EXPECT_TRUE(stopped.stopped());
+  EXPECT_LE(stopped.settledCells(), 4096u);
+  EXPECT_DOUBLE_EQ(far, stopped.euclidean(w - 5, h - 5));
+  // The same cell without a stop: the full relaxed distance, not below the Euclidean bound.
+  LatticeHeuristic full(*env, {goal}, {0.55, 0.55}, 0.0, true);
+  const double exact = full.value(w - 5, h - 5);
+  EXPECT_FALSE(full.stopped());
+  EXPECT_GT(full.settledCells(), 100000u);
+  EXPECT_GE(exact, far * (1 - 1e-4));  // floats rounded down
+
+  LatticePlanner planner(*env);
+  PlannerParams params;  // optimal A*, the Dijkstra heuristic
+  auto r = planner.plan(LatticeState{w - 5, h - 5, 0}, LatticeState{5, 5, 0}, params, stop);
+  EXPECT_EQ(r.status, PlannerStatus::Timeout) << r.message;
+  EXPECT_NE(r.message.find("cancellation"), std::string::npos) << r.message;
+  EXPECT_LE(r.stats.heuristicCells, 4096u);
+  cancel = false;
+  core::StopCondition never;
+  auto solved = planner.plan(LatticeState{w - 5, h - 5, 0}, LatticeState{5, 5, 0}, params, never);
+  EXPECT_EQ(solved.status, PlannerStatus::Solved) << solved.message;
+  EXPECT_GT(solved.stats.heuristicCells, 100000u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, RelaxedLatticeHeuristic, ::testing::Range(0, 8),

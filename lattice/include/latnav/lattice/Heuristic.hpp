@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "latnav/core/StopCondition.hpp"
 #include "latnav/lattice/LatticeEnvironment.hpp"
 #include "latnav/lattice/ZeroedBuffer.hpp"
 
@@ -45,8 +46,20 @@ class LatticeHeuristic {
     const float v = value_[cell];
     if (std::signbit(v)) return -v;
     growUntil(cell);
-    return -value_[cell];
+    const float g = value_[cell];
+    if (std::signbit(g)) return -g;
+    // The growth was stopped (stopWith) before the cell settled: the Euclidean bound, still a
+    // lower bound; the search stops at its next check of the same condition.
+    const auto w = static_cast<std::uint32_t>(width_);
+    return euclidean(static_cast<int>(cell % w), static_cast<int>(cell / w));
   }
+  //! The Dijkstra's growth checks `stop` (deadline, cancel flag; not its iteration cap) every
+  //! few thousand settled cells and, once it holds, settles no more cells: its set-up on a large
+  //! map then counts against the planner's budget. `stop` must outlive the heuristic; nullptr:
+  //! never stop.
+  void stopWith(core::StopCondition* stop) { stop_ = stop; }
+  //! True once the growth was stopped by the condition given to stopWith.
+  bool stopped() const { return stopped_; }
   bool usesDijkstra() const { return useDijkstra_; }
   double euclidean(int x, int y) const {
     const double dx = (x + 0.5) * res_ - goalX_;
@@ -138,6 +151,8 @@ class LatticeHeuristic {
   std::vector<PredCell> predCells_;
   std::vector<Pred> preds_;
   std::uint64_t settledCount_ = 0;
+  core::StopCondition* stop_ = nullptr;
+  bool stopped_ = false;
 };
 
 }  // namespace latnav::lattice
