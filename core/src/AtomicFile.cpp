@@ -23,6 +23,11 @@ Status writeFileAtomic(const std::string& path, std::string_view contents) {
   fs::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
   const std::string tmp = (dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()))).string();
+  // The folder is made as `mkdir -p` would, as every command's --out does.
+  if (std::error_code ec; !fs::exists(dir, ec)) {
+    fs::create_directories(dir, ec);
+    if (ec) return makeError("cannot create the folder '" + dir.string() + "' for '" + path + "': " + ec.message());
+  }
 
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return makeError(osError("cannot create", tmp));

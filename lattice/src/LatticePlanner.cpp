@@ -246,7 +246,9 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
   }
   // Goal region: cells within the tolerance of the goal cell, headings within the tolerance.
   const double res = geo.resolution_m;
-  const double radiusCells = params.goalTolerance_m / res;
+  // A tolerance beyond the map's diagonal takes in every cell, as the diagonal does (and keeps
+  // the cell arithmetic below in range).
+  const double radiusCells = std::min(params.goalTolerance_m / res, std::hypot(geo.width, geo.height) + 1.0);
   const auto& headings = env_.primitives().headings();
   std::vector<std::uint8_t> goalHeadings(static_cast<std::size_t>(nh), 0);
   for (int h = 0; h < nh; ++h)
@@ -256,8 +258,8 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
   std::vector<std::uint32_t> goalCells;
   bool anyGoalValid = false;
   const int r = static_cast<int>(std::floor(radiusCells));
-  for (int dy = -r; dy <= r; ++dy)
-    for (int dx = -r; dx <= r; ++dx) {
+  for (int dy = std::max(-r, -goal.y); dy <= std::min(r, geo.height - 1 - goal.y); ++dy)
+    for (int dx = std::max(-r, -goal.x); dx <= std::min(r, geo.width - 1 - goal.x); ++dx) {
       if (dx * dx + dy * dy > radiusCells * radiusCells) continue;
       const int x = goal.x + dx, y = goal.y + dy;
       if (!geo.contains(x, y)) continue;

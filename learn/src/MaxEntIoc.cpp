@@ -984,6 +984,11 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
   }
   for (double t : theta0)
     if (!std::isfinite(t)) return core::makeError("training: initial weights contain a value that is not finite");
+  if (!(std::isfinite(options.l2) && options.l2 >= 0.0 && options.l2 <= 1e6))
+    return core::makeError("training: l2 (the ridge penalty): expected a finite number in [0, 1e6], got " +
+                           std::to_string(options.l2));
+  if (options.maxIterations < 0)
+    return core::makeError("training: max iterations: expected >= 0, got " + std::to_string(options.maxIterations));
 
   const auto t0 = core::StopCondition::Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(core::StopCondition::Clock::now() - t0).count(); };

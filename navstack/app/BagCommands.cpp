@@ -53,7 +53,7 @@ std::shared_ptr<BagCommands> addBagCommands(CLI::App& app) {
                 "Joy button indices that must all be held, e.g. 4,5 (default: any button)");
   e->add_option("--from", c->from, "[s after the bag's first message] start of the window");
   e->add_option("--to", c->to, "[s after the bag's first message] end of the window");
-  e->add_option("--min-poses", c->minPoses, "segments with fewer odometry poses are dropped")->capture_default_str();
+  e->add_option("--min-poses", c->minPoses, "segments with fewer odometry poses are dropped")->check(app::kWholeNumber)->capture_default_str();
   e->add_option("--prefix", c->prefix, "file names: PREFIX_000.csv, ...")->capture_default_str();
   e->add_option("--out", c->out, "folder to write the demonstrations into (created)")->required();
 

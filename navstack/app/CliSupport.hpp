@@ -1,7 +1,13 @@
 #pragma once
 //! What every latnav subcommand shares: the exit codes (docs/cli.md, "Exit codes") and the one way
 //! an error reaches the user, "latnav: error: <message>" on stderr with exit code 2.
+#include <CLI/CLI.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
+#include <optional>
 #include <string>
 
 namespace latnav::app {
@@ -19,6 +25,37 @@ inline constexpr int kExitInfeasible = 7;
 inline int fail(const std::string& message) {
   std::cerr << "latnav: error: " << message << "\n";
   return kExitInvalid;
+}
+
+//! For counts, seeds and caps read into unsigned fields, where CLI11 would wrap "-1" around:
+//! `->check(kWholeNumber)` refuses anything but digits ("expected a whole number >= 0, got -1").
+inline const CLI::Validator kWholeNumber(
+    [](std::string& s) -> std::string {
+      if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 18)
+        return "expected a whole number >= 0 (at most 18 digits), got " + s;
+      return {};
+    },
+    "N>=0");
+
+//! The first value given on the command line (in the parsed subcommands) that reads as a number
+//! but is not finite: "nan", "inf", "-infinity", "1e400" (which overflows). No option of latnav
+//! takes such a value, and CLI11's range checks let NaN through, so the CLI refuses them all in
+//! one place: "--time-limit: expected a finite number, got nan".
+inline std::optional<std::string> nonFiniteOption(const CLI::App& app) {
+  for (const CLI::Option* opt : app.get_options()) {
+    if (opt->count() == 0) continue;
+    for (const std::string& r : opt->results()) {
+      if (r.empty()) continue;
+      errno = 0;
+      char* end = nullptr;
+      const double v = std::strtod(r.c_str(), &end);
+      if (end == r.c_str() + r.size() && (!std::isfinite(v) || errno == ERANGE) && !(errno == ERANGE && v == 0.0))
+        return opt->get_name() + ": expected a finite number, got " + r;
+    }
+  }
+  for (const CLI::App* sub : app.get_subcommands())
+    if (auto bad = nonFiniteOption(*sub)) return bad;
+  return std::nullopt;
 }
 
 }  // namespace latnav::app

@@ -64,10 +64,10 @@ std::shared_ptr<LearnCommands> addLearnCommands(CLI::App& app) {
   t->add_option("--lethal", c->lethal, "binary map of lethal cells, or 'none'")->capture_default_str();
   t->add_option("--init", c->init, "initial weights: random (uniform in [-5, 5]), zeros, or a behaviour YAML (warm start)")
       ->capture_default_str();
-  t->add_option("--seed", c->seed, "seed of the random initial weights")->capture_default_str();
+  t->add_option("--seed", c->seed, "seed of the random initial weights")->check(app::kWholeNumber)->capture_default_str();
   t->add_option("--time-limit", c->timeLimit, "seconds; the best weights so far are written when it runs out")
       ->capture_default_str();
-  t->add_option("--max-iterations", c->maxIterations, "optimiser iterations")->capture_default_str();
+  t->add_option("--max-iterations", c->maxIterations, "optimiser iterations")->check(app::kWholeNumber)->capture_default_str();
   t->add_option("--threads", c->threads, "demonstrations evaluated in parallel")->capture_default_str();
   t->add_option("--l2", c->l2,
                 "ridge penalty l2/2 |theta|^2 on the weights (0: none; 0.1, the experiment suite's, keeps the "

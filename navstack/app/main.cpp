@@ -1024,7 +1024,7 @@ int main(int argc, char** argv) {
   plan->add_option("--final-epsilon", po.finalEpsilon, "ARA*: final epsilon")->capture_default_str();
   plan->add_option("--epsilon-step", po.epsilonStep, "ARA*: decrease per iteration")->capture_default_str();
   plan->add_option("--time-limit", po.timeLimit, "seconds; 0: none (returns the best plan so far)");
-  plan->add_option("--max-expansions", po.maxExpansions, "0: none");
+  plan->add_option("--max-expansions", po.maxExpansions, "0: none")->check(app::kWholeNumber);
   plan->add_option("--goal-tolerance", po.goalTolerance, "goal radius [m] (default: the goal cell)");
   plan->add_option("--goal-heading-tolerance", po.goalHeadingTolerance, "[rad] (default: the goal bin)");
   plan->add_option("--unknown-cost", po.unknownCost, "--map: cost of unknown cells")->capture_default_str();
@@ -1104,7 +1104,7 @@ int main(int argc, char** argv) {
   bench->add_option("--data", bo.dataDir, "../shared/data (default: $LATNAV_DATA)");
   bench->add_option("--suite", bo.suite, "all, sbpl, willow or demo")->capture_default_str();
   bench->add_option("--filter", bo.filter, "only scenarios whose name contains this");
-  bench->add_option("--repeat", bo.repeat, "runs per scenario and planner")->capture_default_str();
+  bench->add_option("--repeat", bo.repeat, "runs per scenario and planner")->check(app::kWholeNumber)->capture_default_str();
   std::string benchOut, benchPlanners;
   bench->add_option("--out", benchOut, "also append the JSON lines to this file");
   bench->add_option("--planners", benchPlanners,
@@ -1113,11 +1113,11 @@ int main(int argc, char** argv) {
   bench->add_option("--profiles", bo.profiles, "profile YAMLs whose planner (lattice or baseline) runs on every scenario");
   bench->add_option("--time-limit", bo.timeLimit_s, "the baselines' time budget per run [s] (0: grid unbounded, OMPL 1 s)")
       ->capture_default_str();
-  bench->add_option("--max-iterations", bo.maxIterations, "OMPL planners: iterations at most (0: none)")->capture_default_str();
+  bench->add_option("--max-iterations", bo.maxIterations, "OMPL planners: iterations at most (0: none)")->check(app::kWholeNumber)->capture_default_str();
   bench->add_option("--turning-radius", bo.turningRadius_m, "OMPL planners: turning radius [m] (0: the scenario's)")
       ->capture_default_str();
   bench->add_option("--ompl-space", bo.omplSpace, "OMPL planners: dubins or reeds_shepp")->capture_default_str();
-  bench->add_option("--seed", bo.seed, "OMPL's random seed (run r uses seed + r)")->capture_default_str();
+  bench->add_option("--seed", bo.seed, "OMPL's random seed (run r uses seed + r)")->check(app::kWholeNumber)->capture_default_str();
   bench->add_option("--ompl-log", bo.omplLog,
                     "also write OMPL benchmark logs (ompl_benchmark_statistics.py, Planner Arena): this file, or "
                     "one per scenario beside it (FILE's stem.SCENARIO.log) when several run");
@@ -1126,7 +1126,7 @@ int main(int argc, char** argv) {
   navstack::DemoOptions dem;
   auto* demo = app.add_subcommand("demo", "the main job on an embedded site: plans, pictures, tables");
   demo->add_option("--out", dem.outputDir, "output folder")->capture_default_str();
-  demo->add_option("--seed", dem.seed, "site seed")->capture_default_str();
+  demo->add_option("--seed", dem.seed, "site seed")->check(app::kWholeNumber)->capture_default_str();
 
   // map
   MapBuildOptions mo;
@@ -1204,6 +1204,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kExitInvalid;
   }
+  if (auto bad = app::nonFiniteOption(app)) return fail(*bad);
   core::LogLevel level;
   if (!core::parseLogLevel(logLevel, level)) return fail("--log-level: expected error, warn, info or debug, got '" + logLevel + "'");
   core::setLogLevel(level);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -67,6 +68,11 @@ core::Status writePlanImage(const std::string& path, const core::CostGrid& costs
     cv::putText(img, options.title, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1,
                 cv::LINE_AA);
   try {
+    if (const auto dir = std::filesystem::path(path).parent_path(); !dir.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(dir, ec);
+      if (ec) return core::makeError(path + ": cannot create the folder '" + dir.string() + "': " + ec.message());
+    }
     if (!cv::imwrite(path, img)) return core::makeError(path + ": cannot write PNG");
   } catch (const cv::Exception& e) {
     return core::makeError(path + ": cannot write PNG: " + e.what());

@@ -477,6 +477,16 @@ TEST(MaxEntIoc, RejectsMismatchedWeightsAndNoDemonstrations) {
   auto nan = trainMaxEnt(demos, {1.0, 2.0, NAN, 0, 0}, {}, core::StopCondition::never());
   ASSERT_FALSE(nan);
   EXPECT_NE(nan.error().message.find("not finite"), std::string::npos);
+  // The ridge penalty: negative or NaN was accepted (weights near -5000, or solver_failed, exit 0).
+  for (double l2 : {-1.0, static_cast<double>(NAN), 1e300}) {
+    TrainOptions o;
+    o.l2 = l2;
+    auto bad = trainMaxEnt(demos, {0, 0, 0, 0, 0}, o, core::StopCondition::never());
+    ASSERT_FALSE(bad) << l2;
+    EXPECT_NE(bad.error().message.find("l2 (the ridge penalty): expected a finite number in [0, 1e6]"),
+              std::string::npos)
+        << bad.error().message;
+  }
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include "CliRun.hpp"
 #include "latnav/core/Version.hpp"
@@ -91,6 +92,41 @@ TEST(Cli, BadFilesGiveTheirErrors) {
   CliRun missing = latnav("primitives check " + tmp("nope.json").string());
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.out.find("nope.json"), std::string::npos) << missing.out;
+}
+
+// Issue 19: numbers on the command line. NaN and infinities are refused for every option in
+// one place (CLI11's range checks let NaN through), counts and seeds must be whole numbers >= 0
+// (CLI11 wrapped -1 around to 2^64 - 1), and a goal tolerance beyond the map takes in the map.
+TEST(Cli, NumbersOnTheCommandLineAreChecked) {
+  const std::string prims = tmp("numbers_car.json").string();
+  ASSERT_EQ(latnav("primitives generate --model car --resolution 0.1 --headings 16 --turning-radius 1 --out " + prims).code, 0);
+  const std::string plan = "plan --map " + std::string(LATNAV_SOURCE_DIR) + "/examples/maps/campus.yaml --primitives " +
+                           prims + " --start 5,5,0 --goal 10,10,0";
+  ASSERT_EQ(latnav(plan).code, 0) << latnav(plan).out;
+  for (const auto& [flag, value] : {std::pair{"--time-limit", "nan"}, std::pair{"--epsilon", "inf"},
+                                    std::pair{"--goal-tolerance", "-Infinity"}, std::pair{"--time-limit", "1e400"}}) {
+    CliRun r = latnav(plan + " " + flag + " " + value);
+    EXPECT_EQ(r.code, 2) << flag << " " << value << ": " << r.out;
+    EXPECT_NE(r.out.find(std::string(flag) + ": expected a finite number, got " + value), std::string::npos) << r.out;
+  }
+  CliRun wrapped = latnav(plan + " --max-expansions -1");
+  EXPECT_EQ(wrapped.code, 2) << wrapped.out;
+  EXPECT_NE(wrapped.out.find("expected a whole number >= 0"), std::string::npos) << wrapped.out;
+  CliRun seed = latnav("sim world --kind village --seed -3 --out " + tmp("numbers_world").string());
+  EXPECT_EQ(seed.code, 2) << seed.out;
+  EXPECT_NE(seed.out.find("--seed"), std::string::npos) << seed.out;
+  CliRun feas = latnav("feasibility --primitives " + prims + " --min-turning-radius nan");
+  EXPECT_EQ(feas.code, 2) << feas.out;
+  // A tolerance wider than the map: every cell is a goal, the start among them (was "goal in collision").
+  CliRun wide = latnav(plan + " --goal-tolerance 1e308");
+  EXPECT_EQ(wide.code, 0) << wide.out;
+  EXPECT_NE(wide.out.find("status: solved"), std::string::npos) << wide.out;
+  // Output folders are made as `mkdir -p` would (was "cannot create '.../.car.json.tmp.N'").
+  fs::remove_all(tmp("numbers_new"));
+  const std::string nested = (tmp("numbers_new") / "a" / "car.json").string();
+  CliRun made = latnav("primitives generate --model car --resolution 0.1 --headings 16 --turning-radius 1 --out " + nested);
+  EXPECT_EQ(made.code, 0) << made.out;
+  EXPECT_TRUE(fs::exists(nested));
 }
 
 TEST(Cli, GenerateCheckConvertAndFeasibility) {
