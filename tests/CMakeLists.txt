@@ -144,3 +144,12 @@ if(TARGET latnav_io)
   target_compile_definitions(io_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
   add_dependencies(io_tests latnav)
 endif()
+
+# The documents run as written (issue 18): every bash/sh block of README.md and docs/guide.md,
+# the guide's tutorial end to end, in a scratch folder with this build's latnav on the PATH.
+# Blocks marked `sh skip-test` (set-up, long runs) are left out. Not under the sanitizers: the
+# tutorial's training and experiment would take too long there.
+if(NOT LATNAV_SANITIZE AND NOT LATNAV_TSAN)
+  add_test(NAME docs_commands COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-docs.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(docs_commands PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()
