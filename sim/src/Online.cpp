@@ -549,11 +549,9 @@ core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStr
       step.trainStatus = learn::toString(r.status);
     }
   };
-  auto finishDemo = [&](std::size_t index) -> core::Status {
-    if (auto s = sense(op.takeDriven()); !s) return s;
-    const core::Trajectory traj = op.demo();
-    const std::string name = "demo " + std::to_string(result.demos.size() + 1);
-    const std::string where = "event " + std::to_string(index + 1) + ": " + name;
+  // A demonstration on the robot's maps as they are now (cropped around it).
+  auto learnerDemo = [&](const std::string& name, const core::Trajectory& traj,
+                         const std::string& where) -> core::Expected<learn::Demonstration> {
     if (traj.poses.size() < 2) return core::makeError(where + ": fewer than two poses recorded");
     const auto geometry = areaAround(world, points(traj.poses), setup.demoMargin_m, res);
     auto maps = cropMaps(robot->features()->maps(), geometry);
@@ -562,6 +560,30 @@ core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStr
     auto demo = learn::makeDemonstration(name, traj, site->stack, site->lethal);
     if (!demo) return core::makeError(where + ": " + demo.error().message);
     for (const auto& w : demo->warnings) core::logWarn("online: " + name + ": " + w);
+    return demo;
+  };
+  // Resume: what the store already holds (a session before, or one that crashed) is sensed
+  // again along its trajectories and trained on before the first event.
+  if (!store->records().empty()) {
+    core::logInfo("online: resuming: " + std::to_string(store->records().size()) +
+                  " demonstrations found in the store " + config.store + "; training on them first");
+    for (const auto& rec : store->records())
+      if (auto s = sense(rec.trajectory); !s) return core::makeError("online: store: " + rec.file + ": " + s.error().message);
+    for (const auto& rec : store->records()) {
+      auto demo = learnerDemo(rec.name, rec.trajectory, "online: store: " + rec.file);
+      if (!demo) return demo.error();
+      trainer.addDemonstration(std::move(*demo));
+      ++result.resumed;
+    }
+    if (config.waitForTraining) trainer.waitIdle();
+  }
+  auto finishDemo = [&](std::size_t index) -> core::Status {
+    if (auto s = sense(op.takeDriven()); !s) return s;
+    const core::Trajectory traj = op.demo();
+    const std::string name = "demo " + std::to_string(result.resumed + static_cast<int>(result.demos.size()) + 1);
+    const std::string where = "event " + std::to_string(index + 1) + ": " + name;
+    auto demo = learnerDemo(name, traj, where);
+    if (!demo) return demo.error();
     if (auto s = store->add({name, "", traj.times.empty() ? 0.0 : traj.times.front(), traj, ""}); !s)
       return core::makeError(where + ": store: " + s.error().message);
     trainer.addDemonstration(std::move(*demo));
@@ -573,7 +595,7 @@ core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStr
     step.kind = "demo";
     step.label = name;
     step.t = op.time();
-    step.demonstrations = static_cast<int>(result.demos.size());
+    step.demonstrations = result.resumed + static_cast<int>(result.demos.size());
     fillTraining(step);
     result.steps.push_back(std::move(step));
     return core::Ok{};
@@ -590,7 +612,7 @@ core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStr
     step.kind = "test";
     step.label = e.from + "-" + e.to;
     step.t = e.t;
-    step.demonstrations = static_cast<int>(result.demos.size());
+    step.demonstrations = result.resumed + static_cast<int>(result.demos.size());
     fillTraining(step);  // the weights this test plans with: one whole deployed vector
     // The demonstrator's drive between the same waypoints: what the test is scored against.
     auto gtPlan = planOnCost(zonesVisible ? *zodCost : *plainCost, a->position, b->position, setup.demonstrator, &world);
@@ -642,7 +664,7 @@ core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStr
       step.kind = "intel";
       step.label = "zones of danger (" + std::to_string(world.zones.size()) + ")";
       step.t = e.t;
-      step.demonstrations = static_cast<int>(result.demos.size());
+      step.demonstrations = result.resumed + static_cast<int>(result.demos.size());
       fillTraining(step);
       result.steps.push_back(std::move(step));
     }
@@ -665,6 +687,10 @@ std::string onlineMarkdown(const OnlineResult& r) {
   md << "# On-line learning (paper §6)\n\n";
   md << "Retraining: " << (r.waitedForTraining ? "the session waits for each run to end (deterministic mode)" : "in the background, tests use the deployed weights")
      << "; each run bounded by " << r.maxIterations << " iterations and " << num(r.budgetSeconds) << " s.\n\n";
+  if (r.resumed > 0)
+    md << "Resumed: " << r.resumed << " demonstrations were already in the store (" << r.store
+       << "); they were sensed again along their trajectories and trained on before the first event, and the "
+          "demonstration counts below include them.\n\n";
   md << "| step | kind | what | demos | runs (cancelled) | last run: iterations, s, status | MHD to demonstrator [m] | zone samples | reached |\n";
   md << "|---:|---|---|---:|---:|---|---:|---:|---|\n";
   for (const auto& s : r.steps) {
@@ -725,7 +751,7 @@ core::Status writeOnlineReport(const World& world, const OnlineResult& r, const 
                     {"log_likelihood", run.logLikelihood},
                     {"initial_log_likelihood", run.initialLogLikelihood}});
   const json doc{{"format", "latnav_online"}, {"format_version", 1}, {"waited_for_training", r.waitedForTraining},
-                 {"max_iterations", r.maxIterations}, {"budget_seconds", r.budgetSeconds}, {"store", r.store},
+                 {"max_iterations", r.maxIterations}, {"budget_seconds", r.budgetSeconds}, {"store", r.store}, {"resumed_demonstrations", r.resumed},
                  {"steps", steps}, {"training_runs", runs}};
   if (auto st = core::writeFileAtomic((fs::path(folder) / "online.json").string(), doc.dump(2) + "\n"); !st) return st;
   return core::writeFileAtomic((fs::path(folder) / "online.md").string(), onlineMarkdown(r));

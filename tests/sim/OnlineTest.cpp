@@ -222,6 +222,25 @@ TEST(OnlineScenario, LearnsOnlineAndAvoidsTheZonesOnceShown) {
   }
   EXPECT_TRUE(fs::exists(dir / "report" / "online.md"));
   EXPECT_TRUE(fs::exists(dir / "report" / "online.json"));
+
+  // Recovery (issue 19): a session that opens the store again, as after a crash, trains on the
+  // six demonstrations already in it before its first event; its one test plans with them.
+  EventStream again;
+  again.start = parsed->start;
+  OperatorEvent test;
+  test.kind = OperatorEvent::Kind::Test;
+  test.t = 1.0;
+  test.from = scenario->zoneTests[0].first;
+  test.to = scenario->zoneTests[0].second;
+  again.events.push_back(test);
+  auto resumed = runOnlineSession(*world, again, *setup, config);
+  ASSERT_TRUE(resumed.hasValue()) << resumed.error().message;
+  EXPECT_EQ(resumed->resumed, 6);
+  ASSERT_EQ(resumed->steps.size(), 1u);
+  EXPECT_EQ(resumed->steps[0].demonstrations, 6);
+  EXPECT_GE(resumed->steps[0].trainingRuns, 1) << "the stored demonstrations were trained on";
+  EXPECT_TRUE(resumed->steps[0].ok) << resumed->steps[0].status;
+  EXPECT_NE(onlineMarkdown(*resumed).find("Resumed: 6 demonstrations"), std::string::npos);
   fs::remove_all(dir);
 }
 

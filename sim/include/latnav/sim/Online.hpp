@@ -138,7 +138,9 @@ core::Expected<EventStream> scriptScenario(const World& world, const ExperimentS
 struct OnlineConfig {
   costlayers::FeatureSet featureSet;  //!< the behaviour's features (features/standard.yaml)
   navstack::Profile profile;          //!< the IOC profile tests plan with
-  std::string store;                  //!< DemonstrationStore folder
+  //! DemonstrationStore folder. An existing store is resumed: its demonstrations are sensed
+  //! again along their trajectories (the robot's maps) and trained on before the first event.
+  std::string store;
   //! Wait for retraining to finish after each demonstration (so before every test): the
   //! deterministic mode (the paper's robot had its budget in between). Otherwise tests use
   //! whatever weights are deployed when they come.
@@ -175,6 +177,9 @@ struct OnlineResult {
   std::vector<std::size_t> demoStep;  //!< per demo: index into steps
   std::vector<learn::TrainResult> runs;
   std::string store;
+  //! Demonstrations found in the store when the session opened it (after a crash, or a session
+  //! run before): sensed again along their trajectories and trained on before the first event.
+  int resumed = 0;
   bool waitedForTraining = true;
   int maxIterations = 0;
   double budgetSeconds = 0.0;
