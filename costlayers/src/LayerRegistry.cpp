@@ -62,7 +62,7 @@ LayerRegistry LayerRegistry::withBuiltins() {
               .get("lethal_opacity", p.lethalOpacity, "an opacity in (0, 1]", [](float v) { return v > 0 && v <= 1; })
               .get("min_hits_lethal", p.minHitsLethal, "a hit count")
               .get("max_cost", p.maxCost, "a cost >= 0", [](float v) { return v >= 0; })
-              .get("max_range_m", p.maxRange_m, "a range in metres > 0", [](double v) { return v > 0; })
+              .get("max_range_m", p.maxRange_m, "a range in metres > 0 (.inf: no limit)", [](double v) { return v > 0; })
               .get("clearing_range_m", p.clearingRange_m, "a range in metres >= 0", [](double v) { return v >= 0; })
               .get("min_z_m", p.minZ_m, "a height in metres")
               .get("max_z_m", p.maxZ_m, "a height in metres");

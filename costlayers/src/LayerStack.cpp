@@ -60,6 +60,8 @@ std::string geometryProblem(const core::GridGeometry& g) {
   if (!(g.resolution_m > 0) || !std::isfinite(g.resolution_m))
     return "expected a finite resolution > 0 m/cell, got " + describe(g);
   if (!std::isfinite(g.origin.x) || !std::isfinite(g.origin.y)) return "expected a finite origin, got " + describe(g);
+  if (g.resolution_m > 1000.0 || std::abs(g.origin.x) > 1e7 || std::abs(g.origin.y) > 1e7)
+    return "expected a resolution <= 1000 m/cell and an origin within +-1e7 m, got " + describe(g);
   return "";
 }
 
@@ -342,10 +344,11 @@ core::Expected<Index> parseIndex(const YAML::Node& root, const std::string& file
   std::vector<double> origin;
   g.require("width", index.geometry.width, "an integer number of cells >= 1", [](int v) { return v >= 1; })
       .require("height", index.geometry.height, "an integer number of cells >= 1", [](int v) { return v >= 1; })
-      .require("resolution", index.geometry.resolution_m, "a finite resolution in m/cell > 0",
-               [](double v) { return std::isfinite(v) && v > 0; })
-      .require("origin", origin, "[x, y] in metres, 2 finite numbers", [](const std::vector<double>& o) {
-        return o.size() == 2 && std::isfinite(o[0]) && std::isfinite(o[1]);
+      .require("resolution", index.geometry.resolution_m, "a resolution in m/cell in (0, 1000]",
+               [](double v) { return std::isfinite(v) && v > 0 && v <= 1000.0; })
+      .require("origin", origin, "[x, y] in metres, 2 finite numbers within +-1e7", [](const std::vector<double>& o) {
+        return o.size() == 2 && std::isfinite(o[0]) && std::isfinite(o[1]) && std::abs(o[0]) <= 1e7 &&
+               std::abs(o[1]) <= 1e7;
       });
   if (auto s = g.finish(); !s) return s.error();
   index.geometry.origin = {origin[0], origin[1]};

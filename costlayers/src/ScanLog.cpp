@@ -16,6 +16,12 @@
 namespace latnav::costlayers {
 
 namespace {
+// Sensor positions: UTM-scale coordinates fit; anything beyond is a corrupted number.
+constexpr double kMaxScanCoordinate_m = 1e7;
+constexpr const char* kCoordinateText = "a finite position in metres within +-1e7";
+}  // namespace
+
+namespace {
 
 constexpr double kDegree = core::kPi / 180.0;
 constexpr long kMaxBeams = 1'000'000;  // more beams than any real scanner: a corrupt count
@@ -79,6 +85,7 @@ class LineParser {
   bool integer(std::size_t token, long& out) const { return token < tokens_.size() && parseNumber(tokens_[token], out); }
   bool number(std::size_t token, double& out) const { return token < tokens_.size() && parseNumber(tokens_[token], out); }
   bool finite(std::size_t token, double& out) const { return number(token, out) && std::isfinite(out); }
+  bool coordinate(std::size_t token, double& out) const { return finite(token, out) && std::abs(out) <= kMaxScanCoordinate_m; }
   // A range: >= 0, or inf / nan for no return.
   bool range(std::size_t token, float& out) const {
     return token < tokens_.size() && parseNumber(tokens_[token], out) && !(out < 0.0f);
@@ -115,11 +122,14 @@ core::Expected<LaserScan> parseFlaser(const LineParser& p, double maxRange_m) {
     if (!p.range(2 + i, s.ranges_m[i])) return p.error(2 + i, rangeField(i), "a range in metres >= 0 (inf or nan: no return)");
   const std::size_t t = 2 + beams;
   double pose[6];
-  for (std::size_t k = 0; k < 6; ++k)
-    if (!p.finite(t + k, pose[k])) return p.error(t + k, kTail[k], "a finite number");
-  if (!p.number(t + 6, s.time_s)) return p.error(t + 6, "ipc_timestamp", "a time in seconds");
+  for (std::size_t k = 0; k < 6; ++k) {
+    const bool angle = k == 2 || k == 5;
+    if (angle ? !p.finite(t + k, pose[k]) : !p.coordinate(t + k, pose[k]))
+      return p.error(t + k, kTail[k], angle ? "a finite angle" : kCoordinateText);
+  }
+  if (!p.finite(t + 6, s.time_s)) return p.error(t + 6, "ipc_timestamp", "a finite time in seconds");
   double loggerTime = 0.0;
-  if (!p.number(t + 8, loggerTime)) return p.error(t + 8, "logger_timestamp", "a time in seconds");
+  if (!p.finite(t + 8, loggerTime)) return p.error(t + 8, "logger_timestamp", "a finite time in seconds");
   s.sensorPose = {pose[0], pose[1], pose[2]};
   s.angleMin_rad = -core::kPi / 2.0;
   if (beams == 180 || beams == 181) s.angleIncrement_rad = kDegree;
@@ -169,13 +179,13 @@ core::Expected<LaserScan> parseRobotLaser(const LineParser& p, double overrideMa
   if (p.size() > needed) return p.countError(needed, layout);
   double v[11];
   for (std::size_t k = 0; k < 11; ++k) {
-    const bool pose = k < 6;
-    if (pose ? !p.finite(t + k, v[k]) : !p.number(t + k, v[k]))
-      return p.error(t + k, kTail[k], pose ? "a finite number" : "a number");
+    const bool position = k == 0 || k == 1 || k == 3 || k == 4;
+    if (position ? !p.coordinate(t + k, v[k]) : !p.finite(t + k, v[k]))
+      return p.error(t + k, kTail[k], position ? kCoordinateText : "a finite number");
   }
-  if (!p.number(t + 11, s.time_s)) return p.error(t + 11, "ipc_timestamp", "a time in seconds");
+  if (!p.finite(t + 11, s.time_s)) return p.error(t + 11, "ipc_timestamp", "a finite time in seconds");
   double loggerTime = 0.0;
-  if (!p.number(t + 13, loggerTime)) return p.error(t + 13, "logger_timestamp", "a time in seconds");
+  if (!p.finite(t + 13, loggerTime)) return p.error(t + 13, "logger_timestamp", "a finite time in seconds");
   s.sensorPose = {v[0], v[1], v[2]};
   s.angleMin_rad = startAngle;
   s.angleIncrement_rad = resolution;
@@ -299,6 +309,10 @@ core::Expected<ScanLogData> parseScanCsv(std::string_view text, const std::strin
         return core::makeError(at + "field '" + kFields[k] + "' (column " + std::to_string(k + 1) +
                                "): expected a finite number, got " + quoted(fields[k]));
     }
+    for (std::size_t k : {1u, 2u})
+      if (std::abs(v[k]) > kMaxScanCoordinate_m)
+        return core::makeError(at + "field '" + kFields[k] + "' (column " + std::to_string(k + 1) + "): expected " +
+                               kCoordinateText + ", got " + quoted(fields[k]));
     if (!(v[6] > 0))
       return core::makeError(at + "field 'range_max' (column 7): expected a range in metres > 0, got " + quoted(fields[6]));
     LaserScan s;

@@ -47,6 +47,11 @@ std::string costForm() { return number(kMinStepCost) + " + exp(theta^T phi)"; }
 
 }  // namespace
 
+namespace {
+// Features lie in [0, 1]; a weight beyond this makes exp(theta^T phi) overflow the cost maps.
+constexpr double kMaxWeight = 1000.0;
+}  // namespace
+
 core::Status Behaviour::validate() const {
   const auto names = featureNames();
   if (weights.size() != names.size()) {
@@ -56,8 +61,9 @@ core::Status Behaviour::validate() const {
     return core::makeError(s.str());
   }
   for (std::size_t i = 0; i < weights.size(); ++i)
-    if (!std::isfinite(weights[i]))
-      return core::makeError("behaviour " + name + ": weight of " + names[i] + " is not finite");
+    if (!std::isfinite(weights[i]) || std::abs(weights[i]) > kMaxWeight)
+      return core::makeError("behaviour " + name + ": weight of " + names[i] +
+                             ": expected a finite weight within +-1000, got " + std::to_string(weights[i]));
   return core::Ok{};
 }
 
@@ -153,7 +159,8 @@ core::Expected<Behaviour> Behaviour::parse(const std::string& yamlText, const st
     core::ParamReader wr(w, file, "weights");
     b.weights.assign(names.size(), 0.0);
     for (std::size_t i = 0; i < names.size(); ++i)
-      wr.require(names[i], b.weights[i], "a finite weight", [](double v) { return std::isfinite(v); });
+      wr.require(names[i], b.weights[i], "a finite weight within +-1000",
+                 [](double v) { return std::isfinite(v) && std::abs(v) <= kMaxWeight; });
     if (auto s = wr.finish(); !s) return s.error();
     if (const YAML::Node t = root["training"]) {
       core::ParamReader tr(t, file, "training");

@@ -804,6 +804,8 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     readOptions.maxRange_m = o.maxRange;
     auto log = costlayers::readScanLog(o.scans, readOptions);
     if (!log) return fail(log.error().message);
+    if (log->scans.empty())
+      return fail("--scans " + o.scans + ": no laser scans in the log (expected at least one scan line)");
     scanCount = log->scans.size();
     costlayers::ObstacleFromScansParams sp;
     sp.layer.clearingRange_m = o.clearingRange;
@@ -904,7 +906,12 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     if (auto s = costlayers::addIntel(*intel, *geometry, maps); !s) return fail(o.intel + ": " + s.error().message);
     for (const auto& f : intelFeatures) origin[f] = origin.count(f) ? origin[f] + " + " + o.intel : o.intel;
   }
-  if (maps.empty()) return fail("features build: " + o.stack + " has no layers to use as binary maps");
+  if (maps.empty()) {
+    if (!o.stack.empty()) return fail("features build: " + o.stack + " has no layers to use as binary maps");
+    return fail("features build: no binary maps: the sources given (" +
+                std::string(o.intel.empty() ? "" : "--intel " + o.intel + " holds no zones or shapes; ") +
+                "expected at least one map from --stack, --scans, --camera, --masks or --intel)");
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   costlayers::BuildOptions bo;

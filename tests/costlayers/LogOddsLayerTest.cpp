@@ -86,6 +86,29 @@ TEST(LogOddsLayer, WallInFrontOfTheSensorFreeBeforeHitAtUnknownBehind) {
   EXPECT_FLOAT_EQ(layer.costs()(20, 20), 100.0f * 2.0f / 3.0f);  // (1 + 1) / (1 + 0 + 2)
 }
 
+// Issue 19: a sensor 1e308 m away crashed the ray casting (the cell arithmetic overflowed), and
+// a return longer than any distance to the grid is a pass through it, not a hit beyond it.
+TEST(LogOddsLayer, FarSensorsAndHugeRangesLeaveTheGridAsTheyShould) {
+  const core::GridGeometry g{20, 20, 0.5, {0.0, 0.0}};
+  LogOddsLayer::Params p;
+  p.maxRange_m = std::numeric_limits<double>::infinity();
+  auto layer = makeLayer(g, p);
+  for (double far : {1e308, -1e308, 1e12})
+    for (const core::Pose2& pose : {core::Pose2{far, 5.0, 0.0}, core::Pose2{5.0, far, 0.0}}) {
+      layer->integrateScan(oneBeamScan(pose, 1.0f, std::numeric_limits<double>::infinity()));
+      layer->integrateScan(oneBeamScan(pose, 1e30f, std::numeric_limits<double>::infinity()));
+    }
+  EXPECT_TRUE(touchedCells(*layer).empty());
+  // From inside the grid, a 1e30 m return crosses row 10 to the border and hits nothing.
+  layer->integrateScan(oneBeamScan({0.25, 5.25, 0.0}, 1e30f, std::numeric_limits<double>::infinity()));
+  const auto touched = touchedCells(*layer);
+  EXPECT_EQ(touched.size(), 20u);
+  for (int x = 0; x < 20; ++x) {
+    EXPECT_EQ(layer->hits(x, 10), 0u) << x;
+    EXPECT_EQ(layer->passes(x, 10), 1u) << x;
+  }
+}
+
 TEST(LogOddsLayer, DiagonalBeamVisitsExactlyTheCellsItCrosses) {
   const core::GridGeometry g{10, 10, 1.0, {0.0, 0.0}};
   {  // 45 degrees through cell corners: the diagonal cells only, never the side cells.
@@ -499,7 +522,7 @@ TEST(LogOddsLayer, RegistryCreatesItFromYaml) {
       << badValue.error().message;
   auto infinite = reg.create(YAML::Load("{name: lidar, type: log_odds, l_hit: .inf}"), ctx, "layers[1]");
   ASSERT_FALSE(infinite);
-  EXPECT_NE(infinite.error().message.find("'l_hit': expected a finite log-odds > 0, got inf"), std::string::npos)
+  EXPECT_NE(infinite.error().message.find("l_hit: expected a log-odds increment > 0, got '.inf'"), std::string::npos)
       << infinite.error().message;
   auto badBand = reg.create(YAML::Load("{name: lidar, type: log_odds, min_z_m: 2, max_z_m: 1}"), ctx, "layers[1]");
   ASSERT_FALSE(badBand);

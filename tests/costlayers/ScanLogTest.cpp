@@ -171,8 +171,11 @@ TEST(ScanLog, MalformedCarmenLinesNameLineFieldExpectedAndActual) {
   expectError(parse(flaserLine(4, "1 2 x3 4")),
               {"bad.log:3: FLASER field 'r_3' (token 5): expected a range in metres >= 0 (inf or nan: no return), got 'x3'"});
   expectError(parse(flaserLine(4, "1 2 -3 4")), {"field 'r_3' (token 5)", "got '-3'"});
-  expectError(parse(flaserLine(4, "1 2 3 4", "nan 2 0")), {"bad.log:3: FLASER field 'x' (token 7): expected a finite number, got 'nan'"});
-  expectError(parse(flaserLine(4, "1 2 3 4", "1 2 inf")), {"field 'theta' (token 9): expected a finite number, got 'inf'"});
+  expectError(parse(flaserLine(4, "1 2 3 4", "nan 2 0")), {"bad.log:3: FLASER field 'x' (token 7): expected a finite position in metres within +-1e7, got 'nan'"});
+  // A corrupted coordinate (1e308 crashed the ray casting of a fixed grid).
+  expectError(parse(flaserLine(4, "1 2 3 4", "1e308 2 0")),
+              {"bad.log:3: FLASER field 'x' (token 7): expected a finite position in metres within +-1e7, got '1e308'"});
+  expectError(parse(flaserLine(4, "1 2 3 4", "1 2 inf")), {"field 'theta' (token 9): expected a finite angle, got 'inf'"});
   expectError(parse("FLASER many 1 2"), {"bad.log:3: FLASER field 'num_readings' (token 2): expected a beam count", "got 'many'"});
   expectError(parse("FLASER -2 1 2"), {"field 'num_readings' (token 2)", "got '-2'"});
   // ROBOTLASER1: bad header fields, too few trailing fields, a non-finite laser pose.
@@ -184,7 +187,7 @@ TEST(ScanLog, MalformedCarmenLinesNameLineFieldExpectedAndActual) {
   expectError(parse(rl + "1 2 0.5 1 2"),
               {"bad.log:3: ROBOTLASER1 field 'robot_pose_theta' (token 19)", "expected 27 tokens", "got the end of the line"});
   expectError(parse(rl + "nan 2 0.5 1 2 0.5" + tail),
-              {"ROBOTLASER1 field 'laser_pose_x' (token 14): expected a finite number, got 'nan'"});
+              {"ROBOTLASER1 field 'laser_pose_x' (token 14): expected a finite position in metres within +-1e7, got 'nan'"});
   expectError(parse("ROBOTLASER1 0 -1.5 3.14 0.785 8.0 0.01 0 3 1 2 3 2 7"),
               {"ROBOTLASER1 field 'remission_2' (token 15): expected a number, got the end of the line"});
   expectError(parse("PARAM robot_front_laser_max far"), {"bad.log:3: PARAM field 'robot_front_laser_max' (token 3)", "got 'far'"});

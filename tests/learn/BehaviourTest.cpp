@@ -99,8 +99,14 @@ TEST(Behaviour, BadFilesNameTheKey) {
   auto nan = Behaviour::parse(replace("road_blur3: 0.5", "road_blur3: .nan"), "b.yaml");
   ASSERT_FALSE(nan);
   EXPECT_NE(nan.error().message.find("b.yaml:"), std::string::npos);
-  EXPECT_NE(nan.error().message.find("weights.road_blur3: expected a finite weight, got '.nan'"), std::string::npos)
+  EXPECT_NE(nan.error().message.find("weights.road_blur3: expected a finite weight within +-1000, got '.nan'"), std::string::npos)
       << nan.error().message;
+  // 1e308 passed the finite check and made every cost overflow.
+  auto huge = Behaviour::parse(replace("road_blur3: 0.5", "road_blur3: 1e308"), "b.yaml");
+  ASSERT_FALSE(huge);
+  EXPECT_NE(huge.error().message.find("weights.road_blur3: expected a finite weight within +-1000, got '1e308'"),
+            std::string::npos)
+      << huge.error().message;
   auto missing = Behaviour::parse(replace("  road_blur6: 0.3333333333333333\n", ""), "b.yaml");
   ASSERT_FALSE(missing);
   EXPECT_NE(missing.error().message.find("missing key 'road_blur6'"), std::string::npos) << missing.error().message;

@@ -2,7 +2,8 @@
 //! ParamReader: strict reading of a YAML mapping into a `struct Params`. Every key read is
 //! checked for type and range; keys never read are errors ("unknown key"); every error names
 //! the file, the line, the key path, what was expected and what was found. yaml-cpp exceptions
-//! never escape. Include this only where configuration is parsed (it pulls in yaml-cpp).
+//! never escape. Numbers must be finite; `.inf` is taken only where the expected text documents
+//! it (".inf: lethal"). Include this only where configuration is parsed (it pulls in yaml-cpp).
 //!
 //!   ParamReader r(node, "profiles/baseline.yaml", "layers[2]");
 //!   r.get("inflation_radius_m", p.inflationRadius_m, "a radius in metres >= 0", [](double v) { return v >= 0; });
@@ -14,6 +15,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -124,7 +126,10 @@ class ParamReader {
       } else if constexpr (std::is_floating_point_v<T>) {
         if (!v.IsScalar()) throw YAML::Exception(v.Mark(), "not a scalar");
         const std::string s = v.Scalar();
-        if (s == ".inf" || s == "inf") {
+        if (s == ".inf" || s == "inf" || s == "+.inf" || s == ".Inf" || s == ".INF") {
+          // Only keys whose expected text documents it (e.g. "a cost >= 0 (.inf: lethal)").
+          if (std::string_view(expected).find(".inf") == std::string_view::npos)
+            throw YAML::Exception(v.Mark(), "not finite");
           value = std::numeric_limits<T>::infinity();
         } else {
           value = v.as<T>();

@@ -1,7 +1,8 @@
 #pragma once
 //! Range sensor data as the obstacle layers consume it (2D laser scans, 3D point clouds) and the
 //! logs it comes from: CARMEN logs (FLASER and ROBOTLASER1 lines; plain text or .gz, read
-//! directly) and latnav's own scan CSV, which is also written. Readers never throw: a malformed
+//! directly) and latnav's own scan CSV, which is also written. Sensor and robot positions must be
+//! finite and within +-1e7 m (UTM-scale), times and angles finite. Readers never throw: a malformed
 //! line gives an error naming the file, the line, the field, what was expected and what was found.
 //!
 //!   auto log = readScanLog("aces-corrected.log.gz");   // CARMEN or scan CSV, by content
