@@ -51,6 +51,8 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(CLI11 REQUIRED)
 # URDF (urdfdom) and exact collision checks (FCL) stay inside latnav_primitives' sources.
 find_package(urdfdom REQUIRED)
+# tinyxml2 (urdfdom's XML reader): latnav reads the URDF's numbers as written, with their lines.
+find_package(tinyxml2 REQUIRED)
 find_package(fcl 0.6 REQUIRED)
 find_package(Threads REQUIRED)
 # GPS (latitude, longitude) to UTM metres (core/src/Gps.cpp; headers kept private). Debian's

@@ -26,7 +26,7 @@ latnav_module(primitives
     primitives/src/UrdfModel.cpp
     primitives/src/CollisionChecker.cpp
   PUBLIC_DEPS latnav::core
-  PRIVATE_DEPS nlohmann_json::nlohmann_json ${OMPL_LIBRARIES} ${urdfdom_LIBRARIES} fcl)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json ${OMPL_LIBRARIES} ${urdfdom_LIBRARIES} tinyxml2::tinyxml2 fcl)
 target_include_directories(latnav_primitives SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
 
 latnav_module(lattice

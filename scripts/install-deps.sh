@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build ccache pkg-config
-  libeigen3-dev libompl-dev libfcl-dev libopencv-dev liburdfdom-dev
+  libeigen3-dev libompl-dev libfcl-dev libopencv-dev liburdfdom-dev libtinyxml2-dev
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev zlib1g-dev libgeographiclib-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -10,12 +10,16 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
+
+#include <tinyxml2.h>
 
 namespace latnav::primitives {
 
@@ -146,11 +150,161 @@ std::string fmt(double v) {
   return s.str();
 }
 
+// --- The file's own text, for the checks urdfdom does not make -----------------------------------
+//
+// urdfdom leaves out every collision of a link when one number of one of them cannot be read (nan,
+// inf, "abc", a missing size), logs it and still returns the model: the footprint shrinks without
+// a word. So the numbers are checked here, on the XML as written, where the message can quote them.
+
+struct XmlNode {
+  std::string name;
+  std::vector<std::pair<std::string, std::string>> attrs;
+  std::vector<XmlNode> children;
+  int line = 0;
+
+  const std::string* attr(const std::string& key) const {
+    for (const auto& [k, v] : attrs)
+      if (k == key) return &v;
+    return nullptr;
+  }
+  const XmlNode* child(const std::string& key) const {
+    for (const auto& c : children)
+      if (c.name == key) return &c;
+    return nullptr;
+  }
+};
+
+// The element tree by tinyxml2 (the XML reader urdfdom itself uses), with line numbers: elements
+// and attributes, entities decoded; comments, declarations and text are not kept. nullopt when
+// the text is not well-formed (urdfdom's own message then says why). tinyxml2 bounds the nesting
+// depth, so the copy below recurses at most that deep.
+void copyElement(const tinyxml2::XMLElement& e, XmlNode& out) {
+  out.name = e.Name();
+  out.line = e.GetLineNum();
+  for (const tinyxml2::XMLAttribute* a = e.FirstAttribute(); a != nullptr; a = a->Next())
+    out.attrs.emplace_back(a->Name(), a->Value());
+  for (const tinyxml2::XMLElement* c = e.FirstChildElement(); c != nullptr; c = c->NextSiblingElement()) {
+    out.children.emplace_back();
+    copyElement(*c, out.children.back());
+  }
+}
+
+std::optional<XmlNode> readXmlTree(const std::string& xml) {
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS) return std::nullopt;
+  const tinyxml2::XMLElement* root = doc.RootElement();
+  if (root == nullptr) return std::nullopt;
+  XmlNode node;
+  copyElement(*root, node);
+  return node;
+}
+
+// One number as urdfdom reads it: decimal, an optional sign and exponent; no nan, inf or hex.
+bool parseNumber(const std::string& tok, double& v) {
+  if (tok.empty() || tok.find_first_not_of("0123456789+-.eE") != std::string::npos) return false;
+  char* stop = nullptr;
+  v = std::strtod(tok.c_str(), &stop);
+  return stop == tok.c_str() + tok.size() && std::isfinite(v);
+}
+
+// Exactly `count` whitespace-separated finite numbers.
+bool parseNumbers(const std::string& text, std::size_t count, std::vector<double>& out) {
+  std::istringstream in(text);
+  std::string tok;
+  out.clear();
+  double v = 0;
+  while (in >> tok) {
+    if (!parseNumber(tok, v)) return false;
+    out.push_back(v);
+  }
+  return out.size() == count;
+}
+
+// Checks an attribute of `e`: `count` finite numbers (all > 0 when `positive`). `context`: e.g.
+// "link 'x' collision 1: "; `what`: e.g. "box size"; `unit`: "" or e.g. "metres", for the message.
+core::Status checkNumbers(const XmlNode& e, const std::string& key, std::size_t count, bool positive, bool required,
+                          const std::string& source, const std::string& context, const std::string& what,
+                          const char* unit) {
+  const std::string expected = (count == 1 ? std::string("a finite number") : std::to_string(count) + " finite numbers") +
+                               (positive ? " > 0" : "") + (unit[0] ? std::string(" (") + unit + ")" : "");
+  const std::string at = source + ":" + std::to_string(e.line) + ": " + context + what + ": ";
+  const std::string* text = e.attr(key);
+  if (!text) {
+    if (!required) return core::Ok{};
+    return core::makeError(at + "missing attribute '" + key + "' (expected " + expected + ")");
+  }
+  std::vector<double> v(1);
+  bool ok = count == 1 ? parseNumber(*text, v[0]) : parseNumbers(*text, count, v);
+  if (ok && positive) ok = std::all_of(v.begin(), v.end(), [](double x) { return x > 0; });
+  if (!ok) return core::makeError(at + "expected " + expected + ", got '" + *text + "'");
+  return core::Ok{};
+}
+
+core::Status checkOrigin(const XmlNode& parent, const std::string& source, const std::string& context) {
+  const XmlNode* o = parent.child("origin");
+  if (!o) return core::Ok{};
+  if (auto s = checkNumbers(*o, "xyz", 3, false, false, source, context, "origin xyz", "metres"); !s) return s;
+  return checkNumbers(*o, "rpy", 3, false, false, source, context, "origin rpy", "radians");
+}
+
+core::Status checkCollision(const XmlNode& col, const std::string& source, const std::string& context) {
+  if (auto s = checkOrigin(col, source, context); !s) return s;
+  const std::string at = source + ":" + std::to_string(col.line) + ": " + context;
+  const XmlNode* geom = col.child("geometry");
+  if (!geom) return core::makeError(at + "no <geometry> (expected one of box, cylinder, sphere, mesh)");
+  if (geom->children.empty())
+    return core::makeError(source + ":" + std::to_string(geom->line) + ": " + context +
+                           "empty <geometry> (expected one of box, cylinder, sphere, mesh)");
+  const XmlNode& shape = geom->children.front();
+  if (shape.name == "box") return checkNumbers(shape, "size", 3, true, true, source, context, "box size", "");
+  if (shape.name == "cylinder") {
+    if (auto s = checkNumbers(shape, "radius", 1, true, true, source, context, "cylinder radius", ""); !s) return s;
+    return checkNumbers(shape, "length", 1, true, true, source, context, "cylinder length", "");
+  }
+  if (shape.name == "sphere") return checkNumbers(shape, "radius", 1, true, true, source, context, "sphere radius", "");
+  if (shape.name == "mesh") {
+    const std::string* file = shape.attr("filename");
+    if (!file || file->empty())
+      return core::makeError(source + ":" + std::to_string(shape.line) + ": " + context +
+                             "mesh filename: expected a file name, got '" + (file ? *file : "") + "'");
+    return checkNumbers(shape, "scale", 3, false, false, source, context, "mesh scale", "");
+  }
+  return core::makeError(source + ":" + std::to_string(shape.line) + ": " + context + "geometry: expected one of box, " +
+                         "cylinder, sphere, mesh, got <" + shape.name + ">");
+}
+
+// Every number of every <link>'s <collision> and every <joint>'s <origin> and <axis>.
+core::Status checkUrdfNumbers(const XmlNode& robot, const std::string& source) {
+  for (const XmlNode& e : robot.children) {
+    const std::string* name = e.attr("name");
+    const std::string named = name ? "'" + *name + "'" : "(unnamed)";
+    if (e.name == "link") {
+      int k = 0;
+      for (const XmlNode& c : e.children) {
+        if (c.name != "collision") continue;
+        if (auto s = checkCollision(c, source, "link " + named + " collision " + std::to_string(++k) + ": "); !s) return s;
+      }
+    } else if (e.name == "joint") {
+      const std::string context = "joint " + named + " ";
+      if (auto s = checkOrigin(e, source, context); !s) return s;
+      if (const XmlNode* axis = e.child("axis"))
+        if (auto s = checkNumbers(*axis, "xyz", 3, false, false, source, context, "axis xyz", ""); !s) return s;
+    }
+  }
+  return core::Ok{};
+}
+
 }  // namespace
 
 const Pose3* UrdfModel::linkPose(const std::string& name) const {
   for (const auto& [n, p] : links)
     if (n == name) return &p;
+  return nullptr;
+}
+
+const UrdfJoint* UrdfModel::parentJoint(const std::string& link) const {
+  for (const auto& j : joints)
+    if (j.childLink == link) return &j;
   return nullptr;
 }
 
@@ -236,6 +390,13 @@ core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& s
   }
   std::string said;
   for (const auto& m : messages) said += (said.empty() ? "" : "; ") + m;
+  // The numbers first: their message quotes the attribute, urdfdom's does not (and it may have
+  // left the collision out rather than failed).
+  const std::optional<XmlNode> tree = readXmlTree(xml);
+  if (tree && tree->name == "robot")
+    if (auto s = checkUrdfNumbers(*tree, source); !s) return s.error();
+  if (model && said.find("Could not parse collision element") != std::string::npos)
+    return core::makeError(source + ": a collision element urdfdom could not read would be left out of the footprint: " + said);
   if (!model) {
     if (said.find("root link") != std::string::npos || said.find("No link elements") != std::string::npos)
       return core::makeError(source + ": no base link: " + said);
@@ -263,6 +424,27 @@ core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& s
       stack.push_back(child);
     }
   }
+  // The joints, in file order, with their <origin> as written.
+  if (tree && tree->name == "robot") {
+    for (const XmlNode& e : tree->children) {
+      const std::string* name = e.attr("name");
+      if (e.name != "joint" || !name) continue;
+      const auto joint = model->getJoint(*name);
+      if (!joint) continue;
+      UrdfJoint j;
+      j.name = *name;
+      j.parentLink = joint->parent_link_name;
+      j.childLink = joint->child_link_name;
+      j.origin = toPose3(toIsometry(joint->parent_to_joint_origin_transform));
+      j.line = e.line;
+      if (const XmlNode* o = e.child("origin")) {
+        j.line = o->line;
+        if (const std::string* a = o->attr("xyz")) j.xyz = *a;
+        if (const std::string* a = o->attr("rpy")) j.rpy = *a;
+      }
+      out.joints.push_back(std::move(j));
+    }
+  }
   out.baseFrame = baseFrame.empty() ? out.rootLink : baseFrame;
   const auto baseIt = inRoot.find(out.baseFrame);
   if (baseIt == inRoot.end()) {
@@ -281,8 +463,11 @@ core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& s
   std::vector<core::Point2> pts;
   for (const auto& [name, linkPose] : inBase) {
     const auto link = model->getLink(name);
+    int index = 0;
     for (const auto& col : link->collision_array) {
+      ++index;
       if (!col || !col->geometry) continue;
+      const std::size_t first = pts.size();
       const Eigen::Isometry3d t = linkPose * toIsometry(col->origin);
       switch (col->geometry->type) {
         case urdf::Geometry::BOX: {
@@ -334,6 +519,14 @@ core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& s
           break;
         }
       }
+      // Finite numbers can still overflow on the way to the base frame (1e308 rotated, a NaN in
+      // an STL file): the convex hull must not see them.
+      for (std::size_t i = first; i < pts.size(); ++i)
+        if (!std::isfinite(pts[i].x) || !std::isfinite(pts[i].y))
+          return core::makeError(source + ": link '" + name + "' collision " + std::to_string(index) +
+                                 ": its outline in the base frame '" + out.baseFrame + "' is not finite (x " +
+                                 fmt(pts[i].x) + ", y " + fmt(pts[i].y) +
+                                 "); expected finite numbers in its <origin>, its geometry and the joints above it");
     }
   }
   out.footprint = convexHull(std::move(pts));

@@ -32,13 +32,58 @@ std::string fmt(double v) {
 
 const char* kDriveExpected = "one of differential, skid_steer, ackermann";
 
+bool withinExtent(double v) { return std::isfinite(v) && std::fabs(v) <= kMaxVehicleExtent_m; }
+
 core::Status readPose(const YAML::Node& n, const std::string& file, const std::string& path, Pose3& out) {
   core::ParamReader r(n, file, path);
-  const char* m = "a number in metres";
-  const char* a = "an angle in radians";
-  r.get("x", out.x, m).get("y", out.y, m).get("z", out.z, m);
-  r.get("roll", out.roll, a).get("pitch", out.pitch, a).get("yaw", out.yaw, a);
+  const char* m = "a number in metres in [-1000, 1000]";
+  const char* a = "a finite angle in radians";
+  r.get("x", out.x, m, withinExtent).get("y", out.y, m, withinExtent).get("z", out.z, m, withinExtent);
+  auto finite = [](double v) { return std::isfinite(v); };
+  r.get("roll", out.roll, a, finite).get("pitch", out.pitch, a, finite).get("yaw", out.yaw, a, finite);
   return r.finish();
+}
+
+// A mount (sensor, wheel) in the base frame: finite, and within kMaxVehicleExtent_m on each axis.
+bool withinBounds(const Pose3& p) {
+  return withinExtent(p.x) && withinExtent(p.y) && withinExtent(p.z) && std::isfinite(p.roll) && std::isfinite(p.pitch) &&
+         std::isfinite(p.yaw);
+}
+
+std::string positionText(const Pose3& p) {
+  std::ostringstream s;
+  s << "x " << p.x << " y " << p.y << " z " << p.z << " m";
+  if (!std::isfinite(p.roll) || !std::isfinite(p.pitch) || !std::isfinite(p.yaw))
+    s << ", roll " << p.roll << " pitch " << p.pitch << " yaw " << p.yaw;
+  return s.str();
+}
+
+// `link` (a sensor's or a wheel's, `what` says which) out of bounds in the base frame: an error
+// naming the joint that takes the chain out of bounds (its child is out, its parent link in).
+core::Status checkMountLink(const UrdfModel& m, const std::string& urdfPath, const std::string& link, const std::string& what) {
+  const Pose3* p = m.linkPose(link);
+  if (!p || withinBounds(*p)) return core::Ok{};
+  const UrdfJoint* j = m.parentJoint(link);
+  while (j) {
+    const Pose3* up = m.linkPose(j->parentLink);
+    const UrdfJoint* next = m.parentJoint(j->parentLink);
+    if (!up || withinBounds(*up) || !next) break;
+    j = next;
+  }
+  std::ostringstream s;
+  const std::string expected = what + " (link '" + link + "') within " + fmt(kMaxVehicleExtent_m) +
+                               " m of the base frame '" + m.baseFrame + "' on each axis (URDF lengths are in metres)";
+  if (j) {
+    s << urdfPath << (j->line > 0 ? ":" + std::to_string(j->line) : "") << ": joint '" << j->name << "' origin: expected "
+      << expected << ", got ";
+    if (!j->xyz.empty()) s << "xyz '" << j->xyz << "'" << (j->rpy.empty() ? "" : " ");
+    if (!j->rpy.empty()) s << "rpy '" << j->rpy << "'";
+    if (j->xyz.empty() && j->rpy.empty()) s << "no origin";
+    s << ", which puts it at " << positionText(*p);
+  } else {
+    s << urdfPath << ": link '" << link << "': expected " << expected << ", got " << positionText(*p);
+  }
+  return core::makeError(s.str());
 }
 
 std::string lower(std::string s) {
@@ -80,8 +125,10 @@ core::Expected<VehicleConfig> parseVehicleConfig(const std::string& text, const 
   double v = 0;
   bool b = false;
   auto positive = [](double x) { return x > 0 && std::isfinite(x); };
+  auto length = [](double x) { return x > 0 && x <= kMaxVehicleExtent_m; };
   if (r.child("min_turning_radius_m")) {
-    r.get("min_turning_radius_m", v, "a radius in metres >= 0", [](double x) { return x >= 0 && std::isfinite(x); });
+    r.get("min_turning_radius_m", v, "a radius in metres in [0, 1000]",
+          [](double x) { return x >= 0 && x <= kMaxVehicleExtent_m; });
     c.minTurningRadius_m = v;
   } else {
     r.allow("min_turning_radius_m");
@@ -102,13 +149,13 @@ core::Expected<VehicleConfig> parseVehicleConfig(const std::string& text, const 
     r.allow("turn_in_place_allowed");
   }
   if (r.child("wheelbase_m")) {
-    r.get("wheelbase_m", v, "a length in metres > 0", positive);
+    r.get("wheelbase_m", v, "a length in metres in (0, 1000]", length);
     c.wheelbase_m = v;
   } else {
     r.allow("wheelbase_m");
   }
   if (r.child("track_m")) {
-    r.get("track_m", v, "a length in metres > 0", positive);
+    r.get("track_m", v, "a length in metres in (0, 1000]", length);
     c.track_m = v;
   } else {
     r.allow("track_m");
@@ -237,17 +284,21 @@ core::Expected<Vehicle> loadVehicle(const std::string& urdfPath, const std::stri
   {
     // A ground vehicle's footprint spans metres, not kilometres: a dimension of 1e9 (millimetres
     // taken for metres, or a corrupted file) is refused rather than drawn or planned with.
-    constexpr double kMaxExtent_m = 1000.0;
     double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
     model->footprint.bounds(x0, x1, y0, y1);
     for (const double c : {x0, x1, y0, y1})
-      if (!std::isfinite(c) || std::fabs(c) > kMaxExtent_m) {
+      if (!withinExtent(c)) {
         std::ostringstream s;
         s << urdfPath << ": the collision geometry spans x " << x0 << " .. " << x1 << ", y " << y0 << " .. " << y1
-          << " m; expected a footprint within " << kMaxExtent_m << " m of the base frame (URDF lengths are in metres)";
+          << " m; expected a footprint within " << kMaxVehicleExtent_m << " m of the base frame (URDF lengths are in metres)";
         return core::makeError(s.str());
       }
   }
+  // So are its wheels and sensors (a camera 1e308 m out once made `vehicle show --png` run without end).
+  for (const Wheel& w : model->wheels)
+    for (const UrdfJoint& j : model->joints)
+      if (j.name == w.joint)
+        if (auto s = checkMountLink(*model, urdfPath, j.childLink, "wheel '" + w.joint + "'"); !s) return s.error();
   Vehicle v;
   v.name = model->robotName;
   v.baseFrame = model->baseFrame;
@@ -333,7 +384,14 @@ core::Expected<Vehicle> loadVehicle(const std::string& urdfPath, const std::stri
       if (!fp)
         return core::makeError(config->source + ":" + std::to_string(s.line) + ": sensors." + s.name +
                                ".frame: expected a link of " + urdfPath + " (" + model->linkNames() + "), got '" + frame + "'");
-      v.sensors.push_back({s.name, s.type, frame, toPose3(toIsometry(*fp) * toIsometry(s.offset))});
+      if (auto st = checkMountLink(*model, urdfPath, frame, "sensor '" + s.name + "'"); !st) return st.error();
+      const Pose3 pose = toPose3(toIsometry(*fp) * toIsometry(s.offset));
+      if (!withinBounds(pose))
+        return core::makeError(config->source + ":" + std::to_string(s.line) + ": sensors." + s.name +
+                               ".pose: expected a sensor mount within " + fmt(kMaxVehicleExtent_m) + " m of the base frame '" +
+                               v.baseFrame + "' on each axis, got " + positionText(pose) + " (frame '" + frame + "' at " +
+                               positionText(*fp) + ", plus the pose)");
+      v.sensors.push_back({s.name, s.type, frame, pose});
     }
   } else {
     for (const auto& [name, pose] : model->links) {
@@ -341,7 +399,9 @@ core::Expected<Vehicle> loadVehicle(const std::string& urdfPath, const std::stri
       const bool lidar = n.find("lidar") != std::string::npos || n.find("laser") != std::string::npos ||
                          n.find("scan") != std::string::npos || n.find("velodyne") != std::string::npos;
       const bool camera = n.find("camera") != std::string::npos;
-      if (lidar || camera) v.sensors.push_back({name, lidar ? SensorType::Lidar : SensorType::Camera, name, pose});
+      if (!lidar && !camera) continue;
+      if (auto st = checkMountLink(*model, urdfPath, name, "sensor '" + name + "'"); !st) return st.error();
+      v.sensors.push_back({name, lidar ? SensorType::Lidar : SensorType::Camera, name, pose});
     }
   }
   return v;

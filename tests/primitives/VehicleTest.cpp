@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "latnav/primitives/UrdfModel.hpp"
@@ -359,6 +360,272 @@ TEST(VehicleData, TurtlebotUrdf) {
   EXPECT_EQ(v->sensors[0].name, "base_scan");
   EXPECT_NEAR(v->sensors[0].pose.x, -0.032, 1e-12);
   EXPECT_NEAR(v->sensors[0].pose.z, 0.182, 1e-12);
+}
+
+// --- Numbers in the URDF and the limits file (from the input fuzz, /tmp/fuzz/repro) ----------------
+
+// `text` with the first `from` after `after` replaced by `to`.
+std::string replaced(std::string text, const std::string& from, const std::string& to, const std::string& after = "") {
+  const std::size_t start = after.empty() ? 0 : text.find(after);
+  const std::size_t at = start == std::string::npos ? std::string::npos : text.find(from, start);
+  EXPECT_NE(at, std::string::npos) << "'" << from << "' is not in the text";
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string errorOf(const core::Expected<UrdfModel>& m) { return m ? "<parsed>" : m.error().message; }
+std::string errorOf(const core::Expected<Vehicle>& v) { return v ? "<loaded>" : v.error().message; }
+
+TEST(Urdf, CollisionAndJointNumbersAreCheckedNotDropped) {
+  // urdfdom leaves out every collision of a link with a number it cannot read (the footprint
+  // shrank without a word) and takes negative sizes; each case names file:line, link and
+  // collision (or joint), the attribute, what is expected and what was written.
+  struct Case {
+    const char* from;
+    const char* to;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"xyz=\"0 0 0.2\"", "xyz=\"nan 0 0.2\"",
+       "boxbot.urdf:5: link 'base_link' collision 1: origin xyz: expected 3 finite numbers (metres), got 'nan 0 0.2'"},
+      {"xyz=\"0 0 0.2\"", "xyz=\"abc 0 0.2\"",
+       "boxbot.urdf:5: link 'base_link' collision 1: origin xyz: expected 3 finite numbers (metres), got 'abc 0 0.2'"},
+      {"xyz=\"0 0 0.2\"", "xyz=\"0 0\"",
+       "boxbot.urdf:5: link 'base_link' collision 1: origin xyz: expected 3 finite numbers (metres), got '0 0'"},
+      {"xyz=\"0 0 0.2\"", "xyz=\"0 0 0.2\" rpy=\"0 inf 0\"",
+       "boxbot.urdf:5: link 'base_link' collision 1: origin rpy: expected 3 finite numbers (radians), got '0 inf 0'"},
+      {"0.8 0.5 0.2", "0.8 0.5 nan",
+       "boxbot.urdf:5: link 'base_link' collision 1: box size: expected 3 finite numbers > 0, got '0.8 0.5 nan'"},
+      {"0.8 0.5 0.2", "0.8 0.5 1e400",
+       "boxbot.urdf:5: link 'base_link' collision 1: box size: expected 3 finite numbers > 0, got '0.8 0.5 1e400'"},
+      {"0.8 0.5 0.2", "0.8 -0.5 0.2",
+       "boxbot.urdf:5: link 'base_link' collision 1: box size: expected 3 finite numbers > 0, got '0.8 -0.5 0.2'"},
+      {"0.8 0.5 0.2", "0x1p-1 0.5 0.2",
+       "boxbot.urdf:5: link 'base_link' collision 1: box size: expected 3 finite numbers > 0, got '0x1p-1 0.5 0.2'"},
+      {"<box size=\"0.8 0.5 0.2\"/>", "<box/>",
+       "boxbot.urdf:5: link 'base_link' collision 1: box size: missing attribute 'size' (expected 3 finite numbers > 0)"},
+      {"<box size=\"0.8 0.5 0.2\"/>", "",
+       "boxbot.urdf:5: link 'base_link' collision 1: empty <geometry> (expected one of box, cylinder, sphere, mesh)"},
+      {"<geometry><box size=\"0.8 0.5 0.2\"/></geometry>", "",
+       "boxbot.urdf:5: link 'base_link' collision 1: no <geometry> (expected one of box, cylinder, sphere, mesh)"},
+      {"<box size=\"0.8 0.5 0.2\"/>", "<capsule radius=\"0.1\" length=\"0.8\"/>",
+       "boxbot.urdf:5: link 'base_link' collision 1: geometry: expected one of box, cylinder, sphere, mesh, got <capsule>"},
+      // The first wheel, fl, on line 11, and its joint on line 15.
+      {"radius=\"0.1\"", "radius=\"nan\"",
+       "boxbot.urdf:11: link 'fl' collision 1: cylinder radius: expected a finite number > 0, got 'nan'"},
+      {"radius=\"0.1\"", "radius=\"0\"",
+       "boxbot.urdf:11: link 'fl' collision 1: cylinder radius: expected a finite number > 0, got '0'"},
+      {"radius=\"0.1\"", "radius=\" 0.1 \"",
+       "boxbot.urdf:11: link 'fl' collision 1: cylinder radius: expected a finite number > 0, got ' 0.1 '"},
+      {"length=\"0.08\"", "length=\"inf\"",
+       "boxbot.urdf:11: link 'fl' collision 1: cylinder length: expected a finite number > 0, got 'inf'"},
+      {"<cylinder radius=\"0.1\" length=\"0.08\"/>", "<cylinder radius=\"0.1\"/>",
+       "boxbot.urdf:11: link 'fl' collision 1: cylinder length: missing attribute 'length' (expected a finite number > 0)"},
+      {"rpy=\"1.5707963267948966 0 0\"", "rpy=\"1.5707963267948966 0 -nan\"",
+       "boxbot.urdf:11: link 'fl' collision 1: origin rpy: expected 3 finite numbers (radians), got '1.5707963267948966 0 -nan'"},
+      {"<origin xyz=\"0.3 0 0.4\"/>", "<origin xyz=\"0.3 0 nan\"/>",
+       "boxbot.urdf:8: joint 'mast_joint' origin xyz: expected 3 finite numbers (metres), got '0.3 0 nan'"},
+      {"rpy=\"0 0 0.5\"", "rpy=\"0 0 inf\"",
+       "boxbot.urdf:10: joint 'laser_joint' origin rpy: expected 3 finite numbers (radians), got '0 0 inf'"},
+      {"<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 1e999 0\"/>",
+       "boxbot.urdf:15: joint 'fl_joint' axis xyz: expected 3 finite numbers, got '0 1e999 0'"},
+  };
+  for (const Case& c : cases) {
+    const auto m = parseUrdf(replaced(kBoxBot, c.from, c.to), "boxbot.urdf");
+    EXPECT_EQ(errorOf(m), c.message) << c.to;
+  }
+  // Spheres and meshes; the collision count names the second collision of a link.
+  const auto sphere = parseUrdf("<robot name='s'>\n<link name='ball'>\n<collision><geometry><sphere radius='0.2'/></geometry>"
+                                "</collision>\n<collision><geometry><sphere radius='-1'/></geometry></collision>\n</link></robot>",
+                                "s.urdf");
+  EXPECT_EQ(errorOf(sphere), "s.urdf:4: link 'ball' collision 2: sphere radius: expected a finite number > 0, got '-1'");
+  const auto scale = parseUrdf("<robot name='m'><link name='a'><collision><geometry><mesh filename='m.stl' scale='1 nan 1'/>"
+                               "</geometry></collision></link></robot>",
+                               "m.urdf");
+  EXPECT_EQ(errorOf(scale), "m.urdf:1: link 'a' collision 1: mesh scale: expected 3 finite numbers, got '1 nan 1'");
+  const auto noFile = parseUrdf("<robot name='m'><link name='a'><collision><geometry><mesh/></geometry></collision></link></robot>",
+                                "m.urdf");
+  EXPECT_EQ(errorOf(noFile), "m.urdf:1: link 'a' collision 1: mesh filename: expected a file name, got ''");
+}
+
+TEST(Urdf, AnOutlineThatOverflowsIsAnErrorNotAHullOfInfinities) {
+  // Every number finite, the corner at 1.7e308 + 0.85e308 is not.
+  std::string text = replaced(kBoxBot, "xyz=\"0 0 0.2\"", "xyz=\"1.7e308 0 0.2\"");
+  text = replaced(text, "0.8 0.5 0.2", "1.7e308 0.5 0.2");
+  const std::string message = errorOf(parseUrdf(text, "boxbot.urdf"));
+  EXPECT_EQ(message.rfind("boxbot.urdf: link 'base_link' collision 1: its outline in the base frame 'base_link' is not "
+                          "finite (x inf, y -0.25); expected finite numbers in its <origin>, its geometry and the joints "
+                          "above it",
+                          0),
+            0u)
+      << message;
+}
+
+TEST(Urdf, NumberChecksLeaveValidFilesAlone) {
+  // Signs, leading points and exponents are numbers; entities are decoded; a <gazebo> block's
+  // <collision> (surface parameters) and <visual> are not link collisions.
+  std::string text = replaced(kBoxBot, "0.8 0.5 0.2", "+0.8 .5 2E-1");
+  text = replaced(text, "<link name=\"mast\"/>", "<link name=\"mast\"><visual><geometry><box size=\"1 1 1\"/></geometry></visual></link>");
+  text = replaced(text, "</robot>",
+                  "  <gazebo reference=\"base_link\"><collision><surface><friction/></surface></collision></gazebo>\n"
+                  "  <![CDATA[ <link name=\"x\"> ]]>\n</robot>");
+  text = replaced(text, "radius=\"0.1\"", "radius=\"0&#46;1\"");
+  const auto m = parseUrdf(text, "ok.urdf");
+  ASSERT_TRUE(m) << m.error().message;
+  double x0, x1, y0, y1;
+  bounds(m->footprint, x0, x1, y0, y1);
+  EXPECT_NEAR(x0, -0.4, 1e-9);
+  EXPECT_NEAR(y1, 0.34, 1e-9);
+  ASSERT_EQ(m->joints.size(), 6u);
+  const UrdfJoint* laser = m->parentJoint("front_laser");
+  ASSERT_NE(laser, nullptr);
+  EXPECT_EQ(laser->name, "laser_joint");
+  EXPECT_EQ(laser->parentLink, "mast");
+  EXPECT_EQ(laser->xyz, "0.05 0 0.1");
+  EXPECT_EQ(laser->rpy, "0 0 0.5");
+  EXPECT_EQ(laser->line, 10);
+  EXPECT_NEAR(laser->origin.yaw, 0.5, 1e-12);
+  EXPECT_EQ(m->parentJoint("base_link"), nullptr);
+}
+
+TEST(Vehicle, FuzzedRoverAndTurtlebotCollisionsAreRefused) {
+  // D3a-c: examples/vehicles/skid_steer_rover.urdf (= /tmp/fuzz/repro/rover.urdf) with a NaN or
+  // "abc" collision origin or a NaN box size lost its chassis box (footprint 0.99 -> 0.84 m).
+  const std::string dir = std::string(LATNAV_SOURCE_DIR) + "/examples/vehicles/";
+  const std::string rover = readText(dir + "skid_steer_rover.urdf");
+  ASSERT_FALSE(rover.empty());
+  const std::string limits = dir + "skid_steer_rover.limits.yaml";
+  struct Case {
+    const char* from;
+    const char* to;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"xyz=\"0 0 0.2\"", "xyz=\"nan 0 0.2\"",
+       ":8: link 'base_link' collision 1: origin xyz: expected 3 finite numbers (metres), got 'nan 0 0.2'"},
+      {"xyz=\"0 0 0.2\"", "xyz=\"abc 0 0.2\"",
+       ":8: link 'base_link' collision 1: origin xyz: expected 3 finite numbers (metres), got 'abc 0 0.2'"},
+      {"0.99 0.54 0.2", "0.99 0.54 nan",
+       ":9: link 'base_link' collision 1: box size: expected 3 finite numbers > 0, got '0.99 0.54 nan'"},
+  };
+  for (const Case& c : cases) {
+    const fs::path urdf = write("fuzzed_rover.urdf", replaced(rover, c.from, c.to));
+    EXPECT_EQ(errorOf(loadVehicle(urdf.string(), limits)), urdf.string() + c.message);
+  }
+}
+
+TEST(VehicleData, FuzzedTurtlebotWheelRadiusIsRefused) {
+  // D3d: the TurtleBot3's right wheel with radius nan dropped out of the footprint (0.178 -> 0.159 m).
+  if (data().empty()) GTEST_SKIP() << "LATNAV_DATA is unset: the TurtleBot3 case needs ../shared/data";
+  const std::string tb = readText(data() + "/urdf/turtlebot3_burger.urdf");
+  ASSERT_FALSE(tb.empty());
+  const fs::path urdf = write("fuzzed_turtlebot.urdf", replaced(tb, "radius=\"0.033\"", "radius=\"nan\"", "wheel_right_link\">"));
+  EXPECT_EQ(errorOf(loadVehicle(urdf.string())),
+            urdf.string() + ":127: link 'wheel_right_link' collision 1: cylinder radius: expected a finite number > 0, got 'nan'");
+}
+
+TEST(Vehicle, SensorMountsFarFromTheBaseAreRefused) {
+  // D2a: the rover's camera joint at x 1e308 made `vehicle show --png` run without end (1e6 m:
+  // 5 s). A mount must lie within 1000 m of the base frame on each axis; the joint is named.
+  const std::string dir = std::string(LATNAV_SOURCE_DIR) + "/examples/vehicles/";
+  const std::string rover = readText(dir + "skid_steer_rover.urdf");
+  const std::string limits = dir + "skid_steer_rover.limits.yaml";
+  for (const std::string x : {"1e308", "1e6", "1000.5"}) {
+    const fs::path urdf = write("far_camera.urdf", replaced(rover, "0.42 0 0.55", x + " 0 0.55"));
+    const auto v = loadVehicle(urdf.string(), limits);
+    std::ostringstream at;
+    at << std::stod(x);
+    EXPECT_EQ(errorOf(v), urdf.string() + ":79: joint 'front_camera_joint' origin: expected sensor 'front_camera' (link "
+                                          "'front_camera_optical') within 1000 m of the base frame 'base_link' on each axis "
+                                          "(URDF lengths are in metres), got xyz '" +
+                              x + " 0 0.55' rpy '0 0.45 0', which puts it at x " + at.str() + " y 0 z 0.55 m");
+  }
+  {
+    const fs::path urdf = write("near_camera.urdf", replaced(rover, "0.42 0 0.55", "-999 0 0.55"));
+    const auto v = loadVehicle(urdf.string(), limits);
+    ASSERT_TRUE(v) << v.error().message;
+    EXPECT_DOUBLE_EQ(v->sensors[1].pose.x, -999.0);
+  }
+  // Sensors found by link name (no sensors in the limits file); the joint that takes the chain
+  // out of bounds is named, not the sensor's own.
+  const fs::path urdf = write("farbot.urdf", replaced(kBoxBot, "0.3 0 0.4", "5000 0 0.4"));
+  write("farbot.limits.yaml", "drive: skid_steer\n");
+  EXPECT_EQ(errorOf(loadVehicle(urdf.string())),
+            urdf.string() + ":8: joint 'mast_joint' origin: expected sensor 'front_laser' (link 'front_laser') within 1000 m of "
+                            "the base frame 'base_link' on each axis (URDF lengths are in metres), got xyz '5000 0 0.4', which "
+                            "puts it at x 5000.05 y 0 z 0.5 m");
+  // A wheel without collision geometry (the footprint check does not see it) far out.
+  const fs::path car = write("farcar.urdf", replaced(kCar, "0 0.2 0.08", "0 2000 0.08"));
+  write("farcar.limits.yaml", "drive: ackermann\n");
+  EXPECT_EQ(errorOf(loadVehicle(car.string())),
+            car.string() + ":4: joint 'rear_left_axle' origin: expected wheel 'rear_left_axle' (link 'rear_left_wheel') within "
+                           "1000 m of the base frame 'base_link' on each axis (URDF lengths are in metres), got xyz '0 2000 "
+                           "0.08' rpy '-1.5707963267948966 0 0', which puts it at x 0 y 2000 z 0.08 m");
+}
+
+TEST(Vehicle, LimitsSensorPosesAndLengthsHaveRanges) {
+  // D2b, D4: sensors[].pose.x 1e308 hung `vehicle show --png`; pose.z inf printed "x -nan".
+  const std::string dir = std::string(LATNAV_SOURCE_DIR) + "/examples/vehicles/";
+  const std::string urdf = dir + "skid_steer_rover.urdf";
+  const std::string limits = readText(dir + "skid_steer_rover.limits.yaml");
+  ASSERT_FALSE(limits.empty());
+  struct Case {
+    const char* pose;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"{x: 1e308, z: 0.05}", ":10: sensors[0].pose.x: expected a number in metres in [-1000, 1000], got '1e308'"},
+      {"{z: inf}", ":10: sensors[0].pose.z: expected a number in metres in [-1000, 1000], got 'inf'"},
+      {"{z: -.inf}", ":10: sensors[0].pose.z: expected a number in metres in [-1000, 1000], got '-.inf'"},
+      {"{y: .nan}", ":10: sensors[0].pose.y: expected a number in metres in [-1000, 1000], got '.nan'"},
+      {"{x: -1000.5}", ":10: sensors[0].pose.x: expected a number in metres in [-1000, 1000], got '-1000.5'"},
+      {"{yaw: .inf}", ":10: sensors[0].pose.yaw: expected a finite angle in radians, got '.inf'"},
+      {"{roll: .nan}", ":10: sensors[0].pose.roll: expected a finite angle in radians, got '.nan'"},
+      // In range on its own, out of range once added to the frame (lidar_mount at x 0.3, z 0.38).
+      {"{x: 1000}",
+       ":7: sensors.lidar.pose: expected a sensor mount within 1000 m of the base frame 'base_link' on each axis, got x "
+       "1000.3 y 0 z 0.38 m (frame 'lidar_mount' at x 0.3 y 0 z 0.38 m, plus the pose)"},
+  };
+  for (const Case& c : cases) {
+    const fs::path path = write("fuzzed.limits.yaml", replaced(limits, "{z: 0.05}", c.pose));
+    EXPECT_EQ(errorOf(loadVehicle(urdf, path.string())), path.string() + c.message) << c.pose;
+  }
+  const fs::path near = write("near.limits.yaml", replaced(limits, "{z: 0.05}", "{x: 999.5, yaw: 100}"));
+  const auto v = loadVehicle(urdf, near.string());
+  ASSERT_TRUE(v) << v.error().message;
+  EXPECT_NEAR(v->sensors[0].pose.x, 999.8, 1e-9);
+
+  // wheelbase_m, track_m: (0, 1000]; min_turning_radius_m: [0, 1000].
+  struct Key {
+    const char* text;
+    const char* message;
+  };
+  const Key keys[] = {
+      {"wheelbase_m: 1e308", "v.yaml:2: wheelbase_m: expected a length in metres in (0, 1000], got '1e308'"},
+      {"wheelbase_m: 0", "v.yaml:2: wheelbase_m: expected a length in metres in (0, 1000], got '0'"},
+      {"track_m: 1e308", "v.yaml:2: track_m: expected a length in metres in (0, 1000], got '1e308'"},
+      {"track_m: .nan", "v.yaml:2: track_m: expected a length in metres in (0, 1000], got '.nan'"},
+      {"min_turning_radius_m: 1e308", "v.yaml:2: min_turning_radius_m: expected a radius in metres in [0, 1000], got '1e308'"},
+      {"min_turning_radius_m: 1000.01",
+       "v.yaml:2: min_turning_radius_m: expected a radius in metres in [0, 1000], got '1000.01'"},
+  };
+  for (const Key& k : keys) {
+    const auto c = parseVehicleConfig(std::string("drive: skid_steer\n") + k.text + "\n", "v.yaml");
+    ASSERT_FALSE(c) << k.text;
+    EXPECT_EQ(c.error().message, k.message);
+  }
+  const auto edge =
+      parseVehicleConfig("drive: skid_steer\nwheelbase_m: 1000\ntrack_m: 1000\nmin_turning_radius_m: 1000\n", "v.yaml");
+  ASSERT_TRUE(edge) << edge.error().message;
+  EXPECT_DOUBLE_EQ(*edge->wheelbase_m, 1000.0);
+  EXPECT_DOUBLE_EQ(*edge->minTurningRadius_m, 1000.0);
 }
 
 }  // namespace

@@ -11,18 +11,24 @@
 //! name the file, line and key, the expected and the actual value):
 //!   drive: skid_steer              # differential | skid_steer | ackermann (required)
 //!   base_frame: base_link          # optional: the URDF link the footprint is expressed in (default: root)
-//!   min_turning_radius_m: 0.0      # optional; ackermann default: wheelbase / tan(max_steering_angle_rad)
-//!   max_steering_angle_rad: 0.7    # optional (ackermann); default: the steering joints' limits
+//!   min_turning_radius_m: 0.0      # optional, [0, 1000]; ackermann default: wheelbase / tan(max_steering_angle_rad)
+//!   max_steering_angle_rad: 0.7    # optional (ackermann), (0, pi/2); default: the steering joints' limits
 //!   max_speed_mps: 1.0             # optional, > 0
 //!   reverse_allowed: true          # optional (default true)
 //!   turn_in_place_allowed: true    # optional (default: true unless ackermann; ackermann cannot)
-//!   wheelbase_m: 0.5               # optional overrides of what the wheel joints give
-//!   track_m: 0.55
+//!   wheelbase_m: 0.5               # optional overrides of what the wheel joints give, (0, 1000]
+//!   track_m: 0.55                  #   (0, 1000]
 //!   sensors:                       # optional; without it, links named *lidar*, *laser*, *scan*,
 //!     - name: front_lidar          #   *velodyne* (lidar) and *camera* (camera) are the sensors
 //!       type: lidar                # lidar | camera
 //!       frame: base_link           # optional: a URDF link (default: the base frame)
-//!       pose: {x: 0.3, y: 0, z: 0.4, roll: 0, pitch: 0, yaw: 0}   # optional offset in that frame
+//!       pose: {x: 0.3, y: 0, z: 0.4, roll: 0, pitch: 0, yaw: 0}   # optional offset in that frame:
+//!                                  #   x, y, z in [-1000, 1000] m, angles finite [rad]
+//!
+//! Size bound (kMaxVehicleExtent_m, 1000 m): the footprint, every wheel and every sensor mount must
+//! lie within 1000 m of the base frame along each of x, y and z, with finite coordinates and angles
+//! (a corrupted number or millimetres read as metres is refused rather than drawn or planned with).
+//! A mount out of bounds names the URDF joint that puts it there, or the limits file's sensor pose.
 #include <optional>
 #include <string>
 #include <string_view>
@@ -34,6 +40,9 @@
 #include "latnav/primitives/PrimitiveGenerator.hpp"
 
 namespace latnav::primitives {
+
+//! How far from the base frame [m] the footprint, the wheels and the sensor mounts may reach.
+inline constexpr double kMaxVehicleExtent_m = 1000.0;
 
 enum class DriveType { Differential, SkidSteer, Ackermann };
 //! "differential", "skid_steer", "ackermann".
