@@ -60,12 +60,13 @@ struct SimCommands {
   CLI::Option* experimentSeedOption = nullptr;  //!< to tell --seed given from its default
   std::string experimentSeeds;                  //!< --seeds 1,2,3
   CLI::Option* experimentSeedsOption = nullptr;
-  double l2 = -1.0, trainTime = -1.0;
+  double l2 = -1.0, trainTime = -1.0, survey = -1.0;
   // experiment run custom
   std::string customWorld, customFeatures, customBehaviour = "edge_of_road", customName = "custom";
   std::vector<std::string> customDemoPairs, customDemoFiles, customSites;
   std::vector<std::string> expProfiles;  //!< further profiles for the trials (issue 10's baselines)
   int customTrials = 4, customIterations = 150;
+  CLI::Option* iterationsOption = nullptr;
   // sim drive
   CLI::App* drive = nullptr;
   std::string driveWorld, driveBehaviour, driveFrom, driveTo, driveOut, driveParams, drivePng, sensorsOut, driveRoot;
@@ -96,7 +97,7 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->sim->require_subcommand(1);
   c->world = c->sim->add_subcommand("world", "generate a seeded world (environment A or B) and draw it");
   c->world->add_option("--kind", c->kind, "intersection (environment A) or village (environment B)")->capture_default_str();
-  c->world->add_option("--seed", c->seed, "generator seed: the same seed gives the same world")->capture_default_str();
+  c->world->add_option("--seed", c->seed, "generator seed: the same seed gives the same world")->check(app::kWholeNumber)->capture_default_str();
   c->world->add_option("--size", c->size, "side of the square world [m]")->capture_default_str();
   c->world->add_option("--resolution", c->resolution, "ground-truth cell size [m]")->capture_default_str();
   c->world->add_option("--zones", c->zones, "zones of danger to place over roads")->capture_default_str();
@@ -112,7 +113,7 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->drive->add_option("--from", c->driveFrom, "start: a waypoint name of the world or x,y [m]")->required();
   c->drive->add_option("--to", c->driveTo, "goal: a waypoint name of the world or x,y [m]")->required();
   c->drive->add_option("--out", c->driveOut, "trajectory CSV to write (t,x,y,theta)")->required();
-  c->drive->add_option("--seed", c->driveSeed, "drive noise seed: the same seed gives the same file")->capture_default_str();
+  c->drive->add_option("--seed", c->driveSeed, "drive noise seed: the same seed gives the same file")->check(app::kWholeNumber)->capture_default_str();
   c->drive->add_option("--params", c->driveParams, "demonstrator parameters YAML (default: ROOT/sim/demonstrator.yaml)");
   c->drive->add_option("--png", c->drivePng, "picture of the world around the drive, the trajectory in red");
   c->drive->add_option("--png-scale", c->drivePngScale, "picture pixels per metre")->capture_default_str();
@@ -139,7 +140,7 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->compare->add_option("--gt", c->cmpGt, "ground-truth trajectory CSV (required with --map; world mode: "
                                            "replaces the demonstrator, one trial)");
   c->compare->add_option("--trials", c->cmpTrials, "world mode: trials (directions alternate)")->capture_default_str();
-  c->compare->add_option("--seed", c->cmpSeed, "world mode: noise seed")->capture_default_str();
+  c->compare->add_option("--seed", c->cmpSeed, "world mode: noise seed")->check(app::kWholeNumber)->capture_default_str();
   c->compare->add_option("--demonstrator-behaviour", c->cmpDemoBehaviour,
                          "world mode: the demonstrator's behaviour for the ground truth (default: the behaviour's name)");
   c->compare->add_option("--params", c->cmpParams, "world mode: demonstrator parameters YAML (default: ROOT/sim/demonstrator.yaml)");
@@ -160,19 +161,24 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->experimentRun->add_option("--demo-csv", c->customDemoFiles, "custom: demonstrations as trajectory CSVs in the world's frame");
   c->experimentRun->add_option("--sites", c->customSites, "custom: test sites as waypoint pairs FROM:TO");
   c->experimentRun->add_option("--trials", c->customTrials, "custom: trials per site")->capture_default_str();
-  c->experimentRun->add_option("--iterations", c->customIterations, "custom: training iterations at most")->capture_default_str();
+  c->iterationsOption = c->experimentRun->add_option(
+      "--iterations", c->customIterations,
+      "training iterations at most per behaviour (custom: default 150; paper: default 40 with --quick, else 150)");
   c->experimentRun->add_option("--name", c->customName, "custom: the experiment's name in the report")->capture_default_str();
   c->experimentRun->add_flag("--quick", c->quick, "the reduced suite (smaller worlds, fewer sites and trials)");
   c->experimentRun->add_option("--out", c->reportOut, "report folder (report.md, results.json, PNGs, CSVs)")->capture_default_str();
   c->experimentSeedOption =
       c->experimentRun->add_option("--seed", c->experimentSeed, "seed of worlds, demonstrations, noise")
-          ->capture_default_str();
+          ->check(app::kWholeNumber)->capture_default_str();
   c->experimentSeedsOption = c->experimentRun->add_option(
       "--seeds", c->experimentSeeds,
       "paper: several seeds, e.g. 1,2,3: the suite per seed under OUT/seedN, and OUT/report.md "
       "and results.json pooled over them (mean, standard deviation); one seed runs as --seed N");
   c->experimentRun->add_option("--only", c->only, "experiments to run: edge_of_road_a, edge_of_road_b, covert, zod");
   c->experimentRun->add_option("--l2", c->l2, "the learner's ridge penalty (default 0.1)");
+  c->experimentRun->add_option("--survey", c->survey,
+                               "lane spacing [m] of the robot's survey of each demonstration's area before it is "
+                               "driven (0: none; default the suite's)");
   c->experimentRun->add_option("--train-time", c->trainTime, "training time limit per behaviour [s] (default 300; iterations bound it first: 40 quick, 150)");
   c->experimentRun->add_option("--profiles", c->expProfiles,
                                "further profiles (e.g. profiles/grid.yaml profiles/rrtstar.yaml): per trial a run of "
@@ -186,7 +192,7 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->online->add_option("--features", c->onlineFeatures, "feature set (default ROOT/features/standard.yaml)");
   c->online->add_option("--out", c->onlineOut, "report folder: step_NN_*.png, online.md, online.json")->capture_default_str();
   c->online->add_option("--store", c->onlineStore, "demonstration store folder (default OUT/demos)");
-  c->online->add_option("--seed", c->onlineSeed, "seed of the scenario's choice, initial weights and noise")->capture_default_str();
+  c->online->add_option("--seed", c->onlineSeed, "seed of the scenario's choice, initial weights and noise")->check(app::kWholeNumber)->capture_default_str();
   c->online->add_option("--iterations", c->onlineIterations, "L-BFGS iterations per training run at most")->capture_default_str();
   c->online->add_option("--budget", c->onlineBudget, "time per training run at most [s]")->capture_default_str();
   c->online->add_flag("--async", c->onlineAsync, "do not wait for retraining before tests (tests use the weights deployed then)");
@@ -271,7 +277,19 @@ int runExperiment(const SimCommands& c, bool jsonOut) {
   o.quick = c.quick;
   o.seed = seeds.front();
   o.only = c.only;
+  // -1: not given; a given value must be finite and in range (NaN passes CLI11's range checks).
+  const std::pair<const char*, double> given[] = {{"--l2", c.l2}, {"--survey", c.survey}, {"--train-time", c.trainTime}};
+  for (const auto& [flag, v] : given)
+    if (v != -1.0 && !(std::isfinite(v) && v >= 0.0 && v <= 1e6))
+      return fail(std::string(flag) + ": expected a finite number in [0, 1e6], got " + std::to_string(v));
+  if (c.survey > 0.0 && c.survey < 1.0)
+    return fail("--survey: expected 0 (no survey) or a lane spacing of at least 1 m, got " + std::to_string(c.survey));
   if (c.l2 >= 0.0) o.l2 = c.l2;
+  if (c.survey >= 0.0) o.surveyLaneSpacing_m = c.survey;
+  if (c.iterationsOption->count() > 0) {
+    if (c.customIterations < 1) return fail("--iterations: expected at least 1, got " + std::to_string(c.customIterations));
+    o.trainIterations = c.customIterations;
+  }
   if (c.trainTime > 0.0) o.trainTimeLimit_s = c.trainTime;
   o.extraProfiles = c.expProfiles;
   o.progress = [](const std::string& s) { std::cerr << "experiment: " << s << "\n"; };

@@ -191,6 +191,33 @@ core::Expected<learn::SiteFeatures> sensedFeatures(const World& world, const cor
   return site;
 }
 
+//! A survey of `area` on a lawnmower (lanes along x, `spacing_m` apart, alternating direction,
+//! a pose per camera keyframe travel at 1 m/s), then `drive` with its times shifted to follow.
+//! Poses on solid cells sense nothing (SensorStream), so lanes may cross buildings.
+core::Trajectory surveyThenDrive(const core::GridGeometry& area, double spacing_m, const SensorRig& rig,
+                                 const core::Trajectory& drive) {
+  core::Trajectory out;
+  const double step = rig.keyframeTravel_m > 0 ? rig.keyframeTravel_m : 0.5;
+  const double x0 = area.origin.x + 0.5 * step, x1 = area.origin.x + area.width * area.resolution_m - 0.5 * step;
+  const double y1 = area.origin.y + area.height * area.resolution_m;
+  double t = 0.0;
+  bool forward = true;
+  for (double y = area.origin.y + 0.5 * spacing_m; y < y1; y += spacing_m, forward = !forward) {
+    const int n = static_cast<int>(std::floor((x1 - x0) / step)) + 1;
+    for (int i = 0; i < n; ++i, t += step) {
+      const double x = forward ? x0 + i * step : x1 - i * step;
+      out.poses.push_back({x, y, forward ? 0.0 : core::kPi});
+      out.times.push_back(t);
+    }
+  }
+  const double shift = drive.times.empty() ? 0.0 : t + 1.0 - drive.times.front();
+  for (std::size_t i = 0; i < drive.poses.size(); ++i) {
+    out.poses.push_back(drive.poses[i]);
+    out.times.push_back(i < drive.times.size() ? drive.times[i] + shift : t + 1.0 + static_cast<double>(i));
+  }
+  return out;
+}
+
 }  // namespace
 
 core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviour behaviour,
@@ -238,10 +265,13 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
         for (std::size_t i = 0; i < t.poses.size(); ++i) driven->trajectory.times.push_back(static_cast<double>(i));
       }
     }
-    // The robot's sensors along the demonstration give it its own maps.
+    // The robot's sensors along the demonstration give it its own maps, after the survey of
+    // its area when there is one.
     const auto geometry = areaAround(world, points(driven->trajectory.poses), setup.demoMargin_m, setup.gridResolution_m);
     std::mt19937_64 rng(subSeed(seed, 2 * k + 1));
-    auto site = sensedFeatures(world, driven->trajectory, geometry, featureSet, setup.rig, rng);
+    core::Trajectory sensed = driven->trajectory;
+    if (setup.surveyLaneSpacing_m > 0) sensed = surveyThenDrive(geometry, setup.surveyLaneSpacing_m, setup.rig, sensed);
+    auto site = sensedFeatures(world, sensed, geometry, featureSet, setup.rig, rng);
     if (!site) return core::makeError("demonstration " + name + ": " + site.error().message);
     const auto& maps = site->maps;
     auto demo = learn::makeDemonstration(name, driven->trajectory, site->stack, site->lethal);
@@ -370,13 +400,20 @@ void siteFigures(const SiteRobot& robot, const learn::Behaviour& learned, const 
   const auto& seen = *f->observed();
   const auto& solid = *f->solid();
   if (nearCost && farCost) {
-    // Squared distance (cells) to the nearest solid cell, up to the far radius.
+    // The demonstrator's cover: the camera's building map where the feature set has one (trees
+    // and obstacles in the solid map are no cover), else the solid cells. Squared distance
+    // (cells) to the nearest cover cell, up to the far radius; "near" leaves out the first 0.5 m,
+    // inside the IOC profile's lethal clearance.
     const auto& g = c->geometry();
+    const auto building = maps.find("building");
+    const core::Grid<std::uint8_t>& cover =
+        building != maps.end() && building->second.geometry().cellCount() == g.cellCount() ? building->second : solid;
     const int far = static_cast<int>(std::ceil(5.5 / g.resolution_m)), nearR = static_cast<int>(std::floor(2.5 / g.resolution_m));
+    const int clearR = static_cast<int>(std::ceil(0.5 / g.resolution_m));
     std::vector<int> d2(g.cellCount(), far * far + 1);
     for (int y = 0; y < g.height; ++y)
       for (int x = 0; x < g.width; ++x) {
-        if (!solid(x, y)) continue;
+        if (!cover(x, y)) continue;
         for (int dy = -far; dy <= far; ++dy)
           for (int dx = -far; dx <= far; ++dx) {
             const int xx = x + dx, yy = y + dy;
@@ -389,7 +426,7 @@ void siteFigures(const SiteRobot& robot, const learn::Behaviour& learned, const 
     std::size_t nn = 0, nf = 0;
     for (std::size_t i = 0; i < c->size(); ++i) {
       if (solid[i] || !seen[i] || !std::isfinite((*c)[i])) continue;
-      if (d2[i] > 0 && d2[i] <= nearR * nearR) sn += (*c)[i], ++nn;
+      if (d2[i] > clearR * clearR && d2[i] <= nearR * nearR) sn += (*c)[i], ++nn;
       if (d2[i] > far * far) sf += (*c)[i], ++nf;
     }
     *nearCost = nn ? sn / static_cast<double>(nn) : std::nan("");

@@ -79,6 +79,10 @@ std::vector<std::pair<std::string, std::string>> trainingPairs(const World& w, i
   return out;
 }
 
+//! [m] lane spacing of covert's training survey: the camera (15 m range, 83 degrees wide) labels
+//! every cell between two lanes.
+constexpr double kCovertSurvey_m = 8.0;
+
 struct ExperimentPlan {
   std::string name, title, worldName, featureFile;
   DemoBehaviour behaviour;
@@ -87,6 +91,11 @@ struct ExperimentPlan {
   int trials;
   std::vector<PaperRow> paper;
   bool reuseEdgeOfRoad = false;  //!< edge_of_road_b: the behaviour learned in A
+  //! [m] the survey of each demonstration's area before it is driven (ExperimentSetup::
+  //! surveyLaneSpacing_m; 0: none). Covert only: its cue, how far a building is, lies outside
+  //! the camera's swath along the route; for zod the survey let IOC runs enter zones
+  //! (docs/transfer.md). --survey overrides it for every experiment.
+  double survey_m = 0.0;
 };
 
 void finishOutcome(ExperimentOutcome& out) {
@@ -215,8 +224,8 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
   if (x.behaviour == DemoBehaviour::Covert)
     for (const auto& r : x.sites)
       if (std::isfinite(r.nearSolidCost) && std::isfinite(r.farFromSolidCost))
-        md << "Learned contrast at (" << r.from << "," << r.to << "): an observed cell within 2.5 m of a solid cell costs "
-           << fmt(r.nearSolidCost) << " per cell on average, one farther than 5.5 m " << fmt(r.farFromSolidCost)
+        md << "Learned contrast at (" << r.from << "," << r.to << "): an observed cell 0.5 to 2.5 m from a building (the camera's map) costs "
+           << fmt(r.nearSolidCost) << " per cell on average, one farther than 5.5 m from any " << fmt(r.farFromSolidCost)
            << " (ratio " << fmt(r.farFromSolidCost / r.nearSolidCost)
            << "); the demonstrator's own costs are 1 and 10 (ratio 10)."
            << (r.ioc.mean >= r.baseline.mean
@@ -351,6 +360,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
   }
   if (o.trainTimeLimit_s) setup->trainTimeLimit_s = *o.trainTimeLimit_s;
   if (o.l2) setup->l2 = *o.l2;
+  if (o.trainIterations) setup->trainMaxIterations = *o.trainIterations;
   for (const auto& file : o.extraProfiles) {
     auto p = loadTrialProfile(file);
     if (!p) return core::makeError("--profiles: " + p.error().message);
@@ -363,7 +373,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       {"edge_of_road_b", "Edge of road, environment B (paper Table 3)", "B", "edge_of_road.yaml", DemoBehaviour::EdgeOfRoad,
        6, o.quick ? 2 : 9, o.quick ? 2 : 4, kPaperB, true},
       {"covert", "Covert traversal, environment B (paper Table 4)", "B", "covert.yaml", DemoBehaviour::Covert, 4, 1,
-       o.quick ? 2 : 4, kPaperCovert, false},
+       o.quick ? 2 : 4, kPaperCovert, false, kCovertSurvey_m},
       {"zod", "Zone-of-danger avoidance, environment B (paper Table 6)", "B", "standard.yaml", DemoBehaviour::ZoneAvoidance,
        o.quick ? 8 : 12, o.quick ? 1 : 3, o.quick ? 2 : 4, kPaperZod, false},
   };
@@ -478,7 +488,12 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
         pairs = trainingPairs(trainWorld, plan.demos, 15.0, plan.worldName == "A" ? 45.0 : 80.0, o.seed + 17 * e);
       }
       say(plan.name + ": " + std::to_string(pairs.size()) + " demonstrations in environment " + plan.worldName);
-      auto trained = trainBehaviour(trainWorld, plan.behaviour, *featureSet, pairs, *setup, o.seed + 101 * e);
+      ExperimentSetup planSetup = *setup;
+      planSetup.surveyLaneSpacing_m = o.surveyLaneSpacing_m ? *o.surveyLaneSpacing_m : plan.survey_m;
+      if (planSetup.surveyLaneSpacing_m > 0)
+        say(plan.name + ": the robot surveys each demonstration's area first (lanes " +
+            fmt(planSetup.surveyLaneSpacing_m) + " m apart)");
+      auto trained = trainBehaviour(trainWorld, plan.behaviour, *featureSet, pairs, planSetup, o.seed + 101 * e);
       if (!trained) return core::makeError(plan.name + ": " + trained.error().message);
       out.trained = std::move(*trained);
       say(plan.name + ": trained in " + fmt(out.trained.seconds) + " s (" + learn::toString(out.trained.training.status) +
@@ -614,7 +629,9 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
   md << "# latnav: the paper's experiments in simulation\n\n";
   md << "Wigness, Rogers, Navarro-Serment, \"Robot navigation from human demonstration: learning control behaviors "
         "with environment feature maps\", reproduced by latnav " << kVersion << " in its simulator"
-     << (o.quick ? " (**--quick**: smaller worlds at 0.2 m, fewer sites, 2 trials per site, 40 training iterations)" : "")
+     << (o.quick ? " (**--quick**: smaller worlds at 0.2 m, fewer sites, 2 trials per site, " +
+                       std::to_string(setup->trainMaxIterations) + " training iterations)"
+                 : std::string())
      << ".\n\n";
   md << "- seed " << o.seed << "; environment A: intersection world " << pa.size_m << " m at " << pa.resolution_m
      << " m (seed " << pa.seed << "); environment B: village world " << pb.size_m << " m at " << pb.resolution_m
@@ -623,6 +640,20 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
      << " m; the demonstrator (sim/demonstrator.yaml) plans at the world's resolution with its own costs, not latnav's "
         "features; planning runs ARA* to its final epsilon (60 s safety limit) and training to its iteration cap, so the numbers do not depend on the machine's load; the baseline and IOC runs are driven closed loop by navstack::Navigator (the stack a robot runs: LiDAR into the log-odds layer, camera keyframes through the ground projection into the live feature maps, zones as intel, map updates every " << setup->navigator.mapUpdatePeriod_s << " s, replanning when the path's cells change and every " << setup->navigator.replanPeriod_s << " s, PathTracker commands on the simulated vehicle with steering noise); every trajectory is logged at "
      << setup->demonstrator.drive.logRate_hz << " Hz\n";
+  {
+    const double all = o.surveyLaneSpacing_m ? *o.surveyLaneSpacing_m : -1.0;
+    md << "- training: the learner sees what the robot's sensors saw along each demonstration";
+    if (all > 0)
+      md << ", after a survey of each demonstration's area (its maps, " << setup->demoMargin_m << " m around the route) on lanes "
+         << all << " m apart, in every experiment (--survey)";
+    else if (all < 0)
+      md << "; for covert the robot first surveys each demonstration's area (its maps, " << setup->demoMargin_m
+         << " m around the route) on lanes " << kCovertSurvey_m
+         << " m apart, so the learner sees how far the buildings are and not only the swath its camera saw along the "
+            "demonstrated route (docs/transfer.md: with the survey zod's IOC runs entered zones, so the others do not "
+            "survey)";
+    md << "; test sites are mapped only by driving them\n";
+  }
   md << "- MHD: mean over the executed trajectory's points of the distance to the nearest ground-truth point, both "
         "resampled at 0.1 m; per trial against that trial's ground truth (driven first, so the maps are populated)\n";
   md << "- the paper ran fewer trials at some sites (its trial counts are in the table); latnav runs the same count "

@@ -74,6 +74,13 @@ struct ExperimentSetup {
   //! do not depend on the machine's speed (the time limit stays as a safety net).
   int trainMaxIterations = 200;
   double l2 = 0.1;                  //!< ridge penalty of the learner
+  //! [m] > 0: before its demonstration is driven, the robot surveys the demonstration's area
+  //! (its maps, demoMargin_m around the route) on a lawnmower of lanes this far apart, sensing
+  //! as it goes, so the learner sees the area's features and not only the swath the camera saw
+  //! along the demonstrated route (which tells where the demonstrator drove). 0: no survey.
+  //! 8 m: the camera (15 m range, 83 degrees wide) labels every cell between two lanes. The
+  //! paper suite surveys for covert only (docs/transfer.md says why).
+  double surveyLaneSpacing_m = 0.0;
   int trainThreads = 2;
   //! How the experiments' robot runs its navigation stack (loadExperimentSetup): the tracker is
   //! the demonstrator's (sim/demonstrator.yaml drive.tracker); the map is recombined at most once
@@ -156,10 +163,10 @@ struct SiteResult {
   //! The maps after the last run, and the learned cost on them (for figures).
   costlayers::BinaryMaps maps;
   core::Grid<float> iocCost;
-  //! The learned cost per cell length, averaged over the observed, non-solid cells within 2.5 m of
-  //! a solid cell (near) and farther than 5.5 m from any (far): the learned contrast the covert
-  //! demonstrator's 1 (within 2.5 m of a building) and 10 (beyond 5.5 m) are compared with. NaN
-  //! when no cell is of the kind.
+  //! The learned cost per cell length, averaged over the observed, non-solid cells 0.5 to 2.5 m
+  //! from a building (the camera's building map; without one, a solid cell) (near) and farther
+  //! than 5.5 m from any (far): the learned contrast the covert demonstrator's 1 (within 2.5 m of
+  //! a building) and 10 (beyond 5.5 m) are compared with. NaN when no cell is of the kind.
   double nearSolidCost = std::nan(""), farFromSolidCost = std::nan("");
   //! mean / median / best MHD over the trials, per planner (NaN when no run succeeded).
   struct Summary {

@@ -40,6 +40,8 @@ struct SuiteOptions {
   std::uint64_t seed = 1;
   std::vector<std::string> only;  //!< experiment names; empty: all
   std::optional<double> l2;       //!< the learner's ridge penalty (default ExperimentSetup's)
+  std::optional<int> trainIterations;  //!< L-BFGS iterations per behaviour (default 40 quick, 150)
+  std::optional<double> surveyLaneSpacing_m;  //!< ExperimentSetup::surveyLaneSpacing_m (default the suite's)
   std::optional<double> trainTimeLimit_s;  //!< default 300 s; training is bounded by iterations (40 quick, 150)
   //! Further profiles (e.g. profiles/grid.yaml): per trial a run of each after the paper's three
   //! (ExperimentSetup::extraProfiles), a row per profile in each report table, a colour in the figures.
