@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -136,6 +137,40 @@ TEST(ExperimentTest, NavigatorDriveReplansWhenAWallAppearsAndReachesItsGoal) {
   EXPECT_TRUE(run->drive->reachedGoal) << run->status;
   EXPECT_GE(run->replans, 1u) << run->status;
   EXPECT_EQ(run->drive->collisionSamples, 0u) << run->status;
+}
+
+// The training survey (covert, issue 16): without it the learner's terrain maps cover only the
+// camera's swath along the demonstrated route, which tells where the demonstrator drove; with it
+// they cover the demonstration's whole area.
+TEST(ExperimentTest, TheSurveyLabelsTheDemonstrationsArea) {
+  WorldGenParams p;
+  p.kind = WorldKind::Village;
+  p.seed = 4;
+  p.size_m = 90.0;
+  p.resolution_m = 0.2;
+  p.zoneCount = 0;
+  const World w = generateWorld(p).value();
+  auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
+  ASSERT_TRUE(setup.hasValue()) << setup.error().message;
+  setup->trainMaxIterations = 3;
+  auto set = costlayers::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/covert.yaml").value();
+  auto labelledShare = [&](double survey) {
+    ExperimentSetup s = *setup;
+    s.surveyLaneSpacing_m = survey;
+    auto t = trainBehaviour(w, DemoBehaviour::Covert, set, {{"T1", "T2"}}, s, 5);
+    EXPECT_TRUE(t.hasValue()) << t.error().message;
+    if (!t) return 0.0;
+    // A cell is labelled when the camera gave it a terrain class (road, grass or building).
+    std::size_t labelled = 0, cells = 0;
+    const auto& m = t->firstDemoMaps;
+    for (std::size_t i = 0; i < m.at("road").size(); ++i, ++cells)
+      labelled += m.at("road")[i] || m.at("grass")[i] || m.at("building")[i];
+    return static_cast<double>(labelled) / static_cast<double>(cells);
+  };
+  const double swath = labelledShare(0.0), surveyed = labelledShare(8.0);
+  std::printf("labelled share of the demonstration's maps: %.3f without the survey, %.3f with it\n", swath, surveyed);
+  EXPECT_LT(swath, 0.7) << "the camera's swath along the route";
+  EXPECT_GT(surveyed, 0.95) << "the surveyed area";
 }
 
 TEST(ExperimentTest, BadInputIsNamed) {
