@@ -453,12 +453,15 @@ core::Expected<core::Pose2> parsePoseOption(const std::string& option, const std
   return core::Pose2{(*v)[0], (*v)[1], v->size() == 3 ? (*v)[2] : 0.0};
 }
 
-//! Exit code for a demonstrator error: off the map 2, from / to on a lethal cell 4 / 5, no path 6.
-int demonstratorExitCode(const std::string& message) {
-  if (message.find("lies off the map") != std::string::npos) return kExitInvalid;
-  if (message.find("demonstratorPlan: from ") != std::string::npos) return kExitStartInCollision;
-  if (message.find("demonstratorPlan: to ") != std::string::npos) return kExitGoalInCollision;
-  if (message.find("no path") != std::string::npos) return kExitNoPath;
+//! Exit code for a demonstrator error, by its kind: start / goal on a lethal cell 4 / 5, no path
+//! 6, anything else (off the map, bad parameters) 2.
+int demonstratorExitCode(const core::Error& error) {
+  switch (error.kind) {
+    case core::ErrorKind::StartInCollision: return kExitStartInCollision;
+    case core::ErrorKind::GoalInCollision: return kExitGoalInCollision;
+    case core::ErrorKind::NoPath: return kExitNoPath;
+    case core::ErrorKind::InvalidInput: break;
+  }
   return kExitInvalid;
 }
 
@@ -511,7 +514,7 @@ int runDrive(const SimCommands& c, bool jsonOut) {
   auto result = sim::demonstrate(*world, *behaviour, *from, *to, *params, c.driveSeed);
   if (!result) {
     std::cerr << "latnav: error: " << result.error().message << "\n";
-    return demonstratorExitCode(result.error().message);
+    return demonstratorExitCode(result.error());
   }
   if (auto s = sim::writeTrajectoryCsv(result->trajectory, c.driveOut); !s) return fail("--out: " + s.error().message);
   std::size_t scans = 0;
@@ -791,7 +794,7 @@ int runCompareWorld(const SimCommands& c, const std::vector<navstack::Profile>& 
   auto cmp = sim::compareProfiles(*world, *from, *to, profiles, learned, demo, gt, *setup, c.cmpTrials, c.cmpSeed);
   if (!cmp) {
     std::cerr << "latnav: error: compare: " << cmp.error().message << "\n";
-    return demonstratorExitCode(cmp.error().message);
+    return demonstratorExitCode(cmp.error());
   }
   std::vector<std::string> names;
   for (const auto& p : profiles) names.push_back(p.name);

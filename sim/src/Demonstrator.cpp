@@ -295,7 +295,9 @@ core::Expected<std::vector<core::Pose2>> planOnCost(const core::CostGrid& cost, 
                                                                       num(params.zoneMargin_m) + " m)";
       }
       return core::makeError(std::string("demonstratorPlan: ") + name + " " + pt(p) + " lies " + why +
-                             " (expected a drivable, non-lethal position)");
+                                 " (expected a drivable, non-lethal position)",
+                             std::string(name) == "from" ? core::ErrorKind::StartInCollision
+                                                         : core::ErrorKind::GoalInCollision);
     }
     return *c;
   };
@@ -395,7 +397,8 @@ core::Expected<std::vector<core::Pose2>> planOnCost(const core::CostGrid& cost, 
   }
   if (!found)
     return core::makeError("demonstratorPlan: no path from " + pt(from) + " to " + pt(to) +
-                           ": the goal is unreachable (" + std::to_string(expanded) + " cells expanded)");
+                               ": the goal is unreachable (" + std::to_string(expanded) + " cells expanded)",
+                           core::ErrorKind::NoPath);
 
   std::vector<core::Point2> cells;
   for (std::int32_t i = goalIdx; i >= 0; i = parent[static_cast<std::size_t>(i)]) {
@@ -442,7 +445,7 @@ core::Expected<std::vector<core::Pose2>> demonstratorPlan(const World& world, De
   auto cost = demonstratorCost(world, behaviour, params);
   if (!cost) return cost.error();
   auto path = planOnCost(*cost, from, to, params, &world);
-  if (!path) return core::makeError(path.error().message + " [behaviour " + toString(behaviour) + "]");
+  if (!path) return core::makeError(path.error().message + " [behaviour " + toString(behaviour) + "]", path.error().kind);
   return path;
 }
 

@@ -578,7 +578,7 @@ core::Expected<ProfileComparison> compareProfiles(const World& world, core::Poin
       if (!d) return core::makeError("ground truth: " + d.error().message);
     } else {
       auto plan = planOnCost(*cost, a, b, setup.demonstrator, &world);
-      if (!plan) return core::makeError("ground truth: " + plan.error().message);
+      if (!plan) return core::prefixed("ground truth: ", plan.error());
       auto driven = robot->driveAlong(*plan, setup.demonstrator.drive, subSeed(seed, stream++));
       if (!driven) return core::makeError("ground truth: " + driven.error().message);
       if (!driven->reachedGoal) return core::makeError("the ground-truth drive failed: " + driven->status);

@@ -12,9 +12,14 @@
 
 namespace latnav::core {
 
+//! What kind of failure an Error is, for callers that act on it (the CLI's exit codes) without
+//! reading the message. Most errors are bad input.
+enum class ErrorKind { InvalidInput, StartInCollision, GoalInCollision, NoPath };
+
 //! A human-readable error. `message` is complete: it names where and what.
 struct Error {
   std::string message;
+  ErrorKind kind = ErrorKind::InvalidInput;
 };
 
 //! The one exception type latnav throws at its API boundary (e.g. Expected::value() on error).
@@ -64,6 +69,10 @@ class [[nodiscard]] Expected {
 struct Ok {};
 using Status = Expected<Ok>;
 
-inline Error makeError(std::string message) { return Error{std::move(message)}; }
+inline Error makeError(std::string message, ErrorKind kind = ErrorKind::InvalidInput) {
+  return Error{std::move(message), kind};
+}
+//! `e` with context in front of its message, its kind kept: `return prefixed("ground truth: ", e);`
+inline Error prefixed(const std::string& context, const Error& e) { return Error{context + e.message, e.kind}; }
 
 }  // namespace latnav::core
