@@ -317,6 +317,10 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
 }
 
 int runBehaviourMap(const LearnCommands& c, bool jsonOut) {
+  if ((!c.mapStart.empty() || !c.mapGoal.empty()) && c.mapPng.empty() && c.mapOut.empty())
+    return fail("behaviour map: --start and --goal give the most likely path: expected --png and/or --out to write it");
+  if (c.mapCostPng.empty() && c.mapPng.empty() && c.mapOut.empty())
+    return fail("behaviour map: nothing to write: expected --cost-png, or --start and --goal with --png and/or --out");
   auto b = learn::Behaviour::load(c.mapBehaviour);
   if (!b) return fail(b.error().message);
   auto site = learn::loadSiteFeatures(b->featureSet, c.mapSite, {});

@@ -135,6 +135,11 @@ TEST(TrainCli, LearnsWritesABehaviourAndReportsWeightsAndHeldOutLikelihood) {
   EXPECT_EQ(blocked.code, 4);
   EXPECT_NE(blocked.out.find("--start 19.25,27.25 is on a lethal cell (start in collision)"), std::string::npos)
       << blocked.out;
+  // Nothing to write is an error, not a silent exit 0 (issue 19).
+  const auto nothing = runLatnav("behaviour map --behaviour " + out + " --site " + s.stack.string() +
+                                 " --start 10.75,20.75 --goal 27.25,34.25");
+  EXPECT_EQ(nothing.code, 2) << nothing.out;
+  EXPECT_NE(nothing.out.find("expected --png and/or --out"), std::string::npos) << nothing.out;
 }
 
 // The learned behaviour in a navigation profile: the IOC planner is the lattice planner over the
