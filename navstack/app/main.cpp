@@ -49,6 +49,9 @@
 #include "latnav/core/Gps.hpp"
 #include "latnav/learn/Behaviour.hpp"
 #include "latnav/learn/SiteFeatures.hpp"
+#ifdef LATNAV_WITH_ROSBAG
+#include "latnav/io/RosBag.hpp"
+#endif
 #include "BagCommands.hpp"
 #include "CliSupport.hpp"
 #include "LearnCommands.hpp"
@@ -577,8 +580,48 @@ int runVehicleShow(const std::string& urdf, const std::string& limitsFile, const
   return kExitOk;
 }
 
+// A laser log given as a file (--scans) or as a ROS 1 bag's LaserScan and Odometry topics (--bag).
+struct ScanSource {
+  std::string scans, bag, scanTopic = "/scan", odomTopic = "/odom", sensorOffset = "0,0,0";
+  bool given() const { return !scans.empty() || !bag.empty(); }
+  //! What messages and metadata call it.
+  std::string label() const { return !scans.empty() ? scans : bag + " (" + scanTopic + ", " + odomTopic + ")"; }
+};
+
+void addBagOptions(CLI::App* cmd, ScanSource& s) {
+  cmd->add_option("--bag", s.bag,
+                  "ROS 1 bag instead of --scans: its LaserScan topic, each scan at the odometry pose interpolated to "
+                  "its time (as latnav bag scans)");
+  cmd->add_option("--scan-topic", s.scanTopic, "with --bag: sensor_msgs/LaserScan topic")->capture_default_str();
+  cmd->add_option("--odom-topic", s.odomTopic, "with --bag: nav_msgs/Odometry topic")->capture_default_str();
+  cmd->add_option("--sensor-offset", s.sensorOffset, "with --bag: laser pose in the robot frame: x,y,theta [m, m, rad]")
+      ->capture_default_str();
+}
+
+core::Expected<costlayers::ScanLogData> readScanSource(const ScanSource& s, const costlayers::CarmenReadOptions& options) {
+  if (!s.scans.empty() && !s.bag.empty())
+    return core::makeError("--scans and --bag: expected one laser source, got both");
+  if (s.bag.empty()) return costlayers::readScanLog(s.scans, options);
+#ifdef LATNAV_WITH_ROSBAG
+  auto offset = parsePose("--sensor-offset", s.sensorOffset);
+  if (!offset) return offset.error();
+  io::BagScanOptions bo;
+  bo.scanTopic = s.scanTopic;
+  bo.odomTopic = s.odomTopic;
+  bo.sensorOffset = *offset;
+  auto log = io::readBagScans(s.bag, bo);
+  if (!log) return log.error();
+  if (options.maxRange_m > 0)
+    for (auto& scan : log->scans) scan.rangeMax_m = options.maxRange_m;
+  return log;
+#else
+  return core::makeError("--bag: this latnav was built without ROS bag support (LATNAV_WITH_ROSBAG off)");
+#endif
+}
+
 struct MapBuildOptions {
-  std::string scans, out, png;
+  ScanSource source;
+  std::string out, png;
   std::vector<std::string> clouds;  // PCD files
   double resolution = 0.05, maxRange = 0.0, clearingRange = 10.0, padding = 1.0;
 };
@@ -586,8 +629,8 @@ struct MapBuildOptions {
 // latnav map build: a laser log and/or point clouds into a log-odds map, written as ROS YAML +
 // PGM (and a PNG).
 int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
-  if (o.scans.empty() && o.clouds.empty())
-    return fail("map build: expected a laser log (--scans LOG) and/or point clouds (--clouds A.pcd ...)");
+  if (!o.source.given() && o.clouds.empty())
+    return fail("map build: expected a laser log (--scans LOG or --bag B.bag) and/or point clouds (--clouds A.pcd ...)");
   if (!(o.resolution > 0) || !std::isfinite(o.resolution))
     return fail("--resolution: expected a cell size in metres > 0, got " + std::to_string(o.resolution));
   if (!(o.maxRange >= 0) || !std::isfinite(o.maxRange))
@@ -599,7 +642,7 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
   costlayers::CarmenReadOptions readOptions;
   readOptions.maxRange_m = o.maxRange;
   costlayers::ScanLogData noScans;
-  auto log = o.scans.empty() ? core::Expected<costlayers::ScanLogData>(noScans) : costlayers::readScanLog(o.scans, readOptions);
+  auto log = !o.source.given() ? core::Expected<costlayers::ScanLogData>(noScans) : readScanSource(o.source, readOptions);
   if (!log) return fail(log.error().message);
   std::vector<costlayers::PcdCloud> clouds;
   std::size_t cloudPoints = 0, skippedPoints = 0;
@@ -611,7 +654,7 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
     clouds.push_back(std::move(*cloud));
   }
   const std::string source =
-      !o.scans.empty() ? log->source : (clouds.size() == 1 ? clouds[0].source : std::to_string(clouds.size()) + " point clouds");
+      o.source.given() ? log->source : (clouds.size() == 1 ? clouds[0].source : std::to_string(clouds.size()) + " point clouds");
   costlayers::MapBuildParams params;
   params.resolution_m = o.resolution;
   params.padding_m = o.padding;
@@ -673,7 +716,7 @@ struct FeaturesBuildOptions {
   std::vector<std::string> masks;  // "mask.png[:name]"
   std::string grid;                // "width,height,resolution,origin_x,origin_y"
   // Obstacle from a laser log.
-  std::string scans;
+  ScanSource source;
   double resolution = 0.25, maxRange = 0.0, clearingRange = 10.0, padding = 1.0;
   double obstacleLogOdds = costlayers::LogOddsLayer::Params{}.occupiedLogOdds;
   // Terrain from label images.
@@ -727,7 +770,7 @@ core::Expected<core::GridGeometry> parseGrid(const std::string& text) {
 // log, label images through a camera and keyframes, mask images, intel) into a feature stack of a
 // behaviour's feature set, written as a layer stack (and a colour picture).
 int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
-  if (o.maps.empty() && o.stack.empty() && o.scans.empty() && o.keyframes.empty() && o.masks.empty() &&
+  if (o.maps.empty() && o.stack.empty() && !o.source.given() && o.keyframes.empty() && o.masks.empty() &&
       o.intel.empty())
     return fail("features build: give the sources of the binary maps: --maps map.yaml[:name], --stack folder, "
                 "--scans LOG, --camera C --keyframes K --classes T, --masks mask.png[:name] and/or --intel zones.yaml");
@@ -799,13 +842,13 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     if (auto e = add(name, std::move(grid), path); !e.empty()) return fail("--maps: " + e);
   }
   std::size_t scanCount = 0;
-  if (!o.scans.empty()) {  // obstacle: the log-odds layer's thresholded occupancy
+  if (o.source.given()) {  // obstacle: the log-odds layer's thresholded occupancy
     costlayers::CarmenReadOptions readOptions;
     readOptions.maxRange_m = o.maxRange;
-    auto log = costlayers::readScanLog(o.scans, readOptions);
+    auto log = readScanSource(o.source, readOptions);
     if (!log) return fail(log.error().message);
     if (log->scans.empty())
-      return fail("--scans " + o.scans + ": no laser scans in the log (expected at least one scan line)");
+      return fail("--scans " + o.source.label() + ": no laser scans in the log (expected at least one scan)");
     scanCount = log->scans.size();
     costlayers::ObstacleFromScansParams sp;
     sp.layer.clearingRange_m = o.clearingRange;
@@ -819,11 +862,11 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
       auto bounds = costlayers::mapBounds(*log, bp);
       if (!bounds) return fail(bounds.error().message);
       geometry = *bounds;
-      geometryFrom = o.scans + " (the poses and beam ends)";
+      geometryFrom = o.source.label() + " (the poses and beam ends)";
     }
     auto obstacle = costlayers::obstacleFromScans(*log, *geometry, sp);
     if (!obstacle) return fail(obstacle.error().message);
-    if (auto e = add("obstacle", std::move(*obstacle), o.scans); !e.empty()) return fail("--scans: " + e);
+    if (auto e = add("obstacle", std::move(*obstacle), o.source.label()); !e.empty()) return fail("--scans: " + e);
   }
   const auto needGeometry = [&](const std::string& what) -> std::string {
     return geometry ? "" : what + " needs a grid: give --grid width,height,resolution,origin_x,origin_y, or a map "
@@ -926,7 +969,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   layers->metadata["feature_set_file"] = o.set;
   if (!o.stack.empty()) layers->metadata["source_stack"] = o.stack;
   if (!o.intel.empty()) layers->metadata["intel"] = o.intel;
-  if (!o.scans.empty()) layers->metadata["scans"] = o.scans;
+  if (o.source.given()) layers->metadata["scans"] = o.source.label();
   if (!o.keyframes.empty()) {
     layers->metadata["camera"] = o.camera;
     layers->metadata["keyframes"] = o.keyframes;
@@ -1143,7 +1186,8 @@ int main(int argc, char** argv) {
       "build",
       "integrate a laser log (CARMEN .log[.gz] or latnav scan CSV) and/or PCD point clouds into a log-odds map; write "
       "ROS YAML + PGM");
-  mapBuild->add_option("--scans", mo.scans, "laser log: CARMEN FLASER/ROBOTLASER1 (.gz read directly) or scan CSV");
+  mapBuild->add_option("--scans", mo.source.scans, "laser log: CARMEN FLASER/ROBOTLASER1 (.gz read directly) or scan CSV");
+  addBagOptions(mapBuild, mo.source);
   mapBuild->add_option("--clouds", mo.clouds,
                        "point clouds: PCD files (0.7, DATA ascii or binary; VIEWPOINT = sensor pose), integrated after "
                        "the scans in the order given; with or instead of --scans");
@@ -1170,8 +1214,9 @@ int main(int argc, char** argv) {
   featuresBuild->add_option("--grid", fo.grid,
                             "the grid: width,height,resolution,origin_x,origin_y (cells, m/cell, m); default: the "
                             "first map's, else the laser log's bounds");
-  featuresBuild->add_option("--scans", fo.scans,
+  featuresBuild->add_option("--scans", fo.source.scans,
                             "laser log (CARMEN .log[.gz] or scan CSV): the 'obstacle' map, the log-odds occupancy");
+  addBagOptions(featuresBuild, fo.source);
   featuresBuild->add_option("--resolution", fo.resolution, "[m/cell] of a grid taken from the laser log's bounds")
       ->capture_default_str();
   featuresBuild->add_option("--padding", fo.padding, "[m] margin of a grid taken from the laser log's bounds")

@@ -14,6 +14,7 @@
 #include "../navstack/CliRun.hpp"
 #include "RosMessages.hpp"
 #include "latnav/core/Trajectory.hpp"
+#include "latnav/costlayers/RosMap.hpp"
 #include "latnav/io/RosBag.hpp"
 
 namespace fs = std::filesystem;
@@ -313,6 +314,33 @@ TEST_F(RosBagTest, CliBagScansWritesTheScanCsvMapBuildReads) {
   const auto m = latnav::testing::runLatnav("map build --scans " + csv + " --resolution 0.1 --out " + map);
   EXPECT_EQ(m.code, 0) << m.out;
   EXPECT_TRUE(fs::exists(map));
+
+  // map build --bag reads the bag directly (issue 20): the same map, cell for cell.
+  const std::string direct = (dir_ / "direct.yaml").string();
+  const auto b = latnav::testing::runLatnav("map build --bag " + bag_ + " --scan-topic /scan --odom-topic /odom "
+                                            "--resolution 0.1 --out " + direct);
+  ASSERT_EQ(b.code, 0) << b.out;
+  auto viaCsv = latnav::costlayers::readRosMap(map);
+  auto viaBag = latnav::costlayers::readRosMap(direct);
+  ASSERT_TRUE(viaCsv) << viaCsv.error().message;
+  ASSERT_TRUE(viaBag) << viaBag.error().message;
+  EXPECT_EQ(viaCsv->occupancy.geometry().width, viaBag->occupancy.geometry().width);
+  EXPECT_EQ(viaCsv->occupancy.geometry().height, viaBag->occupancy.geometry().height);
+  std::size_t o1 = 0, f1 = 0, u1 = 0, o2 = 0, f2 = 0, u2 = 0;
+  viaCsv->countTrinary(o1, f1, u1);
+  viaBag->countTrinary(o2, f2, u2);
+  EXPECT_GT(o1 + f1, 0u);
+  EXPECT_EQ(o1, o2);
+  EXPECT_EQ(f1, f2);
+  EXPECT_EQ(u1, u2);
+  const auto both = latnav::testing::runLatnav("map build --bag " + bag_ + " --scans " + csv + " --out " + direct);
+  EXPECT_EQ(both.code, 2) << both.out;
+  EXPECT_NE(both.out.find("expected one laser source, got both"), std::string::npos) << both.out;
+  const auto wrongTopic = latnav::testing::runLatnav("features build --set " + std::string(LATNAV_SOURCE_DIR) +
+                                                     "/features/standard.yaml --bag " + bag_ +
+                                                     " --scan-topic /nope --missing-empty --out " + (dir_ / "site").string());
+  EXPECT_EQ(wrongTopic.code, 2) << wrongTopic.out;
+  EXPECT_NE(wrongTopic.out.find("/nope"), std::string::npos) << wrongTopic.out;
 }
 
 }  // namespace
