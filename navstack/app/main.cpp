@@ -1435,6 +1435,7 @@ int main(int argc, char** argv) {
         bo.planners.push_back(name);
         at = comma + 1;
       }
+      if (level != core::LogLevel::Error) bo.progress = [](const std::string& m) { std::cerr << "bench: " << m << "\n"; };
       auto s = navstack::runBench(bo, std::cout, benchOut.empty() ? nullptr : &file);
       return s ? kExitOk : fail(s.error().message);
     }

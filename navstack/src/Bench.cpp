@@ -487,9 +487,13 @@ core::Status runBench(const BenchOptions& o, std::ostream& out, std::ostream* co
   if (!specs) return specs.error();
   std::vector<ScenarioLog> logs;
   std::size_t selected = 0, needData = 0;
+  const auto wantedScenario = [&](const Scenario& sc) {
+    return (o.suite == "all" || sc.suite == o.suite) && (o.filter.empty() || sc.name.find(o.filter) != std::string::npos);
+  };
+  std::size_t total = 0;
+  for (const auto& sc : scenarios()) total += wantedScenario(sc);
   for (const auto& sc : scenarios()) {
-    if (o.suite != "all" && sc.suite != o.suite) continue;
-    if (!o.filter.empty() && sc.name.find(o.filter) == std::string::npos) continue;
+    if (!wantedScenario(sc)) continue;
     ++selected;
     if (sc.needsData && o.dataDir.empty()) ++needData;
     ScenarioLog log;
@@ -509,6 +513,10 @@ core::Status runBench(const BenchOptions& o, std::ostream& out, std::ostream* co
           skipped = true;
           continue;
         }
+        if (o.progress)
+          o.progress(sc.name + ", " + spec.name + ", run " + std::to_string(rep + 1) + " of " +
+                     std::to_string(o.repeat) + " (scenario " + std::to_string(selected) + " of " +
+                     std::to_string(total) + ")");
         // Run in a child so that peak memory is this run's alone.
         int fds[2];
         if (::pipe(fds) != 0) return core::makeError("bench: pipe() failed");

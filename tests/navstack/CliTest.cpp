@@ -160,8 +160,14 @@ TEST(Cli, BenchWritesJsonLines) {
   ASSERT_EQ(b.code, 0) << b.out;
   std::istringstream lines(b.out);
   std::string line;
-  int runs = 0;
+  int runs = 0, progress = 0;
   while (std::getline(lines, line)) {
+    // stderr is merged here: one progress line per run, "bench: <scenario>, <planner>, run k of n ...".
+    if (line.rfind("bench: ", 0) == 0) {
+      EXPECT_NE(line.find("demo/astar, lattice, run 1 of 1 (scenario 1 of 1)"), std::string::npos) << line;
+      ++progress;
+      continue;
+    }
     auto j = nlohmann::json::parse(line);
     EXPECT_EQ(j["status"], "solved") << line;
     EXPECT_GT(j["expansions"].get<double>(), 0);
@@ -169,6 +175,7 @@ TEST(Cli, BenchWritesJsonLines) {
     ++runs;
   }
   EXPECT_EQ(runs, 1);
+  EXPECT_EQ(progress, 1);
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 //!   Status s = runBench(o, std::cout);
 #include <cstdint>
 #include <ostream>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,9 @@ struct BenchOptions {
   //! Also write OMPL benchmark logs here: this file for one scenario; for several, one file per
   //! scenario beside it (FILE's stem, '.', the scenario's name with '/' and '+' as '_', '.log').
   std::string omplLog;
+  //! One line before each run ("sbpl/env1+pr2/astar, lattice, run 1 of 1 (scenario 2 of 14)");
+  //! may be empty. The CLI prints it on stderr, so stdout stays JSON lines.
+  std::function<void(const std::string&)> progress;
 };
 
 //! Names of the scenarios in a suite (for --help and tests).
