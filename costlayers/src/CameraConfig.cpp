@@ -41,13 +41,21 @@ core::Status readPose(const YAML::Node& node, const std::string& file, const std
   core::ParamReader r(node, file, path);
   const std::pair<const char*, double*> fields[] = {{"x", &out.x},       {"y", &out.y},         {"z", &out.z},
                                                     {"roll", &out.roll}, {"pitch", &out.pitch}, {"yaw", &out.yaw}};
+  // Positions: UTM-scale coordinates fit, beyond is a corrupted number (1e308 was accepted and
+  // the keyframe silently ignored).
+  const auto coordinate = [](double v) { return std::isfinite(v) && std::abs(v) <= 1e7; };
   for (const auto& [key, value] : fields) {
     const bool isLength = key[1] == '\0';
-    const char* expected = isLength ? "a finite coordinate in metres" : "a finite angle in radians";
+    const char* expected = isLength ? "a coordinate in metres within +-1e7" : "a finite angle in radians";
     bool req = false;
     for (const char* k : required) req = req || std::string(k) == key;
-    if (req) r.require(key, *value, expected, kFinite);
-    else r.get(key, *value, expected, kFinite);
+    if (isLength) {
+      if (req) r.require(key, *value, expected, coordinate);
+      else r.get(key, *value, expected, coordinate);
+    } else {
+      if (req) r.require(key, *value, expected, kFinite);
+      else r.get(key, *value, expected, kFinite);
+    }
   }
   return r.finish();
 }
@@ -63,14 +71,17 @@ core::Expected<CameraConfig> parseCameraRoot(const YAML::Node& root, const std::
   CameraIntrinsics& k = c.intrinsics;
   core::ParamReader r(root, file, "");
   const auto positive = [](double v) { return std::isfinite(v) && v > 0; };
+  // Pixels: a focal length or principal point beyond 1e6 px is no camera's.
+  const auto focal = [](double v) { return std::isfinite(v) && v > 0 && v <= 1e6; };
+  const auto principal = [](double v) { return std::isfinite(v) && std::abs(v) <= 1e6; };
   const auto atLeastOne = [](int v) { return v >= 1; };
   double maxRange = 0.0;
   r.require("width", k.width, "an image width in pixels >= 1", atLeastOne)
       .require("height", k.height, "an image height in pixels >= 1", atLeastOne)
-      .require("fx", k.fx, "a focal length in pixels, finite and > 0", positive)
-      .require("fy", k.fy, "a focal length in pixels, finite and > 0", positive)
-      .require("cx", k.cx, "a principal point coordinate in pixels, finite", kFinite)
-      .require("cy", k.cy, "a principal point coordinate in pixels, finite", kFinite)
+      .require("fx", k.fx, "a focal length in pixels in (0, 1e6]", focal)
+      .require("fy", k.fy, "a focal length in pixels in (0, 1e6]", focal)
+      .require("cx", k.cx, "a principal point coordinate in pixels within +-1e6", principal)
+      .require("cy", k.cy, "a principal point coordinate in pixels within +-1e6", principal)
       .get("k1", k.k1, "a finite distortion coefficient", kFinite)
       .get("k2", k.k2, "a finite distortion coefficient", kFinite)
       .get("p1", k.p1, "a finite distortion coefficient", kFinite)

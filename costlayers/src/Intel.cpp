@@ -21,7 +21,12 @@ bool isFeatureName(const std::string& s) {
   return true;
 }
 
-bool isPoint(const std::vector<double>& v) { return v.size() == 2 && std::isfinite(v[0]) && std::isfinite(v[1]); }
+// Map coordinates: UTM-scale positions fit; beyond is a corrupted number (1e308 made a zone vanish).
+constexpr double kMaxCoordinate_m = 1e7;
+bool isPoint(const std::vector<double>& v) {
+  return v.size() == 2 && std::isfinite(v[0]) && std::isfinite(v[1]) && std::abs(v[0]) <= kMaxCoordinate_m &&
+         std::abs(v[1]) <= kMaxCoordinate_m;
+}
 
 using core::noRepeatedKeys;
 
@@ -61,8 +66,9 @@ core::Expected<Intel> parseRoot(const YAML::Node& root, const std::string& file)
     core::ParamReader r(c, file, path);
     IntelCircle out;
     std::vector<double> centre;
-    r.require("center", centre, "a point [x, y] in metres", isPoint)
-        .require("radius", out.radius_m, "a radius in metres > 0", [](double v) { return std::isfinite(v) && v > 0; })
+    r.require("center", centre, "a point [x, y] in metres within +-1e7", isPoint)
+        .require("radius", out.radius_m, "a radius in metres in (0, 1e5]",
+                 [](double v) { return std::isfinite(v) && v > 0 && v <= 1e5; })
         .get("feature", out.feature, kFeatureExpected, isFeatureName)
         .get("name", out.name, "a label");
     if (auto s = r.finish(); !s) return s.error();

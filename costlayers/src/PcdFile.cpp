@@ -267,9 +267,10 @@ class HeaderParser {
                                    quoted(joined(v)));
     double n[7];
     for (int i = 0; i < 7; ++i)
-      if (!parseNumber(v[i], n[i]) || !std::isfinite(n[i]))
-        return error(kViewpoint, std::string(kNames[i]) + " (value " + std::to_string(i + 1) +
-                                     "): expected a finite number, got " + quoted(v[i]));
+      if (!parseNumber(v[i], n[i]) || !std::isfinite(n[i]) || (i < 3 && std::fabs(n[i]) > 1e7))
+        return error(kViewpoint, std::string(kNames[i]) + " (value " + std::to_string(i + 1) + "): expected " +
+                                     (i < 3 ? "a position in metres within +-1e7" : "a finite number") + ", got " +
+                                     quoted(v[i]));
     const double norm = std::sqrt(n[3] * n[3] + n[4] * n[4] + n[5] * n[5] + n[6] * n[6]);
     if (!(std::fabs(norm - 1.0) <= 1e-3))
       return error(kViewpoint, "expected a unit quaternion qw qx qy qz (length 1 within 1e-3), got length " +
@@ -305,9 +306,11 @@ class HeaderParser {
   Viewpoint pose_;
 };
 
-// Adds a point unless a coordinate is not finite; applies the non-yaw rotation.
+// Adds a point unless a coordinate is not finite or beyond 1e7 m from the sensor (a corrupted
+// number: no sensor sees that far), counting what it skips; applies the non-yaw rotation.
 void addPoint(PcdCloud& out, const Viewpoint& v, double x, double y, double z) {
-  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || std::fabs(x) > 1e7 || std::fabs(y) > 1e7 ||
+      std::fabs(z) > 1e7) {
     ++out.skippedPoints;
     return;
   }

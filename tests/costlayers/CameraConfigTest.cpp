@@ -89,13 +89,13 @@ TEST(CameraConfig, BadCameraFilesNameFileLineKeyExpectedAndActual) {
   EXPECT_NE(e.find(file + ":7: k4: unknown key 'k4'"), std::string::npos) << e;
   // NaN.
   e = cameraError("width: 160\nheight: 120\nfx: .nan\nfy: 80\ncx: 79.5\ncy: 59.5\n");
-  EXPECT_NE(e.find(file + ":3: fx: expected a focal length in pixels, finite and > 0, got '.nan'"), std::string::npos)
+  EXPECT_NE(e.find(file + ":3: fx: expected a focal length in pixels in (0, 1e6], got '.nan'"), std::string::npos)
       << e;
   e = cameraError("width: 160\nheight: 120\nfx: 80\nfy: 80\ncx: 79.5\ncy: 59.5\nk2: .inf\n");
   EXPECT_NE(e.find(":7: k2: expected a finite distortion coefficient, got '.inf'"), std::string::npos) << e;
   // Negative focal length.
   e = cameraError("width: 160\nheight: 120\nfx: 80\nfy: -80\ncx: 79.5\ncy: 59.5\n");
-  EXPECT_NE(e.find(file + ":4: fy: expected a focal length in pixels, finite and > 0, got '-80'"), std::string::npos)
+  EXPECT_NE(e.find(file + ":4: fy: expected a focal length in pixels in (0, 1e6], got '-80'"), std::string::npos)
       << e;
   // Not a number, a zero size, a bad range, a bad mounting.
   e = cameraError("width: wide\nheight: 120\nfx: 80\nfy: 80\ncx: 79.5\ncy: 59.5\n");
@@ -207,7 +207,7 @@ TEST(KeyframeList, BadListsNameFileLineKeyExpectedAndActual) {
   // NaN and other bad values.
   e = error("keyframes:\n  - image: images/a.png\n    camera: {x: .nan, y: 10, z: 1.2, roll: 0, pitch: 0.3, yaw: 0}\n",
             camera);
-  EXPECT_NE(e.find(file + ":3: keyframes[0].camera.x: expected a finite coordinate in metres, got '.nan'"),
+  EXPECT_NE(e.find(file + ":3: keyframes[0].camera.x: expected a coordinate in metres within +-1e7, got '.nan'"),
             std::string::npos)
       << e;
   e = error("keyframes:\n  - image: images/a.png\n    robot: {x: 1, y: 2, yaw: north}\n", camera);

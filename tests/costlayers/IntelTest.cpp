@@ -155,7 +155,12 @@ TEST(IntelYaml, ErrorsNameFileLineAndKey) {
   expectError("circles:\n  - {center: [1, 2], radius: 2, colour: red}\n",
               {"intel/zones.yaml:2", "circles[0].colour", "unknown key 'colour'"});
   expectError("circles:\n  - center: [1, 2]\n    radius: -1\n",
-              {"intel/zones.yaml:3", "circles[0].radius", "> 0", "-1"});
+              {"intel/zones.yaml:3", "circles[0].radius", "in (0, 1e5]", "-1"});
+  // 1e308 made the zone vanish from the map; a centre beyond 1e7 m is a corrupted number.
+  expectError("circles:\n  - center: [1, 2]\n    radius: 1e308\n",
+              {"intel/zones.yaml:3", "circles[0].radius", "in (0, 1e5]", "1e308"});
+  expectError("circles:\n  - center: [1e308, 2]\n    radius: 3\n",
+              {"intel/zones.yaml:2", "circles[0].center", "within +-1e7", "1e308"});
   expectError("circles:\n  - center: [1, 2, 3]\n    radius: 1\n",
               {"intel/zones.yaml:2", "circles[0].center", "[x, y]"});
   expectError("circles:\n  - radius: 1\n", {"intel/zones.yaml:2", "circles[0]", "missing key 'center'"});

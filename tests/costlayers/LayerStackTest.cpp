@@ -415,7 +415,7 @@ TEST_F(LayerStackTest, IndexErrorsNameFileLineKeyAndValues) {
                    "geometry.width: expected an integer number of cells >= 1, got 'abc'");
   EXPECT_ERROR_HAS(readEdited("  width: 120", "  width: 12.5"), "got '12.5'");
   EXPECT_ERROR_HAS(readEdited("  resolution: 0.05", "  resolution: 0"),
-                   "geometry.resolution: expected a finite resolution in m/cell > 0, got '0'");
+                   "geometry.resolution: expected a resolution in m/cell in (0, 1000], got '0'");
   EXPECT_ERROR_HAS(readEdited("  resolution: 0.05", "  resolution: -0.05"), "got '-0.05'");
   EXPECT_ERROR_HAS(readEdited("  resolution: 0.05", "  resolution: .nan"), "got '.nan'");
   EXPECT_ERROR_HAS(readEdited("  origin: [-12.345678901234567, 3.0000000000000004]", "  origin: [1, 2, 3]"),

@@ -47,7 +47,7 @@ PointCloud sampleCloud() {
   c.frame = PointCloud::Frame::Sensor;
   c.sensorPose = {12.5, -3.25, 2.75};
   c.sensorHeight_m = 0.8;
-  c.points = {{1.0f, 0.0f, 0.0f}, {0.1f, -2.3333333f, 1e-7f}, {-4.0f, 5.5f, -0.75f}, {3.4028235e38f, -1.17549435e-38f, 7.0f}};
+  c.points = {{1.0f, 0.0f, 0.0f}, {0.1f, -2.3333333f, 1e-7f}, {-4.0f, 5.5f, -0.75f}, {9999999.0f, -1.17549435e-38f, 7.0f}};
   return c;
 }
 
@@ -257,7 +257,10 @@ TEST(PcdFile, MalformedFilesNameFileLineKeyExpectedAndActual) {
   expectError(parsePcd(with("VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 0 0 0 1 0 0"), "c.pcd"),
               {"c.pcd:9: VIEWPOINT: expected 7 numbers (tx ty tz qw qx qy qz), got 6"});
   expectError(parsePcd(with("VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 0 north 0 1 0 0 0"), "c.pcd"),
-              {"c.pcd:9: VIEWPOINT: ty (value 2): expected a finite number, got 'north'"});
+              {"c.pcd:9: VIEWPOINT: ty (value 2): expected a position in metres within +-1e7, got 'north'"});
+  // 1e308 gave an error naming neither file nor key (from the log-odds layer), or "0 beams".
+  expectError(parsePcd(with("VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 1e308 0 0 1 0 0 0"), "c.pcd"),
+              {"c.pcd:9: VIEWPOINT: tx (value 1): expected a position in metres within +-1e7, got '1e308'"});
   expectError(parsePcd(with("VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 0 0 0 2 0 0 0"), "c.pcd"),
               {"c.pcd:9: VIEWPOINT: expected a unit quaternion qw qx qy qz (length 1 within 1e-3), got length 2"});
   expectError(parsePcd(with("DATA ascii", "DATA binary_compressed"), "c.pcd"),

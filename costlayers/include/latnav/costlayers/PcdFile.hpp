@@ -42,7 +42,7 @@ struct PcdCloud {
   std::string source;            //!< the file it was read from
   PointCloud cloud;              //!< the finite points, Frame::Sensor (see the header)
   std::size_t points = 0;        //!< POINTS of the header
-  std::size_t skippedPoints = 0; //!< points with a NaN or infinite coordinate
+  std::size_t skippedPoints = 0; //!< points with a NaN, infinite or beyond-1e7 m coordinate
 };
 
 enum class PcdData {
