@@ -359,7 +359,7 @@ TEST(MapBuild, CommandLine) {
       << bad.out;
   CliRun nothing = latnav("map build --out " + yaml.string());
   EXPECT_EQ(nothing.code, 2);
-  EXPECT_NE(nothing.out.find("expected a laser log (--scans LOG) and/or point clouds (--clouds A.pcd ...)"),
+  EXPECT_NE(nothing.out.find("expected a laser log (--scans LOG or --bag B.bag) and/or point clouds (--clouds A.pcd ...)"),
             std::string::npos)
       << nothing.out;
 }
