@@ -38,9 +38,11 @@ LayerRegistry LayerRegistry::withBuiltins() {
           InflationLayer::Params p;
           p.combine = combine;
           auto nonNegative = [](double v) { return v >= 0; };
-          in.get("inflation_radius_m", p.inflationRadius_m, "a radius in metres >= 0 (default: circumscribed)", nonNegative)
-              .get("inscribed_radius_m", p.inscribedRadius_m, "a radius in metres >= 0 (default: from the footprint)",
-                   nonNegative)
+          auto radius = [](double v) { return v >= 0 && v <= 1000.0; };
+          in.get("inflation_radius_m", p.inflationRadius_m, "a radius in metres in [0, 1000] (default: circumscribed)",
+                 radius)
+              .get("inscribed_radius_m", p.inscribedRadius_m,
+                   "a radius in metres in [0, 1000] (default: from the footprint)", radius)
               .get("cost_scaling_factor", p.costScalingFactor, "a decay rate in 1/m >= 0", nonNegative)
               .get("max_cost", p.maxCost, "a cost >= 0", [](float v) { return v >= 0; })
               .get("inscribed_lethal", p.inscribedLethal, "true or false");

@@ -1,5 +1,6 @@
 #include "latnav/navstack/Profile.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include "latnav/core/Version.hpp"
@@ -45,8 +46,9 @@ core::Status readFootprint(core::ParamReader& vehicle, core::Polygon& out) {
       lw = box.as<std::vector<double>>();
     } catch (const YAML::Exception&) {
     }
-    if (lw.size() != 2 || !(lw[0] > 0) || !(lw[1] > 0))
-      return core::makeError(vehicle.where(box, "footprint_box") + ": expected [length, width] in metres > 0, got '" +
+    // The vehicle bound of primitives::Vehicle (kMaxVehicleExtent_m): 1000 m.
+    if (lw.size() != 2 || !(lw[0] > 0 && lw[0] <= 1000.0) || !(lw[1] > 0 && lw[1] <= 1000.0))
+      return core::makeError(vehicle.where(box, "footprint_box") + ": expected [length, width] in metres in (0, 1000], got '" +
                              core::ParamReader::text(box) + "'");
     out = core::Polygon::rectangle(-lw[0] / 2, lw[0] / 2, -lw[1] / 2, lw[1] / 2);
   } else if (fp) {
@@ -58,8 +60,11 @@ core::Status readFootprint(core::ParamReader& vehicle, core::Polygon& out) {
     }
     std::vector<core::Point2> v;
     for (const auto& p : pts) {
-      if (p.size() != 2) return core::makeError(vehicle.where(fp, "footprint") + ": expected [[x, y], ...], got '" +
-                                                core::ParamReader::text(fp) + "'");
+      if (p.size() != 2 || !std::isfinite(p[0]) || !std::isfinite(p[1]) || std::abs(p[0]) > 1000.0 ||
+          std::abs(p[1]) > 1000.0)
+        return core::makeError(vehicle.where(fp, "footprint") +
+                               ": expected [[x, y], ...] with finite vertices within 1000 m of the base, got '" +
+                               core::ParamReader::text(fp) + "'");
       v.push_back({p[0], p[1]});
     }
     if (v.size() < 3)
@@ -121,7 +126,8 @@ core::Expected<Profile> loadProfile(const std::string& path) {
         .get("headings", g.headingCount, "a heading count (a multiple of 8 for grid-aligned headings)",
              [](int v) { return v >= 4; })
         .get("grid_aligned_headings", g.gridAlignedHeadings, "true or false")
-        .get("turning_radius", g.turningRadius_m, "a radius in metres > 0", positive)
+        .get("turning_radius", g.turningRadius_m, "a radius in metres in (0, 1000]",
+             [](double v) { return v > 0 && v <= 1000.0; })
         .get("max_length", g.maxLength_m, "a length in metres >= 0 (0: automatic)", [](double v) { return v >= 0; })
         .get("turn_in_place_cost", g.turnInPlaceCostMultiplier, "a multiplier > 0", positive)
         .get("reverse_cost", g.reverseCostMultiplier, "a multiplier > 0", positive)
@@ -182,7 +188,8 @@ core::Expected<Profile> loadProfile(const std::string& path) {
   std::uint64_t maxIterations = 0;
   pl.get("algorithm", algorithm, "astar, wastar, arastar (lattice), grid, dijkstra, rrtstar, bitstar or prmstar")
       .get("space", space, "dubins or reeds_shepp (OMPL planners)")
-      .get("turning_radius", turningRadius, "a radius > 0 [m] (OMPL planners)", [](double v) { return v > 0; })
+      .get("turning_radius", turningRadius, "a radius in (0, 1000] m (OMPL planners)",
+           [](double v) { return v > 0 && v <= 1000.0; })
       .get("max_iterations", maxIterations, "an iteration count (OMPL planners; 0: none)")
       .get("epsilon", pp.epsilon, "an epsilon >= 1", atLeastOne)
       .get("final_epsilon", pp.finalEpsilon, "an epsilon >= 1", atLeastOne)

@@ -135,7 +135,14 @@ TEST(Profile, ErrorsNameFileLineAndKey) {
        "bad.yaml:9: planner.algorithm: expected astar, wastar, arastar, grid, dijkstra, rrtstar, bitstar or prmstar, got 'foo'"},
       {"algorithm: astar", "algorithm: prmstar, space: dubins", "bad.yaml:9: planner.space: prmstar needs reeds_shepp"},
       {"algorithm: astar", "algorithm: rrtstar, space: se2", "planner.space: "},
-      {"algorithm: astar", "algorithm: rrtstar, turning_radius: -1", "planner.turning_radius: expected a radius > 0"},
+      {"algorithm: astar", "algorithm: rrtstar, turning_radius: -1", "planner.turning_radius: expected a radius in (0, 1000] m"},
+      // Issue 19: 1e308 and inf passed `profile check` and failed only when planning.
+      {"footprint_box: [0.6, 0.4]", "footprint_box: [1e308, 0.4]",
+       "vehicle.footprint_box: expected [length, width] in metres in (0, 1000], got '[1e308, 0.4]'"},
+      {"inflation_radius_m: 0.5", "inflation_radius_m: 1e308",
+       "layers[1] (inflation).inflation_radius_m: expected a radius in metres in [0, 1000] (default: circumscribed), got '1e308'"},
+      {"inflation_radius_m: 0.5", "inflation_radius_m: inf", "inflation_radius_m: expected a radius in metres in [0, 1000]"},
+      {"algorithm: astar", "algorithm: rrtstar, turning_radius: 1e308", "planner.turning_radius: expected a radius in (0, 1000] m"},
   };
   for (const auto& c : cases) {
     std::string text = kGood;
