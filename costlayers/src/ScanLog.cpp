@@ -329,6 +329,13 @@ core::Expected<ScanLogData> parseScanCsv(std::string_view text, const std::strin
           return core::makeError(at + "field 'ranges' (column 8), range " + std::to_string(i + 1) +
                                  ": expected a range in metres >= 0 (inf or nan: no return), got " + quoted(ranges[i]));
     }
+    // A last row without its line end whose beam count differs from the row before: the file was
+    // cut off mid-row (a copy or a write that did not finish), not a shorter scan.
+    if (pos >= text.size() && !text.empty() && text.back() != '\n' && !log.scans.empty() &&
+        log.scans.back().ranges_m.size() != s.ranges_m.size())
+      return core::makeError(at + "the last row has " + std::to_string(s.ranges_m.size()) + " ranges where the row before has " +
+                             std::to_string(log.scans.back().ranges_m.size()) +
+                             " and no line end: the file looks cut off (expected complete rows, each ending in a newline)");
     log.scans.push_back(std::move(s));
   }
   if (!sawVersion) return core::makeError(source + ": empty file: expected the version line " + quoted(kScanCsvVersionLine));

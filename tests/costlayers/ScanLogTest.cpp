@@ -255,6 +255,16 @@ TEST(ScanLog, MalformedCsvNamesLineFieldExpectedAndActual) {
   const std::string head = std::string(kScanCsvVersionLine) + "\n" + std::string(kScanCsvHeader) + "\n";
   const std::string row = "0.5,1,2,0.1,-1.5,0.01,30,1;2;3\n";
   EXPECT_TRUE(parseScanCsv(head + row, "s.csv"));
+  // Cut off mid-row (no line end, fewer ranges than the row before) is an error, not a short scan;
+  // a complete last row without its line end still reads.
+  {
+    const std::string two = head + "0,0,0,0,0,0.1,30,1;2;3;4\n1,0,0,0,0,0.1,30,1;2;3;4";
+    auto whole = parseScanCsv(two, "s.csv");
+    ASSERT_TRUE(whole) << whole.error().message;
+    EXPECT_EQ(whole->scans.size(), 2u);
+    expectError(parseScanCsv(two.substr(0, two.size() - 2), "s.csv"),
+                {"s.csv:4: the last row has 3 ranges where the row before has 4 and no line end: the file looks cut off"});
+  }
   expectError(parseScanCsv("# latnav scan csv format_version 2\n" + std::string(kScanCsvHeader) + "\n", "s.csv"),
               {"s.csv:1: unsupported scan CSV version: expected format_version 1, got '2'"});
   expectError(parseScanCsv("t,x,y\n", "s.csv"), {"s.csv:1: expected the version line"});
