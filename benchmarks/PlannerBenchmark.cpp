@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -58,20 +59,19 @@ void runSbpl(benchmark::State& state, const char* envName, const char* mprim, la
   state.counters["expansions_per_s"] = benchmark::Counter(expansions * state.iterations(), benchmark::Counter::kIsRate);
 }
 
-// `latnav bench`'s willow4x+pr2 problem (the 0.1 m map upsampled 4x, unknown lethal, integral
-// costs), ARA* from epsilon 3 stopped after its first solution: the time to a first plan, most of
-// it the relaxed-lattice Dijkstra (counter heuristic_cells).
-void BM_WillowPr2AraStarFirst(benchmark::State& state) {
+// `latnav bench`'s willow4x+pr2 environment (the 0.1 m map upsampled 4x, unknown lethal, integral
+// costs); nullopt, with the benchmark skipped and the reason given, without LATNAV_DATA.
+std::optional<lattice::LatticeEnvironment> willow4xPr2(benchmark::State& state) {
   const char* d = std::getenv("LATNAV_DATA");
   if (!d) {
     state.SkipWithError("LATNAV_DATA unset");
-    return;
+    return std::nullopt;
   }
   auto map = costlayers::readRosMap(std::string(d) + "/maps/willow-2010-02-18-0.10.yaml");
   auto prims = primitives::readMprimFile(std::string(d) + "/sbpl/mprim/pr2.mprim");
   if (!map || !prims) {
     state.SkipWithError("LATNAV_DATA unreadable");
-    return;
+    return std::nullopt;
   }
   costlayers::RosMap::CostParams cp;
   cp.unknownCost = std::numeric_limits<float>::infinity();
@@ -79,8 +79,17 @@ void BM_WillowPr2AraStarFirst(benchmark::State& state) {
   auto env = lattice::LatticeEnvironment::create(grid, *prims, {}, lattice::CostMode::integralMode({1.0, 0.5}));
   if (!env) {
     state.SkipWithError(env.error().message.c_str());
-    return;
+    return std::nullopt;
   }
+  return std::move(*env);
+}
+
+// `latnav bench`'s willow4x+pr2 problem (the 0.1 m map upsampled 4x, unknown lethal, integral
+// costs), ARA* from epsilon 3 stopped after its first solution: the time to a first plan, most of
+// it the relaxed-lattice Dijkstra (counter heuristic_cells).
+void BM_WillowPr2AraStarFirst(benchmark::State& state) {
+  auto env = willow4xPr2(state);
+  if (!env) return;
   lattice::LatticePlanner planner(*env);
   lattice::PlannerParams params;
   params.algorithm = lattice::PlannerParams::Algorithm::ARAStar;
@@ -103,25 +112,8 @@ void BM_WillowPr2AraStarFirst(benchmark::State& state) {
 // must stop with the search. Counters: elapsed_over_budget (plan time / budget, the target is
 // <= 1.1 + 0.05 s / budget = 1.35), timed_out (1 when the plan reported the time limit).
 void BM_WillowPr2AStarBudget(benchmark::State& state) {
-  const char* d = std::getenv("LATNAV_DATA");
-  if (!d) {
-    state.SkipWithError("LATNAV_DATA unset");
-    return;
-  }
-  auto map = costlayers::readRosMap(std::string(d) + "/maps/willow-2010-02-18-0.10.yaml");
-  auto prims = primitives::readMprimFile(std::string(d) + "/sbpl/mprim/pr2.mprim");
-  if (!map || !prims) {
-    state.SkipWithError("LATNAV_DATA unreadable");
-    return;
-  }
-  costlayers::RosMap::CostParams cp;
-  cp.unknownCost = std::numeric_limits<float>::infinity();
-  auto grid = std::make_shared<core::CostGrid>(costlayers::upsample(map->toCostGrid(cp), 4));
-  auto env = lattice::LatticeEnvironment::create(grid, *prims, {}, lattice::CostMode::integralMode({1.0, 0.5}));
-  if (!env) {
-    state.SkipWithError(env.error().message.c_str());
-    return;
-  }
+  auto env = willow4xPr2(state);
+  if (!env) return;
   lattice::LatticePlanner planner(*env);
   lattice::PlannerParams params;
   params.timeLimit_s = 0.2;

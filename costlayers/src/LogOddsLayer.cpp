@@ -419,6 +419,13 @@ void LogOddsLayer::integrateBeam(core::Point2 from, core::Point2 to, bool hit) {
 namespace {
 //! [m] no sensor reaches farther: a sensor farther from the grid than this is ignored.
 constexpr double kMaxBeam_m = 1e6;
+
+//! The distance from (sx, sy) to the nearest point of the grid (0 inside it).
+double distanceToGrid(const core::GridGeometry& g, double sx, double sy) {
+  const double x0 = g.origin.x, x1 = x0 + g.width * g.resolution_m;
+  const double y0 = g.origin.y, y1 = y0 + g.height * g.resolution_m;
+  return std::hypot(std::max({x0 - sx, 0.0, sx - x1}), std::max({y0 - sy, 0.0, sy - y1}));
+}
 }  // namespace
 
 void LogOddsLayer::castFan(double sx, double sy, double firstAngle, double increment, const float* ranges,
@@ -430,10 +437,9 @@ void LogOddsLayer::castFan(double sx, double sy, double firstAngle, double incre
   const auto& g = geometry_;
   // A sensor that no beam of the fan can bring to the grid changes nothing (and one 1e308 m
   // away would overflow the cell arithmetic): the nearest and farthest points of the grid.
+  if (!(distanceToGrid(g, sx, sy) <= std::min(maxRange, kMaxBeam_m))) return;
   const double x0 = g.origin.x, x1 = x0 + g.width * g.resolution_m;
   const double y0 = g.origin.y, y1 = y0 + g.height * g.resolution_m;
-  const double nearest = std::hypot(std::max({x0 - sx, 0.0, sx - x1}), std::max({y0 - sy, 0.0, sy - y1}));
-  if (!(nearest <= std::min(maxRange, kMaxBeam_m))) return;
   // Beams longer than the farthest corner leave the grid: cast to just beyond it, a pass.
   const double farthest =
       std::hypot(std::max(std::abs(sx - x0), std::abs(sx - x1)), std::max(std::abs(sy - y0), std::abs(sy - y1))) +
@@ -475,13 +481,8 @@ void LogOddsLayer::integratePointCloud(const PointCloud& cloud) {
   const double inv = 1.0 / g.resolution_m;
   const double gx = (p.x - g.origin.x) * inv, gy = (p.y - g.origin.y) * inv;
   const double maxRange = params_.maxRange_m;
-  {
-    // As in castFan: a sensor whose returns cannot reach the grid changes nothing.
-    const double x0 = g.origin.x, x1 = x0 + g.width * g.resolution_m;
-    const double y0 = g.origin.y, y1 = y0 + g.height * g.resolution_m;
-    const double nearest = std::hypot(std::max({x0 - p.x, 0.0, p.x - x1}), std::max({y0 - p.y, 0.0, p.y - y1}));
-    if (!(nearest <= std::min(maxRange, kMaxBeam_m))) return;
-  }
+  // As in castFan: a sensor whose returns cannot reach the grid changes nothing.
+  if (!(distanceToGrid(g, p.x, p.y) <= std::min(maxRange, kMaxBeam_m))) return;
   const double clearLength = std::min(params_.clearingRange_m, maxRange);
   detail::forEachCloudReturn(cloud, params_, [&](double wx, double wy, double dx, double dy, double d) {
     if (d < maxRange) {

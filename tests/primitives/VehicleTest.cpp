@@ -383,16 +383,18 @@ std::string readText(const std::string& path) {
 std::string errorOf(const core::Expected<UrdfModel>& m) { return m ? "<parsed>" : m.error().message; }
 std::string errorOf(const core::Expected<Vehicle>& v) { return v ? "<loaded>" : v.error().message; }
 
+// A mutation of a valid file: `from` replaced by `to`, and the error it must give.
+struct Mutation {
+  const char* from;
+  const char* to;
+  const char* message;
+};
+
 TEST(Urdf, CollisionAndJointNumbersAreCheckedNotDropped) {
   // urdfdom leaves out every collision of a link with a number it cannot read (the footprint
   // shrank without a word) and takes negative sizes; each case names file:line, link and
   // collision (or joint), the attribute, what is expected and what was written.
-  struct Case {
-    const char* from;
-    const char* to;
-    const char* message;
-  };
-  const Case cases[] = {
+  const Mutation cases[] = {
       {"xyz=\"0 0 0.2\"", "xyz=\"nan 0 0.2\"",
        "boxbot.urdf:5: link 'base_link' collision 1: origin xyz: expected 3 finite numbers (metres), got 'nan 0 0.2'"},
       {"xyz=\"0 0 0.2\"", "xyz=\"abc 0 0.2\"",
@@ -437,7 +439,7 @@ TEST(Urdf, CollisionAndJointNumbersAreCheckedNotDropped) {
       {"<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 1e999 0\"/>",
        "boxbot.urdf:15: joint 'fl_joint' axis xyz: expected 3 finite numbers, got '0 1e999 0'"},
   };
-  for (const Case& c : cases) {
+  for (const Mutation& c : cases) {
     const auto m = parseUrdf(replaced(kBoxBot, c.from, c.to), "boxbot.urdf");
     EXPECT_EQ(errorOf(m), c.message) << c.to;
   }
@@ -502,12 +504,7 @@ TEST(Vehicle, FuzzedRoverAndTurtlebotCollisionsAreRefused) {
   const std::string rover = readText(dir + "skid_steer_rover.urdf");
   ASSERT_FALSE(rover.empty());
   const std::string limits = dir + "skid_steer_rover.limits.yaml";
-  struct Case {
-    const char* from;
-    const char* to;
-    const char* message;
-  };
-  const Case cases[] = {
+  const Mutation cases[] = {
       {"xyz=\"0 0 0.2\"", "xyz=\"nan 0 0.2\"",
        ":8: link 'base_link' collision 1: origin xyz: expected 3 finite numbers (metres), got 'nan 0 0.2'"},
       {"xyz=\"0 0 0.2\"", "xyz=\"abc 0 0.2\"",
@@ -515,7 +512,7 @@ TEST(Vehicle, FuzzedRoverAndTurtlebotCollisionsAreRefused) {
       {"0.99 0.54 0.2", "0.99 0.54 nan",
        ":9: link 'base_link' collision 1: box size: expected 3 finite numbers > 0, got '0.99 0.54 nan'"},
   };
-  for (const Case& c : cases) {
+  for (const Mutation& c : cases) {
     const fs::path urdf = write("fuzzed_rover.urdf", replaced(rover, c.from, c.to));
     EXPECT_EQ(errorOf(loadVehicle(urdf.string(), limits)), urdf.string() + c.message);
   }

@@ -43,6 +43,17 @@ TEST(ExperimentTest, TrialProtocolIsThePapersRunOrder) {
   }
 }
 
+// A 90 m world at 0.2 m without zones (seed 4): small enough for the tests' trials.
+World smallWorld(WorldKind kind) {
+  WorldGenParams p;
+  p.kind = kind;
+  p.seed = 4;
+  p.size_m = 90.0;
+  p.resolution_m = 0.2;
+  p.zoneCount = 0;
+  return generateWorld(p).value();
+}
+
 World corridorWorld() {
   World w;
   w.terrain = core::Grid<std::uint8_t>(core::GridGeometry{400, 200, 0.1, {0.0, 0.0}}, static_cast<std::uint8_t>(Terrain::Grass));
@@ -143,13 +154,7 @@ TEST(ExperimentTest, NavigatorDriveReplansWhenAWallAppearsAndReachesItsGoal) {
 // camera's swath along the demonstrated route, which tells where the demonstrator drove; with it
 // they cover the demonstration's whole area.
 TEST(ExperimentTest, TheSurveyLabelsTheDemonstrationsArea) {
-  WorldGenParams p;
-  p.kind = WorldKind::Village;
-  p.seed = 4;
-  p.size_m = 90.0;
-  p.resolution_m = 0.2;
-  p.zoneCount = 0;
-  const World w = generateWorld(p).value();
+  const World w = smallWorld(WorldKind::Village);
   auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
   ASSERT_TRUE(setup.hasValue()) << setup.error().message;
   setup->trainMaxIterations = 3;
@@ -196,13 +201,7 @@ TEST(ExperimentTest, BadInputIsNamed) {
 // Extra profiles (issue 10's baselines) in the trials: per trial one run each after the paper's
 // three, scored against that trial's ground truth; the paper's runs are the same without them.
 TEST(ExperimentTest, ExtraProfilesRunAfterEachTrialsThreeRuns) {
-  WorldGenParams p;
-  p.kind = WorldKind::Intersection;
-  p.seed = 4;
-  p.size_m = 90.0;
-  p.resolution_m = 0.2;
-  p.zoneCount = 0;
-  const World w = generateWorld(p).value();
+  const World w = smallWorld(WorldKind::Intersection);
   auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
   ASSERT_TRUE(setup.hasValue()) << setup.error().message;
   // No time limits: ARA* runs to its final epsilon, so both runs below plan the same (no clock in the result).
@@ -316,13 +315,7 @@ namespace {
 // A user's own experiment: a world from a folder, demonstrations as waypoint pairs and as a CSV,
 // a site; the same protocol and report.
 TEST(ExperimentTest, CustomExperimentRunsOnAUsersWorld) {
-  WorldGenParams p;
-  p.kind = WorldKind::Intersection;
-  p.seed = 4;
-  p.size_m = 90.0;
-  p.resolution_m = 0.2;
-  p.zoneCount = 0;
-  const World w = generateWorld(p).value();
+  const World w = smallWorld(WorldKind::Intersection);
   const auto dir = std::filesystem::temp_directory_path() / "latnav_custom_experiment";
   std::filesystem::remove_all(dir);
   ASSERT_TRUE(writeWorld(w, (dir / "world").string()).hasValue());
