@@ -119,6 +119,7 @@ latnav_module(sim
     sim/src/SiteRobot.cpp
     sim/src/Experiment.cpp
     sim/src/PaperSuite.cpp
+    sim/src/Sweep.cpp
     sim/src/Online.cpp
   PUBLIC_DEPS latnav::navstack
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
@@ -127,4 +128,5 @@ set(LATNAV_APP_SOURCES
   navstack/app/main.cpp
   navstack/app/LearnCommands.cpp
   navstack/app/SimCommands.cpp
+  navstack/app/SweepCommands.cpp
   navstack/app/BagCommands.cpp)

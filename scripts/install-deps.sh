@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   librosbag-storage-dev libnav-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
   pybind11-dev python3-numpy python3-pytest python3-matplotlib
+  slurm-wlm munge
 )
 
 missing=()

@@ -128,6 +128,7 @@ latnav_test(sim_tests
     sim/PaperSuiteSeedsTest.cpp
     sim/SimCliTest.cpp
     sim/OnlineTest.cpp
+    sim/SweepTest.cpp
   DEPS latnav::sim)
 target_compile_definitions(sim_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(sim_tests latnav)
@@ -143,6 +144,15 @@ if(TARGET latnav_io)
   target_include_directories(io_tests PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
   target_compile_definitions(io_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
   add_dependencies(io_tests latnav)
+endif()
+
+# Experiment sweeps through a one-node Slurm cluster the test starts on this machine (issue 21):
+# the Slurm backend's merged numbers equal the local backend's; a killed array task leaves no
+# finished result. Skips (77) where Slurm cannot be started. Not under the sanitizers (the cells
+# run the reduced suite).
+if(NOT LATNAV_SANITIZE AND NOT LATNAV_TSAN)
+  add_test(NAME slurm_sweep COMMAND bash ${PROJECT_SOURCE_DIR}/tests/sim/slurm_sweep_test.sh $<TARGET_FILE:latnav>)
+  set_tests_properties(slurm_sweep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
 
 # The documents run as written (issue 18): every bash/sh block of README.md and docs/guide.md,

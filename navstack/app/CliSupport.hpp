@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -56,6 +57,16 @@ inline std::optional<std::string> nonFiniteOption(const CLI::App& app) {
   for (const CLI::App* sub : app.get_subcommands())
     if (auto bad = nonFiniteOption(*sub)) return bad;
   return std::nullopt;
+}
+
+//! The folder with profiles/, features/ and sim/demonstrator.yaml: --root, else the source tree
+//! the binary was built in, else the installed share folder, else the working directory.
+inline std::string findRoot(const std::string& given) {
+  namespace fs = std::filesystem;
+  if (!given.empty()) return given;
+  for (const fs::path& p : {fs::path(LATNAV_SOURCE_ROOT), fs::path(LATNAV_SHARE_ROOT), fs::current_path()})
+    if (fs::exists(p / "sim" / "demonstrator.yaml") && fs::exists(p / "profiles" / "ioc.yaml")) return p.string();
+  return ".";
 }
 
 }  // namespace latnav::app

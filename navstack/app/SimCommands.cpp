@@ -202,15 +202,6 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
 
 namespace {
 
-//! The folder with profiles/, features/ and sim/demonstrator.yaml: --root, else the source tree
-//! the binary was built in, else the installed share folder, else the working directory.
-std::string findRoot(const std::string& given) {
-  if (!given.empty()) return given;
-  for (const fs::path& p : {fs::path(LATNAV_SOURCE_ROOT), fs::path(LATNAV_SHARE_ROOT), fs::current_path()})
-    if (fs::exists(p / "sim" / "demonstrator.yaml") && fs::exists(p / "profiles" / "ioc.yaml")) return p.string();
-  return ".";
-}
-
 core::Expected<std::vector<std::pair<std::string, std::string>>> parsePairs(const std::vector<std::string>& items,
                                                                            const std::string& option) {
   std::vector<std::pair<std::string, std::string>> out;

@@ -56,6 +56,7 @@
 #include "CliSupport.hpp"
 #include "LearnCommands.hpp"
 #include "SimCommands.hpp"
+#include "SweepCommands.hpp"
 
 using namespace latnav;
 using json = nlohmann::json;
@@ -1249,6 +1250,7 @@ int main(int argc, char** argv) {
 
   const auto learnCommands = app::addLearnCommands(app);
   const auto simCommands = app::addSimCommands(app);
+  const auto sweepCommands = app::addSweepCommands(*app.get_subcommand("experiment"));
   const auto bagCommands = app::addBagCommands(app);
 
   try {
@@ -1269,6 +1271,7 @@ int main(int argc, char** argv) {
     }
     if (const int code = app::runLearnCommands(*learnCommands, jsonOut); code >= 0) return code;
     if (const int code = app::runSimCommands(*simCommands, jsonOut); code >= 0) return code;
+    if (const int code = app::runSweepCommands(*sweepCommands, jsonOut); code >= 0) return code;
     if (const int code = app::runBagCommands(*bagCommands, jsonOut); code >= 0) return code;
     if (*vehicleShow) return runVehicleShow(vehicleUrdf, vehicleLimits, vehiclePng, jsonOut);
     if (*gen) {

@@ -380,6 +380,10 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
   for (const auto& name : o.only)
     if (name != "online" && std::none_of(plans.begin(), plans.end(), [&](const ExperimentPlan& p) { return p.name == name; }))
       return core::makeError("experiment '" + name + "' is not one of edge_of_road_a, edge_of_road_b, covert, zod, online");
+  for (const auto& [behaviour, file] : o.featureSets)
+    if (behaviour != "edge_of_road" && behaviour != "covert" && behaviour != "zod")
+      return core::makeError("feature set for '" + behaviour + "' (" + file +
+                             "): expected a behaviour of the suite: edge_of_road, covert or zod");
   auto wanted = [&](const std::string& name) {
     return o.only.empty() || std::find(o.only.begin(), o.only.end(), name) != o.only.end();
   };
@@ -426,7 +430,10 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
     out.title = plan.title;
     out.behaviour = plan.behaviour;
     out.worldName = plan.worldName;
-    auto featureSet = costlayers::FeatureSet::load((fs::path(o.root) / "features" / plan.featureFile).string());
+    const auto given = o.featureSets.find(toString(plan.behaviour));
+    const std::string featureFile =
+        given != o.featureSets.end() ? given->second : (fs::path(o.root) / "features" / plan.featureFile).string();
+    auto featureSet = costlayers::FeatureSet::load(featureFile);
     if (!featureSet) return featureSet.error();
     // 1. Demonstrations and training.
     if (plan.reuseEdgeOfRoad && edgeA) {

@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -46,6 +47,10 @@ struct SuiteOptions {
   //! Further profiles (e.g. profiles/grid.yaml): per trial a run of each after the paper's three
   //! (ExperimentSetup::extraProfiles), a row per profile in each report table, a colour in the figures.
   std::vector<std::string> extraProfiles;
+  //! Feature sets in place of the suite's (root/features/edge_of_road.yaml, covert.yaml,
+  //! standard.yaml), by behaviour: "edge_of_road" (experiments A and B), "covert", "zod".
+  //! A sweep's feature-set and radius axis (sim/Sweep.hpp). Unknown behaviours are errors.
+  std::map<std::string, std::string> featureSets;
   std::function<void(const std::string&)> progress;  //!< one line per step (may be empty)
 };
 
