@@ -21,3 +21,6 @@ target_compile_definitions(latnav_learn_benchmarks PRIVATE LATNAV_SOURCE_DIR="${
 
 add_executable(latnav_collision_benchmarks CollisionBenchmark.cpp)
 target_link_libraries(latnav_collision_benchmarks PRIVATE latnav::lattice benchmark::benchmark_main latnav_warnings)
+
+add_executable(latnav_grid_benchmarks GridBenchmark.cpp)
+target_link_libraries(latnav_grid_benchmarks PRIVATE latnav::baselines benchmark::benchmark_main latnav_warnings)

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <queue>
 #include <sstream>
 
@@ -44,7 +45,85 @@ std::string cellText(core::CellIndex c) {
 
 }  // namespace
 
-GridPlanner::GridPlanner(const core::CostGrid& costs) : costs_(costs) {
+struct GridPlanner::Workspace {
+  std::mutex busy;
+  std::vector<double> g;
+  std::vector<std::int32_t> parent;
+  //! stamp[i] == generation: g and parent of cell i belong to the current plan; + 1: closed too.
+  std::vector<std::uint32_t> stamp;
+  std::uint32_t generation = 0;
+  //! The open list: a binary heap with decrease-key (each open cell once; pos[i] its slot).
+  std::vector<QueueEntry> heap;
+  std::vector<std::uint32_t> pos;
+
+  static bool before(const QueueEntry& a, const QueueEntry& b) { return b > a; }
+  void place(std::size_t slot, const QueueEntry& e) {
+    heap[slot] = e;
+    pos[e.index] = static_cast<std::uint32_t>(slot);
+  }
+  void siftUp(std::size_t slot) {
+    const QueueEntry e = heap[slot];
+    while (slot > 0) {
+      const std::size_t up = (slot - 1) / 2;
+      if (!before(e, heap[up])) break;
+      place(slot, heap[up]);
+      slot = up;
+    }
+    place(slot, e);
+  }
+  void push(const QueueEntry& e) {
+    heap.push_back(e);
+    siftUp(heap.size() - 1);
+  }
+  //! A lower key for a cell already in the heap.
+  void decrease(const QueueEntry& e) {
+    heap[pos[e.index]] = e;
+    siftUp(pos[e.index]);
+  }
+  QueueEntry pop() {
+    const QueueEntry top = heap.front();
+    const QueueEntry last = heap.back();
+    heap.pop_back();
+    const std::size_t n = heap.size();
+    if (n > 0) {
+      std::size_t slot = 0;
+      for (;;) {
+        std::size_t child = 2 * slot + 1;
+        if (child >= n) break;
+        if (child + 1 < n && before(heap[child + 1], heap[child])) ++child;
+        if (!before(heap[child], last)) break;
+        place(slot, heap[child]);
+        slot = child;
+      }
+      place(slot, last);
+    }
+    return top;
+  }
+
+  //! A new plan: cells of earlier plans read as unvisited (g = inf, open).
+  void begin(std::size_t cells) {
+    if (stamp.size() != cells) {
+      g.assign(cells, kInf);
+      parent.assign(cells, -1);
+      stamp.assign(cells, 0);
+      pos.assign(cells, 0);
+      generation = 0;
+    }
+    generation += 2;
+    if (generation == 0 || generation + 1 == 0) {  // wrapped: forget every stamp
+      std::fill(stamp.begin(), stamp.end(), 0u);
+      generation = 2;
+    }
+    heap.clear();
+  }
+  bool seen(std::size_t i) const { return stamp[i] >= generation; }
+  bool closed(std::size_t i) const { return stamp[i] == generation + 1; }
+  double gOf(std::size_t i) const { return seen(i) ? g[i] : kInf; }
+};
+
+GridPlanner::~GridPlanner() = default;
+
+GridPlanner::GridPlanner(const core::CostGrid& costs) : costs_(costs), workspace_(std::make_unique<Workspace>()) {
   float lo = std::numeric_limits<float>::infinity();
   for (std::size_t i = 0; i < costs.size(); ++i) {
     const float c = costs[i];
@@ -58,6 +137,11 @@ GridPlanner::GridPlanner(const core::CostGrid& costs) : costs_(costs) {
     lo = std::min(lo, c);
   }
   minCellCost_ = std::isfinite(lo) ? lo : 0.0f;
+  const int w = costs.width(), h = costs.height(), pw = w + 2;
+  padded_.assign(static_cast<std::size_t>(pw) * static_cast<std::size_t>(h + 2), std::numeric_limits<float>::infinity());
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      padded_[static_cast<std::size_t>(y + 1) * pw + static_cast<std::size_t>(x + 1)] = costs(x, y);
 }
 
 double GridPlanner::moveCost(core::CellIndex from, core::CellIndex to, double baseCostPerMeter) const {
@@ -139,52 +223,64 @@ GridPlanResult GridPlanner::plan(core::CellIndex start, core::CellIndex goal, co
   if (!std::isfinite(costs_(goal.x, goal.y)))
     return finish(lattice::PlannerStatus::GoalInCollision, "grid planner: goal cell " + cellText(goal) + " is lethal");
 
-  const std::size_t n = geo.cellCount();
   const double res = geo.resolution_m;
   // Admissible and consistent: every metre costs at least base + the cheapest cell.
   const double hScale = params.useHeuristic ? res * (params.baseCostPerMeter + minCellCost_) : 0.0;
-  std::vector<double> gCost(n, kInf);
-  std::vector<std::int32_t> parent(n, -1);
-  std::vector<std::uint8_t> closed(n, 0);
-  std::vector<QueueEntry> storage;
-  storage.reserve(1024);
-  std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<>> open(std::greater<>{}, std::move(storage));
+  const double base = params.baseCostPerMeter;
+  // The search runs on the padded grid: index p = (y + 1) * pw + (x + 1); the border is lethal.
+  const int w = geo.width, pw = w + 2;
+  const std::ptrdiff_t moveOffset[8] = {1, -1, pw, -pw, pw + 1, -pw + 1, pw - 1, -pw - 1};
+  const double moveLength[8] = {res, res, res, res, kSqrt2 * res, kSqrt2 * res, kSqrt2 * res, kSqrt2 * res};
+  auto padIndex = [pw](int x, int y) { return static_cast<std::uint32_t>((y + 1) * pw + (x + 1)); };
 
-  const auto startIndex = static_cast<std::uint32_t>(geo.index(start.x, start.y));
-  const auto goalIndex = static_cast<std::uint32_t>(geo.index(goal.x, goal.y));
-  gCost[startIndex] = 0.0;
-  open.push({hScale * octile(goal.x - start.x, goal.y - start.y), 0.0, startIndex});
-  const int w = geo.width;
+  std::unique_lock<std::mutex> lock(workspace_->busy, std::try_to_lock);
+  Workspace local;
+  Workspace& ws = lock.owns_lock() ? *workspace_ : local;
+  ws.begin(padded_.size());
+  const std::uint32_t open = ws.generation, closed = ws.generation + 1;
+  const float* cost = padded_.data();
+
+  const std::uint32_t startIndex = padIndex(start.x, start.y), goalIndex = padIndex(goal.x, goal.y);
+  ws.g[startIndex] = 0.0;
+  ws.parent[startIndex] = -1;
+  ws.stamp[startIndex] = open;
+  ws.push({hScale * octile(goal.x - start.x, goal.y - start.y), 0.0, startIndex});
   bool found = false;
-  while (!open.empty()) {
+  while (!ws.heap.empty()) {
     if (stop.shouldStop(r.expansions)) {
       return finish(lattice::PlannerStatus::Timeout, "grid planner: stopped after " + std::to_string(r.expansions) +
                                                          " expansions before reaching the goal");
     }
-    const QueueEntry top = open.top();
-    open.pop();
-    if (closed[top.index] || top.g > gCost[top.index]) continue;
-    closed[top.index] = 1;
+    const QueueEntry top = ws.pop();  // each open cell is in the heap once, at its best key
+    ws.stamp[top.index] = closed;
     if (top.index == goalIndex) {
       found = true;
       break;
     }
     ++r.expansions;
-    const int x = static_cast<int>(top.index % w), y = static_cast<int>(top.index / w);
-    const double ca = costs_[top.index];
-    for (const Move& m : kMoves) {
-      const int nx = x + m.dx, ny = y + m.dy;
-      if (!geo.contains(nx, ny)) continue;
-      const auto ni = static_cast<std::uint32_t>(geo.index(nx, ny));
-      if (closed[ni]) continue;
-      const float cb = costs_[ni];
-      if (!std::isfinite(cb)) continue;
-      if (m.dx != 0 && m.dy != 0 && (!std::isfinite(costs_(nx, y)) || !std::isfinite(costs_(x, ny)))) continue;
-      const double ng = top.g + m.length_cells * res * (params.baseCostPerMeter + 0.5 * (ca + cb));
-      if (ng < gCost[ni]) {
-        gCost[ni] = ng;
-        parent[ni] = static_cast<std::int32_t>(top.index);
-        open.push({ng + hScale * octile(goal.x - nx, goal.y - ny), ng, ni});
+    const int x = static_cast<int>(top.index % static_cast<std::uint32_t>(pw)) - 1;
+    const int y = static_cast<int>(top.index / static_cast<std::uint32_t>(pw)) - 1;
+    const double ca = cost[top.index];
+    for (int k = 0; k < 8; ++k) {
+      const auto ni = static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(top.index) + moveOffset[k]);
+      const float cb = cost[ni];
+      if (!std::isfinite(cb)) continue;  // lethal, or the border
+      const std::uint32_t st = ws.stamp[ni];
+      if (st == closed) continue;
+      // A diagonal needs both orthogonal neighbours it passes free (no corner cutting).
+      if (k >= 4 && (!std::isfinite(cost[static_cast<std::ptrdiff_t>(top.index) + kMoves[k].dx]) ||
+                     !std::isfinite(cost[static_cast<std::ptrdiff_t>(top.index) + kMoves[k].dy * pw])))
+        continue;
+      const double ng = top.g + moveLength[k] * (base + 0.5 * (ca + cb));
+      const bool inOpen = st == open;
+      if (!inOpen || ng < ws.g[ni]) {
+        ws.g[ni] = ng;
+        ws.parent[ni] = static_cast<std::int32_t>(top.index);
+        ws.stamp[ni] = open;
+        const int nx = x + kMoves[k].dx, ny = y + kMoves[k].dy;
+        const QueueEntry e{ng + hScale * octile(goal.x - nx, goal.y - ny), ng, ni};
+        if (inOpen) ws.decrease(e);
+        else ws.push(e);
       }
     }
   }
@@ -193,16 +289,17 @@ GridPlanResult GridPlanner::plan(core::CellIndex start, core::CellIndex goal, co
                                                       " is unreachable from " + cellText(start));
 
   std::vector<std::uint32_t> chain;
-  for (std::int32_t i = static_cast<std::int32_t>(goalIndex); i >= 0; i = parent[static_cast<std::size_t>(i)])
+  for (std::int32_t i = static_cast<std::int32_t>(goalIndex); i >= 0; i = ws.parent[static_cast<std::size_t>(i)])
     chain.push_back(static_cast<std::uint32_t>(i));
   std::reverse(chain.begin(), chain.end());
   GridPath& path = r.path;
   path.cells.reserve(chain.size());
   for (std::uint32_t i : chain) {
-    const core::CellIndex c{static_cast<int>(i % w), static_cast<int>(i / w)};
+    const core::CellIndex c{static_cast<int>(i % static_cast<std::uint32_t>(pw)) - 1,
+                            static_cast<int>(i / static_cast<std::uint32_t>(pw)) - 1};
     path.cells.push_back(c);
     path.points.push_back(geo.cellCenter(c.x, c.y));
-    path.cumulativeCost.push_back(gCost[i]);
+    path.cumulativeCost.push_back(ws.g[i]);
   }
   double lengthCells = 0.0;
   for (std::size_t i = 1; i < path.cells.size(); ++i) {
@@ -210,7 +307,7 @@ GridPlanResult GridPlanner::plan(core::CellIndex start, core::CellIndex goal, co
     lengthCells += diagonal ? kSqrt2 : 1.0;
   }
   path.length_m = lengthCells * res;
-  path.cost = gCost[goalIndex];
+  path.cost = ws.g[goalIndex];
   return finish(lattice::PlannerStatus::Solved, "");
 }
 

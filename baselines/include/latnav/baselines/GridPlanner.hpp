@@ -13,6 +13,7 @@
 //!   GridPlanResult r = planner.plan(core::CellIndex{2, 3}, core::CellIndex{40, 17}, GridPlannerParams{});
 //!   if (r.status == lattice::PlannerStatus::Solved) std::cout << r.path.length_m;
 #include <atomic>
+#include <memory>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -49,8 +50,14 @@ struct GridPlanResult {
 
 class GridPlanner {
  public:
-  //! Keeps a reference: the grid must outlive the planner. Costs must be >= 0 or +inf.
+  //! Keeps a reference: the grid must outlive the planner. Costs must be >= 0 or +inf. The
+  //! planner keeps a copy of the costs with a lethal border (neighbours need no bounds checks),
+  //! so changes to the grid after construction are not seen: build a new planner.
   explicit GridPlanner(const core::CostGrid& costs);
+  GridPlanner(GridPlanner&&) noexcept = default;
+  GridPlanner(const GridPlanner&) = delete;
+  GridPlanner& operator=(const GridPlanner&) = delete;
+  ~GridPlanner();
 
   GridPlanResult plan(core::CellIndex start, core::CellIndex goal, const GridPlannerParams& params,
                       core::StopCondition stop) const;
@@ -65,9 +72,16 @@ class GridPlanner {
   double pathCost(const std::vector<core::CellIndex>& cells, double baseCostPerMeter) const;
 
  private:
+  struct Workspace;
   const core::CostGrid& costs_;
   float minCellCost_ = 0.0f;  //!< for the admissible heuristic
   std::string gridError_;     //!< non-empty when the grid holds a negative or NaN cost
+  //! The costs with a one-cell +inf border, (width + 2) x (height + 2), row-major.
+  std::vector<float> padded_;
+  //! Search state kept between plans (g, parent, a generation stamp per cell, the open list), so
+  //! a query touches only the cells it reaches: no per-query allocation or clearing. One plan at
+  //! a time uses it; a concurrent plan() on the same planner uses a workspace of its own.
+  std::unique_ptr<Workspace> workspace_;
 };
 
 }  // namespace latnav::baselines
