@@ -12,6 +12,7 @@ endif()
 option(LATNAV_WERROR "Treat warnings as errors" OFF)
 option(LATNAV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LATNAV_TSAN "Build with ThreadSanitizer (scripts/tsan.sh: learn_tests' on-line trainer)" OFF)
+option(LATNAV_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang only; scripts/fuzz.sh, docs/fuzzing.md)" OFF)
 option(LATNAV_BUILD_TESTS "Build the unit tests" ON)
 option(LATNAV_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
@@ -23,11 +24,16 @@ endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
+# An installed latnav finds its own libraries (no LD_LIBRARY_PATH): $ORIGIN/../lib.
+if(NOT DEFINED CMAKE_INSTALL_RPATH)
+  set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+endif()
 
 # One interface target carries the warning flags for every module.
 add_library(latnav_warnings INTERFACE)
-# -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).
-target_compile_options(latnav_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-restrict
+# -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329); clang has no
+# such warning (and warns about the unknown option).
+target_compile_options(latnav_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
   $<$<BOOL:${LATNAV_WERROR}>:-Werror>)
 if(LATNAV_SANITIZE)
   target_compile_options(latnav_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
@@ -40,6 +46,18 @@ if(LATNAV_TSAN)
   endif()
   target_compile_options(latnav_warnings INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
   target_link_options(latnav_warnings INTERFACE -fsanitize=thread)
+endif()
+if(LATNAV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "LATNAV_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++ (scripts/fuzz.sh does)")
+  endif()
+  if(LATNAV_SANITIZE OR LATNAV_TSAN)
+    message(FATAL_ERROR "LATNAV_FUZZ brings its own sanitizers: leave LATNAV_SANITIZE and LATNAV_TSAN off")
+  endif()
+  # The libraries get libFuzzer's coverage instrumentation without its main (fuzz/ links that).
+  target_compile_options(latnav_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(latnav_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 install(TARGETS latnav_warnings EXPORT latnavTargets)
 
@@ -125,6 +143,9 @@ endif()
 if(LATNAV_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+if(LATNAV_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 # Python bindings (python/, docs/python.md), for Debian's interpreter by default: apt installs
 # python3-numpy and python3-pytest for /usr/bin/python3, not for a python3 earlier on PATH.
@@ -139,7 +160,7 @@ endif()
 set(_latnav_python_default OFF)
 if(NOT pybind11_FOUND)
   message(STATUS "latnav: Python bindings off (pybind11 or the Python headers not found: apt-get install pybind11-dev)")
-elseif(LATNAV_SANITIZE OR LATNAV_TSAN)
+elseif(LATNAV_SANITIZE OR LATNAV_TSAN OR LATNAV_FUZZ)
   message(STATUS "latnav: Python bindings off under the sanitizers (the interpreter would need their runtimes preloaded)")
 else()
   set(_latnav_python_default ON)

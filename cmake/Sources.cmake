@@ -42,6 +42,7 @@ latnav_module(lattice
 latnav_module(costlayers
   SOURCES
     costlayers/src/RosMap.cpp
+    costlayers/src/Nav2Costmap.cpp
     costlayers/src/CostLayer.cpp
     costlayers/src/LayeredCostMap.cpp
     costlayers/src/StaticLayer.cpp
@@ -56,6 +57,7 @@ latnav_module(costlayers
     costlayers/src/LabelImage.cpp
     costlayers/src/GroundProjection.cpp
     costlayers/src/FeatureStack.cpp
+    costlayers/src/Annotations.cpp
     costlayers/src/Intel.cpp
     costlayers/src/CameraConfig.cpp
     costlayers/src/FeatureSources.cpp
@@ -129,4 +131,5 @@ set(LATNAV_APP_SOURCES
   navstack/app/LearnCommands.cpp
   navstack/app/SimCommands.cpp
   navstack/app/SweepCommands.cpp
-  navstack/app/BagCommands.cpp)
+  navstack/app/BagCommands.cpp
+  navstack/app/CostmapCommands.cpp)

@@ -12,6 +12,7 @@ packages=(
   librosbag-storage-dev libnav-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
   pybind11-dev python3-numpy python3-pytest python3-matplotlib
   slurm-wlm munge
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -52,6 +52,7 @@ latnav_test(navstack_tests
     navstack/PathTrackerTest.cpp
     navstack/NavigatorTest.cpp
     navstack/GpsCliTest.cpp
+    navstack/CostmapCliTest.cpp
     costlayers/RosMapTest.cpp
     costlayers/LayerConformanceTest.cpp
   DEPS latnav::navstack opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
@@ -61,6 +62,7 @@ target_compile_definitions(navstack_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_F
 latnav_test(costlayers_format_tests
   SOURCES
     costlayers/LayerStackTest.cpp
+    costlayers/AnnotationsTest.cpp
   DEPS latnav::costlayers opencv_core opencv_imgcodecs)
 
 # Log-odds obstacle layer, scan logs, map building (and `latnav map build`, through LATNAV_BIN).
@@ -73,6 +75,7 @@ latnav_test(costlayers_tests
     costlayers/InflationLayerTest.cpp
     costlayers/LayeredCostMapTest.cpp
     costlayers/LiveFeaturesTest.cpp
+    costlayers/Nav2CostmapTest.cpp
   DEPS latnav::costlayers ZLIB::ZLIB)
 add_dependencies(costlayers_tests latnav)
 target_compile_definitions(costlayers_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
@@ -104,6 +107,7 @@ latnav_test(learn_tests
     learn/RewardLayerTest.cpp
     learn/TrainCliTest.cpp
     learn/OnlineTest.cpp
+    learn/KillCliTest.cpp
   DEPS latnav::learn nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen)
 target_compile_definitions(learn_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(learn_tests latnav)

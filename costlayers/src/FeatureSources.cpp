@@ -15,29 +15,63 @@ core::Expected<core::Grid<std::uint8_t>> obstacleFromScans(const ScanLogData& lo
   return layer.occupancy();
 }
 
-core::Expected<TerrainMaps> terrainFromKeyframes(const core::GridGeometry& geometry, const CameraConfig& camera,
-                                                 const KeyframeList& keyframes, const TerrainClassTable& classes,
-                                                 const ColourTable* colours) {
+namespace {
+
+core::Expected<GroundProjection> projectionFor(const core::GridGeometry& geometry, const CameraConfig& camera,
+                                               const TerrainClassTable& classes) {
   GroundProjection::Params params;
   if (camera.maxRange_m) params.maxRange_m = *camera.maxRange_m;
   auto projection = GroundProjection::create(geometry, camera.intrinsics, classes, params);
   if (!projection) return core::makeError((camera.file.empty() ? "" : camera.file + ": ") + projection.error().message);
+  return projection;
+}
+
+std::string sizeMismatch(const CameraConfig& camera, const LabelImage& image) {
+  return "expected the camera's " + std::to_string(camera.intrinsics.width) + " x " +
+         std::to_string(camera.intrinsics.height) + " px" + (camera.file.empty() ? "" : " (" + camera.file + ")") +
+         ", got " + std::to_string(image.width) + " x " + std::to_string(image.height) + " px";
+}
+
+void collectMaps(const GroundProjection& projection, const TerrainClassTable& classes, TerrainMaps& out) {
+  for (const std::int16_t label : projection.labels().values()) out.labelledCells += label >= 0;
+  std::vector<core::Grid<std::uint8_t>> masks = projection.classMasks();
+  for (std::size_t i = 0; i < masks.size(); ++i) out.maps.emplace(classes.classNames()[i], std::move(masks[i]));
+}
+
+}  // namespace
+
+core::Expected<TerrainMaps> terrainFromKeyframes(const core::GridGeometry& geometry, const CameraConfig& camera,
+                                                 const KeyframeList& keyframes, const TerrainClassTable& classes,
+                                                 const ColourTable* colours) {
+  auto projection = projectionFor(geometry, camera, classes);
+  if (!projection) return projection.error();
   TerrainMaps out;
   for (const KeyframeEntry& k : keyframes.keyframes) {
     auto read = colours ? readColourLabelImage(k.image, *colours) : readClassIdImage(k.image);
     if (!read) return core::makeError(k.where + ".image: " + read.error().message);
     if (read->image.width != camera.intrinsics.width || read->image.height != camera.intrinsics.height)
-      return core::makeError(k.where + ".image: " + k.image + ": expected the camera's " +
-                             std::to_string(camera.intrinsics.width) + " x " + std::to_string(camera.intrinsics.height) +
-                             " px" + (camera.file.empty() ? "" : " (" + camera.file + ")") + ", got " +
-                             std::to_string(read->image.width) + " x " + std::to_string(read->image.height) + " px");
+      return core::makeError(k.where + ".image: " + k.image + ": " + sizeMismatch(camera, read->image));
     out.unknownPixels += read->unknownPixels;
     if (auto id = projection->addKeyframe(read->image, k.pose); !id)
       return core::makeError(k.where + ": " + id.error().message);
   }
-  for (const std::int16_t label : projection->labels().values()) out.labelledCells += label >= 0;
-  std::vector<core::Grid<std::uint8_t>> masks = projection->classMasks();
-  for (std::size_t i = 0; i < masks.size(); ++i) out.maps.emplace(classes.classNames()[i], std::move(masks[i]));
+  collectMaps(*projection, classes, out);
+  return out;
+}
+
+core::Expected<TerrainMaps> terrainFromLabelImages(const core::GridGeometry& geometry, const CameraConfig& camera,
+                                                   const std::vector<LabelKeyframe>& keyframes,
+                                                   const TerrainClassTable& classes) {
+  auto projection = projectionFor(geometry, camera, classes);
+  if (!projection) return projection.error();
+  TerrainMaps out;
+  for (const LabelKeyframe& k : keyframes) {
+    if (k.image.width != camera.intrinsics.width || k.image.height != camera.intrinsics.height)
+      return core::makeError(k.where + ": " + sizeMismatch(camera, k.image));
+    if (auto id = projection->addKeyframe(k.image, k.pose); !id)
+      return core::makeError(k.where + ": " + id.error().message);
+  }
+  collectMaps(*projection, classes, out);
   return out;
 }
 

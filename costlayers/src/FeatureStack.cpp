@@ -24,6 +24,7 @@
 
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/YamlParams.hpp"
+#include "latnav/costlayers/Annotations.hpp"
 #include "latnav/costlayers/LayerStack.hpp"
 
 namespace latnav::costlayers {
@@ -876,6 +877,20 @@ core::Status writeFeatureMapPng(const BinaryMaps& maps, const std::string& path,
         for (int dx = 0; dx < scale; ++dx) px[dx] = cv::Vec3b(colour->b, colour->g, colour->r);
       }
     }
+  // Pictures big enough for it get a legend of the maps' colours; every one a scale bar.
+  const PictureView view{image.cols, image.rows, image.ptr<std::uint8_t>(0), image.step[0]};
+  if (image.cols >= 300 && image.rows >= 200) {
+    std::vector<LegendEntry> legend;
+    other = 0;
+    for (const auto& [name, grid] : maps) {
+      const Bgr c = name == "obstacle" || name == "avoidance" ? featureColour(name)
+                    : knownColour(name)                       ? *knownColour(name)
+                                                              : featureColour(name, other++);
+      legend.push_back({name, c.b, c.g, c.r, Swatch::Patch});
+    }
+    drawLegend(view, legend, {Corner::TopRight});
+  }
+  drawScaleBar(view, scale / geo.resolution_m);
   std::vector<unsigned char> bytes;
   try {
     if (!cv::imencode(ext, image, bytes)) return core::makeError(path + ": OpenCV cannot encode a " + ext + " picture");

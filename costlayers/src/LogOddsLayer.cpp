@@ -13,7 +13,7 @@
 #endif
 
 #include "CloudReturns.hpp"
-
+#include "latnav/core/Format.hpp"
 
 namespace latnav::costlayers {
 
@@ -22,18 +22,8 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-std::string num(double v) {
-  std::string s = std::to_string(v);
-  // std::to_string writes 6 decimals; drop the trailing zeros for readable messages.
-  if (s.find('.') != std::string::npos) {
-    while (!s.empty() && s.back() == '0') s.pop_back();
-    if (!s.empty() && s.back() == '.') s.pop_back();
-  }
-  return s;
-}
-
 core::Error paramError(const char* key, const std::string& expected, double actual) {
-  return core::makeError("log_odds parameter '" + std::string(key) + "': expected " + expected + ", got " + num(actual));
+  return core::makeError("log_odds parameter '" + std::string(key) + "': expected " + expected + ", got " + core::formatTrimmed(actual));
 }
 
 // Liang-Barsky: keeps the part of the segment with p * t <= q, t in [t0, t1].
@@ -144,7 +134,7 @@ core::Status LogOddsLayer::Params::validate() const {
     return paramError("clearing_range_m", "a finite range in metres >= 0", clearingRange_m);
   if (!std::isfinite(minZ_m)) return paramError("min_z_m", "a finite height in metres", minZ_m);
   if (!(maxZ_m >= minZ_m) || !std::isfinite(maxZ_m))
-    return paramError("max_z_m", "a finite height in metres >= min_z_m (" + num(minZ_m) + ")", maxZ_m);
+    return paramError("max_z_m", "a finite height in metres >= min_z_m (" + core::formatTrimmed(minZ_m) + ")", maxZ_m);
   return core::Ok{};
 }
 
@@ -206,7 +196,7 @@ core::Status LogOddsLayer::configure(const core::GridGeometry& geometry) {
   if (!(geometry.resolution_m > 0) || !std::isfinite(geometry.resolution_m) || !std::isfinite(geometry.origin.x) ||
       !std::isfinite(geometry.origin.y))
     return core::makeError("log_odds: expected a finite resolution > 0 and a finite origin, got resolution " +
-                           num(geometry.resolution_m));
+                           core::formatTrimmed(geometry.resolution_m));
   geometry_ = geometry;
   allocate();
   costs_ = core::CostGrid(geometry, kNaN);

@@ -4,9 +4,11 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/costlayers/Annotations.hpp"
 #include "latnav/costlayers/RosMap.hpp"
 #include "CloudReturns.hpp"
 
@@ -159,6 +161,16 @@ core::Status writeMapPng(const LogOddsLayer& layer, const std::string& pngPath, 
       row[x] = cv::Vec3b(g, g, g);
     }
   }
+  // Small maps are magnified (whole pixels per cell) so the scale bar and its labels read.
+  const int scale = std::clamp((600 + std::max(w, h) - 1) / std::max(w, h), 1, 16);
+  if (scale > 1) cv::resize(cv::Mat(img), img, cv::Size(w * scale, h * scale), 0, 0, cv::INTER_NEAREST);
+  const PictureView view{img.cols, img.rows, img.ptr<std::uint8_t>(0), img.step[0]};
+  std::vector<Bgr> ramp;
+  for (int i = 255; i >= 0; --i) ramp.push_back({static_cast<std::uint8_t>(i), static_cast<std::uint8_t>(i), static_cast<std::uint8_t>(i)});
+  const Annotation bar = drawColourBar(view, {ramp, "0", "1", "P(occupied)"});
+  drawLegend(view, {{"never observed", unknown[0], unknown[1], unknown[2], Swatch::Patch}},
+             {Corner::TopRight, 0, bar.box.empty() ? 0 : bar.box.height + 2});
+  drawScaleBar(view, scale / geometry.resolution_m);
   std::vector<unsigned char> buf;
   try {
     if (!cv::imencode(".png", img, buf)) return core::makeError(pngPath + ": cannot encode PNG");

@@ -12,11 +12,13 @@
 #include <iterator>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <sstream>
 #include <vector>
 
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/Version.hpp"
+#include "latnav/costlayers/Nav2Costmap.hpp"
 
 namespace latnav::costlayers {
 
@@ -64,7 +66,8 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
   }
   if (!root.IsMap()) return core::makeError(yamlPath + ": expected a YAML mapping with image, resolution, origin");
   static const char* const kKnown[] = {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode",
-                                       kCrcKey};
+                                       kCrcKey, "latnav_costmap", "latnav_costmap_source", "latnav_cost_per_level",
+                                       "latnav_cost_max", "latnav_inscribed_cost", "latnav_unknown_cost"};
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
     bool known = false;
@@ -116,6 +119,32 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
     else if (*m == "raw") map.mode = RosMapMode::Raw;
     else return core::makeError(yamlPath + ": key 'mode': expected trinary, scale or raw, got '" + *m + "'");
   }
+  // A latnav Nav2 costmap (writeNav2Costmap): its pixels are codes, decoded with the recorded scale.
+  std::optional<Nav2CostScale> nav2;
+  if (root["latnav_costmap"]) {
+    auto convention = get<std::string>(root, "latnav_costmap", yamlPath, kNav2CostmapConvention);
+    if (!convention) return convention.error();
+    if (*convention != kNav2CostmapConvention)
+      return core::makeError(yamlPath + ": key 'latnav_costmap': expected " + kNav2CostmapConvention + ", got '" +
+                             *convention + "'");
+    if (map.mode != RosMapMode::Raw || negate != 0) {
+      const char* mode = map.mode == RosMapMode::Raw ? "raw" : (map.mode == RosMapMode::Scale ? "scale" : "trinary");
+      return core::makeError(yamlPath +
+                             ": a latnav Nav2 costmap (latnav_costmap) has mode: raw and negate: 0, got mode " + mode +
+                             " and negate " + std::to_string(negate));
+    }
+    auto perLevel = get<double>(root, "latnav_cost_per_level", yamlPath, "the cost of one level, a number > 0");
+    if (!perLevel) return perLevel.error();
+    if (!(*perLevel > 0) || !std::isfinite(*perLevel))
+      return core::makeError(yamlPath + ": key 'latnav_cost_per_level': expected a finite number > 0, got " +
+                             std::to_string(*perLevel));
+    auto inscribed = get<double>(root, "latnav_inscribed_cost", yamlPath, "the cost of code 253, >= 0 (.inf: lethal)");
+    if (!inscribed) return inscribed.error();
+    if (!(*inscribed >= 0))
+      return core::makeError(yamlPath + ": key 'latnav_inscribed_cost': expected >= 0 (.inf: lethal), got " +
+                             std::to_string(*inscribed));
+    nav2 = Nav2CostScale{*perLevel, static_cast<float>(*inscribed)};
+  }
   fs::path img(*image);
   const fs::path yamlDir = fs::path(yamlPath).parent_path();
   if (img.is_relative()) img = yamlDir / img;
@@ -126,11 +155,21 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
                              fallback.string() + ")");
     img = fallback;
   }
+  // A folder (`image: maps/`, or a name whose fallback is the YAML's own folder) or a device: reading
+  // it threw std::ios_base::failure out of the reader (found by fuzzing).
+  if (std::error_code ec; !fs::is_regular_file(img, ec))
+    return core::makeError(yamlPath + ": key 'image': '" + *image + "' is " + img.string() +
+                           ", which is not a file (expected a PGM or PNG image file)");
   map.imagePath = img.string();
   // One read of the image file: its bytes are checked against the YAML's CRC-32 (when given) and
   // decoded from memory.
-  std::ifstream in(map.imagePath, std::ios::binary);
-  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<unsigned char> bytes;
+  try {
+    std::ifstream in(map.imagePath, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } catch (const std::ios_base::failure& e) {
+    return core::makeError(map.imagePath + ": cannot read the map image (" + e.what() + ")");
+  }
   if (root[kCrcKey]) {
     auto recorded = get<std::uint32_t>(root, kCrcKey, yamlPath, "the image's CRC-32, an integer");
     if (!recorded) return recorded.error();
@@ -151,9 +190,17 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
   core::GridGeometry geo{pixels.cols, pixels.rows, *res, {(*origin)[0], (*origin)[1]}};
   map.occupancy = core::Grid<float>(geo, 0.0f);
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  if (nav2) map.nav2Costs = core::CostGrid(geo, 0.0f);
   for (int r = 0; r < pixels.rows; ++r) {
     const int y = pixels.rows - 1 - r;  // first image row = top of the map
     const unsigned char* row = pixels.ptr<unsigned char>(r);
+    if (nav2) {
+      for (int x = 0; x < pixels.cols; ++x) {
+        (*map.nav2Costs)(x, y) = decodeNav2Cost(row[x], *nav2);
+        map.occupancy(x, y) = row[x] == kNav2LethalObstacle ? 1.0f : (row[x] == kNav2NoInformation ? nan : 0.0f);
+      }
+      continue;
+    }
     for (int x = 0; x < pixels.cols; ++x) {
       const double v = row[x];
       const double p = negate ? v / 255.0 : (255.0 - v) / 255.0;
@@ -172,6 +219,11 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
 }
 
 core::CostGrid RosMap::toCostGrid(const CostParams& params) const {
+  if (nav2Costs) {
+    core::CostGrid out = *nav2Costs;
+    for (float& c : out.values()) c = std::isnan(c) ? params.unknownCost : c;
+    return out;
+  }
   core::CostGrid out(occupancy.geometry(), 0.0f);
   const float inf = std::numeric_limits<float>::infinity();
   for (std::size_t i = 0; i < occupancy.size(); ++i) {
@@ -201,14 +253,20 @@ void RosMap::countTrinary(std::size_t& occupied, std::size_t& freeCells, std::si
 }
 
 core::Status writeRosMap(const core::Grid<float>& occupancy, const std::string& yamlPath) {
-  const auto& g = occupancy.geometry();
+  core::Grid<std::uint8_t> pixels(occupancy.geometry(), 0);
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    const float p = occupancy[i];
+    pixels[i] = std::isnan(p) ? 205 : (p >= 0.65f ? 0 : 254);
+  }
+  return writeRosMapImage(pixels, yamlPath, RosMapMode::Trinary);
+}
+
+core::Status writeRosMapImage(const core::Grid<std::uint8_t>& pixels, const std::string& yamlPath, RosMapMode mode,
+                              const std::string& extraYaml) {
+  const auto& g = pixels.geometry();
   cv::Mat img(g.height, g.width, CV_8UC1);
   for (int y = 0; y < g.height; ++y)
-    for (int x = 0; x < g.width; ++x) {
-      const float p = occupancy(x, y);
-      img.at<unsigned char>(g.height - 1 - y, x) = std::isnan(p) ? 205 : (p >= 0.65f ? 0 : 254);
-    }
-  const fs::path yp(yamlPath);
+    for (int x = 0; x < g.width; ++x) img.at<unsigned char>(g.height - 1 - y, x) = pixels(x, y);
   const fs::path pgm = fs::path(yamlPath).replace_extension(".pgm");
   std::vector<unsigned char> buf;
   if (!cv::imencode(".pgm", img, buf)) return core::makeError(pgm.string() + ": cannot encode PGM");
@@ -217,12 +275,14 @@ core::Status writeRosMap(const core::Grid<float>& occupancy, const std::string& 
   // readRosMap refuses such a pair instead of using it.
   const std::uint32_t crc = imageCrc32(buf.data(), buf.size());
   if (auto s = core::writeFileAtomic(pgm.string(), std::string(buf.begin(), buf.end())); !s) return s;
+  const char* modeName = mode == RosMapMode::Raw ? "raw" : (mode == RosMapMode::Scale ? "scale" : "trinary");
   std::ostringstream y;
   y.precision(10);
   y << "# written by latnav " << kVersion << " (format_version " << kFormatVersion << ")\n"
-    << "image: " << pgm.filename().string() << "\nmode: trinary\nresolution: " << g.resolution_m << "\norigin: ["
-    << g.origin.x << ", " << g.origin.y << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
-    << kCrcKey << ": " << crc << "\n";
+    << "image: " << pgm.filename().string() << "\nmode: " << modeName << "\nresolution: " << g.resolution_m
+    << "\norigin: [" << g.origin.x << ", " << g.origin.y
+    << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    << extraYaml << kCrcKey << ": " << crc << "\n";
   return core::writeFileAtomic(yamlPath, y.str());
 }
 

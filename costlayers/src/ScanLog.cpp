@@ -144,10 +144,10 @@ core::Expected<LaserScan> parseRobotLaser(const LineParser& p, double overrideMa
   if (!p.integer(1, laserType)) return p.error(1, "laser_type", "an integer");
   double startAngle = 0, fov = 0, resolution = 0, maxRange = 0, accuracy = 0;
   if (!p.finite(2, startAngle)) return p.error(2, "start_angle", "a finite angle in radians");
-  if (!p.number(3, fov)) return p.error(3, "field_of_view", "an angle in radians");
+  if (!p.finite(3, fov)) return p.error(3, "field_of_view", "a finite angle in radians");
   if (!p.finite(4, resolution)) return p.error(4, "angular_resolution", "a finite angle in radians");
   if (!p.finite(5, maxRange) || !(maxRange > 0)) return p.error(5, "maximum_range", "a range in metres > 0");
-  if (!p.number(6, accuracy)) return p.error(6, "accuracy", "a number");
+  if (!p.finite(6, accuracy)) return p.error(6, "accuracy", "a finite number");
   if (!p.integer(7, remissionMode)) return p.error(7, "remission_mode", "an integer");
   long n = 0;
   if (!p.integer(8, n) || n < 0 || n > kMaxBeams)
@@ -171,9 +171,10 @@ core::Expected<LaserScan> parseRobotLaser(const LineParser& p, double overrideMa
   const std::string layout = "ROBOTLASER1 with " + std::to_string(beams) + " ranges and " + std::to_string(remissions) +
                              " remissions, then laser pose, robot pose, tv rv, safety distances, turn_axis, "
                              "ipc_timestamp hostname logger_timestamp";
+  // Remissions are not kept, but a NaN or infinite one is a corrupted line all the same.
   for (std::size_t k = 0; k < remissions; ++k) {
     double v = 0;
-    if (!p.number(r + 1 + k, v)) return p.error(r + 1 + k, "remission_" + std::to_string(k + 1), "a number");
+    if (!p.finite(r + 1 + k, v)) return p.error(r + 1 + k, "remission_" + std::to_string(k + 1), "a finite number");
   }
   if (p.size() < needed) return p.error(p.size(), kTail[p.size() - t], std::to_string(needed) + " tokens (" + layout + ")");
   if (p.size() > needed) return p.countError(needed, layout);

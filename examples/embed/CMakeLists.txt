@@ -6,3 +6,6 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 find_package(latnav 0.1 REQUIRED)
 add_executable(embed_latnav main.cpp)
 target_link_libraries(embed_latnav PRIVATE latnav::lattice)
+# A robot's control loop: sensor input, a goal, velocity commands at 10 Hz (latnav::navstack).
+add_executable(embed_navigator navigator.cpp)
+target_link_libraries(embed_navigator PRIVATE latnav::navstack)

@@ -20,11 +20,20 @@ struct RosAllocator : std::allocator<T> {
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
 #include <sensor_msgs/Joy.h>
 #include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/NavSatFix.h>
+#include <sensor_msgs/PointCloud2.h>
 
 namespace latnav::io::ros1 {
 using Odometry = nav_msgs::Odometry_<RosAllocator<void>>;
 using LaserScan = sensor_msgs::LaserScan_<RosAllocator<void>>;
 using Joy = sensor_msgs::Joy_<RosAllocator<void>>;
+using NavSatFix = sensor_msgs::NavSatFix_<RosAllocator<void>>;
+using PointCloud2 = sensor_msgs::PointCloud2_<RosAllocator<void>>;
+using PointField = sensor_msgs::PointField_<RosAllocator<void>>;
+using Image = sensor_msgs::Image_<RosAllocator<void>>;
+using CameraInfo = sensor_msgs::CameraInfo_<RosAllocator<void>>;
 }  // namespace latnav::io::ros1

@@ -219,9 +219,12 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
     constexpr std::size_t kMaxBoundCells = 6;
     std::vector<std::pair<std::pair<int, int>, double>> chosen(off.cells.begin(), off.cells.end());
     if (chosen.size() > kMaxBoundCells) {
+      // A copy of the binding: clang 14 (the fuzz build's compiler) cannot capture a structured
+      // binding in a lambda (C++20 P1091, clang 16).
+      const std::pair<int, int> endOffset = key;
       auto endsFirst = [&](const auto& a, const auto& b) {
         auto rank = [&](const auto& c) {
-          if (c.first == key) return 0;
+          if (c.first == endOffset) return 0;
           if (c.first == std::make_pair(0, 0)) return 1;
           return 2;
         };

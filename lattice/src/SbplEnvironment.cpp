@@ -10,6 +10,11 @@
 namespace latnav::lattice {
 
 namespace {
+// More cells than any SBPL environment (cubicle: 206,228) by far; beyond it a count is corrupt.
+constexpr long kMaxSbplCells = 400'000'000L;
+// Headings: SBPL uses 16; a 32-bit int of them is far past anything plannable.
+constexpr int kMaxSbplThetaDirs = 1 << 16;
+
 struct Token {
   std::string_view text;
   int line;
@@ -75,16 +80,20 @@ core::Expected<SbplEnvironmentFile> parseSbplEnvironment(std::string_view text, 
     const std::string k(key.text);
     if (k == "discretization(cells):") {
       if (auto s = numbers(key, 2, v); !s) return s.error();
+      // Checked as doubles first: converting one beyond long's range is undefined (found by fuzzing).
+      if (!(v[0] >= 1 && v[1] >= 1 && v[0] * v[1] <= static_cast<double>(kMaxSbplCells)) || v[0] != std::floor(v[0]) ||
+          v[1] != std::floor(v[1]))
+        return core::makeError(at(key.line) + "discretization(cells): expected two positive integers, at most " +
+                               std::to_string(kMaxSbplCells) + " cells in all, got " + std::to_string(v[0]) + " " +
+                               std::to_string(v[1]));
       width = static_cast<long>(v[0]);
       height = static_cast<long>(v[1]);
-      if (width <= 0 || height <= 0 || v[0] != width || v[1] != height || width * height > 400'000'000L)
-        return core::makeError(at(key.line) + "discretization(cells): expected two positive integers, got " +
-                               std::to_string(v[0]) + " " + std::to_string(v[1]));
     } else if (k == "NumThetaDirs:") {
       if (auto s = numbers(key, 1, v); !s) return s.error();
+      if (!(v[0] >= 1 && v[0] <= kMaxSbplThetaDirs) || v[0] != std::floor(v[0]))
+        return core::makeError(at(key.line) + "NumThetaDirs: expected an integer in [1, " +
+                               std::to_string(kMaxSbplThetaDirs) + "], got " + std::to_string(v[0]));
       env.numThetaDirs = static_cast<int>(v[0]);
-      if (env.numThetaDirs <= 0 || v[0] != env.numThetaDirs)
-        return core::makeError(at(key.line) + "NumThetaDirs: expected a positive integer, got " + std::to_string(v[0]));
     } else if (k == "obsthresh:" || k == "cost_inscribed_thresh:" || k == "cost_possibly_circumscribed_thresh:") {
       if (auto s = numbers(key, 1, v); !s) return s.error();
       if (v[0] < 0 || v[0] > 255) return core::makeError(at(key.line) + k + " expected 0..255, got " + std::to_string(v[0]));

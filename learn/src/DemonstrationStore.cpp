@@ -3,6 +3,8 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
@@ -67,15 +69,21 @@ core::Expected<StoredDemonstration> DemonstrationStore::decode(const std::string
     if (!std::getline(in, line) || line.rfind(keys[k], 0) != 0)
       return bad("line " + std::to_string(k + 2) + ": expected '" + std::string(keys[k]) + "...' (a torn header?)");
     const std::string v = line.substr(std::string(keys[k]).size());
-    try {
-      if (k == 0) d.name = v;
-      if (k == 1) d.site = v;
-      if (k == 2) d.time = std::stod(v);
-      if (k == 3) bytes = std::stoul(v);
-      if (k == 4) crcText = v;
-    } catch (const std::exception&) {
-      return bad("line " + std::to_string(k + 2) + ": not a number: '" + v + "'");
+    const std::string at = "line " + std::to_string(k + 2) + ": ";
+    if (k == 0) d.name = v;
+    if (k == 1) d.site = v;
+    // The whole value must be the number (std::stod took "nan", "inf" and "12abc").
+    if (k == 2) {
+      const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), d.time);
+      if (v.empty() || ec != std::errc() || end != v.data() + v.size() || !std::isfinite(d.time))
+        return bad(at + "time: expected a finite number of seconds, got '" + v + "'");
     }
+    if (k == 3) {
+      const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), bytes);
+      if (v.empty() || ec != std::errc() || end != v.data() + v.size())
+        return bad(at + "bytes: expected the body's length, a whole number >= 0, got '" + v + "'");
+    }
+    if (k == 4) crcText = v;
   }
   if (!std::getline(in, line) || line != "---") return bad("line 7: expected '---'");
   const std::size_t bodyStart = static_cast<std::size_t>(in.tellg());
@@ -130,6 +138,10 @@ core::Status DemonstrationStore::add(StoredDemonstration demo) {
   if (demo.trajectory.poses.empty()) return core::makeError("demonstration " + demo.name + ": no poses (an empty demonstration)");
   if (demo.name.find('\n') != std::string::npos || demo.site.find('\n') != std::string::npos)
     return core::makeError("demonstration " + demo.name + ": names and sites cannot contain a newline");
+  // A file decode() would refuse (time: nan) is not written.
+  if (!std::isfinite(demo.time))
+    return core::makeError("demonstration " + demo.name + ": time: expected a finite number of seconds, got " +
+                           std::to_string(demo.time));
   char number[8];
   std::snprintf(number, sizeof number, "%06u", next_);
   const std::string file = (fs::path(folder_) / (std::string(number) + "-" + safeName(demo.name) + ".demo")).string();

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/costlayers/Annotations.hpp"
 
 namespace latnav::learn {
 
@@ -19,6 +20,46 @@ core::Status checkArgs(const core::GridGeometry& g, const std::string& path, int
   if (std::filesystem::path(path).extension().string().empty())
     return core::makeError(path + ": the picture needs an extension (.png)");
   return core::Ok{};
+}
+
+//! Pictures are at least this wide or tall, so their labels stay readable: small grids are
+//! magnified by a whole number of pixels per cell (nearest neighbour).
+constexpr int kMinSide_px = 600;
+
+int magnified(const core::GridGeometry& g, int scale) {
+  const int longest = std::max(g.width, g.height);
+  const int needed = (kMinSide_px + longest - 1) / longest;
+  return std::clamp(needed, scale, 64);
+}
+
+costlayers::PictureView viewOf(cv::Mat& image) {
+  return {image.cols, image.rows, image.ptr<std::uint8_t>(0), image.step[0]};
+}
+
+//! The ramp of an OpenCV colour map, lowest value first.
+std::vector<costlayers::Bgr> rampOf(int colourMap) {
+  cv::Mat grey(1, 256, CV_8UC1), colours;
+  for (int i = 0; i < 256; ++i) grey.at<unsigned char>(0, i) = static_cast<unsigned char>(i);
+  cv::applyColorMap(grey, colours, colourMap);
+  std::vector<costlayers::Bgr> ramp;
+  for (int i = 0; i < 256; ++i) {
+    const cv::Vec3b c = colours.at<cv::Vec3b>(0, i);
+    ramp.push_back({c[0], c[1], c[2]});
+  }
+  return ramp;
+}
+
+float largestFinite(const core::Grid<float>& values) {
+  float top = 0.0f;
+  for (float v : values.values())
+    if (std::isfinite(v)) top = std::max(top, v);
+  return top;
+}
+
+//! Scale bar bottom-left, colour bar top-right.
+void annotate(cv::Mat& image, const core::GridGeometry& g, int scale, const costlayers::ColourBar& bar) {
+  costlayers::drawScaleBar(viewOf(image), scale / g.resolution_m);
+  costlayers::drawColourBar(viewOf(image), bar);
 }
 
 void paintCell(cv::Mat& image, const core::GridGeometry& g, int x, int y, int scale, cv::Vec3b colour) {
@@ -85,6 +126,7 @@ core::Status writeVisitationPng(const costlayers::BinaryMaps& overlay, const cor
                                 const std::string& path, int scale, const std::vector<DrawnPath>& paths) {
   const auto& g = visits.geometry();
   if (auto s = checkArgs(g, path, scale); !s) return s;
+  scale = magnified(g, scale);
   for (const auto& [name, grid] : overlay)
     if (!(grid.geometry() == g))
       return core::makeError(path + ": overlay map '" + name + "' is not on the visitation's geometry");
@@ -126,6 +168,9 @@ core::Status writeVisitationPng(const costlayers::BinaryMaps& overlay, const cor
       }
     }
   drawPaths(image, g, scale, paths);
+  annotate(image, g, scale,
+           {rampOf(cv::COLORMAP_INFERNO), top > 0.0f ? costlayers::formatLabelValue(top * 1e-4) : "0",
+            costlayers::formatLabelValue(top), "expected visits (log)"});
   return encode(image, path);
 }
 
@@ -133,7 +178,16 @@ core::Status writeCostPng(const core::Grid<float>& cellCost, const std::string& 
                           const std::vector<DrawnPath>& paths) {
   const auto& g = cellCost.geometry();
   if (auto s = checkArgs(g, path, scale); !s) return s;
-  return encode(costImage(cellCost, scale, paths), path);
+  scale = magnified(g, scale);
+  cv::Mat image = costImage(cellCost, scale, paths);
+  annotate(image, g, scale, costColourBar(cellCost));
+  return encode(image, path);
+}
+
+costlayers::ColourBar costColourBar(const core::Grid<float>& cellCost) {
+  const float top = largestFinite(cellCost);
+  return {rampOf(cv::COLORMAP_VIRIDIS), top > 0.0f ? costlayers::formatLabelValue(top * 1e-3) : "0",
+          costlayers::formatLabelValue(top), "cost per cell (log)"};
 }
 
 core::Expected<Picture> renderCostPicture(const core::Grid<float>& cellCost, int scale,

@@ -36,7 +36,7 @@ struct BagCommands {
   std::string bagPath, odomTopic = "/odom", triggerTopic, triggerButtons, out, prefix = "demo";
   std::optional<double> from, to;
   std::size_t minPoses = 2;
-  std::string scanTopic = "/scan", sensorOffset = "0,0,0";
+  std::string scanTopic = "/scan", sensorOffset = "0,0,0", gpsOrigin;
 };
 
 std::shared_ptr<BagCommands> addBagCommands(CLI::App& app) {
@@ -46,7 +46,11 @@ std::shared_ptr<BagCommands> addBagCommands(CLI::App& app) {
   auto* e = c->demosExtract = c->demos->add_subcommand(
       "extract", "cut a ROS 1 bag's odometry into demonstration CSVs (t,x,y,theta), one per recorded segment");
   e->add_option("--bag", c->bagPath, "ROS 1 bag (.bag); ROS 2 bags are not read")->required();
-  e->add_option("--topic", c->odomTopic, "nav_msgs/Odometry topic")->capture_default_str();
+  e->add_option("--topic", c->odomTopic,
+                "nav_msgs/Odometry or sensor_msgs/NavSatFix topic (GPS: UTM metres from --gps-origin, heading from "
+                "the direction of travel)")
+      ->capture_default_str();
+  e->add_option("--gps-origin", c->gpsOrigin, "NavSatFix: lat,lon [deg] of the frame's origin (default: the first fix)");
   e->add_option("--trigger-topic", c->triggerTopic,
                 "sensor_msgs/Joy topic: a demonstration is recorded while the trigger buttons are held");
   e->add_option("--trigger-buttons", c->triggerButtons,
@@ -109,6 +113,12 @@ std::string trajectoryCsv(const core::Trajectory& t) {
 int runDemosExtract(const BagCommands& c, bool jsonOut) {
   io::DemoExtractOptions o;
   o.odomTopic = c.odomTopic;
+  if (!c.gpsOrigin.empty()) {
+    auto origin = core::parseLatLon(c.gpsOrigin, "--gps-origin");
+    if (!origin) return fail(origin.error().message);
+    o.gps.origin = core::GpsOptions::Origin::LatLon;
+    o.gps.originLatLon = *origin;
+  }
   o.triggerTopic = c.triggerTopic;
   o.from_s = c.from;
   o.to_s = c.to;

@@ -2,6 +2,7 @@
 //! What every latnav subcommand shares: the exit codes (docs/cli.md, "Exit codes") and the one way
 //! an error reaches the user, "latnav: error: <message>" on stderr with exit code 2.
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cerrno>
 #include <cmath>
@@ -10,6 +11,8 @@
 #include <iostream>
 #include <optional>
 #include <string>
+
+#include "latnav/core/Version.hpp"
 
 namespace latnav::app {
 
@@ -22,10 +25,25 @@ inline constexpr int kExitGoalInCollision = 5;
 inline constexpr int kExitNoPath = 6;
 inline constexpr int kExitInfeasible = 7;
 
-//! Prints the error and returns kExitInvalid: `return fail("--x: expected ..., got ...");`
-inline int fail(const std::string& message) {
+//! On with --json (main sets it once the options are parsed): every error is then also one JSON
+//! document on standard output, {"latnav_version", "error": {"message", "exit_code"}}, so a
+//! script reading --json output always gets a document, success or not.
+inline bool& jsonErrors() {
+  static bool on = false;
+  return on;
+}
+
+//! The error as JSON text (the --json error envelope).
+inline std::string errorJson(const std::string& message, int code) {
+  return nlohmann::json{{"latnav_version", kVersion}, {"error", {{"message", message}, {"exit_code", code}}}}.dump();
+}
+
+//! Prints the error ("latnav: error: ..." on standard error; with --json also the envelope on
+//! standard output) and returns `code`: `return fail("--x: expected ..., got ...");`
+inline int fail(const std::string& message, int code = kExitInvalid) {
   std::cerr << "latnav: error: " << message << "\n";
-  return kExitInvalid;
+  if (jsonErrors()) std::cout << errorJson(message, code) << "\n";
+  return code;
 }
 
 //! For counts, seeds and caps read into unsigned fields, where CLI11 would wrap "-1" around:

@@ -385,7 +385,10 @@ int runWorld(const SimCommands& c, bool jsonOut) {
   if (auto ok = sim::writeWorld(*world, c.out); !ok) return fail(ok.error().message);
   const std::string png = c.png.empty() ? (fs::path(c.out) / "world.png").string() : c.png;
   if (!(c.pngScale > 0.0)) return fail("--png-scale: expected pixels per metre > 0");
-  if (auto ok = sim::writeWorldImage(sim::renderWorld(*world, c.pngScale), png); !ok) return fail(ok.error().message);
+  auto picture = sim::renderWorld(*world, c.pngScale);
+  sim::annotateMap(picture, std::string(sim::toString(world->kind)) + " world, seed " + std::to_string(world->seed),
+                   sim::worldLegend(*world));
+  if (auto ok = sim::writeWorldImage(picture, png); !ok) return fail(ok.error().message);
   const auto& g = world->geometry();
   if (jsonOut) {
     json j{{"latnav_version", kVersion}, {"kind", sim::toString(world->kind)}, {"seed", world->seed},
@@ -504,8 +507,7 @@ int runDrive(const SimCommands& c, bool jsonOut) {
     return fail("--png-scale: expected pixels per metre > 0, got " + std::to_string(c.drivePngScale));
   auto result = sim::demonstrate(*world, *behaviour, *from, *to, *params, c.driveSeed);
   if (!result) {
-    std::cerr << "latnav: error: " << result.error().message << "\n";
-    return demonstratorExitCode(result.error());
+    return fail(result.error().message, demonstratorExitCode(result.error()));
   }
   if (auto s = sim::writeTrajectoryCsv(result->trajectory, c.driveOut); !s) return fail("--out: " + s.error().message);
   std::size_t scans = 0;
@@ -538,6 +540,9 @@ int runDrive(const SimCommands& c, bool jsonOut) {
     extent.push_back(*to);
     auto img = sim::cropImage(full, sim::areaAround(*world, extent, 10.0, world->geometry().resolution_m));
     sim::drawPolyline(img, result->trajectory.poses, 40, 40, 230, 2);
+    std::vector<sim::LegendEntry> legend{{"drive (" + std::string(sim::toString(*behaviour)) + ")", 40, 40, 230}};
+    for (auto& e : sim::worldLegend(*world)) legend.push_back(std::move(e));
+    sim::annotateMap(img, "", legend);
     if (auto s = sim::writeWorldImage(img, c.drivePng); !s) return fail("--png: " + s.error().message);
   }
   const auto& r = *result;
@@ -602,6 +607,24 @@ sim::WorldImage costMapImage(const core::CostGrid& grid, int scale) {
   return asWorldImage(p, g);
 }
 
+//! costMapImage's ramp: white at no cost to dark grey at the largest finite cost (black: lethal).
+costlayers::ColourBar costMapColourBar(const core::CostGrid& grid) {
+  float top = 0.0f;
+  for (float v : grid.values())
+    if (std::isfinite(v)) top = std::max(top, v);
+  std::vector<costlayers::Bgr> ramp;
+  for (int i = 0; i <= 200; ++i) {
+    const auto grey = static_cast<std::uint8_t>(255 - i);
+    ramp.push_back({grey, grey, grey});
+  }
+  return {ramp, "0", costlayers::formatLabelValue(top), "cost per cell (black: lethal)"};
+}
+
+//! Pixels per cell that draw a grid's picture as tall as the panel beside it (1 to 64).
+int panelScale(const sim::WorldImage& left, const core::GridGeometry& g) {
+  return std::clamp(static_cast<int>(std::lround(static_cast<double>(left.height) / std::max(1, g.height))), 1, 64);
+}
+
 //! Left and right side by side, the right scaled (nearest) to the left's height, 8 px apart.
 sim::WorldImage sideBySide(const sim::WorldImage& left, const sim::WorldImage& right) {
   const int h = std::max(1, left.height);
@@ -653,7 +676,7 @@ void profileColour(std::size_t k, std::uint8_t& b, std::uint8_t& g, std::uint8_t
 
 //! The picture's legend: the ground truth and each profile (numbered as in --profiles) in its colour.
 std::vector<sim::LegendEntry> compareLegend(const std::vector<navstack::Profile>& profiles) {
-  std::vector<sim::LegendEntry> legend{{"ground truth", 255, 255, 255}};
+  std::vector<sim::LegendEntry> legend{sim::groundTruthLegend()};
   for (std::size_t k = 0; k < profiles.size(); ++k) {
     sim::LegendEntry e{std::to_string(k + 1) + " " + profiles[k].name + " (" + profiles[k].plannerName + ")", 0, 0, 0};
     profileColour(k, e.b, e.g, e.r);
@@ -784,8 +807,7 @@ int runCompareWorld(const SimCommands& c, const std::vector<navstack::Profile>& 
   }
   auto cmp = sim::compareProfiles(*world, *from, *to, profiles, learned, demo, gt, *setup, c.cmpTrials, c.cmpSeed);
   if (!cmp) {
-    std::cerr << "latnav: error: compare: " << cmp.error().message << "\n";
-    return demonstratorExitCode(cmp.error());
+    return fail("compare: " + cmp.error().message, demonstratorExitCode(cmp.error()));
   }
   std::vector<std::string> names;
   for (const auto& p : profiles) names.push_back(p.name);
@@ -825,17 +847,24 @@ int runCompareWorld(const SimCommands& c, const std::vector<navstack::Profile>& 
     auto left = sim::cropImage(sim::renderWorld(*world, c.cmpPngScale), cmp->geometry);
     sim::WorldImage right;
     if (cmp->rewardCost.size() > 0)
-      if (auto pic = learn::renderCostPicture(cmp->rewardCost, 1)) right = asWorldImage(*pic, cmp->rewardCost.geometry());
+      if (auto pic = learn::renderCostPicture(cmp->rewardCost, panelScale(left, cmp->rewardCost.geometry())))
+        right = asWorldImage(*pic, cmp->rewardCost.geometry());
     for (sim::WorldImage* img : {&left, &right}) {
       if (img->width == 0) continue;
-      for (const auto& g : cmp->groundTruths) sim::drawPolyline(*img, g.poses, 255, 255, 255, 2);
+      for (const auto& g : cmp->groundTruths) sim::drawGroundTruth(*img, g.poses, 2);
       for (const auto& run : cmp->runs) {
         std::uint8_t b, g, r;
         profileColour(run.profile, b, g, r);
         sim::drawPolyline(*img, run.trajectory.poses, b, g, r, 2);
       }
     }
-    sim::drawLegend(left, compareLegend(profiles));
+    auto legend = compareLegend(profiles);
+    for (auto& e : sim::worldLegend(*world)) legend.push_back(std::move(e));
+    sim::annotateMap(left, "the world", legend);
+    if (right.width > 0) {
+      sim::annotateMap(right, "learned cost", {});
+      costlayers::drawColourBar(right.view(), learn::costColourBar(cmp->rewardCost));
+    }
     if (auto s = sim::writeWorldImage(sideBySide(left, right), c.cmpPng); !s) return fail("--png: " + s.error().message);
   }
   return reportCompare("world", names, rows, c.cmpOut, c.cmpPng, jsonOut, c.cmpTimeLimit);
@@ -908,17 +937,22 @@ int runCompareMap(const SimCommands& c, const std::vector<navstack::Profile>& pr
       if (auto cc = learn::cellCosts(learned.weights, *features)) reward = std::move(*cc);
     sim::WorldImage right;
     const core::Grid<float>& shown = reward.size() > 0 ? reward : *lastGrid;
-    if (auto pic = learn::renderCostPicture(shown, 1)) right = asWorldImage(*pic, shown.geometry());
+    if (auto pic = learn::renderCostPicture(shown, panelScale(left, shown.geometry()))) right = asWorldImage(*pic, shown.geometry());
     for (sim::WorldImage* img : {&left, &right}) {
       if (img->width == 0) continue;
-      sim::drawPolyline(*img, gt->poses, 255, 255, 255, 2);
+      sim::drawGroundTruth(*img, gt->poses, 2);
       for (std::size_t k = 0; k < plans.size(); ++k) {
         std::uint8_t b, g, r;
         profileColour(k, b, g, r);
         sim::drawPolyline(*img, plans[k], b, g, r, 2);
       }
     }
-    sim::drawLegend(left, compareLegend(profiles));
+    sim::annotateMap(left, "cost map of " + profiles.front().name, compareLegend(profiles));
+    costlayers::drawColourBar(left.view(), costMapColourBar(*firstGrid));
+    if (right.width > 0) {
+      sim::annotateMap(right, reward.size() > 0 ? "learned cost" : "cost map of " + profiles.back().name, {});
+      costlayers::drawColourBar(right.view(), learn::costColourBar(shown));
+    }
     if (auto s = sim::writeWorldImage(sideBySide(left, right), c.cmpPng); !s) return fail("--png: " + s.error().message);
   }
   return reportCompare("map", names, rows, c.cmpOut, c.cmpPng, jsonOut, c.cmpTimeLimit);

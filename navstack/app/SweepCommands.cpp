@@ -196,8 +196,14 @@ int runLocal(const std::string& dir, const sim::SweepPlan& plan, const std::vect
 //! The batch script: one array task per cell still to run.
 std::string batchScript(const std::string& dir, const sim::SweepPlan& plan, const std::vector<std::size_t>& todo,
                         const std::string& exe) {
+  // Runs of consecutive cells as ranges: "0-11", "2,5-9".
   std::string array;
-  for (std::size_t k = 0; k < todo.size(); ++k) array += (k ? "," : "") + std::to_string(todo[k]);
+  for (std::size_t k = 0; k < todo.size();) {
+    std::size_t e = k;
+    while (e + 1 < todo.size() && todo[e + 1] == todo[e] + 1) ++e;
+    array += (array.empty() ? "" : ",") + std::to_string(todo[k]) + (e > k ? "-" + std::to_string(todo[e]) : "");
+    k = e + 1;
+  }
   if (plan.slurm.maxParallel > 0) array += "%" + std::to_string(plan.slurm.maxParallel);
   const auto& s = plan.slurm;
   std::ostringstream sh;

@@ -5,6 +5,7 @@
 #include <opencv2/core/utils/logger.hpp>
 
 #include <algorithm>
+#include <string_view>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -54,6 +55,7 @@
 #endif
 #include "BagCommands.hpp"
 #include "CliSupport.hpp"
+#include "CostmapCommands.hpp"
 #include "LearnCommands.hpp"
 #include "SimCommands.hpp"
 #include "SweepCommands.hpp"
@@ -584,6 +586,8 @@ int runVehicleShow(const std::string& urdf, const std::string& limitsFile, const
 // A laser log given as a file (--scans) or as a ROS 1 bag's LaserScan and Odometry topics (--bag).
 struct ScanSource {
   std::string scans, bag, scanTopic = "/scan", odomTopic = "/odom", sensorOffset = "0,0,0";
+  std::string cloudTopic;      //!< map build --bag: a PointCloud2 topic as well ("" none)
+  double sensorHeight = 0.0;   //!< the cloud sensor's height [m]
   bool given() const { return !scans.empty() || !bag.empty(); }
   //! What messages and metadata call it.
   std::string label() const { return !scans.empty() ? scans : bag + " (" + scanTopic + ", " + odomTopic + ")"; }
@@ -594,7 +598,8 @@ void addBagOptions(CLI::App* cmd, ScanSource& s) {
                   "ROS 1 bag instead of --scans: its LaserScan topic, each scan at the odometry pose interpolated to "
                   "its time (as latnav bag scans)");
   cmd->add_option("--scan-topic", s.scanTopic, "with --bag: sensor_msgs/LaserScan topic")->capture_default_str();
-  cmd->add_option("--odom-topic", s.odomTopic, "with --bag: nav_msgs/Odometry topic")->capture_default_str();
+  cmd->add_option("--odom-topic", s.odomTopic, "with --bag: nav_msgs/Odometry or sensor_msgs/NavSatFix topic")
+      ->capture_default_str();
   cmd->add_option("--sensor-offset", s.sensorOffset, "with --bag: laser pose in the robot frame: x,y,theta [m, m, rad]")
       ->capture_default_str();
 }
@@ -643,10 +648,33 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
   costlayers::CarmenReadOptions readOptions;
   readOptions.maxRange_m = o.maxRange;
   costlayers::ScanLogData noScans;
-  auto log = !o.source.given() ? core::Expected<costlayers::ScanLogData>(noScans) : readScanSource(o.source, readOptions);
+  const bool scanTopic = o.source.bag.empty() || !o.source.scanTopic.empty();
+  auto log = !o.source.given() || !scanTopic ? core::Expected<costlayers::ScanLogData>(noScans)
+                                             : readScanSource(o.source, readOptions);
   if (!log) return fail(log.error().message);
   std::vector<costlayers::PcdCloud> clouds;
   std::size_t cloudPoints = 0, skippedPoints = 0;
+  if (!o.source.cloudTopic.empty()) {
+    if (o.source.bag.empty()) return fail("--cloud-topic needs --bag B.bag");
+#ifdef LATNAV_WITH_ROSBAG
+    auto offset = parsePose("--sensor-offset", o.source.sensorOffset);
+    if (!offset) return fail(offset.error().message);
+    io::BagCloudOptions bo;
+    bo.cloudTopic = o.source.cloudTopic;
+    bo.odomTopic = o.source.odomTopic;
+    bo.sensorOffset = *offset;
+    bo.sensorHeight_m = o.source.sensorHeight;
+    auto bagClouds = io::readBagClouds(o.source.bag, bo);
+    if (!bagClouds) return fail(bagClouds.error().message);
+    for (auto& c : *bagClouds) {
+      cloudPoints += c.cloud.points.size();
+      skippedPoints += c.skippedPoints;
+      clouds.push_back(std::move(c));
+    }
+#else
+    return fail("--cloud-topic: this latnav was built without ROS bag support (LATNAV_WITH_ROSBAG off)");
+#endif
+  }
   for (const std::string& file : o.clouds) {
     auto cloud = costlayers::readPcd(file);
     if (!cloud) return fail("--clouds: " + cloud.error().message);
@@ -655,7 +683,11 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
     clouds.push_back(std::move(*cloud));
   }
   const std::string source =
-      o.source.given() ? log->source : (clouds.size() == 1 ? clouds[0].source : std::to_string(clouds.size()) + " point clouds");
+      o.source.given() && scanTopic
+          ? log->source
+          : (clouds.size() == 1 ? clouds[0].source
+                                : std::to_string(clouds.size()) + " point clouds" +
+                                      (o.source.cloudTopic.empty() ? "" : " (" + o.source.bag + ", " + o.source.cloudTopic + ")"));
   costlayers::MapBuildParams params;
   params.resolution_m = o.resolution;
   params.padding_m = o.padding;
@@ -720,8 +752,11 @@ struct FeaturesBuildOptions {
   ScanSource source;
   double resolution = 0.25, maxRange = 0.0, clearingRange = 10.0, padding = 1.0;
   double obstacleLogOdds = costlayers::LogOddsLayer::Params{}.occupiedLogOdds;
-  // Terrain from label images.
+  // Terrain from label images: files (--camera, --keyframes) or a bag's topics (--bag --image-topic).
   std::string camera, keyframes, classes, colours;
+  std::string imageTopic, cameraInfoTopic = "/camera_info", cameraMount = "0,0,0,0,0,0";
+  double cameraMaxRange = 0.0;  // [m] with --image-topic; 0: GroundProjection's default
+  bool scanTopicGiven = false;  // --scan-topic on the command line (with --image-topic: read scans too)
   // Camera classes fused into `obstacle` (the navigator's rule, costlayers::LiveFeatures).
   std::vector<std::string> solidClasses = costlayers::LiveFeaturesOptions{}.solidClasses;
   bool noSolidFusion = false;
@@ -767,20 +802,65 @@ core::Expected<core::GridGeometry> parseGrid(const std::string& text) {
   return core::GridGeometry{static_cast<int>(v[0]), static_cast<int>(v[1]), v[2], {v[3], v[4]}};
 }
 
+// "x,y,z,roll,pitch,yaw" [m, rad] -> the camera body's pose in the robot frame (camera.yaml's mounting).
+core::Expected<costlayers::CameraPose> parseCameraMount(const std::string& text) {
+  const std::string expected =
+      "--camera-mount: expected x,y,z,roll,pitch,yaw (the camera body in the robot frame, m and rad, as camera.yaml's "
+      "mounting)";
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      return core::makeError(expected + ", got '" + text + "'");
+    }
+  }
+  if (v.size() != 6) return core::makeError(expected + ", got '" + text + "'");
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i]) || (i < 3 && std::abs(v[i]) > 1000.0))
+      return core::makeError(expected + " (finite; x, y, z within 1000 m), got '" + text + "'");
+  return costlayers::CameraPose{v[0], v[1], v[2], v[3], v[4], v[5]};
+}
+
 // latnav features build: binary maps from their sources (ROS maps, a layer stack's layers, a laser
 // log, label images through a camera and keyframes, mask images, intel) into a feature stack of a
 // behaviour's feature set, written as a layer stack (and a colour picture).
 int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
-  if (o.maps.empty() && o.stack.empty() && !o.source.given() && o.keyframes.empty() && o.masks.empty() &&
+  const bool bagImages = !o.imageTopic.empty();
+  // The laser log: --scans, or the bag's scan topic (with --image-topic only when --scan-topic is
+  // given; --scan-topic '' reads no scans).
+  ScanSource laser = o.source;
+  if (!laser.bag.empty() && (laser.scanTopic.empty() || (bagImages && !o.scanTopicGiven))) laser.bag.clear();
+  if (o.maps.empty() && o.stack.empty() && !laser.given() && o.keyframes.empty() && !bagImages && o.masks.empty() &&
       o.intel.empty())
     return fail("features build: give the sources of the binary maps: --maps map.yaml[:name], --stack folder, "
-                "--scans LOG, --camera C --keyframes K --classes T, --masks mask.png[:name] and/or --intel zones.yaml");
+                "--scans LOG (or --bag B), --camera C --keyframes K --classes T (or --bag B --image-topic I "
+                "--classes T), --masks mask.png[:name] and/or --intel zones.yaml");
   if (o.threads < 0)
     return fail("--threads: expected a number of threads >= 0 (0: all cores), got " + std::to_string(o.threads));
+  if (bagImages && o.source.bag.empty())
+    return fail("--image-topic needs --bag B.bag (the bag holding the label images, their CameraInfo and the "
+                "trajectory topic --odom-topic)");
+  if (bagImages && (!o.keyframes.empty() || !o.camera.empty()))
+    return fail("--image-topic reads the label images and the camera from the bag: --camera and --keyframes are for "
+                "label images as files; give one or the other");
+  if (bagImages && o.classes.empty())
+    return fail("--image-topic needs --classes terrain_classes.yaml (segmenter labels -> terrain classes)");
+  if (!bagImages && (o.cameraInfoTopic != "/camera_info" || o.cameraMount != "0,0,0,0,0,0" || o.cameraMaxRange != 0.0))
+    return fail("--camera-info-topic, --camera-mount and --camera-max-range go with --bag B --image-topic I");
+  if (!(o.cameraMaxRange >= 0) || !std::isfinite(o.cameraMaxRange))
+    return fail("--camera-max-range: expected a range in metres > 0 (0: the default, " +
+                shortNumber(costlayers::GroundProjectionParams{}.maxRange_m) + " m), got " +
+                std::to_string(o.cameraMaxRange));
   if (!o.keyframes.empty() && (o.camera.empty() || o.classes.empty()))
     return fail("--keyframes needs --camera camera.yaml and --classes terrain_classes.yaml");
-  if (o.keyframes.empty() && (!o.camera.empty() || !o.classes.empty() || !o.colours.empty()))
-    return fail("--camera, --classes and --colours go with --keyframes K (the label images to project)");
+  if (o.keyframes.empty() && !bagImages && (!o.camera.empty() || !o.classes.empty() || !o.colours.empty()))
+    return fail("--camera, --classes and --colours go with --keyframes K (the label images to project) or with "
+                "--bag B --image-topic I");
   if (!(o.resolution > 0) || !std::isfinite(o.resolution))
     return fail("--resolution: expected a cell size in metres > 0, got " + std::to_string(o.resolution));
   if (!(o.maxRange >= 0) || !std::isfinite(o.maxRange))
@@ -843,13 +923,13 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     if (auto e = add(name, std::move(grid), path); !e.empty()) return fail("--maps: " + e);
   }
   std::size_t scanCount = 0;
-  if (o.source.given()) {  // obstacle: the log-odds layer's thresholded occupancy
+  if (laser.given()) {  // obstacle: the log-odds layer's thresholded occupancy
     costlayers::CarmenReadOptions readOptions;
     readOptions.maxRange_m = o.maxRange;
-    auto log = readScanSource(o.source, readOptions);
+    auto log = readScanSource(laser, readOptions);
     if (!log) return fail(log.error().message);
     if (log->scans.empty())
-      return fail("--scans " + o.source.label() + ": no laser scans in the log (expected at least one scan)");
+      return fail("--scans " + laser.label() + ": no laser scans in the log (expected at least one scan)");
     scanCount = log->scans.size();
     costlayers::ObstacleFromScansParams sp;
     sp.layer.clearingRange_m = o.clearingRange;
@@ -863,23 +943,22 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
       auto bounds = costlayers::mapBounds(*log, bp);
       if (!bounds) return fail(bounds.error().message);
       geometry = *bounds;
-      geometryFrom = o.source.label() + " (the poses and beam ends)";
+      geometryFrom = laser.label() + " (the poses and beam ends)";
     }
     auto obstacle = costlayers::obstacleFromScans(*log, *geometry, sp);
     if (!obstacle) return fail(obstacle.error().message);
-    if (auto e = add("obstacle", std::move(*obstacle), o.source.label()); !e.empty()) return fail("--scans: " + e);
+    if (auto e = add("obstacle", std::move(*obstacle), laser.label()); !e.empty()) return fail("--scans: " + e);
   }
   const auto needGeometry = [&](const std::string& what) -> std::string {
     return geometry ? "" : what + " needs a grid: give --grid width,height,resolution,origin_x,origin_y, or a map "
                                   "(--maps, --stack) or a laser log (--scans) to take it from";
   };
-  std::size_t labelledCells = 0, unknownPixels = 0;
-  if (!o.keyframes.empty()) {  // terrain: label images projected to the ground
-    if (auto e = needGeometry("--keyframes"); !e.empty()) return fail(e);
-    auto camera = costlayers::loadCameraConfig(o.camera);
-    if (!camera) return fail(camera.error().message);
-    auto keyframes = costlayers::loadKeyframeList(o.keyframes, *camera);
-    if (!keyframes) return fail(keyframes.error().message);
+  std::size_t labelledCells = 0, unknownPixels = 0, imagesOutside = 0;
+  // What the terrain maps' sources are called in messages and metadata.
+  const std::string terrainFrom = bagImages ? o.source.bag + " (" + o.imageTopic + ")" : o.keyframes;
+  if (!o.keyframes.empty() || bagImages) {  // terrain: label images projected to the ground
+    const std::string what = bagImages ? "--image-topic" : "--keyframes";
+    if (auto e = needGeometry(what); !e.empty()) return fail(e);
     std::optional<costlayers::ColourTable> colours;
     if (!o.colours.empty()) {
       auto t = costlayers::readColourTable(o.colours);
@@ -888,17 +967,65 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     }
     auto classes = costlayers::readTerrainClassTable(o.classes, colours ? &*colours : nullptr);
     if (!classes) return fail(classes.error().message);
-    auto terrain =
-        costlayers::terrainFromKeyframes(*geometry, *camera, *keyframes, *classes, colours ? &*colours : nullptr);
+    std::optional<double> cameraRange;
+    std::size_t keyframeCount = 0;
+    std::string rangeHint;
+    core::Expected<costlayers::TerrainMaps> terrain = core::makeError("no label images");
+    if (bagImages) {
+#ifdef LATNAV_WITH_ROSBAG
+      auto mount = parseCameraMount(o.cameraMount);
+      if (!mount) return fail(mount.error().message);
+      io::BagLabelImageOptions bo;
+      bo.imageTopic = o.imageTopic;
+      bo.cameraInfoTopic = o.cameraInfoTopic;
+      bo.odomTopic = o.source.odomTopic;
+      bo.cameraMount = *mount;
+      bo.colours = colours ? &*colours : nullptr;
+      auto images = io::readBagLabelImages(o.source.bag, bo);
+      if (!images) return fail(images.error().message);
+      imagesOutside = images->outsideTrajectory;
+      if (images->keyframes.empty())
+        return fail("--image-topic: none of the " + std::to_string(images->images) + " images on " + o.imageTopic +
+                    " in " + o.source.bag + " lies within the trajectory's time span (" + o.source.odomTopic + ", " +
+                    shortNumber(images->trajectoryStart_s) + " to " + shortNumber(images->trajectoryEnd_s) + " s)");
+      if (imagesOutside > 0)
+        core::logWarn("--image-topic: " + std::to_string(imagesOutside) + " of " + std::to_string(images->images) +
+                      " images skipped: their stamps lie outside the trajectory's time span (" + o.source.odomTopic +
+                      ", " + shortNumber(images->trajectoryStart_s) + " to " + shortNumber(images->trajectoryEnd_s) +
+                      " s)");
+      if (mount->z <= 0.0)
+        core::logWarn("--camera-mount: the camera is at height " + shortNumber(mount->z) +
+                      " m, not above the ground: it labels no cell; give its mounting in the robot frame, "
+                      "x,y,z,roll,pitch,yaw");
+      if (o.cameraMaxRange > 0) images->camera.maxRange_m = o.cameraMaxRange;
+      cameraRange = images->camera.maxRange_m;
+      keyframeCount = images->keyframes.size();
+      unknownPixels = images->unknownPixels;
+      rangeHint = "--camera-max-range";
+      terrain = costlayers::terrainFromLabelImages(*geometry, images->camera, images->keyframes, *classes);
+#else
+      return fail("--image-topic: this latnav was built without ROS bag support (LATNAV_WITH_ROSBAG off)");
+#endif
+    } else {
+      auto camera = costlayers::loadCameraConfig(o.camera);
+      if (!camera) return fail(camera.error().message);
+      auto keyframes = costlayers::loadKeyframeList(o.keyframes, *camera);
+      if (!keyframes) return fail(keyframes.error().message);
+      cameraRange = camera->maxRange_m;
+      keyframeCount = keyframes->keyframes.size();
+      rangeHint = "max_range_m in " + o.camera;
+      terrain =
+          costlayers::terrainFromKeyframes(*geometry, *camera, *keyframes, *classes, colours ? &*colours : nullptr);
+      if (terrain) unknownPixels = terrain->unknownPixels;
+    }
     if (!terrain) return fail(terrain.error().message);
     labelledCells = terrain->labelledCells;
-    unknownPixels = terrain->unknownPixels;
-    const double range = camera->maxRange_m ? *camera->maxRange_m : costlayers::GroundProjectionParams{}.maxRange_m;
-    core::logInfo("--keyframes: " + std::to_string(keyframes->keyframes.size()) + " keyframes, camera range " + shortNumber(range) +
-                  " m" + (camera->maxRange_m ? "" : " (the default: give max_range_m in " + o.camera + ")") + ", " +
+    const double range = cameraRange ? *cameraRange : costlayers::GroundProjectionParams{}.maxRange_m;
+    core::logInfo(what + ": " + std::to_string(keyframeCount) + " keyframes, camera range " + shortNumber(range) +
+                  " m" + (cameraRange ? "" : " (the default: give " + rangeHint + ")") + ", " +
                   std::to_string(labelledCells) + " of " + std::to_string(geometry->cellCount()) + " cells labelled");
     if (labelledCells == 0)
-      core::logWarn("--keyframes: no cell of the grid got a label: the camera's views (range " + shortNumber(range) +
+      core::logWarn(what + ": no cell of the grid got a label: the camera's views (range " + shortNumber(range) +
                     " m) miss the grid; check the keyframes' poses against the grid's origin and extent");
     const std::vector<std::string> solid = o.noSolidFusion ? std::vector<std::string>{} : o.solidClasses;
     const auto isSolid = [&](const std::string& n) { return std::find(solid.begin(), solid.end(), n) != solid.end(); };
@@ -909,11 +1036,11 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
         one.emplace("obstacle", std::move(maps.at("obstacle")));
         costlayers::fuseSolidClasses(one, {"obstacle_camera"});
         maps.at("obstacle") = std::move(one.at("obstacle"));
-        origin["obstacle"] += " + " + o.keyframes + " (terrain class 'obstacle')";
+        origin["obstacle"] += " + " + terrainFrom + " (terrain class 'obstacle')";
         continue;
       }
-      if (auto e = add(name, std::move(grid), o.keyframes + " (terrain class '" + name + "')"); !e.empty())
-        return fail("--keyframes: " + e);
+      if (auto e = add(name, std::move(grid), terrainFrom + " (terrain class '" + name + "')"); !e.empty())
+        return fail(what + ": " + e);
     }
     const bool hadObstacle = maps.count("obstacle") > 0;
     const auto sources = set->sources();
@@ -923,7 +1050,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
       if (!fused.empty()) {
         std::string names;
         for (const auto& n : fused) names += (names.empty() ? "" : ", ") + n;
-        origin["obstacle"] = (hadObstacle ? origin["obstacle"] + " + " : std::string()) + o.keyframes +
+        origin["obstacle"] = (hadObstacle ? origin["obstacle"] + " + " : std::string()) + terrainFrom +
                              " (solid terrain classes " + names + ")";
       } else if (!hadObstacle) {
         maps.erase("obstacle");
@@ -970,10 +1097,16 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   layers->metadata["feature_set_file"] = o.set;
   if (!o.stack.empty()) layers->metadata["source_stack"] = o.stack;
   if (!o.intel.empty()) layers->metadata["intel"] = o.intel;
-  if (o.source.given()) layers->metadata["scans"] = o.source.label();
+  if (laser.given()) layers->metadata["scans"] = laser.label();
   if (!o.keyframes.empty()) {
     layers->metadata["camera"] = o.camera;
     layers->metadata["keyframes"] = o.keyframes;
+    layers->metadata["terrain_classes"] = o.classes;
+  }
+  if (bagImages) {
+    layers->metadata["label_images"] = terrainFrom;
+    layers->metadata["camera"] = o.source.bag + " (" + o.cameraInfoTopic + ", mount " + o.cameraMount + ")";
+    layers->metadata["trajectory"] = o.source.bag + " (" + o.source.odomTopic + ")";
     layers->metadata["terrain_classes"] = o.classes;
   }
   for (const auto& [name, from] : origin) layers->metadata["map." + name + ".source"] = from;
@@ -1008,6 +1141,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
                       {"scans", scanCount},
                       {"labelled_cells", labelledCells},
                       {"unknown_pixels", unknownPixels},
+                      {"images_outside_trajectory", imagesOutside},
                       {"seconds", seconds},
                       {"out", o.out},
                       {"png", o.png}}
@@ -1022,9 +1156,11 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   for (const auto& [name, info] : mapsJson.items())
     std::cout << "\n    " << name << ": " << info["cells"].get<std::size_t>() << " cells from "
               << info["source"].get<std::string>();
-  if (!o.keyframes.empty())
+  if (!o.keyframes.empty() || bagImages)
     std::cout << "\n  terrain: " << labelledCells << " cells labelled"
-              << (unknownPixels ? ", " + std::to_string(unknownPixels) + " pixels of unknown colours" : "");
+              << (unknownPixels ? ", " + std::to_string(unknownPixels) + " pixels of unknown colours" : "")
+              << (imagesOutside ? ", " + std::to_string(imagesOutside) + " images outside the trajectory's time span skipped"
+                                : "");
   std::cout << "\n  built in " << seconds << " s; wrote " << o.out << (o.png.empty() ? "" : " and " + o.png) << "\n";
   return kExitOk;
 }
@@ -1038,6 +1174,8 @@ int main(int argc, char** argv) {
   CLI::App app{"latnav: lattice planning with costs learned from demonstrations"};
   app.set_version_flag("--version", std::string("latnav ") + kVersion);
   app.require_subcommand(1);
+  // Global options (--json, --log-level) anywhere on the line: `latnav plan ... --json` too.
+  app.fallthrough();
   std::string logLevel = "warn";
   bool jsonOut = false;
   app.add_option("--log-level", logLevel, "error, warn, info or debug")->capture_default_str();
@@ -1189,6 +1327,11 @@ int main(int argc, char** argv) {
       "ROS YAML + PGM");
   mapBuild->add_option("--scans", mo.source.scans, "laser log: CARMEN FLASER/ROBOTLASER1 (.gz read directly) or scan CSV");
   addBagOptions(mapBuild, mo.source);
+  mapBuild->add_option("--cloud-topic", mo.source.cloudTopic,
+                       "with --bag: a sensor_msgs/PointCloud2 topic too, each cloud at the interpolated pose (the "
+                       "sensor's mount: --sensor-offset, --sensor-height); --scan-topic '' for clouds alone");
+  mapBuild->add_option("--sensor-height", mo.source.sensorHeight, "with --cloud-topic: the sensor's height above the ground [m]")
+      ->capture_default_str();
   mapBuild->add_option("--clouds", mo.clouds,
                        "point clouds: PCD files (0.7, DATA ascii or binary; VIEWPOINT = sensor pose), integrated after "
                        "the scans in the order given; with or instead of --scans");
@@ -1239,6 +1382,19 @@ int main(int argc, char** argv) {
   featuresBuild->add_option("--classes", fo.classes, "terrain class table YAML: segmenter labels -> terrain classes");
   featuresBuild->add_option("--colours", fo.colours,
                             "colour table (id name R G B lines, e.g. RUGD's): label images are colour-coded");
+  featuresBuild->add_option("--image-topic", fo.imageTopic,
+                            "with --bag: sensor_msgs/Image topic of label images (mono8/16, or colour with --colours), "
+                            "each at the --odom-topic pose interpolated to its stamp; instead of --camera/--keyframes");
+  featuresBuild->add_option("--camera-info-topic", fo.cameraInfoTopic,
+                            "with --image-topic: sensor_msgs/CameraInfo topic (K, size, plumb_bob D)")
+      ->capture_default_str();
+  featuresBuild->add_option("--camera-mount", fo.cameraMount,
+                            "with --image-topic: camera body in the robot frame, x,y,z,roll,pitch,yaw [m, rad] "
+                            "(camera.yaml's mounting: x forward, z up, pitch > 0 looks down)")
+      ->capture_default_str();
+  featuresBuild->add_option("--camera-max-range", fo.cameraMaxRange,
+                            "with --image-topic: [m] cells farther away get no votes (camera.yaml's max_range_m); 0: 15")
+      ->capture_default_str();
   featuresBuild->add_option("--masks", fo.masks,
                             "binary mask images, one pixel per cell, row 0 = top: mask.png[:name] (name: the stem)");
   featuresBuild->add_option("--intel", fo.intel, "zones of danger / polygons YAML, rasterised onto the maps");
@@ -1252,12 +1408,18 @@ int main(int argc, char** argv) {
   const auto simCommands = app::addSimCommands(app);
   const auto sweepCommands = app::addSweepCommands(*app.get_subcommand("experiment"));
   const auto bagCommands = app::addBagCommands(app);
+  const auto costmapCommands = app::addCostmapCommands(app);
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kExitInvalid;
+    const int code = app.exit(e) == 0 ? 0 : kExitInvalid;
+    // --json anywhere on the line: the usage error as the JSON error envelope too.
+    if (code != 0 && std::any_of(argv + 1, argv + argc, [](const char* a) { return std::string_view(a) == "--json"; }))
+      std::cout << app::errorJson(e.what(), code) << "\n";
+    return code;
   }
+  app::jsonErrors() = jsonOut;
   if (auto bad = app::nonFiniteOption(app)) return fail(*bad);
   core::LogLevel level;
   if (!core::parseLogLevel(logLevel, level)) return fail("--log-level: expected error, warn, info or debug, got '" + logLevel + "'");
@@ -1273,6 +1435,7 @@ int main(int argc, char** argv) {
     if (const int code = app::runSimCommands(*simCommands, jsonOut); code >= 0) return code;
     if (const int code = app::runSweepCommands(*sweepCommands, jsonOut); code >= 0) return code;
     if (const int code = app::runBagCommands(*bagCommands, jsonOut); code >= 0) return code;
+    if (const int code = app::runCostmapCommands(*costmapCommands, jsonOut); code >= 0) return code;
     if (*vehicleShow) return runVehicleShow(vehicleUrdf, vehicleLimits, vehiclePng, jsonOut);
     if (*gen) {
       if (!go.limits.empty() && go.vehicle.empty()) return fail("--limits needs --vehicle");
@@ -1400,12 +1563,15 @@ int main(int argc, char** argv) {
       if (jsonOut) {
         json layers = json::array();
         for (const auto& l : p->layers) layers.push_back({{"name", l.name}, {"type", l.type}});
-        std::cout << json{{"latnav_version", kVersion}, {"profile", p->name}, {"valid", true}, {"layers", layers}}.dump(2)
+        std::cout << json{{"latnav_version", kVersion}, {"profile", p->name}, {"valid", true}, {"layers", layers},
+                          {"notes", p->notes}}
+                         .dump(2)
                   << "\n";
       } else {
         std::cout << profileFile << ": profile '" << p->name << "' is valid: " << p->layers.size() << " layers (";
         for (std::size_t i = 0; i < p->layers.size(); ++i) std::cout << (i ? ", " : "") << p->layers[i].name;
         std::cout << "), planner " << lattice::toString(p->planner.algorithm) << "\n";
+        for (const std::string& note : p->notes) std::cout << "note: " << note << "\n";
       }
       return kExitOk;
     }
@@ -1450,7 +1616,10 @@ int main(int argc, char** argv) {
       return report->allSolved ? kExitOk : 1;
     }
     if (*mapBuild) return runMapBuild(mo, jsonOut);
-    if (*featuresBuild) return runFeaturesBuild(fo, jsonOut);
+    if (*featuresBuild) {
+      fo.scanTopicGiven = featuresBuild->count("--scan-topic") > 0;
+      return runFeaturesBuild(fo, jsonOut);
+    }
   } catch (const std::exception& e) {
     return fail(e.what());
   }

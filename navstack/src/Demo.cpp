@@ -158,12 +158,14 @@ core::Expected<DemoReport> runDemo(const DemoOptions& o) {
     const auto c = grid->geometry().cellCenter(s.x, s.y);
     img.expanded.push_back(c);
   }
-  img.title = "latnav " + std::string(kVersion) + " demo: A* (eps 1), footprint 0.7 x 0.5 m, light blue = expanded";
+  img.title = "latnav " + std::string(kVersion) + " demo: A* (eps 1), footprint 0.7 x 0.5 m";
+  img.planLabels = {"A* (eps 1)"};
   if (auto s = writePlanImage((fs::path(o.outputDir) / "demo_astar.png").string(), *grid, {&outcomes[0].plan}, img); !s)
     return s.error();
   // Picture 2: the three planners' paths (red A*, blue weighted A*, green ARA*).
   PlanImageOptions cmp;
-  cmp.title = "red: A*  blue: weighted A* (eps 2)  green: ARA* (eps 3 -> 1)";
+  cmp.title = "latnav " + std::string(kVersion) + " demo: three planners, one problem";
+  cmp.planLabels = {"A*", "weighted A* (eps 2)", "ARA* (eps 3 -> 1)"};
   if (auto s = writePlanImage((fs::path(o.outputDir) / "demo_planners.png").string(), *grid,
                               {&outcomes[0].plan, &outcomes[1].plan, &outcomes[2].plan}, cmp);
       !s)

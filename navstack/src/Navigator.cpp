@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "latnav/core/Format.hpp"
 #include "latnav/costlayers/LogOddsLayer.hpp"
 #include "latnav/lattice/FootprintCells.hpp"
 #include "latnav/learn/Behaviour.hpp"
@@ -14,11 +15,6 @@
 namespace latnav::navstack {
 
 namespace {
-std::string num(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
 }  // namespace
 
 const char* toString(NavStatus s) {
@@ -40,19 +36,19 @@ const char* toString(NavStatus s) {
 core::Status NavigatorParams::validate() const {
   if (auto s = tracker.validate(); !s) return core::makeError("NavigatorParams.tracker: " + s.error().message);
   if (!(costRiseThreshold > 0.0))
-    return core::makeError("NavigatorParams.costRiseThreshold: expected > 0 (+inf allowed), got " + num(costRiseThreshold));
+    return core::makeError("NavigatorParams.costRiseThreshold: expected > 0 (+inf allowed), got " + core::formatG(costRiseThreshold));
   if (!(replanBehind_m >= 0.0) || !std::isfinite(replanBehind_m))
-    return core::makeError("NavigatorParams.replanBehind_m: expected a finite value >= 0, got " + num(replanBehind_m));
+    return core::makeError("NavigatorParams.replanBehind_m: expected a finite value >= 0, got " + core::formatG(replanBehind_m));
   if (!(minReplanInterval_s >= 0.0) || !std::isfinite(minReplanInterval_s))
     return core::makeError("NavigatorParams.minReplanInterval_s: expected a finite value >= 0, got " +
-                           num(minReplanInterval_s));
+                           core::formatG(minReplanInterval_s));
   if (!(mapUpdatePeriod_s >= 0.0) || !std::isfinite(mapUpdatePeriod_s))
-    return core::makeError("NavigatorParams.mapUpdatePeriod_s: expected a finite value >= 0, got " + num(mapUpdatePeriod_s));
+    return core::makeError("NavigatorParams.mapUpdatePeriod_s: expected a finite value >= 0, got " + core::formatG(mapUpdatePeriod_s));
   if (!(replanFinalEpsilon == 0.0 || replanFinalEpsilon >= 1.0) || !std::isfinite(replanFinalEpsilon))
     return core::makeError("NavigatorParams.replanFinalEpsilon: expected 0 (the profile's) or a finite epsilon >= 1, got " +
-                           num(replanFinalEpsilon));
+                           core::formatG(replanFinalEpsilon));
   if (!(replanPeriod_s >= 0.0) || !std::isfinite(replanPeriod_s))
-    return core::makeError("NavigatorParams.replanPeriod_s: expected a finite value >= 0, got " + num(replanPeriod_s));
+    return core::makeError("NavigatorParams.replanPeriod_s: expected a finite value >= 0, got " + core::formatG(replanPeriod_s));
   return core::Ok{};
 }
 
@@ -99,9 +95,9 @@ core::Status Navigator::enablePerception(costlayers::GroundProjection projection
   const auto& pg = projection.geometry();
   if (!(pg == g))
     return core::makeError("enablePerception: the ground projection's grid (" + std::to_string(pg.width) + " x " +
-                           std::to_string(pg.height) + " cells of " + num(pg.resolution_m) +
+                           std::to_string(pg.height) + " cells of " + core::formatG(pg.resolution_m) +
                            " m) must be the map's (" + std::to_string(g.width) + " x " + std::to_string(g.height) +
-                           " cells of " + num(g.resolution_m) + " m, same origin)");
+                           " cells of " + core::formatG(g.resolution_m) + " m, same origin)");
   auto live = costlayers::LiveFeatures::create(std::move(featureSet), std::move(projection));
   if (!live) return core::makeError("enablePerception: " + live.error().message);
   live_ = std::make_unique<costlayers::LiveFeatures>(std::move(*live));

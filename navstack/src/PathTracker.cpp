@@ -1,4 +1,5 @@
 #include "latnav/navstack/PathTracker.hpp"
+#include "latnav/core/Format.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,15 +10,9 @@
 namespace latnav::navstack {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream ss;
-  ss << v;
-  return ss.str();
-}
-
 core::Status positive(const char* key, double v) {
   if (std::isfinite(v) && v > 0.0) return core::Ok{};
-  return core::makeError(std::string("PathTrackerParams.") + key + ": expected a finite value > 0, got " + num(v));
+  return core::makeError(std::string("PathTrackerParams.") + key + ": expected a finite value > 0, got " + core::formatG(v));
 }
 
 }  // namespace
@@ -33,16 +28,16 @@ core::Status PathTrackerParams::validate() const {
   for (const auto& [k, v] : pos)
     if (auto s = positive(k, v); !s) return s;
   if (!(std::isfinite(lookaheadGain_s) && lookaheadGain_s >= 0.0))
-    return core::makeError("PathTrackerParams.lookaheadGain_s: expected a finite value >= 0, got " + num(lookaheadGain_s));
+    return core::makeError("PathTrackerParams.lookaheadGain_s: expected a finite value >= 0, got " + core::formatG(lookaheadGain_s));
   if (maxLookahead_m < lookahead_m)
-    return core::makeError("PathTrackerParams.maxLookahead_m: expected >= lookahead_m (" + num(lookahead_m) + "), got " +
-                           num(maxLookahead_m));
+    return core::makeError("PathTrackerParams.maxLookahead_m: expected >= lookahead_m (" + core::formatG(lookahead_m) + "), got " +
+                           core::formatG(maxLookahead_m));
   if (!(std::isfinite(minSpeed_mps) && minSpeed_mps >= 0.0 && minSpeed_mps <= maxSpeed_mps))
-    return core::makeError("PathTrackerParams.minSpeed_mps: expected a value in [0, maxSpeed_mps = " + num(maxSpeed_mps) +
-                           "], got " + num(minSpeed_mps));
+    return core::makeError("PathTrackerParams.minSpeed_mps: expected a value in [0, maxSpeed_mps = " + core::formatG(maxSpeed_mps) +
+                           "], got " + core::formatG(minSpeed_mps));
   if (!(std::isfinite(rotateInPlace_rad) && rotateInPlace_rad >= 0.0 && rotateInPlace_rad <= core::kPi))
     return core::makeError("PathTrackerParams.rotateInPlace_rad: expected a value in [0, pi] (0: never), got " +
-                           num(rotateInPlace_rad));
+                           core::formatG(rotateInPlace_rad));
   return core::Ok{};
 }
 
@@ -58,8 +53,8 @@ core::Status PathTracker::setPath(const std::vector<core::Pose2>& path) {
   if (path.empty()) return core::makeError("PathTracker::setPath: the path is empty (expected at least one pose)");
   for (std::size_t i = 0; i < path.size(); ++i)
     if (!std::isfinite(path[i].x) || !std::isfinite(path[i].y))
-      return core::makeError("PathTracker::setPath: pose " + std::to_string(i) + " is not finite (x = " + num(path[i].x) +
-                             ", y = " + num(path[i].y) + ")");
+      return core::makeError("PathTracker::setPath: pose " + std::to_string(i) + " is not finite (x = " + core::formatG(path[i].x) +
+                             ", y = " + core::formatG(path[i].y) + ")");
   pts_.reserve(path.size());
   for (const auto& p : path) {
     const core::Point2 q{p.x, p.y};

@@ -6,6 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "latnav/costlayers/Annotations.hpp"
+
 namespace latnav::navstack {
 
 core::Status writePlanImage(const std::string& path, const core::CostGrid& costs,
@@ -46,10 +48,12 @@ core::Status writePlanImage(const std::string& path, const core::CostGrid& costs
     }
   }
   const cv::Scalar colours[] = {{40, 40, 220}, {200, 90, 20}, {30, 160, 30}, {160, 30, 160}};
+  bool anyPlan = false;
   const int thick = std::max(1, static_cast<int>(std::lround(std::min(w, h) / 400.0)));
   for (std::size_t k = 0; k < plans.size(); ++k) {
     const lattice::Plan* plan = plans[k];
     if (!plan || plan->empty()) continue;
+    anyPlan = true;
     if (!options.footprint.empty()) {
       for (std::size_t i = 0; i < plan->poses.size(); i += static_cast<std::size_t>(std::max(1, options.footprintEvery))) {
         const core::Polygon fp = options.footprint.transformed(plan->poses[i]);
@@ -64,9 +68,32 @@ core::Status writePlanImage(const std::string& path, const core::CostGrid& costs
     cv::circle(img, toPx(plan->poses.front().x, plan->poses.front().y), 3 * thick + 3, cv::Scalar(0, 170, 0), -1);
     cv::circle(img, toPx(plan->poses.back().x, plan->poses.back().y), 3 * thick + 3, cv::Scalar(200, 60, 0), -1);
   }
-  if (!options.title.empty())
-    cv::putText(img, options.title, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1,
-                cv::LINE_AA);
+  // Title, legend, scale bar, and the grey ramp's meaning.
+  const costlayers::PictureView view{img.cols, img.rows, img.ptr<std::uint8_t>(0), img.step[0]};
+  const costlayers::Annotation title = costlayers::drawTitle(view, options.title);
+  std::vector<costlayers::LegendEntry> legend;
+  for (std::size_t k = 0; k < plans.size(); ++k) {
+    if (!plans[k] || plans[k]->empty()) continue;
+    const cv::Scalar& c = colours[k % 4];
+    const std::string label = k < options.planLabels.size() ? options.planLabels[k]
+                              : plans.size() > 1           ? "plan " + std::to_string(k + 1)
+                                                           : "plan";
+    legend.push_back({label, static_cast<std::uint8_t>(c[0]), static_cast<std::uint8_t>(c[1]), static_cast<std::uint8_t>(c[2])});
+  }
+  if (anyPlan) {
+    if (!options.footprint.empty()) legend.push_back({"footprint", 0, 140, 255});
+    legend.push_back({"start", 0, 170, 0, costlayers::Swatch::Patch});
+    legend.push_back({"goal", 200, 60, 0, costlayers::Swatch::Patch});
+  }
+  if (!options.expanded.empty()) legend.push_back({"expanded states", 255, 217, 153, costlayers::Swatch::Patch});
+  costlayers::drawLegend(view, legend, {costlayers::Corner::TopLeft, 0, title.box.empty() ? 0 : title.box.height + 2});
+  costlayers::drawScaleBar(view, scale / g.resolution_m);
+  std::vector<costlayers::Bgr> ramp;
+  for (int i = 0; i <= 175; ++i) {
+    const auto v = static_cast<std::uint8_t>(255 - i);
+    ramp.push_back({v, v, v});
+  }
+  costlayers::drawColourBar(view, {ramp, "0", costlayers::formatLabelValue(maxFinite), "cost per cell (black: lethal)"});
   try {
     if (const auto dir = std::filesystem::path(path).parent_path(); !dir.empty()) {
       std::error_code ec;

@@ -35,7 +35,7 @@ std::string resolve(const std::string& base, const std::string& file) {
   return p.is_absolute() ? file : (fs::path(base) / p).string();
 }
 
-core::Status readFootprint(core::ParamReader& vehicle, core::Polygon& out) {
+core::Status readFootprint(core::ParamReader& vehicle, core::Polygon& out, std::vector<std::string>& notes) {
   const YAML::Node fp = vehicle.child("footprint");
   const YAML::Node box = vehicle.child("footprint_box");
   vehicle.allow("footprint").allow("footprint_box");
@@ -53,8 +53,10 @@ core::Status readFootprint(core::ParamReader& vehicle, core::Polygon& out) {
     out = core::Polygon::rectangle(-lw[0] / 2, lw[0] / 2, -lw[1] / 2, lw[1] / 2);
   } else if (fp) {
     std::vector<std::vector<double>> pts;
+    // Nav2 writes its footprint parameter as a string, "[[x, y], [x, y], ...]": read the list in it.
+    const bool nav2String = fp.IsScalar();
     try {
-      pts = fp.as<std::vector<std::vector<double>>>();
+      pts = (nav2String ? YAML::Load(fp.Scalar()) : fp).as<std::vector<std::vector<double>>>();
     } catch (const YAML::Exception&) {
       pts.clear();
     }
@@ -71,6 +73,156 @@ core::Status readFootprint(core::ParamReader& vehicle, core::Polygon& out) {
       return core::makeError(vehicle.where(fp, "footprint") + ": expected at least 3 vertices [[x, y], ...], got '" +
                              core::ParamReader::text(fp) + "'");
     out = core::Polygon(std::move(v));
+    if (nav2String)
+      notes.push_back(vehicle.where(fp, "footprint") +
+                      ": Nav2's string form \"[[x, y], ...]\" is read as the list it holds");
+  }
+  return core::Ok{};
+}
+
+std::string at(const std::string& file, const YAML::Node& n) {
+  return file + (n && n.Mark().line >= 0 ? ":" + std::to_string(n.Mark().line + 1) : "");
+}
+
+//! The line of `key` in a mapping (its value may start on the next line), else of its value (a key
+//! made by applyNav2Aliases has no line); 0 when not known.
+int keyLine(const YAML::Node& map, const std::string& key) {
+  if (map && map.IsMap())
+    for (const auto& kv : map) {
+      if (!kv.first.IsScalar() || kv.first.Scalar() != key) continue;
+      if (kv.first.Mark().line >= 0) return kv.first.Mark().line + 1;
+      return kv.second.Mark().line >= 0 ? kv.second.Mark().line + 1 : 0;
+    }
+  return 0;
+}
+
+std::string keyAt(const std::string& file, const YAML::Node& map, const std::string& key) {
+  const int line = keyLine(map, key);
+  return file + (line > 0 ? ":" + std::to_string(line) : "");
+}
+
+//! Nav2 costmap parameters whose concept latnav has under another name, and the ones it has not
+//! (docs/nav2.md). Rewrites `doc` into latnav's own keys, one note per alias used; refuses Nav2
+//! keys without a latnav equivalent, and an alias given beside the key it stands for.
+core::Status applyNav2Aliases(YAML::Node& doc, const std::string& file, std::vector<std::string>& notes) {
+  if (!doc.IsMap()) return core::Ok{};
+  const YAML::Node& top = doc;
+  const YAML::Node vehicle = top["vehicle"];
+  const bool vehicleMap = vehicle && vehicle.IsMap();
+  for (const char* key : {"robot_radius", "footprint_padding"}) {
+    const YAML::Node& in = top[key] ? top : vehicle;
+    if (!in || !in.IsMap() || !in[key]) continue;
+    const std::string name = top[key] ? key : std::string("vehicle.") + key;
+    const std::string where = keyAt(file, in, key);
+    if (std::string(key) == "robot_radius")
+      return core::makeError(where + ": " + name +
+                             " (Nav2's circular footprint) has no latnav equivalent: latnav footprints are polygons; "
+                             "give vehicle.footprint [[x, y], ...] or vehicle.footprint_box [length, width]");
+    return core::makeError(where + ": " + name +
+                           " (Nav2 grows the footprint by this margin) has no latnav equivalent: give "
+                           "vehicle.footprint with the padding included");
+  }
+  if (const YAML::Node fp = top["footprint"]) {
+    for (const char* key : {"footprint", "footprint_box"})
+      if (vehicleMap && vehicle[key])
+        return core::makeError(keyAt(file, top, "footprint") +
+                               ": footprint (Nav2's name for vehicle.footprint) and vehicle." + key + " (line " +
+                               std::to_string(keyLine(vehicle, key)) + ") are both given: give one of them");
+    if (!vehicle || vehicle.IsNull() || vehicleMap) {
+      notes.push_back(keyAt(file, top, "footprint") + ": footprint (Nav2) is read as vehicle.footprint");
+      if (!vehicleMap) doc["vehicle"] = YAML::Node(YAML::NodeType::Map);
+      doc["vehicle"]["footprint"] = fp;
+      doc.remove("footprint");
+    }
+  }
+  if (const YAML::Node plugins = top["plugins"]) {
+    if (top["layers"])
+      return core::makeError(keyAt(file, top, "plugins") +
+                             ": plugins (Nav2's layer list, read as layers) and layers (line " +
+                             std::to_string(keyLine(top, "layers")) + ") are both given: give one of them");
+    if (!plugins.IsSequence() || plugins.size() == 0)
+      return core::makeError(keyAt(file, top, "plugins") +
+                             ": plugins: expected a list of layer names [\"static_layer\", ...], got '" +
+                             core::ParamReader::text(plugins) + "'");
+    static const std::pair<const char*, const char*> kPlugins[] = {{"nav2_costmap_2d::StaticLayer", "static"},
+                                                                   {"nav2_costmap_2d::InflationLayer", "inflation"}};
+    static const char* const kTopKeys[] = {"format_version", "name", "description", "vehicle", "primitives",
+                                           "layers",         "cost", "planner",     "plugins"};
+    YAML::Node layers(YAML::NodeType::Sequence);
+    std::string read;
+    std::vector<std::string> names;
+    for (const YAML::Node& entry : plugins) {
+      const std::string name = entry.IsScalar() ? entry.Scalar() : "";
+      for (const char* k : kTopKeys)
+        if (name == k || name.empty())
+          return core::makeError(at(file, entry) + ": plugins: expected layer names other than profile keys, got '" +
+                                 core::ParamReader::text(entry) + "'");
+      const YAML::Node section = top[name];
+      if (!section || !section.IsMap() || !section["plugin"] || !section["plugin"].IsScalar())
+        return core::makeError(at(file, entry) + ": plugins: '" + name + "': expected a section '" + name +
+                               ":' with plugin: nav2_costmap_2d::StaticLayer or nav2_costmap_2d::InflationLayer");
+      const std::string cls = section["plugin"].Scalar();
+      const char* type = nullptr;
+      for (const auto& [c, t] : kPlugins)
+        if (cls == c) type = t;
+      if (!type)
+        return core::makeError(at(file, section["plugin"]) + ": " + name + ".plugin: '" + cls +
+                               "' has no latnav equivalent (expected nav2_costmap_2d::StaticLayer, read as a static "
+                               "layer, or nav2_costmap_2d::InflationLayer, read as inflation); give the other layers "
+                               "in layers: with a latnav type (e.g. log_odds)");
+      YAML::Node layer(YAML::NodeType::Map);
+      layer["name"] = name;
+      layer["type"] = type;
+      bool enabled = true;
+      for (const auto& kv : section) {
+        const std::string k = kv.first.Scalar();
+        if (k == "plugin") continue;
+        if (k == "enabled") {
+          if (!kv.second.IsScalar() || (kv.second.Scalar() != "true" && kv.second.Scalar() != "True" &&
+                                        kv.second.Scalar() != "false" && kv.second.Scalar() != "False"))
+            return core::makeError(at(file, kv.second) + ": " + name + ".enabled: expected true or false, got '" +
+                                   core::ParamReader::text(kv.second) + "'");
+          enabled = kv.second.Scalar() == "true" || kv.second.Scalar() == "True";
+          continue;
+        }
+        if (k == "name" || k == "type")
+          return core::makeError(at(file, kv.first) + ": " + name + "." + k +
+                                 ": a Nav2 plugin section takes its name from plugins and its type from plugin");
+        layer[k] = kv.second;
+      }
+      read += (read.empty() ? "" : ", ") + name + " -> " + type + (enabled ? "" : " (enabled: false, left out)");
+      names.push_back(name);
+      if (enabled) layers.push_back(layer);
+    }
+    if (layers.size() == 0)
+      return core::makeError(keyAt(file, top, "plugins") +
+                             ": plugins: every layer has enabled: false; expected at least one");
+    notes.push_back(keyAt(file, top, "plugins") + ": plugins (Nav2) are read as layers: " + read);
+    for (const std::string& name : names) doc.remove(name);
+    doc.remove("plugins");
+    doc["layers"] = layers;
+  }
+  // Inflation: Nav2's inflation_radius is latnav's inflation_radius_m (cost_scaling_factor has the
+  // same name in both).
+  if (const YAML::Node layers = top["layers"]; layers && layers.IsSequence()) {
+    for (std::size_t i = 0; i < layers.size(); ++i) {
+      YAML::Node layer = doc["layers"][i];
+      const YAML::Node& l = layer;
+      if (!l.IsMap() || !l["type"] || !l["type"].IsScalar() || l["type"].Scalar() != "inflation" ||
+          !l["inflation_radius"])
+        continue;
+      const std::string where = "layers[" + std::to_string(i) + "]" +
+                                (l["name"] && l["name"].IsScalar() ? " (" + l["name"].Scalar() + ")" : "");
+      const YAML::Node alias = l["inflation_radius"];
+      if (l["inflation_radius_m"])
+        return core::makeError(keyAt(file, l, "inflation_radius") + ": " + where +
+                               ": inflation_radius (Nav2's name for inflation_radius_m) and inflation_radius_m (line " +
+                               std::to_string(keyLine(l, "inflation_radius_m")) + ") are both given: give one of them");
+      notes.push_back(keyAt(file, l, "inflation_radius") + ": " + where +
+                      ": inflation_radius (Nav2) is read as inflation_radius_m");
+      layer["inflation_radius_m"] = alias;
+      layer.remove("inflation_radius");
+    }
   }
   return core::Ok{};
 }
@@ -82,6 +234,7 @@ core::Expected<Profile> loadProfile(const std::string& path) {
   if (!doc) return doc.error();
   Profile p;
   p.file = path;
+  if (auto s = applyNav2Aliases(*doc, path, p.notes); !s) return s.error();
   const std::string base = dirOf(path);
   core::ParamReader top(*doc, path, "");
   int formatVersion = 0;
@@ -98,7 +251,7 @@ core::Expected<Profile> loadProfile(const std::string& path) {
 
   // vehicle
   core::ParamReader vehicle(top.child("vehicle"), path, "vehicle");
-  if (auto s = readFootprint(vehicle, p.footprint); !s) return s.error();
+  if (auto s = readFootprint(vehicle, p.footprint, p.notes); !s) return s.error();
   if (auto s = vehicle.finish(); !s) return s.error();
 
   // primitives

@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "latnav/costlayers/Annotations.hpp"
+
 namespace latnav::navstack {
 
 core::Status writeVehicleImage(const std::string& path, const primitives::Vehicle& v, int side_px) {
@@ -54,8 +56,19 @@ core::Status writeVehicleImage(const std::string& path, const primitives::Vehicl
                     cv::LINE_AA, 0, 0.3);
     cv::putText(img, s.name, px(s.pose.x, s.pose.y) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.4, c, 1, cv::LINE_AA);
   }
-  cv::putText(img, v.name + " (" + primitives::toString(v.drive) + ")", cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-              cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+  const costlayers::PictureView view{img.cols, img.rows, img.ptr<std::uint8_t>(0), img.step[0]};
+  const costlayers::Annotation title = costlayers::drawTitle(view, v.name + " (" + primitives::toString(v.drive) + ")");
+  std::vector<costlayers::LegendEntry> legend{{"x forward", 0, 0, 220}, {"y left", 0, 170, 0}, {"footprint", 40, 90, 160}};
+  if (std::any_of(v.wheels.begin(), v.wheels.end(), [](const auto& wheel) { return !wheel.steered; }))
+    legend.push_back({"wheel", 60, 60, 60, costlayers::Swatch::Patch});
+  if (std::any_of(v.wheels.begin(), v.wheels.end(), [](const auto& wheel) { return wheel.steered; }))
+    legend.push_back({"steered wheel", 0, 120, 230, costlayers::Swatch::Patch});
+  if (std::any_of(v.sensors.begin(), v.sensors.end(), [](const auto& s) { return s.type == primitives::SensorType::Lidar; }))
+    legend.push_back({"lidar", 200, 80, 0, costlayers::Swatch::Patch});
+  if (std::any_of(v.sensors.begin(), v.sensors.end(), [](const auto& s) { return s.type != primitives::SensorType::Lidar; }))
+    legend.push_back({"camera", 160, 30, 160, costlayers::Swatch::Patch});
+  costlayers::drawLegend(view, legend, {costlayers::Corner::TopLeft, 0, title.box.empty() ? 0 : title.box.height + 2});
+  costlayers::drawScaleBar(view, scale);
   try {
     if (const auto dir = std::filesystem::path(path).parent_path(); !dir.empty()) {
       std::error_code ec;

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Format.hpp"
 #include "latnav/core/JsonNesting.hpp"
 #include "latnav/core/Pose2.hpp"
 #include "latnav/core/Version.hpp"
@@ -42,12 +43,6 @@ struct ParseFailure {
 };
 
 //! Six significant digits, as MotionPrimitiveSet::validate() prints numbers.
-std::string num(double v) {
-  std::array<char, 64> buf{};
-  const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::general, 6);
-  if (ec != std::errc()) return std::to_string(v);
-  return {buf.data(), end};
-}
 
 //! A JSON value for "got ..." in messages: compact, cut at 80 characters, with its type.
 std::string describe(const Json& v) {
@@ -88,10 +83,10 @@ class Nav2Parser {
       fail(join(metaPath, "motion_model"), "expected \"diff\", \"ackermann\" or \"omni\", got \"" + motionModel + "\"");
     const double turningRadius = number(meta, metaPath, "turning_radius");
     if (turningRadius < 0)
-      fail(join(metaPath, "turning_radius"), "expected a radius >= 0 [m], got " + num(turningRadius));
+      fail(join(metaPath, "turning_radius"), "expected a radius >= 0 [m], got " + core::formatG(turningRadius));
     const double resolution = number(meta, metaPath, "grid_resolution");
     if (!(resolution > 0))
-      fail(join(metaPath, "grid_resolution"), "expected a resolution > 0 [m], got " + num(resolution));
+      fail(join(metaPath, "grid_resolution"), "expected a resolution > 0 [m], got " + core::formatG(resolution));
     const int headingCount = integer(meta, metaPath, "num_of_headings");
     if (headingCount < 1 || headingCount > kMaxHeadings)
       fail(join(metaPath, "num_of_headings"),
@@ -187,8 +182,8 @@ class Nav2Parser {
       // Tables in (-pi, pi] are the same headings; the set keeps [0, 2pi).
       const double a = core::normalizeAnglePositive(list[i].get<double>());
       if (!angles.empty() && a <= angles.back())
-        fail(at, "expected headings in increasing order (modulo 2pi), got " + num(list[i].get<double>()) + " after " +
-                     num(angles.back()));
+        fail(at, "expected headings in increasing order (modulo 2pi), got " + core::formatG(list[i].get<double>()) + " after " +
+                     core::formatG(angles.back()));
       angles.push_back(a);
     }
     core::Expected<HeadingSet> headings = HeadingSet::fromAngles(std::move(angles));
@@ -239,21 +234,21 @@ class Nav2Parser {
     const double cx = std::round(last.x / resolution);
     const double cy = std::round(last.y / resolution);
     if (std::fabs(cx) > kMaxCells || std::fabs(cy) > kMaxCells)
-      fail(name, "last pose (" + num(last.x) + ", " + num(last.y) + ") is more than " + std::to_string(kMaxCells) +
+      fail(name, "last pose (" + core::formatG(last.x) + ", " + core::formatG(last.y) + ") is more than " + std::to_string(kMaxCells) +
                      " cells from the start");
     p.dx = static_cast<int>(cx);
     p.dy = static_cast<int>(cy);
     const double off = std::hypot(last.x - p.dx * resolution, last.y - p.dy * resolution);
     if (off > kGridTolerance_m)
-      fail(name, "last pose (" + num(last.x) + ", " + num(last.y) + ") is not on the " + num(resolution) +
+      fail(name, "last pose (" + core::formatG(last.x) + ", " + core::formatG(last.y) + ") is not on the " + core::formatG(resolution) +
                      " m grid: the nearest cell (" + std::to_string(p.dx) + ", " + std::to_string(p.dy) + ") is at (" +
-                     num(p.dx * resolution) + ", " + num(p.dy * resolution) + "), " + num(off) + " m away (tolerance " +
-                     num(kGridTolerance_m) + " m)");
+                     core::formatG(p.dx * resolution) + ", " + core::formatG(p.dy * resolution) + "), " + core::formatG(off) + " m away (tolerance " +
+                     core::formatG(kGridTolerance_m) + " m)");
 
     computeDerivedFields(p);
     if (std::fabs(p.length_m - statedLength) > kLengthTolerance_m)
-      fail(name, "trajectory_length says " + num(statedLength) + " m but the poses are " + num(p.length_m) +
-                     " m long (from the origin through the last pose; tolerance " + num(kLengthTolerance_m) + " m)");
+      fail(name, "trajectory_length says " + core::formatG(statedLength) + " m but the poses are " + core::formatG(p.length_m) +
+                     " m long (from the origin through the last pose; tolerance " + core::formatG(kLengthTolerance_m) + " m)");
     return p;
   }
 

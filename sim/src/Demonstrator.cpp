@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Format.hpp"
 #include "latnav/core/Metrics.hpp"
 #include "latnav/core/YamlParams.hpp"
 
@@ -17,12 +18,7 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-std::string num(double v) {
-  std::ostringstream ss;
-  ss << v;
-  return ss.str();
-}
-std::string pt(core::Point2 p) { return "(" + num(p.x) + ", " + num(p.y) + ")"; }
+std::string pt(core::Point2 p) { return "(" + core::formatG(p.x) + ", " + core::formatG(p.y) + ")"; }
 
 //! Distance [m] from each cell centre to the nearest cell where `target` holds (to its edge:
 //! the centre-to-centre distance less half a cell), by an exact Euclidean distance transform.
@@ -79,7 +75,7 @@ core::Expected<DemoBehaviour> parseDemoBehaviour(std::string_view name) {
 
 core::Status DemonstratorParams::validate() const {
   auto bad = [](const char* key, const char* expected, double v) {
-    return core::makeError(std::string("DemonstratorParams.") + key + ": expected " + expected + ", got " + num(v));
+    return core::makeError(std::string("DemonstratorParams.") + key + ": expected " + expected + ", got " + core::formatG(v));
   };
   auto finite = [](double v) { return std::isfinite(v); };
   if (!(finite(planResolution_m) && planResolution_m >= 0.0))
@@ -204,7 +200,7 @@ core::Expected<core::CostGrid> demonstratorCost(const World& world, DemoBehaviou
     factor = static_cast<int>(std::lround(r));
     if (factor < 1 || std::fabs(r - factor) > 1e-6 * r)
       return core::makeError("DemonstratorParams.planResolution_m: expected 0 or an integer multiple of the world's "
-                             "resolution " + num(g.resolution_m) + " m, got " + num(params.planResolution_m));
+                             "resolution " + core::formatG(g.resolution_m) + " m, got " + core::formatG(params.planResolution_m));
   }
 
   const std::vector<float> dSolid = distanceTo(world, [](Terrain t) { return isSolid(t); });
@@ -274,8 +270,8 @@ core::Expected<std::vector<core::Pose2>> planOnCost(const core::CostGrid& cost, 
     const auto c = g.worldToCell(p);
     if (!c)
       return core::makeError(std::string("demonstratorPlan: ") + name + " " + pt(p) + " lies off the map (expected x in [" +
-                             num(g.origin.x) + ", " + num(g.origin.x + g.widthMeters()) + "], y in [" + num(g.origin.y) +
-                             ", " + num(g.origin.y + g.heightMeters()) + "] m)");
+                             core::formatG(g.origin.x) + ", " + core::formatG(g.origin.x + g.widthMeters()) + "], y in [" + core::formatG(g.origin.y) +
+                             ", " + core::formatG(g.origin.y + g.heightMeters()) + "] m)");
     if (!std::isfinite(cost(c->x, c->y))) {
       std::string why = "on a lethal cell";
       if (world) {
@@ -289,10 +285,10 @@ core::Expected<std::vector<core::Pose2>> planOnCost(const core::CostGrid& cost, 
           for (int x = std::max(0, lo.x); x <= std::min(wg.width - 1, hi.x) && !nearSolid; ++x)
             nearSolid = isSolid(world->cell(x, y)) && core::distance(wg.cellCenter(x, y), p) <= reach;
         if (t && !isDrivable(*t)) why = std::string("on ") + toString(*t);
-        else if (nearSolid) why = "within the vehicle's half-width (vehicleHalfWidth_m = " + num(params.vehicleHalfWidth_m) +
+        else if (nearSolid) why = "within the vehicle's half-width (vehicleHalfWidth_m = " + core::formatG(params.vehicleHalfWidth_m) +
                                   " m) of a solid cell";
         else if (world->zoneClearance(p) < params.zoneMargin_m) why = "inside a zone of danger or its margin (zoneMargin_m = " +
-                                                                      num(params.zoneMargin_m) + " m)";
+                                                                      core::formatG(params.zoneMargin_m) + " m)";
       }
       return core::makeError(std::string("demonstratorPlan: ") + name + " " + pt(p) + " lies " + why +
                                  " (expected a drivable, non-lethal position)",

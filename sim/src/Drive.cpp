@@ -7,15 +7,10 @@
 #include <sstream>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Format.hpp"
 
 namespace latnav::sim {
 namespace {
-
-std::string num(double v) {
-  std::ostringstream ss;
-  ss << v;
-  return ss.str();
-}
 
 void appendNumber(std::string& out, double v) {
   char buf[64];
@@ -32,7 +27,7 @@ core::Pose2 interpolate(const core::Pose2& a, const core::Pose2& b, double t) {
 
 core::Status DriveParams::validate() const {
   auto bad = [](const char* key, const char* expected, double v) {
-    return core::makeError(std::string("DriveParams.") + key + ": expected " + expected + ", got " + num(v));
+    return core::makeError(std::string("DriveParams.") + key + ": expected " + expected + ", got " + core::formatG(v));
   };
   if (!(std::isfinite(dt_s) && dt_s > 0.0)) return bad("dt_s", "a finite step > 0 [s]", dt_s);
   if (!(std::isfinite(logRate_hz) && logRate_hz > 0.0 && logRate_hz <= 1.0 / dt_s + 1e-9))
@@ -64,8 +59,8 @@ core::Expected<DriveResult> driveClosedLoop(const World& world, const core::Pose
                                             const DriveController& controller, const DriveObserver& observer) {
   if (auto s = params.validate(); !s) return s.error();
   if (!std::isfinite(start.x) || !std::isfinite(start.y) || !std::isfinite(start.theta))
-    return core::makeError("drive: expected a finite start pose, got (" + num(start.x) + ", " + num(start.y) + ", " +
-                           num(start.theta) + ")");
+    return core::makeError("drive: expected a finite start pose, got (" + core::formatG(start.x) + ", " + core::formatG(start.y) + ", " +
+                           core::formatG(start.theta) + ")");
   core::Pose2 pose = start;
   pose.theta = core::normalizeAngle(pose.theta);
 
@@ -131,11 +126,11 @@ core::Expected<DriveResult> driveClosedLoop(const World& world, const core::Pose
   countSamples(world, traj.poses, result.zoneSamples, result.collisionSamples);
   const double left = std::hypot(pose.x - goal.x, pose.y - goal.y);
   if (result.reachedGoal)
-    result.status = "reached the goal after " + num(t) + " s, " + num(result.length_m) + " m, " + num(left) + " m from it";
+    result.status = "reached the goal after " + core::formatG(t) + " s, " + core::formatG(result.length_m) + " m, " + core::formatG(left) + " m from it";
   else if (stopped)
-    result.status = "the controller stopped after " + num(t) + " s, " + num(left) + " m from the goal";
+    result.status = "the controller stopped after " + core::formatG(t) + " s, " + core::formatG(left) + " m from the goal";
   else
-    result.status = "time limit " + num(params.timeLimit_s) + " s reached " + num(left) + " m from the goal";
+    result.status = "time limit " + core::formatG(params.timeLimit_s) + " s reached " + core::formatG(left) + " m from the goal";
   return result;
 }
 
@@ -161,7 +156,7 @@ core::Expected<DriveResult> drive(const World& world, const std::vector<core::Po
                                   return DriveCommand{c.v_mps, c.omega_radps, c.done, true};
                                 },
                                 observer);
-  if (result && !result->reachedGoal) result->status += " (" + num(tracker.remaining()) + " m of path left)";
+  if (result && !result->reachedGoal) result->status += " (" + core::formatG(tracker.remaining()) + " m of path left)";
   return result;
 }
 

@@ -11,6 +11,7 @@
 #include <random>
 #include <sstream>
 
+#include "latnav/core/Format.hpp"
 #include "latnav/core/JsonNesting.hpp"
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/Log.hpp"
@@ -36,12 +37,6 @@ std::uint64_t subSeed(std::uint64_t seed, std::uint64_t stream) {
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
-}
-
-std::string num(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
 }
 
 std::vector<core::Point2> points(const std::vector<core::Pose2>& poses) {
@@ -78,13 +73,14 @@ core::Expected<bool> trigger(const json& j, const char* key, const std::string& 
   if (!j.contains(key)) return lineError(source, line, std::string("missing \"") + key + "\" (expected 0 or 1)");
   const auto& v = j.at(key);
   if (v.is_boolean()) return v.get<bool>();
-  if (v.is_number_integer() && (v.get<int>() == 0 || v.get<int>() == 1)) return v.get<int>() == 1;
+  // As 64-bit: get<int>() would narrow 4294967297 to 1.
+  if (v.is_number_integer() && (v.get<std::int64_t>() == 0 || v.get<std::int64_t>() == 1)) return v.get<std::int64_t>() == 1;
   return lineError(source, line, std::string("\"") + key + "\": expected 0 or 1 (or true / false), got " + v.dump());
 }
 
 core::Status onlyKeys(const json& j, std::initializer_list<const char*> keys, const std::string& source, std::size_t line) {
-  for (const auto& [k, v] : j.items()) {
-    (void)v;
+  for (const auto& item : j.items()) {
+    const std::string& k = item.key();
     if (std::none_of(keys.begin(), keys.end(), [&](const char* x) { return k == x; }))
       return lineError(source, line, "unknown key \"" + k + "\"");
   }
@@ -156,7 +152,7 @@ core::Expected<EventStream> parseEventStream(const std::string& text, const std:
         return lineError(source, line, "expected the header {\"format\": \"latnav_events\", \"format_version\": 1, ...}");
       if (auto k = onlyKeys(j, {"format", "format_version", "start"}, source, line); !k) return k.error();
       if (!j.contains("format_version") || !j.at("format_version").is_number_integer() ||
-          j.at("format_version").get<int>() != kEventFormatVersion)
+          j.at("format_version").get<std::int64_t>() != kEventFormatVersion)
         return lineError(source, line, "format_version: expected " + std::to_string(kEventFormatVersion) + ", got " +
                                            (j.contains("format_version") ? j.at("format_version").dump() : "none"));
       s.formatVersion = kEventFormatVersion;
@@ -367,8 +363,8 @@ core::Expected<Scenario> chooseScenario(const World& world, const ExperimentSetu
   for (int k = 0; k < 5; ++k) {
     auto pr = pick(clear);
     if (!pr)
-      return core::makeError("online scenario: " + std::to_string(clear.size()) + " waypoint pairs " + num(o.minDistance_m) +
-                             "-" + num(o.maxDistance_m) + " m apart with routes clear of zones, expected 5 different ones");
+      return core::makeError("online scenario: " + std::to_string(clear.size()) + " waypoint pairs " + core::formatG(o.minDistance_m, 3) +
+                             "-" + core::formatG(o.maxDistance_m, 3) + " m apart with routes clear of zones, expected 5 different ones");
     if (k < 3) s.edgeDemos.push_back(*pr);
     else if (k == 3) s.test = *pr;
     else s.fourthDemo = *pr;
@@ -686,7 +682,7 @@ std::string onlineMarkdown(const OnlineResult& r) {
   std::ostringstream md;
   md << "# On-line learning (paper §6)\n\n";
   md << "Retraining: " << (r.waitedForTraining ? "the session waits for each run to end (deterministic mode)" : "in the background, tests use the deployed weights")
-     << "; each run bounded by " << r.maxIterations << " iterations and " << num(r.budgetSeconds) << " s.\n\n";
+     << "; each run bounded by " << r.maxIterations << " iterations and " << core::formatG(r.budgetSeconds, 3) << " s.\n\n";
   if (r.resumed > 0)
     md << "Resumed: " << r.resumed << " demonstrations were already in the store (" << r.store
        << "); they were sensed again along their trajectories and trained on before the first event, and the "
@@ -696,15 +692,15 @@ std::string onlineMarkdown(const OnlineResult& r) {
   for (const auto& s : r.steps) {
     md << "| " << s.index << " | " << s.kind << " | " << s.label << " | " << s.demonstrations << " | " << s.trainingRuns << " ("
        << s.trainingCancelled << ") | ";
-    if (s.trainingRuns > 0) md << s.iterations << ", " << num(s.trainSeconds) << ", " << s.trainStatus;
+    if (s.trainingRuns > 0) md << s.iterations << ", " << core::formatG(s.trainSeconds, 3) << ", " << s.trainStatus;
     else md << "-";
     md << " | ";
-    if (s.kind == "test") md << (std::isfinite(s.mhd_m) ? num(s.mhd_m) : std::string("failed")) << " | " << s.zoneSamples << " | " << (s.ok ? "yes" : "no");
+    if (s.kind == "test") md << (std::isfinite(s.mhd_m) ? core::formatG(s.mhd_m, 3) : std::string("failed")) << " | " << s.zoneSamples << " | " << (s.ok ? "yes" : "no");
     else md << "- | - | -";
     md << " |\n";
   }
   md << "\nFigures: `step_NN_<kind>.png` (demonstrations so far yellow; the test's demonstrator drive white, its plan cyan, "
-        "its executed trajectory blue; zones of danger red once they appeared).\n";
+        "its executed trajectory blue; zones of danger purple hatched once they appeared; a legend and a scale bar on each).\n";
   return md.str();
 }
 
@@ -725,12 +721,22 @@ core::Status writeOnlineReport(const World& world, const OnlineResult& r, const 
     WorldImage img = zones ? after : before;
     for (std::size_t d = 0; d < demos; ++d) drawPolyline(img, r.demos[d].second.poses, 0, 220, 255, 2);
     if (s.kind == "test") {
-      drawPolyline(img, s.demonstrator.poses, 255, 255, 255, 3);
+      drawGroundTruth(img, s.demonstrator.poses, 3);
       drawPolyline(img, s.plan, 255, 255, 0, 1);
       drawPolyline(img, s.trajectory.poses, 230, 120, 20, 2);
     }
+    std::vector<LegendEntry> legend{{"demonstrations so far", 0, 220, 255}};
+    if (s.kind == "test") {
+      LegendEntry gt = groundTruthLegend();
+      gt.label = "demonstrator (ground truth)";
+      legend.push_back(gt);
+      legend.push_back({"plan", 255, 255, 0});
+      legend.push_back({"executed", 230, 120, 20});
+    }
+    for (auto& e : worldLegend(zones ? world : hidden)) legend.push_back(std::move(e));
     char name[64];
     std::snprintf(name, sizeof name, "step_%02d_%s.png", s.index, s.kind.c_str());
+    annotateMap(img, "step " + std::to_string(s.index) + " (" + s.kind + "): " + s.label, legend);
     if (auto st = writeWorldImage(img, (fs::path(folder) / name).string()); !st) return st;
     json j{{"index", s.index}, {"kind", s.kind}, {"label", s.label}, {"t", s.t}, {"demonstrations", s.demonstrations},
            {"weights", s.weights}, {"training_runs", s.trainingRuns}, {"training_cancelled", s.trainingCancelled},

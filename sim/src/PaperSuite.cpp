@@ -138,6 +138,13 @@ const char* extraColourName(std::size_t k) {
   return names[k % 6];
 }
 
+//! A world's overview picture: title, legend of zones and training area, scale bar.
+WorldImage annotatedWorld(const World& world, const std::string& title) {
+  WorldImage img = renderWorld(world, 3.0);
+  annotateMap(img, title, worldLegend(world));
+  return img;
+}
+
 //! A name with every character but letters, digits, '-' and '_' replaced by '_' (for file names).
 std::string fileSafe(std::string name) {
   for (char& ch : name)
@@ -245,8 +252,8 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
   }
   std::string extraLegend;
   for (std::size_t k = 0; k < x.extraNames.size(); ++k) extraLegend += std::string(", ") + x.extraNames[k] + " " + extraColourName(k);
-  md << "\nFigures: `" << x.name << "_site*.png` (GT white, IOC blue, baseline red" << extraLegend
-     << "; zones red circles), `" << x.name
+  md << "\nFigures: `" << x.name << "_site*.png` (GT white on black, IOC blue, baseline red" << extraLegend
+     << "; zones purple hatched circles; a legend and a scale bar on each), `" << x.name
      << "_cost*.png` (the learned cost per cell on the site's sensed maps as the IOC planner sees it, dark = cheap; solid cells and cells the camera never labelled (unknown cost) bright), `" << x.name
      << "_features.png` (the first demonstration's sensed binary maps). Time " << fmt(x.seconds) << " s.\n\n";
   return md.str();
@@ -287,7 +294,7 @@ core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentO
     for (const Driver who : {Driver::GroundTruth, Driver::Extra, Driver::Baseline, Driver::Ioc})
       for (const auto& r : site.runs) {
         if (r.trajectory.poses.empty() || r.step.driver != who) continue;
-        if (who == Driver::GroundTruth) drawPolyline(img, r.trajectory.poses, 255, 255, 255, 4);
+        if (who == Driver::GroundTruth) drawGroundTruth(img, r.trajectory.poses, 4);
         if (who == Driver::Baseline) drawPolyline(img, r.trajectory.poses, 40, 40, 230, 2);
         if (who == Driver::Ioc) drawPolyline(img, r.trajectory.poses, 230, 120, 20, 2);
         if (who == Driver::Extra) {
@@ -296,17 +303,16 @@ core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentO
           drawPolyline(img, r.trajectory.poses, b, g, rr, 2);
         }
       }
-    if (!site.extraNames.empty()) {
-      std::vector<LegendEntry> legend{{"ground truth", 255, 255, 255}, {setupName(site, "ioc"), 230, 120, 20},
-                                      {setupName(site, "baseline"), 40, 40, 230}};
-      for (std::size_t k = 0; k < site.extraNames.size(); ++k) {
-        LegendEntry e{site.extraNames[k], 0, 0, 0};
-        extraColour(k, e.b, e.g, e.r);
-        legend.push_back(e);
-      }
-      drawLegend(img, legend);
+    std::vector<LegendEntry> legend{groundTruthLegend(), {setupName(site, "ioc"), 230, 120, 20},
+                                    {setupName(site, "baseline"), 40, 40, 230}};
+    for (std::size_t k = 0; k < site.extraNames.size(); ++k) {
+      LegendEntry e{site.extraNames[k], 0, 0, 0};
+      extraColour(k, e.b, e.g, e.r);
+      legend.push_back(e);
     }
+    for (auto& e : worldLegend(world)) legend.push_back(std::move(e));
     const std::string tag = std::to_string(s + 1);
+    annotateMap(img, x.name + " site " + tag + ": " + site.from + " to " + site.to, legend);
     if (auto st = writeWorldImage(img, (out / (x.name + "_site" + tag + ".png")).string()); !st) return st.error();
     if (site.iocCost.size() > 0)
       if (auto st = learn::writeCostPng(site.iocCost, (out / (x.name + "_cost" + tag + ".png")).string(), 2); !st)
@@ -410,11 +416,11 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
     if (ec) return core::makeError(o.out + ": cannot create the report folder: " + ec.message());
     if (worldA) {
       if (auto s = writeWorld(*worldA, (fs::path(o.out) / "world_a").string()); !s) return s.error();
-      if (auto s = writeWorldImage(renderWorld(*worldA, 3.0), (fs::path(o.out) / "world_a.png").string()); !s) return s.error();
+      if (auto s = writeWorldImage(annotatedWorld(*worldA, "world A"), (fs::path(o.out) / "world_a.png").string()); !s) return s.error();
     }
     if (worldB) {
       if (auto s = writeWorld(*worldB, (fs::path(o.out) / "world_b").string()); !s) return s.error();
-      if (auto s = writeWorldImage(renderWorld(*worldB, 3.0), (fs::path(o.out) / "world_b.png").string()); !s) return s.error();
+      if (auto s = writeWorldImage(annotatedWorld(*worldB, "world B"), (fs::path(o.out) / "world_b.png").string()); !s) return s.error();
     }
   }
 

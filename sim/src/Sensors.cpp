@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "latnav/core/Format.hpp"
 #include "latnav/costlayers/CameraConfig.hpp"
 #include "latnav/primitives/Vehicle.hpp"
 
@@ -16,13 +17,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 //! Uniform in [0, 1) from the top 53 bits of one draw (no distribution object, no state).
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
 
 bool finitePose(const core::Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); }
 bool finitePose(const costlayers::CameraPose& p) {
@@ -48,15 +42,15 @@ core::Status LidarParams::validate() const {
   if (beams < 1 || beams > 100000)
     return core::makeError("lidar beams: expected an integer in [1, 100000], got " + std::to_string(beams));
   if (!std::isfinite(fov_rad) || !(fov_rad > 0.0) || fov_rad > core::kTwoPi + 1e-12)
-    return core::makeError("lidar fov_rad: expected a finite angle in (0, 2 pi] rad, got " + num(fov_rad));
+    return core::makeError("lidar fov_rad: expected a finite angle in (0, 2 pi] rad, got " + core::formatG(fov_rad, 17));
   if (!std::isfinite(rangeMax_m) || !(rangeMax_m > 0.0))
-    return core::makeError("lidar rangeMax_m: expected a finite range > 0 m, got " + num(rangeMax_m));
+    return core::makeError("lidar rangeMax_m: expected a finite range > 0 m, got " + core::formatG(rangeMax_m, 17));
   if (!std::isfinite(rangeNoise_m) || !(rangeNoise_m >= 0.0))
-    return core::makeError("lidar rangeNoise_m: expected a finite sigma >= 0 m, got " + num(rangeNoise_m));
+    return core::makeError("lidar rangeNoise_m: expected a finite sigma >= 0 m, got " + core::formatG(rangeNoise_m, 17));
   if (!(dropoutProbability >= 0.0 && dropoutProbability <= 1.0))
-    return core::makeError("lidar dropoutProbability: expected a probability in [0, 1], got " + num(dropoutProbability));
+    return core::makeError("lidar dropoutProbability: expected a probability in [0, 1], got " + core::formatG(dropoutProbability, 17));
   if (!(treeTransparency >= 0.0 && treeTransparency <= 1.0))
-    return core::makeError("lidar treeTransparency: expected a probability in [0, 1], got " + num(treeTransparency));
+    return core::makeError("lidar treeTransparency: expected a probability in [0, 1], got " + core::formatG(treeTransparency, 17));
   return core::Ok{};
 }
 
@@ -74,22 +68,22 @@ core::Expected<costlayers::LaserScan> simulateScan(const World& world, const cor
                                                    const LidarParams& params, std::mt19937_64& rng, double time_s) {
   if (auto ok = params.validate(); !ok) return ok.error();
   if (!finitePose(sensorPose))
-    return core::makeError("simulateScan: expected a finite sensor pose, got (" + num(sensorPose.x) + ", " +
-                           num(sensorPose.y) + ", " + num(sensorPose.theta) + ")");
+    return core::makeError("simulateScan: expected a finite sensor pose, got (" + core::formatG(sensorPose.x, 17) + ", " +
+                           core::formatG(sensorPose.y, 17) + ", " + core::formatG(sensorPose.theta, 17) + ")");
   const core::GridGeometry& g = world.geometry();
   if (g.cellCount() == 0 || !(g.resolution_m > 0.0) || !std::isfinite(g.resolution_m))
     return core::makeError("simulateScan: expected a world with cells and a resolution > 0, got " +
                            std::to_string(g.width) + " x " + std::to_string(g.height) + " cells at " +
-                           num(g.resolution_m) + " m");
+                           core::formatG(g.resolution_m, 17) + " m");
   const auto start = g.worldToCell({sensorPose.x, sensorPose.y});
   if (!start)
-    return core::makeError("simulateScan: sensor pose (" + num(sensorPose.x) + ", " + num(sensorPose.y) +
-                           ") lies off the map (expected inside [" + num(g.origin.x) + ", " +
-                           num(g.origin.x + g.widthMeters()) + ") x [" + num(g.origin.y) + ", " +
-                           num(g.origin.y + g.heightMeters()) + "))");
+    return core::makeError("simulateScan: sensor pose (" + core::formatG(sensorPose.x, 17) + ", " + core::formatG(sensorPose.y, 17) +
+                           ") lies off the map (expected inside [" + core::formatG(g.origin.x, 17) + ", " +
+                           core::formatG(g.origin.x + g.widthMeters(), 17) + ") x [" + core::formatG(g.origin.y, 17) + ", " +
+                           core::formatG(g.origin.y + g.heightMeters(), 17) + "))");
   const std::uint8_t startValue = world.terrain(start->x, start->y);
   if (isSolid(static_cast<Terrain>(startValue)))
-    return core::makeError("simulateScan: sensor pose (" + num(sensorPose.x) + ", " + num(sensorPose.y) +
+    return core::makeError("simulateScan: sensor pose (" + core::formatG(sensorPose.x, 17) + ", " + core::formatG(sensorPose.y, 17) +
                            ") lies inside a solid cell (" + std::to_string(start->x) + ", " +
                            std::to_string(start->y) + ") of class " + terrainName(startValue) +
                            " (expected a drivable cell)");
@@ -168,7 +162,7 @@ costlayers::CameraIntrinsics defaultSimIntrinsics() {
 core::Status CameraSimParams::validate() const {
   if (auto ok = intrinsics.validate(); !ok) return core::makeError("camera intrinsics: " + ok.error().message);
   if (!std::isfinite(maxRange_m) || !(maxRange_m > 0.0))
-    return core::makeError("camera maxRange_m: expected a finite range > 0 m, got " + num(maxRange_m));
+    return core::makeError("camera maxRange_m: expected a finite range > 0 m, got " + core::formatG(maxRange_m, 17));
   for (int r = 0; r < kTerrainCount; ++r) {
     double sum = 0.0;
     const std::string row = toString(static_cast<Terrain>(r));
@@ -177,17 +171,17 @@ core::Status CameraSimParams::validate() const {
       if (!(p >= 0.0 && p <= 1.0))
         return core::makeError("camera confusion[" + std::to_string(r) + "][" + std::to_string(c) + "] (true " +
                                row + ", reported " + toString(static_cast<Terrain>(c)) +
-                               "): expected a probability in [0, 1], got " + num(p));
+                               "): expected a probability in [0, 1], got " + core::formatG(p, 17));
       sum += p;
     }
     if (!(std::fabs(sum - 1.0) <= 1e-9))
       return core::makeError("camera confusion row " + std::to_string(r) + " (true " + row +
-                             "): expected probabilities summing to 1 (within 1e-9), got a sum of " + num(sum));
+                             "): expected probabilities summing to 1 (within 1e-9), got a sum of " + core::formatG(sum, 17));
   }
   if (!std::isfinite(boundaryBlur_m) || !(boundaryBlur_m >= 0.0))
-    return core::makeError("camera boundaryBlur_m: expected a finite distance >= 0 m, got " + num(boundaryBlur_m));
+    return core::makeError("camera boundaryBlur_m: expected a finite distance >= 0 m, got " + core::formatG(boundaryBlur_m, 17));
   if (!std::isfinite(rate_hz) || !(rate_hz > 0.0))
-    return core::makeError("camera rate_hz: expected a finite rate > 0 Hz, got " + num(rate_hz));
+    return core::makeError("camera rate_hz: expected a finite rate > 0 Hz, got " + core::formatG(rate_hz, 17));
   return core::Ok{};
 }
 
@@ -195,12 +189,12 @@ core::Expected<costlayers::LabelImage> renderLabels(const World& world, const co
                                                     const CameraSimParams& params, std::mt19937_64& rng) {
   if (auto ok = params.validate(); !ok) return ok.error();
   if (!finitePose(cameraPose))
-    return core::makeError("renderLabels: expected a finite camera pose, got (" + num(cameraPose.x) + ", " +
-                           num(cameraPose.y) + ", " + num(cameraPose.z) + ", " + num(cameraPose.roll) + ", " +
-                           num(cameraPose.pitch) + ", " + num(cameraPose.yaw) + ")");
+    return core::makeError("renderLabels: expected a finite camera pose, got (" + core::formatG(cameraPose.x, 17) + ", " +
+                           core::formatG(cameraPose.y, 17) + ", " + core::formatG(cameraPose.z, 17) + ", " + core::formatG(cameraPose.roll, 17) + ", " +
+                           core::formatG(cameraPose.pitch, 17) + ", " + core::formatG(cameraPose.yaw, 17) + ")");
   if (!(cameraPose.z > 0.0))
     return core::makeError("renderLabels: camera pose z: expected a height above the ground > 0 m, got " +
-                           num(cameraPose.z));
+                           core::formatG(cameraPose.z, 17));
   const core::GridGeometry& g = world.geometry();
   const int w = params.intrinsics.width, h = params.intrinsics.height;
   costlayers::LabelImage image(w, h, kVoidLabel);
@@ -288,14 +282,14 @@ core::Status SensorRig::validate() const {
   if (auto ok = lidar.validate(); !ok) return core::makeError("sensor rig: " + ok.error().message);
   if (auto ok = camera.validate(); !ok) return core::makeError("sensor rig: " + ok.error().message);
   if (!finitePose(lidarMount))
-    return core::makeError("sensor rig lidarMount: expected a finite pose, got (" + num(lidarMount.x) + ", " +
-                           num(lidarMount.y) + ", " + num(lidarMount.theta) + ")");
+    return core::makeError("sensor rig lidarMount: expected a finite pose, got (" + core::formatG(lidarMount.x, 17) + ", " +
+                           core::formatG(lidarMount.y, 17) + ", " + core::formatG(lidarMount.theta, 17) + ")");
   if (!finitePose(cameraMount)) return core::makeError("sensor rig cameraMount: expected a finite pose");
   if (!std::isfinite(lidarRate_hz) || !(lidarRate_hz > 0.0))
-    return core::makeError("sensor rig lidarRate_hz: expected a finite rate > 0 Hz, got " + num(lidarRate_hz));
+    return core::makeError("sensor rig lidarRate_hz: expected a finite rate > 0 Hz, got " + core::formatG(lidarRate_hz, 17));
   if (!std::isfinite(keyframeTravel_m) || !(keyframeTravel_m >= 0.0))
     return core::makeError("sensor rig keyframeTravel_m: expected a finite distance >= 0 m, got " +
-                           num(keyframeTravel_m));
+                           core::formatG(keyframeTravel_m, 17));
   return core::Ok{};
 }
 
@@ -342,12 +336,12 @@ core::Expected<SensorStream::Reading> SensorStream::senseStrict(const World& wor
 
 core::Expected<SensorStream::Reading> SensorStream::senseImpl(const World& world, const core::Pose2& robot, double t,
                                                              std::mt19937_64& rng, bool skipSolid) {
-  if (!std::isfinite(t)) return core::makeError("SensorStream: expected a finite time, got " + num(t));
+  if (!std::isfinite(t)) return core::makeError("SensorStream: expected a finite time, got " + core::formatG(t, 17));
   if (last_ && t < *last_)
-    return core::makeError("SensorStream: expected non-decreasing times, got " + num(t) + " after " + num(*last_));
+    return core::makeError("SensorStream: expected non-decreasing times, got " + core::formatG(t, 17) + " after " + core::formatG(*last_, 17));
   if (!finitePose(robot))
-    return core::makeError("SensorStream: expected a finite pose, got (" + num(robot.x) + ", " + num(robot.y) + ", " +
-                           num(robot.theta) + ")");
+    return core::makeError("SensorStream: expected a finite pose, got (" + core::formatG(robot.x, 17) + ", " + core::formatG(robot.y, 17) + ", " +
+                           core::formatG(robot.theta, 17) + ")");
   if (!t0_) t0_ = t;
   last_ = t;
   Reading out;
@@ -391,10 +385,10 @@ core::Expected<SensorLog> senseAlong(const World& world, const std::vector<core:
   for (std::size_t i = 0; i < times.size(); ++i) {
     if (!std::isfinite(times[i]))
       return core::makeError("senseAlong: times[" + std::to_string(i) + "]: expected a finite time, got " +
-                             num(times[i]));
+                             core::formatG(times[i], 17));
     if (i > 0 && times[i] < times[i - 1])
       return core::makeError("senseAlong: times[" + std::to_string(i) + "]: expected non-decreasing times, got " +
-                             num(times[i]) + " after " + num(times[i - 1]));
+                             core::formatG(times[i], 17) + " after " + core::formatG(times[i - 1], 17));
   }
   SensorLog log;
   log.scans.source = "simulated";
@@ -402,8 +396,8 @@ core::Expected<SensorLog> senseAlong(const World& world, const std::vector<core:
     const core::Pose2& robot = robotPoses[i];
     const auto where = [i] { return "senseAlong: robot pose " + std::to_string(i) + ": "; };
     if (!finitePose(robot))
-      return core::makeError(where() + "expected a finite pose, got (" + num(robot.x) + ", " + num(robot.y) + ", " +
-                             num(robot.theta) + ")");
+      return core::makeError(where() + "expected a finite pose, got (" + core::formatG(robot.x, 17) + ", " + core::formatG(robot.y, 17) + ", " +
+                             core::formatG(robot.theta, 17) + ")");
     auto r = stream->senseStrict(world, robot, times[i], rng);
     if (!r) return core::makeError(where() + r.error().message);
     if (r->scan) log.scans.scans.push_back(std::move(*r->scan));

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Format.hpp"
 #include "latnav/core/JsonNesting.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/core/YamlParams.hpp"
@@ -38,13 +39,6 @@ std::string fmt(double v, int digits = 3) {
   if (!std::isfinite(v)) return "--";
   std::ostringstream s;
   s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
-
-//! A number for a label: "0.1", "8", "1e-05".
-std::string shortNumber(double v) {
-  std::ostringstream s;
-  s << v;
   return s.str();
 }
 
@@ -176,7 +170,7 @@ core::Expected<std::vector<Axis>> readAxes(const YAML::Node& node, const std::st
                                                       [](double x) { return x > 0.0 && x <= 1e6; });
       if (!v) return v.error();
       a.size = v->size();
-      for (double x : *v) a.labels.push_back(key + "=" + shortNumber(x));
+      for (double x : *v) a.labels.push_back(key + "=" + core::formatG(x));
       auto values = *v;
       a.apply = [key, values](SweepVariant& sv, std::size_t i) {
         (key == "l2" ? sv.l2 : key == "survey_m" ? sv.survey_m : sv.trainTime_s) = values[i];
@@ -991,7 +985,7 @@ core::Status writeIntervalFigure(const std::vector<SweepCollection::Variant>& va
     cv::line(img, {x, axisY}, {x, axisY + 5}, {0, 0, 0}, 1);
     cv::line(img, {x, top - 4}, {x, axisY}, {235, 235, 235}, 1);
     const double tick = std::round(t / step) * step;
-    cv::putText(img, shortNumber(std::abs(tick) < 1e-9 ? 0.0 : tick), {x - 10, axisY + 20}, font, 0.4, {0, 0, 0}, 1,
+    cv::putText(img, core::formatG(std::abs(tick) < 1e-9 ? 0.0 : tick), {x - 10, axisY + 20}, font, 0.4, {0, 0, 0}, 1,
                 cv::LINE_AA);
   }
   cv::line(img, {xOf(0.0), top - 4}, {xOf(0.0), axisY}, {0, 0, 0}, 1);

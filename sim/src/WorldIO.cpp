@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Format.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/core/YamlParams.hpp"
 #include "latnav/costlayers/LayerStack.hpp"
@@ -24,12 +25,6 @@ namespace {
 
 constexpr int kWorldFormatVersion = 1;
 constexpr const char* kTerrainLayer = "terrain";
-
-std::string num(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
 
 //! Map colours (BGR) per Terrain.
 constexpr std::uint8_t kColours[kTerrainCount][3] = {
@@ -71,16 +66,16 @@ core::Status writeWorld(const World& world, const std::string& folder) {
   for (int i = 0; i < kTerrainCount; ++i) y << (i ? ", " : "") << toString(static_cast<Terrain>(i));
   y << "]\n";
   y << "waypoints:\n";
-  for (const auto& w : world.waypoints) y << "  - {name: " << w.name << ", x: " << num(w.position.x) << ", y: " << num(w.position.y) << "}\n";
+  for (const auto& w : world.waypoints) y << "  - {name: " << w.name << ", x: " << core::formatExact(w.position.x) << ", y: " << core::formatExact(w.position.y) << "}\n";
   if (world.waypoints.empty()) y << "  []\n";
   y << "zones:\n";
   for (const auto& z : world.zones)
-    y << "  - {x: " << num(z.centre.x) << ", y: " << num(z.centre.y) << ", radius: " << num(z.radius_m) << "}\n";
+    y << "  - {x: " << core::formatExact(z.centre.x) << ", y: " << core::formatExact(z.centre.y) << ", radius: " << core::formatExact(z.radius_m) << "}\n";
   if (world.zones.empty()) y << "  []\n";
   if (world.trainingArea) {
     const auto& b = *world.trainingArea;
-    y << "training_area: {min_x: " << num(b.minX) << ", min_y: " << num(b.minY) << ", max_x: " << num(b.maxX)
-      << ", max_y: " << num(b.maxY) << "}\n";
+    y << "training_area: {min_x: " << core::formatExact(b.minX) << ", min_y: " << core::formatExact(b.minY) << ", max_x: " << core::formatExact(b.maxX)
+      << ", max_y: " << core::formatExact(b.maxY) << "}\n";
   }
   return core::writeFileAtomic((fs::path(folder) / "world.yaml").string(), y.str());
 }
@@ -164,7 +159,7 @@ core::Expected<World> readWorld(const std::string& folderOrYaml) {
       const int x = static_cast<int>(i % static_cast<std::size_t>(t->width()));
       const int yy = static_cast<int>(i / static_cast<std::size_t>(t->width()));
       return core::makeError(stackPath.string() + ": terrain cell (" + std::to_string(x) + ", " + std::to_string(yy) +
-                             ") is " + num(v) + ", expected a class index in [0, " + std::to_string(kTerrainCount - 1) + "]");
+                             ") is " + core::formatExact(v) + ", expected a class index in [0, " + std::to_string(kTerrainCount - 1) + "]");
     }
     w.terrain[i] = static_cast<std::uint8_t>(v);
   }
@@ -271,16 +266,28 @@ WorldImage renderWorld(const World& world, double pixelsPerMeter) {
     const auto [u, v] = img.toPixel(p);
     return cv::Point(static_cast<int>(std::lround(u)), static_cast<int>(std::lround(v)));
   };
+  // Zones of danger: a translucent purple hatch and outline, apart from the baseline's red path.
+  const cv::Scalar zone(costlayers::palette::kZone.b, costlayers::palette::kZone.g, costlayers::palette::kZone.r);
   for (const auto& z : world.zones) {
     const int r = std::max(2, static_cast<int>(std::lround(z.radius_m * pixelsPerMeter)));
-    cv::Mat overlay = m.clone();
-    cv::circle(overlay, pix(z.centre), r, cv::Scalar(40, 40, 230), cv::FILLED, cv::LINE_AA);
-    cv::addWeighted(overlay, 0.45, m, 0.55, 0.0, m);
-    cv::circle(m, pix(z.centre), r, cv::Scalar(20, 20, 200), 1, cv::LINE_AA);
+    const cv::Point c = pix(z.centre);
+    const cv::Rect area = cv::Rect(c.x - r - 1, c.y - r - 1, 2 * r + 3, 2 * r + 3) & cv::Rect(0, 0, m.cols, m.rows);
+    if (area.empty()) continue;
+    cv::Mat roi = m(area);
+    cv::Mat mask(area.size(), CV_8UC1, cv::Scalar(0));
+    cv::circle(mask, c - area.tl(), r, cv::Scalar(255), cv::FILLED, cv::LINE_8);
+    cv::Mat tinted = roi.clone();
+    cv::addWeighted(tinted, 0.7, cv::Mat(roi.size(), roi.type(), zone), 0.3, 0.0, tinted);
+    const int spacing = std::max(4, r / 4);
+    for (int k = -area.height; k < area.width; k += spacing)
+      cv::line(tinted, {k, area.height}, {k + area.height, 0}, zone, 1, cv::LINE_AA);
+    tinted.copyTo(roi, mask);
+    cv::circle(m, c, r, zone, 2, cv::LINE_AA);
   }
   if (world.trainingArea) {
     const auto& b = *world.trainingArea;
-    cv::rectangle(m, pix({b.minX, b.maxY}), pix({b.maxX, b.minY}), cv::Scalar(0, 220, 255), 1, cv::LINE_AA);
+    const auto& y = costlayers::palette::kTrainingArea;
+    cv::rectangle(m, pix({b.minX, b.maxY}), pix({b.maxX, b.minY}), cv::Scalar(y.b, y.g, y.r), 1, cv::LINE_AA);
   }
   const double fontScale = std::clamp(pixelsPerMeter * 0.12, 0.3, 0.8);
   for (const auto& w : world.waypoints) {
@@ -305,28 +312,44 @@ void drawPolyline(WorldImage& image, const std::vector<core::Pose2>& poses, std:
   cv::polylines(m, pts, false, cv::Scalar(b, g, r), thickness, cv::LINE_AA);
 }
 
-void drawLegend(WorldImage& image, const std::vector<LegendEntry>& entries) {
-  if (entries.empty() || image.width < 8 || image.height < 8) return;
-  cv::Mat m(image.height, image.width, CV_8UC3, image.bgr.data());
-  const double fontScale = std::clamp(std::min(image.width, image.height) / 900.0, 0.35, 0.7);
-  int baseline = 0, textWidth = 0;
-  const int lineHeight = cv::getTextSize("Ag", cv::FONT_HERSHEY_SIMPLEX, fontScale, 1, &baseline).height + baseline + 6;
-  for (const auto& e : entries)
-    textWidth = std::max(textWidth, cv::getTextSize(e.label, cv::FONT_HERSHEY_SIMPLEX, fontScale, 1, &baseline).width);
-  const int swatch = 22, pad = 6;
-  const int boxW = std::min(image.width - 1, pad + swatch + pad + textWidth + pad);
-  const int boxH = std::min(image.height - 1, pad + lineHeight * static_cast<int>(entries.size()));
-  cv::Mat roi = m(cv::Rect(0, 0, boxW, boxH));
-  cv::Mat dark(roi.size(), roi.type(), cv::Scalar(30, 30, 30));
-  cv::addWeighted(dark, 0.75, roi, 0.25, 0.0, roi);
-  for (std::size_t i = 0; i < entries.size(); ++i) {
-    const auto& e = entries[i];
-    const int y = pad + lineHeight * static_cast<int>(i) + lineHeight / 2;
-    const cv::Scalar colour(e.b, e.g, e.r);
-    cv::line(m, {pad, y}, {pad + swatch, y}, colour, 3, cv::LINE_AA);
-    cv::putText(m, e.label, {pad + swatch + pad, y + lineHeight / 3}, cv::FONT_HERSHEY_SIMPLEX, fontScale,
-                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+void drawGroundTruth(WorldImage& image, const std::vector<core::Pose2>& poses, int thickness) {
+  const auto& o = costlayers::palette::kOutline;
+  const auto& w = costlayers::palette::kGroundTruth;
+  drawPolyline(image, poses, o.b, o.g, o.r, thickness + 2);
+  drawPolyline(image, poses, w.b, w.g, w.r, thickness);
+}
+
+LegendEntry groundTruthLegend() {
+  const auto& w = costlayers::palette::kGroundTruth;
+  return {"ground truth", w.b, w.g, w.r, costlayers::Swatch::OutlinedLine};
+}
+
+std::vector<LegendEntry> worldLegend(const World& world) {
+  std::vector<LegendEntry> out;
+  if (!world.zones.empty()) {
+    const auto& z = costlayers::palette::kZone;
+    out.push_back({"zone of danger", z.b, z.g, z.r, costlayers::Swatch::Patch});
   }
+  if (world.trainingArea) {
+    const auto& y = costlayers::palette::kTrainingArea;
+    out.push_back({"training area", y.b, y.g, y.r, costlayers::Swatch::Line});
+  }
+  return out;
+}
+
+void drawLegend(WorldImage& image, const std::vector<LegendEntry>& entries, int inset_y_px) {
+  costlayers::drawLegend(image.view(), entries, {costlayers::Corner::TopLeft, 0, inset_y_px});
+}
+
+void annotateMap(WorldImage& image, const std::string& title, const std::vector<LegendEntry>& legend) {
+  const costlayers::Annotation t = costlayers::drawTitle(image.view(), title);
+  const costlayers::Annotation l =
+      costlayers::drawLegend(image.view(), legend, {costlayers::Corner::TopLeft, 0, t.box.empty() ? 0 : t.box.height + 2});
+  // A short picture whose legend reaches the bottom-left corner gets the scale bar bottom-right.
+  const int legendBottom = std::max(t.box.y + t.box.height, l.box.y + l.box.height);
+  const bool crowded = legendBottom > image.height - 50;
+  costlayers::drawScaleBar(image.view(), image.pixelsPerMeter,
+                           {crowded ? costlayers::Corner::BottomRight : costlayers::Corner::BottomLeft});
 }
 
 WorldImage cropImage(const WorldImage& img, const core::GridGeometry& g) {

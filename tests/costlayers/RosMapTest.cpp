@@ -72,6 +72,33 @@ TEST(RosMap, BadFilesNameKeyAndValue) {
       << r4.error().message;
 }
 
+// Issue 19 (fuzzing): an `image:` that is a folder (here one ending in '/', whose fallback is the
+// YAML's own folder) threw std::ios_base::failure out of readRosMap; now it is an error naming
+// the key.
+TEST(RosMap, AnImageThatIsAFolderIsAnError) {
+  const auto dir = std::filesystem::temp_directory_path() / ("latnav_rosmap_folder_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "maps");
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  const std::string a = write("a.yaml", "image: maps\nresolution: 0.1\norigin: [0, 0, 0]\n");
+  auto folder = readRosMap(a);
+  ASSERT_FALSE(folder);
+  EXPECT_EQ(folder.error().message, a + ": key 'image': 'maps' is " + (dir / "maps").string() +
+                                        ", which is not a file (expected a PGM or PNG image file)");
+  const std::string b = write("b.yaml", "image: elsewhere/\nresolution: 0.1\norigin: [0, 0, 0]\n");
+  auto fallback = readRosMap(b);
+  ASSERT_FALSE(fallback);
+  EXPECT_NE(fallback.error().message.find(b + ": key 'image': 'elsewhere/' is "), std::string::npos)
+      << fallback.error().message;
+  EXPECT_NE(fallback.error().message.find(", which is not a file (expected a PGM or PNG image file)"),
+            std::string::npos)
+      << fallback.error().message;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(RosMap, WriteReadRoundTrip) {
   core::Grid<float> occ(core::GridGeometry{5, 3, 0.2, {1.0, -2.0}}, 0.0f);
   occ(1, 0) = 1.0f;

@@ -189,12 +189,29 @@ TEST(ScanLog, MalformedCarmenLinesNameLineFieldExpectedAndActual) {
   expectError(parse(rl + "nan 2 0.5 1 2 0.5" + tail),
               {"ROBOTLASER1 field 'laser_pose_x' (token 14): expected a finite position in metres within +-1e7, got 'nan'"});
   expectError(parse("ROBOTLASER1 0 -1.5 3.14 0.785 8.0 0.01 0 3 1 2 3 2 7"),
-              {"ROBOTLASER1 field 'remission_2' (token 15): expected a number, got the end of the line"});
+              {"ROBOTLASER1 field 'remission_2' (token 15): expected a finite number, got the end of the line"});
   expectError(parse("PARAM robot_front_laser_max far"), {"bad.log:3: PARAM field 'robot_front_laser_max' (token 3)", "got 'far'"});
   // The good line before each bad one was fine.
   auto ok = parseCarmenLog(good + "\n", "good.log");
   ASSERT_TRUE(ok);
   EXPECT_EQ(ok->scans.size(), 1u);
+}
+
+// Issue 19 (fuzzing): ROBOTLASER1 took NaN and infinite remissions, field of view and accuracy
+// silently; every numeric field of the line must be finite.
+TEST(ScanLog, RobotLaserNonFiniteRemissionsAndHeaderFieldsAreErrors) {
+  auto parse = [](const std::string& line) { return parseCarmenLog("# header\n" + line + "\n", "rl.log"); };
+  const std::string head = "ROBOTLASER1 0 -1.5 3.14 0.785 8.0 0.01 0 3 1 2 3 ";
+  const std::string tail = " 1 2 0.5 1 2 0.5 0 0 0.5 0.3 0 100.5 host 0.5";
+  ASSERT_TRUE(parse(head + "2 7 8" + tail));
+  expectError(parse(head + "2 7 nan" + tail),
+              {"rl.log:2: ROBOTLASER1 field 'remission_2' (token 15): expected a finite number, got 'nan'"});
+  expectError(parse(head + "2 -inf 8" + tail),
+              {"rl.log:2: ROBOTLASER1 field 'remission_1' (token 14): expected a finite number, got '-inf'"});
+  expectError(parse("ROBOTLASER1 0 -1.5 nan 0.785 8.0 0.01 0 3 1 2 3 0" + tail),
+              {"rl.log:2: ROBOTLASER1 field 'field_of_view' (token 4): expected a finite angle in radians, got 'nan'"});
+  expectError(parse("ROBOTLASER1 0 -1.5 3.14 0.785 8.0 inf 0 3 1 2 3 0" + tail),
+              {"rl.log:2: ROBOTLASER1 field 'accuracy' (token 7): expected a finite number, got 'inf'"});
 }
 
 ScanLogData syntheticLog() {

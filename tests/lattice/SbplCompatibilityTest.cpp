@@ -153,5 +153,31 @@ TEST(SbplEnvironmentFile, ErrorsNameLineAndKey) {
   EXPECT_EQ((*ok->costs)(1, 0), 7.0f);
 }
 
+// Issue 19 (fuzzing): a cell count or heading count beyond long's / int's range was converted
+// before it was checked (undefined behaviour); now it is an error naming the line and the key.
+TEST(SbplEnvironmentFile, HugeCountsAreErrorsNotConversions) {
+  auto wide = parseSbplEnvironment("discretization(cells): 15 3e94\n", "e.cfg");
+  ASSERT_FALSE(wide);
+  EXPECT_EQ(wide.error().message.rfind(
+                "e.cfg:1: discretization(cells): expected two positive integers, at most 400000000 cells in all, got "
+                "15.000000 30000000000000000",
+                0),
+            0u)
+      << wide.error().message;
+  auto tooMany = parseSbplEnvironment("discretization(cells): 30000 30000\n", "e.cfg");
+  ASSERT_FALSE(tooMany);
+  EXPECT_NE(tooMany.error().message.find("at most 400000000 cells in all, got 30000.000000 30000.000000"),
+            std::string::npos)
+      << tooMany.error().message;
+  auto half = parseSbplEnvironment("discretization(cells): 2.5 2\n", "e.cfg");
+  ASSERT_FALSE(half);
+  EXPECT_NE(half.error().message.find("e.cfg:1: discretization(cells): expected two positive integers"),
+            std::string::npos);
+  auto headings = parseSbplEnvironment("NumThetaDirs: 1e12\n", "e.cfg");
+  ASSERT_FALSE(headings);
+  EXPECT_EQ(headings.error().message,
+            "e.cfg:1: NumThetaDirs: expected an integer in [1, 65536], got 1000000000000.000000");
+}
+
 }  // namespace
 }  // namespace latnav::lattice

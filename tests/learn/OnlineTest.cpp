@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -90,6 +91,41 @@ TEST(DemonstrationStore, SurvivesATornFileAtEveryByteOffset) {
   const auto ok = DemonstrationStore::open(dir.string()).value();
   EXPECT_EQ(ok.records().size(), 3u);
   EXPECT_TRUE(ok.warnings().empty());
+}
+
+// Issue 19 (fuzzing): the header's time took "nan" and "inf" (std::stod) and both numbers took
+// trailing junk ("12abc"); a non-finite time is not written either.
+TEST(DemonstrationStore, HeaderNumbersAreWholeAndFinite) {
+  const std::string full = DemonstrationStore::encode(demo("c", 4, 2.0));
+  ASSERT_TRUE(DemonstrationStore::decode(full, "c.demo"));
+  // The header line starting with `key` replaced by `line`.
+  auto replaced = [&](const std::string& key, const std::string& line) {
+    std::string t = full;
+    const std::size_t b = t.find(key);
+    t.replace(b, t.find('\n', b) - b, line);
+    return DemonstrationStore::decode(t, "c.demo");
+  };
+  auto expectError = [](const core::Expected<StoredDemonstration>& r, const std::string& text) {
+    ASSERT_FALSE(r) << "expected: " << text;
+    EXPECT_EQ(r.error().message, text);
+  };
+  expectError(replaced("time: ", "time: nan"), "c.demo: line 4: time: expected a finite number of seconds, got 'nan'");
+  expectError(replaced("time: ", "time: -inf"),
+              "c.demo: line 4: time: expected a finite number of seconds, got '-inf'");
+  expectError(replaced("time: ", "time: 14.5s"),
+              "c.demo: line 4: time: expected a finite number of seconds, got '14.5s'");
+  expectError(replaced("time: ", "time: "), "c.demo: line 4: time: expected a finite number of seconds, got ''");
+  expectError(replaced("bytes: ", "bytes: 12abc"),
+              "c.demo: line 5: bytes: expected the body's length, a whole number >= 0, got '12abc'");
+  expectError(replaced("bytes: ", "bytes: -3"),
+              "c.demo: line 5: bytes: expected the body's length, a whole number >= 0, got '-3'");
+  StoredDemonstration nan = demo("late", 3, 0.0);
+  nan.time = std::numeric_limits<double>::quiet_NaN();
+  auto store = DemonstrationStore::open(freshDir("latnav_store_nan").string()).value();
+  const auto added = store.add(nan);
+  ASSERT_FALSE(added);
+  EXPECT_EQ(added.error().message, "demonstration late: time: expected a finite number of seconds, got nan");
+  EXPECT_TRUE(store.records().empty());
 }
 
 TEST(OnlineTrainer, RetrainsInTheBackgroundAndDeploysWholeWeightVectors) {

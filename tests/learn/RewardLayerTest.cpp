@@ -3,11 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <thread>
 
 #include "LearnTestSupport.hpp"
 #include "latnav/costlayers/LayerRegistry.hpp"
 #include "latnav/costlayers/LayeredCostMap.hpp"
+#include "latnav/costlayers/Nav2Costmap.hpp"
+#include "latnav/costlayers/StaticLayer.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
 
 namespace latnav::learn {
@@ -102,6 +106,32 @@ TEST(IocRewardLayer, RegistryCreatesItFromAProfileEntry) {
   auto b = reg.create(bad, {{}, ".", "p.yaml"}, "layers[3]");
   ASSERT_FALSE(b);
   EXPECT_NE(b.error().message.find("unknown key 'colour'"), std::string::npos) << b.error().message;
+}
+
+// `latnav costmap export --learned-only`: the reward layer alone in Nav2's codes (docs/nav2.md).
+TEST(IocRewardLayer, ExportsAloneInNav2Codes) {
+  const core::GridGeometry g{5, 4, 0.5, {0, 0}};  // one column beyond the 4 x 4 feature stack
+  costlayers::LayeredCostMap map(g, {.unknownCost = 9.0f});
+  core::CostGrid prior(g, 0.0f);
+  prior(0, 0) = std::numeric_limits<float>::infinity();
+  ASSERT_TRUE(map.addLayer(std::make_unique<costlayers::StaticLayer>("static", prior)));
+  auto reward = std::make_unique<IocRewardLayer>("reward");
+  ASSERT_TRUE(reward->setFeatures(stack4x4()));
+  ASSERT_TRUE(reward->setWeights({-1.0, 0.5}));
+  ASSERT_TRUE(map.addLayer(std::move(reward)));
+  map.update();
+  auto n = costlayers::toNav2Costmap(map, {.layers = {"reward"}});
+  ASSERT_TRUE(n) << n.error().message;
+  EXPECT_EQ(n->source, "layers reward");
+  const double road = (kMinStepCost + std::exp(-0.5)) / 0.5, off = (kMinStepCost + std::exp(0.5)) / 0.5;
+  EXPECT_NEAR(n->maxCost, off, 1e-5);
+  EXPECT_EQ(n->codes(0, 0), 252);  // the static layer's lethal cell is not in the learned cost
+  EXPECT_EQ(n->codes(3, 2), 252);
+  EXPECT_NEAR(n->codes(1, 2) * n->scale.costPerLevel, road, n->scale.costPerLevel / 2);
+  for (int y = 0; y < 4; ++y) EXPECT_EQ(n->codes(4, y), 255);  // outside the feature stack
+  auto master = costlayers::toNav2Costmap(map, {});
+  ASSERT_TRUE(master);
+  EXPECT_EQ(master->codes(0, 0), 254);
 }
 
 }  // namespace

@@ -129,6 +129,33 @@ TEST(Cli, NumbersOnTheCommandLineAreChecked) {
   EXPECT_TRUE(fs::exists(nested));
 }
 
+// Issue 18: with --json (anywhere on the line) an error is also one JSON document on standard
+// output, the message and the exit code, beside the usual "latnav: error:" line on stderr.
+TEST(Cli, JsonErrorsAreAnEnvelopeOnStandardOutput) {
+  auto envelope = [](const CliRun& r) {
+    const auto at = r.out.find("{\"error\"");
+    if (at == std::string::npos) return nlohmann::json();
+    return nlohmann::json::parse(r.out.substr(at, r.out.find('\n', at) - at));
+  };
+  CliRun bad = latnav("plan --map " + tmp("no_such_map.yaml").string() + " --primitives x.mprim --start 1,1,0 --goal 2,2,0 --json");
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  const auto j = envelope(bad);
+  ASSERT_TRUE(j.is_object()) << bad.out;
+  EXPECT_EQ(j.at("error").at("exit_code"), 2);
+  EXPECT_EQ(j.at("latnav_version"), latnav::kVersion);
+  const std::string message = j.at("error").at("message");
+  EXPECT_NE(message.find("no_such_map.yaml"), std::string::npos) << message;
+  EXPECT_NE(bad.out.find("latnav: error: " + message), std::string::npos) << bad.out;
+  // Usage errors too, and --json before the subcommand works as before.
+  CliRun usage = latnav("--json plan --no-such-option");
+  EXPECT_EQ(usage.code, 2);
+  EXPECT_NE(envelope(usage).at("error").at("message").get<std::string>().find("--no-such-option"), std::string::npos)
+      << usage.out;
+  // Without --json: no JSON.
+  CliRun plain = latnav("plan --no-such-option");
+  EXPECT_EQ(plain.out.find("{\"error\""), std::string::npos) << plain.out;
+}
+
 TEST(Cli, GenerateCheckConvertAndFeasibility) {
   const std::string json = tmp("gen.json").string(), mprim = tmp("gen.mprim").string();
   CliRun g = latnav("primitives generate --model car --resolution 0.1 --headings 16 --turning-radius 0.5 --out " + json);

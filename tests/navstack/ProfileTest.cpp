@@ -2,11 +2,15 @@
 
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+
+#include "CliRun.hpp"
 
 namespace latnav::navstack {
 namespace {
@@ -153,6 +157,174 @@ TEST(Profile, ErrorsNameFileLineAndKey) {
     ASSERT_FALSE(p) << "accepted: " << c.to;
     EXPECT_NE(p.error().message.find(c.expected), std::string::npos) << p.error().message;
   }
+}
+
+// Nav2's parameter names (docs/nav2.md): each alias loads the same profile as latnav's own key.
+void expectSameProfile(const Profile& a, const Profile& b) {
+  ASSERT_EQ(a.footprint.size(), b.footprint.size());
+  for (std::size_t i = 0; i < a.footprint.size(); ++i) {
+    EXPECT_DOUBLE_EQ(a.footprint.vertices()[i].x, b.footprint.vertices()[i].x);
+    EXPECT_DOUBLE_EQ(a.footprint.vertices()[i].y, b.footprint.vertices()[i].y);
+  }
+  ASSERT_EQ(a.layers.size(), b.layers.size());
+  for (std::size_t i = 0; i < a.layers.size(); ++i) {
+    EXPECT_EQ(a.layers[i].name, b.layers[i].name);
+    EXPECT_EQ(a.layers[i].type, b.layers[i].type);
+    const YAML::Node la = YAML::Load(a.layers[i].yaml), lb = YAML::Load(b.layers[i].yaml);
+    EXPECT_EQ(la.size(), lb.size()) << a.layers[i].yaml << " vs " << b.layers[i].yaml;
+    for (const auto& kv : la) {
+      const std::string k = kv.first.Scalar();
+      ASSERT_TRUE(lb[k]) << k << " missing in " << b.layers[i].yaml;
+      EXPECT_EQ(kv.second.Scalar(), lb[k].Scalar()) << k;
+    }
+  }
+  auto sa = buildStack(a, {});
+  auto sb = buildStack(b, {});
+  ASSERT_TRUE(sa) << sa.error().message;
+  ASSERT_TRUE(sb) << sb.error().message;
+  EXPECT_TRUE(*sa->costMap().master() == *sb->costMap().master());
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+const char* kListFootprint = "vehicle: {footprint: [[0.3, 0.2], [-0.3, 0.2], [-0.3, -0.2], [0.3, -0.2]]}";
+
+TEST(ProfileNav2, InflationRadiusIsInflationRadiusM) {
+  auto latnav = loadProfile(writeProfile("latnav.yaml", kGood));
+  const std::string file = writeProfile("nav2.yaml", replaced(kGood, "inflation_radius_m: 0.5", "inflation_radius: 0.5"));
+  auto nav2 = loadProfile(file);
+  ASSERT_TRUE(latnav) << latnav.error().message;
+  ASSERT_TRUE(nav2) << nav2.error().message;
+  expectSameProfile(*latnav, *nav2);
+  EXPECT_TRUE(latnav->notes.empty());
+  ASSERT_EQ(nav2->notes.size(), 1u);
+  EXPECT_EQ(nav2->notes[0], file + ":7: layers[1] (inflation): inflation_radius (Nav2) is read as inflation_radius_m");
+}
+
+TEST(ProfileNav2, FootprintStringAndTopLevelFootprintAreVehicleFootprint) {
+  const std::string list = replaced(kGood, "vehicle: {footprint_box: [0.6, 0.4]}", kListFootprint);
+  auto latnav = loadProfile(writeProfile("latnav.yaml", list));
+  ASSERT_TRUE(latnav) << latnav.error().message;
+  const std::string stringFile = writeProfile(
+      "string.yaml", replaced(list, "[[0.3, 0.2], [-0.3, 0.2], [-0.3, -0.2], [0.3, -0.2]]",
+                              "\"[[0.3, 0.2], [-0.3, 0.2], [-0.3, -0.2], [0.3, -0.2]]\""));
+  auto asString = loadProfile(stringFile);
+  ASSERT_TRUE(asString) << asString.error().message;
+  expectSameProfile(*latnav, *asString);
+  ASSERT_EQ(asString->notes.size(), 1u);
+  EXPECT_EQ(asString->notes[0],
+            stringFile + ":3: vehicle.footprint: Nav2's string form \"[[x, y], ...]\" is read as the list it holds");
+  const std::string topFile = writeProfile(
+      "top.yaml", replaced(kGood, "vehicle: {footprint_box: [0.6, 0.4]}",
+                           "footprint: '[[0.3, 0.2], [-0.3, 0.2], [-0.3, -0.2], [0.3, -0.2]]'"));
+  auto top = loadProfile(topFile);
+  ASSERT_TRUE(top) << top.error().message;
+  expectSameProfile(*latnav, *top);
+  ASSERT_EQ(top->notes.size(), 2u);
+  EXPECT_EQ(top->notes[0], topFile + ":3: footprint (Nav2) is read as vehicle.footprint");
+  EXPECT_EQ(top->notes[1],
+            topFile + ":3: vehicle.footprint: Nav2's string form \"[[x, y], ...]\" is read as the list it holds");
+}
+
+const char* kNav2Layers = R"(plugins: ["static", "inflation"]
+static:
+  plugin: "nav2_costmap_2d::StaticLayer"
+  file: campus.yaml
+inflation:
+  plugin: nav2_costmap_2d::InflationLayer
+  enabled: true
+  inflation_radius: 0.5
+  cost_scaling_factor: 3.0
+)";
+
+TEST(ProfileNav2, PluginsAreLayers) {
+  std::string latnavText = replaced(kGood, "inflation_radius_m: 0.5", "inflation_radius_m: 0.5, cost_scaling_factor: 3.0");
+  auto latnav = loadProfile(writeProfile("latnav.yaml", latnavText));
+  ASSERT_TRUE(latnav) << latnav.error().message;
+  const std::string nav2Text = replaced(kGood,
+                                       "layers:\n  - {name: static, type: static, file: campus.yaml}\n"
+                                       "  - {name: inflation, type: inflation, inflation_radius_m: 0.5}\n",
+                                       kNav2Layers);
+  const std::string file = writeProfile("plugins.yaml", nav2Text);
+  auto nav2 = loadProfile(file);
+  ASSERT_TRUE(nav2) << nav2.error().message;
+  expectSameProfile(*latnav, *nav2);
+  ASSERT_EQ(nav2->notes.size(), 2u);
+  EXPECT_EQ(nav2->notes[0], file + ":5: plugins (Nav2) are read as layers: static -> static, inflation -> inflation");
+  EXPECT_EQ(nav2->notes[1], file + ":12: layers[1] (inflation): inflation_radius (Nav2) is read as inflation_radius_m");
+  // A disabled plugin is left out, as Nav2 leaves it out of the master.
+  auto disabled = loadProfile(writeProfile("disabled.yaml", replaced(nav2Text, "enabled: true", "enabled: false")));
+  ASSERT_TRUE(disabled) << disabled.error().message;
+  ASSERT_EQ(disabled->layers.size(), 1u);
+  EXPECT_EQ(disabled->layers[0].name, "static");
+}
+
+TEST(ProfileNav2, AnAliasBesideItsKeyIsAnError) {
+  struct Case {
+    std::string from, to, expected;
+  };
+  const std::vector<Case> cases = {
+      {"inflation_radius_m: 0.5", "inflation_radius_m: 0.5, inflation_radius: 0.5",
+       "bad.yaml:7: layers[1] (inflation): inflation_radius (Nav2's name for inflation_radius_m) and inflation_radius_m "
+       "(line 7) are both given: give one of them"},
+      {"vehicle: {footprint_box: [0.6, 0.4]}", "vehicle: {footprint_box: [0.6, 0.4]}\nfootprint: [[1, 1], [-1, 1], [0, -1]]",
+       "bad.yaml:4: footprint (Nav2's name for vehicle.footprint) and vehicle.footprint_box (line 3) are both given: "
+       "give one of them"},
+      {"cost: {unknown_cost: 30}", std::string(kNav2Layers) + "cost: {unknown_cost: 30}",
+       "bad.yaml:8: plugins (Nav2's layer list, read as layers) and layers (line 5) are both given: give one of them"},
+  };
+  for (const auto& c : cases) {
+    auto p = loadProfile(writeProfile("bad.yaml", replaced(kGood, c.from, c.to)));
+    ASSERT_FALSE(p) << "accepted: " << c.to;
+    EXPECT_NE(p.error().message.find(c.expected), std::string::npos) << p.error().message;
+  }
+}
+
+TEST(ProfileNav2, KeysWithoutALatnavEquivalentAreRefused) {
+  struct Case {
+    std::string from, to, expected;
+  };
+  const std::vector<Case> cases = {
+      {"vehicle: {footprint_box: [0.6, 0.4]}", "robot_radius: 0.3",
+       "bad.yaml:3: robot_radius (Nav2's circular footprint) has no latnav equivalent: latnav footprints are polygons; "
+       "give vehicle.footprint [[x, y], ...] or vehicle.footprint_box [length, width]"},
+      {"footprint_box: [0.6, 0.4]", "footprint_box: [0.6, 0.4], footprint_padding: 0.01",
+       "bad.yaml:3: vehicle.footprint_padding (Nav2 grows the footprint by this margin) has no latnav equivalent: give "
+       "vehicle.footprint with the padding included"},
+      {"layers:\n  - {name: static, type: static, file: campus.yaml}\n"
+       "  - {name: inflation, type: inflation, inflation_radius_m: 0.5}\n",
+       "plugins: [obstacle_layer]\nobstacle_layer: {plugin: nav2_costmap_2d::ObstacleLayer}\n",
+       "bad.yaml:6: obstacle_layer.plugin: 'nav2_costmap_2d::ObstacleLayer' has no latnav equivalent (expected "
+       "nav2_costmap_2d::StaticLayer, read as a static layer, or nav2_costmap_2d::InflationLayer, read as inflation)"},
+      {"inflation_radius_m: 0.5", "inflation_radius_m: 0.5, inflate_unknown: true",
+       "layers[1] (inflation).inflate_unknown: unknown key 'inflate_unknown'"},
+  };
+  for (const auto& c : cases) {
+    auto p = loadProfile(writeProfile("bad.yaml", replaced(kGood, c.from, c.to)));
+    ASSERT_FALSE(p) << "accepted: " << c.to;
+    EXPECT_NE(p.error().message.find(c.expected), std::string::npos) << p.error().message;
+  }
+}
+
+TEST(ProfileNav2, ProfileCheckPrintsANotePerAlias) {
+  const std::string file = writeProfile("check.yaml", replaced(kGood, "inflation_radius_m: 0.5", "inflation_radius: 0.5"));
+  const auto r = latnav::testing::runLatnav("profile check " + file);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find(file + ": profile 't' is valid: 2 layers (static, inflation), planner astar\n"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("note: " + file + ":7: layers[1] (inflation): inflation_radius (Nav2) is read as inflation_radius_m\n"),
+            std::string::npos)
+      << r.out;
+  const auto j = latnav::testing::runLatnav("--json profile check " + file);
+  ASSERT_EQ(j.code, 0) << j.out;
+  EXPECT_NE(j.out.find("\"notes\": [\n    \"" + file + ":7: layers[1] (inflation): inflation_radius (Nav2)"),
+            std::string::npos)
+      << j.out;
 }
 
 }  // namespace

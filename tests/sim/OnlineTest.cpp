@@ -85,6 +85,8 @@ TEST(OnlineEvents, MalformedLinesNameTheLine) {
   expectError("{\"t\": 2.0, \"left\": 1, \"right\": 0, \"v\": 1e999, \"w\": 0}\n", "\"v\"");
   expectError("{\"t\": 0.5, \"left\": 1, \"right\": 0, \"v\": 0.5, \"w\": 0}\n", "time goes backwards");
   expectError("{\"t\": 2.0, \"left\": 2, \"right\": 0, \"v\": 0.5, \"w\": 0}\n", "\"left\": expected 0 or 1");
+  // 2^32 + 1 is not 1 (a 32-bit read narrowed it; found by fuzzing).
+  expectError("{\"t\": 2.0, \"left\": 4294967297, \"right\": 0, \"v\": 0.5, \"w\": 0}\n", "\"left\": expected 0 or 1");
   expectError("{\"t\": 2.0, \"left\": 1, \"right\": 0, \"v\": 0.5}\n", "missing \"w\"");
   expectError("{\"t\": 2.0, \"left\": 1, \"right\": 0, \"v\": 0.5, \"w\": 0, \"x\": 1}\n", "unknown key \"x\"");
   expectError("{\"t\": 2.0, \"test\": {\"from\": \"A\"}}\n", "\"test\"");
@@ -97,6 +99,10 @@ TEST(OnlineEvents, MalformedLinesNameTheLine) {
   auto v2 = parseEventStream("{\"format\": \"latnav_events\", \"format_version\": 2}\n", "E.jsonl");
   ASSERT_FALSE(v2.hasValue());
   EXPECT_NE(v2.error().message.find("format_version: expected 1, got 2"), std::string::npos) << v2.error().message;
+  auto wrapped = parseEventStream("{\"format\": \"latnav_events\", \"format_version\": 4294967297}\n", "E.jsonl");
+  ASSERT_FALSE(wrapped.hasValue());
+  EXPECT_NE(wrapped.error().message.find("format_version: expected 1, got 4294967297"), std::string::npos)
+      << wrapped.error().message;
 }
 
 TEST(OnlineEvents, LeftAloneMovesTheRobotAndRecordsNothing) {

@@ -12,91 +12,25 @@ set -euo pipefail
 latnav=${1:-${LATNAV_BIN:-}}
 [ -x "$latnav" ] || { echo "usage: $0 LATNAV_BINARY"; exit 2; }
 skip() { echo "SKIP: $*"; exit 77; }
-for b in munged slurmctld slurmd sbatch squeue scancel sinfo python3; do
-  command -v "$b" >/dev/null 2>&1 || skip "$b not found (Debian packages slurm-wlm and munge; .ci/run installs them)"
-done
-[ "$(id -u)" = 0 ] || skip "slurmd must run as root to start jobs, and this test runs as $(id -un)"
+command -v python3 >/dev/null 2>&1 || skip "python3 not found"
+command -v scancel >/dev/null 2>&1 || skip "scancel not found (Debian package slurm-wlm)"
+root=$(cd "$(dirname "$0")/../.." && pwd)
 
 work=$(mktemp -d /tmp/latnav-slurm.XXXXXX)
-chmod 755 "$work"
 cleanup() {
-  set +e
-  for pidfile in "$work/slurmd.pid" "$work/slurmctld.pid" "$work/munge/munged.pid"; do
-    [ -f "$pidfile" ] && kill "$(cat "$pidfile")" 2>/dev/null
-  done
-  sleep 1
-  for pidfile in "$work/slurmd.pid" "$work/slurmctld.pid" "$work/munge/munged.pid"; do
-    [ -f "$pidfile" ] && kill -9 "$(cat "$pidfile")" 2>/dev/null
-  done
+  bash "$root/scripts/slurm-local.sh" stop "$work/cluster"
   if [ "${KEEP:-0}" = 1 ]; then echo "kept $work"; else rm -rf "$work"; fi
 }
 trap cleanup EXIT
-
-# Free ports: none listening there now.
-free_port() {
-  local p
-  for _ in $(seq 100); do
-    p=$((20000 + RANDOM % 30000))
-    (exec 3<>"/dev/tcp/127.0.0.1/$p") 2>/dev/null || { echo "$p"; return; }
-  done
-  echo "no free port" >&2; exit 1
-}
-ctld_port=$(free_port)
-d_port=$(free_port)
-[ "$ctld_port" != "$d_port" ] || d_port=$((ctld_port + 1))
-
-mkdir -p "$work/munge" "$work/state" "$work/spool" "$work/log"
-chmod 700 "$work/munge"
-head -c 1024 /dev/urandom > "$work/munge/munge.key"
-chmod 400 "$work/munge/munge.key"
-munged -f --socket="$work/munge/sock" --key-file="$work/munge/munge.key" --log-file="$work/log/munged.log" \
-  --pid-file="$work/munge/munged.pid" --seed-file="$work/munge/seed" ||
-  skip "munged did not start: $(tail -n 3 "$work/log/munged.log" 2>/dev/null)"
-
-host=$(hostname -s)
+set +e
+conf=$(bash "$root/scripts/slurm-local.sh" start "$work/cluster" 2> "$work/cluster-start.txt")
+rc=$?
+set -e
+cat "$work/cluster-start.txt"
+[ "$rc" = 77 ] && skip "$(cat "$work/cluster-start.txt")"
+[ "$rc" = 0 ] || { echo "FAIL: scripts/slurm-local.sh start: exit $rc"; exit 1; }
+eval "$conf"
 cpus=$(nproc)
-mem_mb=$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 / 2 ))
-cat > "$work/slurm.conf" <<EOF
-ClusterName=latnavtest
-SlurmctldHost=$host(127.0.0.1)
-SlurmUser=root
-SlurmdUser=root
-AuthType=auth/munge
-AuthInfo=socket=$work/munge/sock
-CredType=cred/munge
-SlurmctldPort=$ctld_port
-SlurmdPort=$d_port
-StateSaveLocation=$work/state
-SlurmdSpoolDir=$work/spool
-SlurmctldPidFile=$work/slurmctld.pid
-SlurmdPidFile=$work/slurmd.pid
-SlurmctldLogFile=$work/log/slurmctld.log
-SlurmdLogFile=$work/log/slurmd.log
-ProctrackType=proctrack/linuxproc
-TaskPlugin=task/none
-SelectType=select/cons_tres
-SelectTypeParameters=CR_CPU
-SchedulerType=sched/backfill
-SchedulerParameters=batch_sched_delay=0,sched_min_interval=100000
-MpiDefault=none
-ReturnToService=2
-JobAcctGatherType=jobacct_gather/none
-AccountingStorageType=accounting_storage/none
-SwitchType=switch/none
-MinJobAge=60
-NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$mem_mb State=UNKNOWN
-PartitionName=latnavtest Nodes=$host Default=YES MaxTime=INFINITE State=UP
-EOF
-export SLURM_CONF="$work/slurm.conf"
-slurmctld -c -f "$SLURM_CONF" || skip "slurmctld did not start: $(tail -n 3 "$work/log/slurmctld.log" 2>/dev/null)"
-slurmd -f "$SLURM_CONF" || skip "slurmd did not start: $(tail -n 3 "$work/log/slurmd.log" 2>/dev/null)"
-for _ in $(seq 60); do
-  state=$(sinfo -h -o %t 2>/dev/null || true)
-  [ "$state" = idle ] && break
-  sleep 0.5
-done
-[ "$state" = idle ] || skip "the node did not come up (sinfo: '$state'): $(tail -n 3 "$work/log/slurmctld.log")"
-echo "slurm: node $host idle ($cpus CPUs), controller port $ctld_port"
 
 cat > "$work/spec.yaml" <<EOF
 suite: paper
@@ -105,7 +39,7 @@ seeds: [1, 2]
 behaviours: [covert, zod]
 axes:
   iterations: [5]
-slurm: {partition: latnavtest, time: "00:30:00", mem: 1G, cpus_per_task: 1}
+slurm: {partition: latnavlocal, time: "00:30:00", mem: 1G, cpus_per_task: 1}
 EOF
 
 # 1. The same cells through Slurm and through local worker processes.
@@ -143,7 +77,7 @@ seeds: [3]
 behaviours: [covert]
 axes:
   iterations: [5]
-slurm: {partition: latnavtest, time: "00:30:00", mem: 1G}
+slurm: {partition: latnavlocal, time: "00:30:00", mem: 1G}
 EOF
 "$latnav" experiment sweep "$work/kill.yaml" --backend slurm --out "$work/kill-run" > "$work/kill-submit.txt"
 job=$(tail -n 1 "$work/kill-run/slurm/jobs.txt")

@@ -41,6 +41,9 @@ struct GridGeometry {
   }
   std::optional<CellIndex> worldToCell(Point2 p) const {
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return std::nullopt;
+    // Far beyond any grid: the cast to int below would be undefined.
+    const double fx = (p.x - origin.x) / resolution_m, fy = (p.y - origin.y) / resolution_m;
+    if (!(std::abs(fx) < 2e9) || !(std::abs(fy) < 2e9)) return std::nullopt;
     CellIndex c = worldToCellUnchecked(p);
     if (!contains(c)) return std::nullopt;
     return c;

@@ -6,9 +6,12 @@
 //!
 //!   auto obstacle = obstacleFromScans(log, geometry, {}).value();
 //!   auto terrain = terrainFromKeyframes(geometry, camera, keyframes, classes, nullptr).value();
+//!   auto fromBag = terrainFromLabelImages(geometry, camera, labelKeyframes, classes).value();
 //!   auto mask = readMaskImage("comms.png", geometry).value();
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
@@ -47,6 +50,23 @@ struct TerrainMaps {
 core::Expected<TerrainMaps> terrainFromKeyframes(const core::GridGeometry& geometry, const CameraConfig& camera,
                                                  const KeyframeList& keyframes, const TerrainClassTable& classes,
                                                  const ColourTable* colours);
+
+//! A label image already in memory (decoded from a ROS bag's sensor_msgs/Image, say) with the
+//! camera body's world pose: a keyframe whose image is not a file.
+struct LabelKeyframe {
+  LabelImage image;
+  CameraPose pose;                    //!< the camera body's world pose (frames in GroundProjection.hpp)
+  std::optional<double> timestamp_s;  //!< [s]
+  std::string where;  //!< names the keyframe in messages (e.g. "bag 'b.bag': topic '/labels' message 3")
+};
+
+//! terrainFromKeyframes for images in memory: the same projection, vote and majority rule, so the
+//! same images at the same poses give the same maps cell for cell. unknownPixels stays 0 (colour
+//! images were decoded by whoever made the keyframes). Errors name the keyframe (`where`): an
+//! image of another size than the camera's, a pose that is not finite.
+core::Expected<TerrainMaps> terrainFromLabelImages(const core::GridGeometry& geometry, const CameraConfig& camera,
+                                                   const std::vector<LabelKeyframe>& keyframes,
+                                                   const TerrainClassTable& classes);
 
 //! A binary mask image on `geometry`: a single-channel (or colour, any channel counted) 8- or
 //! 16-bit image of width x height pixels, one per cell, row 0 = the top of the map (y = height -

@@ -62,7 +62,8 @@ core::Grid<float> trinaryOccupancy(const LogOddsLayer& layer, float freeLogOdds)
 //! ROS map_server YAML + PGM beside it (same name, .pgm), both written atomically.
 core::Status writeMapYaml(const LogOddsLayer& layer, const std::string& yamlPath, const MapBuildParams& params);
 //! A picture, first row = top of the map: grey = 255 * (1 - p) from the log-odds p of observed
-//! cells, a pale blue for cells never observed.
+//! cells, a pale blue for cells never observed; one pixel per cell, more for maps under 600 px;
+//! a colour bar and legend top-right and a scale bar bottom-left.
 core::Status writeMapPng(const LogOddsLayer& layer, const std::string& pngPath, const MapBuildParams& params);
 
 //! Numbers that say whether a built map is any good (tests, `latnav map build` output).

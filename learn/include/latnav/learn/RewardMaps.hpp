@@ -2,13 +2,16 @@
 //! Pictures of what a behaviour learned, like the paper's reward maps: the expected visitation
 //! of the model from a start to a goal as a heat map over the site's feature overlay (terrain in
 //! the paper's colours, pale), and the learned cost per cell on a log scale. Row 0 of a picture is
-//! the top of the map; `scale` pixels per cell; written atomically.
+//! the top of the map; `scale` pixels per cell, more where a grid would give a picture under 600 px
+//! (so its labels stay readable); a scale bar bottom-left and a colour bar (range and units)
+//! top-right; written atomically.
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
+#include "latnav/costlayers/Annotations.hpp"
 #include "latnav/costlayers/FeatureStack.hpp"
 
 namespace latnav::learn {
@@ -29,11 +32,14 @@ struct Picture {
   int width = 0, height = 0;
   std::vector<std::uint8_t> bgr;
 };
-//! writeCostPng's picture, in memory. Errors: an empty grid, a scale outside 1 to 64.
+//! writeCostPng's picture, in memory, at exactly `scale` and without the annotations (see
+//! costColourBar). Errors: an empty grid, a scale outside 1 to 64.
 core::Expected<Picture> renderCostPicture(const core::Grid<float>& cellCost, int scale = 1,
                                           const std::vector<DrawnPath>& paths = {});
 //! The learned cost per cell length (c_min + exp(theta^T phi)) on a log scale (dark = cheap).
 core::Status writeCostPng(const core::Grid<float>& cellCost, const std::string& path, int scale = 2,
                           const std::vector<DrawnPath>& paths = {});
+//! The colour bar of a cost picture: viridis over three decades below the largest finite cost.
+costlayers::ColourBar costColourBar(const core::Grid<float>& cellCost);
 
 }  // namespace latnav::learn

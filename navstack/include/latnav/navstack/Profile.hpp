@@ -56,6 +56,9 @@ struct Profile {
   std::string plannerName = "arastar";  //!< the `planner.algorithm` value
   baselines::GridPlannerParams grid;
   baselines::OmplPlannerParams ompl;
+  //! One line per Nav2 parameter name read as latnav's ("file:line: inflation_radius (Nav2) is read
+  //! as inflation_radius_m"); `latnav profile check` prints them (docs/nav2.md).
+  std::vector<std::string> notes;
 };
 
 core::Expected<Profile> loadProfile(const std::string& path);

@@ -21,6 +21,7 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
 #include "latnav/core/Pose2.hpp"
+#include "latnav/costlayers/Annotations.hpp"
 
 namespace latnav::sim {
 
@@ -113,8 +114,9 @@ core::Expected<World> readWorld(const std::string& folderOrYaml);
 core::Expected<World> importWorld(const std::string& rosMapYaml, const std::string& terrainImage,
                                   const std::string& intelYaml);
 
-//! Aerial-style picture (BGR): classes in map colours, zones as red circles, waypoints labelled,
-//! the training area outlined. `scale` pixels per cell (< 1 shrinks), row 0 the top of the map.
+//! Aerial-style picture (BGR): classes in map colours, zones of danger as purple hatched circles,
+//! waypoints labelled, the training area outlined in pink. `scale` pixels per cell (< 1 shrinks),
+//! row 0 the top of the map.
 struct WorldImage {
   int width = 0, height = 0;
   std::vector<std::uint8_t> bgr;  //!< row-major, 3 bytes per pixel
@@ -122,21 +124,30 @@ struct WorldImage {
   core::Point2 origin;  //!< world position of the image's lower-left corner
   //! Pixel column and row of a world point.
   std::pair<double, double> toPixel(core::Point2 p) const;
+  //! The picture for costlayers' annotations (scale bar, legend, colour bar, title).
+  costlayers::PictureView view() { return {width, height, bgr.data()}; }
 };
 WorldImage renderWorld(const World& world, double pixelsPerMeter);
 //! Draws a polyline (trajectory) in a colour; points off the image are clipped.
 void drawPolyline(WorldImage& image, const std::vector<core::Pose2>& poses, std::uint8_t b, std::uint8_t g,
                   std::uint8_t r, int thickness = 2);
+//! Draws a ground truth: white over a black outline two pixels wider, visible on any map.
+void drawGroundTruth(WorldImage& image, const std::vector<core::Pose2>& poses, int thickness = 2);
 //! The part of a picture covering a grid's extent (clipped to the picture; at least one pixel).
 WorldImage cropImage(const WorldImage& image, const core::GridGeometry& geometry);
-//! One line of a picture's legend: a colour (BGR) and its label.
-struct LegendEntry {
-  std::string label;
-  std::uint8_t b = 0, g = 0, r = 0;
-};
-//! Draws a legend in the image's top-left corner: per entry a line in its colour and the label,
-//! on a dark box (the text scaled to the image's size).
-void drawLegend(WorldImage& image, const std::vector<LegendEntry>& entries);
+//! One line of a picture's legend: a label, a colour (BGR) and how it is shown.
+using LegendEntry = costlayers::LegendEntry;
+//! The ground truth's legend entry (white over black).
+LegendEntry groundTruthLegend();
+//! Legend entries for what renderWorld drew: zones of danger when the world has any, the training
+//! area when it has one.
+std::vector<LegendEntry> worldLegend(const World& world);
+//! Draws a legend in the image's top-left corner (below `inset_y_px`): per entry a swatch in its
+//! colour and the label, on a dark box (the text scaled to the image's size).
+void drawLegend(WorldImage& image, const std::vector<LegendEntry>& entries, int inset_y_px = 0);
+//! A map picture's frame: the title (when not empty) top-left, the legend below it, a scale bar
+//! bottom-left.
+void annotateMap(WorldImage& image, const std::string& title, const std::vector<LegendEntry>& legend);
 core::Status writeWorldImage(const WorldImage& image, const std::string& pngPath);
 
 }  // namespace latnav::sim

@@ -1,0 +1,8 @@
+// latnav's scan CSV (costlayers::parseScanCsv).
+#include "FuzzSupport.hpp"
+#include "latnav/costlayers/ScanLog.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  latnav::fuzz::check(latnav::costlayers::parseScanCsv(latnav::fuzz::text(data, size), "fuzz.csv"));
+  return 0;
+}
