@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
@@ -80,21 +81,6 @@ std::shared_ptr<BagCommands> addBagCommands(CLI::App& app) {
 #ifdef LATNAV_WITH_ROSBAG
 namespace {
 
-//! "4,5" -> {4, 5}; nullopt on anything else.
-std::optional<std::vector<double>> parseNumbers(const std::string& text) {
-  std::vector<double> values;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    double v = 0.0;
-    const char* end = item.data() + item.size();
-    const auto [ptr, ec] = std::from_chars(item.data(), end, v);
-    if (ec != std::errc{} || ptr != end) return std::nullopt;
-    values.push_back(v);
-  }
-  return values;
-}
-
 std::string formatNumber(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -125,7 +111,7 @@ int runDemosExtract(const BagCommands& c, bool jsonOut) {
   o.minPoses = c.minPoses;
   if (!c.triggerButtons.empty()) {
     if (c.triggerTopic.empty()) return fail("--trigger-buttons needs --trigger-topic");
-    const auto buttons = parseNumbers(c.triggerButtons);
+    const auto buttons = numberList(c.triggerButtons);
     if (!buttons) return fail("--trigger-buttons: expected button indices such as 4,5, got '" + c.triggerButtons + "'");
     for (const double b : *buttons) {
       if (b < 0 || b != static_cast<double>(static_cast<int>(b)))
@@ -171,9 +157,10 @@ int runBagScans(const BagCommands& c, bool jsonOut) {
   io::BagScanOptions o;
   o.scanTopic = c.scanTopic;
   o.odomTopic = c.odomTopic;
-  const auto offset = parseNumbers(c.sensorOffset);
-  if (!offset || offset->size() != 3)
-    return fail("--sensor-offset: expected x,y,theta (three numbers), got '" + c.sensorOffset + "'");
+  const auto offset = numberList(c.sensorOffset);
+  if (!offset || offset->size() != 3 ||
+      !std::all_of(offset->begin(), offset->end(), [](double v) { return std::isfinite(v) && std::abs(v) <= 1000.0; }))
+    return fail("--sensor-offset: expected x,y,theta (three finite numbers, within 1000), got '" + c.sensorOffset + "'");
   o.sensorOffset = {(*offset)[0], (*offset)[1], (*offset)[2]};
   auto log = io::readBagScans(c.bagPath, o);
   if (!log) return fail(log.error().message);

@@ -10,6 +10,9 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
 #include <string>
 
 #include "latnav/core/Version.hpp"
@@ -75,6 +78,25 @@ inline std::optional<std::string> nonFiniteOption(const CLI::App& app) {
   for (const CLI::App* sub : app.get_subcommands())
     if (auto bad = nonFiniteOption(*sub)) return bad;
   return std::nullopt;
+}
+
+//! "1.5,-2,3" as numbers (any count; "" is none); nullopt when an entry is not a number, or the
+//! text ends in a comma. NaN and infinities are numbers here: callers say what range they take.
+inline std::optional<std::vector<double>> numberList(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) return std::nullopt;
+    } catch (const std::exception&) {
+      return std::nullopt;
+    }
+  }
+  if (!text.empty() && text.back() == ',') return std::nullopt;
+  return v;
 }
 
 //! The folder with profiles/, features/ and sim/demonstrator.yaml: --root, else the source tree

@@ -410,21 +410,10 @@ int runWorld(const SimCommands& c, bool jsonOut) {
 
 //! Comma-separated numbers; nullopt when the text is not exactly `count` finite numbers.
 std::optional<std::vector<double>> parseNumbers(const std::string& text, std::size_t minCount, std::size_t maxCount) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      std::size_t used = 0;
-      const double x = std::stod(item, &used);
-      if (used != item.size() || !std::isfinite(x)) return std::nullopt;
-      v.push_back(x);
-    } catch (const std::exception&) {
-      return std::nullopt;
-    }
-  }
-  if (!text.empty() && text.back() == ',') return std::nullopt;
-  if (v.size() < minCount || v.size() > maxCount) return std::nullopt;
+  auto v = numberList(text);
+  if (!v || v->size() < minCount || v->size() > maxCount) return std::nullopt;
+  for (const double x : *v)
+    if (!std::isfinite(x)) return std::nullopt;
   return v;
 }
 

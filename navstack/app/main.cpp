@@ -80,18 +80,9 @@ std::string shortNumber(double v) {
 
 // "x,y,theta" -> Pose2; error names the option and the text.
 core::Expected<core::Pose2> parsePose(const std::string& option, const std::string& text) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      return core::makeError(option + ": expected x,y[,theta] numbers, got '" + text + "'");
-    }
-  }
+  const auto numbers = app::numberList(text);
+  if (!numbers) return core::makeError(option + ": expected x,y[,theta] numbers, got '" + text + "'");
+  const std::vector<double>& v = *numbers;
   if (v.size() < 2 || v.size() > 3) return core::makeError(option + ": expected x,y[,theta], got '" + text + "'");
   for (const double x : v)
     if (!std::isfinite(x)) return core::makeError(option + ": expected finite numbers, got '" + text + "'");
@@ -807,19 +798,9 @@ core::Expected<costlayers::CameraPose> parseCameraMount(const std::string& text)
   const std::string expected =
       "--camera-mount: expected x,y,z,roll,pitch,yaw (the camera body in the robot frame, m and rad, as camera.yaml's "
       "mounting)";
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      return core::makeError(expected + ", got '" + text + "'");
-    }
-  }
-  if (v.size() != 6) return core::makeError(expected + ", got '" + text + "'");
+  const auto numbers = app::numberList(text);
+  if (!numbers || numbers->size() != 6) return core::makeError(expected + ", got '" + text + "'");
+  const std::vector<double>& v = *numbers;
   for (std::size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]) || (i < 3 && std::abs(v[i]) > 1000.0))
       return core::makeError(expected + " (finite; x, y, z within 1000 m), got '" + text + "'");

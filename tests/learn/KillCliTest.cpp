@@ -105,12 +105,6 @@ std::size_t countMatching(const fs::path& dir, const std::function<bool(const st
 
 std::string readText(const fs::path& p) { return core::readFile(p.string()).value(); }
 
-void writeTrajectory(const fs::path& path, const core::Trajectory& t) {
-  std::ofstream f(path);
-  f << "t,x,y,theta\n";
-  for (std::size_t i = 0; i < t.poses.size(); ++i)
-    f << i * 0.5 << "," << t.poses[i].x << "," << t.poses[i].y << "," << t.poses[i].theta << "\n";
-}
 
 // A site (road, grass, obstacle) with demonstrations sampled from known weights.
 struct Site {
@@ -127,36 +121,18 @@ Site makeSite(const fs::path& dir) {
   maps["grass"] = testing::blobs(g, 42, 0.4, 2.0);
   maps["obstacle"] = core::Grid<std::uint8_t>(g, 0);
   for (int y = 15; y < 35; ++y) maps["obstacle"](30, y) = 1;
-  costlayers::LayerStack stack(g);
-  for (const auto& [name, grid] : maps) {
-    core::Grid<float> f(g, 0.0f);
-    for (std::size_t i = 0; i < g.cellCount(); ++i) f[i] = grid[i];
-    EXPECT_TRUE(stack.add({name, "binary", "1"}, std::move(f)));
-  }
   out.stack = dir / "site";
-  EXPECT_TRUE(costlayers::writeLayerStack(stack, out.stack.string()));
+  EXPECT_TRUE(testing::writeBinaryMapsStack(maps, g, out.stack.string()));
   out.features = dir / "set.yaml";
   EXPECT_TRUE(core::writeFileAtomic(out.features.string(),
                                     "name: kill_test\nmaps:\n  - source: road\n    radii: [3, 6]\n  - source: grass\n"
                                     "    radii: [4]\n"));
   const auto set = costlayers::FeatureSet::load(out.features.string()).value();
-  auto stackPtr = testing::makeStack(set, maps);
-  const std::vector<double> thetaStar{-1.2, 0.6, 0.2, 1.0, 0.3, 0.1};
-  const auto costs = cellCosts(thetaStar, *stackPtr).value();
-  std::vector<double> cost(costs.values().begin(), costs.values().end());
-  core::Grid<std::uint8_t> passable(g, 1);
-  for (std::size_t i = 0; i < g.cellCount(); ++i) passable[i] = maps["obstacle"][i] ? 0 : 1;
-  std::mt19937_64 rng(5);
-  IocWorkspace ws;
-  const core::CellIndex ends[][2] = {{{1, 1}, {58, 48}}, {{2, 47}, {57, 3}},  {{1, 25}, {58, 25}},
-                                     {{50, 1}, {3, 46}}, {{29, 1}, {29, 48}}, {{58, 40}, {1, 5}}};
-  for (int i = 0; i < 6; ++i) {
-    EXPECT_GT(solveSoftValues(cost, passable, ends[i][1], ws), 0);
-    const auto path = samplePath(ws, ends[i][0], ends[i][1], rng);
-    const fs::path p = dir / ("demo" + std::to_string(i) + ".csv");
-    writeTrajectory(p, cellsToTrajectory(path, g));
-    out.demos.push_back(p.string());
-  }
+  out.demos = testing::writeSampledDemos(set, maps, {-1.2, 0.6, 0.2, 1.0, 0.3, 0.1},
+                                         {{{1, 1}, {58, 48}}, {{2, 47}, {57, 3}}, {{1, 25}, {58, 25}},
+                                          {{50, 1}, {3, 46}}, {{29, 1}, {29, 48}}, {{58, 40}, {1, 5}}},
+                                         dir.string(), 5);
+  EXPECT_EQ(out.demos.size(), 6u);
   return out;
 }
 

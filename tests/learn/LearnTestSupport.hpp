@@ -2,12 +2,16 @@
 // Generated worlds for the learner's tests: binary maps of smooth random blobs on a grid.
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "latnav/core/Expected.hpp"
+#include "latnav/core/Trajectory.hpp"
 #include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/costlayers/LayerStack.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
 
 namespace latnav::learn::testing {
@@ -106,6 +110,51 @@ inline Sampled sampleDemos(const World& w, const std::vector<double>& thetaStar,
     if (demo) out.demos.push_back(std::move(*demo));
   }
   return out;
+}
+
+//! The binary maps as a layer stack folder (one "binary" layer each), what `latnav train --site` reads.
+inline core::Status writeBinaryMapsStack(const costlayers::BinaryMaps& maps, const core::GridGeometry& g,
+                                         const std::string& folder) {
+  costlayers::LayerStack stack(g);
+  for (const auto& [name, grid] : maps) {
+    core::Grid<float> f(g, 0.0f);
+    for (std::size_t i = 0; i < g.cellCount(); ++i) f[i] = grid[i];
+    if (auto s = stack.add({name, "binary", "1"}, std::move(f)); !s) return s;
+  }
+  return costlayers::writeLayerStack(stack, folder);
+}
+
+//! A demonstration CSV (t,x,y,theta) at 2 poses per second.
+inline void writeTrajectoryCsv(const std::string& path, const core::Trajectory& t) {
+  std::ofstream f(path);
+  f << "t,x,y,theta\n";
+  for (std::size_t i = 0; i < t.poses.size(); ++i)
+    f << i * 0.5 << "," << t.poses[i].x << "," << t.poses[i].y << "," << t.poses[i].theta << "\n";
+}
+
+//! Demonstrations drawn from MaxEnt's own policy under known weights `theta` on `set` over `maps`
+//! ("obstacle" impassable), one per (start, goal) pair, written as DIR/demoN.csv; their paths.
+inline std::vector<std::string> writeSampledDemos(const costlayers::FeatureSet& set, const costlayers::BinaryMaps& maps,
+                                                  const std::vector<double>& theta,
+                                                  const std::vector<std::pair<core::CellIndex, core::CellIndex>>& ends,
+                                                  const std::string& dir, std::uint64_t seed) {
+  const auto stack = makeStack(set, maps);
+  const auto costs = cellCosts(theta, *stack).value();
+  std::vector<double> cost(costs.values().begin(), costs.values().end());
+  const core::GridGeometry& g = costs.geometry();
+  core::Grid<std::uint8_t> passable(g, 1);
+  const auto& obstacle = maps.at("obstacle");
+  for (std::size_t i = 0; i < g.cellCount(); ++i) passable[i] = obstacle[i] ? 0 : 1;
+  std::mt19937_64 rng(seed);
+  IocWorkspace ws;
+  std::vector<std::string> files;
+  for (std::size_t i = 0; i < ends.size(); ++i) {
+    if (solveSoftValues(cost, passable, ends[i].second, ws) <= 0) return {};
+    const auto path = samplePath(ws, ends[i].first, ends[i].second, rng);
+    files.push_back(dir + "/demo" + std::to_string(i) + ".csv");
+    writeTrajectoryCsv(files.back(), cellsToTrajectory(path, g));
+  }
+  return files;
 }
 
 }  // namespace latnav::learn::testing

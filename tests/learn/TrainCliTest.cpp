@@ -27,12 +27,6 @@ struct Site {
   std::vector<std::string> demos;
 };
 
-void writeTrajectory(const fs::path& path, const core::Trajectory& t) {
-  std::ofstream f(path);
-  f << "t,x,y,theta\n";
-  for (std::size_t i = 0; i < t.poses.size(); ++i)
-    f << i * 0.5 << "," << t.poses[i].x << "," << t.poses[i].y << "," << t.poses[i].theta << "\n";
-}
 
 // A site with road, grass and obstacle maps; demonstrations sampled from known weights.
 const Site& site() {
@@ -48,36 +42,17 @@ const Site& site() {
     maps["grass"] = testing::blobs(g, 42, 0.4, 2.0);
     maps["obstacle"] = core::Grid<std::uint8_t>(g, 0);
     for (int y = 12; y < 18; ++y) maps["obstacle"](18, y) = 1;
-    costlayers::LayerStack stack(g);
-    for (const auto& [name, grid] : maps) {
-      core::Grid<float> f(g, 0.0f);
-      for (std::size_t i = 0; i < g.cellCount(); ++i) f[i] = grid[i];
-      EXPECT_TRUE(stack.add({name, "binary", "1"}, std::move(f)));
-    }
     out.stack = out.dir / "site";
-    EXPECT_TRUE(costlayers::writeLayerStack(stack, out.stack.string()));
+    EXPECT_TRUE(testing::writeBinaryMapsStack(maps, g, out.stack.string()));
     out.features = out.dir / "set.yaml";
     EXPECT_TRUE(core::writeFileAtomic(out.features.string(),
                                       "name: cli_test\nmaps:\n  - source: road\n    radii: [3]\n  - source: grass\n"));
     const auto set = costlayers::FeatureSet::load(out.features.string()).value();
-    auto stackPtr = testing::makeStack(set, maps);
-    const std::vector<double> thetaStar{-1.2, 0.6, 1.0, 0.3};
-    const auto costs = cellCosts(thetaStar, *stackPtr).value();
-    std::vector<double> cost(costs.values().begin(), costs.values().end());
-    core::Grid<std::uint8_t> passable(g, 1);
-    for (std::size_t i = 0; i < g.cellCount(); ++i) passable[i] = maps["obstacle"][i] ? 0 : 1;
-    std::mt19937_64 rng(5);
-    IocWorkspace ws;
-    const core::CellIndex ends[][2] = {{{1, 1}, {34, 28}}, {{2, 27}, {33, 3}}, {{1, 15}, {34, 15}},
-                                       {{30, 1}, {3, 26}}, {{17, 1}, {17, 28}}, {{34, 20}, {1, 5}}};
-    for (int i = 0; i < 6; ++i) {
-      const auto [s0, t0] = std::pair{ends[i][0], ends[i][1]};
-      EXPECT_GT(solveSoftValues(cost, passable, t0, ws), 0);
-      const auto path = samplePath(ws, s0, t0, rng);
-      const fs::path p = out.dir / ("demo" + std::to_string(i) + ".csv");
-      writeTrajectory(p, cellsToTrajectory(path, g));
-      out.demos.push_back(p.string());
-    }
+    out.demos = testing::writeSampledDemos(set, maps, {-1.2, 0.6, 1.0, 0.3},
+                                           {{{1, 1}, {34, 28}}, {{2, 27}, {33, 3}}, {{1, 15}, {34, 15}},
+                                            {{30, 1}, {3, 26}}, {{17, 1}, {17, 28}}, {{34, 20}, {1, 5}}},
+                                           out.dir.string(), 5);
+    EXPECT_EQ(out.demos.size(), 6u);
     return out;
   }();
   return s;
