@@ -116,7 +116,15 @@ json resultJson(const lattice::PlanResult& r) {
   json its = json::array();
   for (const auto& it : r.stats.iterations)
     its.push_back({{"epsilon", it.epsilon}, {"cost", it.cost}, {"expansions", it.expansions}, {"seconds", it.seconds}});
+  // The path: a pose per lattice state (or per baseline pose), and its length along the dense poses.
+  json poses = json::array();
+  for (const auto& p : r.plan.poses) poses.push_back({p.x, p.y, p.theta});
+  const auto& dense = r.plan.densePoses.empty() ? r.plan.poses : r.plan.densePoses;
+  double length = 0.0;
+  for (std::size_t i = 1; i < dense.size(); ++i) length += std::hypot(dense[i].x - dense[i - 1].x, dense[i].y - dense[i - 1].y);
   return {{"latnav_version", kVersion},
+          {"poses", poses},
+          {"length_m", r.plan.empty() ? json(nullptr) : json(length)},
           {"format_version", kFormatVersion},
           {"status", lattice::toString(r.status)},
           {"message", r.message},

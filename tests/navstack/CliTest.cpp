@@ -129,6 +129,24 @@ TEST(Cli, NumbersOnTheCommandLineAreChecked) {
   EXPECT_TRUE(fs::exists(nested));
 }
 
+// Issue 18: plan --json carries the path (a pose per state) and its length, beside cost and status.
+TEST(Cli, PlanJsonCarriesThePosesAndLength) {
+  const std::string prims = tmp("json_car.json").string();
+  ASSERT_EQ(latnav("primitives generate --model car --resolution 0.1 --headings 16 --turning-radius 1 --out " + prims).code, 0);
+  CliRun r = latnav("plan --map " + std::string(LATNAV_SOURCE_DIR) + "/examples/maps/campus.yaml --primitives " + prims +
+                    " --start 5,5,0 --goal 10,10,0 --json --log-level error");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  const auto& poses = j.at("poses");
+  ASSERT_GE(poses.size(), 2u);
+  EXPECT_EQ(poses.size(), j.at("states").get<std::size_t>());
+  EXPECT_NEAR(poses.front().at(0).get<double>(), 5.0, 0.1);
+  EXPECT_NEAR(poses.back().at(1).get<double>(), 10.0, 0.1);
+  // At least the straight line (7.07 m), and no more than the cost allows (base cost 1 per metre).
+  EXPECT_GE(j.at("length_m").get<double>(), 7.0);
+  EXPECT_LE(j.at("length_m").get<double>(), j.at("cost").get<double>() + 1e-9);
+}
+
 // Issue 18: with --json (anywhere on the line) an error is also one JSON document on standard
 // output, the message and the exit code, beside the usual "latnav: error:" line on stderr.
 TEST(Cli, JsonErrorsAreAnEnvelopeOnStandardOutput) {
