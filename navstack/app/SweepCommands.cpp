@@ -273,8 +273,12 @@ int runSlurm(const SweepCommands& c, const std::string& dir, const sim::SweepPla
     const auto q = capture({"squeue", "-h", "-j", job, "-o", "%i"});
     // squeue forgets a finished job after MinJobAge; "Invalid job id" then means done.
     const bool listed = q.status == 0 && !trimmed(q.out).empty();
+    // Progress only: result files present (collect checks each one's options afterwards).
     std::size_t finished = 0;
-    for (const auto s : sim::sweepCellStates(dir, plan)) finished += s == sim::CellState::Finished ? 1 : 0;
+    for (const auto& cell : plan.cells) {
+      std::error_code ec;
+      finished += fs::exists(fs::path(dir) / "cells" / cell.name / "result.json", ec) ? 1 : 0;
+    }
     if (finished != lastFinished) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::cerr << "sweep: job " << job << ": " << finished << " of " << plan.cells.size() << " cells finished ("

@@ -606,17 +606,20 @@ core::Expected<json> cellResult(const std::string& dir, const SweepCell& c) {
   return j;
 }
 
-}  // namespace
-
-std::vector<CellState> sweepCellStates(const std::string& dir, const SweepPlan& plan) {
+//! Each cell's state; with `results`, the parsed result of each finished cell (so collect reads
+//! every result file once).
+std::vector<CellState> classifyCells(const std::string& dir, const SweepPlan& plan, std::vector<json>* results) {
   std::vector<CellState> out;
-  for (const auto& c : plan.cells) {
+  if (results) results->assign(plan.cells.size(), json());
+  for (std::size_t i = 0; i < plan.cells.size(); ++i) {
+    const SweepCell& c = plan.cells[i];
     std::error_code ec;
     const fs::path folder = cellFolder(dir, c);
     if (fs::exists(folder / "result.json", ec)) {
       auto j = cellResult(dir, c);
       if (j && (*j)["options"].dump() == c.options) {
         out.push_back(CellState::Finished);
+        if (results) (*results)[i] = std::move(*j);
         continue;
       }
       if (j) {
@@ -627,6 +630,12 @@ std::vector<CellState> sweepCellStates(const std::string& dir, const SweepPlan& 
     out.push_back(fs::exists(folder / "failed.json", ec) ? CellState::Failed : CellState::Pending);
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<CellState> sweepCellStates(const std::string& dir, const SweepPlan& plan) {
+  return classifyCells(dir, plan, nullptr);
 }
 
 core::Expected<CellRun> runSweepCell(const std::string& dir, std::size_t index,
@@ -784,12 +793,10 @@ std::string suiteReportJson(const SuiteReport& report) {
   return j.dump();
 }
 
-core::Expected<SuiteReport> suiteReportFromJson(const std::string& text, const std::string& source) {
-  if (const auto deep = core::jsonNestingExcess(text))
-    return core::makeError(source + ":" + std::to_string(deep->line) + ":" + std::to_string(deep->column) +
-                           ": nested deeper than " + std::to_string(core::kMaxJsonDepth) + " levels");
+namespace {
+
+core::Expected<SuiteReport> suiteReportFrom(const json& j, const std::string& source) {
   try {
-    const json j = json::parse(text);
     SuiteReport r;
     r.seconds = numFrom(j.at("seconds"));
     r.onlineRan = j.at("online_ran").get<bool>();
@@ -832,6 +839,19 @@ core::Expected<SuiteReport> suiteReportFromJson(const std::string& text, const s
       r.experiments.push_back(std::move(x));
     }
     return r;
+  } catch (const json::exception& e) {
+    return core::makeError(source + ": expected a suite report's numbers (latnav_sweep_cell report): " + e.what());
+  }
+}
+
+}  // namespace
+
+core::Expected<SuiteReport> suiteReportFromJson(const std::string& text, const std::string& source) {
+  if (const auto deep = core::jsonNestingExcess(text))
+    return core::makeError(source + ":" + std::to_string(deep->line) + ":" + std::to_string(deep->column) +
+                           ": nested deeper than " + std::to_string(core::kMaxJsonDepth) + " levels");
+  try {
+    return suiteReportFrom(json::parse(text), source);
   } catch (const json::exception& e) {
     return core::makeError(source + ": expected a suite report's numbers (latnav_sweep_cell report): " + e.what());
   }
@@ -1019,7 +1039,8 @@ core::Status writeIntervalFigure(const std::vector<SweepCollection::Variant>& va
 core::Expected<SweepCollection> collectSweep(const std::string& dir) {
   auto plan = readSweepPlan(dir);
   if (!plan) return plan.error();
-  const auto states = sweepCellStates(dir, *plan);
+  std::vector<json> results;
+  const auto states = classifyCells(dir, *plan, &results);
   SweepCollection out;
   // Per variant, per seed (in the order of first appearance): the merged report.
   std::vector<std::vector<std::uint64_t>> seeds(plan->variantLabels.size());
@@ -1036,12 +1057,11 @@ core::Expected<SweepCollection> collectSweep(const std::string& dir) {
                                                   : std::string("failed (no message)")));
     }
     if (states[i] != CellState::Finished) continue;
-    auto j = cellResult(dir, c);
-    if (!j) return j.error();
-    auto r = suiteReportFromJson((*j)["report"].dump(), (cellFolder(dir, c) / "result.json").string());
+    const json& j = results[i];
+    auto r = suiteReportFrom(j.at("report"), (cellFolder(dir, c) / "result.json").string());
     if (!r) return r.error();
     ++out.finished;
-    out.cellSeconds += numFrom((*j)["seconds"]);
+    out.cellSeconds += numFrom(j["seconds"]);
     auto& vs = seeds[c.variant];
     auto& vr = reports[c.variant];
     const auto at = std::find(vs.begin(), vs.end(), c.seed);
