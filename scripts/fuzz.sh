@@ -8,7 +8,7 @@
 # Seeds: fuzz/corpus/<harness>/ (small hand-written files), files of the repository (profiles/,
 # examples/, tests/data/) and of LATNAV_DATA (../shared/data by default), copied into
 # build-fuzz/seeds/<harness>/ at run time. New inputs libFuzzer finds stay in
-# build-fuzz/corpus/<harness>/ and seed the next run.
+# build-fuzz/corpus/<harness>/ and seed the next run. LATNAV_FUZZ_SEED: libFuzzer's -seed (default 1).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
@@ -16,6 +16,9 @@ seconds="${1:-60}"
 shift || true
 build="${LATNAV_FUZZ_BUILD:-$root/build-fuzz}"
 jobs="${JOBS:-2}"
+# A fixed seed: two runs of the same build over the same seeds and corpus try the same inputs in
+# the same order (a longer run tries more of them), so a finding in CI reproduces locally.
+seed="${LATNAV_FUZZ_SEED:-1}"
 if [ -z "${LATNAV_DATA:-}" ] && [ -d "$root/../shared/data" ]; then
   LATNAV_DATA="$(cd "$root/../shared/data" && pwd)"
 fi
@@ -80,7 +83,7 @@ for h in "${harnesses[@]}"; do
   echo "fuzz: $h for ${seconds} s ($(ls "$build/seeds/$h" | wc -l) seeds, $(ls "$build/corpus/$h" | wc -l) in the corpus)"
   if ASAN_OPTIONS="detect_leaks=1:${ASAN_OPTIONS:-}" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}" \
     "$build/fuzz/fuzz_$h" "$build/corpus/$h" "$build/seeds/$h" -max_total_time="$seconds" -timeout=10 \
-    -rss_limit_mb=2048 -artifact_prefix="$build/crashes/$h-" -print_final_stats=1 >"$log" 2>&1; then
+    -rss_limit_mb=2048 -seed="$seed" -artifact_prefix="$build/crashes/$h-" -print_final_stats=1 >"$log" 2>&1; then
     grep -E '^(stat::number_of_executed_units|#[0-9]+ +DONE)' "$log" | tr '\n' ' ' || true
     echo
   else

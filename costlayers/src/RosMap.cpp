@@ -69,7 +69,11 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
                                        kCrcKey, "latnav_costmap", "latnav_costmap_source", "latnav_cost_per_level",
                                        "latnav_cost_max", "latnav_inscribed_cost", "latnav_unknown_cost"};
   for (const auto& kv : root) {
-    const std::string k = kv.first.as<std::string>();
+    if (!kv.first.IsScalar())
+      return core::makeError(yamlPath + ":" + std::to_string(kv.first.Mark().line + 1) +
+                             ": expected a key name (image, resolution, origin, ...), got a " +
+                             (kv.first.IsNull() ? "null" : kv.first.IsSequence() ? "list" : "mapping") + " as a key");
+    const std::string k = kv.first.Scalar();
     bool known = false;
     for (const char* c : kKnown) known = known || k == c;
     if (!known)

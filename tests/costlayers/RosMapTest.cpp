@@ -72,6 +72,28 @@ TEST(RosMap, BadFilesNameKeyAndValue) {
       << r4.error().message;
 }
 
+// Found by CI's fuzzing stage (fuzz/corpus/ros_map/regression-*.yaml): a key that is not a name
+// (`~`, a null; `? [a, b]`, a list; `!tag: [...]`, whose tag swallows the colon, a list) threw YAML::TypedBadConversion out of readRosMap; now it is an error naming the line.
+TEST(RosMap, AKeyThatIsNotANameIsAnError) {
+  const auto dir = std::filesystem::temp_directory_path() / ("latnav_rosmap_keys_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  auto nullKey = readRosMap(write("null.yaml", "image: map.pgm\nresolution: 0.1\n~: [0, 0, 0]\n"));
+  ASSERT_FALSE(nullKey);
+  EXPECT_NE(nullKey.error().message.find("null.yaml:3: expected a key name (image, resolution, origin, ...), got a null"),
+            std::string::npos)
+      << nullKey.error().message;
+  auto listKey = readRosMap(write("list.yaml", "image: map.pgm\nresolution: 0.1\n? [a, b]\n: 1\norigin: [0, 0, 0]\n"));
+  ASSERT_FALSE(listKey);
+  EXPECT_NE(listKey.error().message.find("list.yaml:3: expected a key name (image, resolution, origin, ...), got a list"),
+            std::string::npos)
+      << listKey.error().message;
+  std::filesystem::remove_all(dir);
+}
+
 // Issue 19 (fuzzing): an `image:` that is a folder (here one ending in '/', whose fallback is the
 // YAML's own folder) threw std::ios_base::failure out of readRosMap; now it is an error naming
 // the key.

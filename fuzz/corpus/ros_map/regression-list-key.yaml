@@ -1,0 +1,5 @@
+image: map.pgm
+resolution: 0.1
+? [a, b]
+: 1
+origin: [0, 0, 0]
