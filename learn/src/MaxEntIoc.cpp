@@ -1,5 +1,6 @@
 #include "latnav/learn/MaxEntIoc.hpp"
 
+#include "TrainLoop.hpp"
 #include "VectorExp.hpp"
 
 #include <algorithm>
@@ -990,6 +991,30 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
   if (options.maxIterations < 0)
     return core::makeError("training: max iterations: expected >= 0, got " + std::to_string(options.maxIterations));
 
+  DemoPool pool(std::max(1, std::min<int>(options.threads, static_cast<int>(demos.size()))));
+  EvalScratch scratch;
+  scratch.useWarm = options.warmStart;
+  const Eigen::MatrixXd transform = options.whiten ? whiteningTransform(demos, options.l2)
+                                                   : Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(theta0.size()),
+                                                                               static_cast<Eigen::Index>(theta0.size()));
+  const Evaluator evaluate = [&](const std::vector<double>& theta, const SolverOptions& solver,
+                                 std::vector<double>* gradient) {
+    return evaluateWith(pool, scratch, theta, demos, solver, gradient);
+  };
+  // Warm-started solves are dropped (from then on cold) when a line search fails.
+  const auto dropWarm = [&] {
+    if (!scratch.useWarm) return false;
+    scratch.useWarm = false;
+    return true;
+  };
+  return runLbfgsTraining(theta0, transform, static_cast<double>(demos.size()), options, stop, evaluate, dropWarm);
+}
+
+TrainResult runLbfgsTraining(const std::vector<double>& theta0, const Eigen::MatrixXd& transform, double demoCount,
+                             const TrainOptions& options, core::StopCondition stop, const Evaluator& evaluate,
+                             const std::function<bool()>& dropWarmStart) {
+  const double nd = demoCount;
+  const std::size_t n = theta0.size();
   const auto t0 = core::StopCondition::Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(core::StopCondition::Clock::now() - t0).count(); };
   SolverOptions solver = options.solver;
@@ -998,20 +1023,12 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
                       std::chrono::duration_cast<core::StopCondition::Clock::duration>(
                           std::chrono::duration<double>(std::max(0.0, stop.secondsLeft())));
 
-  DemoPool pool(std::max(1, std::min<int>(options.threads, static_cast<int>(demos.size()))));
-  EvalScratch scratch;
-  scratch.useWarm = options.warmStart;
-  const std::size_t n = theta0.size();
-  const double nd = static_cast<double>(demos.size());
   // Minimise F = -LL + l2/2 |theta|^2.
   // Inexact evaluations while far from the optimum: the solver's tolerance follows the last
   // iteration's gain (its error in the total LL stays about 1/50 of that gain), down to the
   // configured tolerance near convergence.
   double lastGain = 0.0;  // the first evaluation (the initial likelihood reported) is exact
   // The search runs in coordinates z, theta = T z (whitened features, or T = I).
-  const Eigen::MatrixXd transform = options.whiten ? whiteningTransform(demos, options.l2)
-                                                   : Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(n),
-                                                                               static_cast<Eigen::Index>(n));
   const auto ni = static_cast<Eigen::Index>(n);
   std::vector<double> thetaAt(n), gradTheta(n);
   const auto toTheta = [&](const std::vector<double>& z, std::vector<double>& th) {
@@ -1021,7 +1038,7 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
     if (options.adaptiveTolerance)
       solver.tolerance = std::clamp(0.01 * lastGain / nd, options.solver.tolerance, std::max(options.solver.tolerance, 1e-4));
     toTheta(z, thetaAt);
-    const Objective o = evaluateWith(pool, scratch, thetaAt, demos, solver, &gradTheta);
+    const Objective o = evaluate(thetaAt, solver, &gradTheta);
     ok = o.converged;
     double f = -o.logLikelihood + 0.5 * options.l2 * dot(thetaAt, thetaAt);
     for (std::size_t i = 0; i < n; ++i) gradTheta[i] = -gradTheta[i] + options.l2 * thetaAt[i];
@@ -1042,6 +1059,7 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
     result.theta = theta0;
     result.status = stop.checkNow() ? TrainStatus::Deadline : TrainStatus::SolverFailed;
     result.logLikelihood = -f;
+    result.initialLogLikelihood = result.logLikelihood;  // the same weights (NaN when cut off, not 0)
     result.message = result.status == TrainStatus::Deadline
                          ? "the time budget ran out during the first evaluation"
                          : "the soft value iteration did not converge for the initial weights";
@@ -1133,11 +1151,10 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
       result.message = "the time budget ran out in a line search; the best weights so far are returned";
       break;
     }
-    if (!accepted && scratch.useWarm) {
+    if (!accepted && dropWarmStart && dropWarmStart()) {
       // Warm-started solves err (within the tolerance) differently from point to point, which
       // can mislead the line search near the optimum: from here on every solve starts cold, and
       // this iteration is redone from an exact-as-cold evaluation at theta.
-      scratch.useWarm = false;
       bool again = true;
       f = objective(theta, grad, again);
       ++result.evaluations;
@@ -1186,7 +1203,7 @@ core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos,
   if (options.adaptiveTolerance && solver.tolerance > options.solver.tolerance &&
       result.status != TrainStatus::Deadline && result.status != TrainStatus::Cancelled) {
     solver.tolerance = options.solver.tolerance;
-    const Objective o = evaluateWith(pool, scratch, result.theta, demos, solver, nullptr);
+    const Objective o = evaluate(result.theta, solver, nullptr);
     ++result.evaluations;
     if (o.converged) {
       result.logLikelihood = o.logLikelihood;
