@@ -87,6 +87,7 @@ latnav_module(learn
   SOURCES
     learn/src/Demonstration.cpp
     learn/src/MaxEntIoc.cpp
+    learn/src/LatticeMaxEnt.cpp
     learn/src/VectorExp.cpp
     learn/src/Behaviour.cpp
     learn/src/SiteFeatures.cpp
@@ -94,7 +95,7 @@ latnav_module(learn
     learn/src/RewardMaps.cpp
     learn/src/DemonstrationStore.cpp
     learn/src/OnlineTrainer.cpp
-  PUBLIC_DEPS latnav::costlayers
+  PUBLIC_DEPS latnav::costlayers latnav::lattice
   PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc ZLIB::ZLIB)
 
 latnav_module(navstack

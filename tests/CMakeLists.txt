@@ -102,6 +102,7 @@ latnav_test(projection_tests
 latnav_test(learn_tests
   SOURCES
     learn/MaxEntIocTest.cpp
+    learn/LatticeMaxEntTest.cpp
     learn/DemonstrationTest.cpp
     learn/BehaviourTest.cpp
     learn/RewardLayerTest.cpp

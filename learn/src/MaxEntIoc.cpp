@@ -924,8 +924,6 @@ std::vector<double> randomWeights(std::size_t count, std::uint64_t seed, double 
   return theta;
 }
 
-namespace {
-
 //! The optimiser's coordinates z with theta = T z, T = (M + (l2 / N) I)^(-1/2) for M the second
 //! moment of the features over the demonstrations' maps (cells sampled on a stride) and paths:
 //! the weights of correlated features (blurred copies of one map, the bias) become independent
@@ -965,8 +963,6 @@ Eigen::MatrixXd whiteningTransform(const std::vector<Demonstration>& demos, doub
   for (Eigen::Index k = 0; k < lambda.size(); ++k) lambda[k] = 1.0 / std::sqrt(std::max(lambda[k], floor));
   return eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
 }
-
-}  // namespace
 
 core::Expected<TrainResult> trainMaxEnt(const std::vector<Demonstration>& demos, const std::vector<double>& theta0,
                                         const TrainOptions& options, core::StopCondition stop) {

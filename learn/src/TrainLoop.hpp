@@ -18,6 +18,9 @@ namespace latnav::learn {
 using Evaluator = std::function<Objective(const std::vector<double>& theta, const SolverOptions& solver,
                                           std::vector<double>* gradient)>;
 
+//! T = (M + (l2 / N) I)^(-1/2), M the second moment of the demonstrations' features (MaxEntIoc.cpp).
+Eigen::MatrixXd whiteningTransform(const std::vector<Demonstration>& demos, double l2);
+
 //! `transform` is T (symmetric; the identity for no whitening); `demoCount` scales the gradient
 //! tolerance and the adaptive solver tolerance; `dropWarmStart` (may be empty) is called when a
 //! line search fails: it returns true when it turned warm-started solves off, and the iteration

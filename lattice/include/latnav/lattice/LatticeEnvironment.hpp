@@ -14,6 +14,7 @@
 //!   double c = env.actionCost(x, y, actionIndex);   // +inf when invalid
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "latnav/core/Expected.hpp"
@@ -86,6 +87,14 @@ class LatticeEnvironment {
   std::uint32_t incomingBegin(int heading) const { return incomingOffsets_[static_cast<std::size_t>(heading)]; }
   std::uint32_t incomingAction(std::uint32_t k) const { return incoming_[k]; }
   const std::vector<Action>& actions() const { return actions_; }
+  //! The centre line's cells of an action (offsets from its source cell) and, in Integral mode,
+  //! the primitive's length in each [m] (what integralCost weighs the cell costs by).
+  std::span<const CellOffset> centerCells(const Action& a) const {
+    return {centerCells_.data() + a.centerBegin, a.centerEnd - a.centerBegin};
+  }
+  std::span<const float> centerLengths(const Action& a) const {
+    return {centerLengths_.data() + a.centerBegin, a.centerEnd - a.centerBegin};
+  }
 
   //! Cost of taking action `a` from cell (x, y); +inf when it leaves the map or collides.
   [[gnu::always_inline]] double actionCost(int x, int y, const Action& a) const {

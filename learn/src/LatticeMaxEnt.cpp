@@ -1,0 +1,528 @@
+#include "latnav/learn/LatticeMaxEnt.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <sstream>
+
+#include "TrainLoop.hpp"
+#include "latnav/core/Format.hpp"
+#include "latnav/core/Metrics.hpp"
+#include "latnav/lattice/LatticeEnvironment.hpp"
+
+namespace latnav::learn {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+enum Term : std::size_t { kLength = 0, kTurn = 1, kTurnInPlace = 2, kReverse = 3 };
+
+std::size_t stateIndex(int x, int y, int h, int w, int hgt) {
+  return (static_cast<std::size_t>(h) * static_cast<std::size_t>(hgt) + static_cast<std::size_t>(y)) *
+             static_cast<std::size_t>(w) +
+         static_cast<std::size_t>(x);
+}
+
+double inPlaceTurn(const primitives::MotionPrimitive& p) { return p.length_m < 1e-9 ? p.turn_rad : 0.0; }
+
+//! Distance from p to the segment ab, and the parameter of the nearest point.
+double segmentDistance(double px, double py, const core::Pose2& a, const core::Pose2& b) {
+  const double vx = b.x - a.x, vy = b.y - a.y;
+  const double len2 = vx * vx + vy * vy;
+  double t = len2 > 0.0 ? ((px - a.x) * vx + (py - a.y) * vy) / len2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  const double dx = a.x + t * vx - px, dy = a.y + t * vy - py;
+  return std::sqrt(dx * dx + dy * dy);
+}
+
+double pointToPolyline(double px, double py, const std::vector<core::Pose2>& line) {
+  if (line.size() == 1) return std::hypot(px - line[0].x, py - line[0].y);
+  double best = kInf;
+  for (std::size_t i = 1; i < line.size(); ++i) best = std::min(best, segmentDistance(px, py, line[i - 1], line[i]));
+  return best;
+}
+
+}  // namespace
+
+const char* primitiveTermName(std::size_t term) {
+  static const char* const kNames[kPrimitiveTerms] = {"length", "turn", "turn_in_place", "reverse"};
+  return term < kPrimitiveTerms ? kNames[term] : "?";
+}
+
+const char* primitiveTermUnit(std::size_t term) {
+  return term == kTurn || term == kTurnInPlace ? "nats per rad" : "nats per cell length";
+}
+
+std::array<double, kPrimitiveTerms> primitiveMeasures(const primitives::MotionPrimitive& p, double resolution_m) {
+  std::array<double, kPrimitiveTerms> m{};
+  const double cells = p.length_m / resolution_m;
+  const double inPlace = inPlaceTurn(p);
+  m[kLength] = cells;
+  m[kTurn] = p.turn_rad - inPlace;
+  m[kTurnInPlace] = inPlace;
+  m[kReverse] = p.kind == primitives::PrimitiveKind::Reverse ? cells : 0.0;
+  return m;
+}
+
+double floorRowSum(const primitives::MotionPrimitiveSet& primitives, const LatticeModelOptions& model) {
+  double worst = 0.0;
+  for (int h = 0; h < primitives.headingCount(); ++h) {
+    double sum = 0.0;
+    for (const auto& p : primitives.primitivesFrom(h))
+      sum += std::exp(-(model.minStepCost * p.length_m / primitives.resolution() + model.minTurnInPlaceCost * inPlaceTurn(p)));
+    worst = std::max(worst, sum);
+  }
+  return worst;
+}
+
+std::size_t latticeParameterCount(const costlayers::FeatureStack& stack) { return stack.count() + kPrimitiveTerms; }
+
+int LatticeDemonstration::startHeading() const {
+  return steps.empty() ? 0 : env->action(steps.front().action).startHeading;
+}
+
+std::vector<core::Pose2> LatticeDemonstration::poses() const {
+  std::vector<core::Pose2> out;
+  const auto& g = env->geometry();
+  for (const auto& st : steps) {
+    const auto& a = env->action(st.action);
+    const auto& p = env->primitives().all()[a.primitive];
+    const core::Point2 c = g.cellCenter(st.x, st.y);
+    for (std::size_t i = out.empty() ? 0 : 1; i < p.poses.size(); ++i)
+      out.push_back({c.x + p.poses[i].x, c.y + p.poses[i].y, p.poses[i].theta});
+  }
+  return out;
+}
+
+core::Expected<LatticeDemonstration> makeLatticeDemonstration(
+    std::string name, const core::Trajectory& trajectory, std::shared_ptr<const costlayers::FeatureStack> stack,
+    const core::Grid<std::uint8_t>& lethal, primitives::MotionPrimitiveSetPtr primitives,
+    const core::Polygon& footprint, const LatticeProjectionOptions& options, const LatticeModelOptions& model,
+    const DemonstrationOptions& gridOptions) {
+  if (!primitives) return core::makeError("demonstration " + name + ": no motion primitives");
+  if (!stack) return core::makeError("demonstration " + name + ": no feature stack");
+  const auto& geo = stack->geometry();
+  const double res = geo.resolution_m;
+  if (std::fabs(primitives->resolution() - res) > 1e-9 * res)
+    return core::makeError("demonstration " + name + ": the motion primitives are for " +
+                           core::formatG(primitives->resolution()) + " m cells, the feature stack has " +
+                           core::formatG(res) + " m (expected the same resolution)");
+  if (!(model.minStepCost > 0.0) || !(model.minTurnInPlaceCost > 0.0) || !std::isfinite(model.minStepCost) ||
+      !std::isfinite(model.minTurnInPlaceCost))
+    return core::makeError("lattice model: the floors (min step cost, min turn-in-place cost) must be finite and > 0");
+  if (const double rowSum = floorRowSum(*primitives, model); !(rowSum < 1.0))
+    return core::makeError("lattice model: with min step cost " + core::formatG(model.minStepCost) +
+                           " and min turn-in-place cost " + core::formatG(model.minTurnInPlaceCost) +
+                           " nats/rad the primitives' floor costs sum to " + core::formatG(rowSum) +
+                           " (sum of exp(-cost) from one heading; expected < 1, or the soft values diverge)");
+  const double band = options.band_m > 0.0 ? options.band_m : 3.0 * res;
+  const double maxFit = options.maxFitError_m > 0.0 ? options.maxFitError_m : 1.5 * res;
+  if (!std::isfinite(band) || !std::isfinite(maxFit) || !std::isfinite(options.headingWeight) || options.headingWeight < 0.0)
+    return core::makeError("demonstration " + name + ": the projection's band, fit bound and heading weight must be finite");
+
+  auto gridDemo = makeDemonstration(name, trajectory, stack, lethal, gridOptions);
+  if (!gridDemo) return gridDemo.error();
+  LatticeDemonstration out;
+  out.grid = std::move(*gridDemo);
+  const int w = geo.width, hgt = geo.height;
+  auto passGrid = std::make_shared<core::CostGrid>(geo, 0.0f);
+  for (std::size_t i = 0; i < passGrid->size(); ++i)
+    if (!out.grid.passable[i]) (*passGrid)[i] = std::numeric_limits<float>::infinity();
+  auto env = lattice::LatticeEnvironment::create(passGrid, primitives, footprint, lattice::CostMode::integralMode());
+  if (!env) return core::makeError("demonstration " + name + ": " + env.error().message);
+  out.env = std::make_shared<const lattice::LatticeEnvironment>(std::move(*env));
+  const auto& E = *out.env;
+
+  // The trajectory up to its first visit of the goal cell (as the grid demonstration cuts it).
+  const core::CellIndex goal = out.grid.goal();
+  out.goalX = goal.x;
+  out.goalY = goal.y;
+  std::vector<core::Pose2> line;
+  for (const auto& p : trajectory.poses) {
+    line.push_back(p);
+    const auto c = geo.worldToCell({p.x, p.y});
+    if (c && c->x == goal.x && c->y == goal.y) break;
+  }
+  // Distance of every cell centre near the trajectory to it, and the trajectory's heading there.
+  const int reach = static_cast<int>(std::ceil(band / res)) + 1;
+  std::vector<double> dist(geo.cellCount(), kInf), yaw(geo.cellCount(), 0.0);
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const core::Pose2& a = line[i];
+    const core::Pose2& b = line[std::min(i + 1, line.size() - 1)];
+    const auto ca = geo.worldToCellUnchecked({a.x, a.y}), cb = geo.worldToCellUnchecked({b.x, b.y});
+    const int x0 = std::max(0, std::min(ca.x, cb.x) - reach), x1 = std::min(w - 1, std::max(ca.x, cb.x) + reach);
+    const int y0 = std::max(0, std::min(ca.y, cb.y) - reach), y1 = std::min(hgt - 1, std::max(ca.y, cb.y) + reach);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const core::Point2 c = geo.cellCenter(x, y);
+        const double d = segmentDistance(c.x, c.y, a, b);
+        const std::size_t k = geo.index(x, y);
+        if (d < dist[k]) {
+          dist[k] = d;
+          yaw[k] = a.theta;
+        }
+      }
+  }
+  // Cheapest chain within the band (Dijkstra over the lattice's states).
+  const int nh = E.headingCount();
+  const core::CellIndex start = out.grid.start();
+  const int startH = primitives->headings().nearestBin(line.front().theta);
+  const std::size_t nStates = static_cast<std::size_t>(w) * static_cast<std::size_t>(hgt) * static_cast<std::size_t>(nh);
+  std::vector<double> best(nStates, kInf);
+  std::vector<std::uint32_t> parentAction(nStates, kNone);
+  std::vector<std::uint32_t> parentState(nStates, kNone);
+  using Item = std::pair<double, std::size_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  const std::size_t s0 = stateIndex(start.x, start.y, startH, w, hgt);
+  best[s0] = 0.0;
+  open.push({0.0, s0});
+  std::size_t reached = kNone;
+  while (!open.empty()) {
+    const auto [d, s] = open.top();
+    open.pop();
+    if (d > best[s]) continue;
+    const int x = static_cast<int>(s % static_cast<std::size_t>(w));
+    const int y = static_cast<int>((s / static_cast<std::size_t>(w)) % static_cast<std::size_t>(hgt));
+    const int h = static_cast<int>(s / (static_cast<std::size_t>(w) * static_cast<std::size_t>(hgt)));
+    if (x == goal.x && y == goal.y && s != s0) {
+      reached = s;
+      break;
+    }
+    for (std::uint32_t ai = E.actionBegin(h); ai < E.actionBegin(h + 1); ++ai) {
+      const auto& a = E.action(ai);
+      if (!std::isfinite(E.actionCost(x, y, a))) continue;
+      double c = 0.0;
+      const auto cells = E.centerCells(a);
+      const auto lens = E.centerLengths(a);
+      bool inBand = true;
+      for (std::size_t k = 0; k < cells.size() && inBand; ++k) {
+        const std::size_t idx = geo.index(x + cells[k].dx, y + cells[k].dy);
+        if (!(dist[idx] <= band)) inBand = false;
+        const double q = dist[idx] / band;
+        c += (0.1 + q * q) * static_cast<double>(lens[k]) / res;
+      }
+      const int ex = x + a.dx, ey = y + a.dy;
+      const std::size_t endIdx = geo.index(ex, ey);
+      if (!inBand || !(dist[endIdx] <= band)) continue;
+      const double dh = core::normalizeAngle(primitives->headings().angle(a.endHeading) - yaw[endIdx]);
+      c += options.headingWeight * dh * dh + 0.1 * inPlaceTurn(primitives->all()[a.primitive]);
+      const std::size_t t = stateIndex(ex, ey, a.endHeading, w, hgt);
+      if (d + c < best[t]) {
+        best[t] = d + c;
+        parentAction[t] = ai;
+        parentState[t] = static_cast<std::uint32_t>(s);
+        open.push({d + c, t});
+      }
+    }
+  }
+  if (reached == kNone)
+    return core::makeError("demonstration " + name + ": no chain of the motion primitives (" + primitives->source +
+                           ") stays within " + core::formatG(band) + " m of the trajectory from cell (" +
+                           std::to_string(start.x) + ", " + std::to_string(start.y) + ") to the goal cell (" +
+                           std::to_string(goal.x) + ", " + std::to_string(goal.y) +
+                           ") (a wider band, or primitives that can follow it)");
+  for (std::size_t s = reached; s != s0;) {
+    const std::size_t p = parentState[s];
+    out.steps.push_back({static_cast<int>(p % static_cast<std::size_t>(w)),
+                         static_cast<int>((p / static_cast<std::size_t>(w)) % static_cast<std::size_t>(hgt)),
+                         parentAction[s]});
+    s = p;
+  }
+  std::reverse(out.steps.begin(), out.steps.end());
+  // The fit, both resampled at a quarter cell (the trajectory's poses may be far apart).
+  const auto chain = out.poses();
+  const auto points = [](const std::vector<core::Pose2>& poses) {
+    std::vector<core::Point2> p;
+    p.reserve(poses.size());
+    for (const auto& q : poses) p.push_back({q.x, q.y});
+    return p;
+  };
+  out.fitMhd_m = core::modifiedHausdorff(core::resamplePolyline(points(chain), res / 4.0),
+                                         core::resamplePolyline(points(line), res / 4.0));
+  for (const auto& p : chain) out.fitMax_m = std::max(out.fitMax_m, pointToPolyline(p.x, p.y, line));
+  if (out.fitMhd_m > maxFit)
+    return core::makeError("demonstration " + name + ": its primitive chain fits the trajectory to " +
+                           core::formatG(out.fitMhd_m) + " m (modified Hausdorff distance; expected at most " +
+                           core::formatG(maxFit) + " m)");
+  return out;
+}
+
+LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params, const LatticeDemonstration& demo,
+                                               LatticeWorkspace& ws, const LatticeModelOptions& model,
+                                               const SolverOptions& solver, std::vector<double>* gradient) {
+  LatticeEvaluation ev;
+  const auto& E = *demo.env;
+  const auto& stack = *demo.grid.stack;
+  const auto& geo = stack.geometry();
+  const int w = geo.width, hgt = geo.height, nh = E.headingCount();
+  const std::size_t nCells = geo.cellCount();
+  const std::size_t nf = stack.count();
+  const std::size_t nA = E.actions().size();
+  const std::size_t nStates = nCells * static_cast<std::size_t>(nh);
+  const double res = geo.resolution_m;
+  const auto& prims = E.primitives().all();
+
+  // Cell costs and the per-primitive weights.
+  ws.expU.resize(nCells);
+  ws.cellCost.resize(nCells);
+  for (std::size_t c = 0; c < nCells; ++c) {
+    const float* phi = stack.features(c);
+    double u = 0.0;
+    for (std::size_t f = 0; f < nf; ++f) u += params[f] * static_cast<double>(phi[f]);
+    const double e = std::exp(std::min(u, kMaxExponent));
+    ws.expU[c] = u < kMaxExponent ? e : 0.0;
+    ws.cellCost[c] = model.minStepCost + e;
+  }
+  std::array<double, kPrimitiveTerms> termWeight{}, termExp{};
+  for (std::size_t j = 0; j < kPrimitiveTerms; ++j) {
+    const double u = params[nf + j];
+    termWeight[j] = std::exp(std::min(u, kMaxExponent));
+    termExp[j] = u < kMaxExponent ? termWeight[j] : 0.0;
+  }
+  // Action costs per cell x action (+inf: invalid).
+  ws.edgeCost.assign(nCells * nA, kInf);
+  for (std::size_t ai = 0; ai < nA; ++ai) {
+    const auto& a = E.action(static_cast<std::uint32_t>(ai));
+    const auto m = primitiveMeasures(prims[a.primitive], res);
+    double fixed = model.minTurnInPlaceCost * m[kTurnInPlace];
+    for (std::size_t j = 0; j < kPrimitiveTerms; ++j) fixed += termWeight[j] * m[j];
+    const auto cells = E.centerCells(a);
+    const auto lens = E.centerLengths(a);
+    for (int y = 0; y < hgt; ++y)
+      for (int x = 0; x < w; ++x) {
+        if (!std::isfinite(E.actionCost(x, y, a))) continue;
+        double c = fixed;
+        for (std::size_t k = 0; k < cells.size(); ++k)
+          c += static_cast<double>(lens[k]) / res * ws.cellCost[geo.index(x + cells[k].dx, y + cells[k].dy)];
+        ws.edgeCost[geo.index(x, y) * nA + ai] = c;
+      }
+  }
+  // Hard values B: Dijkstra backwards from the goal cell (every heading).
+  ws.hard.assign(nStates, kInf);
+  using Item = std::pair<double, std::size_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  for (int h = 0; h < nh; ++h) {
+    const std::size_t g = stateIndex(demo.goalX, demo.goalY, h, w, hgt);
+    ws.hard[g] = 0.0;
+    open.push({0.0, g});
+  }
+  const auto isGoal = [&](std::size_t s) {
+    const std::size_t cell = s % nCells;
+    return cell == geo.index(demo.goalX, demo.goalY);
+  };
+  while (!open.empty()) {
+    const auto [d, s] = open.top();
+    open.pop();
+    if (d > ws.hard[s]) continue;
+    const std::size_t cell = s % nCells;
+    const int h = static_cast<int>(s / nCells);
+    const int x = static_cast<int>(cell % static_cast<std::size_t>(w)), y = static_cast<int>(cell / static_cast<std::size_t>(w));
+    for (std::uint32_t k = E.incomingBegin(h); k < E.incomingBegin(h + 1); ++k) {
+      const std::uint32_t ai = E.incomingAction(k);
+      const auto& a = E.action(ai);
+      const int sx = x - a.dx, sy = y - a.dy;
+      if (sx < 0 || sy < 0 || sx >= w || sy >= hgt) continue;
+      const std::size_t srcCell = geo.index(sx, sy);
+      const double c = ws.edgeCost[srcCell * nA + ai];
+      if (!std::isfinite(c)) continue;
+      const std::size_t src = static_cast<std::size_t>(a.startHeading) * nCells + srcCell;
+      if (isGoal(src)) continue;  // absorbing
+      if (d + c < ws.hard[src]) {
+        ws.hard[src] = d + c;
+        open.push({d + c, src});
+      }
+    }
+  }
+  const std::size_t startState =
+      static_cast<std::size_t>(demo.startHeading()) * nCells + geo.index(demo.steps.front().x, demo.steps.front().y);
+  ws.value.assign(nStates, kInf);
+  ws.visits.assign(nStates, 0.0);
+  if (!std::isfinite(ws.hard[startState])) {
+    ev.status = SolveStatus::Unreachable;
+    ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+    return ev;
+  }
+  // States by increasing B, and the system's coefficients in rank space (CSR).
+  ws.order.clear();
+  for (std::size_t s = 0; s < nStates; ++s)
+    if (std::isfinite(ws.hard[s])) ws.order.push_back(static_cast<std::uint32_t>(s));
+  std::sort(ws.order.begin(), ws.order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return ws.hard[a] < ws.hard[b] || (ws.hard[a] == ws.hard[b] && a < b);
+  });
+  const std::size_t n = ws.order.size();
+  ev.states = n;
+  ws.rank.assign(nStates, kNone);
+  for (std::size_t r = 0; r < n; ++r) ws.rank[ws.order[r]] = static_cast<std::uint32_t>(r);
+  ws.rowBegin.assign(n + 1, 0);
+  ws.edgeTo.clear();
+  ws.edgeFrom.clear();
+  ws.edgeIndex.clear();
+  ws.coef.clear();
+  for (std::size_t r = 0; r < n; ++r) {
+    ws.rowBegin[r] = static_cast<std::uint32_t>(ws.edgeTo.size());
+    const std::size_t s = ws.order[r];
+    if (isGoal(s)) continue;
+    const std::size_t cell = s % nCells;
+    const int h = static_cast<int>(s / nCells);
+    const int x = static_cast<int>(cell % static_cast<std::size_t>(w)), y = static_cast<int>(cell / static_cast<std::size_t>(w));
+    for (std::uint32_t ai = E.actionBegin(h); ai < E.actionBegin(h + 1); ++ai) {
+      const double c = ws.edgeCost[cell * nA + ai];
+      if (!std::isfinite(c)) continue;
+      const auto& a = E.action(ai);
+      const std::size_t t = static_cast<std::size_t>(a.endHeading) * nCells + geo.index(x + a.dx, y + a.dy);
+      if (ws.rank[t] == kNone) continue;
+      ws.edgeTo.push_back(ws.rank[t]);
+      ws.edgeFrom.push_back(static_cast<std::uint32_t>(r));
+      ws.edgeIndex.push_back(static_cast<std::uint32_t>(cell * nA + ai));
+      ws.coef.push_back(std::exp(ws.hard[s] - ws.hard[t] - c));
+    }
+  }
+  ws.rowBegin[n] = static_cast<std::uint32_t>(ws.edgeTo.size());
+  // Backward: y = exp(B - W) by Gauss-Seidel in rank order from y = 1.
+  ws.scaled.assign(n, 1.0);
+  for (int sweep = 1;; ++sweep) {
+    if (sweep > solver.maxSweeps || core::StopCondition::Clock::now() > solver.deadline) {
+      ev.status = sweep > solver.maxSweeps ? SolveStatus::NotConverged : SolveStatus::Aborted;
+      ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+      ev.backwardSweeps = sweep - 1;
+      return ev;
+    }
+    double change = 0.0;
+    for (std::size_t r = 0; r < n; ++r) {
+      const std::uint32_t b = ws.rowBegin[r], e = ws.rowBegin[r + 1];
+      if (b == e) continue;
+      double v = 0.0;
+      for (std::uint32_t k = b; k < e; ++k) v += ws.coef[k] * ws.scaled[ws.edgeTo[k]];
+      change = std::max(change, std::log(v / ws.scaled[r]));
+      ws.scaled[r] = v;
+    }
+    ev.backwardSweeps = sweep;
+    if (!(ws.scaled[ws.rank[startState]] < solver.scaledLimit)) {
+      ev.status = SolveStatus::NotConverged;
+      ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+      return ev;
+    }
+    if (change < solver.tolerance) break;
+  }
+  for (std::size_t r = 0; r < n; ++r) ws.value[ws.order[r]] = ws.hard[ws.order[r]] - std::log(ws.scaled[r]);
+  // Forward: G = D / y solves G(t) = [t = start] / y(t) + sum_{edges s -> t} G(s) coef, in
+  // decreasing rank order (the mass flows towards the goal).
+  ws.inBegin.assign(n + 1, 0);
+  for (std::uint32_t t : ws.edgeTo) ++ws.inBegin[t + 1];
+  for (std::size_t r = 0; r < n; ++r) ws.inBegin[r + 1] += ws.inBegin[r];
+  ws.inEdge.resize(ws.edgeTo.size());
+  {
+    std::vector<std::uint32_t> fill(ws.inBegin.begin(), ws.inBegin.end() - 1);
+    for (std::uint32_t k = 0; k < ws.edgeTo.size(); ++k) ws.inEdge[fill[ws.edgeTo[k]]++] = k;
+  }
+  const std::uint32_t startRank = ws.rank[startState];
+  ws.flow.assign(n, 0.0);
+  for (int sweep = 1;; ++sweep) {
+    if (sweep > solver.maxSweeps || core::StopCondition::Clock::now() > solver.deadline) {
+      ev.status = sweep > solver.maxSweeps ? SolveStatus::NotConverged : SolveStatus::Aborted;
+      ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+      ev.forwardSweeps = sweep - 1;
+      return ev;
+    }
+    double change = 0.0;
+    for (std::size_t r = n; r-- > 0;) {
+      double g = r == startRank ? 1.0 / ws.scaled[r] : 0.0;
+      for (std::uint32_t k = ws.inBegin[r]; k < ws.inBegin[r + 1]; ++k) {
+        const std::uint32_t e = ws.inEdge[k];
+        g += ws.flow[ws.edgeFrom[e]] * ws.coef[e];
+      }
+      change = std::max(change, std::fabs(g - ws.flow[r]) * ws.scaled[r]);
+      ws.flow[r] = g;
+    }
+    ev.forwardSweeps = sweep;
+    if (change < solver.tolerance) break;
+  }
+  for (std::size_t r = 0; r < n; ++r) {
+    ws.visits[ws.order[r]] = ws.flow[r] * ws.scaled[r];
+    if (isGoal(ws.order[r])) ev.absorbed += ws.visits[ws.order[r]];
+  }
+  // The demonstration's cost.
+  for (const auto& st : demo.steps) ev.pathCost += ws.edgeCost[geo.index(st.x, st.y) * nA + st.action];
+  ev.softValue = ws.value[startState];
+  ev.logLikelihood = ev.softValue - ev.pathCost;
+  if (!std::isfinite(ev.logLikelihood)) {
+    ev.status = SolveStatus::NotConverged;
+    return ev;
+  }
+  if (gradient == nullptr) return ev;
+  // Gradient: expected minus demonstrated dC/dparameter.
+  ws.cellEntries.assign(nCells, 0.0);
+  std::array<double, kPrimitiveTerms> termGrad{};
+  const auto addAction = [&](std::size_t cell, std::uint32_t ai, double count) {
+    const auto& a = E.action(ai);
+    const auto cells = E.centerCells(a);
+    const auto lens = E.centerLengths(a);
+    const int x = static_cast<int>(cell % static_cast<std::size_t>(w)), y = static_cast<int>(cell / static_cast<std::size_t>(w));
+    for (std::size_t k = 0; k < cells.size(); ++k)
+      ws.cellEntries[geo.index(x + cells[k].dx, y + cells[k].dy)] += count * static_cast<double>(lens[k]) / res;
+    const auto m = primitiveMeasures(prims[a.primitive], res);
+    for (std::size_t j = 0; j < kPrimitiveTerms; ++j) termGrad[j] += count * termExp[j] * m[j];
+  };
+  for (std::size_t k = 0; k < ws.edgeTo.size(); ++k) {
+    const double count = ws.flow[ws.edgeFrom[k]] * ws.coef[k] * ws.scaled[ws.edgeTo[k]];
+    if (count == 0.0) continue;
+    addAction(ws.edgeIndex[k] / nA, static_cast<std::uint32_t>(ws.edgeIndex[k] % nA), count);
+  }
+  for (const auto& st : demo.steps) addAction(geo.index(st.x, st.y), st.action, -1.0);
+  auto& g = *gradient;
+  for (std::size_t c = 0; c < nCells; ++c) {
+    const double m = ws.cellEntries[c] * ws.expU[c];
+    if (m == 0.0) continue;
+    const float* phi = stack.features(c);
+    for (std::size_t f = 0; f < nf; ++f) g[f] += m * static_cast<double>(phi[f]);
+  }
+  for (std::size_t j = 0; j < kPrimitiveTerms; ++j) g[nf + j] += termGrad[j];
+  return ev;
+}
+
+core::Expected<TrainResult> trainLatticeMaxEnt(const std::vector<LatticeDemonstration>& demos,
+                                               const std::vector<double>& params0, const LatticeModelOptions& model,
+                                               const TrainOptions& options, core::StopCondition stop) {
+  if (demos.empty()) return core::makeError("lattice training: no demonstrations (at least one is needed)");
+  const auto names = demos.front().grid.stack->names();
+  for (const auto& d : demos)
+    if (d.grid.stack->names() != names)
+      return core::makeError("lattice training: demonstration " + d.grid.name + " has features that differ from those of " +
+                             demos.front().grid.name + " (all demonstrations need the same feature set)");
+  const std::size_t np = names.size() + kPrimitiveTerms;
+  if (params0.size() != np)
+    return core::makeError("lattice training: initial parameters: expected " + std::to_string(np) + " (" +
+                           std::to_string(names.size()) + " features and " + std::to_string(kPrimitiveTerms) +
+                           " primitive terms), got " + std::to_string(params0.size()));
+  for (double t : params0)
+    if (!std::isfinite(t)) return core::makeError("lattice training: initial parameters contain a value that is not finite");
+  // Whitened cell features (as the grid learner), the primitive terms as they are.
+  const auto ni = static_cast<Eigen::Index>(np), nfi = static_cast<Eigen::Index>(names.size());
+  Eigen::MatrixXd transform = Eigen::MatrixXd::Identity(ni, ni);
+  if (options.whiten) {
+    std::vector<Demonstration> grids;
+    for (const auto& d : demos) grids.push_back(d.grid);
+    transform.topLeftCorner(nfi, nfi) = whiteningTransform(grids, options.l2);
+  }
+  std::vector<LatticeWorkspace> workspaces(demos.size());
+  std::vector<double> part(np);
+  const Evaluator evaluate = [&](const std::vector<double>& params, const SolverOptions& solver,
+                                 std::vector<double>* gradient) {
+    Objective obj;
+    if (gradient != nullptr) gradient->assign(np, 0.0);
+    for (std::size_t i = 0; i < demos.size(); ++i) {
+      const auto r = evaluateLatticeDemonstration(params, demos[i], workspaces[i], model, solver, gradient);
+      obj.logLikelihood += r.logLikelihood;
+      obj.worstSweeps = std::max({obj.worstSweeps, r.backwardSweeps, r.forwardSweeps});
+      if (r.status != SolveStatus::Converged) obj.converged = false;
+    }
+    if (!std::isfinite(obj.logLikelihood)) obj.converged = false;
+    return obj;
+  };
+  return runLbfgsTraining(params0, transform, static_cast<double>(demos.size()), options, stop, evaluate, {});
+}
+
+}  // namespace latnav::learn

@@ -1,0 +1,234 @@
+// The lattice learner (issue 23): soft values against a dense linear solve over every lattice
+// state, the exact gradient against central differences (cell features and per-primitive
+// terms), the projection of a trajectory onto primitive chains and its errors, and training.
+#include "latnav/learn/LatticeMaxEnt.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "../lattice/TestPrimitives.hpp"
+#include "LearnTestSupport.hpp"
+#include "latnav/lattice/LatticeEnvironment.hpp"
+
+namespace latnav::learn {
+namespace {
+
+using testing::smallWorld;
+using testing::World;
+
+// A trajectory of cell centres along the grid's most likely path between two cells.
+core::Trajectory gridPathTrajectory(const World& w, core::CellIndex from, core::CellIndex to) {
+  const std::vector<double> theta{-1.0, 0.5, 1.0, 0.3, 0.2};
+  const auto costs = cellCosts(theta, *w.stack).value();
+  const auto path = mostLikelyPath(costs, core::Grid<std::uint8_t>(w.stack->geometry(), 1), from, to);
+  return cellsToTrajectory(path, w.stack->geometry());
+}
+
+TEST(LatticeMaxEnt, SoftValuesMatchADenseSolveOverEveryState) {
+  const World w = smallWorld(9, 5);
+  const auto prims = latnav::testing::makeTestPrimitives(0.5);
+  auto demo = makeLatticeDemonstration("d", gridPathTrajectory(w, {1, 1}, {7, 6}), w.stack, w.lethal, prims, {});
+  ASSERT_TRUE(demo) << demo.error().message;
+  const std::vector<double> params{0.3, -0.4, 0.6, -0.2, 0.1, -1.0, 0.5, 0.2, 0.0};
+  ASSERT_EQ(params.size(), latticeParameterCount(*w.stack));
+  LatticeWorkspace ws;
+  SolverOptions solver;
+  solver.tolerance = 1e-12;
+  const auto ev = evaluateLatticeDemonstration(params, *demo, ws, {}, solver);
+  ASSERT_EQ(ev.status, SolveStatus::Converged);
+
+  // The same model written out independently: A z = b over all states, z = exp(-W).
+  const auto& env = *demo->env;
+  const auto& g = w.stack->geometry();
+  const auto cell = [&](int x, int y) {  // in double (cellCosts gives floats)
+    const float* phi = w.stack->features(x, y);
+    double u = 0.0;
+    for (std::size_t f = 0; f < 5; ++f) u += params[f] * phi[f];
+    return kMinStepCost + std::exp(u);
+  };
+  const int nh = env.headingCount();
+  const int n = static_cast<int>(g.cellCount()) * nh;
+  const auto state = [&](int x, int y, int h) { return (h * g.height + y) * g.width + x; };
+  Eigen::MatrixXd a = Eigen::MatrixXd::Identity(n, n);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  const LatticeModelOptions model;
+  for (int h = 0; h < nh; ++h)
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        const int s = state(x, y, h);
+        if (x == demo->goalX && y == demo->goalY) {
+          b(s) = 1.0;
+          continue;
+        }
+        for (std::uint32_t ai = env.actionBegin(h); ai < env.actionBegin(h + 1); ++ai) {
+          const auto& act = env.action(ai);
+          if (!std::isfinite(env.actionCost(x, y, act))) continue;
+          const auto& p = env.primitives().all()[act.primitive];
+          double c = model.minTurnInPlaceCost * (p.length_m < 1e-9 ? p.turn_rad : 0.0);
+          const auto m = primitiveMeasures(p, g.resolution_m);
+          for (std::size_t j = 0; j < kPrimitiveTerms; ++j) c += std::exp(params[5 + j]) * m[j];
+          const auto cells = env.centerCells(act);
+          const auto lens = env.centerLengths(act);
+          for (std::size_t k = 0; k < cells.size(); ++k)
+            c += lens[k] / g.resolution_m * cell(x + cells[k].dx, y + cells[k].dy);
+          a(s, state(x + act.dx, y + act.dy, act.endHeading)) -= std::exp(-c);
+        }
+      }
+  const Eigen::VectorXd z = a.partialPivLu().solve(b);
+  int compared = 0;
+  for (int s = 0; s < n; ++s) {
+    if (!std::isfinite(ws.value[static_cast<std::size_t>(s)])) {
+      EXPECT_LT(z(s), 1e-300) << "state " << s << " reaches the goal in the dense solve";
+      continue;
+    }
+    EXPECT_NEAR(ws.value[static_cast<std::size_t>(s)], -std::log(z(s)), 1e-8) << "state " << s;
+    ++compared;
+  }
+  EXPECT_GT(compared, n / 2);
+  EXPECT_NEAR(ev.absorbed, 1.0, 1e-8);
+  EXPECT_LT(ev.logLikelihood, 0.0);
+}
+
+TEST(LatticeMaxEnt, GradientMatchesCentralDifferences) {
+  const World w = smallWorld(20, 11);
+  const auto prims = latnav::testing::makeTestPrimitives(0.5);
+  auto demo = makeLatticeDemonstration("d", gridPathTrajectory(w, {2, 3}, {17, 15}), w.stack, w.lethal, prims, {});
+  ASSERT_TRUE(demo) << demo.error().message;
+  const std::vector<double> params{0.3, -0.4, 0.6, -0.2, 0.1, -0.5, 0.4, 0.3, -0.2};
+  LatticeWorkspace ws;
+  SolverOptions solver;
+  solver.tolerance = 1e-12;
+  std::vector<double> grad(params.size(), 0.0);
+  const auto ev = evaluateLatticeDemonstration(params, *demo, ws, {}, solver, &grad);
+  ASSERT_EQ(ev.status, SolveStatus::Converged);
+  EXPECT_NEAR(ev.absorbed, 1.0, 1e-8);
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    const double h = 1e-5;
+    auto pp = params, pm = params;
+    pp[i] += h;
+    pm[i] -= h;
+    const double fp = evaluateLatticeDemonstration(pp, *demo, ws, {}, solver).logLikelihood;
+    const double fm = evaluateLatticeDemonstration(pm, *demo, ws, {}, solver).logLikelihood;
+    const double fd = (fp - fm) / (2 * h);
+    EXPECT_NEAR(grad[i], fd, 1e-5 * (1.0 + std::abs(fd))) << "parameter " << i;
+  }
+  // The terms the test set has: turning while driving and in place; no reverse primitive, so its
+  // gradient is exactly 0.
+  EXPECT_NE(grad[5 + 1], 0.0);
+  EXPECT_NE(grad[5 + 2], 0.0);
+  EXPECT_EQ(grad[5 + 3], 0.0);
+}
+
+TEST(LatticeMaxEnt, ProjectionFollowsTheTrajectoryAndReportsTheFit) {
+  const World w = smallWorld(24, 3);
+  const auto prims = latnav::testing::makeTestPrimitives(0.5);
+  const auto traj = gridPathTrajectory(w, {2, 2}, {21, 18});
+  auto demo = makeLatticeDemonstration("d", traj, w.stack, w.lethal, prims, {});
+  ASSERT_TRUE(demo) << demo.error().message;
+  ASSERT_FALSE(demo->steps.empty());
+  EXPECT_EQ(demo->steps.front().x, 2);
+  EXPECT_EQ(demo->steps.front().y, 2);
+  const auto chain = demo->poses();
+  const auto end = w.stack->geometry().worldToCell({chain.back().x, chain.back().y}).value();
+  EXPECT_EQ(end.x, 21);
+  EXPECT_EQ(end.y, 18);
+  EXPECT_LE(demo->fitMhd_m, 0.75 * 0.5);  // the default bound is 1.5 cells
+  EXPECT_GE(demo->fitMax_m, demo->fitMhd_m);
+  EXPECT_LE(demo->fitMax_m, 3.0 * 0.5 + 1e-9);  // within the band
+  // Consecutive steps chain: each starts where the last ended, in its end heading.
+  for (std::size_t i = 1; i < demo->steps.size(); ++i) {
+    const auto& prev = demo->env->action(demo->steps[i - 1].action);
+    EXPECT_EQ(demo->steps[i].x, demo->steps[i - 1].x + prev.dx);
+    EXPECT_EQ(demo->steps[i].y, demo->steps[i - 1].y + prev.dy);
+    EXPECT_EQ(demo->env->action(demo->steps[i].action).startHeading, prev.endHeading);
+  }
+}
+
+TEST(LatticeMaxEnt, ProjectionAndModelErrorsNameTheProblem) {
+  const World w = smallWorld(16, 3);
+  const auto traj = gridPathTrajectory(w, {2, 2}, {13, 12});
+  // Primitives for another resolution.
+  auto other = makeLatticeDemonstration("d7", traj, w.stack, w.lethal, latnav::testing::makeTestPrimitives(0.25), {});
+  ASSERT_FALSE(other);
+  EXPECT_NE(other.error().message.find("demonstration d7: the motion primitives are for 0.25 m cells, the feature stack has 0.5 m"),
+            std::string::npos)
+      << other.error().message;
+  // Floors under which the soft values diverge: the in-place turns are (almost) free.
+  LatticeModelOptions loose;
+  loose.minTurnInPlaceCost = 0.01;
+  auto diverging = makeLatticeDemonstration("d", traj, w.stack, w.lethal, latnav::testing::makeTestPrimitives(0.5), {},
+                                            {}, loose);
+  ASSERT_FALSE(diverging);
+  EXPECT_NE(diverging.error().message.find("expected < 1, or the soft values diverge"), std::string::npos)
+      << diverging.error().message;
+  // A fit bound no chain can meet.
+  LatticeProjectionOptions strict;
+  strict.maxFitError_m = 1e-6;
+  auto tight = makeLatticeDemonstration("d9", traj, w.stack, w.lethal, latnav::testing::makeTestPrimitives(0.5), {},
+                                        strict);
+  if (!tight) {
+    EXPECT_NE(tight.error().message.find("demonstration d9: its primitive chain fits the trajectory to"), std::string::npos)
+        << tight.error().message;
+  }
+  // A band too narrow for the primitives to follow a trajectory with a sharp corner.
+  core::Trajectory corner;
+  corner.poses = {{1.25, 1.25, 0.0}, {6.25, 1.25, 0.0}, {6.25, 6.25, M_PI / 2}};
+  LatticeProjectionOptions narrow;
+  narrow.band_m = 0.01;
+  auto none = makeLatticeDemonstration("d3", corner, w.stack, w.lethal,
+                                       latnav::testing::makeTestPrimitives(0.5, /*turnInPlace=*/false), {}, narrow);
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message.find("demonstration d3: no chain of the motion primitives"), std::string::npos)
+      << none.error().message;
+  // An empty trajectory is the grid demonstration's error.
+  auto empty = makeLatticeDemonstration("d0", core::Trajectory{}, w.stack, w.lethal,
+                                        latnav::testing::makeTestPrimitives(0.5), {});
+  ASSERT_FALSE(empty);
+  EXPECT_NE(empty.error().message.find("d0"), std::string::npos) << empty.error().message;
+}
+
+TEST(LatticeMaxEnt, TrainingRaisesTheLikelihoodAndLearnsThatStraightDemonstrationsDoNotTurn) {
+  const World w = smallWorld(20, 7);
+  const auto prims = latnav::testing::makeTestPrimitives(0.5);
+  // Straight demonstrations along rows and columns: turning is what they never do.
+  std::vector<LatticeDemonstration> demos;
+  for (int k = 0; k < 3; ++k) {
+    core::Trajectory t;
+    for (int i = 0; i <= 14; ++i) {
+      if (k == 1)
+        t.poses.push_back({(3 + k * 5) * 0.5 + 0.25, (2 + i) * 0.5 + 0.25, M_PI / 2});
+      else
+        t.poses.push_back({(2 + i) * 0.5 + 0.25, (3 + k * 5) * 0.5 + 0.25, 0.0});
+    }
+    auto d = makeLatticeDemonstration("s" + std::to_string(k), t, w.stack, w.lethal, prims, {});
+    ASSERT_TRUE(d) << d.error().message;
+    demos.push_back(std::move(*d));
+  }
+  std::vector<double> params0(latticeParameterCount(*w.stack), 0.0);
+  TrainOptions options;
+  options.maxIterations = 60;
+  auto result = trainLatticeMaxEnt(demos, params0, {}, options, core::StopCondition::never());
+  ASSERT_TRUE(result) << result.error().message;
+  EXPECT_EQ(result->status, TrainStatus::Converged) << result->message;
+  // Under the floor c_min = 3 per cell the straight paths are already likely at zero weights (LL
+  // -19.27 over the three), and learning adds little (-19.24): what c_min does to expressiveness.
+  EXPECT_GT(result->logLikelihood, result->initialLogLikelihood + 0.02);
+  // Turning, driving or in place, is what the demonstrations never do: both weights rise from
+  // exp(0) = 1 nat per rad (to 3.5 and 7.9 when this was written); reversing has no primitive.
+  EXPECT_GT(std::exp(result->theta[5 + 1]), 2.5) << "nats per rad of turning while driving";
+  EXPECT_GT(std::exp(result->theta[5 + 2]), 2.5) << "nats per rad of turning in place";
+  EXPECT_EQ(result->theta[5 + 3], 0.0);
+  // Errors.
+  auto wrong = trainLatticeMaxEnt(demos, std::vector<double>(3, 0.0), {}, options, core::StopCondition::never());
+  ASSERT_FALSE(wrong);
+  EXPECT_NE(wrong.error().message.find("expected 9 (5 features and 4 primitive terms), got 3"), std::string::npos)
+      << wrong.error().message;
+  auto none = trainLatticeMaxEnt({}, params0, {}, options, core::StopCondition::never());
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message.find("no demonstrations"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace latnav::learn
