@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -153,6 +156,23 @@ Annotation drawLegend(PictureView picture, const std::vector<LegendEntry>& entri
   return out;
 }
 
+namespace {
+
+//! Greedy word wrap: lines no wider than `maxWidth` px where the words allow (a longer word is a
+//! line of its own).
+std::vector<std::string> wrapWords(const std::string& text, int maxWidth, double fs) {
+  std::vector<std::string> lines;
+  std::string word;
+  std::istringstream in(text);
+  while (in >> word) {
+    if (!lines.empty() && textSize(lines.back() + " " + word, fs).width <= maxWidth) lines.back() += " " + word;
+    else lines.push_back(word);
+  }
+  return lines;
+}
+
+}  // namespace
+
 Annotation drawColourBar(PictureView picture, const ColourBar& bar, Placement where) {
   Annotation out;
   if (bar.ramp.empty() || !usable(picture, 100, 60)) return out;
@@ -161,14 +181,47 @@ Annotation drawColourBar(PictureView picture, const ColourBar& bar, Placement wh
   int baseline = 0;
   const int textHeight = textSize("Ag", fs, &baseline).height + baseline;
   const int labelWidth = std::max(textSize(bar.minLabel, fs).width, textSize(bar.maxLabel, fs).width);
-  const int unitsWidth = textSize(bar.units, fs).width;
   const int rampWidth = 14;
-  const int rampHeight = std::clamp(picture.height / 4, 20, 160);
-  const int width = kPad + std::max(rampWidth + kPad + labelWidth, unitsWidth) + kPad;
-  const int height = kPad + (bar.units.empty() ? 0 : textHeight + kPad) + rampHeight + kPad;
+  int rampHeight = std::clamp(picture.height / 4, 20, 160);
+  // The units go beside the ramp, between its end labels, in two balanced lines (at least as wide
+  // as the end labels and the widest word), so the box is as wide as its content: one long
+  // line of units above a narrow ramp left most of the box empty.
+  std::vector<std::string> lines;
+  int widestWord = 0;
+  {
+    std::istringstream words(bar.units);
+    for (std::string w; words >> w;) widestWord = std::max(widestWord, textSize(w, fs).width);
+  }
+  const int lineStep = textHeight + 2;
+  if (!bar.units.empty()) {
+    // The most balanced split into two lines ("cost per cell" / "(black: lethal)").
+    std::vector<std::string> words;
+    std::istringstream in(bar.units);
+    for (std::string w; in >> w;) words.push_back(w);
+    int twoLines = textSize(bar.units, fs).width;
+    for (std::size_t k = 1; k < words.size(); ++k) {
+      std::string a = words[0], b = words[k];
+      for (std::size_t i = 1; i < k; ++i) a += " " + words[i];
+      for (std::size_t i = k + 1; i < words.size(); ++i) b += " " + words[i];
+      twoLines = std::min(twoLines, std::max(textSize(a, fs).width, textSize(b, fs).width));
+    }
+    // Short units ("cost per cell") stay on one line.
+    const int oneLine = std::max(labelWidth, textSize("cost per cell", fs).width);
+    lines = textSize(bar.units, fs).width <= oneLine ? std::vector<std::string>{bar.units}
+                                                     : wrapWords(bar.units, std::max({labelWidth, widestWord, twoLines}), fs);
+  }
+  const int besideHeight = 2 * textHeight + 2 * kPad + static_cast<int>(lines.size()) * lineStep;
+  const bool beside = lines.empty() || besideHeight <= std::max(rampHeight, picture.height - 4 * kPad);
+  if (!beside) lines = {bar.units};  // no room beside: one line above the ramp
+  int textWidth = labelWidth;
+  for (const auto& l : lines) textWidth = std::max(textWidth, textSize(l, fs).width);
+  if (beside) rampHeight = std::max(rampHeight, lines.empty() ? 0 : besideHeight);
+  const int width = beside ? kPad + rampWidth + kPad + textWidth + kPad
+                           : kPad + std::max(rampWidth + kPad + labelWidth, textWidth) + kPad;
+  const int height = kPad + (beside ? 0 : textHeight + kPad) + rampHeight + kPad;
   const cv::Rect box = place(picture, {width, height}, where);
   darkBox(m, box);
-  if (!bar.units.empty()) outlinedText(m, bar.units, {box.x + kPad, box.y + kPad + textHeight - baseline}, fs);
+  if (!beside) outlinedText(m, bar.units, {box.x + kPad, box.y + kPad + textHeight - baseline}, fs);
   const cv::Rect ramp(box.x + kPad, box.y + box.height - kPad - rampHeight, rampWidth, rampHeight);
   const cv::Rect shown = ramp & cv::Rect(0, 0, m.cols, m.rows);
   const std::size_t n = bar.ramp.size();
@@ -185,6 +238,12 @@ Annotation drawColourBar(PictureView picture, const ColourBar& bar, Placement wh
   const int labelX = ramp.x + rampWidth + kPad;
   outlinedText(m, bar.maxLabel, {labelX, ramp.y + textHeight - baseline}, fs);
   outlinedText(m, bar.minLabel, {labelX, ramp.y + rampHeight}, fs);
+  if (beside && !lines.empty()) {  // the units, centred between the end labels
+    const int block = static_cast<int>(lines.size()) * lineStep;
+    const int top = ramp.y + (rampHeight - block) / 2;
+    for (std::size_t i = 0; i < lines.size(); ++i)
+      outlinedText(m, lines[i], {labelX, top + static_cast<int>(i + 1) * lineStep - baseline - 1}, fs);
+  }
   out.box = toBox(box);
   out.marks.push_back(toBox(shown));
   return out;

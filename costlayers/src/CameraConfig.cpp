@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
 #include "latnav/core/YamlParams.hpp"
@@ -16,6 +17,15 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr auto kFinite = [](double v) { return std::isfinite(v); };
+constexpr double kPi = std::numbers::pi;
+constexpr double kFullTurn = 2.0 * kPi + 1e-9;
+
+std::string formatAngle(double v) {
+  std::ostringstream ss;
+  ss.precision(4);
+  ss << v;
+  return ss.str();
+}
 
 Eigen::Matrix3d rotation(const CameraPose& p) {
   return (Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(p.pitch, Eigen::Vector3d::UnitY()) *
@@ -33,7 +43,8 @@ core::Expected<std::string> readText(const std::string& path) {
 
 //! A pose mapping: `required` keys must be there, the other angles / z default to 0.
 core::Status readPose(const YAML::Node& node, const std::string& file, const std::string& path,
-                      std::initializer_list<const char*> required, CameraPose& out) {
+                      std::initializer_list<const char*> required, CameraPose& out,
+                      std::vector<std::string>* yawWarnings = nullptr) {
   if (!node.IsMap())
     return core::makeError(file + ":" + std::to_string(node.Mark().line + 1) + ": " + path +
                            ": expected a pose {x, y, z, roll, pitch, yaw} in metres and radians, got '" +
@@ -57,7 +68,25 @@ core::Status readPose(const YAML::Node& node, const std::string& file, const std
       else r.get(key, *value, expected, kFinite);
     }
   }
-  return r.finish();
+  if (auto s = r.finish(); !s) return s;
+  // Angles beyond a full turn are degrees written where radians belong (pitch: 30 for 30 deg);
+  // roll and pitch are refused. A yaw may be an unwrapped heading (odometry's): with
+  // `yawWarnings` it is a warning there, otherwise refused too.
+  const std::pair<const char*, double> angles[] = {{"roll", out.roll}, {"pitch", out.pitch}, {"yaw", out.yaw}};
+  for (const auto& [key, value] : angles) {
+    if (std::abs(value) <= kFullTurn) continue;
+    const std::string text = core::ParamReader::text(node[key]);
+    const std::string asDegrees = text + " deg = " + formatAngle(value * kPi / 180.0) + " rad";
+    if (yawWarnings && std::string(key) == "yaw") {
+      yawWarnings->push_back(r.where(node[key], key) + ": " + text +
+                             " rad is more than a full turn (|yaw| > 2 pi = 6.283): expected radians; fine for an "
+                             "unwrapped heading, but if it is in degrees, " + asDegrees);
+      continue;
+    }
+    return core::makeError(r.where(node[key], key) + ": expected an angle in radians within +-2 pi (6.283), got " +
+                           text + ": it looks like degrees (" + asDegrees + ")");
+  }
+  return core::Ok{};
 }
 
 std::string lineOf(const YAML::Node& n) { return std::to_string(n.Mark().line + 1); }
@@ -177,11 +206,14 @@ core::Expected<KeyframeList> parseKeyframeList(const std::string& yamlText, cons
         return core::makeError(e.where + ": missing key 'camera' or 'robot' (expected the camera's world pose "
                                          "{x, y, z, roll, pitch, yaw}, or the robot's {x, y, yaw})");
       if (cam) {
-        if (auto s = readPose(cam, file, path + ".camera", {"x", "y", "z", "roll", "pitch", "yaw"}, e.pose); !s)
+        if (auto s = readPose(cam, file, path + ".camera", {"x", "y", "z", "roll", "pitch", "yaw"}, e.pose,
+                             &list.warnings);
+            !s)
           return s.error();
       } else {
         CameraPose robotPose;
-        if (auto s = readPose(robot, file, path + ".robot", {"x", "y", "yaw"}, robotPose); !s) return s.error();
+        if (auto s = readPose(robot, file, path + ".robot", {"x", "y", "yaw"}, robotPose, &list.warnings); !s)
+          return s.error();
         if (!camera.mounting)
           return core::makeError(r.where(robot, "robot") + ": a robot pose needs the camera's mounting, and " +
                                  (camera.file.empty() ? std::string("the camera") : camera.file) +
@@ -195,6 +227,11 @@ core::Expected<KeyframeList> parseKeyframeList(const std::string& yamlText, cons
         return core::makeError(r.where(n["image"], "image") + ": expected an existing label image file, got '" +
                                e.image + "' (" + (fs::exists(e.image, ec) ? "not a file" : "no such file") + ")");
       list.keyframes.push_back(std::move(e));
+    }
+    if (list.warnings.size() > 1) {  // one line: the first, and how many more
+      const std::size_t more = list.warnings.size() - 1;
+      list.warnings.resize(1);
+      list.warnings[0] += " (and " + std::to_string(more) + " more yaws beyond a full turn)";
     }
     return list;
   } catch (const YAML::Exception& e) {

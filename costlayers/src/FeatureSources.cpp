@@ -4,6 +4,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
+#include <map>
+#include <vector>
 
 namespace latnav::costlayers {
 
@@ -32,7 +34,54 @@ std::string sizeMismatch(const CameraConfig& camera, const LabelImage& image) {
          ", got " + std::to_string(image.width) + " x " + std::to_string(image.height) + " px";
 }
 
+//! Counts the image's ids that the class table does not list.
+void countUnlisted(const LabelImage& image, const TerrainClassTable& classes, const std::string& where,
+                   TerrainMaps& out) {
+  std::map<std::uint16_t, std::size_t> here;
+  std::uint16_t last = LabelImage::kUnlabelled;
+  bool lastListed = true;
+  for (const std::uint16_t id : image.ids) {
+    if (id != last) {
+      last = id;
+      lastListed = classes.listed(id);
+    }
+    if (!lastListed) ++here[id];
+  }
+  for (const auto& [id, pixels] : here) {
+    UnlistedLabel& u = out.unlisted[id];
+    if (u.images == 0) u.first = where;
+    u.pixels += pixels;
+    ++u.images;
+  }
+}
+
+//! Adds one keyframe and counts it as off the grid when none of its pixels landed on a cell.
+core::Status addOne(GroundProjection& projection, const LabelImage& image, const CameraPose& pose,
+                    const std::string& where, TerrainMaps& out) {
+  auto id = projection.addKeyframe(image, pose);
+  if (!id) return core::makeError(where + ": " + id.error().message);
+  ++out.keyframes;
+  const auto* votes = projection.keyframeVotes(*id);
+  if (!votes || !votes->empty()) return core::Ok{};
+  // No votes: either no pixel lands on the grid, or those that do vote for no class (ignored).
+  // Cast once more with every pixel of a class to tell (only for such keyframes).
+  const TerrainClassTable& classes = projection.classes();
+  for (std::uint32_t label = 0; label < LabelImage::kUnlabelled; ++label) {
+    if (classes.classOf(static_cast<std::uint16_t>(label)) == TerrainClassTable::kNoClass) continue;
+    std::vector<GroundProjection::Vote> all;
+    if (auto s = projection.castVotes(LabelImage(image.width, image.height, static_cast<std::uint16_t>(label)), pose,
+                                      all);
+        !s)
+      return core::makeError(where + ": " + s.error().message);
+    if (!all.empty()) return core::Ok{};
+    break;
+  }
+  if (out.keyframesOffGrid++ == 0) out.firstOffGrid = where;
+  return core::Ok{};
+}
+
 void collectMaps(const GroundProjection& projection, const TerrainClassTable& classes, TerrainMaps& out) {
+  out.labels = projection.labels();
   for (const std::int16_t label : projection.labels().values()) out.labelledCells += label >= 0;
   std::vector<core::Grid<std::uint8_t>> masks = projection.classMasks();
   for (std::size_t i = 0; i < masks.size(); ++i) out.maps.emplace(classes.classNames()[i], std::move(masks[i]));
@@ -52,8 +101,8 @@ core::Expected<TerrainMaps> terrainFromKeyframes(const core::GridGeometry& geome
     if (read->image.width != camera.intrinsics.width || read->image.height != camera.intrinsics.height)
       return core::makeError(k.where + ".image: " + k.image + ": " + sizeMismatch(camera, read->image));
     out.unknownPixels += read->unknownPixels;
-    if (auto id = projection->addKeyframe(read->image, k.pose); !id)
-      return core::makeError(k.where + ": " + id.error().message);
+    countUnlisted(read->image, classes, k.where, out);
+    if (auto s = addOne(*projection, read->image, k.pose, k.where, out); !s) return s.error();
   }
   collectMaps(*projection, classes, out);
   return out;
@@ -68,11 +117,44 @@ core::Expected<TerrainMaps> terrainFromLabelImages(const core::GridGeometry& geo
   for (const LabelKeyframe& k : keyframes) {
     if (k.image.width != camera.intrinsics.width || k.image.height != camera.intrinsics.height)
       return core::makeError(k.where + ": " + sizeMismatch(camera, k.image));
-    if (auto id = projection->addKeyframe(k.image, k.pose); !id)
-      return core::makeError(k.where + ": " + id.error().message);
+    countUnlisted(k.image, classes, k.where, out);
+    if (auto s = addOne(*projection, k.image, k.pose, k.where, out); !s) return s.error();
   }
   collectMaps(*projection, classes, out);
   return out;
+}
+
+std::string describeUnlistedLabels(const std::map<std::uint16_t, UnlistedLabel>& unlisted, std::size_t limit) {
+  std::string text;
+  std::size_t n = 0;
+  for (const auto& [id, u] : unlisted) {
+    if (n++ == limit) {
+      text += " and " + std::to_string(unlisted.size() - limit) + " more";
+      break;
+    }
+    text += (text.empty() ? "" : ", ") + std::to_string(id) + " (" + std::to_string(u.pixels) + " px in " +
+            std::to_string(u.images) + (u.images == 1 ? " image" : " images") + ", first " + u.first + ")";
+  }
+  return text;
+}
+
+core::Status checkUnlistedLabels(const TerrainMaps& terrain, const TerrainClassTable& classes, std::string& warning) {
+  warning.clear();
+  if (terrain.unlisted.empty()) return core::Ok{};
+  const std::string table = classes.source().empty() ? std::string("the terrain class table") : classes.source();
+  std::size_t pixels = 0;
+  for (const auto& [id, u] : terrain.unlisted) pixels += u.pixels;
+  const std::string ids = std::to_string(terrain.unlisted.size()) +
+                          (terrain.unlisted.size() == 1 ? " label id" : " label ids") + " in the images (" +
+                          std::to_string(pixels) + " px) in no class and not in 'ignore': " +
+                          describeUnlistedLabels(terrain.unlisted);
+  if (classes.unlistedIgnored()) {
+    warning = table + ": " + ids + "; their pixels vote for no class ('unlisted: ignore')";
+    return core::Ok{};
+  }
+  return core::makeError(table + ": expected every label id of the images in a class or in 'ignore', got " + ids +
+                         " (add them to a class or to 'ignore', or set 'unlisted: ignore' to drop them with a "
+                         "warning)");
 }
 
 core::Expected<core::Grid<std::uint8_t>> readMaskImage(const std::string& path, const core::GridGeometry& geometry) {

@@ -218,7 +218,7 @@ core::Expected<LabelImageRead> readColourLabelImage(const std::string& path, con
 // ---------------------------------------------------------------------------------------------
 // Terrain class tables
 
-TerrainClassTable::TerrainClassTable() : lookup_(kLookupSize, kNoClass) {}
+TerrainClassTable::TerrainClassTable() : lookup_(kLookupSize, kNoClass), ignored_(kLookupSize, false) {}
 
 int TerrainClassTable::classIndex(const std::string& name) const {
   for (std::size_t i = 0; i < names_.size(); ++i)
@@ -227,7 +227,8 @@ int TerrainClassTable::classIndex(const std::string& name) const {
 }
 
 core::Expected<TerrainClassTable> TerrainClassTable::create(
-    std::vector<std::string> names, const std::vector<std::pair<std::uint16_t, int>>& idToClass) {
+    std::vector<std::string> names, const std::vector<std::pair<std::uint16_t, int>>& idToClass,
+    const std::vector<std::uint16_t>& ignored) {
   if (names.empty()) return core::makeError("terrain classes: expected at least one class, got none");
   if (names.size() > static_cast<std::size_t>(kMaxClasses))
     return core::makeError("terrain classes: expected at most " + std::to_string(kMaxClasses) + " classes, got " +
@@ -249,6 +250,12 @@ core::Expected<TerrainClassTable> TerrainClassTable::create(
       return core::makeError("terrain classes: label id " + std::to_string(id) + " is mapped to both '" +
                              t.names_[t.lookup_[id]] + "' and '" + t.names_[static_cast<std::size_t>(cls)] + "'");
     t.lookup_[id] = static_cast<std::uint8_t>(cls);
+  }
+  for (const std::uint16_t id : ignored) {
+    if (t.lookup_[id] != kNoClass)
+      return core::makeError("terrain classes: label id " + std::to_string(id) + " is both in class '" +
+                             t.names_[t.lookup_[id]] + "' and ignored");
+    t.ignored_[id] = true;
   }
   return t;
 }
@@ -304,6 +311,7 @@ core::Expected<TerrainClassTable> parseClassTableNode(const YAML::Node& root, co
 
   std::vector<std::string> names;
   std::vector<std::pair<std::uint16_t, int>> pairs;
+  std::vector<std::uint16_t> ignored;
   std::unordered_map<std::uint16_t, std::string> claimedBy;  // id -> where it was claimed
   auto claim = [&](std::uint16_t id, const std::string& by, const YAML::Node& n,
                    const std::string& keyPath) -> core::Status {
@@ -350,6 +358,7 @@ core::Expected<TerrainClassTable> parseClassTableNode(const YAML::Node& root, co
       auto id = resolveLabel(ignore[j], keyPath, top, vocabulary);
       if (!id) return id.error();
       if (auto s = claim(*id, "'ignore'", ignore[j], keyPath); !s) return s.error();
+      ignored.push_back(*id);
     }
   }
   if (unlisted == "error" && vocabulary) {
@@ -362,8 +371,10 @@ core::Expected<TerrainClassTable> parseClassTableNode(const YAML::Node& root, co
                              "'unlisted: ignore'); not listed: " +
                              missing);
   }
-  auto table = TerrainClassTable::create(std::move(names), pairs);
+  auto table = TerrainClassTable::create(std::move(names), pairs, ignored);
   if (!table) return core::makeError(source + ": " + table.error().message);
+  table->setUnlistedIgnored(unlisted == "ignore");
+  table->setSource(source);
   return table;
 }
 

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -742,6 +743,9 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
   return kExitOk;
 }
 
+//! The layer `features build` writes beside the features: the winning terrain class per cell.
+constexpr const char* kTerrainLabelLayer = "terrain_label";
+
 struct FeaturesBuildOptions {
   std::string set, stack, intel, out, png;
   std::vector<std::string> maps;   // "map.yaml[:name]"
@@ -812,6 +816,13 @@ core::Expected<costlayers::CameraPose> parseCameraMount(const std::string& text)
   for (std::size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]) || (i < 3 && std::abs(v[i]) > 1000.0))
       return core::makeError(expected + " (finite; x, y, z within 1000 m), got '" + text + "'");
+  const char* angleNames[] = {"roll", "pitch", "yaw"};
+  for (std::size_t i = 3; i < 6; ++i)
+    if (std::abs(v[i]) > 2.0 * core::kPi + 1e-9)
+      return core::makeError("--camera-mount: " + std::string(angleNames[i - 3]) +
+                             ": expected an angle in radians within +-2 pi (6.283), got " + shortNumber(v[i]) +
+                             " in '" + text + "': it looks like degrees (" + shortNumber(v[i]) + " deg = " +
+                             shortNumber(v[i] * core::kPi / 180.0) + " rad)");
   return costlayers::CameraPose{v[0], v[1], v[2], v[3], v[4], v[5]};
 }
 
@@ -943,6 +954,9 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
                                   "(--maps, --stack) or a laser log (--scans) to take it from";
   };
   std::size_t labelledCells = 0, unknownPixels = 0, imagesOutside = 0;
+  std::optional<core::Grid<std::int16_t>> terrainLabels;  // the winning terrain class per cell
+  std::size_t keyframesOffGrid = 0;
+  std::vector<std::string> terrainClassNames;
   // What the terrain maps' sources are called in messages and metadata.
   const std::string terrainFrom = bagImages ? o.source.bag + " (" + o.imageTopic + ")" : o.keyframes;
   if (!o.keyframes.empty() || bagImages) {  // terrain: label images projected to the ground
@@ -1000,6 +1014,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
       if (!camera) return fail(camera.error().message);
       auto keyframes = costlayers::loadKeyframeList(o.keyframes, *camera);
       if (!keyframes) return fail(keyframes.error().message);
+      for (const std::string& w : keyframes->warnings) core::logWarn(w);
       cameraRange = camera->maxRange_m;
       keyframeCount = keyframes->keyframes.size();
       rangeHint = "max_range_m in " + o.camera;
@@ -1008,14 +1023,36 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
       if (terrain) unknownPixels = terrain->unknownPixels;
     }
     if (!terrain) return fail(terrain.error().message);
+    {
+      std::string warning;
+      if (auto s = costlayers::checkUnlistedLabels(*terrain, *classes, warning); !s) return fail(s.error().message);
+      if (!warning.empty()) core::logWarn(warning);
+    }
     labelledCells = terrain->labelledCells;
+    terrainLabels = terrain->labels;
+    keyframesOffGrid = terrain->keyframesOffGrid;
+    terrainClassNames = classes->classNames();
     const double range = cameraRange ? *cameraRange : costlayers::GroundProjectionParams{}.maxRange_m;
     core::logInfo(what + ": " + std::to_string(keyframeCount) + " keyframes, camera range " + shortNumber(range) +
                   " m" + (cameraRange ? "" : " (the default: give " + rangeHint + ")") + ", " +
                   std::to_string(labelledCells) + " of " + std::to_string(geometry->cellCount()) + " cells labelled");
-    if (labelledCells == 0)
-      core::logWarn(what + ": no cell of the grid got a label: the camera's views (range " + shortNumber(range) +
-                    " m) miss the grid; check the keyframes' poses against the grid's origin and extent");
+    const auto& gg = *geometry;
+    const std::string extent = "[" + shortNumber(gg.origin.x) + ", " +
+                               shortNumber(gg.origin.x + gg.width * gg.resolution_m) + "] x [" +
+                               shortNumber(gg.origin.y) + ", " +
+                               shortNumber(gg.origin.y + gg.height * gg.resolution_m) + "] m";
+    if (terrain->keyframes > 0 && terrain->keyframesOffGrid == terrain->keyframes)
+      core::logWarn(what + ": the grid misses the camera's view: no pixel of any of the " +
+                    std::to_string(terrain->keyframes) + " keyframes lands on a cell of the grid (" + extent +
+                    ", camera range " + shortNumber(range) + " m); check the keyframes' poses and the camera's "
+                    "pitch (> 0 looks down) against the grid's origin and extent (--grid)");
+    else if (terrain->keyframesOffGrid > 0)
+      core::logWarn(what + ": " + std::to_string(terrain->keyframesOffGrid) + " of " +
+                    std::to_string(terrain->keyframes) + " keyframes put no pixel on the grid (" + extent +
+                    "), first " + terrain->firstOffGrid + "; their views lie outside it or above the horizon");
+    else if (labelledCells == 0)
+      core::logWarn(what + ": no cell of the grid got a label: the pixels in view vote for no class (every label "
+                    "in view is ignored or unlabelled)");
     const std::vector<std::string> solid = o.noSolidFusion ? std::vector<std::string>{} : o.solidClasses;
     const auto isSolid = [&](const std::string& n) { return std::find(solid.begin(), solid.end(), n) != solid.end(); };
     for (auto& [name, grid] : terrain->maps) {
@@ -1083,6 +1120,17 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto layers = stack->toLayerStack();
   if (!layers) return fail(layers.error().message);
+  if (terrainLabels && !layers->has(kTerrainLabelLayer)) {
+    // The winning terrain class index per cell (NaN where no pixel voted), beside the features.
+    core::Grid<float> label(terrainLabels->geometry(), std::numeric_limits<float>::quiet_NaN());
+    for (std::size_t i = 0; i < label.size(); ++i)
+      if ((*terrainLabels)[i] >= 0) label[i] = static_cast<float>((*terrainLabels)[i]);
+    if (auto s = layers->add({kTerrainLabelLayer, "label", "1"}, std::move(label)); !s) return fail(s.error().message);
+    std::string names;
+    for (std::size_t i = 0; i < terrainClassNames.size(); ++i)
+      names += (i ? "," : "") + std::to_string(i) + ":" + terrainClassNames[i];
+    layers->metadata[std::string(kTerrainLabelLayer) + ".classes"] = names;
+  }
   layers->metadata["feature_set_file"] = o.set;
   if (!o.stack.empty()) layers->metadata["source_stack"] = o.stack;
   if (!o.intel.empty()) layers->metadata["intel"] = o.intel;
@@ -1131,6 +1179,8 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
                       {"labelled_cells", labelledCells},
                       {"unknown_pixels", unknownPixels},
                       {"images_outside_trajectory", imagesOutside},
+                      {"keyframes_off_grid", keyframesOffGrid},
+                      {"label_layer", terrainLabels ? json(kTerrainLabelLayer) : json(nullptr)},
                       {"seconds", seconds},
                       {"out", o.out},
                       {"png", o.png}}
@@ -1149,7 +1199,8 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     std::cout << "\n  terrain: " << labelledCells << " cells labelled"
               << (unknownPixels ? ", " + std::to_string(unknownPixels) + " pixels of unknown colours" : "")
               << (imagesOutside ? ", " + std::to_string(imagesOutside) + " images outside the trajectory's time span skipped"
-                                : "");
+                                : "")
+              << "; layer " << kTerrainLabelLayer << ": the terrain class per cell";
   std::cout << "\n  built in " << seconds << " s; wrote " << o.out << (o.png.empty() ? "" : " and " + o.png) << "\n";
   return kExitOk;
 }

@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
+#include <utility>
 #include <vector>
 
 namespace latnav::costlayers {
@@ -94,6 +96,28 @@ TEST(Annotations, ColourBarEndsAreThePalettesMinimumAndMaximum) {
   }
   Canvas c(300, 200, 128);
   EXPECT_TRUE(drawColourBar(c.view(), {}).box.empty());
+}
+
+TEST(Annotations, ColourBarBoxFitsItsContent) {
+  // A plan picture's long units ("cost per cell (black: lethal)") used to set the box's width on
+  // one line above a 14 px ramp, leaving most of the box empty beside the ramp. Now the units sit
+  // beside the ramp: in the ramp's rows, text reaches the box's right padding, and nothing is
+  // above the ramp but the padding.
+  const std::vector<Bgr> ramp{{255, 255, 255}, {0, 0, 0}};
+  for (const auto& [w, h] : {std::pair{1600, 813}, std::pair{640, 480}, std::pair{300, 200}}) {
+    Canvas c(w, h, 0);
+    const Annotation a = drawColourBar(c.view(), {ramp, "0", "50", "cost per cell (black: lethal)"});
+    ASSERT_EQ(a.marks.size(), 1u);
+    const Box& r = a.marks[0];
+    EXPECT_LE(r.y - a.box.y, 6) << w << " x " << h << ": only the padding above the ramp";
+    EXPECT_LE(a.box.y + a.box.height - (r.y + r.height), 6) << w << " x " << h;
+    int rightmost = -1;  // the rightmost bright (text) pixel in the ramp's rows, right of the ramp
+    for (int y = r.y; y < r.y + r.height; ++y)
+      for (int x = r.x + r.width + 2; x < a.box.x + a.box.width; ++x)
+        if (c.at(x, y).g > 150) rightmost = std::max(rightmost, x);
+    EXPECT_GE(rightmost, a.box.x + a.box.width - 1 - 8) << w << " x " << h << ": no empty band on the right";
+    EXPECT_LE(a.box.width, w * 2 / 5) << w << " x " << h;
+  }
 }
 
 TEST(Annotations, LegendHasOneSwatchPerEntryInItsColour) {

@@ -140,6 +140,54 @@ TEST(CameraConfig, ComposesTheRobotPoseWithTheMounting) {
   EXPECT_NEAR(d.z, t.z(), 1e-12);
 }
 
+TEST(CameraConfig, AnglesThatLookLikeDegreesAreRefusedNamingTheKey) {
+  const std::string file = (dir() / "bad_camera.yaml").string();
+  const std::string intrinsics = "width: 16\nheight: 12\nfx: 8\nfy: 8\ncx: 7.5\ncy: 5.5\n";
+  std::string e = cameraError(intrinsics + "mounting: {x: 0, y: 0, z: 1, pitch: 30}\n");
+  EXPECT_NE(e.find(file + ":7: mounting.pitch: expected an angle in radians within +-2 pi (6.283), got 30: it looks "
+                          "like degrees (30 deg = 0.5236 rad)"),
+            std::string::npos)
+      << e;
+  e = cameraError(intrinsics + "mounting: {x: 0, y: 0, z: 1, roll: -90}\n");
+  EXPECT_NE(e.find(":7: mounting.roll: expected an angle in radians within +-2 pi (6.283), got -90"),
+            std::string::npos)
+      << e;
+  e = cameraError(intrinsics + "mounting: {x: 0, y: 0, z: 1, yaw: 45}\n");  // a mounting's yaw is never unwrapped
+  EXPECT_NE(e.find(":7: mounting.yaw: expected an angle in radians within +-2 pi (6.283), got 45"), std::string::npos)
+      << e;
+  // Up to a full turn, in radians, is fine.
+  EXPECT_EQ(cameraError(intrinsics + "mounting: {x: 0, y: 0, z: 1, roll: -3.14, pitch: 1.5707963, yaw: 6.283}\n"), "");
+}
+
+TEST(KeyframeList, DegreesAreRefusedForRollAndPitchAndWarnedAboutForYaw) {
+  std::ofstream(dir() / "images" / "a.png") << "x";
+  const CameraConfig camera = loadCameraConfig(write("camera.yaml", kCamera)).value();
+  const std::string file = (dir() / "deg_keyframes.yaml").string();
+  auto k = loadKeyframeList(
+      write("deg_keyframes.yaml",
+            "keyframes:\n  - image: images/a.png\n    camera: {x: 2, y: 10, z: 1.2, roll: 0, pitch: 20, yaw: 0}\n"),
+      camera);
+  ASSERT_FALSE(k);
+  EXPECT_NE(k.error().message.find(file + ":3: keyframes[0].camera.pitch: expected an angle in radians within +-2 pi "
+                                          "(6.283), got 20: it looks like degrees (20 deg = 0.3491 rad)"),
+            std::string::npos)
+      << k.error().message;
+  // A yaw beyond a full turn may be an unwrapped heading: loaded, with one warning for all.
+  k = loadKeyframeList(write("deg_keyframes.yaml", "keyframes:\n  - image: images/a.png\n    robot: {x: 1, y: 2, yaw: 90}\n"
+                                                   "  - image: images/a.png\n    robot: {x: 1, y: 2, yaw: 180}\n"
+                                                   "  - image: images/a.png\n    robot: {x: 1, y: 2, yaw: 1.5}\n"),
+                       camera);
+  ASSERT_TRUE(k) << k.error().message;
+  ASSERT_EQ(k->warnings.size(), 1u);
+  EXPECT_EQ(k->warnings[0], file + ":3: keyframes[0].robot.yaw: 90 rad is more than a full turn (|yaw| > 2 pi = "
+                                   "6.283): expected radians; fine for an unwrapped heading, but if it is in degrees, "
+                                   "90 deg = 1.571 rad (and 1 more yaws beyond a full turn)");
+  k = loadKeyframeList(write("deg_keyframes.yaml", "keyframes:\n  - image: images/a.png\n    robot: {x: 1, y: 2, yaw: -3}\n"),
+                       camera);
+  ASSERT_TRUE(k) << k.error().message;
+  EXPECT_TRUE(k->warnings.empty());
+}
+
 TEST(KeyframeList, LoadsCameraAndRobotPosesWithImagesRelativeToTheList) {
   std::ofstream(dir() / "images" / "a.png") << "x";
   std::ofstream(dir() / "images" / "b.png") << "x";

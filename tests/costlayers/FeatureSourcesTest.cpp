@@ -136,6 +136,76 @@ TEST(FeatureSources, TerrainFromKeyframesVotesEachImageIntoItsCells) {
       << bad.error().message;
 }
 
+TEST(FeatureSources, LabelIdsTheClassTableDoesNotListAreAnErrorOrAWarningNamingIdsAndCounts) {
+  CameraConfig camera;
+  camera.file = "camera.yaml";
+  camera.intrinsics.width = 16;
+  camera.intrinsics.height = 12;
+  camera.intrinsics.fx = camera.intrinsics.fy = 8.0;
+  camera.intrinsics.cx = 7.5;
+  camera.intrinsics.cy = 5.5;
+  camera.maxRange_m = 3.0;
+  // Left half road (1), right half id 7 (in no class); one row of id 9; one pixel ignored (0).
+  cv::Mat image(12, 16, CV_8UC1, cv::Scalar(1));
+  image(cv::Rect(8, 0, 8, 12)).setTo(7);
+  image.row(11).setTo(9);
+  image.at<std::uint8_t>(0, 0) = 0;
+  const std::string path = (dir() / "unlisted.png").string();
+  ASSERT_TRUE(cv::imwrite(path, image));
+  KeyframeList list;
+  list.file = "kf.yaml";
+  for (int i = 0; i < 2; ++i) {
+    KeyframeEntry k;
+    k.image = path;
+    k.pose = {2.5 + 5.0 * i, 2.5, 2.0, 0.0, kPi / 2, 0.0};
+    k.where = "kf.yaml:" + std::to_string(2 + i) + ": keyframes[" + std::to_string(i) + "]";
+    list.keyframes.push_back(k);
+  }
+  auto classes = parseTerrainClassTable("classes:\n  - {name: road, labels: [1]}\nignore: [0]\n", "classes.yaml",
+                                        nullptr)
+                     .value();
+  auto t = terrainFromKeyframes(kGrid, camera, list, classes, nullptr);
+  ASSERT_TRUE(t) << t.error().message;
+  ASSERT_EQ(t->unlisted.size(), 2u);
+  EXPECT_EQ(t->unlisted.at(7).pixels, 2u * 8u * 11u);
+  EXPECT_EQ(t->unlisted.at(7).images, 2u);
+  EXPECT_EQ(t->unlisted.at(7).first, "kf.yaml:2: keyframes[0]");
+  EXPECT_EQ(t->unlisted.at(9).pixels, 2u * 16u);
+  std::string warning;
+  auto s = checkUnlistedLabels(*t, classes, warning);
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().message,
+            "classes.yaml: expected every label id of the images in a class or in 'ignore', got 2 label ids in the "
+            "images (208 px) in no class and not in 'ignore': 7 (176 px in 2 images, first kf.yaml:2: keyframes[0]), "
+            "9 (32 px in 2 images, first kf.yaml:2: keyframes[0]) (add them to a class or to 'ignore', or set "
+            "'unlisted: ignore' to drop them with a warning)");
+  classes.setUnlistedIgnored(true);
+  ASSERT_TRUE(checkUnlistedLabels(*t, classes, warning));
+  EXPECT_NE(warning.find("classes.yaml: 2 label ids in the images (208 px) in no class and not in 'ignore': 7 (176 px"),
+            std::string::npos)
+      << warning;
+  EXPECT_NE(warning.find("their pixels vote for no class ('unlisted: ignore')"), std::string::npos) << warning;
+  // The per-cell label: the winning class index, -1 where no pixel voted.
+  EXPECT_EQ(t->labels.geometry(), kGrid);
+  EXPECT_EQ(t->labels(6, 10), 0);   // (1.6, 2.6): the road half under the first camera
+  EXPECT_EQ(t->labels(39, 19), -1);  // beyond both views
+  EXPECT_EQ(t->keyframes, 2u);
+  EXPECT_EQ(t->keyframesOffGrid, 0u);
+
+  // A keyframe whose view misses the grid is counted; one that sees it only through ignored
+  // pixels is not.
+  list.keyframes[1].pose.x = 50.0;
+  cv::Mat ignored(12, 16, CV_8UC1, cv::Scalar(0));
+  const std::string ignoredPath = (dir() / "ignored.png").string();
+  ASSERT_TRUE(cv::imwrite(ignoredPath, ignored));
+  list.keyframes[0].image = ignoredPath;
+  t = terrainFromKeyframes(kGrid, camera, list, classes, nullptr);
+  ASSERT_TRUE(t) << t.error().message;
+  EXPECT_EQ(t->keyframesOffGrid, 1u);
+  EXPECT_EQ(t->firstOffGrid, "kf.yaml:3: keyframes[1]");
+  EXPECT_EQ(t->labelledCells, 0u);
+}
+
 TEST(FeatureSources, TheShippedRugdClassTableCoversEveryRugdLabel) {
   const char* data = std::getenv("LATNAV_DATA");
   if (!data) GTEST_SKIP() << "LATNAV_DATA is unset: RUGD's colour table is not available";

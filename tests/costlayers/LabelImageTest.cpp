@@ -215,6 +215,20 @@ TEST(TerrainClassTable, MapsSegmenterLabelsToClassesInOrder) {
   ASSERT_TRUE(ids) << ids.error().message;
   EXPECT_EQ(ids->classOf(5), 0);
   EXPECT_EQ(ids->classOf(6), TerrainClassTable::kNoClass);
+
+  // Listed: in a class or in 'ignore' (kUnlabelled is no segmenter's label); the rest is unlisted,
+  // an error by default at projection time (latnav features build), unless 'unlisted: ignore'.
+  EXPECT_TRUE(t->listed(1));
+  EXPECT_TRUE(t->listed(0));  // void, ignored
+  EXPECT_TRUE(t->listed(7));   // sky, ignored
+  EXPECT_FALSE(t->listed(8));  // in no class, not ignored
+  EXPECT_TRUE(t->listed(LabelImage::kUnlabelled));
+  EXPECT_FALSE(t->unlistedIgnored());
+  EXPECT_EQ(t->source(), "t.yaml");
+  EXPECT_FALSE(ids->listed(6));
+  auto lenient = parseTerrainClassTable("classes:\n  - {name: road, labels: [4]}\nunlisted: ignore\n", "l.yaml", nullptr);
+  ASSERT_TRUE(lenient) << lenient.error().message;
+  EXPECT_TRUE(lenient->unlistedIgnored());
 }
 
 TEST(TerrainClassTable, StrictKeysAndLabelsWithFileLineAndKeyPath) {

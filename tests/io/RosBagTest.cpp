@@ -808,6 +808,13 @@ TEST_F(RosBagTest, CliFeaturesBuildFromBagImagesMatchesTheSameImageAndPoseAsFile
                                  (site / "camera.yaml").string() + " --out " + fromBag);
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--camera and --keyframes are for label images as files"), std::string::npos) << r.out;
+  r = latnav::testing::runLatnav(common + "--bag " + path + " --image-topic /labels --camera-mount 0.5,0,2,0,90,0 --out " +
+                                 fromBag);
+  EXPECT_EQ(r.code, 2) << r.out;  // the pitch in degrees
+  EXPECT_NE(r.out.find("--camera-mount: pitch: expected an angle in radians within +-2 pi (6.283), got 90 in "
+                       "'0.5,0,2,0,90,0': it looks like degrees (90 deg = 1.5708 rad)"),
+            std::string::npos)
+      << r.out;
   r = latnav::testing::runLatnav(common + "--bag " + path + " --image-topic /labels --camera-info-topic /info --out " +
                                  fromBag);
   EXPECT_EQ(r.code, 2) << r.out;

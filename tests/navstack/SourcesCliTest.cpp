@@ -231,6 +231,104 @@ TEST(FeaturesBuildCli, MasksAndTheirOwnSet) {
   EXPECT_EQ(fraction(stack, "comms", 12.0, 20.0, 12.0, 20.0), 0.0);
 }
 
+TEST(FeaturesBuildCli, WarnsOnUnlistedLabelsDegreesAndAGridOutOfViewAndWritesTheLabelLayer) {
+  const fs::path site = tmp("warn_site");
+  fs::remove_all(site);
+  fs::create_directories(site / "images");
+  const std::string common = "features build --set " + kSource + "/features/standard.yaml --missing-empty ";
+  const std::string views = "--camera " + kSite + "camera.yaml --keyframes " + kSite + "keyframes.yaml ";
+  // The example's images hold ids 0 (void), 1, 2, 3: a table without 3 and 0 is an error naming
+  // both with their pixel counts (the default 'unlisted: error'), a warning with 'unlisted: ignore'.
+  std::ofstream(site / "strict.yaml") << "classes:\n  - {name: road, labels: [1]}\n  - {name: grass, labels: [2]}\n";
+  CliRun r = runLatnav(common + "--grid 80,80,0.25,0,0 " + views + "--classes " + (site / "strict.yaml").string() +
+                       " --out " + (site / "strict").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("strict.yaml: expected every label id of the images in a class or in 'ignore', got 2 label ids "
+                       "in the images (129116 px) in no class and not in 'ignore': 0 (127324 px in 11 images, first "),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("3 (1792 px in 4 images, first "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("or set 'unlisted: ignore' to drop them with a warning"), std::string::npos) << r.out;
+  std::ofstream(site / "lenient.yaml") << "classes:\n  - {name: road, labels: [1]}\n  - {name: grass, labels: [2]}\n"
+                                          "unlisted: ignore\n";
+  r = runLatnav(common + "--grid 80,80,0.25,0,0 " + views + "--classes " + (site / "lenient.yaml").string() + " --out " +
+                (site / "lenient").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("[latnav warn] " + (site / "lenient.yaml").string() +
+                       ": 2 label ids in the images (129116 px) in no class and not in 'ignore': 0 (127324 px"),
+            std::string::npos)
+      << r.out;
+
+  // The label layer: the winning class index per cell, NaN where unseen, beside the features.
+  const std::string out = (site / "stack").string();
+  r = runLatnav("--json " + common + "--grid 80,80,0.25,0,0 " + views + "--classes " + kSite + "classes.yaml --out " +
+                out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(j["label_layer"], "terrain_label");
+  EXPECT_EQ(j["keyframes_off_grid"], 0);
+  const auto layers = costlayers::readLayerStack(out).value();
+  ASSERT_TRUE(layers.find("terrain_label"));
+  EXPECT_EQ(layers.metadata.at("terrain_label.classes"), "0:road,1:grass");
+  const auto& label = *layers.find("terrain_label");
+  const auto& road = *layers.find("road");
+  std::size_t roadCells = 0, unseen = 0;
+  for (std::size_t i = 0; i < label.size(); ++i) {
+    if (std::isnan(label[i])) {
+      ++unseen;
+      EXPECT_EQ(road[i], 0.0f);
+      continue;
+    }
+    EXPECT_EQ(label[i] == 0.0f, road[i] == 1.0f) << i;
+    roadCells += label[i] == 0.0f;
+  }
+  EXPECT_GT(roadCells, 1000u);
+  EXPECT_GT(unseen, 0u);
+  EXPECT_TRUE(costlayers::FeatureStack::fromLayerStack(layers));  // the label layer is no feature
+
+  // A grid that misses every view; one that misses some.
+  r = runLatnav(common + "--grid 80,80,0.25,100,100 " + views + "--classes " + kSite + "classes.yaml --out " +
+                (site / "far").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("[latnav warn] --keyframes: the grid misses the camera's view: no pixel of any of the 11 "
+                       "keyframes lands on a cell of the grid ([100, 120] x [100, 120] m, camera range 7 m)"),
+            std::string::npos)
+      << r.out;
+  r = runLatnav(common + "--grid 40,40,0.25,0,0 " + views + "--classes " + kSite + "classes.yaml --out " +
+                (site / "part").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("[latnav warn] --keyframes: 6 of 11 keyframes put no pixel on the grid ([0, 10] x [0, 10] m), "
+                       "first "),
+            std::string::npos)
+      << r.out;
+
+  // Degrees where radians belong: the camera's pitch is refused, a keyframe's yaw warned about.
+  std::ifstream in(kSite + "camera.yaml");
+  std::stringstream camera;
+  camera << in.rdbuf();
+  std::string text = camera.str();
+  text.replace(text.find("pitch: 0.45"), 11, "pitch: 25");
+  std::ofstream(site / "camera.yaml") << text;
+  r = runLatnav(common + "--grid 80,80,0.25,0,0 --camera " + (site / "camera.yaml").string() + " --keyframes " + kSite +
+                "keyframes.yaml --classes " + kSite + "classes.yaml --out " + (site / "deg").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("camera.yaml:10: mounting.pitch: expected an angle in radians within +-2 pi (6.283), got 25: "
+                       "it looks like degrees (25 deg = 0.4363 rad)"),
+            std::string::npos)
+      << r.out;
+  std::ofstream(site / "keyframes.yaml") << "keyframes:\n  - image: " << kSite << "images/kf0.png\n"
+                                         << "    robot: {x: 1, y: 10, yaw: 90}\n";
+  r = runLatnav(common + "--grid 80,80,0.25,0,0 --camera " + kSite + "camera.yaml --keyframes " +
+                (site / "keyframes.yaml").string() + " --classes " + kSite + "classes.yaml --out " +
+                (site / "yaw").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("keyframes.yaml:3: keyframes[0].robot.yaw: 90 rad is more than a full turn (|yaw| > 2 pi = "
+                       "6.283): expected radians; fine for an unwrapped heading, but if it is in degrees, 90 deg = "
+                       "1.571 rad"),
+            std::string::npos)
+      << r.out;
+}
+
 TEST(FeaturesBuildCli, BadSourcesGiveClearErrors) {
   const std::string set = kSource + "/features/standard.yaml";
   const std::string base = "features build --set " + set + " --out " + tmp("bad_stack").string() + " ";

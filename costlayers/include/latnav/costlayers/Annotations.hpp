@@ -88,7 +88,8 @@ struct ColourBar {
   std::string minLabel, maxLabel, units;
 };
 //! Draws the colour bar (top-right by default); nothing for an empty ramp or a picture under
-//! 100 x 60 px.
+//! 100 x 60 px. The box fits its content: the ramp, its end labels and the units beside it,
+//! wrapped between the end labels (above the ramp only where the picture is too low for that).
 Annotation drawColourBar(PictureView picture, const ColourBar& bar, Placement where = {Corner::TopRight});
 
 //! Draws a one-line title (top-left by default) on a dark box.

@@ -37,6 +37,10 @@
 //!       robot: {x: 6, y: 10, yaw: 0.0}   # the robot's world pose (z, roll, pitch optional, default 0),
 //!       timestamp: 12.5                  # composed with the camera file's mounting; optional time [s]
 //!
+//! Angles beyond a full turn (|a| > 2 pi) look like degrees: roll and pitch anywhere and the
+//! mounting's yaw are errors; a keyframe's yaw is a warning (KeyframeList::warnings), since an
+//! unwrapped heading may exceed a turn.
+//!
 //! Each keyframe gives exactly one of camera and robot; robot needs a mounting. The image must
 //! exist when the list is loaded (its contents are read later, by whoever projects it).
 #include <optional>
@@ -75,6 +79,9 @@ struct KeyframeList {
   std::string file;
   std::string description;
   std::vector<KeyframeEntry> keyframes;
+  //! What is odd but not wrong, one line each, naming file, line and key (a yaw beyond a full
+  //! turn: an unwrapped heading, or degrees).
+  std::vector<std::string> warnings;
 };
 
 core::Expected<CameraConfig> loadCameraConfig(const std::string& path);

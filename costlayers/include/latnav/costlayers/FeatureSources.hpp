@@ -9,6 +9,7 @@
 //!   auto fromBag = terrainFromLabelImages(geometry, camera, labelKeyframes, classes).value();
 //!   auto mask = readMaskImage("comms.png", geometry).value();
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,13 +35,36 @@ struct ObstacleFromScansParams {
 core::Expected<core::Grid<std::uint8_t>> obstacleFromScans(const ScanLogData& log, const core::GridGeometry& geometry,
                                                            const ObstacleFromScansParams& params = {});
 
+//! A segmenter label id found in the images but named nowhere in the class table (in no class
+//! and not in `ignore`): its pixels vote for nothing.
+struct UnlistedLabel {
+  std::size_t pixels = 0;  //!< over all images
+  std::size_t images = 0;  //!< images that hold it
+  std::string first;       //!< the first keyframe that holds it (its `where`)
+};
+
 //! What terrain projection gives: one disjoint binary map per terrain class (named after the
 //! class) and how much was seen.
 struct TerrainMaps {
   BinaryMaps maps;                  //!< class name -> 1 where the cell's majority label is the class
+  //! Per cell the winning class index (GroundProjection::labels()), -1 where no pixel voted.
+  core::Grid<std::int16_t> labels;
   std::size_t labelledCells = 0;    //!< cells that got any vote
   std::size_t unknownPixels = 0;    //!< colour pixels in no colour-table entry (over all images)
+  std::map<std::uint16_t, UnlistedLabel> unlisted;  //!< label ids the class table does not list
+  std::size_t keyframes = 0;        //!< keyframes projected
+  std::size_t keyframesOffGrid = 0;  //!< keyframes of which no pixel landed on a cell of the grid
+  std::string firstOffGrid;         //!< the first of them (its `where`)
 };
+
+//! "7 (1200 px in 2 images, first kf.yaml:3: keyframes[0]), 9 (...)": the unlisted ids for
+//! messages, at most `limit` of them (then "and N more").
+std::string describeUnlistedLabels(const std::map<std::uint16_t, UnlistedLabel>& unlisted, std::size_t limit = 8);
+
+//! The error (or, with the table's `unlisted: ignore`, the warning) for label ids in the images
+//! that the class table does not list; "" when there are none. `Ok` with `warning` set, or an
+//! error naming the class table's file, the ids with their pixel counts and what to do.
+core::Status checkUnlistedLabels(const TerrainMaps& terrain, const TerrainClassTable& classes, std::string& warning);
 
 //! Projects every keyframe's label image (a class-id image, or a colour image decoded through
 //! `colours` when it is not nullptr) into `geometry` through `camera` (its max range, else

@@ -19,11 +19,14 @@
 //!     - name: grass                                # table) or ids; each label in one class only
 //!       labels: [grass, 13]
 //!   ignore: [void, sky]       # optional: labels that vote for no class
-//!   unlisted: error           # optional, error (default) | ignore: what to do with colour-table
-//!                             # labels in neither `classes` nor `ignore`
+//!   unlisted: error           # optional, error (default) | ignore: what to do with labels in
+//!                             # neither `classes` nor `ignore`: colour-table labels (checked when
+//!                             # the table is read) and ids found in the images (checked by
+//!                             # `latnav features build`; with `ignore` they are a warning)
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "latnav/core/Expected.hpp"
@@ -111,8 +114,10 @@ class TerrainClassTable {
   //! Classes `names` (index = position) with `idToClass` pairs (segmenter id, class index).
   //! Errors: empty or duplicate names, too many classes, a class index out of range, an id
   //! mapped twice or kUnlabelled.
+  //! `ignored` ids vote for nothing but are listed (see listed()).
   static core::Expected<TerrainClassTable> create(std::vector<std::string> names,
-                                                  const std::vector<std::pair<std::uint16_t, int>>& idToClass);
+                                                  const std::vector<std::pair<std::uint16_t, int>>& idToClass,
+                                                  const std::vector<std::uint16_t>& ignored = {});
   //! Segmenter id i votes for class i, for i < names.size().
   static core::Expected<TerrainClassTable> identity(std::vector<std::string> names);
 
@@ -123,14 +128,28 @@ class TerrainClassTable {
   std::uint8_t classOf(std::uint16_t id) const { return lookup_[id]; }
   //! The whole table: 65536 entries indexed by segmenter id.
   const std::uint8_t* lookup() const { return lookup_.data(); }
+  //! Whether the table names the id: in a class or ignored. kUnlabelled counts as listed (it is
+  //! no segmenter's label).
+  bool listed(std::uint16_t id) const { return lookup_[id] != kNoClass || id == LabelImage::kUnlabelled || ignored_[id]; }
+  //! The table's `unlisted: ignore` (labels in neither classes nor ignore are dropped with a
+  //! warning); false: they are an error (the default).
+  bool unlistedIgnored() const { return unlistedIgnored_; }
+  void setUnlistedIgnored(bool ignored) { unlistedIgnored_ = ignored; }
+  //! The file the table was read from ("" when made in code), for messages.
+  const std::string& source() const { return source_; }
+  void setSource(std::string source) { source_ = std::move(source); }
 
  private:
   std::vector<std::string> names_;
   std::vector<std::uint8_t> lookup_;
+  std::vector<bool> ignored_;  //!< 65536 entries: the ids of `ignore`
+  bool unlistedIgnored_ = false;
+  std::string source_;
 };
 
 //! Parses a terrain class table (format above). Label names are resolved through `vocabulary`
-//! (may be nullptr: then labels must be ids and `unlisted` cannot be checked). Errors name the
+//! (may be nullptr: then labels must be ids and `unlisted` is checked against the images'
+//! ids, by whoever projects them: latnav features build). Errors name the
 //! source, line, key path, the expected and the actual value.
 core::Expected<TerrainClassTable> parseTerrainClassTable(const std::string& yamlText, const std::string& source,
                                                          const ColourTable* vocabulary);
