@@ -12,7 +12,10 @@
 #include <random>
 
 #include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/lattice/LatticeEnvironment.hpp"
+#include "latnav/learn/LatticeMaxEnt.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
+#include "latnav/primitives/PrimitiveGenerator.hpp"
 
 using namespace latnav;
 
@@ -104,6 +107,38 @@ void BM_LikelihoodAndGradient(benchmark::State& state) {
   state.counters["converged"] = ev.status == learn::SolveStatus::Converged;
 }
 BENCHMARK(BM_LikelihoodAndGradient)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The lattice learner (issue 23) on the same demonstration: 400 x 400 cells x 16 headings with a
+// generated differential-drive set (0.25 m, turning radius 0.6 m, the IOC profile's) and the
+// same 21 features plus 4 primitive terms. Reference in the same run: BM_LikelihoodAndGradient.
+void BM_LatticeLikelihoodAndGradient(benchmark::State& state) {
+  const auto& f = fixture();
+  static const auto demo = [&] {
+    primitives::GeneratorParams gp;
+    gp.resolution_m = 0.25;
+    gp.turningRadius_m = 0.6;
+    auto set = std::make_shared<const primitives::MotionPrimitiveSet>(primitives::generatePrimitives(gp).value());
+    const auto traj = learn::cellsToTrajectory(f.demos[0].cells, f.stack->geometry());
+    return learn::makeLatticeDemonstration("d0", traj, f.stack, f.lethal, set, {}).value();
+  }();
+  learn::LatticeWorkspace ws;
+  std::vector<double> params(f.theta);
+  params.resize(f.theta.size() + learn::kPrimitiveTerms, 0.0);
+  std::vector<double> grad(params.size());
+  learn::LatticeEvaluation ev;
+  for (auto _ : state) {
+    std::fill(grad.begin(), grad.end(), 0.0);
+    ev = learn::evaluateLatticeDemonstration(params, demo, ws, {}, {}, &grad);
+    benchmark::DoNotOptimize(grad.data());
+  }
+  state.counters["primitives"] = static_cast<double>(demo.env->primitives().size());
+  state.counters["states_solved"] = static_cast<double>(ev.states);
+  state.counters["backward_sweeps"] = ev.backwardSweeps;
+  state.counters["forward_sweeps"] = ev.forwardSweeps;
+  state.counters["ll"] = ev.logLikelihood;
+  state.counters["converged"] = ev.status == learn::SolveStatus::Converged;
+}
+BENCHMARK(BM_LatticeLikelihoodAndGradient)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 // The same with the opt-in over-relaxation (SolverOptions::relaxation): state.range(0) / 100 is
 // omega, 0 = adaptive. Pass counts are deterministic; compare them with the plain run above.

@@ -262,6 +262,25 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
   return env;
 }
 
+core::Status LatticeEnvironment::setLearnedActionCosts(const std::vector<double>& perPrimitive) {
+  if (mode_.kind != CostMode::Kind::Integral)
+    return core::makeError("learned per-primitive costs need the integral cost mode (SBPL-compatible costs are SBPL's)");
+  if (!perPrimitive.empty() && perPrimitive.size() != primitives_->size())
+    return core::makeError("learned per-primitive costs: expected " + std::to_string(primitives_->size()) +
+                           " (one per primitive), got " + std::to_string(perPrimitive.size()));
+  for (std::size_t i = 0; i < perPrimitive.size(); ++i)
+    if (!(perPrimitive[i] >= 0.0) || !std::isfinite(perPrimitive[i]))
+      return core::makeError("learned per-primitive costs: primitive " + std::to_string(i) +
+                             ": expected a finite cost >= 0, got " + std::to_string(perPrimitive[i]));
+  if (plannerBaseCost_.empty()) {
+    plannerBaseCost_.reserve(actions_.size());
+    for (const Action& a : actions_) plannerBaseCost_.push_back(a.baseCost);
+  }
+  for (std::size_t i = 0; i < actions_.size(); ++i)
+    actions_[i].baseCost = plannerBaseCost_[i] + (perPrimitive.empty() ? 0.0 : perPrimitive[actions_[i].primitive]);
+  return core::Ok{};
+}
+
 core::Status LatticeEnvironment::setCostGrid(std::shared_ptr<const core::CostGrid> grid) {
   if (!grid || !(grid->geometry() == grid_->geometry()))
     return core::makeError("lattice environment: new cost grid must have the same geometry as the old one");

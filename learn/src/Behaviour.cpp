@@ -12,6 +12,7 @@
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/core/YamlParams.hpp"
+#include "latnav/learn/LatticeMaxEnt.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
 
 namespace latnav::learn {
@@ -50,6 +51,8 @@ std::string costForm() { return number(kMinStepCost) + " + exp(theta^T phi)"; }
 namespace {
 // Features lie in [0, 1]; a weight beyond this makes exp(theta^T phi) overflow the cost maps.
 constexpr double kMaxWeight = 1000.0;
+// A primitive term is exp(eta) with eta clamped at kMaxExponent: at most exp(20) = 4.85e8.
+const double kMaxTerm = std::exp(kMaxExponent);
 }  // namespace
 
 core::Status Behaviour::validate() const {
@@ -64,6 +67,23 @@ core::Status Behaviour::validate() const {
     if (!std::isfinite(weights[i]) || std::abs(weights[i]) > kMaxWeight)
       return core::makeError("behaviour " + name + ": weight of " + names[i] +
                              ": expected a finite weight within +-1000, got " + std::to_string(weights[i]));
+  if (model == "grid") {
+    if (!primitiveTerms.empty()) return core::makeError("behaviour " + name + ": a grid behaviour has no primitive terms");
+    return core::Ok{};
+  }
+  if (model != "lattice")
+    return core::makeError("behaviour " + name + ": model '" + model + "': expected grid or lattice");
+  if (primitiveTerms.size() != kPrimitiveTerms)
+    return core::makeError("behaviour " + name + ": a lattice behaviour needs " + std::to_string(kPrimitiveTerms) +
+                           " primitive terms, got " + std::to_string(primitiveTerms.size()));
+  for (std::size_t j = 0; j < kPrimitiveTerms; ++j)
+    if (!(primitiveTerms[j] > 0.0) || !(primitiveTerms[j] <= kMaxTerm))
+      return core::makeError("behaviour " + name + ": primitive term " + primitiveTermName(j) +
+                             ": expected a number in (0, 4.9e8] (" + primitiveTermUnit(j) + "), got " +
+                             number(primitiveTerms[j]));
+  if (!(minTurnInPlaceCost > 0.0) || !std::isfinite(minTurnInPlaceCost))
+    return core::makeError("behaviour " + name + ": min_turn_in_place_cost: expected a finite number > 0, got " +
+                           number(minTurnInPlaceCost));
   return core::Ok{};
 }
 
@@ -74,9 +94,19 @@ std::string Behaviour::toYaml() const {
   out << YAML::Key << "format_version" << YAML::Value << kFormatVersion;
   out << YAML::Key << "latnav_version" << YAML::Value << kVersion;
   out << YAML::Key << "name" << YAML::Value << name;
-  out << YAML::Key << "model" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "cost_per_cell"
-      << YAML::Value << costForm() << YAML::Key << "min_step_cost" << YAML::Value << number(kMinStepCost)
-      << YAML::EndMap;
+  out << YAML::Key << "model" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  if (model != "grid") out << YAML::Key << "kind" << YAML::Value << model;
+  out << YAML::Key << "cost_per_cell" << YAML::Value << costForm() << YAML::Key << "min_step_cost" << YAML::Value
+      << number(kMinStepCost);
+  if (model == "lattice") out << YAML::Key << "min_turn_in_place_cost" << YAML::Value << number(minTurnInPlaceCost);
+  out << YAML::EndMap;
+  if (model == "lattice") {
+    out << YAML::Key << "primitive_terms" << YAML::Value << YAML::BeginMap;
+    for (std::size_t j = 0; j < kPrimitiveTerms && j < primitiveTerms.size(); ++j)
+      out << YAML::Key << primitiveTermName(j) << YAML::Value << number(primitiveTerms[j])
+          << YAML::Comment(primitiveTermUnit(j));
+    out << YAML::EndMap;
+  }
   out << YAML::Key << "feature_set" << YAML::Value;
   emitFeatureSet(out, featureSet);
   out << YAML::Key << "weights" << YAML::Value << YAML::BeginMap;
@@ -132,6 +162,7 @@ core::Expected<Behaviour> Behaviour::parse(const std::string& yamlText, const st
         .get("latnav_version", latnavVersion, "a version string")
         .require("name", b.name, "a behaviour name", [](const std::string& s) { return !s.empty(); })
         .allow("model")
+        .allow("primitive_terms")
         .allow("feature_set")
         .allow("weights")
         .allow("training");
@@ -141,9 +172,28 @@ core::Expected<Behaviour> Behaviour::parse(const std::string& yamlText, const st
       std::string form;
       double minStep = kMinStepCost;
       const std::string expected = "'" + costForm() + "' (the model latnav learns)";
-      m.get("cost_per_cell", form, expected.c_str(), [](const std::string& s) { return s == costForm(); })
+      m.get("kind", b.model, "grid or lattice", [](const std::string& s) { return s == "grid" || s == "lattice"; })
+          .get("cost_per_cell", form, expected.c_str(), [](const std::string& s) { return s == costForm(); })
           .get("min_step_cost", minStep, expected.c_str(), [](double v) { return v == kMinStepCost; });
+      if (b.model == "lattice")
+        m.require("min_turn_in_place_cost", b.minTurnInPlaceCost, "nats per rad > 0",
+                  [](double v) { return v > 0.0 && std::isfinite(v); });
       if (auto s = m.finish(); !s) return s.error();
+    }
+    const YAML::Node terms = root["primitive_terms"];
+    if (b.model == "lattice") {
+      if (!terms || !terms.IsMap())
+        return core::makeError(file + ": missing key 'primitive_terms' (a lattice behaviour's learned per-primitive terms: " +
+                               "length, turn, turn_in_place, reverse)");
+      core::ParamReader pr(terms, file, "primitive_terms");
+      b.primitiveTerms.assign(kPrimitiveTerms, 0.0);
+      for (std::size_t j = 0; j < kPrimitiveTerms; ++j)
+        pr.require(primitiveTermName(j), b.primitiveTerms[j], "a number in (0, 4.9e8]",
+                   [](double v) { return v > 0.0 && v <= kMaxTerm; });
+      if (auto s = pr.finish(); !s) return s.error();
+    } else if (terms) {
+      return core::makeError(file + ":" + std::to_string(terms.Mark().line + 1) +
+                             ": key 'primitive_terms': only a lattice behaviour (model: {kind: lattice}) has them");
     }
     const YAML::Node fs = root["feature_set"];
     if (!fs || !fs.IsMap())

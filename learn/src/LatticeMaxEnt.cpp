@@ -17,6 +17,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+//! States whose hard cost through them exceeds the demonstration's by more than this are left out.
+constexpr double kRelevantNats = 30.0;
 
 enum Term : std::size_t { kLength = 0, kTurn = 1, kTurnInPlace = 2, kReverse = 3 };
 
@@ -104,6 +106,19 @@ core::Expected<LatticeDemonstration> makeLatticeDemonstration(
     const DemonstrationOptions& gridOptions) {
   if (!primitives) return core::makeError("demonstration " + name + ": no motion primitives");
   if (!stack) return core::makeError("demonstration " + name + ": no feature stack");
+  auto gridDemo = makeDemonstration(name, trajectory, stack, lethal, gridOptions);
+  if (!gridDemo) return gridDemo.error();
+  return projectDemonstration(std::move(*gridDemo), trajectory, std::move(primitives), footprint, options, model);
+}
+
+core::Expected<LatticeDemonstration> projectDemonstration(Demonstration gridDemo, const core::Trajectory& trajectory,
+                                                          primitives::MotionPrimitiveSetPtr primitives,
+                                                          const core::Polygon& footprint,
+                                                          const LatticeProjectionOptions& options,
+                                                          const LatticeModelOptions& model) {
+  const std::string name = gridDemo.name;
+  if (!primitives) return core::makeError("demonstration " + name + ": no motion primitives");
+  const auto stack = gridDemo.stack;
   const auto& geo = stack->geometry();
   const double res = geo.resolution_m;
   if (std::fabs(primitives->resolution() - res) > 1e-9 * res)
@@ -122,11 +137,8 @@ core::Expected<LatticeDemonstration> makeLatticeDemonstration(
   const double maxFit = options.maxFitError_m > 0.0 ? options.maxFitError_m : 1.5 * res;
   if (!std::isfinite(band) || !std::isfinite(maxFit) || !std::isfinite(options.headingWeight) || options.headingWeight < 0.0)
     return core::makeError("demonstration " + name + ": the projection's band, fit bound and heading weight must be finite");
-
-  auto gridDemo = makeDemonstration(name, trajectory, stack, lethal, gridOptions);
-  if (!gridDemo) return gridDemo.error();
   LatticeDemonstration out;
-  out.grid = std::move(*gridDemo);
+  out.grid = std::move(gridDemo);
   const int w = geo.width, hgt = geo.height;
   auto passGrid = std::make_shared<core::CostGrid>(geo, 0.0f);
   for (std::size_t i = 0; i < passGrid->size(); ++i)
@@ -282,73 +294,113 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     termWeight[j] = std::exp(std::min(u, kMaxExponent));
     termExp[j] = u < kMaxExponent ? termWeight[j] : 0.0;
   }
-  // Action costs per cell x action (+inf: invalid).
-  ws.edgeCost.assign(nCells * nA, kInf);
+  // Per action: the part of its cost that does not depend on the map.
+  ws.fixedCost.resize(nA);
   for (std::size_t ai = 0; ai < nA; ++ai) {
-    const auto& a = E.action(static_cast<std::uint32_t>(ai));
-    const auto m = primitiveMeasures(prims[a.primitive], res);
+    const auto m = primitiveMeasures(prims[E.action(static_cast<std::uint32_t>(ai)).primitive], res);
     double fixed = model.minTurnInPlaceCost * m[kTurnInPlace];
     for (std::size_t j = 0; j < kPrimitiveTerms; ++j) fixed += termWeight[j] * m[j];
+    ws.fixedCost[ai] = fixed;
+  }
+  // C(s, a) from cell (x, y); +inf where the planner's action is invalid.
+  const auto edgeCost = [&](int x, int y, std::uint32_t ai) {
+    const auto& a = E.action(ai);
+    if (!std::isfinite(E.actionCost(x, y, a))) return kInf;
+    double c = ws.fixedCost[ai];
     const auto cells = E.centerCells(a);
     const auto lens = E.centerLengths(a);
-    for (int y = 0; y < hgt; ++y)
-      for (int x = 0; x < w; ++x) {
-        if (!std::isfinite(E.actionCost(x, y, a))) continue;
-        double c = fixed;
-        for (std::size_t k = 0; k < cells.size(); ++k)
-          c += static_cast<double>(lens[k]) / res * ws.cellCost[geo.index(x + cells[k].dx, y + cells[k].dy)];
-        ws.edgeCost[geo.index(x, y) * nA + ai] = c;
-      }
-  }
-  // Hard values B: Dijkstra backwards from the goal cell (every heading).
+    for (std::size_t k = 0; k < cells.size(); ++k)
+      c += static_cast<double>(lens[k]) / res * ws.cellCost[geo.index(x + cells[k].dx, y + cells[k].dy)];
+    return c;
+  };
+  const std::size_t goalCell = geo.index(demo.goalX, demo.goalY);
+  const auto isGoal = [&](std::size_t s) { return s % nCells == goalCell; };
+  const auto decode = [&](std::size_t s, int& x, int& y, int& h) {
+    const std::size_t cell = s % nCells;
+    h = static_cast<int>(s / nCells);
+    x = static_cast<int>(cell % static_cast<std::size_t>(w));
+    y = static_cast<int>(cell / static_cast<std::size_t>(w));
+  };
+  // The states solved for: those whose hard cost from the start through them to the goal is at
+  // most the demonstration's cost + 30 nats (SolverOptions::wholeMap: every state reachable from
+  // the start). Paths through the others weigh < exp(-30) Z(start) each. F + B never decreases
+  // along a path, so both searches stop at the bound exactly.
+  const std::size_t startState =
+      static_cast<std::size_t>(demo.startHeading()) * nCells + geo.index(demo.steps.front().x, demo.steps.front().y);
+  for (const auto& st : demo.steps) ev.pathCost += edgeCost(st.x, st.y, st.action);
+  const double limit = solver.wholeMap ? kInf : ev.pathCost + kRelevantNats;
+  // Hard values B: Dijkstra backwards from the goal cell (every heading; absorbing).
   ws.hard.assign(nStates, kInf);
   using Item = std::pair<double, std::size_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-  for (int h = 0; h < nh; ++h) {
-    const std::size_t g = stateIndex(demo.goalX, demo.goalY, h, w, hgt);
-    ws.hard[g] = 0.0;
-    open.push({0.0, g});
-  }
-  const auto isGoal = [&](std::size_t s) {
-    const std::size_t cell = s % nCells;
-    return cell == geo.index(demo.goalX, demo.goalY);
+  auto& heap = ws.heap;
+  heap.clear();
+  const auto push = [&](double d, std::size_t s) {
+    heap.push_back({d, s});
+    std::push_heap(heap.begin(), heap.end(), std::greater<>{});
   };
-  while (!open.empty()) {
-    const auto [d, s] = open.top();
-    open.pop();
+  const auto pop = [&] {
+    std::pop_heap(heap.begin(), heap.end(), std::greater<>{});
+    const Item it = heap.back();
+    heap.pop_back();
+    return it;
+  };
+  for (int h = 0; h < nh; ++h) {
+    ws.hard[static_cast<std::size_t>(h) * nCells + goalCell] = 0.0;
+    push(0.0, static_cast<std::size_t>(h) * nCells + goalCell);
+  }
+  while (!heap.empty()) {
+    const auto [d, s] = pop();
     if (d > ws.hard[s]) continue;
-    const std::size_t cell = s % nCells;
-    const int h = static_cast<int>(s / nCells);
-    const int x = static_cast<int>(cell % static_cast<std::size_t>(w)), y = static_cast<int>(cell / static_cast<std::size_t>(w));
+    if (d > limit) break;
+    int x, y, h;
+    decode(s, x, y, h);
     for (std::uint32_t k = E.incomingBegin(h); k < E.incomingBegin(h + 1); ++k) {
       const std::uint32_t ai = E.incomingAction(k);
       const auto& a = E.action(ai);
       const int sx = x - a.dx, sy = y - a.dy;
       if (sx < 0 || sy < 0 || sx >= w || sy >= hgt) continue;
-      const std::size_t srcCell = geo.index(sx, sy);
-      const double c = ws.edgeCost[srcCell * nA + ai];
-      if (!std::isfinite(c)) continue;
-      const std::size_t src = static_cast<std::size_t>(a.startHeading) * nCells + srcCell;
-      if (isGoal(src)) continue;  // absorbing
+      const std::size_t src = static_cast<std::size_t>(a.startHeading) * nCells + geo.index(sx, sy);
+      if (isGoal(src)) continue;
+      const double c = edgeCost(sx, sy, ai);
       if (d + c < ws.hard[src]) {
         ws.hard[src] = d + c;
-        open.push({d + c, src});
+        push(d + c, src);
       }
     }
   }
-  const std::size_t startState =
-      static_cast<std::size_t>(demo.startHeading()) * nCells + geo.index(demo.steps.front().x, demo.steps.front().y);
   ws.value.assign(nStates, kInf);
   ws.visits.assign(nStates, 0.0);
-  if (!std::isfinite(ws.hard[startState])) {
+  if (!(ws.hard[startState] <= limit)) {
     ev.status = SolveStatus::Unreachable;
     ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
     return ev;
   }
-  // States by increasing B, and the system's coefficients in rank space (CSR).
+  // Hard costs F from the start, over the states within the bound: they are the states kept.
+  ws.fromStart.assign(nStates, kInf);
+  ws.fromStart[startState] = 0.0;
+  push(0.0, startState);
   ws.order.clear();
-  for (std::size_t s = 0; s < nStates; ++s)
-    if (std::isfinite(ws.hard[s])) ws.order.push_back(static_cast<std::uint32_t>(s));
+  while (!heap.empty()) {
+    const auto [d, s] = pop();
+    if (d > ws.fromStart[s]) continue;
+    ws.order.push_back(static_cast<std::uint32_t>(s));
+    if (isGoal(s)) continue;
+    int x, y, h;
+    decode(s, x, y, h);
+    for (std::uint32_t ai = E.actionBegin(h); ai < E.actionBegin(h + 1); ++ai) {
+      const auto& a = E.action(ai);
+      const int ex = x + a.dx, ey = y + a.dy;
+      if (ex < 0 || ey < 0 || ex >= w || ey >= hgt) continue;
+      const std::size_t t = static_cast<std::size_t>(a.endHeading) * nCells + geo.index(ex, ey);
+      if (!(ws.hard[t] < kInf)) continue;
+      const double c = edgeCost(x, y, ai);
+      if (d + c < ws.fromStart[t] && d + c + ws.hard[t] <= limit) {
+        ws.fromStart[t] = d + c;
+        push(d + c, t);
+      }
+    }
+  }
+  // The kept states by increasing B, and the system's coefficients in rank space (CSR).
   std::sort(ws.order.begin(), ws.order.end(), [&](std::uint32_t a, std::uint32_t b) {
     return ws.hard[a] < ws.hard[b] || (ws.hard[a] == ws.hard[b] && a < b);
   });
@@ -365,15 +417,17 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     ws.rowBegin[r] = static_cast<std::uint32_t>(ws.edgeTo.size());
     const std::size_t s = ws.order[r];
     if (isGoal(s)) continue;
+    int x, y, h;
+    decode(s, x, y, h);
     const std::size_t cell = s % nCells;
-    const int h = static_cast<int>(s / nCells);
-    const int x = static_cast<int>(cell % static_cast<std::size_t>(w)), y = static_cast<int>(cell / static_cast<std::size_t>(w));
     for (std::uint32_t ai = E.actionBegin(h); ai < E.actionBegin(h + 1); ++ai) {
-      const double c = ws.edgeCost[cell * nA + ai];
-      if (!std::isfinite(c)) continue;
       const auto& a = E.action(ai);
-      const std::size_t t = static_cast<std::size_t>(a.endHeading) * nCells + geo.index(x + a.dx, y + a.dy);
+      const int ex = x + a.dx, ey = y + a.dy;
+      if (ex < 0 || ey < 0 || ex >= w || ey >= hgt) continue;
+      const std::size_t t = static_cast<std::size_t>(a.endHeading) * nCells + geo.index(ex, ey);
       if (ws.rank[t] == kNone) continue;
+      const double c = edgeCost(x, y, ai);
+      if (!std::isfinite(c)) continue;
       ws.edgeTo.push_back(ws.rank[t]);
       ws.edgeFrom.push_back(static_cast<std::uint32_t>(r));
       ws.edgeIndex.push_back(static_cast<std::uint32_t>(cell * nA + ai));
@@ -444,8 +498,6 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     ws.visits[ws.order[r]] = ws.flow[r] * ws.scaled[r];
     if (isGoal(ws.order[r])) ev.absorbed += ws.visits[ws.order[r]];
   }
-  // The demonstration's cost.
-  for (const auto& st : demo.steps) ev.pathCost += ws.edgeCost[geo.index(st.x, st.y) * nA + st.action];
   ev.softValue = ws.value[startState];
   ev.logLikelihood = ev.softValue - ev.pathCost;
   if (!std::isfinite(ev.logLikelihood)) {
@@ -481,6 +533,13 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   }
   for (std::size_t j = 0; j < kPrimitiveTerms; ++j) g[nf + j] += termGrad[j];
   return ev;
+}
+
+core::Grid<float> latticeVisitationGrid(const LatticeWorkspace& ws, const core::GridGeometry& geometry) {
+  core::Grid<float> out(geometry, 0.0f);
+  const std::size_t cells = geometry.cellCount();
+  for (std::size_t s = 0; s < ws.visits.size(); ++s) out[s % cells] += static_cast<float>(ws.visits[s]);
+  return out;
 }
 
 core::Expected<TrainResult> trainLatticeMaxEnt(const std::vector<LatticeDemonstration>& demos,

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "latnav/costlayers/LayerRegistry.hpp"
+#include "latnav/learn/LatticeMaxEnt.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
 #include "latnav/learn/SiteFeatures.hpp"
 
@@ -64,7 +65,28 @@ core::Status IocRewardLayer::setBehaviour(const Behaviour& behaviour) {
   if (features_ && features_->names() != behaviour.featureNames())
     return core::makeError("reward layer " + name() + ": behaviour " + behaviour.name +
                            " has other features than the layer's feature stack");
-  return setWeights(behaviour.weights);
+  if (auto s = setWeights(behaviour.weights); !s) return s;
+  std::shared_ptr<const PrimitiveTerms> terms;
+  if (behaviour.model == "lattice")
+    terms = std::make_shared<const PrimitiveTerms>(PrimitiveTerms{behaviour.primitiveTerms, behaviour.minTurnInPlaceCost});
+  terms_.store(std::move(terms));
+  return core::Ok{};
+}
+
+std::vector<double> IocRewardLayer::primitiveCosts(const primitives::MotionPrimitiveSet& primitives) const {
+  const auto terms = terms_.load();
+  if (!terms || !features_) return {};
+  const double rf = features_->geometry().resolution_m;
+  std::vector<double> out;
+  out.reserve(primitives.size());
+  for (const auto& p : primitives.all()) {
+    // The model's measures on the feature grid's cells: the lattice may have another resolution.
+    const auto m = primitiveMeasures(p, rf);
+    double c = terms->minTurnInPlaceCost * m[2];
+    for (std::size_t j = 0; j < kPrimitiveTerms; ++j) c += terms->values[j] * m[j];
+    out.push_back(scale_ * c);
+  }
+  return out;
 }
 
 void IocRewardLayer::setObservedMask(std::shared_ptr<const core::Grid<std::uint8_t>> mask, float unobservedCost_per_m) {
@@ -174,7 +196,7 @@ void registerLearnLayers(costlayers::LayerRegistry& registry) {
                    if (!site) return core::makeError(context.file + ": layer " + name + ": " + site.error().message);
                    if (auto s = layer->setFeatures(site->stack); !s) return s.error();
                  }
-                 if (auto s = layer->setWeights(behaviour->weights); !s) return s.error();
+                 if (auto s = layer->setBehaviour(*behaviour); !s) return s.error();
                  return std::unique_ptr<costlayers::CostLayer>(std::move(layer));
                });
 }

@@ -15,19 +15,21 @@
 #include <sstream>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Format.hpp"
 #include "latnav/core/Gps.hpp"
 #include "latnav/core/Metrics.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/learn/Behaviour.hpp"
+#include "latnav/learn/LatticeMaxEnt.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
 #include "latnav/learn/RewardMaps.hpp"
 #include "latnav/learn/SiteFeatures.hpp"
+#include "latnav/navstack/Profile.hpp"
 
 namespace latnav::app {
 
 using json = nlohmann::json;
-
 
 struct LearnCommands {
   CLI::App* train = nullptr;
@@ -41,6 +43,8 @@ struct LearnCommands {
   int maxIterations = 200;
   int threads = 2;
   double l2 = 0.1;  // the experiments' ridge: without one, weights of features that barely vary run off to 1e5
+  std::string model = "grid", profile;
+  double fitBand = 0.0, maxFit = 0.0, minTurnInPlace = 4.0;
   // evaluate mhd
   CLI::App* evaluate = nullptr;
   CLI::App* evaluateMhd = nullptr;
@@ -74,6 +78,23 @@ std::shared_ptr<LearnCommands> addLearnCommands(CLI::App& app) {
                 "weights of rare features bounded)")
       ->capture_default_str();
   t->add_option("--held-out", c->heldOut, "demonstrations not trained on: their log-likelihood is reported");
+  t->add_option("--model", c->model,
+                "grid: the paper's MaxEnt IOC on the 8-connected grid; lattice: on the planner's x-y-heading lattice "
+                "with the profile's primitives, learning per-primitive terms too (docs/learning.md)")
+      ->check(CLI::IsMember({"grid", "lattice"}))
+      ->capture_default_str();
+  t->add_option("--profile", c->profile, "--model lattice: the profile whose primitives and footprint make the lattice");
+  t->add_option("--fit-band", c->fitBand,
+                "--model lattice: a demonstration's primitive chain stays within this of it [m] (0: 3 cells)")
+      ->capture_default_str();
+  t->add_option("--max-fit-error", c->maxFit,
+                "--model lattice: reject a demonstration whose chain fits it worse (modified Hausdorff distance) [m] "
+                "(0: 1.5 cells)")
+      ->capture_default_str();
+  t->add_option("--min-turn-in-place-cost", c->minTurnInPlace,
+                "--model lattice: floor on turning in place [nats/rad] (with c_min = 3 per cell it keeps the model "
+                "well posed)")
+      ->capture_default_str();
   t->add_option("--name", c->name, "the behaviour's name (default: the feature set's)");
   t->add_option("--png", c->png, "heat map of the first demonstration's expected visitation under the learned weights");
   t->add_option("--out", c->out, "behaviour YAML to write (atomically)")->required();
@@ -123,6 +144,7 @@ core::Expected<core::GpsOptions> gpsOptions(const LearnCommands& c) {
 struct LoadedDemos {
   std::vector<learn::Demonstration> demos;
   std::vector<std::string> names;
+  std::vector<core::Trajectory> trajectories;  //!< as read (the lattice learner projects them)
 };
 
 core::Expected<LoadedDemos> loadDemos(const std::vector<std::string>& specs, const LearnCommands& c,
@@ -155,6 +177,7 @@ core::Expected<LoadedDemos> loadDemos(const std::vector<std::string>& specs, con
     for (const auto& w : demo->warnings) std::cerr << "latnav: warning: " << w << "\n";
     out.names.push_back(file);
     out.demos.push_back(std::move(*demo));
+    out.trajectories.push_back(std::move(*traj));
   }
   return out;
 }
@@ -173,6 +196,148 @@ core::Expected<core::Point2> parsePoint(const std::string& option, const std::st
   return core::makeError(option + ": expected x,y in metres (finite numbers), got '" + text + "'");
 }
 
+//! train --model lattice (learn/LatticeMaxEnt.hpp): the demonstrations projected onto the
+//! profile's primitives, then [theta; eta] trained; the behaviour records the primitive terms.
+int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::FeatureSet& set, const LoadedDemos& demos,
+                    const LoadedDemos& heldOut, const std::map<std::string, learn::SiteFeatures>& sites,
+                    std::vector<double> params0, const std::vector<double>& warmTerms) {
+  if (c.profile.empty())
+    return fail("train --model lattice: expected --profile (its motion primitives and footprint make the lattice)");
+  if (!(c.fitBand >= 0.0) || !std::isfinite(c.fitBand))
+    return fail("--fit-band: expected metres >= 0 (0: 3 cells), got " + core::formatG(c.fitBand));
+  if (!(c.maxFit >= 0.0) || !std::isfinite(c.maxFit))
+    return fail("--max-fit-error: expected metres >= 0 (0: 1.5 cells), got " + core::formatG(c.maxFit));
+  if (!(c.minTurnInPlace > 0.0) || !std::isfinite(c.minTurnInPlace))
+    return fail("--min-turn-in-place-cost: expected nats per rad > 0, got " + core::formatG(c.minTurnInPlace));
+  auto profile = navstack::loadProfile(c.profile);
+  if (!profile) return fail(profile.error().message);
+  const double res = demos.demos.front().stack->geometry().resolution_m;
+  auto prims = navstack::profilePrimitives(*profile, res);
+  if (!prims) return fail(prims.error().message);
+  learn::LatticeProjectionOptions po;
+  po.band_m = c.fitBand;
+  po.maxFitError_m = c.maxFit;
+  learn::LatticeModelOptions mo;
+  mo.minTurnInPlaceCost = c.minTurnInPlace;
+  const auto project = [&](const LoadedDemos& in, std::vector<learn::LatticeDemonstration>& out) -> core::Status {
+    for (std::size_t i = 0; i < in.demos.size(); ++i) {
+      auto d = learn::projectDemonstration(in.demos[i], in.trajectories[i], *prims, profile->footprint, po, mo);
+      if (!d) return d.error();
+      std::fprintf(stderr, "demonstration %s: %zu primitives, fit %.3f m (modified Hausdorff), largest %.3f m\n",
+                   in.names[i].c_str(), d->steps.size(), d->fitMhd_m, d->fitMax_m);
+      out.push_back(std::move(*d));
+    }
+    return core::Ok{};
+  };
+  std::vector<learn::LatticeDemonstration> lattice, latticeHeldOut;
+  if (auto s = project(demos, lattice); !s) return fail(s.error().message);
+  if (auto s = project(heldOut, latticeHeldOut); !s) return fail(s.error().message);
+  const std::size_t nf = set.featureCount();
+  for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
+    params0.push_back(warmTerms.size() == learn::kPrimitiveTerms ? std::log(warmTerms[j]) : 0.0);
+
+  learn::TrainOptions options;
+  options.maxIterations = c.maxIterations;
+  options.l2 = c.l2;
+  const double nDemos = static_cast<double>(lattice.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  options.onIteration = [&](int it, double ll, double g, double step) {
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "iteration %3d  log-likelihood %.4f (%.4f per demonstration)  |gradient| %.3g  step %.3g  %.2f s\n",
+                 it, ll, ll / nDemos, g, step, s);
+  };
+  std::fprintf(stderr, "training %s on the lattice of %s (%zu primitives, %d headings) on %zu demonstrations, %zu "
+               "features + %zu primitive terms, from %s weights, budget %.1f s\n",
+               set.name.c_str(), c.profile.c_str(), (*prims)->size(), (*prims)->headingCount(), lattice.size(), nf,
+               learn::kPrimitiveTerms, c.init.c_str(), c.timeLimit);
+  auto stop = c.timeLimit > 0 ? core::StopCondition::afterSeconds(c.timeLimit) : core::StopCondition::never();
+  auto result = learn::trainLatticeMaxEnt(lattice, params0, mo, options, stop);
+  if (!result) return fail(result.error().message);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  learn::Behaviour b;
+  b.name = c.name.empty() ? set.name : c.name;
+  b.featureSet = set;
+  b.weights.assign(result->theta.begin(), result->theta.begin() + static_cast<std::ptrdiff_t>(nf));
+  b.model = "lattice";
+  b.minTurnInPlaceCost = mo.minTurnInPlaceCost;
+  for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
+    b.primitiveTerms.push_back(std::exp(std::min(result->theta[nf + j], learn::kMaxExponent)));
+  learn::TrainingRecord rec;
+  rec.demonstrations = demos.names;
+  rec.iterations = result->history.empty() ? 0 : static_cast<int>(result->history.size()) - 1;
+  rec.evaluations = result->evaluations;
+  rec.status = learn::toString(result->status);
+  rec.logLikelihood = result->logLikelihood;
+  rec.initialLogLikelihood = result->initialLogLikelihood;
+  rec.seconds = seconds;
+  rec.init = c.init;
+  rec.seed = c.seed;
+  std::optional<double> heldOutLL;
+  if (!latticeHeldOut.empty()) {
+    learn::LatticeWorkspace ws;
+    double sum = 0.0;
+    for (const auto& d : latticeHeldOut)
+      sum += learn::evaluateLatticeDemonstration(result->theta, d, ws, mo).logLikelihood;
+    heldOutLL = sum;
+    rec.heldOutLogLikelihood = sum;
+  }
+  b.training = rec;
+  if (auto s = b.save(c.out); !s) return fail(s.error().message);
+  if (!c.png.empty()) {
+    learn::LatticeWorkspace ws;
+    const auto& d = lattice.front();
+    learn::evaluateLatticeDemonstration(result->theta, d, ws, mo);
+    const auto& g = d.grid.stack->geometry();
+    std::vector<core::CellIndex> chain;
+    for (const auto& p : d.poses())
+      if (auto cell = g.worldToCell({p.x, p.y}); cell && (chain.empty() || !(chain.back() == *cell))) chain.push_back(*cell);
+    std::vector<learn::DrawnPath> paths{{d.grid.cells, {255, 80, 0}}, {chain, {255, 0, 255}}};
+    costlayers::BinaryMaps overlay = sites.begin()->second.maps;
+    for (const auto& [k, site] : sites)
+      if (site.stack == d.grid.stack) overlay = site.maps;
+    if (auto s = learn::writeVisitationPng(overlay, learn::latticeVisitationGrid(ws, g), c.png, 2, paths); !s)
+      return fail(s.error().message);
+  }
+  const int code = result->status == learn::TrainStatus::Deadline ? kExitTimeout : kExitOk;
+  const auto names = set.featureNames();
+  if (jsonOut) {
+    json weights = json::array();
+    for (std::size_t f = 0; f < nf; ++f) weights.push_back({{"feature", names[f]}, {"weight", result->theta[f]}});
+    json terms = json::array();
+    for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
+      terms.push_back({{"term", learn::primitiveTermName(j)}, {"value", b.primitiveTerms[j]},
+                       {"unit", learn::primitiveTermUnit(j)}});
+    json fits = json::array();
+    for (std::size_t i = 0; i < lattice.size(); ++i)
+      fits.push_back({{"demonstration", demos.names[i]}, {"primitives", lattice[i].steps.size()},
+                      {"fit_mhd_m", lattice[i].fitMhd_m}, {"fit_max_m", lattice[i].fitMax_m}});
+    json j{{"latnav_version", kVersion}, {"model", "lattice"}, {"status", learn::toString(result->status)},
+           {"message", result->message}, {"demonstrations", lattice.size()},
+           {"log_likelihood", result->logLikelihood}, {"initial_log_likelihood", result->initialLogLikelihood},
+           {"iterations", rec.iterations}, {"evaluations", result->evaluations}, {"seconds", seconds},
+           {"weights", weights}, {"primitive_terms", terms}, {"fits", fits}, {"out", c.out}};
+    if (heldOutLL) j["held_out_log_likelihood"] = *heldOutLL;
+    std::cout << j.dump(2) << "\n";
+    return code;
+  }
+  std::printf("status: %s (%s) after %d iterations, %d evaluations, %.2f s\n", learn::toString(result->status),
+              result->message.c_str(), rec.iterations, result->evaluations, seconds);
+  std::printf("log-likelihood: %.4f (%.4f per demonstration), initial %.4f\n", result->logLikelihood,
+              result->logLikelihood / nDemos, result->initialLogLikelihood);
+  if (heldOutLL)
+    std::printf("held-out log-likelihood: %.4f over %zu demonstrations\n", *heldOutLL, latticeHeldOut.size());
+  std::printf("%-24s %12s\n", "feature", "weight");
+  for (std::size_t f = 0; f < nf; ++f) std::printf("%-24s %12.4f\n", names[f].c_str(), result->theta[f]);
+  std::printf("%-24s %12s  %s\n", "primitive term", "value", "unit");
+  for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
+    std::printf("%-24s %12.4f  %s\n", learn::primitiveTermName(j), b.primitiveTerms[j], learn::primitiveTermUnit(j));
+  std::printf("(cost of a primitive = sum over its cells of length x (3 + exp(weights . features)) + the terms x its "
+              "length, turning, turning in place, reversing; + %.3g nats per rad turned in place)\nwrote %s%s\n",
+              mo.minTurnInPlaceCost, c.out.c_str(), c.png.empty() ? "" : (" and " + c.png).c_str());
+  return code;
+}
+
 int runTrain(const LearnCommands& c, bool jsonOut) {
   if (c.timeLimit < 0 || !std::isfinite(c.timeLimit))
     return fail("--time-limit: expected seconds >= 0, got " + std::to_string(c.timeLimit));
@@ -187,7 +352,7 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
   if (!heldOut) return fail(heldOut.error().message);
 
   const std::size_t nf = set->featureCount();
-  std::vector<double> theta0;
+  std::vector<double> theta0, warmTerms;
   if (c.init == "random") {
     theta0 = learn::randomWeights(nf, c.seed);
   } else if (c.init == "zeros") {
@@ -199,7 +364,9 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
       return fail("--init: " + c.init + " has features of set '" + warm->featureSet.name + "' (" +
                   std::to_string(warm->weights.size()) + ") but --features " + c.features + " has other features");
     theta0 = warm->weights;
+    warmTerms = warm->primitiveTerms;
   }
+  if (c.model == "lattice") return runTrainLattice(c, jsonOut, *set, *demos, *heldOut, sites, theta0, warmTerms);
 
   learn::TrainOptions options;
   options.maxIterations = c.maxIterations;
@@ -225,7 +392,8 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
   b.weights = result->theta;
   learn::TrainingRecord rec;
   rec.demonstrations = demos->names;
-  rec.iterations = static_cast<int>(result->history.size()) - 1;
+  // No history when the budget ran out in the first evaluation: 0 iterations, not -1.
+  rec.iterations = result->history.empty() ? 0 : static_cast<int>(result->history.size()) - 1;
   rec.evaluations = result->evaluations;
   rec.status = learn::toString(result->status);
   rec.logLikelihood = result->logLikelihood;

@@ -229,6 +229,19 @@ core::Status applyNav2Aliases(YAML::Node& doc, const std::string& file, std::vec
 
 }  // namespace
 
+core::Expected<primitives::MotionPrimitiveSetPtr> profilePrimitives(const Profile& profile, double resolution_m) {
+  if (!profile.primitivesFile.empty()) {
+    auto set = primitives::readPrimitiveFile(profile.primitivesFile);
+    if (!set) return set.error();
+    return primitives::MotionPrimitiveSetPtr(*set);
+  }
+  primitives::GeneratorParams g = *profile.generate;
+  if (g.resolution_m <= 0) g.resolution_m = resolution_m;
+  auto set = primitives::generatePrimitives(g);
+  if (!set) return core::makeError(profile.file + ": primitives.generate: " + set.error().message);
+  return primitives::MotionPrimitiveSetPtr(std::make_shared<const primitives::MotionPrimitiveSet>(std::move(*set)));
+}
+
 core::Expected<Profile> loadProfile(const std::string& path) {
   auto doc = core::loadYamlFile(path);
   if (!doc) return doc.error();
@@ -442,17 +455,9 @@ core::Expected<Stack> buildStack(const Profile& profile, const StackOptions& opt
   if (!options.mapFile.empty() && !haveStatic)
     return core::makeError(profile.file + ": --map given but the profile has no static layer to fill");
 
-  if (!profile.primitivesFile.empty()) {
-    auto set = primitives::readPrimitiveFile(profile.primitivesFile);
-    if (!set) return set.error();
-    stack.primitives_ = *set;
-  } else {
-    primitives::GeneratorParams g = *profile.generate;
-    if (g.resolution_m <= 0) g.resolution_m = geometry.resolution_m;
-    auto set = primitives::generatePrimitives(g);
-    if (!set) return core::makeError(profile.file + ": primitives.generate: " + set.error().message);
-    stack.primitives_ = std::make_shared<const primitives::MotionPrimitiveSet>(std::move(*set));
-  }
+  auto prims = profilePrimitives(profile, geometry.resolution_m);
+  if (!prims) return prims.error();
+  stack.primitives_ = std::move(*prims);
   if (!options.scansFile.empty() || !options.cloudFiles.empty()) {
     costlayers::ScanLogData log;
     if (!options.scansFile.empty()) {
@@ -505,12 +510,30 @@ core::Status Stack::refresh() {
   auto env = lattice::LatticeEnvironment::create(map_->master(), primitives_, profile_.footprint, profile_.costMode);
   if (!env) return env.error();
   env_ = std::make_unique<lattice::LatticeEnvironment>(std::move(*env));
-  return core::Ok{};
+  return applyLearnedActionCosts();
 }
 
 core::Status Stack::refreshDirty() {
   map_->updateDirty();
-  return env_->setCostGrid(map_->master());
+  if (auto s = env_->setCostGrid(map_->master()); !s) return s;
+  return applyLearnedActionCosts();
+}
+
+core::Status Stack::applyLearnedActionCosts() {
+  std::vector<double> total;
+  for (std::size_t i = 0; i < map_->layerCount(); ++i) {
+    const auto* reward = dynamic_cast<const learn::IocRewardLayer*>(&map_->layer(i));
+    if (reward == nullptr) continue;
+    const auto costs = reward->primitiveCosts(*primitives_);
+    if (costs.empty()) continue;
+    if (profile_.costMode.kind != lattice::CostMode::Kind::Integral)
+      return core::makeError(profile_.file + ": layer " + reward->name() +
+                             " has a lattice behaviour, whose per-primitive costs need the integral cost mode");
+    total.resize(costs.size(), 0.0);
+    for (std::size_t k = 0; k < costs.size(); ++k) total[k] += costs[k];
+  }
+  if (total.empty() && profile_.costMode.kind != lattice::CostMode::Kind::Integral) return core::Ok{};
+  return env_->setLearnedActionCosts(total);
 }
 
 lattice::PlanResult Stack::plan(const core::Pose2& start, const core::Pose2& goal, const std::atomic<bool>* cancel) const {

@@ -60,6 +60,48 @@ TEST(Behaviour, RoundTripsExactlyThroughAnAtomicWrite) {
   EXPECT_EQ(files, 1);
 }
 
+// A lattice behaviour (train --model lattice) records its model and the learned per-primitive
+// terms with their units; grid behaviour files (no kind) load as before.
+TEST(Behaviour, ALatticeBehaviourRoundTripsItsPrimitiveTerms) {
+  Behaviour b = sample();
+  b.model = "lattice";
+  b.primitiveTerms = {0.25, 3.5, 7.875, 1e3};
+  b.minTurnInPlaceCost = 4.0;
+  const std::string text = b.toYaml();
+  EXPECT_NE(text.find("kind: lattice"), std::string::npos) << text;
+  EXPECT_NE(text.find("turn_in_place: 7.875  # nats per rad"), std::string::npos) << text;
+  EXPECT_NE(text.find("length: 0.25  # nats per cell length"), std::string::npos) << text;
+  auto back = Behaviour::parse(text, "lat.yaml");
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->model, "lattice");
+  EXPECT_EQ(back->primitiveTerms, b.primitiveTerms);
+  EXPECT_EQ(back->minTurnInPlaceCost, 4.0);
+  EXPECT_EQ(back->toYaml(), text);
+  EXPECT_EQ(Behaviour::parse(sample().toYaml(), "grid.yaml").value().model, "grid");
+
+  // Errors: a lattice behaviour without its terms; a term out of range; terms on a grid behaviour.
+  std::string noTerms = text.substr(0, text.find("primitive_terms:"));
+  noTerms += text.substr(text.find("feature_set:"));
+  auto missing = Behaviour::parse(noTerms, "lat.yaml");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find("lat.yaml: missing key 'primitive_terms'"), std::string::npos)
+      << missing.error().message;
+  std::string negative = text;
+  negative.replace(negative.find("reverse: 1000"), 13, "reverse: -1");
+  auto bad = Behaviour::parse(negative, "lat.yaml");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("primitive_terms"), std::string::npos) << bad.error().message;
+  EXPECT_NE(bad.error().message.find("reverse"), std::string::npos) << bad.error().message;
+  std::string onGrid = sample().toYaml() + "primitive_terms: {length: 1, turn: 1, turn_in_place: 1, reverse: 1}\n";
+  auto grid = Behaviour::parse(onGrid, "g.yaml");
+  ASSERT_FALSE(grid);
+  EXPECT_NE(grid.error().message.find("only a lattice behaviour (model: {kind: lattice}) has them"), std::string::npos)
+      << grid.error().message;
+  Behaviour noFloor = b;
+  noFloor.minTurnInPlaceCost = 0.0;
+  EXPECT_FALSE(noFloor.validate());
+}
+
 TEST(Behaviour, ALikelihoodNotEvaluatedIsWrittenAsNullAndLoadsAgain) {
   // Training stopped by its time limit mid-solve has no likelihood for its best weights (NaN).
   const fs::path dir = fs::temp_directory_path() / ("latnav_behaviour_nan_test_" + std::to_string(::getpid()));

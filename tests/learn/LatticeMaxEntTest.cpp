@@ -11,6 +11,8 @@
 #include "../lattice/TestPrimitives.hpp"
 #include "LearnTestSupport.hpp"
 #include "latnav/lattice/LatticeEnvironment.hpp"
+#include "latnav/learn/Behaviour.hpp"
+#include "latnav/learn/RewardLayer.hpp"
 
 namespace latnav::learn {
 namespace {
@@ -36,6 +38,7 @@ TEST(LatticeMaxEnt, SoftValuesMatchADenseSolveOverEveryState) {
   LatticeWorkspace ws;
   SolverOptions solver;
   solver.tolerance = 1e-12;
+  solver.wholeMap = true;
   const auto ev = evaluateLatticeDemonstration(params, *demo, ws, {}, solver);
   ASSERT_EQ(ev.status, SolveStatus::Converged);
 
@@ -119,6 +122,27 @@ TEST(LatticeMaxEnt, GradientMatchesCentralDifferences) {
   EXPECT_NE(grad[5 + 1], 0.0);
   EXPECT_NE(grad[5 + 2], 0.0);
   EXPECT_EQ(grad[5 + 3], 0.0);
+}
+
+// Leaving out the states whose hard cost through them exceeds the demonstration's by 30 nats
+// changes the likelihood and its gradient by less than the solver's tolerance.
+TEST(LatticeMaxEnt, TheRelevantStatesGiveTheWholeLatticesAnswer) {
+  const World w = smallWorld(40, 13);
+  const auto prims = latnav::testing::makeTestPrimitives(0.5);
+  auto demo = makeLatticeDemonstration("d", gridPathTrajectory(w, {3, 4}, {30, 9}), w.stack, w.lethal, prims, {});
+  ASSERT_TRUE(demo) << demo.error().message;
+  const std::vector<double> params{0.3, -0.4, 0.6, -0.2, 0.1, -0.5, 0.4, 0.3, -0.2};
+  LatticeWorkspace ws;
+  SolverOptions whole;
+  whole.wholeMap = true;
+  std::vector<double> gWhole(params.size(), 0.0), gBand(params.size(), 0.0);
+  const auto a = evaluateLatticeDemonstration(params, *demo, ws, {}, whole, &gWhole);
+  const auto b = evaluateLatticeDemonstration(params, *demo, ws, {}, {}, &gBand);
+  ASSERT_EQ(a.status, SolveStatus::Converged);
+  ASSERT_EQ(b.status, SolveStatus::Converged);
+  EXPECT_LT(b.states, a.states / 2) << "the band keeps " << b.states << " of " << a.states << " states";
+  EXPECT_NEAR(a.logLikelihood, b.logLikelihood, 1e-6);
+  for (std::size_t i = 0; i < params.size(); ++i) EXPECT_NEAR(gWhole[i], gBand[i], 1e-5) << "parameter " << i;
 }
 
 TEST(LatticeMaxEnt, ProjectionFollowsTheTrajectoryAndReportsTheFit) {
@@ -228,6 +252,54 @@ TEST(LatticeMaxEnt, TrainingRaisesTheLikelihoodAndLearnsThatStraightDemonstratio
   auto none = trainLatticeMaxEnt({}, params0, {}, options, core::StopCondition::never());
   ASSERT_FALSE(none);
   EXPECT_NE(none.error().message.find("no demonstrations"), std::string::npos);
+}
+
+// The planner side: a lattice behaviour's per-primitive costs reach the planner's actions exactly,
+// through the reward layer, and replace (not add to) what was set before.
+TEST(LatticeMaxEnt, TheRewardLayersPrimitiveCostsReachThePlannersActions) {
+  const World w = smallWorld(12, 3);
+  const auto prims = latnav::testing::makeTestPrimitives(0.5);
+  Behaviour b;
+  b.name = "lat";
+  b.featureSet = testing::featureSet("t", {{"road", {2.0}}, {"grass", {3.0}}});
+  b.weights = {0.1, 0.2, 0.3, 0.4, 0.5};
+  b.model = "lattice";
+  b.primitiveTerms = {0.5, 2.0, 3.0, 10.0};
+  b.minTurnInPlaceCost = 4.0;
+  IocRewardLayer layer("reward", costlayers::CombineRule::Sum, 2.0);
+  ASSERT_TRUE(layer.setFeatures(w.stack));
+  ASSERT_TRUE(layer.setBehaviour(b));
+  const auto costs = layer.primitiveCosts(*prims);
+  ASSERT_EQ(costs.size(), prims->size());
+  for (std::size_t i = 0; i < prims->size(); ++i) {
+    const auto& p = prims->all()[i];
+    const double inPlace = p.length_m < 1e-9 ? p.turn_rad : 0.0;
+    const double expected =
+        2.0 * (4.0 * inPlace + 0.5 * p.length_m / 0.5 + 2.0 * (p.turn_rad - inPlace) + 3.0 * inPlace);
+    EXPECT_NEAR(costs[i], expected, 1e-12) << "primitive " << i;
+  }
+  auto grid = std::make_shared<core::CostGrid>(w.stack->geometry(), 1.0f);
+  auto env = lattice::LatticeEnvironment::create(grid, prims, {}, lattice::CostMode::integralMode()).value();
+  std::vector<double> before;
+  for (const auto& a : env.actions()) before.push_back(env.actionCost(5, 5, a));
+  ASSERT_TRUE(env.setLearnedActionCosts(costs));
+  ASSERT_TRUE(env.setLearnedActionCosts(costs));  // replaces
+  for (std::size_t i = 0; i < env.actions().size(); ++i)
+    EXPECT_NEAR(env.actionCost(5, 5, env.actions()[i]), before[i] + costs[env.actions()[i].primitive], 1e-12);
+  ASSERT_TRUE(env.setLearnedActionCosts({}));
+  for (std::size_t i = 0; i < env.actions().size(); ++i) EXPECT_EQ(env.actionCost(5, 5, env.actions()[i]), before[i]);
+  auto wrong = env.setLearnedActionCosts({1.0, 2.0});
+  ASSERT_FALSE(wrong);
+  EXPECT_NE(wrong.error().message.find("expected " + std::to_string(prims->size()) + " (one per primitive), got 2"),
+            std::string::npos);
+  std::vector<double> negative(prims->size(), 0.0);
+  negative[3] = -1.0;
+  EXPECT_FALSE(env.setLearnedActionCosts(negative));
+  // A grid behaviour has none.
+  b.model = "grid";
+  b.primitiveTerms.clear();
+  ASSERT_TRUE(layer.setBehaviour(b));
+  EXPECT_TRUE(layer.primitiveCosts(*prims).empty());
 }
 
 }  // namespace

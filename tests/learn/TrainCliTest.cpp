@@ -158,6 +158,75 @@ planner: {algorithm: astar, time_limit_s: 20.0}
   EXPECT_NE(bad.out.find("water"), std::string::npos) << bad.out;
 }
 
+// train --model lattice (issue 23): the demonstrations projected onto the profile's primitives, the
+// per-primitive terms learned and reported with units, and the planner charging them.
+TEST(TrainCli, LatticeModelLearnsPrimitiveTermsThatThePlannerCharges) {
+  const Site& s = site();
+  const auto stack = costlayers::readLayerStack(s.stack.string()).value();
+  ASSERT_TRUE(costlayers::writeRosMap(*stack.find("obstacle"), (s.dir / "lat_map.yaml").string()));
+  const auto writeProfile = [&](const std::string& name, const std::string& behaviour) {
+    const std::string path = (s.dir / name).string();
+    EXPECT_TRUE(core::writeFileAtomic(path, R"(format_version: 1
+name: ioc
+vehicle: {footprint_box: [0.6, 0.4]}
+primitives:
+  generate: {model: diff, headings: 16, turning_radius: 0.6, turn_in_place_cost: 2.0}
+layers:
+  - {name: static, type: static, file: lat_map.yaml}
+)" + (behaviour.empty() ? std::string() : "  - {name: reward, type: ioc_reward, behaviour: " + behaviour + ", site: site}\n") +
+                                                R"(cost: {mode: integral, base_cost_per_m: 0.01, turn_in_place_cost_per_rad: 0.5, unknown_cost: 20}
+planner: {algorithm: astar, time_limit_s: 20.0}
+)"));
+    return path;
+  };
+  const std::string behaviour = (s.dir / "lat_b.yaml").string();
+  // Training reads the profile's primitives and footprint.
+  const std::string trainProfile = writeProfile("lat_train.yaml", "");
+  const auto t = runLatnav("--json train --model lattice --profile " + trainProfile + " --demos " + s.demos[0] + " " +
+                           s.demos[1] + " --site " + s.stack.string() + " --features " + s.features.string() +
+                           " --init zeros --max-iterations 15 --out " + behaviour);
+  ASSERT_EQ(t.code, 0) << t.out;
+  const auto j = nlohmann::json::parse(t.out.substr(t.out.find('{')));
+  EXPECT_EQ(j["model"], "lattice");
+  ASSERT_EQ(j["primitive_terms"].size(), 4u);
+  EXPECT_EQ(j["primitive_terms"][1]["term"], "turn");
+  EXPECT_EQ(j["primitive_terms"][1]["unit"], "nats per rad");
+  ASSERT_EQ(j["fits"].size(), 2u);
+  EXPECT_LT(j["fits"][0]["fit_mhd_m"].get<double>(), 0.75);
+  EXPECT_GT(j["log_likelihood"].get<double>(), j["initial_log_likelihood"].get<double>());
+  auto b = Behaviour::load(behaviour);
+  ASSERT_TRUE(b) << b.error().message;
+  EXPECT_EQ(b->model, "lattice");
+  ASSERT_EQ(b->primitiveTerms.size(), 4u);
+  // The same cell weights without the terms, as a grid behaviour: the planner's optimal cost
+  // with the terms is higher (each primitive costs more; ε = 1, A*).
+  Behaviour grid = *b;
+  grid.model = "grid";
+  grid.primitiveTerms.clear();
+  ASSERT_TRUE(grid.save((s.dir / "lat_grid_b.yaml").string()));
+  const std::string profile = writeProfile("lat.yaml", "lat_b.yaml");
+  const std::string gridProfile = writeProfile("lat_grid.yaml", "lat_grid_b.yaml");
+  const std::string args = " --start 11.25,21.25,0 --goal 26.75,33.75,0";
+  const auto withTerms = runLatnav("--json plan --profile " + profile + args);
+  const auto without = runLatnav("--json plan --profile " + gridProfile + args);
+  ASSERT_EQ(withTerms.code, 0) << withTerms.out;
+  ASSERT_EQ(without.code, 0) << without.out;
+  const auto a = nlohmann::json::parse(withTerms.out.substr(withTerms.out.find('{')));
+  const auto g = nlohmann::json::parse(without.out.substr(without.out.find('{')));
+  EXPECT_GT(a["cost"].get<double>(), g["cost"].get<double>() + 1.0);
+  // Errors: no profile; a fit bound no chain meets.
+  const auto noProfile = runLatnav("train --model lattice --demos " + s.demos[0] + " --site " + s.stack.string() +
+                                   " --features " + s.features.string() + " --out " + (s.dir / "never3.yaml").string());
+  EXPECT_EQ(noProfile.code, 2);
+  EXPECT_NE(noProfile.out.find("train --model lattice: expected --profile"), std::string::npos) << noProfile.out;
+  const auto tight = runLatnav("train --model lattice --profile " + trainProfile + " --max-fit-error 1e-9 --demos " +
+                               s.demos[0] + " --site " + s.stack.string() + " --features " + s.features.string() +
+                               " --out " + (s.dir / "never4.yaml").string());
+  EXPECT_EQ(tight.code, 2);
+  EXPECT_NE(tight.out.find("its primitive chain fits the trajectory to"), std::string::npos) << tight.out;
+  EXPECT_FALSE(fs::exists(s.dir / "never4.yaml"));
+}
+
 // The main job's learning experiment (scripts/learn-demo.sh): on the example site, the IOC plan
 // from four hand-driven edge-of-road demonstrations follows the held-out demonstration much more
 // closely than the baseline plan.

@@ -68,6 +68,11 @@ class LatticeEnvironment {
 
   //! Replaces the cost grid (same geometry), keeping the precomputed actions.
   core::Status setCostGrid(std::shared_ptr<const core::CostGrid> grid);
+  //! Adds a cost per primitive (index into primitives().all(); finite, >= 0) to every action of
+  //! it, replacing what an earlier call added; empty: none. A lattice behaviour's learned terms
+  //! (learn::IocRewardLayer::primitiveCosts). Integral mode only. Costs only grow, so every
+  //! heuristic's lower bound stays one.
+  core::Status setLearnedActionCosts(const std::vector<double>& perPrimitive);
 
   const core::CostGrid& grid() const { return *grid_; }
   const core::GridGeometry& geometry() const { return grid_->geometry(); }
@@ -153,6 +158,7 @@ class LatticeEnvironment {
   std::vector<WeightedCell> offsetCells_;
   double minCostPerMeter_ = 0.0;
   double minMultiplier_ = 1.0;
+  std::vector<double> plannerBaseCost_;  // per action: baseCost before learned costs (once set)
 };
 
 }  // namespace latnav::lattice

@@ -7,7 +7,10 @@
 //!   format_version: 1
 //!   latnav_version: 0.1.0
 //!   name: edge_of_road
-//!   model: {cost_per_cell: 3 + exp(theta^T phi), min_step_cost: 3}
+//!   model: {cost_per_cell: 3 + exp(theta^T phi), min_step_cost: 3}   # kind: grid (the default)
+//!   # a lattice behaviour (train --model lattice) adds:
+//!   #   model: {kind: lattice, ..., min_turn_in_place_cost: 4}
+//!   #   primitive_terms: {length: 1.3, turn: 3.5, turn_in_place: 7.9, reverse: 1}
 //!   feature_set: {name: edge_of_road, bias: true, maps: [{source: road, radii: [3, 6]}, ...]}
 //!   weights: {road: -1.25, road_blur3: 0.4, ..., bias: 0.1}     # every feature of the set, once
 //!   training: {demonstrations: [d1.csv, ...], iterations: 17, evaluations: 19, status: converged,
@@ -43,6 +46,13 @@ struct Behaviour {
   std::string name;
   costlayers::FeatureSet featureSet;
   std::vector<double> weights;  //!< in featureSet.featureNames() order
+  //! The learner that made it: "grid" (MaxEntIoc.hpp, the paper's) or "lattice" (LatticeMaxEnt.hpp).
+  std::string model = "grid";
+  //! lattice: the learned per-primitive terms exp(eta_j) in primitiveTermName order (length, turn,
+  //! turn_in_place, reverse), in primitiveTermUnit's units (nats per cell length of the feature
+  //! grid, nats per rad), and the in-place turning floor [nats/rad]. Empty / 0 for grid.
+  std::vector<double> primitiveTerms;
+  double minTurnInPlaceCost = 0.0;
   std::optional<TrainingRecord> training;
   std::string file;  //!< where it was loaded from, for messages
 
@@ -53,7 +63,8 @@ struct Behaviour {
   std::string toYaml() const;
   //! Atomic write (see the file comment).
   core::Status save(const std::string& path) const;
-  //! Errors: a weight count that differs from the set's features, a weight that is not finite.
+  //! Errors: a weight count that differs from the set's features, a weight that is not finite; a
+  //! lattice behaviour without its kPrimitiveTerms positive finite terms and floor.
   core::Status validate() const;
 };
 

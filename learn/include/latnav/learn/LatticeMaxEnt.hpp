@@ -118,18 +118,28 @@ core::Expected<LatticeDemonstration> makeLatticeDemonstration(
     const core::Polygon& footprint, const LatticeProjectionOptions& options = {},
     const LatticeModelOptions& model = {}, const DemonstrationOptions& gridOptions = {});
 
+//! The projection alone, for a demonstration already validated on its grid (the trajectory it was
+//! made from). The same errors but makeDemonstration's.
+core::Expected<LatticeDemonstration> projectDemonstration(Demonstration grid, const core::Trajectory& trajectory,
+                                                          primitives::MotionPrimitiveSetPtr primitives,
+                                                          const core::Polygon& footprint,
+                                                          const LatticeProjectionOptions& options = {},
+                                                          const LatticeModelOptions& model = {});
+
 //! Scratch for one lattice, reused between evaluations.
 struct LatticeWorkspace {
   std::vector<double> expU;       //!< exp(theta^T phi) per cell; 0 where clamped
   std::vector<double> cellCost;   //!< c per cell
-  std::vector<double> edgeCost;   //!< C(s, a) per cell x action (+inf: invalid)
-  std::vector<double> hard;       //!< B per state ((h * H + y) * W + x)
-  std::vector<double> value;      //!< W per state (+inf: the goal is out of reach)
+  std::vector<double> fixedCost;  //!< per action: its cost's part that does not depend on the map
+  std::vector<double> hard;       //!< B per state ((h * H + y) * W + x), up to the bound
+  std::vector<double> fromStart;  //!< F per state: the hard cost from the start, within the bound
+  std::vector<double> value;      //!< W per state solved for (+inf: left out or out of reach)
   std::vector<double> visits;     //!< D per state: expected visits from the start
   std::vector<double> cellEntries;  //!< expected cell lengths entered per cell (gradient)
   std::vector<std::uint32_t> order, rank;
   std::vector<std::uint32_t> rowBegin, edgeTo, edgeFrom, edgeIndex, inBegin, inEdge;
   std::vector<double> coef, scaled, flow;
+  std::vector<std::pair<double, std::size_t>> heap;
 };
 
 struct LatticeEvaluation {
@@ -138,7 +148,7 @@ struct LatticeEvaluation {
   double softValue = 0.0;
   double absorbed = 0.0;       //!< mass reaching the goal (1 when converged)
   int backwardSweeps = 0, forwardSweeps = 0;
-  std::size_t states = 0;      //!< states from which the goal can be reached
+  std::size_t states = 0;      //!< states solved for (within the bound; see evaluateLatticeDemonstration)
   SolveStatus status = SolveStatus::Converged;
 };
 
@@ -146,10 +156,16 @@ struct LatticeEvaluation {
 std::size_t latticeParameterCount(const costlayers::FeatureStack& stack);
 
 //! LL of one demonstration under `params` and (when given, sized like params) its gradient ADDED
-//! to *gradient. Leaves W and D in ws.
+//! to *gradient. Leaves W and D in ws. Solves for the states whose hard cost from the start
+//! through them to the goal is within 30 nats of the demonstration's cost (solver.wholeMap: every
+//! state reachable from the start); solver.maxSweeps, tolerance, scaledLimit and deadline apply
+//! as for the grid learner (no log-space fallback: y past scaledLimit is NotConverged).
 LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params, const LatticeDemonstration& demo,
                                                LatticeWorkspace& ws, const LatticeModelOptions& model = {},
                                                const SolverOptions& solver = {}, std::vector<double>* gradient = nullptr);
+
+//! Expected visits per cell (summed over headings) of the last evaluation in ws, for heat maps.
+core::Grid<float> latticeVisitationGrid(const LatticeWorkspace& ws, const core::GridGeometry& geometry);
 
 //! Trains [theta; eta] with the grid learner's optimiser (L-BFGS, line search, time budget,
 //! whitened cell features). Errors: no demonstrations; differing feature sets; a params0 of the

@@ -25,6 +25,7 @@
 #include "latnav/costlayers/CostLayer.hpp"
 #include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/learn/Behaviour.hpp"
+#include "latnav/primitives/MotionPrimitiveSet.hpp"
 
 namespace latnav::costlayers {
 class LayerRegistry;
@@ -62,6 +63,12 @@ class IocRewardLayer : public costlayers::CostLayer {
   core::Status setWeights(std::vector<double> weights);
   core::Status setBehaviour(const Behaviour& behaviour);
   std::shared_ptr<const std::vector<double>> weights() const { return weights_.load(); }
+  //! A lattice behaviour's (train --model lattice) learned cost of each primitive [nats, times the
+  //! layer's scale]: its terms times the primitive's length in feature-grid cells, turning,
+  //! turning in place and reversing, plus the in-place floor (learn/LatticeMaxEnt.hpp). The
+  //! planner adds them to the actions (LatticeEnvironment::setLearnedActionCosts). Empty for a
+  //! grid behaviour or before one is set.
+  std::vector<double> primitiveCosts(const primitives::MotionPrimitiveSet& primitives) const;
   std::shared_ptr<const costlayers::FeatureStack> features() const { return features_; }
   double scale() const { return scale_; }
 
@@ -70,6 +77,11 @@ class IocRewardLayer : public costlayers::CostLayer {
   double scale_;
   std::shared_ptr<const costlayers::FeatureStack> features_;
   std::atomic<std::shared_ptr<const std::vector<double>>> weights_;
+  struct PrimitiveTerms {
+    std::vector<double> values;
+    double minTurnInPlaceCost = 0.0;
+  };
+  std::atomic<std::shared_ptr<const PrimitiveTerms>> terms_;
   std::atomic<std::size_t> featureCount_{0};  //!< the stack's, for setWeights from other threads
   std::atomic<bool> dirty_{true};             //!< everything (weights or the stack replaced)
   costlayers::CellWindow partialDirty_{};      //!< master cells whose features changed in place

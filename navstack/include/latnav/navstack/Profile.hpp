@@ -63,6 +63,10 @@ struct Profile {
 
 core::Expected<Profile> loadProfile(const std::string& path);
 
+//! The profile's motion primitives: its file, or generated at `resolution_m` when its
+//! `generate:` leaves the resolution at 0 (the map's).
+core::Expected<primitives::MotionPrimitiveSetPtr> profilePrimitives(const Profile& profile, double resolution_m);
+
 struct StackOptions {
   std::string mapFile;  //!< fills the static layer (replacing its file, or adding one first)
   //! A laser log (CARMEN or scan CSV) fed into the profile's log_odds layers before the first
@@ -110,6 +114,8 @@ class Stack {
 
  private:
   friend core::Expected<Stack> buildStack(const Profile&, const StackOptions&);
+  //! The per-primitive costs of the lattice behaviours of the ioc_reward layers, into env_.
+  core::Status applyLearnedActionCosts();
   Profile profile_;
   std::unique_ptr<costlayers::LayeredCostMap> map_;
   primitives::MotionPrimitiveSetPtr primitives_;
