@@ -5,7 +5,8 @@
 #  2. a behaviour learned from four hand-driven edge-of-road demonstrations (examples/site/demos);
 #  3. the baseline profile and the IOC profile (the same lattice planner over the learned reward
 #     beside the log-odds obstacle layer) from the held-out demonstration's start to its goal;
-#  4. the modified Hausdorff distance of both plans to the held-out demonstration, as a table.
+#  4. the same behaviour learned on the planner's lattice (train --model lattice) and planned with;
+#  5. the modified Hausdorff distance of the plans to the held-out demonstration, as a table.
 # Usage: scripts/learn-demo.sh [latnav binary] [output folder]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -51,9 +52,23 @@ PROFILE
   --out "$out/baseline.csv" --png "$out/baseline.png" > "$out/baseline.txt"
 "$bin" plan --profile "$out/ioc.yaml" --scans $site/scans.csv --start $start --goal $goal \
   --out "$out/ioc.csv" --png "$out/ioc.png" > "$out/ioc.txt"
+
+# The same behaviour learned on the planner's lattice (train --model lattice, docs/learning.md):
+# the IOC profile's primitives, the per-primitive terms learned too, and the same planner.
+"$bin" train --model lattice --profile "$out/ioc.yaml" --demos "${demos[@]/#/$site/demos/}" \
+  --held-out $site/demos/heldout.csv --site "$out/site" --features features/edge_of_road.yaml --l2 0.1 --seed 1 \
+  --time-limit 30 --out "$out/edge_of_road_lattice.yaml" 2> "$out/train_lattice_progress.txt" > "$out/train_lattice.txt"
+sed -e 's/behaviour: edge_of_road.yaml/behaviour: edge_of_road_lattice.yaml/' -e 's/name: ioc_edge_of_road/name: ioc_lattice_edge_of_road/' \
+  "$out/ioc.yaml" > "$out/ioc_lattice.yaml"
+"$bin" plan --profile "$out/ioc_lattice.yaml" --scans $site/scans.csv --start $start --goal $goal \
+  --out "$out/ioc_lattice.csv" --png "$out/ioc_lattice.png" > "$out/ioc_lattice.txt"
 {
   echo "# Edge of road on the example site: plans vs the held-out demonstration"
   echo
+  echo "ioc: the paper's learner (grid MaxEnt IOC); ioc_lattice: the same demonstrations learned on the planner's"
+  echo "lattice (docs/learning.md); most_likely_cells: the grid model's most likely cell path."
+  echo
   "$bin" evaluate mhd --reference $site/demos/heldout.csv \
-    --trajectories baseline="$out/baseline.csv" ioc="$out/ioc.csv" most_likely_cells="$out/most_likely.csv"
+    --trajectories baseline="$out/baseline.csv" ioc="$out/ioc.csv" ioc_lattice="$out/ioc_lattice.csv" \
+    most_likely_cells="$out/most_likely.csv"
 } | tee "$out/mhd.md"

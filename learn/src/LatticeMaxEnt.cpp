@@ -400,6 +400,19 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
       }
     }
   }
+  // Now that F is known, the tighter bound the grid learner uses: 30 nats above the largest
+  // F + B among the start and the demonstration's states (F <= the chain's prefix cost).
+  if (!solver.wholeMap) {
+    double tight = ws.hard[startState];
+    for (const auto& st : demo.steps) {
+      const std::size_t s = static_cast<std::size_t>(E.action(st.action).startHeading) * nCells + geo.index(st.x, st.y);
+      tight = std::max(tight, ws.fromStart[s] + ws.hard[s]);
+    }
+    tight += kRelevantNats;
+    ws.order.erase(std::remove_if(ws.order.begin(), ws.order.end(),
+                                  [&](std::uint32_t s) { return !(ws.fromStart[s] + ws.hard[s] <= tight); }),
+                   ws.order.end());
+  }
   // The kept states by increasing B, and the system's coefficients in rank space (CSR).
   std::sort(ws.order.begin(), ws.order.end(), [&](std::uint32_t a, std::uint32_t b) {
     return ws.hard[a] < ws.hard[b] || (ws.hard[a] == ws.hard[b] && a < b);
