@@ -27,10 +27,4 @@ latnav_fuzzer(trajectory_csv TrajectoryCsvFuzzer.cpp latnav::core)
 latnav_fuzzer(behaviour BehaviourFuzzer.cpp latnav::learn)
 latnav_fuzzer(demonstration DemonstrationFuzzer.cpp latnav::learn)
 latnav_fuzzer(profile ProfileFuzzer.cpp latnav::navstack)
-# sim/src/Online.cpp (onlyKeys) captures a structured binding in a lambda, which clang 14 cannot
-# compile (C++20 P1091 came in clang 16); until that loop binds a plain variable the event
-# stream's harness, and with it latnav_sim, stays out of the fuzz build.
-option(LATNAV_FUZZ_EVENT_STREAM "Fuzz the operator event stream (needs latnav_sim to build with clang)" OFF)
-if(LATNAV_FUZZ_EVENT_STREAM)
-  latnav_fuzzer(event_stream EventStreamFuzzer.cpp latnav::sim)
-endif()
+latnav_fuzzer(event_stream EventStreamFuzzer.cpp latnav::sim)

@@ -109,6 +109,7 @@ latnav_test(learn_tests
     learn/TrainCliTest.cpp
     learn/OnlineTest.cpp
     learn/KillCliTest.cpp
+    learn/TrainBudgetTest.cpp
   DEPS latnav::learn nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen)
 target_compile_definitions(learn_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 add_dependencies(learn_tests latnav)
