@@ -448,15 +448,18 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     }
   }
   ws.rowBegin[n] = static_cast<std::uint32_t>(ws.edgeTo.size());
+  // A pass limit or deadline that is reached is reported (LL NaN), never used.
+  const auto outOfPasses = [&](int sweep, int& passes) {
+    if (sweep <= solver.maxSweeps && core::StopCondition::Clock::now() <= solver.deadline) return false;
+    ev.status = sweep > solver.maxSweeps ? SolveStatus::NotConverged : SolveStatus::Aborted;
+    ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+    passes = sweep - 1;
+    return true;
+  };
   // Backward: y = exp(B - W) by Gauss-Seidel in rank order from y = 1.
   ws.scaled.assign(n, 1.0);
   for (int sweep = 1;; ++sweep) {
-    if (sweep > solver.maxSweeps || core::StopCondition::Clock::now() > solver.deadline) {
-      ev.status = sweep > solver.maxSweeps ? SolveStatus::NotConverged : SolveStatus::Aborted;
-      ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
-      ev.backwardSweeps = sweep - 1;
-      return ev;
-    }
+    if (outOfPasses(sweep, ev.backwardSweeps)) return ev;
     double change = 0.0;
     for (std::size_t r = 0; r < n; ++r) {
       const std::uint32_t b = ws.rowBegin[r], e = ws.rowBegin[r + 1];
@@ -481,19 +484,12 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   for (std::uint32_t t : ws.edgeTo) ++ws.inBegin[t + 1];
   for (std::size_t r = 0; r < n; ++r) ws.inBegin[r + 1] += ws.inBegin[r];
   ws.inEdge.resize(ws.edgeTo.size());
-  {
-    std::vector<std::uint32_t> fill(ws.inBegin.begin(), ws.inBegin.end() - 1);
-    for (std::uint32_t k = 0; k < ws.edgeTo.size(); ++k) ws.inEdge[fill[ws.edgeTo[k]]++] = k;
-  }
+  ws.fill.assign(ws.inBegin.begin(), ws.inBegin.end() - 1);
+  for (std::uint32_t k = 0; k < ws.edgeTo.size(); ++k) ws.inEdge[ws.fill[ws.edgeTo[k]]++] = k;
   const std::uint32_t startRank = ws.rank[startState];
   ws.flow.assign(n, 0.0);
   for (int sweep = 1;; ++sweep) {
-    if (sweep > solver.maxSweeps || core::StopCondition::Clock::now() > solver.deadline) {
-      ev.status = sweep > solver.maxSweeps ? SolveStatus::NotConverged : SolveStatus::Aborted;
-      ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
-      ev.forwardSweeps = sweep - 1;
-      return ev;
-    }
+    if (outOfPasses(sweep, ev.forwardSweeps)) return ev;
     double change = 0.0;
     for (std::size_t r = n; r-- > 0;) {
       double g = r == startRank ? 1.0 / ws.scaled[r] : 0.0;

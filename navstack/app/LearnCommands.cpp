@@ -196,6 +196,23 @@ core::Expected<core::Point2> parsePoint(const std::string& option, const std::st
   return core::makeError(option + ": expected x,y in metres (finite numbers), got '" + text + "'");
 }
 
+//! What a behaviour file records of its training.
+learn::TrainingRecord trainingRecord(const LearnCommands& c, const std::vector<std::string>& names,
+                                     const learn::TrainResult& result, double seconds) {
+  learn::TrainingRecord rec;
+  rec.demonstrations = names;
+  // No history when the budget ran out in the first evaluation: 0 iterations, not -1.
+  rec.iterations = result.history.empty() ? 0 : static_cast<int>(result.history.size()) - 1;
+  rec.evaluations = result.evaluations;
+  rec.status = learn::toString(result.status);
+  rec.logLikelihood = result.logLikelihood;
+  rec.initialLogLikelihood = result.initialLogLikelihood;
+  rec.seconds = seconds;
+  rec.init = c.init;
+  rec.seed = c.seed;
+  return rec;
+}
+
 //! train --model lattice (learn/LatticeMaxEnt.hpp): the demonstrations projected onto the
 //! profile's primitives, then [theta; eta] trained; the behaviour records the primitive terms.
 int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::FeatureSet& set, const LoadedDemos& demos,
@@ -263,16 +280,7 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
   b.minTurnInPlaceCost = mo.minTurnInPlaceCost;
   for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
     b.primitiveTerms.push_back(std::exp(std::min(result->theta[nf + j], learn::kMaxExponent)));
-  learn::TrainingRecord rec;
-  rec.demonstrations = demos.names;
-  rec.iterations = result->history.empty() ? 0 : static_cast<int>(result->history.size()) - 1;
-  rec.evaluations = result->evaluations;
-  rec.status = learn::toString(result->status);
-  rec.logLikelihood = result->logLikelihood;
-  rec.initialLogLikelihood = result->initialLogLikelihood;
-  rec.seconds = seconds;
-  rec.init = c.init;
-  rec.seed = c.seed;
+  learn::TrainingRecord rec = trainingRecord(c, demos.names, *result, seconds);
   std::optional<double> heldOutLL;
   if (!latticeHeldOut.empty()) {
     learn::LatticeWorkspace ws;
@@ -390,17 +398,7 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
   b.name = c.name.empty() ? set->name : c.name;
   b.featureSet = *set;
   b.weights = result->theta;
-  learn::TrainingRecord rec;
-  rec.demonstrations = demos->names;
-  // No history when the budget ran out in the first evaluation: 0 iterations, not -1.
-  rec.iterations = result->history.empty() ? 0 : static_cast<int>(result->history.size()) - 1;
-  rec.evaluations = result->evaluations;
-  rec.status = learn::toString(result->status);
-  rec.logLikelihood = result->logLikelihood;
-  rec.initialLogLikelihood = result->initialLogLikelihood;
-  rec.seconds = seconds;
-  rec.init = c.init;
-  rec.seed = c.seed;
+  learn::TrainingRecord rec = trainingRecord(c, demos->names, *result, seconds);
   std::optional<double> heldOutLL;
   if (!heldOut->demos.empty()) {
     std::vector<learn::IocWorkspace> ws;

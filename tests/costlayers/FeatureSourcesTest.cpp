@@ -78,7 +78,8 @@ TEST(FeatureSources, MaskImagesAreReadTopRowFirstAndMustFitTheGrid) {
   EXPECT_NE(garbage.error().message.find("garbage.png: cannot read the mask image"), std::string::npos);
 }
 
-TEST(FeatureSources, TerrainFromKeyframesVotesEachImageIntoItsCells) {
+// A 16 x 12 px camera with 3 m range (fx = fy = 8).
+CameraConfig smallCamera() {
   CameraConfig camera;
   camera.file = "camera.yaml";
   camera.intrinsics.width = 16;
@@ -87,6 +88,11 @@ TEST(FeatureSources, TerrainFromKeyframesVotesEachImageIntoItsCells) {
   camera.intrinsics.cx = 7.5;
   camera.intrinsics.cy = 5.5;
   camera.maxRange_m = 3.0;
+  return camera;
+}
+
+TEST(FeatureSources, TerrainFromKeyframesVotesEachImageIntoItsCells) {
+  const CameraConfig camera = smallCamera();
   // Straight down from 2 m: the image covers 4 m x 3 m of ground around (x, 2.5).
   const auto keyframe = [](const std::string& image, double x, int line) {
     KeyframeEntry k;
@@ -137,14 +143,7 @@ TEST(FeatureSources, TerrainFromKeyframesVotesEachImageIntoItsCells) {
 }
 
 TEST(FeatureSources, LabelIdsTheClassTableDoesNotListAreAnErrorOrAWarningNamingIdsAndCounts) {
-  CameraConfig camera;
-  camera.file = "camera.yaml";
-  camera.intrinsics.width = 16;
-  camera.intrinsics.height = 12;
-  camera.intrinsics.fx = camera.intrinsics.fy = 8.0;
-  camera.intrinsics.cx = 7.5;
-  camera.intrinsics.cy = 5.5;
-  camera.maxRange_m = 3.0;
+  const CameraConfig camera = smallCamera();
   // Left half road (1), right half id 7 (in no class); one row of id 9; one pixel ignored (0).
   cv::Mat image(12, 16, CV_8UC1, cv::Scalar(1));
   image(cv::Rect(8, 0, 8, 12)).setTo(7);

@@ -137,7 +137,7 @@ struct LatticeWorkspace {
   std::vector<double> visits;     //!< D per state: expected visits from the start
   std::vector<double> cellEntries;  //!< expected cell lengths entered per cell (gradient)
   std::vector<std::uint32_t> order, rank;
-  std::vector<std::uint32_t> rowBegin, edgeTo, edgeFrom, edgeIndex, inBegin, inEdge;
+  std::vector<std::uint32_t> rowBegin, edgeTo, edgeFrom, edgeIndex, inBegin, inEdge, fill;
   std::vector<double> coef, scaled, flow;
   std::vector<std::pair<double, std::size_t>> heap;
 };
