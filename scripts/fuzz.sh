@@ -48,7 +48,12 @@ seeds_for() {
     sbpl_environment) echo "$data/sbpl/nav3d/env1.cfg" ;;
     carmen_log) echo "tests/data/carmen/*.log" ;;
     scan_csv) echo "examples/site/scans.csv" ;;
-    pcd | ros_map | behaviour | demonstration | event_stream) echo "" ;;
+    feature_set) echo "features/*.yaml" ;;
+    camera) echo "examples/site/camera.yaml" ;;
+    keyframes) echo "examples/site/keyframes.yaml" ;;
+    classes) echo "examples/site/classes.yaml features/rugd_terrain.yaml" ;;
+    intel) echo "examples/intel/*.yaml" ;;
+    pcd | ros_map | layer_stack | behaviour | demonstration | event_stream) echo "" ;;
     trajectory_csv) echo "examples/site/demos/*.csv" ;;
     profile) echo "profiles/*.yaml" ;;
     *) echo "fuzz.sh: unknown harness '$1'" >&2; return 1 ;;
@@ -57,7 +62,8 @@ seeds_for() {
 harnesses=("$@")
 if [ ${#harnesses[@]} -eq 0 ]; then
   harnesses=(mprim nav2_lattice urdf vehicle_limits sbpl_environment carmen_log scan_csv pcd ros_map
-    trajectory_csv behaviour demonstration profile event_stream)
+    feature_set camera keyframes classes intel layer_stack trajectory_csv behaviour demonstration profile
+    event_stream)
 fi
 
 mkdir -p "$build/crashes" "$build/logs"

@@ -10,6 +10,7 @@
 #include <charconv>
 #include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -38,6 +39,9 @@ constexpr const char* kLayerExtension = ".tiff";
 constexpr std::size_t kMaxFileStem = 64;
 //! A reader that finds the folder swapped under it starts again this many times at most.
 constexpr int kReadAttempts = 3;
+//! The most cells a stack read may have (as MapBuildParams::maxCells): a corrupted width or height
+//! must not make the reader allocate gigabytes (OpenCV allocates a whole image before reading it).
+constexpr std::size_t kMaxCells = 200'000'000;
 
 std::string osError(const std::string& what, const std::string& path) {
   return what + " '" + path + "': " + std::strerror(errno);
@@ -352,6 +356,11 @@ core::Expected<Index> parseIndex(const YAML::Node& root, const std::string& file
       });
   if (auto s = g.finish(); !s) return s.error();
   index.geometry.origin = {origin[0], origin[1]};
+  if (index.geometry.cellCount() > kMaxCells)
+    return core::makeError(top.where(geo, "geometry") + ": " + std::to_string(index.geometry.width) + " x " +
+                           std::to_string(index.geometry.height) + " cells, more than the limit of " +
+                           std::to_string(kMaxCells) + " (" + std::to_string(kMaxCells * sizeof(float) >> 20) +
+                           " MiB per layer)");
 
   const YAML::Node layers = root["layers"];
   if (!layers.IsSequence())
@@ -403,6 +412,40 @@ bool looksLikeTiff(const std::string& bytes) {
   // "II" little-endian or "MM" big-endian, then 42 (TIFF) or 43 (BigTIFF).
   return (b(0) == 'I' && b(1) == 'I' && (b(2) == 42 || b(2) == 43) && b(3) == 0) ||
          (b(0) == 'M' && b(1) == 'M' && b(2) == 0 && (b(3) == 42 || b(3) == 43));
+}
+
+//! The first page's width and height from a TIFF's header (classic or BigTIFF; looksLikeTiff
+//! holds), read before decoding so that a header claiming a huge image is refused without
+//! allocating it (OpenCV allocates the whole image before it reads a pixel). std::nullopt when the
+//! header is truncated or the first directory gives no ImageWidth or ImageLength.
+std::optional<std::pair<std::uint64_t, std::uint64_t>> tiffSize(const std::string& bytes) {
+  const bool little = bytes[0] == 'I';
+  const auto read = [&](std::uint64_t at, std::size_t n) -> std::optional<std::uint64_t> {
+    if (at > bytes.size() || bytes.size() - at < n) return std::nullopt;
+    std::uint64_t v = 0;
+    for (std::size_t i = 0; i < n; ++i) v = (v << 8) | static_cast<unsigned char>(bytes[at + (little ? n - 1 - i : i)]);
+    return v;
+  };
+  const bool big = read(2, 2) == 43u;
+  const std::size_t offsetSize = big ? 8 : 4, countSize = big ? 8 : 2, entrySize = big ? 20 : 12;
+  const std::optional<std::uint64_t> ifd = read(big ? 8 : 4, offsetSize);
+  const std::optional<std::uint64_t> entries = ifd ? read(*ifd, countSize) : std::nullopt;
+  if (!entries || *entries > bytes.size() / entrySize) return std::nullopt;
+  std::optional<std::uint64_t> width, height;
+  for (std::uint64_t i = 0; i < *entries; ++i) {
+    const std::uint64_t entry = *ifd + countSize + i * entrySize;
+    const std::optional<std::uint64_t> tag = read(entry, 2), type = read(entry + 2, 2);
+    if (!tag || !type) return std::nullopt;
+    if (*tag != 256 && *tag != 257) continue;  // ImageWidth, ImageLength
+    const std::uint64_t value = entry + 4 + (big ? 8 : 4);
+    const std::optional<std::uint64_t> v = *type == 3    ? read(value, 2)  // SHORT
+                                           : *type == 4  ? read(value, 4)  // LONG
+                                           : *type == 16 ? read(value, 8)  // LONG8 (BigTIFF)
+                                                         : std::nullopt;
+    (*tag == 256 ? width : height) = v;
+  }
+  if (!width || !height) return std::nullopt;
+  return std::make_pair(*width, *height);
 }
 
 enum class Outcome { Done, FolderSwapped };
@@ -462,6 +505,20 @@ Outcome readOnce(const fs::path& folder, const std::string& indexName, core::Exp
     if (bytes->size() > static_cast<std::size_t>(INT_MAX)) {
       result =
           core::makeError(where + " is larger than OpenCV can decode (" + std::to_string(bytes->size()) + " bytes)");
+      return Outcome::Done;
+    }
+    const auto sizeInHeader = tiffSize(*bytes);
+    if (!sizeInHeader) {
+      result = core::makeError(where +
+                               ": cannot decode the TIFF (its header is truncated or gives no ImageWidth and "
+                               "ImageLength)");
+      return Outcome::Done;
+    }
+    if (sizeInHeader->first != static_cast<std::uint64_t>(geo.width) ||
+        sizeInHeader->second != static_cast<std::uint64_t>(geo.height)) {
+      result = core::makeError(where + " is " + std::to_string(sizeInHeader->first) + " x " +
+                               std::to_string(sizeInHeader->second) + ", the index says " + std::to_string(geo.width) +
+                               " x " + std::to_string(geo.height));
       return Outcome::Done;
     }
     cv::Mat image;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -502,6 +503,57 @@ TEST_F(LayerStackTest, LayerFileErrorsNameTheLayerAndFile) {
   fs::remove(dir / "index.yaml");
   EXPECT_ERROR_HAS(readLayerStack(dir.string()), "cannot read layer stack index");
   EXPECT_ERROR_HAS(readLayerStack((root_ / "nowhere").string()), "no such layer stack");
+}
+
+//! A little-endian float TIFF whose header says width x height but which holds 4 pixels: what
+//! fuzz/corpus/layer_stack/regression-huge-tiff-header carries.
+std::string tiffClaiming(std::uint32_t width, std::uint32_t height) {
+  std::string t = std::string("II*\0", 4) + std::string("\x08\0\0\0", 4);
+  const auto put = [&](std::uint64_t v, int n) {
+    for (int i = 0; i < n; ++i) t += static_cast<char>((v >> (8 * i)) & 0xff);
+  };
+  const std::uint16_t kShort = 3, kLong = 4;
+  const std::uint32_t kStrip = 8 + 2 + 10 * 12 + 4;  // the strip follows the directory
+  const std::vector<std::array<std::uint32_t, 3>> entries = {
+      {256, kLong, width},  {257, kLong, height}, {258, kShort, 32},    {259, kShort, 1}, {262, kShort, 1},
+      {273, kLong, kStrip}, {277, kShort, 1},     {278, kLong, height}, {279, kLong, 16}, {339, kShort, 3}};
+  put(entries.size(), 2);
+  for (const auto& [tag, type, value] : entries) {
+    put(tag, 2);
+    put(type, 2);
+    put(1, 4);  // one value
+    put(value, 4);
+  }
+  put(0, 4);                     // no next directory
+  t += std::string(16, '\x3f');  // 4 floats
+  return t;
+}
+
+TEST_F(LayerStackTest, TiffHeaderSizeIsCheckedAgainstTheIndexBeforeDecoding) {
+  // Found by fuzz_layer_stack: a header claiming 32000 x 32000 made OpenCV allocate 4 GB before
+  // reading a pixel (libFuzzer: out-of-memory); now the header's size is compared with the index first.
+  const fs::path dir = root_ / "stack";
+  ASSERT_TRUE(writeLayerStack(sample(), dir.string()));
+  spit(dir / "road.tiff", tiffClaiming(32000, 32000));
+  EXPECT_ERROR_HAS(readLayerStack(dir.string()),
+                   "layer 'road': file road.tiff is 32000 x 32000, the index says 120 x 50");
+  // A header without ImageWidth / ImageLength, or with a directory past the end of the file.
+  std::string noSize = tiffClaiming(120, 50);
+  noSize[11] = '\x02';  // tags 256 and 257 (ImageWidth, ImageLength) become 512 and 513
+  noSize[23] = '\x02';
+  spit(dir / "road.tiff", noSize);
+  EXPECT_ERROR_HAS(readLayerStack(dir.string()),
+                   "layer 'road': file road.tiff: cannot decode the TIFF (its header is truncated or gives no "
+                   "ImageWidth and ImageLength)");
+  spit(dir / "road.tiff", tiffClaiming(120, 50).substr(0, 20));
+  EXPECT_ERROR_HAS(readLayerStack(dir.string()), "layer 'road': file road.tiff: cannot decode the TIFF (its header");
+  // An index whose geometry is past the limit of cells (a corrupted width or height) is refused
+  // before any TIFF is read.
+  EXPECT_ERROR_HAS(readEdited("  width: 120", "  width: 5000000"),
+                   "geometry: 5000000 x 50 cells, more than the limit of 200000000 (762 MiB per layer)");
+  // A header that agrees with the index is decoded as before (here: too few pixels for 120 x 50).
+  spit(dir / "road.tiff", tiffClaiming(120, 50));
+  EXPECT_ERROR_HAS(readLayerStack(dir.string()), "layer 'road': file road.tiff: cannot decode the TIFF");
 }
 
 TEST_F(LayerStackTest, FromRosMapKeepsUnknownAsNaN) {

@@ -77,7 +77,10 @@ class LayerStack {
 core::Status writeLayerStack(const LayerStack& stack, const std::string& folder);
 
 //! Reads a stack from its folder or its index.yaml, validating everything: errors name the
-//! file, the key (and line) or layer, and the expected and actual value.
+//! file, the key (and line) or layer, and the expected and actual value. Limits: at most 200
+//! million cells (an index past it is refused before any layer is read), and each TIFF's header
+//! must give the index's width and height before it is decoded (no allocation follows from a
+//! corrupted size).
 core::Expected<LayerStack> readLayerStack(const std::string& folderOrIndex);
 
 //! The file name writeLayerStack gives each layer, in layer order: the name reduced to
