@@ -213,6 +213,18 @@ learn::TrainingRecord trainingRecord(const LearnCommands& c, const std::vector<s
   return rec;
 }
 
+//! The status, likelihood and held-out lines both learners print.
+void printTrainingSummary(const learn::TrainResult& result, const learn::TrainingRecord& rec, double seconds,
+                          double demos, const std::optional<double>& heldOutLL, std::size_t heldOut) {
+  std::printf("status: %s (%s) after %d iterations, %d evaluations, %.2f s\n", learn::toString(result.status),
+              result.message.c_str(), rec.iterations, result.evaluations, seconds);
+  std::printf("log-likelihood: %.4f (%.4f per demonstration), initial %.4f\n", result.logLikelihood,
+              result.logLikelihood / demos, result.initialLogLikelihood);
+  if (heldOutLL)
+    std::printf("held-out log-likelihood: %.4f over %zu demonstrations (%.4f each)\n", *heldOutLL, heldOut,
+                *heldOutLL / static_cast<double>(heldOut));
+}
+
 //! train --model lattice (learn/LatticeMaxEnt.hpp): the demonstrations projected onto the
 //! profile's primitives, then [theta; eta] trained; the behaviour records the primitive terms.
 int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::FeatureSet& set, const LoadedDemos& demos,
@@ -329,12 +341,7 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
     std::cout << j.dump(2) << "\n";
     return code;
   }
-  std::printf("status: %s (%s) after %d iterations, %d evaluations, %.2f s\n", learn::toString(result->status),
-              result->message.c_str(), rec.iterations, result->evaluations, seconds);
-  std::printf("log-likelihood: %.4f (%.4f per demonstration), initial %.4f\n", result->logLikelihood,
-              result->logLikelihood / nDemos, result->initialLogLikelihood);
-  if (heldOutLL)
-    std::printf("held-out log-likelihood: %.4f over %zu demonstrations\n", *heldOutLL, latticeHeldOut.size());
+  printTrainingSummary(*result, rec, seconds, nDemos, heldOutLL, latticeHeldOut.size());
   std::printf("%-24s %12s\n", "feature", "weight");
   for (std::size_t f = 0; f < nf; ++f) std::printf("%-24s %12.4f\n", names[f].c_str(), result->theta[f]);
   std::printf("%-24s %12s  %s\n", "primitive term", "value", "unit");
@@ -465,13 +472,7 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
     std::cout << j.dump(2) << "\n";
     return code;
   }
-  std::printf("status: %s (%s) after %d iterations, %d evaluations, %.2f s\n", learn::toString(result->status),
-              result->message.c_str(), rec.iterations, result->evaluations, seconds);
-  std::printf("log-likelihood: %.4f (%.4f per demonstration), initial %.4f\n", result->logLikelihood,
-              result->logLikelihood / nDemos, result->initialLogLikelihood);
-  if (heldOutLL)
-    std::printf("held-out log-likelihood: %.4f over %zu demonstrations (%.4f each)\n", *heldOutLL,
-                heldOut->demos.size(), *heldOutLL / static_cast<double>(heldOut->demos.size()));
+  printTrainingSummary(*result, rec, seconds, nDemos, heldOutLL, heldOut->demos.size());
   std::printf("%-24s %12s %8s\n", "feature", "weight", "share");
   for (std::size_t f = 0; f < nf; ++f)
     std::printf("%-24s %12.4f %7.1f%%\n", names[f].c_str(), result->theta[f],
