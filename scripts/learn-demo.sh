@@ -57,7 +57,11 @@ PROFILE
 # the IOC profile's primitives, the per-primitive terms learned too, and the same planner.
 "$bin" train --model lattice --profile "$out/ioc.yaml" --demos "${demos[@]/#/$site/demos/}" \
   --held-out $site/demos/heldout.csv --site "$out/site" --features features/edge_of_road.yaml --l2 0.1 --seed 1 \
-  --time-limit 30 --out "$out/edge_of_road_lattice.yaml" 2> "$out/train_lattice_progress.txt" > "$out/train_lattice.txt"
+  --time-limit 30 --out "$out/edge_of_road_lattice.yaml" 2> "$out/train_lattice_progress.txt" > "$out/train_lattice.txt" ||
+  rc=$?
+# Exit 3: the time limit ran out (a slow or loaded machine, a sanitizer build); the best weights so
+# far were written with status deadline, and the plan uses them.
+if [ "${rc:-0}" -ne 0 ] && [ "${rc:-0}" -ne 3 ]; then exit "$rc"; fi
 sed -e 's/behaviour: edge_of_road.yaml/behaviour: edge_of_road_lattice.yaml/' -e 's/name: ioc_edge_of_road/name: ioc_lattice_edge_of_road/' \
   "$out/ioc.yaml" > "$out/ioc_lattice.yaml"
 "$bin" plan --profile "$out/ioc_lattice.yaml" --scans $site/scans.csv --start $start --goal $goal \
