@@ -69,6 +69,13 @@ std::array<double, kPrimitiveTerms> primitiveMeasures(const primitives::MotionPr
   return m;
 }
 
+double primitiveFixedCost(const std::array<double, kPrimitiveTerms>& measures, const double* terms,
+                          double minTurnInPlaceCost) {
+  double c = minTurnInPlaceCost * measures[kTurnInPlace];
+  for (std::size_t j = 0; j < kPrimitiveTerms; ++j) c += terms[j] * measures[j];
+  return c;
+}
+
 double floorRowSum(const primitives::MotionPrimitiveSet& primitives, const LatticeModelOptions& model) {
   double worst = 0.0;
   for (int h = 0; h < primitives.headingCount(); ++h) {
@@ -296,11 +303,10 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   }
   // Per action: the part of its cost that does not depend on the map.
   ws.fixedCost.resize(nA);
+  ws.measures.resize(nA);
   for (std::size_t ai = 0; ai < nA; ++ai) {
-    const auto m = primitiveMeasures(prims[E.action(static_cast<std::uint32_t>(ai)).primitive], res);
-    double fixed = model.minTurnInPlaceCost * m[kTurnInPlace];
-    for (std::size_t j = 0; j < kPrimitiveTerms; ++j) fixed += termWeight[j] * m[j];
-    ws.fixedCost[ai] = fixed;
+    ws.measures[ai] = primitiveMeasures(prims[E.action(static_cast<std::uint32_t>(ai)).primitive], res);
+    ws.fixedCost[ai] = primitiveFixedCost(ws.measures[ai], termWeight.data(), model.minTurnInPlaceCost);
   }
   // C(s, a) from cell (x, y); +inf where the planner's action is invalid.
   const auto edgeCost = [&](int x, int y, std::uint32_t ai) {
@@ -524,7 +530,7 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     const int x = static_cast<int>(cell % static_cast<std::size_t>(w)), y = static_cast<int>(cell / static_cast<std::size_t>(w));
     for (std::size_t k = 0; k < cells.size(); ++k)
       ws.cellEntries[geo.index(x + cells[k].dx, y + cells[k].dy)] += count * static_cast<double>(lens[k]) / res;
-    const auto m = primitiveMeasures(prims[a.primitive], res);
+    const auto& m = ws.measures[ai];
     for (std::size_t j = 0; j < kPrimitiveTerms; ++j) termGrad[j] += count * termExp[j] * m[j];
   };
   for (std::size_t k = 0; k < ws.edgeTo.size(); ++k) {

@@ -81,10 +81,7 @@ std::vector<double> IocRewardLayer::primitiveCosts(const primitives::MotionPrimi
   out.reserve(primitives.size());
   for (const auto& p : primitives.all()) {
     // The model's measures on the feature grid's cells: the lattice may have another resolution.
-    const auto m = primitiveMeasures(p, rf);
-    double c = terms->minTurnInPlaceCost * m[2];
-    for (std::size_t j = 0; j < kPrimitiveTerms; ++j) c += terms->values[j] * m[j];
-    out.push_back(scale_ * c);
+    out.push_back(scale_ * primitiveFixedCost(primitiveMeasures(p, rf), terms->values.data(), terms->minTurnInPlaceCost));
   }
   return out;
 }

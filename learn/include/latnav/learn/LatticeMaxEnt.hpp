@@ -75,6 +75,11 @@ const char* primitiveTermUnit(std::size_t term);
 //! psi(p) of a primitive (see the file comment), on a lattice of resolution r [m].
 std::array<double, kPrimitiveTerms> primitiveMeasures(const primitives::MotionPrimitive& p, double resolution_m);
 
+//! The part of a primitive's cost that does not depend on the map: f_turn x its in-place turn +
+//! sum_j terms[j] psi_j (terms: the exp(eta_j), in primitiveTermName order) [nats].
+double primitiveFixedCost(const std::array<double, kPrimitiveTerms>& measures, const double* terms,
+                          double minTurnInPlaceCost);
+
 struct LatticeModelOptions {
   double minStepCost = kMinStepCost;  //!< c_min: the cheapest cell's cost per cell length [nats]
   double minTurnInPlaceCost = 4.0;    //!< f_turn [nats/rad]
@@ -131,6 +136,7 @@ struct LatticeWorkspace {
   std::vector<double> expU;       //!< exp(theta^T phi) per cell; 0 where clamped
   std::vector<double> cellCost;   //!< c per cell
   std::vector<double> fixedCost;  //!< per action: its cost's part that does not depend on the map
+  std::vector<std::array<double, kPrimitiveTerms>> measures;  //!< per action: psi (primitiveMeasures)
   std::vector<double> hard;       //!< B per state ((h * H + y) * W + x), up to the bound
   std::vector<double> fromStart;  //!< F per state: the hard cost from the start, within the bound
   std::vector<double> value;      //!< W per state solved for (+inf: left out or out of reach)
