@@ -20,6 +20,8 @@ zone_avoidance:                 # edge of road, plus:
   margin_m: 1.0                 # lethal within zone radius + margin
   decay_m: 3.0                  # smooth penalty cost * (1 - c / decay)^2 beyond the margin
   cost: 5.0
+keep_right:                     # edge of road, on the right half of the road in the direction of travel (issue 23):
+  wrong_side_cost: 6.0          # per metre on the left half (the edge-of-road cap); fixed 2026-12-24 before any keep_right result
 smoothing:
   spacing_m: 0.25
   iterations: 30

@@ -75,7 +75,8 @@ void bindSim(py::module_& m) {
                                               "The demonstrator's behaviours; functions also take their names.");
   behaviourEnum.value("EDGE_OF_ROAD", sim::DemoBehaviour::EdgeOfRoad)
       .value("COVERT", sim::DemoBehaviour::Covert)
-      .value("ZONE_AVOIDANCE", sim::DemoBehaviour::ZoneAvoidance);
+      .value("ZONE_AVOIDANCE", sim::DemoBehaviour::ZoneAvoidance)
+      .value("KEEP_RIGHT", sim::DemoBehaviour::KeepRight);
   setEnumStr(behaviourEnum, [](auto v) { return sim::toString(v); });
 
   py::class_<sim::World, std::shared_ptr<sim::World>>(m, "World",

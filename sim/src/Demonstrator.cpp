@@ -53,6 +53,7 @@ struct Move {
   int parts;                       //!< cells averaged (2 or 4)
   float length;                    //!< [m]
   bool diagonal;
+  float ux = 0.0f, uy = 0.0f;      //!< the move's unit direction
 };
 
 }  // namespace
@@ -62,15 +63,16 @@ const char* toString(DemoBehaviour b) {
     case DemoBehaviour::EdgeOfRoad: return "edge_of_road";
     case DemoBehaviour::Covert: return "covert";
     case DemoBehaviour::ZoneAvoidance: return "zod";
+    case DemoBehaviour::KeepRight: return "keep_right";
   }
   return "?";
 }
 
 core::Expected<DemoBehaviour> parseDemoBehaviour(std::string_view name) {
-  for (auto b : {DemoBehaviour::EdgeOfRoad, DemoBehaviour::Covert, DemoBehaviour::ZoneAvoidance})
+  for (auto b : {DemoBehaviour::EdgeOfRoad, DemoBehaviour::Covert, DemoBehaviour::ZoneAvoidance, DemoBehaviour::KeepRight})
     if (name == toString(b)) return b;
   return core::makeError("unknown demonstrator behaviour '" + std::string(name) +
-                         "' (expected one of: edge_of_road, covert, zod)");
+                         "' (expected one of: edge_of_road, covert, zod, keep_right)");
 }
 
 core::Status DemonstratorParams::validate() const {
@@ -94,6 +96,7 @@ core::Status DemonstratorParams::validate() const {
   if (!(finite(zoneMargin_m) && zoneMargin_m >= 0.0)) return bad("zoneMargin_m", "a distance >= 0 [m]", zoneMargin_m);
   if (!(finite(zoneDecay_m) && zoneDecay_m > 0.0)) return bad("zoneDecay_m", "a distance > 0 [m]", zoneDecay_m);
   if (!(finite(zoneCost) && zoneCost >= 0.0)) return bad("zoneCost", "a cost >= 0", zoneCost);
+  if (!(finite(wrongSideCost) && wrongSideCost >= 1.0)) return bad("wrongSideCost", "a cost >= 1", wrongSideCost);
   if (!(finite(pathSpacing_m) && pathSpacing_m > 0.0)) return bad("pathSpacing_m", "a spacing > 0 [m]", pathSpacing_m);
   if (smoothingIterations < 0) return bad("smoothingIterations", "a count >= 0", smoothingIterations);
   if (!(finite(smoothingWeight) && smoothingWeight >= 0.0 && smoothingWeight <= 1.0))
@@ -119,7 +122,7 @@ core::Expected<DemonstratorParams> parseDemonstratorParams(const std::string& te
       .require("format_version", version, "1", [](int v) { return v == 1; })
       .get("plan_resolution_m", p.planResolution_m, "0 or a resolution > 0 [m]", nonNeg)
       .get("vehicle_half_width_m", p.vehicleHalfWidth_m, "a distance >= 0 [m]", nonNeg)
-      .allow("edge_of_road").allow("covert").allow("zone_avoidance").allow("smoothing").allow("drive");
+      .allow("edge_of_road").allow("covert").allow("zone_avoidance").allow("keep_right").allow("smoothing").allow("drive");
   if (auto s = top.finish(); !s) return s.error();
 
   core::ParamReader edge(top.child("edge_of_road"), f, "edge_of_road");
@@ -141,6 +144,10 @@ core::Expected<DemonstratorParams> parseDemonstratorParams(const std::string& te
       .get("decay_m", p.zoneDecay_m, "a distance > 0 [m]", pos)
       .get("cost", p.zoneCost, "a cost >= 0", nonNeg);
   if (auto s = zod.finish(); !s) return s.error();
+
+  core::ParamReader kr(top.child("keep_right"), f, "keep_right");
+  kr.get("wrong_side_cost", p.wrongSideCost, "a cost >= 1", atLeast1);
+  if (auto s = kr.finish(); !s) return s.error();
 
   core::ParamReader sm(top.child("smoothing"), f, "smoothing");
   sm.get("spacing_m", p.pathSpacing_m, "a spacing > 0 [m]", pos)
@@ -261,8 +268,61 @@ core::Expected<core::CostGrid> demonstratorCost(const World& world, DemoBehaviou
   return coarse;
 }
 
+std::optional<bool> DirectionalCost::rightSide(core::Point2 p, double heading) const {
+  const auto c = awayX.geometry().worldToCell(p);
+  if (!c) return std::nullopt;
+  const std::size_t i = awayX.geometry().index(c->x, c->y);
+  if (awayX[i] == 0.0f && awayY[i] == 0.0f) return std::nullopt;
+  const double cross = std::cos(heading) * awayY[i] - std::sin(heading) * awayX[i];
+  if (cross == 0.0) return std::nullopt;
+  return cross > 0.0;
+}
+
+core::Expected<std::optional<DirectionalCost>> demonstratorDirections(const World& world, DemoBehaviour behaviour,
+                                                                      const DemonstratorParams& params) {
+  if (behaviour != DemoBehaviour::KeepRight) return std::optional<DirectionalCost>{};
+  auto base = demonstratorCost(world, behaviour, params);
+  if (!base) return base.error();
+  const core::GridGeometry& g = world.geometry();
+  const core::GridGeometry& pg = base->geometry();
+  const int factor = static_cast<int>(std::lround(pg.resolution_m / g.resolution_m));
+  // The gradient of d_edge by central differences on road cells; 0 on the others.
+  const std::vector<float> dEdge = distanceTo(world, [](Terrain t) { return !isRoad(t); });
+  core::Grid<float> fx(g, 0.0f), fy(g, 0.0f);
+  for (int y = 1; y + 1 < g.height; ++y)
+    for (int x = 1; x + 1 < g.width; ++x) {
+      if (!isRoad(world.cell(x, y))) continue;
+      const float gx = dEdge[g.index(x + 1, y)] - dEdge[g.index(x - 1, y)];
+      const float gy = dEdge[g.index(x, y + 1)] - dEdge[g.index(x, y - 1)];
+      const float n = std::hypot(gx, gy);
+      if (!(n > 1e-6f) || !std::isfinite(n)) continue;
+      fx(x, y) = gx / n;
+      fy(x, y) = gy / n;
+    }
+  DirectionalCost out{core::Grid<float>(pg, 0.0f), core::Grid<float>(pg, 0.0f), *base};
+  // Planning cells merge blocks of fine cells: their mean direction.
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      out.awayX(x / factor, y / factor) += fx(x, y);
+      out.awayY(x / factor, y / factor) += fy(x, y);
+    }
+  const float wrong = static_cast<float>(params.wrongSideCost);
+  for (std::size_t i = 0; i < out.wrongSide.size(); ++i) {
+    const float n = std::hypot(out.awayX[i], out.awayY[i]);
+    if (n > 1e-6f) {
+      out.awayX[i] /= n;
+      out.awayY[i] /= n;
+    } else {
+      out.awayX[i] = out.awayY[i] = 0.0f;
+    }
+    out.wrongSide[i] = std::max(out.wrongSide[i], wrong);  // +inf stays lethal
+  }
+  return std::optional<DirectionalCost>(std::move(out));
+}
+
 core::Expected<std::vector<core::Pose2>> planOnCost(const core::CostGrid& cost, core::Point2 from, core::Point2 to,
-                                                    const DemonstratorParams& params, const World* world) {
+                                                    const DemonstratorParams& params, const World* world,
+                                                    const DirectionalCost* directions) {
   if (auto s = params.validate(); !s) return s.error();
   const core::GridGeometry& g = cost.geometry();
   if (g.width <= 0 || g.height <= 0) return core::makeError("planOnCost: the cost grid is empty");
@@ -327,7 +387,9 @@ core::Expected<std::vector<core::Pose2>> planOnCost(const core::CostGrid& cost, 
       if ((ax == 0 && ay == 0) || (ax == 2 && ay != 1) || (ay == 2 && ax != 1) || (ax == 0 && ay == 2) ||
           (ay == 0 && ax == 2))
         continue;
-      Move m{dx, dy, dy * W + dx, 0, 0, 2, static_cast<float>(std::hypot(dx, dy) * g.resolution_m), ax == 1 && ay == 1};
+      const float norm = static_cast<float>(std::hypot(dx, dy));
+      Move m{dx, dy, dy * W + dx, 0, 0, 2, static_cast<float>(std::hypot(dx, dy) * g.resolution_m), ax == 1 && ay == 1,
+             static_cast<float>(dx) / norm, static_cast<float>(dy) / norm};
       const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
       if (ax == 2) {
         m.mid1 = sx;
@@ -377,9 +439,13 @@ core::Expected<std::vector<core::Pose2>> planOnCost(const core::CostGrid& cost, 
       const float cv = c[v];
       if (!std::isfinite(cv)) continue;
       float sum = cu + cv;
+      if (directions) sum = directions->at(u, m.ux, m.uy, cu) + directions->at(v, m.ux, m.uy, cv);
       if (m.mid1 != 0) {
-        const float c1 = c[static_cast<std::ptrdiff_t>(u) + m.mid1], c2 = c[static_cast<std::ptrdiff_t>(u) + m.mid2];
+        const auto i1 = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(u) + m.mid1);
+        const auto i2 = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(u) + m.mid2);
+        float c1 = c[i1], c2 = c[i2];
         if (!std::isfinite(c1) || !std::isfinite(c2)) continue;
+        if (directions) c1 = directions->at(i1, m.ux, m.uy, c1), c2 = directions->at(i2, m.ux, m.uy, c2);
         if (m.parts == 4) sum += c1 + c2;
       }
       const float ng = gu + m.length * sum / static_cast<float>(m.parts);
@@ -440,7 +506,9 @@ core::Expected<std::vector<core::Pose2>> demonstratorPlan(const World& world, De
                                                           core::Point2 to, const DemonstratorParams& params) {
   auto cost = demonstratorCost(world, behaviour, params);
   if (!cost) return cost.error();
-  auto path = planOnCost(*cost, from, to, params, &world);
+  auto directions = demonstratorDirections(world, behaviour, params);
+  if (!directions) return directions.error();
+  auto path = planOnCost(*cost, from, to, params, &world, *directions ? &**directions : nullptr);
   if (!path) return core::makeError(path.error().message + " [behaviour " + toString(behaviour) + "]", path.error().kind);
   return path;
 }

@@ -230,6 +230,9 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
     return core::makeError("trainBehaviour: no demonstrations to take (empty waypoint pairs, no recorded trajectories)");
   auto cost = demonstratorCost(world, behaviour, setup.demonstrator);
   if (!cost) return cost.error();
+  auto directions = demonstratorDirections(world, behaviour, setup.demonstrator);
+  if (!directions) return directions.error();
+  const DirectionalCost* dir = *directions ? &**directions : nullptr;
   TrainedBehaviour out;
   std::vector<learn::Demonstration> demos;
   std::vector<core::Grid<std::uint8_t>> sensedLethal;  //!< per demonstration: its maps' lethal cells
@@ -243,7 +246,7 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
       const Waypoint* wb = world.waypoint(b);
       if (!wa || !wb) return core::makeError("trainBehaviour: unknown waypoint '" + (wa ? b : a) + "'");
       name = a + "-" + b;
-      auto plan = planOnCost(*cost, wa->position, wb->position, setup.demonstrator, &world);
+      auto plan = planOnCost(*cost, wa->position, wb->position, setup.demonstrator, &world, dir);
       if (!plan) return core::makeError("demonstration " + name + ": " + plan.error().message);
       auto d = drive(world, *plan, setup.demonstrator.drive, subSeed(seed, 2 * k));
       if (!d) return core::makeError("demonstration " + name + ": " + d.error().message);
@@ -460,11 +463,14 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
   result.distance_m = std::hypot(wg->position.x - wi->position.x, wg->position.y - wi->position.y);
   auto cost = demonstratorCost(world, behaviour, setup.demonstrator);
   if (!cost) return cost.error();
+  auto directions = demonstratorDirections(world, behaviour, setup.demonstrator);
+  if (!directions) return directions.error();
+  const DirectionalCost* dir = *directions ? &**directions : nullptr;
   // The site's map covers its waypoints and the ground truth's route (the robot drives it first
   // and maps what it sees), plus the margin.
   std::vector<core::Point2> extent{wi->position, wg->position};
   {
-    auto route = planOnCost(*cost, wi->position, wg->position, setup.demonstrator, &world);
+    auto route = planOnCost(*cost, wi->position, wg->position, setup.demonstrator, &world, dir);
     if (!route) return core::makeError("site (" + from + ", " + to + "): ground truth: " + route.error().message);
     for (const auto& p : *route) extent.push_back({p.x, p.y});
   }
@@ -511,7 +517,7 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
     const Waypoint* a = step.forward ? wi : wg;
     const Waypoint* b = step.forward ? wg : wi;
     if (step.driver == Driver::GroundTruth) {
-      auto plan = planOnCost(*cost, a->position, b->position, setup.demonstrator, &world);
+      auto plan = planOnCost(*cost, a->position, b->position, setup.demonstrator, &world, dir);
       if (!plan) return core::makeError("site (" + from + ", " + to + "): ground truth: " + plan.error().message);
       auto d = robot->driveAlong(*plan, setup.demonstrator.drive, subSeed(seed, stream++));
       if (!d) return core::makeError("site (" + from + ", " + to + "): gt: " + d.error().message);
@@ -558,10 +564,14 @@ core::Expected<ProfileComparison> compareProfiles(const World& world, core::Poin
     for (const auto& p : groundTruth->poses) extent.push_back({p.x, p.y});
   result.geometry = areaAround(world, extent, setup.siteMargin_m, setup.gridResolution_m);
   std::optional<core::CostGrid> cost;
+  std::optional<DirectionalCost> directions;
   if (!groundTruth) {
     auto c = demonstratorCost(world, groundTruthBehaviour, setup.demonstrator);
     if (!c) return c.error();
     cost = std::move(*c);
+    auto d = demonstratorDirections(world, groundTruthBehaviour, setup.demonstrator);
+    if (!d) return d.error();
+    directions = std::move(*d);
   }
   auto robot = SiteRobot::create(world, robotOptions(world, result.geometry, setup, seed), profiles, &learned);
   if (!robot) return robot.error();
@@ -577,7 +587,7 @@ core::Expected<ProfileComparison> compareProfiles(const World& world, core::Poin
       auto d = robot->driveAlong(gt.poses, setup.demonstrator.drive, subSeed(seed, stream++));
       if (!d) return core::makeError("ground truth: " + d.error().message);
     } else {
-      auto plan = planOnCost(*cost, a, b, setup.demonstrator, &world);
+      auto plan = planOnCost(*cost, a, b, setup.demonstrator, &world, directions ? &*directions : nullptr);
       if (!plan) return core::prefixed("ground truth: ", plan.error());
       auto driven = robot->driveAlong(*plan, setup.demonstrator.drive, subSeed(seed, stream++));
       if (!driven) return core::makeError("ground truth: " + driven.error().message);

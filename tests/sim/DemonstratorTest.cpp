@@ -45,8 +45,9 @@ double meanEdgeOffset(const std::vector<core::Pose2>& poses, double x0, double x
 }
 
 TEST(DemonstratorTest, BehaviourNames) {
-  for (auto b : {DemoBehaviour::EdgeOfRoad, DemoBehaviour::Covert, DemoBehaviour::ZoneAvoidance})
+  for (auto b : {DemoBehaviour::EdgeOfRoad, DemoBehaviour::Covert, DemoBehaviour::ZoneAvoidance, DemoBehaviour::KeepRight})
     EXPECT_EQ(parseDemoBehaviour(toString(b)).value(), b);
+  EXPECT_EQ(parseDemoBehaviour("keep_right").value(), DemoBehaviour::KeepRight);
   EXPECT_EQ(parseDemoBehaviour("zod").value(), DemoBehaviour::ZoneAvoidance);
   auto bad = parseDemoBehaviour("sneaky");
   ASSERT_FALSE(bad.hasValue());
@@ -88,6 +89,45 @@ TEST(DemonstratorTest, EdgeOfRoadKeepsThePreferredOffsetFromTheRoadEdge) {
                 << " m over " << n << " samples\n";
     }
   }
+}
+
+TEST(DemonstratorTest, KeepRightDrivesOnTheRightHalfInBothDirections) {
+  // The 8 m road along y in [6, 14]: driving east the right half is y < 10, driving west y > 10,
+  // and the preferred line is 1 m from that half's edge (y = 7 east, y = 13 west).
+  const World w = roadWorld();
+  const DemonstratorParams p;
+  for (bool east : {true, false}) {
+    const core::Point2 a{east ? 3.0 : 57.0, 10.0}, b{east ? 57.0 : 3.0, 10.0};
+    const DriveResult r = demonstrate(w, DemoBehaviour::KeepRight, a, b, p, 4).value();
+    ASSERT_TRUE(r.reachedGoal) << r.status;
+    std::size_t n = 0, right = 0;
+    double sumY = 0.0;
+    for (const auto& q : r.trajectory.poses)
+      if (q.x >= 15.0 && q.x <= 45.0) {
+        ++n;
+        sumY += q.y;
+        right += east ? q.y < 10.0 : q.y > 10.0;
+      }
+    ASSERT_GT(n, 100u);
+    EXPECT_EQ(right, n) << (east ? "east" : "west");
+    EXPECT_NEAR(sumY / static_cast<double>(n), east ? 7.0 : 13.0, 0.3) << (east ? "east" : "west");
+    // The edge-of-road demonstrator keeps to one edge whichever way it drives.
+    const DriveResult e = demonstrate(w, DemoBehaviour::EdgeOfRoad, a, b, p, 4).value();
+    ASSERT_TRUE(e.reachedGoal);
+  }
+  // The side rule itself.
+  const auto dir = demonstratorDirections(w, DemoBehaviour::KeepRight, p).value();
+  ASSERT_TRUE(dir.has_value());
+  EXPECT_EQ(dir->rightSide({30.0, 7.0}, 0.0), std::optional<bool>(true));
+  EXPECT_EQ(dir->rightSide({30.0, 7.0}, M_PI), std::optional<bool>(false));
+  EXPECT_EQ(dir->rightSide({30.0, 13.0}, M_PI), std::optional<bool>(true));
+  EXPECT_EQ(dir->rightSide({30.0, 3.0}, 0.0), std::nullopt);  // grass
+  EXPECT_FALSE(demonstratorDirections(w, DemoBehaviour::EdgeOfRoad, p).value().has_value());
+  DemonstratorParams bad;
+  bad.wrongSideCost = 0.5;
+  auto err = demonstratorDirections(w, DemoBehaviour::KeepRight, bad);
+  ASSERT_FALSE(err.hasValue());
+  EXPECT_NE(err.error().message.find("wrongSideCost: expected a cost >= 1, got 0.5"), std::string::npos) << err.error().message;
 }
 
 double distanceToBox(core::Point2 p, const Box& b) {
@@ -212,6 +252,7 @@ TEST(DemonstratorTest, TheCommittedParameterFileHoldsTheDefaults) {
   EXPECT_EQ(p.zoneMargin_m, d.zoneMargin_m);
   EXPECT_EQ(p.zoneDecay_m, d.zoneDecay_m);
   EXPECT_EQ(p.zoneCost, d.zoneCost);
+  EXPECT_EQ(p.wrongSideCost, d.wrongSideCost);
   EXPECT_EQ(p.pathSpacing_m, d.pathSpacing_m);
   EXPECT_EQ(p.smoothingIterations, d.smoothingIterations);
   EXPECT_EQ(p.smoothingWeight, d.smoothingWeight);
