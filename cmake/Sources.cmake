@@ -88,6 +88,7 @@ latnav_module(learn
     learn/src/Demonstration.cpp
     learn/src/MaxEntIoc.cpp
     learn/src/LatticeMaxEnt.cpp
+    learn/src/HeadingFeatures.cpp
     learn/src/VectorExp.cpp
     learn/src/Behaviour.cpp
     learn/src/SiteFeatures.cpp

@@ -111,7 +111,9 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
       CellOffset prev{};
       for (const auto& q : p.poses) {
         const CellOffset c{sbplContToDisc(q.x + res / 2.0, res), sbplContToDisc(q.y + res / 2.0, res)};
-        if (first || !(c == prev)) env.centerCells_.push_back(c), env.centerLengths_.push_back(0.0f);
+        if (first || !(c == prev))
+          env.centerCells_.push_back(c), env.centerLengths_.push_back(0.0f),
+              env.centerBins_.push_back(static_cast<std::uint16_t>(p.startHeading));
         prev = c;
         first = false;
       }
@@ -127,9 +129,14 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
       const int base = static_cast<int>(std::ceil(1000.0 * std::max(linearTime, angularTime)));
       a.baseCost = static_cast<double>(base) * static_cast<double>(static_cast<int>(p.costMultiplier));
     } else {
-      for (const auto& cl : centerlineCells(p.poses, res)) {
-        env.centerCells_.push_back(cl.cell);
-        env.centerLengths_.push_back(static_cast<float>(cl.length_m));
+      const auto dirs = centerlineDirections(p.poses, res);
+      const auto cls = centerlineCells(p.poses, res);
+      for (std::size_t k = 0; k < cls.size(); ++k) {
+        env.centerCells_.push_back(cls[k].cell);
+        env.centerLengths_.push_back(static_cast<float>(cls[k].length_m));
+        const bool moving = k < dirs.size() && (dirs[k].x != 0.0 || dirs[k].y != 0.0);
+        env.centerBins_.push_back(static_cast<std::uint16_t>(
+            moving ? headings.nearestBin(std::atan2(dirs[k].y, dirs[k].x)) : p.startHeading));
       }
       // In-place part of the turn: heading change not accounted for by driving.
       const double inPlace = p.length_m < 1e-9 ? p.turn_rad : 0.0;
@@ -278,6 +285,26 @@ core::Status LatticeEnvironment::setLearnedActionCosts(const std::vector<double>
   }
   for (std::size_t i = 0; i < actions_.size(); ++i)
     actions_[i].baseCost = plannerBaseCost_[i] + (perPrimitive.empty() ? 0.0 : perPrimitive[actions_[i].primitive]);
+  return core::Ok{};
+}
+
+core::Status LatticeEnvironment::setHeadingCosts(std::shared_ptr<const std::vector<float>> costs) {
+  if (!costs) {
+    headingCosts_.reset();
+    return core::Ok{};
+  }
+  if (mode_.kind != CostMode::Kind::Integral)
+    return core::makeError("heading-dependent cell costs need the integral cost mode (SBPL-compatible costs are SBPL's)");
+  const std::size_t want = static_cast<std::size_t>(headingCount_) * grid_->size();
+  if (costs->size() != want)
+    return core::makeError("heading-dependent cell costs: expected " + std::to_string(want) + " values (" +
+                           std::to_string(headingCount_) + " headings x " + std::to_string(grid_->size()) +
+                           " cells), got " + std::to_string(costs->size()));
+  for (std::size_t i = 0; i < costs->size(); ++i)
+    if (!((*costs)[i] >= 0.0f) || !std::isfinite((*costs)[i]))
+      return core::makeError("heading-dependent cell costs: value " + std::to_string(i) + ": expected a finite cost >= 0, got " +
+                             std::to_string((*costs)[i]));
+  headingCosts_ = std::move(costs);
   return core::Ok{};
 }
 

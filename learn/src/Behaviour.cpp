@@ -67,8 +67,17 @@ core::Status Behaviour::validate() const {
     if (!std::isfinite(weights[i]) || std::abs(weights[i]) > kMaxWeight)
       return core::makeError("behaviour " + name + ": weight of " + names[i] +
                              ": expected a finite weight within +-1000, got " + std::to_string(weights[i]));
+  if (headingWeights.size() != headingFeatures.size())
+    return core::makeError("behaviour " + name + ": " + std::to_string(headingWeights.size()) + " weights for " +
+                           std::to_string(headingFeatures.size()) + " heading features");
+  for (std::size_t i = 0; i < headingWeights.size(); ++i)
+    if (!std::isfinite(headingWeights[i]) || std::abs(headingWeights[i]) > kMaxWeight)
+      return core::makeError("behaviour " + name + ": weight of heading feature " + headingFeatures[i].name() +
+                             ": expected a finite weight within +-1000, got " + std::to_string(headingWeights[i]));
   if (model == "grid") {
     if (!primitiveTerms.empty()) return core::makeError("behaviour " + name + ": a grid behaviour has no primitive terms");
+    if (!headingFeatures.empty())
+      return core::makeError("behaviour " + name + ": a grid behaviour has no heading features (they need the lattice model)");
     return core::Ok{};
   }
   if (model != "lattice")
@@ -106,6 +115,12 @@ std::string Behaviour::toYaml() const {
       out << YAML::Key << primitiveTermName(j) << YAML::Value << number(primitiveTerms[j])
           << YAML::Comment(primitiveTermUnit(j));
     out << YAML::EndMap;
+    if (!headingFeatures.empty()) {
+      out << YAML::Key << "heading_features" << YAML::Value << YAML::BeginMap;
+      for (std::size_t i = 0; i < headingFeatures.size() && i < headingWeights.size(); ++i)
+        out << YAML::Key << headingFeatures[i].name() << YAML::Value << number(headingWeights[i]);
+      out << YAML::EndMap;
+    }
   }
   out << YAML::Key << "feature_set" << YAML::Value;
   emitFeatureSet(out, featureSet);
@@ -163,6 +178,7 @@ core::Expected<Behaviour> Behaviour::parse(const std::string& yamlText, const st
         .require("name", b.name, "a behaviour name", [](const std::string& s) { return !s.empty(); })
         .allow("model")
         .allow("primitive_terms")
+        .allow("heading_features")
         .allow("feature_set")
         .allow("weights")
         .allow("training");
@@ -194,6 +210,24 @@ core::Expected<Behaviour> Behaviour::parse(const std::string& yamlText, const st
     } else if (terms) {
       return core::makeError(file + ":" + std::to_string(terms.Mark().line + 1) +
                              ": key 'primitive_terms': only a lattice behaviour (model: {kind: lattice}) has them");
+    }
+    if (const YAML::Node hf = root["heading_features"]) {
+      const std::string at = file + ":" + std::to_string(hf.Mark().line + 1);
+      if (b.model != "lattice")
+        return core::makeError(at + ": key 'heading_features': only a lattice behaviour (model: {kind: lattice}) has them");
+      if (!hf.IsMap())
+        return core::makeError(at + ": key 'heading_features': expected a mapping of KIND:SOURCE to weight");
+      for (const auto& kv : hf) {
+        const std::string line = file + ":" + std::to_string(kv.first.Mark().line + 1);
+        if (!kv.first.IsScalar()) return core::makeError(line + ": heading_features: expected a name KIND:SOURCE as the key");
+        auto spec = HeadingFeatureSpec::parse(kv.first.Scalar());
+        if (!spec) return core::makeError(line + ": heading_features: " + spec.error().message);
+        double v = 0.0;
+        if (!kv.second.IsScalar() || !YAML::convert<double>::decode(kv.second, v) || !std::isfinite(v) || std::abs(v) > kMaxWeight)
+          return core::makeError(line + ": heading_features: " + spec->name() + ": expected a finite weight within +-1000");
+        b.headingFeatures.push_back(*spec);
+        b.headingWeights.push_back(v);
+      }
     }
     const YAML::Node fs = root["feature_set"];
     if (!fs || !fs.IsMap())

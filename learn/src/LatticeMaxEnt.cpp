@@ -87,7 +87,9 @@ double floorRowSum(const primitives::MotionPrimitiveSet& primitives, const Latti
   return worst;
 }
 
-std::size_t latticeParameterCount(const costlayers::FeatureStack& stack) { return stack.count() + kPrimitiveTerms; }
+std::size_t latticeParameterCount(const costlayers::FeatureStack& stack, const LatticeModelOptions& model) {
+  return stack.count() + kPrimitiveTerms + model.headingFeatures.size();
+}
 
 int LatticeDemonstration::startHeading() const {
   return steps.empty() ? 0 : env->action(steps.front().action).startHeading;
@@ -145,6 +147,11 @@ core::Expected<LatticeDemonstration> projectDemonstration(Demonstration gridDemo
   if (!std::isfinite(band) || !std::isfinite(maxFit) || !std::isfinite(options.headingWeight) || options.headingWeight < 0.0)
     return core::makeError("demonstration " + name + ": the projection's band, fit bound and heading weight must be finite");
   LatticeDemonstration out;
+  if (!model.headingFeatures.empty()) {
+    auto hf = computeHeadingFeatures(*stack, model.headingFeatures, primitives->headings());
+    if (!hf) return core::makeError("demonstration " + name + ": " + hf.error().message);
+    out.heading = std::make_shared<const HeadingFeatures>(std::move(*hf));
+  }
   out.grid = std::move(gridDemo);
   const int w = geo.width, hgt = geo.height;
   auto passGrid = std::make_shared<core::CostGrid>(geo, 0.0f);
@@ -287,13 +294,37 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   // Cell costs and the per-primitive weights.
   ws.expU.resize(nCells);
   ws.cellCost.resize(nCells);
+  ws.cellU.resize(nCells);
   for (std::size_t c = 0; c < nCells; ++c) {
     const float* phi = stack.features(c);
     double u = 0.0;
     for (std::size_t f = 0; f < nf; ++f) u += params[f] * static_cast<double>(phi[f]);
     const double e = std::exp(std::min(u, kMaxExponent));
+    ws.cellU[c] = u;
     ws.expU[c] = u < kMaxExponent ? e : 0.0;
     ws.cellCost[c] = model.minStepCost + e;
+  }
+  // Heading features: the cell costs per (travel bin, cell).
+  const HeadingFeatures* hf = demo.heading.get();
+  const std::size_t nhf = hf ? hf->count() : 0;
+  if (hf && params.size() < nf + kPrimitiveTerms + nhf) {
+    ev.status = SolveStatus::NotConverged;
+    ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+    return ev;
+  }
+  if (hf) {
+    const std::size_t nb = static_cast<std::size_t>(hf->headingCount);
+    ws.expUH.resize(nb * nCells);
+    ws.cellCostH.resize(nb * nCells);
+    for (std::size_t b = 0; b < nb; ++b)
+      for (std::size_t c = 0; c < nCells; ++c) {
+        double u = ws.cellU[c];
+        for (std::size_t f = 0; f < nhf; ++f)
+          u += params[nf + kPrimitiveTerms + f] * static_cast<double>(hf->at(f, static_cast<int>(b), c));
+        const double e = std::exp(std::min(u, kMaxExponent));
+        ws.expUH[b * nCells + c] = u < kMaxExponent ? e : 0.0;
+        ws.cellCostH[b * nCells + c] = model.minStepCost + e;
+      }
   }
   std::array<double, kPrimitiveTerms> termWeight{}, termExp{};
   for (std::size_t j = 0; j < kPrimitiveTerms; ++j) {
@@ -315,6 +346,13 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     double c = ws.fixedCost[ai];
     const auto cells = E.centerCells(a);
     const auto lens = E.centerLengths(a);
+    if (hf) {
+      const auto bins = E.centerTravelBins(a);
+      for (std::size_t k = 0; k < cells.size(); ++k)
+        c += static_cast<double>(lens[k]) / res *
+             ws.cellCostH[bins[k] * nCells + geo.index(x + cells[k].dx, y + cells[k].dy)];
+      return c;
+    }
     for (std::size_t k = 0; k < cells.size(); ++k)
       c += static_cast<double>(lens[k]) / res * ws.cellCost[geo.index(x + cells[k].dx, y + cells[k].dy)];
     return c;
@@ -521,15 +559,18 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   }
   if (gradient == nullptr) return ev;
   // Gradient: expected minus demonstrated dC/dparameter.
-  ws.cellEntries.assign(nCells, 0.0);
+  const std::size_t nBins = hf ? static_cast<std::size_t>(hf->headingCount) : 1;
+  ws.cellEntries.assign(nBins * nCells, 0.0);  // per (bin, cell) with heading features
   std::array<double, kPrimitiveTerms> termGrad{};
   const auto addAction = [&](std::size_t cell, std::uint32_t ai, double count) {
     const auto& a = E.action(ai);
     const auto cells = E.centerCells(a);
     const auto lens = E.centerLengths(a);
+    const auto bins = E.centerTravelBins(a);
     const int x = static_cast<int>(cell % static_cast<std::size_t>(w)), y = static_cast<int>(cell / static_cast<std::size_t>(w));
     for (std::size_t k = 0; k < cells.size(); ++k)
-      ws.cellEntries[geo.index(x + cells[k].dx, y + cells[k].dy)] += count * static_cast<double>(lens[k]) / res;
+      ws.cellEntries[(hf ? bins[k] * nCells : 0) + geo.index(x + cells[k].dx, y + cells[k].dy)] +=
+          count * static_cast<double>(lens[k]) / res;
     const auto& m = ws.measures[ai];
     for (std::size_t j = 0; j < kPrimitiveTerms; ++j) termGrad[j] += count * termExp[j] * m[j];
   };
@@ -540,12 +581,16 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   }
   for (const auto& st : demo.steps) addAction(geo.index(st.x, st.y), st.action, -1.0);
   auto& g = *gradient;
-  for (std::size_t c = 0; c < nCells; ++c) {
-    const double m = ws.cellEntries[c] * ws.expU[c];
-    if (m == 0.0) continue;
-    const float* phi = stack.features(c);
-    for (std::size_t f = 0; f < nf; ++f) g[f] += m * static_cast<double>(phi[f]);
-  }
+  for (std::size_t b = 0; b < nBins; ++b)
+    for (std::size_t c = 0; c < nCells; ++c) {
+      const std::size_t i = b * nCells + c;
+      const double m = ws.cellEntries[i] * (hf ? ws.expUH[i] : ws.expU[c]);
+      if (m == 0.0) continue;
+      const float* phi = stack.features(c);
+      for (std::size_t f = 0; f < nf; ++f) g[f] += m * static_cast<double>(phi[f]);
+      for (std::size_t f = 0; f < nhf; ++f)
+        g[nf + kPrimitiveTerms + f] += m * static_cast<double>(hf->at(f, static_cast<int>(b), c));
+    }
   for (std::size_t j = 0; j < kPrimitiveTerms; ++j) g[nf + j] += termGrad[j];
   return ev;
 }
@@ -566,11 +611,17 @@ core::Expected<TrainResult> trainLatticeMaxEnt(const std::vector<LatticeDemonstr
     if (d.grid.stack->names() != names)
       return core::makeError("lattice training: demonstration " + d.grid.name + " has features that differ from those of " +
                              demos.front().grid.name + " (all demonstrations need the same feature set)");
-  const std::size_t np = names.size() + kPrimitiveTerms;
+  const std::size_t nhf = model.headingFeatures.size();
+  for (const auto& d : demos)
+    if ((d.heading ? d.heading->specs : std::vector<HeadingFeatureSpec>{}) != model.headingFeatures)
+      return core::makeError("lattice training: demonstration " + d.grid.name +
+                             " was projected with other heading features than the model's");
+  const std::size_t np = names.size() + kPrimitiveTerms + nhf;
   if (params0.size() != np)
     return core::makeError("lattice training: initial parameters: expected " + std::to_string(np) + " (" +
-                           std::to_string(names.size()) + " features and " + std::to_string(kPrimitiveTerms) +
-                           " primitive terms), got " + std::to_string(params0.size()));
+                           std::to_string(names.size()) + " features" + (nhf ? ", " : " and ") + std::to_string(kPrimitiveTerms) +
+                           " primitive terms" + (nhf ? " and " + std::to_string(nhf) + " heading features" : std::string()) +
+                           "), got " + std::to_string(params0.size()));
   for (double t : params0)
     if (!std::isfinite(t)) return core::makeError("lattice training: initial parameters contain a value that is not finite");
   // Whitened cell features (as the grid learner), the primitive terms as they are.

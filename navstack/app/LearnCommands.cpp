@@ -45,6 +45,7 @@ struct LearnCommands {
   double l2 = 0.1;  // the experiments' ridge: without one, weights of features that barely vary run off to 1e5
   std::string model = "grid", profile;
   double fitBand = 0.0, maxFit = 0.0, minTurnInPlace = 4.0;
+  std::vector<std::string> headingFeatures;
   // evaluate mhd
   CLI::App* evaluate = nullptr;
   CLI::App* evaluateMhd = nullptr;
@@ -95,6 +96,9 @@ std::shared_ptr<LearnCommands> addLearnCommands(CLI::App& app) {
                 "--model lattice: floor on turning in place [nats/rad] (with c_min = 3 per cell it keeps the model "
                 "well posed)")
       ->capture_default_str();
+  t->add_option("--heading-feature", c->headingFeatures,
+                "--model lattice: a heading-dependent feature KIND:SOURCE (repeatable), e.g. wrong_side:road: 1 on "
+                "the half of SOURCE whose nearest edge is on the left of travel (docs/learning.md)");
   t->add_option("--name", c->name, "the behaviour's name (default: the feature set's)");
   t->add_option("--png", c->png, "heat map of the first demonstration's expected visitation under the learned weights");
   t->add_option("--out", c->out, "behaviour YAML to write (atomically)")->required();
@@ -229,7 +233,8 @@ void printTrainingSummary(const learn::TrainResult& result, const learn::Trainin
 //! profile's primitives, then [theta; eta] trained; the behaviour records the primitive terms.
 int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::FeatureSet& set, const LoadedDemos& demos,
                     const LoadedDemos& heldOut, const std::map<std::string, learn::SiteFeatures>& sites,
-                    std::vector<double> params0, const std::vector<double>& warmTerms) {
+                    std::vector<double> params0, const std::vector<double>& warmTerms,
+                    const std::vector<double>& warmHeading) {
   if (c.profile.empty())
     return fail("train --model lattice: expected --profile (its motion primitives and footprint make the lattice)");
   if (!(c.fitBand >= 0.0) || !std::isfinite(c.fitBand))
@@ -248,6 +253,11 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
   po.maxFitError_m = c.maxFit;
   learn::LatticeModelOptions mo;
   mo.minTurnInPlaceCost = c.minTurnInPlace;
+  for (const auto& h : c.headingFeatures) {
+    auto spec = learn::HeadingFeatureSpec::parse(h);
+    if (!spec) return fail("--heading-feature: " + spec.error().message);
+    mo.headingFeatures.push_back(*spec);
+  }
   const auto project = [&](const LoadedDemos& in, std::vector<learn::LatticeDemonstration>& out) -> core::Status {
     for (std::size_t i = 0; i < in.demos.size(); ++i) {
       auto d = learn::projectDemonstration(in.demos[i], in.trajectories[i], *prims, profile->footprint, po, mo);
@@ -264,6 +274,8 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
   const std::size_t nf = set.featureCount();
   for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
     params0.push_back(warmTerms.size() == learn::kPrimitiveTerms ? std::log(warmTerms[j]) : 0.0);
+  for (std::size_t k = 0; k < mo.headingFeatures.size(); ++k)
+    params0.push_back(k < warmHeading.size() ? warmHeading[k] : 0.0);
 
   learn::TrainOptions options;
   options.maxIterations = c.maxIterations;
@@ -292,6 +304,9 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
   b.minTurnInPlaceCost = mo.minTurnInPlaceCost;
   for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
     b.primitiveTerms.push_back(std::exp(std::min(result->theta[nf + j], learn::kMaxExponent)));
+  b.headingFeatures = mo.headingFeatures;
+  for (std::size_t k = 0; k < mo.headingFeatures.size(); ++k)
+    b.headingWeights.push_back(result->theta[nf + learn::kPrimitiveTerms + k]);
   learn::TrainingRecord rec = trainingRecord(c, demos.names, *result, seconds);
   std::optional<double> heldOutLL;
   if (!latticeHeldOut.empty()) {
@@ -337,6 +352,12 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
            {"log_likelihood", result->logLikelihood}, {"initial_log_likelihood", result->initialLogLikelihood},
            {"iterations", rec.iterations}, {"evaluations", result->evaluations}, {"seconds", seconds},
            {"weights", weights}, {"primitive_terms", terms}, {"fits", fits}, {"out", c.out}};
+    if (!b.headingFeatures.empty()) {
+      json hw = json::array();
+      for (std::size_t k = 0; k < b.headingFeatures.size(); ++k)
+        hw.push_back({{"feature", b.headingFeatures[k].name()}, {"weight", b.headingWeights[k]}});
+      j["heading_features"] = hw;
+    }
     if (heldOutLL) j["held_out_log_likelihood"] = *heldOutLL;
     std::cout << j.dump(2) << "\n";
     return code;
@@ -344,6 +365,8 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
   printTrainingSummary(*result, rec, seconds, nDemos, heldOutLL, latticeHeldOut.size());
   std::printf("%-24s %12s\n", "feature", "weight");
   for (std::size_t f = 0; f < nf; ++f) std::printf("%-24s %12.4f\n", names[f].c_str(), result->theta[f]);
+  for (std::size_t k = 0; k < b.headingFeatures.size(); ++k)
+    std::printf("%-24s %12.4f  (heading feature)\n", b.headingFeatures[k].name().c_str(), b.headingWeights[k]);
   std::printf("%-24s %12s  %s\n", "primitive term", "value", "unit");
   for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
     std::printf("%-24s %12.4f  %s\n", learn::primitiveTermName(j), b.primitiveTerms[j], learn::primitiveTermUnit(j));
@@ -367,7 +390,7 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
   if (!heldOut) return fail(heldOut.error().message);
 
   const std::size_t nf = set->featureCount();
-  std::vector<double> theta0, warmTerms;
+  std::vector<double> theta0, warmTerms, warmHeading;
   if (c.init == "random") {
     theta0 = learn::randomWeights(nf, c.seed);
   } else if (c.init == "zeros") {
@@ -380,8 +403,10 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
                   std::to_string(warm->weights.size()) + ") but --features " + c.features + " has other features");
     theta0 = warm->weights;
     warmTerms = warm->primitiveTerms;
+    if (warm->headingFeatures.size() == c.headingFeatures.size()) warmHeading = warm->headingWeights;
   }
-  if (c.model == "lattice") return runTrainLattice(c, jsonOut, *set, *demos, *heldOut, sites, theta0, warmTerms);
+  if (c.model == "lattice") return runTrainLattice(c, jsonOut, *set, *demos, *heldOut, sites, theta0, warmTerms, warmHeading);
+  if (!c.headingFeatures.empty()) return fail("--heading-feature: heading features need --model lattice (the grid model has no heading)");
 
   learn::TrainOptions options;
   options.maxIterations = c.maxIterations;

@@ -532,8 +532,26 @@ core::Status Stack::applyLearnedActionCosts() {
     total.resize(costs.size(), 0.0);
     for (std::size_t k = 0; k < costs.size(); ++k) total[k] += costs[k];
   }
-  if (total.empty() && profile_.costMode.kind != lattice::CostMode::Kind::Integral) return core::Ok{};
-  return env_->setLearnedActionCosts(total);
+  // Heading features: direction-dependent extra cell costs, summed over the reward layers.
+  std::shared_ptr<std::vector<float>> heading;
+  for (std::size_t i = 0; i < map_->layerCount(); ++i) {
+    const auto* reward = dynamic_cast<const learn::IocRewardLayer*>(&map_->layer(i));
+    if (reward == nullptr) continue;
+    const auto extra = reward->headingCosts(primitives_->headings());
+    if (!extra) continue;
+    if (profile_.costMode.kind != lattice::CostMode::Kind::Integral)
+      return core::makeError(profile_.file + ": layer " + reward->name() +
+                             " has a behaviour with heading features, whose costs need the integral cost mode");
+    if (!heading) {
+      heading = std::make_shared<std::vector<float>>(*extra);
+    } else {
+      for (std::size_t k = 0; k < heading->size(); ++k) (*heading)[k] += (*extra)[k];
+    }
+  }
+  if (total.empty() && !heading && profile_.costMode.kind != lattice::CostMode::Kind::Integral) return core::Ok{};
+  if (auto s = env_->setLearnedActionCosts(total); !s) return s;
+  if (!heading && !env_->headingCosts()) return core::Ok{};
+  return env_->setHeadingCosts(std::move(heading));
 }
 
 lattice::PlanResult Stack::plan(const core::Pose2& start, const core::Pose2& goal, const std::atomic<bool>* cancel) const {

@@ -11,6 +11,7 @@
 #include "../lattice/TestPrimitives.hpp"
 #include "LearnTestSupport.hpp"
 #include "latnav/lattice/LatticeEnvironment.hpp"
+#include "latnav/lattice/LatticePlanner.hpp"
 #include "latnav/learn/Behaviour.hpp"
 #include "latnav/learn/RewardLayer.hpp"
 
@@ -122,6 +123,84 @@ TEST(LatticeMaxEnt, GradientMatchesCentralDifferences) {
   EXPECT_NE(grad[5 + 1], 0.0);
   EXPECT_NE(grad[5 + 2], 0.0);
   EXPECT_EQ(grad[5 + 3], 0.0);
+}
+
+// With a heading feature (the wrong side of the road), the gradient of its weight and of every
+// other parameter still matches central differences.
+TEST(LatticeMaxEnt, GradientWithAHeadingFeatureMatchesCentralDifferences) {
+  const World w = smallWorld(20, 11);
+  const auto prims = latnav::testing::makeTestPrimitives(0.5);
+  LatticeModelOptions model;
+  model.headingFeatures = {{"wrong_side", "road"}};
+  auto demo = makeLatticeDemonstration("d", gridPathTrajectory(w, {2, 3}, {17, 15}), w.stack, w.lethal, prims, {}, {},
+                                       model);
+  ASSERT_TRUE(demo) << demo.error().message;
+  ASSERT_TRUE(demo->heading);
+  EXPECT_EQ(latticeParameterCount(*w.stack, model), 5u + kPrimitiveTerms + 1u);
+  // Some road cells are on the wrong side for some headings and not for others.
+  std::size_t ones = 0;
+  for (float v : demo->heading->values) ones += v > 0.5f;
+  EXPECT_GT(ones, 0u);
+  EXPECT_LT(ones, demo->heading->values.size());
+  const std::vector<double> params{0.3, -0.4, 0.6, -0.2, 0.1, -0.5, 0.4, 0.3, -0.2, 0.7};
+  LatticeWorkspace ws;
+  SolverOptions solver;
+  solver.tolerance = 1e-12;
+  std::vector<double> grad(params.size(), 0.0);
+  const auto ev = evaluateLatticeDemonstration(params, *demo, ws, model, solver, &grad);
+  ASSERT_EQ(ev.status, SolveStatus::Converged);
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    const double h = 1e-5;
+    auto pp = params, pm = params;
+    pp[i] += h;
+    pm[i] -= h;
+    const double fp = evaluateLatticeDemonstration(pp, *demo, ws, model, solver).logLikelihood;
+    const double fm = evaluateLatticeDemonstration(pm, *demo, ws, model, solver).logLikelihood;
+    const double fd = (fp - fm) / (2 * h);
+    EXPECT_NEAR(grad[i], fd, 1e-5 * (1.0 + std::abs(fd))) << "parameter " << i;
+  }
+  EXPECT_NE(grad.back(), 0.0);
+  // A zero heading weight gives the model without heading features exactly.
+  auto plain = makeLatticeDemonstration("d", gridPathTrajectory(w, {2, 3}, {17, 15}), w.stack, w.lethal, prims, {});
+  auto zero = params;
+  zero.back() = 0.0;
+  const std::vector<double> base(params.begin(), params.end() - 1);
+  EXPECT_NEAR(evaluateLatticeDemonstration(zero, *demo, ws, model, solver).logLikelihood,
+              evaluateLatticeDemonstration(base, *plain, ws, {}, solver).logLikelihood, 1e-9);
+}
+
+// wrong_side:road on a straight road along x: driving east (+x) the wrong half is the northern
+// one, driving west the southern one; driving north or south across the road there is no wrong
+// half (cross(u, grad d) = 0 off the ends).
+TEST(HeadingFeatures, WrongSideOfAStraightRoadDependsOnTheDirectionOfTravel) {
+  const core::GridGeometry g{30, 12, 0.5, {0, 0}};
+  costlayers::BinaryMaps maps;
+  maps["road"] = core::Grid<std::uint8_t>(g, 0);
+  for (int y = 3; y <= 8; ++y)
+    for (int x = 0; x < 30; ++x) maps["road"](x, y) = 1;  // 6 cells wide: y in [3, 8]
+  const auto stack = testing::makeStack(testing::featureSet("t", {{"road", {}}}), maps);
+  const auto headings = primitives::HeadingSet::uniform(16);
+  auto hf = computeHeadingFeatures(*stack, {{"wrong_side", "road"}}, headings);
+  ASSERT_TRUE(hf) << hf.error().message;
+  const int east = 0, west = 8, north = 4;
+  for (int x = 5; x < 25; ++x) {
+    for (int y : {3, 4, 5}) {  // southern half
+      EXPECT_EQ(hf->at(0, east, g.index(x, y)), 0.0f);
+      EXPECT_EQ(hf->at(0, west, g.index(x, y)), 1.0f);
+      EXPECT_EQ(hf->at(0, north, g.index(x, y)), 0.0f);
+    }
+    for (int y : {6, 7, 8}) {  // northern half
+      EXPECT_EQ(hf->at(0, east, g.index(x, y)), 1.0f);
+      EXPECT_EQ(hf->at(0, west, g.index(x, y)), 0.0f);
+    }
+    EXPECT_EQ(hf->at(0, east, g.index(x, 1)), 0.0f);  // grass
+  }
+  auto bad = computeHeadingFeatures(*stack, {{"wrong_side", "gravel"}}, headings);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("no feature 'gravel' (it has: road"), std::string::npos) << bad.error().message;
+  EXPECT_FALSE(HeadingFeatureSpec::parse("left_side:road"));
+  EXPECT_FALSE(HeadingFeatureSpec::parse("road"));
+  EXPECT_EQ(HeadingFeatureSpec::parse("wrong_side:road").value().source, "road");
 }
 
 // Leaving out the states whose hard cost through them exceeds the demonstration's by 30 nats
@@ -300,6 +379,85 @@ TEST(LatticeMaxEnt, TheRewardLayersPrimitiveCostsReachThePlannersActions) {
   b.primitiveTerms.clear();
   ASSERT_TRUE(layer.setBehaviour(b));
   EXPECT_TRUE(layer.primitiveCosts(*prims).empty());
+}
+
+}  // namespace
+}  // namespace latnav::learn
+
+namespace latnav::learn {
+namespace {
+
+// A lattice behaviour with the heading feature wrong_side:road reaches the planner: on a straight
+// road the plan east keeps to the southern half and the plan west to the northern half, and a
+// straight action's cost differs between the halves by exactly the learned share.
+TEST(LatticeMaxEnt, HeadingFeatureCostsMakeThePlannerKeepRight) {
+  const core::GridGeometry g{60, 16, 0.5, {0, 0}};
+  costlayers::BinaryMaps maps;
+  maps["road"] = core::Grid<std::uint8_t>(g, 0);
+  for (int y = 4; y <= 11; ++y)
+    for (int x = 0; x < 60; ++x) maps["road"](x, y) = 1;  // 4 m wide, y in [2, 6] m; centre 4 m
+  const auto stack = testing::makeStack(testing::featureSet("t", {{"road", {}}}), maps);
+  const auto prims = latnav::testing::makeTestPrimitives(0.5);
+  Behaviour b;
+  b.name = "keep_right";
+  b.featureSet = testing::featureSet("t", {{"road", {}}});
+  b.weights.assign(b.featureSet.featureCount(), 0.0);
+  b.model = "lattice";
+  b.primitiveTerms = {0.5, 0.5, 0.5, 0.5};
+  b.minTurnInPlaceCost = 4.0;
+  b.headingFeatures = {{"wrong_side", "road"}};
+  b.headingWeights = {2.0};
+  ASSERT_TRUE(b.validate());
+  // The YAML round trip keeps them.
+  auto back = Behaviour::parse(b.toYaml(), "b.yaml");
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_EQ(back->headingFeatures.size(), 1u);
+  EXPECT_EQ(back->headingFeatures[0].name(), "wrong_side:road");
+  EXPECT_EQ(back->headingWeights[0], 2.0);
+
+  IocRewardLayer layer("reward", costlayers::CombineRule::Sum, 1.0);
+  ASSERT_TRUE(layer.configure(g));
+  ASSERT_TRUE(layer.setFeatures(stack));
+  ASSERT_TRUE(layer.setBehaviour(b));
+  const core::CostGrid master(g, 0.0f);
+  layer.update(master, costlayers::CellWindow::all(g));
+  auto grid = std::make_shared<core::CostGrid>(layer.costs());
+  auto env = lattice::LatticeEnvironment::create(grid, prims, {}, lattice::CostMode::integralMode()).value();
+  const auto extra = layer.headingCosts(prims->headings());
+  ASSERT_TRUE(extra);
+  ASSERT_TRUE(env.setHeadingCosts(extra));
+  // The straight east action (heading 0, one cell): south half vs north half.
+  const lattice::Action* east = nullptr;
+  for (std::uint32_t i = env.actionBegin(0); i < env.actionBegin(1); ++i)
+    if (env.action(i).dx == 1 && env.action(i).dy == 0 && env.action(i).endHeading == 0) east = &env.action(i);
+  ASSERT_NE(east, nullptr);
+  const double south = env.actionCost(30, 6, *east), north = env.actionCost(30, 9, *east);
+  const double len = prims->all()[east->primitive].length_m;
+  EXPECT_NEAR(north - south, (std::exp(2.0) - 1.0) / 0.5 * len, 1e-4);
+  lattice::LatticePlanner planner(env);
+  const lattice::PlannerParams params;
+  for (bool toEast : {true, false}) {
+    const core::Pose2 a{toEast ? 1.25 : 28.75, 4.25, toEast ? 0.0 : M_PI}, z{toEast ? 28.75 : 1.25, 4.25, toEast ? 0.0 : M_PI};
+    const auto r = planner.plan(a, z, params);
+    ASSERT_EQ(r.status, lattice::PlannerStatus::Solved) << r.message;
+    std::size_t n = 0, right = 0;
+    for (const auto& q : r.plan.densePoses)
+      if (q.x > 8.0 && q.x < 22.0) ++n, right += toEast ? q.y < 4.0 : q.y > 4.0;
+    ASSERT_GT(n, 10u);
+    EXPECT_EQ(right, n) << (toEast ? "east" : "west");
+  }
+  // Without the heading costs the two halves cost the same.
+  ASSERT_TRUE(env.setHeadingCosts(nullptr));
+  EXPECT_EQ(env.actionCost(30, 6, *east), env.actionCost(30, 9, *east));
+  std::vector<float> bad(extra->size(), 0.0f);
+  bad[7] = -1.0f;
+  EXPECT_FALSE(env.setHeadingCosts(std::make_shared<const std::vector<float>>(bad)));
+  // A grid behaviour cannot have heading features.
+  b.model = "grid";
+  b.primitiveTerms.clear();
+  auto v = b.validate();
+  ASSERT_FALSE(v);
+  EXPECT_NE(v.error().message.find("a grid behaviour has no heading features"), std::string::npos);
 }
 
 }  // namespace

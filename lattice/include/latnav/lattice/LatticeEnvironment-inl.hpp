@@ -25,6 +25,16 @@ namespace latnav::lattice {
     }
     for (std::uint32_t i = a.footprintBegin; i < a.footprintEnd; ++i)
       if (src[footprintFlat_[i]] == kInfF) return kInfD;
+    if (headingCosts_) {
+      // Direction-dependent extra cost of each centre cell in the heading bin it is crossed in.
+      const std::size_t cells = grid_->size();
+      const auto at = static_cast<std::ptrdiff_t>(y) * w + x;
+      const float* hc = headingCosts_->data();
+      for (std::uint32_t i = a.centerBegin; i < a.centerEnd; ++i) {
+        const auto c = static_cast<std::size_t>(at + centerFlat_[i]);
+        sum += static_cast<double>(hc[centerBins_[i] * cells + c]) * static_cast<double>(centerLengths_[i]);
+      }
+    }
     return a.multiplier * sum + a.baseCost;
   }
   for (std::uint32_t i = a.centerBegin; i < a.centerEnd; ++i) {
@@ -38,6 +48,14 @@ namespace latnav::lattice {
     const int cx = x + footprintCellTable_[i].dx, cy = y + footprintCellTable_[i].dy;
     if (cx < 0 || cy < 0 || cx >= w || cy >= height_) return kInfD;
     if (g[static_cast<std::size_t>(cy) * w + cx] == kInfF) return kInfD;
+  }
+  if (headingCosts_) {
+    const std::size_t cells = grid_->size();
+    const float* hc = headingCosts_->data();
+    for (std::uint32_t i = a.centerBegin; i < a.centerEnd; ++i) {
+      const std::size_t c = static_cast<std::size_t>(y + centerCells_[i].dy) * w + (x + centerCells_[i].dx);
+      sum += static_cast<double>(hc[centerBins_[i] * cells + c]) * static_cast<double>(centerLengths_[i]);
+    }
   }
   return a.multiplier * sum + a.baseCost;
 }

@@ -73,6 +73,13 @@ class LatticeEnvironment {
   //! (learn::IocRewardLayer::primitiveCosts). Integral mode only. Costs only grow, so every
   //! heuristic's lower bound stays one.
   core::Status setLearnedActionCosts(const std::vector<double>& perPrimitive);
+  //! Direction-dependent cell costs (issue 23: a lattice behaviour's heading features, e.g. the
+  //! wrong side of the road): costs[b * cells + c] [per metre, finite, >= 0] is added to cell
+  //! c's cost where an action's centre line crosses it travelling in heading bin b
+  //! (centerTravelBins). Size headingCount() x the grid's cells; nullptr: none. Integral mode
+  //! only. Costs only grow, so every heuristic's lower bound stays one.
+  core::Status setHeadingCosts(std::shared_ptr<const std::vector<float>> costs);
+  const std::shared_ptr<const std::vector<float>>& headingCosts() const { return headingCosts_; }
 
   const core::CostGrid& grid() const { return *grid_; }
   const core::GridGeometry& geometry() const { return grid_->geometry(); }
@@ -99,6 +106,12 @@ class LatticeEnvironment {
   }
   std::span<const float> centerLengths(const Action& a) const {
     return {centerLengths_.data() + a.centerBegin, a.centerEnd - a.centerBegin};
+  }
+  //! Per centre cell of an action: the heading bin of travel there (the direction the centre
+  //! line crosses the cell, backwards for reverse primitives; the start heading's where it has
+  //! no length). Integral mode; SBPL mode: the start heading.
+  std::span<const std::uint16_t> centerTravelBins(const Action& a) const {
+    return {centerBins_.data() + a.centerBegin, a.centerEnd - a.centerBegin};
   }
 
   //! Cost of taking action `a` from cell (x, y); +inf when it leaves the map or collides.
@@ -150,6 +163,8 @@ class LatticeEnvironment {
   std::vector<std::uint32_t> incoming_, incomingOffsets_;
   std::vector<CellOffset> centerCells_;
   std::vector<float> centerLengths_;
+  std::vector<std::uint16_t> centerBins_;
+  std::shared_ptr<const std::vector<float>> headingCosts_;
   std::vector<CellOffset> footprintCellTable_;
   // The same offsets as flat index offsets (dy * width + dx), for actions that stay inside the map.
   std::vector<std::int32_t> centerFlat_, footprintFlat_;

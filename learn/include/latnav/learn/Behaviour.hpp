@@ -26,6 +26,7 @@
 
 #include "latnav/core/Expected.hpp"
 #include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/learn/HeadingFeatures.hpp"
 
 namespace latnav::learn {
 
@@ -53,6 +54,10 @@ struct Behaviour {
   //! grid, nats per rad), and the in-place turning floor [nats/rad]. Empty / 0 for grid.
   std::vector<double> primitiveTerms;
   double minTurnInPlaceCost = 0.0;
+  //! lattice: heading-dependent features (HeadingFeatures.hpp) and their weights, inside the
+  //! exponent with the cell features (YAML `heading_features: {wrong_side:road: 1.9}`).
+  std::vector<HeadingFeatureSpec> headingFeatures;
+  std::vector<double> headingWeights;
   std::optional<TrainingRecord> training;
   std::string file;  //!< where it was loaded from, for messages
 

@@ -57,6 +57,7 @@
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/learn/Demonstration.hpp"
+#include "latnav/learn/HeadingFeatures.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
 #include "latnav/primitives/MotionPrimitiveSet.hpp"
 
@@ -83,6 +84,10 @@ double primitiveFixedCost(const std::array<double, kPrimitiveTerms>& measures, c
 struct LatticeModelOptions {
   double minStepCost = kMinStepCost;  //!< c_min: the cheapest cell's cost per cell length [nats]
   double minTurnInPlaceCost = 4.0;    //!< f_turn [nats/rad]
+  //! Heading-dependent features (HeadingFeatures.hpp): with them a centre cell crossed in heading
+  //! bin b costs c_min + exp(theta^T phi(cell) + theta_H^T psi(cell, b)), theta_H the parameters
+  //! after the primitive terms.
+  std::vector<HeadingFeatureSpec> headingFeatures;
 };
 
 //! The largest over headings of sum_a exp(-(floor cost of a)) with every cell at c_min and every
@@ -104,6 +109,8 @@ struct LatticeDemonstration {
     std::uint32_t action = 0;   //!< index into env->actions() (its start heading is the state's)
   };
   std::vector<Step> steps;      //!< start state .. the action that reaches the goal cell
+  //! The model's heading features on the stack (nullptr: none).
+  std::shared_ptr<const HeadingFeatures> heading;
   int goalX = 0, goalY = 0;
   double fitMhd_m = 0.0;        //!< modified Hausdorff distance, chain vs trajectory
   double fitMax_m = 0.0;        //!< largest distance of a chain pose to the trajectory
@@ -135,6 +142,8 @@ core::Expected<LatticeDemonstration> projectDemonstration(Demonstration grid, co
 struct LatticeWorkspace {
   std::vector<double> expU;       //!< exp(theta^T phi) per cell; 0 where clamped
   std::vector<double> cellCost;   //!< c per cell
+  std::vector<double> cellU;      //!< theta^T phi per cell
+  std::vector<double> expUH, cellCostH;  //!< with heading features: the same per (bin, cell)
   std::vector<double> fixedCost;  //!< per action: its cost's part that does not depend on the map
   std::vector<std::array<double, kPrimitiveTerms>> measures;  //!< per action: psi (primitiveMeasures)
   std::vector<double> hard;       //!< B per state ((h * H + y) * W + x), up to the bound
@@ -158,8 +167,8 @@ struct LatticeEvaluation {
   SolveStatus status = SolveStatus::Converged;
 };
 
-//! Parameter count: the stack's features, then kPrimitiveTerms.
-std::size_t latticeParameterCount(const costlayers::FeatureStack& stack);
+//! Parameter count: the stack's features, then kPrimitiveTerms, then the model's heading features.
+std::size_t latticeParameterCount(const costlayers::FeatureStack& stack, const LatticeModelOptions& model = {});
 
 //! LL of one demonstration under `params` and (when given, sized like params) its gradient ADDED
 //! to *gradient. Leaves W and D in ws. Solves for the states whose hard cost from the start

@@ -25,6 +25,7 @@
 #include "latnav/costlayers/CostLayer.hpp"
 #include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/learn/Behaviour.hpp"
+#include "latnav/learn/HeadingFeatures.hpp"
 #include "latnav/primitives/MotionPrimitiveSet.hpp"
 
 namespace latnav::costlayers {
@@ -69,6 +70,13 @@ class IocRewardLayer : public costlayers::CostLayer {
   //! planner adds them to the actions (LatticeEnvironment::setLearnedActionCosts). Empty for a
   //! grid behaviour or before one is set.
   std::vector<double> primitiveCosts(const primitives::MotionPrimitiveSet& primitives) const;
+  //! A lattice behaviour's heading features as direction-dependent extra costs on the layer's
+  //! grid for the planner (LatticeEnvironment::setHeadingCosts): [bin * cells + cell] per metre,
+  //! times the scale, >= 0. A cell crossed in bin b costs scale * (c_min + exp(theta^T phi +
+  //! theta_H^T psi(b))) / r_f in all; the layer's own cost (update) holds the cheapest bin's
+  //! share, so these extras never go below 0 and the planner's heuristics stay admissible.
+  //! nullptr without heading features; 0 on cells the layer makes NaN, lethal or unobserved.
+  std::shared_ptr<const std::vector<float>> headingCosts(const primitives::HeadingSet& headings) const;
   std::shared_ptr<const costlayers::FeatureStack> features() const { return features_; }
   double scale() const { return scale_; }
 
@@ -80,7 +88,14 @@ class IocRewardLayer : public costlayers::CostLayer {
   struct PrimitiveTerms {
     std::vector<double> values;
     double minTurnInPlaceCost = 0.0;
+    std::vector<HeadingFeatureSpec> headingFeatures;
+    std::vector<double> headingWeights;
   };
+  //! Per heading feature and feature cell: whether some heading has psi = 1 there (the cell has a
+  //! side), for the cheapest bin's share in update(); rebuilt when the stack or behaviour changes.
+  void rebuildHeadingSides();
+  std::vector<std::vector<std::uint8_t>> headingSides_;
+  bool headingSidesValid_ = false;
   std::atomic<std::shared_ptr<const PrimitiveTerms>> terms_;
   std::atomic<std::size_t> featureCount_{0};  //!< the stack's, for setWeights from other threads
   std::atomic<bool> dirty_{true};             //!< everything (weights or the stack replaced)
