@@ -174,7 +174,7 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
       "--seeds", c->experimentSeeds,
       "paper: several seeds, e.g. 1,2,3: the suite per seed under OUT/seedN, and OUT/report.md "
       "and results.json pooled over them (mean, standard deviation); one seed runs as --seed N");
-  c->experimentRun->add_option("--only", c->only, "experiments to run: edge_of_road_a, edge_of_road_b, covert, zod");
+  c->experimentRun->add_option("--only", c->only, "experiments to run: edge_of_road_a, edge_of_road_b, covert, zod, online; keep_right (beyond the paper, issue 23: run only when named)");
   c->experimentRun->add_option("--l2", c->l2, "the learner's ridge penalty (default 0.1)");
   c->experimentRun->add_option("--survey", c->survey,
                                "lane spacing [m] of the robot's survey of each demonstration's area before it is "

@@ -341,6 +341,50 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
   rec.seed = subSeed(seed, 1000);
   out.behaviour.training = rec;
   out.seconds = secondsSince(t0);
+  if (setup.latticeModel) {
+    // The lattice learner on the same demonstrations (issue 23): their trajectories projected
+    // onto the IOC profile's primitives, trained from random weights with the same budget.
+    const auto tl = Clock::now();
+    const double res = demos.front().stack->geometry().resolution_m;
+    auto prims = navstack::profilePrimitives(setup.ioc, res);
+    if (!prims) return core::makeError("lattice training: " + prims.error().message);
+    std::vector<learn::LatticeDemonstration> lattice;
+    for (std::size_t k = 0; k < demos.size(); ++k) {
+      auto d = learn::projectDemonstration(demos[k], out.demos[k].trajectory, *prims, setup.ioc.footprint, {},
+                                           *setup.latticeModel);
+      if (!d) return core::makeError("lattice training: " + d.error().message);
+      lattice.push_back(std::move(*d));
+    }
+    auto params0 = learn::randomWeights(featureSet.featureCount(), subSeed(seed, 1000));
+    params0.resize(latticeParameterCount(*demos.front().stack, *setup.latticeModel), 0.0);
+    learn::TrainOptions lo = options;
+    auto lt = learn::trainLatticeMaxEnt(lattice, params0, *setup.latticeModel, lo,
+                                        core::StopCondition::afterSeconds(setup.trainTimeLimit_s));
+    if (!lt) return core::makeError("lattice training: " + lt.error().message);
+    const std::size_t nf = featureSet.featureCount();
+    learn::Behaviour b;
+    b.name = featureSet.name + "_lattice";
+    b.featureSet = featureSet;
+    b.weights.assign(lt->theta.begin(), lt->theta.begin() + static_cast<std::ptrdiff_t>(nf));
+    b.model = "lattice";
+    b.minTurnInPlaceCost = setup.latticeModel->minTurnInPlaceCost;
+    for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
+      b.primitiveTerms.push_back(std::exp(std::min(lt->theta[nf + j], learn::kMaxExponent)));
+    b.headingFeatures = setup.latticeModel->headingFeatures;
+    for (std::size_t k = 0; k < b.headingFeatures.size(); ++k) b.headingWeights.push_back(lt->theta[nf + learn::kPrimitiveTerms + k]);
+    learn::TrainingRecord lrec = rec;
+    lrec.iterations = lt->history.empty() ? 0 : lt->history.back().iteration;
+    lrec.evaluations = lt->evaluations;
+    lrec.status = learn::toString(lt->status);
+    lrec.logLikelihood = lt->logLikelihood;
+    lrec.initialLogLikelihood = lt->initialLogLikelihood;
+    lrec.seconds = secondsSince(tl);
+    b.training = lrec;
+    if (auto v = b.validate(); !v) return core::makeError("lattice training: " + v.error().message);
+    out.lattice = std::move(b);
+    out.latticeTraining = *lt;
+    out.latticeSeconds = secondsSince(tl);
+  }
   return out;
 }
 
@@ -482,7 +526,9 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
     profiles.push_back(p);
     result.extraNames.push_back(p.name);
   }
-  auto robot = SiteRobot::create(world, robotOptions(world, result.geometry, setup, seed), profiles, &learned);
+  std::vector<std::shared_ptr<const learn::Behaviour>> perProfile(2);
+  perProfile.insert(perProfile.end(), setup.extraBehaviours.begin(), setup.extraBehaviours.end());
+  auto robot = SiteRobot::create(world, robotOptions(world, result.geometry, setup, seed), profiles, &learned, perProfile);
   if (!robot) return core::makeError("site (" + from + ", " + to + "): " + robot.error().message);
 
   core::Trajectory gt;

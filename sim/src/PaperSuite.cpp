@@ -169,6 +169,23 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
      << tr.evaluations << " evaluations, log-likelihood " << fmt(tr.initialLogLikelihood) << " -> " << fmt(tr.logLikelihood)
      << ", " << fmt(x.trained.seconds) << " s" << (x.name == "edge_of_road_b" ? " (the behaviour learned in environment A)" : "")
      << ".\n\n";
+  if (x.trained.lattice && x.trained.latticeTraining) {
+    const auto& lt = *x.trained.latticeTraining;
+    md << "Lattice learner (learn/LatticeMaxEnt.hpp, the IOC profile's primitives) on the same demonstrations: status "
+       << learn::toString(lt.status) << ", " << lt.evaluations << " evaluations, log-likelihood " << fmt(lt.initialLogLikelihood)
+       << " -> " << fmt(lt.logLikelihood) << ", " << fmt(x.trained.latticeSeconds) << " s";
+    for (std::size_t k = 0; k < x.trained.lattice->headingFeatures.size(); ++k)
+      md << "; heading feature " << x.trained.lattice->headingFeatures[k].name() << " weight "
+         << fmt(x.trained.lattice->headingWeights[k]);
+    md << ". Its plans run as the profile `" << (x.extraNames.empty() ? std::string("?") : x.extraNames.back()) << "`.\n\n";
+  }
+  if (!x.rightSide.empty()) {
+    md << "Executed samples on the right half of the road in the direction of travel (of those on a road cell with a "
+          "side; the demonstrator's rule):\n\n| driver | samples | on the right |\n|---|---|---|\n";
+    for (const auto& r : x.rightSide)
+      md << "| " << r.driver << " | " << r.samples << " | " << fmt(100.0 * r.fraction()) << " % |\n";
+    md << "\n";
+  }
   if (std::isfinite(x.trained.plannedLogLikelihood))
     md << "With the learned weights, the executed demonstrations have log-likelihood " << fmt(x.trained.executedLogLikelihood)
        << " and the demonstrator's own planned paths (what it meant to drive, on the same maps) "
@@ -382,23 +399,29 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
        o.quick ? 2 : 4, kPaperCovert, false, kCovertSurvey_m},
       {"zod", "Zone-of-danger avoidance, environment B (paper Table 6)", "B", "standard.yaml", DemoBehaviour::ZoneAvoidance,
        o.quick ? 8 : 12, o.quick ? 1 : 3, o.quick ? 2 : 4, kPaperZod, false},
+      // Beyond the paper (issue 23), run only when named (--only keep_right): the demonstrator
+      // keeps to the right of the road in its direction of travel; the grid learner and the
+      // lattice learner with the heading feature wrong_side:road are trained on the same drives.
+      {"keep_right", "Keep right, environment A (beyond the paper: issue 23)", "A", "edge_of_road.yaml",
+       DemoBehaviour::KeepRight, 6, 1, o.quick ? 2 : 7, {}, false},
   };
   for (const auto& name : o.only)
     if (name != "online" && std::none_of(plans.begin(), plans.end(), [&](const ExperimentPlan& p) { return p.name == name; }))
-      return core::makeError("experiment '" + name + "' is not one of edge_of_road_a, edge_of_road_b, covert, zod, online");
+      return core::makeError("experiment '" + name + "' is not one of edge_of_road_a, edge_of_road_b, covert, zod, online, keep_right");
   for (const auto& [behaviour, file] : o.featureSets)
     if (behaviour != "edge_of_road" && behaviour != "covert" && behaviour != "zod")
       return core::makeError("feature set for '" + behaviour + "' (" + file +
                              "): expected a behaviour of the suite: edge_of_road, covert or zod");
   auto wanted = [&](const std::string& name) {
-    return o.only.empty() || std::find(o.only.begin(), o.only.end(), name) != o.only.end();
+    const bool named = std::find(o.only.begin(), o.only.end(), name) != o.only.end();
+    return name == "keep_right" ? named : (o.only.empty() || named);
   };
 
   // The two worlds, generated once (seeded) and saved with the report.
   WorldGenParams pa{WorldKind::Intersection, o.seed, o.quick ? 110.0 : 160.0, o.quick ? 0.2 : 0.1, 4};
   WorldGenParams pb{WorldKind::Village, o.seed + 1, o.quick ? 150.0 : 220.0, o.quick ? 0.2 : 0.1, o.quick ? 8 : 12};
   std::optional<World> worldA, worldB;
-  const bool needA = wanted("edge_of_road_a") || wanted("edge_of_road_b");
+  const bool needA = wanted("edge_of_road_a") || wanted("edge_of_road_b") || wanted("keep_right");
   const bool needB = wanted("edge_of_road_b") || wanted("covert") || wanted("zod");
   if (needA) {
     auto w = generateWorld(pa);
@@ -506,12 +529,26 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       if (planSetup.surveyLaneSpacing_m > 0)
         say(plan.name + ": the robot surveys each demonstration's area first (lanes " +
             fmt(planSetup.surveyLaneSpacing_m) + " m apart)");
+      if (plan.behaviour == DemoBehaviour::KeepRight) {
+        learn::LatticeModelOptions lm;
+        lm.headingFeatures = {{"wrong_side", "road"}};
+        planSetup.latticeModel = lm;
+      }
       auto trained = trainBehaviour(trainWorld, plan.behaviour, *featureSet, pairs, planSetup, o.seed + 101 * e);
       if (!trained) return core::makeError(plan.name + ": " + trained.error().message);
       out.trained = std::move(*trained);
       say(plan.name + ": trained in " + fmt(out.trained.seconds) + " s (" + learn::toString(out.trained.training.status) +
           ", " + std::to_string(out.trained.training.evaluations) + " evaluations, LL " +
           fmt(out.trained.training.initialLogLikelihood) + " -> " + fmt(out.trained.training.logLikelihood) + ")");
+      if (out.trained.latticeTraining) {
+        const auto& lt = *out.trained.latticeTraining;
+        std::string hw;
+        for (std::size_t k = 0; k < out.trained.lattice->headingFeatures.size(); ++k)
+          hw += ", " + out.trained.lattice->headingFeatures[k].name() + " " + fmt(out.trained.lattice->headingWeights[k]);
+        say(plan.name + ": lattice learner trained in " + fmt(out.trained.latticeSeconds) + " s (" + learn::toString(lt.status) +
+            ", " + std::to_string(lt.evaluations) + " evaluations, LL " + fmt(lt.initialLogLikelihood) + " -> " +
+            fmt(lt.logLikelihood) + hw + ")");
+      }
       if (plan.name == "edge_of_road_a") edgeA = out.trained;
     }
     if (!wanted(plan.name)) continue;
@@ -558,9 +595,24 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
         if (static_cast<int>(sites.size()) < plan.sites) sites.push_back(s);
     }
     if (sites.empty()) return core::makeError(plan.name + ": the world has no usable test site");
+    // The lattice learner's behaviour runs as one more profile: the IOC profile with it.
+    ExperimentSetup siteSetup = *setup;
+    if (out.trained.lattice) {
+      navstack::Profile latticeProfile = setup->ioc;
+      latticeProfile.name = setup->ioc.name + "_lattice";
+      siteSetup.extraBehaviours.resize(siteSetup.extraProfiles.size());
+      siteSetup.extraProfiles.push_back(latticeProfile);
+      siteSetup.extraBehaviours.push_back(std::make_shared<const learn::Behaviour>(*out.trained.lattice));
+    }
+    std::optional<DirectionalCost> sides;
+    if (plan.behaviour == DemoBehaviour::KeepRight) {
+      auto d = demonstratorDirections(world, plan.behaviour, setup->demonstrator);
+      if (!d) return d.error();
+      sides = std::move(*d);
+    }
     for (std::size_t s = 0; s < sites.size(); ++s) {
       say(plan.name + ": site (" + sites[s].first + ", " + sites[s].second + "), " + std::to_string(plan.trials) + " trials");
-      auto site = runSite(world, sites[s].first, sites[s].second, plan.behaviour, out.trained.behaviour, *setup, plan.trials,
+      auto site = runSite(world, sites[s].first, sites[s].second, plan.behaviour, out.trained.behaviour, siteSetup, plan.trials,
                           o.seed + 1000 * (e + 1) + s);
       if (!site) return core::makeError(plan.name + ": " + site.error().message);
       std::string extraText;
@@ -568,6 +620,21 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
         extraText += ", " + site->extraNames[k] + " " + fmt(site->extras[k].mean) + " m";
       say(plan.name + ": site (" + sites[s].first + ", " + sites[s].second + "): baseline mean MHD " +
           fmt(site->baseline.mean) + " m, IOC " + fmt(site->ioc.mean) + " m" + extraText);
+      if (sides) {
+        for (const auto& run : site->runs) {
+          const std::string who = run.step.driver == Driver::GroundTruth ? "gt" : run.profile;
+          auto it = std::find_if(out.rightSide.begin(), out.rightSide.end(), [&](const auto& r) { return r.driver == who; });
+          if (it == out.rightSide.end()) {
+            out.rightSide.push_back({who, 0, 0});
+            it = std::prev(out.rightSide.end());
+          }
+          for (const auto& q : run.trajectory.poses)
+            if (const auto r = sides->rightSide({q.x, q.y}, q.theta)) ++it->samples, it->right += *r ? 1 : 0;
+        }
+        std::string text;
+        for (const auto& r : out.rightSide) text += (text.empty() ? "" : ", ") + r.driver + " " + fmt(100.0 * r.fraction()) + " %";
+        say(plan.name + ": samples on the right side of the road: " + text);
+      }
       out.sites.push_back(std::move(*site));
       if (s < plan.paper.size()) out.paper.push_back(plan.paper[s]);
     }

@@ -24,7 +24,8 @@ costlayers::Intel zoneIntel(const std::vector<ZoneOfDanger>& zones) {
 
 core::Expected<SiteRobot> SiteRobot::create(const World& world, const Options& options,
                                             const std::vector<navstack::Profile>& profiles,
-                                            const learn::Behaviour* learned) {
+                                            const learn::Behaviour* learned,
+                                            const std::vector<std::shared_ptr<const learn::Behaviour>>& perProfile) {
   SiteRobot robot;
   robot.world_ = &world;
   robot.options_ = options;
@@ -32,9 +33,11 @@ core::Expected<SiteRobot> SiteRobot::create(const World& world, const Options& o
   auto sensors = SensorStream::create(options.rig);
   if (!sensors) return sensors.error();
   robot.sensors_ = std::make_unique<SensorStream>(std::move(*sensors));
-  const auto behaviour = learned ? std::make_shared<const learn::Behaviour>(*learned) : nullptr;
+  const auto shared = learned ? std::make_shared<const learn::Behaviour>(*learned) : nullptr;
   const costlayers::Intel intel = zoneIntel(options.zones);
-  for (const auto& profile : profiles) {
+  for (std::size_t k = 0; k < profiles.size(); ++k) {
+    const auto& profile = profiles[k];
+    const auto behaviour = k < perProfile.size() && perProfile[k] ? perProfile[k] : shared;
     navstack::StackOptions so;
     so.geometry = options.geometry;
     const bool reward = hasLayer(profile, "ioc_reward");

@@ -28,6 +28,7 @@
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/learn/Behaviour.hpp"
+#include "latnav/learn/LatticeMaxEnt.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
 #include "latnav/navstack/Navigator.hpp"
 #include "latnav/navstack/Profile.hpp"
@@ -66,6 +67,13 @@ struct ExperimentSetup {
   //! built so far and is scored like them. These runs do not sense, and their noise comes from
   //! streams of their own, so the paper's three runs are the same with or without them.
   std::vector<navstack::Profile> extraProfiles;
+  //! Per extra profile (parallel, may be shorter): the behaviour its ioc_reward layer plans with;
+  //! nullptr or missing: the learned one (e.g. the lattice learner's behaviour beside the grid's).
+  std::vector<std::shared_ptr<const learn::Behaviour>> extraBehaviours;
+  //! Set: trainBehaviour also trains the lattice learner (learn/LatticeMaxEnt.hpp) on the same
+  //! demonstrations, with the IOC profile's primitives and footprint and these model options
+  //! (e.g. heading features), into TrainedBehaviour::lattice.
+  std::optional<learn::LatticeModelOptions> latticeModel;
   double gridResolution_m = 0.25;   //!< the robot's maps, learning and planning (Husky scale)
   double siteMargin_m = 20.0;       //!< the site's map extends this far beyond its waypoints and the ground truth's route
   double demoMargin_m = 12.0;       //!< a demonstration's own maps extend this far beyond it
@@ -112,6 +120,10 @@ struct DemoRecord {
 
 struct TrainedBehaviour {
   learn::Behaviour behaviour;
+  //! With ExperimentSetup::latticeModel: the lattice learner's behaviour and training.
+  std::optional<learn::Behaviour> lattice;
+  std::optional<learn::TrainResult> latticeTraining;
+  double latticeSeconds = 0.0;
   std::vector<DemoRecord> demos;
   learn::TrainResult training;
   //! With the learned weights: the log-likelihood of the executed demonstrations (what was

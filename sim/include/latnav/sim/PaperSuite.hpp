@@ -78,6 +78,15 @@ struct ExperimentOutcome {
   //! The extra profiles' names and mean MHD over all sites (NaN when none succeeded), in order.
   std::vector<std::string> extraNames;
   std::vector<double> extraMeanAll;
+  //! keep_right (issue 23): per driver ("gt", the IOC profile, the baseline, each extra), the
+  //! share of executed samples with a road side that are on the right of the direction of
+  //! travel (the demonstrator's rule, sim/Demonstrator.hpp DirectionalCost::rightSide).
+  struct SideShare {
+    std::string driver;
+    std::size_t samples = 0, right = 0;
+    double fraction() const { return samples ? static_cast<double>(right) / static_cast<double>(samples) : std::nan(""); }
+  };
+  std::vector<SideShare> rightSide;
 };
 
 struct SuiteReport {

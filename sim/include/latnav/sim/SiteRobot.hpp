@@ -47,8 +47,10 @@ class SiteRobot {
   //! One navigator per profile; those with an ioc_reward layer plan with `learned` (its feature
   //! set, weights) over the live features. Errors: a profile's stack, an ioc_reward profile
   //! without `learned`.
+  //! `perProfile[k]`, when given and not nullptr, replaces `learned` for profile k.
   static core::Expected<SiteRobot> create(const World& world, const Options& options,
-                                          const std::vector<navstack::Profile>& profiles, const learn::Behaviour* learned);
+                                          const std::vector<navstack::Profile>& profiles, const learn::Behaviour* learned,
+                                          const std::vector<std::shared_ptr<const learn::Behaviour>>& perProfile = {});
 
   //! The demonstrator's (or any given) path driven by the path tracker, sensing live.
   core::Expected<DriveResult> driveAlong(const std::vector<core::Pose2>& path, const DriveParams& params,
