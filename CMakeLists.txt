@@ -89,24 +89,36 @@ endif()
 
 configure_file(cmake/Version.hpp.in ${CMAKE_BINARY_DIR}/generated/latnav/core/Version.hpp @ONLY)
 
-# latnav_module(<name> SOURCES ... PUBLIC_DEPS ... PRIVATE_DEPS ...)
+# latnav_module(<name> [FOLDER <folder>] SOURCES ... PUBLIC_DEPS ... PRIVATE_DEPS ...
+#               [EXCLUDE_HEADERS <file> ...])
+# The module's headers are <folder>/include (folder: the name unless given); EXCLUDE_HEADERS are
+# left out of its install (another module in the same folder installs them).
 function(latnav_module name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "FOLDER" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS;EXCLUDE_HEADERS" ${ARGN})
+  if(NOT ARG_FOLDER)
+    set(ARG_FOLDER ${name})
+  endif()
   add_library(latnav_${name} ${ARG_SOURCES})
   add_library(latnav::${name} ALIAS latnav_${name})
   set_target_properties(latnav_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME latnav_${name}
     POSITION_INDEPENDENT_CODE ON)
   target_include_directories(latnav_${name} PUBLIC
-    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${ARG_FOLDER}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(latnav_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE latnav_warnings ${ARG_PRIVATE_DEPS})
   install(TARGETS latnav_${name} EXPORT latnavTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(DIRECTORY ${name}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  set(_exclude "")
+  foreach(_h ${ARG_EXCLUDE_HEADERS})
+    list(APPEND _exclude PATTERN ${_h} EXCLUDE)
+  endforeach()
+  if(ARG_FOLDER STREQUAL name)
+    install(DIRECTORY ${ARG_FOLDER}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${_exclude})
+  endif()
 endfunction()
 
 include(cmake/Sources.cmake)
-# File I/O with optional third-party readers (ROS 1 bags); LATNAV_WITH_ROSBAG.
+# The ROS 1 bag reader (latnav::rosbag, sources and headers in io/), optional: LATNAV_WITH_ROSBAG.
 include(io/CMakeLists.txt)
 
 target_include_directories(latnav_core PUBLIC
@@ -118,9 +130,11 @@ install(FILES ${CMAKE_BINARY_DIR}/generated/latnav/core/Version.hpp
 add_executable(latnav ${LATNAV_APP_SOURCES})
 target_compile_definitions(latnav PRIVATE LATNAV_SOURCE_ROOT="${PROJECT_SOURCE_DIR}"
   LATNAV_SHARE_ROOT="${CMAKE_INSTALL_FULL_DATADIR}/latnav")
-target_link_libraries(latnav PRIVATE latnav::navstack latnav::baselines latnav::sim CLI11::CLI11 opencv_core latnav_warnings)
-if(TARGET latnav_io)
-  target_link_libraries(latnav PRIVATE latnav::io)
+target_include_directories(latnav PRIVATE ${PROJECT_SOURCE_DIR}/app)
+target_link_libraries(latnav PRIVATE latnav::experiments CLI11::CLI11 nlohmann_json::nlohmann_json
+  opencv_core opencv_imgcodecs opencv_imgproc latnav_warnings)
+if(TARGET latnav_rosbag)
+  target_link_libraries(latnav PRIVATE latnav::rosbag)
   target_compile_definitions(latnav PRIVATE LATNAV_WITH_ROSBAG=1)
 endif()
 install(TARGETS latnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

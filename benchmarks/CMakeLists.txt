@@ -1,19 +1,19 @@
 find_package(benchmark REQUIRED)
 add_executable(latnav_benchmarks PlannerBenchmark.cpp)
-target_link_libraries(latnav_benchmarks PRIVATE latnav::lattice latnav::costlayers benchmark::benchmark_main latnav_warnings)
+target_link_libraries(latnav_benchmarks PRIVATE latnav::lattice latnav::io benchmark::benchmark_main latnav_warnings)
 target_compile_definitions(latnav_benchmarks PRIVATE LATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(latnav_costmap_benchmarks CostMapBenchmark.cpp)
 target_link_libraries(latnav_costmap_benchmarks PRIVATE latnav::costlayers benchmark::benchmark_main latnav_warnings)
 
 add_executable(latnav_raycast_benchmarks RayCastBenchmark.cpp)
-target_link_libraries(latnav_raycast_benchmarks PRIVATE latnav::costlayers benchmark::benchmark_main latnav_warnings)
+target_link_libraries(latnav_raycast_benchmarks PRIVATE latnav::perception benchmark::benchmark_main latnav_warnings)
 
 add_executable(latnav_feature_benchmarks FeatureBenchmark.cpp)
-target_link_libraries(latnav_feature_benchmarks PRIVATE latnav::costlayers benchmark::benchmark_main latnav_warnings)
+target_link_libraries(latnav_feature_benchmarks PRIVATE latnav::perception benchmark::benchmark_main latnav_warnings)
 
 add_executable(latnav_projection_benchmarks ProjectionBenchmark.cpp)
-target_link_libraries(latnav_projection_benchmarks PRIVATE latnav::costlayers benchmark::benchmark_main latnav_warnings)
+target_link_libraries(latnav_projection_benchmarks PRIVATE latnav::perception benchmark::benchmark_main latnav_warnings)
 
 add_executable(latnav_learn_benchmarks LearnBenchmark.cpp)
 target_link_libraries(latnav_learn_benchmarks PRIVATE latnav::learn benchmark::benchmark_main latnav_warnings)

@@ -17,8 +17,8 @@
 #include <random>
 #include <vector>
 
-#include "latnav/costlayers/FeatureStack.hpp"
-#include "latnav/costlayers/LiveFeatures.hpp"
+#include "latnav/perception/FeatureStack.hpp"
+#include "latnav/perception/LiveFeatures.hpp"
 
 namespace {
 

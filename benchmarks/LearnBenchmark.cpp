@@ -11,10 +11,10 @@
 #include <limits>
 #include <random>
 
-#include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/lattice/LatticeEnvironment.hpp"
 #include "latnav/learn/LatticeMaxEnt.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
+#include "latnav/perception/FeatureStack.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
 
 using namespace latnav;

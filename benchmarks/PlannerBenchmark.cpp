@@ -11,7 +11,7 @@
 #include <random>
 #include <string>
 
-#include "latnav/costlayers/RosMap.hpp"
+#include "latnav/io/RosMap.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
 #include "latnav/lattice/SbplEnvironment.hpp"
 #include "latnav/primitives/MprimFormat.hpp"

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "latnav/costlayers/GroundProjection.hpp"
+#include "latnav/perception/GroundProjection.hpp"
 
 namespace {
 

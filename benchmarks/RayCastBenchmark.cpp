@@ -24,8 +24,8 @@
 #include <vector>
 
 #include "latnav/costlayers/LogOddsLayer.hpp"
-#include "latnav/costlayers/MapBuild.hpp"
-#include "latnav/costlayers/ScanLog.hpp"
+#include "latnav/io/ScanLog.hpp"
+#include "latnav/perception/MapBuild.hpp"
 #include "RayCastReference.hpp"
 
 namespace {

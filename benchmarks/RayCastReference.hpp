@@ -10,7 +10,7 @@
 
 #include "latnav/core/Grid.hpp"
 #include "latnav/costlayers/LogOddsLayer.hpp"
-#include "latnav/costlayers/ScanLog.hpp"
+#include "latnav/io/ScanLog.hpp"
 
 namespace latnav::bench {
 

@@ -1,6 +1,6 @@
 # Terrain class table for label images in RUGD's colour coding (RUGD_annotation-colormap.txt, as
 # in ../shared/data/segmentation/rugd): which segmenter labels vote for which of latnav's terrain
-# features (costlayers/LabelImage.hpp has the format).
+# features (perception/LabelImage.hpp has the format).
 #   latnav features build ... --keyframes K --camera C --classes features/rugd_terrain.yaml \
 #     --colours RUGD_annotation-colormap.txt
 # Paved, loose and bare surfaces are all `road` (paper §3.2). Objects (poles, vehicles, people,

@@ -2,7 +2,7 @@
 // each input read twice: with labels as ids only (no vocabulary) and with RUGD's colour map
 // (../shared/data/segmentation/rugd/RUGD_annotation-colormap.txt) naming the labels.
 #include "FuzzSupport.hpp"
-#include "latnav/costlayers/LabelImage.hpp"
+#include "latnav/perception/LabelImage.hpp"
 
 namespace {
 constexpr const char* kRugdColours =

@@ -1,6 +1,6 @@
 // Feature set YAML: maps, blur radii, bias (costlayers::FeatureSet::parse).
 #include "FuzzSupport.hpp"
-#include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/perception/FeatureStack.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   latnav::fuzz::check(latnav::costlayers::FeatureSet::parse(latnav::fuzz::text(data, size), "fuzz.yaml"));

@@ -1,6 +1,6 @@
 // Intel YAML: zones of danger (circles) and regions (polygons) (costlayers::parseIntel).
 #include "FuzzSupport.hpp"
-#include "latnav/costlayers/Intel.hpp"
+#include "latnav/perception/Intel.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   latnav::fuzz::check(latnav::costlayers::parseIntel(latnav::fuzz::text(data, size), "fuzz.yaml"));

@@ -3,7 +3,7 @@
 // names of examples/site/keyframes.yaml: the reader checks only that they exist); the camera has
 // the example site's mounting, so robot poses compose.
 #include "FuzzSupport.hpp"
-#include "latnav/costlayers/CameraConfig.hpp"
+#include "latnav/perception/CameraConfig.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const latnav::costlayers::CameraConfig camera = [] {

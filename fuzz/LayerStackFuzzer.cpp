@@ -6,7 +6,7 @@
 #include <iterator>
 
 #include "FuzzSupport.hpp"
-#include "latnav/costlayers/LayerStack.hpp"
+#include "latnav/io/LayerStack.hpp"
 
 namespace {
 std::string validTiff() {

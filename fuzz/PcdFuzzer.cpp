@@ -1,6 +1,6 @@
 // PCL point-cloud files, ascii and binary (costlayers::parsePcd).
 #include "FuzzSupport.hpp"
-#include "latnav/costlayers/PcdFile.hpp"
+#include "latnav/io/PcdFile.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   latnav::fuzz::check(latnav::costlayers::parsePcd(latnav::fuzz::text(data, size), "fuzz.pcd"));

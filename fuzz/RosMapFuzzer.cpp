@@ -3,7 +3,7 @@
 // names it with `image: map.pgm`). Without that line the whole input is the YAML and map.pgm is a
 // valid 2 x 2 image.
 #include "FuzzSupport.hpp"
-#include "latnav/costlayers/RosMap.hpp"
+#include "latnav/io/RosMap.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string input = latnav::fuzz::text(data, size);

@@ -1,6 +1,6 @@
 // latnav's scan CSV (costlayers::parseScanCsv).
 #include "FuzzSupport.hpp"
-#include "latnav/costlayers/ScanLog.hpp"
+#include "latnav/io/ScanLog.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   latnav::fuzz::check(latnav::costlayers::parseScanCsv(latnav::fuzz::text(data, size), "fuzz.csv"));

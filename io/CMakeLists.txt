@@ -1,5 +1,7 @@
-# latnav_io (latnav::io): file readers that need optional third-party libraries. Today: ROS 1 bags
+# latnav_rosbag (latnav::rosbag): the ROS 1 bag reader (io/src/RosBag.cpp, latnav/io/RosBag.hpp),
 # through Debian's librosbag-storage-dev and the nav_msgs / sensor_msgs / geometry_msgs headers.
+# A target of its own beside latnav::io (the file formats, cmake/Sources.cmake): it is optional, and
+# it decodes camera images into perception's label images, so it sits above latnav::perception.
 # Included (not add_subdirectory) from the top-level CMakeLists.txt, after cmake/Sources.cmake.
 #
 # Debian's rosbag_storageConfig.cmake is not used: it find_package()s pluginlib, which is the
@@ -56,15 +58,16 @@ if(_latnav_ros1_missing)
 else()
   set(_latnav_rosbag_default ON)
 endif()
-option(LATNAV_WITH_ROSBAG "Build latnav::io's ROS 1 bag reader (Debian's librosbag-storage-dev)" ${_latnav_rosbag_default})
+option(LATNAV_WITH_ROSBAG "Build latnav::rosbag, the ROS 1 bag reader (Debian's librosbag-storage-dev)" ${_latnav_rosbag_default})
 if(LATNAV_WITH_ROSBAG)
   if(_latnav_ros1_missing)
     message(FATAL_ERROR "LATNAV_WITH_ROSBAG is ON but these were not found: ${_missing_text}")
   endif()
-  latnav_module(io
+  latnav_module(rosbag FOLDER io
     SOURCES io/src/RosBag.cpp
-    PUBLIC_DEPS latnav::core latnav::costlayers
+    PUBLIC_DEPS latnav::perception
     PRIVATE_DEPS ${LATNAV_ROS1_LIBRARIES})
+  install(FILES io/include/latnav/io/RosBag.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/latnav/io)
   # SYSTEM: the generated ROS headers warn under -Wextra -Wpedantic -Wshadow.
-  target_include_directories(latnav_io SYSTEM PRIVATE ${LATNAV_ROS1_INCLUDE_DIRS})
+  target_include_directories(latnav_rosbag SYSTEM PRIVATE ${LATNAV_ROS1_INCLUDE_DIRS})
 endif()

@@ -43,8 +43,8 @@ set_target_properties(latnav_python PROPERTIES INSTALL_RPATH "$ORIGIN/${_latnav_
 target_link_options(latnav_python PRIVATE "LINKER:--disable-new-dtags")
 target_compile_definitions(latnav_python PRIVATE LATNAV_SOURCE_ROOT="${PROJECT_SOURCE_DIR}"
   LATNAV_SHARE_ROOT="${CMAKE_INSTALL_FULL_DATADIR}/latnav")
-target_link_libraries(latnav_python PRIVATE latnav::core latnav::costlayers latnav::learn latnav::baselines
-  latnav::navstack latnav::sim latnav_warnings)
+target_link_libraries(latnav_python PRIVATE latnav::core latnav::io latnav::costlayers latnav::perception latnav::learn latnav::baselines
+  latnav::navstack latnav::sim latnav::experiments latnav_warnings)
 
 # The pure-Python part of the package beside the extension, copied again whenever it changes.
 add_custom_command(OUTPUT ${LATNAV_PYTHON_PACKAGE_DIR}/__init__.py

@@ -19,6 +19,7 @@ latnav_test(core_tests
     core/MetricsTest.cpp
     core/GpsTest.cpp
     core/JsonNestingTest.cpp
+    core/PathTrackerTest.cpp
   DEPS latnav::core)
 
 latnav_test(primitives_tests
@@ -41,62 +42,42 @@ latnav_test(lattice_tests
     lattice/SweptCellsFclTest.cpp
   DEPS latnav::lattice)
 
-latnav_test(navstack_tests
+# File formats: ROS maps, scan logs (CARMEN, CSV), PCD clouds (and their log-odds returns), layer stacks.
+latnav_test(io_tests
   SOURCES
-    navstack/CliTest.cpp
-    navstack/ProfileTest.cpp
-    navstack/SourcesCliTest.cpp
-    navstack/VehicleCliTest.cpp
-    navstack/BaselineCliTest.cpp
-    navstack/BenchCliTest.cpp
-    navstack/PathTrackerTest.cpp
-    navstack/NavigatorTest.cpp
-    navstack/GpsCliTest.cpp
-    navstack/CostmapCliTest.cpp
-    costlayers/RosMapTest.cpp
-    costlayers/LayerConformanceTest.cpp
-  DEPS latnav::navstack opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
-add_dependencies(navstack_tests latnav)
-target_compile_definitions(navstack_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
+    io/RosMapTest.cpp
+    io/ScanLogTest.cpp
+    io/PcdFileTest.cpp
+    io/LayerStackTest.cpp
+  DEPS latnav::costlayers opencv_core opencv_imgcodecs ZLIB::ZLIB)
 
-latnav_test(costlayers_format_tests
-  SOURCES
-    costlayers/LayerStackTest.cpp
-    costlayers/AnnotationsTest.cpp
-  DEPS latnav::costlayers opencv_core opencv_imgcodecs)
-
-# Log-odds obstacle layer, scan logs, map building (and `latnav map build`, through LATNAV_BIN).
+# The layers and the layered cost map: log-odds, inflation, the Nav2 export, the layer conformance suite.
 latnav_test(costlayers_tests
   SOURCES
     costlayers/LogOddsLayerTest.cpp
-    costlayers/ScanLogTest.cpp
-    costlayers/PcdFileTest.cpp
-    costlayers/MapBuildTest.cpp
     costlayers/InflationLayerTest.cpp
     costlayers/LayeredCostMapTest.cpp
-    costlayers/LiveFeaturesTest.cpp
     costlayers/Nav2CostmapTest.cpp
-  DEPS latnav::costlayers ZLIB::ZLIB)
-add_dependencies(costlayers_tests latnav)
-target_compile_definitions(costlayers_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
-
-# Feature maps: feature sets, Gaussian blur, feature stacks, intel (and `latnav features build`).
-latnav_test(features_tests
-  SOURCES
-    costlayers/FeatureStackTest.cpp
-    costlayers/IntelTest.cpp
+    costlayers/LayerConformanceTest.cpp
   DEPS latnav::costlayers opencv_core opencv_imgcodecs)
-add_dependencies(features_tests latnav)
-target_compile_definitions(features_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 
-# Terrain class maps from label images by ground projection; RUGD label images through LATNAV_DATA.
-latnav_test(projection_tests
+# Perception and features: label images, ground projection (RUGD label images through LATNAV_DATA),
+# feature sets and stacks, intel, live features, map building (and `latnav features build`,
+# `latnav map build`, through LATNAV_BIN).
+latnav_test(perception_tests
   SOURCES
-    costlayers/GroundProjectionTest.cpp
-    costlayers/LabelImageTest.cpp
-    costlayers/CameraConfigTest.cpp
-    costlayers/FeatureSourcesTest.cpp
-  DEPS latnav::costlayers opencv_core opencv_imgcodecs opencv_imgproc opencv_calib3d)
+    perception/LabelImageTest.cpp
+    perception/GroundProjectionTest.cpp
+    perception/CameraConfigTest.cpp
+    perception/FeatureSourcesTest.cpp
+    perception/FeatureStackTest.cpp
+    perception/AnnotationsTest.cpp
+    perception/IntelTest.cpp
+    perception/LiveFeaturesTest.cpp
+    perception/MapBuildTest.cpp
+  DEPS latnav::perception opencv_core opencv_imgcodecs opencv_imgproc opencv_calib3d ZLIB::ZLIB)
+add_dependencies(perception_tests latnav)
+target_compile_definitions(perception_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 
 # The MaxEnt IOC learner: demonstrations, soft value iteration, gradient, training.
 latnav_test(learn_tests
@@ -122,7 +103,22 @@ latnav_test(baselines_tests
     baselines/OmplPlannerTest.cpp
   DEPS latnav::baselines)
 
-# The simulator: worlds, sensors, the demonstrator and the executor (and `latnav sim`).
+latnav_test(navstack_tests
+  SOURCES
+    navstack/CliTest.cpp
+    navstack/ProfileTest.cpp
+    navstack/SourcesCliTest.cpp
+    navstack/VehicleCliTest.cpp
+    navstack/BaselineCliTest.cpp
+    navstack/BenchCliTest.cpp
+    navstack/NavigatorTest.cpp
+    navstack/GpsCliTest.cpp
+    navstack/CostmapCliTest.cpp
+  DEPS latnav::navstack opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
+add_dependencies(navstack_tests latnav)
+target_compile_definitions(navstack_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
+
+# The simulator: worlds, sensors, the demonstrator and the executor.
 latnav_test(sim_tests
   SOURCES
     sim/WorldTest.cpp
@@ -130,26 +126,32 @@ latnav_test(sim_tests
     sim/SensorsTest.cpp
     sim/DriveTest.cpp
     sim/DemonstratorTest.cpp
-    sim/ExperimentTest.cpp
-    sim/PaperSuiteSeedsTest.cpp
-    sim/SimCliTest.cpp
-    sim/OnlineTest.cpp
-    sim/SweepTest.cpp
   DEPS latnav::sim)
-target_compile_definitions(sim_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
-add_dependencies(sim_tests latnav)
 
-# ROS 1 bags (latnav::io, LATNAV_WITH_ROSBAG): bags written with Debian's rosbag writer and read
+# The experiments: custom experiments, the paper suite's seeds, the on-line scenario, sweeps (and
+# `latnav sim`, through LATNAV_BIN).
+latnav_test(experiments_tests
+  SOURCES
+    experiments/ExperimentTest.cpp
+    experiments/PaperSuiteSeedsTest.cpp
+    experiments/SimCliTest.cpp
+    experiments/OnlineTest.cpp
+    experiments/SweepTest.cpp
+  DEPS latnav::experiments)
+target_compile_definitions(experiments_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
+add_dependencies(experiments_tests latnav)
+
+# ROS 1 bags (latnav::rosbag, LATNAV_WITH_ROSBAG): bags written with Debian's rosbag writer and read
 # back; `latnav demos extract` and `latnav bag scans` through LATNAV_BIN.
-if(TARGET latnav_io)
-  latnav_test(io_tests
+if(TARGET latnav_rosbag)
+  latnav_test(rosbag_tests
     SOURCES
       io/RosBagTest.cpp
-    DEPS latnav::io ${LATNAV_ROS1_LIBRARIES})
-  target_include_directories(io_tests SYSTEM PRIVATE ${LATNAV_ROS1_INCLUDE_DIRS})
-  target_include_directories(io_tests PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
-  target_compile_definitions(io_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
-  add_dependencies(io_tests latnav)
+    DEPS latnav::rosbag ${LATNAV_ROS1_LIBRARIES})
+  target_include_directories(rosbag_tests SYSTEM PRIVATE ${LATNAV_ROS1_INCLUDE_DIRS})
+  target_include_directories(rosbag_tests PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
+  target_compile_definitions(rosbag_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
+  add_dependencies(rosbag_tests latnav)
 endif()
 
 # Experiment sweeps through a one-node Slurm cluster the test starts on this machine (issue 21):
@@ -157,7 +159,7 @@ endif()
 # finished result. Skips (77) where Slurm cannot be started. Not under the sanitizers (the cells
 # run the reduced suite).
 if(NOT LATNAV_SANITIZE AND NOT LATNAV_TSAN)
-  add_test(NAME slurm_sweep COMMAND bash ${PROJECT_SOURCE_DIR}/tests/sim/slurm_sweep_test.sh $<TARGET_FILE:latnav>)
+  add_test(NAME slurm_sweep COMMAND bash ${PROJECT_SOURCE_DIR}/tests/experiments/slurm_sweep_test.sh $<TARGET_FILE:latnav>)
   set_tests_properties(slurm_sweep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
 

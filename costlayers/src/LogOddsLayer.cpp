@@ -12,8 +12,8 @@
 #include <sys/mman.h>
 #endif
 
-#include "CloudReturns.hpp"
 #include "latnav/core/Format.hpp"
+#include "latnav/costlayers/CloudReturns.hpp"
 
 namespace latnav::costlayers {
 

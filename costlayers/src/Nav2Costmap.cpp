@@ -6,7 +6,7 @@
 #include <memory>
 
 #include "latnav/costlayers/InflationLayer.hpp"
-#include "latnav/costlayers/RosMap.hpp"
+#include "latnav/io/RosMap.hpp"
 
 namespace latnav::costlayers {
 
@@ -51,30 +51,6 @@ core::Status markInscribed(const InflationLayer& layer, const core::CostGrid& in
 }
 
 }  // namespace
-
-std::uint8_t encodeNav2Cost(float cost, double costPerLevel) {
-  if (std::isnan(cost)) return kNav2NoInformation;
-  if (cost == kInf) return kNav2LethalObstacle;
-  if (!(cost > 0)) return kNav2FreeSpace;
-  const double level = std::round(static_cast<double>(cost) / costPerLevel);
-  if (!(level >= 1)) return 1;
-  return level >= kNav2MaxNonObstacle ? kNav2MaxNonObstacle : static_cast<std::uint8_t>(level);
-}
-
-float decodeNav2Cost(std::uint8_t code, const Nav2CostScale& scale) {
-  switch (code) {
-    case kNav2FreeSpace:
-      return 0.0f;
-    case kNav2InscribedInflatedObstacle:
-      return scale.inscribedCost;
-    case kNav2LethalObstacle:
-      return kInf;
-    case kNav2NoInformation:
-      return std::numeric_limits<float>::quiet_NaN();
-    default:
-      return static_cast<float>(code * scale.costPerLevel);
-  }
-}
 
 core::Expected<Nav2Costmap> toNav2Costmap(const LayeredCostMap& map, const Nav2ExportOptions& options) {
   if (!(options.maxCost >= 0) || !std::isfinite(options.maxCost))

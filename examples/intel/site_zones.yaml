@@ -1,5 +1,5 @@
 # A-priori intel for examples/site (paper §5.3): zones of danger as circles around known threats,
-# rasterised into the `avoidance` feature map by the cell-centre rule (costlayers/Intel.hpp).
+# rasterised into the `avoidance` feature map by the cell-centre rule (perception/Intel.hpp).
 #   latnav features build --set features/standard.yaml --intel examples/intel/site_zones.yaml ...
 description: two zones of danger beside the road of the example site
 circles:

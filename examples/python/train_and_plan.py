@@ -66,7 +66,7 @@ def main():
     train_routes, test_route = routes(world)
 
     # Features: the edge-of-road set on the world's ground truth (the experiments use the robot's
-    # sensed maps instead; see sim/Experiment.hpp). Solid cells are lethal in training and planning.
+    # sensed maps instead; see experiments/Experiment.hpp). Solid cells are lethal in training and planning.
     feature_set = latnav.FeatureSet.load(latnav.resource("features", "edge_of_road.yaml"))
     maps = world.ground_truth_maps()
     stack = latnav.build_feature_stack(feature_set, maps, g.resolution_m, g.origin)

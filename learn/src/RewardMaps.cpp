@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "latnav/core/AtomicFile.hpp"
-#include "latnav/costlayers/Annotations.hpp"
+#include "latnav/perception/Annotations.hpp"
 
 namespace latnav::learn {
 

@@ -1,6 +1,6 @@
 #include "latnav/learn/SiteFeatures.hpp"
 
-#include "latnav/costlayers/LayerStack.hpp"
+#include "latnav/io/LayerStack.hpp"
 
 namespace latnav::learn {
 

@@ -7,8 +7,8 @@
 #include "latnav/core/YamlParams.hpp"
 #include "latnav/costlayers/LayerRegistry.hpp"
 #include "latnav/costlayers/LogOddsLayer.hpp"
-#include "latnav/costlayers/RosMap.hpp"
 #include "latnav/costlayers/StaticLayer.hpp"
+#include "latnav/io/RosMap.hpp"
 #include "latnav/learn/RewardLayer.hpp"
 #include "latnav/primitives/Nav2LatticeFormat.hpp"
 

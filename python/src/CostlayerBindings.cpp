@@ -1,8 +1,8 @@
 // Bindings of latnav::costlayers: ROS map_server maps (read and write), feature sets, and feature
 // stacks built from binary maps given as numpy uint8 arrays; a stack's values are a read-only
 // numpy view of the C++ stack's own storage, (height, width, features), no copy.
-#include "latnav/costlayers/FeatureStack.hpp"
-#include "latnav/costlayers/RosMap.hpp"
+#include "latnav/io/RosMap.hpp"
+#include "latnav/perception/FeatureStack.hpp"
 
 #include "Bindings.hpp"
 #include "Convert.hpp"
@@ -56,7 +56,7 @@ void bindCostlayers(py::module_& m) {
       .value("SCALE", costlayers::RosMapMode::Scale)
       .value("RAW", costlayers::RosMapMode::Raw);
 
-  py::class_<costlayers::RosMap>(m, "RosMap", "A ROS map_server map (costlayers/RosMap.hpp), read with read_ros_map.")
+  py::class_<costlayers::RosMap>(m, "RosMap", "A ROS map_server map (io/RosMap.hpp), read with read_ros_map.")
       .def_property_readonly(
           "occupancy", [](py::object self) { return gridView(self.cast<const costlayers::RosMap&>().occupancy, self); },
           "Occupancy probability per cell in [0, 1], NaN unknown: a read-only (height, width) float32 view, row 0 the "
@@ -105,7 +105,7 @@ void bindCostlayers(py::module_& m) {
       .def_readwrite("include_map", &costlayers::FeatureMapSpec::includeMap);
 
   py::class_<costlayers::FeatureSet>(m, "FeatureSet",
-                                     "A behaviour's feature set (costlayers/FeatureStack.hpp): which binary maps, "
+                                     "A behaviour's feature set (perception/FeatureStack.hpp): which binary maps, "
                                      "blurred at which radii, plus a bias.")
       .def(py::init<>())
       .def_static(

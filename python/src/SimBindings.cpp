@@ -1,10 +1,10 @@
 // Bindings of latnav::sim: procedural and stored worlds (terrain as a numpy view), their ground
 // truth as binary maps for feature stacks, the demonstrator (its cost, plan and drive) and the
 // kinematic executor, with trajectories as numpy arrays.
-#include "latnav/costlayers/Intel.hpp"
+#include "latnav/experiments/SiteRobot.hpp"
+#include "latnav/perception/Intel.hpp"
 #include "latnav/sim/Demonstrator.hpp"
 #include "latnav/sim/Drive.hpp"
-#include "latnav/sim/SiteRobot.hpp"
 #include "latnav/sim/WorldGen.hpp"
 
 #include "Bindings.hpp"
@@ -176,7 +176,7 @@ void bindSim(py::module_& m) {
       py::arg("folder"), "Reads a world folder (or its world.yaml).");
 
   py::class_<navstack::PathTrackerParams>(m, "PathTrackerParams",
-                                          "The pure-pursuit tracker (navstack/PathTracker.hpp).")
+                                          "The pure-pursuit tracker (core/PathTracker.hpp).")
       .def(py::init<>())
       .def_readwrite("lookahead_m", &navstack::PathTrackerParams::lookahead_m)
       .def_readwrite("lookahead_gain_s", &navstack::PathTrackerParams::lookaheadGain_s)

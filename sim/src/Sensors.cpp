@@ -7,7 +7,7 @@
 #include <string>
 
 #include "latnav/core/Format.hpp"
-#include "latnav/costlayers/CameraConfig.hpp"
+#include "latnav/perception/CameraConfig.hpp"
 #include "latnav/primitives/Vehicle.hpp"
 
 namespace latnav::sim {

@@ -13,8 +13,8 @@
 #include "latnav/core/Format.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/core/YamlParams.hpp"
-#include "latnav/costlayers/LayerStack.hpp"
-#include "latnav/costlayers/RosMap.hpp"
+#include "latnav/io/LayerStack.hpp"
+#include "latnav/io/RosMap.hpp"
 #include "latnav/sim/World.hpp"
 
 namespace latnav::sim {

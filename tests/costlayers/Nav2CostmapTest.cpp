@@ -12,8 +12,8 @@
 #include <sstream>
 
 #include "latnav/costlayers/InflationLayer.hpp"
-#include "latnav/costlayers/RosMap.hpp"
 #include "latnav/costlayers/StaticLayer.hpp"
+#include "latnav/io/RosMap.hpp"
 
 namespace latnav::costlayers {
 namespace {

@@ -1,4 +1,4 @@
-// ROS 1 bags (latnav::io): bags written here with Debian's rosbag writer (odometry, laser scans,
+// ROS 1 bags (latnav::rosbag): bags written here with Debian's rosbag writer (odometry, laser scans,
 // a joystick) are read back into trajectories, demonstrations cut by the trigger or a window, and
 // scans with interpolated poses; errors name the bag, the topic and what the bag has. Also
 // `latnav demos extract`, `latnav bag scans` and `latnav features build --bag` end to end (LATNAV_BIN).
@@ -16,9 +16,9 @@
 #include "../navstack/CliRun.hpp"
 #include "RosMessages.hpp"
 #include "latnav/core/Trajectory.hpp"
-#include "latnav/costlayers/LayerStack.hpp"
-#include "latnav/costlayers/RosMap.hpp"
+#include "latnav/io/LayerStack.hpp"
 #include "latnav/io/RosBag.hpp"
+#include "latnav/io/RosMap.hpp"
 
 namespace fs = std::filesystem;
 using latnav::io::ros1::Joy;

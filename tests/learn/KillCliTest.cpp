@@ -25,7 +25,7 @@
 
 #include "LearnTestSupport.hpp"
 #include "latnav/core/AtomicFile.hpp"
-#include "latnav/costlayers/LayerStack.hpp"
+#include "latnav/io/LayerStack.hpp"
 #include "latnav/learn/Behaviour.hpp"
 #include "latnav/learn/DemonstrationStore.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"

@@ -10,9 +10,9 @@
 
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Trajectory.hpp"
-#include "latnav/costlayers/FeatureStack.hpp"
-#include "latnav/costlayers/LayerStack.hpp"
+#include "latnav/io/LayerStack.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
+#include "latnav/perception/FeatureStack.hpp"
 
 namespace latnav::learn::testing {
 

@@ -11,8 +11,8 @@
 #include "../navstack/CliRun.hpp"
 #include "LearnTestSupport.hpp"
 #include "latnav/core/AtomicFile.hpp"
-#include "latnav/costlayers/LayerStack.hpp"
-#include "latnav/costlayers/RosMap.hpp"
+#include "latnav/io/LayerStack.hpp"
+#include "latnav/io/RosMap.hpp"
 #include "latnav/learn/Behaviour.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
 

@@ -12,7 +12,7 @@
 
 #include "CliRun.hpp"
 #include "latnav/costlayers/Nav2Costmap.hpp"
-#include "latnav/costlayers/RosMap.hpp"
+#include "latnav/io/RosMap.hpp"
 #include "latnav/navstack/Profile.hpp"
 
 namespace latnav::navstack {

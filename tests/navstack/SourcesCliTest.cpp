@@ -17,11 +17,11 @@
 
 #include "CliRun.hpp"
 #include "latnav/core/Trajectory.hpp"
-#include "latnav/costlayers/FeatureStack.hpp"
-#include "latnav/costlayers/LayerStack.hpp"
-#include "latnav/costlayers/PcdFile.hpp"
-#include "latnav/costlayers/RosMap.hpp"
-#include "latnav/costlayers/ScanLog.hpp"
+#include "latnav/io/LayerStack.hpp"
+#include "latnav/io/PcdFile.hpp"
+#include "latnav/io/RosMap.hpp"
+#include "latnav/io/ScanLog.hpp"
+#include "latnav/perception/FeatureStack.hpp"
 
 namespace latnav::navstack {
 namespace {

@@ -6,8 +6,8 @@
 #include <limits>
 #include <random>
 
-#include "latnav/costlayers/CameraConfig.hpp"
-#include "latnav/costlayers/FeatureSources.hpp"
+#include "latnav/perception/CameraConfig.hpp"
+#include "latnav/perception/FeatureSources.hpp"
 #include "latnav/primitives/Vehicle.hpp"
 
 namespace latnav::sim {

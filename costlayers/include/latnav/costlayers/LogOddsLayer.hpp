@@ -34,7 +34,7 @@
 
 #include "latnav/core/Grid.hpp"
 #include "latnav/costlayers/CostLayer.hpp"
-#include "latnav/costlayers/ScanLog.hpp"
+#include "latnav/io/ScanLog.hpp"
 
 namespace latnav::costlayers {
 

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "latnav/costlayers/CostLayer.hpp"
-#include "latnav/costlayers/RosMap.hpp"
+#include "latnav/io/RosMap.hpp"
 
 namespace latnav::costlayers {
 

@@ -27,11 +27,11 @@
 #include "latnav/core/Gps.hpp"
 #include "latnav/core/Pose2.hpp"
 #include "latnav/core/Trajectory.hpp"
-#include "latnav/costlayers/CameraConfig.hpp"
-#include "latnav/costlayers/FeatureSources.hpp"
-#include "latnav/costlayers/LabelImage.hpp"
-#include "latnav/costlayers/PcdFile.hpp"
-#include "latnav/costlayers/ScanLog.hpp"
+#include "latnav/io/PcdFile.hpp"
+#include "latnav/io/ScanLog.hpp"
+#include "latnav/perception/CameraConfig.hpp"
+#include "latnav/perception/FeatureSources.hpp"
+#include "latnav/perception/LabelImage.hpp"
 
 namespace latnav::io {
 

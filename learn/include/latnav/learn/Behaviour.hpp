@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "latnav/core/Expected.hpp"
-#include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/perception/FeatureStack.hpp"
 
 namespace latnav::learn {
 

@@ -25,7 +25,7 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
 #include "latnav/core/Trajectory.hpp"
-#include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/perception/FeatureStack.hpp"
 
 namespace latnav::learn {
 

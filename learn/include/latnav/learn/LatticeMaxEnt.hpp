@@ -55,9 +55,9 @@
 #include "latnav/core/Polygon.hpp"
 #include "latnav/core/StopCondition.hpp"
 #include "latnav/core/Trajectory.hpp"
-#include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/learn/Demonstration.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
+#include "latnav/perception/FeatureStack.hpp"
 #include "latnav/primitives/MotionPrimitiveSet.hpp"
 
 namespace latnav::lattice {

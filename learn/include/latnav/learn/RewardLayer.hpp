@@ -23,8 +23,8 @@
 #include <vector>
 
 #include "latnav/costlayers/CostLayer.hpp"
-#include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/learn/Behaviour.hpp"
+#include "latnav/perception/FeatureStack.hpp"
 #include "latnav/primitives/MotionPrimitiveSet.hpp"
 
 namespace latnav::costlayers {

@@ -11,8 +11,8 @@
 
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
-#include "latnav/costlayers/Annotations.hpp"
-#include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/perception/Annotations.hpp"
+#include "latnav/perception/FeatureStack.hpp"
 
 namespace latnav::learn {
 

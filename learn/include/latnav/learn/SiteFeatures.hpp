@@ -10,7 +10,7 @@
 #include <string>
 
 #include "latnav/core/Expected.hpp"
-#include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/perception/FeatureStack.hpp"
 
 namespace latnav::learn {
 

@@ -53,15 +53,15 @@
 
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
+#include "latnav/core/PathTracker.hpp"
 #include "latnav/core/Pose2.hpp"
-#include "latnav/costlayers/FeatureStack.hpp"
-#include "latnav/costlayers/GroundProjection.hpp"
-#include "latnav/costlayers/Intel.hpp"
-#include "latnav/costlayers/LiveFeatures.hpp"
-#include "latnav/costlayers/ScanLog.hpp"
+#include "latnav/io/ScanLog.hpp"
 #include "latnav/lattice/PlannerTypes.hpp"
-#include "latnav/navstack/PathTracker.hpp"
 #include "latnav/navstack/Profile.hpp"
+#include "latnav/perception/FeatureStack.hpp"
+#include "latnav/perception/GroundProjection.hpp"
+#include "latnav/perception/Intel.hpp"
+#include "latnav/perception/LiveFeatures.hpp"
 
 namespace latnav::learn {
 struct Behaviour;

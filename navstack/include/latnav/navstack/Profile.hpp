@@ -13,13 +13,13 @@
 #include <string>
 #include <vector>
 
+#include "latnav/baselines/GridPlanner.hpp"
+#include "latnav/baselines/OmplPlanner.hpp"
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Polygon.hpp"
 #include "latnav/costlayers/LayeredCostMap.hpp"
-#include "latnav/costlayers/PcdFile.hpp"
-#include "latnav/costlayers/ScanLog.hpp"
-#include "latnav/baselines/GridPlanner.hpp"
-#include "latnav/baselines/OmplPlanner.hpp"
+#include "latnav/io/PcdFile.hpp"
+#include "latnav/io/ScanLog.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
 

@@ -23,9 +23,9 @@
 #include <vector>
 
 #include "latnav/core/Expected.hpp"
+#include "latnav/core/PathTracker.hpp"
 #include "latnav/core/Pose2.hpp"
 #include "latnav/core/Trajectory.hpp"
-#include "latnav/navstack/PathTracker.hpp"
 #include "latnav/sim/World.hpp"
 
 namespace latnav::sim {

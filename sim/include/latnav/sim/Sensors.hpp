@@ -31,9 +31,9 @@
 
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Pose2.hpp"
-#include "latnav/costlayers/GroundProjection.hpp"
-#include "latnav/costlayers/LabelImage.hpp"
-#include "latnav/costlayers/ScanLog.hpp"
+#include "latnav/io/ScanLog.hpp"
+#include "latnav/perception/GroundProjection.hpp"
+#include "latnav/perception/LabelImage.hpp"
 #include "latnav/sim/World.hpp"
 
 namespace latnav::primitives {

@@ -21,7 +21,7 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
 #include "latnav/core/Pose2.hpp"
-#include "latnav/costlayers/Annotations.hpp"
+#include "latnav/perception/Annotations.hpp"
 
 namespace latnav::sim {
 

@@ -1,0 +1,167 @@
+#include "latnav/io/RosMap.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+namespace latnav::costlayers {
+namespace {
+
+std::string data() {
+  const char* d = std::getenv("LATNAV_DATA");
+  return d ? d : "";
+}
+
+void expectCounts(const std::string& yaml, std::size_t occ, std::size_t fre, std::size_t unk, int w, int h) {
+  auto map = readRosMap(data() + "/maps/" + yaml);
+  ASSERT_TRUE(map) << map.error().message;
+  EXPECT_EQ(map->occupancy.width(), w);
+  EXPECT_EQ(map->occupancy.height(), h);
+  std::size_t o, f, u;
+  map->countTrinary(o, f, u);
+  EXPECT_EQ(o, occ);
+  EXPECT_EQ(f, fre);
+  EXPECT_EQ(u, unk);
+}
+
+TEST(RosMap, RealMapsGiveTheirPublishedTrinaryCounts) {
+  if (data().empty()) GTEST_SKIP() << "LATNAV_DATA is unset";
+  // The office YAML names an absolute path from another machine: the loader falls back to the
+  // YAML's own folder.
+  expectCounts("map_office_raw.yaml", 4596, 57377, 85483, 384, 384);
+  expectCounts("willow-2010-02-18-0.10.yaml", 544, 109207, 234377, 566, 608);
+  expectCounts("depot.yaml", 5947, 179481, 0, 604, 307);
+}
+
+TEST(RosMap, OriginAndRowOrder) {
+  if (data().empty()) GTEST_SKIP() << "LATNAV_DATA is unset";
+  auto map = readRosMap(data() + "/maps/map_office_raw.yaml");
+  ASSERT_TRUE(map);
+  EXPECT_DOUBLE_EQ(map->occupancy.geometry().origin.x, -10.0);
+  EXPECT_DOUBLE_EQ(map->occupancy.geometry().resolution_m, 0.05);
+  auto costs = map->toCostGrid({});
+  std::size_t lethal = 0;
+  for (float c : costs.values()) lethal += std::isinf(c) ? 1 : 0;
+  EXPECT_EQ(lethal, 4596u);
+}
+
+TEST(RosMap, BadFilesNameKeyAndValue) {
+  const auto dir = std::filesystem::temp_directory_path() / "latnav_rosmap_test";
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  auto r1 = readRosMap(write("a.yaml", "image: x.pgm\nresolution: -1\norigin: [0, 0, 0]\n"));
+  ASSERT_FALSE(r1);
+  EXPECT_NE(r1.error().message.find("key 'resolution': expected > 0, got -1"), std::string::npos) << r1.error().message;
+  auto r2 = readRosMap(write("b.yaml", "image: x.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nfoo: 1\n"));
+  ASSERT_FALSE(r2);
+  EXPECT_NE(r2.error().message.find(":4: unknown key 'foo'"), std::string::npos) << r2.error().message;
+  auto r3 = readRosMap(write("c.yaml", "image: missing.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n"));
+  ASSERT_FALSE(r3);
+  EXPECT_NE(r3.error().message.find("'missing.pgm' not found"), std::string::npos) << r3.error().message;
+  auto r4 = readRosMap(write("d.yaml", "image: x.pgm\nresolution: abc\norigin: [0, 0, 0]\n"));
+  ASSERT_FALSE(r4);
+  EXPECT_NE(r4.error().message.find(":2: key 'resolution': expected a resolution in m/cell > 0, got 'abc'"),
+            std::string::npos)
+      << r4.error().message;
+}
+
+// Found by CI's fuzzing stage (fuzz/corpus/ros_map/regression-*.yaml): a key that is not a name
+// (`~`, a null; `? [a, b]`, a list; `!tag: [...]`, whose tag swallows the colon, a list) threw YAML::TypedBadConversion out of readRosMap; now it is an error naming the line.
+TEST(RosMap, AKeyThatIsNotANameIsAnError) {
+  const auto dir = std::filesystem::temp_directory_path() / ("latnav_rosmap_keys_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  auto nullKey = readRosMap(write("null.yaml", "image: map.pgm\nresolution: 0.1\n~: [0, 0, 0]\n"));
+  ASSERT_FALSE(nullKey);
+  EXPECT_NE(nullKey.error().message.find("null.yaml:3: expected a key name (image, resolution, origin, ...), got a null"),
+            std::string::npos)
+      << nullKey.error().message;
+  auto listKey = readRosMap(write("list.yaml", "image: map.pgm\nresolution: 0.1\n? [a, b]\n: 1\norigin: [0, 0, 0]\n"));
+  ASSERT_FALSE(listKey);
+  EXPECT_NE(listKey.error().message.find("list.yaml:3: expected a key name (image, resolution, origin, ...), got a list"),
+            std::string::npos)
+      << listKey.error().message;
+  std::filesystem::remove_all(dir);
+}
+
+// Issue 19 (fuzzing): an `image:` that is a folder (here one ending in '/', whose fallback is the
+// YAML's own folder) threw std::ios_base::failure out of readRosMap; now it is an error naming
+// the key.
+TEST(RosMap, AnImageThatIsAFolderIsAnError) {
+  const auto dir = std::filesystem::temp_directory_path() / ("latnav_rosmap_folder_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "maps");
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  const std::string a = write("a.yaml", "image: maps\nresolution: 0.1\norigin: [0, 0, 0]\n");
+  auto folder = readRosMap(a);
+  ASSERT_FALSE(folder);
+  EXPECT_EQ(folder.error().message, a + ": key 'image': 'maps' is " + (dir / "maps").string() +
+                                        ", which is not a file (expected a PGM or PNG image file)");
+  const std::string b = write("b.yaml", "image: elsewhere/\nresolution: 0.1\norigin: [0, 0, 0]\n");
+  auto fallback = readRosMap(b);
+  ASSERT_FALSE(fallback);
+  EXPECT_NE(fallback.error().message.find(b + ": key 'image': 'elsewhere/' is "), std::string::npos)
+      << fallback.error().message;
+  EXPECT_NE(fallback.error().message.find(", which is not a file (expected a PGM or PNG image file)"),
+            std::string::npos)
+      << fallback.error().message;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RosMap, WriteReadRoundTrip) {
+  core::Grid<float> occ(core::GridGeometry{5, 3, 0.2, {1.0, -2.0}}, 0.0f);
+  occ(1, 0) = 1.0f;
+  occ(4, 2) = std::nanf("");
+  const auto path = (std::filesystem::temp_directory_path() / "latnav_rt.yaml").string();
+  ASSERT_TRUE(writeRosMap(occ, path));
+  auto back = readRosMap(path);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->occupancy.geometry(), occ.geometry());
+  EXPECT_EQ(back->occupancy(1, 0), 1.0f);
+  EXPECT_TRUE(std::isnan(back->occupancy(4, 2)));
+  EXPECT_EQ(back->occupancy(0, 0), 0.0f);
+}
+
+TEST(RosMap, AYamlAndAnImageWrittenApartAreRefused) {
+  // writeRosMap renames the image first, then the YAML: a crash between the two leaves the old YAML
+  // naming the new image. The YAML's CRC-32 of its image catches that.
+  const auto dir = std::filesystem::temp_directory_path() / ("latnav_rosmap_pair_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  core::Grid<float> before(core::GridGeometry{6, 4, 0.25, {0.0, 0.0}}, 0.0f);
+  core::Grid<float> after(core::GridGeometry{6, 4, 0.25, {0.0, 0.0}}, 0.0f);
+  after(2, 2) = 1.0f;
+  const std::string map = (dir / "map.yaml").string(), other = (dir / "other.yaml").string();
+  ASSERT_TRUE(writeRosMap(before, map));
+  ASSERT_TRUE(writeRosMap(after, other));
+  ASSERT_TRUE(readRosMap(map));
+  // The new image in place, the old YAML beside it.
+  std::filesystem::copy_file(dir / "other.pgm", dir / "map.pgm", std::filesystem::copy_options::overwrite_existing);
+  const auto torn = readRosMap(map);
+  ASSERT_FALSE(torn);
+  EXPECT_NE(torn.error().message.find(map + ": key 'latnav_image_crc32': the image "), std::string::npos)
+      << torn.error().message;
+  EXPECT_NE(torn.error().message.find("the pair is inconsistent"), std::string::npos) << torn.error().message;
+  // Maps written by other tools have no such key and load as before (the real ones above too).
+  std::ofstream(dir / "plain.yaml") << "image: other.pgm\nresolution: 0.25\norigin: [0, 0, 0]\n";
+  const auto plain = readRosMap((dir / "plain.yaml").string());
+  ASSERT_TRUE(plain) << plain.error().message;
+  EXPECT_EQ(plain->occupancy(2, 2), 1.0f);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace latnav::costlayers
