@@ -20,6 +20,8 @@ latnav_test(core_tests
     core/GpsTest.cpp
     core/JsonNestingTest.cpp
     core/PathTrackerTest.cpp
+    core/StopConditionTest.cpp
+    core/YamlParamsTest.cpp
   DEPS latnav::core)
 
 latnav_test(primitives_tests
