@@ -25,8 +25,8 @@
 #include <vector>
 
 #include "latnav/core/Expected.hpp"
-#include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/learn/HeadingFeatures.hpp"
+#include "latnav/perception/FeatureStack.hpp"
 
 namespace latnav::learn {
 

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "latnav/core/Expected.hpp"
-#include "latnav/costlayers/FeatureStack.hpp"
+#include "latnav/perception/FeatureStack.hpp"
 #include "latnav/primitives/HeadingSet.hpp"
 
 namespace latnav::learn {
