@@ -4,6 +4,8 @@
 #include <limits>
 #include <sstream>
 
+#include "latnav/core/GridLimits.hpp"
+
 namespace latnav::baselines {
 
 namespace {
@@ -43,6 +45,8 @@ core::Expected<core::CostGrid> readMovingAiMap(const std::filesystem::path& file
   }
   if (!sawType || width < 0 || height < 0)
     return fail(file, lineNo, "header needs 'type octile', 'height' and 'width' before 'map'");
+  if (const std::string p = core::gridCellLimitProblem(width, height); !p.empty())
+    return fail(file, lineNo, "the map is " + p);
   core::CostGrid grid(core::GridGeometry{width, height, 1.0, {0.0, 0.0}}, 0.0f);
   for (int r = 0; r < height; ++r) {
     if (!std::getline(in, line))

@@ -21,6 +21,7 @@
 #include <string_view>
 #include <utility>
 
+#include "latnav/core/GridLimits.hpp"
 #include "latnav/core/Log.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/core/YamlParams.hpp"
@@ -39,9 +40,10 @@ constexpr const char* kLayerExtension = ".tiff";
 constexpr std::size_t kMaxFileStem = 64;
 //! A reader that finds the folder swapped under it starts again this many times at most.
 constexpr int kReadAttempts = 3;
-//! The most cells a stack read may have (as MapBuildParams::maxCells): a corrupted width or height
-//! must not make the reader allocate gigabytes (OpenCV allocates a whole image before reading it).
-constexpr std::size_t kMaxCells = 200'000'000;
+//! The most cells a stack may have, read or written (core::kMaxGridCells, as every grid from a
+//! file): a corrupted width or height must not make the reader allocate gigabytes (OpenCV
+//! allocates a whole image before reading it).
+constexpr std::size_t kMaxCells = core::kMaxGridCells;
 
 std::string osError(const std::string& what, const std::string& path) {
   return what + " '" + path + "': " + std::strerror(errno);
@@ -638,6 +640,10 @@ core::Status writeLayerStack(const LayerStack& stack, const std::string& folder)
   }
   if (const std::string p = geometryProblem(stack.geometry()); !p.empty())
     return core::makeError(target.string() + ": stack geometry: " + p);
+  // What readLayerStack would refuse is not written.
+  if (const std::string p = core::gridCellLimitProblem(stack.geometry().width, stack.geometry().height); !p.empty())
+    return core::makeError(target.string() + ": stack geometry: " + p + " (" +
+                           std::to_string(kMaxCells * sizeof(float) >> 20) + " MiB per layer)");
   for (const LayerInfo& l : stack.layers()) {
     const core::Grid<float>& grid = *stack.find(l.name);
     if (!(grid.geometry() == stack.geometry()) || grid.size() != stack.geometry().cellCount())

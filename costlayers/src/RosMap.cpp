@@ -5,6 +5,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/GridLimits.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/costlayers/Nav2Costmap.hpp"
 
@@ -38,6 +40,40 @@ std::uint32_t imageCrc32(const unsigned char* data, std::size_t size) {
     size -= n;
   }
   return static_cast<std::uint32_t>(crc);
+}
+
+struct ImageSize {
+  double width = 0, height = 0;
+};
+
+//! A PGM/PPM/PBM's (Netpbm, plain-text header: magic, width, height, whitespace and # comments)
+//! or a PNG's (IHDR, the first chunk, at a fixed offset) width and height, read before decoding so
+//! that a header claiming a huge image is refused without allocating it (OpenCV allocates the
+//! whole image first). std::nullopt for other formats or a header too short to say: the decoder
+//! then decides, and the decoded size is checked after.
+std::optional<ImageSize> imageHeaderSize(const std::vector<unsigned char>& b) {
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (b.size() >= 24 && std::equal(kPng, kPng + 8, b.begin()) && std::equal(b.begin() + 12, b.begin() + 16, "IHDR")) {
+    const auto be32 = [&](std::size_t i) {
+      return static_cast<double>((std::uint32_t{b[i]} << 24) | (std::uint32_t{b[i + 1]} << 16) |
+                                 (std::uint32_t{b[i + 2]} << 8) | std::uint32_t{b[i + 3]});
+    };
+    return ImageSize{be32(16), be32(20)};
+  }
+  if (b.size() < 3 || b[0] != 'P' || b[1] < '1' || b[1] > '6') return std::nullopt;
+  std::size_t i = 2;
+  double dims[2] = {0, 0};
+  for (double& d : dims) {
+    while (i < b.size() && (std::isspace(b[i]) || b[i] == '#')) {
+      if (b[i] == '#')
+        while (i < b.size() && b[i] != '\n' && b[i] != '\r') ++i;
+      else
+        ++i;
+    }
+    if (i >= b.size() || !std::isdigit(b[i])) return std::nullopt;
+    while (i < b.size() && std::isdigit(b[i])) d = d * 10 + (b[i++] - '0');
+  }
+  return ImageSize{dims[0], dims[1]};
 }
 
 template <typename T>
@@ -184,6 +220,15 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
                              " written with this YAML: the pair is inconsistent (written apart, or interrupted "
                              "between the image and the YAML); rebuild the map");
   }
+  // The size limit before decoding when the header says (PGM, PNG), after it otherwise.
+  const auto tooBig = [&](double w, double h) -> std::optional<core::Error> {
+    if (const std::string p = core::gridCellLimitProblem(w, h); !p.empty())
+      return core::makeError(yamlPath + ":" + std::to_string(root["image"].Mark().line + 1) + ": image " + *image +
+                             " is " + p);
+    return std::nullopt;
+  };
+  if (const auto size = imageHeaderSize(bytes))
+    if (auto e = tooBig(size->width, size->height)) return *e;
   cv::Mat pixels;
   try {
     if (!bytes.empty()) pixels = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
@@ -191,6 +236,7 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
     return core::makeError(map.imagePath + ": cannot decode image: " + e.what());
   }
   if (pixels.empty()) return core::makeError(map.imagePath + ": cannot read the map image (missing, empty or not an image)");
+  if (auto e = tooBig(pixels.cols, pixels.rows)) return *e;
   core::GridGeometry geo{pixels.cols, pixels.rows, *res, {(*origin)[0], (*origin)[1]}};
   map.occupancy = core::Grid<float>(geo, 0.0f);
   const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -268,6 +314,9 @@ core::Status writeRosMap(const core::Grid<float>& occupancy, const std::string& 
 core::Status writeRosMapImage(const core::Grid<std::uint8_t>& pixels, const std::string& yamlPath, RosMapMode mode,
                               const std::string& extraYaml) {
   const auto& g = pixels.geometry();
+  // What readRosMap would refuse is not written.
+  if (const std::string p = core::gridCellLimitProblem(g.width, g.height); !p.empty())
+    return core::makeError(yamlPath + ": the map is " + p);
   cv::Mat img(g.height, g.width, CV_8UC1);
   for (int y = 0; y < g.height; ++y)
     for (int x = 0; x < g.width; ++x) img.at<unsigned char>(g.height - 1 - y, x) = pixels(x, y);

@@ -6,12 +6,11 @@
 #include <vector>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/GridLimits.hpp"
 
 namespace latnav::lattice {
 
 namespace {
-// More cells than any SBPL environment (cubicle: 206,228) by far; beyond it a count is corrupt.
-constexpr long kMaxSbplCells = 400'000'000L;
 // Headings: SBPL uses 16; a 32-bit int of them is far past anything plannable.
 constexpr int kMaxSbplThetaDirs = 1 << 16;
 
@@ -81,11 +80,12 @@ core::Expected<SbplEnvironmentFile> parseSbplEnvironment(std::string_view text, 
     if (k == "discretization(cells):") {
       if (auto s = numbers(key, 2, v); !s) return s.error();
       // Checked as doubles first: converting one beyond long's range is undefined (found by fuzzing).
-      if (!(v[0] >= 1 && v[1] >= 1 && v[0] * v[1] <= static_cast<double>(kMaxSbplCells)) || v[0] != std::floor(v[0]) ||
-          v[1] != std::floor(v[1]))
-        return core::makeError(at(key.line) + "discretization(cells): expected two positive integers, at most " +
-                               std::to_string(kMaxSbplCells) + " cells in all, got " + std::to_string(v[0]) + " " +
-                               std::to_string(v[1]));
+      // The limit is every grid's from a file (far more than any SBPL environment: cubicle has 206,228).
+      if (!(v[0] >= 1 && v[1] >= 1) || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))
+        return core::makeError(at(key.line) + "discretization(cells): expected two positive integers, got " +
+                               core::formatG(v[0], 17) + " " + core::formatG(v[1], 17));
+      if (const std::string p = core::gridCellLimitProblem(v[0], v[1]); !p.empty())
+        return core::makeError(at(key.line) + "discretization(cells): " + p);
       width = static_cast<long>(v[0]);
       height = static_cast<long>(v[1]);
     } else if (k == "NumThetaDirs:") {

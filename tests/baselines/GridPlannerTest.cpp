@@ -230,6 +230,18 @@ TEST(MovingAi, ReaderErrorsNameFileAndLine) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue 19: a header past core::kMaxGridCells is refused before the grid is allocated.
+TEST(MovingAi, AHeaderPastTheCellLimitIsAnError) {
+  const auto dir = std::filesystem::temp_directory_path() / "latnav_movingai_limit_test";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "big.map") << "type octile\nheight 30000\nwidth 30000\nmap\n...\n";
+  const auto m = latnav::baselines::readMovingAiMap(dir / "big.map");
+  ASSERT_FALSE(m);
+  EXPECT_EQ(m.error().message,
+            (dir / "big.map").string() + ":4: the map is 30000 x 30000 cells, more than the limit of 200000000");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(MovingAi, BostonScenariosReproduceOptimalLengths) {
   if (dataDir().empty()) GTEST_SKIP() << "LATNAV_DATA is unset: the movingai benchmark is not available";
   const auto dir = dataDir() / "movingai";

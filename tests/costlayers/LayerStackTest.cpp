@@ -230,6 +230,18 @@ TEST_F(LayerStackTest, EmptyStackKeepsGeometryAndMetadata) {
   EXPECT_EQ(back->metadata, s.metadata);
 }
 
+// Issue 19: what readLayerStack would refuse (past core::kMaxGridCells) is not written either. A
+// stack without layers has a geometry and no values, so nothing large is allocated here.
+TEST_F(LayerStackTest, AStackPastTheCellLimitIsNotWritten) {
+  LayerStack huge(core::GridGeometry{32000, 32000, 0.05, {0.0, 0.0}});
+  const auto s = writeLayerStack(huge, (root_ / "huge").string());
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().message, (root_ / "huge").string() +
+                                   ": stack geometry: 32000 x 32000 cells, more than the limit of 200000000 (762 "
+                                   "MiB per layer)");
+  EXPECT_FALSE(fs::exists(root_ / "huge"));
+}
+
 TEST_F(LayerStackTest, OverwriteLeavesOnlyTheNewContentAndNoTemporaryFolders) {
   const fs::path dir = root_ / "stack";
   ASSERT_TRUE(writeLayerStack(sample(), dir.string()));

@@ -163,5 +163,48 @@ TEST(RosMap, AYamlAndAnImageWrittenApartAreRefused) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue 19: an image whose header claims more cells than core::kMaxGridCells is refused before it
+// is decoded (OpenCV allocates the whole image first): PGM's text header and PNG's IHDR are read
+// from the bytes. The headers here are hand-made and a few bytes long; nothing large is allocated.
+TEST(RosMap, AnImageHeaderPastTheCellLimitIsRefusedBeforeDecoding) {
+  const auto dir = std::filesystem::temp_directory_path() / ("latnav_rosmap_limit_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& bytes) {
+    std::ofstream(dir / name, std::ios::binary) << bytes;
+    return (dir / name).string();
+  };
+  const auto mapFor = [&](const std::string& image) {
+    return write(image + ".yaml", "resolution: 0.05\norigin: [0, 0, 0]\nimage: " + image + "\n");
+  };
+  write("big.pgm", "P5\n# a comment\n32000 32000\n255\n\x01\x02");
+  const std::string pgm = mapFor("big.pgm");
+  auto bigPgm = readRosMap(pgm);
+  ASSERT_FALSE(bigPgm);
+  EXPECT_EQ(bigPgm.error().message,
+            pgm + ":3: image big.pgm is 32000 x 32000 cells, more than the limit of 200000000");
+  // Plain (P2) too, and a width past int's range.
+  write("wide.pgm", "P2 4294967296 1 255 0");
+  const std::string wide = mapFor("wide.pgm");
+  auto widePgm = readRosMap(wide);
+  ASSERT_FALSE(widePgm);
+  EXPECT_EQ(widePgm.error().message,
+            wide + ":3: image wide.pgm is 4294967296 x 1 cells, more than the limit of 200000000");
+  // PNG: signature, IHDR length 13, "IHDR", width 20000, height 20000 (big-endian).
+  write("big.png", std::string("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\x4e\x20\0\0\x4e\x20\x08\0\0\0\0", 29));
+  const std::string png = mapFor("big.png");
+  auto bigPng = readRosMap(png);
+  ASSERT_FALSE(bigPng);
+  EXPECT_EQ(bigPng.error().message,
+            png + ":3: image big.png is 20000 x 20000 cells, more than the limit of 200000000");
+  // A header within the limit is decoded as before.
+  write("small.pgm", std::string("P5\n3 2\n255\n\xfe\xfe\x00\xfe\xfe\xfe", 17));
+  auto small = readRosMap(mapFor("small.pgm"));
+  ASSERT_TRUE(small) << small.error().message;
+  EXPECT_EQ(small->occupancy.width(), 3);
+  EXPECT_EQ(small->occupancy(2, 1), 1.0f);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace latnav::costlayers

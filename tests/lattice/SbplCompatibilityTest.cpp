@@ -158,16 +158,14 @@ TEST(SbplEnvironmentFile, ErrorsNameLineAndKey) {
 TEST(SbplEnvironmentFile, HugeCountsAreErrorsNotConversions) {
   auto wide = parseSbplEnvironment("discretization(cells): 15 3e94\n", "e.cfg");
   ASSERT_FALSE(wide);
-  EXPECT_EQ(wide.error().message.rfind(
-                "e.cfg:1: discretization(cells): expected two positive integers, at most 400000000 cells in all, got "
-                "15.000000 30000000000000000",
-                0),
-            0u)
+  EXPECT_EQ(wide.error().message,
+            "e.cfg:1: discretization(cells): 15 x 3e+94 cells, more than the limit of 200000000")
       << wide.error().message;
+  // Issue 19: the one limit of every grid read from a file (core::kMaxGridCells), no longer 400 M.
   auto tooMany = parseSbplEnvironment("discretization(cells): 30000 30000\n", "e.cfg");
   ASSERT_FALSE(tooMany);
-  EXPECT_NE(tooMany.error().message.find("at most 400000000 cells in all, got 30000.000000 30000.000000"),
-            std::string::npos)
+  EXPECT_EQ(tooMany.error().message,
+            "e.cfg:1: discretization(cells): 30000 x 30000 cells, more than the limit of 200000000")
       << tooMany.error().message;
   auto half = parseSbplEnvironment("discretization(cells): 2.5 2\n", "e.cfg");
   ASSERT_FALSE(half);

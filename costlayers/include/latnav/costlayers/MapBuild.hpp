@@ -19,6 +19,7 @@
 
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
+#include "latnav/core/GridLimits.hpp"
 #include "latnav/core/StopCondition.hpp"
 #include <vector>
 
@@ -35,7 +36,7 @@ struct MapBuildParams {
   //! scan's range max decides what is a return.
   LogOddsLayer::Params layer{.maxRange_m = std::numeric_limits<double>::infinity()};
   float freeLogOdds = -0.4f;           //!< trinary: observed cells at or below this are free (< 0)
-  std::size_t maxCells = 200'000'000;  //!< a larger grid is an error (runaway bounds from a bad pose)
+  std::size_t maxCells = core::kMaxGridCells;  //!< a larger grid is an error (runaway bounds from a bad pose)
 };
 
 //! The grid that holds every sensor pose and beam end (returns at their range, no-returns at

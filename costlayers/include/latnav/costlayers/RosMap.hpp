@@ -44,6 +44,8 @@ struct RosMap {
   void countTrinary(std::size_t& occupied, std::size_t& freeCells, std::size_t& unknown) const;
 };
 
+//! An image of more than core::kMaxGridCells cells (200 M) is an error naming the YAML, the
+//! `image:` line, the size and the limit; a PGM's or PNG's header is checked before decoding.
 core::Expected<RosMap> readRosMap(const std::string& yamlPath);
 //! Writes YAML + PGM (trinary: 0 occupied, 254 free, 205 unknown), atomically.
 core::Status writeRosMap(const core::Grid<float>& occupancy, const std::string& yamlPath);
