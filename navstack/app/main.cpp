@@ -1331,7 +1331,7 @@ int main(int argc, char** argv) {
   navstack::BenchOptions bo;
   auto* bench = app.add_subcommand("bench", "run benchmark scenarios, one JSON line per run");
   bench->add_option("--data", bo.dataDir, "../shared/data (default: $LATNAV_DATA)");
-  bench->add_option("--suite", bo.suite, "all, sbpl, willow or demo")->capture_default_str();
+  bench->add_option("--suite", bo.suite, "all, sbpl, willow, demo or budget")->capture_default_str();
   bench->add_option("--filter", bo.filter, "only scenarios whose name contains this");
   bench->add_option("--repeat", bo.repeat, "runs per scenario and planner")->check(app::kWholeNumber)->capture_default_str();
   std::string benchOut, benchPlanners;

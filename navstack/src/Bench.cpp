@@ -19,9 +19,12 @@
 #include "latnav/baselines/OmplPlanner.hpp"
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/Version.hpp"
+#include "latnav/costlayers/FeatureStack.hpp"
 #include "latnav/costlayers/RosMap.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
 #include "latnav/lattice/SbplEnvironment.hpp"
+#include "latnav/learn/Demonstration.hpp"
+#include "latnav/learn/MaxEntIoc.hpp"
 #include "latnav/navstack/Demo.hpp"
 #include "latnav/navstack/Profile.hpp"
 #include "latnav/primitives/Nav2LatticeFormat.hpp"
@@ -50,11 +53,15 @@ struct Problem {
   nlohmann::json info = nlohmann::json::object();  //!< extra fields of the JSON line
 };
 
+//! A budget scenario's run (suite "budget"): the JSON fields of one timed call under a budget.
+using BudgetRun = std::function<core::Expected<nlohmann::json>(const BenchOptions&)>;
+
 struct Scenario {
   std::string name;
   std::string suite;
   bool needsData;
   std::function<core::Expected<Problem>(const BenchOptions&)> problem;
+  BudgetRun budget = {};  //!< set for the budget suite (then `problem` is unused)
 };
 
 //! A planner of a bench run: the scenario's lattice search, a baseline, or a profile's planner.
@@ -197,6 +204,94 @@ core::Expected<Problem> demoProblem(lattice::PlannerParams params) {
   return p;
 }
 
+// ---- The budget suite (issue 19): one call under a time budget each, timed from outside; the
+// line gives the budget, the measured wall time, their ratio, the status and whether the wall time
+// is within the issue's target (10 % + 50 ms over the budget).
+
+nlohmann::json budgetFields(double budget_s, double wall_s, const std::string& status) {
+  return {{"budget_s", budget_s},
+          {"wall_s", wall_s},
+          {"ratio", wall_s / budget_s},
+          {"budget_status", status},
+          {"within_budget", wall_s <= 1.1 * budget_s + 0.05}};
+}
+
+//! The lattice planner on a scenario's problem with a time limit: the planner's whole call (the
+//! heuristic's set-up included) is timed.
+core::Expected<nlohmann::json> latticeBudget(core::Expected<Problem> problem, double budget_s) {
+  if (!problem) return problem.error();
+  lattice::LatticePlanner planner(*problem->env);
+  const auto t0 = Clock::now();
+  const lattice::PlanResult r = planner.plan(problem->start, problem->goal, problem->params);
+  const double wall = since(t0);
+  nlohmann::json j = problem->info;
+  record(r, problem->setupSeconds, j);
+  j["result_poses"] = r.plan.poses.size();
+  j.update(budgetFields(budget_s, wall, lattice::toString(r.status)));
+  return j;
+}
+
+// The training of TrainBudgetTest (tests/learn): an 800 x 800 site at 0.5 m, two binary maps with
+// one blurred copy each (road: diagonal bands, grass: a checkerboard of 23-cell squares), three
+// straight demonstrations across it, zero initial weights, l2 0.1.
+core::Expected<nlohmann::json> trainingBudget(double budget_s) {
+  constexpr int kSize = 800;
+  const core::GridGeometry g{kSize, kSize, 0.5, {0.0, 0.0}};
+  const auto t0 = Clock::now();
+  costlayers::BinaryMaps maps;
+  maps["road"] = core::Grid<std::uint8_t>(g, 0);
+  maps["grass"] = core::Grid<std::uint8_t>(g, 0);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      maps["road"](x, y) = ((x + y) / 37) % 3 == 0;
+      maps["grass"](x, y) = ((x / 23) + (y / 23)) % 2 == 0 && ((x + y) / 37) % 3 != 0;
+    }
+  costlayers::FeatureSet set;
+  set.name = "budget";
+  for (const auto& [source, radius] : {std::pair<std::string, double>{"road", 2.0}, {"grass", 3.0}}) {
+    costlayers::FeatureMapSpec spec;
+    spec.source = source;
+    spec.radii = {radius};
+    set.maps.push_back(spec);
+  }
+  auto built = costlayers::buildFeatureStack(set, maps);
+  if (!built) return built.error();
+  auto stack = std::make_shared<const costlayers::FeatureStack>(std::move(*built));
+  const core::Grid<std::uint8_t> lethal(g, 0);
+  std::vector<learn::Demonstration> demos;
+  const int lo = 5, hi = kSize - 6;
+  for (int d = 0; d < 3; ++d) {
+    std::vector<core::CellIndex> cells;
+    for (int i = 0; i <= hi - lo; ++i)
+      cells.push_back(d == 0 ? core::CellIndex{lo + i, lo + i}
+                             : d == 1 ? core::CellIndex{lo + i, kSize / 2} : core::CellIndex{hi - i, lo + i});
+    auto demo = learn::makeDemonstrationFromCells("line" + std::to_string(d), std::move(cells), stack, lethal);
+    if (!demo) return demo.error();
+    demos.push_back(std::move(*demo));
+  }
+  const double setup = since(t0);
+  learn::TrainOptions options;
+  options.l2 = 0.1;
+  const std::vector<double> theta0(stack->names().size(), 0.0);
+  const auto t1 = Clock::now();
+  auto r = learn::trainMaxEnt(demos, theta0, options, core::StopCondition::afterSeconds(budget_s));
+  const double wall = since(t1);
+  if (!r) return r.error();
+  nlohmann::json j = {{"cells", {kSize, kSize}},
+                      {"status", learn::toString(r->status)},
+                      {"message", r->message},
+                      {"evaluations", r->evaluations},
+                      {"iterations", r->history.size()},
+                      {"weights", r->theta.size()},
+                      {"setup_seconds", setup},
+                      {"seconds", wall}};
+  if (std::isfinite(r->logLikelihood)) j["log_likelihood"] = r->logLikelihood;
+  j.update(budgetFields(budget_s, wall, learn::toString(r->status)));
+  return j;
+}
+
+void addBudgetScenarios(std::vector<Scenario>& s);
+
 std::vector<Scenario> scenarios() {
   std::vector<Scenario> s;
   auto sbpl = [&](std::string name, std::string env, std::string mprim, lattice::PlannerParams p, bool fp) {
@@ -227,7 +322,26 @@ std::vector<Scenario> scenarios() {
                }});
   s.push_back({"demo/astar", "demo", false, [](const BenchOptions&) { return demoProblem(astar()); }});
   s.push_back({"demo/arastar3", "demo", false, [](const BenchOptions&) { return demoProblem(arastar(3.0, 10.0)); }});
+  addBudgetScenarios(s);
   return s;
+}
+
+void addBudgetScenarios(std::vector<Scenario>& s) {
+  const auto limited = [](lattice::PlannerParams p, double budget_s) {
+    p.timeLimit_s = budget_s;
+    return p;
+  };
+  s.push_back({"budget/willow4x+pr2/astar-0.2s", "budget", true, {}, [=](const BenchOptions& o) {
+                 return latticeBudget(willowProblem(o, limited(astar(), 0.2)), 0.2);
+               }});
+  s.push_back({"budget/env2+pr2_10cm/astar-0.02s", "budget", true, {}, [=](const BenchOptions& o) {
+                 return latticeBudget(sbplProblem(o, "env2.cfg", "pr2_10cm.mprim", limited(astar(), 0.02), false), 0.02);
+               }});
+  s.push_back({"budget/env2+pr2_10cm/arastar3-0.02s", "budget", true, {}, [=](const BenchOptions& o) {
+                 return latticeBudget(sbplProblem(o, "env2.cfg", "pr2_10cm.mprim", arastar(3.0, 0.02), false), 0.02);
+               }});
+  s.push_back({"budget/train800x800-2s", "budget", false, {},
+               [](const BenchOptions&) { return trainingBudget(2.0); }});
 }
 
 //! The planners of the options: names, then profiles. Errors name the option and the value.
@@ -292,6 +406,14 @@ core::Expected<std::vector<PlannerSpec>> plannerSpecs(const BenchOptions& o) {
 
 //! Runs one planner on a scenario's problem; fills the JSON object of the run.
 void runPlanner(const Scenario& sc, const PlannerSpec& sp, const BenchOptions& o, int rep, nlohmann::json& j) {
+  if (sc.budget) {  // latnav's own planner and trainer under their budgets; no baselines
+    if (!(sp.kind == Profile::PlannerKind::Lattice && sp.scenarioLattice))
+      return void(j["skipped"] = "a budget scenario runs latnav's own planner or trainer (planner lattice) only");
+    auto r = sc.budget(o);
+    if (!r) return void(j["error"] = r.error().message);
+    j.update(*r);
+    return;
+  }
   auto problem = sc.problem(o);
   if (!problem) return void(j["error"] = problem.error().message);
   const Problem& p = *problem;
@@ -480,8 +602,8 @@ std::vector<std::string> benchScenarioNames(const std::string& suite) {
 }
 
 core::Status runBench(const BenchOptions& o, std::ostream& out, std::ostream* copy) {
-  if (o.suite != "all" && o.suite != "sbpl" && o.suite != "willow" && o.suite != "demo")
-    return core::makeError("bench: --suite expected one of all, sbpl, willow, demo, got '" + o.suite + "'");
+  if (o.suite != "all" && o.suite != "sbpl" && o.suite != "willow" && o.suite != "demo" && o.suite != "budget")
+    return core::makeError("bench: --suite expected one of all, sbpl, willow, demo, budget, got '" + o.suite + "'");
   if (o.repeat < 1) return core::makeError("bench: --repeat expected >= 1, got " + std::to_string(o.repeat));
   auto specs = plannerSpecs(o);
   if (!specs) return specs.error();

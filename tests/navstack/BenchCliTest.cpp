@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -228,6 +229,56 @@ TEST(BenchCli, BadPlannersAreNamed) {
   EXPECT_NE(r.out.find("bench: no scenario of suite 'demo' matches --filter 'no-such-scenario'"), std::string::npos)
       << r.out;
   EXPECT_FALSE(fs::exists("/tmp/never.log"));
+}
+
+// Issue 19's budget cases as a kept bench suite: Willow 4x with A* and 0.2 s, env2 with 0.02 s,
+// an 800 x 800 training with 2 s. Each line reports the budget, the wall time, their ratio and the
+// status; asserted is behaviour (the budget ran out and a result came back), never wall time.
+TEST(BenchCli, TheBudgetSuiteReportsBudgetWallTimeRatioAndStatus) {
+  const char* env = std::getenv("LATNAV_DATA");
+  const char* data = env && *env ? env : nullptr;
+  const std::string dataArg = data ? q(data) : std::string("''");
+  const auto r = runLatnav("--log-level error bench --suite budget --data " + dataArg);
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::map<std::string, nlohmann::json> lines;
+  std::istringstream in(r.out);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] != '{') continue;
+    const auto j = nlohmann::json::parse(line);
+    lines[j["scenario"].get<std::string>()] = j;
+  }
+  ASSERT_EQ(lines.size(), 4u) << r.out;
+  for (const auto& [name, j] : lines) {
+    EXPECT_FALSE(j.contains("error")) << j.dump();
+    if (j.contains("skipped")) {
+      EXPECT_TRUE(data == nullptr) << j.dump();  // only the scenarios on ../shared/data, without it
+      continue;
+    }
+    for (const char* k : {"budget_s", "wall_s", "ratio"}) ASSERT_TRUE(j[k].is_number()) << k << " " << j.dump();
+    EXPECT_GT(j["budget_s"].get<double>(), 0.0);
+    EXPECT_DOUBLE_EQ(j["ratio"].get<double>(), j["wall_s"].get<double>() / j["budget_s"].get<double>());
+    ASSERT_TRUE(j["within_budget"].is_boolean()) << j.dump();
+    EXPECT_EQ(j["budget_status"], j["status"]) << j.dump();
+  }
+  // 640,000 cells cannot be trained in 2 s: the budget ends it, with the weights it has.
+  const auto& train = lines["budget/train800x800-2s"];
+  EXPECT_EQ(train["status"], "deadline") << train.dump();
+  EXPECT_EQ(train["weights"], 5) << train.dump();  // road, road blur, grass, grass blur, bias
+  EXPECT_EQ(train["budget_s"], 2.0);
+  if (data) {
+    // Willow 4x: the heuristic's Dijkstra over 5.5 M cells alone is past 0.2 s; the planner stops.
+    const auto& willow = lines["budget/willow4x+pr2/astar-0.2s"];
+    EXPECT_EQ(willow["status"], "timeout") << willow.dump();
+    EXPECT_EQ(willow["budget_s"], 0.2);
+    for (const char* name : {"budget/env2+pr2_10cm/astar-0.02s", "budget/env2+pr2_10cm/arastar3-0.02s"}) {
+      const auto& env2 = lines[name];
+      // A result either way: solved within the budget, or the budget ran out.
+      EXPECT_TRUE(env2["status"] == "timeout" || env2["status"] == "solved") << env2.dump();
+      if (env2["status"] == "solved") {
+        EXPECT_GT(env2["result_poses"].get<int>(), 1) << env2.dump();
+      }
+    }
+  }
 }
 
 }  // namespace
