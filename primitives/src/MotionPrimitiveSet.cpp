@@ -99,6 +99,15 @@ core::Status MotionPrimitiveSet::validate(double headingTolerance_rad) const {
       if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.theta))
         return core::makeError(name + ": pose " + std::to_string(i) + " is not finite");
     }
+    // Every pose near the start: within 4 x (the end offset + 8 cells), far more than any arc or
+    // turn of a lattice primitive. A corrupt pose (x = -1e308) made the planner's swept-cell
+    // rasterisation run without end (issue 19, found by scripts/mutate-cli.py).
+    const double reach = 4.0 * (std::hypot(p.dx, p.dy) + 8.0) * resolution_m_;
+    for (std::size_t i = 0; i < p.poses.size(); ++i)
+      if (const double d = std::hypot(p.poses[i].x, p.poses[i].y); !(d <= reach))
+        return core::makeError(name + ": pose " + std::to_string(i) + " (" + fmt(p.poses[i].x) + ", " +
+                               fmt(p.poses[i].y) + ") is " + fmt(d) + " m from the start, expected at most 4 x (end "
+                               "offset + 8 cells) = " + fmt(reach) + " m");
     const auto& first = p.poses.front();
     if (std::hypot(first.x, first.y) > 1e-3)
       return core::makeError(name + ": first pose expected at (0, 0), got (" + fmt(first.x) + ", " + fmt(first.y) + ")");

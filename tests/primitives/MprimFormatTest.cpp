@@ -315,6 +315,16 @@ TEST(MprimFormatErrors, LastPoseNotOnEndPose) {  // from MotionPrimitiveSet::val
                   "got (0.1, 0)"});
 }
 
+// Issue 19 (scripts/mutate-cli.py): an intermediate pose at -1e308 made `plan` run without end;
+// every pose must lie near the start (validate()).
+TEST(MprimFormatErrors, APoseFarFromTheStartIsAnError) {
+  expectContains(errorOf(withLine(10, "-1e308 0.0000 0.0000")),
+                 {"tiny.mprim:4: primitive 0 (start heading 0): pose 1 (-1e+308, 0) is 1e+308 m from the start, "
+                  "expected at most 4 x (end offset + 8 cells) = 3.6 m"});
+  expectContains(errorOf(withLine(18, "0.0000 500.0 -0.7854")),
+                 {"tiny.mprim:12: primitive 1 (start heading 0): pose 1 (0, 500) is 500 m from the start"});
+}
+
 TEST(MprimFormatErrors, FirstPoseHeadingWrong) {  // from validate(), with the primID line added
   expectContains(errorOf(withLine(25, "0.0000 0.0000 2.0000")),
                  {"tiny.mprim:20: primitive 0 (start heading 1): first pose heading expected 1.5708", "got 2"});
