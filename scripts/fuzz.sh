@@ -87,7 +87,10 @@ for h in "${harnesses[@]}"; do
   chmod -R u+w "$build/seeds/$h"
   log="$build/logs/$h.log"
   echo "fuzz: $h for ${seconds} s ($(ls "$build/seeds/$h" | wc -l) seeds, $(ls "$build/corpus/$h" | wc -l) in the corpus)"
-  if ASAN_OPTIONS="detect_leaks=1:${ASAN_OPTIONS:-}" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}" \
+  # quarantine_size_mb=64: AddressSanitizer keeps freed memory in a quarantine (256 MB by default)
+  # to catch use after free; with the redzones of the YAML readers' many small nodes that was most
+  # of the ~760 MB a YAML harness grew to in 30 s (not a leak: docs/fuzzing.md, "Memory").
+  if ASAN_OPTIONS="detect_leaks=1:quarantine_size_mb=64:${ASAN_OPTIONS:-}" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}" \
     "$build/fuzz/fuzz_$h" "$build/corpus/$h" "$build/seeds/$h" -max_total_time="$seconds" -timeout=10 \
     -rss_limit_mb=2048 -seed="$seed" -artifact_prefix="$build/crashes/$h-" -print_final_stats=1 >"$log" 2>&1; then
     grep -E '^(stat::number_of_executed_units|#[0-9]+ +DONE)' "$log" | tr '\n' ' ' || true
