@@ -86,6 +86,8 @@ def carmen_nan_ok(line, index, lines, at):
             return 2 <= k < 2 + int(t[1])
         if t[0] == b"ROBOTLASER1":
             return 9 <= k < 9 + int(t[8])
+        if t[0] == b"PARAM":  # PARAM name value host timestamp: only the value is read
+            return k != 2
     except (ValueError, IndexError):
         pass
     return False
@@ -97,7 +99,10 @@ def scan_csv_nan_ok(line, index, lines, at):
 
 
 def urdf_nan_ok(line, index, lines, at):
-    # What latnav never reads: inertial blocks, and a visual or collision whose geometry is a mesh.
+    # What latnav never reads: comments, inertial blocks, and a visual or collision whose geometry is a mesh.
+    before = b"\n".join(lines[:index] + [line[:at]])
+    if before.rfind(b"<!--") > before.rfind(b"-->"):
+        return True
     opened = None
     for i in range(index, -1, -1):
         m = re.search(rb"<(/?)(inertial|visual|collision)\b", lines[i])
@@ -375,7 +380,7 @@ def run_one(job):
     elif rc < 0 or rc >= 128 or b"ERROR: AddressSanitizer" in se or b"runtime error:" in se:
         cls = "crash"
     elif rc == 2:
-        msg = se.decode(errors="replace")
+        msg = se.decode(errors="replace") + so.decode(errors="replace")
         named = base in msg or os.path.splitext(base)[0] in msg
         cls = "clean_error" if named and "bad_alloc" not in msg else "error_unnamed"
     elif nonfinite and rc in (0, 1, 3, 4, 5, 6, 7):  # a result, not an error: the nan was taken as a number

@@ -50,7 +50,8 @@ struct ImageSize {
 //! or a PNG's (IHDR, the first chunk, at a fixed offset) width and height, read before decoding so
 //! that a header claiming a huge image is refused without allocating it (OpenCV allocates the
 //! whole image first). std::nullopt for other formats or a header too short to say: the decoder
-//! then decides, and the decoded size is checked after.
+//! then decides, and the decoded size is checked after. A PGM size that does not end at
+//! whitespace ("1e308") gives width and height -1 (malformed).
 std::optional<ImageSize> imageHeaderSize(const std::vector<unsigned char>& b) {
   static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   if (b.size() >= 24 && std::equal(kPng, kPng + 8, b.begin()) && std::equal(b.begin() + 12, b.begin() + 16, "IHDR")) {
@@ -72,6 +73,8 @@ std::optional<ImageSize> imageHeaderSize(const std::vector<unsigned char>& b) {
     }
     if (i >= b.size() || !std::isdigit(b[i])) return std::nullopt;
     while (i < b.size() && std::isdigit(b[i])) d = d * 10 + (b[i++] - '0');
+    // "600 1e308": OpenCV read the height as 1 and went on; a size must end at whitespace.
+    if (i < b.size() && !std::isspace(b[i]) && b[i] != '#') return ImageSize{-1, -1};
   }
   return ImageSize{dims[0], dims[1]};
 }
@@ -129,7 +132,7 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
   if (origin->size() != 3 || !std::isfinite((*origin)[0]) || !std::isfinite((*origin)[1]))
     return core::makeError(yamlPath + ": key 'origin': expected [x, y, yaw] with 3 finite numbers, got " +
                            std::to_string(origin->size()) + " values");
-  if (std::fabs((*origin)[2]) > 1e-9)
+  if (!(std::fabs((*origin)[2]) <= 1e-9))  // NaN too (found by scripts/mutate-cli.py: it was taken as 0)
     return core::makeError(yamlPath + ": key 'origin': a rotated map (yaw " + std::to_string((*origin)[2]) +
                            ") is not supported; expected yaw 0");
   int negate = 0;
@@ -227,8 +230,12 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
                              " is " + p);
     return std::nullopt;
   };
-  if (const auto size = imageHeaderSize(bytes))
+  if (const auto size = imageHeaderSize(bytes)) {
+    if (size->width < 0)
+      return core::makeError(yamlPath + ":" + std::to_string(root["image"].Mark().line + 1) + ": image " + *image +
+                             ": malformed PGM header (expected the width and the height as whole numbers)");
     if (auto e = tooBig(size->width, size->height)) return *e;
+  }
   cv::Mat pixels;
   try {
     if (!bytes.empty()) pixels = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);

@@ -166,6 +166,22 @@ TEST(RosMap, AYamlAndAnImageWrittenApartAreRefused) {
 // Issue 19: an image whose header claims more cells than core::kMaxGridCells is refused before it
 // is decoded (OpenCV allocates the whole image first): PGM's text header and PNG's IHDR are read
 // from the bytes. The headers here are hand-made and a few bytes long; nothing large is allocated.
+// Issue 19 (scripts/mutate-cli.py): `origin: [0, 0, .nan]` was taken as yaw 0.
+TEST(RosMap, ANaNYawIsAnError) {
+  const auto dir = std::filesystem::temp_directory_path() / ("latnav_rosmap_yaw_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "m.pgm", std::ios::binary) << std::string("P5\n2 1\n255\n\xfe\xfe", 13);
+  const std::string yaml = (dir / "m.yaml").string();
+  std::ofstream(yaml) << "image: m.pgm\nresolution: 0.1\norigin: [0, 0, .nan]\n";
+  auto m = readRosMap(yaml);
+  ASSERT_FALSE(m);
+  EXPECT_NE(m.error().message.find(yaml + ": key 'origin': a rotated map (yaw nan) is not supported; expected yaw 0"),
+            std::string::npos)
+      << m.error().message;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(RosMap, AnImageHeaderPastTheCellLimitIsRefusedBeforeDecoding) {
   const auto dir = std::filesystem::temp_directory_path() / ("latnav_rosmap_limit_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
@@ -197,6 +213,13 @@ TEST(RosMap, AnImageHeaderPastTheCellLimitIsRefusedBeforeDecoding) {
   ASSERT_FALSE(bigPng);
   EXPECT_EQ(bigPng.error().message,
             png + ":3: image big.png is 20000 x 20000 cells, more than the limit of 200000000");
+  // A size that is not a whole number (OpenCV read "1e308" as 1 and went on: mutate-cli.py).
+  write("sci.pgm", "P5\n600 1e308\n255\n\x01\x02");
+  const std::string sci = mapFor("sci.pgm");
+  auto sciPgm = readRosMap(sci);
+  ASSERT_FALSE(sciPgm);
+  EXPECT_EQ(sciPgm.error().message,
+            sci + ":3: image sci.pgm: malformed PGM header (expected the width and the height as whole numbers)");
   // A header within the limit is decoded as before.
   write("small.pgm", std::string("P5\n3 2\n255\n\xfe\xfe\x00\xfe\xfe\xfe", 17));
   auto small = readRosMap(mapFor("small.pgm"));
