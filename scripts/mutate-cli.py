@@ -101,7 +101,9 @@ def scan_csv_nan_ok(line, index, lines, at):
 def urdf_nan_ok(line, index, lines, at):
     # What latnav never reads: comments, inertial blocks, and a visual or collision whose geometry is a mesh.
     before = b"\n".join(lines[:index] + [line[:at]])
-    if before.rfind(b"<!--") > before.rfind(b"-->"):
+    if before.rfind(b"<!--") > before.rfind(b"-->") or b"<color" in line:
+        return True
+    if before.rfind(b"<gazebo") > before.rfind(b"</gazebo>"):  # simulator settings
         return True
     opened = None
     for i in range(index, -1, -1):

@@ -143,8 +143,8 @@ core::Status MotionPrimitiveSet::validate(double headingTolerance_rad) const {
     if (std::fabs(length - p.length_m) > 1e-6 + 1e-6 * length)
       return core::makeError(name + ": stored length " + fmt(p.length_m) + " m disagrees with the poses' length " +
                              fmt(length) + " m");
-    if (!(p.costMultiplier > 0) || !std::isfinite(p.costMultiplier))
-      return core::makeError(name + ": cost multiplier must be > 0, got " + fmt(p.costMultiplier));
+    if (!(p.costMultiplier > 0) || !(p.costMultiplier <= 10000.0))
+      return core::makeError(name + ": cost multiplier must be in (0, 10000], got " + fmt(p.costMultiplier));
   }
   return core::Ok{};
 }

@@ -21,6 +21,7 @@ namespace {
 
 //! Upper bound on numberofangles: keeps a corrupt header from allocating gigabytes.
 constexpr int kMaxAngles = 1 << 16;
+constexpr double kMaxCostMultiplier = 10000.0;
 //! The angle table is printed with 8 decimals (rounding error <= 5e-9): a table this close to
 //! a known exact heading set is read as that set.
 constexpr double kAngleTableTolerance_rad = 1e-8;
@@ -309,6 +310,11 @@ class MprimParser {
     p.costMultiplier = numberValue("additionalactioncostmult:");
     if (!(p.costMultiplier > 0))
       fail(costLine, "additionalactioncostmult must be > 0, got " + shortest(p.costMultiplier));
+    // SBPL's own sets use 1 .. 50; 1e308 overflowed every cost and made plan run without end
+    // (issue 19, scripts/mutate-cli.py).
+    if (!(p.costMultiplier <= kMaxCostMultiplier))
+      fail(costLine, "additionalactioncostmult must be at most " + shortest(kMaxCostMultiplier) + ", got " +
+                         shortest(p.costMultiplier));
     if (nextKeyIs("turning_radius:")) p.turningRadius_m = numberValue("turning_radius:");
 
     const int countLine = peekOrFail("intermediateposes:").number;

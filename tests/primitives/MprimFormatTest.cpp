@@ -325,6 +325,14 @@ TEST(MprimFormatErrors, APoseFarFromTheStartIsAnError) {
                  {"tiny.mprim:12: primitive 1 (start heading 0): pose 1 (0, 500) is 500 m from the start"});
 }
 
+// Issue 19 (scripts/mutate-cli.py): a cost multiplier of 1e308 overflowed the costs and `plan`
+// ran without end.
+TEST(MprimFormatErrors, AHugeCostMultiplierIsAnError) {
+  expectContains(errorOf(withLine(15, "additionalactioncostmult: 1e308")),
+                 {"tiny.mprim:15: primitive 1 (start heading 0): additionalactioncostmult must be at most 10000, got "
+                  "1e+308"});
+}
+
 TEST(MprimFormatErrors, FirstPoseHeadingWrong) {  // from validate(), with the primID line added
   expectContains(errorOf(withLine(25, "0.0000 0.0000 2.0000")),
                  {"tiny.mprim:20: primitive 0 (start heading 1): first pose heading expected 1.5708", "got 2"});
