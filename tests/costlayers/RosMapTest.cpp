@@ -70,6 +70,12 @@ TEST(RosMap, BadFilesNameKeyAndValue) {
   EXPECT_NE(r4.error().message.find(":2: key 'resolution': expected a resolution in m/cell > 0, got 'abc'"),
             std::string::npos)
       << r4.error().message;
+  // Issue 19 (scripts/mutate-cli.py): a NaN yaw was taken as 0.
+  auto r5 = readRosMap(write("e.yaml", "image: x.pgm\nresolution: 0.1\norigin: [0, 0, .nan]\n"));
+  ASSERT_FALSE(r5);
+  EXPECT_NE(r5.error().message.find("e.yaml: key 'origin': a rotated map (yaw nan) is not supported; expected yaw 0"),
+            std::string::npos)
+      << r5.error().message;
 }
 
 // Found by CI's fuzzing stage (fuzz/corpus/ros_map/regression-*.yaml): a key that is not a name
@@ -166,22 +172,6 @@ TEST(RosMap, AYamlAndAnImageWrittenApartAreRefused) {
 // Issue 19: an image whose header claims more cells than core::kMaxGridCells is refused before it
 // is decoded (OpenCV allocates the whole image first): PGM's text header and PNG's IHDR are read
 // from the bytes. The headers here are hand-made and a few bytes long; nothing large is allocated.
-// Issue 19 (scripts/mutate-cli.py): `origin: [0, 0, .nan]` was taken as yaw 0.
-TEST(RosMap, ANaNYawIsAnError) {
-  const auto dir = std::filesystem::temp_directory_path() / ("latnav_rosmap_yaw_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / "m.pgm", std::ios::binary) << std::string("P5\n2 1\n255\n\xfe\xfe", 13);
-  const std::string yaml = (dir / "m.yaml").string();
-  std::ofstream(yaml) << "image: m.pgm\nresolution: 0.1\norigin: [0, 0, .nan]\n";
-  auto m = readRosMap(yaml);
-  ASSERT_FALSE(m);
-  EXPECT_NE(m.error().message.find(yaml + ": key 'origin': a rotated map (yaw nan) is not supported; expected yaw 0"),
-            std::string::npos)
-      << m.error().message;
-  std::filesystem::remove_all(dir);
-}
-
 TEST(RosMap, AnImageHeaderPastTheCellLimitIsRefusedBeforeDecoding) {
   const auto dir = std::filesystem::temp_directory_path() / ("latnav_rosmap_limit_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
@@ -193,33 +183,24 @@ TEST(RosMap, AnImageHeaderPastTheCellLimitIsRefusedBeforeDecoding) {
   const auto mapFor = [&](const std::string& image) {
     return write(image + ".yaml", "resolution: 0.05\norigin: [0, 0, 0]\nimage: " + image + "\n");
   };
-  write("big.pgm", "P5\n# a comment\n32000 32000\n255\n\x01\x02");
-  const std::string pgm = mapFor("big.pgm");
-  auto bigPgm = readRosMap(pgm);
-  ASSERT_FALSE(bigPgm);
-  EXPECT_EQ(bigPgm.error().message,
-            pgm + ":3: image big.pgm is 32000 x 32000 cells, more than the limit of 200000000");
+  // The map YAML's error for an image of these bytes: "<yaml>:3: image <name>" and then `rest`.
+  const auto expectRefused = [&](const std::string& name, const std::string& bytes, const std::string& rest) {
+    write(name, bytes);
+    const std::string yaml = mapFor(name);
+    const auto m = readRosMap(yaml);
+    ASSERT_FALSE(m) << name;
+    EXPECT_EQ(m.error().message, yaml + ":3: image " + name + rest);
+  };
+  expectRefused("big.pgm", "P5\n# a comment\n32000 32000\n255\n\x01\x02",
+                " is 32000 x 32000 cells, more than the limit of 200000000");
   // Plain (P2) too, and a width past int's range.
-  write("wide.pgm", "P2 4294967296 1 255 0");
-  const std::string wide = mapFor("wide.pgm");
-  auto widePgm = readRosMap(wide);
-  ASSERT_FALSE(widePgm);
-  EXPECT_EQ(widePgm.error().message,
-            wide + ":3: image wide.pgm is 4294967296 x 1 cells, more than the limit of 200000000");
+  expectRefused("wide.pgm", "P2 4294967296 1 255 0", " is 4294967296 x 1 cells, more than the limit of 200000000");
   // PNG: signature, IHDR length 13, "IHDR", width 20000, height 20000 (big-endian).
-  write("big.png", std::string("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\x4e\x20\0\0\x4e\x20\x08\0\0\0\0", 29));
-  const std::string png = mapFor("big.png");
-  auto bigPng = readRosMap(png);
-  ASSERT_FALSE(bigPng);
-  EXPECT_EQ(bigPng.error().message,
-            png + ":3: image big.png is 20000 x 20000 cells, more than the limit of 200000000");
+  expectRefused("big.png", std::string("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\x4e\x20\0\0\x4e\x20\x08\0\0\0\0", 29),
+                " is 20000 x 20000 cells, more than the limit of 200000000");
   // A size that is not a whole number (OpenCV read "1e308" as 1 and went on: mutate-cli.py).
-  write("sci.pgm", "P5\n600 1e308\n255\n\x01\x02");
-  const std::string sci = mapFor("sci.pgm");
-  auto sciPgm = readRosMap(sci);
-  ASSERT_FALSE(sciPgm);
-  EXPECT_EQ(sciPgm.error().message,
-            sci + ":3: image sci.pgm: malformed PGM header (expected the width and the height as whole numbers)");
+  expectRefused("sci.pgm", "P5\n600 1e308\n255\n\x01\x02",
+                ": malformed PGM header (expected the width and the height as whole numbers)");
   // A header within the limit is decoded as before.
   write("small.pgm", std::string("P5\n3 2\n255\n\xfe\xfe\x00\xfe\xfe\xfe", 17));
   auto small = readRosMap(mapFor("small.pgm"));
