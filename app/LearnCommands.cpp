@@ -296,17 +296,7 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
   if (!result) return fail(result.error().message);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  learn::Behaviour b;
-  b.name = c.name.empty() ? set.name : c.name;
-  b.featureSet = set;
-  b.weights.assign(result->theta.begin(), result->theta.begin() + static_cast<std::ptrdiff_t>(nf));
-  b.model = "lattice";
-  b.minTurnInPlaceCost = mo.minTurnInPlaceCost;
-  for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
-    b.primitiveTerms.push_back(std::exp(std::min(result->theta[nf + j], learn::kMaxExponent)));
-  b.headingFeatures = mo.headingFeatures;
-  for (std::size_t k = 0; k < mo.headingFeatures.size(); ++k)
-    b.headingWeights.push_back(result->theta[nf + learn::kPrimitiveTerms + k]);
+  learn::Behaviour b = learn::latticeBehaviour(c.name.empty() ? set.name : c.name, set, result->theta, mo);
   learn::TrainingRecord rec = trainingRecord(c, demos.names, *result, seconds);
   std::optional<double> heldOutLL;
   if (!latticeHeldOut.empty()) {

@@ -329,17 +329,20 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
   out.behaviour.name = featureSet.name;
   out.behaviour.featureSet = featureSet;
   out.behaviour.weights = trained->theta;
-  learn::TrainingRecord rec;
-  for (const auto& d : out.demos) rec.demonstrations.push_back(d.name);
-  rec.iterations = trained->history.empty() ? 0 : trained->history.back().iteration;
-  rec.evaluations = trained->evaluations;
-  rec.status = learn::toString(trained->status);
-  rec.logLikelihood = trained->logLikelihood;
-  rec.initialLogLikelihood = trained->initialLogLikelihood;
-  rec.seconds = secondsSince(t0);
-  rec.init = "random";
-  rec.seed = subSeed(seed, 1000);
-  out.behaviour.training = rec;
+  const auto record = [&](const learn::TrainResult& r, Clock::time_point since) {
+    learn::TrainingRecord rec;
+    for (const auto& d : out.demos) rec.demonstrations.push_back(d.name);
+    rec.iterations = r.history.empty() ? 0 : r.history.back().iteration;
+    rec.evaluations = r.evaluations;
+    rec.status = learn::toString(r.status);
+    rec.logLikelihood = r.logLikelihood;
+    rec.initialLogLikelihood = r.initialLogLikelihood;
+    rec.seconds = secondsSince(since);
+    rec.init = "random";
+    rec.seed = subSeed(seed, 1000);
+    return rec;
+  };
+  out.behaviour.training = record(*trained, t0);
   out.seconds = secondsSince(t0);
   if (setup.latticeModel) {
     // The lattice learner on the same demonstrations (issue 23): their trajectories projected
@@ -361,25 +364,8 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
     auto lt = learn::trainLatticeMaxEnt(lattice, params0, *setup.latticeModel, lo,
                                         core::StopCondition::afterSeconds(setup.trainTimeLimit_s));
     if (!lt) return core::makeError("lattice training: " + lt.error().message);
-    const std::size_t nf = featureSet.featureCount();
-    learn::Behaviour b;
-    b.name = featureSet.name + "_lattice";
-    b.featureSet = featureSet;
-    b.weights.assign(lt->theta.begin(), lt->theta.begin() + static_cast<std::ptrdiff_t>(nf));
-    b.model = "lattice";
-    b.minTurnInPlaceCost = setup.latticeModel->minTurnInPlaceCost;
-    for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
-      b.primitiveTerms.push_back(std::exp(std::min(lt->theta[nf + j], learn::kMaxExponent)));
-    b.headingFeatures = setup.latticeModel->headingFeatures;
-    for (std::size_t k = 0; k < b.headingFeatures.size(); ++k) b.headingWeights.push_back(lt->theta[nf + learn::kPrimitiveTerms + k]);
-    learn::TrainingRecord lrec = rec;
-    lrec.iterations = lt->history.empty() ? 0 : lt->history.back().iteration;
-    lrec.evaluations = lt->evaluations;
-    lrec.status = learn::toString(lt->status);
-    lrec.logLikelihood = lt->logLikelihood;
-    lrec.initialLogLikelihood = lt->initialLogLikelihood;
-    lrec.seconds = secondsSince(tl);
-    b.training = lrec;
+    learn::Behaviour b = learn::latticeBehaviour(featureSet.name + "_lattice", featureSet, lt->theta, *setup.latticeModel);
+    b.training = record(*lt, tl);
     if (auto v = b.validate(); !v) return core::makeError("lattice training: " + v.error().message);
     out.lattice = std::move(b);
     out.latticeTraining = *lt;

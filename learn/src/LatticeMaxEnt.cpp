@@ -650,4 +650,21 @@ core::Expected<TrainResult> trainLatticeMaxEnt(const std::vector<LatticeDemonstr
   return runLbfgsTraining(params0, transform, static_cast<double>(demos.size()), options, stop, evaluate, {});
 }
 
+Behaviour latticeBehaviour(std::string name, const costlayers::FeatureSet& featureSet, const std::vector<double>& params,
+                           const LatticeModelOptions& model) {
+  const std::size_t nf = featureSet.featureCount();
+  Behaviour b;
+  b.name = std::move(name);
+  b.featureSet = featureSet;
+  b.model = "lattice";
+  b.weights.assign(params.begin(), params.begin() + static_cast<std::ptrdiff_t>(std::min(nf, params.size())));
+  b.minTurnInPlaceCost = model.minTurnInPlaceCost;
+  for (std::size_t j = 0; j < kPrimitiveTerms && nf + j < params.size(); ++j)
+    b.primitiveTerms.push_back(std::exp(std::min(params[nf + j], kMaxExponent)));
+  b.headingFeatures = model.headingFeatures;
+  for (std::size_t k = 0; k < model.headingFeatures.size() && nf + kPrimitiveTerms + k < params.size(); ++k)
+    b.headingWeights.push_back(params[nf + kPrimitiveTerms + k]);
+  return b;
+}
+
 }  // namespace latnav::learn

@@ -55,6 +55,7 @@
 #include "latnav/core/Polygon.hpp"
 #include "latnav/core/StopCondition.hpp"
 #include "latnav/core/Trajectory.hpp"
+#include "latnav/learn/Behaviour.hpp"
 #include "latnav/learn/Demonstration.hpp"
 #include "latnav/learn/HeadingFeatures.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
@@ -188,5 +189,11 @@ core::Grid<float> latticeVisitationGrid(const LatticeWorkspace& ws, const core::
 core::Expected<TrainResult> trainLatticeMaxEnt(const std::vector<LatticeDemonstration>& demos,
                                                const std::vector<double>& params0, const LatticeModelOptions& model,
                                                const TrainOptions& options, core::StopCondition stop);
+
+//! The behaviour a lattice training's parameters [theta; eta; theta_H] make: model lattice, the
+//! cell weights, the primitive terms exp(eta_j), the model's floor and heading features with
+//! their weights. No training record.
+Behaviour latticeBehaviour(std::string name, const costlayers::FeatureSet& featureSet, const std::vector<double>& params,
+                           const LatticeModelOptions& model);
 
 }  // namespace latnav::learn
