@@ -9,6 +9,8 @@
 #  - out/bench.jsonl: the SBPL benchmark suite (with ../shared/data).
 #  - out/learn/: the edge-of-road experiment in miniature on examples/site (scripts/learn-demo.sh):
 #    learned behaviour, reward and visitation pictures, baseline vs IOC plans, MHD table (mhd.md).
+#  - out/keep_right/: beyond the paper (issue 23): keep-right demonstrations, the grid learner and
+#    the lattice learner with a heading feature, the share of each planner's runs on the right half.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -26,6 +28,13 @@ cat out/experiments/report.md
 # The edge-of-road experiment in miniature: features from raw sources, a behaviour learned from four
 # demonstrations, baseline vs IOC plans and their MHD to a held-out demonstration (out/learn/mhd.md).
 bash scripts/learn-demo.sh ./build/latnav out/learn
+# Beyond the paper (issue 23): keeping to the right of the road, which only a model with headings can
+# learn (docs/learning.md). FULL=1 runs it at full size.
+if [ "${FULL:-0}" = "1" ]; then
+  ./build/latnav experiment run paper --only keep_right --out out/keep_right > out/keep_right.txt
+else
+  ./build/latnav experiment run paper --quick --only keep_right --out out/keep_right > out/keep_right.txt
+fi
 # ARA* is anytime: when the profile's time limit (5 s) ends the search before epsilon 1 (a loaded
 # machine), latnav writes the best plan so far and exits 3. That is a result here, not a failure.
 plan_anytime() {
@@ -44,4 +53,4 @@ if [ -n "${LATNAV_DATA:-}" ]; then
   ./build/latnav bench --suite sbpl --out out/bench.jsonl > /dev/null
   echo "benchmark results: out/bench.jsonl"
 fi
-echo "main job done: see out/experiments/report.md, out/demo, out/baseline, out/learn (mhd.md)"
+echo "main job done: see out/experiments/report.md, out/demo, out/baseline, out/learn (mhd.md), out/keep_right/report.md"
