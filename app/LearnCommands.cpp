@@ -275,7 +275,7 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
   for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
     params0.push_back(warmTerms.size() == learn::kPrimitiveTerms ? std::log(warmTerms[j]) : 0.0);
   for (std::size_t k = 0; k < mo.headingFeatures.size(); ++k)
-    params0.push_back(k < warmHeading.size() ? warmHeading[k] : 0.0);
+    params0.push_back(k < warmHeading.size() ? std::log(warmHeading[k]) : 0.0);
 
   learn::TrainOptions options;
   options.maxIterations = c.maxIterations;
@@ -345,7 +345,7 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
     if (!b.headingFeatures.empty()) {
       json hw = json::array();
       for (std::size_t k = 0; k < b.headingFeatures.size(); ++k)
-        hw.push_back({{"feature", b.headingFeatures[k].name()}, {"weight", b.headingWeights[k]}});
+        hw.push_back({{"feature", b.headingFeatures[k].name()}, {"value", b.headingTerms[k]}, {"unit", "nats per cell length"}});
       j["heading_features"] = hw;
     }
     if (heldOutLL) j["held_out_log_likelihood"] = *heldOutLL;
@@ -356,7 +356,7 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
   std::printf("%-24s %12s\n", "feature", "weight");
   for (std::size_t f = 0; f < nf; ++f) std::printf("%-24s %12.4f\n", names[f].c_str(), result->theta[f]);
   for (std::size_t k = 0; k < b.headingFeatures.size(); ++k)
-    std::printf("%-24s %12.4f  (heading feature)\n", b.headingFeatures[k].name().c_str(), b.headingWeights[k]);
+    std::printf("%-24s %12.4f  nats per cell length (heading feature)\n", b.headingFeatures[k].name().c_str(), b.headingTerms[k]);
   std::printf("%-24s %12s  %s\n", "primitive term", "value", "unit");
   for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
     std::printf("%-24s %12.4f  %s\n", learn::primitiveTermName(j), b.primitiveTerms[j], learn::primitiveTermUnit(j));
@@ -393,7 +393,7 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
                   std::to_string(warm->weights.size()) + ") but --features " + c.features + " has other features");
     theta0 = warm->weights;
     warmTerms = warm->primitiveTerms;
-    if (warm->headingFeatures.size() == c.headingFeatures.size()) warmHeading = warm->headingWeights;
+    if (warm->headingFeatures.size() == c.headingFeatures.size()) warmHeading = warm->headingTerms;
   }
   if (c.model == "lattice") return runTrainLattice(c, jsonOut, *set, *demos, *heldOut, sites, theta0, warmTerms, warmHeading);
   if (!c.headingFeatures.empty()) return fail("--heading-feature: heading features need --model lattice (the grid model has no heading)");

@@ -175,8 +175,8 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
        << learn::toString(lt.status) << ", " << lt.evaluations << " evaluations, log-likelihood " << fmt(lt.initialLogLikelihood)
        << " -> " << fmt(lt.logLikelihood) << ", " << fmt(x.trained.latticeSeconds) << " s";
     for (std::size_t k = 0; k < x.trained.lattice->headingFeatures.size(); ++k)
-      md << "; heading feature " << x.trained.lattice->headingFeatures[k].name() << " weight "
-         << fmt(x.trained.lattice->headingWeights[k]);
+      md << "; heading feature " << x.trained.lattice->headingFeatures[k].name() << " term "
+         << fmt(x.trained.lattice->headingTerms[k]) << " nats per cell length";
     md << ". Its plans run as the profile `" << (x.extraNames.empty() ? std::string("?") : x.extraNames.back()) << "`.\n\n";
   }
   if (!x.rightSide.empty()) {
@@ -300,6 +300,8 @@ core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentO
   }
   // Figures and the learned behaviour.
   if (auto s = x.trained.behaviour.save((out / (x.name + "_behaviour.yaml")).string()); !s) return s.error();
+  if (x.trained.lattice)
+    if (auto s = x.trained.lattice->save((out / (x.name + "_lattice_behaviour.yaml")).string()); !s) return s.error();
   if (!x.trained.firstDemoMaps.empty())
     if (auto s = costlayers::writeFeatureMapPng(x.trained.firstDemoMaps, (out / (x.name + "_features.png")).string(), 2); !s)
       return s.error();
@@ -544,7 +546,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
         const auto& lt = *out.trained.latticeTraining;
         std::string hw;
         for (std::size_t k = 0; k < out.trained.lattice->headingFeatures.size(); ++k)
-          hw += ", " + out.trained.lattice->headingFeatures[k].name() + " " + fmt(out.trained.lattice->headingWeights[k]);
+          hw += ", " + out.trained.lattice->headingFeatures[k].name() + " " + fmt(out.trained.lattice->headingTerms[k]);
         say(plan.name + ": lattice learner trained in " + fmt(out.trained.latticeSeconds) + " s (" + learn::toString(lt.status) +
             ", " + std::to_string(lt.evaluations) + " evaluations, LL " + fmt(lt.initialLogLikelihood) + " -> " +
             fmt(lt.logLikelihood) + hw + ")");

@@ -67,13 +67,13 @@ core::Status Behaviour::validate() const {
     if (!std::isfinite(weights[i]) || std::abs(weights[i]) > kMaxWeight)
       return core::makeError("behaviour " + name + ": weight of " + names[i] +
                              ": expected a finite weight within +-1000, got " + std::to_string(weights[i]));
-  if (headingWeights.size() != headingFeatures.size())
-    return core::makeError("behaviour " + name + ": " + std::to_string(headingWeights.size()) + " weights for " +
+  if (headingTerms.size() != headingFeatures.size())
+    return core::makeError("behaviour " + name + ": " + std::to_string(headingTerms.size()) + " terms for " +
                            std::to_string(headingFeatures.size()) + " heading features");
-  for (std::size_t i = 0; i < headingWeights.size(); ++i)
-    if (!std::isfinite(headingWeights[i]) || std::abs(headingWeights[i]) > kMaxWeight)
-      return core::makeError("behaviour " + name + ": weight of heading feature " + headingFeatures[i].name() +
-                             ": expected a finite weight within +-1000, got " + std::to_string(headingWeights[i]));
+  for (std::size_t i = 0; i < headingTerms.size(); ++i)
+    if (!(headingTerms[i] > 0.0) || !(headingTerms[i] <= kMaxTerm))
+      return core::makeError("behaviour " + name + ": heading feature " + headingFeatures[i].name() +
+                             ": expected a term in (0, 4.9e8] (nats per cell length), got " + number(headingTerms[i]));
   if (model == "grid") {
     if (!primitiveTerms.empty()) return core::makeError("behaviour " + name + ": a grid behaviour has no primitive terms");
     if (!headingFeatures.empty())
@@ -117,8 +117,9 @@ std::string Behaviour::toYaml() const {
     out << YAML::EndMap;
     if (!headingFeatures.empty()) {
       out << YAML::Key << "heading_features" << YAML::Value << YAML::BeginMap;
-      for (std::size_t i = 0; i < headingFeatures.size() && i < headingWeights.size(); ++i)
-        out << YAML::Key << headingFeatures[i].name() << YAML::Value << number(headingWeights[i]);
+      for (std::size_t i = 0; i < headingFeatures.size() && i < headingTerms.size(); ++i)
+        out << YAML::Key << headingFeatures[i].name() << YAML::Value << number(headingTerms[i])
+            << YAML::Comment("nats per cell length");
       out << YAML::EndMap;
     }
   }
@@ -223,10 +224,11 @@ core::Expected<Behaviour> Behaviour::parse(const std::string& yamlText, const st
         auto spec = HeadingFeatureSpec::parse(kv.first.Scalar());
         if (!spec) return core::makeError(line + ": heading_features: " + spec.error().message);
         double v = 0.0;
-        if (!kv.second.IsScalar() || !YAML::convert<double>::decode(kv.second, v) || !std::isfinite(v) || std::abs(v) > kMaxWeight)
-          return core::makeError(line + ": heading_features: " + spec->name() + ": expected a finite weight within +-1000");
+        if (!kv.second.IsScalar() || !YAML::convert<double>::decode(kv.second, v) || !(v > 0.0) || !(v <= kMaxTerm))
+          return core::makeError(line + ": heading_features: " + spec->name() +
+                                 ": expected a term in (0, 4.9e8] (nats per cell length)");
         b.headingFeatures.push_back(*spec);
-        b.headingWeights.push_back(v);
+        b.headingTerms.push_back(v);
       }
     }
     const YAML::Node fs = root["feature_set"];

@@ -312,18 +312,22 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
     return ev;
   }
+  // Heading terms exp(eta_H) per cell length where psi = 1, outside the exponent like the
+  // primitive terms (positive, so the floors keep the model well posed).
+  std::vector<double> headingWeight(nhf), headingExp(nhf);
+  for (std::size_t f = 0; f < nhf; ++f) {
+    const double u = params[nf + kPrimitiveTerms + f];
+    headingWeight[f] = std::exp(std::min(u, kMaxExponent));
+    headingExp[f] = u < kMaxExponent ? headingWeight[f] : 0.0;
+  }
   if (hf) {
     const std::size_t nb = static_cast<std::size_t>(hf->headingCount);
-    ws.expUH.resize(nb * nCells);
     ws.cellCostH.resize(nb * nCells);
     for (std::size_t b = 0; b < nb; ++b)
       for (std::size_t c = 0; c < nCells; ++c) {
-        double u = ws.cellU[c];
-        for (std::size_t f = 0; f < nhf; ++f)
-          u += params[nf + kPrimitiveTerms + f] * static_cast<double>(hf->at(f, static_cast<int>(b), c));
-        const double e = std::exp(std::min(u, kMaxExponent));
-        ws.expUH[b * nCells + c] = u < kMaxExponent ? e : 0.0;
-        ws.cellCostH[b * nCells + c] = model.minStepCost + e;
+        double cost = ws.cellCost[c];
+        for (std::size_t f = 0; f < nhf; ++f) cost += headingWeight[f] * static_cast<double>(hf->at(f, static_cast<int>(b), c));
+        ws.cellCostH[b * nCells + c] = cost;
       }
   }
   std::array<double, kPrimitiveTerms> termWeight{}, termExp{};
@@ -584,12 +588,14 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   for (std::size_t b = 0; b < nBins; ++b)
     for (std::size_t c = 0; c < nCells; ++c) {
       const std::size_t i = b * nCells + c;
-      const double m = ws.cellEntries[i] * (hf ? ws.expUH[i] : ws.expU[c]);
+      const double entries = ws.cellEntries[i];
+      if (entries == 0.0) continue;
+      for (std::size_t f = 0; f < nhf; ++f)
+        g[nf + kPrimitiveTerms + f] += entries * headingExp[f] * static_cast<double>(hf->at(f, static_cast<int>(b), c));
+      const double m = entries * ws.expU[c];
       if (m == 0.0) continue;
       const float* phi = stack.features(c);
       for (std::size_t f = 0; f < nf; ++f) g[f] += m * static_cast<double>(phi[f]);
-      for (std::size_t f = 0; f < nhf; ++f)
-        g[nf + kPrimitiveTerms + f] += m * static_cast<double>(hf->at(f, static_cast<int>(b), c));
     }
   for (std::size_t j = 0; j < kPrimitiveTerms; ++j) g[nf + j] += termGrad[j];
   return ev;
@@ -663,7 +669,7 @@ Behaviour latticeBehaviour(std::string name, const costlayers::FeatureSet& featu
     b.primitiveTerms.push_back(std::exp(std::min(params[nf + j], kMaxExponent)));
   b.headingFeatures = model.headingFeatures;
   for (std::size_t k = 0; k < model.headingFeatures.size() && nf + kPrimitiveTerms + k < params.size(); ++k)
-    b.headingWeights.push_back(params[nf + kPrimitiveTerms + k]);
+    b.headingTerms.push_back(std::exp(std::min(params[nf + kPrimitiveTerms + k], kMaxExponent)));
   return b;
 }
 

@@ -40,7 +40,6 @@ core::Status IocRewardLayer::setFeatures(std::shared_ptr<const costlayers::Featu
                            " features but the weights are " + std::to_string(w->size()));
   featureCount_.store(features->count());
   features_ = std::move(features);
-  headingSidesValid_ = false;
   rebuildIndex();
   dirty_ = true;
   partialDirty_ = {};
@@ -70,9 +69,8 @@ core::Status IocRewardLayer::setBehaviour(const Behaviour& behaviour) {
   std::shared_ptr<const PrimitiveTerms> terms;
   if (behaviour.model == "lattice")
     terms = std::make_shared<const PrimitiveTerms>(PrimitiveTerms{behaviour.primitiveTerms, behaviour.minTurnInPlaceCost,
-                                                                   behaviour.headingFeatures, behaviour.headingWeights});
+                                                                   behaviour.headingFeatures, behaviour.headingTerms});
   terms_.store(std::move(terms));
-  headingSidesValid_ = false;
   dirty_ = true;
   return core::Ok{};
 }
@@ -90,20 +88,6 @@ std::vector<double> IocRewardLayer::primitiveCosts(const primitives::MotionPrimi
   return out;
 }
 
-void IocRewardLayer::rebuildHeadingSides() {
-  headingSides_.clear();
-  headingSidesValid_ = true;
-  const auto terms = terms_.load();
-  if (!terms || terms->headingFeatures.empty() || !features_) return;
-  // Four bins at right angles: a cell with a side has psi = 1 in at least one of them.
-  auto hf = computeHeadingFeatures(*features_, terms->headingFeatures, primitives::HeadingSet::uniform(4));
-  if (!hf) return;  // setBehaviour checked the names against the stack
-  headingSides_.assign(hf->count(), std::vector<std::uint8_t>(hf->cells, 0));
-  for (std::size_t f = 0; f < hf->count(); ++f)
-    for (int b = 0; b < 4; ++b)
-      for (std::size_t c = 0; c < hf->cells; ++c) headingSides_[f][c] |= hf->at(f, b, c) > 0.5f;
-}
-
 std::shared_ptr<const std::vector<float>> IocRewardLayer::headingCosts(const primitives::HeadingSet& headings) const {
   const auto terms = terms_.load();
   const auto weights = weights_.load();
@@ -114,35 +98,18 @@ std::shared_ptr<const std::vector<float>> IocRewardLayer::headingCosts(const pri
   const std::size_t cells = g.cellCount(), nb = static_cast<std::size_t>(headings.count());
   auto out = std::make_shared<std::vector<float>>(nb * cells, 0.0f);
   if (!hf) return out;
-  const std::size_t nf = features_->count(), nh = hf->count();
+  const std::size_t nh = hf->count();
   const double perMetre = scale_ / features_->geometry().resolution_m;
-  const float* values = features_->values().data();
   for (std::size_t m = 0; m < cells; ++m) {
     const std::int64_t fc = featureCell_[m];
     if (fc < 0 || !std::isfinite(costs_[m])) continue;
     const auto cell = static_cast<std::size_t>(fc);
     if (observed_ && observed_->geometry() == features_->geometry() && !(*observed_)[cell]) continue;
-    const float* phi = values + cell * nf;
-    double u = 0.0;
-    for (std::size_t f = 0; f < nf; ++f) u += (*weights)[f] * static_cast<double>(phi[f]);
-    // The share update() put in the layer's cost (the same rule, so base + extra is the model's).
-    double base = u;
-    for (std::size_t f = 0; f < nh; ++f) {
-      bool side = false;
-      if (headingSides_.size() == nh) {
-        side = headingSides_[f][cell] != 0;
-      } else {
-        for (std::size_t b = 0; b < nb && !side; ++b) side = hf->at(f, static_cast<int>(b), cell) > 0.5f;
-      }
-      if (side) base += std::min(0.0, terms->headingWeights[f]);
-    }
-    const double e0 = std::exp(std::min(base, kMaxExponent));
     for (std::size_t b = 0; b < nb; ++b) {
-      double ub = u;
+      double extra = 0.0;
       for (std::size_t f = 0; f < nh; ++f)
-        ub += terms->headingWeights[f] * static_cast<double>(hf->at(f, static_cast<int>(b), cell));
-      const double extra = perMetre * (std::exp(std::min(ub, kMaxExponent)) - e0);
-      (*out)[b * cells + m] = extra > 0.0 ? static_cast<float>(extra) : 0.0f;
+        extra += terms->headingTerms[f] * static_cast<double>(hf->at(f, static_cast<int>(b), cell));
+      (*out)[b * cells + m] = static_cast<float>(perMetre * extra);
     }
   }
   return out;
@@ -165,7 +132,6 @@ costlayers::CellWindow IocRewardLayer::dirtyWindow() const {
 
 void IocRewardLayer::markFeaturesChanged(const costlayers::CellWindow& fw) {
   if (!features_ || fw.empty()) return;
-  headingSidesValid_ = false;
   const auto& g = costs_.geometry();
   const auto& fg = features_->geometry();
   // The master cells whose centres fall in the feature window (one cell of slack per side).
@@ -194,10 +160,6 @@ void IocRewardLayer::update(const core::CostGrid& /*master*/, const costlayers::
   const std::size_t nf = features_->count();
   const double* theta = weights->data();
   const double perMetre = scale_ / features_->geometry().resolution_m;
-  // A lattice behaviour's heading features: the cheapest bin's share (headingCosts adds the rest).
-  const auto terms = terms_.load();
-  if (terms && !terms->headingFeatures.empty() && !headingSidesValid_) rebuildHeadingSides();
-  const bool heading = terms && !terms->headingFeatures.empty() && headingSides_.size() == terms->headingFeatures.size();
   const float* values = features_->values().data();
   const std::uint8_t* seen =
       observed_ && observed_->geometry() == features_->geometry() ? observed_->values().data() : nullptr;
@@ -223,9 +185,6 @@ void IocRewardLayer::update(const core::CostGrid& /*master*/, const costlayers::
       const float* phi = values + static_cast<std::size_t>(fc) * nf;
       double u = 0.0;
       for (std::size_t f = 0; f < nf; ++f) u += theta[f] * static_cast<double>(phi[f]);
-      if (heading)
-        for (std::size_t f = 0; f < headingSides_.size(); ++f)
-          if (headingSides_[f][static_cast<std::size_t>(fc)]) u += std::min(0.0, terms->headingWeights[f]);
       costs_[row + static_cast<std::size_t>(x)] =
           static_cast<float>(perMetre * (kMinStepCost + std::exp(std::min(u, kMaxExponent))));
     }

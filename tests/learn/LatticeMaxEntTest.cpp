@@ -160,10 +160,10 @@ TEST(LatticeMaxEnt, GradientWithAHeadingFeatureMatchesCentralDifferences) {
     EXPECT_NEAR(grad[i], fd, 1e-5 * (1.0 + std::abs(fd))) << "parameter " << i;
   }
   EXPECT_NE(grad.back(), 0.0);
-  // A zero heading weight gives the model without heading features exactly.
+  // A vanishing heading term gives the model without heading features.
   auto plain = makeLatticeDemonstration("d", gridPathTrajectory(w, {2, 3}, {17, 15}), w.stack, w.lethal, prims, {});
   auto zero = params;
-  zero.back() = 0.0;
+  zero.back() = -60.0;  // exp(-60) nats per cell length
   const std::vector<double> base(params.begin(), params.end() - 1);
   EXPECT_NEAR(evaluateLatticeDemonstration(zero, *demo, ws, model, solver).logLikelihood,
               evaluateLatticeDemonstration(base, *plain, ws, {}, solver).logLikelihood, 1e-9);
@@ -389,7 +389,7 @@ namespace {
 
 // A lattice behaviour with the heading feature wrong_side:road reaches the planner: on a straight
 // road the plan east keeps to the southern half and the plan west to the northern half, and a
-// straight action's cost differs between the halves by exactly the learned share.
+// straight action's cost differs between the halves by exactly the learned term.
 TEST(LatticeMaxEnt, HeadingFeatureCostsMakeThePlannerKeepRight) {
   const core::GridGeometry g{60, 16, 0.5, {0, 0}};
   costlayers::BinaryMaps maps;
@@ -406,14 +406,14 @@ TEST(LatticeMaxEnt, HeadingFeatureCostsMakeThePlannerKeepRight) {
   b.primitiveTerms = {0.5, 0.5, 0.5, 0.5};
   b.minTurnInPlaceCost = 4.0;
   b.headingFeatures = {{"wrong_side", "road"}};
-  b.headingWeights = {2.0};
+  b.headingTerms = {2.0};
   ASSERT_TRUE(b.validate());
   // The YAML round trip keeps them.
   auto back = Behaviour::parse(b.toYaml(), "b.yaml");
   ASSERT_TRUE(back) << back.error().message;
   ASSERT_EQ(back->headingFeatures.size(), 1u);
   EXPECT_EQ(back->headingFeatures[0].name(), "wrong_side:road");
-  EXPECT_EQ(back->headingWeights[0], 2.0);
+  EXPECT_EQ(back->headingTerms[0], 2.0);
 
   IocRewardLayer layer("reward", costlayers::CombineRule::Sum, 1.0);
   ASSERT_TRUE(layer.configure(g));
@@ -433,7 +433,7 @@ TEST(LatticeMaxEnt, HeadingFeatureCostsMakeThePlannerKeepRight) {
   ASSERT_NE(east, nullptr);
   const double south = env.actionCost(30, 6, *east), north = env.actionCost(30, 9, *east);
   const double len = prims->all()[east->primitive].length_m;
-  EXPECT_NEAR(north - south, (std::exp(2.0) - 1.0) / 0.5 * len, 1e-4);
+  EXPECT_NEAR(north - south, 2.0 / 0.5 * len, 1e-4);
   lattice::LatticePlanner planner(env);
   const lattice::PlannerParams params;
   for (bool toEast : {true, false}) {

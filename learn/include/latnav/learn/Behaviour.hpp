@@ -54,10 +54,11 @@ struct Behaviour {
   //! grid, nats per rad), and the in-place turning floor [nats/rad]. Empty / 0 for grid.
   std::vector<double> primitiveTerms;
   double minTurnInPlaceCost = 0.0;
-  //! lattice: heading-dependent features (HeadingFeatures.hpp) and their weights, inside the
-  //! exponent with the cell features (YAML `heading_features: {wrong_side:road: 1.9}`).
+  //! lattice: heading-dependent features (HeadingFeatures.hpp) and their learned terms exp(eta_H)
+  //! [nats per cell length of the feature grid where the feature is 1], > 0 (YAML
+  //! `heading_features: {wrong_side:road: 1.9}`).
   std::vector<HeadingFeatureSpec> headingFeatures;
-  std::vector<double> headingWeights;
+  std::vector<double> headingTerms;
   std::optional<TrainingRecord> training;
   std::string file;  //!< where it was loaded from, for messages
 

@@ -86,8 +86,9 @@ struct LatticeModelOptions {
   double minStepCost = kMinStepCost;  //!< c_min: the cheapest cell's cost per cell length [nats]
   double minTurnInPlaceCost = 4.0;    //!< f_turn [nats/rad]
   //! Heading-dependent features (HeadingFeatures.hpp): with them a centre cell crossed in heading
-  //! bin b costs c_min + exp(theta^T phi(cell) + theta_H^T psi(cell, b)), theta_H the parameters
-  //! after the primitive terms.
+  //! bin b costs c_min + exp(theta^T phi(cell)) + sum_f exp(eta_H,f) psi_f(cell, b) per cell
+  //! length, eta_H the parameters after the primitive terms: positive terms outside the exponent,
+  //! like the primitive terms, so their leverage does not depend on how small exp(theta^T phi) is.
   std::vector<HeadingFeatureSpec> headingFeatures;
 };
 
@@ -144,7 +145,7 @@ struct LatticeWorkspace {
   std::vector<double> expU;       //!< exp(theta^T phi) per cell; 0 where clamped
   std::vector<double> cellCost;   //!< c per cell
   std::vector<double> cellU;      //!< theta^T phi per cell
-  std::vector<double> expUH, cellCostH;  //!< with heading features: the same per (bin, cell)
+  std::vector<double> cellCostH;  //!< with heading features: c per (bin, cell)
   std::vector<double> fixedCost;  //!< per action: its cost's part that does not depend on the map
   std::vector<std::array<double, kPrimitiveTerms>> measures;  //!< per action: psi (primitiveMeasures)
   std::vector<double> hard;       //!< B per state ((h * H + y) * W + x), up to the bound
@@ -190,9 +191,9 @@ core::Expected<TrainResult> trainLatticeMaxEnt(const std::vector<LatticeDemonstr
                                                const std::vector<double>& params0, const LatticeModelOptions& model,
                                                const TrainOptions& options, core::StopCondition stop);
 
-//! The behaviour a lattice training's parameters [theta; eta; theta_H] make: model lattice, the
+//! The behaviour a lattice training's parameters [theta; eta; eta_H] make: model lattice, the
 //! cell weights, the primitive terms exp(eta_j), the model's floor and heading features with
-//! their weights. No training record.
+//! their terms exp(eta_H). No training record.
 Behaviour latticeBehaviour(std::string name, const costlayers::FeatureSet& featureSet, const std::vector<double>& params,
                            const LatticeModelOptions& model);
 

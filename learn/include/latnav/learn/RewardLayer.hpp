@@ -72,9 +72,9 @@ class IocRewardLayer : public costlayers::CostLayer {
   std::vector<double> primitiveCosts(const primitives::MotionPrimitiveSet& primitives) const;
   //! A lattice behaviour's heading features as direction-dependent extra costs on the layer's
   //! grid for the planner (LatticeEnvironment::setHeadingCosts): [bin * cells + cell] per metre,
-  //! times the scale, >= 0. A cell crossed in bin b costs scale * (c_min + exp(theta^T phi +
-  //! theta_H^T psi(b))) / r_f in all; the layer's own cost (update) holds the cheapest bin's
-  //! share, so these extras never go below 0 and the planner's heuristics stay admissible.
+  //! scale * sum_f term_f psi_f(cell, b) / r_f (the learned terms are > 0, so the extras are >= 0
+  //! and the planner's heuristics stay admissible). With the layer's own cost a cell crossed in
+  //! bin b costs the lattice model's c_min + exp(theta^T phi) + sum_f term_f psi_f per cell length.
   //! nullptr without heading features; 0 on cells the layer makes NaN, lethal or unobserved.
   std::shared_ptr<const std::vector<float>> headingCosts(const primitives::HeadingSet& headings) const;
   std::shared_ptr<const costlayers::FeatureStack> features() const { return features_; }
@@ -89,13 +89,9 @@ class IocRewardLayer : public costlayers::CostLayer {
     std::vector<double> values;
     double minTurnInPlaceCost = 0.0;
     std::vector<HeadingFeatureSpec> headingFeatures;
-    std::vector<double> headingWeights;
+    std::vector<double> headingTerms;
   };
-  //! Per heading feature and feature cell: whether some heading has psi = 1 there (the cell has a
-  //! side), for the cheapest bin's share in update(); rebuilt when the stack or behaviour changes.
-  void rebuildHeadingSides();
-  std::vector<std::vector<std::uint8_t>> headingSides_;
-  bool headingSidesValid_ = false;
+
   std::atomic<std::shared_ptr<const PrimitiveTerms>> terms_;
   std::atomic<std::size_t> featureCount_{0};  //!< the stack's, for setWeights from other threads
   std::atomic<bool> dirty_{true};             //!< everything (weights or the stack replaced)
