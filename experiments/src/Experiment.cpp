@@ -230,7 +230,7 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
     return core::makeError("trainBehaviour: no demonstrations to take (empty waypoint pairs, no recorded trajectories)");
   auto cost = demonstratorCost(world, behaviour, setup.demonstrator);
   if (!cost) return cost.error();
-  auto directions = demonstratorDirections(world, behaviour, setup.demonstrator);
+  auto directions = demonstratorDirections(world, behaviour, setup.demonstrator, *cost);
   if (!directions) return directions.error();
   const DirectionalCost* dir = *directions ? &**directions : nullptr;
   TrainedBehaviour out;
@@ -360,8 +360,7 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
     }
     auto params0 = learn::randomWeights(featureSet.featureCount(), subSeed(seed, 1000));
     params0.resize(latticeParameterCount(*demos.front().stack, *setup.latticeModel), 0.0);
-    learn::TrainOptions lo = options;
-    auto lt = learn::trainLatticeMaxEnt(lattice, params0, *setup.latticeModel, lo,
+    auto lt = learn::trainLatticeMaxEnt(lattice, params0, *setup.latticeModel, options,
                                         core::StopCondition::afterSeconds(setup.trainTimeLimit_s));
     if (!lt) return core::makeError("lattice training: " + lt.error().message);
     learn::Behaviour b = learn::latticeBehaviour(featureSet.name + "_lattice", featureSet, lt->theta, *setup.latticeModel);
@@ -493,7 +492,7 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
   result.distance_m = std::hypot(wg->position.x - wi->position.x, wg->position.y - wi->position.y);
   auto cost = demonstratorCost(world, behaviour, setup.demonstrator);
   if (!cost) return cost.error();
-  auto directions = demonstratorDirections(world, behaviour, setup.demonstrator);
+  auto directions = demonstratorDirections(world, behaviour, setup.demonstrator, *cost);
   if (!directions) return directions.error();
   const DirectionalCost* dir = *directions ? &**directions : nullptr;
   // The site's map covers its waypoints and the ground truth's route (the robot drives it first
@@ -601,7 +600,7 @@ core::Expected<ProfileComparison> compareProfiles(const World& world, core::Poin
     auto c = demonstratorCost(world, groundTruthBehaviour, setup.demonstrator);
     if (!c) return c.error();
     cost = std::move(*c);
-    auto d = demonstratorDirections(world, groundTruthBehaviour, setup.demonstrator);
+    auto d = demonstratorDirections(world, groundTruthBehaviour, setup.demonstrator, *cost);
     if (!d) return d.error();
     directions = std::move(*d);
   }

@@ -181,39 +181,19 @@ std::vector<CellLength> centerlineCells(const std::vector<core::Pose2>& poses, d
   if (poses.empty()) return out;
   out.push_back({cellOf(poses[0].x, poses[0].y, res), 0.0});
   for (std::size_t i = 1; i < poses.size(); ++i) {
-    traverseSegment(poses[i - 1].x, poses[i - 1].y, poses[i].x, poses[i].y, res, [&](CellOffset c, double len) {
-      for (auto& e : out) {
-        if (e.cell == c) {
-          e.length_m += len;
-          return;
-        }
-      }
-      out.push_back({c, len});
-    });
-  }
-  return out;
-}
-
-std::vector<core::Point2> centerlineDirections(const std::vector<core::Pose2>& poses, double res) {
-  std::vector<CellOffset> cells;
-  std::vector<core::Point2> out;
-  if (poses.empty()) return out;
-  cells.push_back(cellOf(poses[0].x, poses[0].y, res));
-  out.push_back({0.0, 0.0});
-  for (std::size_t i = 1; i < poses.size(); ++i) {
     const double sx = poses[i].x - poses[i - 1].x, sy = poses[i].y - poses[i - 1].y;
     const double n = std::hypot(sx, sy);
     const double ux = n > 0.0 ? sx / n : 0.0, uy = n > 0.0 ? sy / n : 0.0;
     traverseSegment(poses[i - 1].x, poses[i - 1].y, poses[i].x, poses[i].y, res, [&](CellOffset c, double len) {
-      for (std::size_t k = 0; k < cells.size(); ++k) {
-        if (cells[k] == c) {
-          out[k].x += ux * len;
-          out[k].y += uy * len;
+      for (auto& e : out) {
+        if (e.cell == c) {
+          e.length_m += len;
+          e.direction.x += ux * len;
+          e.direction.y += uy * len;
           return;
         }
       }
-      cells.push_back(c);
-      out.push_back({ux * len, uy * len});
+      out.push_back({c, len, {ux * len, uy * len}});
     });
   }
   return out;

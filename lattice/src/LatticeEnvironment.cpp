@@ -129,14 +129,12 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
       const int base = static_cast<int>(std::ceil(1000.0 * std::max(linearTime, angularTime)));
       a.baseCost = static_cast<double>(base) * static_cast<double>(static_cast<int>(p.costMultiplier));
     } else {
-      const auto dirs = centerlineDirections(p.poses, res);
-      const auto cls = centerlineCells(p.poses, res);
-      for (std::size_t k = 0; k < cls.size(); ++k) {
-        env.centerCells_.push_back(cls[k].cell);
-        env.centerLengths_.push_back(static_cast<float>(cls[k].length_m));
-        const bool moving = k < dirs.size() && (dirs[k].x != 0.0 || dirs[k].y != 0.0);
+      for (const auto& cl : centerlineCells(p.poses, res)) {
+        env.centerCells_.push_back(cl.cell);
+        env.centerLengths_.push_back(static_cast<float>(cl.length_m));
+        const bool moving = cl.direction.x != 0.0 || cl.direction.y != 0.0;
         env.centerBins_.push_back(static_cast<std::uint16_t>(
-            moving ? headings.nearestBin(std::atan2(dirs[k].y, dirs[k].x)) : p.startHeading));
+            moving ? headings.nearestBin(std::atan2(cl.direction.y, cl.direction.x)) : p.startHeading));
       }
       // In-place part of the turn: heading change not accounted for by driving.
       const double inPlace = p.length_m < 1e-9 ? p.turn_rad : 0.0;

@@ -294,13 +294,11 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   // Cell costs and the per-primitive weights.
   ws.expU.resize(nCells);
   ws.cellCost.resize(nCells);
-  ws.cellU.resize(nCells);
   for (std::size_t c = 0; c < nCells; ++c) {
     const float* phi = stack.features(c);
     double u = 0.0;
     for (std::size_t f = 0; f < nf; ++f) u += params[f] * static_cast<double>(phi[f]);
     const double e = std::exp(std::min(u, kMaxExponent));
-    ws.cellU[c] = u;
     ws.expU[c] = u < kMaxExponent ? e : 0.0;
     ws.cellCost[c] = model.minStepCost + e;
   }

@@ -520,28 +520,22 @@ core::Status Stack::refreshDirty() {
 }
 
 core::Status Stack::applyLearnedActionCosts() {
+  // Each reward layer's lattice behaviour: per-primitive costs and, with heading features,
+  // direction-dependent extra cell costs; summed over the layers.
   std::vector<double> total;
-  for (std::size_t i = 0; i < map_->layerCount(); ++i) {
-    const auto* reward = dynamic_cast<const learn::IocRewardLayer*>(&map_->layer(i));
-    if (reward == nullptr) continue;
-    const auto costs = reward->primitiveCosts(*primitives_);
-    if (costs.empty()) continue;
-    if (profile_.costMode.kind != lattice::CostMode::Kind::Integral)
-      return core::makeError(profile_.file + ": layer " + reward->name() +
-                             " has a lattice behaviour, whose per-primitive costs need the integral cost mode");
-    total.resize(costs.size(), 0.0);
-    for (std::size_t k = 0; k < costs.size(); ++k) total[k] += costs[k];
-  }
-  // Heading features: direction-dependent extra cell costs, summed over the reward layers.
   std::shared_ptr<std::vector<float>> heading;
   for (std::size_t i = 0; i < map_->layerCount(); ++i) {
     const auto* reward = dynamic_cast<const learn::IocRewardLayer*>(&map_->layer(i));
     if (reward == nullptr) continue;
+    const auto costs = reward->primitiveCosts(*primitives_);
     const auto extra = reward->headingCosts(primitives_->headings());
-    if (!extra) continue;
+    if (costs.empty() && !extra) continue;
     if (profile_.costMode.kind != lattice::CostMode::Kind::Integral)
       return core::makeError(profile_.file + ": layer " + reward->name() +
-                             " has a behaviour with heading features, whose costs need the integral cost mode");
+                             " has a lattice behaviour, whose per-primitive costs need the integral cost mode");
+    if (!costs.empty()) total.resize(costs.size(), 0.0);
+    for (std::size_t k = 0; k < costs.size(); ++k) total[k] += costs[k];
+    if (!extra) continue;
     if (!heading) {
       heading = std::make_shared<std::vector<float>>(*extra);
     } else {

@@ -283,6 +283,14 @@ core::Expected<std::optional<DirectionalCost>> demonstratorDirections(const Worl
   if (behaviour != DemoBehaviour::KeepRight) return std::optional<DirectionalCost>{};
   auto base = demonstratorCost(world, behaviour, params);
   if (!base) return base.error();
+  return demonstratorDirections(world, behaviour, params, *base);
+}
+
+core::Expected<std::optional<DirectionalCost>> demonstratorDirections(const World& world, DemoBehaviour behaviour,
+                                                                      const DemonstratorParams& params,
+                                                                      const core::CostGrid& cost) {
+  if (behaviour != DemoBehaviour::KeepRight) return std::optional<DirectionalCost>{};
+  const core::CostGrid* base = &cost;
   const core::GridGeometry& g = world.geometry();
   const core::GridGeometry& pg = base->geometry();
   const int factor = static_cast<int>(std::lround(pg.resolution_m / g.resolution_m));
@@ -506,7 +514,7 @@ core::Expected<std::vector<core::Pose2>> demonstratorPlan(const World& world, De
                                                           core::Point2 to, const DemonstratorParams& params) {
   auto cost = demonstratorCost(world, behaviour, params);
   if (!cost) return cost.error();
-  auto directions = demonstratorDirections(world, behaviour, params);
+  auto directions = demonstratorDirections(world, behaviour, params, *cost);
   if (!directions) return directions.error();
   auto path = planOnCost(*cost, from, to, params, &world, *directions ? &**directions : nullptr);
   if (!path) return core::makeError(path.error().message + " [behaviour " + toString(behaviour) + "]", path.error().kind);

@@ -55,11 +55,10 @@ std::vector<CellOffset> sweptCells(const core::Polygon& footprint, const std::ve
 struct CellLength {
   CellOffset cell;
   double length_m = 0.0;
+  //! The sum of the segments' unit directions times their lengths in the cell: the direction of
+  //! travel there (backwards for a reverse primitive); (0, 0) where no length falls.
+  core::Point2 direction{0.0, 0.0};
 };
 std::vector<CellLength> centerlineCells(const std::vector<core::Pose2>& poses, double resolution_m);
-//! Per cell of centerlineCells (the same order): the sum of the segments' unit directions times
-//! their lengths in it, i.e. the direction of travel there (backwards for a reverse primitive);
-//! (0, 0) where no length falls (the start cell of a turn in place).
-std::vector<core::Point2> centerlineDirections(const std::vector<core::Pose2>& poses, double resolution_m);
 
 }  // namespace latnav::lattice

@@ -144,7 +144,6 @@ core::Expected<LatticeDemonstration> projectDemonstration(Demonstration grid, co
 struct LatticeWorkspace {
   std::vector<double> expU;       //!< exp(theta^T phi) per cell; 0 where clamped
   std::vector<double> cellCost;   //!< c per cell
-  std::vector<double> cellU;      //!< theta^T phi per cell
   std::vector<double> cellCostH;  //!< with heading features: c per (bin, cell)
   std::vector<double> fixedCost;  //!< per action: its cost's part that does not depend on the map
   std::vector<std::array<double, kPrimitiveTerms>> measures;  //!< per action: psi (primitiveMeasures)

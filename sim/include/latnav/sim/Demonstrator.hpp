@@ -111,6 +111,11 @@ struct DirectionalCost {
 //! behaviours (their costs do not depend on the direction).
 core::Expected<std::optional<DirectionalCost>> demonstratorDirections(const World& world, DemoBehaviour behaviour,
                                                                       const DemonstratorParams& params);
+//! The same from the behaviour's cost grid already computed (demonstratorCost), so it is not
+//! computed again.
+core::Expected<std::optional<DirectionalCost>> demonstratorDirections(const World& world, DemoBehaviour behaviour,
+                                                                      const DemonstratorParams& params,
+                                                                      const core::CostGrid& cost);
 
 
 //! A* from `from` to `to` on any cost grid (costs per metre >= 0 or +inf; the heuristic is the
