@@ -55,6 +55,7 @@ struct SimCommands {
   CLI::App* experimentRun = nullptr;
   std::string suite = "paper", reportOut = "out/experiments", root;
   bool quick = false;
+  bool lattice = false;
   std::vector<std::string> only;
   std::uint64_t experimentSeed = 1;
   CLI::Option* experimentSeedOption = nullptr;  //!< to tell --seed given from its default
@@ -175,6 +176,9 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
       "paper: several seeds, e.g. 1,2,3: the suite per seed under OUT/seedN, and OUT/report.md "
       "and results.json pooled over them (mean, standard deviation); one seed runs as --seed N");
   c->experimentRun->add_option("--only", c->only, "experiments to run: edge_of_road_a, edge_of_road_b, covert, zod, online; keep_right (beyond the paper, issue 23: run only when named)");
+  c->experimentRun->add_flag("--lattice", c->lattice,
+                             "paper: train the lattice learner (issue 23) in every experiment too, warm started from "
+                             "the grid learner's weights; its plans run as the profile ioc_lattice (keep_right always does)");
   c->experimentRun->add_option("--l2", c->l2, "the learner's ridge penalty (default 0.1)");
   c->experimentRun->add_option("--survey", c->survey,
                                "lane spacing [m] of the robot's survey of each demonstration's area before it is "
@@ -268,6 +272,7 @@ int runExperiment(const SimCommands& c, bool jsonOut) {
   o.quick = c.quick;
   o.seed = seeds.front();
   o.only = c.only;
+  o.lattice = c.lattice;
   // -1: not given; a given value must be finite and in range (NaN passes CLI11's range checks).
   const std::pair<const char*, double> given[] = {{"--l2", c.l2}, {"--survey", c.survey}, {"--train-time", c.trainTime}};
   for (const auto& [flag, v] : given)

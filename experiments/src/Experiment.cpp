@@ -358,11 +358,27 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
       if (!d) return core::makeError("lattice training: " + d.error().message);
       lattice.push_back(std::move(*d));
     }
-    auto params0 = learn::randomWeights(featureSet.featureCount(), subSeed(seed, 1000));
+    // Warm start from the grid learner's weights (the same demonstrations): the lattice model
+    // adds to the grid model what it can express (turning, reversing, heading); a cell weight
+    // the lattice demonstrations do not constrain stays where the grid model put it.
+    auto params0 = trained->theta;
     params0.resize(latticeParameterCount(*demos.front().stack, *setup.latticeModel), 0.0);
     auto lt = learn::trainLatticeMaxEnt(lattice, params0, *setup.latticeModel, options,
                                         core::StopCondition::afterSeconds(setup.trainTimeLimit_s));
     if (!lt) return core::makeError("lattice training: " + lt.error().message);
+    if (!setup.latticeModel->headingFeatures.empty()) {
+      const std::size_t nh = setup.latticeModel->headingFeatures.size();
+      out.headingDemonstrated.assign(nh, 0.0);
+      out.headingExpected.assign(nh, 0.0);
+      learn::LatticeWorkspace ws;
+      for (const auto& d : lattice) {
+        const auto use = learn::headingFeatureUse(lt->theta, d, ws, *setup.latticeModel);
+        for (std::size_t f = 0; f < nh; ++f) {
+          out.headingDemonstrated[f] += use.demonstrated[f];
+          out.headingExpected[f] += use.expected[f];
+        }
+      }
+    }
     learn::Behaviour b = learn::latticeBehaviour(featureSet.name + "_lattice", featureSet, lt->theta, *setup.latticeModel);
     b.training = record(*lt, tl);
     if (auto v = b.validate(); !v) return core::makeError("lattice training: " + v.error().message);

@@ -171,12 +171,20 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
      << ".\n\n";
   if (x.trained.lattice && x.trained.latticeTraining) {
     const auto& lt = *x.trained.latticeTraining;
-    md << "Lattice learner (learn/LatticeMaxEnt.hpp, the IOC profile's primitives) on the same demonstrations: status "
+    md << "Lattice learner (learn/LatticeMaxEnt.hpp, the IOC profile's primitives) on the same demonstrations, warm "
+          "started from the grid learner's weights: status "
        << learn::toString(lt.status) << ", " << lt.evaluations << " evaluations, log-likelihood " << fmt(lt.initialLogLikelihood)
-       << " -> " << fmt(lt.logLikelihood) << ", " << fmt(x.trained.latticeSeconds) << " s";
+       << " -> " << fmt(lt.logLikelihood) << ", " << fmt(x.trained.latticeSeconds) << " s; primitive terms";
+    for (std::size_t j = 0; j < x.trained.lattice->primitiveTerms.size(); ++j)
+      md << (j ? ", " : " ") << learn::primitiveTermName(j) << " " << fmt(x.trained.lattice->primitiveTerms[j]) << " "
+         << learn::primitiveTermUnit(j);
     for (std::size_t k = 0; k < x.trained.lattice->headingFeatures.size(); ++k)
       md << "; heading feature " << x.trained.lattice->headingFeatures[k].name() << " term "
-         << fmt(x.trained.lattice->headingTerms[k]) << " nats per cell length";
+         << fmt(x.trained.lattice->headingTerms[k]) << " nats per cell length"
+         << (k < x.trained.headingDemonstrated.size()
+                 ? " (the demonstrations' chains cross " + fmt(x.trained.headingDemonstrated[k]) +
+                       " cell lengths of it, the trained model expects " + fmt(x.trained.headingExpected[k]) + ")"
+                 : std::string());
     md << ". Its plans run as the profile `" << (x.extraNames.empty() ? std::string("?") : x.extraNames.back()) << "`.\n\n";
   }
   if (!x.rightSide.empty()) {
@@ -404,8 +412,12 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       // Beyond the paper (issue 23), run only when named (--only keep_right): the demonstrator
       // keeps to the right of the road in its direction of travel; the grid learner and the
       // lattice learner with the heading feature wrong_side:road are trained on the same drives.
-      {"keep_right", "Keep right, environment A (beyond the paper: issue 23)", "A", "edge_of_road.yaml",
-       DemoBehaviour::KeepRight, 6, 1, o.quick ? 2 : 7, {}, false},
+      // Environment B: its training area has junctions, where keeping right costs path length
+      // (at a left turn the inner, shorter side is the oncoming half). Environment A's training
+      // area is one straight road whose waypoints lie on the centre line: there keeping right
+      // costs nothing, so how strongly the demonstrator prefers it cannot be learned from it.
+      {"keep_right", "Keep right, environment B (beyond the paper: issue 23)", "B", "edge_of_road.yaml",
+       DemoBehaviour::KeepRight, 6, o.quick ? 2 : 4, o.quick ? 2 : 4, {}, false},
   };
   for (const auto& name : o.only)
     if (name != "online" && std::none_of(plans.begin(), plans.end(), [&](const ExperimentPlan& p) { return p.name == name; }))
@@ -423,8 +435,8 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
   WorldGenParams pa{WorldKind::Intersection, o.seed, o.quick ? 110.0 : 160.0, o.quick ? 0.2 : 0.1, 4};
   WorldGenParams pb{WorldKind::Village, o.seed + 1, o.quick ? 150.0 : 220.0, o.quick ? 0.2 : 0.1, o.quick ? 8 : 12};
   std::optional<World> worldA, worldB;
-  const bool needA = wanted("edge_of_road_a") || wanted("edge_of_road_b") || wanted("keep_right");
-  const bool needB = wanted("edge_of_road_b") || wanted("covert") || wanted("zod");
+  const bool needA = wanted("edge_of_road_a") || wanted("edge_of_road_b");
+  const bool needB = wanted("edge_of_road_b") || wanted("covert") || wanted("zod") || wanted("keep_right");
   if (needA) {
     auto w = generateWorld(pa);
     if (!w) return w.error();
@@ -531,9 +543,9 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       if (planSetup.surveyLaneSpacing_m > 0)
         say(plan.name + ": the robot surveys each demonstration's area first (lanes " +
             fmt(planSetup.surveyLaneSpacing_m) + " m apart)");
-      if (plan.behaviour == DemoBehaviour::KeepRight) {
+      if (plan.behaviour == DemoBehaviour::KeepRight || o.lattice) {
         learn::LatticeModelOptions lm;
-        lm.headingFeatures = {{"wrong_side", "road"}};
+        if (plan.behaviour == DemoBehaviour::KeepRight) lm.headingFeatures = {{"wrong_side", "road"}};
         planSetup.latticeModel = lm;
       }
       auto trained = trainBehaviour(trainWorld, plan.behaviour, *featureSet, pairs, planSetup, o.seed + 101 * e);
@@ -944,6 +956,14 @@ std::string pooledMarkdown(const MultiSeedReport& m, bool quick) {
        << x.sitesTotal << " | " << fmtSpread(x.iocRunsColliding, n) << " / " << fmtSpread(x.baselineRunsColliding, n)
        << " | " << fmtSpread(x.iocRunsEnteringZones, n) << " / " << fmtSpread(x.baselineRunsEnteringZones, n)
        << " |\n\n";
+    if (!x.extras.empty()) {
+      md << "Further planners, mean MHD over all the experiment's runs across seeds (m):\n\n";
+      md << "| profile | seeds | mean | at most IOC's |\n|---|---|---|---|\n";
+      for (const auto& e : x.extras)
+        md << "| " << e.profile << " | " << e.seeds << " | " << fmtSpread(e.mean, e.seeds) << " | " << e.seedsBelowIoc
+           << " of " << e.seeds << " seeds |\n";
+      md << "\n";
+    }
     if (!x.siteRows.empty()) {
       md << "Per table row, across the seeds that have it (mean MHD per site, m):\n\n";
       md << "| row | paper site | sites here (seed: site) | seeds | baseline mean | IOC mean | IOC lower |\n";
@@ -1022,6 +1042,12 @@ std::string pooledJson(const MultiSeedReport& m, bool quick) {
                                  {"seeds_ioc_lower", s.seedsIocLower},
                                  {"baseline_mean", spreadJson(s.baseline)},
                                  {"ioc_mean", spreadJson(s.ioc)}});
+    je["extra_profiles"] = json::array();
+    for (const auto& e : x.extras)
+      je["extra_profiles"].push_back({{"profile", e.profile},
+                                      {"seeds", e.seeds},
+                                      {"mean", spreadJson(e.mean)},
+                                      {"seeds_at_most_ioc", e.seedsBelowIoc}});
     j["experiments"].push_back(je);
     targets["ioc_below_on_every_seed"][x.name] = x.iocBelowOnEverySeed;
     if (x.name == "covert") targets["covert_gap"] = spreadJson(x.gap);
@@ -1089,6 +1115,22 @@ core::Expected<MultiSeedReport> poolSeedReports(const std::vector<std::uint64_t>
     px.iocRunsColliding = seedSpread(iocColliding), px.baselineRunsColliding = seedSpread(baselineColliding);
     px.iocRunsEnteringZones = seedSpread(iocZones), px.baselineRunsEnteringZones = seedSpread(baselineZones);
     px.iocBelowOnEverySeed = px.seedsIocBelow == static_cast<int>(px.rows.size());
+    for (const auto& [seed, x] : outcomes)
+      for (std::size_t k = 0; k < x->extraNames.size() && k < x->extraMeanAll.size(); ++k) {
+        auto it = std::find_if(px.extras.begin(), px.extras.end(),
+                               [&](const PooledExtra& e) { return e.profile == x->extraNames[k]; });
+        if (it == px.extras.end()) it = px.extras.insert(px.extras.end(), PooledExtra{x->extraNames[k], {}, 0, 0});
+        ++it->seeds;
+        const double v = x->extraMeanAll[k];
+        if (std::isfinite(v) && std::isfinite(x->iocMeanAll) && v <= x->iocMeanAll) ++it->seedsBelowIoc;
+      }
+    for (auto& e : px.extras) {
+      std::vector<double> values;
+      for (const auto& [seed, x] : outcomes)
+        for (std::size_t k = 0; k < x->extraNames.size() && k < x->extraMeanAll.size(); ++k)
+          if (x->extraNames[k] == e.profile) values.push_back(x->extraMeanAll[k]);
+      e.mean = seedSpread(values);
+    }
     std::size_t rowCount = 0;
     for (const auto& [seed, x] : outcomes) rowCount = std::max(rowCount, x->sites.size());
     for (std::size_t k = 0; k < rowCount; ++k) {

@@ -599,6 +599,38 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   return ev;
 }
 
+HeadingFeatureUse headingFeatureUse(const std::vector<double>& params, const LatticeDemonstration& demo,
+                                    LatticeWorkspace& ws, const LatticeModelOptions& model, const SolverOptions& solver) {
+  HeadingFeatureUse out;
+  const std::size_t nhf = model.headingFeatures.size();
+  out.demonstrated.assign(nhf, 0.0);
+  out.expected.assign(nhf, std::numeric_limits<double>::quiet_NaN());
+  if (nhf == 0 || !demo.heading) return out;
+  const auto& E = *demo.env;
+  const auto& geo = demo.grid.stack->geometry();
+  for (const auto& st : demo.steps) {
+    const auto& a = E.action(st.action);
+    const auto cells = E.centerCells(a);
+    const auto lens = E.centerLengths(a);
+    const auto bins = E.centerTravelBins(a);
+    for (std::size_t k = 0; k < cells.size(); ++k) {
+      const std::size_t cell = geo.index(st.x + cells[k].dx, st.y + cells[k].dy);
+      for (std::size_t f = 0; f < nhf; ++f)
+        out.demonstrated[f] += static_cast<double>(demo.heading->at(f, bins[k], cell)) * static_cast<double>(lens[k]) /
+                               geo.resolution_m;
+    }
+  }
+  // The gradient's heading entries are exp(eta_f) (expected - demonstrated).
+  std::vector<double> g(params.size(), 0.0);
+  const auto ev = evaluateLatticeDemonstration(params, demo, ws, model, solver, &g);
+  out.status = ev.status;
+  if (ev.status != SolveStatus::Converged) return out;
+  const std::size_t first = demo.grid.stack->count() + kPrimitiveTerms;
+  for (std::size_t f = 0; f < nhf && first + f < params.size(); ++f)
+    out.expected[f] = out.demonstrated[f] + g[first + f] / std::exp(std::min(params[first + f], kMaxExponent));
+  return out;
+}
+
 core::Grid<float> latticeVisitationGrid(const LatticeWorkspace& ws, const core::GridGeometry& geometry) {
   core::Grid<float> out(geometry, 0.0f);
   const std::size_t cells = geometry.cellCount();

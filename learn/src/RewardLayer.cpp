@@ -40,6 +40,7 @@ core::Status IocRewardLayer::setFeatures(std::shared_ptr<const costlayers::Featu
                            " features but the weights are " + std::to_string(w->size()));
   featureCount_.store(features->count());
   features_ = std::move(features);
+  ++featureVersion_;
   rebuildIndex();
   dirty_ = true;
   partialDirty_ = {};
@@ -93,7 +94,23 @@ std::shared_ptr<const std::vector<float>> IocRewardLayer::headingCosts(const pri
   const auto weights = weights_.load();
   if (!terms || terms->headingFeatures.empty() || !features_ || !weights || weights->size() != features_->count())
     return nullptr;
-  auto hf = computeHeadingFeatures(*features_, terms->headingFeatures, headings);
+  std::shared_ptr<const HeadingFeatures> hf;
+  {
+    std::lock_guard<std::mutex> lock(headingMutex_);
+    std::vector<double> angles;
+    for (int b = 0; b < headings.count(); ++b) angles.push_back(headings.angle(b));
+    auto& c = headingCache_;
+    if (!c.features || c.featureVersion != featureVersion_ || c.headingAngles != angles ||
+        c.specs != terms->headingFeatures) {
+      auto computed = computeHeadingFeatures(*features_, terms->headingFeatures, headings);
+      ++c.computations;
+      c.features = computed ? std::make_shared<const HeadingFeatures>(std::move(*computed)) : nullptr;
+      c.featureVersion = featureVersion_;
+      c.headingAngles = std::move(angles);
+      c.specs = terms->headingFeatures;
+    }
+    hf = c.features;
+  }
   const auto& g = costs_.geometry();
   const std::size_t cells = g.cellCount(), nb = static_cast<std::size_t>(headings.count());
   auto out = std::make_shared<std::vector<float>>(nb * cells, 0.0f);
@@ -115,6 +132,11 @@ std::shared_ptr<const std::vector<float>> IocRewardLayer::headingCosts(const pri
   return out;
 }
 
+std::uint64_t IocRewardLayer::headingFeatureComputations() const {
+  std::lock_guard<std::mutex> lock(headingMutex_);
+  return headingCache_.computations;
+}
+
 void IocRewardLayer::setObservedMask(std::shared_ptr<const core::Grid<std::uint8_t>> mask, float unobservedCost_per_m) {
   observed_ = std::move(mask);
   unobservedCost_ = unobservedCost_per_m;
@@ -132,6 +154,7 @@ costlayers::CellWindow IocRewardLayer::dirtyWindow() const {
 
 void IocRewardLayer::markFeaturesChanged(const costlayers::CellWindow& fw) {
   if (!features_ || fw.empty()) return;
+  ++featureVersion_;
   const auto& g = costs_.geometry();
   const auto& fg = features_->geometry();
   // The master cells whose centres fall in the feature window (one cell of slack per side).

@@ -192,6 +192,35 @@ TEST(SweepCellResultTest, TheSuiteReportsNumbersRoundTripBitForBit) {
             std::string::npos);
 }
 
+// A further profile's (e.g. ioc_lattice) mean MHD pooled across seeds, with the seeds where it is
+// at most IOC's, in the markdown and the JSON.
+TEST(SweepCellResultTest, FurtherProfilesArePooledAcrossSeeds) {
+  std::vector<SuiteReport> reports(3);
+  const double extras[] = {0.5, 2.0, 1.0};  // IOC 1.0 on every seed: at most IOC's on seeds 1 and 3
+  for (std::size_t i = 0; i < reports.size(); ++i) {
+    auto x = outcome("covert", 3.0, 1.0);
+    x.extraNames = {"ioc_lattice"};
+    x.extraMeanAll = {extras[i]};
+    reports[i].experiments = {x};
+  }
+  auto m = poolSeedReports({1, 2, 3}, reports, false);
+  ASSERT_TRUE(m) << m.error().message;
+  ASSERT_EQ(m->experiments.size(), 1u);
+  ASSERT_EQ(m->experiments[0].extras.size(), 1u);
+  const auto& e = m->experiments[0].extras[0];
+  EXPECT_EQ(e.profile, "ioc_lattice");
+  EXPECT_EQ(e.seeds, 3);
+  EXPECT_EQ(e.seedsBelowIoc, 2);
+  EXPECT_DOUBLE_EQ(e.mean.mean, 3.5 / 3.0);
+  EXPECT_NEAR(e.mean.stddev, std::sqrt(((0.5 - 3.5 / 3) * (0.5 - 3.5 / 3) + (2.0 - 3.5 / 3) * (2.0 - 3.5 / 3) +
+                                        (1.0 - 3.5 / 3) * (1.0 - 3.5 / 3)) / 2.0), 1e-12);
+  EXPECT_NE(m->markdown.find("| ioc_lattice | 3 |"), std::string::npos) << m->markdown;
+  EXPECT_NE(m->markdown.find("| 2 of 3 seeds |"), std::string::npos) << m->markdown;
+  const auto j = nlohmann::json::parse(m->resultsJson);
+  EXPECT_EQ(j["experiments"][0]["extra_profiles"][0]["profile"], "ioc_lattice");
+  EXPECT_EQ(j["experiments"][0]["extra_profiles"][0]["seeds_at_most_ioc"], 2);
+}
+
 TEST(SweepStatisticsTest, TheBootstrapIntervalIsThePercentilesOfResampledMeans) {
   // Two values: resampled means 0, 1, 2 with chances 1/4, 1/2, 1/4: the 2.5 % and 97.5 % points are 0 and 2.
   auto two = bootstrapMeanInterval({0.0, 2.0});

@@ -167,6 +167,22 @@ TEST(LatticeMaxEnt, GradientWithAHeadingFeatureMatchesCentralDifferences) {
   const std::vector<double> base(params.begin(), params.end() - 1);
   EXPECT_NEAR(evaluateLatticeDemonstration(zero, *demo, ws, model, solver).logLikelihood,
               evaluateLatticeDemonstration(base, *plain, ws, {}, solver).logLikelihood, 1e-9);
+  // What the chain crosses of the feature and what the model expects: the gradient's heading
+  // entry is exp(eta) (expected - demonstrated); a dearer wrong side is expected less.
+  const auto use = headingFeatureUse(params, *demo, ws, model, solver);
+  ASSERT_EQ(use.status, SolveStatus::Converged);
+  ASSERT_EQ(use.demonstrated.size(), 1u);
+  ASSERT_EQ(use.expected.size(), 1u);
+  EXPECT_NEAR(std::exp(params.back()) * (use.expected[0] - use.demonstrated[0]), grad.back(), 1e-9);
+  EXPECT_GE(use.demonstrated[0], 0.0);
+  EXPECT_GT(use.expected[0], 0.0);
+  auto dear = params;
+  dear.back() = 3.0;  // e^3 = 20 nats per cell length
+  const auto avoided = headingFeatureUse(dear, *demo, ws, model, solver);
+  ASSERT_EQ(avoided.status, SolveStatus::Converged);
+  EXPECT_EQ(avoided.demonstrated[0], use.demonstrated[0]);
+  EXPECT_LT(avoided.expected[0], use.expected[0]);
+  EXPECT_TRUE(headingFeatureUse(base, *plain, ws, {}, solver).demonstrated.empty());
 }
 
 // wrong_side:road on a straight road along x: driving east (+x) the wrong half is the northern
@@ -425,6 +441,13 @@ TEST(LatticeMaxEnt, HeadingFeatureCostsMakeThePlannerKeepRight) {
   auto env = lattice::LatticeEnvironment::create(grid, prims, {}, lattice::CostMode::integralMode()).value();
   const auto extra = layer.headingCosts(prims->headings());
   ASSERT_TRUE(extra);
+  // The heading features are computed once and reused until the stack changes.
+  EXPECT_EQ(layer.headingFeatureComputations(), 1u);
+  EXPECT_EQ(*layer.headingCosts(prims->headings()), *extra);
+  EXPECT_EQ(layer.headingFeatureComputations(), 1u);
+  layer.markFeaturesChanged(costlayers::CellWindow::all(g));
+  EXPECT_EQ(*layer.headingCosts(prims->headings()), *extra);
+  EXPECT_EQ(layer.headingFeatureComputations(), 2u);
   ASSERT_TRUE(env.setHeadingCosts(extra));
   // The straight east action (heading 0, one cell): south half vs north half.
   const lattice::Action* east = nullptr;

@@ -124,6 +124,9 @@ struct TrainedBehaviour {
   std::optional<learn::Behaviour> lattice;
   std::optional<learn::TrainResult> latticeTraining;
   double latticeSeconds = 0.0;
+  //! Per heading feature of the lattice model, summed over the demonstrations: the cell lengths
+  //! their chains cross and those the trained model expects (learn::headingFeatureUse).
+  std::vector<double> headingDemonstrated, headingExpected;
   std::vector<DemoRecord> demos;
   learn::TrainResult training;
   //! With the learned weights: the log-likelihood of the executed demonstrations (what was

@@ -44,6 +44,10 @@ struct SuiteOptions {
   std::optional<int> trainIterations;  //!< L-BFGS iterations per behaviour (default 40 quick, 150)
   std::optional<double> surveyLaneSpacing_m;  //!< ExperimentSetup::surveyLaneSpacing_m (default the suite's)
   std::optional<double> trainTimeLimit_s;  //!< default 300 s; training is bounded by iterations (40 quick, 150)
+  //! Train the lattice learner (learn/LatticeMaxEnt.hpp, issue 23) in every experiment too, warm
+  //! started from the grid learner's weights, and run its behaviour as one more profile
+  //! (`ioc_lattice`, the IOC profile with it). keep_right always does.
+  bool lattice = false;
   //! Further profiles (e.g. profiles/grid.yaml): per trial a run of each after the paper's three
   //! (ExperimentSetup::extraProfiles), a row per profile in each report table, a colour in the figures.
   std::vector<std::string> extraProfiles;
@@ -131,8 +135,17 @@ struct PooledSiteRow {
   int seedsIocLower = 0, seeds = 0;
 };
 
+//! A further profile's (SuiteOptions::extraProfiles, or ioc_lattice) mean MHD across seeds.
+struct PooledExtra {
+  std::string profile;
+  SeedSpread mean;        //!< across seeds of ExperimentOutcome::extraMeanAll
+  int seedsBelowIoc = 0;  //!< seeds where its mean is at most IOC's (both finite)
+  int seeds = 0;          //!< seeds that ran it
+};
+
 struct PooledExperiment {
   std::string name, title;
+  std::vector<PooledExtra> extras;  //!< in the order the first seed ran them
   std::vector<SeedRow> rows;  //!< one per seed that ran the experiment, in the seeds' order
   SeedSpread baselineMean, iocMean, gap, sitesIocLower, iocRunsColliding, baselineRunsColliding, iocRunsEnteringZones,
       baselineRunsEnteringZones;

@@ -180,6 +180,18 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
                                                LatticeWorkspace& ws, const LatticeModelOptions& model = {},
                                                const SolverOptions& solver = {}, std::vector<double>* gradient = nullptr);
 
+//! How much of each heading feature a demonstration's chain crosses and how much the model
+//! expects under `params` (sum over the centre cells of psi times cell lengths): equal values
+//! mean the feature's term gets no gradient from this demonstration, whatever its size, because
+//! the rest of the model already explains it. NaN where the model is not solved (see status).
+struct HeadingFeatureUse {
+  std::vector<double> demonstrated, expected;  //!< per heading feature of the model [cell lengths]
+  SolveStatus status = SolveStatus::Converged;
+};
+HeadingFeatureUse headingFeatureUse(const std::vector<double>& params, const LatticeDemonstration& demo,
+                                    LatticeWorkspace& ws, const LatticeModelOptions& model = {},
+                                    const SolverOptions& solver = {});
+
 //! Expected visits per cell (summed over headings) of the last evaluation in ws, for heat maps.
 core::Grid<float> latticeVisitationGrid(const LatticeWorkspace& ws, const core::GridGeometry& geometry);
 

@@ -18,7 +18,9 @@
 //!   - {name: reward, type: ioc_reward, behaviour: ../behaviours/edge_of_road.yaml,
 //!      site: ../sites/a, scale: 1.0}
 #include <atomic>
+#include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -76,7 +78,11 @@ class IocRewardLayer : public costlayers::CostLayer {
   //! and the planner's heuristics stay admissible). With the layer's own cost a cell crossed in
   //! bin b costs the lattice model's c_min + exp(theta^T phi) + sum_f term_f psi_f per cell length.
   //! nullptr without heading features; 0 on cells the layer makes NaN, lethal or unobserved.
+  //! The features themselves (a distance transform of the stack) are computed once and reused
+  //! until the stack changes (setFeatures, markFeaturesChanged) or other headings or heading
+  //! features are asked for (headingFeatureComputations() counts them).
   std::shared_ptr<const std::vector<float>> headingCosts(const primitives::HeadingSet& headings) const;
+  std::uint64_t headingFeatureComputations() const;
   std::shared_ptr<const costlayers::FeatureStack> features() const { return features_; }
   double scale() const { return scale_; }
 
@@ -99,6 +105,16 @@ class IocRewardLayer : public costlayers::CostLayer {
   std::shared_ptr<const core::Grid<std::uint8_t>> observed_, lethal_;
   float unobservedCost_ = 0.0f;
   std::vector<std::int64_t> featureCell_;  //!< per master cell: its feature-stack cell, -1 outside
+  std::uint64_t featureVersion_ = 0;       //!< +1 whenever the stack or its values change
+  struct HeadingCache {
+    std::uint64_t featureVersion = 0;
+    std::vector<double> headingAngles;
+    std::vector<HeadingFeatureSpec> specs;
+    std::shared_ptr<const HeadingFeatures> features;  //!< nullptr: not computed (or failed)
+    std::uint64_t computations = 0;
+  };
+  mutable std::mutex headingMutex_;
+  mutable HeadingCache headingCache_;
 };
 
 //! Adds "ioc_reward" to a registry (the profiles' loader calls it).
