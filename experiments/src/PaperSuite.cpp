@@ -647,7 +647,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
         }
         std::string text;
         for (const auto& r : out.rightSide) text += (text.empty() ? "" : ", ") + r.driver + " " + fmt(100.0 * r.fraction()) + " %";
-        say(plan.name + ": samples on the right side of the road: " + text);
+        say(plan.name + ": samples on the right side of the road, sites so far: " + text);
       }
       out.sites.push_back(std::move(*site));
       if (s < plan.paper.size()) out.paper.push_back(plan.paper[s]);
