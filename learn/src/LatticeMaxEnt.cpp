@@ -394,6 +394,14 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     ws.hard[static_cast<std::size_t>(h) * nCells + goalCell] = 0.0;
     push(0.0, static_cast<std::size_t>(h) * nCells + goalCell);
   }
+  // A state's cost from the start is at least its straight-line distance from the start cell in
+  // cell lengths times the cheapest cost per cell length, c_min + the length term (a primitive's
+  // centre line is at least as long as its displacement; every other term is >= 0). States whose
+  // B plus that bound exceeds the limit cannot be kept, and no kept state's optimal path to the
+  // goal passes through one (F + B never decreases along it), so the search leaves them out: an
+  // ellipse round start and goal instead of a disc round the goal.
+  const int startX = demo.steps.front().x, startY = demo.steps.front().y;
+  const double boundPerCell = (model.minStepCost + termWeight[kLength]) * (1.0 - 1e-9);
   while (!heap.empty()) {
     const auto [d, s] = pop();
     if (d > ws.hard[s]) continue;
@@ -405,12 +413,15 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
       const auto& a = E.action(ai);
       const int sx = x - a.dx, sy = y - a.dy;
       if (sx < 0 || sy < 0 || sx >= w || sy >= hgt) continue;
+      if (sx == demo.goalX && sy == demo.goalY) continue;
       const std::size_t src = static_cast<std::size_t>(a.startHeading) * nCells + geo.index(sx, sy);
-      if (isGoal(src)) continue;
       const double c = edgeCost(sx, sy, ai);
-      if (d + c < ws.hard[src]) {
-        ws.hard[src] = d + c;
-        push(d + c, src);
+      const double nd = d + c;
+      if (nd < ws.hard[src]) {
+        if (nd + boundPerCell * std::hypot(static_cast<double>(sx - startX), static_cast<double>(sy - startY)) > limit)
+          continue;
+        ws.hard[src] = nd;
+        push(nd, src);
       }
     }
   }
@@ -506,15 +517,16 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   ws.scaled.assign(n, 1.0);
   for (int sweep = 1;; ++sweep) {
     if (outOfPasses(sweep, ev.backwardSweeps)) return ev;
-    double change = 0.0;
+    double ratio = 1.0;  // the largest v / y of the pass: its change is log(ratio), one log per pass
     for (std::size_t r = 0; r < n; ++r) {
       const std::uint32_t b = ws.rowBegin[r], e = ws.rowBegin[r + 1];
       if (b == e) continue;
       double v = 0.0;
       for (std::uint32_t k = b; k < e; ++k) v += ws.coef[k] * ws.scaled[ws.edgeTo[k]];
-      change = std::max(change, std::log(v / ws.scaled[r]));
+      ratio = std::max(ratio, v / ws.scaled[r]);
       ws.scaled[r] = v;
     }
+    const double change = std::log(ratio);
     ev.backwardSweeps = sweep;
     if (!(ws.scaled[ws.rank[startState]] < solver.scaledLimit)) {
       ev.status = SolveStatus::NotConverged;
@@ -532,6 +544,13 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   ws.inEdge.resize(ws.edgeTo.size());
   ws.fill.assign(ws.inBegin.begin(), ws.inBegin.end() - 1);
   for (std::uint32_t k = 0; k < ws.edgeTo.size(); ++k) ws.inEdge[ws.fill[ws.edgeTo[k]]++] = k;
+  // The transposed system's sources and coefficients side by side: the passes read them in order.
+  ws.inFrom.resize(ws.inEdge.size());
+  ws.inCoef.resize(ws.inEdge.size());
+  for (std::size_t k = 0; k < ws.inEdge.size(); ++k) {
+    ws.inFrom[k] = ws.edgeFrom[ws.inEdge[k]];
+    ws.inCoef[k] = ws.coef[ws.inEdge[k]];
+  }
   const std::uint32_t startRank = ws.rank[startState];
   ws.flow.assign(n, 0.0);
   for (int sweep = 1;; ++sweep) {
@@ -539,10 +558,7 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     double change = 0.0;
     for (std::size_t r = n; r-- > 0;) {
       double g = r == startRank ? 1.0 / ws.scaled[r] : 0.0;
-      for (std::uint32_t k = ws.inBegin[r]; k < ws.inBegin[r + 1]; ++k) {
-        const std::uint32_t e = ws.inEdge[k];
-        g += ws.flow[ws.edgeFrom[e]] * ws.coef[e];
-      }
+      for (std::uint32_t k = ws.inBegin[r]; k < ws.inBegin[r + 1]; ++k) g += ws.flow[ws.inFrom[k]] * ws.inCoef[k];
       change = std::max(change, std::fabs(g - ws.flow[r]) * ws.scaled[r]);
       ws.flow[r] = g;
     }

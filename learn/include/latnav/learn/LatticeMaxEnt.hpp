@@ -154,7 +154,8 @@ struct LatticeWorkspace {
   std::vector<double> cellEntries;  //!< expected cell lengths entered per cell (gradient)
   std::vector<std::uint32_t> order, rank;
   std::vector<std::uint32_t> rowBegin, edgeTo, edgeFrom, edgeIndex, inBegin, inEdge, fill;
-  std::vector<double> coef, scaled, flow;
+  std::vector<std::uint32_t> inFrom;  //!< per incoming edge (inBegin order): its source rank
+  std::vector<double> coef, inCoef, scaled, flow;
   std::vector<std::pair<double, std::size_t>> heap;
 };
 
