@@ -21,6 +21,7 @@
 #include "latnav/core/Version.hpp"
 #include "latnav/io/RosMap.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
+#include "latnav/navstack/PlannerRegistry.hpp"
 #include "latnav/lattice/SbplEnvironment.hpp"
 #include "latnav/learn/Demonstration.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
@@ -68,6 +69,7 @@ struct Scenario {
 struct PlannerSpec {
   std::string name;
   Profile::PlannerKind kind = Profile::PlannerKind::Lattice;
+  std::string registryName = "lattice";  //!< its name in navstack::PlannerRegistry
   bool scenarioLattice = true;  //!< Lattice: the scenario's own params (else `lattice`)
   lattice::PlannerParams lattice;
   baselines::GridPlannerParams grid;
@@ -95,17 +97,11 @@ lattice::PlannerParams arastar(double eps, double timeLimit) {
   return p;
 }
 
-double polylineLength(const std::vector<core::Pose2>& poses) {
-  double len = 0.0;
-  for (std::size_t i = 1; i < poses.size(); ++i) len += std::hypot(poses[i].x - poses[i - 1].x, poses[i].y - poses[i - 1].y);
-  return len;
-}
-
 void record(const lattice::PlanResult& r, double setupSeconds, nlohmann::json& j) {
   j["status"] = lattice::toString(r.status);
   j["cost"] = r.plan.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.plan.cost);
   j["length_m"] = r.plan.empty() ? nlohmann::json(nullptr)
-                                 : nlohmann::json(polylineLength(r.plan.densePoses.empty() ? r.plan.poses : r.plan.densePoses));
+                                 : nlohmann::json(core::polylineLength(r.plan.densePoses.empty() ? r.plan.poses : r.plan.densePoses));
   j["epsilon"] = r.stats.epsilonReached;
   j["expansions"] = r.stats.expansions;
   j["generated"] = r.stats.generated;
@@ -363,11 +359,13 @@ core::Expected<std::vector<PlannerSpec>> plannerSpecs(const BenchOptions& o) {
       sp.settings = "the scenario's lattice search";
     } else if (name == "grid" || name == "dijkstra") {
       sp.kind = Profile::PlannerKind::Grid;
+      sp.registryName = name;
       sp.grid.useHeuristic = name == "grid";
       sp.grid.timeLimit_s = o.timeLimit_s;
       sp.settings = std::string("8-connected ") + (name == "grid" ? "A*" : "Dijkstra");
     } else if (auto alg = baselines::parseOmplAlgorithm(name)) {
       sp.kind = Profile::PlannerKind::Ompl;
+      sp.registryName = name;
       sp.ompl.algorithm = *alg;
       sp.ompl.space = *space;
       if (*alg == baselines::OmplPlannerParams::Algorithm::PRMStar && *space == baselines::OmplPlannerParams::Space::Dubins)
@@ -389,6 +387,7 @@ core::Expected<std::vector<PlannerSpec>> plannerSpecs(const BenchOptions& o) {
     PlannerSpec sp;
     sp.name = profile->name;
     sp.kind = profile->plannerKind;
+    if (sp.kind != Profile::PlannerKind::Lattice) sp.registryName = profile->plannerName;
     sp.scenarioLattice = false;
     sp.lattice = profile->planner;
     sp.grid = profile->grid;
@@ -418,38 +417,35 @@ void runPlanner(const Scenario& sc, const PlannerSpec& sp, const BenchOptions& o
   if (!problem) return void(j["error"] = problem.error().message);
   const Problem& p = *problem;
   for (const auto& [k, v] : p.info.items()) j[k] = v;
-  if (sp.kind == Profile::PlannerKind::Lattice) {
-    lattice::LatticePlanner planner(*p.env);
-    record(planner.plan(p.start, p.goal, sp.scenarioLattice ? p.params : sp.lattice), p.setupSeconds, j);
-    return;
-  }
-  if (sp.kind == Profile::PlannerKind::Grid) {
-    const auto r = baselines::GridPlanner(*p.grid).plan(core::Point2{p.start.x, p.start.y}, core::Point2{p.goal.x, p.goal.y}, sp.grid);
-    j["status"] = lattice::toString(r.status);
-    j["message"] = r.message;
-    j["cost"] = r.path.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.path.cost);
-    j["length_m"] = r.path.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.path.length_m);
-    j["expansions"] = r.expansions;
-    j["seconds"] = r.seconds;
-    j["setup_seconds"] = p.setupSeconds;
-    j["first_solution_seconds"] = r.path.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.seconds);
-    j["expansions_per_second"] = r.seconds > 0 ? static_cast<double>(r.expansions) / r.seconds : 0.0;
-    return;
-  }
-  baselines::OmplPlannerParams params = sp.ompl;
-  if (!sp.omplTurningRadiusGiven) params.turningRadius_m = p.turningRadius_m;
-  params.baseCostPerMeter = p.baseCostPerMeter;
-  baselines::OmplPlanner::setRandomSeed(o.seed + static_cast<std::uint32_t>(rep));  // a fresh child: takes effect
-  const auto r = baselines::OmplPlanner(*p.grid, p.footprint).plan(p.start, p.goal, params);
+  navstack::PlannerConfig config;
+  config.lattice = sp.scenarioLattice ? p.params : sp.lattice;
+  config.grid = sp.grid;
+  config.ompl = sp.ompl;
+  if (!sp.omplTurningRadiusGiven) config.ompl.turningRadius_m = p.turningRadius_m;
+  config.ompl.baseCostPerMeter = p.baseCostPerMeter;
+  const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(rep);
+  if (sp.kind == Profile::PlannerKind::Ompl) baselines::OmplPlanner::setRandomSeed(seed);  // a fresh child: takes effect
+  auto planner = navstack::PlannerRegistry::builtins().create(sp.registryName, {p.grid, p.env.get(), p.footprint}, config);
+  if (!planner) return void(j["error"] = planner.error().message);
+  const core::PlanResult r = (*planner)->plan(p.start, p.goal, core::StopCondition{});
+  if (sp.kind == Profile::PlannerKind::Lattice) return record(r, p.setupSeconds, j);
   j["status"] = lattice::toString(r.status);
   j["message"] = r.message;
-  j["cost"] = r.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.cost);
-  j["length_m"] = r.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.length_m);
-  j["seconds"] = r.seconds;
+  j["cost"] = r.plan.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.plan.cost);
+  j["length_m"] = r.plan.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.plan.length_m);
+  if (sp.kind == Profile::PlannerKind::Grid) {
+    j["expansions"] = r.stats.expansions;
+    j["seconds"] = r.stats.seconds;
+    j["setup_seconds"] = p.setupSeconds;
+    j["first_solution_seconds"] = r.plan.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.stats.seconds);
+    j["expansions_per_second"] = r.stats.seconds > 0 ? static_cast<double>(r.stats.expansions) / r.stats.seconds : 0.0;
+    return;
+  }
+  j["seconds"] = r.stats.seconds;
   j["setup_seconds"] = p.setupSeconds;
-  j["time_limit_s"] = params.timeLimit_s;
-  j["turning_radius_m"] = params.turningRadius_m;
-  j["seed"] = o.seed + static_cast<std::uint32_t>(rep);
+  j["time_limit_s"] = config.ompl.timeLimit_s;
+  j["turning_radius_m"] = config.ompl.turningRadius_m;
+  j["seed"] = seed;
 }
 
 // ---- OMPL's benchmark log format (ompl_benchmark_statistics.py; the grammar is in OMPL's

@@ -459,12 +459,6 @@ double mhdResampled(const std::vector<core::Pose2>& test, const std::vector<core
   return core::modifiedHausdorff(core::resamplePolyline(pointsOf(test), 0.1), core::resamplePolyline(pointsOf(gt), 0.1));
 }
 
-double polylineLength(const std::vector<core::Pose2>& poses) {
-  double s = 0.0;
-  for (std::size_t i = 1; i < poses.size(); ++i) s += std::hypot(poses[i].x - poses[i - 1].x, poses[i].y - poses[i - 1].y);
-  return s;
-}
-
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 core::Expected<sim::DemonstratorParams> demonstratorParams(const std::string& given, const std::string& root) {
@@ -906,7 +900,7 @@ int runCompareMap(const SimCommands& c, const std::vector<navstack::Profile>& pr
     r.planned = !planned.plan.empty();
     std::vector<core::Pose2> poses = planned.plan.densePoses.empty() ? planned.plan.poses : planned.plan.densePoses;
     if (r.planned) {
-      r.length_m = polylineLength(poses);
+      r.length_m = core::polylineLength(poses);
       r.cost = planned.plan.cost;
       r.mhd_m = mhdResampled(poses, gt->poses);
       if (!c.cmpOut.empty()) {

@@ -21,7 +21,6 @@
 #include <string>
 #include <vector>
 
-#include "latnav/baselines/GridPlanner.hpp"
 #include "latnav/baselines/OmplPlanner.hpp"
 #include "latnav/core/Log.hpp"
 #include "latnav/core/Trajectory.hpp"
@@ -41,6 +40,7 @@
 #include "Bench.hpp"
 #include "Demo.hpp"
 #include "PlanImage.hpp"
+#include "latnav/navstack/PlannerRegistry.hpp"
 #include "latnav/navstack/Profile.hpp"
 #include "latnav/primitives/CollisionChecker.hpp"
 #include "latnav/primitives/Feasibility.hpp"
@@ -236,44 +236,32 @@ int runBaselinePlan(const PlanOptions& o, bool jsonOut, const core::Polygon& foo
   if (!map) return fail(map.error().message);
   costlayers::RosMap::CostParams cp;
   cp.unknownCost = o.unknownLethal ? std::numeric_limits<float>::infinity() : static_cast<float>(o.unknownCost);
-  const core::CostGrid grid = map->toCostGrid(cp);
+  const auto costs = std::make_shared<const core::CostGrid>(map->toCostGrid(cp));
   auto s = parsePose("--start", o.start);
   if (!s) return fail(s.error().message);
   auto g = parsePose("--goal", o.goal);
   if (!g) return fail(g.error().message);
-  lattice::PlannerStatus status;
-  std::string message;
-  double cost = 0.0, length = 0.0;
-  std::vector<core::Pose2> poses;
-  if (o.planner == "grid") {
-    baselines::GridPlannerParams gp;
-    gp.baseCostPerMeter = o.baseCost;
-    gp.timeLimit_s = o.timeLimit;
-    gp.maxExpansions = o.maxExpansions;
-    const auto r = baselines::GridPlanner(grid).plan(core::Point2{s->x, s->y}, core::Point2{g->x, g->y}, gp);
-    status = r.status;
-    message = r.message;
-    cost = r.path.cost;
-    length = r.path.length_m;
-    for (const auto& p : r.path.points) poses.push_back({p.x, p.y, 0.0});
-  } else {
-    auto alg = baselines::parseOmplAlgorithm(o.planner);
-    if (!alg) return fail("--planner: unknown planner '" + o.planner + "' (expected lattice, grid, rrtstar, bitstar or prmstar)");
+  if (o.planner != "grid" && !baselines::parseOmplAlgorithm(o.planner))
+    return fail("--planner: unknown planner '" + o.planner + "' (expected lattice, grid, rrtstar, bitstar or prmstar)");
+  navstack::PlannerConfig config;
+  config.grid.baseCostPerMeter = o.baseCost;
+  config.grid.timeLimit_s = o.timeLimit;
+  config.grid.maxExpansions = o.maxExpansions;
+  if (o.planner != "grid") {
     auto space = baselines::parseOmplSpace(o.space);
     if (!space) return fail("--space: " + space.error().message);
-    baselines::OmplPlannerParams op;
-    op.algorithm = *alg;
-    op.space = *space;
-    op.turningRadius_m = o.turningRadius;
-    op.timeLimit_s = o.timeLimit > 0 ? o.timeLimit : 1.0;
-    op.baseCostPerMeter = o.baseCost;
-    const auto r = baselines::OmplPlanner(grid, footprint).plan(*s, *g, op);
-    status = r.status;
-    message = r.message;
-    cost = r.cost;
-    length = r.length_m;
-    poses = r.densePoses;
+    config.ompl.space = *space;
+    config.ompl.turningRadius_m = o.turningRadius;
+    config.ompl.timeLimit_s = o.timeLimit > 0 ? o.timeLimit : 1.0;
+    config.ompl.baseCostPerMeter = o.baseCost;
   }
+  auto planner = navstack::PlannerRegistry::builtins().create(o.planner, {costs, nullptr, footprint}, config);
+  if (!planner) return fail("--planner: " + planner.error().message);
+  const lattice::PlanResult r = (*planner)->plan(*s, *g, core::StopCondition{});
+  const lattice::PlannerStatus status = r.status;
+  const std::string& message = r.message;
+  const double cost = r.plan.cost, length = r.plan.length_m;
+  const std::vector<core::Pose2>& poses = o.planner == "grid" ? r.plan.poses : r.plan.densePoses;
   const bool havePath = !poses.empty();
   if (jsonOut) {
     json j = {{"latnav_version", kVersion}, {"planner", o.planner}, {"status", lattice::toString(status)},
@@ -389,15 +377,12 @@ int runPlanLocal(const PlanOptions& o, bool jsonOut) {
                   std::to_string(stack->primitives()->size()) + " primitives");
     if (profile->plannerKind != navstack::Profile::PlannerKind::Lattice) {
       // A baseline profile (grid search or OMPL) over the same layers.
-      const lattice::PlanResult r = stack->plan(*s, *g);
       if (!jsonOut) std::cout << "planner: " << profile->plannerName << "\n";
-      return reportPlan(r, o, jsonOut, stack->environment().grid(), profile->footprint);
+      return reportPlan(stack->plan(*s, *g), o, jsonOut, stack->environment().grid(), profile->footprint);
     }
     pp.recordExpansions = !o.png.empty();
     if (o.timeLimit > 0) pp.timeLimit_s = o.timeLimit;
-    lattice::LatticePlanner planner(stack->environment());
-    const lattice::PlanResult r = planner.plan(*s, *g, pp);
-    return reportPlan(r, o, jsonOut, stack->environment().grid(), profile->footprint);
+    return reportPlan(stack->plan(*s, *g, pp), o, jsonOut, stack->environment().grid(), profile->footprint);
   }
   std::shared_ptr<core::CostGrid> grid;
   primitives::MotionPrimitiveSetPtr prims;
@@ -464,9 +449,11 @@ int runPlanLocal(const PlanOptions& o, bool jsonOut) {
   if (!env) return fail(env.error().message);
   core::logDebug("lattice environment: " + std::to_string(env->actions().size()) + " actions, " +
                  std::to_string(env->offsets().size()) + " heuristic offsets");
-  lattice::LatticePlanner planner(*env);
-  const lattice::PlanResult r = planner.plan(start, goal, params);
-  return reportPlan(r, o, jsonOut, *grid, *footprint);
+  navstack::PlannerConfig config;
+  config.lattice = params;
+  auto planner = navstack::PlannerRegistry::builtins().create("lattice", {grid, &*env, *footprint}, config);
+  if (!planner) return fail(planner.error().message);
+  return reportPlan((*planner)->plan(start, goal, core::StopCondition{}), o, jsonOut, *grid, *footprint);
 }
 
 

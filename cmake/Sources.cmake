@@ -17,6 +17,7 @@ latnav_module(core
     core/src/Gps.cpp
     core/src/JsonNesting.cpp
     core/src/PathTracker.cpp
+    core/src/PlanResult.cpp
   PUBLIC_DEPS Eigen3::Eigen yaml-cpp
   PRIVATE_DEPS GeographicLib::GeographicLib)
 
@@ -128,6 +129,7 @@ latnav_module(navstack
   SOURCES
     navstack/src/Profile.cpp
     navstack/src/Navigator.cpp
+    navstack/src/PlannerRegistry.cpp
   PUBLIC_DEPS latnav::learn latnav::baselines
   PRIVATE_DEPS yaml-cpp)
 

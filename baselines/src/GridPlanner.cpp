@@ -173,12 +173,21 @@ GridPlanResult GridPlanner::plan(core::CellIndex start, core::CellIndex goal, co
 
 GridPlanResult GridPlanner::plan(const core::Point2& start, const core::Point2& goal, const GridPlannerParams& params,
                                  const std::atomic<bool>* cancel) const {
+  core::StopCondition stop;
+  if (params.timeLimit_s > 0) stop.setDeadlineSeconds(params.timeLimit_s);
+  if (params.maxExpansions > 0) stop = stop.withMaxIterations(params.maxExpansions);
+  if (cancel != nullptr) stop = stop.withCancel(cancel);
+  return plan(start, goal, params, stop);
+}
+
+GridPlanResult GridPlanner::plan(const core::Point2& start, const core::Point2& goal, const GridPlannerParams& params,
+                                 core::StopCondition stop) const {
   const auto& geo = costs_.geometry();
   auto s = geo.worldToCell(start);
   auto g = geo.worldToCell(goal);
   if (!s || !g) {
     GridPlanResult r;
-    r.status = lattice::PlannerStatus::InvalidInput;
+    r.status = core::PlannerStatus::InvalidInput;
     std::ostringstream m;
     m << "grid planner: " << (!s ? "start" : "goal") << " (" << (!s ? start.x : goal.x) << ", "
       << (!s ? start.y : goal.y) << ") m is off the map (" << geo.widthMeters() << " x " << geo.heightMeters()
@@ -186,10 +195,6 @@ GridPlanResult GridPlanner::plan(const core::Point2& start, const core::Point2& 
     r.message = m.str();
     return r;
   }
-  core::StopCondition stop;
-  if (params.timeLimit_s > 0) stop.setDeadlineSeconds(params.timeLimit_s);
-  if (params.maxExpansions > 0) stop = stop.withMaxIterations(params.maxExpansions);
-  if (cancel != nullptr) stop = stop.withCancel(cancel);
   return plan(*s, *g, params, stop);
 }
 
@@ -197,31 +202,31 @@ GridPlanResult GridPlanner::plan(core::CellIndex start, core::CellIndex goal, co
                                  core::StopCondition stop) const {
   const auto t0 = std::chrono::steady_clock::now();
   GridPlanResult r;
-  auto finish = [&](lattice::PlannerStatus status, std::string message) {
+  auto finish = [&](core::PlannerStatus status, std::string message) {
     r.status = status;
     r.message = std::move(message);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
   };
   const auto& geo = costs_.geometry();
-  if (!gridError_.empty()) return finish(lattice::PlannerStatus::InvalidInput, gridError_);
+  if (!gridError_.empty()) return finish(core::PlannerStatus::InvalidInput, gridError_);
   if (!(params.baseCostPerMeter >= 0.0) || !std::isfinite(params.baseCostPerMeter))
-    return finish(lattice::PlannerStatus::InvalidInput,
+    return finish(core::PlannerStatus::InvalidInput,
                   "grid planner: baseCostPerMeter must be finite and >= 0, got " +
                       std::to_string(params.baseCostPerMeter));
   if (!geo.contains(start))
-    return finish(lattice::PlannerStatus::InvalidInput, "grid planner: start cell " + cellText(start) +
+    return finish(core::PlannerStatus::InvalidInput, "grid planner: start cell " + cellText(start) +
                                                             " is off the " + std::to_string(geo.width) + " x " +
                                                             std::to_string(geo.height) + " grid");
   if (!geo.contains(goal))
-    return finish(lattice::PlannerStatus::InvalidInput, "grid planner: goal cell " + cellText(goal) +
+    return finish(core::PlannerStatus::InvalidInput, "grid planner: goal cell " + cellText(goal) +
                                                             " is off the " + std::to_string(geo.width) + " x " +
                                                             std::to_string(geo.height) + " grid");
   if (!std::isfinite(costs_(start.x, start.y)))
-    return finish(lattice::PlannerStatus::StartInCollision,
+    return finish(core::PlannerStatus::StartInCollision,
                   "grid planner: start cell " + cellText(start) + " is lethal");
   if (!std::isfinite(costs_(goal.x, goal.y)))
-    return finish(lattice::PlannerStatus::GoalInCollision, "grid planner: goal cell " + cellText(goal) + " is lethal");
+    return finish(core::PlannerStatus::GoalInCollision, "grid planner: goal cell " + cellText(goal) + " is lethal");
 
   const double res = geo.resolution_m;
   // Admissible and consistent: every metre costs at least base + the cheapest cell.
@@ -248,7 +253,7 @@ GridPlanResult GridPlanner::plan(core::CellIndex start, core::CellIndex goal, co
   bool found = false;
   while (!ws.heap.empty()) {
     if (stop.shouldStop(r.expansions)) {
-      return finish(lattice::PlannerStatus::Timeout, "grid planner: stopped after " + std::to_string(r.expansions) +
+      return finish(core::PlannerStatus::Timeout, "grid planner: stopped after " + std::to_string(r.expansions) +
                                                          " expansions before reaching the goal");
     }
     const QueueEntry top = ws.pop();  // each open cell is in the heap once, at its best key
@@ -285,7 +290,7 @@ GridPlanResult GridPlanner::plan(core::CellIndex start, core::CellIndex goal, co
     }
   }
   if (!found)
-    return finish(lattice::PlannerStatus::NoPath, "grid planner: the goal cell " + cellText(goal) +
+    return finish(core::PlannerStatus::NoPath, "grid planner: the goal cell " + cellText(goal) +
                                                       " is unreachable from " + cellText(start));
 
   std::vector<std::uint32_t> chain;
@@ -308,7 +313,7 @@ GridPlanResult GridPlanner::plan(core::CellIndex start, core::CellIndex goal, co
   }
   path.length_m = lengthCells * res;
   path.cost = ws.g[goalIndex];
-  return finish(lattice::PlannerStatus::Solved, "");
+  return finish(core::PlannerStatus::Solved, "");
 }
 
 }  // namespace latnav::baselines

@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <type_traits>
@@ -324,29 +325,41 @@ double OmplPlanner::pathLength(const std::vector<core::Pose2>& waypoints, const 
 
 OmplPlanResult OmplPlanner::plan(const core::Pose2& start, const core::Pose2& goal, const OmplPlannerParams& params,
                                  const std::atomic<bool>* cancel) const {
+  return plan(start, goal, params, cancel, nullptr);
+}
+
+OmplPlanResult OmplPlanner::plan(const core::Pose2& start, const core::Pose2& goal, const OmplPlannerParams& params,
+                                 core::StopCondition stop) const {
+  // OMPL's termination checks are far apart (each a sample and its rewiring): check every one.
+  core::StopCondition everyCheck = stop.withCheckInterval(1);
+  return plan(start, goal, params, nullptr, &everyCheck);
+}
+
+OmplPlanResult OmplPlanner::plan(const core::Pose2& start, const core::Pose2& goal, const OmplPlannerParams& params,
+                                 const std::atomic<bool>* cancel, core::StopCondition* stop) const {
   const auto t0 = std::chrono::steady_clock::now();
   OmplPlanResult r;
-  auto finish = [&](lattice::PlannerStatus status, std::string message) {
+  auto finish = [&](core::PlannerStatus status, std::string message) {
     r.status = status;
     r.message = std::move(message);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
   };
-  if (std::string e = checkParams(params); !e.empty()) return finish(lattice::PlannerStatus::InvalidInput, e);
+  if (std::string e = checkParams(params); !e.empty()) return finish(core::PlannerStatus::InvalidInput, e);
   const auto& geo = costs_.geometry();
   if (auto fits = lattice::checkFootprintFits(footprint_, geo, "OMPL planner"); !fits)
-    return finish(lattice::PlannerStatus::InvalidInput, fits.error().message);
+    return finish(core::PlannerStatus::InvalidInput, fits.error().message);
   for (const auto* which : {&start, &goal}) {
     if (!geo.worldToCell({which->x, which->y}) || !std::isfinite(which->theta))
-      return finish(lattice::PlannerStatus::InvalidInput, std::string("OMPL planner: ") +
+      return finish(core::PlannerStatus::InvalidInput, std::string("OMPL planner: ") +
                                                               (which == &start ? "start " : "goal ") +
                                                               poseText(*which) + " is off the map or not finite");
   }
   if (!isValid(start))
-    return finish(lattice::PlannerStatus::StartInCollision,
+    return finish(core::PlannerStatus::StartInCollision,
                   "OMPL planner: the footprint at the start " + poseText(start) + " covers a lethal or off-map cell");
   if (!isValid(goal))
-    return finish(lattice::PlannerStatus::GoalInCollision,
+    return finish(core::PlannerStatus::GoalInCollision,
                   "OMPL planner: the footprint at the goal " + poseText(goal) + " covers a lethal or off-map cell");
 
   const Problem pr = makeProblem(costs_, footprint_, params);
@@ -383,23 +396,32 @@ OmplPlanResult OmplPlanner::plan(const core::Pose2& start, const core::Pose2& go
   if (cancel != nullptr)
     ptc = ob::plannerOrTerminationCondition(
         ptc, ob::PlannerTerminationCondition([cancel] { return cancel->load(std::memory_order_relaxed); }));
+  // The caller's stop condition, polled at every termination check (one check: one iteration).
+  // PRM* checks from a second thread as well, hence the lock.
+  std::uint64_t checks = 0;
+  std::mutex stopMutex;
+  if (stop != nullptr)
+    ptc = ob::plannerOrTerminationCondition(ptc, ob::PlannerTerminationCondition([stop, &checks, &stopMutex] {
+                                              const std::lock_guard<std::mutex> lock(stopMutex);
+                                              return stop->shouldStop(checks++);
+                                            }));
 
   const ob::PlannerStatus status = planner->solve(ptc);
   const auto code = static_cast<ob::PlannerStatus::StatusType>(status);
   const std::string name = std::string(toString(params.algorithm)) + " (" + toString(params.space) + ")";
   if (code == ob::PlannerStatus::INVALID_START)
-    return finish(lattice::PlannerStatus::StartInCollision,
+    return finish(core::PlannerStatus::StartInCollision,
                   "OMPL planner: the start " + poseText(start) + " is within the motion checker's margin of " +
                       std::to_string(pr.margin_m) + " m of a lethal or off-map cell");
   if (code == ob::PlannerStatus::INVALID_GOAL)
-    return finish(lattice::PlannerStatus::GoalInCollision,
+    return finish(core::PlannerStatus::GoalInCollision,
                   "OMPL planner: the goal " + poseText(goal) + " is within the motion checker's margin of " +
                       std::to_string(pr.margin_m) + " m of a lethal or off-map cell");
-  lattice::PlannerStatus outcome;
-  if (code == ob::PlannerStatus::EXACT_SOLUTION) outcome = lattice::PlannerStatus::Solved;
-  else if (code == ob::PlannerStatus::APPROXIMATE_SOLUTION) outcome = lattice::PlannerStatus::Approximate;
-  else if (code == ob::PlannerStatus::TIMEOUT) outcome = lattice::PlannerStatus::Timeout;
-  else return finish(lattice::PlannerStatus::InvalidInput, "OMPL planner: " + name + " failed: " + status.asString());
+  core::PlannerStatus outcome;
+  if (code == ob::PlannerStatus::EXACT_SOLUTION) outcome = core::PlannerStatus::Solved;
+  else if (code == ob::PlannerStatus::APPROXIMATE_SOLUTION) outcome = core::PlannerStatus::Approximate;
+  else if (code == ob::PlannerStatus::TIMEOUT) outcome = core::PlannerStatus::Timeout;
+  else return finish(core::PlannerStatus::InvalidInput, "OMPL planner: " + name + " failed: " + status.asString());
 
   if (pdef->hasSolution()) {
     auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
@@ -412,9 +434,9 @@ OmplPlanResult OmplPlanner::plan(const core::Pose2& start, const core::Pose2& go
     for (std::size_t i = 0; i < dense.getStateCount(); ++i) r.densePoses.push_back(toPose(dense.getState(i)));
   }
   std::string message;
-  if (outcome == lattice::PlannerStatus::Approximate)
+  if (outcome == core::PlannerStatus::Approximate)
     message = "OMPL planner: " + name + " reached only an approximate solution";
-  else if (outcome == lattice::PlannerStatus::Timeout)
+  else if (outcome == core::PlannerStatus::Timeout)
     message = "OMPL planner: " + name + " found no path within the budget";
   return finish(outcome, message);
 }

@@ -12,32 +12,6 @@
 
 namespace latnav::lattice {
 
-const char* toString(PlannerStatus s) {
-  switch (s) {
-    case PlannerStatus::Solved: return "solved";
-    case PlannerStatus::Approximate: return "approximate";
-    case PlannerStatus::Timeout: return "timeout";
-    case PlannerStatus::StartInCollision: return "start_in_collision";
-    case PlannerStatus::GoalInCollision: return "goal_in_collision";
-    case PlannerStatus::NoPath: return "no_path";
-    case PlannerStatus::InvalidInput: return "invalid_input";
-  }
-  return "unknown";
-}
-
-int exitCode(PlannerStatus s) {
-  switch (s) {
-    case PlannerStatus::Solved: return 0;
-    case PlannerStatus::Approximate: return 1;
-    case PlannerStatus::InvalidInput: return 2;
-    case PlannerStatus::Timeout: return 3;
-    case PlannerStatus::StartInCollision: return 4;
-    case PlannerStatus::GoalInCollision: return 5;
-    case PlannerStatus::NoPath: return 6;
-  }
-  return 2;
-}
-
 const char* toString(PlannerParams::Algorithm a) {
   switch (a) {
     case PlannerParams::Algorithm::AStar: return "astar";
@@ -191,10 +165,11 @@ core::Pose2 LatticePlanner::statePose(const LatticeState& s) const {
 
 PlanResult LatticePlanner::plan(const core::Pose2& start, const core::Pose2& goal, const PlannerParams& params,
                                 const std::atomic<bool>* cancel) const {
-  core::StopCondition stop;
-  if (params.timeLimit_s > 0) stop.setDeadlineSeconds(params.timeLimit_s);
-  if (params.maxExpansions > 0) stop = stop.withMaxIterations(params.maxExpansions);
-  if (cancel) stop = stop.withCancel(cancel);
+  return plan(start, goal, params, core::StopCondition{}.withCancel(cancel).within(params.timeLimit_s, params.maxExpansions));
+}
+
+PlanResult LatticePlanner::plan(const core::Pose2& start, const core::Pose2& goal, const PlannerParams& params,
+                                core::StopCondition stop) const {
   PlanResult bad;
   bad.status = PlannerStatus::InvalidInput;
   const auto& geo = env_.geometry();
@@ -381,6 +356,7 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
     plan.cumulativeCost.push_back(cumulative);
   }
   plan.cost = cumulative;
+  plan.length_m = core::polylineLength(plan.densePoses);
   return result;
 }
 

@@ -1,5 +1,7 @@
 #include "latnav/navstack/Profile.hpp"
 
+#include "latnav/navstack/PlannerRegistry.hpp"
+
 #include <cmath>
 #include <filesystem>
 
@@ -554,45 +556,21 @@ lattice::PlanResult Stack::plan(const core::Pose2& start, const core::Pose2& goa
 
 lattice::PlanResult Stack::plan(const core::Pose2& start, const core::Pose2& goal, const lattice::PlannerParams& params,
                                 const std::atomic<bool>* cancel) const {
-  if (profile_.plannerKind == Profile::PlannerKind::Lattice) {
-    lattice::LatticePlanner planner(*env_);
-    return planner.plan(start, goal, params, cancel);
+  // One dispatch for every planner kind; the baselines search the same master grid, and their
+  // paths come back in the same result type (poses and dense poses; no lattice states).
+  PlannerConfig config;
+  config.lattice = params;
+  config.grid = profile_.grid;
+  config.ompl = profile_.ompl;
+  const std::string name = profile_.plannerKind == Profile::PlannerKind::Lattice ? "lattice" : profile_.plannerName;
+  auto planner = PlannerRegistry::builtins().create(name, {map_->master(), env_.get(), profile_.footprint}, config);
+  if (!planner) {
+    lattice::PlanResult bad;
+    bad.status = lattice::PlannerStatus::InvalidInput;
+    bad.message = profile_.file + ": " + planner.error().message;
+    return bad;
   }
-  // The baselines search the same master grid; their paths come back in the lattice planner's
-  // result type (poses and dense poses; no lattice states).
-  lattice::PlanResult out;
-  const auto masterSnapshot = map_->master();
-  const core::CostGrid& master = *masterSnapshot;
-  if (profile_.plannerKind == Profile::PlannerKind::Grid) {
-    const auto r = baselines::GridPlanner(master).plan(core::Point2{start.x, start.y}, core::Point2{goal.x, goal.y},
-                                                       profile_.grid, cancel);
-    out.status = r.status;
-    out.message = r.message;
-    out.stats.expansions = r.expansions;
-    out.stats.seconds = r.seconds;
-    const auto& pts = r.path.points;
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      const std::size_t j = i + 1 < pts.size() ? i + 1 : i;
-      const std::size_t k = i + 1 < pts.size() ? i : (i > 0 ? i - 1 : i);
-      const double theta = (j == k) ? start.theta : std::atan2(pts[j].y - pts[k].y, pts[j].x - pts[k].x);
-      out.plan.poses.push_back({pts[i].x, pts[i].y, theta});
-    }
-    if (!out.plan.poses.empty()) {
-      out.plan.poses.front().theta = start.theta;
-      out.plan.densePoses = out.plan.poses;
-      out.plan.cost = r.path.cost;
-      out.plan.cumulativeCost = r.path.cumulativeCost;
-    }
-    return out;
-  }
-  const auto r = baselines::OmplPlanner(master, profile_.footprint).plan(start, goal, profile_.ompl, cancel);
-  out.status = r.status;
-  out.message = r.message;
-  out.stats.seconds = r.seconds;
-  out.plan.poses = r.poses;
-  out.plan.densePoses = r.densePoses;
-  out.plan.cost = r.cost;
-  return out;
+  return (*planner)->plan(start, goal, core::StopCondition{}.withCancel(cancel));
 }
 
 }  // namespace latnav::navstack

@@ -16,7 +16,7 @@ using latnav::baselines::GridPlannerParams;
 using latnav::core::CellIndex;
 using latnav::core::CostGrid;
 using latnav::core::GridGeometry;
-using latnav::lattice::PlannerStatus;
+using latnav::core::PlannerStatus;
 
 namespace {
 

@@ -11,7 +11,7 @@ using latnav::core::CostGrid;
 using latnav::core::GridGeometry;
 using latnav::core::Polygon;
 using latnav::core::Pose2;
-using latnav::lattice::PlannerStatus;
+using latnav::core::PlannerStatus;
 using Algorithm = OmplPlannerParams::Algorithm;
 using Space = OmplPlannerParams::Space;
 

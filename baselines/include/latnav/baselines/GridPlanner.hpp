@@ -11,7 +11,7 @@
 //!
 //!   GridPlanner planner(map.master());
 //!   GridPlanResult r = planner.plan(core::CellIndex{2, 3}, core::CellIndex{40, 17}, GridPlannerParams{});
-//!   if (r.status == lattice::PlannerStatus::Solved) std::cout << r.path.length_m;
+//!   if (r.status == core::PlannerStatus::Solved) std::cout << r.path.length_m;
 #include <atomic>
 #include <memory>
 #include <cstdint>
@@ -20,7 +20,7 @@
 
 #include "latnav/core/Grid.hpp"
 #include "latnav/core/StopCondition.hpp"
-#include "latnav/lattice/PlannerTypes.hpp"
+#include "latnav/core/PlanResult.hpp"
 
 namespace latnav::baselines {
 
@@ -41,7 +41,7 @@ struct GridPath {
 };
 
 struct GridPlanResult {
-  lattice::PlannerStatus status = lattice::PlannerStatus::InvalidInput;
+  core::PlannerStatus status = core::PlannerStatus::InvalidInput;
   std::string message;
   GridPath path;
   std::uint64_t expansions = 0;
@@ -65,6 +65,9 @@ class GridPlanner {
   //! World points [m]: the cells containing them.
   GridPlanResult plan(const core::Point2& start, const core::Point2& goal, const GridPlannerParams& params,
                       const std::atomic<bool>* cancel = nullptr) const;
+  //! World points, stopping at `stop` (the params' limits are not added).
+  GridPlanResult plan(const core::Point2& start, const core::Point2& goal, const GridPlannerParams& params,
+                      core::StopCondition stop) const;
 
   //! Cost of one move between 8-neighbours per the cost model above (+inf when blocked or cut).
   double moveCost(core::CellIndex from, core::CellIndex to, double baseCostPerMeter) const;

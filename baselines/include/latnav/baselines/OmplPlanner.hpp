@@ -25,7 +25,8 @@
 #include "latnav/core/Grid.hpp"
 #include "latnav/core/Polygon.hpp"
 #include "latnav/core/Pose2.hpp"
-#include "latnav/lattice/PlannerTypes.hpp"
+#include "latnav/core/StopCondition.hpp"
+#include "latnav/core/PlanResult.hpp"
 
 namespace latnav::baselines {
 
@@ -52,7 +53,7 @@ core::Expected<OmplPlannerParams::Space> parseOmplSpace(const std::string& name)
 const char* omplVersion();
 
 struct OmplPlanResult {
-  lattice::PlannerStatus status = lattice::PlannerStatus::InvalidInput;
+  core::PlannerStatus status = core::PlannerStatus::InvalidInput;
   std::string message;
   std::vector<core::Pose2> poses;       //!< the planner's waypoints, start ... goal
   std::vector<core::Pose2> densePoses;  //!< the curves between them, outputStep_m apart
@@ -69,6 +70,10 @@ class OmplPlanner {
 
   OmplPlanResult plan(const core::Pose2& start, const core::Pose2& goal, const OmplPlannerParams& params,
                       const std::atomic<bool>* cancel = nullptr) const;
+  //! The same, stopping also at `stop` (checked at every OMPL termination check, each counting
+  //! as one iteration); the params' time limit still applies.
+  OmplPlanResult plan(const core::Pose2& start, const core::Pose2& goal, const OmplPlannerParams& params,
+                      core::StopCondition stop) const;
 
   //! The footprint checker: all covered cells on the map and not lethal.
   bool isValid(const core::Pose2& pose) const;
@@ -84,6 +89,8 @@ class OmplPlanner {
   std::string checkParams(const OmplPlannerParams& params) const;
 
  private:
+  OmplPlanResult plan(const core::Pose2& start, const core::Pose2& goal, const OmplPlannerParams& params,
+                      const std::atomic<bool>* cancel, core::StopCondition* stop) const;
   const core::CostGrid& costs_;
   core::Polygon footprint_;
 };

@@ -42,6 +42,18 @@ class StopCondition {
     cancel_ = flag;
     return *this;
   }
+  //! This condition, and also `seconds` from now (> 0; else no limit) and `maxIterations` (> 0;
+  //! else no limit): whichever comes first. Planners add their configured budget this way.
+  StopCondition within(double seconds, std::uint64_t maxIterations) const {
+    StopCondition s = *this;
+    if (seconds > 0 && seconds < 1e9) {
+      const auto d = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+      if (!s.hasDeadline_ || d < s.deadline_) s.deadline_ = d;
+      s.hasDeadline_ = true;
+    }
+    if (maxIterations > 0 && maxIterations < s.maxIterations_) s.maxIterations_ = maxIterations;
+    return s;
+  }
   StopCondition withCheckInterval(std::uint32_t n) {
     checkInterval_ = n == 0 ? 1 : n;
     return *this;

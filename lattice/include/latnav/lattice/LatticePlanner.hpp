@@ -45,6 +45,10 @@ class LatticePlanner {
   //! World poses [m, rad].
   PlanResult plan(const core::Pose2& start, const core::Pose2& goal, const PlannerParams& params,
                   const std::atomic<bool>* cancel = nullptr) const;
+  //! World poses, stopping at `stop` (the params' time and expansion limits are not added: see
+  //! core::StopCondition::within).
+  PlanResult plan(const core::Pose2& start, const core::Pose2& goal, const PlannerParams& params,
+                  core::StopCondition stop) const;
   //! Lattice states directly.
   PlanResult plan(const LatticeState& start, const LatticeState& goal, const PlannerParams& params,
                   core::StopCondition stop) const;
