@@ -116,6 +116,7 @@ latnav_test(navstack_tests
     navstack/NavigatorTest.cpp
     navstack/GpsCliTest.cpp
     navstack/CostmapCliTest.cpp
+    navstack/PlannerConformanceTest.cpp
   DEPS latnav::navstack opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 add_dependencies(navstack_tests latnav)
 target_compile_definitions(navstack_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
