@@ -1,5 +1,6 @@
-// The conformance suite every cost layer passes: writes stay inside the window it was given,
-// repeated updates are idempotent, values are >= 0, +inf or NaN, and the combination rules hold.
+// The layer conformance suite (LayerConformance.hpp) over the layers of costlayers (static,
+// inflation, unknown, log-odds), and the combination rules, the inflation decay, the layered map
+// and the layer registry.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,94 +9,71 @@
 #include <memory>
 #include <random>
 
+#include "LayerConformance.hpp"
 #include "latnav/costlayers/InflationLayer.hpp"
 #include "latnav/costlayers/LayerRegistry.hpp"
 #include "latnav/costlayers/LayeredCostMap.hpp"
+#include "latnav/costlayers/LogOddsLayer.hpp"
 #include "latnav/costlayers/StaticLayer.hpp"
 #include "latnav/costlayers/UnknownLayer.hpp"
 
 namespace latnav::costlayers {
 namespace {
 
-constexpr float kInf = std::numeric_limits<float>::infinity();
-const float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-core::GridGeometry geometry() { return {64, 48, 0.1, {-2.0, 1.0}}; }
-
-// A master with lethal blobs, costs and unknown cells, as the layers below would leave it.
-core::CostGrid randomMaster(unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  core::CostGrid m(geometry(), 0.0f);
-  for (std::size_t i = 0; i < m.size(); ++i) {
-    const double r = u(rng);
-    m[i] = r < 0.05 ? kInf : (r < 0.2 ? kNaN : static_cast<float>(10 * u(rng)));
-  }
-  return m;
-}
-
-bool same(float a, float b) { return (a != a && b != b) || a == b; }
-
-struct LayerCase {
-  const char* name;
-  std::function<std::unique_ptr<CostLayer>()> make;
-};
+using conformance::configured;
+using conformance::kInf;
+using conformance::kNaN;
+using conformance::LayerCase;
+using conformance::LayerConformance;
 
 std::vector<LayerCase> layerCases() {
   return {
       {"static",
-       [] {
+       [](const core::GridGeometry& g) {
          core::CostGrid src(core::GridGeometry{40, 30, 0.15, {-1.5, 1.2}}, 0.0f);
          for (int x = 0; x < 40; ++x) src(x, 10) = kInf;
          for (int y = 0; y < 30; ++y) src(20, y) = kNaN;
          src(5, 5) = 7.0f;
-         return std::unique_ptr<CostLayer>(std::make_unique<StaticLayer>("static", src));
+         return configured(std::make_unique<StaticLayer>("static", src), g);
        }},
       {"inflation",
-       [] {
+       [](const core::GridGeometry& g) {
          InflationLayer::Params p;
          p.inflationRadius_m = 0.5;
          p.inscribedRadius_m = 0.15;
-         return std::unique_ptr<CostLayer>(std::make_unique<InflationLayer>("inflation", p));
+         return configured(std::make_unique<InflationLayer>("inflation", p), g);
        }},
-      {"unknown", [] { return std::unique_ptr<CostLayer>(std::make_unique<UnknownLayer>("unknown", UnknownLayer::Params{42.0f})); }},
+      {"unknown",
+       [](const core::GridGeometry& g) {
+         return configured(std::make_unique<UnknownLayer>("unknown", UnknownLayer::Params{42.0f}), g);
+       }},
+      {"log_odds",
+       [](const core::GridGeometry& g) {
+         // Beams need the configured grid: a fan from inside, one from outside the map, a wall hit
+         // often enough to be lethal, and no-return beams that only clear.
+         LogOddsLayer::Params p;
+         auto layer = std::make_unique<LogOddsLayer>("obstacles", p);
+         EXPECT_TRUE(layer->configure(g));
+         LaserScan scan;
+         scan.sensorPose = {0.5, 3.0, 0.2};
+         scan.angleMin_rad = -1.2;
+         scan.angleIncrement_rad = 0.02;
+         scan.rangeMax_m = 8.0;
+         std::mt19937 rng(11);
+         std::uniform_real_distribution<float> r(0.3f, 9.0f);
+         for (int i = 0; i < 120; ++i) scan.ranges_m.push_back(i % 17 == 0 ? std::numeric_limits<float>::infinity() : r(rng));
+         for (int k = 0; k < 4; ++k) layer->integrateScan(scan);
+         scan.sensorPose = {-3.0, 2.0, 0.0};  // off the grid: beams enter from its border
+         layer->integrateScan(scan);
+         for (int k = 0; k < 5; ++k) layer->integrateBeam({-1.5, 2.0}, {3.05, 4.55}, true);
+         return std::unique_ptr<CostLayer>(std::move(layer));
+       }},
   };
 }
 
-class LayerConformance : public ::testing::TestWithParam<LayerCase> {};
-
-TEST_P(LayerConformance, WritesStayInsideTheWindowAndAreIdempotent) {
-  auto layer = GetParam().make();
-  ASSERT_TRUE(layer->configure(geometry()));
-  const core::CostGrid master = randomMaster(3);
-  layer->update(master, CellWindow::all(geometry()));
-  const core::CostGrid full = layer->costs();
-  for (float v : full.values()) EXPECT_TRUE(v != v || v >= 0.0f) << "values must be >= 0, +inf or NaN";
-
-  // A fresh layer updated only in a window: inside equals the full update, outside untouched.
-  auto windowed = GetParam().make();
-  ASSERT_TRUE(windowed->configure(geometry()));
-  const core::CostGrid before = windowed->costs();
-  const CellWindow w{10, 7, 37, 30};
-  windowed->update(master, w);
-  for (int y = 0; y < geometry().height; ++y)
-    for (int x = 0; x < geometry().width; ++x) {
-      if (w.contains(x, y)) {
-        EXPECT_TRUE(same(windowed->costs()(x, y), full(x, y))) << GetParam().name << " at " << x << "," << y;
-      } else {
-        EXPECT_TRUE(same(windowed->costs()(x, y), before(x, y))) << GetParam().name << " wrote outside at " << x << "," << y;
-      }
-    }
-  // Idempotent: the same update again changes nothing.
-  layer->update(master, CellWindow::all(geometry()));
-  for (std::size_t i = 0; i < full.size(); ++i) EXPECT_TRUE(same(layer->costs()[i], full[i]));
-  // Windows partly or wholly off the grid are clipped, never a crash.
-  layer->update(master, CellWindow{-10, -10, 5, 5});
-  layer->update(master, CellWindow{100, 100, 120, 130});
-}
-
 INSTANTIATE_TEST_SUITE_P(Layers, LayerConformance, ::testing::ValuesIn(layerCases()),
-                         [](const ::testing::TestParamInfo<LayerCase>& i) { return std::string(i.param.name); });
+                         conformance::layerCaseName);
+
 
 TEST(CombineRules, NaNNeverOverwritesAndLethalWins) {
   const core::GridGeometry g{4, 1, 1.0, {0, 0}};

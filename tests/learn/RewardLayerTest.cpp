@@ -7,6 +7,7 @@
 #include <memory>
 #include <thread>
 
+#include "../costlayers/LayerConformance.hpp"
 #include "LearnTestSupport.hpp"
 #include "latnav/costlayers/LayerRegistry.hpp"
 #include "latnav/costlayers/LayeredCostMap.hpp"
@@ -16,6 +17,8 @@
 
 namespace latnav::learn {
 namespace {
+
+using costlayers::conformance::LayerConformance;
 
 using costlayers::CellWindow;
 
@@ -133,6 +136,34 @@ TEST(IocRewardLayer, ExportsAloneInNav2Codes) {
   ASSERT_TRUE(master);
   EXPECT_EQ(master->codes(0, 0), 254);
 }
+
+// The layer conformance suite (tests/costlayers/LayerConformance.hpp) over the reward layer:
+// a feature stack that covers part of the master (the rest unknown), a lethal and an observed
+// mask, set after configure().
+std::vector<costlayers::conformance::LayerCase> rewardLayerCases() {
+  return {{"ioc_reward", [](const core::GridGeometry& g) {
+             const core::GridGeometry fg{20, 14, 0.25, {-1.5, 1.5}};
+             std::mt19937 rng(5);
+             std::bernoulli_distribution on(0.3);
+             costlayers::BinaryMaps maps;
+             maps["road"] = core::Grid<std::uint8_t>(fg, 0);
+             for (auto& v : maps["road"].values()) v = on(rng) ? 1 : 0;
+             auto layer = std::make_unique<IocRewardLayer>("reward", costlayers::CombineRule::Sum, 2.0);
+             EXPECT_TRUE(layer->configure(g));
+             EXPECT_TRUE(layer->setFeatures(testing::makeStack(testing::featureSet("r", {{"road", {2.0}}}), maps)));
+             EXPECT_TRUE(layer->setWeights({-1.0, 0.5, 0.25}));
+             auto lethal = std::make_shared<core::Grid<std::uint8_t>>(fg, 0);
+             (*lethal)(4, 4) = 1;
+             layer->setLethalMask(lethal);
+             auto observed = std::make_shared<core::Grid<std::uint8_t>>(fg, 1);
+             for (int x = 0; x < 5; ++x) (*observed)(x, 10) = 0;
+             layer->setObservedMask(observed, 30.0f);
+             return std::unique_ptr<costlayers::CostLayer>(std::move(layer));
+           }}};
+}
+
+INSTANTIATE_TEST_SUITE_P(RewardLayers, LayerConformance, ::testing::ValuesIn(rewardLayerCases()),
+                         costlayers::conformance::layerCaseName);
 
 }  // namespace
 }  // namespace latnav::learn
