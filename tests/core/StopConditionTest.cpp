@@ -70,3 +70,33 @@ TEST(StopCondition, CheckNowSeesACancelFromAnotherThread) {
   StopCondition every = StopCondition::never().withCancel(&flag).withCheckInterval(0);
   EXPECT_TRUE(every.shouldStop(0));
 }
+
+TEST(StopCondition, WithinKeepsTheTighterLimits) {
+  // Iterations: the smaller limit wins; 0 adds none.
+  StopCondition loose = StopCondition::never().withMaxIterations(100).within(0.0, 10);
+  EXPECT_FALSE(loose.shouldStop(9));
+  EXPECT_TRUE(loose.shouldStop(10));
+  EXPECT_EQ(loose.reason(), StopReason::MaxIterations);
+  StopCondition tight = StopCondition::never().withMaxIterations(5).within(0.0, 10);
+  EXPECT_TRUE(tight.shouldStop(5));
+  StopCondition none = StopCondition::never().within(0.0, 0);
+  EXPECT_FALSE(none.hasDeadline());
+  EXPECT_FALSE(none.shouldStop(1'000'000'000));
+  // Deadlines: the earlier one wins; a non-positive or huge budget adds none.
+  EXPECT_FALSE(StopCondition::never().within(-1.0, 0).hasDeadline());
+  EXPECT_FALSE(StopCondition::never().within(1e12, 0).hasDeadline());
+  const StopCondition hour = StopCondition::afterSeconds(3600.0).within(60.0, 0);
+  EXPECT_LE(hour.secondsLeft(), 60.0);
+  EXPECT_GT(hour.secondsLeft(), 0.0);
+  const StopCondition minute = StopCondition::afterSeconds(60.0).within(3600.0, 0);
+  EXPECT_LE(minute.secondsLeft(), 60.0);
+  // An expired deadline stays expired under a longer budget; the cancel flag is kept.
+  std::atomic<bool> cancel{true};
+  StopCondition past = StopCondition::afterSeconds(0.0).withCancel(&cancel).within(3600.0, 0);
+  EXPECT_TRUE(past.checkNow());
+  EXPECT_EQ(past.reason(), StopReason::Cancelled);
+  cancel = false;
+  StopCondition expired = StopCondition::afterSeconds(0.0).within(3600.0, 0);
+  EXPECT_TRUE(expired.checkNow());
+  EXPECT_EQ(expired.reason(), StopReason::Deadline);
+}
