@@ -111,7 +111,9 @@ target_include_directories(latnav_baselines SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 latnav_module(learn
   SOURCES
     learn/src/Demonstration.cpp
-    learn/src/MaxEntIoc.cpp
+    learn/src/MaxEntSolver.cpp
+    learn/src/MaxEntTraining.cpp
+    learn/src/TrainLoop.cpp
     learn/src/LatticeMaxEnt.cpp
     learn/src/HeadingFeatures.cpp
     learn/src/VectorExp.cpp

@@ -18,7 +18,7 @@ namespace latnav::learn {
 using Evaluator = std::function<Objective(const std::vector<double>& theta, const SolverOptions& solver,
                                           std::vector<double>* gradient)>;
 
-//! T = (M + (l2 / N) I)^(-1/2), M the second moment of the demonstrations' features (MaxEntIoc.cpp).
+//! T = (M + (l2 / N) I)^(-1/2), M the second moment of the demonstrations' features (MaxEntTraining.cpp).
 Eigen::MatrixXd whiteningTransform(const std::vector<Demonstration>& demos, double l2);
 
 //! `transform` is T (symmetric; the identity for no whitening); `demoCount` scales the gradient

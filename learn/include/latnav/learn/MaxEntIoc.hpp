@@ -84,7 +84,7 @@ struct SolverOptions {
   //! (1, 2) = that omega. Safeguarded (back to omega = 1 for the rest of the solve when the
   //! residual grows), same fixed point and stopping rule. It does not pay: SOR's overshoot
   //! compounds along the chains of downhill reads, and on the 400 x 400 benchmark every omega
-  //! tried needed more passes than plain Gauss-Seidel (see MaxEntIoc.cpp, Relaxation).
+  //! tried needed more passes than plain Gauss-Seidel (see MaxEntSolver.cpp, Relaxation).
   double relaxation = 1.0;
   //! evaluateDemonstration solves only for the cells s whose hard cost through them (from the
   //! start to s, then to the goal) is within 30 nats of the largest among the start and the
