@@ -17,6 +17,7 @@ latnav_module(core
     core/src/Gps.cpp
     core/src/JsonNesting.cpp
     core/src/PathTracker.cpp
+    core/src/PlanResult.cpp
   PUBLIC_DEPS Eigen3::Eigen yaml-cpp
   PRIVATE_DEPS GeographicLib::GeographicLib)
 
@@ -110,7 +111,9 @@ target_include_directories(latnav_baselines SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 latnav_module(learn
   SOURCES
     learn/src/Demonstration.cpp
-    learn/src/MaxEntIoc.cpp
+    learn/src/MaxEntSolver.cpp
+    learn/src/MaxEntTraining.cpp
+    learn/src/TrainLoop.cpp
     learn/src/LatticeMaxEnt.cpp
     learn/src/HeadingFeatures.cpp
     learn/src/VectorExp.cpp
@@ -128,6 +131,7 @@ latnav_module(navstack
   SOURCES
     navstack/src/Profile.cpp
     navstack/src/Navigator.cpp
+    navstack/src/PlannerRegistry.cpp
   PUBLIC_DEPS latnav::learn latnav::baselines
   PRIVATE_DEPS yaml-cpp)
 
