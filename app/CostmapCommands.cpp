@@ -25,7 +25,8 @@ using json = nlohmann::json;
 struct CostmapCommands {
   CLI::App* costmap = nullptr;
   CLI::App* exportCommand = nullptr;
-  std::string profile, map, scans, behaviour, site, out;
+  std::string profile, map, behaviour, site, out;
+  std::vector<std::string> scans;  // laser logs, fused in order
   std::vector<std::string> clouds, layers;
   bool learnedOnly = false;
   double maxCost = 0.0;
@@ -41,7 +42,7 @@ std::shared_ptr<CostmapCommands> addCostmapCommands(CLI::App& app) {
       "costmap codes: 0 free, 1..252 scaled, 253 inscribed, 254 lethal, 255 unknown (docs/nav2.md)");
   e->add_option("--profile", c->profile, "navigation profile YAML")->required();
   e->add_option("--map", c->map, "ROS map_server YAML that fills the profile's static layer (as plan --map)");
-  e->add_option("--scans", c->scans, "laser log (CARMEN .log[.gz] or scan CSV) fed into the profile's log_odds layer");
+  e->add_option("--scans", c->scans, "laser logs (CARMEN .log[.gz] or scan CSV) fed into the profile's log_odds layer, in the order given");
   e->add_option("--clouds", c->clouds, "point clouds (PCD files) fed into the profile's log_odds layer after --scans");
   e->add_option("--behaviour", c->behaviour, "the weights of the profile's ioc_reward layers (latnav train --out)");
   e->add_option("--site", c->site, "with --behaviour: the feature maps (layer stack) the weights apply to");

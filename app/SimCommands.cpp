@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Format.hpp"
 #include "latnav/core/Metrics.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/core/Version.hpp"
@@ -25,6 +26,8 @@
 #include "latnav/learn/MaxEntIoc.hpp"
 #include "latnav/learn/RewardMaps.hpp"
 #include "latnav/learn/SiteFeatures.hpp"
+#include "latnav/perception/CameraConfig.hpp"
+#include "latnav/perception/LabelImage.hpp"
 #include "latnav/navstack/Profile.hpp"
 #include "latnav/sim/Demonstrator.hpp"
 #include "latnav/sim/Drive.hpp"
@@ -69,7 +72,8 @@ struct SimCommands {
   CLI::Option* iterationsOption = nullptr;
   // sim drive
   CLI::App* drive = nullptr;
-  std::string driveWorld, driveBehaviour, driveFrom, driveTo, driveOut, driveParams, drivePng, sensorsOut, driveRoot;
+  std::string driveWorld, driveBehaviour, driveFrom, driveTo, driveOut, driveParams, drivePng, sensorsOut, driveRoot,
+      cameraOut;
   std::uint64_t driveSeed = 1;
   double drivePngScale = 4.0;
   // compare
@@ -118,6 +122,9 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->drive->add_option("--png", c->drivePng, "picture of the world around the drive, the trajectory in red");
   c->drive->add_option("--png-scale", c->drivePngScale, "picture pixels per metre")->capture_default_str();
   c->drive->add_option("--sensors-out", c->sensorsOut, "the robot's laser scans along the drive as a scan CSV");
+  c->drive->add_option("--camera-out", c->cameraOut,
+                       "folder for the robot's label camera along the drive: camera.yaml, classes.yaml, keyframes.yaml "
+                       "and images/ (16-bit class-id PNGs), the input of features build --camera --keyframes --classes");
   c->drive->add_option("--root", c->driveRoot, "latnav's folder with sim/demonstrator.yaml (default: found from the binary)");
 
   c->compare = app.add_subcommand(
@@ -481,6 +488,56 @@ core::Expected<sim::World> loadWorld(const std::string& folder) {
   return w;
 }
 
+//! The default rig's label camera along a drive into `dir`: camera.yaml (intrinsics, range,
+//! mounting), classes.yaml (the simulator's terrain ids -> latnav's terrain classes),
+//! keyframes.yaml (camera world poses and times) and images/kfNNNN.png, one keyframe per
+//! keyframeTravel_m of travel. The camera draws from its own noise stream, so the scans of
+//! --sensors-out are the same with or without it. Returns the number of keyframes.
+core::Expected<std::size_t> writeDriveCamera(const sim::World& world, const std::vector<core::Pose2>& poses,
+                                             const std::vector<double>& times, std::uint64_t seed,
+                                             const std::string& dir) {
+  if (poses.empty()) return core::makeError("the drive has no pose on drivable ground to take pictures from");
+  sim::SensorRig rig;
+  rig.lidarRate_hz = 1e-9;  // one scan at the first pose, not written: the camera is what is wanted
+  std::mt19937_64 rng(seed ^ 0xCA3E4Aull);
+  auto sensed = sim::senseAlong(world, poses, times, rig, rng);
+  if (!sensed) return sensed.error();
+  if (sensed->keyframes.empty()) return core::makeError("the camera took no keyframe along the drive");
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "images", ec);
+  if (ec) return core::makeError(dir + "/images: cannot create the folder: " + ec.message());
+  costlayers::KeyframeList list;
+  list.description = "label camera of latnav sim drive, seed " + std::to_string(seed) + ": " +
+                     std::to_string(sensed->keyframes.size()) + " keyframes, one per " +
+                     core::formatG(rig.keyframeTravel_m, 6) + " m of travel";
+  for (std::size_t i = 0; i < sensed->keyframes.size(); ++i) {
+    std::ostringstream name;
+    name << "images/kf" << std::setw(4) << std::setfill('0') << i << ".png";
+    const auto& [image, pose] = sensed->keyframes[i];
+    if (auto s = costlayers::writeClassIdImage(image, (fs::path(dir) / name.str()).string()); !s) return s.error();
+    costlayers::KeyframeEntry e;
+    e.image = name.str();
+    e.pose = pose;
+    e.timestamp_s = sensed->keyframeTimes_s[i];
+    list.keyframes.push_back(std::move(e));
+  }
+  costlayers::CameraConfig camera;
+  camera.intrinsics = rig.camera.intrinsics;
+  camera.maxRange_m = rig.camera.maxRange_m;
+  camera.mounting = rig.cameraMount;
+  const std::string by = "Written by latnav " + std::string(kVersion) + " sim drive --camera-out.";
+  const std::pair<std::string, std::string> files[] = {
+      {"camera.yaml", costlayers::formatCameraConfig(camera, by + "\nThe simulator's label camera (pinhole, no distortion).")},
+      {"classes.yaml", costlayers::formatTerrainClassTable(
+                           sim::simTerrainClasses(),
+                           by + "\nThe simulator's label ids: 0 grass, 1 paved, 2 gravel, 3 dirt, 4 building, 5 tree, "
+                                "6 obstacle; 65535: no ground in view.")},
+      {"keyframes.yaml", costlayers::formatKeyframeList(list, by)}};
+  for (const auto& [file, text] : files)
+    if (auto s = core::writeFileAtomic((fs::path(dir) / file).string(), text); !s) return s.error();
+  return sensed->keyframes.size();
+}
+
 int runDrive(const SimCommands& c, bool jsonOut) {
   auto world = loadWorld(c.driveWorld);
   if (!world) return fail(world.error().message);
@@ -499,10 +556,10 @@ int runDrive(const SimCommands& c, bool jsonOut) {
     return fail(result.error().message, demonstratorExitCode(result.error()));
   }
   if (auto s = sim::writeTrajectoryCsv(result->trajectory, c.driveOut); !s) return fail("--out: " + s.error().message);
-  std::size_t scans = 0;
-  if (!c.sensorsOut.empty()) {
-    std::vector<core::Pose2> poses;
-    std::vector<double> times;
+  std::size_t scans = 0, keyframes = 0;
+  std::vector<core::Pose2> poses;  // where the sensors sense: the drivable samples of the drive
+  std::vector<double> times;
+  {
     const auto& t = result->trajectory;
     for (std::size_t i = 0; i < t.poses.size(); ++i) {
       const auto terrain = world->terrainAt({t.poses[i].x, t.poses[i].y});
@@ -510,6 +567,13 @@ int runDrive(const SimCommands& c, bool jsonOut) {
       poses.push_back(t.poses[i]);
       times.push_back(i < t.times.size() ? t.times[i] : static_cast<double>(i));
     }
+  }
+  if (!c.cameraOut.empty()) {
+    auto written = writeDriveCamera(*world, poses, times, c.driveSeed, c.cameraOut);
+    if (!written) return fail("--camera-out: " + written.error().message);
+    keyframes = *written;
+  }
+  if (!c.sensorsOut.empty()) {
     sim::SensorRig rig;
     rig.keyframeTravel_m = 1e9;  // only laser scans are written: one camera keyframe at most
     std::mt19937_64 rng(c.driveSeed ^ 0x5E50F5ull);
@@ -543,6 +607,7 @@ int runDrive(const SimCommands& c, bool jsonOut) {
            {"collision_samples", r.collisionSamples}, {"out", c.driveOut}};
     if (!c.drivePng.empty()) j["png"] = c.drivePng;
     if (!c.sensorsOut.empty()) j["sensors_out"] = c.sensorsOut, j["scans"] = scans;
+    if (!c.cameraOut.empty()) j["camera_out"] = c.cameraOut, j["keyframes"] = keyframes;
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << "drive: " << sim::toString(*behaviour) << " from (" << from->x << ", " << from->y << ") to (" << to->x
@@ -551,6 +616,7 @@ int runDrive(const SimCommands& c, bool jsonOut) {
               << r.trajectory.poses.size() << "\nzone samples: " << r.zoneSamples
               << "\ncollision samples: " << r.collisionSamples << "\nwrote " << c.driveOut;
     if (!c.sensorsOut.empty()) std::cout << ", " << c.sensorsOut << " (" << scans << " scans)";
+    if (!c.cameraOut.empty()) std::cout << ", " << c.cameraOut << "/ (" << keyframes << " camera keyframes)";
     if (!c.drivePng.empty()) std::cout << ", " << c.drivePng;
     std::cout << "\n";
   }

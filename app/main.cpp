@@ -142,7 +142,8 @@ json resultJson(const lattice::PlanResult& r) {
 struct PlanOptions {
   std::string profile;
   std::string behaviour, site, gpsOrigin;
-  std::string sbplEnv, mprim, map, scans, primitives, start, goal, footprint, footprintBox, algorithm = "astar", out, png;
+  std::string sbplEnv, mprim, map, primitives, start, goal, footprint, footprintBox, algorithm = "astar", out, png;
+  std::vector<std::string> scans;  // laser logs, fused in order
   std::vector<std::string> clouds;  // PCD files, with --profile
   std::string planner = "lattice", space = "reeds_shepp";
   double turningRadius = 1.0;
@@ -585,12 +586,17 @@ int runVehicleShow(const std::string& urdf, const std::string& limitsFile, const
 
 // A laser log given as a file (--scans) or as a ROS 1 bag's LaserScan and Odometry topics (--bag).
 struct ScanSource {
-  std::string scans, bag, scanTopic = "/scan", odomTopic = "/odom", sensorOffset = "0,0,0";
+  std::vector<std::string> scans;  //!< laser logs, fused in the order given
+  std::string bag, scanTopic = "/scan", odomTopic = "/odom", sensorOffset = "0,0,0";
   std::string cloudTopic;      //!< map build --bag: a PointCloud2 topic as well ("" none)
   double sensorHeight = 0.0;   //!< the cloud sensor's height [m]
   bool given() const { return !scans.empty() || !bag.empty(); }
   //! What messages and metadata call it.
-  std::string label() const { return !scans.empty() ? scans : bag + " (" + scanTopic + ", " + odomTopic + ")"; }
+  std::string label() const {
+    std::string files;
+    for (const std::string& f : scans) files += (files.empty() ? "" : " + ") + f;
+    return !scans.empty() ? files : bag + " (" + scanTopic + ", " + odomTopic + ")";
+  }
 };
 
 void addBagOptions(CLI::App* cmd, ScanSource& s) {
@@ -607,7 +613,7 @@ void addBagOptions(CLI::App* cmd, ScanSource& s) {
 core::Expected<costlayers::ScanLogData> readScanSource(const ScanSource& s, const costlayers::CarmenReadOptions& options) {
   if (!s.scans.empty() && !s.bag.empty())
     return core::makeError("--scans and --bag: expected one laser source, got both");
-  if (s.bag.empty()) return costlayers::readScanLog(s.scans, options);
+  if (s.bag.empty()) return costlayers::readScanLogs(s.scans, options);
 #ifdef LATNAV_WITH_ROSBAG
   auto offset = parsePose("--sensor-offset", s.sensorOffset);
   if (!offset) return offset.error();
@@ -743,6 +749,10 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
   return kExitOk;
 }
 
+//! features build warns when at least this share of the labelled ground pixels lies beyond the
+//! camera's range (TerrainMaps::beyondRangeShare): the range, not the images, bounds the view.
+constexpr double kRangeCutWarnShare = 0.1;
+
 //! The layer `features build` writes beside the features: the winning terrain class per cell.
 constexpr const char* kTerrainLabelLayer = "terrain_label";
 
@@ -756,7 +766,8 @@ struct FeaturesBuildOptions {
   double resolution = 0.25, maxRange = 0.0, clearingRange = 10.0, padding = 1.0;
   double obstacleLogOdds = costlayers::LogOddsLayer::Params{}.occupiedLogOdds;
   // Terrain from label images: files (--camera, --keyframes) or a bag's topics (--bag --image-topic).
-  std::string camera, keyframes, classes, colours;
+  std::string camera, classes, colours;
+  std::vector<std::string> keyframes;  // keyframe lists, projected in order (one camera)
   std::string imageTopic, cameraInfoTopic = "/camera_info", cameraMount = "0,0,0,0,0,0";
   double cameraMaxRange = 0.0;  // [m] with --image-topic; 0: GroundProjection's default
   bool scanTopicGiven = false;  // --scan-topic on the command line (with --image-topic: read scans too)
@@ -871,6 +882,9 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     return fail("--padding: expected a margin in metres >= 0, got " + std::to_string(o.padding));
   if (!std::isfinite(o.obstacleLogOdds))
     return fail("--obstacle-log-odds: expected a finite log-odds threshold, got " + std::to_string(o.obstacleLogOdds));
+  // "built in" counts everything from here: reading the sources, the scans' integration, the
+  // label images' projection and the stack's blur.
+  const auto t0 = std::chrono::steady_clock::now();
   auto set = costlayers::FeatureSet::load(o.set);
   if (!set) return fail(set.error().message);
 
@@ -958,7 +972,11 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   std::size_t keyframesOffGrid = 0;
   std::vector<std::string> terrainClassNames;
   // What the terrain maps' sources are called in messages and metadata.
-  const std::string terrainFrom = bagImages ? o.source.bag + " (" + o.imageTopic + ")" : o.keyframes;
+  std::string keyframeFiles;
+  for (const std::string& k : o.keyframes) keyframeFiles += (keyframeFiles.empty() ? "" : " + ") + k;
+  const std::string terrainFrom = bagImages ? o.source.bag + " (" + o.imageTopic + ")" : keyframeFiles;
+  std::vector<std::string> unusedClasses;  // terrain classes in no map of the set (warned about below)
+  double beyondRangeShare = 0.0;            // of the labelled ground pixels, beyond the camera's range
   if (!o.keyframes.empty() || bagImages) {  // terrain: label images projected to the ground
     const std::string what = bagImages ? "--image-topic" : "--keyframes";
     if (auto e = needGeometry(what); !e.empty()) return fail(e);
@@ -1012,9 +1030,18 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     } else {
       auto camera = costlayers::loadCameraConfig(o.camera);
       if (!camera) return fail(camera.error().message);
-      auto keyframes = costlayers::loadKeyframeList(o.keyframes, *camera);
-      if (!keyframes) return fail(keyframes.error().message);
-      for (const std::string& w : keyframes->warnings) core::logWarn(w);
+      // Several lists: one, their keyframes in the order given (each entry keeps its file:line).
+      core::Expected<costlayers::KeyframeList> keyframes = core::makeError("no keyframe list");
+      for (const std::string& file : o.keyframes) {
+        auto list = costlayers::loadKeyframeList(file, *camera);
+        if (!list) return fail(list.error().message);
+        for (const std::string& w : list->warnings) core::logWarn(w);
+        if (!keyframes) {
+          keyframes = std::move(*list);
+          continue;
+        }
+        for (auto& k : list->keyframes) keyframes->keyframes.push_back(std::move(k));
+      }
       cameraRange = camera->maxRange_m;
       keyframeCount = keyframes->keyframes.size();
       rangeHint = "max_range_m in " + o.camera;
@@ -1036,6 +1063,12 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     core::logInfo(what + ": " + std::to_string(keyframeCount) + " keyframes, camera range " + shortNumber(range) +
                   " m" + (cameraRange ? "" : " (the default: give " + rangeHint + ")") + ", " +
                   std::to_string(labelledCells) + " of " + std::to_string(geometry->cellCount()) + " cells labelled");
+    beyondRangeShare = terrain->beyondRangeShare();
+    if (const double cut = beyondRangeShare; cut >= kRangeCutWarnShare)
+      core::logWarn(what + ": " + shortNumber(std::round(100.0 * cut)) +
+                    " % of the labelled ground pixels see the ground beyond the camera's range of " +
+                    shortNumber(range) + " m" + (cameraRange ? "" : " (the default)") +
+                    " and vote for no cell: the range cuts the view; to use them, raise it with " + rangeHint);
     const auto& gg = *geometry;
     const std::string extent = "[" + shortNumber(gg.origin.x) + ", " +
                                shortNumber(gg.origin.x + gg.width * gg.resolution_m) + "] x [" +
@@ -1082,6 +1115,22 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
         maps.erase("obstacle");
       }
     }
+    // Classes the set uses nowhere (as a map, or fused into its obstacle map) vanish from the
+    // features: say which, since the images may have been labelled for them on purpose.
+    const bool obstacleUsed = std::find(sources.begin(), sources.end(), "obstacle") != sources.end();
+    for (const std::string& name : terrainClassNames)
+      if (std::find(sources.begin(), sources.end(), name) == sources.end() && !(obstacleUsed && isSolid(name)))
+        unusedClasses.push_back(name);
+    if (!unusedClasses.empty()) {
+      std::string names, used;
+      for (const auto& n : unusedClasses) names += (names.empty() ? "" : ", ") + n;
+      for (const auto& n : sources) used += (used.empty() ? "" : ", ") + n;
+      core::logWarn(what + ": terrain " + (unusedClasses.size() == 1 ? "class " : "classes ") + names + " of " +
+                    o.classes + " " + (unusedClasses.size() == 1 ? "is" : "are") + " in no map of the feature set " +
+                    o.set + " (its maps: " + used + "), so no feature sees " +
+                    (unusedClasses.size() == 1 ? "it" : "them") + " (the " + kTerrainLabelLayer +
+                    " layer keeps them); add them to the set's maps to use them");
+    }
   }
   std::vector<std::string> maskNames;
   for (const std::string& spec : o.masks) {
@@ -1110,7 +1159,6 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
                 "expected at least one map from --stack, --scans, --camera, --masks or --intel)");
   }
 
-  const auto t0 = std::chrono::steady_clock::now();
   costlayers::BuildOptions bo;
   bo.missingMapsEmpty = o.missingEmpty;
   bo.threads = o.threads;
@@ -1137,7 +1185,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   if (laser.given()) layers->metadata["scans"] = laser.label();
   if (!o.keyframes.empty()) {
     layers->metadata["camera"] = o.camera;
-    layers->metadata["keyframes"] = o.keyframes;
+    layers->metadata["keyframes"] = keyframeFiles;
     layers->metadata["terrain_classes"] = o.classes;
   }
   if (bagImages) {
@@ -1180,6 +1228,8 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
                       {"unknown_pixels", unknownPixels},
                       {"images_outside_trajectory", imagesOutside},
                       {"keyframes_off_grid", keyframesOffGrid},
+                      {"beyond_range_share", beyondRangeShare},
+                      {"unused_terrain_classes", unusedClasses},
                       {"label_layer", terrainLabels ? json(kTerrainLabelLayer) : json(nullptr)},
                       {"seconds", seconds},
                       {"out", o.out},
@@ -1235,7 +1285,8 @@ int main(int argc, char** argv) {
   plan->add_option("--behaviour", po.behaviour, "with --profile: the weights of its ioc_reward layers (latnav train --out)");
   plan->add_option("--site", po.site, "with --behaviour: the feature maps (layer stack) the weights apply to");
   plan->add_option("--scans", po.scans,
-                   "--profile: laser log (CARMEN .log[.gz] or scan CSV) fed into the profile's log_odds layer");
+                   "--profile: laser logs (CARMEN .log[.gz] or scan CSV) fed into the profile's log_odds layer, in "
+                   "the order given (--scans A B, or --scans A --scans B)");
   plan->add_option("--clouds", po.clouds,
                    "--profile: point clouds (PCD files) fed into the profile's log_odds layer after --scans");
   plan->add_option("--primitives", po.primitives, "primitives (.mprim or Nav2 .json) for --map");
@@ -1365,7 +1416,9 @@ int main(int argc, char** argv) {
       "build",
       "integrate a laser log (CARMEN .log[.gz] or latnav scan CSV) and/or PCD point clouds into a log-odds map; write "
       "ROS YAML + PGM");
-  mapBuild->add_option("--scans", mo.source.scans, "laser log: CARMEN FLASER/ROBOTLASER1 (.gz read directly) or scan CSV");
+  mapBuild->add_option("--scans", mo.source.scans,
+                       "laser logs: CARMEN FLASER/ROBOTLASER1 (.gz read directly) or scan CSV; several are fused in "
+                       "the order given (--scans A B, or --scans A --scans B)");
   addBagOptions(mapBuild, mo.source);
   mapBuild->add_option("--cloud-topic", mo.source.cloudTopic,
                        "with --bag: a sensor_msgs/PointCloud2 topic too, each cloud at the interpolated pose (the "
@@ -1399,7 +1452,8 @@ int main(int argc, char** argv) {
                             "the grid: width,height,resolution,origin_x,origin_y (cells, m/cell, m); default: the "
                             "first map's, else the laser log's bounds");
   featuresBuild->add_option("--scans", fo.source.scans,
-                            "laser log (CARMEN .log[.gz] or scan CSV): the 'obstacle' map, the log-odds occupancy");
+                            "laser logs (CARMEN .log[.gz] or scan CSV; several fused in the order given): the "
+                            "'obstacle' map, the log-odds occupancy");
   addBagOptions(featuresBuild, fo.source);
   featuresBuild->add_option("--resolution", fo.resolution, "[m/cell] of a grid taken from the laser log's bounds")
       ->capture_default_str();
@@ -1418,7 +1472,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   featuresBuild->add_option("--camera", fo.camera, "camera YAML: intrinsics, max range, mounting (with --keyframes)");
   featuresBuild->add_option("--keyframes", fo.keyframes,
-                            "keyframe list YAML: label images and camera or robot poses; one map per terrain class");
+                            "keyframe list YAMLs (several: projected in the order given, one camera): label images "
+                            "and camera or robot poses; one map per terrain class");
   featuresBuild->add_option("--classes", fo.classes, "terrain class table YAML: segmenter labels -> terrain classes");
   featuresBuild->add_option("--colours", fo.colours,
                             "colour table (id name R G B lines, e.g. RUGD's): label images are colour-coded");

@@ -403,4 +403,17 @@ core::Expected<ScanLogData> readScanLog(const std::string& path, const CarmenRea
   return parseCarmenLog(*text, path, options);
 }
 
+core::Expected<ScanLogData> readScanLogs(const std::vector<std::string>& paths, const CarmenReadOptions& options) {
+  ScanLogData all;
+  for (const std::string& path : paths) {
+    auto log = readScanLog(path, options);
+    if (!log) return log.error();
+    all.source += (all.source.empty() ? "" : " + ") + log->source;
+    all.skippedLines += log->skippedLines;
+    all.scans.insert(all.scans.end(), std::make_move_iterator(log->scans.begin()),
+                     std::make_move_iterator(log->scans.end()));
+  }
+  return all;
+}
+
 }  // namespace latnav::costlayers

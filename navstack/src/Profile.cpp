@@ -458,13 +458,10 @@ core::Expected<Stack> buildStack(const Profile& profile, const StackOptions& opt
   auto prims = profilePrimitives(profile, geometry.resolution_m);
   if (!prims) return prims.error();
   stack.primitives_ = std::move(*prims);
-  if (!options.scansFile.empty() || !options.cloudFiles.empty()) {
-    costlayers::ScanLogData log;
-    if (!options.scansFile.empty()) {
-      auto read = costlayers::readScanLog(options.scansFile);
-      if (!read) return read.error();
-      log = std::move(*read);
-    }
+  if (!options.scanFiles.empty() || !options.cloudFiles.empty()) {
+    auto read = costlayers::readScanLogs(options.scanFiles);
+    if (!read) return read.error();
+    costlayers::ScanLogData log = std::move(*read);
     std::vector<costlayers::PcdCloud> clouds;
     for (const std::string& file : options.cloudFiles) {
       auto cloud = costlayers::readPcd(file);

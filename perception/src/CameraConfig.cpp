@@ -246,4 +246,63 @@ core::Expected<KeyframeList> loadKeyframeList(const std::string& path, const Cam
   return parseKeyframeList(*text, path, dir.empty() ? std::string(".") : dir.string(), camera);
 }
 
+namespace {
+
+std::string exactNumber(double v) {
+  std::ostringstream ss;
+  ss.precision(17);
+  ss << v;
+  return ss.str();
+}
+
+std::string commentLines(const std::string& comment) {
+  std::string out;
+  std::istringstream in(comment);
+  for (std::string line; std::getline(in, line);) out += "# " + line + "\n";
+  return out;
+}
+
+std::string poseText(const CameraPose& p) {
+  return "{x: " + exactNumber(p.x) + ", y: " + exactNumber(p.y) + ", z: " + exactNumber(p.z) +
+         ", roll: " + exactNumber(p.roll) + ", pitch: " + exactNumber(p.pitch) + ", yaw: " + exactNumber(p.yaw) + "}";
+}
+
+//! A YAML double-quoted scalar.
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+std::string formatCameraConfig(const CameraConfig& camera, const std::string& comment) {
+  const CameraIntrinsics& k = camera.intrinsics;
+  std::string out = commentLines(comment);
+  out += "width: " + std::to_string(k.width) + "\nheight: " + std::to_string(k.height) + "\n";
+  const std::pair<const char*, double> numbers[] = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}};
+  for (const auto& [key, v] : numbers) out += std::string(key) + ": " + exactNumber(v) + "\n";
+  if (k.hasDistortion()) {
+    const std::pair<const char*, double> d[] = {{"k1", k.k1}, {"k2", k.k2}, {"p1", k.p1}, {"p2", k.p2}, {"k3", k.k3}};
+    for (const auto& [key, v] : d) out += std::string(key) + ": " + exactNumber(v) + "\n";
+  }
+  if (camera.maxRange_m) out += "max_range_m: " + exactNumber(*camera.maxRange_m) + "\n";
+  if (camera.mounting) out += "mounting: " + poseText(*camera.mounting) + "\n";
+  return out;
+}
+
+std::string formatKeyframeList(const KeyframeList& list, const std::string& comment) {
+  std::string out = commentLines(comment);
+  if (!list.description.empty()) out += "description: " + quoted(list.description) + "\n";
+  out += "keyframes:\n";
+  for (const KeyframeEntry& e : list.keyframes) {
+    out += "  - image: " + quoted(e.image) + "\n    camera: " + poseText(e.pose) + "\n";
+    if (e.timestamp_s) out += "    timestamp: " + exactNumber(*e.timestamp_s) + "\n";
+  }
+  return out;
+}
+
 }  // namespace latnav::costlayers

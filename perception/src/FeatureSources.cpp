@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <vector>
@@ -55,12 +56,32 @@ void countUnlisted(const LabelImage& image, const TerrainClassTable& classes, co
   }
 }
 
+//! Counts, over a sample of the image's pixels, those with a class that see the ground and those
+//! of them beyond the projection's range (TerrainMaps::beyondRangeShare).
+void sampleRange(const GroundProjection& projection, const LabelImage& image, const CameraPose& pose, TerrainMaps& out) {
+  const std::size_t pixels = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
+  int step = 1;
+  while (pixels / (static_cast<std::size_t>(step) * static_cast<std::size_t>(step)) > kRangeSamplesPerImage) ++step;
+  const PosedCamera camera(projection.camera(), pose);
+  const double range = projection.params().maxRange_m, ground = projection.params().groundHeight_m;
+  const TerrainClassTable& classes = projection.classes();
+  for (int v = step / 2; v < image.height; v += step)
+    for (int u = step / 2; u < image.width; u += step) {
+      if (classes.classOf(image(u, v)) == TerrainClassTable::kNoClass) continue;
+      const auto p = camera.groundPoint({static_cast<double>(u), static_cast<double>(v)}, ground);
+      if (!p) continue;
+      ++out.groundPixelsSampled;
+      if (std::hypot(p->x - pose.x, p->y - pose.y) > range) ++out.beyondRangePixelsSampled;
+    }
+}
+
 //! Adds one keyframe and counts it as off the grid when none of its pixels landed on a cell.
 core::Status addOne(GroundProjection& projection, const LabelImage& image, const CameraPose& pose,
                     const std::string& where, TerrainMaps& out) {
   auto id = projection.addKeyframe(image, pose);
   if (!id) return core::makeError(where + ": " + id.error().message);
   ++out.keyframes;
+  sampleRange(projection, image, pose, out);
   const auto* votes = projection.keyframeVotes(*id);
   if (!votes || !votes->empty()) return core::Ok{};
   // No votes: either no pixel lands on the grid, or those that do vote for no class (ignored).

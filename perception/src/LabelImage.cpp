@@ -13,6 +13,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/YamlParams.hpp"
 
 namespace latnav::costlayers {
@@ -198,6 +199,23 @@ core::Expected<LabelImageRead> readClassIdImage(const std::string& path) {
     }
   }
   return out;
+}
+
+core::Status writeClassIdImage(const LabelImage& image, const std::string& path) {
+  if (image.width < 1 || image.height < 1 ||
+      image.ids.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height))
+    return core::makeError(path + ": expected a label image of at least 1 x 1 px with width * height ids, got " +
+                           std::to_string(image.width) + " x " + std::to_string(image.height) + " px and " +
+                           std::to_string(image.ids.size()) + " ids");
+  // The Mat views the ids (row-major, 16-bit): no copy.
+  const cv::Mat m(image.height, image.width, CV_16UC1, const_cast<std::uint16_t*>(image.ids.data()));
+  std::vector<std::uint8_t> png;
+  try {
+    if (!cv::imencode(".png", m, png)) return core::makeError(path + ": cannot encode the label image as PNG");
+  } catch (const cv::Exception& e) {
+    return core::makeError(path + ": cannot encode the label image as PNG: " + e.what());
+  }
+  return core::writeFileAtomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 core::Expected<LabelImageRead> readColourLabelImage(const std::string& path, const ColourTable& colours) {
@@ -392,6 +410,33 @@ core::Expected<TerrainClassTable> readTerrainClassTable(const std::string& path,
   auto root = core::loadYamlFile(path);
   if (!root) return root.error();
   return parseClassTableNode(*root, path, vocabulary);
+}
+
+std::string formatTerrainClassTable(const TerrainClassTable& table, const std::string& comment) {
+  std::string out;
+  std::istringstream in(comment);
+  for (std::string line; std::getline(in, line);) out += "# " + line + "\n";
+  std::vector<std::vector<unsigned>> ids(static_cast<std::size_t>(table.classCount()));
+  std::vector<unsigned> ignored;
+  for (unsigned id = 0; id < LabelImage::kUnlabelled; ++id) {
+    const std::uint8_t c = table.classOf(static_cast<std::uint16_t>(id));
+    if (c != TerrainClassTable::kNoClass)
+      ids[c].push_back(id);
+    else if (table.listed(static_cast<std::uint16_t>(id)))
+      ignored.push_back(id);
+  }
+  const auto list = [](const std::vector<unsigned>& v) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+    return s + "]";
+  };
+  out += "classes:\n";
+  for (int i = 0; i < table.classCount(); ++i)
+    out += "  - name: " + table.classNames()[static_cast<std::size_t>(i)] + "\n    labels: " +
+           list(ids[static_cast<std::size_t>(i)]) + "\n";
+  if (!ignored.empty()) out += "ignore: " + list(ignored) + "\n";
+  out += std::string("unlisted: ") + (table.unlistedIgnored() ? "ignore" : "error") + "\n";
+  return out;
 }
 
 }  // namespace latnav::costlayers

@@ -265,7 +265,7 @@ void bindNavstack(py::module_& m) {
          std::shared_ptr<learn::Behaviour> behaviour, std::shared_ptr<costlayers::FeatureStack> features) {
         navstack::StackOptions options;
         options.mapFile = mapFile;
-        options.scansFile = scansFile;
+        if (!scansFile.empty()) options.scanFiles = {scansFile};
         options.cloudFiles = std::move(cloudFiles);
         options.geometry = geometry;
         options.behaviour = behaviour ? std::make_shared<const learn::Behaviour>(*behaviour) : nullptr;

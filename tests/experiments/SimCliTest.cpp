@@ -15,6 +15,7 @@
 
 #include "../navstack/CliRun.hpp"
 #include "latnav/core/Trajectory.hpp"
+#include "latnav/io/LayerStack.hpp"
 #include "latnav/io/ScanLog.hpp"
 #include "latnav/learn/Behaviour.hpp"
 #include "latnav/sim/World.hpp"
@@ -101,6 +102,56 @@ TEST(SimDriveCli, WritesADriveFromAToBAndItsScans) {
   auto log = costlayers::readScanCsv(scans.string());
   ASSERT_TRUE(log) << log.error().message;
   EXPECT_GT(log->scans.size(), 5u);
+}
+
+TEST(SimDriveCli, CameraOutWritesWhatFeaturesBuildProjectsOntoTheWorldsTerrain) {
+  const auto& f = fixture();
+  const fs::path cam = f.dir / "cam", scans = f.dir / "cam_scans.csv", plainScans = f.dir / "plain_scans.csv";
+  const std::string common =
+      "sim drive --world " + q(f.world) + " --behaviour edge_of_road --from A --to B --seed 4 --out " + q(f.dir / "cam.csv");
+  const auto r = runLatnav("--json " + common + " --sensors-out " + q(scans) + " --camera-out " + q(cam));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(j["camera_out"], cam.string());
+  const int keyframes = j["keyframes"].get<int>();
+  EXPECT_GT(keyframes, 10);  // one per 0.5 m of a drive of tens of metres
+  for (const char* file : {"camera.yaml", "classes.yaml", "keyframes.yaml", "images/kf0000.png"})
+    EXPECT_TRUE(fs::is_regular_file(cam / file)) << file;
+  EXPECT_NE(slurp(cam / "camera.yaml").find("max_range_m: 15\n"), std::string::npos) << slurp(cam / "camera.yaml");
+  // The camera has its own noise stream: the scans are the same bytes without it.
+  const auto plain = runLatnav(common + " --sensors-out " + q(plainScans));
+  ASSERT_EQ(plain.code, 0) << plain.out;
+  EXPECT_EQ(slurp(scans), slurp(plainScans));
+
+  // features build takes the folder as written; the cells it labels road are road in the world.
+  const fs::path site = f.dir / "cam_site";
+  const auto b = runLatnav("--json features build --set " + q(kSource / "features" / "edge_of_road.yaml") +
+                           " --resolution 0.25 --scans " + q(scans) + " --camera " + q(cam / "camera.yaml") +
+                           " --classes " + q(cam / "classes.yaml") + " --keyframes " + q(cam / "keyframes.yaml") +
+                           " --out " + q(site));
+  ASSERT_EQ(b.code, 0) << b.out;
+  const auto bj = nlohmann::json::parse(b.out.substr(b.out.find('{')));
+  EXPECT_GT(bj["labelled_cells"].get<int>(), 500) << bj.dump();
+  EXPECT_EQ(bj["unused_terrain_classes"], nlohmann::json::array());  // building, tree, obstacle: fused into obstacle
+  EXPECT_EQ(bj["beyond_range_share"].get<double>(), 0.0);  // the images end at the range they were rendered to
+  const auto world = sim::readWorld(f.world.string()).value();
+  const auto layers = costlayers::readLayerStack(site.string()).value();
+  const auto& road = *layers.find("road");
+  std::size_t roadCells = 0, onRoad = 0;
+  for (int y = 0; y < road.geometry().height; ++y)
+    for (int x = 0; x < road.geometry().width; ++x) {
+      if (road(x, y) != 1.0f) continue;
+      ++roadCells;
+      const auto t = world.terrainAt(road.geometry().cellCenter(x, y));
+      onRoad += t && isRoad(*t);
+    }
+  ASSERT_GT(roadCells, 100u);
+  EXPECT_GT(static_cast<double>(onRoad) / static_cast<double>(roadCells), 0.9) << onRoad << " of " << roadCells;
+
+  const auto bad = runLatnav(common + " --camera-out /proc/no_such_dir/cam");
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--camera-out: /proc/no_such_dir/cam/images: cannot create the folder"), std::string::npos)
+      << bad.out;
 }
 
 TEST(SimDriveCli, SameSeedSameBytesAndXyPlaces) {

@@ -257,6 +257,33 @@ TEST(ScanLog, CsvRoundTripsExactly) {
   EXPECT_EQ(carmen->scans.size(), 2u);
 }
 
+TEST(ScanLog, SeveralLogsReadAsOneInTheOrderGiven) {
+  const ScanLogData log = syntheticLog();
+  ScanLogData first = log, second = log;
+  first.scans.resize(1);
+  second.scans.erase(second.scans.begin());
+  const std::string a = tmp("first.csv").string(), b = tmp("second.csv").string();
+  ASSERT_TRUE(writeScanCsv(first, a));
+  ASSERT_TRUE(writeScanCsv(second, b));
+  auto both = readScanLogs({a, b});
+  ASSERT_TRUE(both) << both.error().message;
+  EXPECT_EQ(both->scans, log.scans);  // first's scan, then second's
+  EXPECT_EQ(both->source, a + " + " + b);
+  auto reversed = readScanLogs({b, a});
+  ASSERT_TRUE(reversed);
+  ASSERT_EQ(reversed->scans.size(), 3u);
+  EXPECT_EQ(reversed->scans.back(), log.scans.front());
+  // A CARMEN log and a CSV together; options apply to each.
+  auto mixed = readScanLogs({fixture("robotlaser1.log"), a}, {.maxRange_m = 7.0});
+  ASSERT_TRUE(mixed) << mixed.error().message;
+  ASSERT_EQ(mixed->scans.size(), 3u);
+  EXPECT_DOUBLE_EQ(mixed->scans[2].rangeMax_m, 7.0);
+  EXPECT_TRUE(readScanLogs({})->scans.empty());
+  auto missing = readScanLogs({a, tmp("no_such.csv").string(), b});
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find("no_such.csv"), std::string::npos) << missing.error().message;
+}
+
 TEST(ScanLog, RealLogRoundTripsThroughCsv) {
   if (data().empty()) GTEST_SKIP() << "LATNAV_DATA is unset: the CARMEN logs are not available";
   auto aces = readCarmenLog(data() + "/lidar/aces-corrected.log.gz");

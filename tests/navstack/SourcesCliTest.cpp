@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <opencv2/imgcodecs.hpp>
@@ -329,6 +330,83 @@ TEST(FeaturesBuildCli, WarnsOnUnlistedLabelsDegreesAndAGridOutOfViewAndWritesThe
       << r.out;
 }
 
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+TEST(FeaturesBuildCli, SeveralKeyframeListsProjectAsOne) {
+  // The example's list cut in two (images by absolute path): the same terrain as the whole list.
+  std::string text = slurp(kSite + "keyframes.yaml");
+  for (std::size_t at = 0; (at = text.find("image: images/", at)) != std::string::npos;)
+    text.replace(at, 7, "image: " + kSite), at += 7;
+  const std::size_t cut = text.find("  - image:", text.find("kf4.png"));
+  ASSERT_NE(cut, std::string::npos);
+  const std::string head = text.substr(0, text.find("keyframes:") + 11);
+  std::ofstream(tmp("kf_a.yaml")) << text.substr(0, cut);
+  std::ofstream(tmp("kf_b.yaml")) << head << text.substr(cut);
+  const std::string common = "--json features build --set " + kSource + "/features/standard.yaml --missing-empty "
+                             "--grid 80,80,0.25,0,0 --camera " + kSite + "camera.yaml --classes " + kSite + "classes.yaml ";
+  CliRun whole = runLatnav(common + "--keyframes " + kSite + "keyframes.yaml --out " + tmp("kf_whole").string());
+  ASSERT_EQ(whole.code, 0) << whole.out;
+  CliRun parts = runLatnav(common + "--keyframes " + tmp("kf_a.yaml").string() + " " + tmp("kf_b.yaml").string() +
+                           " --out " + tmp("kf_parts").string());
+  ASSERT_EQ(parts.code, 0) << parts.out;
+  const auto w = nlohmann::json::parse(whole.out.substr(whole.out.find('{')));
+  const auto p = nlohmann::json::parse(parts.out.substr(parts.out.find('{')));
+  EXPECT_EQ(p["labelled_cells"], w["labelled_cells"]);
+  EXPECT_GT(p["labelled_cells"].get<int>(), 1000);
+  EXPECT_EQ(p["maps"]["road"]["cells"], w["maps"]["road"]["cells"]);
+  EXPECT_NE(p["maps"]["road"]["source"].get<std::string>().find("kf_a.yaml + " + tmp("kf_b.yaml").string()),
+            std::string::npos)
+      << p.dump();
+  const auto a = costlayers::readLayerStack(tmp("kf_whole").string()).value();
+  const auto b = costlayers::readLayerStack(tmp("kf_parts").string()).value();
+  EXPECT_EQ(*a.find("road"), *b.find("road"));
+  EXPECT_EQ(*a.find("grass"), *b.find("grass"));
+}
+
+TEST(FeaturesBuildCli, WarnsWhenTheCameraRangeCutsTheViewAndOnClassesTheSetLeavesOut) {
+  const std::string common = "features build --missing-empty --grid 80,80,0.25,0,0 --keyframes " + kSite +
+                             "keyframes.yaml --classes " + kSite + "classes.yaml ";
+  const std::string standard = "--set " + kSource + "/features/standard.yaml ";
+  // The example camera's own 7 m: no warning about the range.
+  CliRun r = runLatnav(common + standard + "--camera " + kSite + "camera.yaml --out " + tmp("range7").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.find("beyond the camera's range"), std::string::npos) << r.out;
+  // 2 m cuts most of what the images label: a warning saying how to raise it.
+  std::string camera = slurp(kSite + "camera.yaml");
+  camera.replace(camera.find("max_range_m: 7.0"), 16, "max_range_m: 2.0");
+  std::ofstream(tmp("short_camera.yaml")) << camera;
+  r = runLatnav("--json " + common + standard + "--camera " + tmp("short_camera.yaml").string() + " --out " +
+                tmp("range2").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::size_t warn = r.out.find("[latnav warn] --keyframes: ");
+  ASSERT_NE(warn, std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" % of the labelled ground pixels see the ground beyond the camera's range of 2 m and vote for "
+                       "no cell: the range cuts the view; to use them, raise it with max_range_m in " +
+                       tmp("short_camera.yaml").string()),
+            std::string::npos)
+      << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_GT(j["beyond_range_share"].get<double>(), 0.3);
+  EXPECT_LT(j["beyond_range_share"].get<double>(), 1.0);
+
+  // A set of road alone: the class table's grass is in no map of it, and the warning names it.
+  std::ofstream(tmp("road_only.yaml")) << "name: road_only\nbias: true\nmaps:\n  - source: road\n    radii: [2]\n";
+  r = runLatnav("--json " + common + "--set " + tmp("road_only.yaml").string() + " --camera " + kSite +
+                "camera.yaml --out " + tmp("road_only").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("[latnav warn] --keyframes: terrain class grass of " + kSite +
+                       "classes.yaml is in no map of the feature set " + tmp("road_only.yaml").string() +
+                       " (its maps: road), so no feature sees it (the terrain_label layer keeps them); add them to "
+                       "the set's maps to use them"),
+            std::string::npos)
+      << r.out;
+  const auto k = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(k["unused_terrain_classes"], nlohmann::json::array({"grass"}));
+}
+
 TEST(FeaturesBuildCli, BadSourcesGiveClearErrors) {
   const std::string set = kSource + "/features/standard.yaml";
   const std::string base = "features build --set " + set + " --out " + tmp("bad_stack").string() + " ";
@@ -487,6 +565,42 @@ TEST(PlanScansCli, AnObstacleOnlyTheScansSeeMakesThePlanGoAroundIt) {
   EXPECT_TRUE(after[0] < 1.27 || after[0] > 4.73) << "crosses the wall at y = " << after[0];
   EXPECT_GT(maxOffset(with.states), 1.5);  // around an end of the wall
   EXPECT_GT(with.cost, without.cost + 0.5);
+}
+
+TEST(PlanScansCli, SeveralLogsFuseInOrderAsTheirConcatenationDoes) {
+  const std::string profile = writeOpenSite(true);
+  const std::string whole = writeWallScans();
+  auto log = costlayers::readScanCsv(whole).value();
+  costlayers::ScanLogData first = log, second = log;
+  first.scans.resize(4);
+  second.scans.erase(second.scans.begin(), second.scans.begin() + 4);
+  ASSERT_TRUE(costlayers::writeScanCsv(first, tmp("wall_a.csv").string()));
+  ASSERT_TRUE(costlayers::writeScanCsv(second, tmp("wall_b.csv").string()));
+  const std::string a = tmp("wall_a.csv").string(), b = tmp("wall_b.csv").string();
+  const PlanRun one = plan(profile, "--scans " + whole);
+  const PlanRun repeated = plan(profile, "--scans " + a + " --scans " + b);
+  const PlanRun listed = plan(profile, "--scans " + a + " " + b);
+  ASSERT_EQ(one.run.code, 0) << one.run.out;
+  ASSERT_EQ(repeated.run.code, 0) << repeated.run.out;
+  ASSERT_EQ(listed.run.code, 0) << listed.run.out;
+  EXPECT_DOUBLE_EQ(repeated.cost, one.cost);
+  EXPECT_DOUBLE_EQ(listed.cost, one.cost);
+  EXPECT_GT(maxOffset(repeated.states), 1.5);  // around the wall
+  // map build: the same map cell for cell from the two logs as from their concatenation.
+  const std::string mapArgs = " --resolution 0.1 --out ";
+  CliRun m1 = runLatnav("map build --scans " + whole + mapArgs + tmp("m_whole.yaml").string());
+  CliRun m2 = runLatnav("--json map build --scans " + a + " --scans " + b + mapArgs + tmp("m_parts.yaml").string());
+  ASSERT_EQ(m1.code, 0) << m1.out;
+  ASSERT_EQ(m2.code, 0) << m2.out;
+  const auto j = nlohmann::json::parse(m2.out);
+  EXPECT_EQ(j["scans"], 10);
+  EXPECT_EQ(j["source"], a + " + " + b);
+  EXPECT_EQ(slurp(tmp("m_whole.pgm")), slurp(tmp("m_parts.pgm")));
+  EXPECT_FALSE(slurp(tmp("m_parts.pgm")).empty());
+  CliRun missing = runLatnav("map build --scans " + a + " --scans " + tmp("no_such_log.csv").string() + mapArgs +
+                             tmp("m_bad.yaml").string());
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.out.find("no_such_log.csv"), std::string::npos) << missing.out;
 }
 
 TEST(PlanProfileCli, SearchOptionsOverrideTheProfileAndProfileKeysAreRefused) {

@@ -77,6 +77,56 @@ TEST(CameraConfig, LoadsEveryKey) {
   EXPECT_FALSE(bare->intrinsics.hasDistortion());
 }
 
+TEST(CameraConfig, FormattedCamerasAndKeyframeListsParseBackToTheSameValues) {
+  CameraConfig camera;
+  camera.intrinsics = {160, 120, 90.125, 91.0, 79.5, 59.5};
+  camera.intrinsics.k1 = -0.1;
+  camera.intrinsics.p2 = 1.0 / 3.0;
+  camera.maxRange_m = 15.0;
+  camera.mounting = CameraPose{0.2, 0.0, 1.2, 0.0, 0.35, 0.0};
+  const std::string text = formatCameraConfig(camera, "by a test");
+  EXPECT_EQ(text.rfind("# by a test\nwidth: 160\nheight: 120\nfx: 90.125\n", 0), 0u) << text;
+  auto back = parseCameraConfig(text, "formatted.yaml");
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->intrinsics.width, 160);
+  EXPECT_EQ(back->intrinsics.fx, 90.125);
+  EXPECT_EQ(back->intrinsics.k1, -0.1);
+  EXPECT_EQ(back->intrinsics.p2, 1.0 / 3.0);  // 17 digits: exact
+  EXPECT_EQ(back->maxRange_m, 15.0);
+  ASSERT_TRUE(back->mounting);
+  EXPECT_EQ(back->mounting->pitch, 0.35);
+  EXPECT_EQ(back->mounting->z, 1.2);
+  // Without distortion, range and mounting those keys are left out.
+  CameraConfig plain;
+  plain.intrinsics = {4, 3, 2.0, 2.0, 1.5, 1.0};
+  const std::string plainText = formatCameraConfig(plain);
+  EXPECT_EQ(plainText, "width: 4\nheight: 3\nfx: 2\nfy: 2\ncx: 1.5\ncy: 1\n");
+
+  std::ofstream(dir() / "images" / "f0.png") << "x";
+  std::ofstream(dir() / "images" / "f1.png") << "x";
+  KeyframeList list;
+  list.description = "two \"frames\"";
+  KeyframeEntry a;
+  a.image = "images/f0.png";
+  a.pose = {1.0 / 3.0, -2.5, 1.2, 0.0, 0.35, 3.0};
+  a.timestamp_s = 0.125;
+  KeyframeEntry b;
+  b.image = "images/f1.png";
+  b.pose = {4.0, 5.0, 1.1, 0.01, 0.3, -1.0};
+  list.keyframes = {a, b};
+  const std::string listText = formatKeyframeList(list, "by a test");
+  auto listBack = parseKeyframeList(listText, "kf.yaml", dir().string(), back.value());
+  ASSERT_TRUE(listBack) << listBack.error().message << "\n" << listText;
+  EXPECT_EQ(listBack->description, "two \"frames\"");
+  ASSERT_EQ(listBack->keyframes.size(), 2u);
+  EXPECT_EQ(listBack->keyframes[0].image, (dir() / "images/f0.png").string());
+  EXPECT_EQ(listBack->keyframes[0].pose.x, 1.0 / 3.0);
+  EXPECT_EQ(listBack->keyframes[0].pose.yaw, 3.0);
+  EXPECT_EQ(listBack->keyframes[0].timestamp_s, 0.125);
+  EXPECT_EQ(listBack->keyframes[1].pose.roll, 0.01);
+  EXPECT_FALSE(listBack->keyframes[1].timestamp_s);
+}
+
 TEST(CameraConfig, BadCameraFilesNameFileLineKeyExpectedAndActual) {
   const std::string file = (dir() / "bad_camera.yaml").string();
   // Missing key.

@@ -193,6 +193,49 @@ TEST(LabelImage, ClassIdImagesOf8And16BitsReadBack) {
   EXPECT_TRUE(contains(missing.error().message, "missing.png: cannot read the image")) << missing.error().message;
 }
 
+TEST(LabelImage, WrittenClassIdImagesReadBackIdForIdIncludingUnlabelled) {
+  LabelImage image(7, 4);
+  for (int v = 0; v < 4; ++v)
+    for (int u = 0; u < 7; ++u) image(u, v) = static_cast<std::uint16_t>(300 * v + u);
+  image(6, 3) = LabelImage::kUnlabelled;
+  const std::string path = (tempDir() / "written.png").string();
+  ASSERT_TRUE(writeClassIdImage(image, path));
+  auto back = readClassIdImage(path);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->image.width, 7);
+  EXPECT_EQ(back->image.height, 4);
+  EXPECT_EQ(back->image.ids, image.ids);
+  EXPECT_EQ(back->image(6, 3), LabelImage::kUnlabelled);
+  EXPECT_EQ(back->image(2, 1), 302);
+  LabelImage broken(3, 2);
+  broken.ids.pop_back();
+  const auto bad = writeClassIdImage(broken, (tempDir() / "broken.png").string());
+  ASSERT_FALSE(bad);
+  EXPECT_TRUE(contains(bad.error().message, "broken.png: expected a label image of at least 1 x 1 px with width * "
+                                            "height ids, got 3 x 2 px and 5 ids"))
+      << bad.error().message;
+}
+
+TEST(TerrainClassTable, FormattedTablesParseBackToTheSameClassesIdsAndIgnoredIds) {
+  auto table = TerrainClassTable::create({"road", "grass", "building"}, {{1, 0}, {2, 0}, {3, 0}, {0, 1}, {4, 2}},
+                                         {7, 9})
+                   .value();
+  table.setUnlistedIgnored(true);
+  const std::string text = formatTerrainClassTable(table, "written by a test\nsecond line");
+  EXPECT_EQ(text.rfind("# written by a test\n# second line\nclasses:\n  - name: road\n    labels: [1, 2, 3]\n", 0), 0u)
+      << text;
+  EXPECT_NE(text.find("ignore: [7, 9]\nunlisted: ignore\n"), std::string::npos) << text;
+  auto back = parseTerrainClassTable(text, "formatted.yaml", nullptr);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->classNames(), table.classNames());
+  EXPECT_TRUE(back->unlistedIgnored());
+  for (unsigned id = 0; id <= LabelImage::kUnlabelled; ++id) {
+    const auto i = static_cast<std::uint16_t>(id);
+    ASSERT_EQ(back->classOf(i), table.classOf(i)) << id;
+    ASSERT_EQ(back->listed(i), table.listed(i)) << id;
+  }
+}
+
 TEST(TerrainClassTable, MapsSegmenterLabelsToClassesInOrder) {
   auto colours = parseColourTable(kSmallTable, "small.txt").value();
   auto t = parseTerrainClassTable(

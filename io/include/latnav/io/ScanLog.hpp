@@ -109,6 +109,11 @@ core::Status writeScanCsv(const ScanLogData& log, const std::string& path);
 //! A scan CSV (first line kScanCsvVersionLine) or a CARMEN log, plain or .gz. `options` apply
 //! to CARMEN logs; for a CSV, options.maxRange_m > 0 replaces every scan's range max.
 core::Expected<ScanLogData> readScanLog(const std::string& path, const CarmenReadOptions& options = {});
+//! Several logs (each read by readScanLog) as one, their scans in the order given: the first
+//! log's, then the second's, ... (what a robot that drove them one after the other logged).
+//! source = the paths joined by " + "; skippedLines summed. No paths: an empty log. Errors: the
+//! first log that cannot be read (its error names it).
+core::Expected<ScanLogData> readScanLogs(const std::vector<std::string>& paths, const CarmenReadOptions& options = {});
 
 //! The whole file, gunzipped when it is gzip data; the error names the path and the reason.
 core::Expected<std::string> readMaybeCompressedFile(const std::string& path);

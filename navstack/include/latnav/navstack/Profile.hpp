@@ -69,9 +69,9 @@ core::Expected<primitives::MotionPrimitiveSetPtr> profilePrimitives(const Profil
 
 struct StackOptions {
   std::string mapFile;  //!< fills the static layer (replacing its file, or adding one first)
-  //! A laser log (CARMEN or scan CSV) fed into the profile's log_odds layers before the first
-  //! master update (Stack::integrateScans).
-  std::string scansFile = {};  // (a default: one-element {map} initialisers stay warning-free)
+  //! Laser logs (CARMEN or scan CSV) fed into the profile's log_odds layers before the first
+  //! master update, in this order (Stack::integrateScans).
+  std::vector<std::string> scanFiles = {};  // (a default: one-element {map} initialisers stay warning-free)
   //! PCD point clouds fed into the same layers after the scans, in this order
   //! (Stack::integrateSensorData).
   std::vector<std::string> cloudFiles = {};

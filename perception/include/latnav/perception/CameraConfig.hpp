@@ -95,4 +95,12 @@ core::Expected<KeyframeList> loadKeyframeList(const std::string& path, const Cam
 core::Expected<KeyframeList> parseKeyframeList(const std::string& yamlText, const std::string& file,
                                                const std::string& baseDir, const CameraConfig& camera);
 
+//! A camera file's text (the format above) that parseCameraConfig reads back to the same values
+//! (numbers with 17 significant digits); `comment` (may be empty) goes first as '#' lines.
+std::string formatCameraConfig(const CameraConfig& camera, const std::string& comment = "");
+//! A keyframe list's text: each entry's image as given (write it relative to the list's folder),
+//! its pose as `camera:` (the world pose, no mounting needed) and its timestamp when it has one.
+//! parseKeyframeList reads it back to the same poses and times.
+std::string formatKeyframeList(const KeyframeList& list, const std::string& comment = "");
+
 }  // namespace latnav::costlayers

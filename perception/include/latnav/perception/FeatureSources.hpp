@@ -55,7 +55,20 @@ struct TerrainMaps {
   std::size_t keyframes = 0;        //!< keyframes projected
   std::size_t keyframesOffGrid = 0;  //!< keyframes of which no pixel landed on a cell of the grid
   std::string firstOffGrid;         //!< the first of them (its `where`)
+  //! The camera's range against the images, over a sample of pixels (every k-th row and column,
+  //! k chosen so that an image gives at most about kRangeSamplesPerImage): pixels whose label has
+  //! a class and whose ray meets the ground (below the horizon), and those of them that meet it
+  //! farther than the range, whose votes the range cuts. beyondRangeShare() = their ratio.
+  std::size_t groundPixelsSampled = 0;
+  std::size_t beyondRangePixelsSampled = 0;
+  double beyondRangeShare() const {
+    return groundPixelsSampled ? static_cast<double>(beyondRangePixelsSampled) / static_cast<double>(groundPixelsSampled)
+                               : 0.0;
+  }
 };
+
+//! Pixels per image at most in TerrainMaps' range sample.
+inline constexpr std::size_t kRangeSamplesPerImage = 20000;
 
 //! "7 (1200 px in 2 images, first kf.yaml:3: keyframes[0]), 9 (...)": the unlisted ids for
 //! messages, at most `limit` of them (then "and N more").

@@ -91,6 +91,10 @@ struct LabelImageRead {
 //! error that says to give a colour table.
 core::Expected<LabelImageRead> readClassIdImage(const std::string& path);
 
+//! Writes a class-id image readClassIdImage reads back to the same ids: a 16-bit single-channel
+//! PNG (kUnlabelled as 65535), written atomically. Errors name the file.
+core::Status writeClassIdImage(const LabelImage& image, const std::string& path);
+
 //! A colour-coded label image (8-bit RGB or RGBA, alpha ignored) decoded through `colours` by
 //! exact RGB match; colours in no entry become kUnlabelled and are counted.
 core::Expected<LabelImageRead> readColourLabelImage(const std::string& path, const ColourTable& colours);
@@ -154,5 +158,9 @@ class TerrainClassTable {
 core::Expected<TerrainClassTable> parseTerrainClassTable(const std::string& yamlText, const std::string& source,
                                                          const ColourTable* vocabulary);
 core::Expected<TerrainClassTable> readTerrainClassTable(const std::string& path, const ColourTable* vocabulary);
+
+//! The table as YAML (the format above, labels as ids) that parseTerrainClassTable reads back to
+//! the same classes, ids, ignored ids and `unlisted`; `comment` (may be empty) goes first as '#' lines.
+std::string formatTerrainClassTable(const TerrainClassTable& table, const std::string& comment = "");
 
 }  // namespace latnav::costlayers
