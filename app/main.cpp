@@ -1658,14 +1658,26 @@ int main(int argc, char** argv) {
       if (jsonOut) {
         json layers = json::array();
         for (const auto& l : p->layers) layers.push_back({{"name", l.name}, {"type", l.type}});
-        std::cout << json{{"latnav_version", kVersion}, {"profile", p->name}, {"valid", true}, {"layers", layers},
-                          {"notes", p->notes}}
-                         .dump(2)
-                  << "\n";
+        json j{{"latnav_version", kVersion}, {"profile", p->name}, {"valid", true}, {"layers", layers},
+               {"notes", p->notes}, {"footprint_vertices", p->footprint.vertices().size()}};
+        if (p->vehicle)
+          j["vehicle"] = {{"name", p->vehicle->name}, {"urdf", p->vehicle->urdfPath},
+                          {"limits", p->vehicle->limitsPath}, {"drive", primitives::toString(p->vehicle->drive)}};
+        if (p->generate)
+          j["primitives"] = {{"model", primitives::toString(p->generate->model)},
+                             {"turning_radius_m", p->generate->turningRadius_m}};
+        std::cout << j.dump(2) << "\n";
       } else {
         std::cout << profileFile << ": profile '" << p->name << "' is valid: " << p->layers.size() << " layers (";
         for (std::size_t i = 0; i < p->layers.size(); ++i) std::cout << (i ? ", " : "") << p->layers[i].name;
         std::cout << "), planner " << lattice::toString(p->planner.algorithm) << "\n";
+        if (p->vehicle)
+          std::cout << "vehicle: " << p->vehicle->name << " (" << primitives::toString(p->vehicle->drive) << ", from "
+                    << p->vehicle->urdfPath << "): footprint of " << p->footprint.vertices().size() << " vertices"
+                    << (p->generate ? std::string(", primitives ") + primitives::toString(p->generate->model) +
+                                          " at turning radius " + shortNumber(p->generate->turningRadius_m) + " m"
+                                    : std::string())
+                    << "\n";
         for (const std::string& note : p->notes) std::cout << "note: " << note << "\n";
       }
       return kExitOk;

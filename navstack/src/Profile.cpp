@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "latnav/core/Format.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/core/YamlParams.hpp"
 #include "latnav/costlayers/LayerRegistry.hpp"
@@ -237,6 +238,15 @@ core::Expected<primitives::MotionPrimitiveSetPtr> profilePrimitives(const Profil
   }
   primitives::GeneratorParams g = *profile.generate;
   if (g.resolution_m <= 0) g.resolution_m = resolution_m;
+  if (profile.vehicle) {
+    // generateVehiclePrimitives drops what the vehicle may not drive (reverse); the radius is the
+    // profile's (at least the vehicle's own, checked at load).
+    primitives::Vehicle planned = *profile.vehicle;
+    planned.limits.minTurningRadius_m = g.turningRadius_m;
+    auto set = primitives::generateVehiclePrimitives(planned, g);
+    if (!set) return core::makeError(profile.file + ": primitives.generate: " + set.error().message);
+    return primitives::MotionPrimitiveSetPtr(std::make_shared<const primitives::MotionPrimitiveSet>(std::move(*set)));
+  }
   auto set = primitives::generatePrimitives(g);
   if (!set) return core::makeError(profile.file + ": primitives.generate: " + set.error().message);
   return primitives::MotionPrimitiveSetPtr(std::make_shared<const primitives::MotionPrimitiveSet>(std::move(*set)));
@@ -262,10 +272,30 @@ core::Expected<Profile> loadProfile(const std::string& path) {
       .allow("planner");
   if (!top.ok()) return top.finish().error();
 
-  // vehicle
+  // vehicle: a footprint, or a URDF (and its limits) the footprint and primitives follow from
   core::ParamReader vehicle(top.child("vehicle"), path, "vehicle");
+  std::string urdf, limits;
+  const auto nonEmpty = [](const std::string& v) { return !v.empty(); };
+  vehicle.get("urdf", urdf, "a URDF file (relative to the profile)", nonEmpty)
+      .get("limits", limits, "a vehicle limits YAML (relative to the profile; default: ROBOT.limits.yaml beside the URDF)",
+           nonEmpty);
   if (auto s = readFootprint(vehicle, p.footprint, p.notes); !s) return s.error();
   if (auto s = vehicle.finish(); !s) return s.error();
+  if (!limits.empty() && urdf.empty())
+    return core::makeError(vehicle.where(vehicle.child("limits"), "limits") +
+                           ": vehicle.limits goes with vehicle.urdf (the limits of that URDF's robot)");
+  if (!urdf.empty()) {
+    for (const char* key : {"footprint", "footprint_box"})
+      if (vehicle.child(key))
+        return core::makeError(vehicle.where(vehicle.child(key), key) + ": vehicle." + key +
+                               " and vehicle.urdf are both given: the footprint follows from the URDF (the convex "
+                               "hull of its collision geometry); give one of them");
+    auto v = primitives::loadVehicle(resolve(base, urdf), limits.empty() ? "" : resolve(base, limits));
+    if (!v) return core::makeError(vehicle.where(vehicle.child("urdf"), "urdf") + ": " + v.error().message);
+    p.footprint = v->footprint;
+    for (const std::string& w : v->warnings) p.notes.push_back(vehicle.where(vehicle.child("urdf"), "urdf") + ": " + w);
+    p.vehicle = std::move(*v);
+  }
 
   // primitives
   const YAML::Node primNode = top.child("primitives");
@@ -277,10 +307,24 @@ core::Expected<Profile> loadProfile(const std::string& path) {
   const YAML::Node gen = prim.child("generate");
   if (!p.primitivesFile.empty() == static_cast<bool>(gen))
     return core::makeError(prim.where(primNode) + ": give exactly one of 'file' or 'generate'");
+  // The vehicle named, for messages: "vehicle.urdf R.urdf (limits L)".
+  const std::string vehicleName =
+      p.vehicle ? "vehicle.urdf " + p.vehicle->urdfPath +
+                      (p.vehicle->limitsPath.empty() ? std::string() : " (limits " + p.vehicle->limitsPath + ")")
+                : std::string();
+  std::optional<double> primitivesResolution;  // [m/cell] when the profile fixes it
+  const YAML::Node primitivesResolutionNode = gen ? gen["resolution"] : prim.child("file");
   if (!p.primitivesFile.empty()) {
     p.primitivesFile = resolve(base, p.primitivesFile);
     auto set = primitives::readPrimitiveFile(p.primitivesFile);
     if (!set) return core::makeError(prim.where(prim.child("file"), "file") + ": " + set.error().message);
+    primitivesResolution = (*set)->resolution();
+    if (p.vehicle) {  // a file must be drivable by the vehicle the profile names
+      const primitives::FeasibilityReport report = primitives::checkPrimitiveSet(**set, p.vehicle->feasibilityLimits());
+      if (!report.feasible())
+        return core::makeError(prim.where(prim.child("file"), "file") + ": " + p.primitivesFile +
+                               " is not drivable by " + vehicleName + ": " + report.summary());
+    }
   } else {
     primitives::GeneratorParams g;
     g.resolution_m = 0.0;  // the map's
@@ -302,6 +346,23 @@ core::Expected<Profile> loadProfile(const std::string& path) {
     auto m = primitives::parseDriveModel(model);
     if (!m) return core::makeError(gr.where(gr.child("model"), "model") + ": " + m.error().message);
     g.model = *m;
+    if (p.vehicle) {
+      // The drive model follows from the vehicle; a turning radius may only be wider than its own.
+      const primitives::GeneratorParams forVehicle = primitives::generatorParamsFor(*p.vehicle, g);
+      if (gr.child("model") && forVehicle.model != g.model)
+        return core::makeError(gr.where(gr.child("model"), "model") + ": expected " + toString(forVehicle.model) +
+                               " (the model of " + vehicleName + ", drive " + toString(p.vehicle->drive) + "), got " +
+                               toString(g.model) + "; leave model out: it follows from the vehicle");
+      const double minimum = p.vehicle->limits.minTurningRadius_m;
+      if (gr.child("turning_radius") && minimum > 0 && g.turningRadius_m < minimum - 1e-9)
+        return core::makeError(gr.where(gr.child("turning_radius"), "turning_radius") + ": expected at least " +
+                               core::formatG(minimum, 6) + " m (the minimum turning radius of " + vehicleName +
+                               "), got " + core::formatG(g.turningRadius_m, 6) + " m");
+      const double radius = gr.child("turning_radius") ? g.turningRadius_m : forVehicle.turningRadius_m;
+      g = forVehicle;
+      g.turningRadius_m = radius;
+    }
+    if (g.resolution_m > 0) primitivesResolution = g.resolution_m;
     p.generate = g;
   }
 
@@ -326,6 +387,35 @@ core::Expected<Profile> loadProfile(const std::string& path) {
         if (copy[key]) copy[key] = resolve(base, copy[key].as<std::string>());
     p.layers.push_back({(*layer)->name(), (*layer)->type(), YAML::Dump(copy)});
   }
+
+  // The primitives' resolution against the static layers' maps: a mismatch is refused here, at
+  // load, with both values (the lattice needs primitives on the map's grid).
+  if (primitivesResolution)
+    for (std::size_t i = 0; i < p.layers.size(); ++i) {
+      if (p.layers[i].type != "static") continue;
+      const YAML::Node fileNode = YAML::Load(p.layers[i].yaml)["file"];
+      if (!fileNode) continue;
+      const std::string mapFile = fileNode.as<std::string>();
+      auto map = core::loadYamlFile(mapFile);
+      if (!map || !(*map)["resolution"]) continue;  // the layer reports an unreadable map itself
+      double mapResolution = 0.0;
+      try {
+        mapResolution = (*map)["resolution"].as<double>();
+      } catch (const YAML::Exception&) {
+        continue;
+      }
+      if (std::abs(mapResolution - *primitivesResolution) > 1e-9 * std::max(1.0, mapResolution)) {
+        const bool fromFile = !p.primitivesFile.empty();
+        return core::makeError(
+            at(path, primitivesResolutionNode) + ": " +
+            (fromFile ? "primitives.file" : "primitives.generate.resolution") + ": expected " +
+            core::formatG(mapResolution, 6) + " m/cell, the resolution of the map of layer '" + p.layers[i].name +
+            "' (" + mapFile + "), got " + core::formatG(*primitivesResolution, 6) + " m/cell" +
+            (fromFile ? " (" + p.primitivesFile + ")" : std::string()) +
+            ": the primitives must be on the map's grid (" +
+            (fromFile ? "a primitive set at the map's resolution" : "leave generate.resolution out: the map's") + ")");
+      }
+    }
 
   // cost
   core::ParamReader cost(top.child("cost"), path, "cost");
@@ -457,6 +547,15 @@ core::Expected<Stack> buildStack(const Profile& profile, const StackOptions& opt
 
   auto prims = profilePrimitives(profile, geometry.resolution_m);
   if (!prims) return prims.error();
+  if (const double r = (*prims)->resolution();
+      std::abs(r - geometry.resolution_m) > 1e-9 * std::max(1.0, geometry.resolution_m))
+    return core::makeError(profile.file + ": the primitives (" +
+                           (profile.primitivesFile.empty() ? std::string("primitives.generate.resolution")
+                                                           : profile.primitivesFile) +
+                           ") are at " + core::formatG(r, 6) + " m/cell but the map" +
+                           (geometryFile.empty() ? std::string() : " " + geometryFile) + " is at " +
+                           core::formatG(geometry.resolution_m, 6) +
+                           " m/cell: the primitives must be on the map's grid (generate them at the map's resolution)");
   stack.primitives_ = std::move(*prims);
   if (!options.scanFiles.empty() || !options.cloudFiles.empty()) {
     auto read = costlayers::readScanLogs(options.scanFiles);

@@ -11,6 +11,8 @@
 #include <iterator>
 
 #include "CliRun.hpp"
+#include "latnav/core/Format.hpp"
+#include "latnav/primitives/Nav2LatticeFormat.hpp"
 
 namespace latnav::navstack {
 namespace {
@@ -116,6 +118,133 @@ TEST(Profile, ScansFeedTheBaselinesLogOddsLayer) {
   EXPECT_NE(none.error().message.find("no_log_odds.yaml: profile 't' has no log_odds layer to feed wall into"),
             std::string::npos)
       << none.error().message;
+}
+
+const std::string kVehicles = std::string(LATNAV_SOURCE_DIR) + "/examples/vehicles/";
+
+std::string vehicleProfile(const std::string& vehicle, const std::string& primitives) {
+  return "format_version: 1\nname: v\nvehicle: " + vehicle + "\nprimitives: " + primitives +
+         "\nlayers:\n  - {name: static, type: static, file: campus.yaml}\nplanner: {algorithm: astar}\n";
+}
+
+TEST(ProfileVehicle, FootprintAndPrimitivesFollowFromTheUrdf) {
+  const std::string car = kVehicles + "ackermann_car.urdf";
+  auto v = primitives::loadVehicle(car);
+  ASSERT_TRUE(v) << v.error().message;
+  ASSERT_GT(v->limits.minTurningRadius_m, 0.0);
+  auto p = loadProfile(writeProfile("car.yaml", vehicleProfile("{urdf: " + car + "}", "{generate: {headings: 16}}")));
+  ASSERT_TRUE(p) << p.error().message;
+  ASSERT_TRUE(p->vehicle);
+  ASSERT_EQ(p->footprint.vertices().size(), v->footprint.vertices().size());
+  for (std::size_t i = 0; i < v->footprint.vertices().size(); ++i) {
+    EXPECT_EQ(p->footprint.vertices()[i].x, v->footprint.vertices()[i].x) << i;
+    EXPECT_EQ(p->footprint.vertices()[i].y, v->footprint.vertices()[i].y) << i;
+  }
+  ASSERT_TRUE(p->generate);
+  // An ackermann car that may reverse: Reeds-Shepp primitives at its own minimum turning radius.
+  EXPECT_EQ(p->generate->model, primitives::DriveModel::ReedsShepp);
+  EXPECT_DOUBLE_EQ(p->generate->turningRadius_m, v->limits.minTurningRadius_m);
+  auto stack = buildStack(*p, {});
+  ASSERT_TRUE(stack) << stack.error().message;
+  ASSERT_TRUE(stack->primitives()->minTurningRadius_m);
+  EXPECT_NEAR(*stack->primitives()->minTurningRadius_m, v->limits.minTurningRadius_m, 1e-9);
+  // A wider radius than the vehicle's own is drivable, so it stays.
+  auto wide = loadProfile(writeProfile(
+      "wide.yaml", vehicleProfile("{urdf: " + car + "}", "{generate: {headings: 16, turning_radius: 2.5}}")));
+  ASSERT_TRUE(wide) << wide.error().message;
+  EXPECT_DOUBLE_EQ(wide->generate->turningRadius_m, 2.5);
+
+  // The skid-steer rover with an explicit limits file: differential primitives with turn in place.
+  auto rover = loadProfile(writeProfile(
+      "rover.yaml", vehicleProfile("{urdf: " + kVehicles + "skid_steer_rover.urdf, limits: " + kVehicles +
+                                       "skid_steer_rover.limits.yaml}",
+                                   "{generate: {headings: 16, turning_radius: 0.5}}")));
+  ASSERT_TRUE(rover) << rover.error().message;
+  EXPECT_EQ(rover->generate->model, primitives::DriveModel::Differential);
+  EXPECT_EQ(rover->vehicle->limitsPath, kVehicles + "skid_steer_rover.limits.yaml");
+}
+
+TEST(ProfileVehicle, TheRoverProfileChecksAndPlansWithItsUrdfFootprint) {
+  const std::string rover = kProfiles + "rover.yaml";
+  const auto check = latnav::testing::runLatnav("profile check " + rover);
+  ASSERT_EQ(check.code, 0) << check.out;
+  const auto v = primitives::loadVehicle(kVehicles + "skid_steer_rover.urdf").value();
+  EXPECT_NE(check.out.find("vehicle: " + v.name + " (skid_steer, from " + kProfiles +
+                           "../examples/vehicles/skid_steer_rover.urdf): footprint of " +
+                           std::to_string(v.footprint.vertices().size()) + " vertices, primitives diff at turning "
+                           "radius 0.6 m"),
+            std::string::npos)
+      << check.out;
+  const auto json = latnav::testing::runLatnav("--json profile check " + rover);
+  ASSERT_EQ(json.code, 0) << json.out;
+  EXPECT_NE(json.out.find("\"drive\": \"skid_steer\""), std::string::npos) << json.out;
+  auto p = loadProfile(rover);
+  ASSERT_TRUE(p) << p.error().message;
+  p->planner.timeLimit_s = 0.0;  // no budget: the outcome does not depend on the machine's speed
+  auto stack = buildStack(*p, {});
+  ASSERT_TRUE(stack) << stack.error().message;
+  const auto result = stack->plan({5.0, 35.0, 0.0}, {50.0, 35.0, 0.0});
+  EXPECT_EQ(result.status, lattice::PlannerStatus::Solved) << result.message;
+  EXPECT_GT(result.plan.states.size(), 2u);
+}
+
+TEST(ProfileVehicle, ContradictionsAndResolutionMismatchesAreRefusedAtLoadWithBothValues) {
+  const std::string car = kVehicles + "ackermann_car.urdf";
+  const double minimum = primitives::loadVehicle(car).value().limits.minTurningRadius_m;
+  struct Case {
+    std::string vehicle, primitives, expected;
+  };
+  const std::vector<Case> cases = {
+      {"{urdf: " + car + "}", "{generate: {model: diff}}",
+       "v.yaml:4: primitives.generate.model: expected reeds_shepp (the model of vehicle.urdf " + car +
+           " (limits " + kVehicles + "ackermann_car.limits.yaml), drive ackermann), got diff"},
+      {"{urdf: " + car + "}", "{generate: {turning_radius: 0.3}}",
+       "v.yaml:4: primitives.generate.turning_radius: expected at least " + core::formatG(minimum, 6) +
+           " m (the minimum turning radius of vehicle.urdf " + car},
+      {"{urdf: " + car + ", footprint_box: [1, 1]}", "{generate: {}}",
+       "v.yaml:3: vehicle.footprint_box: vehicle.footprint_box and vehicle.urdf are both given"},
+      {"{limits: " + kVehicles + "ackermann_car.limits.yaml, footprint_box: [1, 1]}", "{generate: {}}",
+       "v.yaml:3: vehicle.limits: vehicle.limits goes with vehicle.urdf"},
+      {"{urdf: no_such.urdf}", "{generate: {}}", "v.yaml:3: vehicle.urdf: "},
+      {"{footprint_box: [1, 1]}", "{generate: {resolution: 0.05}}",
+       "v.yaml:4: primitives.generate.resolution: expected 0.1 m/cell, the resolution of the map of layer 'static' ("},
+  };
+  for (const auto& c : cases) {
+    auto p = loadProfile(writeProfile("v.yaml", vehicleProfile(c.vehicle, c.primitives)));
+    ASSERT_FALSE(p) << c.vehicle << " " << c.primitives;
+    EXPECT_NE(p.error().message.find(c.expected), std::string::npos) << p.error().message;
+  }
+  auto mismatch = loadProfile(writeProfile("v.yaml", vehicleProfile("{footprint_box: [1, 1]}", "{generate: {resolution: 0.05}}")));
+  ASSERT_FALSE(mismatch);
+  EXPECT_NE(mismatch.error().message.find("campus.yaml), got 0.05 m/cell: the primitives must be on the map's grid "
+                                          "(leave generate.resolution out: the map's)"),
+            std::string::npos)
+      << mismatch.error().message;
+  // A primitives file at another resolution than the map: both values, at load.
+  const std::string prim = (fs::path(writeProfile("unused.yaml", "")).parent_path() / "p05.json").string();
+  primitives::GeneratorParams g;
+  g.resolution_m = 0.05;
+  g.headingCount = 16;
+  g.model = primitives::DriveModel::CarForward;
+  g.turningRadius_m = 1.0;
+  ASSERT_TRUE(primitives::writePrimitiveFile(primitives::generatePrimitives(g).value(), prim));
+  auto file = loadProfile(writeProfile("v.yaml", vehicleProfile("{footprint_box: [1, 1]}", "{file: " + prim + "}")));
+  ASSERT_FALSE(file);
+  EXPECT_NE(file.error().message.find("v.yaml:4: primitives.file: expected 0.1 m/cell, the resolution of the map of "
+                                      "layer 'static' ("),
+            std::string::npos)
+      << file.error().message;
+  EXPECT_NE(file.error().message.find("got 0.05 m/cell (" + prim + ")"), std::string::npos) << file.error().message;
+  // A primitives file the vehicle cannot drive: turns tighter than the car's minimum radius.
+  g.resolution_m = 0.1;
+  g.turningRadius_m = std::max(0.2, minimum / 2);
+  const std::string tight = (fs::path(prim).parent_path() / "tight.json").string();
+  ASSERT_TRUE(primitives::writePrimitiveFile(primitives::generatePrimitives(g).value(), tight));
+  auto undrivable = loadProfile(writeProfile("v.yaml", vehicleProfile("{urdf: " + car + "}", "{file: " + tight + "}")));
+  ASSERT_FALSE(undrivable);
+  EXPECT_NE(undrivable.error().message.find("v.yaml:4: primitives.file: " + tight + " is not drivable by vehicle.urdf " + car),
+            std::string::npos)
+      << undrivable.error().message;
 }
 
 TEST(Profile, ErrorsNameFileLineAndKey) {

@@ -22,6 +22,7 @@
 #include "latnav/io/ScanLog.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
+#include "latnav/primitives/Vehicle.hpp"
 
 namespace latnav::learn {
 struct Behaviour;
@@ -37,6 +38,10 @@ struct Profile {
   std::string name;
   std::string description;
   core::Polygon footprint;
+  //! `vehicle: {urdf: R.urdf, limits: R.limits.yaml}`: the vehicle the footprint (its URDF's) and
+  //! generated primitives (its drive and turning radius) follow from; a primitives file must be
+  //! drivable by it. Absent with `vehicle: {footprint | footprint_box}`.
+  std::optional<primitives::Vehicle> vehicle;
   std::string primitivesFile;                          //!< either a file ...
   std::optional<primitives::GeneratorParams> generate;  //!< ... or generated (resolution 0: the map's)
   struct LayerSpec {
