@@ -614,6 +614,11 @@ core::Status runBench(const BenchOptions& o, std::ostream& out, std::ostream* co
   };
   std::size_t total = 0;
   for (const auto& sc : scenarios()) total += wantedScenario(sc);
+  const std::size_t totalRuns = total * specs->size() * static_cast<std::size_t>(o.repeat);
+  std::size_t runsDone = 0;
+  const auto counted = [&] {
+    if (o.progressCount) o.progressCount(++runsDone, totalRuns);
+  };
   for (const auto& sc : scenarios()) {
     if (!wantedScenario(sc)) continue;
     ++selected;
@@ -633,6 +638,7 @@ core::Status runBench(const BenchOptions& o, std::ostream& out, std::ostream* co
           out << j.dump() << std::endl;
           if (copy) *copy << j.dump() << std::endl;
           skipped = true;
+          counted();
           continue;
         }
         if (o.progress)
@@ -683,6 +689,7 @@ core::Status runBench(const BenchOptions& o, std::ostream& out, std::ostream* co
         out << r.dump() << std::endl;
         if (copy) *copy << r.dump() << std::endl;
         runs.push_back(std::move(r));
+        counted();
       }
       log.planners.push_back({&spec, std::move(runs)});
     }

@@ -48,6 +48,9 @@ struct BenchOptions {
   //! One line before each run ("sbpl/env1+pr2/astar, lattice, run 1 of 1 (scenario 2 of 14)");
   //! may be empty. The CLI prints it on stderr, so stdout stays JSON lines.
   std::function<void(const std::string&)> progress;
+  //! After each run (and each skipped one): runs done of all the runs selected (scenarios x
+  //! planners x repeats); may be empty. The CLI draws it as a progress bar on a terminal.
+  std::function<void(std::size_t done, std::size_t total)> progressCount;
 };
 
 //! Names of the scenarios in a suite (for --help and tests).

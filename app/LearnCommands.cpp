@@ -14,6 +14,7 @@
 #include <map>
 #include <sstream>
 
+#include "latnav/core/Progress.hpp"
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/Format.hpp"
 #include "latnav/core/Gps.hpp"
@@ -282,10 +283,16 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
   options.l2 = c.l2;
   const double nDemos = static_cast<double>(lattice.size());
   const auto t0 = std::chrono::steady_clock::now();
+  // Per iteration a line on stderr, and on a terminal a bar of the iterations done of --max-iterations.
+  core::Progress progress(std::cerr, "training", core::Progress::stderrIsTerminal());
   options.onIteration = [&](int it, double ll, double g, double step) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::fprintf(stderr, "iteration %3d  log-likelihood %.4f (%.4f per demonstration)  |gradient| %.3g  step %.3g  %.2f s\n",
-                 it, ll, ll / nDemos, g, step, s);
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "iteration %3d  log-likelihood %.4f (%.4f per demonstration)  |gradient| %.3g  step %.3g  %.2f s", it,
+                  ll, ll / nDemos, g, step, s);
+    progress.message(line);
+    if (progress.terminal()) progress.count(static_cast<std::size_t>(std::max(it, 0)), static_cast<std::size_t>(options.maxIterations));
   };
   std::fprintf(stderr, "training %s on the lattice of %s (%zu primitives, %d headings) on %zu demonstrations, %zu "
                "features + %zu primitive terms, from %s weights, budget %.1f s\n",
@@ -293,6 +300,7 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
                learn::kPrimitiveTerms, c.init.c_str(), c.timeLimit);
   auto stop = c.timeLimit > 0 ? core::StopCondition::afterSeconds(c.timeLimit) : core::StopCondition::never();
   auto result = learn::trainLatticeMaxEnt(lattice, params0, mo, options, stop);
+  progress.finish();  // the bar's line cleared before the results
   if (!result) return fail(result.error().message);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -404,15 +412,22 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
   options.l2 = c.l2;
   const double nDemos = static_cast<double>(demos->demos.size());
   const auto t0 = std::chrono::steady_clock::now();
+  // Per iteration a line on stderr, and on a terminal a bar of the iterations done of --max-iterations.
+  core::Progress progress(std::cerr, "training", core::Progress::stderrIsTerminal());
   options.onIteration = [&](int it, double ll, double g, double step) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::fprintf(stderr, "iteration %3d  log-likelihood %.4f (%.4f per demonstration)  |gradient| %.3g  step %.3g  %.2f s\n",
-                 it, ll, ll / nDemos, g, step, s);
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "iteration %3d  log-likelihood %.4f (%.4f per demonstration)  |gradient| %.3g  step %.3g  %.2f s", it,
+                  ll, ll / nDemos, g, step, s);
+    progress.message(line);
+    if (progress.terminal()) progress.count(static_cast<std::size_t>(std::max(it, 0)), static_cast<std::size_t>(options.maxIterations));
   };
   std::fprintf(stderr, "training %s on %zu demonstrations, %zu features, from %s weights, budget %.1f s\n",
                set->name.c_str(), demos->demos.size(), nf, c.init.c_str(), c.timeLimit);
   auto stop = c.timeLimit > 0 ? core::StopCondition::afterSeconds(c.timeLimit) : core::StopCondition::never();
   auto result = learn::trainMaxEnt(demos->demos, theta0, options, stop);
+  progress.finish();  // the bar's line cleared before the results
   if (!result) return fail(result.error().message);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

@@ -18,6 +18,7 @@
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/Format.hpp"
 #include "latnav/core/Metrics.hpp"
+#include "latnav/core/Progress.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/sim/Demonstrator.hpp"
@@ -290,9 +291,13 @@ int runExperiment(const SimCommands& c, bool jsonOut) {
   }
   if (c.trainTime > 0.0) o.trainTimeLimit_s = c.trainTime;
   o.extraProfiles = c.expProfiles;
-  o.progress = [](const std::string& s) { std::cerr << "experiment: " << s << "\n"; };
+  // Progress on stderr (stdout holds the report or the JSON): a bar on a terminal, lines otherwise.
+  core::Progress progress(std::cerr, "experiment", core::Progress::stderrIsTerminal());
+  o.progress = [&](const std::string& s) { progress.message("experiment: " + s); };
+  o.progressCount = [&](std::size_t done, std::size_t total) { progress.count(done, total); };
   if (seeds.size() > 1) {
     auto pooled = sim::runPaperSuiteSeeds(o, seeds);
+    progress.finish();
     if (!pooled) return fail(pooled.error().message);
     const std::string reportFile = (fs::path(c.reportOut) / "report.md").string();
     if (jsonOut) {
@@ -306,6 +311,7 @@ int runExperiment(const SimCommands& c, bool jsonOut) {
     return kExitOk;
   }
   auto report = sim::runPaperSuite(o);
+  progress.finish();
   if (!report) return fail(report.error().message);
   if (jsonOut) {
     std::cout << "{\"report\": \"" << (fs::path(c.reportOut) / "report.md").string() << "\", \"seconds\": " << report->seconds << "}\n";

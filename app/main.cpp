@@ -23,6 +23,7 @@
 
 #include "latnav/baselines/GridPlanner.hpp"
 #include "latnav/baselines/OmplPlanner.hpp"
+#include "latnav/core/Progress.hpp"
 #include "latnav/core/Log.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/core/Version.hpp"
@@ -1711,8 +1712,14 @@ int main(int argc, char** argv) {
         bo.planners.push_back(name);
         at = comma + 1;
       }
-      if (level != core::LogLevel::Error) bo.progress = [](const std::string& m) { std::cerr << "bench: " << m << "\n"; };
+      // Progress on stderr (stdout holds the JSON lines): a bar on a terminal, plain lines otherwise.
+      core::Progress progress(std::cerr, "bench", core::Progress::stderrIsTerminal());
+      if (level != core::LogLevel::Error) {
+        bo.progress = [&](const std::string& m) { progress.message("bench: " + m); };
+        bo.progressCount = [&](std::size_t done, std::size_t total) { progress.count(done, total); };
+      }
       auto s = navstack::runBench(bo, std::cout, benchOut.empty() ? nullptr : &file);
+      progress.finish();
       return s ? kExitOk : fail(s.error().message);
     }
     if (*demo) {

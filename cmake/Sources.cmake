@@ -17,6 +17,7 @@ latnav_module(core
     core/src/Gps.cpp
     core/src/JsonNesting.cpp
     core/src/PathTracker.cpp
+    core/src/Progress.cpp
   PUBLIC_DEPS Eigen3::Eigen yaml-cpp
   PRIVATE_DEPS GeographicLib::GeographicLib)
 

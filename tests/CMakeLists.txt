@@ -20,6 +20,7 @@ latnav_test(core_tests
     core/GpsTest.cpp
     core/JsonNestingTest.cpp
     core/PathTrackerTest.cpp
+    core/ProgressTest.cpp
     core/StopConditionTest.cpp
     core/YamlParamsTest.cpp
   DEPS latnav::core)

@@ -451,6 +451,17 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
 
   SuiteReport report;
   std::optional<TrainedBehaviour> edgeA;
+  // Progress steps: per experiment its training and its test sites, then the on-line scenario.
+  std::size_t stepsTotal = 0, stepsDone = 0;
+  for (const ExperimentPlan& plan : plans) {
+    if (!wanted(plan.name) && !(plan.name == "edge_of_road_a" && wanted("edge_of_road_b"))) continue;
+    ++stepsTotal;
+    if (wanted(plan.name)) stepsTotal += static_cast<std::size_t>(std::max(plan.sites, 1));
+  }
+  if (wanted("online")) ++stepsTotal;
+  const auto stepDone = [&] {
+    if (o.progressCount) o.progressCount(++stepsDone, stepsTotal);
+  };
   for (std::size_t e = 0; e < plans.size(); ++e) {
     const ExperimentPlan& plan = plans[e];
     if (!wanted(plan.name) && !(plan.name == "edge_of_road_a" && wanted("edge_of_road_b"))) continue;
@@ -553,6 +564,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       }
       if (plan.name == "edge_of_road_a") edgeA = out.trained;
     }
+    stepDone();  // the training (or the reused one)
     if (!wanted(plan.name)) continue;
     // 2. Sites.
     std::vector<std::pair<std::string, std::string>> sites;
@@ -597,6 +609,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
         if (static_cast<int>(sites.size()) < plan.sites) sites.push_back(s);
     }
     if (sites.empty()) return core::makeError(plan.name + ": the world has no usable test site");
+    stepsTotal = stepsTotal - static_cast<std::size_t>(std::max(plan.sites, 1)) + sites.size();
     // The lattice learner's behaviour runs as one more profile: the IOC profile with it.
     ExperimentSetup siteSetup = *setup;
     if (out.trained.lattice) {
@@ -639,6 +652,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       }
       out.sites.push_back(std::move(*site));
       if (s < plan.paper.size()) out.paper.push_back(plan.paper[s]);
+      stepDone();
     }
     finishOutcome(out);
     out.seconds = secondsSince(te);
@@ -703,6 +717,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
          << ". Figures: `online/step_*.png`. Time " << fmt(secondsSince(to)) << " s.\n\n";
     }
     report.onlineMarkdown = om.str();
+    stepDone();
   }
   report.seconds = secondsSince(t0);
 
@@ -1129,6 +1144,10 @@ core::Expected<MultiSeedReport> runPaperSuiteSeeds(const SuiteOptions& base, con
     SuiteOptions o = base;
     o.seed = seeds[i];
     if (!base.out.empty()) o.out = (fs::path(base.out) / ("seed" + std::to_string(seeds[i]))).string();
+    if (base.progressCount)  // one count over all the seeds (each seed's suite has the same steps)
+      o.progressCount = [&base, i, n = seeds.size()](std::size_t done, std::size_t total) {
+        base.progressCount(i * total + done, n * total);
+      };
     if (base.progress) {
       o.progress = [&base, tag](const std::string& line) { base.progress(tag + ": " + line); };
       base.progress(tag + " (" + std::to_string(i + 1) + " of " + std::to_string(seeds.size()) + ")" +

@@ -158,6 +158,11 @@ TEST(BenchCli, BaselinesOnTheSameProblemWithAnOmplLog) {
   }
   ASSERT_EQ(lines.size(), 3u);
   for (const char* name : {"lattice", "rrtstar", "grid"}) ASSERT_EQ(lines[name].size(), 2u) << name;
+  // Progress (stderr is no terminal here): plain lines, a count per run of the 6 (1 scenario x 3
+  // planners x 2 repeats), no bar or terminal codes.
+  EXPECT_NE(r.out.find("bench: 1/6 16 %, about "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bench: 6/6 100 %, done in "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("\033["), std::string::npos) << r.out;
   for (const char* name : {"lattice", "grid"})
     for (const auto& j : lines[name]) {
       EXPECT_EQ(j["status"], "solved") << j.dump();

@@ -52,6 +52,10 @@ struct SuiteOptions {
   //! A sweep's feature-set and radius axis (experiments/Sweep.hpp). Unknown behaviours are errors.
   std::map<std::string, std::string> featureSets;
   std::function<void(const std::string&)> progress;  //!< one line per step (may be empty)
+  //! After each step of the suite (a training, a test site with its trials, the on-line scenario):
+  //! steps done of the steps planned (may be empty). The total is known up front from the
+  //! experiments chosen and their site counts, and shrinks when a world offers fewer sites.
+  std::function<void(std::size_t done, std::size_t total)> progressCount;
 };
 
 //! One row of a paper table: its site and numbers (NaN where the paper gives none).
