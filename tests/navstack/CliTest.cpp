@@ -205,9 +205,14 @@ TEST(Cli, BenchWritesJsonLines) {
   ASSERT_EQ(b.code, 0) << b.out;
   std::istringstream lines(b.out);
   std::string line;
-  int runs = 0, progress = 0;
+  int runs = 0, progress = 0, counts = 0;
   while (std::getline(lines, line)) {
-    // stderr is merged here: one progress line per run, "bench: <scenario>, <planner>, run k of n ...".
+    // stderr is merged here (no terminal): per run a line "bench: <scenario>, <planner>, run k of
+    // n ..." before it and a count line "bench: 1/1 100 %, done in ..." after it.
+    if (line.rfind("bench: 1/1 100 %, done in ", 0) == 0) {
+      ++counts;
+      continue;
+    }
     if (line.rfind("bench: ", 0) == 0) {
       EXPECT_NE(line.find("demo/astar, lattice, run 1 of 1 (scenario 1 of 1)"), std::string::npos) << line;
       ++progress;
@@ -221,6 +226,7 @@ TEST(Cli, BenchWritesJsonLines) {
   }
   EXPECT_EQ(runs, 1);
   EXPECT_EQ(progress, 1);
+  EXPECT_EQ(counts, 1);
 }
 
 }  // namespace
