@@ -245,8 +245,11 @@ int runCustom(const SimCommands& c, bool jsonOut) {
   o.trainIterations = c.customIterations;
   o.seed = c.experimentSeed;
   o.extraProfiles = c.expProfiles;
-  o.progress = [](const std::string& s) { std::cerr << "experiment: " << s << "\n"; };
+  core::Progress progress(std::cerr, "experiment", core::Progress::stderrIsTerminal());
+  o.progress = [&](const std::string& s) { progress.message("experiment: " + s); };
+  o.progressCount = [&](std::size_t done, std::size_t total) { progress.count(done, total); };
   auto report = sim::runCustomExperiment(o);
+  progress.finish();
   if (!report) return fail(report.error().message);
   if (jsonOut)
     std::cout << "{\"report\": \"" << (fs::path(c.reportOut) / "report.md").string() << "\", \"seconds\": " << report->seconds << "}\n";

@@ -1206,12 +1206,15 @@ core::Expected<SuiteReport> runCustomExperiment(const CustomExperimentOptions& o
   auto trained = trainBehaviour(*world, o.behaviour, *featureSet, o.demoPairs, *setup, o.seed, recorded);
   if (!trained) return core::makeError(o.name + ": " + trained.error().message);
   out.trained = std::move(*trained);
+  const std::size_t steps = 1 + o.sites.size();
+  if (o.progressCount) o.progressCount(1, steps);
   for (std::size_t s = 0; s < o.sites.size(); ++s) {
     say(o.name + ": site (" + o.sites[s].first + ", " + o.sites[s].second + ")");
     auto site = runSite(*world, o.sites[s].first, o.sites[s].second, o.behaviour, out.trained.behaviour, *setup, o.trials,
                         o.seed + 1000 + s);
     if (!site) return core::makeError(o.name + ": " + site.error().message);
     out.sites.push_back(std::move(*site));
+    if (o.progressCount) o.progressCount(2 + s, steps);
   }
   finishOutcome(out);
   out.seconds = secondsSince(t0);

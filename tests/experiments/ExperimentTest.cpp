@@ -335,8 +335,11 @@ TEST(ExperimentTest, CustomExperimentRunsOnAUsersWorld) {
   o.trials = 1;
   o.trainIterations = 25;
   o.extraProfiles = {std::string(LATNAV_SOURCE_DIR) + "/profiles/grid.yaml"};
+  std::vector<std::pair<std::size_t, std::size_t>> counts;  // the progress steps: training, then the site
+  o.progressCount = [&](std::size_t done, std::size_t total) { counts.push_back({done, total}); };
   auto report = runCustomExperiment(o);
   ASSERT_TRUE(report.hasValue()) << report.error().message;
+  EXPECT_EQ(counts, (std::vector<std::pair<std::size_t, std::size_t>>{{1, 2}, {2, 2}}));
   ASSERT_EQ(report->experiments.size(), 1u);
   const auto& x = report->experiments.front();
   ASSERT_EQ(x.trained.demos.size(), 2u);

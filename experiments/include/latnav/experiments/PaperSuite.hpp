@@ -204,6 +204,8 @@ struct CustomExperimentOptions {
   int trainIterations = 150;
   std::vector<std::string> extraProfiles;  //!< as SuiteOptions::extraProfiles
   std::function<void(const std::string&)> progress;
+  //! After the training and after each site: steps done of 1 + sites (may be empty).
+  std::function<void(std::size_t done, std::size_t total)> progressCount;
 };
 core::Expected<SuiteReport> runCustomExperiment(const CustomExperimentOptions& options);
 
