@@ -18,6 +18,7 @@ latnav_module(core
     core/src/JsonNesting.cpp
     core/src/PathTracker.cpp
     core/src/PlanResult.cpp
+    core/src/Progress.cpp
   PUBLIC_DEPS Eigen3::Eigen yaml-cpp
   PRIVATE_DEPS GeographicLib::GeographicLib)
 

@@ -22,6 +22,7 @@
 #include "latnav/io/ScanLog.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
+#include "latnav/primitives/Vehicle.hpp"
 
 namespace latnav::learn {
 struct Behaviour;
@@ -37,6 +38,10 @@ struct Profile {
   std::string name;
   std::string description;
   core::Polygon footprint;
+  //! `vehicle: {urdf: R.urdf, limits: R.limits.yaml}`: the vehicle the footprint (its URDF's) and
+  //! generated primitives (its drive and turning radius) follow from; a primitives file must be
+  //! drivable by it. Absent with `vehicle: {footprint | footprint_box}`.
+  std::optional<primitives::Vehicle> vehicle;
   std::string primitivesFile;                          //!< either a file ...
   std::optional<primitives::GeneratorParams> generate;  //!< ... or generated (resolution 0: the map's)
   struct LayerSpec {
@@ -69,9 +74,9 @@ core::Expected<primitives::MotionPrimitiveSetPtr> profilePrimitives(const Profil
 
 struct StackOptions {
   std::string mapFile;  //!< fills the static layer (replacing its file, or adding one first)
-  //! A laser log (CARMEN or scan CSV) fed into the profile's log_odds layers before the first
-  //! master update (Stack::integrateScans).
-  std::string scansFile = {};  // (a default: one-element {map} initialisers stay warning-free)
+  //! Laser logs (CARMEN or scan CSV) fed into the profile's log_odds layers before the first
+  //! master update, in this order (Stack::integrateScans).
+  std::vector<std::string> scanFiles = {};  // (a default: one-element {map} initialisers stay warning-free)
   //! PCD point clouds fed into the same layers after the scans, in this order
   //! (Stack::integrateSensorData).
   std::vector<std::string> cloudFiles = {};
