@@ -230,6 +230,22 @@ void printTrainingSummary(const learn::TrainResult& result, const learn::Trainin
                 *heldOutLL / static_cast<double>(heldOut));
 }
 
+//! Per iteration a line on stderr, and on a terminal a bar of the iterations done of
+//! options.maxIterations (`progress` must outlive the training).
+void reportIterations(learn::TrainOptions& options, core::Progress& progress, double nDemos,
+                      std::chrono::steady_clock::time_point t0) {
+  const auto maxIterations = static_cast<std::size_t>(std::max(options.maxIterations, 0));
+  options.onIteration = [&progress, nDemos, t0, maxIterations](int it, double ll, double g, double step) {
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "iteration %3d  log-likelihood %.4f (%.4f per demonstration)  |gradient| %.3g  step %.3g  %.2f s", it,
+                  ll, ll / nDemos, g, step, s);
+    progress.message(line);
+    if (progress.terminal()) progress.count(static_cast<std::size_t>(std::max(it, 0)), maxIterations);
+  };
+}
+
 //! train --model lattice (learn/LatticeMaxEnt.hpp): the demonstrations projected onto the
 //! profile's primitives, then [theta; eta] trained; the behaviour records the primitive terms.
 int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::FeatureSet& set, const LoadedDemos& demos,
@@ -283,17 +299,8 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
   options.l2 = c.l2;
   const double nDemos = static_cast<double>(lattice.size());
   const auto t0 = std::chrono::steady_clock::now();
-  // Per iteration a line on stderr, and on a terminal a bar of the iterations done of --max-iterations.
   core::Progress progress(std::cerr, "training", core::Progress::stderrIsTerminal());
-  options.onIteration = [&](int it, double ll, double g, double step) {
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "iteration %3d  log-likelihood %.4f (%.4f per demonstration)  |gradient| %.3g  step %.3g  %.2f s", it,
-                  ll, ll / nDemos, g, step, s);
-    progress.message(line);
-    if (progress.terminal()) progress.count(static_cast<std::size_t>(std::max(it, 0)), static_cast<std::size_t>(options.maxIterations));
-  };
+  reportIterations(options, progress, nDemos, t0);
   std::fprintf(stderr, "training %s on the lattice of %s (%zu primitives, %d headings) on %zu demonstrations, %zu "
                "features + %zu primitive terms, from %s weights, budget %.1f s\n",
                set.name.c_str(), c.profile.c_str(), (*prims)->size(), (*prims)->headingCount(), lattice.size(), nf,
@@ -412,17 +419,8 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
   options.l2 = c.l2;
   const double nDemos = static_cast<double>(demos->demos.size());
   const auto t0 = std::chrono::steady_clock::now();
-  // Per iteration a line on stderr, and on a terminal a bar of the iterations done of --max-iterations.
   core::Progress progress(std::cerr, "training", core::Progress::stderrIsTerminal());
-  options.onIteration = [&](int it, double ll, double g, double step) {
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "iteration %3d  log-likelihood %.4f (%.4f per demonstration)  |gradient| %.3g  step %.3g  %.2f s", it,
-                  ll, ll / nDemos, g, step, s);
-    progress.message(line);
-    if (progress.terminal()) progress.count(static_cast<std::size_t>(std::max(it, 0)), static_cast<std::size_t>(options.maxIterations));
-  };
+  reportIterations(options, progress, nDemos, t0);
   std::fprintf(stderr, "training %s on %zu demonstrations, %zu features, from %s weights, budget %.1f s\n",
                set->name.c_str(), demos->demos.size(), nf, c.init.c_str(), c.timeLimit);
   auto stop = c.timeLimit > 0 ? core::StopCondition::afterSeconds(c.timeLimit) : core::StopCondition::never();

@@ -98,6 +98,17 @@ struct ExperimentPlan {
   double survey_m = 0.0;
 };
 
+//! A behaviour's cost per metre of a cell whose features are all zero but the bias (what cells
+//! the camera never labelled had in training): (c_min + exp(theta_bias) + the length term) / r.
+float unlabelledCost_per_m(const learn::Behaviour& b, double resolution_m) {
+  const auto names = b.featureNames();
+  double u = 0.0;
+  for (std::size_t i = 0; i < names.size() && i < b.weights.size(); ++i)
+    if (names[i] == "bias") u = b.weights[i];
+  const double length = b.primitiveTerms.empty() ? 0.0 : b.primitiveTerms.front();
+  return static_cast<float>((learn::kMinStepCost + std::exp(std::min(u, 50.0)) + length) / resolution_m);
+}
+
 void finishOutcome(ExperimentOutcome& out) {
   double si = 0.0, sb = 0.0;
   int ni = 0, nb = 0;
@@ -627,6 +638,13 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
     if (out.trained.lattice) {
       navstack::Profile latticeProfile = setup->ioc;
       latticeProfile.name = setup->ioc.name + "_lattice";
+      // Cells the camera never labelled cost at least what the lattice behaviour learned for
+      // them: in training they had all-zero features, the bias alone. The IOC profile's fixed
+      // unknown cost (200 per metre) is set for the grid model's scale; the lattice model's
+      // learned costs are sharper (edge of road, seed 1: about 620 per metre on the road against
+      // the grid model's 38), and under the fixed cost its plans ran through unobserved cells
+      // as the cheapest ground (edge_of_road_b, issue 23's note).
+      latticeProfile.unknownCost = std::max(latticeProfile.unknownCost, unlabelledCost_per_m(*out.trained.lattice, setup->gridResolution_m));
       siteSetup.extraBehaviours.resize(siteSetup.extraProfiles.size());
       siteSetup.extraProfiles.push_back(latticeProfile);
       siteSetup.extraBehaviours.push_back(std::make_shared<const learn::Behaviour>(*out.trained.lattice));
