@@ -327,7 +327,8 @@ core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentO
   const WorldImage full = renderWorld(world, 6.0);
   for (std::size_t s = 0; s < x.sites.size(); ++s) {
     const auto& site = x.sites[s];
-    WorldImage img = cropImage(full, site.geometry);
+    // At least 600 px on the shorter side (issue 18), enlarged before the lines are drawn.
+    WorldImage img = enlargedTo(cropImage(full, site.geometry), 600);
     // Ground truth underneath (wider), then the extra profiles, the baseline, and IOC on top.
     for (const Driver who : {Driver::GroundTruth, Driver::Extra, Driver::Baseline, Driver::Ioc})
       for (const auto& r : site.runs) {

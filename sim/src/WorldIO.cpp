@@ -371,6 +371,23 @@ WorldImage cropImage(const WorldImage& img, const core::GridGeometry& g) {
   return out;
 }
 
+WorldImage enlargedTo(const WorldImage& img, int minShortSide) {
+  const int shortSide = std::min(img.width, img.height);
+  if (shortSide <= 0 || shortSide >= minShortSide) return img;
+  const int k = (minShortSide + shortSide - 1) / shortSide;
+  WorldImage out;
+  out.width = img.width * k;
+  out.height = img.height * k;
+  out.pixelsPerMeter = img.pixelsPerMeter * k;
+  out.origin = img.origin;
+  out.bgr.resize(static_cast<std::size_t>(out.width) * out.height * 3);
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x)
+      std::copy_n(&img.bgr[(static_cast<std::size_t>(y / k) * img.width + x / k) * 3], 3,
+                  &out.bgr[(static_cast<std::size_t>(y) * out.width + x) * 3]);
+  return out;
+}
+
 core::Status writeWorldImage(const WorldImage& image, const std::string& pngPath) {
   const cv::Mat m(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.bgr.data()));
   std::vector<std::uint8_t> buf;

@@ -43,5 +43,25 @@ TEST(WorldTest, ZonesAndValidation) {
   EXPECT_NE(validateWorld(w).error().message.find("twice"), std::string::npos);
 }
 
+// Site pictures are enlarged by a whole factor to at least 600 px on the shorter side (issue 18):
+// each pixel becomes a block and world points map to the same place.
+TEST(WorldTest, EnlargedImagesKeepTheirPixelsAndGeometry) {
+  WorldImage img;
+  img.width = 3, img.height = 2, img.pixelsPerMeter = 2.0, img.origin = {10.0, 20.0};
+  for (int i = 0; i < 18; ++i) img.bgr.push_back(static_cast<std::uint8_t>(i));
+  const WorldImage big = enlargedTo(img, 5);  // 2 px -> at least 5: factor 3
+  ASSERT_EQ(big.width, 9);
+  ASSERT_EQ(big.height, 6);
+  EXPECT_EQ(big.pixelsPerMeter, 6.0);
+  for (int y = 0; y < 6; ++y)
+    for (int x = 0; x < 9; ++x)
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(big.bgr[(static_cast<std::size_t>(y) * 9 + x) * 3 + c], img.bgr[(static_cast<std::size_t>(y / 3) * 3 + x / 3) * 3 + c]);
+  const core::Point2 p{11.0, 20.25};
+  EXPECT_DOUBLE_EQ(big.toPixel(p).first, 3.0 * img.toPixel(p).first);
+  EXPECT_DOUBLE_EQ(big.toPixel(p).second, 3.0 * img.toPixel(p).second);
+  EXPECT_EQ(enlargedTo(img, 2).width, 3);  // large enough already
+}
+
 }  // namespace
 }  // namespace latnav::sim

@@ -135,6 +135,10 @@ void drawPolyline(WorldImage& image, const std::vector<core::Pose2>& poses, std:
 void drawGroundTruth(WorldImage& image, const std::vector<core::Pose2>& poses, int thickness = 2);
 //! The part of a picture covering a grid's extent (clipped to the picture; at least one pixel).
 WorldImage cropImage(const WorldImage& image, const core::GridGeometry& geometry);
+//! The image enlarged by the smallest whole factor that makes its shorter side at least
+//! `minShortSide` pixels (each pixel a block; pixelsPerMeter grows by the factor), so lines drawn
+//! afterwards stay sharp. Unchanged when it is large enough already or empty.
+WorldImage enlargedTo(const WorldImage& image, int minShortSide);
 //! One line of a picture's legend: a label, a colour (BGR) and how it is shown.
 using LegendEntry = costlayers::LegendEntry;
 //! The ground truth's legend entry (white over black).
