@@ -8,6 +8,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "latnav/core/Format.hpp"
 #include "latnav/core/YamlParams.hpp"
 
 namespace latnav::costlayers {
@@ -248,13 +249,6 @@ core::Expected<KeyframeList> loadKeyframeList(const std::string& path, const Cam
 
 namespace {
 
-std::string exactNumber(double v) {
-  std::ostringstream ss;
-  ss.precision(17);
-  ss << v;
-  return ss.str();
-}
-
 std::string commentLines(const std::string& comment) {
   std::string out;
   std::istringstream in(comment);
@@ -263,8 +257,8 @@ std::string commentLines(const std::string& comment) {
 }
 
 std::string poseText(const CameraPose& p) {
-  return "{x: " + exactNumber(p.x) + ", y: " + exactNumber(p.y) + ", z: " + exactNumber(p.z) +
-         ", roll: " + exactNumber(p.roll) + ", pitch: " + exactNumber(p.pitch) + ", yaw: " + exactNumber(p.yaw) + "}";
+  return "{x: " + core::formatExact(p.x) + ", y: " + core::formatExact(p.y) + ", z: " + core::formatExact(p.z) +
+         ", roll: " + core::formatExact(p.roll) + ", pitch: " + core::formatExact(p.pitch) + ", yaw: " + core::formatExact(p.yaw) + "}";
 }
 
 //! A YAML double-quoted scalar.
@@ -284,12 +278,12 @@ std::string formatCameraConfig(const CameraConfig& camera, const std::string& co
   std::string out = commentLines(comment);
   out += "width: " + std::to_string(k.width) + "\nheight: " + std::to_string(k.height) + "\n";
   const std::pair<const char*, double> numbers[] = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}};
-  for (const auto& [key, v] : numbers) out += std::string(key) + ": " + exactNumber(v) + "\n";
+  for (const auto& [key, v] : numbers) out += std::string(key) + ": " + core::formatExact(v) + "\n";
   if (k.hasDistortion()) {
     const std::pair<const char*, double> d[] = {{"k1", k.k1}, {"k2", k.k2}, {"p1", k.p1}, {"p2", k.p2}, {"k3", k.k3}};
-    for (const auto& [key, v] : d) out += std::string(key) + ": " + exactNumber(v) + "\n";
+    for (const auto& [key, v] : d) out += std::string(key) + ": " + core::formatExact(v) + "\n";
   }
-  if (camera.maxRange_m) out += "max_range_m: " + exactNumber(*camera.maxRange_m) + "\n";
+  if (camera.maxRange_m) out += "max_range_m: " + core::formatExact(*camera.maxRange_m) + "\n";
   if (camera.mounting) out += "mounting: " + poseText(*camera.mounting) + "\n";
   return out;
 }
@@ -300,7 +294,7 @@ std::string formatKeyframeList(const KeyframeList& list, const std::string& comm
   out += "keyframes:\n";
   for (const KeyframeEntry& e : list.keyframes) {
     out += "  - image: " + quoted(e.image) + "\n    camera: " + poseText(e.pose) + "\n";
-    if (e.timestamp_s) out += "    timestamp: " + exactNumber(*e.timestamp_s) + "\n";
+    if (e.timestamp_s) out += "    timestamp: " + core::formatExact(*e.timestamp_s) + "\n";
   }
   return out;
 }
