@@ -52,6 +52,7 @@ latnav_module(lattice
 latnav_module(io
   SOURCES
     io/src/RosMap.cpp
+    io/src/ImageHeader.cpp
     io/src/Nav2Codes.cpp
     io/src/ScanLog.cpp
     io/src/PcdFile.cpp

@@ -52,7 +52,8 @@ latnav_test(io_tests
     io/ScanLogTest.cpp
     io/PcdFileTest.cpp
     io/LayerStackTest.cpp
-  DEPS latnav::costlayers opencv_core opencv_imgcodecs ZLIB::ZLIB)
+    io/ImageHeaderTest.cpp
+  DEPS latnav::perception opencv_core opencv_imgcodecs ZLIB::ZLIB)
 
 # The layers and the layered cost map: log-odds, inflation, the Nav2 export, the layer conformance suite.
 latnav_test(costlayers_tests

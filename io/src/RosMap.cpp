@@ -20,6 +20,7 @@
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/GridLimits.hpp"
 #include "latnav/core/Version.hpp"
+#include "latnav/io/ImageHeader.hpp"
 #include "latnav/io/Nav2Codes.hpp"
 
 namespace latnav::costlayers {
@@ -40,43 +41,6 @@ std::uint32_t imageCrc32(const unsigned char* data, std::size_t size) {
     size -= n;
   }
   return static_cast<std::uint32_t>(crc);
-}
-
-struct ImageSize {
-  double width = 0, height = 0;
-};
-
-//! A PGM/PPM/PBM's (Netpbm, plain-text header: magic, width, height, whitespace and # comments)
-//! or a PNG's (IHDR, the first chunk, at a fixed offset) width and height, read before decoding so
-//! that a header claiming a huge image is refused without allocating it (OpenCV allocates the
-//! whole image first). std::nullopt for other formats or a header too short to say: the decoder
-//! then decides, and the decoded size is checked after. A PGM size that does not end at
-//! whitespace ("1e308") gives width and height -1 (malformed).
-std::optional<ImageSize> imageHeaderSize(const std::vector<unsigned char>& b) {
-  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (b.size() >= 24 && std::equal(kPng, kPng + 8, b.begin()) && std::equal(b.begin() + 12, b.begin() + 16, "IHDR")) {
-    const auto be32 = [&](std::size_t i) {
-      return static_cast<double>((std::uint32_t{b[i]} << 24) | (std::uint32_t{b[i + 1]} << 16) |
-                                 (std::uint32_t{b[i + 2]} << 8) | std::uint32_t{b[i + 3]});
-    };
-    return ImageSize{be32(16), be32(20)};
-  }
-  if (b.size() < 3 || b[0] != 'P' || b[1] < '1' || b[1] > '6') return std::nullopt;
-  std::size_t i = 2;
-  double dims[2] = {0, 0};
-  for (double& d : dims) {
-    while (i < b.size() && (std::isspace(b[i]) || b[i] == '#')) {
-      if (b[i] == '#')
-        while (i < b.size() && b[i] != '\n' && b[i] != '\r') ++i;
-      else
-        ++i;
-    }
-    if (i >= b.size() || !std::isdigit(b[i])) return std::nullopt;
-    while (i < b.size() && std::isdigit(b[i])) d = d * 10 + (b[i++] - '0');
-    // "600 1e308": OpenCV read the height as 1 and went on; a size must end at whitespace.
-    if (i < b.size() && !std::isspace(b[i]) && b[i] != '#') return ImageSize{-1, -1};
-  }
-  return ImageSize{dims[0], dims[1]};
 }
 
 template <typename T>
@@ -230,7 +194,7 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
                              " is " + p);
     return std::nullopt;
   };
-  if (const auto size = imageHeaderSize(bytes)) {
+  if (const auto size = io::imageHeaderSize(bytes)) {
     if (size->width < 0)
       return core::makeError(yamlPath + ":" + std::to_string(root["image"].Mark().line + 1) + ": image " + *image +
                              ": malformed PGM header (expected the width and the height as whole numbers)");

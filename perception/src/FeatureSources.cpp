@@ -8,6 +8,8 @@
 #include <map>
 #include <vector>
 
+#include "latnav/io/ImageHeader.hpp"
+
 namespace latnav::costlayers {
 
 core::Expected<core::Grid<std::uint8_t>> obstacleFromScans(const ScanLogData& log, const core::GridGeometry& geometry,
@@ -181,6 +183,7 @@ core::Status checkUnlistedLabels(const TerrainMaps& terrain, const TerrainClassT
 core::Expected<core::Grid<std::uint8_t>> readMaskImage(const std::string& path, const core::GridGeometry& geometry) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return core::makeError(path + ": no such mask image");
+  if (auto s = io::checkImageFileSize(path); !s) return s.error();
   cv::Mat m;
   try {
     m = cv::imread(path, cv::IMREAD_UNCHANGED);

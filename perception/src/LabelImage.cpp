@@ -15,6 +15,7 @@
 
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/YamlParams.hpp"
+#include "latnav/io/ImageHeader.hpp"
 
 namespace latnav::costlayers {
 
@@ -55,6 +56,7 @@ core::Expected<cv::Mat> readImage(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     return core::makeError(path + ": cannot read the image (no such file)");
+  if (auto s = io::checkImageFileSize(path); !s) return s.error();
   cv::Mat m;
   try {
     m = cv::imread(path, cv::IMREAD_UNCHANGED);

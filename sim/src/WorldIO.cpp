@@ -13,6 +13,7 @@
 #include "latnav/core/Format.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/core/YamlParams.hpp"
+#include "latnav/io/ImageHeader.hpp"
 #include "latnav/io/LayerStack.hpp"
 #include "latnav/io/RosMap.hpp"
 #include "latnav/sim/World.hpp"
@@ -181,6 +182,7 @@ core::Expected<World> importWorld(const std::string& rosMapYaml, const std::stri
     if (std::isnan(p) || p >= map->occupiedThreshold) w.terrain[i] = static_cast<std::uint8_t>(Terrain::Obstacle);
   }
   if (!terrainImage.empty()) {
+    if (auto s = io::checkImageFileSize(terrainImage); !s) return s.error();
     const cv::Mat img = cv::imread(terrainImage, cv::IMREAD_UNCHANGED);
     if (img.empty()) return core::makeError(terrainImage + ": cannot read the terrain image");
     if (img.channels() != 1 || img.depth() != CV_8U)
