@@ -1149,15 +1149,18 @@ core::Expected<MultiSeedReport> poolSeedReports(const std::vector<std::uint64_t>
     px.iocRunsColliding = seedSpread(iocColliding), px.baselineRunsColliding = seedSpread(baselineColliding);
     px.iocRunsEnteringZones = seedSpread(iocZones), px.baselineRunsEnteringZones = seedSpread(baselineZones);
     px.iocBelowOnEverySeed = px.seedsIocBelow == static_cast<int>(px.rows.size());
-    for (const auto& [seed, x] : outcomes)
+    for (const auto& outcome : outcomes) {
+      const ExperimentOutcome* x = outcome.second;  // named: a lambda may not capture a structured binding (clang)
       for (std::size_t k = 0; k < x->extraNames.size() && k < x->extraMeanAll.size(); ++k) {
+        const std::string& profile = x->extraNames[k];
         auto it = std::find_if(px.extras.begin(), px.extras.end(),
-                               [&](const PooledExtra& e) { return e.profile == x->extraNames[k]; });
-        if (it == px.extras.end()) it = px.extras.insert(px.extras.end(), PooledExtra{x->extraNames[k], {}, 0, 0});
+                               [&profile](const PooledExtra& e) { return e.profile == profile; });
+        if (it == px.extras.end()) it = px.extras.insert(px.extras.end(), PooledExtra{profile, {}, 0, 0});
         ++it->seeds;
         const double v = x->extraMeanAll[k];
         if (std::isfinite(v) && std::isfinite(x->iocMeanAll) && v <= x->iocMeanAll) ++it->seedsBelowIoc;
       }
+    }
     for (auto& e : px.extras) {
       std::vector<double> values;
       for (const auto& [seed, x] : outcomes)
