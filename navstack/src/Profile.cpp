@@ -315,7 +315,8 @@ core::Expected<Profile> loadProfile(const std::string& path) {
                       (p.vehicle->limitsPath.empty() ? std::string() : " (limits " + p.vehicle->limitsPath + ")")
                 : std::string();
   std::optional<double> primitivesResolution;  // [m/cell] when the profile fixes it
-  const YAML::Node primitivesResolutionNode = gen ? gen["resolution"] : prim.child("file");
+  // (A `generate` that is not a mapping is refused where it is read below; indexing a scalar throws.)
+  const YAML::Node primitivesResolutionNode = gen && gen.IsMap() ? gen["resolution"] : prim.child("file");
   if (!p.primitivesFile.empty()) {
     p.primitivesFile = resolve(base, p.primitivesFile);
     auto set = primitives::readPrimitiveFile(p.primitivesFile);

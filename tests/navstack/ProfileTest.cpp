@@ -127,6 +127,19 @@ std::string vehicleProfile(const std::string& vehicle, const std::string& primit
          "\nlayers:\n  - {name: static, type: static, file: campus.yaml}\nplanner: {algorithm: astar}\n";
 }
 
+// Found by fuzzing: a `generate` that is a string, not a mapping, is an error naming the key (it
+// threw from indexing the scalar).
+TEST(Profile, AGenerateThatIsNotAMappingIsRefusedNamingTheKey) {
+  std::string text = kGood;
+  const std::string from = "{generate: {model: car, turning_radius: 0.5}}";
+  text.replace(text.find(from), from.size(), "{generate: planner over the lattice}");
+  auto p = loadProfile(writeProfile("generate_scalar.yaml", text));
+  ASSERT_FALSE(p);
+  EXPECT_NE(p.error().message.find("primitives.generate: expected a mapping of keys to values, got 'planner over the lattice'"),
+            std::string::npos)
+      << p.error().message;
+}
+
 TEST(ProfileVehicle, FootprintAndPrimitivesFollowFromTheUrdf) {
   const std::string car = kVehicles + "ackermann_car.urdf";
   auto v = primitives::loadVehicle(car);
