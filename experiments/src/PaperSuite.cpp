@@ -1149,25 +1149,24 @@ core::Expected<MultiSeedReport> poolSeedReports(const std::vector<std::uint64_t>
     px.iocRunsColliding = seedSpread(iocColliding), px.baselineRunsColliding = seedSpread(baselineColliding);
     px.iocRunsEnteringZones = seedSpread(iocZones), px.baselineRunsEnteringZones = seedSpread(baselineZones);
     px.iocBelowOnEverySeed = px.seedsIocBelow == static_cast<int>(px.rows.size());
+    std::vector<std::vector<double>> extraValues;  // per px.extras entry, its mean MHD per seed
     for (const auto& outcome : outcomes) {
       const ExperimentOutcome* x = outcome.second;  // named: a lambda may not capture a structured binding (clang)
       for (std::size_t k = 0; k < x->extraNames.size() && k < x->extraMeanAll.size(); ++k) {
         const std::string& profile = x->extraNames[k];
         auto it = std::find_if(px.extras.begin(), px.extras.end(),
                                [&profile](const PooledExtra& e) { return e.profile == profile; });
-        if (it == px.extras.end()) it = px.extras.insert(px.extras.end(), PooledExtra{profile, {}, 0, 0});
+        if (it == px.extras.end()) {
+          it = px.extras.insert(px.extras.end(), PooledExtra{profile, {}, 0, 0});
+          extraValues.emplace_back();
+        }
         ++it->seeds;
         const double v = x->extraMeanAll[k];
+        extraValues[static_cast<std::size_t>(it - px.extras.begin())].push_back(v);
         if (std::isfinite(v) && std::isfinite(x->iocMeanAll) && v <= x->iocMeanAll) ++it->seedsBelowIoc;
       }
     }
-    for (auto& e : px.extras) {
-      std::vector<double> values;
-      for (const auto& [seed, x] : outcomes)
-        for (std::size_t k = 0; k < x->extraNames.size() && k < x->extraMeanAll.size(); ++k)
-          if (x->extraNames[k] == e.profile) values.push_back(x->extraMeanAll[k]);
-      e.mean = seedSpread(values);
-    }
+    for (std::size_t i = 0; i < px.extras.size(); ++i) px.extras[i].mean = seedSpread(extraValues[i]);
     std::size_t rowCount = 0;
     for (const auto& [seed, x] : outcomes) rowCount = std::max(rowCount, x->sites.size());
     for (std::size_t k = 0; k < rowCount; ++k) {
