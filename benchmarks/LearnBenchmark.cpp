@@ -140,6 +140,41 @@ void BM_LatticeLikelihoodAndGradient(benchmark::State& state) {
 }
 BENCHMARK(BM_LatticeLikelihoodAndGradient)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// The same evaluation warm-started (LatticeWarmStart), as in training: the parameters move by a
+// small step (1e-3 on every weight, alternating sign) between evaluations, so each one starts
+// from its predecessor's states, W and D; every kWarmRefresh + 1-th evaluation is cold.
+void BM_LatticeLikelihoodAndGradientWarm(benchmark::State& state) {
+  const auto& f = fixture();
+  primitives::GeneratorParams gp;
+  gp.resolution_m = 0.25;
+  gp.turningRadius_m = 0.6;
+  auto set = std::make_shared<const primitives::MotionPrimitiveSet>(primitives::generatePrimitives(gp).value());
+  const auto traj = learn::cellsToTrajectory(f.demos[0].cells, f.stack->geometry());
+  const auto demo = learn::makeLatticeDemonstration("d0", traj, f.stack, f.lethal, set, {}).value();
+  learn::LatticeWorkspace ws;
+  learn::LatticeWarmStart warm;
+  std::vector<double> params(f.theta);
+  params.resize(f.theta.size() + learn::kPrimitiveTerms, 0.0);
+  std::vector<double> grad(params.size());
+  learn::LatticeEvaluation ev;
+  ev = learn::evaluateLatticeDemonstration(params, demo, ws, {}, {}, &grad, &warm);
+  double sign = 1.0, warmCount = 0.0, sweeps = 0.0, evaluations = 0.0;
+  for (auto _ : state) {
+    for (double& p : params) p += sign * 1e-3;
+    sign = -sign;
+    std::fill(grad.begin(), grad.end(), 0.0);
+    ev = learn::evaluateLatticeDemonstration(params, demo, ws, {}, {}, &grad, &warm);
+    warmCount += ev.warm ? 1.0 : 0.0;
+    sweeps += ev.backwardSweeps + ev.forwardSweeps;
+    evaluations += 1.0;
+    benchmark::DoNotOptimize(grad.data());
+  }
+  state.counters["warm_share"] = warmCount / evaluations;
+  state.counters["sweeps_per_eval"] = sweeps / evaluations;
+  state.counters["converged"] = ev.status == learn::SolveStatus::Converged;
+}
+BENCHMARK(BM_LatticeLikelihoodAndGradientWarm)->Unit(benchmark::kMillisecond)->MinTime(4.0);
+
 // The same with the opt-in over-relaxation (SolverOptions::relaxation): state.range(0) / 100 is
 // omega, 0 = adaptive. Pass counts are deterministic; compare them with the plain run above.
 void BM_LikelihoodAndGradientRelaxed(benchmark::State& state) {

@@ -23,6 +23,7 @@ latnav_test(core_tests
     core/ProgressTest.cpp
     core/StopConditionTest.cpp
     core/YamlParamsTest.cpp
+    core/RadixHeapTest.cpp
   DEPS latnav::core)
 
 latnav_test(primitives_tests
@@ -43,6 +44,7 @@ latnav_test(lattice_tests
     lattice/SbplCompatibilityTest.cpp
     lattice/HeuristicTest.cpp
     lattice/SweptCellsFclTest.cpp
+    lattice/ActionValidityTest.cpp
   DEPS latnav::lattice)
 
 # File formats: ROS maps, scan logs (CARMEN, CSV), PCD clouds (and their log-odds returns), layer stacks.

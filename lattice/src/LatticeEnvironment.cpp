@@ -1,6 +1,7 @@
 #include "latnav/lattice/LatticeEnvironment.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -313,6 +314,50 @@ core::Status LatticeEnvironment::setCostGrid(std::shared_ptr<const core::CostGri
     if (std::isnan(c) || c < 0) return core::makeError("lattice environment: cost grid holds a NaN or negative cost");
   grid_ = std::move(grid);
   return core::Ok{};
+}
+
+std::vector<std::uint64_t> LatticeEnvironment::actionValidity() const {
+  const std::size_t cells = grid_->size(), words = validityWords();
+  std::vector<std::uint64_t> bits(cells * words, 0);
+  if (mode_.kind != CostMode::Kind::Integral) {
+    for (std::size_t ai = 0; ai < actions_.size(); ++ai)
+      for (int y = 0; y < height_; ++y)
+        for (int x = 0; x < width_; ++x)
+          if (std::isfinite(actionCost(x, y, actions_[ai])))
+            bits[(static_cast<std::size_t>(y) * width_ + x) * words + ai / 64] |= std::uint64_t{1} << (ai % 64);
+    return bits;
+  }
+  // Integral: valid where the action's cells (centre line and swept footprint) are all inside the
+  // map and finite: the free map eroded by the action's cells, a row at a time.
+  const float* g = grid_->data();
+  std::vector<std::uint8_t> freeCell(cells), ok(cells);
+  for (std::size_t i = 0; i < cells; ++i) freeCell[i] = g[i] != std::numeric_limits<float>::infinity() ? 1 : 0;
+  for (std::size_t ai = 0; ai < actions_.size(); ++ai) {
+    const Action& a = actions_[ai];
+    // Sources whose bounding box stays inside the map (where every cell of the action is).
+    const int x0 = -a.minX, x1 = width_ - 1 - a.maxX, y0 = -a.minY, y1 = height_ - 1 - a.maxY;
+    if (x0 > x1 || y0 > y1) continue;
+    const std::size_t span = static_cast<std::size_t>(x1 - x0 + 1);
+    for (int y = y0; y <= y1; ++y) std::fill_n(ok.data() + static_cast<std::size_t>(y) * width_ + x0, span, 1);
+    const auto erode = [&](std::int32_t offset) {
+      for (int y = y0; y <= y1; ++y) {
+        const std::size_t row = static_cast<std::size_t>(y) * width_ + static_cast<std::size_t>(x0);
+        std::uint8_t* o = ok.data() + row;
+        const std::uint8_t* f = freeCell.data() + static_cast<std::ptrdiff_t>(row) + offset;
+        for (std::size_t i = 0; i < span; ++i) o[i] &= f[i];
+      }
+    };
+    for (std::uint32_t i = a.centerBegin; i < a.centerEnd; ++i) erode(centerFlat_[i]);
+    for (std::uint32_t i = a.footprintBegin; i < a.footprintEnd; ++i) erode(footprintFlat_[i]);
+    const std::uint64_t bit = std::uint64_t{1} << (ai % 64);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const std::size_t c = static_cast<std::size_t>(y) * width_ + x;
+        if (ok[c]) bits[c * words + ai / 64] |= bit;
+        ok[c] = 0;
+      }
+  }
+  return bits;
 }
 
 double LatticeEnvironment::turnCostLowerBound(int fromHeading, int toHeading) const {

@@ -160,6 +160,7 @@ core::Expected<LatticeDemonstration> projectDemonstration(Demonstration gridDemo
   auto env = lattice::LatticeEnvironment::create(passGrid, primitives, footprint, lattice::CostMode::integralMode());
   if (!env) return core::makeError("demonstration " + name + ": " + env.error().message);
   out.env = std::make_shared<const lattice::LatticeEnvironment>(std::move(*env));
+  out.validity = std::make_shared<const std::vector<std::uint64_t>>(out.env->actionValidity());
   const auto& E = *out.env;
 
   // The trajectory up to its first visit of the goal cell (as the grid demonstration cuts it).
@@ -278,8 +279,20 @@ core::Expected<LatticeDemonstration> projectDemonstration(Demonstration gridDemo
 
 LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params, const LatticeDemonstration& demo,
                                                LatticeWorkspace& ws, const LatticeModelOptions& model,
-                                               const SolverOptions& solver, std::vector<double>* gradient) {
+                                               const SolverOptions& solver, std::vector<double>* gradient,
+                                               LatticeWarmStart* warm) {
   LatticeEvaluation ev;
+  // A warm start is used when it has states and is not due for a cold refresh.
+  const bool warmStart = warm != nullptr && !warm->states.empty() && warm->age < kWarmRefresh &&
+                         warm->value.size() == warm->states.size() && warm->visits.size() == warm->states.size();
+  const auto coldInstead = [&] {
+    warm->clear();
+    return evaluateLatticeDemonstration(params, demo, ws, model, solver, gradient, warm);
+  };
+  const auto failed = [&](LatticeEvaluation e) {
+    if (warm != nullptr) warm->clear();
+    return e;
+  };
   const auto& E = *demo.env;
   const auto& stack = *demo.grid.stack;
   const auto& geo = stack.geometry();
@@ -308,7 +321,7 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   if (hf && params.size() < nf + kPrimitiveTerms + nhf) {
     ev.status = SolveStatus::NotConverged;
     ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
-    return ev;
+    return failed(ev);
   }
   // Heading terms exp(eta_H) per cell length where psi = 1, outside the exponent like the
   // primitive terms (positive, so the floors keep the model well posed).
@@ -341,22 +354,37 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     ws.measures[ai] = primitiveMeasures(prims[E.action(static_cast<std::uint32_t>(ai)).primitive], res);
     ws.fixedCost[ai] = primitiveFixedCost(ws.measures[ai], termWeight.data(), model.minTurnInPlaceCost);
   }
-  // C(s, a) from cell (x, y); +inf where the planner's action is invalid.
-  const auto edgeCost = [&](int x, int y, std::uint32_t ai) {
-    const auto& a = E.action(ai);
-    if (!std::isfinite(E.actionCost(x, y, a))) return kInf;
-    double c = ws.fixedCost[ai];
+  // Per centre-line entry: its weight (cell lengths) and its cell's offset in the cost table.
+  std::uint32_t centerEntries = 0;
+  for (std::size_t ai = 0; ai < nA; ++ai) centerEntries = std::max(centerEntries, E.action(static_cast<std::uint32_t>(ai)).centerEnd);
+  ws.centerWeight.resize(centerEntries);
+  ws.centerOffset.resize(centerEntries);
+  for (std::size_t ai = 0; ai < nA; ++ai) {
+    const auto& a = E.action(static_cast<std::uint32_t>(ai));
     const auto cells = E.centerCells(a);
     const auto lens = E.centerLengths(a);
-    if (hf) {
-      const auto bins = E.centerTravelBins(a);
-      for (std::size_t k = 0; k < cells.size(); ++k)
-        c += static_cast<double>(lens[k]) / res *
-             ws.cellCostH[bins[k] * nCells + geo.index(x + cells[k].dx, y + cells[k].dy)];
-      return c;
+    const auto bins = E.centerTravelBins(a);
+    for (std::size_t k = 0; k < cells.size(); ++k) {
+      ws.centerWeight[a.centerBegin + k] = static_cast<double>(lens[k]) / res;
+      ws.centerOffset[a.centerBegin + k] = static_cast<std::ptrdiff_t>(cells[k].dy) * w + cells[k].dx +
+                                           (hf ? static_cast<std::ptrdiff_t>(bins[k]) * static_cast<std::ptrdiff_t>(nCells) : 0);
     }
-    for (std::size_t k = 0; k < cells.size(); ++k)
-      c += static_cast<double>(lens[k]) / res * ws.cellCost[geo.index(x + cells[k].dx, y + cells[k].dy)];
+  }
+  const double* costTable = hf ? ws.cellCostH.data() : ws.cellCost.data();
+  const std::uint64_t* validBits = demo.validity && demo.validity->size() == nCells * E.validityWords() ? demo.validity->data() : nullptr;
+  const std::size_t validWords = E.validityWords();
+  // C(s, a) from cell (x, y) (inside the map); +inf where the planner's action is invalid.
+  const auto edgeCost = [&](int x, int y, std::uint32_t ai) {
+    const auto& a = E.action(ai);
+    const std::size_t cell = geo.index(x, y);
+    if (validBits != nullptr) {
+      if (((validBits[cell * validWords + ai / 64] >> (ai % 64)) & 1u) == 0) return kInf;
+    } else if (!std::isfinite(E.actionCost(x, y, a))) {
+      return kInf;
+    }
+    double c = ws.fixedCost[ai];
+    const double* at = costTable + cell;
+    for (std::uint32_t k = a.centerBegin; k < a.centerEnd; ++k) c += ws.centerWeight[k] * at[ws.centerOffset[k]];
     return c;
   };
   const std::size_t goalCell = geo.index(demo.goalX, demo.goalY);
@@ -375,109 +403,119 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
       static_cast<std::size_t>(demo.startHeading()) * nCells + geo.index(demo.steps.front().x, demo.steps.front().y);
   for (const auto& st : demo.steps) ev.pathCost += edgeCost(st.x, st.y, st.action);
   const double limit = solver.wholeMap ? kInf : ev.pathCost + kRelevantNats;
-  // Hard values B: Dijkstra backwards from the goal cell (every heading; absorbing).
-  ws.hard.assign(nStates, kInf);
-  using Item = std::pair<double, std::size_t>;
-  auto& heap = ws.heap;
-  heap.clear();
-  const auto push = [&](double d, std::size_t s) {
-    heap.push_back({d, s});
-    std::push_heap(heap.begin(), heap.end(), std::greater<>{});
-  };
-  const auto pop = [&] {
-    std::pop_heap(heap.begin(), heap.end(), std::greater<>{});
-    const Item it = heap.back();
-    heap.pop_back();
-    return it;
-  };
-  for (int h = 0; h < nh; ++h) {
-    ws.hard[static_cast<std::size_t>(h) * nCells + goalCell] = 0.0;
-    push(0.0, static_cast<std::size_t>(h) * nCells + goalCell);
-  }
-  // A state's cost from the start is at least its straight-line distance from the start cell in
-  // cell lengths times the cheapest cost per cell length, c_min + the length term (a primitive's
-  // centre line is at least as long as its displacement; every other term is >= 0). States whose
-  // B plus that bound exceeds the limit cannot be kept, and no kept state's optimal path to the
-  // goal passes through one (F + B never decreases along it), so the search leaves them out: an
-  // ellipse round start and goal instead of a disc round the goal.
-  const int startX = demo.steps.front().x, startY = demo.steps.front().y;
-  const double boundPerCell = (model.minStepCost + termWeight[kLength]) * (1.0 - 1e-9);
-  while (!heap.empty()) {
-    const auto [d, s] = pop();
-    if (d > ws.hard[s]) continue;
-    if (d > limit) break;
-    int x, y, h;
-    decode(s, x, y, h);
-    for (std::uint32_t k = E.incomingBegin(h); k < E.incomingBegin(h + 1); ++k) {
-      const std::uint32_t ai = E.incomingAction(k);
-      const auto& a = E.action(ai);
-      const int sx = x - a.dx, sy = y - a.dy;
-      if (sx < 0 || sy < 0 || sx >= w || sy >= hgt) continue;
-      if (sx == demo.goalX && sy == demo.goalY) continue;
-      const std::size_t src = static_cast<std::size_t>(a.startHeading) * nCells + geo.index(sx, sy);
-      const double c = edgeCost(sx, sy, ai);
-      const double nd = d + c;
-      if (nd < ws.hard[src]) {
-        if (nd + boundPerCell * std::hypot(static_cast<double>(sx - startX), static_cast<double>(sy - startY)) > limit)
-          continue;
-        ws.hard[src] = nd;
-        push(nd, src);
-      }
-    }
-  }
   ws.value.assign(nStates, kInf);
   ws.visits.assign(nStates, 0.0);
-  if (!(ws.hard[startState] <= limit)) {
-    ev.status = SolveStatus::Unreachable;
-    ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
-    return ev;
-  }
-  // Hard costs F from the start, over the states within the bound: they are the states kept.
-  ws.fromStart.assign(nStates, kInf);
-  ws.fromStart[startState] = 0.0;
-  push(0.0, startState);
-  ws.order.clear();
-  while (!heap.empty()) {
-    const auto [d, s] = pop();
-    if (d > ws.fromStart[s]) continue;
-    ws.order.push_back(static_cast<std::uint32_t>(s));
-    if (isGoal(s)) continue;
-    int x, y, h;
-    decode(s, x, y, h);
-    for (std::uint32_t ai = E.actionBegin(h); ai < E.actionBegin(h + 1); ++ai) {
-      const auto& a = E.action(ai);
-      const int ex = x + a.dx, ey = y + a.dy;
-      if (ex < 0 || ey < 0 || ex >= w || ey >= hgt) continue;
-      const std::size_t t = static_cast<std::size_t>(a.endHeading) * nCells + geo.index(ex, ey);
-      if (!(ws.hard[t] < kInf)) continue;
-      const double c = edgeCost(x, y, ai);
-      if (d + c < ws.fromStart[t] && d + c + ws.hard[t] <= limit) {
-        ws.fromStart[t] = d + c;
-        push(d + c, t);
+  if (warmStart) {
+    // The earlier evaluation's states, by its W, with that W as the potential.
+    ev.warm = true;
+    ws.order = warm->states;
+    ws.potential = warm->value;
+  } else {
+    // Hard values B: Dijkstra backwards from the goal cell (every heading; absorbing).
+    ws.hard.assign(nStates, kInf);
+    auto& heap = ws.heap;
+    heap.clear();
+    const auto push = [&](double d, std::size_t s) { heap.push(d, static_cast<std::uint32_t>(s)); };
+    const auto pop = [&] {
+      const auto [d, s] = heap.pop();
+      return std::pair<double, std::size_t>{d, s};
+    };
+    for (int h = 0; h < nh; ++h) {
+      ws.hard[static_cast<std::size_t>(h) * nCells + goalCell] = 0.0;
+      push(0.0, static_cast<std::size_t>(h) * nCells + goalCell);
+    }
+    // A state's cost from the start is at least its straight-line distance from the start cell in
+    // cell lengths times the cheapest cost per cell length, c_min + the length term (a primitive's
+    // centre line is at least as long as its displacement; every other term is >= 0). States whose
+    // B plus that bound exceeds the limit cannot be kept, and no kept state's optimal path to the
+    // goal passes through one (F + B never decreases along it), so the search leaves them out: an
+    // ellipse round start and goal instead of a disc round the goal.
+    const int startX = demo.steps.front().x, startY = demo.steps.front().y;
+    const double boundPerCell = (model.minStepCost + termWeight[kLength]) * (1.0 - 1e-9);
+    while (!heap.empty()) {
+      const auto [d, s] = pop();
+      if (d > ws.hard[s]) continue;
+      if (d > limit) break;
+      int x, y, h;
+      decode(s, x, y, h);
+      for (std::uint32_t k = E.incomingBegin(h); k < E.incomingBegin(h + 1); ++k) {
+        const std::uint32_t ai = E.incomingAction(k);
+        const auto& a = E.action(ai);
+        const int sx = x - a.dx, sy = y - a.dy;
+        if (sx < 0 || sy < 0 || sx >= w || sy >= hgt) continue;
+        if (sx == demo.goalX && sy == demo.goalY) continue;
+        const std::size_t src = static_cast<std::size_t>(a.startHeading) * nCells + geo.index(sx, sy);
+        const double c = edgeCost(sx, sy, ai);
+        const double nd = d + c;
+        if (nd < ws.hard[src]) {
+          const double ddx = sx - startX, ddy = sy - startY;
+          if (nd + boundPerCell * std::sqrt(ddx * ddx + ddy * ddy) > limit)
+            continue;
+          ws.hard[src] = nd;
+          push(nd, src);
+        }
       }
     }
-  }
-  // Now that F is known, the tighter bound the grid learner uses: 30 nats above the largest
-  // F + B among the start and the demonstration's states (F <= the chain's prefix cost).
-  if (!solver.wholeMap) {
-    double tight = ws.hard[startState];
-    for (const auto& st : demo.steps) {
-      const std::size_t s = static_cast<std::size_t>(E.action(st.action).startHeading) * nCells + geo.index(st.x, st.y);
-      tight = std::max(tight, ws.fromStart[s] + ws.hard[s]);
+    if (!(ws.hard[startState] <= limit)) {
+      ev.status = SolveStatus::Unreachable;
+      ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+      return failed(ev);
     }
-    tight += kRelevantNats;
-    ws.order.erase(std::remove_if(ws.order.begin(), ws.order.end(),
-                                  [&](std::uint32_t s) { return !(ws.fromStart[s] + ws.hard[s] <= tight); }),
-                   ws.order.end());
+    // Hard costs F from the start, over the states within the bound: they are the states kept.
+    ws.fromStart.assign(nStates, kInf);
+    ws.fromStart[startState] = 0.0;
+    push(0.0, startState);
+    ws.order.clear();
+    while (!heap.empty()) {
+      const auto [d, s] = pop();
+      if (d > ws.fromStart[s]) continue;
+      ws.order.push_back(static_cast<std::uint32_t>(s));
+      if (isGoal(s)) continue;
+      int x, y, h;
+      decode(s, x, y, h);
+      for (std::uint32_t ai = E.actionBegin(h); ai < E.actionBegin(h + 1); ++ai) {
+        const auto& a = E.action(ai);
+        const int ex = x + a.dx, ey = y + a.dy;
+        if (ex < 0 || ey < 0 || ex >= w || ey >= hgt) continue;
+        const std::size_t t = static_cast<std::size_t>(a.endHeading) * nCells + geo.index(ex, ey);
+        if (!(ws.hard[t] < kInf)) continue;
+        const double c = edgeCost(x, y, ai);
+        if (d + c < ws.fromStart[t] && d + c + ws.hard[t] <= limit) {
+          ws.fromStart[t] = d + c;
+          push(d + c, t);
+        }
+      }
+    }
+    // Now that F is known, the tighter bound the grid learner uses: 30 nats above the largest
+    // F + B among the start and the demonstration's states (F <= the chain's prefix cost).
+    if (!solver.wholeMap) {
+      double tight = ws.hard[startState];
+      for (const auto& st : demo.steps) {
+        const std::size_t s = static_cast<std::size_t>(E.action(st.action).startHeading) * nCells + geo.index(st.x, st.y);
+        tight = std::max(tight, ws.fromStart[s] + ws.hard[s]);
+      }
+      tight += kRelevantNats;
+      ws.order.erase(std::remove_if(ws.order.begin(), ws.order.end(),
+                                    [&](std::uint32_t s) { return !(ws.fromStart[s] + ws.hard[s] <= tight); }),
+                     ws.order.end());
+    }
+    // The kept states by increasing B: the reference potential.
+    std::sort(ws.order.begin(), ws.order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return ws.hard[a] < ws.hard[b] || (ws.hard[a] == ws.hard[b] && a < b);
+    });
+    ws.potential.resize(ws.order.size());
+    for (std::size_t r = 0; r < ws.order.size(); ++r) ws.potential[r] = ws.hard[ws.order[r]];
   }
-  // The kept states by increasing B, and the system's coefficients in rank space (CSR).
-  std::sort(ws.order.begin(), ws.order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return ws.hard[a] < ws.hard[b] || (ws.hard[a] == ws.hard[b] && a < b);
-  });
   const std::size_t n = ws.order.size();
   ev.states = n;
   ws.rank.assign(nStates, kNone);
   for (std::size_t r = 0; r < n; ++r) ws.rank[ws.order[r]] = static_cast<std::uint32_t>(r);
+  if (ws.rank[startState] == kNone) {  // warm: a start outside the earlier states (cold keeps it)
+    if (warmStart) return coldInstead();
+    ev.status = SolveStatus::Unreachable;
+    ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+    return failed(ev);
+  }
   ws.rowBegin.assign(n + 1, 0);
   ws.edgeTo.clear();
   ws.edgeFrom.clear();
@@ -501,7 +539,7 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
       ws.edgeTo.push_back(ws.rank[t]);
       ws.edgeFrom.push_back(static_cast<std::uint32_t>(r));
       ws.edgeIndex.push_back(static_cast<std::uint32_t>(cell * nA + ai));
-      ws.coef.push_back(std::exp(ws.hard[s] - ws.hard[t] - c));
+      ws.coef.push_back(std::exp(ws.potential[r] - ws.potential[ws.rank[t]] - c));
     }
   }
   ws.rowBegin[n] = static_cast<std::uint32_t>(ws.edgeTo.size());
@@ -516,26 +554,35 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   // Backward: y = exp(B - W) by Gauss-Seidel in rank order from y = 1.
   ws.scaled.assign(n, 1.0);
   for (int sweep = 1;; ++sweep) {
-    if (outOfPasses(sweep, ev.backwardSweeps)) return ev;
-    double ratio = 1.0;  // the largest v / y of the pass: its change is log(ratio), one log per pass
+    if (outOfPasses(sweep, ev.backwardSweeps)) return failed(ev);
+    // The largest and smallest v / y of the pass: its change is the larger of their logs' sizes,
+    // two logs per pass (cold, y only grows: the smallest stays 1).
+    double up = 1.0, down = 1.0;
     for (std::size_t r = 0; r < n; ++r) {
       const std::uint32_t b = ws.rowBegin[r], e = ws.rowBegin[r + 1];
       if (b == e) continue;
       double v = 0.0;
       for (std::uint32_t k = b; k < e; ++k) v += ws.coef[k] * ws.scaled[ws.edgeTo[k]];
-      ratio = std::max(ratio, v / ws.scaled[r]);
+      const double q = v / ws.scaled[r];
+      up = std::max(up, q);
+      down = std::min(down, q);
       ws.scaled[r] = v;
     }
-    const double change = std::log(ratio);
+    const double change = std::max(std::log(up), -std::log(down));
     ev.backwardSweeps = sweep;
-    if (!(ws.scaled[ws.rank[startState]] < solver.scaledLimit)) {
+    const double ys = ws.scaled[ws.rank[startState]];
+    if (!(ys < solver.scaledLimit) || !(ys > 1.0 / solver.scaledLimit)) {
+      if (warmStart) return coldInstead();  // W moved too far from the potential for y
       ev.status = SolveStatus::NotConverged;
       ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
-      return ev;
+      return failed(ev);
     }
     if (change < solver.tolerance) break;
   }
-  for (std::size_t r = 0; r < n; ++r) ws.value[ws.order[r]] = ws.hard[ws.order[r]] - std::log(ws.scaled[r]);
+  if (warmStart)
+    for (std::size_t r = 0; r < n; ++r)
+      if (!(ws.scaled[r] > 0.0) || !std::isfinite(ws.scaled[r])) return coldInstead();
+  for (std::size_t r = 0; r < n; ++r) ws.value[ws.order[r]] = ws.potential[r] - std::log(ws.scaled[r]);
   // Forward: G = D / y solves G(t) = [t = start] / y(t) + sum_{edges s -> t} G(s) coef, in
   // decreasing rank order (the mass flows towards the goal).
   ws.inBegin.assign(n + 1, 0);
@@ -552,9 +599,12 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     ws.inCoef[k] = ws.coef[ws.inEdge[k]];
   }
   const std::uint32_t startRank = ws.rank[startState];
+  // G = D / y: from zero, or from the earlier D (same ranks).
   ws.flow.assign(n, 0.0);
+  if (warmStart)
+    for (std::size_t r = 0; r < n; ++r) ws.flow[r] = warm->visits[r] / ws.scaled[r];
   for (int sweep = 1;; ++sweep) {
-    if (outOfPasses(sweep, ev.forwardSweeps)) return ev;
+    if (outOfPasses(sweep, ev.forwardSweeps)) return failed(ev);
     double change = 0.0;
     for (std::size_t r = n; r-- > 0;) {
       double g = r == startRank ? 1.0 / ws.scaled[r] : 0.0;
@@ -573,7 +623,26 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   ev.logLikelihood = ev.softValue - ev.pathCost;
   if (!std::isfinite(ev.logLikelihood)) {
     ev.status = SolveStatus::NotConverged;
-    return ev;
+    return failed(ev);
+  }
+  if (warm != nullptr) {
+    // The states by their new W, with W and D, for the next evaluation.
+    ws.fill.resize(n);
+    for (std::uint32_t r = 0; r < n; ++r) ws.fill[r] = r;
+    std::sort(ws.fill.begin(), ws.fill.end(), [&](std::uint32_t a, std::uint32_t b) {
+      const double va = ws.value[ws.order[a]], vb = ws.value[ws.order[b]];
+      return va < vb || (va == vb && ws.order[a] < ws.order[b]);
+    });
+    warm->states.resize(n);
+    warm->value.resize(n);
+    warm->visits.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t s = ws.order[ws.fill[k]];
+      warm->states[k] = s;
+      warm->value[k] = ws.value[s];
+      warm->visits[k] = ws.visits[s];
+    }
+    warm->age = warmStart ? warm->age + 1 : 0;
   }
   if (gradient == nullptr) return ev;
   // Gradient: expected minus demonstrated dC/dparameter.
@@ -684,22 +753,43 @@ core::Expected<TrainResult> trainLatticeMaxEnt(const std::vector<LatticeDemonstr
     for (const auto& d : demos) grids.push_back(d.grid);
     transform.topLeftCorner(nfi, nfi) = whiteningTransform(grids, options.l2);
   }
-  std::vector<LatticeWorkspace> workspaces(demos.size());
-  std::vector<double> part(np);
+  // Demonstrations in parallel (one workspace per thread), each warm-started from its own last
+  // evaluation, their gradients summed in order (the same result for any thread count).
+  DemoPool pool(std::max(1, std::min<int>(options.threads, static_cast<int>(demos.size()))));
+  std::vector<LatticeWorkspace> workspaces(static_cast<std::size_t>(pool.threads()));
+  std::vector<LatticeWarmStart> warm(demos.size());
+  std::vector<std::vector<double>> gradients(demos.size());
+  std::vector<LatticeEvaluation> results(demos.size());
+  bool useWarm = true;
   const Evaluator evaluate = [&](const std::vector<double>& params, const SolverOptions& solver,
                                  std::vector<double>* gradient) {
+    auto job = [&](std::size_t i, int t) {
+      auto& g = gradients[i];
+      g.assign(np, 0.0);
+      results[i] = evaluateLatticeDemonstration(params, demos[i], workspaces[static_cast<std::size_t>(t)], model, solver,
+                                                gradient != nullptr ? &g : nullptr, useWarm ? &warm[i] : nullptr);
+    };
+    pool.run(demos.size(), job);
     Objective obj;
     if (gradient != nullptr) gradient->assign(np, 0.0);
     for (std::size_t i = 0; i < demos.size(); ++i) {
-      const auto r = evaluateLatticeDemonstration(params, demos[i], workspaces[i], model, solver, gradient);
+      const auto& r = results[i];
       obj.logLikelihood += r.logLikelihood;
       obj.worstSweeps = std::max({obj.worstSweeps, r.backwardSweeps, r.forwardSweeps});
       if (r.status != SolveStatus::Converged) obj.converged = false;
+      if (gradient != nullptr)
+        for (std::size_t j = 0; j < np; ++j) (*gradient)[j] += gradients[i][j];
     }
     if (!std::isfinite(obj.logLikelihood)) obj.converged = false;
     return obj;
   };
-  return runLbfgsTraining(params0, transform, static_cast<double>(demos.size()), options, stop, evaluate, {});
+  // Warm-started solves are dropped (from then on cold) when a line search fails.
+  const auto dropWarm = [&] {
+    if (!useWarm) return false;
+    useWarm = false;
+    return true;
+  };
+  return runLbfgsTraining(params0, transform, static_cast<double>(demos.size()), options, stop, evaluate, dropWarm);
 }
 
 Behaviour latticeBehaviour(std::string name, const costlayers::FeatureSet& featureSet, const std::vector<double>& params,

@@ -2,8 +2,14 @@
 // The optimiser both MaxEnt learners share (private to learn/): L-BFGS ascent on a total
 // log-likelihood in coordinates z with theta = T z, a backtracking (Armijo) line search, the
 // solver's tolerance loosened while far from the optimum, the time budget kept, and the best
-// weights so far returned with a status (see trainMaxEnt in MaxEntIoc.hpp).
+// weights so far returned with a status (see trainMaxEnt in MaxEntIoc.hpp); and the pool of
+// workers both evaluate their demonstrations on.
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
 #include <functional>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Core>
@@ -12,6 +18,80 @@
 #include "latnav/learn/MaxEntIoc.hpp"
 
 namespace latnav::learn {
+
+//! Workers that evaluate demonstrations; created once per training run.
+class DemoPool {
+ public:
+  explicit DemoPool(int threads) {
+    for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { loop(t); });
+  }
+  ~DemoPool() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+      ++generation_;
+    }
+    cv_.notify_all();
+    for (auto& w : workers_) w.join();
+  }
+  DemoPool(const DemoPool&) = delete;
+  DemoPool& operator=(const DemoPool&) = delete;
+
+  int threads() const { return static_cast<int>(workers_.size()) + 1; }
+
+  //! Runs job(item, thread) for item in [0, count) on all threads; returns when all are done.
+  template <typename Job>
+  void run(std::size_t count, Job& job) {
+    if (workers_.empty()) {
+      for (std::size_t i = 0; i < count; ++i) job(i, 0);
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      count_ = count;
+      next_.store(0);
+      pending_ = workers_.size();
+      task_ = [&job](std::size_t i, int t) { job(i, t); };
+      ++generation_;
+    }
+    cv_.notify_all();
+    work(0);
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return pending_ == 0; });
+  }
+
+ private:
+  void work(int thread) {
+    for (std::size_t i = next_.fetch_add(1); i < count_; i = next_.fetch_add(1)) task_(i, thread);
+  }
+  void loop(int thread) {
+    std::uint64_t seen = 0;
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [&] { return generation_ != seen; });
+        seen = generation_;
+        if (quit_) return;
+      }
+      work(thread);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        --pending_;
+      }
+      done_.notify_one();
+    }
+  }
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable cv_, done_;
+  std::function<void(std::size_t, int)> task_;
+  std::atomic<std::size_t> next_{0};
+  std::size_t count_ = 0;
+  std::size_t pending_ = 0;
+  std::uint64_t generation_ = 0;
+  bool quit_ = false;
+};
 
 //! The total LL of the demonstrations at theta under the solver's options, and (when `gradient`
 //! is given) its gradient, resized to theta.

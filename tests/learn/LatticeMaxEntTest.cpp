@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 #include "../lattice/TestPrimitives.hpp"
@@ -123,6 +124,51 @@ TEST(LatticeMaxEnt, GradientMatchesCentralDifferences) {
   EXPECT_NE(grad[5 + 1], 0.0);
   EXPECT_NE(grad[5 + 2], 0.0);
   EXPECT_EQ(grad[5 + 3], 0.0);
+}
+
+// A warm-started evaluation (training's: the earlier evaluation's states, W and D) gives the cold
+// evaluation's LL and gradient at new parameters to the tolerance, and is
+// refreshed cold every kWarmRefresh + 1-th time; a demonstration whose start is not among the
+// warm states is evaluated cold.
+TEST(LatticeMaxEnt, AWarmStartGivesTheColdAnswerAndIsRefreshed) {
+  const World w = smallWorld(20, 11);
+  const auto prims = latnav::testing::makeTestPrimitives(0.5);
+  auto demo = makeLatticeDemonstration("d", gridPathTrajectory(w, {2, 3}, {17, 15}), w.stack, w.lethal, prims, {});
+  ASSERT_TRUE(demo) << demo.error().message;
+  std::vector<double> params{0.3, -0.4, 0.6, -0.2, 0.1, -0.5, 0.4, 0.3, -0.2};
+  SolverOptions solver;
+  solver.tolerance = 1e-12;
+  LatticeWorkspace ws, coldWs;
+  LatticeWarmStart warm;
+  std::vector<double> g(params.size(), 0.0);
+  auto ev = evaluateLatticeDemonstration(params, *demo, ws, {}, solver, &g, &warm);
+  ASSERT_EQ(ev.status, SolveStatus::Converged);
+  EXPECT_FALSE(ev.warm);
+  EXPECT_EQ(warm.states.size(), ev.states);
+  EXPECT_TRUE(std::is_sorted(warm.value.begin(), warm.value.end()));
+  for (int k = 1; k <= kWarmRefresh + 1; ++k) {
+    for (std::size_t i = 0; i < params.size(); ++i) params[i] += (i % 2 ? 0.01 : -0.02);
+    std::vector<double> gw(params.size(), 0.0), gc(params.size(), 0.0);
+    ev = evaluateLatticeDemonstration(params, *demo, ws, {}, solver, &gw, &warm);
+    const auto cold = evaluateLatticeDemonstration(params, *demo, coldWs, {}, solver, &gc);
+    ASSERT_EQ(ev.status, SolveStatus::Converged);
+    EXPECT_EQ(ev.warm, k <= kWarmRefresh) << "evaluation " << k;
+    EXPECT_NEAR(ev.logLikelihood, cold.logLikelihood, 1e-9 * (1.0 + std::abs(cold.logLikelihood)));
+    for (std::size_t i = 0; i < params.size(); ++i) EXPECT_NEAR(gw[i], gc[i], 1e-7 * (1.0 + std::abs(gc[i]))) << i;
+    // Warm: the earlier states (this small map's region does not change here).
+    if (ev.warm) {
+      EXPECT_EQ(ev.states, warm.states.size());
+    }
+  }
+  // The earlier states of another demonstration (this start is not among them): cold.
+  auto other = makeLatticeDemonstration("e", gridPathTrajectory(w, {17, 2}, {3, 15}), w.stack, w.lethal, prims, {});
+  ASSERT_TRUE(other) << other.error().message;
+  LatticeWarmStart foreign = warm;
+  foreign.states.assign(foreign.states.size(), foreign.states.front());  // one state, the goal's
+  ev = evaluateLatticeDemonstration(params, *other, ws, {}, solver, nullptr, &foreign);
+  EXPECT_EQ(ev.status, SolveStatus::Converged);
+  EXPECT_FALSE(ev.warm);
+  EXPECT_NEAR(ev.logLikelihood, evaluateLatticeDemonstration(params, *other, coldWs, {}, solver).logLikelihood, 1e-9);
 }
 
 // With a heading feature (the wrong side of the road), the gradient of its weight and of every

@@ -118,6 +118,15 @@ class LatticeEnvironment {
   [[gnu::always_inline]] double actionCost(int x, int y, const Action& a) const {
     return mode_.kind == CostMode::Kind::Integral ? integralCost(x, y, a) : sbplCost(x, y, a);
   }
+  //! Which actions are valid from which cells, for callers that cost the same actions many times
+  //! (the lattice learner): per cell, validityWords() words with bit ai % 64 of word ai / 64 set
+  //! when actionCost(x, y, action(ai)) is finite, at bits[cell * validityWords() + ai / 64]
+  //! (cell = y * width + x). Integral mode: the free cells eroded by each action's centre and
+  //! footprint cells (no per-call cost sums); SBPL mode: actionCost itself. Costs grid cells x
+  //! actions x cells per action byte operations; the learned terms and heading costs (always
+  //! finite) do not change it, setCostGrid does.
+  std::vector<std::uint64_t> actionValidity() const;
+  std::size_t validityWords() const { return (actions_.size() + 63) / 64; }
   //! Whether the footprint at (x, y, heading) is free (Integral: no lethal cell; SBPL: below
   //! obsthresh, and the centre cell below the inscribed threshold).
   bool stateValid(int x, int y, int heading) const;

@@ -53,6 +53,7 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
 #include "latnav/core/Polygon.hpp"
+#include "latnav/core/RadixHeap.hpp"
 #include "latnav/core/StopCondition.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/learn/Behaviour.hpp"
@@ -113,6 +114,9 @@ struct LatticeDemonstration {
   std::vector<Step> steps;      //!< start state .. the action that reaches the goal cell
   //! The model's heading features on the stack (nullptr: none).
   std::shared_ptr<const HeadingFeatures> heading;
+  //! env->actionValidity(), computed once by the projection (nullptr: evaluations ask the
+  //! environment's cost function per action instead).
+  std::shared_ptr<const std::vector<std::uint64_t>> validity;
   int goalX = 0, goalY = 0;
   double fitMhd_m = 0.0;        //!< modified Hausdorff distance, chain vs trajectory
   double fitMax_m = 0.0;        //!< largest distance of a chain pose to the trajectory
@@ -147,6 +151,10 @@ struct LatticeWorkspace {
   std::vector<double> cellCostH;  //!< with heading features: c per (bin, cell)
   std::vector<double> fixedCost;  //!< per action: its cost's part that does not depend on the map
   std::vector<std::array<double, kPrimitiveTerms>> measures;  //!< per action: psi (primitiveMeasures)
+  //! Per centre-line entry of the environment's actions: its length in cell lengths, and its cell's
+  //! offset from the source cell in cellCost (cellCostH: plus its travel bin's plane).
+  std::vector<double> centerWeight;
+  std::vector<std::ptrdiff_t> centerOffset;
   std::vector<double> hard;       //!< B per state ((h * H + y) * W + x), up to the bound
   std::vector<double> fromStart;  //!< F per state: the hard cost from the start, within the bound
   std::vector<double> value;      //!< W per state solved for (+inf: left out or out of reach)
@@ -156,7 +164,8 @@ struct LatticeWorkspace {
   std::vector<std::uint32_t> rowBegin, edgeTo, edgeFrom, edgeIndex, inBegin, inEdge, fill;
   std::vector<std::uint32_t> inFrom;  //!< per incoming edge (inBegin order): its source rank
   std::vector<double> coef, inCoef, scaled, flow;
-  std::vector<std::pair<double, std::size_t>> heap;
+  std::vector<double> potential;  //!< per rank: the reference potential P (B cold, the earlier W warm)
+  core::RadixHeap<std::uint32_t> heap;
 };
 
 struct LatticeEvaluation {
@@ -166,7 +175,22 @@ struct LatticeEvaluation {
   double absorbed = 0.0;       //!< mass reaching the goal (1 when converged)
   int backwardSweeps = 0, forwardSweeps = 0;
   std::size_t states = 0;      //!< states solved for (within the bound; see evaluateLatticeDemonstration)
+  bool warm = false;           //!< solved from a warm start (LatticeWarmStart)
   SolveStatus status = SolveStatus::Converged;
+};
+
+//! What a warm-started evaluation of the same demonstration reuses (training): the states the
+//! last evaluation solved for, by increasing W, with their W and expected visits D.
+struct LatticeWarmStart {
+  std::vector<std::uint32_t> states;
+  std::vector<double> value, visits;
+  int age = 0;  //!< warm evaluations since the last cold one
+  void clear() {
+    states.clear();
+    value.clear();
+    visits.clear();
+    age = 0;
+  }
 };
 
 //! Parameter count: the stack's features, then kPrimitiveTerms, then the model's heading features.
@@ -177,9 +201,20 @@ std::size_t latticeParameterCount(const costlayers::FeatureStack& stack, const L
 //! through them to the goal is within 30 nats of the demonstration's cost (solver.wholeMap: every
 //! state reachable from the start); solver.maxSweeps, tolerance, scaledLimit and deadline apply
 //! as for the grid learner (no log-space fallback: y past scaledLimit is NotConverged).
+//! `warm` (optional, per demonstration; empty: none): with an earlier evaluation's states, W and
+//! D (as left there by this function), the evaluation solves for the same states, with that W
+//! as the reference potential and order and that D as the forward passes' start: no Dijkstra
+//! searches and far fewer passes when the parameters moved little; the same answer on those
+//! states to the tolerance (the passes contract from any start, not monotonically). Every
+//! kWarmRefresh-th evaluation, a start not among those states, or a y that leaves
+//! [1/scaledLimit, scaledLimit] is evaluated cold instead, so the states track the parameters.
+//! It is set to this evaluation's states, W and D (cleared when the evaluation fails).
 LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params, const LatticeDemonstration& demo,
                                                LatticeWorkspace& ws, const LatticeModelOptions& model = {},
-                                               const SolverOptions& solver = {}, std::vector<double>* gradient = nullptr);
+                                               const SolverOptions& solver = {}, std::vector<double>* gradient = nullptr,
+                                               LatticeWarmStart* warm = nullptr);
+//! Warm evaluations between two cold ones (see evaluateLatticeDemonstration).
+constexpr int kWarmRefresh = 4;
 
 //! How much of each heading feature a demonstration's chain crosses and how much the model
 //! expects under `params` (sum over the centre cells of psi times cell lengths): equal values
