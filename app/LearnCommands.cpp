@@ -45,7 +45,7 @@ struct LearnCommands {
   int threads = 2;
   double l2 = 0.1;  // the experiments' ridge: without one, weights of features that barely vary run off to 1e5
   std::string model = "grid", profile;
-  double fitBand = 0.0, maxFit = 0.0, minTurnInPlace = 4.0;
+  double fitBand = 0.0, maxFit = 0.0, minTurnInPlace = 4.0, minStep = 3.0;
   std::vector<std::string> headingFeatures;
   // evaluate mhd
   CLI::App* evaluate = nullptr;
@@ -96,6 +96,10 @@ std::shared_ptr<LearnCommands> addLearnCommands(CLI::App& app) {
   t->add_option("--min-turn-in-place-cost", c->minTurnInPlace,
                 "--model lattice: floor on turning in place [nats/rad] (with c_min = 3 per cell it keeps the model "
                 "well posed)")
+      ->capture_default_str();
+  t->add_option("--min-step-cost", c->minStep,
+                "--model lattice: the cost floor c_min per cell length [nats] (the grid learner's is 3; lower floors "
+                "flatten what is learned less; refused where the model would be ill posed)")
       ->capture_default_str();
   t->add_option("--heading-feature", c->headingFeatures,
                 "--model lattice: a heading-dependent feature KIND:SOURCE (repeatable), e.g. wrong_side:road: 1 on "
@@ -260,6 +264,8 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
     return fail("--max-fit-error: expected metres >= 0 (0: 1.5 cells), got " + core::formatG(c.maxFit));
   if (!(c.minTurnInPlace > 0.0) || !std::isfinite(c.minTurnInPlace))
     return fail("--min-turn-in-place-cost: expected nats per rad > 0, got " + core::formatG(c.minTurnInPlace));
+  if (!(c.minStep > 0.0) || !(c.minStep <= 1e6))
+    return fail("--min-step-cost: expected nats per cell length in (0, 1e6], got " + core::formatG(c.minStep));
   auto profile = navstack::loadProfile(c.profile);
   if (!profile) return fail(profile.error().message);
   const double res = demos.demos.front().stack->geometry().resolution_m;
@@ -270,6 +276,7 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
   po.maxFitError_m = c.maxFit;
   learn::LatticeModelOptions mo;
   mo.minTurnInPlaceCost = c.minTurnInPlace;
+  mo.minStepCost = c.minStep;
   for (const auto& h : c.headingFeatures) {
     auto spec = learn::HeadingFeatureSpec::parse(h);
     if (!spec) return fail("--heading-feature: " + spec.error().message);
@@ -375,9 +382,9 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
   std::printf("%-24s %12s  %s\n", "primitive term", "value", "unit");
   for (std::size_t j = 0; j < learn::kPrimitiveTerms; ++j)
     std::printf("%-24s %12.4f  %s\n", learn::primitiveTermName(j), b.primitiveTerms[j], learn::primitiveTermUnit(j));
-  std::printf("(cost of a primitive = sum over its cells of length x (3 + exp(weights . features)) + the terms x its "
+  std::printf("(cost of a primitive = sum over its cells of length x (%.3g + exp(weights . features)) + the terms x its "
               "length, turning, turning in place, reversing; + %.3g nats per rad turned in place)\nwrote %s%s\n",
-              mo.minTurnInPlaceCost, c.out.c_str(), c.png.empty() ? "" : (" and " + c.png).c_str());
+              mo.minStepCost, mo.minTurnInPlaceCost, c.out.c_str(), c.png.empty() ? "" : (" and " + c.png).c_str());
   return code;
 }
 
@@ -447,12 +454,10 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
   // Weight report: each feature's share of the learned log-cost exponent along the demonstrations.
   const auto names = set->featureNames();
   std::vector<double> contribution(nf, 0.0);
-  double steps = 0.0;
   for (const auto& d : demos->demos)
     for (const auto& cell : d.cells) {
       const float* phi = d.stack->features(cell.x, cell.y);
       for (std::size_t f = 0; f < nf; ++f) contribution[f] += std::abs(result->theta[f] * phi[f]);
-      steps += 1.0;
     }
   double total = 0.0;
   for (double v : contribution) total += v;

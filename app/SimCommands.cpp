@@ -65,7 +65,7 @@ struct SimCommands {
   CLI::Option* experimentSeedOption = nullptr;  //!< to tell --seed given from its default
   std::string experimentSeeds;                  //!< --seeds 1,2,3
   CLI::Option* experimentSeedsOption = nullptr;
-  double l2 = -1.0, trainTime = -1.0, survey = -1.0;
+  double l2 = -1.0, trainTime = -1.0, survey = -1.0, latticeFloor = -1.0;
   // experiment run custom
   std::string customWorld, customFeatures, customBehaviour = "edge_of_road", customName = "custom";
   std::vector<std::string> customDemoPairs, customDemoFiles, customSites;
@@ -187,6 +187,9 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->experimentRun->add_flag("--lattice", c->lattice,
                              "paper: train the lattice learner (issue 23) in every experiment too, warm started from "
                              "the grid learner's weights; its plans run as the profile ioc_lattice (keep_right always does)");
+  c->experimentRun->add_option("--lattice-min-step-cost", c->latticeFloor,
+                               "the lattice learner's cost floor c_min per cell length [nats] (default 3, the grid "
+                               "learner's; lower floors flatten less, see docs/learning.md)");
   c->experimentRun->add_option("--l2", c->l2, "the learner's ridge penalty (default 0.1)");
   c->experimentRun->add_option("--survey", c->survey,
                                "lane spacing [m] of the robot's survey of each demonstration's area before it is "
@@ -292,6 +295,11 @@ int runExperiment(const SimCommands& c, bool jsonOut) {
   if (c.survey > 0.0 && c.survey < 1.0)
     return fail("--survey: expected 0 (no survey) or a lane spacing of at least 1 m, got " + std::to_string(c.survey));
   if (c.l2 >= 0.0) o.l2 = c.l2;
+  if (c.latticeFloor != -1.0) {
+    if (!(std::isfinite(c.latticeFloor) && c.latticeFloor > 0.0 && c.latticeFloor <= 1e6))
+      return fail("--lattice-min-step-cost: expected nats per cell length in (0, 1e6], got " + std::to_string(c.latticeFloor));
+    o.latticeMinStepCost = c.latticeFloor;
+  }
   if (c.survey >= 0.0) o.surveyLaneSpacing_m = c.survey;
   if (c.iterationsOption->count() > 0) {
     if (c.customIterations < 1) return fail("--iterations: expected at least 1, got " + std::to_string(c.customIterations));

@@ -113,14 +113,20 @@ BENCHMARK(BM_LikelihoodAndGradient)->Unit(benchmark::kMillisecond)->MinTime(2.0)
 // same 21 features plus 4 primitive terms. Reference in the same run: BM_LikelihoodAndGradient.
 void BM_LatticeLikelihoodAndGradient(benchmark::State& state) {
   const auto& f = fixture();
-  static const auto demo = [&] {
+  // state.range(0): 0 the differential-drive set (144 primitives), 1 the forward-only car set
+  // (96; the target names a 64-primitive set).
+  const auto makeDemo = [&](primitives::DriveModel model) {
     primitives::GeneratorParams gp;
     gp.resolution_m = 0.25;
     gp.turningRadius_m = 0.6;
+    gp.model = model;
     auto set = std::make_shared<const primitives::MotionPrimitiveSet>(primitives::generatePrimitives(gp).value());
     const auto traj = learn::cellsToTrajectory(f.demos[0].cells, f.stack->geometry());
     return learn::makeLatticeDemonstration("d0", traj, f.stack, f.lethal, set, {}).value();
-  }();
+  };
+  static const auto diff = makeDemo(primitives::DriveModel::Differential);
+  static const auto car = makeDemo(primitives::DriveModel::CarForward);
+  const auto& demo = state.range(0) == 0 ? diff : car;
   learn::LatticeWorkspace ws;
   std::vector<double> params(f.theta);
   params.resize(f.theta.size() + learn::kPrimitiveTerms, 0.0);
@@ -138,7 +144,7 @@ void BM_LatticeLikelihoodAndGradient(benchmark::State& state) {
   state.counters["ll"] = ev.logLikelihood;
   state.counters["converged"] = ev.status == learn::SolveStatus::Converged;
 }
-BENCHMARK(BM_LatticeLikelihoodAndGradient)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_LatticeLikelihoodAndGradient)->Unit(benchmark::kMillisecond)->MinTime(2.0)->Arg(0)->Arg(1);
 
 // The same evaluation warm-started (LatticeWarmStart), as in training: the parameters move by a
 // small step (1e-3 on every weight, alternating sign) between evaluations, so each one starts

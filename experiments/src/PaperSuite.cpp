@@ -106,7 +106,7 @@ float unlabelledCost_per_m(const learn::Behaviour& b, double resolution_m) {
   for (std::size_t i = 0; i < names.size() && i < b.weights.size(); ++i)
     if (names[i] == "bias") u = b.weights[i];
   const double length = b.primitiveTerms.empty() ? 0.0 : b.primitiveTerms.front();
-  return static_cast<float>((learn::kMinStepCost + std::exp(std::min(u, 50.0)) + length) / resolution_m);
+  return static_cast<float>((b.minStepCost + std::exp(std::min(u, 50.0)) + length) / resolution_m);
 }
 
 void finishOutcome(ExperimentOutcome& out) {
@@ -185,7 +185,8 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
     md << "Lattice learner (learn/LatticeMaxEnt.hpp, the IOC profile's primitives) on the same demonstrations, warm "
           "started from the grid learner's weights: status "
        << learn::toString(lt.status) << ", " << lt.evaluations << " evaluations, log-likelihood " << fmt(lt.initialLogLikelihood)
-       << " -> " << fmt(lt.logLikelihood) << ", " << fmt(x.trained.latticeSeconds) << " s; primitive terms";
+       << " -> " << fmt(lt.logLikelihood) << ", " << fmt(x.trained.latticeSeconds) << " s; cost floor c_min "
+       << fmt(x.trained.lattice->minStepCost) << " nats per cell length; primitive terms";
     for (std::size_t j = 0; j < x.trained.lattice->primitiveTerms.size(); ++j)
       md << (j ? ", " : " ") << learn::primitiveTermName(j) << " " << fmt(x.trained.lattice->primitiveTerms[j]) << " "
          << learn::primitiveTermUnit(j);
@@ -569,6 +570,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       if (plan.behaviour == DemoBehaviour::KeepRight || o.lattice) {
         learn::LatticeModelOptions lm;
         if (plan.behaviour == DemoBehaviour::KeepRight) lm.headingFeatures = {{"wrong_side", "road"}};
+        if (o.latticeMinStepCost) lm.minStepCost = *o.latticeMinStepCost;
         planSetup.latticeModel = lm;
       }
       auto trained = trainBehaviour(trainWorld, plan.behaviour, *featureSet, pairs, planSetup, o.seed + 101 * e);

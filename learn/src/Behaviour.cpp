@@ -44,7 +44,7 @@ void emitFeatureSet(YAML::Emitter& out, const costlayers::FeatureSet& set) {
 }
 
 //! The model's cost per cell length, as written in behaviour files: "3 + exp(theta^T phi)".
-std::string costForm() { return number(kMinStepCost) + " + exp(theta^T phi)"; }
+std::string costForm(double minStepCost = kMinStepCost) { return number(minStepCost) + " + exp(theta^T phi)"; }
 
 }  // namespace
 
@@ -76,6 +76,9 @@ core::Status Behaviour::validate() const {
                              ": expected a term in (0, 4.9e8] (nats per cell length), got " + number(headingTerms[i]));
   if (model == "grid") {
     if (!primitiveTerms.empty()) return core::makeError("behaviour " + name + ": a grid behaviour has no primitive terms");
+    if (minStepCost != kMinStepCost)
+      return core::makeError("behaviour " + name + ": min_step_cost " + number(minStepCost) + ": a grid behaviour's is " +
+                             number(kMinStepCost) + " (the grid learner's floor)");
     if (!headingFeatures.empty())
       return core::makeError("behaviour " + name + ": a grid behaviour has no heading features (they need the lattice model)");
     return core::Ok{};
@@ -93,20 +96,23 @@ core::Status Behaviour::validate() const {
   if (!(minTurnInPlaceCost > 0.0) || !std::isfinite(minTurnInPlaceCost))
     return core::makeError("behaviour " + name + ": min_turn_in_place_cost: expected a finite number > 0, got " +
                            number(minTurnInPlaceCost));
+  if (!(minStepCost > 0.0) || !(minStepCost <= kMaxTerm))
+    return core::makeError("behaviour " + name + ": min_step_cost: expected a number in (0, 4.9e8], got " + number(minStepCost));
   return core::Ok{};
 }
 
 std::string Behaviour::toYaml() const {
   YAML::Emitter out;
-  out << YAML::Comment("latnav behaviour: cost per cell length = " + costForm() + " (theta: the weights, phi: the features)");
+  out << YAML::Comment("latnav behaviour: cost per cell length = " + costForm(minStepCost) +
+                       " (theta: the weights, phi: the features)");
   out << YAML::BeginMap;
   out << YAML::Key << "format_version" << YAML::Value << kFormatVersion;
   out << YAML::Key << "latnav_version" << YAML::Value << kVersion;
   out << YAML::Key << "name" << YAML::Value << name;
   out << YAML::Key << "model" << YAML::Value << YAML::Flow << YAML::BeginMap;
   if (model != "grid") out << YAML::Key << "kind" << YAML::Value << model;
-  out << YAML::Key << "cost_per_cell" << YAML::Value << costForm() << YAML::Key << "min_step_cost" << YAML::Value
-      << number(kMinStepCost);
+  out << YAML::Key << "cost_per_cell" << YAML::Value << costForm(minStepCost) << YAML::Key << "min_step_cost"
+      << YAML::Value << number(minStepCost);
   if (model == "lattice") out << YAML::Key << "min_turn_in_place_cost" << YAML::Value << number(minTurnInPlaceCost);
   out << YAML::EndMap;
   if (model == "lattice") {
@@ -187,11 +193,16 @@ core::Expected<Behaviour> Behaviour::parse(const std::string& yamlText, const st
     if (const YAML::Node model = root["model"]) {
       core::ParamReader m(model, file, "model");
       std::string form;
-      double minStep = kMinStepCost;
-      const std::string expected = "'" + costForm() + "' (the model latnav learns)";
-      m.get("kind", b.model, "grid or lattice", [](const std::string& s) { return s == "grid" || s == "lattice"; })
-          .get("cost_per_cell", form, expected.c_str(), [](const std::string& s) { return s == costForm(); })
-          .get("min_step_cost", minStep, expected.c_str(), [](double v) { return v == kMinStepCost; });
+      m.get("kind", b.model, "grid or lattice", [](const std::string& s) { return s == "grid" || s == "lattice"; });
+      // The floor: the grid learner's 3; a lattice behaviour's any number in (0, 4.9e8].
+      const bool lattice = b.model == "lattice";
+      m.get("min_step_cost", b.minStepCost,
+            lattice ? "a number in (0, 4.9e8] (the lattice model's floor per cell length)" : "3 (the grid learner's floor)",
+            [lattice](double v) { return lattice ? v > 0.0 && v <= kMaxTerm : v == kMinStepCost; });
+      const std::string expected = "'" + costForm(b.minStepCost) + "' (the model latnav learns, with min_step_cost " +
+                                   number(b.minStepCost) + ")";
+      const double floor = b.minStepCost;
+      m.get("cost_per_cell", form, expected.c_str(), [floor](const std::string& s) { return s == costForm(floor); });
       if (b.model == "lattice")
         m.require("min_turn_in_place_cost", b.minTurnInPlaceCost, "nats per rad > 0",
                   [](double v) { return v > 0.0 && std::isfinite(v); });

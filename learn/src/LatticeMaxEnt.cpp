@@ -583,34 +583,30 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     for (std::size_t r = 0; r < n; ++r)
       if (!(ws.scaled[r] > 0.0) || !std::isfinite(ws.scaled[r])) return coldInstead();
   for (std::size_t r = 0; r < n; ++r) ws.value[ws.order[r]] = ws.potential[r] - std::log(ws.scaled[r]);
-  // Forward: G = D / y solves G(t) = [t = start] / y(t) + sum_{edges s -> t} G(s) coef, in
-  // decreasing rank order (the mass flows towards the goal).
-  ws.inBegin.assign(n + 1, 0);
-  for (std::uint32_t t : ws.edgeTo) ++ws.inBegin[t + 1];
-  for (std::size_t r = 0; r < n; ++r) ws.inBegin[r + 1] += ws.inBegin[r];
-  ws.inEdge.resize(ws.edgeTo.size());
-  ws.fill.assign(ws.inBegin.begin(), ws.inBegin.end() - 1);
-  for (std::uint32_t k = 0; k < ws.edgeTo.size(); ++k) ws.inEdge[ws.fill[ws.edgeTo[k]]++] = k;
-  // The transposed system's sources and coefficients side by side: the passes read them in order.
-  ws.inFrom.resize(ws.inEdge.size());
-  ws.inCoef.resize(ws.inEdge.size());
-  for (std::size_t k = 0; k < ws.inEdge.size(); ++k) {
-    ws.inFrom[k] = ws.edgeFrom[ws.inEdge[k]];
-    ws.inCoef[k] = ws.coef[ws.inEdge[k]];
-  }
+  // Forward: G = D / y solves G(t) = [t = start] / y(t) + sum_{edges s -> t} G(s) coef, by
+  // Gauss-Seidel in decreasing rank order (the mass flows towards the goal), pushed along the
+  // rows' own edges instead of pulled through a transposed copy: acc(t) collects G(s) coef from
+  // the sources before t in the pass, and from those after it in the pass before; t takes it when
+  // its turn comes, so each pass is exactly a Gauss-Seidel pass of the transposed system.
   const std::uint32_t startRank = ws.rank[startState];
-  // G = D / y: from zero, or from the earlier D (same ranks).
   ws.flow.assign(n, 0.0);
-  if (warmStart)
+  ws.acc.assign(n, 0.0);
+  if (warmStart) {
+    // G from the earlier D (same ranks); the sources after t in the order reach t from it.
     for (std::size_t r = 0; r < n; ++r) ws.flow[r] = warm->visits[r] / ws.scaled[r];
+    for (std::size_t r = 0; r < n; ++r)
+      for (std::uint32_t k = ws.rowBegin[r]; k < ws.rowBegin[r + 1]; ++k)
+        if (ws.edgeTo[k] > r) ws.acc[ws.edgeTo[k]] += ws.flow[r] * ws.coef[k];
+  }
   for (int sweep = 1;; ++sweep) {
     if (outOfPasses(sweep, ev.forwardSweeps)) return failed(ev);
     double change = 0.0;
     for (std::size_t r = n; r-- > 0;) {
-      double g = r == startRank ? 1.0 / ws.scaled[r] : 0.0;
-      for (std::uint32_t k = ws.inBegin[r]; k < ws.inBegin[r + 1]; ++k) g += ws.flow[ws.inFrom[k]] * ws.inCoef[k];
+      const double g = (r == startRank ? 1.0 / ws.scaled[r] : 0.0) + ws.acc[r];
+      ws.acc[r] = 0.0;
       change = std::max(change, std::fabs(g - ws.flow[r]) * ws.scaled[r]);
       ws.flow[r] = g;
+      for (std::uint32_t k = ws.rowBegin[r]; k < ws.rowBegin[r + 1]; ++k) ws.acc[ws.edgeTo[k]] += g * ws.coef[k];
     }
     ev.forwardSweeps = sweep;
     if (change < solver.tolerance) break;
@@ -799,6 +795,7 @@ Behaviour latticeBehaviour(std::string name, const costlayers::FeatureSet& featu
   b.name = std::move(name);
   b.featureSet = featureSet;
   b.model = "lattice";
+  b.minStepCost = model.minStepCost;
   b.weights.assign(params.begin(), params.begin() + static_cast<std::ptrdiff_t>(std::min(nf, params.size())));
   b.minTurnInPlaceCost = model.minTurnInPlaceCost;
   for (std::size_t j = 0; j < kPrimitiveTerms && nf + j < params.size(); ++j)

@@ -72,6 +72,7 @@ core::Status IocRewardLayer::setBehaviour(const Behaviour& behaviour) {
     terms = std::make_shared<const PrimitiveTerms>(PrimitiveTerms{behaviour.primitiveTerms, behaviour.minTurnInPlaceCost,
                                                                    behaviour.headingFeatures, behaviour.headingTerms});
   terms_.store(std::move(terms));
+  minStepCost_.store(behaviour.model == "lattice" ? behaviour.minStepCost : kMinStepCost);
   dirty_ = true;
   return core::Ok{};
 }
@@ -183,6 +184,7 @@ void IocRewardLayer::update(const core::CostGrid& /*master*/, const costlayers::
   const std::size_t nf = features_->count();
   const double* theta = weights->data();
   const double perMetre = scale_ / features_->geometry().resolution_m;
+  const double floor = minStepCost_.load();
   const float* values = features_->values().data();
   const std::uint8_t* seen =
       observed_ && observed_->geometry() == features_->geometry() ? observed_->values().data() : nullptr;
@@ -209,7 +211,7 @@ void IocRewardLayer::update(const core::CostGrid& /*master*/, const costlayers::
       double u = 0.0;
       for (std::size_t f = 0; f < nf; ++f) u += theta[f] * static_cast<double>(phi[f]);
       costs_[row + static_cast<std::size_t>(x)] =
-          static_cast<float>(perMetre * (kMinStepCost + std::exp(std::min(u, kMaxExponent))));
+          static_cast<float>(perMetre * (floor + std::exp(std::min(u, kMaxExponent))));
     }
   }
   if (w == costlayers::CellWindow::all(g)) dirty_ = false;

@@ -102,6 +102,35 @@ TEST(Behaviour, ALatticeBehaviourRoundTripsItsPrimitiveTerms) {
   EXPECT_FALSE(noFloor.validate());
 }
 
+// A lattice behaviour's own cost floor (train --model lattice --min-step-cost) is written with it
+// and read back; a grid behaviour's stays the grid learner's 3; a cost form that does not match
+// the floor is an error naming the key and both.
+TEST(Behaviour, ALatticeBehavioursCostFloorRoundTripsAndAGridsStaysThree) {
+  Behaviour b = sample();
+  b.model = "lattice";
+  b.primitiveTerms = {0.25, 3.5, 7.875, 1.0};
+  b.minTurnInPlaceCost = 4.0;
+  b.minStepCost = 1.5;
+  const std::string text = b.toYaml();
+  EXPECT_NE(text.find("cost_per_cell: 1.5 + exp(theta^T phi), min_step_cost: 1.5"), std::string::npos) << text;
+  auto back = Behaviour::parse(text, "lat.yaml");
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->minStepCost, 1.5);
+  EXPECT_EQ(back->toYaml(), text);
+  std::string mismatch = text;
+  mismatch.replace(mismatch.find("cost_per_cell: 1.5"), 18, "cost_per_cell: 3");
+  auto bad = Behaviour::parse(mismatch, "lat.yaml");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("model.cost_per_cell"), std::string::npos) << bad.error().message;
+  EXPECT_NE(bad.error().message.find("'1.5 + exp(theta^T phi)'"), std::string::npos) << bad.error().message;
+  Behaviour grid = sample();
+  grid.minStepCost = 1.5;
+  const auto refused = grid.validate();
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("min_step_cost 1.5: a grid behaviour's is 3"), std::string::npos)
+      << refused.error().message;
+}
+
 TEST(Behaviour, ALikelihoodNotEvaluatedIsWrittenAsNullAndLoadsAgain) {
   // Training stopped by its time limit mid-solve has no likelihood for its best weights (NaN).
   const fs::path dir = fs::temp_directory_path() / ("latnav_behaviour_nan_test_" + std::to_string(::getpid()));

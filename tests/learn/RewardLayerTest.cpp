@@ -51,6 +51,27 @@ TEST(IocRewardLayer, CostPerMetreIsTheLearnedCostPerCellOverTheResolution) {
   EXPECT_EQ(layer.dirtyWindow(), CellWindow::all(master));
   layer.update(m, CellWindow::all(master));
   EXPECT_NEAR(layer.costs()(2, 0), (kMinStepCost + 1.0) / 0.5, 1e-5);
+  // A lattice behaviour with its own floor: c = 1.5 + exp(theta^T phi) per cell length.
+  Behaviour b;
+  b.name = "low_floor";
+  b.featureSet = testing::featureSet("r", {{"road", {}}});
+  b.weights = {-1.0, 0.5};
+  b.model = "lattice";
+  b.primitiveTerms = {1.0, 1.0, 1.0, 1.0};
+  b.minTurnInPlaceCost = 4.0;
+  b.minStepCost = 1.5;
+  ASSERT_TRUE(layer.setBehaviour(b));
+  layer.update(m, CellWindow::all(master));
+  EXPECT_NEAR(layer.costs()(2, 0), (1.5 + std::exp(-0.5)) / 0.5, 1e-5);
+  EXPECT_NEAR(layer.costs()(0, 0), (1.5 + std::exp(0.5)) / 0.5, 1e-5);
+  // Back to a grid behaviour: the grid learner's floor again.
+  b.model = "grid";
+  b.primitiveTerms.clear();
+  b.minTurnInPlaceCost = 0.0;
+  b.minStepCost = kMinStepCost;
+  ASSERT_TRUE(layer.setBehaviour(b));
+  layer.update(m, CellWindow::all(master));
+  EXPECT_NEAR(layer.costs()(2, 0), road, 1e-5);
 }
 
 TEST(IocRewardLayer, RejectsBadWeights) {

@@ -48,6 +48,9 @@ struct SuiteOptions {
   //! started from the grid learner's weights, and run its behaviour as one more profile
   //! (`ioc_lattice`, the IOC profile with it). keep_right always does.
   bool lattice = false;
+  //! The lattice learner's cost floor c_min per cell length (LatticeModelOptions::minStepCost;
+  //! default the grid learner's 3). A floor that makes the model ill posed is an error naming it.
+  std::optional<double> latticeMinStepCost;
   //! Further profiles (e.g. profiles/grid.yaml): per trial a run of each after the paper's three
   //! (ExperimentSetup::extraProfiles), a row per profile in each report table, a colour in the figures.
   std::vector<std::string> extraProfiles;

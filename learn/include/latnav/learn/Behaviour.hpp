@@ -8,7 +8,7 @@
 //!   latnav_version: 0.1.0
 //!   name: edge_of_road
 //!   model: {cost_per_cell: 3 + exp(theta^T phi), min_step_cost: 3}   # kind: grid (the default)
-//!   # a lattice behaviour (train --model lattice) adds:
+//!   # a lattice behaviour (train --model lattice) adds (its floor may differ from 3):
 //!   #   model: {kind: lattice, ..., min_turn_in_place_cost: 4}
 //!   #   primitive_terms: {length: 1.3, turn: 3.5, turn_in_place: 7.9, reverse: 1}
 //!   feature_set: {name: edge_of_road, bias: true, maps: [{source: road, radii: [3, 6]}, ...]}
@@ -54,6 +54,10 @@ struct Behaviour {
   //! grid, nats per rad), and the in-place turning floor [nats/rad]. Empty / 0 for grid.
   std::vector<double> primitiveTerms;
   double minTurnInPlaceCost = 0.0;
+  //! The cost floor c_min per cell length [nats] in c = c_min + exp(theta^T phi): always
+  //! kMinStepCost for grid (the grid learner's); a lattice behaviour's model may lower it
+  //! (LatticeModelOptions::minStepCost; YAML `model: {min_step_cost: 1.5, ...}`).
+  double minStepCost = 3.0;
   //! lattice: heading-dependent features (HeadingFeatures.hpp) and their learned terms exp(eta_H)
   //! [nats per cell length of the feature grid where the feature is 1], > 0 (YAML
   //! `heading_features: {wrong_side:road: 1.9}`).

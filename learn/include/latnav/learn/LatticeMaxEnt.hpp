@@ -30,7 +30,9 @@
 //! system with coefficients exp(B(s) - B(s') - C(s, a)) <= 1 by Gauss-Seidel passes over the
 //! states in order of B from y = 1 (monotone from below); the expected visits from the start by
 //! the transposed system in the reverse order. LL = W(start) - cost(demonstration); its gradient
-//! is the expected minus the demonstrated counts of dC/dparameter (exact, no sampling).
+//! is the expected minus the demonstrated counts of dC/dparameter (exact, no sampling). Training
+//! warm-starts each demonstration from its last evaluation (LatticeWarmStart) and evaluates the
+//! demonstrations in parallel.
 //!
 //! Demonstrations become lattice action chains by projecting the trajectory onto the primitives:
 //! the cheapest chain from the start cell (heading bin nearest the first pose's heading) to the
@@ -161,9 +163,9 @@ struct LatticeWorkspace {
   std::vector<double> visits;     //!< D per state: expected visits from the start
   std::vector<double> cellEntries;  //!< expected cell lengths entered per cell (gradient)
   std::vector<std::uint32_t> order, rank;
-  std::vector<std::uint32_t> rowBegin, edgeTo, edgeFrom, edgeIndex, inBegin, inEdge, fill;
-  std::vector<std::uint32_t> inFrom;  //!< per incoming edge (inBegin order): its source rank
-  std::vector<double> coef, inCoef, scaled, flow;
+  std::vector<std::uint32_t> rowBegin, edgeTo, edgeFrom, edgeIndex, fill;
+  std::vector<double> coef, scaled, flow;
+  std::vector<double> acc;  //!< forward passes: G(s) coef pushed to each target, taken in its turn
   std::vector<double> potential;  //!< per rank: the reference potential P (B cold, the earlier W warm)
   core::RadixHeap<std::uint32_t> heap;
 };

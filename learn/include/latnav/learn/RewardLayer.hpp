@@ -99,6 +99,7 @@ class IocRewardLayer : public costlayers::CostLayer {
   };
 
   std::atomic<std::shared_ptr<const PrimitiveTerms>> terms_;
+  std::atomic<double> minStepCost_{3.0};  //!< c_min: the behaviour's floor (grid: kMinStepCost = 3)
   std::atomic<std::size_t> featureCount_{0};  //!< the stack's, for setWeights from other threads
   std::atomic<bool> dirty_{true};             //!< everything (weights or the stack replaced)
   costlayers::CellWindow partialDirty_{};      //!< master cells whose features changed in place
