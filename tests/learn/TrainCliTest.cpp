@@ -225,6 +225,25 @@ planner: {algorithm: astar, time_limit_s: 20.0}
   EXPECT_EQ(tight.code, 2);
   EXPECT_NE(tight.out.find("its primitive chain fits the trajectory to"), std::string::npos) << tight.out;
   EXPECT_FALSE(fs::exists(s.dir / "never4.yaml"));
+  // A lower cost floor is the behaviour's own and is written with it; one that leaves the model ill
+  // posed is refused with the sum it gives.
+  const std::string low = (s.dir / "lat_low.yaml").string();
+  const auto lowFloor = runLatnav("train --model lattice --profile " + trainProfile + " --min-step-cost 1.5 --demos " +
+                                  s.demos[0] + " --site " + s.stack.string() + " --features " + s.features.string() +
+                                  " --init zeros --max-iterations 3 --out " + low);
+  ASSERT_EQ(lowFloor.code, 0) << lowFloor.out;
+  EXPECT_NE(lowFloor.out.find("length x (1.5 + exp(weights . features))"), std::string::npos) << lowFloor.out;
+  auto lb = Behaviour::load(low);
+  ASSERT_TRUE(lb) << lb.error().message;
+  EXPECT_EQ(lb->minStepCost, 1.5);
+  const auto illPosed = runLatnav("train --model lattice --profile " + trainProfile + " --min-step-cost 0.1 --demos " +
+                                  s.demos[0] + " --site " + s.stack.string() + " --features " + s.features.string() +
+                                  " --out " + (s.dir / "never5.yaml").string());
+  EXPECT_EQ(illPosed.code, 2);
+  EXPECT_NE(illPosed.out.find("with min step cost 0.1 and min turn-in-place cost 4 nats/rad the primitives' floor costs sum to"),
+            std::string::npos)
+      << illPosed.out;
+  EXPECT_FALSE(fs::exists(s.dir / "never5.yaml"));
 }
 
 // The main job's learning experiment (scripts/learn-demo.sh): on the example site, the IOC plan
