@@ -14,6 +14,7 @@
 #include <queue>
 #include <random>
 
+#include "LatticeDijkstra.hpp"
 #include "TestPrimitives.hpp"
 #include "latnav/lattice/Heuristic.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
@@ -46,36 +47,10 @@ std::shared_ptr<core::CostGrid> makePatchyGrid(int w, int h, double res, unsigne
 
 // Exact cost between every state and the root cell (any heading): to it (toRoot) or from it.
 std::vector<double> exactCosts(const LatticeEnvironment& env, int rootCell, bool toRoot) {
-  const int w = env.width(), nh = env.headingCount();
-  std::vector<double> dist(static_cast<std::size_t>(w) * env.height() * nh, kInf);
-  using Item = std::pair<double, std::size_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
-  for (int t = 0; t < nh; ++t) {
-    const std::size_t i = static_cast<std::size_t>(rootCell) * nh + t;
-    dist[i] = 0;
-    q.push({0.0, i});
-  }
-  while (!q.empty()) {
-    auto [d, i] = q.top();
-    q.pop();
-    if (d > dist[i]) continue;
-    const int t = static_cast<int>(i % nh), cell = static_cast<int>(i / nh), x = cell % w, y = cell / w;
-    for (const Action& a : env.actions()) {
-      if ((toRoot ? a.endHeading : a.startHeading) != t) continue;
-      const int sx = toRoot ? x - a.dx : x, sy = toRoot ? y - a.dy : y;
-      if (sx < 0 || sy < 0 || sx >= w || sy >= env.height()) continue;
-      const double c = env.actionCost(sx, sy, a);
-      if (!std::isfinite(c)) continue;
-      const int ox = toRoot ? sx : x + a.dx, oy = toRoot ? sy : y + a.dy;
-      const int ot = toRoot ? a.startHeading : a.endHeading;
-      const std::size_t j = (static_cast<std::size_t>(oy) * w + ox) * nh + ot;
-      if (d + c < dist[j]) {
-        dist[j] = d + c;
-        q.push({d + c, j});
-      }
-    }
-  }
-  return dist;
+  std::vector<std::size_t> roots;
+  for (int t = 0; t < env.headingCount(); ++t)
+    roots.push_back(static_cast<std::size_t>(rootCell) * static_cast<std::size_t>(env.headingCount()) + static_cast<std::size_t>(t));
+  return latnav::testing::latticeDijkstra(env, roots, !toRoot).dist;
 }
 
 // The relaxed lattice's distance to the root (toRoot) or from it, by a plain Dijkstra over every

@@ -1,10 +1,11 @@
-// Optimality against brute force: an uninformed Dijkstra over the same lattice, written here
-// independently of the planner, gives the reference cost.
+// Optimality against brute force: an uninformed Dijkstra over the same lattice (LatticeDijkstra.hpp,
+// written independently of the planner) gives the reference cost.
 #include <gtest/gtest.h>
 
 #include <limits>
 #include <queue>
 
+#include "LatticeDijkstra.hpp"
 #include "TestPrimitives.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
 
@@ -12,40 +13,6 @@ namespace latnav::lattice {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// Plain Dijkstra over (x, y, heading) using only LatticeEnvironment::actionCost.
-double bruteForceCost(const LatticeEnvironment& env, LatticeState s, LatticeState g, std::uint64_t* expansions = nullptr) {
-  const int w = env.width(), h = env.height(), nh = env.headingCount();
-  std::vector<double> dist(static_cast<std::size_t>(w) * h * nh, kInf);
-  auto idx = [&](int x, int y, int t) { return (static_cast<std::size_t>(y) * w + x) * nh + t; };
-  using Item = std::pair<double, std::size_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
-  dist[idx(s.x, s.y, s.heading)] = 0;
-  q.push({0.0, idx(s.x, s.y, s.heading)});
-  std::uint64_t n = 0;
-  while (!q.empty()) {
-    auto [d, i] = q.top();
-    q.pop();
-    if (d > dist[i]) continue;
-    ++n;
-    const int t = static_cast<int>(i % nh);
-    const int cell = static_cast<int>(i / nh);
-    const int x = cell % w, y = cell / w;
-    if (x == g.x && y == g.y && t == g.heading) break;
-    for (std::uint32_t a = env.actionBegin(t); a < env.actionBegin(t + 1); ++a) {
-      const Action& act = env.action(a);
-      const double c = env.actionCost(x, y, act);
-      if (!std::isfinite(c)) continue;
-      const std::size_t j = idx(x + act.dx, y + act.dy, act.endHeading);
-      if (d + c < dist[j]) {
-        dist[j] = d + c;
-        q.push({d + c, j});
-      }
-    }
-  }
-  if (expansions) *expansions = n;
-  return dist[idx(g.x, g.y, g.heading)];
-}
 
 // Every step of the plan is a valid action whose costs sum to the reported cost.
 void expectConsistentPlan(const LatticeEnvironment& env, const LatticePlanner& planner, const PlanResult& r) {
@@ -96,7 +63,7 @@ TEST_P(PlannerOptimality, MatchesBruteForceOnRandomGrids) {
       LatticeState g{static_cast<int>(rng() % 18), static_cast<int>(rng() % 15), static_cast<int>(rng() % 8)};
       if (!env->stateValid(s.x, s.y, s.heading) || !env->stateValid(g.x, g.y, g.heading)) continue;
       std::uint64_t dijkstraExpansions = 0;
-      const double reference = bruteForceCost(*env, s, g, &dijkstraExpansions);
+      const double reference = latnav::testing::latticeDijkstraCost(*env, s, g, &dijkstraExpansions);
       ++compared;
       PlannerParams p;
       PlanResult astar = planner.plan(s, g, p, core::StopCondition{});

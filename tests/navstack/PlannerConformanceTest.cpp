@@ -12,6 +12,7 @@
 #include <queue>
 #include <set>
 
+#include "../lattice/LatticeDijkstra.hpp"
 #include "../lattice/TestPrimitives.hpp"
 #include "latnav/lattice/FootprintCells.hpp"
 #include "latnav/navstack/PlannerRegistry.hpp"
@@ -244,33 +245,8 @@ TEST_P(PlannerConformance, TheConfiguredBudgetHoldsWithoutAStopCondition) {
   EXPECT_LT(tighter.stats.expansions, r.stats.expansions);
 }
 
-// ---- Brute force: plain Dijkstra, written independently of the planners.
-
-//! Over the lattice's (x, y, heading) states with LatticeEnvironment::actionCost.
-double latticeDijkstra(const lattice::LatticeEnvironment& env, lattice::LatticeState s, lattice::LatticeState g) {
-  const int w = env.width(), h = env.height(), nh = env.headingCount();
-  std::vector<double> dist(static_cast<std::size_t>(w) * h * nh, kInf);
-  auto idx = [&](int x, int y, int t) { return (static_cast<std::size_t>(y) * w + x) * nh + t; };
-  using Item = std::pair<double, std::size_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
-  dist[idx(s.x, s.y, s.heading)] = 0;
-  q.push({0.0, idx(s.x, s.y, s.heading)});
-  while (!q.empty()) {
-    const auto [d, i] = q.top();
-    q.pop();
-    if (d > dist[i]) continue;
-    const int t = static_cast<int>(i % nh), cell = static_cast<int>(i / nh);
-    const int x = cell % w, y = cell / w;
-    for (std::uint32_t a = env.actionBegin(t); a < env.actionBegin(t + 1); ++a) {
-      const lattice::Action& act = env.action(a);
-      const double c = env.actionCost(x, y, act);
-      if (!std::isfinite(c)) continue;
-      const std::size_t j = idx(x + act.dx, y + act.dy, act.endHeading);
-      if (d + c < dist[j]) q.push({dist[j] = d + c, j});
-    }
-  }
-  return dist[idx(g.x, g.y, g.heading)];
-}
+// ---- Brute force: plain Dijkstra, written independently of the planners (the lattice one is
+// ../lattice/LatticeDijkstra.hpp).
 
 //! Over the 8-connected cells: a move of length L costs L * (base + (c(a) + c(b)) / 2); lethal
 //! cells are blocked and a diagonal needs both cells it passes free.
@@ -315,7 +291,7 @@ TEST_P(PlannerConformance, OptimalPlannersMatchBruteForceDijkstraOnSmallRandomGr
       const core::Pose2 start = snapper.statePose(a), goal = snapper.statePose(b);
       const core::PlanResult r = s.planner->plan(start, goal, core::StopCondition{});
       const double reference = trait().footprint ? (s.env->stateValid(a.x, a.y, a.heading) && s.env->stateValid(b.x, b.y, b.heading)
-                                                        ? latticeDijkstra(*s.env, a, b)
+                                                        ? latnav::testing::latticeDijkstraCost(*s.env, a, b)
                                                         : kInf)
                                                  : (std::isfinite((*grid)(a.x, a.y)) && std::isfinite((*grid)(b.x, b.y))
                                                         ? gridDijkstra(*grid, {a.x, a.y}, {b.x, b.y}, 1.0)
