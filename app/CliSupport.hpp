@@ -15,6 +15,8 @@
 #include <vector>
 #include <string>
 
+#include "latnav/core/Expected.hpp"
+#include "latnav/core/Pose2.hpp"
 #include "latnav/core/Version.hpp"
 
 namespace latnav::app {
@@ -97,6 +99,17 @@ inline std::optional<std::vector<double>> numberList(const std::string& text) {
   }
   if (!text.empty() && text.back() == ',') return std::nullopt;
   return v;
+}
+
+// "x,y,theta" -> Pose2; error names the option and the text.
+inline core::Expected<core::Pose2> parsePose(const std::string& option, const std::string& text) {
+  const auto numbers = numberList(text);
+  if (!numbers) return core::makeError(option + ": expected x,y[,theta] numbers, got '" + text + "'");
+  const std::vector<double>& v = *numbers;
+  if (v.size() < 2 || v.size() > 3) return core::makeError(option + ": expected x,y[,theta], got '" + text + "'");
+  for (const double x : v)
+    if (!std::isfinite(x)) return core::makeError(option + ": expected finite numbers, got '" + text + "'");
+  return core::Pose2{v[0], v[1], v.size() == 3 ? v[2] : 0.0};
 }
 
 //! The folder with profiles/, features/ and sim/demonstrator.yaml: --root, else the source tree

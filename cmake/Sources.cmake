@@ -165,6 +165,9 @@ latnav_module(experiments
 # planner bench that only it uses.
 set(LATNAV_APP_SOURCES
   app/main.cpp
+  app/PlanCommands.cpp
+  app/PrimitiveCommands.cpp
+  app/MapCommands.cpp
   app/LearnCommands.cpp
   app/SimCommands.cpp
   app/SweepCommands.cpp

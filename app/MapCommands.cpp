@@ -1,0 +1,859 @@
+// latnav map build and features build: log-odds maps from laser logs, point clouds and bags, and
+// a behaviour's feature stack from its sources (maps, laser logs, label images, masks, intel).
+#include "MapCommands.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/core/utils/logger.hpp>
+
+#include <algorithm>
+#include <string_view>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "latnav/baselines/OmplPlanner.hpp"
+#include "latnav/core/Progress.hpp"
+#include "latnav/core/Log.hpp"
+#include "latnav/core/Trajectory.hpp"
+#include "latnav/core/Version.hpp"
+#include "latnav/perception/CameraConfig.hpp"
+#include "latnav/perception/FeatureSources.hpp"
+#include "latnav/perception/FeatureStack.hpp"
+#include "latnav/perception/Intel.hpp"
+#include "latnav/io/LayerStack.hpp"
+#include "latnav/perception/LiveFeatures.hpp"
+#include "latnav/perception/MapBuild.hpp"
+#include "latnav/io/PcdFile.hpp"
+#include "latnav/io/RosMap.hpp"
+#include "latnav/lattice/LatticePlanner.hpp"
+#include "latnav/lattice/PlanIO.hpp"
+#include "latnav/lattice/SbplEnvironment.hpp"
+#include "Bench.hpp"
+#include "Demo.hpp"
+#include "PlanImage.hpp"
+#include "latnav/navstack/PlannerRegistry.hpp"
+#include "latnav/navstack/Profile.hpp"
+#include "latnav/primitives/CollisionChecker.hpp"
+#include "latnav/primitives/Feasibility.hpp"
+#include "latnav/primitives/Nav2LatticeFormat.hpp"
+#include "latnav/primitives/PrimitiveGenerator.hpp"
+#include "latnav/primitives/Vehicle.hpp"
+#include "VehicleImage.hpp"
+#include "latnav/core/Gps.hpp"
+#include "latnav/learn/Behaviour.hpp"
+#include "latnav/learn/SiteFeatures.hpp"
+#ifdef LATNAV_WITH_ROSBAG
+#include "latnav/io/RosBag.hpp"
+#endif
+#include "BagCommands.hpp"
+#include "CliSupport.hpp"
+#include "CostmapCommands.hpp"
+#include "LearnCommands.hpp"
+#include "SimCommands.hpp"
+#include "SweepCommands.hpp"
+
+
+namespace latnav::app {
+namespace {
+
+using json = nlohmann::json;
+
+// A laser log given as a file (--scans) or as a ROS 1 bag's LaserScan and Odometry topics (--bag).
+struct ScanSource {
+  std::vector<std::string> scans;  //!< laser logs, fused in the order given
+  std::string bag, scanTopic = "/scan", odomTopic = "/odom", sensorOffset = "0,0,0";
+  std::string cloudTopic;      //!< map build --bag: a PointCloud2 topic as well ("" none)
+  double sensorHeight = 0.0;   //!< the cloud sensor's height [m]
+  bool given() const { return !scans.empty() || !bag.empty(); }
+  //! What messages and metadata call it.
+  std::string label() const {
+    std::string files;
+    for (const std::string& f : scans) files += (files.empty() ? "" : " + ") + f;
+    return !scans.empty() ? files : bag + " (" + scanTopic + ", " + odomTopic + ")";
+  }
+};
+
+void addBagOptions(CLI::App* cmd, ScanSource& s) {
+  cmd->add_option("--bag", s.bag,
+                  "ROS 1 bag instead of --scans: its LaserScan topic, each scan at the odometry pose interpolated to "
+                  "its time (as latnav bag scans)");
+  cmd->add_option("--scan-topic", s.scanTopic, "with --bag: sensor_msgs/LaserScan topic")->capture_default_str();
+  cmd->add_option("--odom-topic", s.odomTopic, "with --bag: nav_msgs/Odometry or sensor_msgs/NavSatFix topic")
+      ->capture_default_str();
+  cmd->add_option("--sensor-offset", s.sensorOffset, "with --bag: laser pose in the robot frame: x,y,theta [m, m, rad]")
+      ->capture_default_str();
+}
+
+core::Expected<costlayers::ScanLogData> readScanSource(const ScanSource& s, const costlayers::CarmenReadOptions& options) {
+  if (!s.scans.empty() && !s.bag.empty())
+    return core::makeError("--scans and --bag: expected one laser source, got both");
+  if (s.bag.empty()) return costlayers::readScanLogs(s.scans, options);
+#ifdef LATNAV_WITH_ROSBAG
+  auto offset = parsePose("--sensor-offset", s.sensorOffset);
+  if (!offset) return offset.error();
+  io::BagScanOptions bo;
+  bo.scanTopic = s.scanTopic;
+  bo.odomTopic = s.odomTopic;
+  bo.sensorOffset = *offset;
+  auto log = io::readBagScans(s.bag, bo);
+  if (!log) return log.error();
+  if (options.maxRange_m > 0)
+    for (auto& scan : log->scans) scan.rangeMax_m = options.maxRange_m;
+  return log;
+#else
+  return core::makeError("--bag: this latnav was built without ROS bag support (LATNAV_WITH_ROSBAG off)");
+#endif
+}
+
+struct MapBuildOptions {
+  ScanSource source;
+  std::string out, png;
+  std::vector<std::string> clouds;  // PCD files
+  double resolution = 0.05, maxRange = 0.0, clearingRange = 10.0, padding = 1.0;
+};
+
+// latnav map build: a laser log and/or point clouds into a log-odds map, written as ROS YAML +
+// PGM (and a PNG).
+int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
+  if (!o.source.given() && o.clouds.empty())
+    return fail("map build: expected a laser log (--scans LOG or --bag B.bag) and/or point clouds (--clouds A.pcd ...)");
+  if (!(o.resolution > 0) || !std::isfinite(o.resolution))
+    return fail("--resolution: expected a cell size in metres > 0, got " + std::to_string(o.resolution));
+  if (!(o.maxRange >= 0) || !std::isfinite(o.maxRange))
+    return fail("--max-range: expected a range in metres > 0 (0: the log's), got " + std::to_string(o.maxRange));
+  if (!(o.clearingRange >= 0) || !std::isfinite(o.clearingRange))
+    return fail("--clearing-range: expected a range in metres >= 0, got " + std::to_string(o.clearingRange));
+  if (!(o.padding >= 0) || !std::isfinite(o.padding))
+    return fail("--padding: expected a margin in metres >= 0, got " + std::to_string(o.padding));
+  costlayers::CarmenReadOptions readOptions;
+  readOptions.maxRange_m = o.maxRange;
+  costlayers::ScanLogData noScans;
+  const bool scanTopic = o.source.bag.empty() || !o.source.scanTopic.empty();
+  auto log = !o.source.given() || !scanTopic ? core::Expected<costlayers::ScanLogData>(noScans)
+                                             : readScanSource(o.source, readOptions);
+  if (!log) return fail(log.error().message);
+  std::vector<costlayers::PcdCloud> clouds;
+  std::size_t cloudPoints = 0, skippedPoints = 0;
+  if (!o.source.cloudTopic.empty()) {
+    if (o.source.bag.empty()) return fail("--cloud-topic needs --bag B.bag");
+#ifdef LATNAV_WITH_ROSBAG
+    auto offset = parsePose("--sensor-offset", o.source.sensorOffset);
+    if (!offset) return fail(offset.error().message);
+    io::BagCloudOptions bo;
+    bo.cloudTopic = o.source.cloudTopic;
+    bo.odomTopic = o.source.odomTopic;
+    bo.sensorOffset = *offset;
+    bo.sensorHeight_m = o.source.sensorHeight;
+    auto bagClouds = io::readBagClouds(o.source.bag, bo);
+    if (!bagClouds) return fail(bagClouds.error().message);
+    for (auto& c : *bagClouds) {
+      cloudPoints += c.cloud.points.size();
+      skippedPoints += c.skippedPoints;
+      clouds.push_back(std::move(c));
+    }
+#else
+    return fail("--cloud-topic: this latnav was built without ROS bag support (LATNAV_WITH_ROSBAG off)");
+#endif
+  }
+  for (const std::string& file : o.clouds) {
+    auto cloud = costlayers::readPcd(file);
+    if (!cloud) return fail("--clouds: " + cloud.error().message);
+    cloudPoints += cloud->cloud.points.size();
+    skippedPoints += cloud->skippedPoints;
+    clouds.push_back(std::move(*cloud));
+  }
+  const std::string source =
+      o.source.given() && scanTopic
+          ? log->source
+          : (clouds.size() == 1 ? clouds[0].source
+                                : std::to_string(clouds.size()) + " point clouds" +
+                                      (o.source.cloudTopic.empty() ? "" : " (" + o.source.bag + ", " + o.source.cloudTopic + ")"));
+  costlayers::MapBuildParams params;
+  params.resolution_m = o.resolution;
+  params.padding_m = o.padding;
+  params.layer.clearingRange_m = o.clearingRange;
+  if (o.maxRange > 0) params.layer.maxRange_m = o.maxRange;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto layer = costlayers::buildMap(*log, clouds, params);
+  if (!layer) return fail(layer.error().message);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (auto s = costlayers::writeMapYaml(**layer, o.out, params); !s) return fail(s.error().message);
+  if (!o.png.empty())
+    if (auto s = costlayers::writeMapPng(**layer, o.png, params); !s) return fail(s.error().message);
+  const costlayers::MapStats st = costlayers::computeMapStats(**layer, params.freeLogOdds);
+  const auto& g = (*layer)->geometry();
+  const std::string pgm = std::filesystem::path(o.out).replace_extension(".pgm").string();
+  if (jsonOut) {
+    std::cout << json{{"latnav_version", kVersion},
+                      {"source", source},
+                      {"scans", log->scans.size()},
+                      {"clouds", clouds.size()},
+                      {"cloud_points", cloudPoints},
+                      {"cloud_points_skipped", skippedPoints},
+                      {"beams", (*layer)->counters().beams},
+                      {"cell_visits", (*layer)->counters().cellVisits},
+                      {"width", g.width},
+                      {"height", g.height},
+                      {"resolution_m", g.resolution_m},
+                      {"origin", {g.origin.x, g.origin.y}},
+                      {"occupied", st.occupied},
+                      {"free", st.free},
+                      {"unknown", st.unknown},
+                      {"hit_cells", st.hitCells},
+                      {"contradicted_hit_cells", st.contradictedHitCells},
+                      {"largest_free_component", st.largestFreeComponent},
+                      {"seconds", seconds},
+                      {"yaml", o.out},
+                      {"pgm", pgm},
+                      {"png", o.png}}
+                     .dump(2)
+              << "\n";
+    return kExitOk;
+  }
+  std::cout << source << ": " << log->scans.size() << " scans";
+  if (!clouds.empty())
+    std::cout << ", " << clouds.size() << " point clouds (" << cloudPoints << " points, " << skippedPoints
+              << " NaN points skipped)";
+  std::cout << ", " << (*layer)->counters().beams << " beams -> "
+            << g.width << " x " << g.height << " cells at " << g.resolution_m << " m, origin (" << g.origin.x << ", "
+            << g.origin.y << ")\n  occupied " << st.occupied << ", free " << st.free << ", unknown " << st.unknown
+            << "; largest free region " << 100.0 * st.largestFreeComponentFraction() << " % of the free cells; "
+            << 100.0 * st.contradictedFraction() << " % of the hit cells seen through\n  integrated in " << seconds
+            << " s; wrote " << o.out << " + " << pgm << (o.png.empty() ? "" : ", " + o.png) << "\n";
+  return kExitOk;
+}
+
+//! features build warns when at least this share of the labelled ground pixels lies beyond the
+//! camera's range (TerrainMaps::beyondRangeShare): the range, not the images, bounds the view.
+constexpr double kRangeCutWarnShare = 0.1;
+
+//! The layer `features build` writes beside the features: the winning terrain class per cell.
+constexpr const char* kTerrainLabelLayer = "terrain_label";
+
+struct FeaturesBuildOptions {
+  std::string set, stack, intel, out, png;
+  std::vector<std::string> maps;   // "map.yaml[:name]"
+  std::vector<std::string> masks;  // "mask.png[:name]"
+  std::string grid;                // "width,height,resolution,origin_x,origin_y"
+  // Obstacle from a laser log.
+  ScanSource source;
+  double resolution = 0.25, maxRange = 0.0, clearingRange = 10.0, padding = 1.0;
+  double obstacleLogOdds = costlayers::LogOddsLayer::Params{}.occupiedLogOdds;
+  // Terrain from label images: files (--camera, --keyframes) or a bag's topics (--bag --image-topic).
+  std::string camera, classes, colours;
+  std::vector<std::string> keyframes;  // keyframe lists, projected in order (one camera)
+  std::string imageTopic, cameraInfoTopic = "/camera_info", cameraMount = "0,0,0,0,0,0";
+  double cameraMaxRange = 0.0;  // [m] with --image-topic; 0: GroundProjection's default
+  bool scanTopicGiven = false;  // --scan-topic on the command line (with --image-topic: read scans too)
+  // Camera classes fused into `obstacle` (the navigator's rule, costlayers::LiveFeatures).
+  std::vector<std::string> solidClasses = costlayers::LiveFeaturesOptions{}.solidClasses;
+  bool noSolidFusion = false;
+  bool missingEmpty = false;
+  int threads = 0;
+  int pngScale = 1;
+};
+
+// "path[:name]" (a colon followed by no '/' names the map); name defaults to the file's stem.
+core::Expected<std::pair<std::string, std::string>> splitNamedPath(const std::string& option, const std::string& spec,
+                                                                   const char* form) {
+  std::string path = spec, name;
+  if (const auto colon = spec.rfind(':'); colon != std::string::npos && spec.find('/', colon) == std::string::npos) {
+    path = spec.substr(0, colon);
+    name = spec.substr(colon + 1);
+  }
+  if (path.empty()) return core::makeError(option + ": expected " + form + ", got '" + spec + "'");
+  if (name.empty()) name = std::filesystem::path(path).stem().string();
+  return std::make_pair(path, name);
+}
+
+// "width,height,resolution,origin_x,origin_y" -> a grid geometry.
+core::Expected<core::GridGeometry> parseGrid(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  const std::string expected = "--grid: expected width,height,resolution,origin_x,origin_y (cells, cells, m/cell, m, m)";
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      return core::makeError(expected + ", got '" + text + "'");
+    }
+  }
+  if (v.size() != 5) return core::makeError(expected + ", got '" + text + "'");
+  for (double x : v)
+    if (!std::isfinite(x)) return core::makeError(expected + " (finite numbers), got '" + text + "'");
+  if (v[0] < 1 || v[1] < 1 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]) || v[0] > 100000 || v[1] > 100000)
+    return core::makeError(expected + ": width and height whole numbers of cells in [1, 100000], got '" + text + "'");
+  if (!(v[2] > 0)) return core::makeError(expected + ": resolution > 0, got '" + text + "'");
+  return core::GridGeometry{static_cast<int>(v[0]), static_cast<int>(v[1]), v[2], {v[3], v[4]}};
+}
+
+// "x,y,z,roll,pitch,yaw" [m, rad] -> the camera body's pose in the robot frame (camera.yaml's mounting).
+core::Expected<costlayers::CameraPose> parseCameraMount(const std::string& text) {
+  const std::string expected =
+      "--camera-mount: expected x,y,z,roll,pitch,yaw (the camera body in the robot frame, m and rad, as camera.yaml's "
+      "mounting)";
+  const auto numbers = app::numberList(text);
+  if (!numbers || numbers->size() != 6) return core::makeError(expected + ", got '" + text + "'");
+  const std::vector<double>& v = *numbers;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i]) || (i < 3 && std::abs(v[i]) > 1000.0))
+      return core::makeError(expected + " (finite; x, y, z within 1000 m), got '" + text + "'");
+  const char* angleNames[] = {"roll", "pitch", "yaw"};
+  for (std::size_t i = 3; i < 6; ++i)
+    if (std::abs(v[i]) > 2.0 * core::kPi + 1e-9)
+      return core::makeError("--camera-mount: " + std::string(angleNames[i - 3]) +
+                             ": expected an angle in radians within +-2 pi (6.283), got " + core::formatG(v[i]) +
+                             " in '" + text + "': it looks like degrees (" + core::formatG(v[i]) + " deg = " +
+                             core::formatG(v[i] * core::kPi / 180.0) + " rad)");
+  return costlayers::CameraPose{v[0], v[1], v[2], v[3], v[4], v[5]};
+}
+
+// latnav features build: binary maps from their sources (ROS maps, a layer stack's layers, a laser
+// log, label images through a camera and keyframes, mask images, intel) into a feature stack of a
+// behaviour's feature set, written as a layer stack (and a colour picture).
+int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
+  const bool bagImages = !o.imageTopic.empty();
+  // The laser log: --scans, or the bag's scan topic (with --image-topic only when --scan-topic is
+  // given; --scan-topic '' reads no scans).
+  ScanSource laser = o.source;
+  if (!laser.bag.empty() && (laser.scanTopic.empty() || (bagImages && !o.scanTopicGiven))) laser.bag.clear();
+  if (o.maps.empty() && o.stack.empty() && !laser.given() && o.keyframes.empty() && !bagImages && o.masks.empty() &&
+      o.intel.empty())
+    return fail("features build: give the sources of the binary maps: --maps map.yaml[:name], --stack folder, "
+                "--scans LOG (or --bag B), --camera C --keyframes K --classes T (or --bag B --image-topic I "
+                "--classes T), --masks mask.png[:name] and/or --intel zones.yaml");
+  if (o.threads < 0)
+    return fail("--threads: expected a number of threads >= 0 (0: all cores), got " + std::to_string(o.threads));
+  if (bagImages && o.source.bag.empty())
+    return fail("--image-topic needs --bag B.bag (the bag holding the label images, their CameraInfo and the "
+                "trajectory topic --odom-topic)");
+  if (bagImages && (!o.keyframes.empty() || !o.camera.empty()))
+    return fail("--image-topic reads the label images and the camera from the bag: --camera and --keyframes are for "
+                "label images as files; give one or the other");
+  if (bagImages && o.classes.empty())
+    return fail("--image-topic needs --classes terrain_classes.yaml (segmenter labels -> terrain classes)");
+  if (!bagImages && (o.cameraInfoTopic != "/camera_info" || o.cameraMount != "0,0,0,0,0,0" || o.cameraMaxRange != 0.0))
+    return fail("--camera-info-topic, --camera-mount and --camera-max-range go with --bag B --image-topic I");
+  if (!(o.cameraMaxRange >= 0) || !std::isfinite(o.cameraMaxRange))
+    return fail("--camera-max-range: expected a range in metres > 0 (0: the default, " +
+                core::formatG(costlayers::GroundProjectionParams{}.maxRange_m) + " m), got " +
+                std::to_string(o.cameraMaxRange));
+  if (!o.keyframes.empty() && (o.camera.empty() || o.classes.empty()))
+    return fail("--keyframes needs --camera camera.yaml and --classes terrain_classes.yaml");
+  if (o.keyframes.empty() && !bagImages && (!o.camera.empty() || !o.classes.empty() || !o.colours.empty()))
+    return fail("--camera, --classes and --colours go with --keyframes K (the label images to project) or with "
+                "--bag B --image-topic I");
+  if (!(o.resolution > 0) || !std::isfinite(o.resolution))
+    return fail("--resolution: expected a cell size in metres > 0, got " + std::to_string(o.resolution));
+  if (!(o.maxRange >= 0) || !std::isfinite(o.maxRange))
+    return fail("--max-range: expected a range in metres > 0 (0: the log's), got " + std::to_string(o.maxRange));
+  if (!(o.clearingRange >= 0) || !std::isfinite(o.clearingRange))
+    return fail("--clearing-range: expected a range in metres >= 0, got " + std::to_string(o.clearingRange));
+  if (!(o.padding >= 0) || !std::isfinite(o.padding))
+    return fail("--padding: expected a margin in metres >= 0, got " + std::to_string(o.padding));
+  if (!std::isfinite(o.obstacleLogOdds))
+    return fail("--obstacle-log-odds: expected a finite log-odds threshold, got " + std::to_string(o.obstacleLogOdds));
+  // "built in" counts everything from here: reading the sources, the scans' integration, the
+  // label images' projection and the stack's blur.
+  const auto t0 = std::chrono::steady_clock::now();
+  auto set = costlayers::FeatureSet::load(o.set);
+  if (!set) return fail(set.error().message);
+
+  costlayers::BinaryMaps maps;
+  std::map<std::string, std::string> origin;  // map name -> where it came from
+  std::optional<core::GridGeometry> geometry;
+  std::string geometryFrom;
+  const auto describe = [](const core::GridGeometry& g) {
+    std::ostringstream ss;
+    ss << g.width << " x " << g.height << " cells at " << g.resolution_m << " m/cell, origin (" << g.origin.x << ", "
+       << g.origin.y << ")";
+    return ss.str();
+  };
+  const auto add = [&](const std::string& name, core::Grid<std::uint8_t> grid, const std::string& from) -> std::string {
+    if (origin.count(name)) return "map '" + name + "' is given twice: by " + origin[name] + " and by " + from;
+    if (!geometry) {
+      geometry = grid.geometry();
+      geometryFrom = from;
+    } else if (!(grid.geometry() == *geometry)) {
+      return from + " is " + describe(grid.geometry()) + " but " + geometryFrom + " is " + describe(*geometry) +
+             ": all maps need one geometry";
+    }
+    origin[name] = from;
+    maps.emplace(name, std::move(grid));
+    return "";
+  };
+  if (!o.grid.empty()) {
+    auto g = parseGrid(o.grid);
+    if (!g) return fail(g.error().message);
+    geometry = *g;
+    geometryFrom = "--grid " + o.grid;
+  }
+  if (!o.stack.empty()) {
+    auto in = costlayers::readLayerStack(o.stack);
+    if (!in) return fail(in.error().message);
+    for (const auto& l : in->layers())  // every layer: value >= 0.5 is present
+      if (auto e = add(l.name, costlayers::binaryFromLayer(*in->find(l.name)), o.stack + " layer '" + l.name + "'");
+          !e.empty())
+        return fail(e);
+  }
+  for (const std::string& spec : o.maps) {
+    auto named = splitNamedPath("--maps", spec, "map.yaml[:name]");
+    if (!named) return fail(named.error().message);
+    const auto& [path, name] = *named;
+    auto ros = costlayers::readRosMap(path);
+    if (!ros) return fail(ros.error().message);
+    core::Grid<std::uint8_t> grid(ros->occupancy.geometry(), 0);
+    for (std::size_t i = 0; i < grid.size(); ++i)  // occupied = 1; free and unknown (NaN) = 0
+      grid[i] = ros->occupancy[i] >= ros->occupiedThreshold ? 1 : 0;
+    if (auto e = add(name, std::move(grid), path); !e.empty()) return fail("--maps: " + e);
+  }
+  std::size_t scanCount = 0;
+  if (laser.given()) {  // obstacle: the log-odds layer's thresholded occupancy
+    costlayers::CarmenReadOptions readOptions;
+    readOptions.maxRange_m = o.maxRange;
+    auto log = readScanSource(laser, readOptions);
+    if (!log) return fail(log.error().message);
+    if (log->scans.empty())
+      return fail("--scans " + laser.label() + ": no laser scans in the log (expected at least one scan)");
+    scanCount = log->scans.size();
+    costlayers::ObstacleFromScansParams sp;
+    sp.layer.clearingRange_m = o.clearingRange;
+    if (o.maxRange > 0) sp.layer.maxRange_m = o.maxRange;
+    sp.layer.occupiedLogOdds = static_cast<float>(o.obstacleLogOdds);
+    if (!geometry) {
+      costlayers::MapBuildParams bp;
+      bp.resolution_m = o.resolution;
+      bp.padding_m = o.padding;
+      bp.layer = sp.layer;
+      auto bounds = costlayers::mapBounds(*log, bp);
+      if (!bounds) return fail(bounds.error().message);
+      geometry = *bounds;
+      geometryFrom = laser.label() + " (the poses and beam ends)";
+    }
+    auto obstacle = costlayers::obstacleFromScans(*log, *geometry, sp);
+    if (!obstacle) return fail(obstacle.error().message);
+    if (auto e = add("obstacle", std::move(*obstacle), laser.label()); !e.empty()) return fail("--scans: " + e);
+  }
+  const auto needGeometry = [&](const std::string& what) -> std::string {
+    return geometry ? "" : what + " needs a grid: give --grid width,height,resolution,origin_x,origin_y, or a map "
+                                  "(--maps, --stack) or a laser log (--scans) to take it from";
+  };
+  std::size_t labelledCells = 0, unknownPixels = 0, imagesOutside = 0;
+  std::optional<core::Grid<std::int16_t>> terrainLabels;  // the winning terrain class per cell
+  std::size_t keyframesOffGrid = 0;
+  std::vector<std::string> terrainClassNames;
+  // What the terrain maps' sources are called in messages and metadata.
+  std::string keyframeFiles;
+  for (const std::string& k : o.keyframes) keyframeFiles += (keyframeFiles.empty() ? "" : " + ") + k;
+  const std::string terrainFrom = bagImages ? o.source.bag + " (" + o.imageTopic + ")" : keyframeFiles;
+  std::vector<std::string> unusedClasses;  // terrain classes in no map of the set (warned about below)
+  double beyondRangeShare = 0.0;            // of the labelled ground pixels, beyond the camera's range
+  if (!o.keyframes.empty() || bagImages) {  // terrain: label images projected to the ground
+    const std::string what = bagImages ? "--image-topic" : "--keyframes";
+    if (auto e = needGeometry(what); !e.empty()) return fail(e);
+    std::optional<costlayers::ColourTable> colours;
+    if (!o.colours.empty()) {
+      auto t = costlayers::readColourTable(o.colours);
+      if (!t) return fail(t.error().message);
+      colours = std::move(*t);
+    }
+    auto classes = costlayers::readTerrainClassTable(o.classes, colours ? &*colours : nullptr);
+    if (!classes) return fail(classes.error().message);
+    std::optional<double> cameraRange;
+    std::size_t keyframeCount = 0;
+    std::string rangeHint;
+    core::Expected<costlayers::TerrainMaps> terrain = core::makeError("no label images");
+    if (bagImages) {
+#ifdef LATNAV_WITH_ROSBAG
+      auto mount = parseCameraMount(o.cameraMount);
+      if (!mount) return fail(mount.error().message);
+      io::BagLabelImageOptions bo;
+      bo.imageTopic = o.imageTopic;
+      bo.cameraInfoTopic = o.cameraInfoTopic;
+      bo.odomTopic = o.source.odomTopic;
+      bo.cameraMount = *mount;
+      bo.colours = colours ? &*colours : nullptr;
+      auto images = io::readBagLabelImages(o.source.bag, bo);
+      if (!images) return fail(images.error().message);
+      imagesOutside = images->outsideTrajectory;
+      if (images->keyframes.empty())
+        return fail("--image-topic: none of the " + std::to_string(images->images) + " images on " + o.imageTopic +
+                    " in " + o.source.bag + " lies within the trajectory's time span (" + o.source.odomTopic + ", " +
+                    core::formatG(images->trajectoryStart_s) + " to " + core::formatG(images->trajectoryEnd_s) + " s)");
+      if (imagesOutside > 0)
+        core::logWarn("--image-topic: " + std::to_string(imagesOutside) + " of " + std::to_string(images->images) +
+                      " images skipped: their stamps lie outside the trajectory's time span (" + o.source.odomTopic +
+                      ", " + core::formatG(images->trajectoryStart_s) + " to " + core::formatG(images->trajectoryEnd_s) +
+                      " s)");
+      if (mount->z <= 0.0)
+        core::logWarn("--camera-mount: the camera is at height " + core::formatG(mount->z) +
+                      " m, not above the ground: it labels no cell; give its mounting in the robot frame, "
+                      "x,y,z,roll,pitch,yaw");
+      if (o.cameraMaxRange > 0) images->camera.maxRange_m = o.cameraMaxRange;
+      cameraRange = images->camera.maxRange_m;
+      keyframeCount = images->keyframes.size();
+      unknownPixels = images->unknownPixels;
+      rangeHint = "--camera-max-range";
+      terrain = costlayers::terrainFromLabelImages(*geometry, images->camera, images->keyframes, *classes);
+#else
+      return fail("--image-topic: this latnav was built without ROS bag support (LATNAV_WITH_ROSBAG off)");
+#endif
+    } else {
+      auto camera = costlayers::loadCameraConfig(o.camera);
+      if (!camera) return fail(camera.error().message);
+      // Several lists: one, their keyframes in the order given (each entry keeps its file:line).
+      core::Expected<costlayers::KeyframeList> keyframes = core::makeError("no keyframe list");
+      for (const std::string& file : o.keyframes) {
+        auto list = costlayers::loadKeyframeList(file, *camera);
+        if (!list) return fail(list.error().message);
+        for (const std::string& w : list->warnings) core::logWarn(w);
+        if (!keyframes) {
+          keyframes = std::move(*list);
+          continue;
+        }
+        for (auto& k : list->keyframes) keyframes->keyframes.push_back(std::move(k));
+      }
+      cameraRange = camera->maxRange_m;
+      keyframeCount = keyframes->keyframes.size();
+      rangeHint = "max_range_m in " + o.camera;
+      terrain =
+          costlayers::terrainFromKeyframes(*geometry, *camera, *keyframes, *classes, colours ? &*colours : nullptr);
+      if (terrain) unknownPixels = terrain->unknownPixels;
+    }
+    if (!terrain) return fail(terrain.error().message);
+    {
+      std::string warning;
+      if (auto s = costlayers::checkUnlistedLabels(*terrain, *classes, warning); !s) return fail(s.error().message);
+      if (!warning.empty()) core::logWarn(warning);
+    }
+    labelledCells = terrain->labelledCells;
+    terrainLabels = terrain->labels;
+    keyframesOffGrid = terrain->keyframesOffGrid;
+    terrainClassNames = classes->classNames();
+    const double range = cameraRange ? *cameraRange : costlayers::GroundProjectionParams{}.maxRange_m;
+    core::logInfo(what + ": " + std::to_string(keyframeCount) + " keyframes, camera range " + core::formatG(range) +
+                  " m" + (cameraRange ? "" : " (the default: give " + rangeHint + ")") + ", " +
+                  std::to_string(labelledCells) + " of " + std::to_string(geometry->cellCount()) + " cells labelled");
+    beyondRangeShare = terrain->beyondRangeShare();
+    if (const double cut = beyondRangeShare; cut >= kRangeCutWarnShare)
+      core::logWarn(what + ": " + core::formatG(std::round(100.0 * cut)) +
+                    " % of the labelled ground pixels see the ground beyond the camera's range of " +
+                    core::formatG(range) + " m" + (cameraRange ? "" : " (the default)") +
+                    " and vote for no cell: the range cuts the view; to use them, raise it with " + rangeHint);
+    const auto& gg = *geometry;
+    const std::string extent = "[" + core::formatG(gg.origin.x) + ", " +
+                               core::formatG(gg.origin.x + gg.width * gg.resolution_m) + "] x [" +
+                               core::formatG(gg.origin.y) + ", " +
+                               core::formatG(gg.origin.y + gg.height * gg.resolution_m) + "] m";
+    if (terrain->keyframes > 0 && terrain->keyframesOffGrid == terrain->keyframes)
+      core::logWarn(what + ": the grid misses the camera's view: no pixel of any of the " +
+                    std::to_string(terrain->keyframes) + " keyframes lands on a cell of the grid (" + extent +
+                    ", camera range " + core::formatG(range) + " m); check the keyframes' poses and the camera's "
+                    "pitch (> 0 looks down) against the grid's origin and extent (--grid)");
+    else if (terrain->keyframesOffGrid > 0)
+      core::logWarn(what + ": " + std::to_string(terrain->keyframesOffGrid) + " of " +
+                    std::to_string(terrain->keyframes) + " keyframes put no pixel on the grid (" + extent +
+                    "), first " + terrain->firstOffGrid + "; their views lie outside it or above the horizon");
+    else if (labelledCells == 0)
+      core::logWarn(what + ": no cell of the grid got a label: the pixels in view vote for no class (every label "
+                    "in view is ignored or unlabelled)");
+    const std::vector<std::string> solid = o.noSolidFusion ? std::vector<std::string>{} : o.solidClasses;
+    const auto isSolid = [&](const std::string& n) { return std::find(solid.begin(), solid.end(), n) != solid.end(); };
+    for (auto& [name, grid] : terrain->maps) {
+      if (name == "obstacle" && isSolid(name) && maps.count("obstacle")) {
+        // The camera's obstacle class joins the LiDAR's obstacle map (fused below with the rest).
+        costlayers::BinaryMaps one{{"obstacle_camera", std::move(grid)}};
+        one.emplace("obstacle", std::move(maps.at("obstacle")));
+        costlayers::fuseSolidClasses(one, {"obstacle_camera"});
+        maps.at("obstacle") = std::move(one.at("obstacle"));
+        origin["obstacle"] += " + " + terrainFrom + " (terrain class 'obstacle')";
+        continue;
+      }
+      if (auto e = add(name, std::move(grid), terrainFrom + " (terrain class '" + name + "')"); !e.empty())
+        return fail(what + ": " + e);
+    }
+    const bool hadObstacle = maps.count("obstacle") > 0;
+    const auto sources = set->sources();
+    if (hadObstacle || std::find(sources.begin(), sources.end(), "obstacle") != sources.end()) {
+      if (!hadObstacle && geometry) maps.emplace("obstacle", core::Grid<std::uint8_t>(*geometry, 0));
+      const auto fused = costlayers::fuseSolidClasses(maps, solid);
+      if (!fused.empty()) {
+        std::string names;
+        for (const auto& n : fused) names += (names.empty() ? "" : ", ") + n;
+        origin["obstacle"] = (hadObstacle ? origin["obstacle"] + " + " : std::string()) + terrainFrom +
+                             " (solid terrain classes " + names + ")";
+      } else if (!hadObstacle) {
+        maps.erase("obstacle");
+      }
+    }
+    // Classes the set uses nowhere (as a map, or fused into its obstacle map) vanish from the
+    // features: say which, since the images may have been labelled for them on purpose.
+    const bool obstacleUsed = std::find(sources.begin(), sources.end(), "obstacle") != sources.end();
+    for (const std::string& name : terrainClassNames)
+      if (std::find(sources.begin(), sources.end(), name) == sources.end() && !(obstacleUsed && isSolid(name)))
+        unusedClasses.push_back(name);
+    if (!unusedClasses.empty()) {
+      std::string names, used;
+      for (const auto& n : unusedClasses) names += (names.empty() ? "" : ", ") + n;
+      for (const auto& n : sources) used += (used.empty() ? "" : ", ") + n;
+      core::logWarn(what + ": terrain " + (unusedClasses.size() == 1 ? "class " : "classes ") + names + " of " +
+                    o.classes + " " + (unusedClasses.size() == 1 ? "is" : "are") + " in no map of the feature set " +
+                    o.set + " (its maps: " + used + "), so no feature sees " +
+                    (unusedClasses.size() == 1 ? "it" : "them") + " (the " + kTerrainLabelLayer +
+                    " layer keeps them); add them to the set's maps to use them");
+    }
+  }
+  std::vector<std::string> maskNames;
+  for (const std::string& spec : o.masks) {
+    auto named = splitNamedPath("--masks", spec, "mask.png[:name]");
+    if (!named) return fail(named.error().message);
+    const auto& [path, name] = *named;
+    if (auto e = needGeometry("--masks " + spec); !e.empty()) return fail(e);
+    auto mask = costlayers::readMaskImage(path, *geometry);
+    if (!mask) return fail("--masks: " + mask.error().message);
+    if (auto e = add(name, std::move(*mask), path); !e.empty()) return fail("--masks: " + e);
+    maskNames.push_back(name);
+  }
+  std::vector<std::string> intelFeatures;
+  if (!o.intel.empty()) {
+    if (auto e = needGeometry("--intel"); !e.empty()) return fail(e);
+    auto intel = costlayers::loadIntel(o.intel);
+    if (!intel) return fail(intel.error().message);
+    intelFeatures = intel->features();
+    if (auto s = costlayers::addIntel(*intel, *geometry, maps); !s) return fail(o.intel + ": " + s.error().message);
+    for (const auto& f : intelFeatures) origin[f] = origin.count(f) ? origin[f] + " + " + o.intel : o.intel;
+  }
+  if (maps.empty()) {
+    if (!o.stack.empty()) return fail("features build: " + o.stack + " has no layers to use as binary maps");
+    return fail("features build: no binary maps: the sources given (" +
+                std::string(o.intel.empty() ? "" : "--intel " + o.intel + " holds no zones or shapes; ") +
+                "expected at least one map from --stack, --scans, --camera, --masks or --intel)");
+  }
+
+  costlayers::BuildOptions bo;
+  bo.missingMapsEmpty = o.missingEmpty;
+  bo.threads = o.threads;
+  auto stack = costlayers::buildFeatureStack(*set, maps, bo);
+  if (!stack)
+    return fail(stack.error().message + (o.missingEmpty ? "" : " (--missing-empty: treat missing maps as all zeros)"));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  auto layers = stack->toLayerStack();
+  if (!layers) return fail(layers.error().message);
+  if (terrainLabels && !layers->has(kTerrainLabelLayer)) {
+    // The winning terrain class index per cell (NaN where no pixel voted), beside the features.
+    core::Grid<float> label(terrainLabels->geometry(), std::numeric_limits<float>::quiet_NaN());
+    for (std::size_t i = 0; i < label.size(); ++i)
+      if ((*terrainLabels)[i] >= 0) label[i] = static_cast<float>((*terrainLabels)[i]);
+    if (auto s = layers->add({kTerrainLabelLayer, "label", "1"}, std::move(label)); !s) return fail(s.error().message);
+    std::string names;
+    for (std::size_t i = 0; i < terrainClassNames.size(); ++i)
+      names += (i ? "," : "") + std::to_string(i) + ":" + terrainClassNames[i];
+    layers->metadata[std::string(kTerrainLabelLayer) + ".classes"] = names;
+  }
+  layers->metadata["feature_set_file"] = o.set;
+  if (!o.stack.empty()) layers->metadata["source_stack"] = o.stack;
+  if (!o.intel.empty()) layers->metadata["intel"] = o.intel;
+  if (laser.given()) layers->metadata["scans"] = laser.label();
+  if (!o.keyframes.empty()) {
+    layers->metadata["camera"] = o.camera;
+    layers->metadata["keyframes"] = keyframeFiles;
+    layers->metadata["terrain_classes"] = o.classes;
+  }
+  if (bagImages) {
+    layers->metadata["label_images"] = terrainFrom;
+    layers->metadata["camera"] = o.source.bag + " (" + o.cameraInfoTopic + ", mount " + o.cameraMount + ")";
+    layers->metadata["trajectory"] = o.source.bag + " (" + o.source.odomTopic + ")";
+    layers->metadata["terrain_classes"] = o.classes;
+  }
+  for (const auto& [name, from] : origin) layers->metadata["map." + name + ".source"] = from;
+  if (auto s = costlayers::writeLayerStack(*layers, o.out); !s) return fail(s.error().message);
+  if (!o.png.empty()) {
+    costlayers::BinaryMaps drawn;  // the set's maps, the intel's and the masks
+    const std::vector<std::string> sources = set->sources();
+    const auto listed = [](const std::vector<std::string>& v, const std::string& n) {
+      return std::find(v.begin(), v.end(), n) != v.end();
+    };
+    for (const auto& [name, grid] : maps)
+      if (listed(sources, name) || listed(intelFeatures, name) || listed(maskNames, name)) drawn.emplace(name, grid);
+    if (auto s = costlayers::writeFeatureMapPng(drawn, o.png, o.pngScale); !s) return fail(s.error().message);
+  }
+  const auto& g = stack->geometry();
+  json mapsJson = json::object();
+  for (const auto& [name, grid] : maps) {
+    std::size_t cells = 0;
+    for (const std::uint8_t v : grid.values()) cells += v != 0;
+    mapsJson[name] = {{"source", origin[name]}, {"cells", cells}};
+  }
+  if (jsonOut) {
+    std::cout << json{{"latnav_version", kVersion},
+                      {"feature_set", set->name},
+                      {"features", stack->names()},
+                      {"maps", mapsJson},
+                      {"width", g.width},
+                      {"height", g.height},
+                      {"resolution_m", g.resolution_m},
+                      {"origin", {g.origin.x, g.origin.y}},
+                      {"geometry_from", geometryFrom},
+                      {"scans", scanCount},
+                      {"labelled_cells", labelledCells},
+                      {"unknown_pixels", unknownPixels},
+                      {"images_outside_trajectory", imagesOutside},
+                      {"keyframes_off_grid", keyframesOffGrid},
+                      {"beyond_range_share", beyondRangeShare},
+                      {"unused_terrain_classes", unusedClasses},
+                      {"label_layer", terrainLabels ? json(kTerrainLabelLayer) : json(nullptr)},
+                      {"seconds", seconds},
+                      {"out", o.out},
+                      {"png", o.png}}
+                     .dump(2)
+              << "\n";
+    return kExitOk;
+  }
+  std::cout << "feature set '" << set->name << "': " << stack->count() << " features on " << g.width << " x "
+            << g.height << " cells at " << g.resolution_m << " m/cell (";
+  for (std::size_t i = 0; i < stack->count(); ++i) std::cout << (i ? ", " : "") << stack->info()[i].name;
+  std::cout << ")\n  maps:";
+  for (const auto& [name, info] : mapsJson.items())
+    std::cout << "\n    " << name << ": " << info["cells"].get<std::size_t>() << " cells from "
+              << info["source"].get<std::string>();
+  if (!o.keyframes.empty() || bagImages)
+    std::cout << "\n  terrain: " << labelledCells << " cells labelled"
+              << (unknownPixels ? ", " + std::to_string(unknownPixels) + " pixels of unknown colours" : "")
+              << (imagesOutside ? ", " + std::to_string(imagesOutside) + " images outside the trajectory's time span skipped"
+                                : "")
+              << "; layer " << kTerrainLabelLayer << ": the terrain class per cell";
+  std::cout << "\n  built in " << seconds << " s; wrote " << o.out << (o.png.empty() ? "" : " and " + o.png) << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+struct MapCommands {
+  MapBuildOptions mo;
+  FeaturesBuildOptions fo;
+  CLI::App *mapBuild = nullptr, *featuresBuild = nullptr;
+};
+
+std::shared_ptr<MapCommands> addMapCommands(CLI::App& app) {
+  auto c = std::make_shared<MapCommands>();
+  auto& mo = c->mo;
+  auto& fo = c->fo;
+  // map
+  auto* mapCmd = app.add_subcommand("map", "build maps from sensor logs");
+  mapCmd->require_subcommand(1);
+  auto* mapBuild = mapCmd->add_subcommand(
+      "build",
+      "integrate a laser log (CARMEN .log[.gz] or latnav scan CSV) and/or PCD point clouds into a log-odds map; write "
+      "ROS YAML + PGM");
+  mapBuild->add_option("--scans", mo.source.scans,
+                       "laser logs: CARMEN FLASER/ROBOTLASER1 (.gz read directly) or scan CSV; several are fused in "
+                       "the order given (--scans A B, or --scans A --scans B)");
+  addBagOptions(mapBuild, mo.source);
+  mapBuild->add_option("--cloud-topic", mo.source.cloudTopic,
+                       "with --bag: a sensor_msgs/PointCloud2 topic too, each cloud at the interpolated pose (the "
+                       "sensor's mount: --sensor-offset, --sensor-height); --scan-topic '' for clouds alone");
+  mapBuild->add_option("--sensor-height", mo.source.sensorHeight, "with --cloud-topic: the sensor's height above the ground [m]")
+      ->capture_default_str();
+  mapBuild->add_option("--clouds", mo.clouds,
+                       "point clouds: PCD files (0.7, DATA ascii or binary; VIEWPOINT = sensor pose), integrated after "
+                       "the scans in the order given; with or instead of --scans");
+  mapBuild->add_option("--resolution", mo.resolution, "[m/cell]")->capture_default_str();
+  mapBuild->add_option("--out", mo.out, "ROS map YAML to write (the PGM goes beside it)")->required();
+  mapBuild->add_option("--png", mo.png, "also write a picture of the log-odds");
+  mapBuild->add_option("--max-range", mo.maxRange, "[m] readings at or beyond are no return; 0: the log's")
+      ->capture_default_str();
+  mapBuild->add_option("--clearing-range", mo.clearingRange, "[m] how far a no-return beam clears")->capture_default_str();
+  mapBuild->add_option("--padding", mo.padding, "[m] margin around the poses and beam ends")->capture_default_str();
+
+  // features
+  auto* featuresCmd = app.add_subcommand("features", "environment feature maps (binary maps, blurred copies, bias)");
+  featuresCmd->require_subcommand(1);
+  auto* featuresBuild = featuresCmd->add_subcommand(
+      "build",
+      "build a behaviour's feature stack from its sources (maps, laser log, label images, masks, intel); write it as "
+      "a layer stack");
+  featuresBuild->add_option("--set", fo.set, "feature set YAML (e.g. features/standard.yaml)")->required();
+  featuresBuild->add_option("--maps", fo.maps,
+                            "ROS map YAMLs, occupied = 1, each map.yaml[:name] (name: the file stem)");
+  featuresBuild->add_option("--stack", fo.stack, "layer stack folder: every layer is a binary map (value >= 0.5)");
+  featuresBuild->add_option("--grid", fo.grid,
+                            "the grid: width,height,resolution,origin_x,origin_y (cells, m/cell, m); default: the "
+                            "first map's, else the laser log's bounds");
+  featuresBuild->add_option("--scans", fo.source.scans,
+                            "laser logs (CARMEN .log[.gz] or scan CSV; several fused in the order given): the "
+                            "'obstacle' map, the log-odds occupancy");
+  addBagOptions(featuresBuild, fo.source);
+  featuresBuild->add_option("--resolution", fo.resolution, "[m/cell] of a grid taken from the laser log's bounds")
+      ->capture_default_str();
+  featuresBuild->add_option("--padding", fo.padding, "[m] margin of a grid taken from the laser log's bounds")
+      ->capture_default_str();
+  featuresBuild->add_option("--max-range", fo.maxRange, "[m] laser readings at or beyond are no return; 0: the log's")
+      ->capture_default_str();
+  featuresBuild->add_option("--clearing-range", fo.clearingRange, "[m] how far a no-return beam clears")
+      ->capture_default_str();
+  featuresBuild->add_option("--solid-classes", fo.solidClasses,
+                            "terrain classes of --keyframes that join the obstacle map (the navigator's rule)")
+      ->capture_default_str();
+  featuresBuild->add_flag("--no-solid-fusion", fo.noSolidFusion, "keep the obstacle map the LiDAR's alone");
+  featuresBuild->add_option("--obstacle-log-odds", fo.obstacleLogOdds,
+                            "observed cells with log-odds >= this are obstacles")
+      ->capture_default_str();
+  featuresBuild->add_option("--camera", fo.camera, "camera YAML: intrinsics, max range, mounting (with --keyframes)");
+  featuresBuild->add_option("--keyframes", fo.keyframes,
+                            "keyframe list YAMLs (several: projected in the order given, one camera): label images "
+                            "and camera or robot poses; one map per terrain class");
+  featuresBuild->add_option("--classes", fo.classes, "terrain class table YAML: segmenter labels -> terrain classes");
+  featuresBuild->add_option("--colours", fo.colours,
+                            "colour table (id name R G B lines, e.g. RUGD's): label images are colour-coded");
+  featuresBuild->add_option("--image-topic", fo.imageTopic,
+                            "with --bag: sensor_msgs/Image topic of label images (mono8/16, or colour with --colours), "
+                            "each at the --odom-topic pose interpolated to its stamp; instead of --camera/--keyframes");
+  featuresBuild->add_option("--camera-info-topic", fo.cameraInfoTopic,
+                            "with --image-topic: sensor_msgs/CameraInfo topic (K, size, plumb_bob D)")
+      ->capture_default_str();
+  featuresBuild->add_option("--camera-mount", fo.cameraMount,
+                            "with --image-topic: camera body in the robot frame, x,y,z,roll,pitch,yaw [m, rad] "
+                            "(camera.yaml's mounting: x forward, z up, pitch > 0 looks down)")
+      ->capture_default_str();
+  featuresBuild->add_option("--camera-max-range", fo.cameraMaxRange,
+                            "with --image-topic: [m] cells farther away get no votes (camera.yaml's max_range_m); 0: 15")
+      ->capture_default_str();
+  featuresBuild->add_option("--masks", fo.masks,
+                            "binary mask images, one pixel per cell, row 0 = top: mask.png[:name] (name: the stem)");
+  featuresBuild->add_option("--intel", fo.intel, "zones of danger / polygons YAML, rasterised onto the maps");
+  featuresBuild->add_option("--out", fo.out, "layer stack folder to write")->required();
+  featuresBuild->add_option("--png", fo.png, "also write a colour picture of the binary maps");
+  featuresBuild->add_option("--png-scale", fo.pngScale, "pixels per cell in the picture")->capture_default_str();
+  featuresBuild->add_flag("--missing-empty", fo.missingEmpty, "a map the set needs but nobody gives is all zeros");
+  featuresBuild->add_option("--threads", fo.threads, "build threads; 0: all cores")->capture_default_str();
+  c->mapBuild = mapBuild;
+  c->featuresBuild = featuresBuild;
+  return c;
+}
+
+int runMapCommands(const MapCommands& c, bool jsonOut) {
+  if (*c.mapBuild) return runMapBuild(c.mo, jsonOut);
+  if (*c.featuresBuild) {
+    FeaturesBuildOptions fo = c.fo;
+    fo.scanTopicGiven = c.featuresBuild->count("--scan-topic") > 0;
+    return runFeaturesBuild(fo, jsonOut);
+  }
+  return -1;
+}
+
+}  // namespace latnav::app
