@@ -124,19 +124,26 @@ struct MapBuildOptions {
   double resolution = 0.05, maxRange = 0.0, clearingRange = 10.0, padding = 1.0;
 };
 
+//! The laser log and grid options map build and features build share: the message for the first
+//! that is out of range, or nothing.
+std::optional<std::string> badLogGridOption(double resolution, double maxRange, double clearingRange, double padding) {
+  if (!(resolution > 0) || !std::isfinite(resolution))
+    return "--resolution: expected a cell size in metres > 0, got " + std::to_string(resolution);
+  if (!(maxRange >= 0) || !std::isfinite(maxRange))
+    return "--max-range: expected a range in metres > 0 (0: the log's), got " + std::to_string(maxRange);
+  if (!(clearingRange >= 0) || !std::isfinite(clearingRange))
+    return "--clearing-range: expected a range in metres >= 0, got " + std::to_string(clearingRange);
+  if (!(padding >= 0) || !std::isfinite(padding))
+    return "--padding: expected a margin in metres >= 0, got " + std::to_string(padding);
+  return std::nullopt;
+}
+
 // latnav map build: a laser log and/or point clouds into a log-odds map, written as ROS YAML +
 // PGM (and a PNG).
 int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
   if (!o.source.given() && o.clouds.empty())
     return fail("map build: expected a laser log (--scans LOG or --bag B.bag) and/or point clouds (--clouds A.pcd ...)");
-  if (!(o.resolution > 0) || !std::isfinite(o.resolution))
-    return fail("--resolution: expected a cell size in metres > 0, got " + std::to_string(o.resolution));
-  if (!(o.maxRange >= 0) || !std::isfinite(o.maxRange))
-    return fail("--max-range: expected a range in metres > 0 (0: the log's), got " + std::to_string(o.maxRange));
-  if (!(o.clearingRange >= 0) || !std::isfinite(o.clearingRange))
-    return fail("--clearing-range: expected a range in metres >= 0, got " + std::to_string(o.clearingRange));
-  if (!(o.padding >= 0) || !std::isfinite(o.padding))
-    return fail("--padding: expected a margin in metres >= 0, got " + std::to_string(o.padding));
+  if (auto bad = badLogGridOption(o.resolution, o.maxRange, o.clearingRange, o.padding)) return fail(*bad);
   costlayers::CarmenReadOptions readOptions;
   readOptions.maxRange_m = o.maxRange;
   costlayers::ScanLogData noScans;
@@ -358,14 +365,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   if (o.keyframes.empty() && !bagImages && (!o.camera.empty() || !o.classes.empty() || !o.colours.empty()))
     return fail("--camera, --classes and --colours go with --keyframes K (the label images to project) or with "
                 "--bag B --image-topic I");
-  if (!(o.resolution > 0) || !std::isfinite(o.resolution))
-    return fail("--resolution: expected a cell size in metres > 0, got " + std::to_string(o.resolution));
-  if (!(o.maxRange >= 0) || !std::isfinite(o.maxRange))
-    return fail("--max-range: expected a range in metres > 0 (0: the log's), got " + std::to_string(o.maxRange));
-  if (!(o.clearingRange >= 0) || !std::isfinite(o.clearingRange))
-    return fail("--clearing-range: expected a range in metres >= 0, got " + std::to_string(o.clearingRange));
-  if (!(o.padding >= 0) || !std::isfinite(o.padding))
-    return fail("--padding: expected a margin in metres >= 0, got " + std::to_string(o.padding));
+  if (auto bad = badLogGridOption(o.resolution, o.maxRange, o.clearingRange, o.padding)) return fail(*bad);
   if (!std::isfinite(o.obstacleLogOdds))
     return fail("--obstacle-log-odds: expected a finite log-odds threshold, got " + std::to_string(o.obstacleLogOdds));
   // "built in" counts everything from here: reading the sources, the scans' integration, the
