@@ -269,7 +269,7 @@ struct FeaturesBuildOptions {
   bool noSolidFusion = false;
   bool missingEmpty = false;
   int threads = 0;
-  int pngScale = 1;
+  int pngScale = 0;  // 0: the smallest whole scale that makes the longer side at least 600 px
 };
 
 // "path[:name]" (a colon followed by no '/' names the map); name defaults to the file's stem.
@@ -366,6 +366,8 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     return fail("--camera, --classes and --colours go with --keyframes K (the label images to project) or with "
                 "--bag B --image-topic I");
   if (auto bad = badLogGridOption(o.resolution, o.maxRange, o.clearingRange, o.padding)) return fail(*bad);
+  if (o.pngScale < 0 || o.pngScale > 64)
+    return fail("--png-scale: expected pixels per cell in [1, 64], or 0 (automatic), got " + std::to_string(o.pngScale));
   if (!std::isfinite(o.obstacleLogOdds))
     return fail("--obstacle-log-odds: expected a finite log-odds threshold, got " + std::to_string(o.obstacleLogOdds));
   // "built in" counts everything from here: reading the sources, the scans' integration, the
@@ -690,7 +692,10 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     };
     for (const auto& [name, grid] : maps)
       if (listed(sources, name) || listed(intelFeatures, name) || listed(maskNames, name)) drawn.emplace(name, grid);
-    if (auto s = costlayers::writeFeatureMapPng(drawn, o.png, o.pngScale); !s) return fail(s.error().message);
+    // Automatic scale: at least 600 px on the longer side (small sites are magnified), whole pixels per cell.
+    const int longer = std::max(stack->geometry().width, stack->geometry().height);
+    const int scale = o.pngScale > 0 ? o.pngScale : std::max(1, (600 + longer - 1) / std::max(1, longer));
+    if (auto s = costlayers::writeFeatureMapPng(drawn, o.png, scale); !s) return fail(s.error().message);
   }
   const auto& g = stack->geometry();
   json mapsJson = json::object();
@@ -838,7 +843,9 @@ std::shared_ptr<MapCommands> addMapCommands(CLI::App& app) {
   featuresBuild->add_option("--intel", fo.intel, "zones of danger / polygons YAML, rasterised onto the maps");
   featuresBuild->add_option("--out", fo.out, "layer stack folder to write")->required();
   featuresBuild->add_option("--png", fo.png, "also write a colour picture of the binary maps");
-  featuresBuild->add_option("--png-scale", fo.pngScale, "pixels per cell in the picture")->capture_default_str();
+  featuresBuild->add_option("--png-scale", fo.pngScale,
+                            "pixels per cell in the picture (0: the smallest that makes its longer side >= 600 px)")
+      ->capture_default_str();
   featuresBuild->add_flag("--missing-empty", fo.missingEmpty, "a map the set needs but nobody gives is all zeros");
   featuresBuild->add_option("--threads", fo.threads, "build threads; 0: all cores")->capture_default_str();
   c->mapBuild = mapBuild;

@@ -19,7 +19,7 @@ demos=(edge1.csv edge2.csv edge3.csv edge4.csv)
 "$bin" features build --set features/edge_of_road.yaml --grid 80,80,0.25,0,0 \
   --scans $site/scans.csv --camera $site/camera.yaml --keyframes $site/keyframes.yaml \
   --classes $site/classes.yaml --intel examples/intel/site_zones.yaml \
-  --out "$out/site" --png "$out/site.png" --png-scale 4 > "$out/features.txt"
+  --out "$out/site" --png "$out/site.png" > "$out/features.txt"
 "$bin" map build --scans $site/scans.csv --resolution 0.25 --padding 12 --out "$out/map.yaml" > "$out/map.txt"
 
 "$bin" train --demos "${demos[@]/#/$site/demos/}" --held-out $site/demos/heldout.csv \

@@ -548,8 +548,10 @@ TEST(FeaturesCli, BuildsFromALayerStackPlusIntel) {
   EXPECT_EQ(stack->value(*stack->indexOf("road"), 25, 3), 1.0f);
   EXPECT_TRUE(fs::exists(png));
   const cv::Mat img = cv::imread(png.string(), cv::IMREAD_COLOR);
-  EXPECT_EQ(img.cols, 50);
-  EXPECT_EQ(img.at<cv::Vec3b>(g.height - 1 - 20, 20), cv::Vec3b(0, 0, 230));  // avoidance red
+  // 50 x 40 cells, automatic scale: 12 px per cell, the longer side 600 px.
+  EXPECT_EQ(img.cols, 600);
+  EXPECT_EQ(img.rows, 480);
+  EXPECT_EQ(img.at<cv::Vec3b>((g.height - 1 - 20) * 12 + 6, 20 * 12 + 6), cv::Vec3b(0, 0, 230));  // avoidance red
 
   // Without intel the standard set lacks "avoidance": exit 2 naming it, unless --missing-empty.
   auto noIntel = runLatnav(common + " --out " + tmp("cli_out2").string());
