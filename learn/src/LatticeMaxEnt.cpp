@@ -570,6 +570,7 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     }
     const double change = std::max(std::log(up), -std::log(down));
     ev.backwardSweeps = sweep;
+    if (warmStart && !std::isfinite(change)) return coldInstead();  // y under- or overflowed
     const double ys = ws.scaled[ws.rank[startState]];
     if (!(ys < solver.scaledLimit) || !(ys > 1.0 / solver.scaledLimit)) {
       if (warmStart) return coldInstead();  // W moved too far from the potential for y
