@@ -12,8 +12,6 @@
 namespace latnav::lattice {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 // Every step of the plan is a valid action whose costs sum to the reported cost.
 void expectConsistentPlan(const LatticeEnvironment& env, const LatticePlanner& planner, const PlanResult& r) {
   ASSERT_FALSE(r.plan.empty());
