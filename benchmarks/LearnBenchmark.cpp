@@ -108,6 +108,25 @@ void BM_LikelihoodAndGradient(benchmark::State& state) {
 }
 BENCHMARK(BM_LikelihoodAndGradient)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// The fixture's first demonstration on the lattice of a generated set (0.25 m, turning radius
+// 0.6 m, the IOC profile's): the differential-drive set (144 primitives) or the forward-only car
+// set (96).
+const learn::LatticeDemonstration& latticeDemo(primitives::DriveModel model) {
+  const auto make = [](primitives::DriveModel m) {
+    const auto& f = fixture();
+    primitives::GeneratorParams gp;
+    gp.resolution_m = 0.25;
+    gp.turningRadius_m = 0.6;
+    gp.model = m;
+    auto set = std::make_shared<const primitives::MotionPrimitiveSet>(primitives::generatePrimitives(gp).value());
+    const auto traj = learn::cellsToTrajectory(f.demos[0].cells, f.stack->geometry());
+    return learn::makeLatticeDemonstration("d0", traj, f.stack, f.lethal, set, {}).value();
+  };
+  static const auto diff = make(primitives::DriveModel::Differential);
+  static const auto car = make(primitives::DriveModel::CarForward);
+  return model == primitives::DriveModel::Differential ? diff : car;
+}
+
 // The lattice learner (issue 23) on the same demonstration: 400 x 400 cells x 16 headings with a
 // generated differential-drive set (0.25 m, turning radius 0.6 m, the IOC profile's) and the
 // same 21 features plus 4 primitive terms. Reference in the same run: BM_LikelihoodAndGradient.
@@ -115,18 +134,8 @@ void BM_LatticeLikelihoodAndGradient(benchmark::State& state) {
   const auto& f = fixture();
   // state.range(0): 0 the differential-drive set (144 primitives), 1 the forward-only car set
   // (96; the issue's target names a 64-primitive set).
-  const auto makeDemo = [&](primitives::DriveModel model) {
-    primitives::GeneratorParams gp;
-    gp.resolution_m = 0.25;
-    gp.turningRadius_m = 0.6;
-    gp.model = model;
-    auto set = std::make_shared<const primitives::MotionPrimitiveSet>(primitives::generatePrimitives(gp).value());
-    const auto traj = learn::cellsToTrajectory(f.demos[0].cells, f.stack->geometry());
-    return learn::makeLatticeDemonstration("d0", traj, f.stack, f.lethal, set, {}).value();
-  };
-  static const auto diff = makeDemo(primitives::DriveModel::Differential);
-  static const auto car = makeDemo(primitives::DriveModel::CarForward);
-  const auto& demo = state.range(0) == 0 ? diff : car;
+  const auto& demo =
+      latticeDemo(state.range(0) == 0 ? primitives::DriveModel::Differential : primitives::DriveModel::CarForward);
   learn::LatticeWorkspace ws;
   std::vector<double> params(f.theta);
   params.resize(f.theta.size() + learn::kPrimitiveTerms, 0.0);
@@ -151,12 +160,7 @@ BENCHMARK(BM_LatticeLikelihoodAndGradient)->Unit(benchmark::kMillisecond)->MinTi
 // from its predecessor's states, W and D; every kWarmRefresh + 1-th evaluation is cold.
 void BM_LatticeLikelihoodAndGradientWarm(benchmark::State& state) {
   const auto& f = fixture();
-  primitives::GeneratorParams gp;
-  gp.resolution_m = 0.25;
-  gp.turningRadius_m = 0.6;
-  auto set = std::make_shared<const primitives::MotionPrimitiveSet>(primitives::generatePrimitives(gp).value());
-  const auto traj = learn::cellsToTrajectory(f.demos[0].cells, f.stack->geometry());
-  const auto demo = learn::makeLatticeDemonstration("d0", traj, f.stack, f.lethal, set, {}).value();
+  const auto& demo = latticeDemo(primitives::DriveModel::Differential);
   learn::LatticeWorkspace ws;
   learn::LatticeWarmStart warm;
   std::vector<double> params(f.theta);

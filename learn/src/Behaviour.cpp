@@ -44,7 +44,7 @@ void emitFeatureSet(YAML::Emitter& out, const costlayers::FeatureSet& set) {
 }
 
 //! The model's cost per cell length, as written in behaviour files: "3 + exp(theta^T phi)".
-std::string costForm(double minStepCost = kMinStepCost) { return number(minStepCost) + " + exp(theta^T phi)"; }
+std::string costForm(double minStepCost) { return number(minStepCost) + " + exp(theta^T phi)"; }
 
 }  // namespace
 

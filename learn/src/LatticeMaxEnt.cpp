@@ -416,10 +416,6 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     auto& heap = ws.heap;
     heap.clear();
     const auto push = [&](double d, std::size_t s) { heap.push(d, static_cast<std::uint32_t>(s)); };
-    const auto pop = [&] {
-      const auto [d, s] = heap.pop();
-      return std::pair<double, std::size_t>{d, s};
-    };
     for (int h = 0; h < nh; ++h) {
       ws.hard[static_cast<std::size_t>(h) * nCells + goalCell] = 0.0;
       push(0.0, static_cast<std::size_t>(h) * nCells + goalCell);
@@ -433,7 +429,7 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     const int startX = demo.steps.front().x, startY = demo.steps.front().y;
     const double boundPerCell = (model.minStepCost + termWeight[kLength]) * (1.0 - 1e-9);
     while (!heap.empty()) {
-      const auto [d, s] = pop();
+      const auto [d, s] = heap.pop();
       if (d > ws.hard[s]) continue;
       if (d > limit) break;
       int x, y, h;
@@ -467,7 +463,7 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     push(0.0, startState);
     ws.order.clear();
     while (!heap.empty()) {
-      const auto [d, s] = pop();
+      const auto [d, s] = heap.pop();
       if (d > ws.fromStart[s]) continue;
       ws.order.push_back(static_cast<std::uint32_t>(s));
       if (isGoal(s)) continue;
@@ -624,9 +620,9 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   }
   if (warm != nullptr) {
     // The states by their new W, with W and D, for the next evaluation.
-    ws.fill.resize(n);
-    for (std::uint32_t r = 0; r < n; ++r) ws.fill[r] = r;
-    std::sort(ws.fill.begin(), ws.fill.end(), [&](std::uint32_t a, std::uint32_t b) {
+    ws.byValue.resize(n);
+    for (std::uint32_t r = 0; r < n; ++r) ws.byValue[r] = r;
+    std::sort(ws.byValue.begin(), ws.byValue.end(), [&](std::uint32_t a, std::uint32_t b) {
       const double va = ws.value[ws.order[a]], vb = ws.value[ws.order[b]];
       return va < vb || (va == vb && ws.order[a] < ws.order[b]);
     });
@@ -634,7 +630,7 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     warm->value.resize(n);
     warm->visits.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
-      const std::uint32_t s = ws.order[ws.fill[k]];
+      const std::uint32_t s = ws.order[ws.byValue[k]];
       warm->states[k] = s;
       warm->value[k] = ws.value[s];
       warm->visits[k] = ws.visits[s];
@@ -755,30 +751,16 @@ core::Expected<TrainResult> trainLatticeMaxEnt(const std::vector<LatticeDemonstr
   DemoPool pool(std::max(1, std::min<int>(options.threads, static_cast<int>(demos.size()))));
   std::vector<LatticeWorkspace> workspaces(static_cast<std::size_t>(pool.threads()));
   std::vector<LatticeWarmStart> warm(demos.size());
-  std::vector<std::vector<double>> gradients(demos.size());
-  std::vector<LatticeEvaluation> results(demos.size());
+  std::vector<std::vector<double>> gradients;
+  std::vector<LatticeEvaluation> results;
   bool useWarm = true;
   const Evaluator evaluate = [&](const std::vector<double>& params, const SolverOptions& solver,
                                  std::vector<double>* gradient) {
-    auto job = [&](std::size_t i, int t) {
-      auto& g = gradients[i];
-      g.assign(np, 0.0);
-      results[i] = evaluateLatticeDemonstration(params, demos[i], workspaces[static_cast<std::size_t>(t)], model, solver,
-                                                gradient != nullptr ? &g : nullptr, useWarm ? &warm[i] : nullptr);
-    };
-    pool.run(demos.size(), job);
-    Objective obj;
-    if (gradient != nullptr) gradient->assign(np, 0.0);
-    for (std::size_t i = 0; i < demos.size(); ++i) {
-      const auto& r = results[i];
-      obj.logLikelihood += r.logLikelihood;
-      obj.worstSweeps = std::max({obj.worstSweeps, r.backwardSweeps, r.forwardSweeps});
-      if (r.status != SolveStatus::Converged) obj.converged = false;
-      if (gradient != nullptr)
-        for (std::size_t j = 0; j < np; ++j) (*gradient)[j] += gradients[i][j];
-    }
-    if (!std::isfinite(obj.logLikelihood)) obj.converged = false;
-    return obj;
+    return evaluateOnPool(pool, demos.size(), np, gradient, gradients, results,
+                          [&](std::size_t i, int t, std::vector<double>* g) {
+                            return evaluateLatticeDemonstration(params, demos[i], workspaces[static_cast<std::size_t>(t)],
+                                                                model, solver, g, useWarm ? &warm[i] : nullptr);
+                          });
   };
   // Warm-started solves are dropped (from then on cold) when a line search fails.
   const auto dropWarm = [&] {

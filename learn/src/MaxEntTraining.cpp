@@ -46,31 +46,13 @@ struct EvalScratch {
 Objective evaluateWith(DemoPool& pool, EvalScratch& scratch, const std::vector<double>& theta,
                        const std::vector<Demonstration>& demos, const SolverOptions& options,
                        std::vector<double>* gradient) {
-  const std::size_t nf = theta.size();
   scratch.workspaces.resize(static_cast<std::size_t>(pool.threads()));
-  scratch.gradients.resize(demos.size());
-  scratch.results.resize(demos.size());
   scratch.warm.resize(demos.size());
-  auto job = [&](std::size_t i, int t) {
-    auto& g = scratch.gradients[i];
-    g.assign(nf, 0.0);
-    scratch.results[i] = evaluateDemonstration(theta, demos[i], scratch.workspaces[static_cast<std::size_t>(t)],
-                                               options, gradient != nullptr ? &g : nullptr,
-                                               scratch.useWarm ? &scratch.warm[i] : nullptr);
-  };
-  pool.run(demos.size(), job);
-  Objective obj;
-  if (gradient != nullptr) gradient->assign(nf, 0.0);
-  for (std::size_t i = 0; i < demos.size(); ++i) {
-    const auto& r = scratch.results[i];
-    obj.logLikelihood += r.logLikelihood;
-    obj.worstSweeps = std::max({obj.worstSweeps, r.backwardSweeps, r.forwardSweeps});
-    if (r.status != SolveStatus::Converged) obj.converged = false;
-    if (gradient != nullptr)
-      for (std::size_t f = 0; f < nf; ++f) (*gradient)[f] += scratch.gradients[i][f];
-  }
-  if (!std::isfinite(obj.logLikelihood)) obj.converged = false;
-  return obj;
+  return evaluateOnPool(pool, demos.size(), theta.size(), gradient, scratch.gradients, scratch.results,
+                        [&](std::size_t i, int t, std::vector<double>* g) {
+                          return evaluateDemonstration(theta, demos[i], scratch.workspaces[static_cast<std::size_t>(t)],
+                                                       options, g, scratch.useWarm ? &scratch.warm[i] : nullptr);
+                        });
 }
 
 }  // namespace

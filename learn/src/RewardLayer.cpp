@@ -70,9 +70,9 @@ core::Status IocRewardLayer::setBehaviour(const Behaviour& behaviour) {
   std::shared_ptr<const PrimitiveTerms> terms;
   if (behaviour.model == "lattice")
     terms = std::make_shared<const PrimitiveTerms>(PrimitiveTerms{behaviour.primitiveTerms, behaviour.minTurnInPlaceCost,
-                                                                   behaviour.headingFeatures, behaviour.headingTerms});
+                                                                   behaviour.headingFeatures, behaviour.headingTerms,
+                                                                   behaviour.minStepCost});
   terms_.store(std::move(terms));
-  minStepCost_.store(behaviour.model == "lattice" ? behaviour.minStepCost : kMinStepCost);
   dirty_ = true;
   return core::Ok{};
 }
@@ -184,7 +184,8 @@ void IocRewardLayer::update(const core::CostGrid& /*master*/, const costlayers::
   const std::size_t nf = features_->count();
   const double* theta = weights->data();
   const double perMetre = scale_ / features_->geometry().resolution_m;
-  const double floor = minStepCost_.load();
+  const auto terms = terms_.load();
+  const double floor = terms ? terms->minStepCost : kMinStepCost;
   const float* values = features_->values().data();
   const std::uint8_t* seen =
       observed_ && observed_->geometry() == features_->geometry() ? observed_->values().data() : nullptr;

@@ -4,7 +4,9 @@
 // solver's tolerance loosened while far from the optimum, the time budget kept, and the best
 // weights so far returned with a status (see trainMaxEnt in MaxEntIoc.hpp); and the pool of
 // workers both evaluate their demonstrations on.
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -92,6 +94,36 @@ class DemoPool {
   std::uint64_t generation_ = 0;
   bool quit_ = false;
 };
+
+//! Evaluates demonstrations 0 .. count - 1 on the pool, evaluate(i, thread, gradient or nullptr)
+//! returning demonstration i's evaluation (logLikelihood, backwardSweeps, forwardSweeps, status;
+//! its gradient ADDED to the buffer given), and sums them in order: each demonstration has its own
+//! gradient buffer, so the result does not depend on the thread count. Both learners use it.
+template <typename Evaluation, typename Evaluate>
+Objective evaluateOnPool(DemoPool& pool, std::size_t count, std::size_t parameters, std::vector<double>* gradient,
+                         std::vector<std::vector<double>>& gradients, std::vector<Evaluation>& results,
+                         const Evaluate& evaluate) {
+  gradients.resize(count);
+  results.resize(count);
+  auto job = [&](std::size_t i, int thread) {
+    auto& g = gradients[i];
+    g.assign(parameters, 0.0);
+    results[i] = evaluate(i, thread, gradient != nullptr ? &g : nullptr);
+  };
+  pool.run(count, job);
+  Objective obj;
+  if (gradient != nullptr) gradient->assign(parameters, 0.0);
+  for (std::size_t i = 0; i < count; ++i) {
+    const auto& r = results[i];
+    obj.logLikelihood += r.logLikelihood;
+    obj.worstSweeps = std::max({obj.worstSweeps, r.backwardSweeps, r.forwardSweeps});
+    if (r.status != SolveStatus::Converged) obj.converged = false;
+    if (gradient != nullptr)
+      for (std::size_t j = 0; j < parameters; ++j) (*gradient)[j] += gradients[i][j];
+  }
+  if (!std::isfinite(obj.logLikelihood)) obj.converged = false;
+  return obj;
+}
 
 //! The total LL of the demonstrations at theta under the solver's options, and (when `gradient`
 //! is given) its gradient, resized to theta.

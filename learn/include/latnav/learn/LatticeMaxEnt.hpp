@@ -163,7 +163,8 @@ struct LatticeWorkspace {
   std::vector<double> visits;     //!< D per state: expected visits from the start
   std::vector<double> cellEntries;  //!< expected cell lengths entered per cell (gradient)
   std::vector<std::uint32_t> order, rank;
-  std::vector<std::uint32_t> rowBegin, edgeTo, edgeFrom, edgeIndex, fill;
+  std::vector<std::uint32_t> rowBegin, edgeTo, edgeFrom, edgeIndex;
+  std::vector<std::uint32_t> byValue;  //!< ranks sorted by the new W (the warm start's order)
   std::vector<double> coef, scaled, flow;
   std::vector<double> acc;  //!< forward passes: G(s) coef pushed to each target, taken in its turn
   std::vector<double> potential;  //!< per rank: the reference potential P (B cold, the earlier W warm)
@@ -206,8 +207,9 @@ std::size_t latticeParameterCount(const costlayers::FeatureStack& stack, const L
 //! `warm` (optional, per demonstration; empty: none): with an earlier evaluation's states, W and
 //! D (as left there by this function), the evaluation solves for the same states, with that W
 //! as the reference potential and order and that D as the forward passes' start: no Dijkstra
-//! searches and far fewer passes when the parameters moved little; the same answer on those
-//! states to the tolerance (the passes contract from any start, not monotonically). Every
+//! searches (the passes take about as many sweeps as cold ones: what is left travels against
+//! the order); the same answer on those states to the tolerance (the passes contract from any
+//! start, not monotonically). Every
 //! kWarmRefresh-th evaluation, a start not among those states, or a y that leaves
 //! [1/scaledLimit, scaledLimit] is evaluated cold instead, so the states track the parameters.
 //! It is set to this evaluation's states, W and D (cleared when the evaluation fails).

@@ -96,10 +96,10 @@ class IocRewardLayer : public costlayers::CostLayer {
     double minTurnInPlaceCost = 0.0;
     std::vector<HeadingFeatureSpec> headingFeatures;
     std::vector<double> headingTerms;
+    double minStepCost = 3.0;  //!< the lattice behaviour's floor c_min (none set: kMinStepCost)
   };
 
   std::atomic<std::shared_ptr<const PrimitiveTerms>> terms_;
-  std::atomic<double> minStepCost_{3.0};  //!< c_min: the behaviour's floor (grid: kMinStepCost = 3)
   std::atomic<std::size_t> featureCount_{0};  //!< the stack's, for setWeights from other threads
   std::atomic<bool> dirty_{true};             //!< everything (weights or the stack replaced)
   costlayers::CellWindow partialDirty_{};      //!< master cells whose features changed in place
