@@ -167,7 +167,7 @@ int runBagScans(const BagCommands& c, bool jsonOut) {
   if (log->scans.empty())
     return fail("bag '" + c.bagPath + "': topic '" + c.scanTopic + "': no scan lies within the odometry's time span (" +
                 std::to_string(log->skippedLines) + " outside)");
-  if (auto w = costlayers::writeScanCsv(*log, c.out); !w) return fail(w.error().message);
+  if (auto w = io::writeScanCsv(*log, c.out); !w) return fail(w.error().message);
   if (jsonOut)
     std::cout << json{{"latnav_version", kVersion}, {"bag", c.bagPath}, {"out", c.out}, {"scans", log->scans.size()},
                       {"skipped", log->skippedLines}}

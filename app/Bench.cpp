@@ -31,7 +31,7 @@
 #include "latnav/primitives/Nav2LatticeFormat.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
 
-namespace latnav::navstack {
+namespace latnav::app {
 
 namespace fs = std::filesystem;
 
@@ -68,7 +68,7 @@ struct Scenario {
 //! A planner of a bench run: the scenario's lattice search, a baseline, or a profile's planner.
 struct PlannerSpec {
   std::string name;
-  Profile::PlannerKind kind = Profile::PlannerKind::Lattice;
+  navstack::Profile::PlannerKind kind = navstack::Profile::PlannerKind::Lattice;
   std::string registryName = "lattice";  //!< its name in navstack::PlannerRegistry
   bool scenarioLattice = true;  //!< Lattice: the scenario's own params (else `lattice`)
   lattice::PlannerParams lattice;
@@ -154,11 +154,11 @@ core::Expected<Problem> sbplProblem(const BenchOptions& o, const std::string& en
 // 16 headings, integral cost mode, unknown space lethal, from the top-left wing to the bottom.
 core::Expected<Problem> willowProblem(const BenchOptions& o, lattice::PlannerParams params) {
   const auto t0 = Clock::now();
-  auto map = costlayers::readRosMap(o.dataDir + "/maps/willow-2010-02-18-0.10.yaml");
+  auto map = io::readRosMap(o.dataDir + "/maps/willow-2010-02-18-0.10.yaml");
   if (!map) return map.error();
-  costlayers::RosMap::CostParams cp;
+  io::RosMap::CostParams cp;
   cp.unknownCost = std::numeric_limits<float>::infinity();
-  auto grid = std::make_shared<core::CostGrid>(costlayers::upsample(map->toCostGrid(cp), 4));
+  auto grid = std::make_shared<core::CostGrid>(io::upsample(map->toCostGrid(cp), 4));
   auto prims = primitives::readMprimFile(o.dataDir + "/sbpl/mprim/pr2.mprim");
   if (!prims) return prims.error();
   const auto mode = lattice::CostMode::integralMode({1.0, 0.5});
@@ -234,7 +234,7 @@ core::Expected<nlohmann::json> trainingBudget(double budget_s) {
   constexpr int kSize = 800;
   const core::GridGeometry g{kSize, kSize, 0.5, {0.0, 0.0}};
   const auto t0 = Clock::now();
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   maps["road"] = core::Grid<std::uint8_t>(g, 0);
   maps["grass"] = core::Grid<std::uint8_t>(g, 0);
   for (int y = 0; y < kSize; ++y)
@@ -242,17 +242,17 @@ core::Expected<nlohmann::json> trainingBudget(double budget_s) {
       maps["road"](x, y) = ((x + y) / 37) % 3 == 0;
       maps["grass"](x, y) = ((x / 23) + (y / 23)) % 2 == 0 && ((x + y) / 37) % 3 != 0;
     }
-  costlayers::FeatureSet set;
+  perception::FeatureSet set;
   set.name = "budget";
   for (const auto& [source, radius] : {std::pair<std::string, double>{"road", 2.0}, {"grass", 3.0}}) {
-    costlayers::FeatureMapSpec spec;
+    perception::FeatureMapSpec spec;
     spec.source = source;
     spec.radii = {radius};
     set.maps.push_back(spec);
   }
-  auto built = costlayers::buildFeatureStack(set, maps);
+  auto built = perception::buildFeatureStack(set, maps);
   if (!built) return built.error();
-  auto stack = std::make_shared<const costlayers::FeatureStack>(std::move(*built));
+  auto stack = std::make_shared<const perception::FeatureStack>(std::move(*built));
   const core::Grid<std::uint8_t> lethal(g, 0);
   std::vector<learn::Demonstration> demos;
   const int lo = 5, hi = kSize - 6;
@@ -358,13 +358,13 @@ core::Expected<std::vector<PlannerSpec>> plannerSpecs(const BenchOptions& o) {
     if (name == "lattice") {
       sp.settings = "the scenario's lattice search";
     } else if (name == "grid" || name == "dijkstra") {
-      sp.kind = Profile::PlannerKind::Grid;
+      sp.kind = navstack::Profile::PlannerKind::Grid;
       sp.registryName = name;
       sp.grid.useHeuristic = name == "grid";
       sp.grid.timeLimit_s = o.timeLimit_s;
       sp.settings = std::string("8-connected ") + (name == "grid" ? "A*" : "Dijkstra");
     } else if (auto alg = baselines::parseOmplAlgorithm(name)) {
-      sp.kind = Profile::PlannerKind::Ompl;
+      sp.kind = navstack::Profile::PlannerKind::Ompl;
       sp.registryName = name;
       sp.ompl.algorithm = *alg;
       sp.ompl.space = *space;
@@ -382,12 +382,12 @@ core::Expected<std::vector<PlannerSpec>> plannerSpecs(const BenchOptions& o) {
     specs.push_back(sp);
   }
   for (const auto& file : o.profiles) {
-    auto profile = loadProfile(file);
+    auto profile = navstack::loadProfile(file);
     if (!profile) return core::makeError("bench: --profiles: " + profile.error().message);
     PlannerSpec sp;
     sp.name = profile->name;
     sp.kind = profile->plannerKind;
-    if (sp.kind != Profile::PlannerKind::Lattice) sp.registryName = profile->plannerName;
+    if (sp.kind != navstack::Profile::PlannerKind::Lattice) sp.registryName = profile->plannerName;
     sp.scenarioLattice = false;
     sp.lattice = profile->planner;
     sp.grid = profile->grid;
@@ -406,7 +406,7 @@ core::Expected<std::vector<PlannerSpec>> plannerSpecs(const BenchOptions& o) {
 //! Runs one planner on a scenario's problem; fills the JSON object of the run.
 void runPlanner(const Scenario& sc, const PlannerSpec& sp, const BenchOptions& o, int rep, nlohmann::json& j) {
   if (sc.budget) {  // latnav's own planner and trainer under their budgets; no baselines
-    if (!(sp.kind == Profile::PlannerKind::Lattice && sp.scenarioLattice))
+    if (!(sp.kind == navstack::Profile::PlannerKind::Lattice && sp.scenarioLattice))
       return void(j["skipped"] = "a budget scenario runs latnav's own planner or trainer (planner lattice) only");
     auto r = sc.budget(o);
     if (!r) return void(j["error"] = r.error().message);
@@ -424,16 +424,16 @@ void runPlanner(const Scenario& sc, const PlannerSpec& sp, const BenchOptions& o
   if (!sp.omplTurningRadiusGiven) config.ompl.turningRadius_m = p.turningRadius_m;
   config.ompl.baseCostPerMeter = p.baseCostPerMeter;
   const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(rep);
-  if (sp.kind == Profile::PlannerKind::Ompl) baselines::OmplPlanner::setRandomSeed(seed);  // a fresh child: takes effect
+  if (sp.kind == navstack::Profile::PlannerKind::Ompl) baselines::OmplPlanner::setRandomSeed(seed);  // a fresh child: takes effect
   auto planner = navstack::PlannerRegistry::builtins().create(sp.registryName, {p.grid, p.env.get(), p.footprint}, config);
   if (!planner) return void(j["error"] = planner.error().message);
   const core::PlanResult r = (*planner)->plan(p.start, p.goal, core::StopCondition{});
-  if (sp.kind == Profile::PlannerKind::Lattice) return record(r, p.setupSeconds, j);
+  if (sp.kind == navstack::Profile::PlannerKind::Lattice) return record(r, p.setupSeconds, j);
   j["status"] = lattice::toString(r.status);
   j["message"] = r.message;
   j["cost"] = r.plan.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.plan.cost);
   j["length_m"] = r.plan.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.plan.length_m);
-  if (sp.kind == Profile::PlannerKind::Grid) {
+  if (sp.kind == navstack::Profile::PlannerKind::Grid) {
     j["expansions"] = r.stats.expansions;
     j["seconds"] = r.stats.seconds;
     j["setup_seconds"] = p.setupSeconds;
@@ -549,8 +549,8 @@ std::string omplLogText(const ScenarioLog& log, const BenchOptions& o) {
   t << o.seed << " is the random seed\n";
   double limit = 0.0;
   for (const auto& [spec, runs] : log.planners) {
-    if (spec->kind == Profile::PlannerKind::Ompl) limit = std::max(limit, spec->ompl.timeLimit_s);
-    if (spec->kind == Profile::PlannerKind::Grid) limit = std::max(limit, spec->grid.timeLimit_s);
+    if (spec->kind == navstack::Profile::PlannerKind::Ompl) limit = std::max(limit, spec->ompl.timeLimit_s);
+    if (spec->kind == navstack::Profile::PlannerKind::Grid) limit = std::max(limit, spec->grid.timeLimit_s);
     for (const auto& r : runs)
       if (r.contains("time_limit_s") && r["time_limit_s"].is_number()) limit = std::max(limit, r["time_limit_s"].get<double>());
   }
@@ -711,4 +711,4 @@ core::Status runBench(const BenchOptions& o, std::ostream& out, std::ostream* co
   return core::Ok{};
 }
 
-}  // namespace latnav::navstack
+}  // namespace latnav::app

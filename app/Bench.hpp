@@ -25,7 +25,7 @@
 
 #include "latnav/core/Expected.hpp"
 
-namespace latnav::navstack {
+namespace latnav::app {
 
 struct BenchOptions {
   std::string dataDir;        //!< ../shared/data; empty: only the embedded scenarios
@@ -59,4 +59,4 @@ std::vector<std::string> benchScenarioNames(const std::string& suite);
 //! repeat, planner name, profile or OMPL space (named), an OMPL log that cannot be written.
 core::Status runBench(const BenchOptions& options, std::ostream& out, std::ostream* copy = nullptr);
 
-}  // namespace latnav::navstack
+}  // namespace latnav::app

@@ -104,11 +104,11 @@ int runCostmapCommands(const CostmapCommands& c, bool jsonOut) {
   const std::string pgm = fs::path(c.out).replace_extension(".pgm").string();
   const auto& g = costmap->codes.geometry();
   std::size_t finite = 0;
-  for (int v = 1; v <= costlayers::kNav2MaxNonObstacle; ++v) finite += costmap->counts[v];
-  const std::size_t freeCells = costmap->counts[costlayers::kNav2FreeSpace];
-  const std::size_t inscribed = costmap->counts[costlayers::kNav2InscribedInflatedObstacle];
-  const std::size_t lethal = costmap->counts[costlayers::kNav2LethalObstacle];
-  const std::size_t unknown = costmap->counts[costlayers::kNav2NoInformation];
+  for (int v = 1; v <= io::kNav2MaxNonObstacle; ++v) finite += costmap->counts[v];
+  const std::size_t freeCells = costmap->counts[io::kNav2FreeSpace];
+  const std::size_t inscribed = costmap->counts[io::kNav2InscribedInflatedObstacle];
+  const std::size_t lethal = costmap->counts[io::kNav2LethalObstacle];
+  const std::size_t unknown = costmap->counts[io::kNav2NoInformation];
   if (jsonOut) {
     std::cout << json{{"latnav_version", kVersion},
                       {"yaml", c.out},

@@ -18,7 +18,7 @@
 #include "latnav/primitives/Nav2LatticeFormat.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
 
-namespace latnav::navstack {
+namespace latnav::app {
 
 namespace {
 constexpr float kLethal = std::numeric_limits<float>::infinity();
@@ -184,4 +184,4 @@ core::Expected<DemoReport> runDemo(const DemoOptions& o) {
   return report;
 }
 
-}  // namespace latnav::navstack
+}  // namespace latnav::app

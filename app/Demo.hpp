@@ -12,7 +12,7 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
 
-namespace latnav::navstack {
+namespace latnav::app {
 
 struct DemoOptions {
   std::string outputDir = "out/demo";
@@ -30,4 +30,4 @@ struct DemoReport {
 core::CostGrid makeDemoSite(const DemoOptions& options);
 core::Expected<DemoReport> runDemo(const DemoOptions& options);
 
-}  // namespace latnav::navstack
+}  // namespace latnav::app

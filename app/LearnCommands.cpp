@@ -157,7 +157,7 @@ struct LoadedDemos {
 };
 
 core::Expected<LoadedDemos> loadDemos(const std::vector<std::string>& specs, const LearnCommands& c,
-                                      const costlayers::FeatureSet& set,
+                                      const perception::FeatureSet& set,
                                       std::map<std::string, learn::SiteFeatures>& sites) {
   LoadedDemos out;
   for (const auto& spec : specs) {
@@ -252,7 +252,7 @@ void reportIterations(learn::TrainOptions& options, core::Progress& progress, do
 
 //! train --model lattice (learn/LatticeMaxEnt.hpp): the demonstrations projected onto the
 //! profile's primitives, then [theta; eta] trained; the behaviour records the primitive terms.
-int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::FeatureSet& set, const LoadedDemos& demos,
+int runTrainLattice(const LearnCommands& c, bool jsonOut, const perception::FeatureSet& set, const LoadedDemos& demos,
                     const LoadedDemos& heldOut, const std::map<std::string, learn::SiteFeatures>& sites,
                     std::vector<double> params0, const std::vector<double>& warmTerms,
                     const std::vector<double>& warmHeading) {
@@ -340,7 +340,7 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const costlayers::Feat
     for (const auto& p : d.poses())
       if (auto cell = g.worldToCell({p.x, p.y}); cell && (chain.empty() || !(chain.back() == *cell))) chain.push_back(*cell);
     std::vector<learn::DrawnPath> paths{{d.grid.cells, {255, 80, 0}}, {chain, {255, 0, 255}}};
-    costlayers::BinaryMaps overlay = sites.begin()->second.maps;
+    perception::BinaryMaps overlay = sites.begin()->second.maps;
     for (const auto& [k, site] : sites)
       if (site.stack == d.grid.stack) overlay = site.maps;
     if (auto s = learn::writeVisitationPng(overlay, learn::latticeVisitationGrid(ws, g), c.png, 2, paths); !s)
@@ -393,7 +393,7 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
     return fail("--time-limit: expected seconds >= 0, got " + std::to_string(c.timeLimit));
   if (c.threads < 1 || c.threads > 64) return fail("--threads: expected 1 to 64, got " + std::to_string(c.threads));
   if (c.maxIterations < 1) return fail("--max-iterations: expected >= 1, got " + std::to_string(c.maxIterations));
-  auto set = costlayers::FeatureSet::load(c.features);
+  auto set = perception::FeatureSet::load(c.features);
   if (!set) return fail(set.error().message);
   std::map<std::string, learn::SiteFeatures> sites;
   auto demos = loadDemos(c.demos, c, *set, sites);
@@ -471,7 +471,7 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
     auto best = learn::mostLikelyPath(costs, d.passable, d.start(), d.goal());
     std::vector<learn::DrawnPath> paths{{d.cells, {255, 80, 0}}, {best, {255, 0, 255}}};
     const auto& site = sites.begin()->second;
-    costlayers::BinaryMaps overlay;
+    perception::BinaryMaps overlay;
     for (const auto& [k, s] : sites)
       if (s.stack == d.stack) overlay = s.maps;
     if (overlay.empty()) overlay = site.maps;

@@ -96,10 +96,10 @@ void addBagOptions(CLI::App* cmd, ScanSource& s) {
       ->capture_default_str();
 }
 
-core::Expected<costlayers::ScanLogData> readScanSource(const ScanSource& s, const costlayers::CarmenReadOptions& options) {
+core::Expected<io::ScanLogData> readScanSource(const ScanSource& s, const io::CarmenReadOptions& options) {
   if (!s.scans.empty() && !s.bag.empty())
     return core::makeError("--scans and --bag: expected one laser source, got both");
-  if (s.bag.empty()) return costlayers::readScanLogs(s.scans, options);
+  if (s.bag.empty()) return io::readScanLogs(s.scans, options);
 #ifdef LATNAV_WITH_ROSBAG
   auto offset = parsePose("--sensor-offset", s.sensorOffset);
   if (!offset) return offset.error();
@@ -144,14 +144,14 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
   if (!o.source.given() && o.clouds.empty())
     return fail("map build: expected a laser log (--scans LOG or --bag B.bag) and/or point clouds (--clouds A.pcd ...)");
   if (auto bad = badLogGridOption(o.resolution, o.maxRange, o.clearingRange, o.padding)) return fail(*bad);
-  costlayers::CarmenReadOptions readOptions;
+  io::CarmenReadOptions readOptions;
   readOptions.maxRange_m = o.maxRange;
-  costlayers::ScanLogData noScans;
+  io::ScanLogData noScans;
   const bool scanTopic = o.source.bag.empty() || !o.source.scanTopic.empty();
-  auto log = !o.source.given() || !scanTopic ? core::Expected<costlayers::ScanLogData>(noScans)
+  auto log = !o.source.given() || !scanTopic ? core::Expected<io::ScanLogData>(noScans)
                                              : readScanSource(o.source, readOptions);
   if (!log) return fail(log.error().message);
-  std::vector<costlayers::PcdCloud> clouds;
+  std::vector<io::PcdCloud> clouds;
   std::size_t cloudPoints = 0, skippedPoints = 0;
   if (!o.source.cloudTopic.empty()) {
     if (o.source.bag.empty()) return fail("--cloud-topic needs --bag B.bag");
@@ -175,7 +175,7 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
 #endif
   }
   for (const std::string& file : o.clouds) {
-    auto cloud = costlayers::readPcd(file);
+    auto cloud = io::readPcd(file);
     if (!cloud) return fail("--clouds: " + cloud.error().message);
     cloudPoints += cloud->cloud.points.size();
     skippedPoints += cloud->skippedPoints;
@@ -187,19 +187,19 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
           : (clouds.size() == 1 ? clouds[0].source
                                 : std::to_string(clouds.size()) + " point clouds" +
                                       (o.source.cloudTopic.empty() ? "" : " (" + o.source.bag + ", " + o.source.cloudTopic + ")"));
-  costlayers::MapBuildParams params;
+  perception::MapBuildParams params;
   params.resolution_m = o.resolution;
   params.padding_m = o.padding;
   params.layer.clearingRange_m = o.clearingRange;
   if (o.maxRange > 0) params.layer.maxRange_m = o.maxRange;
   const auto t0 = std::chrono::steady_clock::now();
-  auto layer = costlayers::buildMap(*log, clouds, params);
+  auto layer = perception::buildMap(*log, clouds, params);
   if (!layer) return fail(layer.error().message);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (auto s = costlayers::writeMapYaml(**layer, o.out, params); !s) return fail(s.error().message);
+  if (auto s = perception::writeMapYaml(**layer, o.out, params); !s) return fail(s.error().message);
   if (!o.png.empty())
-    if (auto s = costlayers::writeMapPng(**layer, o.png, params); !s) return fail(s.error().message);
-  const costlayers::MapStats st = costlayers::computeMapStats(**layer, params.freeLogOdds);
+    if (auto s = perception::writeMapPng(**layer, o.png, params); !s) return fail(s.error().message);
+  const perception::MapStats st = perception::computeMapStats(**layer, params.freeLogOdds);
   const auto& g = (*layer)->geometry();
   const std::string pgm = std::filesystem::path(o.out).replace_extension(".pgm").string();
   if (jsonOut) {
@@ -264,8 +264,8 @@ struct FeaturesBuildOptions {
   std::string imageTopic, cameraInfoTopic = "/camera_info", cameraMount = "0,0,0,0,0,0";
   double cameraMaxRange = 0.0;  // [m] with --image-topic; 0: GroundProjection's default
   bool scanTopicGiven = false;  // --scan-topic on the command line (with --image-topic: read scans too)
-  // Camera classes fused into `obstacle` (the navigator's rule, costlayers::LiveFeatures).
-  std::vector<std::string> solidClasses = costlayers::LiveFeaturesOptions{}.solidClasses;
+  // Camera classes fused into `obstacle` (the navigator's rule, perception::LiveFeatures).
+  std::vector<std::string> solidClasses = perception::LiveFeaturesOptions{}.solidClasses;
   bool noSolidFusion = false;
   bool missingEmpty = false;
   int threads = 0;
@@ -310,7 +310,7 @@ core::Expected<core::GridGeometry> parseGrid(const std::string& text) {
 }
 
 // "x,y,z,roll,pitch,yaw" [m, rad] -> the camera body's pose in the robot frame (camera.yaml's mounting).
-core::Expected<costlayers::CameraPose> parseCameraMount(const std::string& text) {
+core::Expected<perception::CameraPose> parseCameraMount(const std::string& text) {
   const std::string expected =
       "--camera-mount: expected x,y,z,roll,pitch,yaw (the camera body in the robot frame, m and rad, as camera.yaml's "
       "mounting)";
@@ -327,7 +327,7 @@ core::Expected<costlayers::CameraPose> parseCameraMount(const std::string& text)
                              ": expected an angle in radians within +-2 pi (6.283), got " + core::formatG(v[i]) +
                              " in '" + text + "': it looks like degrees (" + core::formatG(v[i]) + " deg = " +
                              core::formatG(v[i] * core::kPi / 180.0) + " rad)");
-  return costlayers::CameraPose{v[0], v[1], v[2], v[3], v[4], v[5]};
+  return perception::CameraPose{v[0], v[1], v[2], v[3], v[4], v[5]};
 }
 
 // latnav features build: binary maps from their sources (ROS maps, a layer stack's layers, a laser
@@ -358,7 +358,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     return fail("--camera-info-topic, --camera-mount and --camera-max-range go with --bag B --image-topic I");
   if (!(o.cameraMaxRange >= 0) || !std::isfinite(o.cameraMaxRange))
     return fail("--camera-max-range: expected a range in metres > 0 (0: the default, " +
-                core::formatG(costlayers::GroundProjectionParams{}.maxRange_m) + " m), got " +
+                core::formatG(perception::GroundProjectionParams{}.maxRange_m) + " m), got " +
                 std::to_string(o.cameraMaxRange));
   if (!o.keyframes.empty() && (o.camera.empty() || o.classes.empty()))
     return fail("--keyframes needs --camera camera.yaml and --classes terrain_classes.yaml");
@@ -373,10 +373,10 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   // "built in" counts everything from here: reading the sources, the scans' integration, the
   // label images' projection and the stack's blur.
   const auto t0 = std::chrono::steady_clock::now();
-  auto set = costlayers::FeatureSet::load(o.set);
+  auto set = perception::FeatureSet::load(o.set);
   if (!set) return fail(set.error().message);
 
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   std::map<std::string, std::string> origin;  // map name -> where it came from
   std::optional<core::GridGeometry> geometry;
   std::string geometryFrom;
@@ -406,10 +406,10 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     geometryFrom = "--grid " + o.grid;
   }
   if (!o.stack.empty()) {
-    auto in = costlayers::readLayerStack(o.stack);
+    auto in = io::readLayerStack(o.stack);
     if (!in) return fail(in.error().message);
     for (const auto& l : in->layers())  // every layer: value >= 0.5 is present
-      if (auto e = add(l.name, costlayers::binaryFromLayer(*in->find(l.name)), o.stack + " layer '" + l.name + "'");
+      if (auto e = add(l.name, perception::binaryFromLayer(*in->find(l.name)), o.stack + " layer '" + l.name + "'");
           !e.empty())
         return fail(e);
   }
@@ -417,7 +417,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     auto named = splitNamedPath("--maps", spec, "map.yaml[:name]");
     if (!named) return fail(named.error().message);
     const auto& [path, name] = *named;
-    auto ros = costlayers::readRosMap(path);
+    auto ros = io::readRosMap(path);
     if (!ros) return fail(ros.error().message);
     core::Grid<std::uint8_t> grid(ros->occupancy.geometry(), 0);
     for (std::size_t i = 0; i < grid.size(); ++i)  // occupied = 1; free and unknown (NaN) = 0
@@ -426,28 +426,28 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   }
   std::size_t scanCount = 0;
   if (laser.given()) {  // obstacle: the log-odds layer's thresholded occupancy
-    costlayers::CarmenReadOptions readOptions;
+    io::CarmenReadOptions readOptions;
     readOptions.maxRange_m = o.maxRange;
     auto log = readScanSource(laser, readOptions);
     if (!log) return fail(log.error().message);
     if (log->scans.empty())
       return fail("--scans " + laser.label() + ": no laser scans in the log (expected at least one scan)");
     scanCount = log->scans.size();
-    costlayers::ObstacleFromScansParams sp;
+    perception::ObstacleFromScansParams sp;
     sp.layer.clearingRange_m = o.clearingRange;
     if (o.maxRange > 0) sp.layer.maxRange_m = o.maxRange;
     sp.layer.occupiedLogOdds = static_cast<float>(o.obstacleLogOdds);
     if (!geometry) {
-      costlayers::MapBuildParams bp;
+      perception::MapBuildParams bp;
       bp.resolution_m = o.resolution;
       bp.padding_m = o.padding;
       bp.layer = sp.layer;
-      auto bounds = costlayers::mapBounds(*log, bp);
+      auto bounds = perception::mapBounds(*log, bp);
       if (!bounds) return fail(bounds.error().message);
       geometry = *bounds;
       geometryFrom = laser.label() + " (the poses and beam ends)";
     }
-    auto obstacle = costlayers::obstacleFromScans(*log, *geometry, sp);
+    auto obstacle = perception::obstacleFromScans(*log, *geometry, sp);
     if (!obstacle) return fail(obstacle.error().message);
     if (auto e = add("obstacle", std::move(*obstacle), laser.label()); !e.empty()) return fail("--scans: " + e);
   }
@@ -468,18 +468,18 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   if (!o.keyframes.empty() || bagImages) {  // terrain: label images projected to the ground
     const std::string what = bagImages ? "--image-topic" : "--keyframes";
     if (auto e = needGeometry(what); !e.empty()) return fail(e);
-    std::optional<costlayers::ColourTable> colours;
+    std::optional<perception::ColourTable> colours;
     if (!o.colours.empty()) {
-      auto t = costlayers::readColourTable(o.colours);
+      auto t = perception::readColourTable(o.colours);
       if (!t) return fail(t.error().message);
       colours = std::move(*t);
     }
-    auto classes = costlayers::readTerrainClassTable(o.classes, colours ? &*colours : nullptr);
+    auto classes = perception::readTerrainClassTable(o.classes, colours ? &*colours : nullptr);
     if (!classes) return fail(classes.error().message);
     std::optional<double> cameraRange;
     std::size_t keyframeCount = 0;
     std::string rangeHint;
-    core::Expected<costlayers::TerrainMaps> terrain = core::makeError("no label images");
+    core::Expected<perception::TerrainMaps> terrain = core::makeError("no label images");
     if (bagImages) {
 #ifdef LATNAV_WITH_ROSBAG
       auto mount = parseCameraMount(o.cameraMount);
@@ -511,17 +511,17 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
       keyframeCount = images->keyframes.size();
       unknownPixels = images->unknownPixels;
       rangeHint = "--camera-max-range";
-      terrain = costlayers::terrainFromLabelImages(*geometry, images->camera, images->keyframes, *classes);
+      terrain = perception::terrainFromLabelImages(*geometry, images->camera, images->keyframes, *classes);
 #else
       return fail("--image-topic: this latnav was built without ROS bag support (LATNAV_WITH_ROSBAG off)");
 #endif
     } else {
-      auto camera = costlayers::loadCameraConfig(o.camera);
+      auto camera = perception::loadCameraConfig(o.camera);
       if (!camera) return fail(camera.error().message);
       // Several lists: one, their keyframes in the order given (each entry keeps its file:line).
-      core::Expected<costlayers::KeyframeList> keyframes = core::makeError("no keyframe list");
+      core::Expected<perception::KeyframeList> keyframes = core::makeError("no keyframe list");
       for (const std::string& file : o.keyframes) {
-        auto list = costlayers::loadKeyframeList(file, *camera);
+        auto list = perception::loadKeyframeList(file, *camera);
         if (!list) return fail(list.error().message);
         for (const std::string& w : list->warnings) core::logWarn(w);
         if (!keyframes) {
@@ -534,20 +534,20 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
       keyframeCount = keyframes->keyframes.size();
       rangeHint = "max_range_m in " + o.camera;
       terrain =
-          costlayers::terrainFromKeyframes(*geometry, *camera, *keyframes, *classes, colours ? &*colours : nullptr);
+          perception::terrainFromKeyframes(*geometry, *camera, *keyframes, *classes, colours ? &*colours : nullptr);
       if (terrain) unknownPixels = terrain->unknownPixels;
     }
     if (!terrain) return fail(terrain.error().message);
     {
       std::string warning;
-      if (auto s = costlayers::checkUnlistedLabels(*terrain, *classes, warning); !s) return fail(s.error().message);
+      if (auto s = perception::checkUnlistedLabels(*terrain, *classes, warning); !s) return fail(s.error().message);
       if (!warning.empty()) core::logWarn(warning);
     }
     labelledCells = terrain->labelledCells;
     terrainLabels = terrain->labels;
     keyframesOffGrid = terrain->keyframesOffGrid;
     terrainClassNames = classes->classNames();
-    const double range = cameraRange ? *cameraRange : costlayers::GroundProjectionParams{}.maxRange_m;
+    const double range = cameraRange ? *cameraRange : perception::GroundProjectionParams{}.maxRange_m;
     core::logInfo(what + ": " + std::to_string(keyframeCount) + " keyframes, camera range " + core::formatG(range) +
                   " m" + (cameraRange ? "" : " (the default: give " + rangeHint + ")") + ", " +
                   std::to_string(labelledCells) + " of " + std::to_string(geometry->cellCount()) + " cells labelled");
@@ -579,9 +579,9 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     for (auto& [name, grid] : terrain->maps) {
       if (name == "obstacle" && isSolid(name) && maps.count("obstacle")) {
         // The camera's obstacle class joins the LiDAR's obstacle map (fused below with the rest).
-        costlayers::BinaryMaps one{{"obstacle_camera", std::move(grid)}};
+        perception::BinaryMaps one{{"obstacle_camera", std::move(grid)}};
         one.emplace("obstacle", std::move(maps.at("obstacle")));
-        costlayers::fuseSolidClasses(one, {"obstacle_camera"});
+        perception::fuseSolidClasses(one, {"obstacle_camera"});
         maps.at("obstacle") = std::move(one.at("obstacle"));
         origin["obstacle"] += " + " + terrainFrom + " (terrain class 'obstacle')";
         continue;
@@ -593,7 +593,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     const auto sources = set->sources();
     if (hadObstacle || std::find(sources.begin(), sources.end(), "obstacle") != sources.end()) {
       if (!hadObstacle && geometry) maps.emplace("obstacle", core::Grid<std::uint8_t>(*geometry, 0));
-      const auto fused = costlayers::fuseSolidClasses(maps, solid);
+      const auto fused = perception::fuseSolidClasses(maps, solid);
       if (!fused.empty()) {
         std::string names;
         for (const auto& n : fused) names += (names.empty() ? "" : ", ") + n;
@@ -626,7 +626,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     if (!named) return fail(named.error().message);
     const auto& [path, name] = *named;
     if (auto e = needGeometry("--masks " + spec); !e.empty()) return fail(e);
-    auto mask = costlayers::readMaskImage(path, *geometry);
+    auto mask = perception::readMaskImage(path, *geometry);
     if (!mask) return fail("--masks: " + mask.error().message);
     if (auto e = add(name, std::move(*mask), path); !e.empty()) return fail("--masks: " + e);
     maskNames.push_back(name);
@@ -634,10 +634,10 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   std::vector<std::string> intelFeatures;
   if (!o.intel.empty()) {
     if (auto e = needGeometry("--intel"); !e.empty()) return fail(e);
-    auto intel = costlayers::loadIntel(o.intel);
+    auto intel = perception::loadIntel(o.intel);
     if (!intel) return fail(intel.error().message);
     intelFeatures = intel->features();
-    if (auto s = costlayers::addIntel(*intel, *geometry, maps); !s) return fail(o.intel + ": " + s.error().message);
+    if (auto s = perception::addIntel(*intel, *geometry, maps); !s) return fail(o.intel + ": " + s.error().message);
     for (const auto& f : intelFeatures) origin[f] = origin.count(f) ? origin[f] + " + " + o.intel : o.intel;
   }
   if (maps.empty()) {
@@ -647,10 +647,10 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
                 "expected at least one map from --stack, --scans, --camera, --masks or --intel)");
   }
 
-  costlayers::BuildOptions bo;
+  perception::BuildOptions bo;
   bo.missingMapsEmpty = o.missingEmpty;
   bo.threads = o.threads;
-  auto stack = costlayers::buildFeatureStack(*set, maps, bo);
+  auto stack = perception::buildFeatureStack(*set, maps, bo);
   if (!stack)
     return fail(stack.error().message + (o.missingEmpty ? "" : " (--missing-empty: treat missing maps as all zeros)"));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -683,9 +683,9 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     layers->metadata["terrain_classes"] = o.classes;
   }
   for (const auto& [name, from] : origin) layers->metadata["map." + name + ".source"] = from;
-  if (auto s = costlayers::writeLayerStack(*layers, o.out); !s) return fail(s.error().message);
+  if (auto s = io::writeLayerStack(*layers, o.out); !s) return fail(s.error().message);
   if (!o.png.empty()) {
-    costlayers::BinaryMaps drawn;  // the set's maps, the intel's and the masks
+    perception::BinaryMaps drawn;  // the set's maps, the intel's and the masks
     const std::vector<std::string> sources = set->sources();
     const auto listed = [](const std::vector<std::string>& v, const std::string& n) {
       return std::find(v.begin(), v.end(), n) != v.end();
@@ -695,7 +695,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     // Automatic scale: at least 600 px on the longer side (small sites are magnified), whole pixels per cell.
     const int longer = std::max(stack->geometry().width, stack->geometry().height);
     const int scale = o.pngScale > 0 ? o.pngScale : std::max(1, (600 + longer - 1) / std::max(1, longer));
-    if (auto s = costlayers::writeFeatureMapPng(drawn, o.png, scale); !s) return fail(s.error().message);
+    if (auto s = perception::writeFeatureMapPng(drawn, o.png, scale); !s) return fail(s.error().message);
   }
   const auto& g = stack->geometry();
   json mapsJson = json::object();

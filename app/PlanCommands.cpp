@@ -199,11 +199,11 @@ int reportPlan(const lattice::PlanResult& r, const PlanOptions& o, bool jsonOut,
   if (!o.out.empty() && !r.plan.empty())
     if (auto s = lattice::writePlanCsv(r.plan, o.out); !s) return fail(s.error().message);
   if (!o.png.empty()) {
-    navstack::PlanImageOptions img;
+    PlanImageOptions img;
     img.footprint = footprint;
     for (const auto& e : r.expanded) img.expanded.push_back(grid.geometry().cellCenter(e.x, e.y));
     img.title = std::string("latnav plan: ") + lattice::toString(r.status);
-    if (auto s = navstack::writePlanImage(o.png, grid, {&r.plan}, img); !s) return fail(s.error().message);
+    if (auto s = writePlanImage(o.png, grid, {&r.plan}, img); !s) return fail(s.error().message);
   }
   return lattice::exitCode(r.status);
 }
@@ -213,9 +213,9 @@ int runBaselinePlan(const PlanOptions& o, bool jsonOut, const core::Polygon& foo
   if (o.map.empty() || !o.profile.empty() || !o.sbplEnv.empty())
     return fail("--planner " + o.planner + " plans on --map M.yaml (not with --profile or --sbpl-env)");
   if (o.start.empty() || o.goal.empty()) return fail("--planner " + o.planner + " needs --start and --goal");
-  auto map = costlayers::readRosMap(o.map);
+  auto map = io::readRosMap(o.map);
   if (!map) return fail(map.error().message);
-  costlayers::RosMap::CostParams cp;
+  io::RosMap::CostParams cp;
   cp.unknownCost = o.unknownLethal ? std::numeric_limits<float>::infinity() : static_cast<float>(o.unknownCost);
   const auto costs = std::make_shared<const core::CostGrid>(map->toCostGrid(cp));
   auto s = parsePose("--start", o.start);
@@ -394,9 +394,9 @@ int runPlanLocal(const PlanOptions& o, bool jsonOut) {
   } else if (!o.map.empty()) {
     if (o.primitives.empty() && o.mprim.empty()) return fail("--map needs --primitives P (.mprim or .json)");
     if (o.start.empty() || o.goal.empty()) return fail("--map needs --start x,y,theta and --goal x,y,theta");
-    auto map = costlayers::readRosMap(o.map);
+    auto map = io::readRosMap(o.map);
     if (!map) return fail(map.error().message);
-    costlayers::RosMap::CostParams cp;
+    io::RosMap::CostParams cp;
     cp.unknownCost = o.unknownLethal ? std::numeric_limits<float>::infinity() : static_cast<float>(o.unknownCost);
     if (!o.unknownLethal) {
       // A map whose walls are drawn grey (unknown) is planned through at a finite unknown cost.

@@ -8,7 +8,7 @@
 
 #include "latnav/perception/Annotations.hpp"
 
-namespace latnav::navstack {
+namespace latnav::app {
 
 core::Status writePlanImage(const std::string& path, const core::CostGrid& costs,
                             const std::vector<const lattice::Plan*>& plans, const PlanImageOptions& options) {
@@ -69,9 +69,9 @@ core::Status writePlanImage(const std::string& path, const core::CostGrid& costs
     cv::circle(img, toPx(plan->poses.back().x, plan->poses.back().y), 3 * thick + 3, cv::Scalar(200, 60, 0), -1);
   }
   // Title, legend, scale bar, and the grey ramp's meaning.
-  const costlayers::PictureView view{img.cols, img.rows, img.ptr<std::uint8_t>(0), img.step[0]};
-  const costlayers::Annotation title = costlayers::drawTitle(view, options.title);
-  std::vector<costlayers::LegendEntry> legend;
+  const perception::PictureView view{img.cols, img.rows, img.ptr<std::uint8_t>(0), img.step[0]};
+  const perception::Annotation title = perception::drawTitle(view, options.title);
+  std::vector<perception::LegendEntry> legend;
   for (std::size_t k = 0; k < plans.size(); ++k) {
     if (!plans[k] || plans[k]->empty()) continue;
     const cv::Scalar& c = colours[k % 4];
@@ -82,18 +82,18 @@ core::Status writePlanImage(const std::string& path, const core::CostGrid& costs
   }
   if (anyPlan) {
     if (!options.footprint.empty()) legend.push_back({"footprint", 0, 140, 255});
-    legend.push_back({"start", 0, 170, 0, costlayers::Swatch::Patch});
-    legend.push_back({"goal", 200, 60, 0, costlayers::Swatch::Patch});
+    legend.push_back({"start", 0, 170, 0, perception::Swatch::Patch});
+    legend.push_back({"goal", 200, 60, 0, perception::Swatch::Patch});
   }
-  if (!options.expanded.empty()) legend.push_back({"expanded states", 255, 217, 153, costlayers::Swatch::Patch});
-  costlayers::drawLegend(view, legend, {costlayers::Corner::TopLeft, 0, title.box.empty() ? 0 : title.box.height + 2});
-  costlayers::drawScaleBar(view, scale / g.resolution_m);
-  std::vector<costlayers::Bgr> ramp;
+  if (!options.expanded.empty()) legend.push_back({"expanded states", 255, 217, 153, perception::Swatch::Patch});
+  perception::drawLegend(view, legend, {perception::Corner::TopLeft, 0, title.box.empty() ? 0 : title.box.height + 2});
+  perception::drawScaleBar(view, scale / g.resolution_m);
+  std::vector<perception::Bgr> ramp;
   for (int i = 0; i <= 175; ++i) {
     const auto v = static_cast<std::uint8_t>(255 - i);
     ramp.push_back({v, v, v});
   }
-  costlayers::drawColourBar(view, {ramp, "0", costlayers::formatLabelValue(maxFinite), "cost per cell (black: lethal)"});
+  perception::drawColourBar(view, {ramp, "0", perception::formatLabelValue(maxFinite), "cost per cell (black: lethal)"});
   try {
     if (const auto dir = std::filesystem::path(path).parent_path(); !dir.empty()) {
       std::error_code ec;
@@ -107,4 +107,4 @@ core::Status writePlanImage(const std::string& path, const core::CostGrid& costs
   return core::Ok{};
 }
 
-}  // namespace latnav::navstack
+}  // namespace latnav::app

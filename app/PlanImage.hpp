@@ -14,7 +14,7 @@
 #include "latnav/core/Polygon.hpp"
 #include "latnav/lattice/PlannerTypes.hpp"
 
-namespace latnav::navstack {
+namespace latnav::app {
 
 struct PlanImageOptions {
   core::Polygon footprint;               //!< drawn every `footprintEvery` states when not empty
@@ -28,4 +28,4 @@ struct PlanImageOptions {
 core::Status writePlanImage(const std::string& path, const core::CostGrid& costs,
                             const std::vector<const lattice::Plan*>& plans, const PlanImageOptions& options);
 
-}  // namespace latnav::navstack
+}  // namespace latnav::app

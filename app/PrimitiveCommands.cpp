@@ -125,7 +125,7 @@ int runVehicleShow(const std::string& urdf, const std::string& limitsFile, const
   auto v = loadVehicleWarn(urdf, limitsFile);
   if (!v) return fail(v.error().message);
   if (!png.empty())
-    if (auto s = navstack::writeVehicleImage(png, *v); !s) return fail(s.error().message);
+    if (auto s = writeVehicleImage(png, *v); !s) return fail(s.error().message);
   double x0, x1, y0, y1;
   v->footprint.bounds(x0, x1, y0, y1);
   const auto& l = v->limits;
@@ -370,7 +370,7 @@ int runPrimitiveCommands(const PrimitiveCommands& c, bool jsonOut) {
       if (!traj) return fail(traj.error().message);
       report = primitives::checkPath(traj->poses, traj->hasTheta, limits);
       if (!feasMap.empty()) {
-        auto map = costlayers::readRosMap(feasMap);
+        auto map = io::readRosMap(feasMap);
         if (!map) return fail(map.error().message);
         core::Grid<std::uint8_t> occupied(map->occupancy.geometry(), 0);
         for (std::size_t i = 0; i < occupied.size(); ++i)

@@ -232,7 +232,7 @@ core::Expected<std::vector<std::pair<std::string, std::string>>> parsePairs(cons
 int runCustom(const SimCommands& c, bool jsonOut) {
   if (c.customWorld.empty()) return fail("experiment run custom: --world is required");
   if (c.customFeatures.empty()) return fail("experiment run custom: --features is required");
-  sim::CustomExperimentOptions o;
+  experiments::CustomExperimentOptions o;
   o.root = findRoot(c.root);
   o.out = c.reportOut;
   o.world = c.customWorld;
@@ -255,7 +255,7 @@ int runCustom(const SimCommands& c, bool jsonOut) {
   core::Progress progress(std::cerr, "experiment", core::Progress::stderrIsTerminal());
   o.progress = [&](const std::string& s) { progress.message("experiment: " + s); };
   o.progressCount = [&](std::size_t done, std::size_t total) { progress.count(done, total); };
-  auto report = sim::runCustomExperiment(o);
+  auto report = experiments::runCustomExperiment(o);
   progress.finish();
   if (!report) return fail(report.error().message);
   if (jsonOut)
@@ -276,11 +276,11 @@ int runExperiment(const SimCommands& c, bool jsonOut) {
     if (c.experimentSeedOption->count() > 0)
       return fail(
           "--seed and --seeds together: expected one of them (--seed N for one seed, --seeds N,M,... for several)");
-    auto parsed = sim::parseSeedList(c.experimentSeeds, "--seeds");
+    auto parsed = experiments::parseSeedList(c.experimentSeeds, "--seeds");
     if (!parsed) return fail(parsed.error().message);
     seeds = *parsed;
   }
-  sim::SuiteOptions o;
+  experiments::SuiteOptions o;
   o.root = findRoot(c.root);
   o.out = c.reportOut;
   o.quick = c.quick;
@@ -312,7 +312,7 @@ int runExperiment(const SimCommands& c, bool jsonOut) {
   o.progress = [&](const std::string& s) { progress.message("experiment: " + s); };
   o.progressCount = [&](std::size_t done, std::size_t total) { progress.count(done, total); };
   if (seeds.size() > 1) {
-    auto pooled = sim::runPaperSuiteSeeds(o, seeds);
+    auto pooled = experiments::runPaperSuiteSeeds(o, seeds);
     progress.finish();
     if (!pooled) return fail(pooled.error().message);
     const std::string reportFile = (fs::path(c.reportOut) / "report.md").string();
@@ -326,7 +326,7 @@ int runExperiment(const SimCommands& c, bool jsonOut) {
     }
     return kExitOk;
   }
-  auto report = sim::runPaperSuite(o);
+  auto report = experiments::runPaperSuite(o);
   progress.finish();
   if (!report) return fail(report.error().message);
   if (jsonOut) {
@@ -342,24 +342,24 @@ int runOnline(const SimCommands& c, bool jsonOut) {
   const std::string root = findRoot(c.onlineRoot);
   auto world = sim::readWorld(c.onlineWorld);
   if (!world) return fail(world.error().message);
-  auto setup = sim::loadExperimentSetup(root);
+  auto setup = experiments::loadExperimentSetup(root);
   if (!setup) return fail(setup.error().message);
-  sim::ScenarioOptions so;
+  experiments::ScenarioOptions so;
   so.seed = c.onlineSeed;
   if (!c.onlineWriteEvents.empty()) {
     if (!c.onlineEvents.empty()) return fail("online: give --events or --write-events, not both");
-    auto events = sim::scriptScenario(*world, *setup, so);
+    auto events = experiments::scriptScenario(*world, *setup, so);
     if (!events) return fail(events.error().message);
-    if (auto ok = sim::writeEventStream(*events, c.onlineWriteEvents); !ok) return fail(ok.error().message);
+    if (auto ok = experiments::writeEventStream(*events, c.onlineWriteEvents); !ok) return fail(ok.error().message);
     if (c.onlineWriteEvents != "-")
       std::cerr << "wrote " << c.onlineWriteEvents << " (" << events->events.size() << " events)\n";
     return kExitOk;
   }
   if (c.onlineEvents.empty()) return fail("online: --events E.jsonl (or --write-events E.jsonl) is required");
-  auto events = sim::readEventStream(c.onlineEvents);
+  auto events = experiments::readEventStream(c.onlineEvents);
   if (!events) return fail(events.error().message);
-  sim::OnlineConfig config;
-  auto set = costlayers::FeatureSet::load(c.onlineFeatures.empty() ? (fs::path(root) / "features" / "standard.yaml").string()
+  experiments::OnlineConfig config;
+  auto set = perception::FeatureSet::load(c.onlineFeatures.empty() ? (fs::path(root) / "features" / "standard.yaml").string()
                                                                    : c.onlineFeatures);
   if (!set) return fail(set.error().message);
   config.featureSet = *set;
@@ -379,15 +379,15 @@ int runOnline(const SimCommands& c, bool jsonOut) {
   config.maxIterations = c.onlineIterations;
   config.budgetSeconds = c.onlineBudget;
   config.seed = c.onlineSeed;
-  auto result = sim::runOnlineSession(*world, *events, *setup, config);
+  auto result = experiments::runOnlineSession(*world, *events, *setup, config);
   if (!result) return fail(result.error().message);
-  if (auto ok = sim::writeOnlineReport(*world, *result, c.onlineOut); !ok) return fail(ok.error().message);
+  if (auto ok = experiments::writeOnlineReport(*world, *result, c.onlineOut); !ok) return fail(ok.error().message);
   const std::string md = (fs::path(c.onlineOut) / "online.md").string();
   if (jsonOut) {
     std::cout << json{{"report", md}, {"json", (fs::path(c.onlineOut) / "online.json").string()}, {"store", config.store},
                       {"demonstrations", result->demos.size()}, {"steps", result->steps.size()}}.dump() << "\n";
   } else {
-    std::cout << sim::onlineMarkdown(*result) << "wrote " << md << " (and online.json, figures); demonstrations in "
+    std::cout << experiments::onlineMarkdown(*result) << "wrote " << md << " (and online.json, figures); demonstrations in "
               << config.store << "\n";
   }
   return kExitOk;
@@ -522,7 +522,7 @@ core::Expected<std::size_t> writeDriveCamera(const sim::World& world, const std:
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "images", ec);
   if (ec) return core::makeError(dir + "/images: cannot create the folder: " + ec.message());
-  costlayers::KeyframeList list;
+  perception::KeyframeList list;
   list.description = "label camera of latnav sim drive, seed " + std::to_string(seed) + ": " +
                      std::to_string(sensed->keyframes.size()) + " keyframes, one per " +
                      core::formatG(rig.keyframeTravel_m, 6) + " m of travel";
@@ -530,25 +530,25 @@ core::Expected<std::size_t> writeDriveCamera(const sim::World& world, const std:
     std::ostringstream name;
     name << "images/kf" << std::setw(4) << std::setfill('0') << i << ".png";
     const auto& [image, pose] = sensed->keyframes[i];
-    if (auto s = costlayers::writeClassIdImage(image, (fs::path(dir) / name.str()).string()); !s) return s.error();
-    costlayers::KeyframeEntry e;
+    if (auto s = perception::writeClassIdImage(image, (fs::path(dir) / name.str()).string()); !s) return s.error();
+    perception::KeyframeEntry e;
     e.image = name.str();
     e.pose = pose;
     e.timestamp_s = sensed->keyframeTimes_s[i];
     list.keyframes.push_back(std::move(e));
   }
-  costlayers::CameraConfig camera;
+  perception::CameraConfig camera;
   camera.intrinsics = rig.camera.intrinsics;
   camera.maxRange_m = rig.camera.maxRange_m;
   camera.mounting = rig.cameraMount;
   const std::string by = "Written by latnav " + std::string(kVersion) + " sim drive --camera-out.";
   const std::pair<std::string, std::string> files[] = {
-      {"camera.yaml", costlayers::formatCameraConfig(camera, by + "\nThe simulator's label camera (pinhole, no distortion).")},
-      {"classes.yaml", costlayers::formatTerrainClassTable(
+      {"camera.yaml", perception::formatCameraConfig(camera, by + "\nThe simulator's label camera (pinhole, no distortion).")},
+      {"classes.yaml", perception::formatTerrainClassTable(
                            sim::simTerrainClasses(),
                            by + "\nThe simulator's label ids: 0 grass, 1 paved, 2 gravel, 3 dirt, 4 building, 5 tree, "
                                 "6 obstacle; 65535: no ground in view.")},
-      {"keyframes.yaml", costlayers::formatKeyframeList(list, by)}};
+      {"keyframes.yaml", perception::formatKeyframeList(list, by)}};
   for (const auto& [file, text] : files)
     if (auto s = core::writeFileAtomic((fs::path(dir) / file).string(), text); !s) return s.error();
   return sensed->keyframes.size();
@@ -599,7 +599,7 @@ int runDrive(const SimCommands& c, bool jsonOut) {
       if (!sensed) return fail("--sensors-out: " + sensed.error().message);
       log = std::move(*sensed);
     }
-    if (auto s = costlayers::writeScanCsv(log.scans, c.sensorsOut); !s) return fail("--sensors-out: " + s.error().message);
+    if (auto s = io::writeScanCsv(log.scans, c.sensorsOut); !s) return fail("--sensors-out: " + s.error().message);
     scans = log.scans.scans.size();
   }
   if (!c.drivePng.empty()) {
@@ -607,7 +607,7 @@ int runDrive(const SimCommands& c, bool jsonOut) {
     std::vector<core::Point2> extent = pointsOf(result->trajectory.poses);
     extent.push_back(*from);
     extent.push_back(*to);
-    auto img = sim::cropImage(full, sim::areaAround(*world, extent, 10.0, world->geometry().resolution_m));
+    auto img = sim::cropImage(full, experiments::areaAround(*world, extent, 10.0, world->geometry().resolution_m));
     sim::drawPolyline(img, result->trajectory.poses, 40, 40, 230, 2);
     std::vector<sim::LegendEntry> legend{{"drive (" + std::string(sim::toString(*behaviour)) + ")", 40, 40, 230}};
     for (auto& e : sim::worldLegend(*world)) legend.push_back(std::move(e));
@@ -679,16 +679,16 @@ sim::WorldImage costMapImage(const core::CostGrid& grid, int scale) {
 }
 
 //! costMapImage's ramp: white at no cost to dark grey at the largest finite cost (black: lethal).
-costlayers::ColourBar costMapColourBar(const core::CostGrid& grid) {
+perception::ColourBar costMapColourBar(const core::CostGrid& grid) {
   float top = 0.0f;
   for (float v : grid.values())
     if (std::isfinite(v)) top = std::max(top, v);
-  std::vector<costlayers::Bgr> ramp;
+  std::vector<perception::Bgr> ramp;
   for (int i = 0; i <= 200; ++i) {
     const auto grey = static_cast<std::uint8_t>(255 - i);
     ramp.push_back({grey, grey, grey});
   }
-  return {ramp, "0", costlayers::formatLabelValue(top), "cost per cell (black: lethal)"};
+  return {ramp, "0", perception::formatLabelValue(top), "cost per cell (black: lethal)"};
 }
 
 //! Pixels per cell that draw a grid's picture as tall as the panel beside it (1 to 64).
@@ -851,7 +851,7 @@ int runCompareWorld(const SimCommands& c, const std::vector<navstack::Profile>& 
   if (!c.cmpPng.empty() && !(c.cmpPngScale > 0.0 && std::isfinite(c.cmpPngScale)))
     return fail("--png-scale: expected pixels per metre > 0, got " + std::to_string(c.cmpPngScale));
   const std::string root = findRoot(c.cmpRoot);
-  auto setup = sim::loadExperimentSetup(root);
+  auto setup = experiments::loadExperimentSetup(root);
   if (!setup) return fail("--root: " + setup.error().message);
   if (!c.cmpParams.empty()) {
     auto p = demonstratorParams(c.cmpParams, root);
@@ -876,7 +876,7 @@ int runCompareWorld(const SimCommands& c, const std::vector<navstack::Profile>& 
                       : "--demonstrator-behaviour: " + b.error().message);
     demo = *b;
   }
-  auto cmp = sim::compareProfiles(*world, *from, *to, profiles, learned, demo, gt, *setup, c.cmpTrials, c.cmpSeed);
+  auto cmp = experiments::compareProfiles(*world, *from, *to, profiles, learned, demo, gt, *setup, c.cmpTrials, c.cmpSeed);
   if (!cmp) {
     return fail("compare: " + cmp.error().message, demonstratorExitCode(cmp.error()));
   }
@@ -934,7 +934,7 @@ int runCompareWorld(const SimCommands& c, const std::vector<navstack::Profile>& 
     sim::annotateMap(left, "the world", legend);
     if (right.width > 0) {
       sim::annotateMap(right, "learned cost", {});
-      costlayers::drawColourBar(right.view(), learn::costColourBar(cmp->rewardCost));
+      perception::drawColourBar(right.view(), learn::costColourBar(cmp->rewardCost));
     }
     if (auto s = sim::writeWorldImage(sideBySide(left, right), c.cmpPng); !s) return fail("--png: " + s.error().message);
   }
@@ -954,7 +954,7 @@ int runCompareMap(const SimCommands& c, const std::vector<navstack::Profile>& pr
   if (!gt) return fail("--gt: " + gt.error().message);
   if (gt->poses.empty()) return fail("--gt: " + c.cmpGt + " has no poses");
   const auto behaviourPtr = std::make_shared<const learn::Behaviour>(learned);
-  std::shared_ptr<const costlayers::FeatureStack> features;
+  std::shared_ptr<const perception::FeatureStack> features;
   if (!c.cmpSite.empty()) {
     auto site = learn::loadSiteFeatures(learned.featureSet, c.cmpSite, {.lethalMap = ""});
     if (!site) return fail("--site: " + site.error().message);
@@ -1019,10 +1019,10 @@ int runCompareMap(const SimCommands& c, const std::vector<navstack::Profile>& pr
       }
     }
     sim::annotateMap(left, "cost map of " + profiles.front().name, compareLegend(profiles));
-    costlayers::drawColourBar(left.view(), costMapColourBar(*firstGrid));
+    perception::drawColourBar(left.view(), costMapColourBar(*firstGrid));
     if (right.width > 0) {
       sim::annotateMap(right, reward.size() > 0 ? "learned cost" : "cost map of " + profiles.back().name, {});
-      costlayers::drawColourBar(right.view(), learn::costColourBar(shown));
+      perception::drawColourBar(right.view(), learn::costColourBar(shown));
     }
     if (auto s = sim::writeWorldImage(sideBySide(left, right), c.cmpPng); !s) return fail("--png: " + s.error().message);
   }

@@ -119,12 +119,12 @@ std::string trimmed(std::string s) {
   return s;
 }
 
-std::string cellLine(const sim::SweepCell& c, const std::vector<std::string>& labels) {
+std::string cellLine(const experiments::SweepCell& c, const std::vector<std::string>& labels) {
   return c.name + " (" + c.behaviour + ", seed " + std::to_string(c.seed) + ", " + labels[c.variant] + ")";
 }
 
 int collectAndPrint(const std::string& dir, bool jsonOut, bool quiet) {
-  auto merged = sim::collectSweep(dir);
+  auto merged = experiments::collectSweep(dir);
   if (!merged) return fail(merged.error().message);
   if (jsonOut) {
     std::cout << json{{"report", (fs::path(dir) / "report.md").string()}, {"finished", merged->finished},
@@ -143,7 +143,7 @@ int collectAndPrint(const std::string& dir, bool jsonOut, bool quiet) {
 }
 
 //! At most `jobs` cells at once as child processes of this binary, each writing logs/cell-N.log.
-int runLocal(const std::string& dir, const sim::SweepPlan& plan, const std::vector<std::size_t>& todo, int jobs) {
+int runLocal(const std::string& dir, const experiments::SweepPlan& plan, const std::vector<std::size_t>& todo, int jobs) {
   const std::string exe = selfExe();
   std::map<pid_t, std::size_t> running;
   std::size_t next = 0, done = 0, failed = 0;
@@ -194,7 +194,7 @@ int runLocal(const std::string& dir, const sim::SweepPlan& plan, const std::vect
 }
 
 //! The batch script: one array task per cell still to run.
-std::string batchScript(const std::string& dir, const sim::SweepPlan& plan, const std::vector<std::size_t>& todo,
+std::string batchScript(const std::string& dir, const experiments::SweepPlan& plan, const std::vector<std::size_t>& todo,
                         const std::string& exe) {
   // Runs of consecutive cells as ranges: "0-11", "2,5-9".
   std::string array;
@@ -236,7 +236,7 @@ std::optional<std::string> activeJob(const std::string& dir) {
   return std::nullopt;
 }
 
-int runSlurm(const SweepCommands& c, const std::string& dir, const sim::SweepPlan& plan,
+int runSlurm(const SweepCommands& c, const std::string& dir, const experiments::SweepPlan& plan,
              const std::vector<std::size_t>& todo, bool jsonOut) {
   const std::string exe = plan.slurm.latnav.empty() ? selfExe() : plan.slurm.latnav;
   const std::string script = (fs::path(dir) / "slurm" / "sweep.sbatch").string();
@@ -292,16 +292,16 @@ int runSlurm(const SweepCommands& c, const std::string& dir, const sim::SweepPla
 }
 
 int runSweep(const SweepCommands& c, bool jsonOut) {
-  auto spec = sim::loadSweepSpec(c.spec, findRoot(c.root));
+  auto spec = experiments::loadSweepSpec(c.spec, findRoot(c.root));
   if (!spec) return fail(spec.error().message);
   const std::string dir = fs::absolute(c.out).lexically_normal().string();
-  auto plan = sim::writeSweepPlan(*spec, dir);
+  auto plan = experiments::writeSweepPlan(*spec, dir);
   if (!plan) return fail(plan.error().message);
-  const auto states = sim::sweepCellStates(dir, *plan);
+  const auto states = experiments::sweepCellStates(dir, *plan);
   std::vector<std::size_t> todo;
   std::size_t finished = 0;
   for (std::size_t i = 0; i < states.size(); ++i)
-    if (states[i] == sim::CellState::Finished) ++finished;
+    if (states[i] == experiments::CellState::Finished) ++finished;
     else todo.push_back(i);
   std::cerr << "sweep: " << plan->cells.size() << " cells (" << spec->variants.size() << " variants x "
             << spec->behaviours.size() << " behaviours x " << spec->seeds.size() << " seeds); " << finished
@@ -325,7 +325,7 @@ int runSweepCommands(const SweepCommands& c, bool jsonOut) {
   if (*c.sweep) return runSweep(c, jsonOut);
   if (*c.collect) return collectAndPrint(c.dir, jsonOut, false);
   if (*c.cell) {
-    auto run = sim::runSweepCell(c.dir, c.index, [](const std::string& s) { std::cerr << "cell " << s << "\n"; });
+    auto run = experiments::runSweepCell(c.dir, c.index, [](const std::string& s) { std::cerr << "cell " << s << "\n"; });
     if (!run) return fail(run.error().message);
     if (jsonOut)
       std::cout << json{{"cell", c.index}, {"seconds", run->seconds}}.dump() << "\n";

@@ -9,7 +9,7 @@
 
 #include "latnav/perception/Annotations.hpp"
 
-namespace latnav::navstack {
+namespace latnav::app {
 
 core::Status writeVehicleImage(const std::string& path, const primitives::Vehicle& v, int side_px) {
   if (side_px < 64) return core::makeError("vehicle picture: side_px: expected >= 64, got " + std::to_string(side_px));
@@ -56,19 +56,19 @@ core::Status writeVehicleImage(const std::string& path, const primitives::Vehicl
                     cv::LINE_AA, 0, 0.3);
     cv::putText(img, s.name, px(s.pose.x, s.pose.y) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.4, c, 1, cv::LINE_AA);
   }
-  const costlayers::PictureView view{img.cols, img.rows, img.ptr<std::uint8_t>(0), img.step[0]};
-  const costlayers::Annotation title = costlayers::drawTitle(view, v.name + " (" + primitives::toString(v.drive) + ")");
-  std::vector<costlayers::LegendEntry> legend{{"x forward", 0, 0, 220}, {"y left", 0, 170, 0}, {"footprint", 40, 90, 160}};
+  const perception::PictureView view{img.cols, img.rows, img.ptr<std::uint8_t>(0), img.step[0]};
+  const perception::Annotation title = perception::drawTitle(view, v.name + " (" + primitives::toString(v.drive) + ")");
+  std::vector<perception::LegendEntry> legend{{"x forward", 0, 0, 220}, {"y left", 0, 170, 0}, {"footprint", 40, 90, 160}};
   if (std::any_of(v.wheels.begin(), v.wheels.end(), [](const auto& wheel) { return !wheel.steered; }))
-    legend.push_back({"wheel", 60, 60, 60, costlayers::Swatch::Patch});
+    legend.push_back({"wheel", 60, 60, 60, perception::Swatch::Patch});
   if (std::any_of(v.wheels.begin(), v.wheels.end(), [](const auto& wheel) { return wheel.steered; }))
-    legend.push_back({"steered wheel", 0, 120, 230, costlayers::Swatch::Patch});
+    legend.push_back({"steered wheel", 0, 120, 230, perception::Swatch::Patch});
   if (std::any_of(v.sensors.begin(), v.sensors.end(), [](const auto& s) { return s.type == primitives::SensorType::Lidar; }))
-    legend.push_back({"lidar", 200, 80, 0, costlayers::Swatch::Patch});
+    legend.push_back({"lidar", 200, 80, 0, perception::Swatch::Patch});
   if (std::any_of(v.sensors.begin(), v.sensors.end(), [](const auto& s) { return s.type != primitives::SensorType::Lidar; }))
-    legend.push_back({"camera", 160, 30, 160, costlayers::Swatch::Patch});
-  costlayers::drawLegend(view, legend, {costlayers::Corner::TopLeft, 0, title.box.empty() ? 0 : title.box.height + 2});
-  costlayers::drawScaleBar(view, scale);
+    legend.push_back({"camera", 160, 30, 160, perception::Swatch::Patch});
+  perception::drawLegend(view, legend, {perception::Corner::TopLeft, 0, title.box.empty() ? 0 : title.box.height + 2});
+  perception::drawScaleBar(view, scale);
   try {
     if (const auto dir = std::filesystem::path(path).parent_path(); !dir.empty()) {
       std::error_code ec;
@@ -82,4 +82,4 @@ core::Status writeVehicleImage(const std::string& path, const primitives::Vehicl
   return core::Ok{};
 }
 
-}  // namespace latnav::navstack
+}  // namespace latnav::app

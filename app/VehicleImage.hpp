@@ -10,9 +10,9 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/primitives/Vehicle.hpp"
 
-namespace latnav::navstack {
+namespace latnav::app {
 
 //! `side_px`: the longer side of the picture.
 core::Status writeVehicleImage(const std::string& path, const primitives::Vehicle& vehicle, int side_px = 600);
 
-}  // namespace latnav::navstack
+}  // namespace latnav::app

@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
   profCheck->add_option("file", profileFile, "profile YAML")->required();
 
   // bench
-  navstack::BenchOptions bo;
+  app::BenchOptions bo;
   auto* bench = app.add_subcommand("bench", "run benchmark scenarios, one JSON line per run");
   bench->add_option("--data", bo.dataDir, "../shared/data (default: $LATNAV_DATA)");
   bench->add_option("--suite", bo.suite, "all, sbpl, willow, demo or budget")->capture_default_str();
@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
                     "one per scenario beside it (FILE's stem.SCENARIO.log) when several run");
 
   // demo
-  navstack::DemoOptions dem;
+  app::DemoOptions dem;
   auto* demo = app.add_subcommand("demo", "the main job on an embedded site: plans, pictures, tables");
   demo->add_option("--out", dem.outputDir, "output folder")->capture_default_str();
   demo->add_option("--seed", dem.seed, "site seed")->check(app::kWholeNumber)->capture_default_str();
@@ -198,12 +198,12 @@ int main(int argc, char** argv) {
         bo.progress = [&](const std::string& m) { progress.message("bench: " + m); };
         bo.progressCount = [&](std::size_t done, std::size_t total) { progress.count(done, total); };
       }
-      auto s = navstack::runBench(bo, std::cout, benchOut.empty() ? nullptr : &file);
+      auto s = app::runBench(bo, std::cout, benchOut.empty() ? nullptr : &file);
       progress.finish();
       return s ? kExitOk : fail(s.error().message);
     }
     if (*demo) {
-      auto report = navstack::runDemo(dem);
+      auto report = app::runDemo(dem);
       if (!report) return fail(report.error().message);
       std::cout << (jsonOut ? report->json : report->table) << "\n";
       if (!jsonOut) std::cout << "pictures, plans and tables in " << dem.outputDir << "/\n";

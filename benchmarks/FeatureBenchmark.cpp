@@ -5,7 +5,7 @@
 //
 //   latnav_feature_benchmarks --benchmark_filter='Standard|Reference' --benchmark_repetitions=5
 //
-// The navigator's live update (costlayers::LiveFeatures): one camera keyframe's view (60 x 60
+// The navigator's live update (perception::LiveFeatures): one camera keyframe's view (60 x 60
 // cells, 15 m at 0.25 m) rebuilt with rebuildFeatureStackWindow, against the full rebuild of the
 // same stack in the same run (BM_LiveWindowVsFullRebuild reports the ratio).
 //
@@ -26,15 +26,15 @@ using namespace latnav;
 
 constexpr int kSide = 1000;
 
-costlayers::FeatureSet standardSet() {
-  costlayers::FeatureSet set;
+perception::FeatureSet standardSet() {
+  perception::FeatureSet set;
   set.name = "standard";
   for (const char* s : {"obstacle", "road", "grass", "avoidance"}) set.maps.push_back({s, {1, 2, 3, 4}, false, true});
   return set;
 }
 
-costlayers::FeatureSet edgeOfRoadSet() {
-  costlayers::FeatureSet set;
+perception::FeatureSet edgeOfRoadSet() {
+  perception::FeatureSet set;
   set.name = "edge_of_road";
   set.maps.push_back({"obstacle", {4}, false, true});
   set.maps.push_back({"road", {3, 6}, false, true});
@@ -43,9 +43,9 @@ costlayers::FeatureSet edgeOfRoadSet() {
 }
 
 //! A seeded site: a road band, grass elsewhere, scattered obstacles, a few zones of danger.
-costlayers::BinaryMaps makeMaps() {
+perception::BinaryMaps makeMaps() {
   const core::GridGeometry g{kSide, kSide, 0.2, {0.0, 0.0}};
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   for (const char* s : {"obstacle", "road", "grass", "avoidance"}) maps.emplace(s, core::Grid<std::uint8_t>(g, 0));
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0, 1);
@@ -64,10 +64,10 @@ costlayers::BinaryMaps makeMaps() {
 void BM_BuildStandard1000x1000(benchmark::State& state) {
   const auto maps = makeMaps();
   const auto set = standardSet();
-  costlayers::BuildOptions o;
+  perception::BuildOptions o;
   o.threads = static_cast<int>(state.range(0));
   for (auto _ : state) {
-    auto stack = costlayers::buildFeatureStack(set, maps, o);
+    auto stack = perception::buildFeatureStack(set, maps, o);
     benchmark::DoNotOptimize(stack.value().values().data());
   }
   state.counters["features"] = 21;
@@ -85,11 +85,11 @@ BENCHMARK(BM_BuildStandard1000x1000)
 void BM_RebuildStandard1000x1000(benchmark::State& state) {
   const auto maps = makeMaps();
   const auto set = standardSet();
-  costlayers::BuildOptions o;
+  perception::BuildOptions o;
   o.threads = static_cast<int>(state.range(0));
-  costlayers::FeatureStack stack;
+  perception::FeatureStack stack;
   for (auto _ : state) {
-    if (!costlayers::rebuildFeatureStack(stack, set, maps, o)) state.SkipWithError("rebuild failed");
+    if (!perception::rebuildFeatureStack(stack, set, maps, o)) state.SkipWithError("rebuild failed");
     benchmark::DoNotOptimize(stack.values().data());
     benchmark::ClobberMemory();
   }
@@ -106,7 +106,7 @@ void BM_BuildEdgeOfRoad1000x1000(benchmark::State& state) {
   const auto maps = makeMaps();
   const auto set = edgeOfRoadSet();
   for (auto _ : state) {
-    auto stack = costlayers::buildFeatureStack(set, maps);
+    auto stack = perception::buildFeatureStack(set, maps);
     benchmark::DoNotOptimize(stack.value().values().data());
   }
 }
@@ -117,7 +117,7 @@ void BM_ReferenceBlurOneMapRadius4(benchmark::State& state) {
   const auto maps = makeMaps();
   core::Grid<float> road(maps.at("road").geometry(), 0.0f);
   for (std::size_t i = 0; i < road.size(); ++i) road[i] = maps.at("road")[i];
-  for (auto _ : state) benchmark::DoNotOptimize(costlayers::gaussianBlur(road, 4).data());
+  for (auto _ : state) benchmark::DoNotOptimize(perception::gaussianBlur(road, 4).data());
 }
 BENCHMARK(BM_ReferenceBlurOneMapRadius4)->Unit(benchmark::kMillisecond);
 
@@ -148,7 +148,7 @@ BENCHMARK(BM_ReferenceMemcpyGrid4MB)->Unit(benchmark::kMillisecond);
 void BM_LiveWindowVsFullRebuild(benchmark::State& state) {
   auto maps = makeMaps();
   const auto set = standardSet();
-  auto stack = costlayers::buildFeatureStack(set, maps).value();
+  auto stack = perception::buildFeatureStack(set, maps).value();
   const costlayers::CellWindow view{470, 470, 530, 530};
   double windowSeconds = 0.0, fullSeconds = 0.0;
   std::size_t n = 0;
@@ -157,9 +157,9 @@ void BM_LiveWindowVsFullRebuild(benchmark::State& state) {
     for (int y = view.y0; y < view.y1; ++y)
       for (int x = view.x0; x < view.x1; ++x) maps.at("grass")(x, y) ^= 1;
     const auto t0 = std::chrono::steady_clock::now();
-    auto w = costlayers::rebuildFeatureStackWindow(stack, set, maps, view);
+    auto w = perception::rebuildFeatureStackWindow(stack, set, maps, view);
     const auto t1 = std::chrono::steady_clock::now();
-    auto s = costlayers::rebuildFeatureStack(stack, set, maps);
+    auto s = perception::rebuildFeatureStack(stack, set, maps);
     const auto t2 = std::chrono::steady_clock::now();
     if (!w || !s) {
       state.SkipWithError("rebuild failed");

@@ -26,7 +26,7 @@ core::Grid<std::uint8_t> blobs(const core::GridGeometry& g, std::uint64_t seed, 
   core::Grid<float> noise(g, 0.0f);
   std::uniform_real_distribution<float> uni(0.0f, 1.0f);
   for (auto& v : noise.values()) v = uni(rng);
-  const auto smooth = costlayers::gaussianBlur(noise, radius);
+  const auto smooth = perception::gaussianBlur(noise, radius);
   std::vector<float> sorted = smooth.values();
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>((1.0 - fraction) * sorted.size()),
                    sorted.end());
@@ -37,7 +37,7 @@ core::Grid<std::uint8_t> blobs(const core::GridGeometry& g, std::uint64_t seed, 
 }
 
 struct Fixture {
-  std::shared_ptr<const costlayers::FeatureStack> stack;
+  std::shared_ptr<const perception::FeatureStack> stack;
   core::Grid<std::uint8_t> lethal;
   std::vector<learn::Demonstration> demos;    //!< minimum-cost paths under theta (a driver without noise)
   std::vector<learn::Demonstration> sampled;  //!< paths sampled from the model with theta (MaxEnt's own assumption)
@@ -48,15 +48,15 @@ const Fixture& fixture() {
   static const Fixture f = [] {
     Fixture out;
     const core::GridGeometry g{400, 400, 0.25, {0, 0}};
-    costlayers::BinaryMaps maps;
+    perception::BinaryMaps maps;
     maps["obstacle"] = blobs(g, 1, 0.05, 6.0);
     maps["road"] = blobs(g, 2, 0.3, 12.0);
     maps["grass"] = blobs(g, 3, 0.4, 8.0);
     maps["avoidance"] = blobs(g, 4, 0.1, 20.0);
     for (std::size_t i = 0; i < g.cellCount(); ++i)
       if (maps["obstacle"][i]) maps["road"][i] = maps["grass"][i] = 0;
-    auto set = costlayers::FeatureSet::load(LATNAV_SOURCE_DIR "/features/standard.yaml").value();
-    out.stack = std::make_shared<const costlayers::FeatureStack>(costlayers::buildFeatureStack(set, maps).value());
+    auto set = perception::FeatureSet::load(LATNAV_SOURCE_DIR "/features/standard.yaml").value();
+    out.stack = std::make_shared<const perception::FeatureStack>(perception::buildFeatureStack(set, maps).value());
     out.lethal = maps["obstacle"];
     out.theta = learn::randomWeights(out.stack->count(), 3, 1.0);
     const auto costs = learn::cellCosts(out.theta, *out.stack).value();

@@ -67,15 +67,15 @@ std::optional<lattice::LatticeEnvironment> willow4xPr2(benchmark::State& state) 
     state.SkipWithError("LATNAV_DATA unset");
     return std::nullopt;
   }
-  auto map = costlayers::readRosMap(std::string(d) + "/maps/willow-2010-02-18-0.10.yaml");
+  auto map = io::readRosMap(std::string(d) + "/maps/willow-2010-02-18-0.10.yaml");
   auto prims = primitives::readMprimFile(std::string(d) + "/sbpl/mprim/pr2.mprim");
   if (!map || !prims) {
     state.SkipWithError("LATNAV_DATA unreadable");
     return std::nullopt;
   }
-  costlayers::RosMap::CostParams cp;
+  io::RosMap::CostParams cp;
   cp.unknownCost = std::numeric_limits<float>::infinity();
-  auto grid = std::make_shared<core::CostGrid>(costlayers::upsample(map->toCostGrid(cp), 4));
+  auto grid = std::make_shared<core::CostGrid>(io::upsample(map->toCostGrid(cp), 4));
   auto env = lattice::LatticeEnvironment::create(grid, *prims, {}, lattice::CostMode::integralMode({1.0, 0.5}));
   if (!env) {
     state.SkipWithError(env.error().message.c_str());

@@ -14,10 +14,10 @@
 namespace {
 
 using namespace latnav;
-using costlayers::CameraIntrinsics;
-using costlayers::CameraPose;
-using costlayers::GroundProjection;
-using costlayers::LabelImage;
+using perception::CameraIntrinsics;
+using perception::CameraPose;
+using perception::GroundProjection;
+using perception::LabelImage;
 
 constexpr double kDeg = core::kPi / 180.0;
 constexpr std::uint16_t kSky = 9;
@@ -39,7 +39,7 @@ CameraIntrinsics camera(int width, int height, bool distorted) {
 //! A terrain of 2 m x 3 m patches of four classes, seen by the camera; sky above the horizon.
 LabelImage render(const CameraIntrinsics& k) {
   LabelImage img(k.width, k.height, kSky);
-  const costlayers::PosedCamera cam(k, kPose);
+  const perception::PosedCamera cam(k, kPose);
   for (int v = 0; v < k.height; ++v)
     for (int u = 0; u < k.width; ++u) {
       const auto g = cam.groundPoint({static_cast<double>(u), static_cast<double>(v)}, 0.0);
@@ -55,7 +55,7 @@ GroundProjection projection(const CameraIntrinsics& k) {
   GroundProjection::Params p;
   p.maxRange_m = 20.0;
   return GroundProjection::create(
-             kGrid, k, costlayers::TerrainClassTable::identity({"road", "grass", "gravel", "building"}).value(), p)
+             kGrid, k, perception::TerrainClassTable::identity({"road", "grass", "gravel", "building"}).value(), p)
       .value();
 }
 

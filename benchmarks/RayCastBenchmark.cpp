@@ -187,15 +187,15 @@ BENCHMARK(BM_ReferenceRowTouch)->Unit(benchmark::kMillisecond);
 
 // 5,000 scans x 360 beams over 360 degrees, ranges 10 m +- 6 m varying smoothly along the scan
 // (coherent like real ones), 2 % no-return, the robot on a 25 m-radius loop.
-const costlayers::ScanLogData& generatedLog() {
-  static const costlayers::ScanLogData log = [] {
-    costlayers::ScanLogData out;
+const io::ScanLogData& generatedLog() {
+  static const io::ScanLogData log = [] {
+    io::ScanLogData out;
     out.source = "generated";
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     for (int k = 0; k < 5000; ++k) {
       const double phi = core::kTwoPi * k / 5000.0 * 3.0;
-      costlayers::LaserScan s;
+      io::LaserScan s;
       s.time_s = 0.1 * k;
       s.sensorPose = {25.0 * std::cos(phi), 25.0 * std::sin(phi), phi + core::kPi / 2};
       s.angleMin_rad = -core::kPi;
@@ -216,9 +216,9 @@ const costlayers::ScanLogData& generatedLog() {
 
 void BM_IntegrateGeneratedLog(benchmark::State& state) {
   const auto& log = generatedLog();
-  costlayers::MapBuildParams p;
+  perception::MapBuildParams p;
   p.resolution_m = 0.05;
-  auto geometry = costlayers::mapBounds(log, p);
+  auto geometry = perception::mapBounds(log, p);
   if (!geometry) return state.SkipWithError(geometry.error().message.c_str());
   LogOddsLayer layer("bench", p.layer);
   if (!layer.configure(*geometry)) return state.SkipWithError("configure failed");
@@ -241,9 +241,9 @@ BENCHMARK(BM_IntegrateGeneratedLog)->Unit(benchmark::kMillisecond);
 // in-run reference of BM_IntegrateGeneratedLog.
 void BM_ReferenceIntegrateGeneratedLogOld(benchmark::State& state) {
   const auto& log = generatedLog();
-  costlayers::MapBuildParams p;
+  perception::MapBuildParams p;
   p.resolution_m = 0.05;
-  auto geometry = costlayers::mapBounds(log, p);
+  auto geometry = perception::mapBounds(log, p);
   if (!geometry) return state.SkipWithError(geometry.error().message.c_str());
   bench::ReferenceLogOddsLayer layer(*geometry, p.layer);
   std::uint64_t cells = 0, beams = 0;
@@ -271,9 +271,9 @@ double threadCpuSeconds() {
 // (over all iterations). Also checks that both give the same evidence in every cell.
 void BM_IntegrateGeneratedLogNewVsOld(benchmark::State& state) {
   const auto& log = generatedLog();
-  costlayers::MapBuildParams p;
+  perception::MapBuildParams p;
   p.resolution_m = 0.05;
-  auto geometry = costlayers::mapBounds(log, p);
+  auto geometry = perception::mapBounds(log, p);
   if (!geometry) return state.SkipWithError(geometry.error().message.c_str());
   LogOddsLayer layer("bench", p.layer);
   if (!layer.configure(*geometry)) return state.SkipWithError("configure failed");
@@ -316,8 +316,8 @@ BENCHMARK(BM_IntegrateGeneratedLogNewVsOld)->Unit(benchmark::kMillisecond)->Iter
 // for its ns per cell.
 void BM_ReferenceGeneratedLogReplay(benchmark::State& state) {
   const auto& log = generatedLog();
-  costlayers::MapBuildParams p;
-  auto geometry = costlayers::mapBounds(log, p);
+  perception::MapBuildParams p;
+  auto geometry = perception::mapBounds(log, p);
   if (!geometry) return state.SkipWithError(geometry.error().message.c_str());
   std::vector<std::uint32_t> index;
   constexpr std::size_t kScans = 500;
@@ -348,10 +348,10 @@ BENCHMARK(BM_ReferenceGeneratedLogReplay)->Unit(benchmark::kMillisecond);
 
 void BM_BuildMapGeneratedLog(benchmark::State& state) {
   const auto& log = generatedLog();
-  costlayers::MapBuildParams p;
+  perception::MapBuildParams p;
   p.resolution_m = 0.05;
   for (auto _ : state) {
-    auto layer = costlayers::buildMap(log, p);
+    auto layer = perception::buildMap(log, p);
     if (!layer) return state.SkipWithError(layer.error().message.c_str());
     benchmark::DoNotOptimize(layer->get());
   }
@@ -361,13 +361,13 @@ BENCHMARK(BM_BuildMapGeneratedLog)->Unit(benchmark::kMillisecond);
 void BM_BuildMapRealLog(benchmark::State& state, const char* name, double resolution) {
   const char* d = std::getenv("LATNAV_DATA");
   if (!d) return state.SkipWithError("LATNAV_DATA is unset");
-  auto log = costlayers::readCarmenLog(std::string(d) + "/lidar/" + name + "-corrected.log.gz");
+  auto log = io::readCarmenLog(std::string(d) + "/lidar/" + name + "-corrected.log.gz");
   if (!log) return state.SkipWithError(log.error().message.c_str());
-  costlayers::MapBuildParams p;
+  perception::MapBuildParams p;
   p.resolution_m = resolution;
   std::uint64_t cells = 0, beams = 0;
   for (auto _ : state) {
-    auto layer = costlayers::buildMap(*log, p);
+    auto layer = perception::buildMap(*log, p);
     if (!layer) return state.SkipWithError(layer.error().message.c_str());
     cells = (*layer)->counters().cellVisits;
     beams = (*layer)->counters().beams;
@@ -384,7 +384,7 @@ void BM_ReadCarmenLog(benchmark::State& state, const char* name) {
   const char* d = std::getenv("LATNAV_DATA");
   if (!d) return state.SkipWithError("LATNAV_DATA is unset");
   for (auto _ : state) {
-    auto log = costlayers::readCarmenLog(std::string(d) + "/lidar/" + name + "-corrected.log.gz");
+    auto log = io::readCarmenLog(std::string(d) + "/lidar/" + name + "-corrected.log.gz");
     if (!log) return state.SkipWithError(log.error().message.c_str());
     benchmark::DoNotOptimize(log->scans.data());
   }

@@ -32,7 +32,7 @@ class ReferenceLogOddsLayer {
   std::uint64_t cellVisits() const { return visits_; }
   std::uint64_t beams() const { return beams_; }
 
-  void integrateScan(const costlayers::LaserScan& scan) {
+  void integrateScan(const io::LaserScan& scan) {
     const core::Pose2& p = scan.sensorPose;
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta) || !std::isfinite(scan.angleMin_rad) ||
         !std::isfinite(scan.angleIncrement_rad))

@@ -1,4 +1,4 @@
-// Terrain class tables: segmenter labels -> terrain classes (costlayers::parseTerrainClassTable),
+// Terrain class tables: segmenter labels -> terrain classes (perception::parseTerrainClassTable),
 // each input read twice: with labels as ids only (no vocabulary) and with RUGD's colour map
 // (../shared/data/segmentation/rugd/RUGD_annotation-colormap.txt) naming the labels.
 #include "FuzzSupport.hpp"
@@ -34,10 +34,10 @@ constexpr const char* kRugdColours =
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const latnav::costlayers::ColourTable rugd =
-      latnav::costlayers::parseColourTable(kRugdColours, "RUGD_annotation-colormap.txt").value();
+  static const latnav::perception::ColourTable rugd =
+      latnav::perception::parseColourTable(kRugdColours, "RUGD_annotation-colormap.txt").value();
   const std::string yaml = latnav::fuzz::text(data, size);
-  latnav::fuzz::check(latnav::costlayers::parseTerrainClassTable(yaml, "fuzz.yaml", nullptr));
-  latnav::fuzz::check(latnav::costlayers::parseTerrainClassTable(yaml, "fuzz.yaml", &rugd));
+  latnav::fuzz::check(latnav::perception::parseTerrainClassTable(yaml, "fuzz.yaml", nullptr));
+  latnav::fuzz::check(latnav::perception::parseTerrainClassTable(yaml, "fuzz.yaml", &rugd));
   return 0;
 }

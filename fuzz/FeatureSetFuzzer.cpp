@@ -1,8 +1,8 @@
-// Feature set YAML: maps, blur radii, bias (costlayers::FeatureSet::parse).
+// Feature set YAML: maps, blur radii, bias (perception::FeatureSet::parse).
 #include "FuzzSupport.hpp"
 #include "latnav/perception/FeatureStack.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  latnav::fuzz::check(latnav::costlayers::FeatureSet::parse(latnav::fuzz::text(data, size), "fuzz.yaml"));
+  latnav::fuzz::check(latnav::perception::FeatureSet::parse(latnav::fuzz::text(data, size), "fuzz.yaml"));
   return 0;
 }

@@ -1,4 +1,4 @@
-// Layer stacks: index.yaml naming one float TIFF per layer (costlayers::readLayerStack, which
+// Layer stacks: index.yaml naming one float TIFF per layer (io::readLayerStack, which
 // takes a path). The input is the index, then for each layer a line "#TIFF" and the TIFF's bytes,
 // written as layer0.tiff, layer1.tiff, ... (at most 4) beside the index in a folder emptied per
 // input. Without such a line the whole input is the index and layer0.tiff is a valid 2 x 2 layer
@@ -11,11 +11,11 @@
 namespace {
 std::string validTiff() {
   const std::filesystem::path dir = latnav::fuzz::scratchFolder() / "valid";
-  latnav::costlayers::LayerStack s(latnav::core::GridGeometry{2, 2, 0.5, {0.0, 0.0}});
+  latnav::io::LayerStack s(latnav::core::GridGeometry{2, 2, 0.5, {0.0, 0.0}});
   latnav::core::Grid<float> g(s.geometry(), 0.25f);
-  if (!s.add({"road", "cost", "cost/m"}, std::move(g)) || !latnav::costlayers::writeLayerStack(s, dir.string()))
+  if (!s.add({"road", "cost", "cost/m"}, std::move(g)) || !latnav::io::writeLayerStack(s, dir.string()))
     std::abort();
-  std::ifstream in(dir / latnav::costlayers::layerFileNames(s)[0], std::ios::binary);
+  std::ifstream in(dir / latnav::io::layerFileNames(s)[0], std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 }  // namespace
@@ -35,6 +35,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     cut = input.find(kSeparator, begin);
     latnav::fuzz::writeScratch("stack/layer" + std::to_string(i) + ".tiff", input.substr(begin, cut - begin));
   }
-  latnav::fuzz::check(latnav::costlayers::readLayerStack(dir.string()));
+  latnav::fuzz::check(latnav::io::readLayerStack(dir.string()));
   return 0;
 }

@@ -1,4 +1,4 @@
-// ROS map_server YAML + PGM (costlayers::readRosMap, which takes a path). The input is the YAML,
+// ROS map_server YAML + PGM (io::readRosMap, which takes a path). The input is the YAML,
 // then a line "#PGM", then the bytes of the image, written as map.pgm beside the YAML (which
 // names it with `image: map.pgm`). Without that line the whole input is the YAML and map.pgm is a
 // valid 2 x 2 image.
@@ -13,6 +13,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string pgm = cut == std::string::npos ? std::string("P5\n2 2\n255\n\x00\xfe\xcd\x80", 15)
                                                    : input.substr(cut + kSeparator.size());
   latnav::fuzz::writeScratch("map.pgm", pgm);
-  latnav::fuzz::check(latnav::costlayers::readRosMap(latnav::fuzz::writeScratch("map.yaml", yaml)));
+  latnav::fuzz::check(latnav::io::readRosMap(latnav::fuzz::writeScratch("map.yaml", yaml)));
   return 0;
 }

@@ -454,7 +454,7 @@ void LogOddsLayer::castFan(double sx, double sy, double firstAngle, double incre
   }
 }
 
-void LogOddsLayer::integrateScan(const LaserScan& scan) {
+void LogOddsLayer::integrateScan(const io::LaserScan& scan) {
   const core::Pose2& p = scan.sensorPose;
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta) || !std::isfinite(scan.angleMin_rad) ||
       !std::isfinite(scan.angleIncrement_rad))
@@ -463,7 +463,7 @@ void LogOddsLayer::integrateScan(const LaserScan& scan) {
           scan.rangeMax_m);
 }
 
-void LogOddsLayer::integratePointCloud(const PointCloud& cloud) {
+void LogOddsLayer::integratePointCloud(const io::PointCloud& cloud) {
   if (cells_ == nullptr) return;
   const core::Pose2& p = cloud.sensorPose;
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta)) return;

@@ -102,7 +102,7 @@ core::Expected<Nav2Costmap> toNav2Costmap(const LayeredCostMap& map, const Nav2E
     out.source = "master";
   }
 
-  out.codes = core::Grid<std::uint8_t>(g, kNav2NoInformation);
+  out.codes = core::Grid<std::uint8_t>(g, io::kNav2NoInformation);
   out.unknownCost = map.params().unknownCost;
   out.scale.inscribedCost = inscribedCost < 0 ? kInf : inscribedCost;
   // Classes first; finite positive cells are marked 1 and levelled once the scale is known.
@@ -111,22 +111,22 @@ core::Expected<Nav2Costmap> toNav2Costmap(const LayeredCostMap& map, const Nav2E
     if (std::isnan(combined[k])) continue;  // 255
     const float c = master ? (*master)[k] : combined[k];
     if (inscribed[k] && !lethalOther[k]) {
-      out.codes[k] = kNav2InscribedInflatedObstacle;
+      out.codes[k] = io::kNav2InscribedInflatedObstacle;
     } else if (c == kInf) {
-      out.codes[k] = kNav2LethalObstacle;
+      out.codes[k] = io::kNav2LethalObstacle;
     } else if (c > 0) {
       out.codes[k] = 1;
       largest = std::max(largest, static_cast<double>(c));
     } else {
-      out.codes[k] = kNav2FreeSpace;
+      out.codes[k] = io::kNav2FreeSpace;
     }
   }
   out.maxCost = options.maxCost > 0 ? options.maxCost : (largest > 0 ? largest : 1.0);
-  out.scale.costPerLevel = out.maxCost / kNav2MaxNonObstacle;
+  out.scale.costPerLevel = out.maxCost / io::kNav2MaxNonObstacle;
   for (std::size_t k = 0; k < combined.size(); ++k) {
     if (out.codes[k] == 1) {
       const float c = master ? (*master)[k] : combined[k];
-      out.codes[k] = encodeNav2Cost(c, out.scale.costPerLevel);
+      out.codes[k] = io::encodeNav2Cost(c, out.scale.costPerLevel);
       if (c > out.maxCost) ++out.saturated;
     }
     ++out.counts[out.codes[k]];
@@ -138,13 +138,13 @@ core::Status writeNav2Costmap(const Nav2Costmap& costmap, const std::string& yam
   std::string extra;
   extra += "# Nav2 costmap_2d codes, not occupancy: 0 free, 1..252 = latnav cost / latnav_cost_per_level,\n";
   extra += "# 253 inscribed, 254 lethal, 255 unknown (docs/nav2.md)\n";
-  extra += std::string("latnav_costmap: ") + kNav2CostmapConvention + "\n";
+  extra += std::string("latnav_costmap: ") + io::kNav2CostmapConvention + "\n";
   extra += "latnav_costmap_source: " + yamlQuoted(costmap.source) + "\n";
   extra += "latnav_cost_per_level: " + yamlNumber(costmap.scale.costPerLevel) + "\n";
   extra += "latnav_cost_max: " + yamlNumber(costmap.maxCost) + "\n";
   extra += "latnav_inscribed_cost: " + yamlNumber(costmap.scale.inscribedCost) + "\n";
   extra += "latnav_unknown_cost: " + yamlNumber(costmap.unknownCost) + "\n";
-  return writeRosMapImage(costmap.codes, yamlPath, RosMapMode::Raw, extra);
+  return io::writeRosMapImage(costmap.codes, yamlPath, io::RosMapMode::Raw, extra);
 }
 
 }  // namespace latnav::costlayers

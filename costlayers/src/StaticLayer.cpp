@@ -10,9 +10,9 @@ StaticLayer::StaticLayer(std::string name, core::CostGrid source, CombineRule ru
     : CostLayer(std::move(name), rule), source_(std::move(source)) {}
 
 core::Expected<std::unique_ptr<StaticLayer>> StaticLayer::fromFile(std::string name, const Params& params) {
-  auto map = readRosMap(params.file);
+  auto map = io::readRosMap(params.file);
   if (!map) return map.error();
-  RosMap::CostParams cp;
+  io::RosMap::CostParams cp;
   cp.unknownCost = std::numeric_limits<float>::quiet_NaN();  // unknown stays explicit
   cp.scaleMaxCost = params.scaleMaxCost;
   return std::make_unique<StaticLayer>(std::move(name), map->toCostGrid(cp), params.combine);

@@ -32,8 +32,8 @@ struct Room {
 };
 
 // A 360-degree LiDAR: 180 beams, 8 m, ray-marched at 2 cm.
-costlayers::LaserScan scan(const Room& room, const core::Pose2& pose, double t) {
-  costlayers::LaserScan s;
+io::LaserScan scan(const Room& room, const core::Pose2& pose, double t) {
+  io::LaserScan s;
   s.time_s = t;
   s.sensorPose = pose;
   s.angleMin_rad = -M_PI;

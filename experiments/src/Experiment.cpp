@@ -15,7 +15,7 @@
 #include "latnav/perception/Intel.hpp"
 #include "latnav/perception/LiveFeatures.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 
 namespace fs = std::filesystem;
 
@@ -104,7 +104,7 @@ std::vector<TrialStep> trialProtocol(int trials) {
 core::Expected<ExperimentSetup> loadExperimentSetup(const std::string& root) {
   ExperimentSetup s;
   const fs::path r(root);
-  auto demo = readDemonstratorParams((r / "sim" / "demonstrator.yaml").string());
+  auto demo = sim::readDemonstratorParams((r / "sim" / "demonstrator.yaml").string());
   if (!demo) return demo.error();
   s.demonstrator = *demo;
   auto baseline = navstack::loadProfile((r / "profiles" / "baseline.yaml").string());
@@ -137,7 +137,7 @@ core::Expected<navstack::Profile> loadTrialProfile(const std::string& file) {
   return p;
 }
 
-core::GridGeometry areaAround(const World& world, const std::vector<core::Point2>& pts, double margin_m,
+core::GridGeometry areaAround(const sim::World& world, const std::vector<core::Point2>& pts, double margin_m,
                               double resolution_m) {
   const auto& g = world.geometry();
   double minX = g.origin.x + g.widthMeters(), minY = g.origin.y + g.heightMeters(), maxX = g.origin.x, maxY = g.origin.y;
@@ -157,22 +157,22 @@ namespace {
 
 //! The features the robot computes from its sensors along a trajectory (a demonstration): its
 //! LiDAR into a log-odds layer, its camera through the ground projection, the zones as intel,
-//! assembled by costlayers::LiveFeatures as on the navigator. Lethal cells: the solid ones (LiDAR
+//! assembled by perception::LiveFeatures as on the navigator. Lethal cells: the solid ones (LiDAR
 //! occupancy, solid camera classes), lethal for the navigator's reward layer too.
-core::Expected<learn::SiteFeatures> sensedFeatures(const World& world, const core::Trajectory& trajectory,
+core::Expected<learn::SiteFeatures> sensedFeatures(const sim::World& world, const core::Trajectory& trajectory,
                                                    const core::GridGeometry& geometry,
-                                                   const costlayers::FeatureSet& featureSet, const SensorRig& rig,
+                                                   const perception::FeatureSet& featureSet, const sim::SensorRig& rig,
                                                    std::mt19937_64& rng) {
   costlayers::LogOddsLayer::Params lp;
   lp.maxRange_m = rig.lidar.rangeMax_m;
   costlayers::LogOddsLayer lidar("obstacle", lp);
   if (auto s = lidar.configure(geometry); !s) return s.error();
-  auto proj = groundProjectionFor(geometry, rig);
+  auto proj = sim::groundProjectionFor(geometry, rig);
   if (!proj) return proj.error();
-  auto live = costlayers::LiveFeatures::create(featureSet, std::move(*proj));
+  auto live = perception::LiveFeatures::create(featureSet, std::move(*proj));
   if (!live) return core::makeError("features: " + live.error().message);
   if (auto s = live->setIntel(zoneIntel(world.zones)); !s) return s.error();
-  auto sensors = SensorStream::create(rig);
+  auto sensors = sim::SensorStream::create(rig);
   if (!sensors) return sensors.error();
   for (std::size_t i = 0; i < trajectory.poses.size(); ++i) {
     const double t = i < trajectory.times.size() ? trajectory.times[i] : static_cast<double>(i);
@@ -185,7 +185,7 @@ core::Expected<learn::SiteFeatures> sensedFeatures(const World& world, const cor
   if (auto s = live->updateObstacles(lidar, costlayers::CellWindow::all(geometry)); !s) return s.error();
   if (auto w = live->update(); !w) return core::makeError("features: " + w.error().message);
   learn::SiteFeatures site;
-  site.stack = std::make_shared<const costlayers::FeatureStack>(*live->stack());
+  site.stack = std::make_shared<const perception::FeatureStack>(*live->stack());
   site.lethal = *live->solid();
   site.maps = live->maps();
   return site;
@@ -194,7 +194,7 @@ core::Expected<learn::SiteFeatures> sensedFeatures(const World& world, const cor
 //! A survey of `area` on a lawnmower (lanes along x, `spacing_m` apart, alternating direction,
 //! a pose per camera keyframe travel at 1 m/s), then `drive` with its times shifted to follow.
 //! Poses on solid cells sense nothing (SensorStream), so lanes may cross buildings.
-core::Trajectory surveyThenDrive(const core::GridGeometry& area, double spacing_m, const SensorRig& rig,
+core::Trajectory surveyThenDrive(const core::GridGeometry& area, double spacing_m, const sim::SensorRig& rig,
                                  const core::Trajectory& drive) {
   core::Trajectory out;
   const double step = rig.keyframeTravel_m > 0 ? rig.keyframeTravel_m : 0.5;
@@ -220,35 +220,35 @@ core::Trajectory surveyThenDrive(const core::GridGeometry& area, double spacing_
 
 }  // namespace
 
-core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviour behaviour,
-                                                const costlayers::FeatureSet& featureSet,
+core::Expected<TrainedBehaviour> trainBehaviour(const sim::World& world, sim::DemoBehaviour behaviour,
+                                                const perception::FeatureSet& featureSet,
                                                 const std::vector<std::pair<std::string, std::string>>& pairs,
                                                 const ExperimentSetup& setup, std::uint64_t seed,
                                                 const std::vector<std::pair<std::string, core::Trajectory>>& recorded) {
   const auto t0 = Clock::now();
   if (pairs.empty() && recorded.empty())
     return core::makeError("trainBehaviour: no demonstrations to take (empty waypoint pairs, no recorded trajectories)");
-  auto cost = demonstratorCost(world, behaviour, setup.demonstrator);
+  auto cost = sim::demonstratorCost(world, behaviour, setup.demonstrator);
   if (!cost) return cost.error();
-  auto directions = demonstratorDirections(world, behaviour, setup.demonstrator, *cost);
+  auto directions = sim::demonstratorDirections(world, behaviour, setup.demonstrator, *cost);
   if (!directions) return directions.error();
-  const DirectionalCost* dir = *directions ? &**directions : nullptr;
+  const sim::DirectionalCost* dir = *directions ? &**directions : nullptr;
   TrainedBehaviour out;
   std::vector<learn::Demonstration> demos;
   std::vector<core::Grid<std::uint8_t>> sensedLethal;  //!< per demonstration: its maps' lethal cells
   for (std::size_t k = 0; k < pairs.size() + recorded.size(); ++k) {
     std::string name;
     std::vector<core::Pose2> demoPlan;
-    std::optional<DriveResult> driven;
+    std::optional<sim::DriveResult> driven;
     if (k < pairs.size()) {
       const auto& [a, b] = pairs[k];
-      const Waypoint* wa = world.waypoint(a);
-      const Waypoint* wb = world.waypoint(b);
+      const sim::Waypoint* wa = world.waypoint(a);
+      const sim::Waypoint* wb = world.waypoint(b);
       if (!wa || !wb) return core::makeError("trainBehaviour: unknown waypoint '" + (wa ? b : a) + "'");
       name = a + "-" + b;
-      auto plan = planOnCost(*cost, wa->position, wb->position, setup.demonstrator, &world, dir);
+      auto plan = sim::planOnCost(*cost, wa->position, wb->position, setup.demonstrator, &world, dir);
       if (!plan) return core::makeError("demonstration " + name + ": " + plan.error().message);
-      auto d = drive(world, *plan, setup.demonstrator.drive, subSeed(seed, 2 * k));
+      auto d = sim::drive(world, *plan, setup.demonstrator.drive, subSeed(seed, 2 * k));
       if (!d) return core::makeError("demonstration " + name + ": " + d.error().message);
       if (!d->reachedGoal) return core::makeError("demonstration " + name + ": " + d->status);
       demoPlan = std::move(*plan);
@@ -261,7 +261,7 @@ core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviou
         if (!world.terrainAt({t.poses[i].x, t.poses[i].y}))
           return core::makeError("demonstration " + name + ": pose " + std::to_string(i) + " (" +
                                  std::to_string(t.poses[i].x) + ", " + std::to_string(t.poses[i].y) + ") is off the world");
-      driven = DriveResult{};
+      driven = sim::DriveResult{};
       driven->trajectory = t;
       if (driven->trajectory.times.size() != t.poses.size()) {
         driven->trajectory.times.clear();  // no t column: 1 s per pose for the sensors' clocks
@@ -396,7 +396,7 @@ bool hasRewardLayer(const navstack::Profile& p) {
 }
 
 //! The experiments' robot on an area: the setup's rig and navigator, the world's zones as intel.
-SiteRobot::Options robotOptions(const World& world, const core::GridGeometry& geometry, const ExperimentSetup& setup,
+SiteRobot::Options robotOptions(const sim::World& world, const core::GridGeometry& geometry, const ExperimentSetup& setup,
                                 std::uint64_t seed) {
   SiteRobot::Options ro;
   ro.geometry = geometry;
@@ -412,7 +412,7 @@ SiteRobot::Options robotOptions(const World& world, const core::GridGeometry& ge
 //! ProfileComparison::Run). False when there was no plan (the run is recorded as failed).
 template <typename Run>
 core::Expected<bool> navigateAndScore(SiteRobot& robot, std::size_t k, core::Point2 a, core::Point2 b,
-                                      const DriveParams& params, std::uint64_t seed, const core::Trajectory& gt, Run& run,
+                                      const sim::DriveParams& params, std::uint64_t seed, const core::Trajectory& gt, Run& run,
                                       SiteRobot::Sensing sensing) {
   const core::Pose2 start{a.x, a.y, headingTo(a, b)}, goal{b.x, b.y, headingTo(a, b)};
   auto r = robot.navigate(k, start, goal, params, seed, sensing);
@@ -424,7 +424,7 @@ core::Expected<bool> navigateAndScore(SiteRobot& robot, std::size_t k, core::Poi
   if (!r->drive) return false;
   run.cost = r->cost;
   run.plan = r->plan;
-  const DriveResult& driven = *r->drive;
+  const sim::DriveResult& driven = *r->drive;
   run.trajectory = driven.trajectory;
   run.zoneSamples = driven.zoneSamples;
   run.collisionSamples = driven.collisionSamples;
@@ -438,7 +438,7 @@ core::Expected<bool> navigateAndScore(SiteRobot& robot, std::size_t k, core::Poi
 //! robot's live features: per cell length, solid cells at the top of the scale, cells the camera
 //! never labelled at the profile's unknown cost (with `unobservedUnknown`).
 void siteFigures(const SiteRobot& robot, const learn::Behaviour& learned, const ExperimentSetup& setup,
-                 costlayers::BinaryMaps& maps, core::Grid<float>& cost, double* nearCost = nullptr,
+                 perception::BinaryMaps& maps, core::Grid<float>& cost, double* nearCost = nullptr,
                  double* farCost = nullptr) {
   const auto* f = robot.features();
   if (!f) return;
@@ -494,11 +494,11 @@ void siteFigures(const SiteRobot& robot, const learn::Behaviour& learned, const 
 
 }  // namespace
 
-core::Expected<SiteResult> runSite(const World& world, const std::string& from, const std::string& to,
-                                   DemoBehaviour behaviour, const learn::Behaviour& learned,
+core::Expected<SiteResult> runSite(const sim::World& world, const std::string& from, const std::string& to,
+                                   sim::DemoBehaviour behaviour, const learn::Behaviour& learned,
                                    const ExperimentSetup& setup, int trials, std::uint64_t seed) {
-  const Waypoint* wi = world.waypoint(from);
-  const Waypoint* wg = world.waypoint(to);
+  const sim::Waypoint* wi = world.waypoint(from);
+  const sim::Waypoint* wg = world.waypoint(to);
   if (!wi || !wg) return core::makeError("site (" + from + ", " + to + "): unknown waypoint '" + (wi ? to : from) + "'");
   if (trials < 1) return core::makeError("site (" + from + ", " + to + "): trials must be >= 1");
   if (!hasRewardLayer(setup.ioc)) return core::makeError(setup.ioc.file + ": the IOC profile has no ioc_reward layer");
@@ -506,16 +506,16 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
   result.from = from;
   result.to = to;
   result.distance_m = std::hypot(wg->position.x - wi->position.x, wg->position.y - wi->position.y);
-  auto cost = demonstratorCost(world, behaviour, setup.demonstrator);
+  auto cost = sim::demonstratorCost(world, behaviour, setup.demonstrator);
   if (!cost) return cost.error();
-  auto directions = demonstratorDirections(world, behaviour, setup.demonstrator, *cost);
+  auto directions = sim::demonstratorDirections(world, behaviour, setup.demonstrator, *cost);
   if (!directions) return directions.error();
-  const DirectionalCost* dir = *directions ? &**directions : nullptr;
+  const sim::DirectionalCost* dir = *directions ? &**directions : nullptr;
   // The site's map covers its waypoints and the ground truth's route (the robot drives it first
   // and maps what it sees), plus the margin.
   std::vector<core::Point2> extent{wi->position, wg->position};
   {
-    auto route = planOnCost(*cost, wi->position, wg->position, setup.demonstrator, &world, dir);
+    auto route = sim::planOnCost(*cost, wi->position, wg->position, setup.demonstrator, &world, dir);
     if (!route) return core::makeError("site (" + from + ", " + to + "): ground truth: " + route.error().message);
     for (const auto& p : *route) extent.push_back({p.x, p.y});
   }
@@ -538,8 +538,8 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
   // the maps built so far; they do not sense and draw from noise streams of their own, so the
   // paper's runs are the same with or without them.
   auto runExtras = [&](int trial, bool forward) -> core::Status {
-    const Waypoint* a = forward ? wi : wg;
-    const Waypoint* b = forward ? wg : wi;
+    const sim::Waypoint* a = forward ? wi : wg;
+    const sim::Waypoint* b = forward ? wg : wi;
     for (std::size_t k = 0; k < setup.extraProfiles.size(); ++k) {
       RunRecord run;
       run.step = {trial, Driver::Extra, forward};
@@ -561,10 +561,10 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
     run.step = step;
     run.profile = step.driver == Driver::GroundTruth ? "gt" : step.driver == Driver::Ioc ? setup.ioc.name : setup.baseline.name;
     if (step.driver == Driver::GroundTruth) gtForward = step.forward;
-    const Waypoint* a = step.forward ? wi : wg;
-    const Waypoint* b = step.forward ? wg : wi;
+    const sim::Waypoint* a = step.forward ? wi : wg;
+    const sim::Waypoint* b = step.forward ? wg : wi;
     if (step.driver == Driver::GroundTruth) {
-      auto plan = planOnCost(*cost, a->position, b->position, setup.demonstrator, &world, dir);
+      auto plan = sim::planOnCost(*cost, a->position, b->position, setup.demonstrator, &world, dir);
       if (!plan) return core::makeError("site (" + from + ", " + to + "): ground truth: " + plan.error().message);
       auto d = robot->driveAlong(*plan, setup.demonstrator.drive, subSeed(seed, stream++));
       if (!d) return core::makeError("site (" + from + ", " + to + "): gt: " + d.error().message);
@@ -596,9 +596,9 @@ core::Expected<SiteResult> runSite(const World& world, const std::string& from, 
   return result;
 }
 
-core::Expected<ProfileComparison> compareProfiles(const World& world, core::Point2 from, core::Point2 to,
+core::Expected<ProfileComparison> compareProfiles(const sim::World& world, core::Point2 from, core::Point2 to,
                                                   const std::vector<navstack::Profile>& profiles,
-                                                  const learn::Behaviour& learned, DemoBehaviour groundTruthBehaviour,
+                                                  const learn::Behaviour& learned, sim::DemoBehaviour groundTruthBehaviour,
                                                   const std::optional<core::Trajectory>& groundTruth,
                                                   const ExperimentSetup& setup, int trials, std::uint64_t seed) {
   if (profiles.empty()) return core::makeError("compareProfiles: no profiles to compare");
@@ -611,12 +611,12 @@ core::Expected<ProfileComparison> compareProfiles(const World& world, core::Poin
     for (const auto& p : groundTruth->poses) extent.push_back({p.x, p.y});
   result.geometry = areaAround(world, extent, setup.siteMargin_m, setup.gridResolution_m);
   std::optional<core::CostGrid> cost;
-  std::optional<DirectionalCost> directions;
+  std::optional<sim::DirectionalCost> directions;
   if (!groundTruth) {
-    auto c = demonstratorCost(world, groundTruthBehaviour, setup.demonstrator);
+    auto c = sim::demonstratorCost(world, groundTruthBehaviour, setup.demonstrator);
     if (!c) return c.error();
     cost = std::move(*c);
-    auto d = demonstratorDirections(world, groundTruthBehaviour, setup.demonstrator, *cost);
+    auto d = sim::demonstratorDirections(world, groundTruthBehaviour, setup.demonstrator, *cost);
     if (!d) return d.error();
     directions = std::move(*d);
   }
@@ -634,7 +634,7 @@ core::Expected<ProfileComparison> compareProfiles(const World& world, core::Poin
       auto d = robot->driveAlong(gt.poses, setup.demonstrator.drive, subSeed(seed, stream++));
       if (!d) return core::makeError("ground truth: " + d.error().message);
     } else {
-      auto plan = planOnCost(*cost, a, b, setup.demonstrator, &world, directions ? &*directions : nullptr);
+      auto plan = sim::planOnCost(*cost, a, b, setup.demonstrator, &world, directions ? &*directions : nullptr);
       if (!plan) return core::prefixed("ground truth: ", plan.error());
       auto driven = robot->driveAlong(*plan, setup.demonstrator.drive, subSeed(seed, stream++));
       if (!driven) return core::makeError("ground truth: " + driven.error().message);
@@ -654,10 +654,10 @@ core::Expected<ProfileComparison> compareProfiles(const World& world, core::Poin
       result.runs.push_back(std::move(run));
     }
   }
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   siteFigures(*robot, learned, setup, maps, result.rewardCost);
   result.maps = std::move(maps);
   return result;
 }
 
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

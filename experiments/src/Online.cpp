@@ -25,7 +25,7 @@
 #include "latnav/sim/Demonstrator.hpp"
 #include "latnav/sim/Drive.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 
 using json = nlohmann::json;
 namespace fs = std::filesystem;
@@ -90,8 +90,8 @@ core::Status onlyKeys(const json& j, std::initializer_list<const char*> keys, co
 // ---- maps --------------------------------------------------------------------------------------
 
 //! The part of the whole-area maps on `g` (same resolution, origin on the same lattice).
-costlayers::BinaryMaps cropMaps(const costlayers::BinaryMaps& maps, const core::GridGeometry& g) {
-  costlayers::BinaryMaps out;
+perception::BinaryMaps cropMaps(const perception::BinaryMaps& maps, const core::GridGeometry& g) {
+  perception::BinaryMaps out;
   for (const auto& [name, grid] : maps) {
     core::Grid<std::uint8_t> c(g, 0);
     const auto& src = grid.geometry();
@@ -315,15 +315,15 @@ core::Trajectory OperatorState::takeDriven() {
 
 // ---- scenario ----------------------------------------------------------------------------------
 
-core::Expected<Scenario> chooseScenario(const World& world, const ExperimentSetup& setup, const ScenarioOptions& o) {
+core::Expected<Scenario> chooseScenario(const sim::World& world, const ExperimentSetup& setup, const ScenarioOptions& o) {
   if (!world.trainingArea) return core::makeError("online scenario: the world has no training area");
-  std::vector<const Waypoint*> names;
+  std::vector<const sim::Waypoint*> names;
   for (const auto& w : world.waypoints)
     if (world.trainingArea->contains(w.position)) names.push_back(&w);
   if (names.size() < 3)
     return core::makeError("online scenario: the training area has " + std::to_string(names.size()) +
                            " waypoints, expected at least 3");
-  auto plain = demonstratorCost(world, DemoBehaviour::EdgeOfRoad, setup.demonstrator);
+  auto plain = sim::demonstratorCost(world, sim::DemoBehaviour::EdgeOfRoad, setup.demonstrator);
   if (!plain) return plain.error();
   std::vector<std::pair<std::string, std::string>> all;
   for (const auto* a : names)
@@ -336,7 +336,7 @@ core::Expected<Scenario> chooseScenario(const World& world, const ExperimentSetu
   for (std::size_t i = all.size(); i > 1; --i) std::swap(all[i - 1], all[static_cast<std::size_t>(rng() % i)]);
   std::vector<std::pair<std::string, std::string>> crossing, clear;
   for (const auto& pr : all) {
-    auto p = planOnCost(*plain, world.waypoint(pr.first)->position, world.waypoint(pr.second)->position,
+    auto p = sim::planOnCost(*plain, world.waypoint(pr.first)->position, world.waypoint(pr.second)->position,
                         setup.demonstrator, &world);
     if (!p) continue;
     bool meets = false;
@@ -387,15 +387,15 @@ core::Expected<Scenario> chooseScenario(const World& world, const ExperimentSetu
   return s;
 }
 
-core::Expected<EventStream> scriptEvents(const World& world, const ExperimentSetup& setup, const Scenario& sc,
+core::Expected<EventStream> scriptEvents(const sim::World& world, const ExperimentSetup& setup, const Scenario& sc,
                                          const ScenarioOptions& o) {
   if (!(o.rate_hz > 0.0) || !std::isfinite(o.rate_hz)) return core::makeError("scriptEvents: rate_hz must be > 0");
-  auto plain = demonstratorCost(world, DemoBehaviour::EdgeOfRoad, setup.demonstrator);
+  auto plain = sim::demonstratorCost(world, sim::DemoBehaviour::EdgeOfRoad, setup.demonstrator);
   if (!plain) return plain.error();
-  auto zod = demonstratorCost(world, DemoBehaviour::ZoneAvoidance, setup.demonstrator);
+  auto zod = sim::demonstratorCost(world, sim::DemoBehaviour::ZoneAvoidance, setup.demonstrator);
   if (!zod) return zod.error();
   auto wp = [&](const std::string& n) -> core::Expected<core::Point2> {
-    const Waypoint* w = world.waypoint(n);
+    const sim::Waypoint* w = world.waypoint(n);
     if (!w) return core::makeError("scriptEvents: unknown waypoint '" + n + "'");
     return w->position;
   };
@@ -406,7 +406,7 @@ core::Expected<EventStream> scriptEvents(const World& world, const ExperimentSet
   {
     auto b = wp(sc.edgeDemos.front().second);
     if (!b) return b.error();
-    auto p = planOnCost(*plain, *first, *b, setup.demonstrator, &world);
+    auto p = sim::planOnCost(*plain, *first, *b, setup.demonstrator, &world);
     if (p && p->size() > 1) pose.theta = headingTo(*first, {(*p)[1].x, (*p)[1].y});
   }
   s.start = pose;
@@ -426,12 +426,12 @@ core::Expected<EventStream> scriptEvents(const World& world, const ExperimentSet
     auto b = wp(pr.second);
     if (!b) return b.error();
     if (std::hypot(pose.x - a->x, pose.y - a->y) > 1.0) {  // drive there by teleoperation
-      auto transit = planOnCost(*plain, {pose.x, pose.y}, *a, setup.demonstrator, &world);
+      auto transit = sim::planOnCost(*plain, {pose.x, pose.y}, *a, setup.demonstrator, &world);
       if (!transit) return core::makeError("scriptEvents: to " + pr.first + ": " + transit.error().message);
       trackPath(*transit, true, false, tracker, o.rate_hz, pose, n, s.events);
       idle(1.0);
     }
-    auto plan = planOnCost(zones ? *zod : *plain, {pose.x, pose.y}, *b, setup.demonstrator, &world);
+    auto plan = sim::planOnCost(zones ? *zod : *plain, {pose.x, pose.y}, *b, setup.demonstrator, &world);
     if (!plan) return core::makeError("scriptEvents: demonstration " + pr.first + "-" + pr.second + ": " + plan.error().message);
     trackPath(*plan, true, true, tracker, o.rate_hz, pose, n, s.events);
     idle(1.0);  // released: triggers up
@@ -470,7 +470,7 @@ core::Expected<EventStream> scriptEvents(const World& world, const ExperimentSet
   return s;
 }
 
-core::Expected<EventStream> scriptScenario(const World& world, const ExperimentSetup& setup, const ScenarioOptions& o) {
+core::Expected<EventStream> scriptScenario(const sim::World& world, const ExperimentSetup& setup, const ScenarioOptions& o) {
   auto sc = chooseScenario(world, setup, o);
   if (!sc) return sc.error();
   return scriptEvents(world, setup, *sc, o);
@@ -478,7 +478,7 @@ core::Expected<EventStream> scriptScenario(const World& world, const ExperimentS
 
 // ---- session -----------------------------------------------------------------------------------
 
-core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStream& events, const ExperimentSetup& setup,
+core::Expected<OnlineResult> runOnlineSession(const sim::World& world, const EventStream& events, const ExperimentSetup& setup,
                                               const OnlineConfig& config) {
   OnlineResult result;
   result.waitedForTraining = config.waitForTraining;
@@ -493,9 +493,9 @@ core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStr
   auto store = learn::DemonstrationStore::open(config.store);
   if (!store) return store.error();
   for (const auto& w : store->warnings()) core::logWarn("online: demonstration store: " + w);
-  auto plainCost = demonstratorCost(world, DemoBehaviour::EdgeOfRoad, setup.demonstrator);
+  auto plainCost = sim::demonstratorCost(world, sim::DemoBehaviour::EdgeOfRoad, setup.demonstrator);
   if (!plainCost) return plainCost.error();
-  auto zodCost = demonstratorCost(world, DemoBehaviour::ZoneAvoidance, setup.demonstrator);
+  auto zodCost = sim::demonstratorCost(world, sim::DemoBehaviour::ZoneAvoidance, setup.demonstrator);
   if (!zodCost) return zodCost.error();
 
   learn::OnlineOptions oo;
@@ -598,8 +598,8 @@ core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStr
   };
   auto runTest = [&](const OperatorEvent& e, std::size_t index) -> core::Status {
     const std::string where = "event " + std::to_string(index + 1) + ": test " + e.from + "-" + e.to;
-    const Waypoint* a = world.waypoint(e.from);
-    const Waypoint* b = world.waypoint(e.to);
+    const sim::Waypoint* a = world.waypoint(e.from);
+    const sim::Waypoint* b = world.waypoint(e.to);
     if (!a || !b) return core::makeError(where + ": unknown waypoint '" + (a ? e.to : e.from) + "'");
     if (auto s = sense(op.takeDriven()); !s) return core::makeError(where + ": " + s.error().message);
     if (config.waitForTraining) trainer.waitIdle();
@@ -611,9 +611,9 @@ core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStr
     step.demonstrations = result.resumed + static_cast<int>(result.demos.size());
     fillTraining(step);  // the weights this test plans with: one whole deployed vector
     // The demonstrator's drive between the same waypoints: what the test is scored against.
-    auto gtPlan = planOnCost(zonesVisible ? *zodCost : *plainCost, a->position, b->position, setup.demonstrator, &world);
+    auto gtPlan = sim::planOnCost(zonesVisible ? *zodCost : *plainCost, a->position, b->position, setup.demonstrator, &world);
     if (!gtPlan) return core::makeError(where + ": demonstrator: " + gtPlan.error().message);
-    auto gt = drive(world, *gtPlan, setup.demonstrator.drive, subSeed(config.seed, 20000 + stream++));
+    auto gt = sim::drive(world, *gtPlan, setup.demonstrator.drive, subSeed(config.seed, 20000 + stream++));
     if (!gt) return core::makeError(where + ": demonstrator: " + gt.error().message);
     step.demonstrator = gt->trajectory;
     // The robot's navigator drives the test, closed loop, with the weights deployed so far
@@ -704,40 +704,40 @@ std::string onlineMarkdown(const OnlineResult& r) {
   return md.str();
 }
 
-core::Status writeOnlineReport(const World& world, const OnlineResult& r, const std::string& folder) {
+core::Status writeOnlineReport(const sim::World& world, const OnlineResult& r, const std::string& folder) {
   std::error_code ec;
   fs::create_directories(folder, ec);
   if (ec) return core::makeError("online report: cannot create " + folder + ": " + ec.message());
-  World hidden = world;
+  sim::World hidden = world;
   hidden.zones.clear();
   const double ppm = 4.0;
-  const WorldImage before = renderWorld(hidden, ppm), after = renderWorld(world, ppm);
+  const sim::WorldImage before = renderWorld(hidden, ppm), after = renderWorld(world, ppm);
   bool zones = false;
   std::size_t demos = 0;
   json steps = json::array();
   for (const auto& s : r.steps) {
     if (s.kind == "intel") zones = true;
     while (demos < r.demoStep.size() && r.demoStep[demos] < static_cast<std::size_t>(s.index)) ++demos;
-    WorldImage img = zones ? after : before;
-    for (std::size_t d = 0; d < demos; ++d) drawPolyline(img, r.demos[d].second.poses, 0, 220, 255, 2);
+    sim::WorldImage img = zones ? after : before;
+    for (std::size_t d = 0; d < demos; ++d) sim::drawPolyline(img, r.demos[d].second.poses, 0, 220, 255, 2);
     if (s.kind == "test") {
-      drawGroundTruth(img, s.demonstrator.poses, 3);
-      drawPolyline(img, s.plan, 255, 255, 0, 1);
-      drawPolyline(img, s.trajectory.poses, 230, 120, 20, 2);
+      sim::drawGroundTruth(img, s.demonstrator.poses, 3);
+      sim::drawPolyline(img, s.plan, 255, 255, 0, 1);
+      sim::drawPolyline(img, s.trajectory.poses, 230, 120, 20, 2);
     }
-    std::vector<LegendEntry> legend{{"demonstrations so far", 0, 220, 255}};
+    std::vector<sim::LegendEntry> legend{{"demonstrations so far", 0, 220, 255}};
     if (s.kind == "test") {
-      LegendEntry gt = groundTruthLegend();
+      sim::LegendEntry gt = sim::groundTruthLegend();
       gt.label = "demonstrator (ground truth)";
       legend.push_back(gt);
       legend.push_back({"plan", 255, 255, 0});
       legend.push_back({"executed", 230, 120, 20});
     }
-    for (auto& e : worldLegend(zones ? world : hidden)) legend.push_back(std::move(e));
+    for (auto& e : sim::worldLegend(zones ? world : hidden)) legend.push_back(std::move(e));
     char name[64];
     std::snprintf(name, sizeof name, "step_%02d_%s.png", s.index, s.kind.c_str());
-    annotateMap(img, "step " + std::to_string(s.index) + " (" + s.kind + "): " + s.label, legend);
-    if (auto st = writeWorldImage(img, (fs::path(folder) / name).string()); !st) return st;
+    sim::annotateMap(img, "step " + std::to_string(s.index) + " (" + s.kind + "): " + s.label, legend);
+    if (auto st = sim::writeWorldImage(img, (fs::path(folder) / name).string()); !st) return st;
     json j{{"index", s.index}, {"kind", s.kind}, {"label", s.label}, {"t", s.t}, {"demonstrations", s.demonstrations},
            {"weights", s.weights}, {"training_runs", s.trainingRuns}, {"training_cancelled", s.trainingCancelled},
            {"iterations", s.iterations}, {"train_seconds", s.trainSeconds}, {"train_status", s.trainStatus}, {"figure", name}};
@@ -763,4 +763,4 @@ core::Status writeOnlineReport(const World& world, const OnlineResult& r, const 
   return core::writeFileAtomic((fs::path(folder) / "online.md").string(), onlineMarkdown(r));
 }
 
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

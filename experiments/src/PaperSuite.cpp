@@ -21,7 +21,7 @@
 #include "latnav/perception/FeatureStack.hpp"
 #include "latnav/sim/WorldGen.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -52,7 +52,7 @@ std::string fmt(double v) {
   return s.str();
 }
 
-std::vector<std::string> trainingWaypoints(const World& w) {
+std::vector<std::string> trainingWaypoints(const sim::World& w) {
   std::vector<std::string> out;
   for (const auto& wp : w.waypoints)
     if (w.trainingArea && w.trainingArea->contains(wp.position)) out.push_back(wp.name);
@@ -61,7 +61,7 @@ std::vector<std::string> trainingWaypoints(const World& w) {
 
 //! Ordered pairs of training waypoints at least minDistance apart, in a seeded order, repeated
 //! (other seeds give other drives) until there are `count`.
-std::vector<std::pair<std::string, std::string>> trainingPairs(const World& w, int count, double minDistance,
+std::vector<std::pair<std::string, std::string>> trainingPairs(const sim::World& w, int count, double minDistance,
                                                                double maxDistance, std::uint64_t seed) {
   const auto names = trainingWaypoints(w);
   std::vector<std::pair<std::string, std::string>> all;
@@ -85,7 +85,7 @@ constexpr double kCovertSurvey_m = 8.0;
 
 struct ExperimentPlan {
   std::string name, title, worldName, featureFile;
-  DemoBehaviour behaviour;
+  sim::DemoBehaviour behaviour;
   int demos;
   int sites;
   int trials;
@@ -150,9 +150,9 @@ const char* extraColourName(std::size_t k) {
 }
 
 //! A world's overview picture: title, legend of zones and training area, scale bar.
-WorldImage annotatedWorld(const World& world, const std::string& title) {
-  WorldImage img = renderWorld(world, 3.0);
-  annotateMap(img, title, worldLegend(world));
+sim::WorldImage annotatedWorld(const sim::World& world, const std::string& title) {
+  sim::WorldImage img = renderWorld(world, 3.0);
+  sim::annotateMap(img, title, sim::worldLegend(world));
   return img;
 }
 
@@ -260,12 +260,12 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
   if (iocCollisions + baselineCollisions > 0)
     md << "Executed runs that touched a solid cell (tracking error and steering noise near obstacles): IOC "
        << iocCollisions << ", baseline " << baselineCollisions << ".\n";
-  if (x.behaviour == DemoBehaviour::ZoneAvoidance) {
+  if (x.behaviour == sim::DemoBehaviour::ZoneAvoidance) {
     md << "Zones of danger: IOC trajectories " << (x.iocAvoidsZones ? "never enter a zone" : "**enter a zone**")
        << "; baseline trajectories " << (x.baselineEntersZone ? "enter at least one" : "enter none") << ".\n";
   }
   // Covert: the learned contrast between cover and open ground, beside the demonstrator's own.
-  if (x.behaviour == DemoBehaviour::Covert)
+  if (x.behaviour == sim::DemoBehaviour::Covert)
     for (const auto& r : x.sites)
       if (std::isfinite(r.nearSolidCost) && std::isfinite(r.farFromSolidCost))
         md << "Learned contrast at (" << r.from << "," << r.to << "): an observed cell 0.5 to 2.5 m from a building (the camera's map) costs "
@@ -296,7 +296,7 @@ std::string experimentMarkdown(const ExperimentOutcome& x) {
   return md.str();
 }
 
-core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentOutcome& x, const World& world) {
+core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentOutcome& x, const sim::World& world) {
   json je{{"name", x.name}, {"world", x.worldName}, {"seconds", x.seconds}, {"ioc_mean_all", x.iocMeanAll},
           {"baseline_mean_all", x.baselineMeanAll}, {"ioc_better", x.iocBetter},
           {"ioc_avoids_zones", x.iocAvoidsZones}, {"baseline_enters_zone", x.baselineEntersZone}};
@@ -323,37 +323,37 @@ core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentO
   if (x.trained.lattice)
     if (auto s = x.trained.lattice->save((out / (x.name + "_lattice_behaviour.yaml")).string()); !s) return s.error();
   if (!x.trained.firstDemoMaps.empty())
-    if (auto s = costlayers::writeFeatureMapPng(x.trained.firstDemoMaps, (out / (x.name + "_features.png")).string(), 2); !s)
+    if (auto s = perception::writeFeatureMapPng(x.trained.firstDemoMaps, (out / (x.name + "_features.png")).string(), 2); !s)
       return s.error();
-  const WorldImage full = renderWorld(world, 6.0);
+  const sim::WorldImage full = renderWorld(world, 6.0);
   for (std::size_t s = 0; s < x.sites.size(); ++s) {
     const auto& site = x.sites[s];
     // At least 600 px on the shorter side (issue 18), enlarged before the lines are drawn.
-    WorldImage img = enlargedTo(cropImage(full, site.geometry), 600);
+    sim::WorldImage img = enlargedTo(cropImage(full, site.geometry), 600);
     // Ground truth underneath (wider), then the extra profiles, the baseline, and IOC on top.
     for (const Driver who : {Driver::GroundTruth, Driver::Extra, Driver::Baseline, Driver::Ioc})
       for (const auto& r : site.runs) {
         if (r.trajectory.poses.empty() || r.step.driver != who) continue;
-        if (who == Driver::GroundTruth) drawGroundTruth(img, r.trajectory.poses, 4);
-        if (who == Driver::Baseline) drawPolyline(img, r.trajectory.poses, 40, 40, 230, 2);
-        if (who == Driver::Ioc) drawPolyline(img, r.trajectory.poses, 230, 120, 20, 2);
+        if (who == Driver::GroundTruth) sim::drawGroundTruth(img, r.trajectory.poses, 4);
+        if (who == Driver::Baseline) sim::drawPolyline(img, r.trajectory.poses, 40, 40, 230, 2);
+        if (who == Driver::Ioc) sim::drawPolyline(img, r.trajectory.poses, 230, 120, 20, 2);
         if (who == Driver::Extra) {
           std::uint8_t b, g, rr;
           extraColour(static_cast<std::size_t>(std::max(0, r.extra)), b, g, rr);
-          drawPolyline(img, r.trajectory.poses, b, g, rr, 2);
+          sim::drawPolyline(img, r.trajectory.poses, b, g, rr, 2);
         }
       }
-    std::vector<LegendEntry> legend{groundTruthLegend(), {setupName(site, "ioc"), 230, 120, 20},
+    std::vector<sim::LegendEntry> legend{sim::groundTruthLegend(), {setupName(site, "ioc"), 230, 120, 20},
                                     {setupName(site, "baseline"), 40, 40, 230}};
     for (std::size_t k = 0; k < site.extraNames.size(); ++k) {
-      LegendEntry e{site.extraNames[k], 0, 0, 0};
+      sim::LegendEntry e{site.extraNames[k], 0, 0, 0};
       extraColour(k, e.b, e.g, e.r);
       legend.push_back(e);
     }
-    for (auto& e : worldLegend(world)) legend.push_back(std::move(e));
+    for (auto& e : sim::worldLegend(world)) legend.push_back(std::move(e));
     const std::string tag = std::to_string(s + 1);
-    annotateMap(img, x.name + " site " + tag + ": " + site.from + " to " + site.to, legend);
-    if (auto st = writeWorldImage(img, (out / (x.name + "_site" + tag + ".png")).string()); !st) return st.error();
+    sim::annotateMap(img, x.name + " site " + tag + ": " + site.from + " to " + site.to, legend);
+    if (auto st = sim::writeWorldImage(img, (out / (x.name + "_site" + tag + ".png")).string()); !st) return st.error();
     if (site.iocCost.size() > 0)
       if (auto st = learn::writeCostPng(site.iocCost, (out / (x.name + "_cost" + tag + ".png")).string(), 2); !st)
         return st.error();
@@ -363,7 +363,7 @@ core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentO
                                   : std::string(toString(r.step.driver));
       const std::string f = x.name + "_site" + tag + "_trial" + std::to_string(r.step.trial) + "_" + who + ".csv";
       if (!r.trajectory.poses.empty())
-        if (auto st = writeTrajectoryCsv(r.trajectory, (out / f).string()); !st) return st.error();
+        if (auto st = sim::writeTrajectoryCsv(r.trajectory, (out / f).string()); !st) return st.error();
     }
   }
   return je;
@@ -371,7 +371,7 @@ core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentO
 
 }  // namespace
 
-std::vector<std::pair<std::string, std::string>> candidateSites(const World& world, double minDistance_m,
+std::vector<std::pair<std::string, std::string>> candidateSites(const sim::World& world, double minDistance_m,
                                                                 double maxDistance_m, std::uint64_t seed) {
   std::vector<std::pair<std::string, std::string>> all;
   for (std::size_t i = 0; i < world.waypoints.size(); ++i)
@@ -414,13 +414,13 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
   }
 
   const std::vector<ExperimentPlan> plans = {
-      {"edge_of_road_a", "Edge of road, environment A (paper Table 2)", "A", "edge_of_road.yaml", DemoBehaviour::EdgeOfRoad,
+      {"edge_of_road_a", "Edge of road, environment A (paper Table 2)", "A", "edge_of_road.yaml", sim::DemoBehaviour::EdgeOfRoad,
        6, 1, o.quick ? 2 : 7, kPaperA, false},
-      {"edge_of_road_b", "Edge of road, environment B (paper Table 3)", "B", "edge_of_road.yaml", DemoBehaviour::EdgeOfRoad,
+      {"edge_of_road_b", "Edge of road, environment B (paper Table 3)", "B", "edge_of_road.yaml", sim::DemoBehaviour::EdgeOfRoad,
        6, o.quick ? 2 : 9, o.quick ? 2 : 4, kPaperB, true},
-      {"covert", "Covert traversal, environment B (paper Table 4)", "B", "covert.yaml", DemoBehaviour::Covert, 4, 1,
+      {"covert", "Covert traversal, environment B (paper Table 4)", "B", "covert.yaml", sim::DemoBehaviour::Covert, 4, 1,
        o.quick ? 2 : 4, kPaperCovert, false, kCovertSurvey_m},
-      {"zod", "Zone-of-danger avoidance, environment B (paper Table 6)", "B", "standard.yaml", DemoBehaviour::ZoneAvoidance,
+      {"zod", "Zone-of-danger avoidance, environment B (paper Table 6)", "B", "standard.yaml", sim::DemoBehaviour::ZoneAvoidance,
        o.quick ? 8 : 12, o.quick ? 1 : 3, o.quick ? 2 : 4, kPaperZod, false},
       // Beyond the paper (issue 23), run only when named (--only keep_right): the demonstrator
       // keeps to the right of the road in its direction of travel; the grid learner and the
@@ -430,7 +430,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       // area is one straight road whose waypoints lie on the centre line: there keeping right
       // costs nothing, so how strongly the demonstrator prefers it cannot be learned from it.
       {"keep_right", "Keep right, environment B (beyond the paper: issue 23)", "B", "edge_of_road.yaml",
-       DemoBehaviour::KeepRight, 6, o.quick ? 2 : 4, o.quick ? 2 : 4, {}, false},
+       sim::DemoBehaviour::KeepRight, 6, o.quick ? 2 : 4, o.quick ? 2 : 4, {}, false},
   };
   for (const auto& name : o.only)
     if (name != "online" && std::none_of(plans.begin(), plans.end(), [&](const ExperimentPlan& p) { return p.name == name; }))
@@ -445,18 +445,18 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
   };
 
   // The two worlds, generated once (seeded) and saved with the report.
-  WorldGenParams pa{WorldKind::Intersection, o.seed, o.quick ? 110.0 : 160.0, o.quick ? 0.2 : 0.1, 4};
-  WorldGenParams pb{WorldKind::Village, o.seed + 1, o.quick ? 150.0 : 220.0, o.quick ? 0.2 : 0.1, o.quick ? 8 : 12};
-  std::optional<World> worldA, worldB;
+  sim::WorldGenParams pa{sim::WorldKind::Intersection, o.seed, o.quick ? 110.0 : 160.0, o.quick ? 0.2 : 0.1, 4};
+  sim::WorldGenParams pb{sim::WorldKind::Village, o.seed + 1, o.quick ? 150.0 : 220.0, o.quick ? 0.2 : 0.1, o.quick ? 8 : 12};
+  std::optional<sim::World> worldA, worldB;
   const bool needA = wanted("edge_of_road_a") || wanted("edge_of_road_b");
   const bool needB = wanted("edge_of_road_b") || wanted("covert") || wanted("zod") || wanted("keep_right");
   if (needA) {
-    auto w = generateWorld(pa);
+    auto w = sim::generateWorld(pa);
     if (!w) return w.error();
     worldA = std::move(*w);
   }
   if (needB) {
-    auto w = generateWorld(pb);
+    auto w = sim::generateWorld(pb);
     if (!w) return w.error();
     worldB = std::move(*w);
   }
@@ -465,12 +465,12 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
     fs::create_directories(o.out, ec);
     if (ec) return core::makeError(o.out + ": cannot create the report folder: " + ec.message());
     if (worldA) {
-      if (auto s = writeWorld(*worldA, (fs::path(o.out) / "world_a").string()); !s) return s.error();
-      if (auto s = writeWorldImage(annotatedWorld(*worldA, "world A"), (fs::path(o.out) / "world_a.png").string()); !s) return s.error();
+      if (auto s = sim::writeWorld(*worldA, (fs::path(o.out) / "world_a").string()); !s) return s.error();
+      if (auto s = sim::writeWorldImage(annotatedWorld(*worldA, "world A"), (fs::path(o.out) / "world_a.png").string()); !s) return s.error();
     }
     if (worldB) {
-      if (auto s = writeWorld(*worldB, (fs::path(o.out) / "world_b").string()); !s) return s.error();
-      if (auto s = writeWorldImage(annotatedWorld(*worldB, "world B"), (fs::path(o.out) / "world_b.png").string()); !s) return s.error();
+      if (auto s = sim::writeWorld(*worldB, (fs::path(o.out) / "world_b").string()); !s) return s.error();
+      if (auto s = sim::writeWorldImage(annotatedWorld(*worldB, "world B"), (fs::path(o.out) / "world_b.png").string()); !s) return s.error();
     }
   }
 
@@ -491,7 +491,7 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
     const ExperimentPlan& plan = plans[e];
     if (!wanted(plan.name) && !(plan.name == "edge_of_road_a" && wanted("edge_of_road_b"))) continue;
     const auto te = Clock::now();
-    const World& world = plan.worldName == "A" ? *worldA : *worldB;
+    const sim::World& world = plan.worldName == "A" ? *worldA : *worldB;
     ExperimentOutcome out;
     out.name = plan.name;
     out.title = plan.title;
@@ -500,25 +500,25 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
     const auto given = o.featureSets.find(toString(plan.behaviour));
     const std::string featureFile =
         given != o.featureSets.end() ? given->second : (fs::path(o.root) / "features" / plan.featureFile).string();
-    auto featureSet = costlayers::FeatureSet::load(featureFile);
+    auto featureSet = perception::FeatureSet::load(featureFile);
     if (!featureSet) return featureSet.error();
     // 1. Demonstrations and training.
     if (plan.reuseEdgeOfRoad && edgeA) {
       out.trained = *edgeA;
     } else {
-      const World& trainWorld = world;
+      const sim::World& trainWorld = world;
       std::vector<std::pair<std::string, std::string>> pairs;
-      if (plan.behaviour == DemoBehaviour::ZoneAvoidance) {
+      if (plan.behaviour == sim::DemoBehaviour::ZoneAvoidance) {
         // Prefer demonstrations whose plain route meets a zone: they show the avoidance.
         auto all = trainingPairs(trainWorld, 1000, 15.0, 80.0, o.seed + 17 * e);
-        auto plainCost = demonstratorCost(trainWorld, DemoBehaviour::EdgeOfRoad, setup->demonstrator);
+        auto plainCost = sim::demonstratorCost(trainWorld, sim::DemoBehaviour::EdgeOfRoad, setup->demonstrator);
         if (!plainCost) return plainCost.error();
         std::vector<std::pair<std::string, std::string>> crossing, other;
         for (const auto& pr : all) {
           if (std::find(crossing.begin(), crossing.end(), pr) != crossing.end() ||
               std::find(other.begin(), other.end(), pr) != other.end())
             continue;
-          auto p = planOnCost(*plainCost, trainWorld.waypoint(pr.first)->position, trainWorld.waypoint(pr.second)->position,
+          auto p = sim::planOnCost(*plainCost, trainWorld.waypoint(pr.first)->position, trainWorld.waypoint(pr.second)->position,
                               setup->demonstrator, &trainWorld);
           if (!p) continue;
           bool meets = false;
@@ -531,11 +531,11 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
           else if (!other.empty())
             pairs.push_back(other[static_cast<std::size_t>(k) % other.size()]);
         }
-      } else if (plan.behaviour == DemoBehaviour::Covert) {
+      } else if (plan.behaviour == sim::DemoBehaviour::Covert) {
         // A demonstrator shows the behaviour where it matters: the pairs whose covert route differs
         // most from the shortest drivable route (the directed MHD between the two plans).
         auto all = trainingPairs(trainWorld, 1000, 15.0, 80.0, o.seed + 17 * e);
-        auto covertCost = demonstratorCost(trainWorld, DemoBehaviour::Covert, setup->demonstrator);
+        auto covertCost = sim::demonstratorCost(trainWorld, sim::DemoBehaviour::Covert, setup->demonstrator);
         if (!covertCost) return covertCost.error();
         core::CostGrid shortest = *covertCost;
         for (auto& c : shortest.values()) c = std::isfinite(c) ? 1.0f : c;
@@ -547,8 +547,8 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
               }))
             continue;
           const auto a = trainWorld.waypoint(pr.first)->position, b = trainWorld.waypoint(pr.second)->position;
-          auto pc = planOnCost(*covertCost, a, b, setup->demonstrator, &trainWorld);
-          auto ps = planOnCost(shortest, a, b, setup->demonstrator, &trainWorld);
+          auto pc = sim::planOnCost(*covertCost, a, b, setup->demonstrator, &trainWorld);
+          auto ps = sim::planOnCost(shortest, a, b, setup->demonstrator, &trainWorld);
           if (!pc || !ps) continue;
           std::vector<core::Point2> qc, qs;
           for (const auto& q : *pc) qc.push_back({q.x, q.y});
@@ -567,9 +567,9 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       if (planSetup.surveyLaneSpacing_m > 0)
         say(plan.name + ": the robot surveys each demonstration's area first (lanes " +
             fmt(planSetup.surveyLaneSpacing_m) + " m apart)");
-      if (plan.behaviour == DemoBehaviour::KeepRight || o.lattice) {
+      if (plan.behaviour == sim::DemoBehaviour::KeepRight || o.lattice) {
         learn::LatticeModelOptions lm;
-        if (plan.behaviour == DemoBehaviour::KeepRight) lm.headingFeatures = {{"wrong_side", "road"}};
+        if (plan.behaviour == sim::DemoBehaviour::KeepRight) lm.headingFeatures = {{"wrong_side", "road"}};
         if (o.latticeMinStepCost) lm.minStepCost = *o.latticeMinStepCost;
         planSetup.latticeModel = lm;
       }
@@ -596,22 +596,22 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
     std::vector<std::pair<std::string, std::string>> sites;
     if (plan.worldName == "A") {
       sites.push_back({"A", "B"});
-    } else if (plan.behaviour == DemoBehaviour::ZoneAvoidance) {
-      auto plainCost = demonstratorCost(world, DemoBehaviour::EdgeOfRoad, setup->demonstrator);
+    } else if (plan.behaviour == sim::DemoBehaviour::ZoneAvoidance) {
+      auto plainCost = sim::demonstratorCost(world, sim::DemoBehaviour::EdgeOfRoad, setup->demonstrator);
       if (!plainCost) return plainCost.error();
       for (const auto& s : candidateSites(world, 40.0, o.quick ? 110.0 : 200.0, o.seed + 31 * e)) {
         if (static_cast<int>(sites.size()) >= plan.sites) break;
-        auto p = planOnCost(*plainCost, world.waypoint(s.first)->position, world.waypoint(s.second)->position,
+        auto p = sim::planOnCost(*plainCost, world.waypoint(s.first)->position, world.waypoint(s.second)->position,
                             setup->demonstrator, &world);
         if (!p) continue;
         bool meets = false;
         for (const auto& q : *p) meets = meets || world.inZone({q.x, q.y});
         if (meets) sites.push_back(s);
       }
-    } else if (plan.behaviour == DemoBehaviour::Covert) {
+    } else if (plan.behaviour == sim::DemoBehaviour::Covert) {
       // Covert is tested where it shows: of the first candidates (seeded order), the site whose
       // covert route differs most from the shortest drivable route.
-      auto covertCost = demonstratorCost(world, DemoBehaviour::Covert, setup->demonstrator);
+      auto covertCost = sim::demonstratorCost(world, sim::DemoBehaviour::Covert, setup->demonstrator);
       if (!covertCost) return covertCost.error();
       core::CostGrid shortest = *covertCost;
       for (auto& c : shortest.values()) c = std::isfinite(c) ? 1.0f : c;
@@ -619,8 +619,8 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       for (const auto& s : candidateSites(world, o.quick ? 45.0 : 60.0, o.quick ? 110.0 : 250.0, o.seed + 31 * e)) {
         if (scored.size() >= 12) break;
         const auto a = world.waypoint(s.first)->position, b = world.waypoint(s.second)->position;
-        auto pc = planOnCost(*covertCost, a, b, setup->demonstrator, &world);
-        auto ps = planOnCost(shortest, a, b, setup->demonstrator, &world);
+        auto pc = sim::planOnCost(*covertCost, a, b, setup->demonstrator, &world);
+        auto ps = sim::planOnCost(shortest, a, b, setup->demonstrator, &world);
         if (!pc || !ps) continue;
         std::vector<core::Point2> qc, qs;
         for (const auto& q : *pc) qc.push_back({q.x, q.y});
@@ -652,9 +652,9 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       siteSetup.extraProfiles.push_back(latticeProfile);
       siteSetup.extraBehaviours.push_back(std::make_shared<const learn::Behaviour>(*out.trained.lattice));
     }
-    std::optional<DirectionalCost> sides;
-    if (plan.behaviour == DemoBehaviour::KeepRight) {
-      auto d = demonstratorDirections(world, plan.behaviour, setup->demonstrator);
+    std::optional<sim::DirectionalCost> sides;
+    if (plan.behaviour == sim::DemoBehaviour::KeepRight) {
+      auto d = sim::demonstratorDirections(world, plan.behaviour, setup->demonstrator);
       if (!d) return d.error();
       sides = std::move(*d);
     }
@@ -695,15 +695,15 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
   if (wanted("online")) {
     const auto to = Clock::now();
     say("online: the paper's §6 scenario");
-    WorldGenParams pc{WorldKind::Village, o.seed + 2, 130.0, 0.2, 6};
-    auto w = generateWorld(pc);
+    sim::WorldGenParams pc{sim::WorldKind::Village, o.seed + 2, 130.0, 0.2, 6};
+    auto w = sim::generateWorld(pc);
     if (!w) return w.error();
     ScenarioOptions so;
     so.seed = o.seed;
     std::ostringstream om;
     om << "## On-line retraining, environment B (paper §6, Figures 14-15)\n\n";
     auto events = scriptScenario(*w, *setup, so);
-    auto featureSet = costlayers::FeatureSet::load((fs::path(o.root) / "features" / "standard.yaml").string());
+    auto featureSet = perception::FeatureSet::load((fs::path(o.root) / "features" / "standard.yaml").string());
     if (!featureSet) return featureSet.error();
     if (!events) {
       om << "Not run: the world (village seed " << pc.seed << ") admits no scenario: " << events.error().message << "\n\n";
@@ -1250,9 +1250,9 @@ core::Expected<SuiteReport> runCustomExperiment(const CustomExperimentOptions& o
     if (!p) return core::makeError("--profiles: " + p.error().message);
     setup->extraProfiles.push_back(std::move(*p));
   }
-  auto world = readWorld(o.world);
+  auto world = sim::readWorld(o.world);
   if (!world) return world.error();
-  auto featureSet = costlayers::FeatureSet::load(o.featureSet);
+  auto featureSet = perception::FeatureSet::load(o.featureSet);
   if (!featureSet) return featureSet.error();
   if (o.sites.empty()) return core::makeError("experiment " + o.name + ": no test sites (give --sites A:B,...)");
   if (o.trials < 1) return core::makeError("experiment " + o.name + ": trials must be >= 1, got " + std::to_string(o.trials));
@@ -1307,4 +1307,4 @@ core::Expected<SuiteReport> runCustomExperiment(const CustomExperimentOptions& o
   return report;
 }
 
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

@@ -6,7 +6,7 @@
 
 #include "latnav/learn/SiteFeatures.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 
 namespace {
 bool hasLayer(const navstack::Profile& p, const char* type) {
@@ -14,15 +14,15 @@ bool hasLayer(const navstack::Profile& p, const char* type) {
 }
 }  // namespace
 
-costlayers::Intel zoneIntel(const std::vector<ZoneOfDanger>& zones) {
-  costlayers::Intel intel;
+perception::Intel zoneIntel(const std::vector<sim::ZoneOfDanger>& zones) {
+  perception::Intel intel;
   intel.description = "zones of danger";
   for (std::size_t i = 0; i < zones.size(); ++i)
     intel.circles.push_back({zones[i].centre, zones[i].radius_m, "avoidance", "zone " + std::to_string(i + 1)});
   return intel;
 }
 
-core::Expected<SiteRobot> SiteRobot::create(const World& world, const Options& options,
+core::Expected<SiteRobot> SiteRobot::create(const sim::World& world, const Options& options,
                                             const std::vector<navstack::Profile>& profiles,
                                             const learn::Behaviour* learned,
                                             const std::vector<std::shared_ptr<const learn::Behaviour>>& perProfile) {
@@ -30,11 +30,11 @@ core::Expected<SiteRobot> SiteRobot::create(const World& world, const Options& o
   robot.world_ = &world;
   robot.options_ = options;
   robot.rng_.seed(options.sensorSeed);
-  auto sensors = SensorStream::create(options.rig);
+  auto sensors = sim::SensorStream::create(options.rig);
   if (!sensors) return sensors.error();
-  robot.sensors_ = std::make_unique<SensorStream>(std::move(*sensors));
+  robot.sensors_ = std::make_unique<sim::SensorStream>(std::move(*sensors));
   const auto shared = learned ? std::make_shared<const learn::Behaviour>(*learned) : nullptr;
-  const costlayers::Intel intel = zoneIntel(options.zones);
+  const perception::Intel intel = zoneIntel(options.zones);
   for (std::size_t k = 0; k < profiles.size(); ++k) {
     const auto& profile = profiles[k];
     const auto behaviour = k < perProfile.size() && perProfile[k] ? perProfile[k] : shared;
@@ -44,7 +44,7 @@ core::Expected<SiteRobot> SiteRobot::create(const World& world, const Options& o
     if (reward) {
       if (!behaviour) return core::makeError(profile.file + ": profile '" + profile.name + "' needs learned weights");
       // The features start empty; the robot's sensors fill them.
-      costlayers::BinaryMaps none;
+      perception::BinaryMaps none;
       none.emplace("obstacle", core::Grid<std::uint8_t>(options.geometry, 0));
       auto empty = learn::siteFeaturesFromMaps(behaviour->featureSet, none, {.lethalMap = "", .missingMapsEmpty = true});
       if (!empty) return empty.error();
@@ -55,7 +55,7 @@ core::Expected<SiteRobot> SiteRobot::create(const World& world, const Options& o
     if (!nav) return core::makeError(profile.name + ": " + nav.error().message);
     auto p = std::make_unique<navstack::Navigator>(std::move(*nav));
     if (reward) {
-      auto proj = groundProjectionFor(options.geometry, options.rig);
+      auto proj = sim::groundProjectionFor(options.geometry, options.rig);
       if (!proj) return proj.error();
       if (auto s = p->enablePerception(std::move(*proj), behaviour->featureSet); !s)
         return core::makeError(profile.name + ": " + s.error().message);
@@ -67,7 +67,7 @@ core::Expected<SiteRobot> SiteRobot::create(const World& world, const Options& o
   return robot;
 }
 
-const costlayers::LiveFeatures* SiteRobot::features() const {
+const perception::LiveFeatures* SiteRobot::features() const {
   for (const auto& n : navigators_)
     if (n->features()) return n->features();
   return nullptr;
@@ -100,19 +100,19 @@ core::Status SiteRobot::senseTrajectory(const core::Trajectory& trajectory) {
   return core::Ok{};
 }
 
-core::Expected<DriveResult> SiteRobot::driveAlong(const std::vector<core::Pose2>& path, const DriveParams& params,
+core::Expected<sim::DriveResult> SiteRobot::driveAlong(const std::vector<core::Pose2>& path, const sim::DriveParams& params,
                                                   std::uint64_t seed, Sensing sensing) {
   const double t0 = clock_s_;
-  DriveObserver observer;
+  sim::DriveObserver observer;
   if (sensing == Sensing::All) observer = [&](const core::Pose2& pose, double t) { return sense(pose, t0 + t); };
-  auto d = drive(*world_, path, params, seed, observer);
+  auto d = sim::drive(*world_, path, params, seed, observer);
   if (!d) return core::makeError("driveAlong: " + d.error().message);
   if (sensing == Sensing::All) clock_s_ = t0 + d->duration_s + 1.0;
   return d;
 }
 
 core::Expected<SiteRobot::Run> SiteRobot::navigate(std::size_t k, const core::Pose2& start, const core::Pose2& goal,
-                                                   const DriveParams& params, std::uint64_t seed, Sensing sensing) {
+                                                   const sim::DriveParams& params, std::uint64_t seed, Sensing sensing) {
   if (k >= navigators_.size())
     return core::makeError("navigate: no profile " + std::to_string(k) + " (the robot has " +
                            std::to_string(navigators_.size()) + ")");
@@ -131,12 +131,12 @@ core::Expected<SiteRobot::Run> SiteRobot::navigate(std::size_t k, const core::Po
   run.cost = nav.plan().cost;
   const std::size_t replansBefore = nav.replanCount();
   const double clock0 = clock_s_;
-  DriveObserver observer;
+  sim::DriveObserver observer;
   if (sensing == Sensing::All) observer = [&](const core::Pose2& pose, double t) { return sense(pose, clock0 + t); };
-  auto d = driveClosedLoop(*world_, start, {goal.x, goal.y}, params, seed,
+  auto d = sim::driveClosedLoop(*world_, start, {goal.x, goal.y}, params, seed,
                            [&](const core::Pose2& p, double speed, double, double dt) {
                              const auto c = nav.tick(p, speed, dt);
-                             return DriveCommand{c.v_mps, c.omega_radps, c.done,
+                             return sim::DriveCommand{c.v_mps, c.omega_radps, c.done,
                                                  c.status == navstack::NavStatus::GoalReached};
                            },
                            observer);
@@ -150,4 +150,4 @@ core::Expected<SiteRobot::Run> SiteRobot::navigate(std::size_t k, const core::Po
   return run;
 }
 
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

@@ -21,7 +21,7 @@
 #include "latnav/core/Version.hpp"
 #include "latnav/core/YamlParams.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -294,7 +294,7 @@ core::Status readCustom(const YAML::Node& node, const std::string& file, const f
   auto f = existingPath(r, r.child("features"), "features", base, false);
   if (!f) return f.error();
   o.world = *w, o.featureSet = *f;
-  auto b = parseDemoBehaviour(behaviour);
+  auto b = sim::parseDemoBehaviour(behaviour);
   if (!b) return core::makeError(r.where(r.child("behaviour"), "behaviour") + ": " + b.error().message);
   o.behaviour = *b;
   auto demos = readPairs(r, "demos");
@@ -669,7 +669,7 @@ core::Expected<CellRun> runSweepCell(const std::string& dir, std::size_t index,
     co.featureSet = o.at("feature_sets").contains("custom") ? o.at("feature_sets").at("custom").get<std::string>()
                                                             : x.at("features").get<std::string>();
     co.name = x.at("name").get<std::string>();
-    auto b = parseDemoBehaviour(x.at("behaviour").get<std::string>());
+    auto b = sim::parseDemoBehaviour(x.at("behaviour").get<std::string>());
     if (!b) return b.error();
     co.behaviour = *b;
     co.demoPairs = pairsFrom(x.at("demos"));
@@ -807,7 +807,7 @@ core::Expected<SuiteReport> suiteReportFrom(const json& j, const std::string& so
       ExperimentOutcome x;
       x.name = je.at("name").get<std::string>();
       x.title = je.at("title").get<std::string>();
-      auto b = parseDemoBehaviour(je.at("behaviour").get<std::string>());
+      auto b = sim::parseDemoBehaviour(je.at("behaviour").get<std::string>());
       if (!b) return core::makeError(source + ": experiment '" + x.name + "': " + b.error().message);
       x.behaviour = *b;
       x.worldName = je.at("world").get<std::string>();
@@ -1179,4 +1179,4 @@ core::Expected<SweepCollection> collectSweep(const std::string& dir) {
   return out;
 }
 
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

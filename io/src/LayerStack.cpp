@@ -27,7 +27,7 @@
 #include "latnav/core/YamlParams.hpp"
 #include "latnav/io/RosMap.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::io {
 
 namespace fs = std::filesystem;
 
@@ -736,4 +736,4 @@ core::Expected<LayerStack> layerStackFromRosMap(const RosMap& map) {
   return s;
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace latnav::costlayers {
+namespace latnav::io {
 
 namespace {
 
@@ -34,4 +34,4 @@ float decodeNav2Cost(std::uint8_t code, const Nav2CostScale& scale) {
   }
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

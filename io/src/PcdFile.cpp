@@ -12,7 +12,7 @@
 #include "latnav/core/AtomicFile.hpp"
 #include "TextLines.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::io {
 
 namespace {
 
@@ -466,4 +466,4 @@ core::Status writePcd(const PointCloud& cloud, const std::string& path, PcdData 
   return core::writeFileAtomic(path, formatPcd(cloud, data));
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

@@ -343,14 +343,14 @@ Expected<BagDemonstrations> extractBagDemonstrations(const std::string& bagPath,
       });
 }
 
-Expected<costlayers::ScanLogData> readBagScans(const std::string& bagPath, const BagScanOptions& o) {
-  return withBag<costlayers::ScanLogData>(
+Expected<io::ScanLogData> readBagScans(const std::string& bagPath, const BagScanOptions& o) {
+  return withBag<io::ScanLogData>(
       bagPath, "reading scans", [&](rosbag::Bag& bag, const std::vector<BagTopic>& topics)
-                                    -> Expected<costlayers::ScanLogData> {
+                                    -> Expected<io::ScanLogData> {
         auto odom = readTrajectory(bag, topics, bagPath, o.odomTopic, o.gps);
         if (!odom) return odom.error();
         if (auto ok = checkTopic(topics, bagPath, o.scanTopic, kLaserScanType); !ok) return ok.error();
-        costlayers::ScanLogData log;
+        io::ScanLogData log;
         log.source = bagPath;
         rosbag::View view(bag, rosbag::TopicQuery(o.scanTopic));
         std::size_t index = 0;
@@ -371,7 +371,7 @@ Expected<costlayers::ScanLogData> readBagScans(const std::string& bagPath, const
             ++log.skippedLines;  // before the first or after the last odometry message
             continue;
           }
-          costlayers::LaserScan scan;
+          io::LaserScan scan;
           scan.time_s = t;
           scan.sensorPose = mounted(*robot, o.sensorOffset);
           scan.angleMin_rad = msg->angle_min;
@@ -389,7 +389,7 @@ Expected<costlayers::ScanLogData> readBagScans(const std::string& bagPath, const
 namespace {
 
 //! One PointCloud2 into points in its own frame; `skipped` counts the non-finite and far ones.
-core::Status cloudPoints(const ros1::PointCloud2& msg, const std::string& at, std::vector<costlayers::Point3f>& out,
+core::Status cloudPoints(const ros1::PointCloud2& msg, const std::string& at, std::vector<io::Point3f>& out,
                          std::size_t& skipped) {
   struct Field {
     std::uint32_t offset = 0;
@@ -443,17 +443,17 @@ core::Status cloudPoints(const ros1::PointCloud2& msg, const std::string& at, st
 
 }  // namespace
 
-Expected<std::vector<costlayers::PcdCloud>> readBagClouds(const std::string& bagPath, const BagCloudOptions& o) {
+Expected<std::vector<io::PcdCloud>> readBagClouds(const std::string& bagPath, const BagCloudOptions& o) {
   if (!std::isfinite(o.sensorHeight_m) || std::abs(o.sensorHeight_m) > 1000.0)
     return makeError("bag '" + bagPath + "': sensor height: expected metres within 1000, got " +
                      std::to_string(o.sensorHeight_m));
-  return withBag<std::vector<costlayers::PcdCloud>>(
+  return withBag<std::vector<io::PcdCloud>>(
       bagPath, "reading point clouds", [&](rosbag::Bag& bag, const std::vector<BagTopic>& topics)
-                                           -> Expected<std::vector<costlayers::PcdCloud>> {
+                                           -> Expected<std::vector<io::PcdCloud>> {
         auto odom = readTrajectory(bag, topics, bagPath, o.odomTopic, o.gps);
         if (!odom) return odom.error();
         if (auto ok = checkTopic(topics, bagPath, o.cloudTopic, kPointCloud2Type); !ok) return ok.error();
-        std::vector<costlayers::PcdCloud> clouds;
+        std::vector<io::PcdCloud> clouds;
         rosbag::View view(bag, rosbag::TopicQuery(o.cloudTopic));
         std::size_t index = 0;
         for (const rosbag::MessageInstance& m : view) {
@@ -464,12 +464,12 @@ Expected<std::vector<costlayers::PcdCloud>> readBagClouds(const std::string& bag
           const double t = stampOf(*msg, m);
           const std::string at = where(bagPath, o.cloudTopic, index, t);
           const auto robot = interpolatePose(*odom, t);
-          costlayers::PcdCloud c;
+          io::PcdCloud c;
           c.source = bagPath + ":" + o.cloudTopic + ":" + std::to_string(index);
           ++index;
           if (!robot) continue;  // outside the trajectory's span
           c.cloud.time_s = t;
-          c.cloud.frame = costlayers::PointCloud::Frame::Sensor;
+          c.cloud.frame = io::PointCloud::Frame::Sensor;
           c.cloud.sensorPose = mounted(*robot, o.sensorOffset);
           c.cloud.sensorHeight_m = o.sensorHeight_m;
           c.points = static_cast<std::size_t>(msg->width) * msg->height;
@@ -499,7 +499,7 @@ std::string numbers(const double* v, std::size_t n) {
 }
 
 //! A CameraInfo message as latnav intrinsics; `at` names the message.
-Expected<costlayers::CameraIntrinsics> intrinsicsOf(const ros1::CameraInfo& info, const std::string& at) {
+Expected<perception::CameraIntrinsics> intrinsicsOf(const ros1::CameraInfo& info, const std::string& at) {
   const auto& K = info.K;
   const std::string k = "K = " + numbers(K.data(), K.size());
   for (const double v : K)
@@ -523,7 +523,7 @@ Expected<costlayers::CameraIntrinsics> intrinsicsOf(const ros1::CameraInfo& info
     return makeError(at + ": region of interest " + std::to_string(roi.width) + " x " + std::to_string(roi.height) +
                      " px at (" + std::to_string(roi.x_offset) + ", " + std::to_string(roi.y_offset) +
                      ") is not supported; expected full images");
-  costlayers::CameraIntrinsics c;
+  perception::CameraIntrinsics c;
   c.width = static_cast<int>(info.width);
   c.height = static_cast<int>(info.height);
   c.fx = K[0];
@@ -583,10 +583,10 @@ constexpr const char* kAcceptedEncodings =
     "mono8 / 8UC1 or mono16 / 16UC1 (one label id per pixel), or rgb8 / bgr8 / rgba8 / bgra8 with a colour table";
 
 //! The image's label ids; `unknown` counts colour pixels in no table entry.
-costlayers::LabelImage decodeLabels(const ros1::Image& msg, const Encoding& enc, const costlayers::ColourTable* colours,
+perception::LabelImage decodeLabels(const ros1::Image& msg, const Encoding& enc, const perception::ColourTable* colours,
                                     std::size_t& unknown) {
   const int w = static_cast<int>(msg.width), h = static_cast<int>(msg.height);
-  costlayers::LabelImage out(w, h);
+  perception::LabelImage out(w, h);
   if (enc.colour) {
     // R first, rows contiguous, as the decoder (and readColourLabelImage) wants.
     std::vector<std::uint8_t> rgb(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * enc.bytes);
@@ -597,8 +597,8 @@ costlayers::LabelImage decodeLabels(const ros1::Image& msg, const Encoding& enc,
       if (enc.blueFirst)
         for (int u = 0; u < w; ++u) std::swap(dst[u * enc.bytes], dst[u * enc.bytes + 2]);
     }
-    costlayers::LabelImageRead read =
-        costlayers::decodeColourLabels(rgb.data(), w, h, enc.bytes, static_cast<std::size_t>(w) * enc.bytes, *colours);
+    perception::LabelImageRead read =
+        perception::decodeColourLabels(rgb.data(), w, h, enc.bytes, static_cast<std::size_t>(w) * enc.bytes, *colours);
     unknown += read.unknownPixels;
     return std::move(read.image);
   }
@@ -660,7 +660,7 @@ Expected<BagLabelImages> readBagLabelImages(const std::string& bagPath, const Ba
         }
         result.camera.file = where(bagPath, o.cameraInfoTopic);
         result.camera.mounting = o.cameraMount;
-        const costlayers::CameraIntrinsics& k = result.camera.intrinsics;
+        const perception::CameraIntrinsics& k = result.camera.intrinsics;
 
         rosbag::View view(bag, rosbag::TopicQuery(o.imageTopic));
         std::size_t index = 0;
@@ -696,10 +696,10 @@ Expected<BagLabelImages> readBagLabelImages(const std::string& bagPath, const Ba
             ++result.outsideTrajectory;
             continue;
           }
-          costlayers::LabelKeyframe kf;
+          perception::LabelKeyframe kf;
           kf.image = decodeLabels(*msg, enc, o.colours, result.unknownPixels);
           // The keyframe list's `robot: {x, y, yaw}` composed with camera.yaml's mounting, the same way.
-          kf.pose = costlayers::composePose({robot->x, robot->y, 0.0, 0.0, 0.0, robot->theta}, o.cameraMount);
+          kf.pose = perception::composePose({robot->x, robot->y, 0.0, 0.0, 0.0, robot->theta}, o.cameraMount);
           kf.timestamp_s = t;
           kf.where = at;
           result.keyframes.push_back(std::move(kf));

@@ -23,7 +23,7 @@
 #include "latnav/io/ImageHeader.hpp"
 #include "latnav/io/Nav2Codes.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::io {
 
 namespace fs = std::filesystem;
 
@@ -319,4 +319,4 @@ core::CostGrid upsample(const core::CostGrid& grid, int factor) {
   return up;
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

@@ -13,7 +13,7 @@
 #include "latnav/core/AtomicFile.hpp"
 #include "TextLines.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::io {
 
 namespace {
 // Sensor positions: UTM-scale coordinates fit; anything beyond is a corrupted number.
@@ -416,4 +416,4 @@ core::Expected<ScanLogData> readScanLogs(const std::vector<std::string>& paths, 
   return all;
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-namespace latnav::costlayers::detail {
+namespace latnav::io::detail {
 
 //! `s` in single quotes for a message, cut to `maxShown` characters with "..." after.
 inline std::string quoted(std::string_view s, std::size_t maxShown) {
@@ -41,4 +41,4 @@ inline bool nextLine(std::string_view text, std::size_t& pos, std::size_t& lineN
   return true;
 }
 
-}  // namespace latnav::costlayers::detail
+}  // namespace latnav::io::detail

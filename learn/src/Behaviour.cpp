@@ -26,7 +26,7 @@ std::string number(double v) {
   return std::string(buf, r.ptr);
 }
 
-void emitFeatureSet(YAML::Emitter& out, const costlayers::FeatureSet& set) {
+void emitFeatureSet(YAML::Emitter& out, const perception::FeatureSet& set) {
   out << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << set.name;
   if (!set.description.empty()) out << YAML::Key << "description" << YAML::Value << set.description;
@@ -245,7 +245,7 @@ core::Expected<Behaviour> Behaviour::parse(const std::string& yamlText, const st
     const YAML::Node fs = root["feature_set"];
     if (!fs || !fs.IsMap())
       return core::makeError(file + ": missing key 'feature_set' (expected the behaviour's feature set as a mapping)");
-    auto set = costlayers::FeatureSet::parse(YAML::Dump(fs), file + " (feature_set, line " +
+    auto set = perception::FeatureSet::parse(YAML::Dump(fs), file + " (feature_set, line " +
                                                                    std::to_string(fs.Mark().line + 1) + " on)");
     if (!set) return set.error();
     b.featureSet = std::move(*set);

@@ -86,7 +86,7 @@ Expected<std::vector<CellIndex>> rasteriseTrajectory(const core::Trajectory& tra
 }
 
 Expected<Demonstration> makeDemonstrationFromCells(std::string name, std::vector<CellIndex> cells,
-                                                   std::shared_ptr<const costlayers::FeatureStack> stack,
+                                                   std::shared_ptr<const perception::FeatureStack> stack,
                                                    const core::Grid<std::uint8_t>& lethal,
                                                    const DemonstrationOptions& options) {
   if (!stack) return makeError("demonstration " + name + ": no feature stack");
@@ -164,7 +164,7 @@ Expected<Demonstration> makeDemonstrationFromCells(std::string name, std::vector
 }
 
 Expected<Demonstration> makeDemonstration(std::string name, const core::Trajectory& trajectory,
-                                          std::shared_ptr<const costlayers::FeatureStack> stack,
+                                          std::shared_ptr<const perception::FeatureStack> stack,
                                           const core::Grid<std::uint8_t>& lethal, const DemonstrationOptions& options) {
   if (!stack) return makeError("demonstration " + name + ": no feature stack");
   auto cells = rasteriseTrajectory(trajectory, stack->geometry(), name);

@@ -79,7 +79,7 @@ core::Expected<HeadingFeatureSpec> HeadingFeatureSpec::parse(const std::string& 
   return s;
 }
 
-core::Expected<HeadingFeatures> computeHeadingFeatures(const costlayers::FeatureStack& stack,
+core::Expected<HeadingFeatures> computeHeadingFeatures(const perception::FeatureStack& stack,
                                                        const std::vector<HeadingFeatureSpec>& specs,
                                                        const primitives::HeadingSet& headings) {
   const auto& geo = stack.geometry();

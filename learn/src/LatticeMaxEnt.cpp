@@ -87,7 +87,7 @@ double floorRowSum(const primitives::MotionPrimitiveSet& primitives, const Latti
   return worst;
 }
 
-std::size_t latticeParameterCount(const costlayers::FeatureStack& stack, const LatticeModelOptions& model) {
+std::size_t latticeParameterCount(const perception::FeatureStack& stack, const LatticeModelOptions& model) {
   return stack.count() + kPrimitiveTerms + model.headingFeatures.size();
 }
 
@@ -109,7 +109,7 @@ std::vector<core::Pose2> LatticeDemonstration::poses() const {
 }
 
 core::Expected<LatticeDemonstration> makeLatticeDemonstration(
-    std::string name, const core::Trajectory& trajectory, std::shared_ptr<const costlayers::FeatureStack> stack,
+    std::string name, const core::Trajectory& trajectory, std::shared_ptr<const perception::FeatureStack> stack,
     const core::Grid<std::uint8_t>& lethal, primitives::MotionPrimitiveSetPtr primitives,
     const core::Polygon& footprint, const LatticeProjectionOptions& options, const LatticeModelOptions& model,
     const DemonstrationOptions& gridOptions) {
@@ -771,7 +771,7 @@ core::Expected<TrainResult> trainLatticeMaxEnt(const std::vector<LatticeDemonstr
   return runLbfgsTraining(params0, transform, static_cast<double>(demos.size()), options, stop, evaluate, dropWarm);
 }
 
-Behaviour latticeBehaviour(std::string name, const costlayers::FeatureSet& featureSet, const std::vector<double>& params,
+Behaviour latticeBehaviour(std::string name, const perception::FeatureSet& featureSet, const std::vector<double>& params,
                            const LatticeModelOptions& model) {
   const std::size_t nf = featureSet.featureCount();
   Behaviour b;

@@ -538,7 +538,7 @@ void IocWorkspace::resize(int w, int h) {
   }
 }
 
-core::Expected<core::Grid<float>> cellCosts(const std::vector<double>& theta, const costlayers::FeatureStack& stack) {
+core::Expected<core::Grid<float>> cellCosts(const std::vector<double>& theta, const perception::FeatureStack& stack) {
   if (theta.size() != stack.count()) {
     std::ostringstream s;
     s << "weights: expected " << stack.count() << " (one per feature), got " << theta.size();

@@ -93,7 +93,7 @@ Eigen::MatrixXd whiteningTransform(const std::vector<Demonstration>& demos, doub
     m.selfadjointView<Eigen::Lower>().rankUpdate(phi);
     count += 1.0;
   };
-  const costlayers::FeatureStack* last = nullptr;
+  const perception::FeatureStack* last = nullptr;
   for (const auto& d : demos) {
     const auto& st = *d.stack;
     const auto& g = st.geometry();

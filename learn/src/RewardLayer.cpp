@@ -33,7 +33,7 @@ void IocRewardLayer::rebuildIndex() {
         featureCell_[g.index(x, y)] = static_cast<std::int64_t>(fg.index(c->x, c->y));
 }
 
-core::Status IocRewardLayer::setFeatures(std::shared_ptr<const costlayers::FeatureStack> features) {
+core::Status IocRewardLayer::setFeatures(std::shared_ptr<const perception::FeatureStack> features) {
   if (!features) return core::makeError("reward layer " + name() + ": no feature stack");
   if (auto w = weights_.load(); w && w->size() != features->count())
     return core::makeError("reward layer " + name() + ": the feature stack has " + std::to_string(features->count()) +

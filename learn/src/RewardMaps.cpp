@@ -32,16 +32,16 @@ int magnified(const core::GridGeometry& g, int scale) {
   return std::clamp(needed, scale, 64);
 }
 
-costlayers::PictureView viewOf(cv::Mat& image) {
+perception::PictureView viewOf(cv::Mat& image) {
   return {image.cols, image.rows, image.ptr<std::uint8_t>(0), image.step[0]};
 }
 
 //! The ramp of an OpenCV colour map, lowest value first.
-std::vector<costlayers::Bgr> rampOf(int colourMap) {
+std::vector<perception::Bgr> rampOf(int colourMap) {
   cv::Mat grey(1, 256, CV_8UC1), colours;
   for (int i = 0; i < 256; ++i) grey.at<unsigned char>(0, i) = static_cast<unsigned char>(i);
   cv::applyColorMap(grey, colours, colourMap);
-  std::vector<costlayers::Bgr> ramp;
+  std::vector<perception::Bgr> ramp;
   for (int i = 0; i < 256; ++i) {
     const cv::Vec3b c = colours.at<cv::Vec3b>(0, i);
     ramp.push_back({c[0], c[1], c[2]});
@@ -57,9 +57,9 @@ float largestFinite(const core::Grid<float>& values) {
 }
 
 //! Scale bar bottom-left, colour bar top-right.
-void annotate(cv::Mat& image, const core::GridGeometry& g, int scale, const costlayers::ColourBar& bar) {
-  costlayers::drawScaleBar(viewOf(image), scale / g.resolution_m);
-  costlayers::drawColourBar(viewOf(image), bar);
+void annotate(cv::Mat& image, const core::GridGeometry& g, int scale, const perception::ColourBar& bar) {
+  perception::drawScaleBar(viewOf(image), scale / g.resolution_m);
+  perception::drawColourBar(viewOf(image), bar);
 }
 
 void paintCell(cv::Mat& image, const core::GridGeometry& g, int x, int y, int scale, cv::Vec3b colour) {
@@ -122,7 +122,7 @@ cv::Mat costImage(const core::Grid<float>& cellCost, int scale, const std::vecto
 
 }  // namespace
 
-core::Status writeVisitationPng(const costlayers::BinaryMaps& overlay, const core::Grid<float>& visits,
+core::Status writeVisitationPng(const perception::BinaryMaps& overlay, const core::Grid<float>& visits,
                                 const std::string& path, int scale, const std::vector<DrawnPath>& paths) {
   const auto& g = visits.geometry();
   if (auto s = checkArgs(g, path, scale); !s) return s;
@@ -139,7 +139,7 @@ core::Status writeVisitationPng(const costlayers::BinaryMaps& overlay, const cor
   for (const char* last : {"avoidance", "obstacle"})
     if (overlay.count(last)) order.emplace_back(last);
   for (const auto& name : order) {
-    const auto c = costlayers::featureColour(name, other++);
+    const auto c = perception::featureColour(name, other++);
     const bool pale = name != "obstacle";
     const cv::Vec3b colour = pale ? cv::Vec3b(static_cast<unsigned char>(155 + c.b * 100 / 255),
                                               static_cast<unsigned char>(155 + c.g * 100 / 255),
@@ -169,8 +169,8 @@ core::Status writeVisitationPng(const costlayers::BinaryMaps& overlay, const cor
     }
   drawPaths(image, g, scale, paths);
   annotate(image, g, scale,
-           {rampOf(cv::COLORMAP_INFERNO), top > 0.0f ? costlayers::formatLabelValue(top * 1e-4) : "0",
-            costlayers::formatLabelValue(top), "expected visits (log)"});
+           {rampOf(cv::COLORMAP_INFERNO), top > 0.0f ? perception::formatLabelValue(top * 1e-4) : "0",
+            perception::formatLabelValue(top), "expected visits (log)"});
   return encode(image, path);
 }
 
@@ -184,10 +184,10 @@ core::Status writeCostPng(const core::Grid<float>& cellCost, const std::string& 
   return encode(image, path);
 }
 
-costlayers::ColourBar costColourBar(const core::Grid<float>& cellCost) {
+perception::ColourBar costColourBar(const core::Grid<float>& cellCost) {
   const float top = largestFinite(cellCost);
-  return {rampOf(cv::COLORMAP_VIRIDIS), top > 0.0f ? costlayers::formatLabelValue(top * 1e-3) : "0",
-          costlayers::formatLabelValue(top), "cost per cell (log)"};
+  return {rampOf(cv::COLORMAP_VIRIDIS), top > 0.0f ? perception::formatLabelValue(top * 1e-3) : "0",
+          perception::formatLabelValue(top), "cost per cell (log)"};
 }
 
 core::Expected<Picture> renderCostPicture(const core::Grid<float>& cellCost, int scale,

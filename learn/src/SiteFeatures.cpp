@@ -4,19 +4,19 @@
 
 namespace latnav::learn {
 
-core::Expected<SiteFeatures> siteFeaturesFromMaps(const costlayers::FeatureSet& set, costlayers::BinaryMaps maps,
+core::Expected<SiteFeatures> siteFeaturesFromMaps(const perception::FeatureSet& set, perception::BinaryMaps maps,
                                                   const SiteOptions& options) {
   if (maps.empty()) return core::makeError("site: no binary maps");
-  costlayers::BuildOptions bo;
+  perception::BuildOptions bo;
   bo.missingMapsEmpty = options.missingMapsEmpty;
-  auto built = costlayers::buildFeatureStack(set, maps, bo);
+  auto built = perception::buildFeatureStack(set, maps, bo);
   if (!built) {
     std::string have;
     for (const auto& [name, grid] : maps) have += (have.empty() ? "" : ", ") + name;
     return core::makeError(built.error().message + " (the site has: " + have + ")");
   }
   SiteFeatures site;
-  site.stack = std::make_shared<const costlayers::FeatureStack>(std::move(*built));
+  site.stack = std::make_shared<const perception::FeatureStack>(std::move(*built));
   site.lethal = core::Grid<std::uint8_t>(site.stack->geometry(), 0);
   if (!options.lethalMap.empty()) {
     const auto it = maps.find(options.lethalMap);
@@ -30,15 +30,15 @@ core::Expected<SiteFeatures> siteFeaturesFromMaps(const costlayers::FeatureSet& 
   return site;
 }
 
-core::Expected<SiteFeatures> loadSiteFeatures(const costlayers::FeatureSet& set, const std::string& folder,
+core::Expected<SiteFeatures> loadSiteFeatures(const perception::FeatureSet& set, const std::string& folder,
                                               const SiteOptions& options) {
-  auto stack = costlayers::readLayerStack(folder);
+  auto stack = io::readLayerStack(folder);
   if (!stack) return stack.error();
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   bool anyBinary = false;
   for (const auto& l : stack->layers()) anyBinary = anyBinary || l.type == "binary";
   for (const auto& l : stack->layers())
-    if (!anyBinary || l.type == "binary") maps.emplace(l.name, costlayers::binaryFromLayer(*stack->find(l.name)));
+    if (!anyBinary || l.type == "binary") maps.emplace(l.name, perception::binaryFromLayer(*stack->find(l.name)));
   auto site = siteFeaturesFromMaps(set, std::move(maps), options);
   if (!site) return core::makeError(folder + ": " + site.error().message);
   site->folder = folder;

@@ -25,6 +25,9 @@ double infNorm(const std::vector<double>& a) {
   return m;
 }
 
+// Steps shorter than this (largest coordinate change) are not tried: the line search has failed.
+constexpr double kSmallestStep = 1e-10;
+
 }  // namespace
 
 TrainResult runLbfgsTraining(const std::vector<double>& theta0, const Eigen::MatrixXd& transform, double demoCount,
@@ -148,7 +151,8 @@ TrainResult runLbfgsTraining(const std::vector<double>& theta0, const Eigen::Mat
     bool accepted = false;
     double fNew = f;
     bool outOfTime = false;
-    for (int ls = 0; ls < 40; ++ls) {
+    const double dirNorm = infNorm(dir);
+    for (int ls = 0; ls < 40 && step * dirNorm > kSmallestStep; ++ls) {
       for (std::size_t i = 0; i < n; ++i) trial[i] = theta[i] + step * dir[i];
       bool trialOk = true;
       fNew = objective(trial, trialGrad, trialOk);
@@ -180,6 +184,14 @@ TrainResult runLbfgsTraining(const std::vector<double>& theta0, const Eigen::Mat
         --it;
         continue;
       }
+    }
+    if (!accepted && stored > 0) {
+      // The memory's direction gained nothing (its curvature pairs can come from inexact
+      // gradients and shrink the step to nothing): once per accepted step, the iteration is
+      // redone from the gradient with a fresh memory before the search gives up.
+      stored = 0;
+      --it;
+      continue;
     }
     if (!accepted) {
       result.status = TrainStatus::LineSearchFailed;

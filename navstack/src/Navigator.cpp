@@ -71,7 +71,7 @@ core::Expected<Navigator> Navigator::create(const Profile& profile, const StackO
 
 // --- sensor input ------------------------------------------------------------------------------
 
-core::Status Navigator::addScan(const costlayers::LaserScan& scan) {
+core::Status Navigator::addScan(const io::LaserScan& scan) {
   const Profile& p = stack_->profile();
   if (logOddsLayers_.empty())
     return core::makeError(p.file + ": profile '" + p.name + "' has no log_odds layer to feed a scan into");
@@ -86,7 +86,7 @@ core::Status Navigator::addScan(const costlayers::LaserScan& scan) {
   return core::Ok{};
 }
 
-core::Status Navigator::enablePerception(costlayers::GroundProjection projection, costlayers::FeatureSet featureSet) {
+core::Status Navigator::enablePerception(perception::GroundProjection projection, perception::FeatureSet featureSet) {
   const Profile& p = stack_->profile();
   if (!reward_)
     return core::makeError(p.file + ": profile '" + p.name +
@@ -98,15 +98,15 @@ core::Status Navigator::enablePerception(costlayers::GroundProjection projection
                            std::to_string(pg.height) + " cells of " + core::formatG(pg.resolution_m) +
                            " m) must be the map's (" + std::to_string(g.width) + " x " + std::to_string(g.height) +
                            " cells of " + core::formatG(g.resolution_m) + " m, same origin)");
-  auto live = costlayers::LiveFeatures::create(std::move(featureSet), std::move(projection));
+  auto live = perception::LiveFeatures::create(std::move(featureSet), std::move(projection));
   if (!live) return core::makeError("enablePerception: " + live.error().message);
-  live_ = std::make_unique<costlayers::LiveFeatures>(std::move(*live));
+  live_ = std::make_unique<perception::LiveFeatures>(std::move(*live));
   rewardHasLiveStack_ = false;
   featuresDirty_ = true;
   return core::Ok{};
 }
 
-core::Status Navigator::addLabelImage(const costlayers::LabelImage& labels, const costlayers::CameraPose& pose) {
+core::Status Navigator::addLabelImage(const perception::LabelImage& labels, const perception::CameraPose& pose) {
   if (!live_)
     return core::makeError("addLabelImage: no perception enabled (call enablePerception with a ground projection "
                            "and the behaviour's feature set; the profile needs an ioc_reward layer)");
@@ -115,7 +115,7 @@ core::Status Navigator::addLabelImage(const costlayers::LabelImage& labels, cons
   return core::Ok{};
 }
 
-core::Status Navigator::setIntel(const costlayers::Intel& intel) {
+core::Status Navigator::setIntel(const perception::Intel& intel) {
   if (!live_)
     return core::makeError("setIntel: no perception enabled (call enablePerception with a ground projection "
                            "and the behaviour's feature set; the profile needs an ioc_reward layer)");
@@ -150,7 +150,7 @@ core::Status Navigator::rebuildFeatures() {
 
 // --- learned costs -----------------------------------------------------------------------------
 
-core::Status Navigator::setRewardFeatures(std::shared_ptr<const costlayers::FeatureStack> features) {
+core::Status Navigator::setRewardFeatures(std::shared_ptr<const perception::FeatureStack> features) {
   const Profile& p = stack_->profile();
   if (!reward_) return core::makeError(p.file + ": profile '" + p.name + "' has no ioc_reward layer for feature maps");
   if (!features) return core::makeError("setRewardFeatures: expected a feature stack, got none");

@@ -512,7 +512,7 @@ core::Expected<Stack> buildStack(const Profile& profile, const StackOptions& opt
     if (geometry.width < 1 || geometry.height < 1 || !(geometry.resolution_m > 0.0))
       return core::makeError(profile.file + ": the stack's geometry has no cells or a resolution <= 0");
   } else {
-    auto map = costlayers::readRosMap(geometryFile);
+    auto map = io::readRosMap(geometryFile);
     if (!map) return map.error();
     geometry = map->occupancy.geometry();
   }
@@ -561,12 +561,12 @@ core::Expected<Stack> buildStack(const Profile& profile, const StackOptions& opt
                            " m/cell: the primitives must be on the map's grid (generate them at the map's resolution)");
   stack.primitives_ = std::move(*prims);
   if (!options.scanFiles.empty() || !options.cloudFiles.empty()) {
-    auto read = costlayers::readScanLogs(options.scanFiles);
+    auto read = io::readScanLogs(options.scanFiles);
     if (!read) return read.error();
-    costlayers::ScanLogData log = std::move(*read);
-    std::vector<costlayers::PcdCloud> clouds;
+    io::ScanLogData log = std::move(*read);
+    std::vector<io::PcdCloud> clouds;
     for (const std::string& file : options.cloudFiles) {
-      auto cloud = costlayers::readPcd(file);
+      auto cloud = io::readPcd(file);
       if (!cloud) return cloud.error();
       clouds.push_back(std::move(*cloud));
     }
@@ -577,19 +577,19 @@ core::Expected<Stack> buildStack(const Profile& profile, const StackOptions& opt
   return stack;
 }
 
-core::Expected<std::size_t> Stack::integrateScans(const costlayers::ScanLogData& log) {
+core::Expected<std::size_t> Stack::integrateScans(const io::ScanLogData& log) {
   return integrateSensorData(log, {});
 }
 
-core::Expected<std::size_t> Stack::integrateSensorData(const costlayers::ScanLogData& log,
-                                                       const std::vector<costlayers::PcdCloud>& clouds) {
+core::Expected<std::size_t> Stack::integrateSensorData(const io::ScanLogData& log,
+                                                       const std::vector<io::PcdCloud>& clouds) {
   std::size_t fed = 0;
   for (std::size_t i = 0; i < map_->layerCount(); ++i) {
     auto* layer = dynamic_cast<costlayers::LogOddsLayer*>(&map_->layer(i));
     if (!layer) continue;
     map_->withLayer(*layer, [&](costlayers::CostLayer&) {
-      for (const costlayers::LaserScan& scan : log.scans) layer->integrateScan(scan);
-      for (const costlayers::PcdCloud& cloud : clouds) layer->integratePointCloud(cloud.cloud);
+      for (const io::LaserScan& scan : log.scans) layer->integrateScan(scan);
+      for (const io::PcdCloud& cloud : clouds) layer->integratePointCloud(cloud.cloud);
     });
     ++fed;
   }

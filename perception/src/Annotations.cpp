@@ -9,7 +9,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 namespace {
 
@@ -263,4 +263,4 @@ Annotation drawTitle(PictureView picture, const std::string& text, Placement whe
   return out;
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

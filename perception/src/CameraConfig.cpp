@@ -11,7 +11,7 @@
 #include "latnav/core/Format.hpp"
 #include "latnav/core/YamlParams.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 namespace fs = std::filesystem;
 
@@ -299,4 +299,4 @@ std::string formatKeyframeList(const KeyframeList& list, const std::string& comm
   return out;
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

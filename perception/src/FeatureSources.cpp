@@ -10,13 +10,13 @@
 
 #include "latnav/io/ImageHeader.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
-core::Expected<core::Grid<std::uint8_t>> obstacleFromScans(const ScanLogData& log, const core::GridGeometry& geometry,
+core::Expected<core::Grid<std::uint8_t>> obstacleFromScans(const io::ScanLogData& log, const core::GridGeometry& geometry,
                                                            const ObstacleFromScansParams& params) {
-  LogOddsLayer layer("obstacle", params.layer);
+  costlayers::LogOddsLayer layer("obstacle", params.layer);
   if (auto s = layer.configure(geometry); !s) return core::makeError(log.source + ": " + s.error().message);
-  for (const LaserScan& scan : log.scans) layer.integrateScan(scan);
+  for (const io::LaserScan& scan : log.scans) layer.integrateScan(scan);
   return layer.occupancy();
 }
 
@@ -212,4 +212,4 @@ core::Expected<core::Grid<std::uint8_t>> readMaskImage(const std::string& path, 
   return out;
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

@@ -27,7 +27,7 @@
 #include "latnav/io/LayerStack.hpp"
 #include "latnav/perception/Annotations.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 namespace {
 
@@ -622,8 +622,8 @@ std::optional<core::Grid<float>> FeatureStack::featureGrid(const std::string& na
   return featureGrid(*i);
 }
 
-core::Expected<LayerStack> FeatureStack::toLayerStack() const {
-  LayerStack out(geometry_);
+core::Expected<io::LayerStack> FeatureStack::toLayerStack() const {
+  io::LayerStack out(geometry_);
   for (std::size_t i = 0; i < features_.size(); ++i) {
     const FeatureInfo& f = features_[i];
     if (auto s = out.add({f.name, toString(f.kind), "1"}, featureGrid(i)); !s) return s.error();
@@ -638,10 +638,10 @@ core::Expected<LayerStack> FeatureStack::toLayerStack() const {
   return out;
 }
 
-core::Expected<FeatureStack> FeatureStack::fromLayerStack(const LayerStack& stack) {
+core::Expected<FeatureStack> FeatureStack::fromLayerStack(const io::LayerStack& stack) {
   std::vector<FeatureInfo> infos;
   std::vector<const core::Grid<float>*> grids;
-  for (const LayerInfo& l : stack.layers()) {
+  for (const io::LayerInfo& l : stack.layers()) {
     FeatureInfo f;
     f.name = l.name;
     if (l.type == toString(FeatureKind::Binary)) {
@@ -675,7 +675,7 @@ core::Expected<FeatureStack> FeatureStack::fromLayerStack(const LayerStack& stac
   }
   if (infos.empty()) {
     std::string types;
-    for (const LayerInfo& l : stack.layers()) types += (types.empty() ? "" : ", ") + l.name + " (" + l.type + ")";
+    for (const io::LayerInfo& l : stack.layers()) types += (types.empty() ? "" : ", ") + l.name + " (" + l.type + ")";
     return core::makeError("feature stack: no layer of type binary, feature or bias in the layer stack (layers: " +
                            (types.empty() ? std::string("none") : types) + ")");
   }
@@ -911,4 +911,4 @@ core::Status writeFeatureMapPng(const FeatureStack& stack, const std::string& pa
   return writeFeatureMapPng(maps, path, scale);
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

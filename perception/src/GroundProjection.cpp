@@ -8,7 +8,7 @@
 
 #include "latnav/io/LayerStack.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 namespace {
 
@@ -484,7 +484,7 @@ std::vector<core::Grid<std::uint8_t>> GroundProjection::classMasks() const {
   return masks;
 }
 
-core::Status GroundProjection::addToLayerStack(LayerStack& stack, const std::string& labelLayer) const {
+core::Status GroundProjection::addToLayerStack(io::LayerStack& stack, const std::string& labelLayer) const {
   if (!(stack.geometry() == grid_))
     return core::makeError("ground projection: the layer stack's geometry (" + std::to_string(stack.geometry().width) +
                            " x " + std::to_string(stack.geometry().height) + " cells at " +
@@ -513,4 +513,4 @@ core::Status GroundProjection::addToLayerStack(LayerStack& stack, const std::str
   return core::Ok{};
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

@@ -9,7 +9,7 @@
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/YamlParams.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 namespace {
 
@@ -223,4 +223,4 @@ core::Status addIntel(const Intel& intel, const core::GridGeometry& geometry, Bi
   return core::Ok{};
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

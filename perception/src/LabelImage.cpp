@@ -17,7 +17,7 @@
 #include "latnav/core/YamlParams.hpp"
 #include "latnav/io/ImageHeader.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 namespace {
 
@@ -441,4 +441,4 @@ std::string formatTerrainClassTable(const TerrainClassTable& table, const std::s
   return out;
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

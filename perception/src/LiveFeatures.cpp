@@ -5,11 +5,11 @@
 
 #include "latnav/costlayers/LogOddsLayer.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 namespace {
 
-CellWindow unite(const CellWindow& a, const CellWindow& b) {
+costlayers::CellWindow unite(const costlayers::CellWindow& a, const costlayers::CellWindow& b) {
   if (a.empty()) return b;
   if (b.empty()) return a;
   return {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
@@ -28,16 +28,16 @@ core::Expected<int> featureReach(const FeatureSet& set, double resolution_m) {
   return reach;
 }
 
-core::Expected<CellWindow> rebuildFeatureStackWindow(FeatureStack& stack, const FeatureSet& set, const BinaryMaps& maps,
-                                                     const CellWindow& changed, const BuildOptions& options) {
+core::Expected<costlayers::CellWindow> rebuildFeatureStackWindow(FeatureStack& stack, const FeatureSet& set, const BinaryMaps& maps,
+                                                     const costlayers::CellWindow& changed, const BuildOptions& options) {
   const core::GridGeometry& g = stack.geometry();
   const auto reach = featureReach(set, g.resolution_m);
   if (!reach) return reach.error();
   // The features of a cell read the maps within `reach` of it: the cells to rebuild are those
   // within reach of a change, and they read the maps within reach of themselves.
-  const CellWindow out = changed.grown(*reach).clipped(g);
-  if (out.empty()) return CellWindow{};
-  const CellWindow in = out.grown(*reach).clipped(g);
+  const costlayers::CellWindow out = changed.grown(*reach).clipped(g);
+  if (out.empty()) return costlayers::CellWindow{};
+  const costlayers::CellWindow in = out.grown(*reach).clipped(g);
   const core::GridGeometry sub{in.x1 - in.x0, in.y1 - in.y0, g.resolution_m,
                                {g.origin.x + in.x0 * g.resolution_m, g.origin.y + in.y0 * g.resolution_m}};
   BinaryMaps subMaps;
@@ -102,7 +102,7 @@ core::Expected<LiveFeatures> LiveFeatures::create(FeatureSet set, GroundProjecti
   return live;
 }
 
-void LiveFeatures::mark(const CellWindow& w) { changed_ = unite(changed_, w.clipped(geometry())); }
+void LiveFeatures::mark(const costlayers::CellWindow& w) { changed_ = unite(changed_, w.clipped(geometry())); }
 
 core::Status LiveFeatures::addKeyframe(const LabelImage& labels, const CameraPose& pose) {
   auto id = projection_->addKeyframe(labels, pose);
@@ -110,7 +110,7 @@ core::Status LiveFeatures::addKeyframe(const LabelImage& labels, const CameraPos
   const auto* votes = projection_->keyframeVotes(*id);
   if (!votes || votes->empty()) return core::Ok{};
   const auto& g = geometry();
-  CellWindow w{g.width, g.height, 0, 0};
+  costlayers::CellWindow w{g.width, g.height, 0, 0};
   for (const auto& v : *votes) {
     const int x = static_cast<int>(v.cell % static_cast<std::uint32_t>(g.width));
     const int y = static_cast<int>(v.cell / static_cast<std::uint32_t>(g.width));
@@ -132,7 +132,7 @@ core::Status LiveFeatures::addKeyframe(const LabelImage& labels, const CameraPos
   return core::Ok{};
 }
 
-void LiveFeatures::fuseObstacles(const CellWindow& w) {
+void LiveFeatures::fuseObstacles(const costlayers::CellWindow& w) {
   const auto& labelsGrid = projection_->labels();
   auto& seen = *observed_;
   const auto it = maps_.find("obstacle");
@@ -148,15 +148,15 @@ void LiveFeatures::fuseObstacles(const CellWindow& w) {
     }
 }
 
-core::Status LiveFeatures::updateObstacles(const LogOddsLayer& layer, const CellWindow& window) {
+core::Status LiveFeatures::updateObstacles(const costlayers::LogOddsLayer& layer, const costlayers::CellWindow& window) {
   const auto& g = geometry();
   if (!(layer.geometry() == g))
     return core::makeError("LiveFeatures: the log-odds layer is " + size(layer.geometry()) + " cells, the features " +
                            size(g));
-  CellWindow w = window.clipped(g);
+  costlayers::CellWindow w = window.clipped(g);
   if (!lidarObstacles_) {
     lidarObstacles_ = true;
-    w = CellWindow::all(g);
+    w = costlayers::CellWindow::all(g);
   }
   if (w.empty()) return core::Ok{};
   layer.occupancyInto(lidar_, w);
@@ -187,12 +187,12 @@ core::Status LiveFeatures::setIntel(const Intel& intel) {
     maps_.at(name) = std::move(grid);
     intelNames_.push_back(name);
   }
-  mark(CellWindow::all(g));
+  mark(costlayers::CellWindow::all(g));
   return core::Ok{};
 }
 
-core::Expected<CellWindow> LiveFeatures::update() {
-  if (changed_.empty()) return CellWindow{};
+core::Expected<costlayers::CellWindow> LiveFeatures::update() {
+  if (changed_.empty()) return costlayers::CellWindow{};
   BuildOptions bo;
   bo.missingMapsEmpty = true;
   auto w = rebuildFeatureStackWindow(*stack_, set_, maps_, changed_, bo);
@@ -201,4 +201,4 @@ core::Expected<CellWindow> LiveFeatures::update() {
   return *w;
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

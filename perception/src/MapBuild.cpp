@@ -12,7 +12,7 @@
 #include "latnav/io/RosMap.hpp"
 #include "latnav/perception/Annotations.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 namespace {
 
@@ -28,17 +28,17 @@ core::Status validate(const MapBuildParams& p) {
   return core::Ok{};
 }
 
-std::string scanName(const ScanLogData& log, std::size_t i) {
+std::string scanName(const io::ScanLogData& log, std::size_t i) {
   return log.source + ": scan " + std::to_string(i + 1) + " of " + std::to_string(log.scans.size());
 }
 
 }  // namespace
 
-core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const MapBuildParams& params) {
+core::Expected<core::GridGeometry> mapBounds(const io::ScanLogData& log, const MapBuildParams& params) {
   return mapBounds(log, {}, params);
 }
 
-core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const std::vector<PcdCloud>& clouds,
+core::Expected<core::GridGeometry> mapBounds(const io::ScanLogData& log, const std::vector<io::PcdCloud>& clouds,
                                              const MapBuildParams& params) {
   if (auto s = validate(params); !s) return s.error();
   if (log.scans.empty() && clouds.empty())
@@ -52,7 +52,7 @@ core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const std::
     maxY = std::max(maxY, y);
   };
   for (std::size_t i = 0; i < log.scans.size(); ++i) {
-    const LaserScan& s = log.scans[i];
+    const io::LaserScan& s = log.scans[i];
     const core::Pose2& p = s.sensorPose;
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta) || !std::isfinite(s.angleMin_rad) ||
         !std::isfinite(s.angleIncrement_rad))
@@ -71,16 +71,16 @@ core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const std::
       include(p.x + length * std::cos(a), p.y + length * std::sin(a));
     }
   }
-  const LogOddsLayer::Params& lp = params.layer;
-  for (const PcdCloud& pc : clouds) {
+  const costlayers::LogOddsLayer::Params& lp = params.layer;
+  for (const io::PcdCloud& pc : clouds) {
     // The points LogOddsLayer::integratePointCloud integrates, and where their rays end.
-    const PointCloud& cloud = pc.cloud;
+    const io::PointCloud& cloud = pc.cloud;
     const core::Pose2& p = cloud.sensorPose;
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta) || !std::isfinite(cloud.sensorHeight_m))
       return core::makeError(pc.source + ": expected a finite sensor pose and height");
     include(p.x, p.y);
     const double clearLength = std::min(lp.clearingRange_m, lp.maxRange_m);
-    detail::forEachCloudReturn(cloud, lp, [&](double wx, double wy, double dx, double dy, double d) {
+    costlayers::detail::forEachCloudReturn(cloud, lp, [&](double wx, double wy, double dx, double dy, double d) {
       if (d < lp.maxRange_m) include(wx, wy);
       else if (clearLength > 0.0) include(p.x + dx * clearLength / d, p.y + dy * clearLength / d);
     });
@@ -100,16 +100,16 @@ core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const std::
   return core::GridGeometry{std::max(1, static_cast<int>(w)), std::max(1, static_cast<int>(h)), res, {ox, oy}};
 }
 
-core::Expected<std::unique_ptr<LogOddsLayer>> buildMap(const ScanLogData& log, const MapBuildParams& params,
+core::Expected<std::unique_ptr<costlayers::LogOddsLayer>> buildMap(const io::ScanLogData& log, const MapBuildParams& params,
                                                        core::StopCondition stop) {
   return buildMap(log, {}, params, stop);
 }
 
-core::Expected<std::unique_ptr<LogOddsLayer>> buildMap(const ScanLogData& log, const std::vector<PcdCloud>& clouds,
+core::Expected<std::unique_ptr<costlayers::LogOddsLayer>> buildMap(const io::ScanLogData& log, const std::vector<io::PcdCloud>& clouds,
                                                        const MapBuildParams& params, core::StopCondition stop) {
   auto geometry = mapBounds(log, clouds, params);
   if (!geometry) return geometry.error();
-  auto layer = std::make_unique<LogOddsLayer>("log_odds", params.layer);
+  auto layer = std::make_unique<costlayers::LogOddsLayer>("log_odds", params.layer);
   if (auto s = layer->configure(*geometry); !s) return core::makeError("map build: " + s.error().message);
   for (std::size_t i = 0; i < log.scans.size(); ++i) {
     if (stop.shouldStop(i))
@@ -123,15 +123,15 @@ core::Expected<std::unique_ptr<LogOddsLayer>> buildMap(const ScanLogData& log, c
                              std::to_string(clouds.size()) + " point clouds");
     layer->integratePointCloud(clouds[i].cloud);
   }
-  layer->update(core::CostGrid(), CellWindow::all(*geometry));
+  layer->update(core::CostGrid(), costlayers::CellWindow::all(*geometry));
   return layer;
 }
 
-core::Grid<float> trinaryOccupancy(const LogOddsLayer& layer, float freeLogOdds) {
+core::Grid<float> trinaryOccupancy(const costlayers::LogOddsLayer& layer, float freeLogOdds) {
   core::Grid<float> out(layer.geometry(), std::numeric_limits<float>::quiet_NaN());
   const float occupied = layer.params().occupiedLogOdds;
   for (std::size_t i = 0; i < out.size(); ++i) {
-    const CellEvidence c = layer.cell(i);
+    const costlayers::CellEvidence c = layer.cell(i);
     if (c.hits + c.passes == 0) continue;
     if (c.logOdds >= occupied) out[i] = 1.0f;
     else if (c.logOdds <= freeLogOdds) out[i] = 0.0f;
@@ -139,11 +139,11 @@ core::Grid<float> trinaryOccupancy(const LogOddsLayer& layer, float freeLogOdds)
   return out;
 }
 
-core::Status writeMapYaml(const LogOddsLayer& layer, const std::string& yamlPath, const MapBuildParams& params) {
-  return writeRosMap(trinaryOccupancy(layer, params.freeLogOdds), yamlPath);
+core::Status writeMapYaml(const costlayers::LogOddsLayer& layer, const std::string& yamlPath, const MapBuildParams& params) {
+  return io::writeRosMap(trinaryOccupancy(layer, params.freeLogOdds), yamlPath);
 }
 
-core::Status writeMapPng(const LogOddsLayer& layer, const std::string& pngPath, const MapBuildParams& /*params*/) {
+core::Status writeMapPng(const costlayers::LogOddsLayer& layer, const std::string& pngPath, const MapBuildParams& /*params*/) {
   const core::GridGeometry& geometry = layer.geometry();
   const int w = geometry.width, h = geometry.height;
   cv::Mat img(h, w, CV_8UC3);
@@ -151,7 +151,7 @@ core::Status writeMapPng(const LogOddsLayer& layer, const std::string& pngPath, 
   for (int y = 0; y < h; ++y) {
     cv::Vec3b* row = img.ptr<cv::Vec3b>(h - 1 - y);  // first image row = top of the map
     for (int x = 0; x < w; ++x) {
-      const CellEvidence c = layer.cell(geometry.index(x, y));
+      const costlayers::CellEvidence c = layer.cell(geometry.index(x, y));
       if (c.hits + c.passes == 0) {
         row[x] = unknown;
         continue;
@@ -190,7 +190,7 @@ double MapStats::largestFreeComponentFraction() const {
   return free == 0 ? 0.0 : static_cast<double>(largestFreeComponent) / static_cast<double>(free);
 }
 
-MapStats computeMapStats(const LogOddsLayer& layer, float freeLogOdds, std::uint32_t contradictionPasses) {
+MapStats computeMapStats(const costlayers::LogOddsLayer& layer, float freeLogOdds, std::uint32_t contradictionPasses) {
   MapStats s;
   const core::Grid<float> tri = trinaryOccupancy(layer, freeLogOdds);
   for (std::size_t i = 0; i < tri.size(); ++i) {
@@ -198,7 +198,7 @@ MapStats computeMapStats(const LogOddsLayer& layer, float freeLogOdds, std::uint
     if (v != v) ++s.unknown;
     else if (v >= 1.0f) ++s.occupied;
     else ++s.free;
-    const CellEvidence c = layer.cell(i);
+    const costlayers::CellEvidence c = layer.cell(i);
     if (c.hits > 0) {
       ++s.hitCells;
       if (c.passes >= contradictionPasses && c.passes > c.hits) ++s.contradictedHitCells;
@@ -233,4 +233,4 @@ MapStats computeMapStats(const LogOddsLayer& layer, float freeLogOdds, std::uint
   return s;
 }
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

@@ -4,7 +4,7 @@
 //! memory a C++ object owns keep that object alive through the array's `base`; results the
 //! bindings create are moved into a capsule that owns them, so neither is copied.
 //!
-//!   core::Grid<float> g = unwrap(costlayers::readRosMap(path)).occupancy;
+//!   core::Grid<float> g = unwrap(io::readRosMap(path)).occupancy;
 //!   py::array a = gridToArray(std::move(g));         // owns the grid, no copy
 //!   py::array v = gridView(map.occupancy, self);       // views it, keeps `self` alive
 #include <pybind11/numpy.h>

@@ -11,7 +11,7 @@ namespace latnav::python {
 
 namespace {
 
-using costlayers::FeatureStack;
+using perception::FeatureStack;
 
 //! The (height, width, features) view of a stack's cell-major values.
 py::array stackValues(const FeatureStack& stack, py::handle base) {
@@ -51,25 +51,25 @@ std::size_t featureIndex(const FeatureStack& stack, const py::object& feature) {
 }  // namespace
 
 void bindCostlayers(py::module_& m) {
-  py::enum_<costlayers::RosMapMode>(m, "RosMapMode")
-      .value("TRINARY", costlayers::RosMapMode::Trinary)
-      .value("SCALE", costlayers::RosMapMode::Scale)
-      .value("RAW", costlayers::RosMapMode::Raw);
+  py::enum_<io::RosMapMode>(m, "RosMapMode")
+      .value("TRINARY", io::RosMapMode::Trinary)
+      .value("SCALE", io::RosMapMode::Scale)
+      .value("RAW", io::RosMapMode::Raw);
 
-  py::class_<costlayers::RosMap>(m, "RosMap", "A ROS map_server map (io/RosMap.hpp), read with read_ros_map.")
+  py::class_<io::RosMap>(m, "RosMap", "A ROS map_server map (io/RosMap.hpp), read with read_ros_map.")
       .def_property_readonly(
-          "occupancy", [](py::object self) { return gridView(self.cast<const costlayers::RosMap&>().occupancy, self); },
+          "occupancy", [](py::object self) { return gridView(self.cast<const io::RosMap&>().occupancy, self); },
           "Occupancy probability per cell in [0, 1], NaN unknown: a read-only (height, width) float32 view, row 0 the "
           "bottom of the map (np.flipud gives the image's orientation).")
-      .def_property_readonly("geometry", [](const costlayers::RosMap& r) { return r.occupancy.geometry(); })
-      .def_readonly("mode", &costlayers::RosMap::mode)
-      .def_readonly("occupied_threshold", &costlayers::RosMap::occupiedThreshold)
-      .def_readonly("free_threshold", &costlayers::RosMap::freeThreshold)
-      .def_readonly("image_path", &costlayers::RosMap::imagePath)
-      .def_readonly("yaml_path", &costlayers::RosMap::yamlPath)
+      .def_property_readonly("geometry", [](const io::RosMap& r) { return r.occupancy.geometry(); })
+      .def_readonly("mode", &io::RosMap::mode)
+      .def_readonly("occupied_threshold", &io::RosMap::occupiedThreshold)
+      .def_readonly("free_threshold", &io::RosMap::freeThreshold)
+      .def_readonly("image_path", &io::RosMap::imagePath)
+      .def_readonly("yaml_path", &io::RosMap::yamlPath)
       .def(
           "to_cost_grid",
-          [](const costlayers::RosMap& r, float unknownCost, float scaleMaxCost) {
+          [](const io::RosMap& r, float unknownCost, float scaleMaxCost) {
             return gridToArray(r.toCostGrid({unknownCost, scaleMaxCost}));
           },
           py::arg("unknown_cost") = 50.0f, py::arg("scale_max_cost") = 100.0f,
@@ -77,19 +77,19 @@ void bindCostlayers(py::module_& m) {
           "between the thresholds up to scale_max_cost.")
       .def(
           "count_trinary",
-          [](const costlayers::RosMap& r) {
+          [](const io::RosMap& r) {
             std::size_t occupied = 0, freeCells = 0, unknown = 0;
             r.countTrinary(occupied, freeCells, unknown);
             return py::make_tuple(occupied, freeCells, unknown);
           },
           "(occupied, free, unknown) cell counts under the trinary thresholds.");
   m.def(
-      "read_ros_map", [](const std::string& path) { return unwrap(costlayers::readRosMap(path)); }, py::arg("path"),
+      "read_ros_map", [](const std::string& path) { return unwrap(io::readRosMap(path)); }, py::arg("path"),
       "Reads a ROS map_server YAML and its image. Errors (latnav.Error) name the file and key.");
   m.def(
       "write_ros_map",
       [](const std::string& path, const FloatArray& occupancy, double resolution_m, std::array<double, 2> origin) {
-        check(costlayers::writeRosMap(arrayToGrid(occupancy, "write_ros_map: occupancy", resolution_m, toPoint(origin)),
+        check(io::writeRosMap(arrayToGrid(occupancy, "write_ros_map: occupancy", resolution_m, toPoint(origin)),
                                       path));
       },
       py::arg("path"), py::arg("occupancy"), py::arg("resolution_m"),
@@ -97,36 +97,36 @@ void bindCostlayers(py::module_& m) {
       "Writes occupancy (height, width) in [0, 1], NaN unknown, row 0 the bottom, as a trinary YAML + PGM, "
       "atomically.");
 
-  py::class_<costlayers::FeatureMapSpec>(m, "FeatureMapSpec", "One binary map of a feature set and its blur radii.")
+  py::class_<perception::FeatureMapSpec>(m, "FeatureMapSpec", "One binary map of a feature set and its blur radii.")
       .def(py::init<>())
-      .def_readwrite("source", &costlayers::FeatureMapSpec::source)
-      .def_readwrite("radii", &costlayers::FeatureMapSpec::radii)
-      .def_readwrite("radii_in_meters", &costlayers::FeatureMapSpec::radiiInMeters)
-      .def_readwrite("include_map", &costlayers::FeatureMapSpec::includeMap);
+      .def_readwrite("source", &perception::FeatureMapSpec::source)
+      .def_readwrite("radii", &perception::FeatureMapSpec::radii)
+      .def_readwrite("radii_in_meters", &perception::FeatureMapSpec::radiiInMeters)
+      .def_readwrite("include_map", &perception::FeatureMapSpec::includeMap);
 
-  py::class_<costlayers::FeatureSet>(m, "FeatureSet",
+  py::class_<perception::FeatureSet>(m, "FeatureSet",
                                      "A behaviour's feature set (perception/FeatureStack.hpp): which binary maps, "
                                      "blurred at which radii, plus a bias.")
       .def(py::init<>())
       .def_static(
-          "load", [](const std::string& path) { return unwrap(costlayers::FeatureSet::load(path)); }, py::arg("path"),
+          "load", [](const std::string& path) { return unwrap(perception::FeatureSet::load(path)); }, py::arg("path"),
           "Reads and validates a feature set YAML (features/*.yaml).")
       .def_static(
           "parse",
           [](const std::string& text, const std::string& file) {
-            return unwrap(costlayers::FeatureSet::parse(text, file));
+            return unwrap(perception::FeatureSet::parse(text, file));
           },
           py::arg("text"), py::arg("file") = "<python>")
-      .def_readwrite("name", &costlayers::FeatureSet::name)
-      .def_readwrite("description", &costlayers::FeatureSet::description)
-      .def_readwrite("maps", &costlayers::FeatureSet::maps)
-      .def_readwrite("bias", &costlayers::FeatureSet::bias)
-      .def_readwrite("file", &costlayers::FeatureSet::file)
-      .def("feature_names", &costlayers::FeatureSet::featureNames)
-      .def("feature_count", &costlayers::FeatureSet::featureCount)
-      .def("sources", &costlayers::FeatureSet::sources, "The binary maps the set reads, in file order.")
-      .def("validate", [](const costlayers::FeatureSet& s) { check(s.validate()); })
-      .def("__repr__", [](const costlayers::FeatureSet& s) {
+      .def_readwrite("name", &perception::FeatureSet::name)
+      .def_readwrite("description", &perception::FeatureSet::description)
+      .def_readwrite("maps", &perception::FeatureSet::maps)
+      .def_readwrite("bias", &perception::FeatureSet::bias)
+      .def_readwrite("file", &perception::FeatureSet::file)
+      .def("feature_names", &perception::FeatureSet::featureNames)
+      .def("feature_count", &perception::FeatureSet::featureCount)
+      .def("sources", &perception::FeatureSet::sources, "The binary maps the set reads, in file order.")
+      .def("validate", [](const perception::FeatureSet& s) { check(s.validate()); })
+      .def("__repr__", [](const perception::FeatureSet& s) {
         return "FeatureSet('" + s.name + "', " + std::to_string(s.featureCount()) + " features)";
       });
 
@@ -158,19 +158,19 @@ void bindCostlayers(py::module_& m) {
 
   m.def(
       "build_feature_stack",
-      [](const costlayers::FeatureSet& set, const std::map<std::string, ByteArray>& maps, double resolution_m,
+      [](const perception::FeatureSet& set, const std::map<std::string, ByteArray>& maps, double resolution_m,
          std::array<double, 2> origin, bool missingMapsEmpty, int threads) {
-        costlayers::BinaryMaps binary;
+        perception::BinaryMaps binary;
         for (const auto& [name, array] : maps)
           binary.emplace(name, arrayToGrid(array, ("build_feature_stack: maps['" + name + "']").c_str(), resolution_m,
                                            toPoint(origin)));
-        costlayers::BuildOptions options;
+        perception::BuildOptions options;
         options.missingMapsEmpty = missingMapsEmpty;
         options.threads = threads;
         core::Expected<FeatureStack> stack = core::makeError("");
         {
           py::gil_scoped_release release;
-          stack = costlayers::buildFeatureStack(set, binary, options);
+          stack = perception::buildFeatureStack(set, binary, options);
         }
         return std::make_shared<FeatureStack>(unwrap(std::move(stack)));
       },
@@ -185,7 +185,7 @@ void bindCostlayers(py::module_& m) {
       "gaussian_blur",
       [](const FloatArray& values, double radiusCells) {
         return gridToArray(
-            costlayers::gaussianBlur(arrayToGrid(values, "gaussian_blur: values", 1.0, {}), radiusCells));
+            perception::gaussianBlur(arrayToGrid(values, "gaussian_blur: values", 1.0, {}), radiusCells));
       },
       py::arg("values"), py::arg("radius_cells"),
       "latnav's feature blur (Gaussian, sigma = r / 2 cells, zero outside the grid) of a (height, width) array.");

@@ -14,7 +14,7 @@ namespace latnav::python {
 
 namespace {
 
-using costlayers::FeatureStack;
+using perception::FeatureStack;
 
 //! The lethal mask of a demonstration: none (empty grid) or an array on the stack's geometry.
 core::Grid<std::uint8_t> lethalMask(const std::optional<ByteArray>& lethal, const FeatureStack& stack) {
@@ -263,7 +263,7 @@ void bindLearn(py::module_& m) {
       .def_readonly("folder", &learn::SiteFeatures::folder);
   m.def(
       "load_site_features",
-      [](const costlayers::FeatureSet& set, const std::string& folder, const std::string& lethalMap,
+      [](const perception::FeatureSet& set, const std::string& folder, const std::string& lethalMap,
          bool missingMapsEmpty) {
         learn::SiteOptions options;
         options.lethalMap = lethalMap;
@@ -308,7 +308,7 @@ void bindLearn(py::module_& m) {
 
   py::class_<learn::Behaviour, std::shared_ptr<learn::Behaviour>>(
       m, "Behaviour", "A feature set, one weight per feature and its training record (learn/Behaviour.hpp).")
-      .def(py::init([](std::string name, costlayers::FeatureSet set, const DoubleArray& weights,
+      .def(py::init([](std::string name, perception::FeatureSet set, const DoubleArray& weights,
                        std::optional<learn::TrainingRecord> training) {
              if (weights.ndim() != 1)
                throw py::value_error("Behaviour: weights: expected a 1D array, got shape " + shapeText(weights));

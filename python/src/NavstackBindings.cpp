@@ -262,7 +262,7 @@ void bindNavstack(py::module_& m) {
       "build_stack",
       [](const navstack::Profile& profile, const std::string& mapFile, const std::string& scansFile,
          std::vector<std::string> cloudFiles, std::optional<core::GridGeometry> geometry,
-         std::shared_ptr<learn::Behaviour> behaviour, std::shared_ptr<costlayers::FeatureStack> features) {
+         std::shared_ptr<learn::Behaviour> behaviour, std::shared_ptr<perception::FeatureStack> features) {
         navstack::StackOptions options;
         options.mapFile = mapFile;
         if (!scansFile.empty()) options.scanFiles = {scansFile};

@@ -27,10 +27,10 @@ sim::DemoBehaviour demoBehaviour(const py::object& behaviour) {
 //! The world's ground truth as the binary maps latnav's feature sets read (the sensors' class
 //! names, sim/Sensors.hpp simTerrainClasses): road (paved, gravel, dirt), grass, building, tree;
 //! obstacle = every solid cell (what the LiDAR would see: buildings, trees, other obstacles);
-//! avoidance = the zones of danger (sim::zoneIntel).
-costlayers::BinaryMaps groundTruthMaps(const sim::World& world) {
+//! avoidance = the zones of danger (experiments::zoneIntel).
+perception::BinaryMaps groundTruthMaps(const sim::World& world) {
   const core::GridGeometry& g = world.geometry();
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   for (const char* name : {"road", "grass", "building", "tree", "obstacle"})
     maps.emplace(name, core::Grid<std::uint8_t>(g, 0));
   auto& road = maps.at("road");
@@ -46,7 +46,7 @@ costlayers::BinaryMaps groundTruthMaps(const sim::World& world) {
     tree[i] = t == sim::Terrain::Tree ? 1 : 0;
     obstacle[i] = sim::isSolid(t) ? 1 : 0;
   }
-  costlayers::BinaryMaps zones = costlayers::rasteriseIntel(sim::zoneIntel(world.zones), g);
+  perception::BinaryMaps zones = perception::rasteriseIntel(experiments::zoneIntel(world.zones), g);
   auto it = zones.find("avoidance");
   maps.emplace("avoidance", it != zones.end() ? std::move(it->second) : core::Grid<std::uint8_t>(g, 0));
   return maps;

@@ -19,7 +19,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 bool finitePose(const core::Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); }
-bool finitePose(const costlayers::CameraPose& p) {
+bool finitePose(const perception::CameraPose& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.roll) &&
          std::isfinite(p.pitch) && std::isfinite(p.yaw);
 }
@@ -64,7 +64,7 @@ double LidarParams::angleIncrement() const {
   return beams > 1 ? fov_rad / static_cast<double>(beams - 1) : 0.0;
 }
 
-core::Expected<costlayers::LaserScan> simulateScan(const World& world, const core::Pose2& sensorPose,
+core::Expected<io::LaserScan> simulateScan(const World& world, const core::Pose2& sensorPose,
                                                    const LidarParams& params, std::mt19937_64& rng, double time_s) {
   if (auto ok = params.validate(); !ok) return ok.error();
   if (!finitePose(sensorPose))
@@ -88,7 +88,7 @@ core::Expected<costlayers::LaserScan> simulateScan(const World& world, const cor
                            std::to_string(start->y) + ") of class " + terrainName(startValue) +
                            " (expected a drivable cell)");
 
-  costlayers::LaserScan scan;
+  io::LaserScan scan;
   scan.time_s = time_s;
   scan.sensorPose = sensorPose;
   scan.angleMin_rad = params.angleMin();
@@ -149,8 +149,8 @@ ConfusionMatrix identityConfusion() {
   return m;
 }
 
-costlayers::CameraIntrinsics defaultSimIntrinsics() {
-  costlayers::CameraIntrinsics k;
+perception::CameraIntrinsics defaultSimIntrinsics() {
+  perception::CameraIntrinsics k;
   k.width = 160;
   k.height = 120;
   k.fx = k.fy = 90.0;
@@ -185,7 +185,7 @@ core::Status CameraSimParams::validate() const {
   return core::Ok{};
 }
 
-core::Expected<costlayers::LabelImage> renderLabels(const World& world, const costlayers::CameraPose& cameraPose,
+core::Expected<perception::LabelImage> renderLabels(const World& world, const perception::CameraPose& cameraPose,
                                                     const CameraSimParams& params, std::mt19937_64& rng) {
   if (auto ok = params.validate(); !ok) return ok.error();
   if (!finitePose(cameraPose))
@@ -197,11 +197,11 @@ core::Expected<costlayers::LabelImage> renderLabels(const World& world, const co
                            core::formatG(cameraPose.z, 17));
   const core::GridGeometry& g = world.geometry();
   const int w = params.intrinsics.width, h = params.intrinsics.height;
-  costlayers::LabelImage image(w, h, kVoidLabel);
+  perception::LabelImage image(w, h, kVoidLabel);
   if (g.cellCount() == 0) return image;
 
   // Per pixel: the cell its ray meets on the ground (-1: void), and the ground point for the blur.
-  const costlayers::PosedCamera camera(params.intrinsics, cameraPose);
+  const perception::PosedCamera camera(params.intrinsics, cameraPose);
   const std::size_t n = image.ids.size();
   std::vector<std::int64_t> cellOf(n, -1);
   std::vector<core::Point2> ground(n);
@@ -262,9 +262,9 @@ core::Expected<costlayers::LabelImage> renderLabels(const World& world, const co
   return image;
 }
 
-costlayers::TerrainClassTable simTerrainClasses() {
+perception::TerrainClassTable simTerrainClasses() {
   auto id = [](Terrain t) { return static_cast<std::uint16_t>(t); };
-  auto table = costlayers::TerrainClassTable::create({"road", "grass", "building", "tree", "obstacle"},
+  auto table = perception::TerrainClassTable::create({"road", "grass", "building", "tree", "obstacle"},
                                                      {{id(Terrain::Paved), 0},
                                                       {id(Terrain::Gravel), 0},
                                                       {id(Terrain::Dirt), 0},
@@ -308,10 +308,10 @@ SensorRig rigFor(const primitives::Vehicle& vehicle, const SensorRig& defaults) 
   return rig;
 }
 
-core::Expected<costlayers::GroundProjection> groundProjectionFor(const core::GridGeometry& grid, const SensorRig& rig) {
-  costlayers::GroundProjection::Params gp;
+core::Expected<perception::GroundProjection> groundProjectionFor(const core::GridGeometry& grid, const SensorRig& rig) {
+  perception::GroundProjection::Params gp;
   gp.maxRange_m = rig.camera.maxRange_m;
-  return costlayers::GroundProjection::create(grid, rig.camera.intrinsics, simTerrainClasses(), gp);
+  return perception::GroundProjection::create(grid, rig.camera.intrinsics, simTerrainClasses(), gp);
 }
 
 core::Expected<SensorStream> SensorStream::create(const SensorRig& rig) {
@@ -320,7 +320,7 @@ core::Expected<SensorStream> SensorStream::create(const SensorRig& rig) {
   s.rig_ = rig;
   s.lidarPeriod_s_ = 1.0 / rig.lidarRate_hz;
   s.cameraPeriod_s_ = 1.0 / rig.camera.rate_hz;
-  s.policy_ = costlayers::KeyframePolicy(rig.keyframeTravel_m);
+  s.policy_ = perception::KeyframePolicy(rig.keyframeTravel_m);
   return s;
 }
 
@@ -363,8 +363,8 @@ core::Expected<SensorStream::Reading> SensorStream::senseImpl(const World& world
     ++scans_;
   }
   if (due(nextCamera_, cameraPeriod_s_)) {
-    const costlayers::CameraPose camera =
-        costlayers::composePose({robot.x, robot.y, 0.0, 0.0, 0.0, robot.theta}, rig_.cameraMount);
+    const perception::CameraPose camera =
+        perception::composePose({robot.x, robot.y, 0.0, 0.0, 0.0, robot.theta}, rig_.cameraMount);
     if (policy_.offer(camera)) {
       auto labels = renderLabels(world, camera, rig_.camera, rng);
       if (!labels) return labels.error();

@@ -48,13 +48,13 @@ core::Status writeWorld(const World& world, const std::string& folder) {
   const auto& g = world.geometry();
   core::Grid<float> values(g, 0.0f);
   for (std::size_t i = 0; i < values.size(); ++i) values[i] = static_cast<float>(world.terrain[i]);
-  costlayers::LayerStack stack(g);
+  io::LayerStack stack(g);
   if (auto ok = stack.add({kTerrainLayer, "label", "1"}, std::move(values)); !ok) return ok.error();
   std::string classes;
   for (int i = 0; i < kTerrainCount; ++i) classes += std::string(i ? "," : "") + toString(static_cast<Terrain>(i));
   stack.metadata["terrain_classes"] = classes;
   stack.metadata["world_kind"] = toString(world.kind);
-  if (auto ok = costlayers::writeLayerStack(stack, (fs::path(folder) / "layers").string()); !ok) return ok.error();
+  if (auto ok = io::writeLayerStack(stack, (fs::path(folder) / "layers").string()); !ok) return ok.error();
 
   std::ostringstream y;
   y << "# latnav world: ground truth for the simulator (sim/include/latnav/sim/World.hpp)\n";
@@ -149,7 +149,7 @@ core::Expected<World> readWorld(const std::string& folderOrYaml) {
     w.trainingArea = b;
   }
   const fs::path stackPath = yamlPath.parent_path() / layers;
-  auto stack = costlayers::readLayerStack(stackPath.string());
+  auto stack = io::readLayerStack(stackPath.string());
   if (!stack) return stack.error();
   const core::Grid<float>* t = stack->find(kTerrainLayer);
   if (!t) return core::makeError(stackPath.string() + ": the layer stack has no '" + kTerrainLayer + "' layer");
@@ -170,7 +170,7 @@ core::Expected<World> readWorld(const std::string& folderOrYaml) {
 
 core::Expected<World> importWorld(const std::string& rosMapYaml, const std::string& terrainImage,
                                   const std::string& intelYaml) {
-  auto map = costlayers::readRosMap(rosMapYaml);
+  auto map = io::readRosMap(rosMapYaml);
   if (!map) return map.error();
   const auto& g = map->occupancy.geometry();
   World w;
@@ -269,7 +269,7 @@ WorldImage renderWorld(const World& world, double pixelsPerMeter) {
     return cv::Point(static_cast<int>(std::lround(u)), static_cast<int>(std::lround(v)));
   };
   // Zones of danger: a translucent purple hatch and outline, apart from the baseline's red path.
-  const cv::Scalar zone(costlayers::palette::kZone.b, costlayers::palette::kZone.g, costlayers::palette::kZone.r);
+  const cv::Scalar zone(perception::palette::kZone.b, perception::palette::kZone.g, perception::palette::kZone.r);
   for (const auto& z : world.zones) {
     const int r = std::max(2, static_cast<int>(std::lround(z.radius_m * pixelsPerMeter)));
     const cv::Point c = pix(z.centre);
@@ -288,7 +288,7 @@ WorldImage renderWorld(const World& world, double pixelsPerMeter) {
   }
   if (world.trainingArea) {
     const auto& b = *world.trainingArea;
-    const auto& y = costlayers::palette::kTrainingArea;
+    const auto& y = perception::palette::kTrainingArea;
     cv::rectangle(m, pix({b.minX, b.maxY}), pix({b.maxX, b.minY}), cv::Scalar(y.b, y.g, y.r), 1, cv::LINE_AA);
   }
   const double fontScale = std::clamp(pixelsPerMeter * 0.12, 0.3, 0.8);
@@ -315,43 +315,43 @@ void drawPolyline(WorldImage& image, const std::vector<core::Pose2>& poses, std:
 }
 
 void drawGroundTruth(WorldImage& image, const std::vector<core::Pose2>& poses, int thickness) {
-  const auto& o = costlayers::palette::kOutline;
-  const auto& w = costlayers::palette::kGroundTruth;
+  const auto& o = perception::palette::kOutline;
+  const auto& w = perception::palette::kGroundTruth;
   drawPolyline(image, poses, o.b, o.g, o.r, thickness + 2);
   drawPolyline(image, poses, w.b, w.g, w.r, thickness);
 }
 
 LegendEntry groundTruthLegend() {
-  const auto& w = costlayers::palette::kGroundTruth;
-  return {"ground truth", w.b, w.g, w.r, costlayers::Swatch::OutlinedLine};
+  const auto& w = perception::palette::kGroundTruth;
+  return {"ground truth", w.b, w.g, w.r, perception::Swatch::OutlinedLine};
 }
 
 std::vector<LegendEntry> worldLegend(const World& world) {
   std::vector<LegendEntry> out;
   if (!world.zones.empty()) {
-    const auto& z = costlayers::palette::kZone;
-    out.push_back({"zone of danger", z.b, z.g, z.r, costlayers::Swatch::Patch});
+    const auto& z = perception::palette::kZone;
+    out.push_back({"zone of danger", z.b, z.g, z.r, perception::Swatch::Patch});
   }
   if (world.trainingArea) {
-    const auto& y = costlayers::palette::kTrainingArea;
-    out.push_back({"training area", y.b, y.g, y.r, costlayers::Swatch::Line});
+    const auto& y = perception::palette::kTrainingArea;
+    out.push_back({"training area", y.b, y.g, y.r, perception::Swatch::Line});
   }
   return out;
 }
 
 void drawLegend(WorldImage& image, const std::vector<LegendEntry>& entries, int inset_y_px) {
-  costlayers::drawLegend(image.view(), entries, {costlayers::Corner::TopLeft, 0, inset_y_px});
+  perception::drawLegend(image.view(), entries, {perception::Corner::TopLeft, 0, inset_y_px});
 }
 
 void annotateMap(WorldImage& image, const std::string& title, const std::vector<LegendEntry>& legend) {
-  const costlayers::Annotation t = costlayers::drawTitle(image.view(), title);
-  const costlayers::Annotation l =
-      costlayers::drawLegend(image.view(), legend, {costlayers::Corner::TopLeft, 0, t.box.empty() ? 0 : t.box.height + 2});
+  const perception::Annotation t = perception::drawTitle(image.view(), title);
+  const perception::Annotation l =
+      perception::drawLegend(image.view(), legend, {perception::Corner::TopLeft, 0, t.box.empty() ? 0 : t.box.height + 2});
   // A short picture whose legend reaches the bottom-left corner gets the scale bar bottom-right.
   const int legendBottom = std::max(t.box.y + t.box.height, l.box.y + l.box.height);
   const bool crowded = legendBottom > image.height - 50;
-  costlayers::drawScaleBar(image.view(), image.pixelsPerMeter,
-                           {crowded ? costlayers::Corner::BottomRight : costlayers::Corner::BottomLeft});
+  perception::drawScaleBar(image.view(), image.pixelsPerMeter,
+                           {crowded ? perception::Corner::BottomRight : perception::Corner::BottomLeft});
 }
 
 WorldImage cropImage(const WorldImage& img, const core::GridGeometry& g) {

@@ -54,7 +54,7 @@ std::vector<LayerCase> layerCases() {
          LogOddsLayer::Params p;
          auto layer = std::make_unique<LogOddsLayer>("obstacles", p);
          EXPECT_TRUE(layer->configure(g));
-         LaserScan scan;
+         io::LaserScan scan;
          scan.sensorPose = {0.5, 3.0, 0.2};
          scan.angleMin_rad = -1.2;
          scan.angleIncrement_rad = 0.02;

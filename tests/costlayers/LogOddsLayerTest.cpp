@@ -38,8 +38,8 @@ std::set<Cell> touchedCells(const LogOddsLayer& layer) {
   return out;
 }
 
-LaserScan oneBeamScan(core::Pose2 pose, float range, double rangeMax = 30.0) {
-  LaserScan s;
+io::LaserScan oneBeamScan(core::Pose2 pose, float range, double rangeMax = 30.0) {
+  io::LaserScan s;
   s.sensorPose = pose;
   s.angleMin_rad = 0.0;
   s.angleIncrement_rad = 0.0;
@@ -53,7 +53,7 @@ TEST(LogOddsLayer, WallInFrontOfTheSensorFreeBeforeHitAtUnknownBehind) {
   const core::GridGeometry g{40, 41, 0.1, {0.0, 0.0}};
   auto layerOwner = makeLayer(g);
   LogOddsLayer& layer = *layerOwner;
-  LaserScan scan;
+  io::LaserScan scan;
   scan.sensorPose = {0.55, 2.05, 0.0};
   scan.angleMin_rad = -0.35;
   scan.angleIncrement_rad = 0.035;  // 21 beams over +-20 degrees
@@ -441,7 +441,7 @@ TEST(LogOddsLayer, PointCloudsUseTheHeightBandAndTheSensorFrame) {
   const core::GridGeometry g{100, 100, 0.1, {0.0, 0.0}};
   auto layerOwner = makeLayer(g, p);
   LogOddsLayer& layer = *layerOwner;
-  PointCloud world;
+  io::PointCloud world;
   world.sensorPose = {2.05, 2.05, 0.3};
   world.points = {{3.05f, 2.05f, 0.05f},   // below the band: ignored
                   {3.05f, 2.05f, 1.0f},    // in the band: hit at cell (30, 20)
@@ -455,8 +455,8 @@ TEST(LogOddsLayer, PointCloudsUseTheHeightBandAndTheSensorFrame) {
   EXPECT_EQ(layer.counters().beams, 2u);
 
   layer.clearEvidence();
-  PointCloud sensor;
-  sensor.frame = PointCloud::Frame::Sensor;
+  io::PointCloud sensor;
+  sensor.frame = io::PointCloud::Frame::Sensor;
   sensor.sensorPose = {2.05, 2.05, core::kPi / 2};  // facing +y
   sensor.sensorHeight_m = 0.5;
   sensor.points = {{1.0f, 0.0f, 0.0f},    // 1 m ahead, 0.5 m up: world (2.05, 3.05)

@@ -128,10 +128,10 @@ TEST(Nav2Costmap, OneLayerAlone) {
 
 TEST(Nav2Costmap, EncodingIsMonotoneAndDecodesWithinHalfALevel) {
   const double perLevel = 0.5;
-  const Nav2CostScale scale{perLevel, 7.0f};
+  const io::Nav2CostScale scale{perLevel, 7.0f};
   int last = 0;
   for (float c = 0.0f; c < 130.0f; c += 0.01f) {
-    const int v = encodeNav2Cost(c, perLevel);
+    const int v = io::encodeNav2Cost(c, perLevel);
     EXPECT_GE(v, last) << c;
     last = v;
     if (c == 0.0f) {
@@ -141,15 +141,15 @@ TEST(Nav2Costmap, EncodingIsMonotoneAndDecodesWithinHalfALevel) {
       EXPECT_LE(v, 252);
     }
     if (c >= perLevel / 2 && c <= 252 * perLevel) {
-      EXPECT_NEAR(decodeNav2Cost(static_cast<std::uint8_t>(v), scale), c, perLevel / 2 + 1e-4) << c;
+      EXPECT_NEAR(io::decodeNav2Cost(static_cast<std::uint8_t>(v), scale), c, perLevel / 2 + 1e-4) << c;
     }
   }
-  EXPECT_EQ(encodeNav2Cost(1e-6f, perLevel), 1);  // positive costs never read as free
-  EXPECT_EQ(encodeNav2Cost(kInf, perLevel), 254);
-  EXPECT_EQ(encodeNav2Cost(kNan, perLevel), 255);
-  EXPECT_EQ(decodeNav2Cost(253, scale), 7.0f);
-  EXPECT_EQ(decodeNav2Cost(254, scale), kInf);
-  EXPECT_TRUE(std::isnan(decodeNav2Cost(255, scale)));
+  EXPECT_EQ(io::encodeNav2Cost(1e-6f, perLevel), 1);  // positive costs never read as free
+  EXPECT_EQ(io::encodeNav2Cost(kInf, perLevel), 254);
+  EXPECT_EQ(io::encodeNav2Cost(kNan, perLevel), 255);
+  EXPECT_EQ(io::decodeNav2Cost(253, scale), 7.0f);
+  EXPECT_EQ(io::decodeNav2Cost(254, scale), kInf);
+  EXPECT_TRUE(std::isnan(io::decodeNav2Cost(255, scale)));
 }
 
 TEST(Nav2Costmap, WrittenForMapServerAndReadBack) {
@@ -183,7 +183,7 @@ TEST(Nav2Costmap, WrittenForMapServerAndReadBack) {
           << x << "," << y;
 
   // latnav's own reader decodes the codes with the recorded scale.
-  auto back = readRosMap(yaml.string());
+  auto back = io::readRosMap(yaml.string());
   ASSERT_TRUE(back) << back.error().message;
   ASSERT_TRUE(back->nav2Costs.has_value());
   EXPECT_EQ(back->occupancy.geometry(), f.g);
@@ -214,7 +214,7 @@ TEST(Nav2Costmap, WrittenForMapServerAndReadBack) {
   std::string trinary = text;
   trinary.replace(trinary.find("mode: raw"), 9, "mode: trinary");
   std::ofstream(tmp("trinary.yaml")) << trinary;
-  auto refused = readRosMap(tmp("trinary.yaml").string());
+  auto refused = io::readRosMap(tmp("trinary.yaml").string());
   ASSERT_FALSE(refused);
   EXPECT_EQ(refused.error().message,
             tmp("trinary.yaml").string() +

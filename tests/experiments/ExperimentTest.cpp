@@ -16,7 +16,7 @@
 #include "latnav/experiments/PaperSuite.hpp"
 #include "latnav/sim/WorldGen.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 namespace {
 
 TEST(ExperimentTest, TrialProtocolIsThePapersRunOrder) {
@@ -44,8 +44,8 @@ TEST(ExperimentTest, TrialProtocolIsThePapersRunOrder) {
 }
 
 // A 90 m world at 0.2 m without zones (seed 4): small enough for the tests' trials.
-World smallWorld(WorldKind kind) {
-  WorldGenParams p;
+sim::World smallWorld(sim::WorldKind kind) {
+  sim::WorldGenParams p;
   p.kind = kind;
   p.seed = 4;
   p.size_m = 90.0;
@@ -54,28 +54,28 @@ World smallWorld(WorldKind kind) {
   return generateWorld(p).value();
 }
 
-World corridorWorld() {
-  World w;
-  w.terrain = core::Grid<std::uint8_t>(core::GridGeometry{400, 200, 0.1, {0.0, 0.0}}, static_cast<std::uint8_t>(Terrain::Grass));
+sim::World corridorWorld() {
+  sim::World w;
+  w.terrain = core::Grid<std::uint8_t>(core::GridGeometry{400, 200, 0.1, {0.0, 0.0}}, static_cast<std::uint8_t>(sim::Terrain::Grass));
   for (int y = 80; y < 120; ++y)
-    for (int x = 0; x < 400; ++x) w.terrain(x, y) = static_cast<std::uint8_t>(Terrain::Paved);
+    for (int x = 0; x < 400; ++x) w.terrain(x, y) = static_cast<std::uint8_t>(sim::Terrain::Paved);
   for (int y = 150; y < 170; ++y)
-    for (int x = 150; x < 250; ++x) w.terrain(x, y) = static_cast<std::uint8_t>(Terrain::Building);
+    for (int x = 150; x < 250; ++x) w.terrain(x, y) = static_cast<std::uint8_t>(sim::Terrain::Building);
   return w;
 }
 
 TEST(ExperimentTest, SiteRobotBuildsTheFeatureMapsFromItsSensorsAsItDrives) {
-  const World w = corridorWorld();
+  const sim::World w = corridorWorld();
   auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
   ASSERT_TRUE(setup.hasValue()) << setup.error().message;
   learn::Behaviour learned;
-  learned.featureSet = costlayers::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/standard.yaml").value();
+  learned.featureSet = perception::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/standard.yaml").value();
   learned.name = learned.featureSet.name;
   learned.weights.assign(learned.featureSet.featureCount(), 0.0);
   SiteRobot::Options ro;
   ro.geometry = areaAround(w, {{2.0, 10.0}, {38.0, 10.0}}, 10.0, 0.25);
   ro.rig = setup->rig;
-  ro.zones = {ZoneOfDanger{{30.0, 10.0}, 2.0}};
+  ro.zones = {sim::ZoneOfDanger{{30.0, 10.0}, 2.0}};
   auto robot = SiteRobot::create(w, ro, {setup->baseline, setup->ioc}, &learned);
   ASSERT_TRUE(robot.hasValue()) << robot.error().message;
   std::vector<core::Pose2> path;
@@ -107,7 +107,7 @@ TEST(ExperimentTest, SiteRobotBuildsTheFeatureMapsFromItsSensorsAsItDrives) {
   EXPECT_EQ(at("avoidance", 30.0, 10.0), 1);
   EXPECT_EQ(at("avoidance", 33.0, 10.0), 0);
   // The features equal a full rebuild from the maps (the dirty-window updates lost nothing).
-  auto full = costlayers::buildFeatureStack(learned.featureSet, maps, {.missingMapsEmpty = true});
+  auto full = perception::buildFeatureStack(learned.featureSet, maps, {.missingMapsEmpty = true});
   ASSERT_TRUE(full.hasValue()) << full.error().message;
   const auto live = robot->features()->stack()->values();
   const auto ref = full->values();
@@ -125,9 +125,9 @@ TEST(ExperimentTest, NavigatorDriveReplansWhenAWallAppearsAndReachesItsGoal) {
   // A road with a wall across most of it at x = 24 m: the robot's map starts empty, its first
   // plan runs straight through the wall; the LiDAR sees the wall as it drives, the path's cells
   // become lethal, the navigator replans through the gap and the robot arrives without touching it.
-  World w = corridorWorld();
+  sim::World w = corridorWorld();
   for (int y = 80; y < 112; ++y)
-    for (int x = 240; x < 244; ++x) w.terrain(x, y) = static_cast<std::uint8_t>(Terrain::Obstacle);
+    for (int x = 240; x < 244; ++x) w.terrain(x, y) = static_cast<std::uint8_t>(sim::Terrain::Obstacle);
   auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
   ASSERT_TRUE(setup.hasValue()) << setup.error().message;
   SiteRobot::Options ro;
@@ -154,15 +154,15 @@ TEST(ExperimentTest, NavigatorDriveReplansWhenAWallAppearsAndReachesItsGoal) {
 // camera's swath along the demonstrated route, which tells where the demonstrator drove; with it
 // they cover the demonstration's whole area.
 TEST(ExperimentTest, TheSurveyLabelsTheDemonstrationsArea) {
-  const World w = smallWorld(WorldKind::Village);
+  const sim::World w = smallWorld(sim::WorldKind::Village);
   auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
   ASSERT_TRUE(setup.hasValue()) << setup.error().message;
   setup->trainMaxIterations = 3;
-  auto set = costlayers::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/covert.yaml").value();
+  auto set = perception::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/covert.yaml").value();
   auto labelledShare = [&](double survey) {
     ExperimentSetup s = *setup;
     s.surveyLaneSpacing_m = survey;
-    auto t = trainBehaviour(w, DemoBehaviour::Covert, set, {{"T1", "T2"}}, s, 5);
+    auto t = trainBehaviour(w, sim::DemoBehaviour::Covert, set, {{"T1", "T2"}}, s, 5);
     EXPECT_TRUE(t.hasValue()) << t.error().message;
     if (!t) return 0.0;
     // A cell is labelled when the camera gave it a terrain class (road, grass or building).
@@ -179,20 +179,20 @@ TEST(ExperimentTest, TheSurveyLabelsTheDemonstrationsArea) {
 }
 
 TEST(ExperimentTest, BadInputIsNamed) {
-  const World w = corridorWorld();
+  const sim::World w = corridorWorld();
   auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
   ASSERT_TRUE(setup.hasValue()) << setup.error().message;
-  auto set = costlayers::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/edge_of_road.yaml").value();
-  auto none = trainBehaviour(w, DemoBehaviour::EdgeOfRoad, set, {}, *setup, 1);
+  auto set = perception::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/edge_of_road.yaml").value();
+  auto none = trainBehaviour(w, sim::DemoBehaviour::EdgeOfRoad, set, {}, *setup, 1);
   ASSERT_FALSE(none.hasValue());
   EXPECT_NE(none.error().message.find("no demonstrations"), std::string::npos) << none.error().message;
-  auto unknown = trainBehaviour(w, DemoBehaviour::EdgeOfRoad, set, {{"A", "Nowhere"}}, *setup, 1);
+  auto unknown = trainBehaviour(w, sim::DemoBehaviour::EdgeOfRoad, set, {{"A", "Nowhere"}}, *setup, 1);
   ASSERT_FALSE(unknown.hasValue());
   EXPECT_NE(unknown.error().message.find("'A'"), std::string::npos) << unknown.error().message;
   learn::Behaviour b;
   b.featureSet = set;
   b.weights.assign(set.featureCount(), 0.0);
-  auto site = runSite(w, "A", "B", DemoBehaviour::EdgeOfRoad, b, *setup, 1, 1);
+  auto site = runSite(w, "A", "B", sim::DemoBehaviour::EdgeOfRoad, b, *setup, 1, 1);
   ASSERT_FALSE(site.hasValue());
   EXPECT_NE(site.error().message.find("unknown waypoint 'A'"), std::string::npos) << site.error().message;
   EXPECT_FALSE(loadExperimentSetup("/nonexistent").hasValue());
@@ -201,23 +201,23 @@ TEST(ExperimentTest, BadInputIsNamed) {
 // Extra profiles (issue 10's baselines) in the trials: per trial one run each after the paper's
 // three, scored against that trial's ground truth; the paper's runs are the same without them.
 TEST(ExperimentTest, ExtraProfilesRunAfterEachTrialsThreeRuns) {
-  const World w = smallWorld(WorldKind::Intersection);
+  const sim::World w = smallWorld(sim::WorldKind::Intersection);
   auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
   ASSERT_TRUE(setup.hasValue()) << setup.error().message;
   // No time limits: ARA* runs to its final epsilon, so both runs below plan the same (no clock in the result).
   setup->baseline.planner.timeLimit_s = 0.0;
   setup->ioc.planner.timeLimit_s = 0.0;
-  auto set = costlayers::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/edge_of_road.yaml").value();
+  auto set = perception::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/edge_of_road.yaml").value();
   learn::Behaviour b;
   b.name = "edge_of_road";
   b.featureSet = set;
   b.weights.assign(set.featureCount(), 0.5);
-  auto plain = runSite(w, "A", "B", DemoBehaviour::EdgeOfRoad, b, *setup, 2, 3);
+  auto plain = runSite(w, "A", "B", sim::DemoBehaviour::EdgeOfRoad, b, *setup, 2, 3);
   ASSERT_TRUE(plain.hasValue()) << plain.error().message;
   auto grid = loadTrialProfile(std::string(LATNAV_SOURCE_DIR) + "/profiles/grid.yaml");
   ASSERT_TRUE(grid.hasValue()) << grid.error().message;
   setup->extraProfiles = {*grid};
-  auto site = runSite(w, "A", "B", DemoBehaviour::EdgeOfRoad, b, *setup, 2, 3);
+  auto site = runSite(w, "A", "B", sim::DemoBehaviour::EdgeOfRoad, b, *setup, 2, 3);
   ASSERT_TRUE(site.hasValue()) << site.error().message;
   ASSERT_EQ(site->runs.size(), 8u);
   ASSERT_EQ(site->extraNames, std::vector<std::string>{"grid"});
@@ -307,23 +307,23 @@ TEST(ExperimentTest, ReducedSuiteHoldsTheHeadlineResults) {
 }
 
 }  // namespace
-}  // namespace latnav::sim
+}  // namespace latnav::experiments
 
-namespace latnav::sim {
+namespace latnav::experiments {
 namespace {
 
 // A user's own experiment: a world from a folder, demonstrations as waypoint pairs and as a CSV,
 // a site; the same protocol and report.
 TEST(ExperimentTest, CustomExperimentRunsOnAUsersWorld) {
-  const World w = smallWorld(WorldKind::Intersection);
+  const sim::World w = smallWorld(sim::WorldKind::Intersection);
   const auto dir = std::filesystem::temp_directory_path() / "latnav_custom_experiment";
   std::filesystem::remove_all(dir);
-  ASSERT_TRUE(writeWorld(w, (dir / "world").string()).hasValue());
+  ASSERT_TRUE(sim::writeWorld(w, (dir / "world").string()).hasValue());
   // A recorded demonstration of the user's: the demonstrator's drive T2 -> T1, saved as CSV.
-  const auto params = readDemonstratorParams(std::string(LATNAV_SOURCE_DIR) + "/sim/demonstrator.yaml").value();
-  auto demo = demonstrate(w, DemoBehaviour::EdgeOfRoad, w.waypoint("T2")->position, w.waypoint("T1")->position, params, 9);
+  const auto params = sim::readDemonstratorParams(std::string(LATNAV_SOURCE_DIR) + "/sim/demonstrator.yaml").value();
+  auto demo = sim::demonstrate(w, sim::DemoBehaviour::EdgeOfRoad, w.waypoint("T2")->position, w.waypoint("T1")->position, params, 9);
   ASSERT_TRUE(demo.hasValue()) << demo.error().message;
-  ASSERT_TRUE(writeTrajectoryCsv(demo->trajectory, (dir / "mine.csv").string()).hasValue());
+  ASSERT_TRUE(sim::writeTrajectoryCsv(demo->trajectory, (dir / "mine.csv").string()).hasValue());
   CustomExperimentOptions o;
   o.root = LATNAV_SOURCE_DIR;
   o.out = (dir / "report").string();
@@ -387,4 +387,4 @@ TEST(ExperimentTest, CustomExperimentRunsOnAUsersWorld) {
 }
 
 }  // namespace
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

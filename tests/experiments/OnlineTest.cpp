@@ -11,7 +11,7 @@
 #include "latnav/learn/DemonstrationStore.hpp"
 #include "latnav/sim/WorldGen.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 namespace {
 
 namespace fs = std::filesystem;
@@ -157,7 +157,7 @@ TEST(OnlineEvents, BothTriggersRecordOneDemonstrationPerPressAndRelease) {
 // demonstrations around them; two tests. The session waits for retraining (iteration-capped)
 // before each test, so the result does not depend on the machine's speed.
 TEST(OnlineScenario, LearnsOnlineAndAvoidsTheZonesOnceShown) {
-  auto world = generateWorld({.kind = WorldKind::Village, .seed = 3, .size_m = 130.0, .resolution_m = 0.2});
+  auto world = sim::generateWorld({.kind = sim::WorldKind::Village, .seed = 3, .size_m = 130.0, .resolution_m = 0.2});
   ASSERT_TRUE(world.hasValue()) << world.error().message;
   auto setup = loadExperimentSetup(LATNAV_SOURCE_DIR);
   ASSERT_TRUE(setup.hasValue()) << setup.error().message;
@@ -165,7 +165,7 @@ TEST(OnlineScenario, LearnsOnlineAndAvoidsTheZonesOnceShown) {
   ASSERT_TRUE(scenario.hasValue()) << scenario.error().message;
   // The zone tests are not vacuous: the edge-of-road demonstrator's route between their waypoints
   // meets a zone of danger.
-  auto plain = demonstratorCost(*world, DemoBehaviour::EdgeOfRoad, setup->demonstrator);
+  auto plain = demonstratorCost(*world, sim::DemoBehaviour::EdgeOfRoad, setup->demonstrator);
   ASSERT_TRUE(plain.hasValue());
   ASSERT_EQ(scenario->zoneTests.size(), 2u);
   for (const auto& [a, b] : scenario->zoneTests) {
@@ -182,7 +182,7 @@ TEST(OnlineScenario, LearnsOnlineAndAvoidsTheZonesOnceShown) {
   ASSERT_TRUE(parsed.hasValue()) << parsed.error().message;
 
   OnlineConfig config;
-  auto set = costlayers::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/standard.yaml");
+  auto set = perception::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/standard.yaml");
   ASSERT_TRUE(set.hasValue()) << set.error().message;
   config.featureSet = *set;
   config.profile = setup->ioc;
@@ -251,4 +251,4 @@ TEST(OnlineScenario, LearnsOnlineAndAvoidsTheZonesOnceShown) {
 }
 
 }  // namespace
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

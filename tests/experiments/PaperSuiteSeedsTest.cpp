@@ -15,7 +15,7 @@
 
 #include "latnav/experiments/PaperSuite.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 namespace {
 
 namespace fs = std::filesystem;
@@ -359,4 +359,4 @@ TEST(PaperSuiteSeedsTest, WritesEachSeedsFolderAndThePooledFiles) {
 }
 
 }  // namespace
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

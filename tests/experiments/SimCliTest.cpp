@@ -20,7 +20,7 @@
 #include "latnav/learn/Behaviour.hpp"
 #include "latnav/sim/World.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 namespace {
 
 namespace fs = std::filesystem;
@@ -68,7 +68,7 @@ const Fixture& fixture() {
     out.b = {j["waypoints"]["B"][0].get<double>(), j["waypoints"]["B"][1].get<double>()};
     learn::Behaviour b;
     b.name = "edge_of_road";
-    b.featureSet = costlayers::FeatureSet::load((kSource / "features" / "edge_of_road.yaml").string()).value();
+    b.featureSet = perception::FeatureSet::load((kSource / "features" / "edge_of_road.yaml").string()).value();
     // obstacle, obstacle_blur4, road, road_blur3, road_blur6, grass, grass_blur3, grass_blur6, grass_blur9, bias
     for (const auto& name : b.featureNames())
       b.weights.push_back(name == "road" ? -2.0 : name == "grass" ? 1.5 : name == "obstacle" ? 2.0 : 0.0);
@@ -99,7 +99,7 @@ TEST(SimDriveCli, WritesADriveFromAToBAndItsScans) {
   const auto [w, h] = pngSize(png);
   EXPECT_GT(w, 0u);
   EXPECT_GT(h, 0u);
-  auto log = costlayers::readScanCsv(scans.string());
+  auto log = io::readScanCsv(scans.string());
   ASSERT_TRUE(log) << log.error().message;
   EXPECT_GT(log->scans.size(), 5u);
 }
@@ -135,7 +135,7 @@ TEST(SimDriveCli, CameraOutWritesWhatFeaturesBuildProjectsOntoTheWorldsTerrain) 
   EXPECT_EQ(bj["unused_terrain_classes"], nlohmann::json::array());  // building, tree, obstacle: fused into obstacle
   EXPECT_EQ(bj["beyond_range_share"].get<double>(), 0.0);  // the images end at the range they were rendered to
   const auto world = sim::readWorld(f.world.string()).value();
-  const auto layers = costlayers::readLayerStack(site.string()).value();
+  const auto layers = io::readLayerStack(site.string()).value();
   const auto& road = *layers.find("road");
   std::size_t roadCells = 0, onRoad = 0;
   for (int y = 0; y < road.geometry().height; ++y)
@@ -194,13 +194,13 @@ TEST(SimDriveCli, BadInputExitsTwoNamingTheProblem) {
 
 TEST(SimDriveCli, PlacesOnSolidCellsOrOffTheMap) {
   const auto& f = fixture();
-  auto world = readWorld(f.world.string());
+  auto world = sim::readWorld(f.world.string());
   ASSERT_TRUE(world) << world.error().message;
   const auto& g = world->geometry();
   std::optional<core::Point2> solid;
   for (int y = 0; y < g.height && !solid; ++y)
     for (int x = 0; x < g.width && !solid; ++x)
-      if (isSolid(world->cell(x, y))) solid = g.cellCenter(x, y);
+      if (sim::isSolid(world->cell(x, y))) solid = g.cellCenter(x, y);
   ASSERT_TRUE(solid.has_value());
   const std::string xy = std::to_string(solid->x) + "," + std::to_string(solid->y);
   const std::string base = "sim drive --world " + q(f.world) + " --behaviour edge_of_road --out " + q(f.dir / "solid.csv");
@@ -400,4 +400,4 @@ TEST(ExperimentCli, OneSeedRunsAsTodaySeveralNameTheSeed) {
 }
 
 }  // namespace
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

@@ -17,7 +17,7 @@
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/experiments/Sweep.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 namespace {
 
 namespace fs = std::filesystem;
@@ -145,7 +145,7 @@ ExperimentOutcome outcome(const std::string& name, double baselineMean, double i
   ExperimentOutcome x;
   x.name = name;
   x.title = name + " title";
-  x.behaviour = name == "zod" ? DemoBehaviour::ZoneAvoidance : DemoBehaviour::Covert;
+  x.behaviour = name == "zod" ? sim::DemoBehaviour::ZoneAvoidance : sim::DemoBehaviour::Covert;
   x.worldName = "B";
   x.sites = {site("C", "E", baselineMean, iocMean)};
   x.paper = {{"(P,Q)", 4, 4.5, 4.0, 3.0, 0.7, 0.6, 0.5}};
@@ -167,7 +167,7 @@ TEST(SweepCellResultTest, TheSuiteReportsNumbersRoundTripBitForBit) {
   EXPECT_EQ(back->experiments[0].baselineMeanAll, 0.1 + 0.2);  // exact
   EXPECT_EQ(back->experiments[0].iocMeanAll, 1.0 / 3.0);
   EXPECT_TRUE(std::isnan(back->experiments[1].iocMeanAll));
-  EXPECT_EQ(back->experiments[1].behaviour, DemoBehaviour::ZoneAvoidance);
+  EXPECT_EQ(back->experiments[1].behaviour, sim::DemoBehaviour::ZoneAvoidance);
   const auto& s = back->experiments[0].sites.at(0);
   EXPECT_EQ(s.from, "C");
   EXPECT_EQ(s.ioc.failures, 1);
@@ -351,4 +351,4 @@ TEST(SweepCellTest, AnIndexOutsideTheSweepAndAFolderWithoutOneAreErrors) {
 }
 
 }  // namespace
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

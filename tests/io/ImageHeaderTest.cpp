@@ -60,7 +60,7 @@ TEST(ImageHeader, AHugeImageIsRefusedBySizeBeforeDecoding) {
   EXPECT_TRUE(checkImageFileSize(writeFile("small.png", pngHeader(64, 48))));
   EXPECT_TRUE(checkImageFileSize("/nonexistent/latnav.png"));  // the decoder reports it
   // The mask reader refuses it with the same message, instead of asking OpenCV to allocate it.
-  auto mask = costlayers::readMaskImage(huge, core::GridGeometry{10, 10, 1.0, {0, 0}});
+  auto mask = perception::readMaskImage(huge, core::GridGeometry{10, 10, 1.0, {0, 0}});
   ASSERT_FALSE(mask);
   EXPECT_NE(mask.error().message.find("the image is "), std::string::npos) << mask.error().message;
   fs::remove(huge);

@@ -21,7 +21,7 @@
 #include "latnav/core/Version.hpp"
 #include "latnav/io/RosMap.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::io {
 namespace {
 
 namespace fs = std::filesystem;
@@ -593,4 +593,4 @@ TEST_F(LayerStackTest, FromRosMapKeepsUnknownAsNaN) {
 }
 
 }  // namespace
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

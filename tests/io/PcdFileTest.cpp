@@ -16,7 +16,7 @@
 
 #include "latnav/costlayers/LogOddsLayer.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::io {
 namespace {
 
 namespace fs = std::filesystem;
@@ -203,7 +203,7 @@ TEST(PcdFile, WallReadFromAFileGivesTheSameLayerAsTheCloud) {
     ASSERT_TRUE(read) << read.error().message;
     EXPECT_EQ(read->skippedPoints, 2u);
     EXPECT_EQ(read->points, wall.points.size() + 2);
-    LogOddsLayer direct("direct", {}), fromFile("file", {});
+    costlayers::LogOddsLayer direct("direct", {}), fromFile("file", {});
     ASSERT_TRUE(direct.configure(g));
     ASSERT_TRUE(fromFile.configure(g));
     direct.integratePointCloud(wall);
@@ -325,4 +325,4 @@ TEST(PcdFile, ReadAndWriteErrorsNameThePath) {
 }
 
 }  // namespace
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

@@ -307,7 +307,7 @@ TEST_F(RosBagTest, CliBagScansWritesTheScanCsvMapBuildReads) {
   const std::string csv = (dir_ / "scans.csv").string();
   const auto r = latnav::testing::runLatnav("bag scans --bag " + bag_ + " --scan-topic /scan --odom-topic /odom --out " + csv);
   ASSERT_EQ(r.code, 0) << r.out;
-  auto log = latnav::costlayers::readScanCsv(csv);
+  auto log = latnav::io::readScanCsv(csv);
   ASSERT_TRUE(log) << log.error().message;
   ASSERT_EQ(log->scans.size(), 2u);
   EXPECT_NEAR(log->scans[0].sensorPose.x, 0.25, 1e-9);
@@ -323,8 +323,8 @@ TEST_F(RosBagTest, CliBagScansWritesTheScanCsvMapBuildReads) {
   const auto b = latnav::testing::runLatnav("map build --bag " + bag_ + " --scan-topic /scan --odom-topic /odom "
                                             "--resolution 0.1 --out " + direct);
   ASSERT_EQ(b.code, 0) << b.out;
-  auto viaCsv = latnav::costlayers::readRosMap(map);
-  auto viaBag = latnav::costlayers::readRosMap(direct);
+  auto viaCsv = latnav::io::readRosMap(map);
+  auto viaBag = latnav::io::readRosMap(direct);
   ASSERT_TRUE(viaCsv) << viaCsv.error().message;
   ASSERT_TRUE(viaBag) << viaBag.error().message;
   EXPECT_EQ(viaCsv->occupancy.geometry().width, viaBag->occupancy.geometry().width);
@@ -459,7 +459,7 @@ TEST_F(RosBagTest, PointCloud2MessagesAreCloudsAtTheInterpolatedSensorPose) {
   EXPECT_EQ(c.skippedPoints, 1u);  // the NaN point
   ASSERT_EQ(c.cloud.points.size(), 3u);
   EXPECT_EQ(c.cloud.points[1].x, 3.0f);
-  EXPECT_EQ(c.cloud.frame, latnav::costlayers::PointCloud::Frame::Sensor);
+  EXPECT_EQ(c.cloud.frame, latnav::io::PointCloud::Frame::Sensor);
   EXPECT_NEAR(c.cloud.sensorPose.x, 2.5 + 0.5, 1e-9);  // odometry at 2.5 s, then the mount offset
   EXPECT_DOUBLE_EQ(c.cloud.sensorHeight_m, 0.8);
   EXPECT_EQ(c.source, path + ":/points:0");
@@ -476,7 +476,7 @@ TEST_F(RosBagTest, PointCloud2MessagesAreCloudsAtTheInterpolatedSensorPose) {
                                             "--sensor-offset 0.5,0,0 --sensor-height 0.8 --resolution 0.1 --out " + map);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("1 point clouds (3 points, 1 NaN points skipped)"), std::string::npos) << r.out;
-  auto m = latnav::costlayers::readRosMap(map);
+  auto m = latnav::io::readRosMap(map);
   ASSERT_TRUE(m) << m.error().message;
   std::size_t occupied = 0, free = 0, unknown = 0;
   m->countTrinary(occupied, free, unknown);
@@ -543,7 +543,7 @@ Image labelImage(ros::Time t, const std::string& encoding, int width = kImageW) 
 // Robot poses at 300, 301, ..., 304 s: x = 5.03, y = 2 + i, facing +y. The image at 301.5 s sees
 // from (5.03, 3.5) with a camera 0.5 m ahead, 2 m up, looking straight down: its 4 m x 3 m view is
 // centred on (5.03, 4.0), the robot's left (-x, road) in the image's left half.
-const latnav::costlayers::CameraPose kMount{0.5, 0.0, 2.0, 0.0, M_PI / 2, 0.0};
+const latnav::perception::CameraPose kMount{0.5, 0.0, 2.0, 0.0, M_PI / 2, 0.0};
 const ros::Time kImageTime(301, 500000000);
 
 std::string writeLabelBag(const fs::path& dir) {
@@ -588,8 +588,8 @@ latnav::io::BagLabelImageOptions labelOptions(const std::string& imageTopic,
 
 const latnav::core::GridGeometry kLabelGrid{40, 40, 0.25, {0.0, 0.0}};
 
-latnav::costlayers::TerrainClassTable roadGrass() {
-  return latnav::costlayers::TerrainClassTable::create({"road", "grass"}, {{1, 0}, {2, 1}}).value();
+latnav::perception::TerrainClassTable roadGrass() {
+  return latnav::perception::TerrainClassTable::create({"road", "grass"}, {{1, 0}, {2, 1}}).value();
 }
 
 }  // namespace
@@ -625,11 +625,11 @@ TEST_F(RosBagTest, LabelImagesProjectOntoTheCellsTheyShow) {
   EXPECT_NEAR(kf.pose.y, 4.0, 1e-9);
   EXPECT_NEAR(kf.pose.z, 2.0, 1e-12);
   EXPECT_NEAR(kf.pose.pitch, M_PI / 2, 1e-6);
-  const auto expected = latnav::costlayers::composePose({5.03, 3.5, 0.0, 0.0, 0.0, M_PI / 2}, kMount);
+  const auto expected = latnav::perception::composePose({5.03, 3.5, 0.0, 0.0, 0.0, M_PI / 2}, kMount);
   EXPECT_NEAR(kf.pose.yaw, expected.yaw, 1e-9);
   EXPECT_NEAR(kf.pose.roll, expected.roll, 1e-9);
   // The ROS optical frame: z (the view) straight down, x (the image's right) the robot's right (+x).
-  const latnav::costlayers::PosedCamera camera(k, kf.pose);
+  const latnav::perception::PosedCamera camera(k, kf.pose);
   const double* r = camera.rotation();  // R_world_optical, row-major: columns are the optical axes
   EXPECT_NEAR(r[2], 0.0, 1e-9);
   EXPECT_NEAR(r[5], 0.0, 1e-9);
@@ -637,7 +637,7 @@ TEST_F(RosBagTest, LabelImagesProjectOntoTheCellsTheyShow) {
   EXPECT_NEAR(r[0], 1.0, 1e-9);
   EXPECT_NEAR(r[3], 0.0, 1e-9);
 
-  auto terrain = latnav::costlayers::terrainFromLabelImages(kLabelGrid, read->camera, read->keyframes, roadGrass());
+  auto terrain = latnav::perception::terrainFromLabelImages(kLabelGrid, read->camera, read->keyframes, roadGrass());
   ASSERT_TRUE(terrain) << terrain.error().message;
   const auto& road = terrain->maps.at("road");
   const auto& grass = terrain->maps.at("grass");
@@ -674,10 +674,10 @@ TEST_F(RosBagTest, LabelImagesProjectOntoTheCellsTheyShow) {
   ASSERT_TRUE(wide) << wide.error().message;
   ASSERT_EQ(wide->keyframes.size(), 1u);
   auto ids = kf.image.ids;
-  ids[1 * kImageW + 1] = latnav::costlayers::LabelImage::kUnlabelled;
+  ids[1 * kImageW + 1] = latnav::perception::LabelImage::kUnlabelled;
   EXPECT_EQ(wide->keyframes[0].image.ids, ids);
   const auto colours =
-      latnav::costlayers::parseColourTable("0 void 0 0 0\n1 asphalt 64 64 64\n2 grass 0 102 0\n", "colours").value();
+      latnav::perception::parseColourTable("0 void 0 0 0\n1 asphalt 64 64 64\n2 grass 0 102 0\n", "colours").value();
   auto o = labelOptions("/labels_bgr");
   o.colours = &colours;
   auto colour = latnav::io::readBagLabelImages(path, o);
@@ -782,7 +782,7 @@ TEST_F(RosBagTest, CliFeaturesBuildFromBagImagesMatchesTheSameImageAndPoseAsFile
   EXPECT_NE(r.out.find("\"images_outside_trajectory\": 1"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("1 of 2 images skipped: their stamps lie outside the trajectory's time span"), std::string::npos)
       << r.out;
-  const auto a = latnav::costlayers::readLayerStack(files), b = latnav::costlayers::readLayerStack(fromBag);
+  const auto a = latnav::io::readLayerStack(files), b = latnav::io::readLayerStack(fromBag);
   ASSERT_TRUE(a) << a.error().message;
   ASSERT_TRUE(b) << b.error().message;
   for (const char* layer : {"road", "grass", "road_blur3"}) {

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
-namespace latnav::costlayers {
+namespace latnav::io {
 namespace {
 
 std::string data() {
@@ -211,4 +211,4 @@ TEST(RosMap, AnImageHeaderPastTheCellLimitIsRefusedBeforeDecoding) {
 }
 
 }  // namespace
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

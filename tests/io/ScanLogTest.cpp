@@ -12,7 +12,7 @@
 #include <limits>
 #include <string>
 
-namespace latnav::costlayers {
+namespace latnav::io {
 namespace {
 
 namespace fs = std::filesystem;
@@ -326,4 +326,4 @@ TEST(ScanLog, MalformedCsvNamesLineFieldExpectedAndActual) {
 }
 
 }  // namespace
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

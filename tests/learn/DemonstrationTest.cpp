@@ -11,9 +11,9 @@ namespace {
 
 using core::CellIndex;
 
-std::shared_ptr<const costlayers::FeatureStack> plainStack() {
+std::shared_ptr<const perception::FeatureStack> plainStack() {
   const core::GridGeometry g{20, 10, 0.5, {1.0, -2.0}};
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   maps["road"] = core::Grid<std::uint8_t>(g, 0);
   return testing::makeStack(testing::featureSet("p", {{"road", {1.0}}}), maps);
 }

@@ -116,7 +116,7 @@ Site makeSite(const fs::path& dir) {
   Site out;
   out.dir = dir;
   const core::GridGeometry g{60, 50, 0.5, {0.0, 0.0}};
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   maps["road"] = testing::blobs(g, 41, 0.4, 3.0);
   maps["grass"] = testing::blobs(g, 42, 0.4, 2.0);
   maps["obstacle"] = core::Grid<std::uint8_t>(g, 0);
@@ -127,7 +127,7 @@ Site makeSite(const fs::path& dir) {
   EXPECT_TRUE(core::writeFileAtomic(out.features.string(),
                                     "name: kill_test\nmaps:\n  - source: road\n    radii: [3, 6]\n  - source: grass\n"
                                     "    radii: [4]\n"));
-  const auto set = costlayers::FeatureSet::load(out.features.string()).value();
+  const auto set = perception::FeatureSet::load(out.features.string()).value();
   out.demos = testing::writeSampledDemos(set, maps, {-1.2, 0.6, 0.2, 1.0, 0.3, 0.1},
                                          {{{1, 1}, {58, 48}}, {{2, 47}, {57, 3}}, {{1, 25}, {58, 25}},
                                           {{50, 1}, {3, 46}}, {{29, 1}, {29, 48}}, {{58, 40}, {1, 5}}},

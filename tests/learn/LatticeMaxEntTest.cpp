@@ -236,7 +236,7 @@ TEST(LatticeMaxEnt, GradientWithAHeadingFeatureMatchesCentralDifferences) {
 // half (cross(u, grad d) = 0 off the ends).
 TEST(HeadingFeatures, WrongSideOfAStraightRoadDependsOnTheDirectionOfTravel) {
   const core::GridGeometry g{30, 12, 0.5, {0, 0}};
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   maps["road"] = core::Grid<std::uint8_t>(g, 0);
   for (int y = 3; y <= 8; ++y)
     for (int x = 0; x < 30; ++x) maps["road"](x, y) = 1;  // 6 cells wide: y in [3, 8]
@@ -454,7 +454,7 @@ namespace {
 // straight action's cost differs between the halves by exactly the learned term.
 TEST(LatticeMaxEnt, HeadingFeatureCostsMakeThePlannerKeepRight) {
   const core::GridGeometry g{60, 16, 0.5, {0, 0}};
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   maps["road"] = core::Grid<std::uint8_t>(g, 0);
   for (int y = 4; y <= 11; ++y)
     for (int x = 0; x < 60; ++x) maps["road"](x, y) = 1;  // 4 m wide, y in [2, 6] m; centre 4 m

@@ -22,7 +22,7 @@ inline core::Grid<std::uint8_t> blobs(const core::GridGeometry& g, std::uint64_t
   core::Grid<float> noise(g, 0.0f);
   std::uniform_real_distribution<float> uni(0.0f, 1.0f);
   for (auto& v : noise.values()) v = uni(rng);
-  const auto smooth = costlayers::gaussianBlur(noise, radius);
+  const auto smooth = perception::gaussianBlur(noise, radius);
   std::vector<float> sorted = smooth.values();
   std::sort(sorted.begin(), sorted.end());
   const float threshold = sorted[static_cast<std::size_t>((1.0 - fraction) * static_cast<double>(sorted.size() - 1))];
@@ -31,13 +31,13 @@ inline core::Grid<std::uint8_t> blobs(const core::GridGeometry& g, std::uint64_t
   return out;
 }
 
-inline costlayers::FeatureSet featureSet(const std::string& name,
+inline perception::FeatureSet featureSet(const std::string& name,
                                          const std::vector<std::pair<std::string, std::vector<double>>>& maps,
                                          bool includeMaps = true) {
-  costlayers::FeatureSet set;
+  perception::FeatureSet set;
   set.name = name;
   for (const auto& [source, radii] : maps) {
-    costlayers::FeatureMapSpec spec;
+    perception::FeatureMapSpec spec;
     spec.source = source;
     spec.radii = radii;
     spec.includeMap = includeMaps;
@@ -46,19 +46,19 @@ inline costlayers::FeatureSet featureSet(const std::string& name,
   return set;
 }
 
-inline std::shared_ptr<const costlayers::FeatureStack> makeStack(const costlayers::FeatureSet& set,
-                                                                 const costlayers::BinaryMaps& maps) {
-  return std::make_shared<const costlayers::FeatureStack>(costlayers::buildFeatureStack(set, maps).value());
+inline std::shared_ptr<const perception::FeatureStack> makeStack(const perception::FeatureSet& set,
+                                                                 const perception::BinaryMaps& maps) {
+  return std::make_shared<const perception::FeatureStack>(perception::buildFeatureStack(set, maps).value());
 }
 
 struct World {
-  std::shared_ptr<const costlayers::FeatureStack> stack;
+  std::shared_ptr<const perception::FeatureStack> stack;
   core::Grid<std::uint8_t> lethal;
 };
 
 inline World smallWorld(int size, std::uint64_t seed) {
   const core::GridGeometry g{size, size, 0.5, {0, 0}};
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   maps["road"] = blobs(g, seed, 0.35, 3.0);
   maps["grass"] = blobs(g, seed + 1, 0.4, 2.0);
   World w;
@@ -72,13 +72,13 @@ inline World smallWorld(int size, std::uint64_t seed) {
 //! lethal or not.
 inline World standardSetWorld(int size, std::uint64_t seed, bool obstaclesLethal) {
   const core::GridGeometry g{size, size, 0.5, {0, 0}};
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   maps["obstacle"] = blobs(g, seed + 1, 0.06, 2.0);
   maps["road"] = blobs(g, seed + 2, 0.3, 3.0);
   maps["grass"] = blobs(g, seed + 3, 0.4, 2.5);
   maps["avoidance"] = blobs(g, seed + 4, 0.1, 4.0);
   World w;
-  w.stack = makeStack(costlayers::FeatureSet::load(LATNAV_SOURCE_DIR "/features/standard.yaml").value(), maps);
+  w.stack = makeStack(perception::FeatureSet::load(LATNAV_SOURCE_DIR "/features/standard.yaml").value(), maps);
   w.lethal = obstaclesLethal ? maps["obstacle"] : core::Grid<std::uint8_t>(g, 0);
   return w;
 }
@@ -113,15 +113,15 @@ inline Sampled sampleDemos(const World& w, const std::vector<double>& thetaStar,
 }
 
 //! The binary maps as a layer stack folder (one "binary" layer each), what `latnav train --site` reads.
-inline core::Status writeBinaryMapsStack(const costlayers::BinaryMaps& maps, const core::GridGeometry& g,
+inline core::Status writeBinaryMapsStack(const perception::BinaryMaps& maps, const core::GridGeometry& g,
                                          const std::string& folder) {
-  costlayers::LayerStack stack(g);
+  io::LayerStack stack(g);
   for (const auto& [name, grid] : maps) {
     core::Grid<float> f(g, 0.0f);
     for (std::size_t i = 0; i < g.cellCount(); ++i) f[i] = grid[i];
     if (auto s = stack.add({name, "binary", "1"}, std::move(f)); !s) return s;
   }
-  return costlayers::writeLayerStack(stack, folder);
+  return io::writeLayerStack(stack, folder);
 }
 
 //! A demonstration CSV (t,x,y,theta) at 2 poses per second.
@@ -134,7 +134,7 @@ inline void writeTrajectoryCsv(const std::string& path, const core::Trajectory& 
 
 //! Demonstrations drawn from MaxEnt's own policy under known weights `theta` on `set` over `maps`
 //! ("obstacle" impassable), one per (start, goal) pair, written as DIR/demoN.csv; their paths.
-inline std::vector<std::string> writeSampledDemos(const costlayers::FeatureSet& set, const costlayers::BinaryMaps& maps,
+inline std::vector<std::string> writeSampledDemos(const perception::FeatureSet& set, const perception::BinaryMaps& maps,
                                                   const std::vector<double>& theta,
                                                   const std::vector<std::pair<core::CellIndex, core::CellIndex>>& ends,
                                                   const std::string& dir, std::uint64_t seed) {

@@ -323,7 +323,7 @@ double cosine(const std::vector<double>& a, const std::vector<double>& b) {
 TEST(MaxEntIoc, RecoversKnownWeightsFromSampledDemonstrations) {
   // Well identified: two independent maps, one blurred copy each (radii far apart), and a bias.
   const GridGeometry g{40, 40, 0.5, {0, 0}};
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   maps["road"] = blobs(g, 21, 0.4, 3.0);
   maps["grass"] = blobs(g, 22, 0.4, 2.0);
   World w;

@@ -22,9 +22,9 @@ using costlayers::conformance::LayerConformance;
 
 using costlayers::CellWindow;
 
-std::shared_ptr<const costlayers::FeatureStack> stack4x4() {
+std::shared_ptr<const perception::FeatureStack> stack4x4() {
   const core::GridGeometry g{4, 4, 0.5, {0, 0}};
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   maps["road"] = core::Grid<std::uint8_t>(g, 0);
   for (int y = 0; y < 4; ++y) maps["road"](1, y) = 1;
   return testing::makeStack(testing::featureSet("r", {{"road", {}}}), maps);  // road, bias
@@ -166,7 +166,7 @@ std::vector<costlayers::conformance::LayerCase> rewardLayerCases() {
              const core::GridGeometry fg{20, 14, 0.25, {-1.5, 1.5}};
              std::mt19937 rng(5);
              std::bernoulli_distribution on(0.3);
-             costlayers::BinaryMaps maps;
+             perception::BinaryMaps maps;
              maps["road"] = core::Grid<std::uint8_t>(fg, 0);
              for (auto& v : maps["road"].values()) v = on(rng) ? 1 : 0;
              auto layer = std::make_unique<IocRewardLayer>("reward", costlayers::CombineRule::Sum, 2.0);

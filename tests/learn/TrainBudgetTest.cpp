@@ -29,9 +29,9 @@ const core::GridGeometry& grid() {
   return g;
 }
 
-const costlayers::BinaryMaps& maps() {
-  static const costlayers::BinaryMaps m = [] {
-    costlayers::BinaryMaps out;
+const perception::BinaryMaps& maps() {
+  static const perception::BinaryMaps m = [] {
+    perception::BinaryMaps out;
     out["road"] = testing::blobs(grid(), 71, 0.35, 3.0);
     out["grass"] = testing::blobs(grid(), 72, 0.4, 2.0);
     return out;
@@ -39,8 +39,8 @@ const costlayers::BinaryMaps& maps() {
   return m;
 }
 
-const costlayers::FeatureSet& set() {
-  static const costlayers::FeatureSet s = testing::featureSet("budget", {{"road", {2.0}}, {"grass", {3.0}}});
+const perception::FeatureSet& set() {
+  static const perception::FeatureSet s = testing::featureSet("budget", {{"road", {2.0}}, {"grass", {3.0}}});
   return s;
 }
 

@@ -37,7 +37,7 @@ const Site& site() {
     fs::remove_all(out.dir);
     fs::create_directories(out.dir);
     const core::GridGeometry g{36, 30, 0.5, {10.0, 20.0}};
-    costlayers::BinaryMaps maps;
+    perception::BinaryMaps maps;
     maps["road"] = testing::blobs(g, 41, 0.4, 3.0);
     maps["grass"] = testing::blobs(g, 42, 0.4, 2.0);
     maps["obstacle"] = core::Grid<std::uint8_t>(g, 0);
@@ -47,7 +47,7 @@ const Site& site() {
     out.features = out.dir / "set.yaml";
     EXPECT_TRUE(core::writeFileAtomic(out.features.string(),
                                       "name: cli_test\nmaps:\n  - source: road\n    radii: [3]\n  - source: grass\n"));
-    const auto set = costlayers::FeatureSet::load(out.features.string()).value();
+    const auto set = perception::FeatureSet::load(out.features.string()).value();
     out.demos = testing::writeSampledDemos(set, maps, {-1.2, 0.6, 1.0, 0.3},
                                            {{{1, 1}, {34, 28}}, {{2, 27}, {33, 3}}, {{1, 15}, {34, 15}},
                                             {{30, 1}, {3, 26}}, {{17, 1}, {17, 28}}, {{34, 20}, {1, 5}}},
@@ -126,8 +126,8 @@ TEST(TrainCli, IocProfilePlansOverTheRewardLayer) {
                            s.stack.string() + " --features " + s.features.string() + " --init zeros --out " + behaviour);
   ASSERT_EQ(t.code, 0) << t.out;
   // The site's obstacles as a ROS map for the static layer.
-  const auto stack = costlayers::readLayerStack(s.stack.string()).value();
-  ASSERT_TRUE(costlayers::writeRosMap(*stack.find("obstacle"), (s.dir / "site_map.yaml").string()));
+  const auto stack = io::readLayerStack(s.stack.string()).value();
+  ASSERT_TRUE(io::writeRosMap(*stack.find("obstacle"), (s.dir / "site_map.yaml").string()));
   const std::string profile = (s.dir / "ioc.yaml").string();
   ASSERT_TRUE(core::writeFileAtomic(profile, R"(format_version: 1
 name: ioc
@@ -162,8 +162,8 @@ planner: {algorithm: astar, time_limit_s: 20.0}
 // per-primitive terms learned and reported with units, and the planner charging them.
 TEST(TrainCli, LatticeModelLearnsPrimitiveTermsThatThePlannerCharges) {
   const Site& s = site();
-  const auto stack = costlayers::readLayerStack(s.stack.string()).value();
-  ASSERT_TRUE(costlayers::writeRosMap(*stack.find("obstacle"), (s.dir / "lat_map.yaml").string()));
+  const auto stack = io::readLayerStack(s.stack.string()).value();
+  ASSERT_TRUE(io::writeRosMap(*stack.find("obstacle"), (s.dir / "lat_map.yaml").string()));
   const auto writeProfile = [&](const std::string& name, const std::string& behaviour) {
     const std::string path = (s.dir / name).string();
     EXPECT_TRUE(core::writeFileAtomic(path, R"(format_version: 1

@@ -38,7 +38,7 @@ const Files& files() {
     for (int y = 0; y < 20; ++y)
       for (int x = 27; x < 30; ++x) occupancy(x, y) = std::numeric_limits<float>::quiet_NaN();
     out.map = out.dir / "map.yaml";
-    EXPECT_TRUE(costlayers::writeRosMap(occupancy, out.map.string()));
+    EXPECT_TRUE(io::writeRosMap(occupancy, out.map.string()));
     out.profile = out.dir / "profile.yaml";
     std::ofstream(out.profile) << "format_version: 1\nname: export\nvehicle: {footprint_box: [0.4, 0.3]}\n"
                                   "primitives: {generate: {model: diff, turning_radius: 0.3}}\n"
@@ -69,7 +69,7 @@ TEST(CostmapCli, ExportsTheMasterThePlannerSearches) {
   auto stack = buildStack(*profile, {f.map.string()});
   ASSERT_TRUE(stack) << stack.error().message;
   const core::CostGrid& master = *stack->costMap().master();
-  auto back = costlayers::readRosMap(out);
+  auto back = io::readRosMap(out);
   ASSERT_TRUE(back) << back.error().message;
   ASSERT_TRUE(back->nav2Costs.has_value());
   ASSERT_EQ(back->occupancy.geometry(), master.geometry());
@@ -85,7 +85,7 @@ TEST(CostmapCli, ExportsTheMasterThePlannerSearches) {
         EXPECT_FLOAT_EQ(master(x, y), 40.0f);               // the planner's unknown cost
       } else if (x >= 10 && x <= 12 && y >= 8 && y <= 10) {
         EXPECT_EQ(decoded, std::numeric_limits<float>::infinity());
-      } else if (codes->codes(x, y) == costlayers::kNav2InscribedInflatedObstacle) {
+      } else if (codes->codes(x, y) == io::kNav2InscribedInflatedObstacle) {
         ++inscribed;  // within 0.15 m (the box's inscribed radius) of the block
         EXPECT_FLOAT_EQ(master(x, y), 100.0f);
         EXPECT_FLOAT_EQ(decoded, 100.0f);

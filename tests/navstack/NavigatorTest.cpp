@@ -30,8 +30,8 @@ Navigator makeNavigator(NavigatorParams params = {}) {
 
 //! A fan of beams from `pose`; each ends on the wall segment x = wallX, y in [y0, y1] when it
 //! meets it there, otherwise it is a no-return (inf).
-costlayers::LaserScan wallScan(const core::Pose2& pose, double wallX, double y0, double y1) {
-  costlayers::LaserScan scan;
+io::LaserScan wallScan(const core::Pose2& pose, double wallX, double y0, double y1) {
+  io::LaserScan scan;
   scan.sensorPose = pose;
   scan.angleMin_rad = -core::kPi / 3;
   scan.angleIncrement_rad = core::kPi / 720;  // 0.25 degrees
@@ -184,10 +184,10 @@ Navigator makeIocNavigator() {
   profile.planner.timeLimit_s = 0.0;
   const core::GridGeometry g{100, 100, 0.2, {0.0, 0.0}};
   auto behaviour = std::make_shared<learn::Behaviour>();
-  behaviour->featureSet = costlayers::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/standard.yaml").value();
+  behaviour->featureSet = perception::FeatureSet::load(std::string(LATNAV_SOURCE_DIR) + "/features/standard.yaml").value();
   for (const std::string& n : behaviour->featureNames())
     behaviour->weights.push_back(n.rfind("avoidance", 0) == 0 ? 3.0 : n.rfind("road", 0) == 0 ? -1.0 : 0.0);
-  costlayers::BinaryMaps empty;
+  perception::BinaryMaps empty;
   empty["obstacle"] = core::Grid<std::uint8_t>(g, 0);
   auto site = learn::siteFeaturesFromMaps(behaviour->featureSet, empty, {.lethalMap = "", .missingMapsEmpty = true});
   StackOptions options;
@@ -195,9 +195,9 @@ Navigator makeIocNavigator() {
   options.behaviour = behaviour;
   options.features = site.value().stack;
   Navigator nav = Navigator::create(profile, options).value();
-  costlayers::CameraIntrinsics cam{.width = 64, .height = 48, .fx = 50, .fy = 50, .cx = 31.5, .cy = 23.5};
-  auto classes = costlayers::TerrainClassTable::identity({"road", "grass"}).value();
-  auto proj = costlayers::GroundProjection::create(g, cam, classes).value();
+  perception::CameraIntrinsics cam{.width = 64, .height = 48, .fx = 50, .fy = 50, .cx = 31.5, .cy = 23.5};
+  auto classes = perception::TerrainClassTable::identity({"road", "grass"}).value();
+  auto proj = perception::GroundProjection::create(g, cam, classes).value();
   EXPECT_TRUE(nav.enablePerception(std::move(proj), behaviour->featureSet).hasValue());
   return nav;
 }
@@ -214,7 +214,7 @@ TEST(Navigator, IntelAndLabelImagesRebuildTheRewardFeatures) {
   const float open = costAt(nav, 10.1, 10.1);
   EXPECT_FLOAT_EQ(costAt(nav, 3.1, 3.1), open);  // nothing known yet: the same cost everywhere
   // A zone of danger on the straight line: its cells cost more, and the plan goes around it.
-  costlayers::Intel intel;
+  perception::Intel intel;
   intel.circles.push_back({{10.0, 10.0}, 1.5, "avoidance", "zod"});
   ASSERT_TRUE(nav.setIntel(intel).hasValue());
   EXPECT_TRUE(nav.mapDirty());
@@ -223,18 +223,18 @@ TEST(Navigator, IntelAndLabelImagesRebuildTheRewardFeatures) {
   EXPECT_FLOAT_EQ(costAt(nav, 3.1, 3.1), open);
   for (const auto& p : nav.path()) EXPECT_GT(std::hypot(p.x - 10.0, p.y - 10.0), 1.5) << p.x << ", " << p.y;
   // A camera looking along +x labels the ground ahead road (id 0): cheaper there, not behind.
-  costlayers::LabelImage road(64, 48, 0);
+  perception::LabelImage road(64, 48, 0);
   ASSERT_TRUE(nav.addLabelImage(road, {2.0, 3.0, 1.5, 0.0, 30.0 * core::kPi / 180.0, 0.0}).hasValue());
   ASSERT_TRUE(nav.refresh().hasValue());
   EXPECT_LT(costAt(nav, 6.1, 3.1), open);
   EXPECT_FLOAT_EQ(costAt(nav, 1.1, 3.1), open);
   // A label image of another size is an error naming the projection's complaint.
-  EXPECT_FALSE(nav.addLabelImage(costlayers::LabelImage(8, 8, 0), {2.0, 3.0, 1.5, 0.0, 0.5, 0.0}).hasValue());
+  EXPECT_FALSE(nav.addLabelImage(perception::LabelImage(8, 8, 0), {2.0, 3.0, 1.5, 0.0, 0.5, 0.0}).hasValue());
 }
 
 TEST(Navigator, WeightsDeployedFromAnotherThreadReachThePlannerThroughTheSwap) {
   Navigator nav = makeIocNavigator();
-  costlayers::Intel intel;
+  perception::Intel intel;
   intel.circles.push_back({{10.0, 10.0}, 1.5, "avoidance", "zod"});
   ASSERT_TRUE(nav.setIntel(intel).hasValue());
   ASSERT_TRUE(nav.refresh().hasValue());
@@ -264,7 +264,7 @@ TEST(Navigator, ErrorsNameWhatIsMissing) {
   auto w = nav.setWeights({1.0, 2.0});
   ASSERT_FALSE(w.hasValue());
   EXPECT_NE(w.error().message.find("no ioc_reward layer"), std::string::npos) << w.error().message;
-  auto l = nav.addLabelImage(costlayers::LabelImage(4, 4), costlayers::CameraPose{});
+  auto l = nav.addLabelImage(perception::LabelImage(4, 4), perception::CameraPose{});
   ASSERT_FALSE(l.hasValue());
   EXPECT_NE(l.error().message.find("no perception enabled"), std::string::npos) << l.error().message;
   auto r = nav.setRewardFeatures(nullptr);

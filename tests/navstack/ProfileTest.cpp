@@ -83,10 +83,10 @@ TEST(Profile, ScansFeedTheBaselinesLogOddsLayer) {
   auto p = loadProfile(kProfiles + "baseline.yaml");
   ASSERT_TRUE(p) << p.error().message;
   // The campus map (60 m x 40 m at 0.1 m) is free along its top; ten scans from (10, 38.5) of a wall 3 m east.
-  costlayers::ScanLogData log;
+  io::ScanLogData log;
   log.source = "wall";
   for (int s = 0; s < 10; ++s) {
-    costlayers::LaserScan scan;
+    io::LaserScan scan;
     scan.sensorPose = {10.0, 38.5, 0.0};
     scan.angleMin_rad = -0.3;
     scan.angleIncrement_rad = 0.01;

@@ -51,7 +51,7 @@ std::string siteCommand(const std::string& out, const std::string& png) {
 }
 
 //! Fraction of the cells with centres in [x0, x1] x [y0, y1] where `feature` is 1.
-double fraction(const costlayers::FeatureStack& s, const std::string& feature, double x0, double x1, double y0,
+double fraction(const perception::FeatureStack& s, const std::string& feature, double x0, double x1, double y0,
                 double y1) {
   const std::size_t f = s.indexOf(feature).value();
   std::size_t n = 0, set = 0;
@@ -78,10 +78,10 @@ TEST(FeaturesBuildCli, BuildsTheExampleSiteFromItsSourcesInOneCommand) {
   EXPECT_NE(j["maps"]["road"]["source"].get<std::string>().find("keyframes.yaml (terrain class 'road')"),
             std::string::npos);
 
-  auto layers = costlayers::readLayerStack(out);
+  auto layers = io::readLayerStack(out);
   ASSERT_TRUE(layers) << layers.error().message;
   EXPECT_EQ(layers->geometry(), (core::GridGeometry{80, 80, 0.25, {0.0, 0.0}}));
-  auto stack = costlayers::FeatureStack::fromLayerStack(*layers);
+  auto stack = perception::FeatureStack::fromLayerStack(*layers);
   ASSERT_TRUE(stack) << stack.error().message;
   const std::vector<std::string> expected = {
       "obstacle",  "obstacle_blur1",  "obstacle_blur2",  "obstacle_blur3",  "obstacle_blur4", "road",  "road_blur1",
@@ -132,16 +132,16 @@ TEST(FeaturesBuildCli, BuildsTheExampleSiteFromItsSourcesInOneCommand) {
   ASSERT_EQ(image.rows, 160);
   const auto pixel = [&](int x, int y) {
     const cv::Vec3b p = image.at<cv::Vec3b>((g.height - 1 - y) * 2 + 1, x * 2 + 1);
-    return costlayers::Bgr{p[0], p[1], p[2]};
+    return perception::Bgr{p[0], p[1], p[2]};
   };
-  EXPECT_EQ(pixel(40, 40), costlayers::featureColour("road"));       // (10.1, 10.1): road
-  EXPECT_EQ(pixel(40, 54), costlayers::featureColour("grass"));      // (10.1, 13.6): grass
-  EXPECT_EQ(pixel(24, 62), costlayers::featureColour("avoidance"));  // a zone of danger over grass
+  EXPECT_EQ(pixel(40, 40), perception::featureColour("road"));       // (10.1, 10.1): road
+  EXPECT_EQ(pixel(40, 54), perception::featureColour("grass"));      // (10.1, 13.6): grass
+  EXPECT_EQ(pixel(24, 62), perception::featureColour("avoidance"));  // a zone of danger over grass
   ASSERT_TRUE(obstacleCell);
-  EXPECT_EQ(pixel(obstacleCell->x, obstacleCell->y), costlayers::featureColour("obstacle"));
-  EXPECT_EQ(pixel(79, 79), (costlayers::Bgr{255, 255, 255}));  // (19.9, 19.9): nothing known
-  EXPECT_EQ(costlayers::featureColour("road"), (costlayers::Bgr{0, 215, 255}));  // gold
-  EXPECT_EQ(costlayers::featureColour("obstacle"), (costlayers::Bgr{0, 0, 0}));  // black
+  EXPECT_EQ(pixel(obstacleCell->x, obstacleCell->y), perception::featureColour("obstacle"));
+  EXPECT_EQ(pixel(79, 79), (perception::Bgr{255, 255, 255}));  // (19.9, 19.9): nothing known
+  EXPECT_EQ(perception::featureColour("road"), (perception::Bgr{0, 215, 255}));  // gold
+  EXPECT_EQ(perception::featureColour("obstacle"), (perception::Bgr{0, 0, 0}));  // black
 }
 
 TEST(FeaturesBuildCli, ColourLabelImagesThroughAColourTableGiveTheSameTerrain) {
@@ -173,7 +173,7 @@ TEST(FeaturesBuildCli, ColourLabelImagesThroughAColourTableGiveTheSameTerrain) {
   r = runLatnav(common + "--keyframes " + (site / "keyframes.yaml").string() + " --classes " +
                 (site / "classes.yaml").string() + " --colours " + (site / "colours.txt").string() + " --out " + colours);
   ASSERT_EQ(r.code, 0) << r.out;
-  const auto a = costlayers::readLayerStack(ids).value(), b = costlayers::readLayerStack(colours).value();
+  const auto a = io::readLayerStack(ids).value(), b = io::readLayerStack(colours).value();
   for (const char* layer : {"road", "grass", "road_blur3"}) {
     ASSERT_TRUE(a.find(layer) && b.find(layer)) << layer;
     EXPECT_EQ(a.find(layer)->values(), b.find(layer)->values()) << layer;
@@ -185,7 +185,7 @@ TEST(FeaturesBuildCli, ColourLabelImagesThroughAColourTableGiveTheSameTerrain) {
 
 TEST(FeaturesBuildCli, SolidCameraClassesJoinTheObstacleMapAsOnTheNavigator) {
   // The example's grass pixels relabelled `building`: with the navigator's fusion rule
-  // (costlayers::LiveFeatures) they join the LiDAR's obstacle map; --no-solid-fusion keeps it apart.
+  // (perception::LiveFeatures) they join the LiDAR's obstacle map; --no-solid-fusion keeps it apart.
   const fs::path site = tmp("solid_site");
   fs::remove_all(site);
   fs::create_directories(site);
@@ -219,7 +219,7 @@ TEST(FeaturesBuildCli, MasksAndTheirOwnSet) {
   const CliRun r = runLatnav("features build --set " + tmp("comms_set.yaml").string() + " --grid 80,80,0.25,0,0 --masks " +
                              kSite + "comms.png:comms --out " + out);
   ASSERT_EQ(r.code, 0) << r.out;
-  auto stack = costlayers::FeatureStack::fromLayerStack(costlayers::readLayerStack(out).value()).value();
+  auto stack = perception::FeatureStack::fromLayerStack(io::readLayerStack(out).value()).value();
   EXPECT_EQ(stack.names(), (std::vector<std::string>{"comms", "comms_blur2", "bias"}));
   // The relay at (4, 4) with 6 m of range.
   EXPECT_NEAR(fraction(stack, "comms", 0.0, 20.0, 0.0, 20.0) * 6400, [] {
@@ -268,7 +268,7 @@ TEST(FeaturesBuildCli, WarnsOnUnlistedLabelsDegreesAndAGridOutOfViewAndWritesThe
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   EXPECT_EQ(j["label_layer"], "terrain_label");
   EXPECT_EQ(j["keyframes_off_grid"], 0);
-  const auto layers = costlayers::readLayerStack(out).value();
+  const auto layers = io::readLayerStack(out).value();
   ASSERT_TRUE(layers.find("terrain_label"));
   EXPECT_EQ(layers.metadata.at("terrain_label.classes"), "0:road,1:grass");
   const auto& label = *layers.find("terrain_label");
@@ -285,7 +285,7 @@ TEST(FeaturesBuildCli, WarnsOnUnlistedLabelsDegreesAndAGridOutOfViewAndWritesThe
   }
   EXPECT_GT(roadCells, 1000u);
   EXPECT_GT(unseen, 0u);
-  EXPECT_TRUE(costlayers::FeatureStack::fromLayerStack(layers));  // the label layer is no feature
+  EXPECT_TRUE(perception::FeatureStack::fromLayerStack(layers));  // the label layer is no feature
 
   // A grid that misses every view; one that misses some.
   r = runLatnav(common + "--grid 80,80,0.25,100,100 " + views + "--classes " + kSite + "classes.yaml --out " +
@@ -360,8 +360,8 @@ TEST(FeaturesBuildCli, SeveralKeyframeListsProjectAsOne) {
   EXPECT_NE(p["maps"]["road"]["source"].get<std::string>().find("kf_a.yaml + " + tmp("kf_b.yaml").string()),
             std::string::npos)
       << p.dump();
-  const auto a = costlayers::readLayerStack(tmp("kf_whole").string()).value();
-  const auto b = costlayers::readLayerStack(tmp("kf_parts").string()).value();
+  const auto a = io::readLayerStack(tmp("kf_whole").string()).value();
+  const auto b = io::readLayerStack(tmp("kf_parts").string()).value();
   EXPECT_EQ(*a.find("road"), *b.find("road"));
   EXPECT_EQ(*a.find("grass"), *b.find("grass"));
 }
@@ -455,7 +455,7 @@ TEST(FeaturesBuildCli, BadSourcesGiveClearErrors) {
 //! An open 10 m x 6 m map at 0.1 m and a profile with a log_odds layer, A* and no time limit.
 std::string writeOpenSite(bool withLogOdds) {
   core::Grid<float> occupancy(core::GridGeometry{100, 60, 0.1, {0.0, 0.0}}, 0.0f);
-  EXPECT_TRUE(costlayers::writeRosMap(occupancy, tmp("open.yaml").string()));
+  EXPECT_TRUE(io::writeRosMap(occupancy, tmp("open.yaml").string()));
   const std::string name = withLogOdds ? "scans_profile.yaml" : "static_profile.yaml";
   std::ofstream(tmp(name)) << "format_version: 1\nname: scans_test\nvehicle: {footprint_box: [0.4, 0.3]}\n"
                               "primitives: {generate: {model: diff, headings: 16, turning_radius: 0.5}}\n"
@@ -470,9 +470,9 @@ std::string writeOpenSite(bool withLogOdds) {
 //! Ten scans from (2, 3) facing +x of a wall at x = 5.05 (the beams of +-30 degrees end on it,
 //! y in [1.27, 4.73]); the map itself knows nothing of the wall.
 std::string writeWallScans() {
-  costlayers::ScanLogData log;
+  io::ScanLogData log;
   for (int s = 0; s < 10; ++s) {
-    costlayers::LaserScan scan;
+    io::LaserScan scan;
     scan.time_s = s;
     scan.sensorPose = {2.0, 3.0, 0.0};
     scan.angleMin_rad = -core::kPi / 6;
@@ -481,7 +481,7 @@ std::string writeWallScans() {
     for (int i = 0; i <= 120; ++i) scan.ranges_m.push_back(static_cast<float>(3.05 / std::cos(scan.beamAngle(i))));
     log.scans.push_back(scan);
   }
-  EXPECT_TRUE(costlayers::writeScanCsv(log, tmp("wall.csv").string()));
+  EXPECT_TRUE(io::writeScanCsv(log, tmp("wall.csv").string()));
   return tmp("wall.csv").string();
 }
 
@@ -490,14 +490,14 @@ std::string writeWallScans() {
 std::string writeWallClouds() {
   std::string files;
   for (int s = 0; s < 5; ++s) {
-    costlayers::PointCloud c;
-    c.frame = costlayers::PointCloud::Frame::Sensor;
+    io::PointCloud c;
+    c.frame = io::PointCloud::Frame::Sensor;
     c.sensorPose = {2.0, 3.0, 0.0};
     c.sensorHeight_m = 0.5;
     for (int i = 0; i <= 69; ++i)
       for (int k = 0; k < 4; ++k) c.points.push_back({3.05f, -1.73f + 0.05f * i + 0.01f * s, 0.3f * k - 0.4f});
     const std::string path = tmp("wall_" + std::to_string(s) + ".pcd").string();
-    EXPECT_TRUE(costlayers::writePcd(c, path, s % 2 == 0 ? costlayers::PcdData::Binary : costlayers::PcdData::Ascii));
+    EXPECT_TRUE(io::writePcd(c, path, s % 2 == 0 ? io::PcdData::Binary : io::PcdData::Ascii));
     files += " " + path;
   }
   return files;
@@ -570,12 +570,12 @@ TEST(PlanScansCli, AnObstacleOnlyTheScansSeeMakesThePlanGoAroundIt) {
 TEST(PlanScansCli, SeveralLogsFuseInOrderAsTheirConcatenationDoes) {
   const std::string profile = writeOpenSite(true);
   const std::string whole = writeWallScans();
-  auto log = costlayers::readScanCsv(whole).value();
-  costlayers::ScanLogData first = log, second = log;
+  auto log = io::readScanCsv(whole).value();
+  io::ScanLogData first = log, second = log;
   first.scans.resize(4);
   second.scans.erase(second.scans.begin(), second.scans.begin() + 4);
-  ASSERT_TRUE(costlayers::writeScanCsv(first, tmp("wall_a.csv").string()));
-  ASSERT_TRUE(costlayers::writeScanCsv(second, tmp("wall_b.csv").string()));
+  ASSERT_TRUE(io::writeScanCsv(first, tmp("wall_a.csv").string()));
+  ASSERT_TRUE(io::writeScanCsv(second, tmp("wall_b.csv").string()));
   const std::string a = tmp("wall_a.csv").string(), b = tmp("wall_b.csv").string();
   const PlanRun one = plan(profile, "--scans " + whole);
   const PlanRun repeated = plan(profile, "--scans " + a + " --scans " + b);

@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 namespace {
 
 struct Canvas {
@@ -163,4 +163,4 @@ TEST(Annotations, PlacementsAndTitlesStayInsideThePicture) {
 }
 
 }  // namespace
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 namespace {
 
 namespace fs = std::filesystem;
@@ -328,4 +328,4 @@ TEST(KeyframeList, BadListsNameFileLineKeyExpectedAndActual) {
 }
 
 }  // namespace
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

@@ -9,7 +9,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 namespace {
 
 namespace fs = std::filesystem;
@@ -25,10 +25,10 @@ const core::GridGeometry kGrid{40, 20, 0.25, {0.0, 0.0}};  // 10 m x 5 m
 
 TEST(FeatureSources, ObstacleFromScansMarksTheWallOnly) {
   // A sensor at (1, 2.5) facing +x, a wall 4 m ahead: every beam of a 60-degree fan ends on it.
-  ScanLogData log;
+  io::ScanLogData log;
   log.source = "wall.csv";
   for (int s = 0; s < 5; ++s) {
-    LaserScan scan;
+    io::LaserScan scan;
     scan.sensorPose = {1.0, 2.5, 0.0};
     scan.angleMin_rad = -kPi / 6;
     scan.angleIncrement_rad = kPi / 180;
@@ -222,4 +222,4 @@ TEST(FeatureSources, TheShippedRugdClassTableCoversEveryRugdLabel) {
 }
 
 }  // namespace
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

@@ -19,7 +19,7 @@
 #include "latnav/io/LayerStack.hpp"
 #include "latnav/io/RosMap.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 namespace {
 
 using latnav::testing::CliRun;
@@ -437,8 +437,8 @@ TEST(FeatureStack, LayerStackRoundTrip) {
 
   const fs::path folder = tmp("roundtrip_stack");
   fs::remove_all(folder);
-  ASSERT_TRUE(writeLayerStack(*layers, folder.string()));
-  auto read = readLayerStack(folder.string());
+  ASSERT_TRUE(io::writeLayerStack(*layers, folder.string()));
+  auto read = io::readLayerStack(folder.string());
   ASSERT_TRUE(read) << read.error().message;
   auto back = FeatureStack::fromLayerStack(*read);
   ASSERT_TRUE(back) << back.error().message;
@@ -449,7 +449,7 @@ TEST(FeatureStack, LayerStackRoundTrip) {
   EXPECT_EQ(0, std::memcmp(back->values().data(), stack->values().data(), stack->values().size_bytes()));
 
   // Other layers are ignored; a stack with none of the feature types is an error.
-  LayerStack occupancy(g);
+  io::LayerStack occupancy(g);
   ASSERT_TRUE(occupancy.add({"occupancy", "occupancy", "1"}, core::Grid<float>(g, 0.0f)));
   auto none = FeatureStack::fromLayerStack(occupancy);
   ASSERT_FALSE(none);
@@ -512,7 +512,7 @@ TEST(FeaturesCli, BuildsFromALayerStackPlusIntel) {
   const char* bin = std::getenv("LATNAV_BIN");
   if (!bin || !fs::exists(bin)) GTEST_SKIP() << "LATNAV_BIN is unset or missing: the latnav tool is not built";
   const core::GridGeometry g{50, 40, 0.5, {0.0, 0.0}};
-  LayerStack in(g);
+  io::LayerStack in(g);
   core::Grid<float> road(g, 0.0f), grass(g, 1.0f), obstacle(g, 0.0f);
   for (int y = 0; y < g.height; ++y)
     for (int x = 20; x < 30; ++x) {
@@ -527,14 +527,14 @@ TEST(FeaturesCli, BuildsFromALayerStackPlusIntel) {
   const fs::path inFolder = tmp("cli_in"), outFolder = tmp("cli_out"), png = tmp("cli.png"), zones = tmp("zones.yaml");
   fs::remove_all(inFolder);
   fs::remove_all(outFolder);
-  ASSERT_TRUE(writeLayerStack(in, inFolder.string()));
+  ASSERT_TRUE(io::writeLayerStack(in, inFolder.string()));
   std::ofstream(zones) << "circles:\n  - {center: [10.0, 10.0], radius: 2.0}\n";
 
   const std::string common = "features build --set " + shipped("standard.yaml") + " --stack " + inFolder.string();
   auto r = runLatnav(common + " --intel " + zones.string() + " --out " + outFolder.string() + " --png " + png.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("21 features"), std::string::npos) << r.out;
-  auto read = readLayerStack(outFolder.string());
+  auto read = io::readLayerStack(outFolder.string());
   ASSERT_TRUE(read) << read.error().message;
   auto stack = FeatureStack::fromLayerStack(*read);
   ASSERT_TRUE(stack) << stack.error().message;
@@ -582,15 +582,15 @@ TEST(FeaturesCli, BuildsFromRosMaps) {
   occ(3, 4) = 1.0f;
   occ(4, 4) = std::numeric_limits<float>::quiet_NaN();  // unknown: absent
   for (int x = 0; x < g.width; ++x) roadOcc(x, 10) = 1.0f;
-  ASSERT_TRUE(writeRosMap(occ, tmp("obstacles.yaml").string()));
-  ASSERT_TRUE(writeRosMap(roadOcc, tmp("roads.yaml").string()));
+  ASSERT_TRUE(io::writeRosMap(occ, tmp("obstacles.yaml").string()));
+  ASSERT_TRUE(io::writeRosMap(roadOcc, tmp("roads.yaml").string()));
   const fs::path set = tmp("two.yaml"), out = tmp("ros_out");
   std::ofstream(set) << "name: two\nmaps:\n  - source: obstacle\n    radii: [2]\n  - source: road\n    radii: [1]\n";
   fs::remove_all(out);
   auto r = runLatnav("features build --set " + set.string() + " --maps " + tmp("obstacles.yaml").string() +
                      ":obstacle " + tmp("roads.yaml").string() + ":road --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.out;
-  auto read = readLayerStack(out.string());
+  auto read = io::readLayerStack(out.string());
   ASSERT_TRUE(read) << read.error().message;
   auto stack = FeatureStack::fromLayerStack(*read);
   ASSERT_TRUE(stack) << stack.error().message;
@@ -610,4 +610,4 @@ TEST(FeaturesCli, BuildsFromRosMaps) {
 }
 
 }  // namespace
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

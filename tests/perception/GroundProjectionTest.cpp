@@ -11,7 +11,7 @@
 
 #include "latnav/io/LayerStack.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 namespace {
 
 using core::kPi;
@@ -483,7 +483,7 @@ TEST(GroundProjection, WritesClassLayersAndALabelLayerToALayerStack) {
   for (int v = 0; v < k.height; ++v)
     for (int u = 0; u < k.width / 2; ++u) img(u, v) = kRoad;  // left half road
   ASSERT_TRUE(proj.addKeyframe(img, robotCamera(0.0, 0.0, 0.0)));
-  LayerStack stack(kGrid);
+  io::LayerStack stack(kGrid);
   ASSERT_TRUE(stack.add({"obstacle", "binary", "1"}, core::Grid<float>(kGrid, 0.0f)));
   ASSERT_TRUE(proj.addToLayerStack(stack));
   ASSERT_EQ(stack.size(), 6u);
@@ -504,7 +504,7 @@ TEST(GroundProjection, WritesClassLayersAndALabelLayerToALayerStack) {
   ASSERT_FALSE(again);
   EXPECT_EQ(again.error().message, "ground projection: the layer stack already has a layer 'road'");
   EXPECT_EQ(stack.size(), 6u);
-  LayerStack other(core::GridGeometry{10, 10, 0.25, {0.0, 0.0}});
+  io::LayerStack other(core::GridGeometry{10, 10, 0.25, {0.0, 0.0}});
   auto mismatch = proj.addToLayerStack(other);
   ASSERT_FALSE(mismatch);
   EXPECT_NE(mismatch.error().message.find("is not the projection's"), std::string::npos) << mismatch.error().message;
@@ -546,4 +546,4 @@ TEST(GroundProjection, BadInputIsAnError) {
 }
 
 }  // namespace
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

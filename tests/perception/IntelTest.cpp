@@ -6,7 +6,7 @@
 #include <numbers>
 #include <random>
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 namespace {
 
 std::size_t countSet(const core::Grid<std::uint8_t>& m) {
@@ -230,4 +230,4 @@ TEST(IntelMaps, ZonesOfDangerInTheStandardStack) {
 }
 
 }  // namespace
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

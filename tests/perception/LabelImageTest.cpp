@@ -12,7 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 namespace {
 
 namespace fs = std::filesystem;
@@ -393,4 +393,4 @@ TEST(Rugd, AllThreeImagesDecodeWithUnderOnePercentUnknownPixels) {
 }
 
 }  // namespace
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

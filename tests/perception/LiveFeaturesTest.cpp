@@ -7,7 +7,7 @@
 
 #include "latnav/costlayers/LogOddsLayer.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 namespace {
 
 FeatureSet standardSet() {
@@ -35,7 +35,7 @@ TEST(LiveFeatures, WindowRebuildEqualsAFullRebuildAndTouchesOnlyTheKernelReach) 
   FeatureStack stack = buildFeatureStack(set, maps).value();
   const FeatureStack before = stack;
   // Change a 6 x 4 block of one map, rebuild its window only.
-  const CellWindow changed{40, 30, 46, 34};
+  const costlayers::CellWindow changed{40, 30, 46, 34};
   for (int y = changed.y0; y < changed.y1; ++y)
     for (int x = changed.x0; x < changed.x1; ++x) maps.at("road")(x, y) ^= 1;
   auto w = rebuildFeatureStackWindow(stack, set, maps, changed);
@@ -67,7 +67,7 @@ TEST(LiveFeatures, SensorInputsUpdateTheMapsTheObservedAndTheSolidCells) {
   auto live = LiveFeatures::create(standardSet(), std::move(proj));
   ASSERT_TRUE(live.hasValue()) << live.error().message;
   EXPECT_FALSE(live->dirty());
-  EXPECT_EQ(live->update().value(), CellWindow{});  // nothing changed: nothing rebuilt
+  EXPECT_EQ(live->update().value(), costlayers::CellWindow{});  // nothing changed: nothing rebuilt
   // The camera at (2, 10) looking along +x sees "building" (id 2): solid, observed, in `obstacle`.
   ASSERT_TRUE(live->addKeyframe(LabelImage(64, 48, 2), {2.0, 10.0, 1.5, 0.0, 30.0 * core::kPi / 180.0, 0.0}).hasValue());
   EXPECT_TRUE(live->dirty());
@@ -84,10 +84,10 @@ TEST(LiveFeatures, SensorInputsUpdateTheMapsTheObservedAndTheSolidCells) {
   EXPECT_EQ(live->maps().at("road")(c.x, c.y), 1);
   EXPECT_EQ((*live->solid())(c.x, c.y), 0);
   // The LiDAR: returns at 10.1 m from (5, 10): the cell hit straight ahead is occupied, hence solid.
-  LogOddsLayer::Params lp;
-  LogOddsLayer lidar("obstacles", lp);
+  costlayers::LogOddsLayer::Params lp;
+  costlayers::LogOddsLayer lidar("obstacles", lp);
   ASSERT_TRUE(lidar.configure(g).hasValue());
-  LaserScan scan;
+  io::LaserScan scan;
   scan.sensorPose = {5.0, 10.0, 0.0};
   scan.angleMin_rad = -0.2;
   scan.angleIncrement_rad = 0.01;
@@ -116,13 +116,13 @@ TEST(LiveFeatures, SensorInputsUpdateTheMapsTheObservedAndTheSolidCells) {
   EXPECT_EQ(live->stack().get(), before);
   EXPECT_LT(worstDifference(*live->stack(), buildFeatureStack(live->featureSet(), live->maps()).value()), 1e-6);
   // Another geometry's layer is refused, naming both sizes.
-  LogOddsLayer other("o", lp);
+  costlayers::LogOddsLayer other("o", lp);
   ASSERT_TRUE(other.configure(core::GridGeometry{10, 10, 0.25, {0.0, 0.0}}).hasValue());
-  auto bad = live->updateObstacles(other, CellWindow{0, 0, 10, 10});
+  auto bad = live->updateObstacles(other, costlayers::CellWindow{0, 0, 10, 10});
   ASSERT_FALSE(bad.hasValue());
   EXPECT_NE(bad.error().message.find("10 x 10"), std::string::npos) << bad.error().message;
   EXPECT_NE(bad.error().message.find("80 x 80"), std::string::npos) << bad.error().message;
 }
 
 }  // namespace
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

@@ -20,7 +20,7 @@
 
 #include "latnav/io/RosMap.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 namespace {
 
 using latnav::testing::CliRun;
@@ -70,9 +70,9 @@ const Box kPillar{4.52, 3.52, 5.52, 4.52};
 
 // A wall 3.02 m in front of a sensor at (1, 2), 0.5 m up, facing +x: points y in [-1, 1],
 // 0.1 to 1.0 m above the ground.
-PointCloud wallCloud() {
-  PointCloud c;
-  c.frame = PointCloud::Frame::Sensor;
+io::PointCloud wallCloud() {
+  io::PointCloud c;
+  c.frame = io::PointCloud::Frame::Sensor;
   c.sensorPose = {1.0, 2.0, 0.0};
   c.sensorHeight_m = 0.5;
   for (int i = 0; i <= 40; ++i)
@@ -80,12 +80,12 @@ PointCloud wallCloud() {
   return c;
 }
 
-ScanLogData simulatedRoom() {
-  ScanLogData log;
+io::ScanLogData simulatedRoom() {
+  io::ScanLogData log;
   log.source = "room";
   for (int k = 0; k < 60; ++k) {
     const double phi = core::kTwoPi * k / 60.0;
-    LaserScan s;
+    io::LaserScan s;
     s.time_s = 0.1 * k;
     s.sensorPose = {5.02 + 3.0 * std::cos(phi), 4.02 + 2.0 * std::sin(phi), phi + 0.3};
     s.angleMin_rad = -core::kPi;
@@ -114,7 +114,7 @@ double distanceToStructure(core::Point2 p) {
 }
 
 TEST(MapBuild, SimulatedRoomHasOccupiedWallsAndFreeInside) {
-  const ScanLogData log = simulatedRoom();
+  const io::ScanLogData log = simulatedRoom();
   MapBuildParams p;
   p.resolution_m = 0.05;
   auto geometry = mapBounds(log, p);
@@ -166,7 +166,7 @@ TEST(MapBuild, SimulatedRoomHasOccupiedWallsAndFreeInside) {
 }
 
 TEST(MapBuild, WritesRosMapAndPng) {
-  const ScanLogData log = simulatedRoom();
+  const io::ScanLogData log = simulatedRoom();
   MapBuildParams p;
   p.resolution_m = 0.1;
   auto layer = buildMap(log, p);
@@ -174,7 +174,7 @@ TEST(MapBuild, WritesRosMapAndPng) {
   const std::string yaml = tmp("room.yaml").string(), png = tmp("room.png").string();
   ASSERT_TRUE(writeMapYaml(**layer, yaml, p));
   ASSERT_TRUE(writeMapPng(**layer, png, p));
-  auto back = readRosMap(yaml);
+  auto back = io::readRosMap(yaml);
   ASSERT_TRUE(back) << back.error().message;
   EXPECT_EQ(back->occupancy.geometry().width, (*layer)->geometry().width);
   EXPECT_NEAR(back->occupancy.geometry().origin.x, (*layer)->geometry().origin.x, 1e-9);
@@ -209,7 +209,7 @@ TEST(MapBuild, RealLogsGiveGoodMaps) {
   };
   for (const Case& c : {Case{"aces", 0.05, 0.45}, Case{"aces", 0.1, 0.55}, Case{"csail", 0.05, 0.58},
                         Case{"csail", 0.1, 0.63}}) {
-    auto log = readCarmenLog(data() + "/lidar/" + c.log + "-corrected.log.gz");
+    auto log = io::readCarmenLog(data() + "/lidar/" + c.log + "-corrected.log.gz");
     ASSERT_TRUE(log) << log.error().message;
     MapBuildParams p;
     p.resolution_m = c.resolution;
@@ -227,10 +227,10 @@ TEST(MapBuild, RealLogsGiveGoodMaps) {
     EXPECT_GT(s.largestFreeComponentFraction(), 0.97) << what;
     EXPECT_GT(s.free, 80'000u) << what;
     if (c.resolution > 0.07) continue;
-    ScanLogData noisy = *log;
+    io::ScanLogData noisy = *log;
     std::mt19937 rng(11);
     std::normal_distribution<double> n(0.0, 1.0);
-    for (LaserScan& scan : noisy.scans) {
+    for (io::LaserScan& scan : noisy.scans) {
       scan.sensorPose.x += 0.1 * n(rng);
       scan.sensorPose.y += 0.1 * n(rng);
       scan.sensorPose.theta += 0.01 * n(rng);
@@ -244,12 +244,12 @@ TEST(MapBuild, RealLogsGiveGoodMaps) {
 }
 
 TEST(MapBuild, ErrorsNameTheProblem) {
-  ScanLogData empty;
+  io::ScanLogData empty;
   empty.source = "empty.log";
   auto e = buildMap(empty, {});
   ASSERT_FALSE(e);
   EXPECT_NE(e.error().message.find("empty.log: no laser scans"), std::string::npos) << e.error().message;
-  const ScanLogData log = simulatedRoom();
+  const io::ScanLogData log = simulatedRoom();
   MapBuildParams tiny;
   tiny.resolution_m = 0.001;
   tiny.maxCells = 1'000'000;
@@ -269,7 +269,7 @@ TEST(MapBuild, ErrorsNameTheProblem) {
   ASSERT_FALSE(bl);
   EXPECT_NE(bl.error().message.find("map build: log_odds parameter 'clearing_range_m'"), std::string::npos)
       << bl.error().message;
-  ScanLogData nanPose = log;
+  io::ScanLogData nanPose = log;
   nanPose.scans[7].sensorPose.y = std::nan("");
   auto np = buildMap(nanPose, {});
   ASSERT_FALSE(np);
@@ -282,23 +282,23 @@ TEST(MapBuild, ErrorsNameTheProblem) {
 }
 
 TEST(MapBuild, PointCloudsExtendTheBoundsAndMarkTheWall) {
-  const PointCloud wall = wallCloud();
-  const PcdCloud pcd{"wall.pcd", wall, wall.points.size(), 0};
+  const io::PointCloud wall = wallCloud();
+  const io::PcdCloud pcd{"wall.pcd", wall, wall.points.size(), 0};
   MapBuildParams p;
-  auto g = mapBounds(ScanLogData{}, {pcd}, p);
+  auto g = mapBounds(io::ScanLogData{}, {pcd}, p);
   ASSERT_TRUE(g) << g.error().message;
   // Sensor at (1, 2), wall points 3 m ahead along +x: x in [0, 4 + 1 m padding].
   EXPECT_NEAR(g->origin.x, 0.0, 1e-9);
   EXPECT_NEAR(g->origin.x + g->widthMeters(), 5.05, 0.05 + 1e-9);
-  auto layer = buildMap(ScanLogData{}, {pcd}, p);
+  auto layer = buildMap(io::ScanLogData{}, {pcd}, p);
   ASSERT_TRUE(layer) << layer.error().message;
-  LogOddsLayer direct("direct", p.layer);
+  costlayers::LogOddsLayer direct("direct", p.layer);
   ASSERT_TRUE(direct.configure(*g));
   direct.integratePointCloud(wall);
   EXPECT_EQ((*layer)->counters().cellVisits, direct.counters().cellVisits);
   const auto wallCell = g->worldToCell({4.02, 2.0}).value();
   EXPECT_GE((*layer)->hits(wallCell.x, wallCell.y), 1u);
-  auto none = mapBounds(ScanLogData{"empty.log", {}, 0}, {}, p);
+  auto none = mapBounds(io::ScanLogData{"empty.log", {}, 0}, {}, p);
   ASSERT_FALSE(none);
   EXPECT_NE(none.error().message.find("empty.log: no laser scans"), std::string::npos) << none.error().message;
 }
@@ -317,7 +317,7 @@ TEST(MapBuild, CommandLine) {
   EXPECT_TRUE(fs::exists(yaml));
   EXPECT_TRUE(fs::exists(tmp("cli_map.pgm")));
   EXPECT_TRUE(fs::exists(png));
-  auto back = readRosMap(yaml.string());
+  auto back = io::readRosMap(yaml.string());
   ASSERT_TRUE(back) << back.error().message;
   EXPECT_DOUBLE_EQ(back->occupancy.geometry().resolution_m, 0.1);
   CliRun json = latnav("--json map build --scans " + fixture + " --resolution 0.1 --max-range 2.6 --out " + yaml.string());
@@ -335,18 +335,18 @@ TEST(MapBuild, CommandLine) {
   EXPECT_NE(help.out.find("--clouds"), std::string::npos) << help.out;
 
   // Point clouds, alone and beside the scans.
-  PointCloud wall = wallCloud();
+  io::PointCloud wall = wallCloud();
   const fs::path a = tmp("cli_a.pcd"), b = tmp("cli_b.pcd");
-  ASSERT_TRUE(writePcd(wall, a.string(), PcdData::Binary));
+  ASSERT_TRUE(io::writePcd(wall, a.string(), io::PcdData::Binary));
   wall.points.push_back({std::numeric_limits<float>::quiet_NaN(), 0.0f, 0.0f});
-  ASSERT_TRUE(writePcd(wall, b.string(), PcdData::Ascii));
+  ASSERT_TRUE(io::writePcd(wall, b.string(), io::PcdData::Ascii));
   CliRun clouds = latnav("--json map build --clouds " + a.string() + " " + b.string() + " --resolution 0.05 --out " +
                          yaml.string());
   EXPECT_EQ(clouds.code, 0) << clouds.out;
   EXPECT_NE(clouds.out.find("\"clouds\": 2"), std::string::npos) << clouds.out;
   EXPECT_NE(clouds.out.find("\"cloud_points_skipped\": 1"), std::string::npos) << clouds.out;
   EXPECT_NE(clouds.out.find("\"scans\": 0"), std::string::npos) << clouds.out;
-  auto cloudMap = readRosMap(yaml.string());
+  auto cloudMap = io::readRosMap(yaml.string());
   ASSERT_TRUE(cloudMap) << cloudMap.error().message;
   CliRun mixed = latnav("map build --scans " + fixture + " --clouds " + a.string() + " --resolution 0.1 --out " + yaml.string());
   EXPECT_EQ(mixed.code, 0) << mixed.out;
@@ -365,4 +365,4 @@ TEST(MapBuild, CommandLine) {
 }
 
 }  // namespace
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

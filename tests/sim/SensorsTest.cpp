@@ -234,7 +234,7 @@ World roadWorld() {
   return w;
 }
 
-constexpr costlayers::CameraPose kCamera{10.0, 20.0, 1.2, 0.0, 0.35, 0.0};
+constexpr perception::CameraPose kCamera{10.0, 20.0, 1.2, 0.0, 0.35, 0.0};
 
 TEST(SensorsTest, CameraRendersGroundTruth) {
   const World w = roadWorld();
@@ -243,7 +243,7 @@ TEST(SensorsTest, CameraRendersGroundTruth) {
   const auto image = renderLabels(w, kCamera, p, rng).value();
   ASSERT_EQ(image.width, 160);
   ASSERT_EQ(image.height, 120);
-  const costlayers::PosedCamera camera(p.intrinsics, kCamera);
+  const perception::PosedCamera camera(p.intrinsics, kCamera);
   int labelled = 0, paved = 0;
   for (int v = 0; v < image.height; ++v)
     for (int u = 0; u < image.width; ++u) {
@@ -289,7 +289,7 @@ TEST(SensorsTest, CameraRendersGroundTruth) {
   EXPECT_EQ(classes.classOf(u8(Terrain::Building)), classes.classIndex("building"));
   EXPECT_EQ(classes.classOf(u8(Terrain::Tree)), classes.classIndex("tree"));
   EXPECT_EQ(classes.classOf(u8(Terrain::Obstacle)), classes.classIndex("obstacle"));
-  EXPECT_EQ(classes.classOf(kVoidLabel), costlayers::TerrainClassTable::kNoClass);
+  EXPECT_EQ(classes.classOf(kVoidLabel), perception::TerrainClassTable::kNoClass);
 }
 
 TEST(SensorsTest, CameraConfusion) {
@@ -327,7 +327,7 @@ TEST(SensorsTest, CameraBoundaryBlur) {
   p.boundaryBlur_m = 0.5;
   std::mt19937_64 rng(11);
   const auto image = renderLabels(w, kCamera, p, rng).value();
-  const costlayers::PosedCamera camera(p.intrinsics, kCamera);
+  const perception::PosedCamera camera(p.intrinsics, kCamera);
   int changed = 0;
   for (int v = 0; v < image.height; ++v)
     for (int u = 0; u < image.width; ++u) {
@@ -426,7 +426,7 @@ TEST(SensorsTest, SenseAlongRatesKeyframesAndMounts) {
 
   // The scans map the building through the log-odds layer, and not the road.
   const core::GridGeometry coarse{80, 80, 0.5, {0.0, 0.0}};
-  const auto obstacle = costlayers::obstacleFromScans(log.scans, coarse).value();
+  const auto obstacle = perception::obstacleFromScans(log.scans, coarse).value();
   int buildingMarked = 0;
   for (int x = 24; x < 28; ++x)  // the building's south face (noise puts some returns just before it)
     buildingMarked += (obstacle(x, 48) != 0 || obstacle(x, 47) != 0) ? 1 : 0;
@@ -435,7 +435,7 @@ TEST(SensorsTest, SenseAlongRatesKeyframesAndMounts) {
   EXPECT_EQ(obstacle(30, 30), 0);
 
   // The keyframes project back to the road.
-  auto proj = costlayers::GroundProjection::create(coarse, rig.camera.intrinsics, simTerrainClasses()).value();
+  auto proj = perception::GroundProjection::create(coarse, rig.camera.intrinsics, simTerrainClasses()).value();
   for (const auto& [image, pose] : log.keyframes) ASSERT_TRUE(proj.addKeyframe(image, pose).hasValue());
   EXPECT_EQ(proj.labels()(24, 40), proj.classes().classIndex("road"));
   EXPECT_EQ(proj.labels()(24, 34), proj.classes().classIndex("grass"));

@@ -13,11 +13,11 @@ namespace latnav::costlayers::detail {
 //! offset from the sensor). Points in the sensor frame are rotated and shifted first. The sensor
 //! pose must be finite.
 template <typename F>
-void forEachCloudReturn(const PointCloud& cloud, const LogOddsLayer::Params& params, F&& f) {
+void forEachCloudReturn(const io::PointCloud& cloud, const LogOddsLayer::Params& params, F&& f) {
   const core::Pose2& p = cloud.sensorPose;
   const double c = std::cos(p.theta), s = std::sin(p.theta);
-  const bool sensorFrame = cloud.frame == PointCloud::Frame::Sensor;
-  for (const Point3f& q : cloud.points) {
+  const bool sensorFrame = cloud.frame == io::PointCloud::Frame::Sensor;
+  for (const io::Point3f& q : cloud.points) {
     double wx = q.x, wy = q.y, wz = q.z;
     if (sensorFrame) {
       wx = p.x + c * q.x - s * q.y;

@@ -107,8 +107,8 @@ class LogOddsLayer : public CostLayer {
   //! Bounding window of the cells touched by beams since the last update that covered it.
   CellWindow dirtyWindow() const override { return dirty_; }
 
-  void integrateScan(const LaserScan& scan);
-  void integratePointCloud(const PointCloud& cloud);
+  void integrateScan(const io::LaserScan& scan);
+  void integratePointCloud(const io::PointCloud& cloud);
   //! One beam between world points [m]: hit: `to` is a return (its cell gets the hit); otherwise
   //! the beam only clears up to and including the cell of `to`.
   void integrateBeam(core::Point2 from, core::Point2 to, bool hit);

@@ -40,7 +40,7 @@ struct Nav2ExportOptions {
 
 struct Nav2Costmap {
   core::Grid<std::uint8_t> codes;  //!< on the map's geometry, row = y
-  Nav2CostScale scale;
+  io::Nav2CostScale scale;
   double maxCost = 1.0;          //!< the cost of level 252 (1 when no cell has a positive finite cost)
   float unknownCost = 0.0f;      //!< the map's unknown cost: what the planner gives code 255 cells
   std::string source;            //!< "master", or the exported layers: "layers inflation, reward"

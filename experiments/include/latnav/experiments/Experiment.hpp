@@ -37,7 +37,7 @@
 #include "latnav/sim/Sensors.hpp"
 #include "latnav/sim/World.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 
 //! Who drives a run of a trial: the demonstrator, the two planners of the paper, or one of the
 //! further profiles (ExperimentSetup::extraProfiles; issue 10's baselines).
@@ -58,8 +58,8 @@ std::vector<TrialStep> trialProtocol(int trials);
 
 //! Everything the runs share, fixed before any result is looked at.
 struct ExperimentSetup {
-  DemonstratorParams demonstrator;  //!< sim/demonstrator.yaml
-  SensorRig rig;
+  sim::DemonstratorParams demonstrator;  //!< sim/demonstrator.yaml
+  sim::SensorRig rig;
   navstack::Profile baseline;       //!< profiles/baseline.yaml
   navstack::Profile ioc;            //!< profiles/ioc.yaml
   //! Further profiles (e.g. profiles/grid.yaml, rrtstar.yaml): per trial, after its ground truth,
@@ -109,7 +109,7 @@ core::Expected<navstack::Profile> loadTrialProfile(const std::string& file);
 
 //! A grid at `resolution_m` covering the box around the points grown by margin_m, clipped to the
 //! world, its origin a multiple of the resolution.
-core::GridGeometry areaAround(const World& world, const std::vector<core::Point2>& points, double margin_m,
+core::GridGeometry areaAround(const sim::World& world, const std::vector<core::Point2>& points, double margin_m,
                               double resolution_m);
 
 struct DemoRecord {
@@ -138,8 +138,8 @@ struct TrainedBehaviour {
   double plannedLogLikelihood = std::numeric_limits<double>::quiet_NaN();
   double seconds = 0.0;
   //! Feature maps of the first demonstration (for figures).
-  std::shared_ptr<const costlayers::FeatureStack> firstDemoFeatures;
-  costlayers::BinaryMaps firstDemoMaps;
+  std::shared_ptr<const perception::FeatureStack> firstDemoFeatures;
+  perception::BinaryMaps firstDemoMaps;
 };
 
 //! Demonstrations between each pair of waypoints (from, to) and the recorded ones, each on its own sensed maps, then
@@ -147,8 +147,8 @@ struct TrainedBehaviour {
 //! a demonstration the learner rejects (named), training that fails outright.
 //! `recorded`: demonstrations given as trajectories (a user's own, e.g. GPS logs converted to the
 //! world's frame), named; the robot's sensors run along them as along the demonstrator's.
-core::Expected<TrainedBehaviour> trainBehaviour(const World& world, DemoBehaviour behaviour,
-                                                const costlayers::FeatureSet& featureSet,
+core::Expected<TrainedBehaviour> trainBehaviour(const sim::World& world, sim::DemoBehaviour behaviour,
+                                                const perception::FeatureSet& featureSet,
                                                 const std::vector<std::pair<std::string, std::string>>& pairs,
                                                 const ExperimentSetup& setup, std::uint64_t seed,
                                                 const std::vector<std::pair<std::string, core::Trajectory>>& recorded = {});
@@ -176,7 +176,7 @@ struct SiteResult {
   std::vector<RunRecord> runs;
   core::GridGeometry geometry;
   //! The maps after the last run, and the learned cost on them (for figures).
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   core::Grid<float> iocCost;
   //! The learned cost per cell length, averaged over the observed, non-solid cells 0.5 to 2.5 m
   //! from a building (the camera's building map; without one, a solid cell) (near) and farther
@@ -201,8 +201,8 @@ struct SiteResult {
 //! RunRecord::extra its index), in that trial's ground-truth direction; SiteResult::extras
 //! summarises them. Errors: unknown waypoints, a ground-truth drive that fails (the world admits no
 //! path: the site is unusable), an extra profile whose stack cannot be built (named).
-core::Expected<SiteResult> runSite(const World& world, const std::string& from, const std::string& to,
-                                   DemoBehaviour behaviour, const learn::Behaviour& learned,
+core::Expected<SiteResult> runSite(const sim::World& world, const std::string& from, const std::string& to,
+                                   sim::DemoBehaviour behaviour, const learn::Behaviour& learned,
                                    const ExperimentSetup& setup, int trials, std::uint64_t seed);
 
 //! `latnav compare` in the simulator: any profiles (each with an ioc_reward layer gets `learned`
@@ -230,15 +230,15 @@ struct ProfileComparison {
   core::GridGeometry geometry;
   std::vector<core::Trajectory> groundTruths;  //!< one per trial
   std::vector<Run> runs;
-  costlayers::BinaryMaps maps;  //!< after the last run
+  perception::BinaryMaps maps;  //!< after the last run
   core::Grid<float> rewardCost; //!< the learned cost per cell on those maps (empty when it cannot be built)
 };
 
 //! Errors: no profiles, trials < 1, a ground-truth drive that fails, sensing or stack errors.
-core::Expected<ProfileComparison> compareProfiles(const World& world, core::Point2 from, core::Point2 to,
+core::Expected<ProfileComparison> compareProfiles(const sim::World& world, core::Point2 from, core::Point2 to,
                                                   const std::vector<navstack::Profile>& profiles,
-                                                  const learn::Behaviour& learned, DemoBehaviour groundTruthBehaviour,
+                                                  const learn::Behaviour& learned, sim::DemoBehaviour groundTruthBehaviour,
                                                   const std::optional<core::Trajectory>& groundTruth,
                                                   const ExperimentSetup& setup, int trials, std::uint64_t seed);
 
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

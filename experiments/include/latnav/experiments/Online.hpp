@@ -19,7 +19,7 @@
 //! errors naming the line.
 //!
 //! A test step plans from the test's first waypoint to its second with the IOC stack and the
-//! weights deployed at that moment, drives the plan (sim::drive) and scores the executed
+//! weights deployed at that moment, drives the plan (drive) and scores the executed
 //! trajectory by its MHD to the demonstrator's drive between the same waypoints (edge of road;
 //! zone avoidance once the zones have appeared). The robot then stands at the test's goal. Before
 //! the "intel" event the zones are unknown: the avoidance map is empty, and the demonstrator
@@ -45,7 +45,7 @@
 #include "latnav/perception/FeatureStack.hpp"
 #include "latnav/sim/World.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 
 inline constexpr int kEventFormatVersion = 1;
 
@@ -74,7 +74,7 @@ core::Expected<EventStream> readEventStream(const std::string& path);
 std::string formatEventStream(const EventStream& stream);
 core::Status writeEventStream(const EventStream& stream, const std::string& path);
 
-//! The robot's pose after driving (v, w) for dt from `pose` (midpoint heading, as sim::drive).
+//! The robot's pose after driving (v, w) for dt from `pose` (midpoint heading, as drive).
 core::Pose2 integrateUnicycle(const core::Pose2& pose, double v, double w, double dt);
 
 //! The operator side of a session without the world: applies events to the pose and the trigger
@@ -123,20 +123,20 @@ struct ScenarioOptions {
 //! Picks the scenario from the training area's waypoints: demonstrations and tests whose
 //! edge-of-road routes exist; zone demonstrations and tests whose edge-of-road routes meet a zone.
 //! Errors: no training area, too few waypoints, no route meeting a zone.
-core::Expected<Scenario> chooseScenario(const World& world, const ExperimentSetup& setup, const ScenarioOptions& options);
+core::Expected<Scenario> chooseScenario(const sim::World& world, const ExperimentSetup& setup, const ScenarioOptions& options);
 
 //! The scripted operator: drives to each demonstration's start with the left trigger (the
 //! demonstrator's edge-of-road route), demonstrates it with both triggers (the demonstrator's plan
 //! tracked by the PathTracker; its (v, w) commands at rate_hz), releases, and puts the test and
 //! intel events in the scenario's order: 3 demonstrations, test, 4th demonstration, test, intel,
 //! 2 zone demonstrations, 2 zone tests.
-core::Expected<EventStream> scriptEvents(const World& world, const ExperimentSetup& setup, const Scenario& scenario,
+core::Expected<EventStream> scriptEvents(const sim::World& world, const ExperimentSetup& setup, const Scenario& scenario,
                                          const ScenarioOptions& options);
-core::Expected<EventStream> scriptScenario(const World& world, const ExperimentSetup& setup,
+core::Expected<EventStream> scriptScenario(const sim::World& world, const ExperimentSetup& setup,
                                            const ScenarioOptions& options);
 
 struct OnlineConfig {
-  costlayers::FeatureSet featureSet;  //!< the behaviour's features (features/standard.yaml)
+  perception::FeatureSet featureSet;  //!< the behaviour's features (features/standard.yaml)
   navstack::Profile profile;          //!< the IOC profile tests plan with
   //! DemonstrationStore folder. An existing store is resumed: its demonstrations are sensed
   //! again along their trajectories (the robot's maps) and trained on before the first event.
@@ -187,13 +187,13 @@ struct OnlineResult {
 
 //! Runs the stream in the world. Errors name the event's index and what failed (a demonstration
 //! the learner rejects, an unknown waypoint, a drive off the map).
-core::Expected<OnlineResult> runOnlineSession(const World& world, const EventStream& events,
+core::Expected<OnlineResult> runOnlineSession(const sim::World& world, const EventStream& events,
                                               const ExperimentSetup& setup, const OnlineConfig& config);
 
 //! step_NN_<kind>.png per step (aerial picture: demonstrations so far yellow, the test's
 //! demonstrator drive white, its plan cyan, its executed trajectory blue; zones only once they
 //! appeared), online.md (the MHD table) and online.json.
-core::Status writeOnlineReport(const World& world, const OnlineResult& result, const std::string& folder);
+core::Status writeOnlineReport(const sim::World& world, const OnlineResult& result, const std::string& folder);
 std::string onlineMarkdown(const OnlineResult& result);
 
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

@@ -32,7 +32,7 @@
 #include "latnav/experiments/Experiment.hpp"
 #include "latnav/sim/World.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 
 struct SuiteOptions {
   std::string root = ".";   //!< latnav's source or share folder (profiles/, features/, sim/)
@@ -74,7 +74,7 @@ struct PaperRow {
 
 struct ExperimentOutcome {
   std::string name, title;
-  DemoBehaviour behaviour = DemoBehaviour::EdgeOfRoad;
+  sim::DemoBehaviour behaviour = sim::DemoBehaviour::EdgeOfRoad;
   std::string worldName;  //!< "A" or "B"
   std::vector<SiteResult> sites;
   std::vector<PaperRow> paper;  //!< parallel to sites where the paper has a row
@@ -211,7 +211,7 @@ struct CustomExperimentOptions {
   std::string world;       //!< world folder
   std::string featureSet;  //!< feature set YAML
   std::string name = "custom";
-  DemoBehaviour behaviour = DemoBehaviour::EdgeOfRoad;  //!< the demonstrator's (ground truth, pairs)
+  sim::DemoBehaviour behaviour = sim::DemoBehaviour::EdgeOfRoad;  //!< the demonstrator's (ground truth, pairs)
   std::vector<std::pair<std::string, std::string>> demoPairs;
   std::vector<std::string> demoFiles;
   std::vector<std::pair<std::string, std::string>> sites;
@@ -227,7 +227,7 @@ core::Expected<SuiteReport> runCustomExperiment(const CustomExperimentOptions& o
 
 //! Sites for a world: pairs of lettered waypoints outside the training area, straight-line
 //! distance in [minDistance_m, maxDistance_m], in a seeded order.
-std::vector<std::pair<std::string, std::string>> candidateSites(const World& world, double minDistance_m,
+std::vector<std::pair<std::string, std::string>> candidateSites(const sim::World& world, double minDistance_m,
                                                                 double maxDistance_m, std::uint64_t seed);
 
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

@@ -55,7 +55,7 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/experiments/PaperSuite.hpp"
 
-namespace latnav::sim {
+namespace latnav::experiments {
 
 //! One combination of the parameter axes (unset: the suite's default).
 struct SweepVariant {
@@ -201,4 +201,4 @@ struct SweepCollection {
 //! gap_intervals.png. Unfinished cells are listed, not an error; no finished cell at all is one.
 core::Expected<SweepCollection> collectSweep(const std::string& dir);
 
-}  // namespace latnav::sim
+}  // namespace latnav::experiments

@@ -27,7 +27,7 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::io {
 
 struct RosMap;
 
@@ -91,4 +91,4 @@ std::vector<std::string> layerFileNames(const LayerStack& stack);
 //! map; metadata records the source YAML, mode and thresholds.
 core::Expected<LayerStack> layerStackFromRosMap(const RosMap& map);
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <limits>
 
-namespace latnav::costlayers {
+namespace latnav::io {
 
 //! Nav2 costmap_2d's codes (nav2_costmap_2d/cost_values.hpp).
 inline constexpr std::uint8_t kNav2FreeSpace = 0;
@@ -31,4 +31,4 @@ std::uint8_t encodeNav2Cost(float cost, double costPerLevel);
 //! The latnav cost of a code (NaN for 255).
 float decodeNav2Cost(std::uint8_t code, const Nav2CostScale& scale);
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

@@ -33,7 +33,7 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/io/ScanLog.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::io {
 
 //! First line of the PCD files written (a comment, as PCL writes it).
 inline constexpr std::string_view kPcdCommentLine = "# .PCD v0.7 - Point Cloud Data file format";
@@ -62,4 +62,4 @@ std::string formatPcd(const PointCloud& cloud, PcdData data);
 //! Writes the cloud atomically. Errors: a non-finite sensor pose or height, a file system error.
 core::Status writePcd(const PointCloud& cloud, const std::string& path, PcdData data = PcdData::Binary);
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

@@ -3,7 +3,7 @@
 //! a nav_msgs/Odometry or sensor_msgs/NavSatFix topic into a core::Trajectory, cut into
 //! demonstrations by a joystick trigger (a sensor_msgs/Joy topic: recording while every listed
 //! button is held) and/or a time window; sensor_msgs/LaserScan messages into a
-//! costlayers::ScanLogData and sensor_msgs/PointCloud2 messages into point clouds, with the sensor
+//! io::ScanLogData and sensor_msgs/PointCloud2 messages into point clouds, with the sensor
 //! pose at each message interpolated from the trajectory topic; sensor_msgs/Image label images
 //! with their sensor_msgs/CameraInfo into keyframes for GroundProjection (readBagLabelImages). TF
 //! (tf2_msgs) is not read: give the sensor's mount as an offset in the robot frame. ROS headers stay inside io/src: the API is latnav
@@ -113,7 +113,7 @@ struct BagScanOptions {
 //! interpolated (yaw along the shorter arc) between the two odometry poses around it; scans
 //! outside the span are counted in skippedLines. Ranges below the scan's range_min become NaN (no
 //! return); rangeMax_m is the scan's range_max; source is the bag path.
-core::Expected<costlayers::ScanLogData> readBagScans(const std::string& bagPath, const BagScanOptions& options);
+core::Expected<io::ScanLogData> readBagScans(const std::string& bagPath, const BagScanOptions& options);
 
 struct BagCloudOptions {
   std::string cloudTopic = "/points";
@@ -129,7 +129,7 @@ struct BagCloudOptions {
 //! infinite coordinate, or beyond 1e7 m, are skipped and counted (PcdCloud::skippedPoints).
 //! source: "BAG:TOPIC:INDEX". Errors name the bag, topic and message: no x/y/z field, another
 //! field type, big-endian data, data shorter than height x row_step, point_step 0.
-core::Expected<std::vector<costlayers::PcdCloud>> readBagClouds(const std::string& bagPath,
+core::Expected<std::vector<io::PcdCloud>> readBagClouds(const std::string& bagPath,
                                                                 const BagCloudOptions& options);
 
 struct BagLabelImageOptions {
@@ -141,20 +141,20 @@ struct BagLabelImageOptions {
   //! forward, y left, z up, R_robot_camera = Rz(yaw) Ry(pitch) Rx(roll), pitch > 0 looks down. Not
   //! the ROS optical frame (z forward, x right, y down), which the image itself is in: a TF to
   //! `camera_optical_frame` is this mount followed by the fixed rotation roll = -pi/2, yaw = -pi/2.
-  costlayers::CameraPose cameraMount{};
+  perception::CameraPose cameraMount{};
   //! Decodes colour-coded label images (rgb8, bgr8, rgba8, bgra8) by exact colour, as features build
   //! --colours does for PNGs; nullptr: colour images are refused.
-  const costlayers::ColourTable* colours = nullptr;
+  const perception::ColourTable* colours = nullptr;
 };
 
 struct BagLabelImages {
   //! Intrinsics from the CameraInfo topic (width, height, K, plumb_bob D); mounting = cameraMount;
   //! file names the bag and topic; maxRange_m unset (the caller's to choose).
-  costlayers::CameraConfig camera;
+  perception::CameraConfig camera;
   //! The images within the trajectory's time span, in message order: ids, the camera body's
   //! world pose (the trajectory pose interpolated to the stamp, composed with cameraMount as
-  //! costlayers::composePose does for a keyframe list's `robot` pose), stamp, "bag: topic: message i".
-  std::vector<costlayers::LabelKeyframe> keyframes;
+  //! perception::composePose does for a keyframe list's `robot` pose), stamp, "bag: topic: message i".
+  std::vector<perception::LabelKeyframe> keyframes;
   std::size_t images = 0;             //!< messages on the image topic
   std::size_t outsideTrajectory = 0;  //!< images skipped: stamp before the first or after the last pose
   std::size_t unknownPixels = 0;      //!< colour pixels in no colour-table entry (now kUnlabelled)

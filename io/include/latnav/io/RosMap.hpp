@@ -15,7 +15,7 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::io {
 
 enum class RosMapMode { Trinary, Scale, Raw };
 
@@ -59,4 +59,4 @@ core::Status writeRosMapImage(const core::Grid<std::uint8_t>& pixels, const std:
 //! Nearest-neighbour upsampling by an integer factor (a 0.1 m map to 0.025 m: factor 4).
 core::CostGrid upsample(const core::CostGrid& grid, int factor);
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

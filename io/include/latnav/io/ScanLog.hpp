@@ -42,7 +42,7 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Pose2.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::io {
 
 //! The FLASER maximum range when the log has no PARAM robot_front_laser_max [m].
 inline constexpr double kDefaultCarmenMaxRange_m = 50.0;
@@ -118,4 +118,4 @@ core::Expected<ScanLogData> readScanLogs(const std::vector<std::string>& paths, 
 //! The whole file, gunzipped when it is gzip data; the error names the path and the reason.
 core::Expected<std::string> readMaybeCompressedFile(const std::string& path);
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::io

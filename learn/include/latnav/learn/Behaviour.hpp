@@ -45,7 +45,7 @@ struct TrainingRecord {
 
 struct Behaviour {
   std::string name;
-  costlayers::FeatureSet featureSet;
+  perception::FeatureSet featureSet;
   std::vector<double> weights;  //!< in featureSet.featureNames() order
   //! The learner that made it: "grid" (MaxEntIoc.hpp, the paper's) or "lattice" (LatticeMaxEnt.hpp).
   std::string model = "grid";

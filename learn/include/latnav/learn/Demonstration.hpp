@@ -36,7 +36,7 @@ struct DemonstrationOptions {
 //! One demonstration, ready for the learner.
 struct Demonstration {
   std::string name;                                        //!< e.g. the CSV's file name, for messages
-  std::shared_ptr<const costlayers::FeatureStack> stack;   //!< its feature maps
+  std::shared_ptr<const perception::FeatureStack> stack;   //!< its feature maps
   //! 1 where the learner's model may go: not lethal, or lethal but on this demonstration's path.
   core::Grid<std::uint8_t> passable;
   std::vector<core::CellIndex> cells;  //!< 8-connected, no consecutive duplicates, start..goal
@@ -58,12 +58,12 @@ core::Expected<std::vector<core::CellIndex>> rasteriseTrajectory(const core::Tra
 //! Validates and rasterises a demonstration (see the file comment for the rules). `lethal` is
 //! empty (no lethal cells) or on the stack's geometry, nonzero = lethal.
 core::Expected<Demonstration> makeDemonstration(std::string name, const core::Trajectory& trajectory,
-                                                std::shared_ptr<const costlayers::FeatureStack> stack,
+                                                std::shared_ptr<const perception::FeatureStack> stack,
                                                 const core::Grid<std::uint8_t>& lethal,
                                                 const DemonstrationOptions& options = {});
 //! The same from cells already on the stack's grid (the first is the start, the last the goal).
 core::Expected<Demonstration> makeDemonstrationFromCells(std::string name, std::vector<core::CellIndex> cells,
-                                                         std::shared_ptr<const costlayers::FeatureStack> stack,
+                                                         std::shared_ptr<const perception::FeatureStack> stack,
                                                          const core::Grid<std::uint8_t>& lethal,
                                                          const DemonstrationOptions& options = {});
 

@@ -51,7 +51,7 @@ struct HeadingFeatures {
 
 //! The features of `specs` on the stack's grid for the heading bins of `headings`. Errors: an
 //! unknown kind, a source the stack does not have (naming the stack's features).
-core::Expected<HeadingFeatures> computeHeadingFeatures(const costlayers::FeatureStack& stack,
+core::Expected<HeadingFeatures> computeHeadingFeatures(const perception::FeatureStack& stack,
                                                        const std::vector<HeadingFeatureSpec>& specs,
                                                        const primitives::HeadingSet& headings);
 

@@ -133,7 +133,7 @@ struct LatticeDemonstration {
 //! those of makeDemonstration; primitives on another resolution; floors that are not well posed;
 //! no chain within the band; a fit past the bound.
 core::Expected<LatticeDemonstration> makeLatticeDemonstration(
-    std::string name, const core::Trajectory& trajectory, std::shared_ptr<const costlayers::FeatureStack> stack,
+    std::string name, const core::Trajectory& trajectory, std::shared_ptr<const perception::FeatureStack> stack,
     const core::Grid<std::uint8_t>& lethal, primitives::MotionPrimitiveSetPtr primitives,
     const core::Polygon& footprint, const LatticeProjectionOptions& options = {},
     const LatticeModelOptions& model = {}, const DemonstrationOptions& gridOptions = {});
@@ -197,7 +197,7 @@ struct LatticeWarmStart {
 };
 
 //! Parameter count: the stack's features, then kPrimitiveTerms, then the model's heading features.
-std::size_t latticeParameterCount(const costlayers::FeatureStack& stack, const LatticeModelOptions& model = {});
+std::size_t latticeParameterCount(const perception::FeatureStack& stack, const LatticeModelOptions& model = {});
 
 //! LL of one demonstration under `params` and (when given, sized like params) its gradient ADDED
 //! to *gradient. Leaves W and D in ws. Solves for the states whose hard cost from the start
@@ -245,7 +245,7 @@ core::Expected<TrainResult> trainLatticeMaxEnt(const std::vector<LatticeDemonstr
 //! The behaviour a lattice training's parameters [theta; eta; eta_H] make: model lattice, the
 //! cell weights, the primitive terms exp(eta_j), the model's floor and heading features with
 //! their terms exp(eta_H). No training record.
-Behaviour latticeBehaviour(std::string name, const costlayers::FeatureSet& featureSet, const std::vector<double>& params,
+Behaviour latticeBehaviour(std::string name, const perception::FeatureSet& featureSet, const std::vector<double>& params,
                            const LatticeModelOptions& model);
 
 }  // namespace latnav::learn

@@ -137,7 +137,7 @@ struct DemoEvaluation {
 
 //! Per-cell cost c(s) = c_min + exp(theta^T phi(s)) of a stack ([cells] x 1, row-major). Errors:
 //! a theta of the wrong size or not finite.
-core::Expected<core::Grid<float>> cellCosts(const std::vector<double>& theta, const costlayers::FeatureStack& stack);
+core::Expected<core::Grid<float>> cellCosts(const std::vector<double>& theta, const perception::FeatureStack& stack);
 
 //! LL of one demonstration under theta, and (when `gradient` is given, of size theta) its gradient
 //! ADDED to *gradient. Leaves W, D and the expected entries in `ws` (for pictures and sampling).

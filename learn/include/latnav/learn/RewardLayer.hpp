@@ -47,19 +47,19 @@ class IocRewardLayer : public costlayers::CostLayer {
   costlayers::CellWindow dirtyWindow() const override;
 
   //! The feature stack (any geometry; sampled at master cell centres). Marks everything dirty.
-  core::Status setFeatures(std::shared_ptr<const costlayers::FeatureStack> features);
+  core::Status setFeatures(std::shared_ptr<const perception::FeatureStack> features);
   //! Cells where the mask is 0 cost `unobservedCost_per_m` (e.g. the profile's unknown cost)
   //! instead of what an all-zero feature vector costs: the robot has no evidence of their terrain.
   //! (Not NaN: in a sum the layers below would then decide, and a free LiDAR cell costs nothing.)
-  //! On the feature stack's geometry; shared with its owner (costlayers::LiveFeatures::observed()),
+  //! On the feature stack's geometry; shared with its owner (perception::LiveFeatures::observed()),
   //! read at updates. nullptr: every cell known.
   void setObservedMask(std::shared_ptr<const core::Grid<std::uint8_t>> mask, float unobservedCost_per_m);
   //! Cells where the mask is 1 are lethal (+inf): the robot's solid cells (LiDAR occupancy and
-  //! solid camera classes, costlayers::LiveFeatures::solid()), as they were in training, where the
+  //! solid camera classes, perception::LiveFeatures::solid()), as they were in training, where the
   //! learner never entered them. On the feature stack's geometry; nullptr: none.
   void setLethalMask(std::shared_ptr<const core::Grid<std::uint8_t>> mask);
   //! The stack's values changed in place inside `featureWindow` (feature-stack cells, e.g.
-  //! costlayers::LiveFeatures::update()): only the master cells there are recomputed. Call from
+  //! perception::LiveFeatures::update()): only the master cells there are recomputed. Call from
   //! the thread that updates the map.
   void markFeaturesChanged(const costlayers::CellWindow& featureWindow);
   //! New weights, one per feature of the stack; thread-safe. Errors: wrong count, not finite.
@@ -83,13 +83,13 @@ class IocRewardLayer : public costlayers::CostLayer {
   //! features are asked for (headingFeatureComputations() counts them).
   std::shared_ptr<const std::vector<float>> headingCosts(const primitives::HeadingSet& headings) const;
   std::uint64_t headingFeatureComputations() const;
-  std::shared_ptr<const costlayers::FeatureStack> features() const { return features_; }
+  std::shared_ptr<const perception::FeatureStack> features() const { return features_; }
   double scale() const { return scale_; }
 
  private:
   void rebuildIndex();
   double scale_;
-  std::shared_ptr<const costlayers::FeatureStack> features_;
+  std::shared_ptr<const perception::FeatureStack> features_;
   std::atomic<std::shared_ptr<const std::vector<double>>> weights_;
   struct PrimitiveTerms {
     std::vector<double> values;

@@ -19,13 +19,13 @@ namespace latnav::learn {
 //! Paths drawn on top of a picture (cells), each in its own colour (BGR).
 struct DrawnPath {
   std::vector<core::CellIndex> cells;
-  costlayers::Bgr colour{255, 0, 0};
+  perception::Bgr colour{255, 0, 0};
 };
 
 //! Heat map of visits (expected visits per cell, >= 0) over the binary maps (all on one
 //! geometry): log10 of the visits over four decades, inferno colours, transparent where < 1e-4
 //! of the largest.
-core::Status writeVisitationPng(const costlayers::BinaryMaps& overlay, const core::Grid<float>& visits,
+core::Status writeVisitationPng(const perception::BinaryMaps& overlay, const core::Grid<float>& visits,
                                 const std::string& path, int scale = 2, const std::vector<DrawnPath>& paths = {});
 //! A picture in memory: BGR, row-major, 3 bytes per pixel, row 0 the top of the map.
 struct Picture {
@@ -40,6 +40,6 @@ core::Expected<Picture> renderCostPicture(const core::Grid<float>& cellCost, int
 core::Status writeCostPng(const core::Grid<float>& cellCost, const std::string& path, int scale = 2,
                           const std::vector<DrawnPath>& paths = {});
 //! The colour bar of a cost picture: viridis over three decades below the largest finite cost.
-costlayers::ColourBar costColourBar(const core::Grid<float>& cellCost);
+perception::ColourBar costColourBar(const core::Grid<float>& cellCost);
 
 }  // namespace latnav::learn

@@ -23,16 +23,16 @@ struct SiteOptions {
 };
 
 struct SiteFeatures {
-  std::shared_ptr<const costlayers::FeatureStack> stack;
+  std::shared_ptr<const perception::FeatureStack> stack;
   core::Grid<std::uint8_t> lethal;  //!< on the stack's geometry; all 0 when there is no lethal map
-  costlayers::BinaryMaps maps;
+  perception::BinaryMaps maps;
   std::string folder;
 };
 
-core::Expected<SiteFeatures> loadSiteFeatures(const costlayers::FeatureSet& set, const std::string& folder,
+core::Expected<SiteFeatures> loadSiteFeatures(const perception::FeatureSet& set, const std::string& folder,
                                               const SiteOptions& options = {});
 //! The same from binary maps already in memory (the simulator, tests).
-core::Expected<SiteFeatures> siteFeaturesFromMaps(const costlayers::FeatureSet& set, costlayers::BinaryMaps maps,
+core::Expected<SiteFeatures> siteFeaturesFromMaps(const perception::FeatureSet& set, perception::BinaryMaps maps,
                                                   const SiteOptions& options = {});
 
 }  // namespace latnav::learn

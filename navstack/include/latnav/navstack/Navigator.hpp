@@ -34,7 +34,7 @@
 //! layer's feature stack and setBehaviour() / setWeights() swap its weights atomically (the
 //! on-line learner deploys new weights this way); both mark the whole map dirty. With
 //! enablePerception() (a ground projection on the map's geometry and the behaviour's feature
-//! set), addLabelImage() and setIntel() keep the site's binary maps in a costlayers::LiveFeatures
+//! set), addLabelImage() and setIntel() keep the site's binary maps in a perception::LiveFeatures
 //! — the terrain classes from the projection, `obstacle` from the first log_odds layer's
 //! occupancy, the intel features — and the reward layer's feature stack is brought up to date
 //! lazily, before the next plan or map update, over the cells the new data changed (grown by the
@@ -127,19 +127,19 @@ class Navigator {
   // --- sensor input -------------------------------------------------------------------------
   //! Integrates one scan into every log_odds layer and marks the map dirty. Error: the profile
   //! has no log_odds layer (named with the profile's file).
-  core::Status addScan(const costlayers::LaserScan& scan);
+  core::Status addScan(const io::LaserScan& scan);
   //! Needs enablePerception(): projects the image into the ground grid; the reward features are
   //! rebuilt before the next plan. Errors: no perception enabled, the projection's errors.
-  core::Status addLabelImage(const costlayers::LabelImage& labels, const costlayers::CameraPose& pose);
+  core::Status addLabelImage(const perception::LabelImage& labels, const perception::CameraPose& pose);
   //! Replaces the intel (zones of danger, ...). Needs enablePerception().
-  core::Status setIntel(const costlayers::Intel& intel);
+  core::Status setIntel(const perception::Intel& intel);
   //! Keeps site maps for the profile's ioc_reward layer: `projection` must be on the map's
   //! geometry; `featureSet` is the behaviour's. Error: no ioc_reward layer, another geometry.
-  core::Status enablePerception(costlayers::GroundProjection projection, costlayers::FeatureSet featureSet);
+  core::Status enablePerception(perception::GroundProjection projection, perception::FeatureSet featureSet);
 
   // --- learned costs -------------------------------------------------------------------------
   //! The ioc_reward layer's feature stack (error: the profile has none; the layer's own errors).
-  core::Status setRewardFeatures(std::shared_ptr<const costlayers::FeatureStack> features);
+  core::Status setRewardFeatures(std::shared_ptr<const perception::FeatureStack> features);
   //! New weights for the ioc_reward layer, swapped atomically; the map is recombined lazily.
   core::Status setBehaviour(const learn::Behaviour& behaviour);
   core::Status setWeights(std::vector<double> weights);
@@ -192,7 +192,7 @@ class Navigator {
   //! Replans made at the fixed rate (replanPeriod_s), included in replanCount().
   std::size_t periodicReplanCount() const { return periodicReplans_; }
   //! The site's binary maps and features (enablePerception); nullptr without perception.
-  const costlayers::LiveFeatures* features() const { return live_.get(); }
+  const perception::LiveFeatures* features() const { return live_.get(); }
 
  private:
   Navigator() = default;
@@ -212,7 +212,7 @@ class Navigator {
   learn::IocRewardLayer* reward_ = nullptr;
   std::vector<std::size_t> logOddsLayers_;
 
-  std::unique_ptr<costlayers::LiveFeatures> live_;
+  std::unique_ptr<perception::LiveFeatures> live_;
   bool rewardHasLiveStack_ = false;  //!< the reward layer holds live_'s stack
 
   std::optional<core::Pose2> goal_;

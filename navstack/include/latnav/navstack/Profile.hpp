@@ -27,7 +27,7 @@
 namespace latnav::learn {
 struct Behaviour;
 }
-namespace latnav::costlayers {
+namespace latnav::perception {
 class FeatureStack;
 }
 
@@ -86,7 +86,7 @@ struct StackOptions {
   //! Weights for every ioc_reward layer (replacing the profile's `behaviour:`), and the feature
   //! stack they apply to (replacing `site:`). An ioc_reward layer left without weights is an error.
   std::shared_ptr<const learn::Behaviour> behaviour = {};
-  std::shared_ptr<const costlayers::FeatureStack> features = {};
+  std::shared_ptr<const perception::FeatureStack> features = {};
 };
 
 //! A built stack: the layered cost map, the primitives and the lattice environment over the
@@ -107,11 +107,11 @@ class Stack {
   //! Integrates every scan of the log, in order, into each log_odds layer of the profile (beams
   //! clipped to the map), then refreshes. Error: the profile has no log_odds layer. Returns the
   //! number of layers fed.
-  core::Expected<std::size_t> integrateScans(const costlayers::ScanLogData& log);
+  core::Expected<std::size_t> integrateScans(const io::ScanLogData& log);
   //! As integrateScans, then every cloud in order (LogOddsLayer::integratePointCloud), with one
   //! refresh at the end.
-  core::Expected<std::size_t> integrateSensorData(const costlayers::ScanLogData& log,
-                                                  const std::vector<costlayers::PcdCloud>& clouds);
+  core::Expected<std::size_t> integrateSensorData(const io::ScanLogData& log,
+                                                  const std::vector<io::PcdCloud>& clouds);
   const Profile& profile() const { return profile_; }
   costlayers::LayeredCostMap& costMap() { return *map_; }
   const lattice::LatticeEnvironment& environment() const { return *env_; }

@@ -15,7 +15,7 @@
 
 #include "latnav/perception/FeatureStack.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 //! A BGR picture drawn into in place, not owned: 3 bytes per pixel, row 0 at the top.
 struct PictureView {
@@ -98,4 +98,4 @@ Annotation drawTitle(PictureView picture, const std::string& text, Placement whe
 //! A value for a label: three significant digits ("0.0123", "12.5", "1.2e+04").
 std::string formatLabelValue(double value);
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

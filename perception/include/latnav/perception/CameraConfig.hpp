@@ -50,7 +50,7 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/perception/GroundProjection.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 //! A camera file: intrinsics, and what the projection and the keyframe list need to know.
 struct CameraConfig {
@@ -103,4 +103,4 @@ std::string formatCameraConfig(const CameraConfig& camera, const std::string& co
 //! parseKeyframeList reads it back to the same poses and times.
 std::string formatKeyframeList(const KeyframeList& list, const std::string& comment = "");
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

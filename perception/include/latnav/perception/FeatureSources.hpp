@@ -22,17 +22,17 @@
 #include "latnav/perception/FeatureStack.hpp"
 #include "latnav/perception/LabelImage.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 struct ObstacleFromScansParams {
   //! The layer's parameters; occupiedLogOdds is the threshold: a cell is an obstacle when it was
   //! observed and its log-odds reach it.
-  LogOddsLayer::Params layer{};
+  costlayers::LogOddsLayer::Params layer{};
 };
 
 //! Integrates every scan of the log into a log-odds layer on `geometry` (beams clipped to the
 //! grid) and returns its thresholded occupancy (1 obstacle, 0 free or never observed).
-core::Expected<core::Grid<std::uint8_t>> obstacleFromScans(const ScanLogData& log, const core::GridGeometry& geometry,
+core::Expected<core::Grid<std::uint8_t>> obstacleFromScans(const io::ScanLogData& log, const core::GridGeometry& geometry,
                                                            const ObstacleFromScansParams& params = {});
 
 //! A segmenter label id found in the images but named nowhere in the class table (in no class
@@ -111,4 +111,4 @@ core::Expected<TerrainMaps> terrainFromLabelImages(const core::GridGeometry& geo
 //! actual given).
 core::Expected<core::Grid<std::uint8_t>> readMaskImage(const std::string& path, const core::GridGeometry& geometry);
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

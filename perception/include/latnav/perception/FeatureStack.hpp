@@ -46,9 +46,11 @@
 #include "latnav/core/Expected.hpp"
 #include "latnav/core/Grid.hpp"
 
-namespace latnav::costlayers {
-
+namespace latnav::io {
 class LayerStack;
+}
+
+namespace latnav::perception {
 
 //! Binary occupancy maps by name: 0 absent, anything else present. All on one geometry.
 using BinaryMaps = std::map<std::string, core::Grid<std::uint8_t>>;
@@ -182,9 +184,9 @@ class FeatureStack {
   //! One layer per feature, in order: types "binary", "feature" (blurred) and "bias", units "1";
   //! metadata: feature_set, feature_count, feature_blur and, per blurred feature,
   //! "feature.<name>.source" and "feature.<name>.radius_cells". Write it with writeLayerStack.
-  core::Expected<LayerStack> toLayerStack() const;
+  core::Expected<io::LayerStack> toLayerStack() const;
   //! The inverse: the stack's binary/feature/bias layers in order (other layers are ignored).
-  static core::Expected<FeatureStack> fromLayerStack(const LayerStack& stack);
+  static core::Expected<FeatureStack> fromLayerStack(const io::LayerStack& stack);
 
   //! The feature set's name (recorded in the layer stack's metadata).
   std::string setName;
@@ -231,4 +233,4 @@ core::Status writeFeatureMapPng(const BinaryMaps& maps, const std::string& path,
 //! The same from a stack's binary features.
 core::Status writeFeatureMapPng(const FeatureStack& stack, const std::string& path, int scale = 1);
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

@@ -33,9 +33,11 @@
 #include "latnav/core/Grid.hpp"
 #include "latnav/perception/LabelImage.hpp"
 
-namespace latnav::costlayers {
-
+namespace latnav::io {
 class LayerStack;
+}
+
+namespace latnav::perception {
 
 //! Pinhole intrinsics with OpenCV's distortion model (k1, k2, p1, p2, k3; "plumb bob").
 struct CameraIntrinsics {
@@ -183,7 +185,7 @@ class GroundProjection {
   //! Adds one "binary" layer per class (named after the class; 0 / 1, unknown cells 0) and one
   //! "label" layer `labelLayer` (the class index, NaN unknown) to a stack on the same geometry,
   //! and metadata terrain_classes = the class names in index order, comma-separated.
-  core::Status addToLayerStack(LayerStack& stack, const std::string& labelLayer = "terrain_label") const;
+  core::Status addToLayerStack(io::LayerStack& stack, const std::string& labelLayer = "terrain_label") const;
 
   //! Ground points of the rays through the image border (16 per side, clockwise from the top-left
   //! corner), each clipped to the max range: where a ray passes the horizon or lands farther,
@@ -217,4 +219,4 @@ class GroundProjection {
   KeyframeId nextId_ = 0;
 };
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

@@ -31,7 +31,7 @@
 #include "latnav/core/Polygon.hpp"
 #include "latnav/perception/FeatureStack.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 //! The feature a shape marks when its entry names none.
 inline constexpr const char* kDefaultIntelFeature = "avoidance";
@@ -74,4 +74,4 @@ BinaryMaps rasteriseIntel(const Intel& intel, const core::GridGeometry& geometry
 //! Error: an existing map of a named feature on another geometry.
 core::Status addIntel(const Intel& intel, const core::GridGeometry& geometry, BinaryMaps& maps);
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

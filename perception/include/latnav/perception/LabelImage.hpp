@@ -31,7 +31,7 @@
 
 #include "latnav/core/Expected.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 //! One segmenter label id per pixel; row-major, row 0 is the top of the image, column 0 its left.
 struct LabelImage {
@@ -163,4 +163,4 @@ core::Expected<TerrainClassTable> readTerrainClassTable(const std::string& path,
 //! the same classes, ids, ignored ids and `unlisted`; `comment` (may be empty) goes first as '#' lines.
 std::string formatTerrainClassTable(const TerrainClassTable& table, const std::string& comment = "");
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

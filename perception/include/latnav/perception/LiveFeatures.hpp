@@ -28,8 +28,10 @@
 #include "latnav/perception/Intel.hpp"
 
 namespace latnav::costlayers {
-
 class LogOddsLayer;
+}
+
+namespace latnav::perception {
 
 //! The largest blur kernel's reach [cells] of a feature set's features on a grid of `resolution_m`
 //! (0 when it has no blurred copies).
@@ -38,8 +40,8 @@ core::Expected<int> featureReach(const FeatureSet& set, double resolution_m);
 //! Rebuilds `stack`'s features over the cells whose inputs may have changed: every cell within the
 //! kernel reach of `changed` (clipped). Reads `maps` around them. Returns the window rebuilt.
 //! Errors: buildFeatureStack's, a stack of another geometry or feature list than `set` on `maps`.
-core::Expected<CellWindow> rebuildFeatureStackWindow(FeatureStack& stack, const FeatureSet& set, const BinaryMaps& maps,
-                                                     const CellWindow& changed, const BuildOptions& options = {});
+core::Expected<costlayers::CellWindow> rebuildFeatureStackWindow(FeatureStack& stack, const FeatureSet& set, const BinaryMaps& maps,
+                                                     const costlayers::CellWindow& changed, const BuildOptions& options = {});
 
 struct LiveFeaturesOptions {
   //! Terrain classes the camera reports that are solid: their cells join the `obstacle` map (with
@@ -65,13 +67,13 @@ class LiveFeatures {
   core::Status addKeyframe(const LabelImage& labels, const CameraPose& pose);
   //! `obstacle` from the layer's occupancy inside `window` (the cells new scans touched).
   //! Error: the layer is on another geometry.
-  core::Status updateObstacles(const LogOddsLayer& layer, const CellWindow& window);
+  core::Status updateObstacles(const costlayers::LogOddsLayer& layer, const costlayers::CellWindow& window);
   //! Replaces the intel shapes (all of the intel maps change).
   core::Status setIntel(const Intel& intel);
 
   //! Rebuilds the features over the changed cells; returns the feature cells rebuilt (empty when
   //! nothing changed since the last call).
-  core::Expected<CellWindow> update();
+  core::Expected<costlayers::CellWindow> update();
 
   std::shared_ptr<const FeatureStack> stack() const { return stack_; }
   const BinaryMaps& maps() const { return maps_; }
@@ -88,19 +90,19 @@ class LiveFeatures {
 
  private:
   LiveFeatures() = default;
-  void mark(const CellWindow& w);
+  void mark(const costlayers::CellWindow& w);
   FeatureSet set_;
   std::unique_ptr<GroundProjection> projection_;
   std::vector<std::string> intelNames_;  //!< the maps the current intel writes
   BinaryMaps maps_;
   std::shared_ptr<FeatureStack> stack_;
-  CellWindow changed_{};  //!< binary-map cells changed since the last update()
+  costlayers::CellWindow changed_{};  //!< binary-map cells changed since the last update()
   bool lidarObstacles_ = false;
   std::vector<int> solid_;                 //!< solid class indices
   core::Grid<std::uint8_t> lidar_;         //!< the LiDAR's occupancy
   std::shared_ptr<core::Grid<std::uint8_t>> observed_;
   std::shared_ptr<core::Grid<std::uint8_t>> solidMap_;
-  void fuseObstacles(const CellWindow& w);  //!< `obstacle` comes from the LiDAR (updateObstacles was called)
+  void fuseObstacles(const costlayers::CellWindow& w);  //!< `obstacle` comes from the LiDAR (updateObstacles was called)
 };
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

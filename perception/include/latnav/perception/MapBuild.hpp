@@ -27,45 +27,45 @@
 #include "latnav/io/PcdFile.hpp"
 #include "latnav/io/ScanLog.hpp"
 
-namespace latnav::costlayers {
+namespace latnav::perception {
 
 struct MapBuildParams {
   double resolution_m = 0.05;  //!< [m/cell] > 0
   double padding_m = 1.0;      //!< [m] >= 0, margin around the poses and beam ends
   //! The layer's parameters. Default: as LogOddsLayer's, but no range cap of its own: each
   //! scan's range max decides what is a return.
-  LogOddsLayer::Params layer{.maxRange_m = std::numeric_limits<double>::infinity()};
+  costlayers::LogOddsLayer::Params layer{.maxRange_m = std::numeric_limits<double>::infinity()};
   float freeLogOdds = -0.4f;           //!< trinary: observed cells at or below this are free (< 0)
   std::size_t maxCells = core::kMaxGridCells;  //!< a larger grid is an error (runaway bounds from a bad pose)
 };
 
 //! The grid that holds every sensor pose and beam end (returns at their range, no-returns at
 //! the clearing range) plus the padding, its origin a multiple of the resolution.
-core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const MapBuildParams& params);
+core::Expected<core::GridGeometry> mapBounds(const io::ScanLogData& log, const MapBuildParams& params);
 //! Also every cloud's sensor position and the ends of the beams it casts (points in the height
 //! band, as LogOddsLayer::integratePointCloud casts them). `log` may have no scans when there
 //! are clouds.
-core::Expected<core::GridGeometry> mapBounds(const ScanLogData& log, const std::vector<PcdCloud>& clouds,
+core::Expected<core::GridGeometry> mapBounds(const io::ScanLogData& log, const std::vector<io::PcdCloud>& clouds,
                                              const MapBuildParams& params);
 
 //! Integrates every scan, in order, into a fresh layer on mapBounds() and updates its costs.
 //! The stop condition is polled once per scan; stopping is an error that says how far it got.
-core::Expected<std::unique_ptr<LogOddsLayer>> buildMap(const ScanLogData& log, const MapBuildParams& params,
+core::Expected<std::unique_ptr<costlayers::LogOddsLayer>> buildMap(const io::ScanLogData& log, const MapBuildParams& params,
                                                        core::StopCondition stop = core::StopCondition::never());
 //! The scans, then the clouds in order, on mapBounds(log, clouds); the stop condition is polled
 //! once per scan and once per cloud.
-core::Expected<std::unique_ptr<LogOddsLayer>> buildMap(const ScanLogData& log, const std::vector<PcdCloud>& clouds,
+core::Expected<std::unique_ptr<costlayers::LogOddsLayer>> buildMap(const io::ScanLogData& log, const std::vector<io::PcdCloud>& clouds,
                                                        const MapBuildParams& params,
                                                        core::StopCondition stop = core::StopCondition::never());
 
 //! 1 occupied, 0 free, NaN unknown (the table in the header), as writeRosMap() takes it.
-core::Grid<float> trinaryOccupancy(const LogOddsLayer& layer, float freeLogOdds);
+core::Grid<float> trinaryOccupancy(const costlayers::LogOddsLayer& layer, float freeLogOdds);
 //! ROS map_server YAML + PGM beside it (same name, .pgm), both written atomically.
-core::Status writeMapYaml(const LogOddsLayer& layer, const std::string& yamlPath, const MapBuildParams& params);
+core::Status writeMapYaml(const costlayers::LogOddsLayer& layer, const std::string& yamlPath, const MapBuildParams& params);
 //! A picture, first row = top of the map: grey = 255 * (1 - p) from the log-odds p of observed
 //! cells, a pale blue for cells never observed; one pixel per cell, more for maps under 600 px;
 //! a colour bar and legend top-right and a scale bar bottom-left.
-core::Status writeMapPng(const LogOddsLayer& layer, const std::string& pngPath, const MapBuildParams& params);
+core::Status writeMapPng(const costlayers::LogOddsLayer& layer, const std::string& pngPath, const MapBuildParams& params);
 
 //! Numbers that say whether a built map is any good (tests, `latnav map build` output).
 struct MapStats {
@@ -80,6 +80,6 @@ struct MapStats {
   double contradictedFraction() const;    //!< contradictedHitCells / hitCells
   double largestFreeComponentFraction() const;  //!< largestFreeComponent / free
 };
-MapStats computeMapStats(const LogOddsLayer& layer, float freeLogOdds, std::uint32_t contradictionPasses = 10);
+MapStats computeMapStats(const costlayers::LogOddsLayer& layer, float freeLogOdds, std::uint32_t contradictionPasses = 10);
 
-}  // namespace latnav::costlayers
+}  // namespace latnav::perception

@@ -1,17 +1,17 @@
 #pragma once
 //! Sensors: the simulator's LiDAR and camera (../shared/DESIGN.md, "Simulation"). A planar laser
 //! is ray-cast through the World's terrain raster (noise, maximum range, dropouts, partially
-//! transparent trees) and delivers costlayers::LaserScan, what the log-odds layer consumes; a
+//! transparent trees) and delivers io::LaserScan, what the log-odds layer consumes; a
 //! pinhole camera renders the ground-truth terrain labels (boundary blur, a confusion matrix)
-//! and delivers costlayers::LabelImage, what GroundProjection consumes. A SensorRig mounts both on
+//! and delivers perception::LabelImage, what GroundProjection consumes. A SensorRig mounts both on
 //! the robot and senseAlong logs them along a driven trajectory.
 //!
 //!   std::mt19937_64 rng(42);
 //!   LaserScan scan = simulateScan(world, {5.0, 3.0, 0.0}, LidarParams{}, rng).value();
 //!   LabelImage labels = renderLabels(world, {5.0, 3.0, 1.2, 0.0, 0.35, 0.0}, CameraSimParams{}, rng).value();
 //!   SensorLog log = senseAlong(world, poses, times, SensorRig{}, rng).value();
-//!   auto obstacle = costlayers::obstacleFromScans(log.scans, world.geometry()).value();
-//!   auto proj = costlayers::GroundProjection::create(grid, rig.camera.intrinsics, simTerrainClasses()).value();
+//!   auto obstacle = perception::obstacleFromScans(log.scans, world.geometry()).value();
+//!   auto proj = perception::GroundProjection::create(grid, rig.camera.intrinsics, simTerrainClasses()).value();
 //!
 //! Label vocabulary: the camera's label id of a pixel IS the Terrain value (Terrain.hpp's enum:
 //! grass 0, paved 1, gravel 2, dirt 3, building 4, tree 5, obstacle 6); pixels that see no
@@ -75,7 +75,7 @@ struct LidarParams {
 //! rangeMax_m (also after the noise). Fills time, pose, angles and rangeMax_m of the scan.
 //! Errors: invalid params, a pose that is not finite, off the map or inside a solid cell (a
 //! building, tree or obstacle; the error names the cell and its class).
-core::Expected<costlayers::LaserScan> simulateScan(const World& world, const core::Pose2& sensorPose,
+core::Expected<io::LaserScan> simulateScan(const World& world, const core::Pose2& sensorPose,
                                                    const LidarParams& params, std::mt19937_64& rng,
                                                    double time_s = 0.0);
 
@@ -83,7 +83,7 @@ core::Expected<costlayers::LaserScan> simulateScan(const World& world, const cor
 // Camera
 
 //! The label id of a pixel that sees no ground (LabelImage::kUnlabelled: votes for no class).
-inline constexpr std::uint16_t kVoidLabel = costlayers::LabelImage::kUnlabelled;
+inline constexpr std::uint16_t kVoidLabel = perception::LabelImage::kUnlabelled;
 
 //! confusion[true][reported] = P(reported | true); rows sum to 1.
 using ConfusionMatrix = std::array<std::array<double, kTerrainCount>, kTerrainCount>;
@@ -91,10 +91,10 @@ using ConfusionMatrix = std::array<std::array<double, kTerrainCount>, kTerrainCo
 ConfusionMatrix identityConfusion();
 
 //! 160 x 120 px, fx = fy = 90 px, principal point centred (79.5, 59.5), no distortion.
-costlayers::CameraIntrinsics defaultSimIntrinsics();
+perception::CameraIntrinsics defaultSimIntrinsics();
 
 struct CameraSimParams {
-  costlayers::CameraIntrinsics intrinsics = defaultSimIntrinsics();
+  perception::CameraIntrinsics intrinsics = defaultSimIntrinsics();
   double maxRange_m = 15.0;  //!< [m] ground points farther from the camera are void; finite, > 0
   ConfusionMatrix confusion = identityConfusion();  //!< entries in [0, 1], rows sum to 1 (1e-9)
   //! [m] finite, >= 0. Each pixel reports the true class at a point drawn uniformly from the disc
@@ -113,12 +113,12 @@ struct CameraSimParams {
 //! class there, blurred (boundaryBlur_m), then the reported class drawn from the confusion row.
 //! Void (kVoidLabel): at or above the horizon, farther than maxRange_m on the ground, off the
 //! map. Errors: invalid params, a pose that is not finite or not above the ground (z <= 0).
-core::Expected<costlayers::LabelImage> renderLabels(const World& world, const costlayers::CameraPose& cameraPose,
+core::Expected<perception::LabelImage> renderLabels(const World& world, const perception::CameraPose& cameraPose,
                                                     const CameraSimParams& params, std::mt19937_64& rng);
 
 //! latnav's terrain features over the Terrain ids: classes (in index order) "road" (paved,
 //! gravel, dirt), "grass", "building", "tree", "obstacle"; kVoidLabel votes nothing.
-costlayers::TerrainClassTable simTerrainClasses();
+perception::TerrainClassTable simTerrainClasses();
 
 // ---------------------------------------------------------------------------------------------
 // Sensor rig and logging
@@ -128,7 +128,7 @@ struct SensorRig {
   core::Pose2 lidarMount{};  //!< the laser's pose in the robot's base frame (planar)
   CameraSimParams camera;
   //! The camera body's pose in the base frame: 1.2 m up, looking 0.35 rad (20 degrees) down.
-  costlayers::CameraPose cameraMount{0.0, 0.0, 1.2, 0.0, 0.35, 0.0};
+  perception::CameraPose cameraMount{0.0, 0.0, 1.2, 0.0, 0.35, 0.0};
   double lidarRate_hz = 10.0;     //!< scans per second, finite, > 0
   double keyframeTravel_m = 0.5;  //!< travel between camera keyframes [m], finite, >= 0
 
@@ -143,19 +143,19 @@ SensorRig rigFor(const primitives::Vehicle& vehicle, const SensorRig& defaults);
 
 //! The ground projection of the rig's camera on `grid`: its intrinsics and maximum range, the
 //! simulator's terrain classes (simTerrainClasses). Errors: GroundProjection::create's.
-core::Expected<costlayers::GroundProjection> groundProjectionFor(const core::GridGeometry& grid, const SensorRig& rig);
+core::Expected<perception::GroundProjection> groundProjectionFor(const core::GridGeometry& grid, const SensorRig& rig);
 
 struct SensorLog {
-  costlayers::ScanLogData scans;  //!< source "simulated"; sensor poses = robot pose o lidarMount
+  io::ScanLogData scans;  //!< source "simulated"; sensor poses = robot pose o lidarMount
   //! Label image and the camera body's world pose (robot pose o cameraMount).
-  std::vector<std::pair<costlayers::LabelImage, costlayers::CameraPose>> keyframes;
+  std::vector<std::pair<perception::LabelImage, perception::CameraPose>> keyframes;
   std::vector<double> keyframeTimes_s;  //!< one per keyframe [s]
 };
 
 //! Drives the rig along a trajectory (robot base poses at non-decreasing times). Scans: at the
 //! first pose, then at the first pose at or after each further tick t0 + k / lidarRate_hz (one
 //! scan per pose at most). Camera: frames at the first pose and at the ticks of camera.rate_hz;
-//! each frame's pose is offered to a costlayers::KeyframePolicy(keyframeTravel_m), and the frames
+//! each frame's pose is offered to a perception::KeyframePolicy(keyframeTravel_m), and the frames
 //! it accepts are rendered as keyframes (the first, then one per keyframeTravel_m of travel).
 //! Errors: invalid rig, poses and times of different lengths, times not finite or decreasing,
 //! and simulateScan's / renderLabels' errors (naming the pose's index).
@@ -166,7 +166,7 @@ core::Expected<SensorLog> senseAlong(const World& world, const std::vector<core:
 //! The rig as a live sensor feed: the robot's pose at each control step in, the readings that are
 //! due out, on senseAlong's schedule (a scan at the first pose and then at the first pose at or
 //! after each lidar tick; camera frames at the camera's ticks, kept as keyframes by a
-//! costlayers::KeyframePolicy). senseAlong(poses, times) gives exactly what feeding the same poses
+//! perception::KeyframePolicy). senseAlong(poses, times) gives exactly what feeding the same poses
 //! and times to sense() one by one gives. A pose on solid or off-map terrain (the vehicle clipped
 //! an obstacle) senses nothing: a sensor cannot sit inside a wall.
 //!
@@ -179,8 +179,8 @@ core::Expected<SensorLog> senseAlong(const World& world, const std::vector<core:
 class SensorStream {
  public:
   struct Reading {
-    std::optional<costlayers::LaserScan> scan;
-    std::optional<std::pair<costlayers::LabelImage, costlayers::CameraPose>> keyframe;
+    std::optional<io::LaserScan> scan;
+    std::optional<std::pair<perception::LabelImage, perception::CameraPose>> keyframe;
   };
   //! Error: an invalid rig.
   static core::Expected<SensorStream> create(const SensorRig& rig);
@@ -201,7 +201,7 @@ class SensorStream {
   double lidarPeriod_s_ = 0.1, cameraPeriod_s_ = 0.5;
   std::optional<double> t0_, last_;
   long long nextLidar_ = 0, nextCamera_ = 0;
-  costlayers::KeyframePolicy policy_;
+  perception::KeyframePolicy policy_;
   std::size_t scans_ = 0, keyframes_ = 0;
 };
 

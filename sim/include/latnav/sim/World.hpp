@@ -125,7 +125,7 @@ struct WorldImage {
   //! Pixel column and row of a world point.
   std::pair<double, double> toPixel(core::Point2 p) const;
   //! The picture for costlayers' annotations (scale bar, legend, colour bar, title).
-  costlayers::PictureView view() { return {width, height, bgr.data()}; }
+  perception::PictureView view() { return {width, height, bgr.data()}; }
 };
 WorldImage renderWorld(const World& world, double pixelsPerMeter);
 //! Draws a polyline (trajectory) in a colour; points off the image are clipped.
@@ -140,7 +140,7 @@ WorldImage cropImage(const WorldImage& image, const core::GridGeometry& geometry
 //! afterwards stay sharp. Unchanged when it is large enough already or empty.
 WorldImage enlargedTo(const WorldImage& image, int minShortSide);
 //! One line of a picture's legend: a label, a colour (BGR) and how it is shown.
-using LegendEntry = costlayers::LegendEntry;
+using LegendEntry = perception::LegendEntry;
 //! The ground truth's legend entry (white over black).
 LegendEntry groundTruthLegend();
 //! Legend entries for what renderWorld drew: zones of danger when the world has any, the training
