@@ -30,6 +30,7 @@
 #include "latnav/core/Version.hpp"
 #include "latnav/perception/CameraConfig.hpp"
 #include "latnav/perception/FeatureSources.hpp"
+#include "latnav/perception/FeatureAssembly.hpp"
 #include "latnav/perception/FeatureStack.hpp"
 #include "latnav/perception/Intel.hpp"
 #include "latnav/io/LayerStack.hpp"
@@ -247,7 +248,6 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
 constexpr double kRangeCutWarnShare = 0.1;
 
 //! The layer `features build` writes beside the features: the winning terrain class per cell.
-constexpr const char* kTerrainLabelLayer = "terrain_label";
 
 struct FeaturesBuildOptions {
   std::string set, stack, intel, out, png;
@@ -376,42 +376,20 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   auto set = perception::FeatureSet::load(o.set);
   if (!set) return fail(set.error().message);
 
-  perception::BinaryMaps maps;
-  std::map<std::string, std::string> origin;  // map name -> where it came from
-  std::optional<core::GridGeometry> geometry;
-  std::string geometryFrom;
-  const auto describe = [](const core::GridGeometry& g) {
-    std::ostringstream ss;
-    ss << g.width << " x " << g.height << " cells at " << g.resolution_m << " m/cell, origin (" << g.origin.x << ", "
-       << g.origin.y << ")";
-    return ss.str();
-  };
-  const auto add = [&](const std::string& name, core::Grid<std::uint8_t> grid, const std::string& from) -> std::string {
-    if (origin.count(name)) return "map '" + name + "' is given twice: by " + origin[name] + " and by " + from;
-    if (!geometry) {
-      geometry = grid.geometry();
-      geometryFrom = from;
-    } else if (!(grid.geometry() == *geometry)) {
-      return from + " is " + describe(grid.geometry()) + " but " + geometryFrom + " is " + describe(*geometry) +
-             ": all maps need one geometry";
-    }
-    origin[name] = from;
-    maps.emplace(name, std::move(grid));
-    return "";
-  };
+  // The maps, each with where it came from, on one grid (perception::FeatureAssembly).
+  perception::FeatureAssembly assembly;
   if (!o.grid.empty()) {
     auto g = parseGrid(o.grid);
     if (!g) return fail(g.error().message);
-    geometry = *g;
-    geometryFrom = "--grid " + o.grid;
+    assembly.setGeometry(*g, "--grid " + o.grid);
   }
   if (!o.stack.empty()) {
     auto in = io::readLayerStack(o.stack);
     if (!in) return fail(in.error().message);
     for (const auto& l : in->layers())  // every layer: value >= 0.5 is present
-      if (auto e = add(l.name, perception::binaryFromLayer(*in->find(l.name)), o.stack + " layer '" + l.name + "'");
-          !e.empty())
-        return fail(e);
+      if (auto s = assembly.add(l.name, perception::binaryFromLayer(*in->find(l.name)), o.stack + " layer '" + l.name + "'");
+          !s)
+        return fail(s.error().message);
   }
   for (const std::string& spec : o.maps) {
     auto named = splitNamedPath("--maps", spec, "map.yaml[:name]");
@@ -422,7 +400,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     core::Grid<std::uint8_t> grid(ros->occupancy.geometry(), 0);
     for (std::size_t i = 0; i < grid.size(); ++i)  // occupied = 1; free and unknown (NaN) = 0
       grid[i] = ros->occupancy[i] >= ros->occupiedThreshold ? 1 : 0;
-    if (auto e = add(name, std::move(grid), path); !e.empty()) return fail("--maps: " + e);
+    if (auto s = assembly.add(name, std::move(grid), path); !s) return fail("--maps: " + s.error().message);
   }
   std::size_t scanCount = 0;
   if (laser.given()) {  // obstacle: the log-odds layer's thresholded occupancy
@@ -437,28 +415,27 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     sp.layer.clearingRange_m = o.clearingRange;
     if (o.maxRange > 0) sp.layer.maxRange_m = o.maxRange;
     sp.layer.occupiedLogOdds = static_cast<float>(o.obstacleLogOdds);
-    if (!geometry) {
+    if (!assembly.geometry()) {
       perception::MapBuildParams bp;
       bp.resolution_m = o.resolution;
       bp.padding_m = o.padding;
       bp.layer = sp.layer;
       auto bounds = perception::mapBounds(*log, bp);
       if (!bounds) return fail(bounds.error().message);
-      geometry = *bounds;
-      geometryFrom = laser.label() + " (the poses and beam ends)";
+      assembly.setGeometry(*bounds, laser.label() + " (the poses and beam ends)");
     }
-    auto obstacle = perception::obstacleFromScans(*log, *geometry, sp);
+    auto obstacle = perception::obstacleFromScans(*log, *assembly.geometry(), sp);
     if (!obstacle) return fail(obstacle.error().message);
-    if (auto e = add("obstacle", std::move(*obstacle), laser.label()); !e.empty()) return fail("--scans: " + e);
+    if (auto s = assembly.add("obstacle", std::move(*obstacle), laser.label()); !s)
+      return fail("--scans: " + s.error().message);
   }
   const auto needGeometry = [&](const std::string& what) -> std::string {
-    return geometry ? "" : what + " needs a grid: give --grid width,height,resolution,origin_x,origin_y, or a map "
+    return assembly.geometry() ? "" : what + " needs a grid: give --grid width,height,resolution,origin_x,origin_y, or a map "
                                   "(--maps, --stack) or a laser log (--scans) to take it from";
   };
   std::size_t labelledCells = 0, unknownPixels = 0, imagesOutside = 0;
-  std::optional<core::Grid<std::int16_t>> terrainLabels;  // the winning terrain class per cell
+  bool terrainLabelled = false;  // the stack gets the terrain_label layer
   std::size_t keyframesOffGrid = 0;
-  std::vector<std::string> terrainClassNames;
   // What the terrain maps' sources are called in messages and metadata.
   std::string keyframeFiles;
   for (const std::string& k : o.keyframes) keyframeFiles += (keyframeFiles.empty() ? "" : " + ") + k;
@@ -511,7 +488,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
       keyframeCount = images->keyframes.size();
       unknownPixels = images->unknownPixels;
       rangeHint = "--camera-max-range";
-      terrain = perception::terrainFromLabelImages(*geometry, images->camera, images->keyframes, *classes);
+      terrain = perception::terrainFromLabelImages(*assembly.geometry(), images->camera, images->keyframes, *classes);
 #else
       return fail("--image-topic: this latnav was built without ROS bag support (LATNAV_WITH_ROSBAG off)");
 #endif
@@ -534,7 +511,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
       keyframeCount = keyframes->keyframes.size();
       rangeHint = "max_range_m in " + o.camera;
       terrain =
-          perception::terrainFromKeyframes(*geometry, *camera, *keyframes, *classes, colours ? &*colours : nullptr);
+          perception::terrainFromKeyframes(*assembly.geometry(), *camera, *keyframes, *classes, colours ? &*colours : nullptr);
       if (terrain) unknownPixels = terrain->unknownPixels;
     }
     if (!terrain) return fail(terrain.error().message);
@@ -544,20 +521,20 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
       if (!warning.empty()) core::logWarn(warning);
     }
     labelledCells = terrain->labelledCells;
-    terrainLabels = terrain->labels;
+    terrainLabelled = true;
     keyframesOffGrid = terrain->keyframesOffGrid;
-    terrainClassNames = classes->classNames();
     const double range = cameraRange ? *cameraRange : perception::GroundProjectionParams{}.maxRange_m;
     core::logInfo(what + ": " + std::to_string(keyframeCount) + " keyframes, camera range " + core::formatG(range) +
                   " m" + (cameraRange ? "" : " (the default: give " + rangeHint + ")") + ", " +
-                  std::to_string(labelledCells) + " of " + std::to_string(geometry->cellCount()) + " cells labelled");
+                  std::to_string(labelledCells) + " of " + std::to_string(assembly.geometry()->cellCount()) +
+                  " cells labelled");
     beyondRangeShare = terrain->beyondRangeShare();
     if (const double cut = beyondRangeShare; cut >= kRangeCutWarnShare)
       core::logWarn(what + ": " + core::formatG(std::round(100.0 * cut)) +
                     " % of the labelled ground pixels see the ground beyond the camera's range of " +
                     core::formatG(range) + " m" + (cameraRange ? "" : " (the default)") +
                     " and vote for no cell: the range cuts the view; to use them, raise it with " + rangeHint);
-    const auto& gg = *geometry;
+    const auto& gg = *assembly.geometry();
     const std::string extent = "[" + core::formatG(gg.origin.x) + ", " +
                                core::formatG(gg.origin.x + gg.width * gg.resolution_m) + "] x [" +
                                core::formatG(gg.origin.y) + ", " +
@@ -574,41 +551,14 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     else if (labelledCells == 0)
       core::logWarn(what + ": no cell of the grid got a label: the pixels in view vote for no class (every label "
                     "in view is ignored or unlabelled)");
-    const std::vector<std::string> solid = o.noSolidFusion ? std::vector<std::string>{} : o.solidClasses;
-    const auto isSolid = [&](const std::string& n) { return std::find(solid.begin(), solid.end(), n) != solid.end(); };
-    for (auto& [name, grid] : terrain->maps) {
-      if (name == "obstacle" && isSolid(name) && maps.count("obstacle")) {
-        // The camera's obstacle class joins the LiDAR's obstacle map (fused below with the rest).
-        perception::BinaryMaps one{{"obstacle_camera", std::move(grid)}};
-        one.emplace("obstacle", std::move(maps.at("obstacle")));
-        perception::fuseSolidClasses(one, {"obstacle_camera"});
-        maps.at("obstacle") = std::move(one.at("obstacle"));
-        origin["obstacle"] += " + " + terrainFrom + " (terrain class 'obstacle')";
-        continue;
-      }
-      if (auto e = add(name, std::move(grid), terrainFrom + " (terrain class '" + name + "')"); !e.empty())
-        return fail(what + ": " + e);
-    }
-    const bool hadObstacle = maps.count("obstacle") > 0;
+    perception::TerrainJoin join;
+    join.solidClasses = o.noSolidFusion ? std::vector<std::string>{} : o.solidClasses;
+    join.from = terrainFrom;
+    join.what = what;
+    auto unused = assembly.addTerrain(std::move(*terrain), classes->classNames(), *set, join);
+    if (!unused) return fail(unused.error().message);
+    unusedClasses = std::move(*unused);
     const auto sources = set->sources();
-    if (hadObstacle || std::find(sources.begin(), sources.end(), "obstacle") != sources.end()) {
-      if (!hadObstacle && geometry) maps.emplace("obstacle", core::Grid<std::uint8_t>(*geometry, 0));
-      const auto fused = perception::fuseSolidClasses(maps, solid);
-      if (!fused.empty()) {
-        std::string names;
-        for (const auto& n : fused) names += (names.empty() ? "" : ", ") + n;
-        origin["obstacle"] = (hadObstacle ? origin["obstacle"] + " + " : std::string()) + terrainFrom +
-                             " (solid terrain classes " + names + ")";
-      } else if (!hadObstacle) {
-        maps.erase("obstacle");
-      }
-    }
-    // Classes the set uses nowhere (as a map, or fused into its obstacle map) vanish from the
-    // features: say which, since the images may have been labelled for them on purpose.
-    const bool obstacleUsed = std::find(sources.begin(), sources.end(), "obstacle") != sources.end();
-    for (const std::string& name : terrainClassNames)
-      if (std::find(sources.begin(), sources.end(), name) == sources.end() && !(obstacleUsed && isSolid(name)))
-        unusedClasses.push_back(name);
     if (!unusedClasses.empty()) {
       std::string names, used;
       for (const auto& n : unusedClasses) names += (names.empty() ? "" : ", ") + n;
@@ -616,7 +566,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
       core::logWarn(what + ": terrain " + (unusedClasses.size() == 1 ? "class " : "classes ") + names + " of " +
                     o.classes + " " + (unusedClasses.size() == 1 ? "is" : "are") + " in no map of the feature set " +
                     o.set + " (its maps: " + used + "), so no feature sees " +
-                    (unusedClasses.size() == 1 ? "it" : "them") + " (the " + kTerrainLabelLayer +
+                    (unusedClasses.size() == 1 ? "it" : "them") + " (the " + perception::kTerrainLabelLayer +
                     " layer keeps them); add them to the set's maps to use them");
     }
   }
@@ -626,9 +576,9 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     if (!named) return fail(named.error().message);
     const auto& [path, name] = *named;
     if (auto e = needGeometry("--masks " + spec); !e.empty()) return fail(e);
-    auto mask = perception::readMaskImage(path, *geometry);
+    auto mask = perception::readMaskImage(path, *assembly.geometry());
     if (!mask) return fail("--masks: " + mask.error().message);
-    if (auto e = add(name, std::move(*mask), path); !e.empty()) return fail("--masks: " + e);
+    if (auto s = assembly.add(name, std::move(*mask), path); !s) return fail("--masks: " + s.error().message);
     maskNames.push_back(name);
   }
   std::vector<std::string> intelFeatures;
@@ -636,11 +586,11 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     if (auto e = needGeometry("--intel"); !e.empty()) return fail(e);
     auto intel = perception::loadIntel(o.intel);
     if (!intel) return fail(intel.error().message);
-    intelFeatures = intel->features();
-    if (auto s = perception::addIntel(*intel, *geometry, maps); !s) return fail(o.intel + ": " + s.error().message);
-    for (const auto& f : intelFeatures) origin[f] = origin.count(f) ? origin[f] + " + " + o.intel : o.intel;
+    auto features = assembly.addIntel(*intel, o.intel);
+    if (!features) return fail(features.error().message);
+    intelFeatures = std::move(*features);
   }
-  if (maps.empty()) {
+  if (assembly.maps().empty()) {
     if (!o.stack.empty()) return fail("features build: " + o.stack + " has no layers to use as binary maps");
     return fail("features build: no binary maps: the sources given (" +
                 std::string(o.intel.empty() ? "" : "--intel " + o.intel + " holds no zones or shapes; ") +
@@ -650,23 +600,12 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   perception::BuildOptions bo;
   bo.missingMapsEmpty = o.missingEmpty;
   bo.threads = o.threads;
-  auto stack = perception::buildFeatureStack(*set, maps, bo);
-  if (!stack)
-    return fail(stack.error().message + (o.missingEmpty ? "" : " (--missing-empty: treat missing maps as all zeros)"));
+  auto built = assembly.build(*set, bo);
+  if (!built)
+    return fail(built.error().message + (o.missingEmpty ? "" : " (--missing-empty: treat missing maps as all zeros)"));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  auto layers = stack->toLayerStack();
-  if (!layers) return fail(layers.error().message);
-  if (terrainLabels && !layers->has(kTerrainLabelLayer)) {
-    // The winning terrain class index per cell (NaN where no pixel voted), beside the features.
-    core::Grid<float> label(terrainLabels->geometry(), std::numeric_limits<float>::quiet_NaN());
-    for (std::size_t i = 0; i < label.size(); ++i)
-      if ((*terrainLabels)[i] >= 0) label[i] = static_cast<float>((*terrainLabels)[i]);
-    if (auto s = layers->add({kTerrainLabelLayer, "label", "1"}, std::move(label)); !s) return fail(s.error().message);
-    std::string names;
-    for (std::size_t i = 0; i < terrainClassNames.size(); ++i)
-      names += (i ? "," : "") + std::to_string(i) + ":" + terrainClassNames[i];
-    layers->metadata[std::string(kTerrainLabelLayer) + ".classes"] = names;
-  }
+  const perception::FeatureStack* stack = &built->stack;
+  io::LayerStack* layers = &built->layers;
   layers->metadata["feature_set_file"] = o.set;
   if (!o.stack.empty()) layers->metadata["source_stack"] = o.stack;
   if (!o.intel.empty()) layers->metadata["intel"] = o.intel;
@@ -682,7 +621,6 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     layers->metadata["trajectory"] = o.source.bag + " (" + o.source.odomTopic + ")";
     layers->metadata["terrain_classes"] = o.classes;
   }
-  for (const auto& [name, from] : origin) layers->metadata["map." + name + ".source"] = from;
   if (auto s = io::writeLayerStack(*layers, o.out); !s) return fail(s.error().message);
   if (!o.png.empty()) {
     perception::BinaryMaps drawn;  // the set's maps, the intel's and the masks
@@ -690,7 +628,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     const auto listed = [](const std::vector<std::string>& v, const std::string& n) {
       return std::find(v.begin(), v.end(), n) != v.end();
     };
-    for (const auto& [name, grid] : maps)
+    for (const auto& [name, grid] : assembly.maps())
       if (listed(sources, name) || listed(intelFeatures, name) || listed(maskNames, name)) drawn.emplace(name, grid);
     // Automatic scale: at least 600 px on the longer side (small sites are magnified), whole pixels per cell.
     const int longer = std::max(stack->geometry().width, stack->geometry().height);
@@ -699,11 +637,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   }
   const auto& g = stack->geometry();
   json mapsJson = json::object();
-  for (const auto& [name, grid] : maps) {
-    std::size_t cells = 0;
-    for (const std::uint8_t v : grid.values()) cells += v != 0;
-    mapsJson[name] = {{"source", origin[name]}, {"cells", cells}};
-  }
+  for (const auto& [name, from] : assembly.sources()) mapsJson[name] = {{"source", from}, {"cells", assembly.cellsSet(name)}};
   if (jsonOut) {
     std::cout << json{{"latnav_version", kVersion},
                       {"feature_set", set->name},
@@ -713,7 +647,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
                       {"height", g.height},
                       {"resolution_m", g.resolution_m},
                       {"origin", {g.origin.x, g.origin.y}},
-                      {"geometry_from", geometryFrom},
+                      {"geometry_from", assembly.geometryFrom()},
                       {"scans", scanCount},
                       {"labelled_cells", labelledCells},
                       {"unknown_pixels", unknownPixels},
@@ -721,7 +655,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
                       {"keyframes_off_grid", keyframesOffGrid},
                       {"beyond_range_share", beyondRangeShare},
                       {"unused_terrain_classes", unusedClasses},
-                      {"label_layer", terrainLabels ? json(kTerrainLabelLayer) : json(nullptr)},
+                      {"label_layer", terrainLabelled ? json(perception::kTerrainLabelLayer) : json(nullptr)},
                       {"seconds", seconds},
                       {"out", o.out},
                       {"png", o.png}}
@@ -741,7 +675,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
               << (unknownPixels ? ", " + std::to_string(unknownPixels) + " pixels of unknown colours" : "")
               << (imagesOutside ? ", " + std::to_string(imagesOutside) + " images outside the trajectory's time span skipped"
                                 : "")
-              << "; layer " << kTerrainLabelLayer << ": the terrain class per cell";
+              << "; layer " << perception::kTerrainLabelLayer << ": the terrain class per cell";
   std::cout << "\n  built in " << seconds << " s; wrote " << o.out << (o.png.empty() ? "" : " and " + o.png) << "\n";
   return kExitOk;
 }

@@ -96,6 +96,7 @@ latnav_module(perception
     perception/src/CameraConfig.cpp
     perception/src/FeatureSources.cpp
     perception/src/LiveFeatures.cpp
+    perception/src/FeatureAssembly.cpp
   PUBLIC_DEPS latnav::costlayers
   PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
 

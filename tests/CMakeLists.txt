@@ -76,6 +76,7 @@ latnav_test(perception_tests
     perception/GroundProjectionTest.cpp
     perception/CameraConfigTest.cpp
     perception/FeatureSourcesTest.cpp
+    perception/FeatureAssemblyTest.cpp
     perception/FeatureStackTest.cpp
     perception/AnnotationsTest.cpp
     perception/IntelTest.cpp
