@@ -2,12 +2,20 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test executable per module; tests/<module>/ThingTest.cpp mirrors the code.
+# A module's tests link that module (and what it depends on) only; CLI marks the ones that run the
+# built `latnav` tool (LATNAV_BIN): app_tests, and the ROS bag tests' extraction commands.
 function(latnav_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "CLI" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main latnav_warnings)
   target_compile_definitions(${name} PRIVATE LATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LATNAV_BIN=$<TARGET_FILE:latnav>")
+  if(ARG_CLI)
+    add_dependencies(${name} latnav)
+    target_compile_definitions(${name} PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LATNAV_BIN=$<TARGET_FILE:latnav>")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 latnav_test(core_tests
@@ -68,8 +76,7 @@ latnav_test(costlayers_tests
   DEPS latnav::costlayers opencv_core opencv_imgcodecs)
 
 # Perception and features: label images, ground projection (RUGD label images through LATNAV_DATA),
-# feature sets and stacks, intel, live features, map building (and `latnav features build`,
-# `latnav map build`, through LATNAV_BIN).
+# feature sets and stacks, the feature assembly, intel, live features, map building.
 latnav_test(perception_tests
   SOURCES
     perception/LabelImageTest.cpp
@@ -83,8 +90,6 @@ latnav_test(perception_tests
     perception/LiveFeaturesTest.cpp
     perception/MapBuildTest.cpp
   DEPS latnav::perception opencv_core opencv_imgcodecs opencv_imgproc opencv_calib3d ZLIB::ZLIB)
-add_dependencies(perception_tests latnav)
-target_compile_definitions(perception_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 
 # The MaxEnt IOC learner: demonstrations, soft value iteration, gradient, training.
 latnav_test(learn_tests
@@ -94,13 +99,9 @@ latnav_test(learn_tests
     learn/DemonstrationTest.cpp
     learn/BehaviourTest.cpp
     learn/RewardLayerTest.cpp
-    learn/TrainCliTest.cpp
     learn/OnlineTest.cpp
-    learn/KillCliTest.cpp
     learn/TrainBudgetTest.cpp
   DEPS latnav::learn nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen)
-target_compile_definitions(learn_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
-add_dependencies(learn_tests latnav)
 
 # Baselines: grid A* / Dijkstra (movingai scenarios through LATNAV_DATA) and the OMPL planners
 # (iteration-capped, seeded runs; about a minute in all).
@@ -112,19 +113,10 @@ latnav_test(baselines_tests
 
 latnav_test(navstack_tests
   SOURCES
-    navstack/CliTest.cpp
     navstack/ProfileTest.cpp
-    navstack/SourcesCliTest.cpp
-    navstack/VehicleCliTest.cpp
-    navstack/BaselineCliTest.cpp
-    navstack/BenchCliTest.cpp
     navstack/NavigatorTest.cpp
-    navstack/GpsCliTest.cpp
-    navstack/CostmapCliTest.cpp
     navstack/PlannerConformanceTest.cpp
   DEPS latnav::navstack opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
-add_dependencies(navstack_tests latnav)
-target_compile_definitions(navstack_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
 
 # The simulator: worlds, sensors, the demonstrator and the executor.
 latnav_test(sim_tests
@@ -136,30 +128,44 @@ latnav_test(sim_tests
     sim/DemonstratorTest.cpp
   DEPS latnav::sim)
 
-# The experiments: custom experiments, the paper suite's seeds, the on-line scenario, sweeps (and
-# `latnav sim`, through LATNAV_BIN).
+# The experiments: custom experiments, the paper suite's seeds, the on-line scenario, sweeps.
 latnav_test(experiments_tests
   SOURCES
     experiments/ExperimentTest.cpp
     experiments/PaperSuiteSeedsTest.cpp
-    experiments/SimCliTest.cpp
     experiments/OnlineTest.cpp
     experiments/SweepTest.cpp
   DEPS latnav::experiments)
-target_compile_definitions(experiments_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
-add_dependencies(experiments_tests latnav)
+
+# The command line end to end (app/): every command run as a user runs it, through the built tool
+# (LATNAV_BIN), its output and files checked, the files read back through the modules.
+latnav_test(app_tests CLI
+  SOURCES
+    app/CliTest.cpp
+    app/ProfileCliTest.cpp
+    app/SourcesCliTest.cpp
+    app/VehicleCliTest.cpp
+    app/BaselineCliTest.cpp
+    app/BenchCliTest.cpp
+    app/GpsCliTest.cpp
+    app/CostmapCliTest.cpp
+    app/MapBuildCliTest.cpp
+    app/FeaturesCliTest.cpp
+    app/TrainCliTest.cpp
+    app/TrainBudgetCliTest.cpp
+    app/KillCliTest.cpp
+    app/SimCliTest.cpp
+  DEPS latnav::experiments opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen)
 
 # ROS 1 bags (latnav::rosbag, LATNAV_WITH_ROSBAG): bags written with Debian's rosbag writer and read
 # back; `latnav demos extract` and `latnav bag scans` through LATNAV_BIN.
 if(TARGET latnav_rosbag)
-  latnav_test(rosbag_tests
+  latnav_test(rosbag_tests CLI
     SOURCES
       io/RosBagTest.cpp
     DEPS latnav::rosbag ${LATNAV_ROS1_LIBRARIES})
   target_include_directories(rosbag_tests SYSTEM PRIVATE ${LATNAV_ROS1_INCLUDE_DIRS})
   target_include_directories(rosbag_tests PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
-  target_compile_definitions(rosbag_tests PRIVATE LATNAV_BIN_DEFAULT="$<TARGET_FILE:latnav>")
-  add_dependencies(rosbag_tests latnav)
 endif()
 
 # Experiment sweeps through a one-node Slurm cluster the test starts on this machine (issue 21):

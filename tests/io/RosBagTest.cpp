@@ -13,7 +13,7 @@
 #include <limits>
 #include <string>
 
-#include "../navstack/CliRun.hpp"
+#include "../app/CliRun.hpp"
 #include "RosMessages.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/io/LayerStack.hpp"

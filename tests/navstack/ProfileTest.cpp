@@ -10,7 +10,6 @@
 #include <fstream>
 #include <iterator>
 
-#include "CliRun.hpp"
 #include "latnav/core/Format.hpp"
 #include "latnav/primitives/Nav2LatticeFormat.hpp"
 
@@ -177,22 +176,13 @@ TEST(ProfileVehicle, FootprintAndPrimitivesFollowFromTheUrdf) {
   EXPECT_EQ(rover->vehicle->limitsPath, kVehicles + "skid_steer_rover.limits.yaml");
 }
 
-TEST(ProfileVehicle, TheRoverProfileChecksAndPlansWithItsUrdfFootprint) {
+TEST(ProfileVehicle, TheRoverProfilePlansWithItsUrdfFootprint) {
   const std::string rover = kProfiles + "rover.yaml";
-  const auto check = latnav::testing::runLatnav("profile check " + rover);
-  ASSERT_EQ(check.code, 0) << check.out;
-  const auto v = primitives::loadVehicle(kVehicles + "skid_steer_rover.urdf").value();
-  EXPECT_NE(check.out.find("vehicle: " + v.name + " (skid_steer, from " + kProfiles +
-                           "../examples/vehicles/skid_steer_rover.urdf): footprint of " +
-                           std::to_string(v.footprint.vertices().size()) + " vertices, primitives diff at turning "
-                           "radius 0.6 m"),
-            std::string::npos)
-      << check.out;
-  const auto json = latnav::testing::runLatnav("--json profile check " + rover);
-  ASSERT_EQ(json.code, 0) << json.out;
-  EXPECT_NE(json.out.find("\"drive\": \"skid_steer\""), std::string::npos) << json.out;
   auto p = loadProfile(rover);
   ASSERT_TRUE(p) << p.error().message;
+  const auto v = primitives::loadVehicle(kVehicles + "skid_steer_rover.urdf").value();
+  ASSERT_TRUE(p->vehicle);
+  EXPECT_EQ(p->vehicle->footprint.vertices().size(), v.footprint.vertices().size());
   p->planner.timeLimit_s = 0.0;  // no budget: the outcome does not depend on the machine's speed
   auto stack = buildStack(*p, {});
   ASSERT_TRUE(stack) << stack.error().message;
@@ -451,22 +441,6 @@ TEST(ProfileNav2, KeysWithoutALatnavEquivalentAreRefused) {
     ASSERT_FALSE(p) << "accepted: " << c.to;
     EXPECT_NE(p.error().message.find(c.expected), std::string::npos) << p.error().message;
   }
-}
-
-TEST(ProfileNav2, ProfileCheckPrintsANotePerAlias) {
-  const std::string file = writeProfile("check.yaml", replaced(kGood, "inflation_radius_m: 0.5", "inflation_radius: 0.5"));
-  const auto r = latnav::testing::runLatnav("profile check " + file);
-  ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find(file + ": profile 't' is valid: 2 layers (static, inflation), planner astar\n"), std::string::npos)
-      << r.out;
-  EXPECT_NE(r.out.find("note: " + file + ":7: layers[1] (inflation): inflation_radius (Nav2) is read as inflation_radius_m\n"),
-            std::string::npos)
-      << r.out;
-  const auto j = latnav::testing::runLatnav("--json profile check " + file);
-  ASSERT_EQ(j.code, 0) << j.out;
-  EXPECT_NE(j.out.find("\"notes\": [\n    \"" + file + ":7: layers[1] (inflation): inflation_radius (Nav2)"),
-            std::string::npos)
-      << j.out;
 }
 
 }  // namespace

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "../navstack/CliRun.hpp"
+#include "CliRun.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/io/LayerStack.hpp"
 #include "latnav/io/ScanLog.hpp"

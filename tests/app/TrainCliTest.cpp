@@ -8,8 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "../navstack/CliRun.hpp"
-#include "LearnTestSupport.hpp"
+#include "CliRun.hpp"
+#include "../learn/LearnTestSupport.hpp"
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/io/LayerStack.hpp"
 #include "latnav/io/RosMap.hpp"

@@ -23,7 +23,7 @@
 #include <set>
 #include <thread>
 
-#include "LearnTestSupport.hpp"
+#include "../learn/LearnTestSupport.hpp"
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/io/LayerStack.hpp"
 #include "latnav/learn/Behaviour.hpp"
