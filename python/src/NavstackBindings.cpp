@@ -261,11 +261,13 @@ void bindNavstack(py::module_& m) {
   m.def(
       "build_stack",
       [](const navstack::Profile& profile, const std::string& mapFile, const std::string& scansFile,
-         std::vector<std::string> cloudFiles, std::optional<core::GridGeometry> geometry,
+         std::vector<std::string> scanFiles, std::vector<std::string> cloudFiles, std::optional<core::GridGeometry> geometry,
          std::shared_ptr<learn::Behaviour> behaviour, std::shared_ptr<perception::FeatureStack> features) {
         navstack::StackOptions options;
         options.mapFile = mapFile;
-        if (!scansFile.empty()) options.scanFiles = {scansFile};
+        // Several logs fuse in order, as their concatenation does (`latnav plan --scans A B`).
+        if (!scansFile.empty()) options.scanFiles.push_back(scansFile);
+        for (auto& f : scanFiles) options.scanFiles.push_back(std::move(f));
         options.cloudFiles = std::move(cloudFiles);
         options.geometry = geometry;
         options.behaviour = behaviour ? std::make_shared<const learn::Behaviour>(*behaviour) : nullptr;
@@ -278,10 +280,11 @@ void bindNavstack(py::module_& m) {
         return unwrap(std::move(stack));
       },
       py::arg("profile"), py::arg("map_file") = "", py::arg("scans_file") = "",
-      py::arg("cloud_files") = std::vector<std::string>{}, py::arg("geometry") = py::none(),
+      py::arg("scan_files") = std::vector<std::string>{}, py::arg("cloud_files") = std::vector<std::string>{}, py::arg("geometry") = py::none(),
       py::arg("behaviour") = py::none(), py::arg("features") = py::none(),
-      "Builds a profile's stack (as `latnav plan --profile P --map M [--scans L] [--behaviour B]`): map_file fills "
-      "the static layer; scans_file / cloud_files feed the log_odds layers; geometry replaces a map (static layers "
+      "Builds a profile's stack (as `latnav plan --profile P --map M [--scans L ...] [--behaviour B]`): map_file "
+      "fills the static layer; scans_file, then scan_files in order (several logs fuse as their concatenation does), "
+      "and cloud_files feed the log_odds layers; geometry replaces a map (static layers "
       "left out); behaviour and features give every ioc_reward layer its weights and feature stack.");
 
   py::class_<baselines::GridPlanResult>(m, "GridPlanResult", "The grid planner's result (baselines/GridPlanner.hpp).")

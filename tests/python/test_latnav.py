@@ -162,6 +162,29 @@ def test_ros_map_views_and_costs(tmp_path):
 # ------------------------------------------------------------------------------------------------
 # Errors: latnav's messages, verbatim, as latnav.Error.
 
+def test_several_scan_logs_fuse_as_their_concatenation(tmp_path):
+    # The CARMEN fixture's two scans, split into two logs (each with the header that sets the range).
+    lines = (SOURCE / "tests" / "data" / "carmen" / "flaser_small.log").read_text().splitlines(keepends=True)
+    header = [l for l in lines if not l.startswith(("FLASER", "ODOM"))]
+    scans = [l for l in lines if l.startswith("FLASER")]
+    assert len(scans) == 2
+    first, second = tmp_path / "first.log", tmp_path / "second.log"
+    first.write_text("".join(header + scans[:1]))
+    second.write_text("".join(header + scans[1:]))
+    profile = latnav.load_profile(str(SOURCE / "profiles" / "baseline.yaml"))
+    g = latnav.GridGeometry(160, 80, 0.1, (-7.0, -2.0))  # `latnav map build` of the fixture at 0.1 m
+    whole = latnav.build_stack(profile, geometry=g, scans_file=str(SOURCE / "tests" / "data" / "carmen" / "flaser_small.log"))
+    parts = latnav.build_stack(profile, geometry=g, scan_files=[str(first), str(second)])
+    mixed = latnav.build_stack(profile, geometry=g, scans_file=str(first), scan_files=[str(second)])
+    alone = latnav.build_stack(profile, geometry=g, scan_files=[str(first)])
+    np.testing.assert_array_equal(parts.master_costs(), whole.master_costs())
+    np.testing.assert_array_equal(mixed.master_costs(), whole.master_costs())
+    # The second log's scan is not lost: without it the map differs.
+    assert not np.array_equal(alone.master_costs(), whole.master_costs())
+    with pytest.raises(latnav.Error, match="no_such.log"):
+        latnav.build_stack(profile, geometry=g, scan_files=[str(first), str(tmp_path / "no_such.log")])
+
+
 def test_missing_files_raise_latnav_error_naming_the_file(tmp_path):
     missing = tmp_path / "nowhere.yaml"
     for load in (latnav.read_ros_map, latnav.load_profile, latnav.FeatureSet.load, latnav.Behaviour.load,
