@@ -143,10 +143,8 @@ int runDemosExtract(const BagCommands& c, bool jsonOut) {
                 << " s to " << formatNumber(s.end_s - demos->bagStart_s) << " s after the bag's start\n";
   }
   if (jsonOut) {
-    std::cout << json{{"latnav_version", kVersion}, {"bag", c.bagPath}, {"demonstrations", files},
-                      {"dropped", demos->dropped}}
-                     .dump(2)
-              << "\n";
+    printJson(json{{"bag", c.bagPath}, {"demonstrations", files},
+                      {"dropped", demos->dropped}});
   } else if (demos->dropped > 0) {
     std::cout << demos->dropped << " segments with fewer than " << c.minPoses << " poses dropped\n";
   }
@@ -169,10 +167,8 @@ int runBagScans(const BagCommands& c, bool jsonOut) {
                 std::to_string(log->skippedLines) + " outside)");
   if (auto w = io::writeScanCsv(*log, c.out); !w) return fail(w.error().message);
   if (jsonOut)
-    std::cout << json{{"latnav_version", kVersion}, {"bag", c.bagPath}, {"out", c.out}, {"scans", log->scans.size()},
-                      {"skipped", log->skippedLines}}
-                     .dump(2)
-              << "\n";
+    printJson(json{{"bag", c.bagPath}, {"out", c.out}, {"scans", log->scans.size()},
+                      {"skipped", log->skippedLines}});
   else
     std::cout << c.out << ": " << log->scans.size() << " scans (" << log->skippedLines
               << " outside the odometry's time span skipped)\n";
@@ -189,7 +185,7 @@ int runBagTopics(const BagCommands& c, bool jsonOut) {
     else
       std::cout << t.topic << "  " << t.type << "  " << t.messageCount << " messages\n";
   }
-  if (jsonOut) std::cout << json{{"latnav_version", kVersion}, {"bag", c.bagPath}, {"topics", j}}.dump(2) << "\n";
+  if (jsonOut) printJson(json{{"bag", c.bagPath}, {"topics", j}});
   return kExitOk;
 }
 

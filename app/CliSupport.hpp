@@ -31,16 +31,35 @@ inline constexpr int kExitNoPath = 6;
 inline constexpr int kExitInfeasible = 7;
 
 //! On with --json (main sets it once the options are parsed): every error is then also one JSON
-//! document on standard output, {"latnav_version", "error": {"message", "exit_code"}}, so a
-//! script reading --json output always gets a document, success or not.
+//! document on standard output, {"latnav_version", "command", "error": {"message", "exit_code"}},
+//! so a script reading --json output always gets a document, success or not.
 inline bool& jsonErrors() {
   static bool on = false;
   return on;
 }
 
+//! The command being run, its words as typed: "plan", "map build", "experiment sweep run" (main
+//! sets it once the options are parsed; empty before).
+inline std::string& commandName() {
+  static std::string name;
+  return name;
+}
+
+//! The --json envelope, one for every document latnav prints: `body` (an object) with
+//! "latnav_version" and "command" added. Errors add "error" (errorJson); successes their own keys.
+inline nlohmann::json enveloped(nlohmann::json body) {
+  body["latnav_version"] = kVersion;
+  body["command"] = commandName();
+  return body;
+}
+
+//! A command's --json result on standard output, in the envelope; indent -1: on one line (the
+//! commands that print one document per finished item).
+inline void printJson(const nlohmann::json& body, int indent = 2) { std::cout << enveloped(body).dump(indent) << "\n"; }
+
 //! The error as JSON text (the --json error envelope).
 inline std::string errorJson(const std::string& message, int code) {
-  return nlohmann::json{{"latnav_version", kVersion}, {"error", {{"message", message}, {"exit_code", code}}}}.dump();
+  return enveloped(nlohmann::json{{"error", {{"message", message}, {"exit_code", code}}}}).dump();
 }
 
 //! Prints the error ("latnav: error: ..." on standard error; with --json also the envelope on

@@ -110,8 +110,7 @@ int runCostmapCommands(const CostmapCommands& c, bool jsonOut) {
   const std::size_t lethal = costmap->counts[io::kNav2LethalObstacle];
   const std::size_t unknown = costmap->counts[io::kNav2NoInformation];
   if (jsonOut) {
-    std::cout << json{{"latnav_version", kVersion},
-                      {"yaml", c.out},
+    printJson(json{{"yaml", c.out},
                       {"image", pgm},
                       {"profile", profile->name},
                       {"source", costmap->source},
@@ -126,9 +125,7 @@ int runCostmapCommands(const CostmapCommands& c, bool jsonOut) {
                         {"scaled", finite},
                         {"inscribed", inscribed},
                         {"lethal", lethal},
-                        {"unknown", unknown}}}}
-                     .dump(2)
-              << "\n";
+                        {"unknown", unknown}}}});
     return kExitOk;
   }
   std::cout << c.out << " + " << pgm << ": " << costmap->source << " of profile '" << profile->name << "', " << g.width

@@ -371,7 +371,7 @@ int runTrainLattice(const LearnCommands& c, bool jsonOut, const perception::Feat
       j["heading_features"] = hw;
     }
     if (heldOutLL) j["held_out_log_likelihood"] = *heldOutLL;
-    std::cout << j.dump(2) << "\n";
+    printJson(j);
     return code;
   }
   printTrainingSummary(*result, rec, seconds, nDemos, heldOutLL, latticeHeldOut.size());
@@ -502,7 +502,7 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
            {"history", history},
            {"out", c.out}};
     if (heldOutLL) j["held_out_log_likelihood"] = *heldOutLL;
-    std::cout << j.dump(2) << "\n";
+    printJson(j);
     return code;
   }
   printTrainingSummary(*result, rec, seconds, nDemos, heldOutLL, heldOut->demos.size());
@@ -575,7 +575,7 @@ int runBehaviourMap(const LearnCommands& c, bool jsonOut) {
       return fail(w.error().message);
   }
   if (jsonOut) {
-    std::cout << json{{"latnav_version", kVersion}, {"cells", path.size()}, {"cost", cost}}.dump(2) << "\n";
+    printJson(json{{"cells", path.size()}, {"cost", cost}});
   } else {
     std::printf("most likely path: %zu cells, cost %.3f nats\n", path.size(), cost);
   }
@@ -627,7 +627,7 @@ int runEvaluateMhd(const LearnCommands& c, bool jsonOut) {
           << std::setprecision(2) << length << " |\n";
   }
   if (jsonOut) {
-    std::cout << json{{"latnav_version", kVersion}, {"reference", c.reference}, {"results", rows}}.dump(2) << "\n";
+    printJson(json{{"reference", c.reference}, {"results", rows}});
   } else {
     std::cout << table.str();
   }

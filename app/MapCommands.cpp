@@ -204,8 +204,7 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
   const auto& g = (*layer)->geometry();
   const std::string pgm = std::filesystem::path(o.out).replace_extension(".pgm").string();
   if (jsonOut) {
-    std::cout << json{{"latnav_version", kVersion},
-                      {"source", source},
+    printJson(json{{"source", source},
                       {"scans", log->scans.size()},
                       {"clouds", clouds.size()},
                       {"cloud_points", cloudPoints},
@@ -225,9 +224,7 @@ int runMapBuild(const MapBuildOptions& o, bool jsonOut) {
                       {"seconds", seconds},
                       {"yaml", o.out},
                       {"pgm", pgm},
-                      {"png", o.png}}
-                     .dump(2)
-              << "\n";
+                      {"png", o.png}});
     return kExitOk;
   }
   std::cout << source << ": " << log->scans.size() << " scans";
@@ -639,8 +636,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   json mapsJson = json::object();
   for (const auto& [name, from] : assembly.sources()) mapsJson[name] = {{"source", from}, {"cells", assembly.cellsSet(name)}};
   if (jsonOut) {
-    std::cout << json{{"latnav_version", kVersion},
-                      {"feature_set", set->name},
+    printJson(json{{"feature_set", set->name},
                       {"features", stack->names()},
                       {"maps", mapsJson},
                       {"width", g.width},
@@ -658,9 +654,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
                       {"label_layer", terrainLabelled ? json(perception::kTerrainLabelLayer) : json(nullptr)},
                       {"seconds", seconds},
                       {"out", o.out},
-                      {"png", o.png}}
-                     .dump(2)
-              << "\n";
+                      {"png", o.png}});
     return kExitOk;
   }
   std::cout << "feature set '" << set->name << "': " << stack->count() << " features on " << g.width << " x "

@@ -184,7 +184,7 @@ int checkProfileOptions(const PlanOptions& o, const navstack::Profile& profile, 
 int reportPlan(const lattice::PlanResult& r, const PlanOptions& o, bool jsonOut, const core::CostGrid& grid,
                const core::Polygon& footprint) {
   if (jsonOut) {
-    std::cout << resultJson(r).dump(2) << "\n";
+    printJson(resultJson(r));
   } else {
     std::cout << "status: " << lattice::toString(r.status) << " (" << r.message << ")\n";
     if (!r.plan.empty())
@@ -248,7 +248,7 @@ int runBaselinePlan(const PlanOptions& o, bool jsonOut, const core::Polygon& foo
     json j = {{"latnav_version", kVersion}, {"planner", o.planner}, {"status", lattice::toString(status)},
               {"message", message}, {"cost", havePath ? json(cost) : json(nullptr)},
               {"length_m", havePath ? json(length) : json(nullptr)}, {"poses", poses.size()}};
-    std::cout << j.dump(2) << "\n";
+    printJson(j);
   } else {
     std::cout << "planner: " << o.planner << "\nstatus: " << lattice::toString(status) << "\n";
     if (!message.empty()) std::cout << "message: " << message << "\n";

@@ -85,8 +85,7 @@ void printSetSummary(const primitives::MotionPrimitiveSet& set, bool jsonOut) {
     maxLen = std::max(maxLen, p.length_m);
   }
   if (jsonOut) {
-    std::cout << json{{"latnav_version", kVersion},
-                      {"source", set.source},
+    printJson(json{{"source", set.source},
                       {"resolution_m", set.resolution()},
                       {"headings", set.headingCount()},
                       {"uniform_headings", set.headings().isUniform()},
@@ -97,9 +96,7 @@ void printSetSummary(const primitives::MotionPrimitiveSet& set, bool jsonOut) {
                       {"reverse", kinds[3]},
                       {"sideways", kinds[4]},
                       {"max_length_m", maxLen},
-                      {"min_turning_radius_m", set.minTurningRadius_m.value_or(0.0)}}
-                     .dump(2)
-              << "\n";
+                      {"min_turning_radius_m", set.minTurningRadius_m.value_or(0.0)}});
     return;
   }
   std::cout << set.source << ": " << set.size() << " primitives, " << set.headingCount() << " headings ("
@@ -137,8 +134,7 @@ int runVehicleShow(const std::string& urdf, const std::string& limitsFile, const
                         {"steered", w.steered}});
     for (const auto& s : v->sensors)
       sensors.push_back({{"name", s.name}, {"type", primitives::toString(s.type)}, {"frame", s.frame}, {"pose", poseJson(s.pose)}});
-    std::cout << json{{"latnav_version", kVersion},
-                      {"name", v->name},
+    printJson(json{{"name", v->name},
                       {"urdf", v->urdfPath},
                       {"limits_file", v->limitsPath.empty() ? json(nullptr) : json(v->limitsPath)},
                       {"base_frame", v->baseFrame},
@@ -158,9 +154,7 @@ int runVehicleShow(const std::string& urdf, const std::string& limitsFile, const
                         {"reverse_allowed", l.reverseAllowed},
                         {"turn_in_place_allowed", l.turnInPlaceAllowed}}},
                       {"sensors", sensors},
-                      {"warnings", v->warnings}}
-                     .dump(2)
-              << "\n";
+                      {"warnings", v->warnings}});
     return kExitOk;
   }
   std::cout << v->name << " (" << urdf << "; limits: " << (v->limitsPath.empty() ? "none, defaults" : v->limitsPath) << ")\n"
@@ -397,7 +391,7 @@ int runPrimitiveCommands(const PrimitiveCommands& c, bool jsonOut) {
                      {"value", x.value},
                      {"limit", x.limit},
                      {"message", x.message}});
-      std::cout << json{{"latnav_version", kVersion}, {"feasible", report.feasible()}, {"violations", v}}.dump(2) << "\n";
+      printJson(json{{"feasible", report.feasible()}, {"violations", v}});
     } else {
       std::cout << report.summary() << "\n";
     }

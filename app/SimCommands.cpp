@@ -317,7 +317,7 @@ int runExperiment(const SimCommands& c, bool jsonOut) {
     if (!pooled) return fail(pooled.error().message);
     const std::string reportFile = (fs::path(c.reportOut) / "report.md").string();
     if (jsonOut) {
-      std::cout << json{{"report", reportFile}, {"seeds", seeds}, {"seconds", pooled->seconds}}.dump() << "\n";
+      printJson(json{{"report", reportFile}, {"seeds", seeds}, {"seconds", pooled->seconds}}, -1);
     } else {
       std::cout << pooled->markdown;
       std::cout << "wrote " << reportFile << " and results.json (pooled over " << seeds.size()
@@ -384,8 +384,8 @@ int runOnline(const SimCommands& c, bool jsonOut) {
   if (auto ok = experiments::writeOnlineReport(*world, *result, c.onlineOut); !ok) return fail(ok.error().message);
   const std::string md = (fs::path(c.onlineOut) / "online.md").string();
   if (jsonOut) {
-    std::cout << json{{"report", md}, {"json", (fs::path(c.onlineOut) / "online.json").string()}, {"store", config.store},
-                      {"demonstrations", result->demos.size()}, {"steps", result->steps.size()}}.dump() << "\n";
+    printJson(json{{"report", md}, {"json", (fs::path(c.onlineOut) / "online.json").string()}, {"store", config.store},
+                      {"demonstrations", result->demos.size()}, {"steps", result->steps.size()}}, -1);
   } else {
     std::cout << experiments::onlineMarkdown(*result) << "wrote " << md << " (and online.json, figures); demonstrations in "
               << config.store << "\n";
@@ -425,7 +425,7 @@ int runWorld(const SimCommands& c, bool jsonOut) {
     for (const auto& w : world->waypoints) j["waypoints"][w.name] = {w.position.x, w.position.y};
     j["zones"] = json::array();
     for (const auto& z : world->zones) j["zones"].push_back({{"x", z.centre.x}, {"y", z.centre.y}, {"radius", z.radius_m}});
-    std::cout << j.dump(2) << "\n";
+    printJson(j);
   } else {
     std::cout << "world: " << sim::toString(world->kind) << " seed " << world->seed << ", " << g.width << " x " << g.height
               << " cells at " << g.resolution_m << " m, " << world->waypoints.size() << " waypoints, " << world->zones.size()
@@ -485,7 +485,7 @@ std::vector<core::Point2> pointsOf(const std::vector<core::Pose2>& poses) {
 }
 
 double mhdResampled(const std::vector<core::Pose2>& test, const std::vector<core::Pose2>& gt) {
-  return core::modifiedHausdorff(core::resamplePolyline(pointsOf(test), 0.1), core::resamplePolyline(pointsOf(gt), 0.1));
+  return core::resampledModifiedHausdorff(test, gt);
 }
 
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
@@ -624,7 +624,7 @@ int runDrive(const SimCommands& c, bool jsonOut) {
     if (!c.drivePng.empty()) j["png"] = c.drivePng;
     if (!c.sensorsOut.empty()) j["sensors_out"] = c.sensorsOut, j["scans"] = scans;
     if (!c.cameraOut.empty()) j["camera_out"] = c.cameraOut, j["keyframes"] = keyframes;
-    std::cout << j.dump(2) << "\n";
+    printJson(j);
   } else {
     std::cout << "drive: " << sim::toString(*behaviour) << " from (" << from->x << ", " << from->y << ") to (" << to->x
               << ", " << to->y << "): " << r.status << "\n"
@@ -793,7 +793,7 @@ int reportCompare(const std::string& mode, const std::vector<std::string>& names
       return fail("--out: " + s.error().message);
   }
   if (jsonOut) {
-    std::cout << j.dump(2) << "\n";
+    printJson(j);
     return code;
   }
   std::ostringstream t;

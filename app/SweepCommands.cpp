@@ -127,10 +127,8 @@ int collectAndPrint(const std::string& dir, bool jsonOut, bool quiet) {
   auto merged = experiments::collectSweep(dir);
   if (!merged) return fail(merged.error().message);
   if (jsonOut) {
-    std::cout << json{{"report", (fs::path(dir) / "report.md").string()}, {"finished", merged->finished},
-                      {"failed", merged->failed}, {"pending", merged->pending}, {"stale", merged->stale}}
-                     .dump()
-              << "\n";
+    printJson(json{{"report", (fs::path(dir) / "report.md").string()}, {"finished", merged->finished},
+                      {"failed", merged->failed}, {"pending", merged->pending}, {"stale", merged->stale}}, -1);
   } else {
     if (!quiet) std::cout << merged->markdown;
     std::cout << "collected " << merged->finished << " finished cells (" << merged->failed << " failed, "
@@ -328,7 +326,7 @@ int runSweepCommands(const SweepCommands& c, bool jsonOut) {
     auto run = experiments::runSweepCell(c.dir, c.index, [](const std::string& s) { std::cerr << "cell " << s << "\n"; });
     if (!run) return fail(run.error().message);
     if (jsonOut)
-      std::cout << json{{"cell", c.index}, {"seconds", run->seconds}}.dump() << "\n";
+      printJson(json{{"cell", c.index}, {"seconds", run->seconds}}, -1);
     else
       std::cout << "cell " << c.index << " finished in " << static_cast<long>(run->seconds) << " s\n";
     return kExitOk;

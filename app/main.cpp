@@ -45,6 +45,16 @@ using app::kExitInfeasible;
 using app::kExitInvalid;
 using app::kExitOk;
 
+// The subcommands chosen, their names joined: "map build", "experiment sweep run".
+std::string selectedCommand(const CLI::App& app) {
+  std::string name;
+  for (const CLI::App* at = &app; !at->get_subcommands().empty();) {
+    at = at->get_subcommands().front();
+    name += (name.empty() ? "" : " ") + at->get_name();
+  }
+  return name;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -114,11 +124,13 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e) == 0 ? 0 : kExitInvalid;
     // --json anywhere on the line: the usage error as the JSON error envelope too.
+    app::commandName() = selectedCommand(app);
     if (code != 0 && std::any_of(argv + 1, argv + argc, [](const char* a) { return std::string_view(a) == "--json"; }))
       std::cout << app::errorJson(e.what(), code) << "\n";
     return code;
   }
   app::jsonErrors() = jsonOut;
+  app::commandName() = selectedCommand(app);
   if (auto bad = app::nonFiniteOption(app)) return fail(*bad);
   core::LogLevel level;
   if (!core::parseLogLevel(logLevel, level)) return fail("--log-level: expected error, warn, info or debug, got '" + logLevel + "'");
@@ -147,7 +159,7 @@ int main(int argc, char** argv) {
         if (p->generate)
           j["primitives"] = {{"model", primitives::toString(p->generate->model)},
                              {"turning_radius_m", p->generate->turningRadius_m}};
-        std::cout << j.dump(2) << "\n";
+        app::printJson(j);
       } else {
         std::cout << profileFile << ": profile '" << p->name << "' is valid: " << p->layers.size() << " layers (";
         for (std::size_t i = 0; i < p->layers.size(); ++i) std::cout << (i ? ", " : "") << p->layers[i].name;

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "CliRun.hpp"
 #include "latnav/core/Version.hpp"
@@ -151,7 +152,7 @@ TEST(Cli, PlanJsonCarriesThePosesAndLength) {
 // output, the message and the exit code, beside the usual "latnav: error:" line on stderr.
 TEST(Cli, JsonErrorsAreAnEnvelopeOnStandardOutput) {
   auto envelope = [](const CliRun& r) {
-    const auto at = r.out.find("{\"error\"");
+    const auto at = r.out.find("{\"command\"");
     if (at == std::string::npos) return nlohmann::json();
     return nlohmann::json::parse(r.out.substr(at, r.out.find('\n', at) - at));
   };
@@ -161,6 +162,7 @@ TEST(Cli, JsonErrorsAreAnEnvelopeOnStandardOutput) {
   ASSERT_TRUE(j.is_object()) << bad.out;
   EXPECT_EQ(j.at("error").at("exit_code"), 2);
   EXPECT_EQ(j.at("latnav_version"), latnav::kVersion);
+  EXPECT_EQ(j.at("command"), "plan");
   const std::string message = j.at("error").at("message");
   EXPECT_NE(message.find("no_such_map.yaml"), std::string::npos) << message;
   EXPECT_NE(bad.out.find("latnav: error: " + message), std::string::npos) << bad.out;
@@ -171,7 +173,29 @@ TEST(Cli, JsonErrorsAreAnEnvelopeOnStandardOutput) {
       << usage.out;
   // Without --json: no JSON.
   CliRun plain = latnav("plan --no-such-option");
-  EXPECT_EQ(plain.out.find("{\"error\""), std::string::npos) << plain.out;
+  EXPECT_EQ(plain.out.find("{\"command\""), std::string::npos) << plain.out;
+}
+
+// One envelope for every --json document: successes carry the version and the command (its words
+// as typed) beside their own keys, as errors do beside "error".
+TEST(Cli, JsonSuccessesShareTheErrorsEnvelope) {
+  const std::string mprim = tmp("envelope.mprim").string();
+  ASSERT_EQ(latnav("primitives generate --model car --resolution 0.1 --headings 16 --turning-radius 0.5 --out " + mprim).code, 0);
+  const std::string profile = std::string(LATNAV_SOURCE_DIR) + "/profiles/baseline.yaml";
+  const std::vector<std::pair<std::string, std::string>> runs{
+      {"primitives check", "--json primitives check " + mprim},
+      {"profile check", "--json profile check " + profile},
+      {"plan", "--json plan --profile " + profile + " --start 3,3,0 --goal 57,37,1.5708 --time-limit 0"},
+      {"map build", "--json map build --scans " + std::string(LATNAV_SOURCE_DIR) +
+                        "/tests/data/carmen/flaser_small.log --resolution 0.1 --out " + tmp("envelope.yaml").string()}};
+  for (const auto& [command, args] : runs) {
+    const CliRun r = latnav(args);
+    ASSERT_EQ(r.code, 0) << args << "\n" << r.out;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("command"), command) << r.out;
+    EXPECT_EQ(j.at("latnav_version"), latnav::kVersion) << r.out;
+    EXPECT_FALSE(j.contains("error")) << r.out;
+  }
 }
 
 TEST(Cli, GenerateCheckConvertAndFeasibility) {
