@@ -50,4 +50,15 @@ std::vector<Point2> resamplePolyline(const std::vector<Point2>& points, double s
   return out;
 }
 
+double resampledModifiedHausdorff(const std::vector<Pose2>& test, const std::vector<Pose2>& reference,
+                                  double spacing) {
+  const auto positions = [](const std::vector<Pose2>& poses) {
+    std::vector<Point2> out;
+    out.reserve(poses.size());
+    for (const auto& p : poses) out.push_back({p.x, p.y});
+    return out;
+  };
+  return modifiedHausdorff(resamplePolyline(positions(test), spacing), resamplePolyline(positions(reference), spacing));
+}
+
 }  // namespace latnav::core

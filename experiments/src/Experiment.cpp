@@ -42,8 +42,7 @@ std::vector<core::Point2> points(const std::vector<core::Pose2>& poses) {
 
 //! MHD of a trajectory to the ground truth, both resampled at 0.1 m of arc length.
 double mhdToGroundTruth(const core::Trajectory& test, const core::Trajectory& gt) {
-  return core::modifiedHausdorff(core::resamplePolyline(points(test.poses), 0.1),
-                                 core::resamplePolyline(points(gt.poses), 0.1));
+  return core::resampledModifiedHausdorff(test.poses, gt.poses);
 }
 
 SiteResult::Summary summarise(const std::vector<RunRecord>& runs, Driver who, int extra = -1) {

@@ -47,7 +47,7 @@ std::vector<core::Point2> points(const std::vector<core::Pose2>& poses) {
 }
 
 double mhd(const core::Trajectory& a, const core::Trajectory& b) {
-  return core::modifiedHausdorff(core::resamplePolyline(points(a.poses), 0.1), core::resamplePolyline(points(b.poses), 0.1));
+  return core::resampledModifiedHausdorff(a.poses, b.poses);
 }
 
 double headingTo(core::Point2 a, core::Point2 b) {

@@ -12,6 +12,7 @@
 #include "CliRun.hpp"
 #include "latnav/io/PcdFile.hpp"
 #include "latnav/io/RosMap.hpp"
+#include "../perception/WallCloud.hpp"
 
 namespace latnav::perception {
 namespace {
@@ -27,17 +28,7 @@ fs::path tmp(const std::string& name) {
   return dir / name;
 }
 
-// A wall 3.02 m in front of a sensor at (1, 2), 0.5 m up, facing +x: points y in [-1, 1],
-// 0.1 to 1.0 m above the ground.
-io::PointCloud wallCloud() {
-  io::PointCloud c;
-  c.frame = io::PointCloud::Frame::Sensor;
-  c.sensorPose = {1.0, 2.0, 0.0};
-  c.sensorHeight_m = 0.5;
-  for (int i = 0; i <= 40; ++i)
-    for (int k = 0; k < 4; ++k) c.points.push_back({3.02f, -1.0f + 0.05f * i, 0.3f * k - 0.4f});
-  return c;
-}
+using latnav::testing::wallCloud;
 
 TEST(MapBuild, CommandLine) {
   const char* bin = std::getenv("LATNAV_BIN");

@@ -51,5 +51,19 @@ TEST(Metrics, ParallelOffsetGivesTheOffsetWithinTheResamplingError) {
   EXPECT_GT(modifiedHausdorff(longGt, shortTest), 4.0);
 }
 
+// The evaluations' MHD resamples both trajectories first: how densely the test trajectory was
+// logged does not change it, where the raw MHD of the same poses does.
+TEST(Metrics, ResampledMhdDoesNotDependOnHowTheTrajectoriesWereSampled) {
+  const std::vector<Pose2> reference{{0.0, 0.0, 0.0}, {10.0, 0.0, 0.0}};  // y = 0, its two ends only
+  std::vector<Pose2> dense;
+  for (int i = 0; i <= 200; ++i) dense.push_back({0.05 * i, 1.0, 0.0});  // y = 1, every 5 cm
+  const std::vector<Pose2> sparse{{0.0, 1.0, 0.0}, {10.0, 1.0, 0.0}};
+  EXPECT_NEAR(resampledModifiedHausdorff(dense, reference), 1.0, 1e-9);
+  EXPECT_NEAR(resampledModifiedHausdorff(sparse, reference), 1.0, 1e-9);
+  EXPECT_GT(modifiedHausdorff(dense, reference), 2.5);  // raw: most points are far from both ends
+  EXPECT_DOUBLE_EQ(resampledModifiedHausdorff(dense, reference, 0.5), 1.0);
+  EXPECT_EQ(kMhdSpacing_m, 0.1);
+}
+
 }  // namespace
 }  // namespace latnav::core

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "latnav/io/RosMap.hpp"
+#include "WallCloud.hpp"
 
 namespace latnav::perception {
 namespace {
@@ -63,17 +64,7 @@ double rayBox(double x, double y, double c, double s, const Box& b, bool fromIns
 const Box kRoom{0.02, 0.02, 10.02, 8.02};
 const Box kPillar{4.52, 3.52, 5.52, 4.52};
 
-// A wall 3.02 m in front of a sensor at (1, 2), 0.5 m up, facing +x: points y in [-1, 1],
-// 0.1 to 1.0 m above the ground.
-io::PointCloud wallCloud() {
-  io::PointCloud c;
-  c.frame = io::PointCloud::Frame::Sensor;
-  c.sensorPose = {1.0, 2.0, 0.0};
-  c.sensorHeight_m = 0.5;
-  for (int i = 0; i <= 40; ++i)
-    for (int k = 0; k < 4; ++k) c.points.push_back({3.02f, -1.0f + 0.05f * i, 0.3f * k - 0.4f});
-  return c;
-}
+using latnav::testing::wallCloud;
 
 io::ScanLogData simulatedRoom() {
   io::ScanLogData log;

@@ -21,4 +21,13 @@ double symmetricModifiedHausdorff(const std::vector<Point2>& a, const std::vecto
 //! Points every `spacing` metres along the polyline (first and last point kept).
 std::vector<Point2> resamplePolyline(const std::vector<Point2>& points, double spacing);
 
+//! The spacing every trajectory is resampled at before its MHD is taken in latnav's evaluations
+//! (the paper suite, custom experiments, the on-line scenario, `latnav sim compare`) [m].
+inline constexpr double kMhdSpacing_m = 0.1;
+
+//! modifiedHausdorff of the two pose sequences' positions, both first resampled every `spacing`
+//! metres of arc length (so that the mean weighs the path, not where the logger happened to sample).
+double resampledModifiedHausdorff(const std::vector<Pose2>& test, const std::vector<Pose2>& reference,
+                                  double spacing = kMhdSpacing_m);
+
 }  // namespace latnav::core
