@@ -394,9 +394,7 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
     const auto& [path, name] = *named;
     auto ros = io::readRosMap(path);
     if (!ros) return fail(ros.error().message);
-    core::Grid<std::uint8_t> grid(ros->occupancy.geometry(), 0);
-    for (std::size_t i = 0; i < grid.size(); ++i)  // occupied = 1; free and unknown (NaN) = 0
-      grid[i] = ros->occupancy[i] >= ros->occupiedThreshold ? 1 : 0;
+    core::Grid<std::uint8_t> grid = ros->occupiedMask();  // occupied = 1; free and unknown (NaN) = 0
     if (auto s = assembly.add(name, std::move(grid), path); !s) return fail("--maps: " + s.error().message);
   }
   std::size_t scanCount = 0;

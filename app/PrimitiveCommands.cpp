@@ -366,9 +366,7 @@ int runPrimitiveCommands(const PrimitiveCommands& c, bool jsonOut) {
       if (!feasMap.empty()) {
         auto map = io::readRosMap(feasMap);
         if (!map) return fail(map.error().message);
-        core::Grid<std::uint8_t> occupied(map->occupancy.geometry(), 0);
-        for (std::size_t i = 0; i < occupied.size(); ++i)
-          occupied[i] = map->occupancy[i] >= map->occupiedThreshold ? 1 : 0;  // NaN (unknown) is not occupied
+        const core::Grid<std::uint8_t> occupied = map->occupiedMask();  // unknown is not occupied
         auto checker = primitives::CollisionChecker::create(vehicle->footprint);
         if (!checker) return fail(feasVehicle + ": " + checker.error().message);
         checker->setObstacles(occupied);

@@ -262,6 +262,12 @@ core::CostGrid RosMap::toCostGrid(const CostParams& params) const {
   return out;
 }
 
+core::Grid<std::uint8_t> RosMap::occupiedMask() const {
+  core::Grid<std::uint8_t> mask(occupancy.geometry(), 0);
+  for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = occupancy[i] >= occupiedThreshold ? 1 : 0;
+  return mask;
+}
+
 void RosMap::countTrinary(std::size_t& occupied, std::size_t& freeCells, std::size_t& unknown) const {
   occupied = freeCells = unknown = 0;
   for (std::size_t i = 0; i < occupancy.size(); ++i) {

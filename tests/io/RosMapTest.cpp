@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 namespace latnav::io {
 namespace {
@@ -208,6 +209,19 @@ TEST(RosMap, AnImageHeaderPastTheCellLimitIsRefusedBeforeDecoding) {
   EXPECT_EQ(small->occupancy.width(), 3);
   EXPECT_EQ(small->occupancy(2, 1), 1.0f);
   std::filesystem::remove_all(dir);
+}
+
+TEST(RosMap, OccupiedMaskIsTheCellsAtOrAboveTheOccupiedThreshold) {
+  RosMap map;
+  map.occupancy = core::Grid<float>(core::GridGeometry{6, 1, 0.1, {0.0, 0.0}}, 0.0f);
+  const float values[] = {0.7f, 0.5f, 0.4f, std::numeric_limits<float>::quiet_NaN(), 1.0f, 0.0f};
+  for (std::size_t i = 0; i < 6; ++i) map.occupancy[i] = values[i];
+  map.occupiedThreshold = 0.5;  // exact in float and double: "at the threshold" is occupied
+  const auto mask = map.occupiedMask();
+  ASSERT_EQ(mask.size(), 6u);
+  EXPECT_TRUE(mask.geometry() == map.occupancy.geometry());
+  const std::uint8_t expected[] = {1, 1, 0, 0, 1, 0};  // unknown (NaN) is not occupied
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(mask[i], expected[i]) << i;
 }
 
 }  // namespace

@@ -42,6 +42,9 @@ struct RosMap {
   core::CostGrid toCostGrid(const CostParams& params) const;
   //! Counts of occupied, free and unknown cells under the trinary thresholds.
   void countTrinary(std::size_t& occupied, std::size_t& freeCells, std::size_t& unknown) const;
+  //! The occupied cells as a binary map: 1 where the occupancy is at least the occupied threshold,
+  //! 0 elsewhere (free, in between, and unknown: NaN is not occupied).
+  core::Grid<std::uint8_t> occupiedMask() const;
 };
 
 //! An image of more than core::kMaxGridCells cells (200 M) is an error naming the YAML, the
