@@ -17,6 +17,8 @@ core::Error fail(const std::filesystem::path& file, int line, const std::string&
 }  // namespace
 
 core::Expected<core::CostGrid> readMovingAiMap(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) return core::makeError(file.string() + ": expected a movingai map, got a directory");
   std::ifstream in(file);
   if (!in) return core::makeError(file.string() + ": cannot open movingai map");
   int width = -1, height = -1, lineNo = 0;
@@ -68,6 +70,9 @@ core::Expected<core::CostGrid> readMovingAiMap(const std::filesystem::path& file
 
 core::Expected<std::vector<MovingAiScenario>> readMovingAiScenarios(const std::filesystem::path& file,
                                                                     const core::GridGeometry& geometry) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    return core::makeError(file.string() + ": expected a movingai scenario file, got a directory");
   std::ifstream in(file);
   if (!in) return core::makeError(file.string() + ": cannot open movingai scenario file");
   std::string line;

@@ -64,6 +64,9 @@ Status writeFileAtomic(const std::string& path, std::string_view contents) {
 }
 
 Expected<std::string> readFile(const std::string& path) {
+  // A directory opens as a stream on Linux, and reading it throws from inside the stream buffer.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return makeError("cannot read '" + path + "': it is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) return makeError(osError("cannot open", path));
   std::ostringstream ss;

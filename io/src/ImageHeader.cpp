@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 
 #include "latnav/core/GridLimits.hpp"
@@ -37,6 +38,9 @@ std::optional<ImageSize> imageHeaderSize(const std::vector<unsigned char>& b) {
 }
 
 core::Status checkImageFileSize(const std::string& path) {
+  // A directory opens as a stream on Linux, and reading it throws from inside the stream buffer.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return core::makeError(path + ": expected an image file, got a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) return core::Ok{};
   std::vector<unsigned char> head(4096);

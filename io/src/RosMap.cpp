@@ -60,10 +60,12 @@ core::Expected<T> get(const YAML::Node& root, const char* key, const std::string
 
 core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
   YAML::Node root;
+  // Read first (core::readFile): yaml-cpp's LoadFile lets a directory's read error escape as
+  // std::ios_base::failure (found by fuzz_profile: a static layer's file: naming a folder).
+  const auto text = core::readFile(yamlPath);
+  if (!text) return core::makeError(yamlPath + ": cannot open map YAML (" + text.error().message + ")");
   try {
-    root = YAML::LoadFile(yamlPath);
-  } catch (const YAML::BadFile&) {
-    return core::makeError(yamlPath + ": cannot open map YAML");
+    root = YAML::Load(*text);
   } catch (const YAML::Exception& e) {
     return core::makeError(yamlPath + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }

@@ -82,6 +82,11 @@ void perpendiculars(const Eigen::Vector3d& axis, Eigen::Vector3d& u, Eigen::Vect
 
 // STL vertices, binary or ASCII; false when the file cannot be read as STL.
 bool readStlVertices(const std::string& path, std::vector<Eigen::Vector3d>& out, std::string& why) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {  // it would open, and reading it would throw
+    why = "is a directory";
+    return false;
+  }
   std::ifstream f(path, std::ios::binary);
   if (!f) {
     why = "cannot open";

@@ -37,6 +37,22 @@ std::string error(const std::string& text) {
   return s ? std::string() : s.error().message;
 }
 
+// A reader over an absent section (a profile without `vehicle:`) has no children: child() is
+// false, as for an absent key of a present section (it was a defined null, which tests true).
+TEST(YamlParams, ChildrenOfAnAbsentSectionAreAbsent) {
+  auto node = parseYaml("name: t\nvehicle: {footprint_box: [0.6, 0.4]}\n", "p.yaml");
+  ASSERT_TRUE(node);
+  ParamReader top(*node, "p.yaml", "");
+  ParamReader vehicle(top.child("vehicle"), "p.yaml", "vehicle");
+  EXPECT_TRUE(vehicle.child("footprint_box"));
+  EXPECT_FALSE(vehicle.child("footprint"));
+  ParamReader missing(top.child("primitives"), "p.yaml", "primitives");
+  EXPECT_FALSE(top.child("primitives"));
+  EXPECT_FALSE(missing.child("generate"));
+  ParamReader scalar(top.child("name"), "p.yaml", "name");
+  EXPECT_FALSE(scalar.child("x"));
+}
+
 }  // namespace
 
 TEST(YamlParams, ReadsKeysAndKeepsDefaultsOfAbsentOnes) {

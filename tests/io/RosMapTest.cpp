@@ -224,5 +224,21 @@ TEST(RosMap, OccupiedMaskIsTheCellsAtOrAboveTheOccupiedThreshold) {
   for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(mask[i], expected[i]) << i;
 }
 
+// Found by fuzz_profile: a static layer's `file:` naming a folder let the stream's read error escape
+// as an exception. A folder as the YAML or as its image is an error naming it.
+TEST(RosMap, AFolderAsTheYamlOrItsImageIsAnErrorNamingIt) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("latnav_rosmap_dir_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir / "folder.yaml");
+  auto asYaml = readRosMap((dir / "folder.yaml").string());
+  ASSERT_FALSE(asYaml);
+  EXPECT_NE(asYaml.error().message.find("folder.yaml: cannot open map YAML"), std::string::npos) << asYaml.error().message;
+  EXPECT_NE(asYaml.error().message.find("it is a directory"), std::string::npos) << asYaml.error().message;
+  std::ofstream(dir / "map.yaml") << "image: folder.yaml\nresolution: 0.1\norigin: [0, 0, 0]\n";
+  auto asImage = readRosMap((dir / "map.yaml").string());
+  ASSERT_FALSE(asImage);
+  EXPECT_NE(asImage.error().message.find("folder.yaml, which is not a file"), std::string::npos) << asImage.error().message;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace latnav::io

@@ -76,7 +76,11 @@ class ParamReader {
     seen_.insert(key);
     return *this;
   }
-  YAML::Node child(const std::string& key) const { return node_ && node_.IsMap() ? node_[key] : YAML::Node(); }
+  //! The key's node; undefined (false) when absent, also when this reader's node is itself absent
+  //! or not a mapping (a default YAML::Node would be a defined null, and test true).
+  YAML::Node child(const std::string& key) const {
+    return node_ && node_.IsMap() ? node_[key] : YAML::Node(YAML::NodeType::Undefined);
+  }
   const std::string& file() const { return file_; }
   const std::string& path() const { return path_; }
   bool ok() const { return error_.empty(); }
