@@ -1,9 +1,9 @@
 #include "latnav/baselines/MovingAi.hpp"
 
-#include <fstream>
 #include <limits>
 #include <sstream>
 
+#include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/GridLimits.hpp"
 
 namespace latnav::baselines {
@@ -17,10 +17,9 @@ core::Error fail(const std::filesystem::path& file, int line, const std::string&
 }  // namespace
 
 core::Expected<core::CostGrid> readMovingAiMap(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec)) return core::makeError(file.string() + ": expected a movingai map, got a directory");
-  std::ifstream in(file);
-  if (!in) return core::makeError(file.string() + ": cannot open movingai map");
+  const auto text = core::readFile(file.string());  // a folder is refused there, not thrown from getline
+  if (!text) return core::makeError(file.string() + ": cannot open movingai map (" + text.error().message + ")");
+  std::istringstream in(*text);
   int width = -1, height = -1, lineNo = 0;
   std::string line;
   bool sawType = false;
@@ -70,11 +69,9 @@ core::Expected<core::CostGrid> readMovingAiMap(const std::filesystem::path& file
 
 core::Expected<std::vector<MovingAiScenario>> readMovingAiScenarios(const std::filesystem::path& file,
                                                                     const core::GridGeometry& geometry) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec))
-    return core::makeError(file.string() + ": expected a movingai scenario file, got a directory");
-  std::ifstream in(file);
-  if (!in) return core::makeError(file.string() + ": cannot open movingai scenario file");
+  const auto text = core::readFile(file.string());
+  if (!text) return core::makeError(file.string() + ": cannot open movingai scenario file (" + text.error().message + ")");
+  std::istringstream in(*text);
   std::string line;
   int lineNo = 0;
   std::vector<MovingAiScenario> out;

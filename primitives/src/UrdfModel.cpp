@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include <tinyxml2.h>
+#include "latnav/core/AtomicFile.hpp"
 
 namespace latnav::primitives {
 
@@ -82,17 +83,12 @@ void perpendiculars(const Eigen::Vector3d& axis, Eigen::Vector3d& u, Eigen::Vect
 
 // STL vertices, binary or ASCII; false when the file cannot be read as STL.
 bool readStlVertices(const std::string& path, std::vector<Eigen::Vector3d>& out, std::string& why) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {  // it would open, and reading it would throw
-    why = "is a directory";
+  const auto file = core::readFile(path);  // a folder or an unreadable file: its reason
+  if (!file) {
+    why = file.error().message;
     return false;
   }
-  std::ifstream f(path, std::ios::binary);
-  if (!f) {
-    why = "cannot open";
-    return false;
-  }
-  std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const std::string& data = *file;
   if (data.size() >= 84) {
     std::uint32_t n = 0;
     std::memcpy(&n, data.data() + 80, 4);
