@@ -355,21 +355,23 @@ core::Expected<std::vector<PlannerSpec>> plannerSpecs(const BenchOptions& o) {
   for (const auto& name : names) {
     PlannerSpec sp;
     sp.name = name;
+    const auto kind = navstack::builtinPlannerKind(name);
     if (name == "lattice") {
       sp.settings = "the scenario's lattice search";
-    } else if (name == "grid" || name == "dijkstra") {
+    } else if (kind == navstack::PlannerKind::Grid) {
       sp.kind = navstack::Profile::PlannerKind::Grid;
       sp.registryName = name;
       sp.grid.useHeuristic = name == "grid";
       sp.grid.timeLimit_s = o.timeLimit_s;
       sp.settings = std::string("8-connected ") + (name == "grid" ? "A*" : "Dijkstra");
-    } else if (auto alg = baselines::parseOmplAlgorithm(name)) {
+    } else if (kind == navstack::PlannerKind::Ompl) {
+      const auto alg = baselines::parseOmplAlgorithm(name);
       sp.kind = navstack::Profile::PlannerKind::Ompl;
       sp.registryName = name;
       sp.ompl.algorithm = *alg;
       sp.ompl.space = *space;
-      if (*alg == baselines::OmplPlannerParams::Algorithm::PRMStar && *space == baselines::OmplPlannerParams::Space::Dubins)
-        return core::makeError("bench: --planners: prmstar needs --ompl-space reeds_shepp (its roadmap is undirected)");
+      if (const std::string why = baselines::omplSpaceConflict(*alg, *space); !why.empty())
+        return core::makeError("bench: --planners " + name + " with --ompl-space " + baselines::toString(*space) + ": " + why);
       sp.ompl.timeLimit_s = o.timeLimit_s > 0.0 ? o.timeLimit_s : 1.0;
       sp.ompl.maxIterations = o.maxIterations;
       sp.omplTurningRadiusGiven = o.turningRadius_m > 0.0;

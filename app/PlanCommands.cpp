@@ -222,13 +222,15 @@ int runBaselinePlan(const PlanOptions& o, bool jsonOut, const core::Polygon& foo
   if (!s) return fail(s.error().message);
   auto g = parsePose("--goal", o.goal);
   if (!g) return fail(g.error().message);
-  if (o.planner != "grid" && !baselines::parseOmplAlgorithm(o.planner))
-    return fail("--planner: unknown planner '" + o.planner + "' (expected lattice, grid, rrtstar, bitstar or prmstar)");
+  const auto kind = navstack::builtinPlannerKind(o.planner);
+  if (!kind || *kind == navstack::PlannerKind::Lattice)
+    return fail("--planner: unknown planner '" + o.planner +
+                "' (expected lattice, grid, dijkstra, rrtstar, bitstar or prmstar)");
   navstack::PlannerConfig config;
   config.grid.baseCostPerMeter = o.baseCost;
   config.grid.timeLimit_s = o.timeLimit;
   config.grid.maxExpansions = o.maxExpansions;
-  if (o.planner != "grid") {
+  if (*kind == navstack::PlannerKind::Ompl) {
     auto space = baselines::parseOmplSpace(o.space);
     if (!space) return fail("--space: " + space.error().message);
     config.ompl.space = *space;
@@ -242,7 +244,7 @@ int runBaselinePlan(const PlanOptions& o, bool jsonOut, const core::Polygon& foo
   const lattice::PlannerStatus status = r.status;
   const std::string& message = r.message;
   const double cost = r.plan.cost, length = r.plan.length_m;
-  const std::vector<core::Pose2>& poses = o.planner == "grid" ? r.plan.poses : r.plan.densePoses;
+  const std::vector<core::Pose2>& poses = *kind == navstack::PlannerKind::Grid ? r.plan.poses : r.plan.densePoses;
   const bool havePath = !poses.empty();
   if (jsonOut) {
     json j = {{"latnav_version", kVersion}, {"planner", o.planner}, {"status", lattice::toString(status)},
@@ -468,7 +470,8 @@ std::shared_ptr<PlanCommands> addPlanCommands(CLI::App& app) {
   plan->add_option("--footprint-box", po.footprintBox, "footprint box 'length,width' [m] centred on the origin");
   plan->add_option("--algorithm", po.algorithm, "astar, wastar or arastar")->capture_default_str();
   plan->add_option("--planner", po.planner,
-                   "lattice, or a baseline on --map: grid (8-connected A*), rrtstar, bitstar, prmstar (OMPL)")
+                   "lattice, or a baseline on --map: grid (8-connected A*), dijkstra (the same without "
+                   "heuristic), rrtstar, bitstar, prmstar (OMPL)")
       ->capture_default_str();
   plan->add_option("--space", po.space, "OMPL baselines: dubins or reeds_shepp")->capture_default_str();
   plan->add_option("--turning-radius", po.turningRadius, "OMPL baselines: turning radius [m]")->capture_default_str();

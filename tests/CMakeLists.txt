@@ -32,6 +32,7 @@ latnav_test(core_tests
     core/StopConditionTest.cpp
     core/YamlParamsTest.cpp
     core/RadixHeapTest.cpp
+    core/ParseNumberTest.cpp
   DEPS latnav::core)
 
 latnav_test(primitives_tests
@@ -63,7 +64,7 @@ latnav_test(io_tests
     io/PcdFileTest.cpp
     io/LayerStackTest.cpp
     io/ImageHeaderTest.cpp
-  DEPS latnav::perception opencv_core opencv_imgcodecs ZLIB::ZLIB)
+  DEPS latnav::io opencv_core opencv_imgcodecs ZLIB::ZLIB)
 
 # The layers and the layered cost map: log-odds, inflation, the Nav2 export, the layer conformance suite.
 latnav_test(costlayers_tests

@@ -305,10 +305,15 @@ std::string OmplPlanner::checkParams(const OmplPlannerParams& p) const {
     s << "OMPL planner: output step must be >= 0 m, got " << p.outputStep_m;
   else if (!(p.goalTolerance > 0) || !std::isfinite(p.goalTolerance))
     s << "OMPL planner: goal tolerance must be > 0, got " << p.goalTolerance;
-  else if (p.algorithm == OmplPlannerParams::Algorithm::PRMStar && p.space == OmplPlannerParams::Space::Dubins)
-    s << "OMPL planner: prmstar needs the reeds_shepp space (its roadmap is undirected and Dubins motions are "
-         "not reversible)";
+  else if (const std::string why = omplSpaceConflict(p.algorithm, p.space); !why.empty())
+    s << "OMPL planner: " << why;
   return s.str();
+}
+
+std::string omplSpaceConflict(OmplPlannerParams::Algorithm a, OmplPlannerParams::Space s) {
+  if (a == OmplPlannerParams::Algorithm::PRMStar && s == OmplPlannerParams::Space::Dubins)
+    return "prmstar needs the reeds_shepp space (its roadmap is undirected and Dubins motions are not reversible)";
+  return {};
 }
 
 double OmplPlanner::objectiveCost(const std::vector<core::Pose2>& waypoints, const OmplPlannerParams& params) const {

@@ -12,19 +12,13 @@
 
 #include "CsvCells.hpp"
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Format.hpp"
 
 namespace latnav::core {
 
 namespace {
 
 constexpr double kFalseNorthingSouth_m = 10'000'000.0;  // UTM's southern-hemisphere false northing
-
-std::string fmt(double v) {
-  std::ostringstream o;
-  o.precision(12);
-  o << v;
-  return o.str();
-}
 
 using detail::splitCsv;
 
@@ -40,21 +34,13 @@ bool skipLine(const std::string& line) {
   return line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#';
 }
 
-bool parseNumber(const std::string& s, double& out) {
-  const char* b = s.data();
-  const char* e = s.data() + s.size();
-  if (b != e && *b == '+') ++b;
-  auto r = std::from_chars(b, e, out);
-  return r.ec == std::errc() && r.ptr == e;
-}
-
 }  // namespace
 
 Status checkLatLon(const LatLon& p, const std::string& what) {
   if (!std::isfinite(p.lat_deg) || p.lat_deg < -90.0 || p.lat_deg > 90.0)
-    return makeError(what + ": latitude must be a finite number of degrees in [-90, 90], got " + fmt(p.lat_deg));
+    return makeError(what + ": latitude must be a finite number of degrees in [-90, 90], got " + formatG(p.lat_deg, 12));
   if (!std::isfinite(p.lon_deg) || p.lon_deg < -180.0 || p.lon_deg > 180.0)
-    return makeError(what + ": longitude must be a finite number of degrees in [-180, 180], got " + fmt(p.lon_deg));
+    return makeError(what + ": longitude must be a finite number of degrees in [-180, 180], got " + formatG(p.lon_deg, 12));
   return Ok{};
 }
 
@@ -76,15 +62,15 @@ Expected<UtmFrame> makeUtmFrame(const LatLon& reference, const GpsOptions& optio
     frame.zone = zone;
     frame.northp = options.northp ? *options.northp : northp;
   } catch (const GeographicLib::GeographicErr& e) {
-    return makeError("GPS reference point " + fmt(ref.lat_deg) + ", " + fmt(ref.lon_deg) + ": " + e.what());
+    return makeError("GPS reference point " + formatG(ref.lat_deg, 12) + ", " + formatG(ref.lon_deg, 12) + ": " + e.what());
   }
   switch (options.origin) {
     case GpsOptions::Origin::None:
     case GpsOptions::Origin::FirstPoint: break;  // FirstPoint: set by the reader from the first point
     case GpsOptions::Origin::Utm:
       if (!std::isfinite(options.originUtm.x) || !std::isfinite(options.originUtm.y))
-        return makeError("GPS origin: easting and northing must be finite, got " + fmt(options.originUtm.x) + ", " +
-                         fmt(options.originUtm.y));
+        return makeError("GPS origin: easting and northing must be finite, got " + formatG(options.originUtm.x, 12) + ", " +
+                         formatG(options.originUtm.y, 12));
       frame.origin = options.originUtm;
       break;
     case GpsOptions::Origin::LatLon: {
@@ -106,20 +92,20 @@ Expected<Point2> latLonToLocal(const LatLon& p, const UtmFrame& frame) {
     GeographicLib::UTMUPS::Forward(p.lat_deg, p.lon_deg, zone, northp, x, y, frame.zone);
     if (northp != frame.northp) {
       if (frame.zone == GeographicLib::UTMUPS::UPS)
-        return makeError("GPS point " + fmt(p.lat_deg) + ", " + fmt(p.lon_deg) + ": in the other polar (UPS) region");
+        return makeError("GPS point " + formatG(p.lat_deg, 12) + ", " + formatG(p.lon_deg, 12) + ": in the other polar (UPS) region");
       // Northings continue across the equator in the frame's hemisphere.
       y += (northp ? 0.0 : -kFalseNorthingSouth_m) + (frame.northp ? 0.0 : kFalseNorthingSouth_m);
     }
     return Point2{x - frame.origin.x, y - frame.origin.y};
   } catch (const GeographicLib::GeographicErr& e) {
-    return makeError("GPS point " + fmt(p.lat_deg) + ", " + fmt(p.lon_deg) + " in zone " + std::to_string(frame.zone) +
+    return makeError("GPS point " + formatG(p.lat_deg, 12) + ", " + formatG(p.lon_deg, 12) + " in zone " + std::to_string(frame.zone) +
                      ": " + e.what());
   }
 }
 
 Expected<LatLon> localToLatLon(const Point2& p, const UtmFrame& frame) {
   if (!std::isfinite(p.x) || !std::isfinite(p.y))
-    return makeError("local point: x and y must be finite, got " + fmt(p.x) + ", " + fmt(p.y));
+    return makeError("local point: x and y must be finite, got " + formatG(p.x, 12) + ", " + formatG(p.y, 12));
   double x = p.x + frame.origin.x, y = p.y + frame.origin.y;
   bool northp = frame.northp;
   if (frame.zone != GeographicLib::UTMUPS::UPS) {
@@ -136,7 +122,7 @@ Expected<LatLon> localToLatLon(const Point2& p, const UtmFrame& frame) {
     GeographicLib::UTMUPS::Reverse(frame.zone, northp, x, y, out.lat_deg, out.lon_deg);
     return out;
   } catch (const GeographicLib::GeographicErr& e) {
-    return makeError("UTM point " + fmt(x) + ", " + fmt(y) + " in zone " + std::to_string(frame.zone) + ": " + e.what());
+    return makeError("UTM point " + formatG(x, 12) + ", " + formatG(y, 12) + " in zone " + std::to_string(frame.zone) + ": " + e.what());
   }
 }
 

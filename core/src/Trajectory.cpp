@@ -6,6 +6,7 @@
 
 #include "CsvCells.hpp"
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Format.hpp"
 
 namespace latnav::core {
 
@@ -43,13 +44,7 @@ Expected<Trajectory> parseTrajectoryCsv(const std::string& text, const std::stri
     if (cells.size() < header.size())
       return makeError(source + ":" + std::to_string(lineNo) + ": expected " + std::to_string(header.size()) +
                        " columns, got " + std::to_string(cells.size()));
-    auto num = [&](int col, double& out) -> bool {
-      const std::string& s = cells[col];
-      const char* b = s.data();
-      const char* e = s.data() + s.size();
-      auto r = std::from_chars(b, e, out);
-      return r.ec == std::errc() && r.ptr == e && std::isfinite(out);
-    };
+    auto num = [&](int col, double& out) { return parseNumber(cells[col], out) && std::isfinite(out); };
     Pose2 p;
     double t = 0;
     for (int col : {ix, iy, it, ith}) {

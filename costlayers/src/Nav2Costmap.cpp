@@ -7,6 +7,7 @@
 
 #include "latnav/costlayers/InflationLayer.hpp"
 #include "latnav/io/RosMap.hpp"
+#include "latnav/core/Format.hpp"
 
 namespace latnav::costlayers {
 
@@ -17,9 +18,7 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 //! Shortest text that reads back as the same double; YAML's .inf for infinity.
 std::string yamlNumber(double v) {
   if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
+  return core::formatExact(v);
 }
 
 std::string yamlQuoted(const std::string& text) {

@@ -11,6 +11,7 @@
 
 #include "latnav/core/AtomicFile.hpp"
 #include "TextLines.hpp"
+#include "latnav/core/Format.hpp"
 
 namespace latnav::io {
 
@@ -23,22 +24,8 @@ std::string quoted(std::string_view s) { return detail::quoted(s, 60); }
 
 using detail::splitWhitespace;
 
-template <typename T>
-bool parseNumber(std::string_view s, T& out) {
-  if (s.empty()) return false;
-  const char* first = s.data();
-  const char* last = s.data() + s.size();
-  if (*first == '+') ++first;
-  const auto [ptr, ec] = std::from_chars(first, last, out);
-  return ec == std::errc() && ptr == last;
-}
+using core::parseNumber;
 
-template <typename T>
-void appendNumber(std::string& out, T v) {
-  std::array<char, 64> buf{};
-  const auto [ptr, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  out.append(buf.data(), ec == std::errc() ? static_cast<std::size_t>(ptr - buf.data()) : 0);
-}
 
 // The values after the key, as the file has them (for "found '...'").
 std::string joined(const std::vector<std::string_view>& values) {
@@ -430,7 +417,7 @@ std::string formatPcd(const PointCloud& cloud, PcdData data) {
   out += "\nHEIGHT 1\nVIEWPOINT";
   for (double v : {p.x, p.y, cloud.sensorHeight_m, std::cos(0.5 * p.theta), 0.0, 0.0, std::sin(0.5 * p.theta)}) {
     out += ' ';
-    appendNumber(out, v);
+    core::appendExact(out, v);
   }
   out += "\nPOINTS ";
   out += std::to_string(n);
@@ -446,11 +433,11 @@ std::string formatPcd(const PointCloud& cloud, PcdData data) {
     if (data == PcdData::Binary) {
       for (float f : v) appendFloatLe(out, f);
     } else {
-      appendNumber(out, v[0]);
+      core::appendExact(out, v[0]);
       out += ' ';
-      appendNumber(out, v[1]);
+      core::appendExact(out, v[1]);
       out += ' ';
-      appendNumber(out, v[2]);
+      core::appendExact(out, v[2]);
       out += '\n';
     }
   }

@@ -12,6 +12,7 @@
 
 #include "latnav/core/AtomicFile.hpp"
 #include "TextLines.hpp"
+#include "latnav/core/Format.hpp"
 
 namespace latnav::io {
 
@@ -44,23 +45,8 @@ void splitOn(std::string_view text, char sep, std::vector<std::string_view>& out
   }
 }
 
-template <typename T>
-bool parseNumber(std::string_view s, T& out) {
-  if (s.empty()) return false;
-  const char* first = s.data();
-  const char* last = s.data() + s.size();
-  if (*first == '+') ++first;  // from_chars rejects a leading '+' that printf-style writers may emit
-  const auto [ptr, ec] = std::from_chars(first, last, out);
-  return ec == std::errc() && ptr == last;
-}
+using core::parseNumber;
 
-// Shortest text that reads back to the same value (std::to_chars round-trip guarantee).
-template <typename T>
-void appendNumber(std::string& out, T v) {
-  std::array<char, 64> buf{};
-  const auto [ptr, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  out.append(buf.data(), ec == std::errc() ? static_cast<std::size_t>(ptr - buf.data()) : 0);
-}
 
 // One CARMEN line being parsed: knows where it is, so every error names the place.
 class LineParser {
@@ -360,12 +346,12 @@ std::string formatScanCsv(const ScanLogData& log) {
   for (const LaserScan& s : log.scans) {
     for (double v : {s.time_s, s.sensorPose.x, s.sensorPose.y, s.sensorPose.theta, s.angleMin_rad, s.angleIncrement_rad,
                      s.rangeMax_m}) {
-      appendNumber(out, v);
+      core::appendExact(out, v);
       out += ',';
     }
     for (std::size_t i = 0; i < s.ranges_m.size(); ++i) {
       if (i > 0) out += ';';
-      appendNumber(out, s.ranges_m[i]);
+      core::appendExact(out, s.ranges_m[i]);
     }
     out += '\n';
   }

@@ -14,18 +14,13 @@
 #include "latnav/core/YamlParams.hpp"
 #include "latnav/learn/LatticeMaxEnt.hpp"
 #include "latnav/learn/MaxEntIoc.hpp"
+#include "latnav/core/Format.hpp"
 
 namespace latnav::learn {
 
 namespace {
 
 //! The shortest text that reads back to the same double.
-std::string number(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 void emitFeatureSet(YAML::Emitter& out, const perception::FeatureSet& set) {
   out << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << set.name;
@@ -35,7 +30,7 @@ void emitFeatureSet(YAML::Emitter& out, const perception::FeatureSet& set) {
   for (const auto& m : set.maps) {
     out << YAML::Flow << YAML::BeginMap << YAML::Key << "source" << YAML::Value << m.source;
     out << YAML::Key << (m.radiiInMeters ? "radii_m" : "radii") << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (double r : m.radii) out << YAML::Value << number(r);
+    for (double r : m.radii) out << YAML::Value << core::formatExact(r);
     out << YAML::EndSeq;
     if (!m.includeMap) out << YAML::Key << "include_map" << YAML::Value << false;
     out << YAML::EndMap;
@@ -44,7 +39,7 @@ void emitFeatureSet(YAML::Emitter& out, const perception::FeatureSet& set) {
 }
 
 //! The model's cost per cell length, as written in behaviour files: "3 + exp(theta^T phi)".
-std::string costForm(double minStepCost) { return number(minStepCost) + " + exp(theta^T phi)"; }
+std::string costForm(double minStepCost) { return core::formatExact(minStepCost) + " + exp(theta^T phi)"; }
 
 }  // namespace
 
@@ -73,12 +68,12 @@ core::Status Behaviour::validate() const {
   for (std::size_t i = 0; i < headingTerms.size(); ++i)
     if (!(headingTerms[i] > 0.0) || !(headingTerms[i] <= kMaxTerm))
       return core::makeError("behaviour " + name + ": heading feature " + headingFeatures[i].name() +
-                             ": expected a term in (0, 4.9e8] (nats per cell length), got " + number(headingTerms[i]));
+                             ": expected a term in (0, 4.9e8] (nats per cell length), got " + core::formatExact(headingTerms[i]));
   if (model == "grid") {
     if (!primitiveTerms.empty()) return core::makeError("behaviour " + name + ": a grid behaviour has no primitive terms");
     if (minStepCost != kMinStepCost)
-      return core::makeError("behaviour " + name + ": min_step_cost " + number(minStepCost) + ": a grid behaviour's is " +
-                             number(kMinStepCost) + " (the grid learner's floor)");
+      return core::makeError("behaviour " + name + ": min_step_cost " + core::formatExact(minStepCost) + ": a grid behaviour's is " +
+                             core::formatExact(kMinStepCost) + " (the grid learner's floor)");
     if (!headingFeatures.empty())
       return core::makeError("behaviour " + name + ": a grid behaviour has no heading features (they need the lattice model)");
     return core::Ok{};
@@ -92,12 +87,12 @@ core::Status Behaviour::validate() const {
     if (!(primitiveTerms[j] > 0.0) || !(primitiveTerms[j] <= kMaxTerm))
       return core::makeError("behaviour " + name + ": primitive term " + primitiveTermName(j) +
                              ": expected a number in (0, 4.9e8] (" + primitiveTermUnit(j) + "), got " +
-                             number(primitiveTerms[j]));
+                             core::formatExact(primitiveTerms[j]));
   if (!(minTurnInPlaceCost > 0.0) || !std::isfinite(minTurnInPlaceCost))
     return core::makeError("behaviour " + name + ": min_turn_in_place_cost: expected a finite number > 0, got " +
-                           number(minTurnInPlaceCost));
+                           core::formatExact(minTurnInPlaceCost));
   if (!(minStepCost > 0.0) || !(minStepCost <= kMaxTerm))
-    return core::makeError("behaviour " + name + ": min_step_cost: expected a number in (0, 4.9e8], got " + number(minStepCost));
+    return core::makeError("behaviour " + name + ": min_step_cost: expected a number in (0, 4.9e8], got " + core::formatExact(minStepCost));
   return core::Ok{};
 }
 
@@ -112,19 +107,19 @@ std::string Behaviour::toYaml() const {
   out << YAML::Key << "model" << YAML::Value << YAML::Flow << YAML::BeginMap;
   if (model != "grid") out << YAML::Key << "kind" << YAML::Value << model;
   out << YAML::Key << "cost_per_cell" << YAML::Value << costForm(minStepCost) << YAML::Key << "min_step_cost"
-      << YAML::Value << number(minStepCost);
-  if (model == "lattice") out << YAML::Key << "min_turn_in_place_cost" << YAML::Value << number(minTurnInPlaceCost);
+      << YAML::Value << core::formatExact(minStepCost);
+  if (model == "lattice") out << YAML::Key << "min_turn_in_place_cost" << YAML::Value << core::formatExact(minTurnInPlaceCost);
   out << YAML::EndMap;
   if (model == "lattice") {
     out << YAML::Key << "primitive_terms" << YAML::Value << YAML::BeginMap;
     for (std::size_t j = 0; j < kPrimitiveTerms && j < primitiveTerms.size(); ++j)
-      out << YAML::Key << primitiveTermName(j) << YAML::Value << number(primitiveTerms[j])
+      out << YAML::Key << primitiveTermName(j) << YAML::Value << core::formatExact(primitiveTerms[j])
           << YAML::Comment(primitiveTermUnit(j));
     out << YAML::EndMap;
     if (!headingFeatures.empty()) {
       out << YAML::Key << "heading_features" << YAML::Value << YAML::BeginMap;
       for (std::size_t i = 0; i < headingFeatures.size() && i < headingTerms.size(); ++i)
-        out << YAML::Key << headingFeatures[i].name() << YAML::Value << number(headingTerms[i])
+        out << YAML::Key << headingFeatures[i].name() << YAML::Value << core::formatExact(headingTerms[i])
             << YAML::Comment("nats per cell length");
       out << YAML::EndMap;
     }
@@ -134,7 +129,7 @@ std::string Behaviour::toYaml() const {
   out << YAML::Key << "weights" << YAML::Value << YAML::BeginMap;
   const auto names = featureNames();
   for (std::size_t i = 0; i < names.size() && i < weights.size(); ++i)
-    out << YAML::Key << names[i] << YAML::Value << number(weights[i]);
+    out << YAML::Key << names[i] << YAML::Value << core::formatExact(weights[i]);
   out << YAML::EndMap;
   if (training) {
     const auto& t = *training;
@@ -149,14 +144,14 @@ std::string Behaviour::toYaml() const {
     const auto likelihood = [&out](const char* key, double v) {
       out << YAML::Key << key << YAML::Value;
       if (std::isfinite(v))
-        out << number(v);
+        out << core::formatExact(v);
       else
         out << YAML::Null;
     };
     likelihood("log_likelihood", t.logLikelihood);
     likelihood("initial_log_likelihood", t.initialLogLikelihood);
     if (t.heldOutLogLikelihood) likelihood("held_out_log_likelihood", *t.heldOutLogLikelihood);
-    out << YAML::Key << "seconds" << YAML::Value << number(t.seconds);
+    out << YAML::Key << "seconds" << YAML::Value << core::formatExact(t.seconds);
     out << YAML::Key << "init" << YAML::Value << t.init;
     out << YAML::Key << "seed" << YAML::Value << t.seed;
     out << YAML::EndMap;
@@ -200,7 +195,7 @@ core::Expected<Behaviour> Behaviour::parse(const std::string& yamlText, const st
             lattice ? "a number in (0, 4.9e8] (the lattice model's floor per cell length)" : "3 (the grid learner's floor)",
             [lattice](double v) { return lattice ? v > 0.0 && v <= kMaxTerm : v == kMinStepCost; });
       const std::string expected = "'" + costForm(b.minStepCost) + "' (the model latnav learns, with min_step_cost " +
-                                   number(b.minStepCost) + ")";
+                                   core::formatExact(b.minStepCost) + ")";
       const double floor = b.minStepCost;
       m.get("cost_per_cell", form, expected.c_str(), [floor](const std::string& s) { return s == costForm(floor); });
       if (b.model == "lattice")

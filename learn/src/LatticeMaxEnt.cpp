@@ -308,10 +308,8 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   ws.expU.resize(nCells);
   ws.cellCost.resize(nCells);
   for (std::size_t c = 0; c < nCells; ++c) {
-    const float* phi = stack.features(c);
-    double u = 0.0;
-    for (std::size_t f = 0; f < nf; ++f) u += params[f] * static_cast<double>(phi[f]);
-    const double e = std::exp(std::min(u, kMaxExponent));
+    const double u = rewardExponent(params.data(), stack.features(c), nf);
+    const double e = learnedCostPart(u);  // the gradient's factor; c = modelCellCost(u, c_min)
     ws.expU[c] = u < kMaxExponent ? e : 0.0;
     ws.cellCost[c] = model.minStepCost + e;
   }
@@ -328,7 +326,7 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   std::vector<double> headingWeight(nhf), headingExp(nhf);
   for (std::size_t f = 0; f < nhf; ++f) {
     const double u = params[nf + kPrimitiveTerms + f];
-    headingWeight[f] = std::exp(std::min(u, kMaxExponent));
+    headingWeight[f] = learnedCostPart(u);
     headingExp[f] = u < kMaxExponent ? headingWeight[f] : 0.0;
   }
   if (hf) {
@@ -344,7 +342,7 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
   std::array<double, kPrimitiveTerms> termWeight{}, termExp{};
   for (std::size_t j = 0; j < kPrimitiveTerms; ++j) {
     const double u = params[nf + j];
-    termWeight[j] = std::exp(std::min(u, kMaxExponent));
+    termWeight[j] = learnedCostPart(u);
     termExp[j] = u < kMaxExponent ? termWeight[j] : 0.0;
   }
   // Per action: the part of its cost that does not depend on the map.

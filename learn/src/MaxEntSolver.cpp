@@ -550,10 +550,7 @@ core::Expected<core::Grid<float>> cellCosts(const std::vector<double>& theta, co
   core::Grid<float> out(stack.geometry());
   const std::size_t n = stack.count();
   for (std::size_t c = 0; c < stack.cellCount(); ++c) {
-    const float* phi = stack.features(c);
-    double u = 0.0;
-    for (std::size_t f = 0; f < n; ++f) u += theta[f] * static_cast<double>(phi[f]);
-    out[c] = static_cast<float>(kMinStepCost + std::exp(std::min(u, kMaxExponent)));
+    out[c] = static_cast<float>(modelCellCost(rewardExponent(theta.data(), stack.features(c), n)));
   }
   return out;
 }
@@ -607,7 +604,7 @@ DemoEvaluation evaluateDemonstration(const std::vector<double>& theta, const Dem
   for (int y = 0; y < g.height; ++y) {
     for (int x = 0; x < g.width; ++x) {
       const std::size_t i = ws.padded(x, y);
-      const double c = kMinStepCost + ws.expU[i];
+      const double c = kMinStepCost + ws.expU[i];  // modelCellCost, with exp taken vectorised above
       if (ws.hard[i] >= kMaxExponent) ws.expU[i] = 0.0;  // clamped: no gradient
       if (demo.passable(x, y) != 0) ws.cost[i] = c;
     }

@@ -208,11 +208,8 @@ void IocRewardLayer::update(const core::CostGrid& /*master*/, const costlayers::
         costs_[row + static_cast<std::size_t>(x)] = unobservedCost_;
         continue;
       }
-      const float* phi = values + static_cast<std::size_t>(fc) * nf;
-      double u = 0.0;
-      for (std::size_t f = 0; f < nf; ++f) u += theta[f] * static_cast<double>(phi[f]);
-      costs_[row + static_cast<std::size_t>(x)] =
-          static_cast<float>(perMetre * (floor + std::exp(std::min(u, kMaxExponent))));
+      const double u = rewardExponent(theta, values + static_cast<std::size_t>(fc) * nf, nf);
+      costs_[row + static_cast<std::size_t>(x)] = static_cast<float>(perMetre * modelCellCost(u, floor));
     }
   }
   if (w == costlayers::CellWindow::all(g)) dirty_ = false;

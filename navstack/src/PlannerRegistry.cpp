@@ -139,6 +139,13 @@ core::PlanResult toPlanResult(const baselines::OmplPlanResult& r) {
   return out;
 }
 
+std::optional<PlannerKind> builtinPlannerKind(const std::string& name) {
+  if (name == "lattice" || name == "astar" || name == "wastar" || name == "arastar") return PlannerKind::Lattice;
+  if (name == "grid" || name == "dijkstra") return PlannerKind::Grid;
+  if (baselines::parseOmplAlgorithm(name)) return PlannerKind::Ompl;
+  return std::nullopt;
+}
+
 PlannerRegistry PlannerRegistry::withBuiltins() {
   using Alg = lattice::PlannerParams::Algorithm;
   using Ompl = baselines::OmplPlannerParams::Algorithm;

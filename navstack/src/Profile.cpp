@@ -461,19 +461,20 @@ core::Expected<Profile> loadProfile(const std::string& path) {
       .get("allow_approximate", pp.allowApproximate, "true or false");
   if (auto s = pl.finish(); !s) return s.error();
   p.plannerName = algorithm;
-  if (algorithm == "grid" || algorithm == "dijkstra") {
+  const auto kind = builtinPlannerKind(algorithm);
+  if (kind == PlannerKind::Grid) {
     p.plannerKind = Profile::PlannerKind::Grid;
     p.grid.useHeuristic = algorithm == "grid";
     p.grid.baseCostPerMeter = ic.baseCostPerMeter;
     p.grid.timeLimit_s = pp.timeLimit_s;
     p.grid.maxExpansions = pp.maxExpansions;
-  } else if (auto omplAlg = baselines::parseOmplAlgorithm(algorithm)) {
+  } else if (kind == PlannerKind::Ompl) {
     p.plannerKind = Profile::PlannerKind::Ompl;
+    const auto omplAlg = baselines::parseOmplAlgorithm(algorithm);
     auto sp = baselines::parseOmplSpace(space);
     if (!sp) return core::makeError(pl.where(pl.child("space"), "space") + ": " + sp.error().message);
-    if (*omplAlg == baselines::OmplPlannerParams::Algorithm::PRMStar && *sp == baselines::OmplPlannerParams::Space::Dubins)
-      return core::makeError(pl.where(pl.child("space"), "space") +
-                             ": prmstar needs reeds_shepp (its roadmap is undirected; Dubins motions are not reversible)");
+    if (const std::string why = baselines::omplSpaceConflict(*omplAlg, *sp); !why.empty())
+      return core::makeError(pl.where(pl.child("space"), "space") + ": " + why);
     p.ompl.algorithm = *omplAlg;
     p.ompl.space = *sp;
     p.ompl.turningRadius_m = turningRadius;

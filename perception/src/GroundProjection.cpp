@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "latnav/io/LayerStack.hpp"
+#include "latnav/core/Format.hpp"
 
 namespace latnav::perception {
 
@@ -92,13 +93,6 @@ core::Status checkPose(const CameraPose& p) {
   return core::Ok{};
 }
 
-std::string num(double v) {
-  std::string s = std::to_string(v);
-  while (s.size() > 1 && s.back() == '0') s.pop_back();
-  if (!s.empty() && s.back() == '.') s.pop_back();
-  return s;
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -109,11 +103,11 @@ core::Status CameraIntrinsics::validate() const {
     return core::makeError("camera: expected an image of at least 1 x 1 px, got " + std::to_string(width) + " x " +
                            std::to_string(height));
   if (!(fx > 0) || !(fy > 0) || !std::isfinite(fx) || !std::isfinite(fy))
-    return core::makeError("camera: expected finite focal lengths fx, fy > 0 px, got " + num(fx) + ", " + num(fy));
+    return core::makeError("camera: expected finite focal lengths fx, fy > 0 px, got " + core::formatTrimmed(fx) + ", " + core::formatTrimmed(fy));
   for (double v : {cx, cy, k1, k2, k3, p1, p2})
     if (!std::isfinite(v))
-      return core::makeError("camera: expected finite cx, cy, k1, k2, k3, p1, p2, got " + num(cx) + ", " + num(cy) +
-                             ", " + num(k1) + ", " + num(k2) + ", " + num(k3) + ", " + num(p1) + ", " + num(p2));
+      return core::makeError("camera: expected finite cx, cy, k1, k2, k3, p1, p2, got " + core::formatTrimmed(cx) + ", " + core::formatTrimmed(cy) +
+                             ", " + core::formatTrimmed(k1) + ", " + core::formatTrimmed(k2) + ", " + core::formatTrimmed(k3) + ", " + core::formatTrimmed(p1) + ", " + core::formatTrimmed(p2));
   return core::Ok{};
 }
 
@@ -230,16 +224,16 @@ core::Expected<GroundProjection> GroundProjection::create(core::GridGeometry gri
     return core::makeError(
         "ground projection: expected a grid of at least 1 x 1 cells with a finite resolution > 0 "
         "m/cell and a finite origin, got " +
-        std::to_string(grid.width) + " x " + std::to_string(grid.height) + " cells at " + num(grid.resolution_m) +
+        std::to_string(grid.width) + " x " + std::to_string(grid.height) + " cells at " + core::formatTrimmed(grid.resolution_m) +
         " m/cell");
   if (grid.cellCount() > std::numeric_limits<std::uint32_t>::max())
     return core::makeError("ground projection: expected at most 2^32 - 1 cells, got " +
                            std::to_string(grid.cellCount()));
   if (auto s = camera.validate(); !s) return core::makeError("ground projection: " + s.error().message);
   if (!(params.maxRange_m > 0) || !std::isfinite(params.maxRange_m))
-    return core::makeError("ground projection: expected a finite max range > 0 m, got " + num(params.maxRange_m));
+    return core::makeError("ground projection: expected a finite max range > 0 m, got " + core::formatTrimmed(params.maxRange_m));
   if (!std::isfinite(params.groundHeight_m))
-    return core::makeError("ground projection: expected a finite ground height, got " + num(params.groundHeight_m));
+    return core::makeError("ground projection: expected a finite ground height, got " + core::formatTrimmed(params.groundHeight_m));
   if (camera.hasDistortion()) {
     // Every border ray must invert inside the monotonic part of the distortion.
     const PosedCamera cam(camera, {});
@@ -249,9 +243,9 @@ core::Expected<GroundProjection> GroundProjection::create(core::GridGeometry gri
       for (const PixelPoint p : {PixelPoint{-0.5 + t * w, -0.5}, PixelPoint{-0.5 + t * w, h - 0.5},
                                  PixelPoint{-0.5, -0.5 + t * h}, PixelPoint{w - 0.5, -0.5 + t * h}})
         if (!cam.ray(p))
-          return core::makeError("ground projection: the distortion (k1 " + num(camera.k1) + ", k2 " + num(camera.k2) +
-                                 ", k3 " + num(camera.k3) + ") folds over inside the image, at pixel (" + num(p.u) +
-                                 ", " + num(p.v) + "): expected a calibration valid up to the image border");
+          return core::makeError("ground projection: the distortion (k1 " + core::formatTrimmed(camera.k1) + ", k2 " + core::formatTrimmed(camera.k2) +
+                                 ", k3 " + core::formatTrimmed(camera.k3) + ") folds over inside the image, at pixel (" + core::formatTrimmed(p.u) +
+                                 ", " + core::formatTrimmed(p.v) + "): expected a calibration valid up to the image border");
     }
   }
   return GroundProjection(grid, camera, std::move(classes), params);
@@ -488,9 +482,9 @@ core::Status GroundProjection::addToLayerStack(io::LayerStack& stack, const std:
   if (!(stack.geometry() == grid_))
     return core::makeError("ground projection: the layer stack's geometry (" + std::to_string(stack.geometry().width) +
                            " x " + std::to_string(stack.geometry().height) + " cells at " +
-                           num(stack.geometry().resolution_m) + " m/cell) is not the projection's (" +
+                           core::formatTrimmed(stack.geometry().resolution_m) + " m/cell) is not the projection's (" +
                            std::to_string(grid_.width) + " x " + std::to_string(grid_.height) + " cells at " +
-                           num(grid_.resolution_m) + " m/cell)");
+                           core::formatTrimmed(grid_.resolution_m) + " m/cell)");
   // Check every name first, so a failure leaves the stack as it was.
   for (const auto& name : classes_.classNames())
     if (stack.has(name) || name == labelLayer)

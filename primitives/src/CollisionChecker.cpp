@@ -8,6 +8,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "latnav/core/Format.hpp"
+
 namespace latnav::primitives {
 
 namespace {
@@ -16,12 +18,6 @@ namespace {
 constexpr double kSlabHeight_m = 1.0;
 // Path sampling without a grid to take a cell size from [m].
 constexpr double kPolygonOnlyStep_m = 0.01;
-
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 }  // namespace
 
@@ -149,7 +145,7 @@ core::Expected<std::vector<core::Point2>> convexCounterClockwise(const core::Pol
     const double cross = (b.x - a.x) * (c.y - b.y) - (b.y - a.y) * (c.x - b.x);
     if (cross < -1e-12)
       return core::makeError(what + ": expected a convex polygon, vertex " + std::to_string((i + 1) % n) + " (" +
-                             fmt(b.x) + ", " + fmt(b.y) + ") is a reflex corner");
+                             core::formatG(b.x) + ", " + core::formatG(b.y) + ") is a reflex corner");
   }
   return v;
 }

@@ -7,6 +7,8 @@
 #include <optional>
 #include <sstream>
 
+#include "latnav/core/Format.hpp"
+
 namespace latnav::primitives {
 
 namespace {
@@ -24,13 +26,6 @@ constexpr double kSidewaysFrom_rad = kPi / 4;
 constexpr double kBackwardFrom_rad = 3 * kPi / 4;
 //! A turn of the travel direction by more than this between segments is a cusp (paths without theta).
 constexpr double kCusp_rad = kPi / 2;
-
-std::string fmt(double v) {
-  std::ostringstream ss;
-  ss.precision(4);
-  ss << v;
-  return ss.str();
-}
 
 bool finite(const core::Pose2& p, bool hasTheta) {
   return std::isfinite(p.x) && std::isfinite(p.y) && (!hasTheta || std::isfinite(p.theta));
@@ -164,19 +159,19 @@ void checkPoses(const std::vector<core::Pose2>& poses, bool hasTheta, const Vehi
 std::string describe(const FeasibilityViolation& v, const VehicleLimits& limits) {
   switch (v.type) {
     case Type::Curvature:
-      return "curvature " + fmt(v.value) + " 1/m (radius " + fmt(1.0 / v.value) + " m) exceeds the limit " +
-             fmt(v.limit) + " 1/m (min turning radius " + fmt(limits.minTurningRadius_m) + " m, tolerance " +
-             fmt(100 * limits.curvatureTolerance) + "%)";
+      return "curvature " + core::formatG(v.value, 4) + " 1/m (radius " + core::formatG(1.0 / v.value, 4) + " m) exceeds the limit " +
+             core::formatG(v.limit, 4) + " 1/m (min turning radius " + core::formatG(limits.minTurningRadius_m, 4) + " m, tolerance " +
+             core::formatG(100 * limits.curvatureTolerance, 4) + "%)";
     case Type::Reverse:
-      return "moves backwards (travel direction " + fmt(v.value) + " rad from the heading, more than " + fmt(v.limit) +
+      return "moves backwards (travel direction " + core::formatG(v.value, 4) + " rad from the heading, more than " + core::formatG(v.limit, 4) +
              ") but reverse is not allowed";
     case Type::TurnInPlace:
-      return "turns in place by " + fmt(v.value) + " rad but turn in place is not allowed";
+      return "turns in place by " + core::formatG(v.value, 4) + " rad but turn in place is not allowed";
     case Type::Sideways:
-      return "moves sideways (travel direction " + fmt(v.value) + " rad from the heading, more than " + fmt(v.limit) +
+      return "moves sideways (travel direction " + core::formatG(v.value, 4) + " rad from the heading, more than " + core::formatG(v.limit, 4) +
              ") but sideways motion is not allowed";
     case Type::HeadingDiscontinuity:
-      return "heading discontinuity: " + fmt(v.value) + " rad exceeds " + fmt(v.limit) +
+      return "heading discontinuity: " + core::formatG(v.value, 4) + " rad exceeds " + core::formatG(v.limit, 4) +
              " rad (yaw vs direction of travel, or yaw change the turning radius allows plus the heading tolerance)";
     case Type::InvalidPose:
       return "pose is not finite";
@@ -187,7 +182,7 @@ std::string describe(const FeasibilityViolation& v, const VehicleLimits& limits)
 }
 
 std::string poseText(const FeasibilityViolation& v) {
-  return "pose " + std::to_string(v.poseIndex) + " (x=" + fmt(v.pose.x) + ", y=" + fmt(v.pose.y) + ")";
+  return "pose " + std::to_string(v.poseIndex) + " (x=" + core::formatG(v.pose.x, 4) + ", y=" + core::formatG(v.pose.y, 4) + ")";
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "latnav/core/Format.hpp"
+
 namespace latnav::primitives {
 
 const char* toString(PrimitiveKind kind) {
@@ -83,12 +85,6 @@ core::Status MotionPrimitiveSet::validate(double headingTolerance_rad) const {
   for (int h = 0; h < headings_.count(); ++h)
     if (primitivesFrom(h).empty())
       return core::makeError(where + ": heading " + std::to_string(h) + " has no primitives (every heading needs at least one)");
-  auto fmt = [](double v) {
-    std::ostringstream ss;
-    ss.precision(6);
-    ss << v;
-    return ss.str();
-  };
   for (const MotionPrimitive& p : primitives_) {
     const std::string name = where + ": primitive " + std::to_string(p.id) + " (start heading " +
                              std::to_string(p.startHeading) + ")";
@@ -105,28 +101,28 @@ core::Status MotionPrimitiveSet::validate(double headingTolerance_rad) const {
     const double reach = 4.0 * (std::hypot(p.dx, p.dy) + 8.0) * resolution_m_;
     for (std::size_t i = 0; i < p.poses.size(); ++i)
       if (const double d = std::hypot(p.poses[i].x, p.poses[i].y); !(d <= reach))
-        return core::makeError(name + ": pose " + std::to_string(i) + " (" + fmt(p.poses[i].x) + ", " +
-                               fmt(p.poses[i].y) + ") is " + fmt(d) + " m from the start, expected at most 4 x (end "
-                               "offset + 8 cells) = " + fmt(reach) + " m");
+        return core::makeError(name + ": pose " + std::to_string(i) + " (" + core::formatG(p.poses[i].x) + ", " +
+                               core::formatG(p.poses[i].y) + ") is " + core::formatG(d) + " m from the start, expected at most 4 x (end "
+                               "offset + 8 cells) = " + core::formatG(reach) + " m");
     const auto& first = p.poses.front();
     if (std::hypot(first.x, first.y) > 1e-3)
-      return core::makeError(name + ": first pose expected at (0, 0), got (" + fmt(first.x) + ", " + fmt(first.y) + ")");
+      return core::makeError(name + ": first pose expected at (0, 0), got (" + core::formatG(first.x) + ", " + core::formatG(first.y) + ")");
     const double startAngle = headings_.angle(p.startHeading);
     if (core::angleDistance(first.theta, startAngle) > headingTolerance_rad)
-      return core::makeError(name + ": first pose heading expected " + fmt(startAngle) + " (bin " +
-                             std::to_string(p.startHeading) + "), got " + fmt(first.theta));
+      return core::makeError(name + ": first pose heading expected " + core::formatG(startAngle) + " (bin " +
+                             std::to_string(p.startHeading) + "), got " + core::formatG(first.theta));
     const auto& last = p.poses.back();
     const double ex = p.dx * resolution_m_;
     const double ey = p.dy * resolution_m_;
     if (std::hypot(last.x - ex, last.y - ey) > 1e-3)
       return core::makeError(name + ": last pose expected on the end offset (" + std::to_string(p.dx) + ", " +
-                             std::to_string(p.dy) + ") cells = (" + fmt(ex) + ", " + fmt(ey) + ") m, got (" +
-                             fmt(last.x) + ", " + fmt(last.y) + ")");
+                             std::to_string(p.dy) + ") cells = (" + core::formatG(ex) + ", " + core::formatG(ey) + ") m, got (" +
+                             core::formatG(last.x) + ", " + core::formatG(last.y) + ")");
     const double endAngle = headings_.angle(p.endHeading);
     if (core::angleDistance(last.theta, endAngle) > headingTolerance_rad)
-      return core::makeError(name + ": last pose heading expected " + fmt(endAngle) + " (end bin " +
-                             std::to_string(p.endHeading) + ") within " + fmt(headingTolerance_rad) + " rad, got " +
-                             fmt(last.theta));
+      return core::makeError(name + ": last pose heading expected " + core::formatG(endAngle) + " (end bin " +
+                             std::to_string(p.endHeading) + ") within " + core::formatG(headingTolerance_rad) + " rad, got " +
+                             core::formatG(last.theta));
     double length = 0.0;
     for (std::size_t i = 1; i < p.poses.size(); ++i) {
       const auto& a = p.poses[i - 1];
@@ -137,14 +133,14 @@ core::Status MotionPrimitiveSet::validate(double headingTolerance_rad) const {
       // Heading continuity: a jump larger than the segment could turn at a tight radius, and
       // larger than a quarter turn between samples, means the poses are corrupt.
       if (dtheta > core::kPi / 2 + 1e-9)
-        return core::makeError(name + ": heading jumps by " + fmt(dtheta) + " rad between poses " + std::to_string(i - 1) +
+        return core::makeError(name + ": heading jumps by " + core::formatG(dtheta) + " rad between poses " + std::to_string(i - 1) +
                                " and " + std::to_string(i) + " (expected continuous headings, at most pi/2 per step)");
     }
     if (std::fabs(length - p.length_m) > 1e-6 + 1e-6 * length)
-      return core::makeError(name + ": stored length " + fmt(p.length_m) + " m disagrees with the poses' length " +
-                             fmt(length) + " m");
+      return core::makeError(name + ": stored length " + core::formatG(p.length_m) + " m disagrees with the poses' length " +
+                             core::formatG(length) + " m");
     if (!(p.costMultiplier > 0) || !(p.costMultiplier <= 10000.0))
-      return core::makeError(name + ": cost multiplier must be in (0, 10000], got " + fmt(p.costMultiplier));
+      return core::makeError(name + ": cost multiplier must be in (0, 10000], got " + core::formatG(p.costMultiplier));
   }
   return core::Ok{};
 }

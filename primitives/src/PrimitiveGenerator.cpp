@@ -12,6 +12,8 @@
 #include <tuple>
 #include <vector>
 
+#include "latnav/core/Format.hpp"
+
 namespace latnav::primitives {
 
 namespace {
@@ -34,13 +36,6 @@ constexpr double kAutoMaxLengthRadii = 3.0;
 constexpr double kAutoMaxLengthCells = 10.0;
 constexpr int kMaxHeadingCount = 1024;
 constexpr double kLengthSlack_m = 1e-9;
-
-std::string fmt(double v) {
-  std::ostringstream ss;
-  ss.precision(6);
-  ss << v;
-  return ss.str();
-}
 
 struct Cell {
   int dx = 0;
@@ -184,7 +179,7 @@ class Generator {
     return params_.gridAlignedHeadings ? kExactDirection_rad : params_.uniformEndTolerance_rad;
   }
   std::string headingName(int bin) const {
-    return "heading " + std::to_string(bin) + " (" + fmt(headings_.angle(bin)) + " rad)";
+    return "heading " + std::to_string(bin) + " (" + core::formatG(headings_.angle(bin)) + " rad)";
   }
 
   const GeneratorParams& params_;
@@ -409,7 +404,7 @@ std::optional<MotionPrimitive> Generator::backwardTurn(int start, const Turn& fo
 core::Expected<MotionPrimitiveSet> Generator::run() {
   const int n = headings_.count();
   const DriveModel model = params_.model;
-  const std::string limitsText = "turningRadius_m " + fmt(radius_) + ", maxLength_m " + fmt(maxLength_) +
+  const std::string limitsText = "turningRadius_m " + core::formatG(radius_) + ", maxLength_m " + core::formatG(maxLength_) +
                                  (params_.maxLength_m > 0 ? "" : " (automatic)");
 
   // Forward turns of every heading first: the reverse turns of heading s mirror those of s + n/2.
@@ -423,7 +418,7 @@ core::Expected<MotionPrimitiveSet> Generator::run() {
       } else if (std::abs(offset) == 1) {
         return core::makeError("no valid turn from " + headingName(s) + " to " + headingName(e) + " (" +
                                (offset > 0 ? "+1" : "-1") + " bin): no simple forward Dubins curve with turning radius >= " +
-                               fmt(radius_) + " m ends on a lattice cell within maxLength " + fmt(maxLength_) + " m (" +
+                               core::formatG(radius_) + " m ends on a lattice cell within maxLength " + core::formatG(maxLength_) + " m (" +
                                limitsText + "); increase maxLength_m or decrease turningRadius_m");
       }
     }
@@ -436,10 +431,10 @@ core::Expected<MotionPrimitiveSet> Generator::run() {
     const std::optional<Cell> step = findStraight(ts);
     if (!step) {
       return core::makeError("no straight primitive for " + headingName(s) + ": no lattice cell within maxLength " +
-                             fmt(maxLength_) + " m lies " +
+                             core::formatG(maxLength_) + " m lies " +
                              (params_.gridAlignedHeadings ? std::string("exactly along the heading")
                                                           : "within uniformEndTolerance_rad " +
-                                                                fmt(params_.uniformEndTolerance_rad) + " of the heading") +
+                                                                core::formatG(params_.uniformEndTolerance_rad) + " of the heading") +
                              " (" + limitsText + ")");
     }
     prims.push_back(straight(s, *step, false));
@@ -525,7 +520,7 @@ VehicleLimits vehicleLimitsFor(const GeneratorParams& params) {
 
 core::Status validate(const GeneratorParams& params) {
   auto positive = [](const char* field, double v) -> core::Status {
-    if (!(v > 0) || !std::isfinite(v)) return core::makeError(std::string(field) + ": expected > 0, got " + fmt(v));
+    if (!(v > 0) || !std::isfinite(v)) return core::makeError(std::string(field) + ": expected > 0, got " + core::formatG(v));
     return core::Ok{};
   };
   if (auto ok = positive("resolution_m", params.resolution_m); !ok) return ok;
@@ -540,14 +535,14 @@ core::Status validate(const GeneratorParams& params) {
   if (!params.gridAlignedHeadings) {
     const double halfBin = kPi / n;
     if (!(params.uniformEndTolerance_rad > 0) || params.uniformEndTolerance_rad > halfBin)
-      return core::makeError("uniformEndTolerance_rad: expected in (0, pi / headingCount = " + fmt(halfBin) + "], got " +
-                             fmt(params.uniformEndTolerance_rad));
+      return core::makeError("uniformEndTolerance_rad: expected in (0, pi / headingCount = " + core::formatG(halfBin) + "], got " +
+                             core::formatG(params.uniformEndTolerance_rad));
   }
   if (auto ok = positive("turningRadius_m", params.turningRadius_m); !ok) return ok;
   if (!std::isfinite(params.maxLength_m) || params.maxLength_m < 0 ||
       (params.maxLength_m > 0 && params.maxLength_m < params.resolution_m))
-    return core::makeError("maxLength_m: expected 0 (automatic) or >= resolution_m (" + fmt(params.resolution_m) +
-                           "), got " + fmt(params.maxLength_m));
+    return core::makeError("maxLength_m: expected 0 (automatic) or >= resolution_m (" + core::formatG(params.resolution_m) +
+                           "), got " + core::formatG(params.maxLength_m));
   switch (params.model) {
     case DriveModel::Differential:
     case DriveModel::DifferentialNoTurnInPlace:
@@ -558,7 +553,7 @@ core::Status validate(const GeneratorParams& params) {
   }
   if (!std::isfinite(params.poseSpacing_m) || params.poseSpacing_m < 0)
     return core::makeError("poseSpacing_m: expected 0 (automatic: resolution_m / 2) or > 0, got " +
-                           fmt(params.poseSpacing_m));
+                           core::formatG(params.poseSpacing_m));
   if (auto ok = positive("turnInPlaceCostMultiplier", params.turnInPlaceCostMultiplier); !ok) return ok;
   if (auto ok = positive("reverseCostMultiplier", params.reverseCostMultiplier); !ok) return ok;
   if (auto ok = positive("turnCostMultiplier", params.turnCostMultiplier); !ok) return ok;

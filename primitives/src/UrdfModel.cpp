@@ -21,6 +21,7 @@
 
 #include <tinyxml2.h>
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Format.hpp"
 
 namespace latnav::primitives {
 
@@ -143,12 +144,6 @@ double wheelRadius(const urdf::Link& link) {
       r = std::max(r, static_cast<const urdf::Sphere&>(*c->geometry).radius);
   }
   return r;
-}
-
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
 }
 
 // --- The file's own text, for the checks urdfdom does not make -----------------------------------
@@ -526,7 +521,7 @@ core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& s
         if (!std::isfinite(pts[i].x) || !std::isfinite(pts[i].y))
           return core::makeError(source + ": link '" + name + "' collision " + std::to_string(index) +
                                  ": its outline in the base frame '" + out.baseFrame + "' is not finite (x " +
-                                 fmt(pts[i].x) + ", y " + fmt(pts[i].y) +
+                                 core::formatG(pts[i].x) + ", y " + core::formatG(pts[i].y) +
                                  "); expected finite numbers in its <origin>, its geometry and the joints above it");
     }
   }
@@ -569,8 +564,8 @@ core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& s
           s.upper_rad = sj->limits->upper;
         }
         if (!(s.upper_rad > s.lower_rad))
-          out.warnings.push_back("steering joint '" + sj->name + "' has no usable limits (lower " + fmt(s.lower_rad) +
-                                 ", upper " + fmt(s.upper_rad) + ")");
+          out.warnings.push_back("steering joint '" + sj->name + "' has no usable limits (lower " + core::formatG(s.lower_rad) +
+                                 ", upper " + core::formatG(s.upper_rad) + ")");
         out.steering.push_back(s);
       }
       break;

@@ -13,6 +13,7 @@
 #include "latnav/core/YamlParams.hpp"
 #include "latnav/primitives/UrdfModel.hpp"
 #include "Pose3Eigen.hpp"
+#include "latnav/core/Format.hpp"
 
 namespace latnav::primitives {
 
@@ -21,12 +22,6 @@ namespace {
 namespace fs = std::filesystem;
 using detail::toIsometry;
 using detail::toPose3;
-
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 
 
@@ -71,7 +66,7 @@ core::Status checkMountLink(const UrdfModel& m, const std::string& urdfPath, con
     j = next;
   }
   std::ostringstream s;
-  const std::string expected = what + " (link '" + link + "') within " + fmt(kMaxVehicleExtent_m) +
+  const std::string expected = what + " (link '" + link + "') within " + core::formatG(kMaxVehicleExtent_m) +
                                " m of the base frame '" + m.baseFrame + "' on each axis (URDF lengths are in metres)";
   if (j) {
     s << urdfPath << (j->line > 0 ? ":" + std::to_string(j->line) : "") << ": joint '" << j->name << "' origin: expected "
@@ -364,8 +359,8 @@ core::Expected<Vehicle> loadVehicle(const std::string& urdfPath, const std::stri
       l.minTurningRadius_m = *config->minTurningRadius_m;
     } else {
       if (!(v.wheelbase_m > 0) || !(l.maxSteeringAngle_rad > 0))
-        return core::makeError(where + ": drive ackermann needs min_turning_radius_m, or a wheelbase (" + fmt(v.wheelbase_m) +
-                               " m) and a steering limit (" + fmt(l.maxSteeringAngle_rad) +
+        return core::makeError(where + ": drive ackermann needs min_turning_radius_m, or a wheelbase (" + core::formatG(v.wheelbase_m) +
+                               " m) and a steering limit (" + core::formatG(l.maxSteeringAngle_rad) +
                                " rad) from the URDF's steering joints or max_steering_angle_rad");
       l.minTurningRadius_m = v.wheelbase_m / std::tan(l.maxSteeringAngle_rad);
     }
@@ -388,7 +383,7 @@ core::Expected<Vehicle> loadVehicle(const std::string& urdfPath, const std::stri
       const Pose3 pose = toPose3(toIsometry(*fp) * toIsometry(s.offset));
       if (!withinBounds(pose))
         return core::makeError(config->source + ":" + std::to_string(s.line) + ": sensors." + s.name +
-                               ".pose: expected a sensor mount within " + fmt(kMaxVehicleExtent_m) + " m of the base frame '" +
+                               ".pose: expected a sensor mount within " + core::formatG(kMaxVehicleExtent_m) + " m of the base frame '" +
                                v.baseFrame + "' on each axis, got " + positionText(pose) + " (frame '" + frame + "' at " +
                                positionText(*fp) + ", plus the pose)");
       v.sensors.push_back({s.name, s.type, frame, pose});

@@ -51,6 +51,16 @@ TEST(BaselineCli, GridPlannerSolvesAndReportsLength) {
   EXPECT_NE(j.out.find("\"length_m\": 0.65"), std::string::npos) << j.out;  // 13 cells, straight
 }
 
+TEST(BaselineCli, DijkstraFindsTheGridSearchesLength) {
+  // The same search without its heuristic: the same optimal path round the wall.
+  const std::string map = writeMap().string();
+  CliRun r = latnav::testing::runLatnav("plan --planner dijkstra --map " + map +
+                                        " --start 0.275,0.125,0 --goal 1.775,0.125,0 --unknown-lethal");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("planner: dijkstra"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("length_m: 2.03848\n"), std::string::npos) << r.out;
+}
+
 TEST(BaselineCli, StatusesAndErrors) {
   const std::string map = writeMap().string();
   CliRun goal = latnav::testing::runLatnav("plan --planner grid --map " + map +
@@ -62,7 +72,7 @@ TEST(BaselineCli, StatusesAndErrors) {
   EXPECT_NE(rrt.out.find("the footprint at the start"), std::string::npos) << rrt.out;
   CliRun bad = latnav::testing::runLatnav("plan --planner rrt --map " + map + " --start 0.3,0.3,0 --goal 1.8,0.3,0");
   EXPECT_EQ(bad.code, 2);
-  EXPECT_NE(bad.out.find("--planner: unknown planner 'rrt' (expected lattice, grid, rrtstar, bitstar or prmstar)"),
+  EXPECT_NE(bad.out.find("--planner: unknown planner 'rrt' (expected lattice, grid, dijkstra, rrtstar, bitstar or prmstar)"),
             std::string::npos)
       << bad.out;
   CliRun prm = latnav::testing::runLatnav("plan --planner prmstar --space dubins --map " + map +

@@ -228,7 +228,7 @@ TEST(BenchCli, BadPlannersAreNamed) {
   EXPECT_NE(r.out.find("planner 'grid' given twice"), std::string::npos) << r.out;
   r = runLatnav("bench --suite demo --data '' --planners prmstar --ompl-space dubins");
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("prmstar needs --ompl-space reeds_shepp"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--ompl-space dubins: prmstar needs the reeds_shepp space"), std::string::npos) << r.out;
   r = runLatnav("bench --suite demo --filter no-such-scenario --ompl-log /tmp/never.log");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("bench: no scenario of suite 'demo' matches --filter 'no-such-scenario'"), std::string::npos)

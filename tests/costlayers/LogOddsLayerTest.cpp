@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <random>
@@ -13,9 +16,12 @@
 #include <utility>
 
 #include "latnav/costlayers/LayerRegistry.hpp"
+#include "latnav/io/PcdFile.hpp"
 
 namespace latnav::costlayers {
 namespace {
+
+constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 using Cell = std::pair<int, int>;
@@ -584,6 +590,52 @@ TEST(LogOddsLayer, PartialUpdatesKeepEveryUpdatedCellEqualToItsCounts) {
   layer.update(core::CostGrid(), CellWindow::all(g));
   covered.fill(1);
   expectMatchesCounts("after a full update");
+}
+
+// A cloud written to PCD (ASCII and binary, with the NaN points of an organised cloud) and read
+// back marks the same cells as the cloud itself.
+TEST(LogOddsLayer, AWallReadFromAPcdFileGivesTheSameLayerAsTheCloud) {
+  // A wall 3 m in front of a sensor at 0.6 m, facing 30 degrees; points from 0 to 1.2 m high
+  // (some outside the height band), plus NaN points of an organised cloud.
+  io::PointCloud wall;
+  wall.frame = io::PointCloud::Frame::Sensor;
+  wall.sensorPose = {5.02, 4.97, core::kPi / 6};
+  wall.sensorHeight_m = 0.6;
+  for (int i = -40; i <= 40; ++i)
+    for (int k = 0; k <= 12; ++k) wall.points.push_back({3.0f, 0.05f * i, 0.1f * k - 0.6f});
+  io::PointCloud withNaN = wall;
+  withNaN.points.push_back({kNaNf, kNaNf, kNaNf});
+  withNaN.points.push_back({1.0f, kNaNf, 0.0f});
+  const core::GridGeometry g{200, 200, 0.05, {0.0, 0.0}};
+  for (io::PcdData data : {io::PcdData::Ascii, io::PcdData::Binary}) {
+    const std::string path = (std::filesystem::temp_directory_path() /
+                              ("latnav_logodds_" + std::to_string(::getpid()) +
+                               (data == io::PcdData::Ascii ? "_wall_ascii.pcd" : "_wall_binary.pcd")))
+                                 .string();
+    ASSERT_TRUE(io::writePcd(withNaN, path, data));
+    auto read = io::readPcd(path);
+    ASSERT_TRUE(read) << read.error().message;
+    EXPECT_EQ(read->skippedPoints, 2u);
+    EXPECT_EQ(read->points, wall.points.size() + 2);
+    LogOddsLayer direct("direct", {}), fromFile("file", {});
+    ASSERT_TRUE(direct.configure(g));
+    ASSERT_TRUE(fromFile.configure(g));
+    direct.integratePointCloud(wall);
+    fromFile.integratePointCloud(read->cloud);
+    ASSERT_GT(direct.counters().beams, 0u);
+    EXPECT_EQ(fromFile.counters().beams, direct.counters().beams);
+    EXPECT_EQ(fromFile.counters().cellVisits, direct.counters().cellVisits);
+    std::size_t hitCells = 0;
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        ASSERT_EQ(fromFile.hits(x, y), direct.hits(x, y)) << x << "," << y;
+        ASSERT_EQ(fromFile.passes(x, y), direct.passes(x, y)) << x << "," << y;
+        ASSERT_EQ(fromFile.logOdds(x, y), direct.logOdds(x, y)) << x << "," << y;
+        hitCells += direct.hits(x, y) > 0;
+      }
+    EXPECT_GT(hitCells, 40u) << "a wall, not a point";
+    std::filesystem::remove(path);
+  }
 }
 
 }  // namespace

@@ -5,35 +5,21 @@
 
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
-#include "latnav/perception/FeatureSources.hpp"
+#include "PngHeader.hpp"
 
 namespace latnav::io {
 namespace {
 
 namespace fs = std::filesystem;
 
-//! The first 33 bytes of a PNG (signature, IHDR) claiming width x height; no image data follows.
-std::vector<unsigned char> pngHeader(std::uint32_t width, std::uint32_t height) {
-  std::vector<unsigned char> b = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R'};
-  for (std::uint32_t v : {width, height})
-    for (int s = 24; s >= 0; s -= 8) b.push_back(static_cast<unsigned char>(v >> s));
-  for (unsigned char c : {8, 0, 0, 0, 0, 0, 0, 0, 0}) b.push_back(c);
-  return b;
-}
-
-std::string writeFile(const std::string& name, const std::vector<unsigned char>& bytes) {
-  const fs::path p = fs::temp_directory_path() / ("latnav_imagehdr_" + std::to_string(::getpid()) + "_" + name);
-  std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  return p.string();
-}
+using testing::pngHeader;
+const auto writeFile = testing::writeTempFile;
 
 TEST(ImageHeader, PngAndPgmSizesComeFromTheHeader) {
   const auto png = imageHeaderSize(pngHeader(640, 480));
@@ -59,10 +45,6 @@ TEST(ImageHeader, AHugeImageIsRefusedBySizeBeforeDecoding) {
   EXPECT_NE(s.error().message.find("100000 x 100000"), std::string::npos) << s.error().message;
   EXPECT_TRUE(checkImageFileSize(writeFile("small.png", pngHeader(64, 48))));
   EXPECT_TRUE(checkImageFileSize("/nonexistent/latnav.png"));  // the decoder reports it
-  // The mask reader refuses it with the same message, instead of asking OpenCV to allocate it.
-  auto mask = perception::readMaskImage(huge, core::GridGeometry{10, 10, 1.0, {0, 0}});
-  ASSERT_FALSE(mask);
-  EXPECT_NE(mask.error().message.find("the image is "), std::string::npos) << mask.error().message;
   fs::remove(huge);
 }
 

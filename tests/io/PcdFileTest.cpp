@@ -14,7 +14,6 @@
 #include <random>
 #include <string>
 
-#include "latnav/costlayers/LogOddsLayer.hpp"
 
 namespace latnav::io {
 namespace {
@@ -181,46 +180,6 @@ TEST(PcdFile, ViewpointGivesThePoseAndLevelsTiltedSensors) {
   ASSERT_TRUE(none) << none.error().message;
   EXPECT_EQ(none->cloud.sensorPose.theta, 0.0);
   EXPECT_EQ(none->cloud.sensorHeight_m, 0.0);
-}
-
-TEST(PcdFile, WallReadFromAFileGivesTheSameLayerAsTheCloud) {
-  // A wall 3 m in front of a sensor at 0.6 m, facing 30 degrees; points from 0 to 1.2 m high
-  // (some outside the height band), plus NaN points of an organised cloud.
-  PointCloud wall;
-  wall.frame = PointCloud::Frame::Sensor;
-  wall.sensorPose = {5.02, 4.97, core::kPi / 6};
-  wall.sensorHeight_m = 0.6;
-  for (int i = -40; i <= 40; ++i)
-    for (int k = 0; k <= 12; ++k) wall.points.push_back({3.0f, 0.05f * i, 0.1f * k - 0.6f});
-  PointCloud withNaN = wall;
-  withNaN.points.push_back({kNaN, kNaN, kNaN});
-  withNaN.points.push_back({1.0f, kNaN, 0.0f});
-  const core::GridGeometry g{200, 200, 0.05, {0.0, 0.0}};
-  for (PcdData data : {PcdData::Ascii, PcdData::Binary}) {
-    const std::string path = tmp(data == PcdData::Ascii ? "wall_ascii.pcd" : "wall_binary.pcd").string();
-    ASSERT_TRUE(writePcd(withNaN, path, data));
-    auto read = readPcd(path);
-    ASSERT_TRUE(read) << read.error().message;
-    EXPECT_EQ(read->skippedPoints, 2u);
-    EXPECT_EQ(read->points, wall.points.size() + 2);
-    costlayers::LogOddsLayer direct("direct", {}), fromFile("file", {});
-    ASSERT_TRUE(direct.configure(g));
-    ASSERT_TRUE(fromFile.configure(g));
-    direct.integratePointCloud(wall);
-    fromFile.integratePointCloud(read->cloud);
-    ASSERT_GT(direct.counters().beams, 0u);
-    EXPECT_EQ(fromFile.counters().beams, direct.counters().beams);
-    EXPECT_EQ(fromFile.counters().cellVisits, direct.counters().cellVisits);
-    std::size_t hitCells = 0;
-    for (int y = 0; y < g.height; ++y)
-      for (int x = 0; x < g.width; ++x) {
-        ASSERT_EQ(fromFile.hits(x, y), direct.hits(x, y)) << x << "," << y;
-        ASSERT_EQ(fromFile.passes(x, y), direct.passes(x, y)) << x << "," << y;
-        ASSERT_EQ(fromFile.logOdds(x, y), direct.logOdds(x, y)) << x << "," << y;
-        hitCells += direct.hits(x, y) > 0;
-      }
-    EXPECT_GT(hitCells, 40u) << "a wall, not a point";
-  }
 }
 
 TEST(PcdFile, MalformedFilesNameFileLineKeyExpectedAndActual) {

@@ -81,6 +81,43 @@ TEST(SoftValues, MatchDenseLinearSolve) {
     }
 }
 
+// One formula for a cell's cost: the cost map, the grid solver's path cost and the clamp all agree
+// with modelCellCost, written out here as c = 3 + exp(min(u, 20)).
+TEST(MaxEntIoc, CostMapAndSolverShareTheCostFormula) {
+  const World w = smallWorld(24, 11);
+  const auto& stack = *w.stack;
+  ASSERT_EQ(stack.count(), 5u);  // road, road_blur2, grass, grass_blur3, bias
+  EXPECT_DOUBLE_EQ(modelCellCost(0.0), 4.0);
+  EXPECT_DOUBLE_EQ(modelCellCost(1.0, 2.0), 2.0 + std::exp(1.0));
+  EXPECT_DOUBLE_EQ(modelCellCost(100.0), 3.0 + std::exp(20.0));  // clamped at kMaxExponent
+  const std::vector<double> theta{-1.0, 0.5, 1.0, 0.3, 0.2};
+  const auto expected = [&](core::CellIndex c) {
+    const float* phi = stack.features(stack.geometry().index(c.x, c.y));
+    double u = 0.0;
+    for (std::size_t f = 0; f < theta.size(); ++f) u += theta[f] * phi[f];
+    return 3.0 + std::exp(std::min(u, 20.0));
+  };
+  const auto costs = cellCosts(theta, stack).value();
+  for (int y = 0; y < costs.height(); ++y)
+    for (int x = 0; x < costs.width(); ++x)
+      EXPECT_FLOAT_EQ(costs(x, y), static_cast<float>(expected({x, y}))) << x << "," << y;
+  // A bias of 40 clamps every cell at 3 + e^20.
+  const auto clamped = cellCosts({0.0, 0.0, 0.0, 0.0, 40.0}, stack).value();
+  EXPECT_FLOAT_EQ(clamped(3, 3), static_cast<float>(3.0 + std::exp(20.0)));
+  // The solver's cost of the demonstration: each step's length times the cost of the cell entered.
+  const auto path = mostLikelyPath(costs, core::Grid<std::uint8_t>(stack.geometry(), 1), {2, 3}, {20, 19});
+  const auto demo = makeDemonstrationFromCells("d", path, w.stack, w.lethal).value();
+  double pathCost = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const bool diagonal = path[i].x != path[i - 1].x && path[i].y != path[i - 1].y;
+    pathCost += (diagonal ? std::sqrt(2.0) : 1.0) * expected(path[i]);
+  }
+  IocWorkspace ws;
+  const auto ev = evaluateDemonstration(theta, demo, ws);
+  ASSERT_EQ(ev.status, SolveStatus::Converged);
+  EXPECT_NEAR(ev.pathCost, pathCost, 1e-9 * pathCost);
+}
+
 TEST(MaxEntIoc, GradientMatchesFiniteDifferences) {
   const World w = smallWorld(24, 11);
   const auto& stack = *w.stack;

@@ -121,6 +121,20 @@ TEST(PlannerConformanceSuite, EveryRegisteredPlannerHasTraits) {
   EXPECT_EQ(PlannerRegistry::builtins().names().size(), traits().size());
 }
 
+// The one place that says which family a name belongs to (profiles, `plan --planner`, the bench).
+TEST(PlannerConformanceSuite, EveryBuiltinNameHasOneFamily) {
+  const std::map<std::string, PlannerKind> expected = {
+      {"lattice", PlannerKind::Lattice}, {"astar", PlannerKind::Lattice}, {"wastar", PlannerKind::Lattice},
+      {"arastar", PlannerKind::Lattice}, {"grid", PlannerKind::Grid},     {"dijkstra", PlannerKind::Grid},
+      {"rrtstar", PlannerKind::Ompl},    {"bitstar", PlannerKind::Ompl},  {"prmstar", PlannerKind::Ompl}};
+  for (const auto& name : PlannerRegistry::builtins().names()) {
+    ASSERT_TRUE(expected.count(name)) << name;
+    EXPECT_EQ(builtinPlannerKind(name), expected.at(name)) << name;
+  }
+  EXPECT_EQ(PlannerRegistry::builtins().names().size(), expected.size());
+  for (const char* unknown : {"dstar", "", "Grid", "rrt"}) EXPECT_FALSE(builtinPlannerKind(unknown)) << unknown;
+}
+
 TEST(PlannerConformanceSuite, UnknownNamesAndMissingInputsAreErrors) {
   const auto& reg = PlannerRegistry::builtins();
   auto unknown = reg.create("rrt", {}, PlannerConfig{});

@@ -269,7 +269,7 @@ TEST(Profile, ErrorsNameFileLineAndKey) {
       // The baselines' planner keys (issue 10).
       {"algorithm: astar", "algorithm: foo",
        "bad.yaml:9: planner.algorithm: expected astar, wastar, arastar, grid, dijkstra, rrtstar, bitstar or prmstar, got 'foo'"},
-      {"algorithm: astar", "algorithm: prmstar, space: dubins", "bad.yaml:9: planner.space: prmstar needs reeds_shepp"},
+      {"algorithm: astar", "algorithm: prmstar, space: dubins", "bad.yaml:9: planner.space: prmstar needs the reeds_shepp space"},
       {"algorithm: astar", "algorithm: rrtstar, space: se2", "planner.space: "},
       {"algorithm: astar", "algorithm: rrtstar, turning_radius: -1", "planner.turning_radius: expected a radius in (0, 1000] m"},
       // Issue 19: 1e308 and inf passed `profile check` and failed only when planning.

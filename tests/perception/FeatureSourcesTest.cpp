@@ -9,6 +9,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "../io/PngHeader.hpp"
+
 namespace latnav::perception {
 namespace {
 
@@ -219,6 +221,17 @@ TEST(FeatureSources, TheShippedRugdClassTableCoversEveryRugdLabel) {
   EXPECT_EQ(classes->classOf(colours->findName("grass")->id), classes->classIndex("grass"));
   EXPECT_EQ(classes->classOf(colours->findName("person")->id), TerrainClassTable::kNoClass);
   EXPECT_EQ(classes->classOf(colours->findName("sky")->id), TerrainClassTable::kNoClass);
+}
+
+// The mask reader refuses an image too large for the grid limit by its header, with the size
+// check's message, instead of asking OpenCV to allocate it (issue 19).
+TEST(FeatureSources, AHugeMaskImageIsRefusedBySizeBeforeDecoding) {
+  const std::string huge = testing::writeTempFile("huge_mask.png", testing::pngHeader(100000, 100000));
+  auto mask = readMaskImage(huge, core::GridGeometry{10, 10, 1.0, {0, 0}});
+  ASSERT_FALSE(mask);
+  EXPECT_NE(mask.error().message.find(huge + ": the image is "), std::string::npos) << mask.error().message;
+  EXPECT_NE(mask.error().message.find("100000 x 100000"), std::string::npos) << mask.error().message;
+  fs::remove(huge);
 }
 
 }  // namespace

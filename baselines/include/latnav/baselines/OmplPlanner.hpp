@@ -49,6 +49,9 @@ const char* toString(OmplPlannerParams::Space s);
 core::Expected<OmplPlannerParams::Algorithm> parseOmplAlgorithm(const std::string& name);
 //! "dubins", "reeds_shepp".
 core::Expected<OmplPlannerParams::Space> parseOmplSpace(const std::string& name);
+//! Empty when `a` can plan in `s`, else why not: prmstar needs reeds_shepp (the one rule, which
+//! the planner checks and profiles and the bench check early to name their key).
+std::string omplSpaceConflict(OmplPlannerParams::Algorithm a, OmplPlannerParams::Space s);
 //! The version of the OMPL library latnav was built with (e.g. "1.5.2").
 const char* omplVersion();
 

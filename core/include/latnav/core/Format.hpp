@@ -7,10 +7,16 @@
 //!   formatTrimmed(2.5)        -> "2.5"        (6 decimals, trailing zeros dropped: 1e-7 -> "0")
 //!
 //! NaN and infinities are "nan", "inf", "-inf" in all three.
+//!
+//! And the one way latnav reads a number from text: parseNumber (the whole token, an optional
+//! leading '+', which printf-style writers emit and std::from_chars refuses).
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <string_view>
+#include <system_error>
 
 namespace latnav::core {
 
@@ -36,6 +42,30 @@ inline std::string formatTrimmed(double v) {
   }
   if (s == "-0") s = "0";
   return s;
+}
+
+//! Appends the shortest text of `v` (float, double or an integer) that reads back to it exactly.
+template <typename T>
+void appendExact(std::string& out, T v) {
+  std::array<char, 64> buf{};
+  const auto [ptr, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  out.append(buf.data(), ec == std::errc() ? static_cast<std::size_t>(ptr - buf.data()) : 0);
+}
+
+//! The number `s` holds as a whole, into `out` (any arithmetic type std::from_chars reads); false
+//! for an empty token, trailing characters or a value out of the type's range. Finiteness is the
+//! caller's to check: "nan" and "inf" read as such.
+template <typename T>
+bool parseNumber(std::string_view s, T& out) {
+  if (s.empty()) return false;
+  const char* first = s.data();
+  const char* last = s.data() + s.size();
+  if (*first == '+') {
+    ++first;
+    if (first == last || *first == '-') return false;  // "+" alone, "+-1"
+  }
+  const auto [ptr, ec] = std::from_chars(first, last, out);
+  return ec == std::errc() && ptr == last;
 }
 
 }  // namespace latnav::core

@@ -53,6 +53,8 @@
 //!   IocWorkspace ws;
 //!   auto eval = evaluateDemonstration(theta, demo, ws, {}, &gradient);   // LL and gradient
 //!   auto result = trainMaxEnt(demos, theta0, {}, StopCondition::afterSeconds(30));
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -72,6 +74,18 @@ inline constexpr double kMinStepCost = 3.0;  // NOLINT: see the file comment
 //! theta^T phi is clamped at this value in the model (exp(20) = 4.9e8 per cell: impassable in
 //! practice), by the learner and the reward layer alike; the gradient is 0 where it clamps.
 inline constexpr double kMaxExponent = 20.0;
+
+//! u = theta^T phi of one cell's features (n of them).
+inline double rewardExponent(const double* theta, const float* phi, std::size_t n) {
+  double u = 0.0;
+  for (std::size_t f = 0; f < n; ++f) u += theta[f] * static_cast<double>(phi[f]);
+  return u;
+}
+//! The learned part of a cell's cost, exp(u) with u clamped at kMaxExponent.
+inline double learnedCostPart(double u) { return std::exp(std::min(u, kMaxExponent)); }
+//! The model's cost of a cell per cell length, c = c_min + exp(u): the one formula every learner,
+//! the reward layer and the reports use (the grid solver's vectorised copy is checked against it).
+inline double modelCellCost(double u, double minStepCost = kMinStepCost) { return minStepCost + learnedCostPart(u); }
 
 struct SolverOptions {
   double tolerance = 1e-8;    //!< largest change of W in a pass [nats]; forward: of the expected visits

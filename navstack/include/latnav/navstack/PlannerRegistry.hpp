@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,12 @@
 #include "latnav/lattice/LatticePlanner.hpp"
 
 namespace latnav::navstack {
+
+//! The three families of planners: the lattice planner and the two baselines of baselines/.
+enum class PlannerKind { Lattice, Grid, Ompl };
+//! The family of a built-in name: lattice, astar, wastar, arastar: Lattice; grid, dijkstra: Grid;
+//! rrtstar, bitstar, prmstar: Ompl; any other name: none. The one place that says what a name is.
+std::optional<PlannerKind> builtinPlannerKind(const std::string& name);
 
 //! What a planner searches. Lattice planners need `environment`; the baselines need `costs`
 //! (the master grid) and OMPL the footprint.

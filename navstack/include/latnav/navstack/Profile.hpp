@@ -21,6 +21,7 @@
 #include "latnav/io/PcdFile.hpp"
 #include "latnav/io/ScanLog.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
+#include "latnav/navstack/PlannerRegistry.hpp"
 #include "latnav/primitives/PrimitiveGenerator.hpp"
 #include "latnav/primitives/Vehicle.hpp"
 
@@ -56,7 +57,7 @@ struct Profile {
   //! arastar), or a baseline of baselines/ (issue 10): the 8-connected grid search (algorithm
   //! grid or dijkstra) or an OMPL planner (rrtstar, bitstar, prmstar; keys space and
   //! turning_radius). All share the layers, the footprint and planner.time_limit_s.
-  enum class PlannerKind { Lattice, Grid, Ompl };
+  using PlannerKind = navstack::PlannerKind;
   PlannerKind plannerKind = PlannerKind::Lattice;
   std::string plannerName = "arastar";  //!< the `planner.algorithm` value
   baselines::GridPlannerParams grid;
