@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <iostream>
 #include <iterator>
+#include <memory>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -478,150 +480,199 @@ core::Expected<EventStream> scriptScenario(const sim::World& world, const Experi
 
 // ---- session -----------------------------------------------------------------------------------
 
-core::Expected<OnlineResult> runOnlineSession(const sim::World& world, const EventStream& events, const ExperimentSetup& setup,
-                                              const OnlineConfig& config) {
-  OnlineResult result;
-  result.waitedForTraining = config.waitForTraining;
-  result.maxIterations = config.maxIterations;
-  result.budgetSeconds = config.budgetSeconds;
-  result.store = config.store;
-  const double res = setup.gridResolution_m;
-  const core::GridGeometry whole = areaAround(world, {world.geometry().origin,
-                                                      {world.geometry().origin.x + world.geometry().widthMeters(),
-                                                       world.geometry().origin.y + world.geometry().heightMeters()}},
-                                              0.0, res);
-  auto store = learn::DemonstrationStore::open(config.store);
-  if (!store) return store.error();
-  for (const auto& w : store->warnings()) core::logWarn("online: demonstration store: " + w);
-  auto plainCost = sim::demonstratorCost(world, sim::DemoBehaviour::EdgeOfRoad, setup.demonstrator);
-  if (!plainCost) return plainCost.error();
-  auto zodCost = sim::demonstratorCost(world, sim::DemoBehaviour::ZoneAvoidance, setup.demonstrator);
-  if (!zodCost) return zodCost.error();
+namespace {
 
-  learn::OnlineOptions oo;
-  oo.budgetSeconds = config.budgetSeconds;
-  oo.train.maxIterations = config.maxIterations;
-  oo.train.l2 = setup.l2;
-  oo.train.threads = setup.trainThreads;
-  const auto theta0 = learn::randomWeights(config.featureSet.featureCount(), subSeed(config.seed, 1000));
-  // The robot: the IOC profile's navigator on the whole world, fed by its sensors as the operator
-  // and the planner drive; the zones of danger reach it as intel when the operator gives them.
-  learn::Behaviour initial;
-  initial.name = config.featureSet.name;
-  initial.featureSet = config.featureSet;
-  initial.weights = theta0;
-  SiteRobot::Options ro;
-  ro.geometry = whole;
-  ro.rig = setup.rig;
-  ro.navigator = setup.navigator;
-  ro.sensorSeed = subSeed(config.seed, 10000);
-  auto robot = SiteRobot::create(world, ro, {config.profile}, &initial);
-  if (!robot) return core::makeError("online: " + robot.error().message);
-  auto deploy = robot->navigator(0).weightDeployer();
-  if (!deploy) return core::makeError("online: " + deploy.error().message);
-  // Training runs in the background; each finished run's weights go to the planner through the
-  // reward layer's atomic swap (never by rebuilding the stack).
-  learn::OnlineTrainer trainer(theta0, oo, [fn = *deploy](const std::vector<double>& w, const learn::TrainResult&) {
-    if (auto s = fn(w); !s) core::logWarn("online: deploying weights: " + s.error().message);
-  });
+// One on-line session: the robot and its background trainer, driven by the operator's events;
+// each kind of event is one method.
+class OnlineSession {
+ public:
+  OnlineSession(const sim::World& world, const EventStream& events, const ExperimentSetup& setup, const OnlineConfig& config)
+      : world_(world), events_(events), setup_(setup), config_(config), op_(events.start) {}
 
-  OperatorState op(events.start);
-  bool zonesVisible = false;
-  std::uint64_t stream = 0;
+  core::Expected<OnlineResult> run() {
+    result_.waitedForTraining = config_.waitForTraining;
+    result_.maxIterations = config_.maxIterations;
+    result_.budgetSeconds = config_.budgetSeconds;
+    result_.store = config_.store;
+    if (auto s = start(); !s) return s.error();
+    if (auto s = resume(); !s) return s.error();
+    for (std::size_t i = 0; i < events_.events.size(); ++i)
+      if (auto s = apply(events_.events[i], i); !s) return s.error();
+    if (op_.recording()) {
+      OperatorEvent release;
+      release.t = op_.time();
+      (void)op_.apply(release);
+      if (auto s = finishDemo(events_.events.size()); !s) return s.error();
+    }
+    trainer_->waitIdle();
+    result_.runs = trainer_->completedRuns();
+    return std::move(result_);
+  }
 
-  auto sense = [&](const core::Trajectory& t) -> core::Status {
-    if (auto s = robot->senseTrajectory(t); !s) return core::makeError("sensors: " + s.error().message);
+ private:
+  // The store, the demonstrator's costs (the tests' ground truth), the robot (the IOC profile's
+  // navigator on the whole world, fed by its sensors as the operator and the planner drive) and
+  // the trainer.
+  core::Status start() {
+    const double res = setup_.gridResolution_m;
+    const auto& g = world_.geometry();
+    const core::GridGeometry whole =
+        areaAround(world_, {g.origin, {g.origin.x + g.widthMeters(), g.origin.y + g.heightMeters()}}, 0.0, res);
+    auto store = learn::DemonstrationStore::open(config_.store);
+    if (!store) return store.error();
+    store_.emplace(std::move(*store));
+    for (const auto& w : store_->warnings()) core::logWarn("online: demonstration store: " + w);
+    auto plainCost = sim::demonstratorCost(world_, sim::DemoBehaviour::EdgeOfRoad, setup_.demonstrator);
+    if (!plainCost) return plainCost.error();
+    plainCost_.emplace(std::move(*plainCost));
+    auto zodCost = sim::demonstratorCost(world_, sim::DemoBehaviour::ZoneAvoidance, setup_.demonstrator);
+    if (!zodCost) return zodCost.error();
+    zodCost_.emplace(std::move(*zodCost));
+
+    learn::OnlineOptions oo;
+    oo.budgetSeconds = config_.budgetSeconds;
+    oo.train.maxIterations = config_.maxIterations;
+    oo.train.l2 = setup_.l2;
+    oo.train.threads = setup_.trainThreads;
+    const auto theta0 = learn::randomWeights(config_.featureSet.featureCount(), subSeed(config_.seed, 1000));
+    // The zones of danger reach the robot as intel when the operator gives them.
+    learn::Behaviour initial;
+    initial.name = config_.featureSet.name;
+    initial.featureSet = config_.featureSet;
+    initial.weights = theta0;
+    SiteRobot::Options ro;
+    ro.geometry = whole;
+    ro.rig = setup_.rig;
+    ro.navigator = setup_.navigator;
+    ro.sensorSeed = subSeed(config_.seed, 10000);
+    auto robot = SiteRobot::create(world_, ro, {config_.profile}, &initial);
+    if (!robot) return core::makeError("online: " + robot.error().message);
+    robot_.emplace(std::move(*robot));
+    auto deploy = robot_->navigator(0).weightDeployer();
+    if (!deploy) return core::makeError("online: " + deploy.error().message);
+    // Training runs in the background; each finished run's weights go to the planner through the
+    // reward layer's atomic swap (never by rebuilding the stack).
+    trainer_ = std::make_unique<learn::OnlineTrainer>(
+        theta0, oo, [fn = *deploy](const std::vector<double>& w, const learn::TrainResult&) {
+          if (auto s = fn(w); !s) core::logWarn("online: deploying weights: " + s.error().message);
+        });
     return core::Ok{};
-  };
-  auto fillTraining = [&](OnlineStep& step) {
-    step.weights = trainer.deployedWeights();
-    step.trainingRuns = trainer.runsCompleted();
-    step.trainingCancelled = trainer.runsCancelled();
-    const auto runs = trainer.completedRuns();
+  }
+
+  // Resume: what the store already holds (a session before, or one that crashed) is sensed again
+  // along its trajectories and trained on before the first event.
+  core::Status resume() {
+    if (store_->records().empty()) return core::Ok{};
+    core::logInfo("online: resuming: " + std::to_string(store_->records().size()) +
+                  " demonstrations found in the store " + config_.store + "; training on them first");
+    for (const auto& rec : store_->records())
+      if (auto s = sense(rec.trajectory); !s) return core::makeError("online: store: " + rec.file + ": " + s.error().message);
+    for (const auto& rec : store_->records()) {
+      auto demo = learnerDemo(rec.name, rec.trajectory, "online: store: " + rec.file);
+      if (!demo) return demo.error();
+      trainer_->addDemonstration(std::move(*demo));
+      ++result_.resumed;
+    }
+    if (config_.waitForTraining) trainer_->waitIdle();
+    return core::Ok{};
+  }
+
+  core::Status apply(const OperatorEvent& e, std::size_t i) {
+    if (e.kind != OperatorEvent::Kind::Sample && op_.recording()) {
+      // A scenario event while a demonstration is recorded ends it first.
+      OperatorEvent release;
+      release.t = e.t;
+      (void)op_.apply(release);
+      if (auto s = finishDemo(i); !s) return s;
+    }
+    const auto change = op_.apply(e);
+    if (change == OperatorState::Change::DemoEnded)
+      if (auto s = finishDemo(i); !s) return s;
+    if (e.kind == OperatorEvent::Kind::Test) return runTest(e, i);
+    if (e.kind == OperatorEvent::Kind::Intel) return giveIntel(e, i);
+    return core::Ok{};
+  }
+
+  core::Status sense(const core::Trajectory& t) {
+    if (auto s = robot_->senseTrajectory(t); !s) return core::makeError("sensors: " + s.error().message);
+    return core::Ok{};
+  }
+
+  int demonstrations() const { return result_.resumed + static_cast<int>(result_.demos.size()); }
+
+  // A step of the result, with the training state as it is now.
+  OnlineStep newStep(const char* kind, std::string label, double t) const {
+    OnlineStep step;
+    step.index = static_cast<int>(result_.steps.size()) + 1;
+    step.kind = kind;
+    step.label = std::move(label);
+    step.t = t;
+    step.demonstrations = demonstrations();
+    step.weights = trainer_->deployedWeights();
+    step.trainingRuns = trainer_->runsCompleted();
+    step.trainingCancelled = trainer_->runsCancelled();
+    const auto runs = trainer_->completedRuns();
     if (!runs.empty()) {
       const auto& r = runs.back();
       step.iterations = r.history.empty() ? 0 : r.history.back().iteration;
       step.trainSeconds = r.history.empty() ? 0.0 : r.history.back().seconds;
       step.trainStatus = learn::toString(r.status);
     }
-  };
+    return step;
+  }
+
   // A demonstration on the robot's maps as they are now (cropped around it).
-  auto learnerDemo = [&](const std::string& name, const core::Trajectory& traj,
-                         const std::string& where) -> core::Expected<learn::Demonstration> {
+  core::Expected<learn::Demonstration> learnerDemo(const std::string& name, const core::Trajectory& traj,
+                                                   const std::string& where) {
     if (traj.poses.size() < 2) return core::makeError(where + ": fewer than two poses recorded");
-    const auto geometry = areaAround(world, points(traj.poses), setup.demoMargin_m, res);
-    auto maps = cropMaps(robot->features()->maps(), geometry);
-    auto site = learn::siteFeaturesFromMaps(config.featureSet, maps, {.lethalMap = "obstacle"});
+    const auto geometry = areaAround(world_, points(traj.poses), setup_.demoMargin_m, setup_.gridResolution_m);
+    auto maps = cropMaps(robot_->features()->maps(), geometry);
+    auto site = learn::siteFeaturesFromMaps(config_.featureSet, maps, {.lethalMap = "obstacle"});
     if (!site) return core::makeError(where + ": features: " + site.error().message);
     auto demo = learn::makeDemonstration(name, traj, site->stack, site->lethal);
     if (!demo) return core::makeError(where + ": " + demo.error().message);
     for (const auto& w : demo->warnings) core::logWarn("online: " + name + ": " + w);
     return demo;
-  };
-  // Resume: what the store already holds (a session before, or one that crashed) is sensed
-  // again along its trajectories and trained on before the first event.
-  if (!store->records().empty()) {
-    core::logInfo("online: resuming: " + std::to_string(store->records().size()) +
-                  " demonstrations found in the store " + config.store + "; training on them first");
-    for (const auto& rec : store->records())
-      if (auto s = sense(rec.trajectory); !s) return core::makeError("online: store: " + rec.file + ": " + s.error().message);
-    for (const auto& rec : store->records()) {
-      auto demo = learnerDemo(rec.name, rec.trajectory, "online: store: " + rec.file);
-      if (!demo) return demo.error();
-      trainer.addDemonstration(std::move(*demo));
-      ++result.resumed;
-    }
-    if (config.waitForTraining) trainer.waitIdle();
   }
-  auto finishDemo = [&](std::size_t index) -> core::Status {
-    if (auto s = sense(op.takeDriven()); !s) return s;
-    const core::Trajectory traj = op.demo();
-    const std::string name = "demo " + std::to_string(result.resumed + static_cast<int>(result.demos.size()) + 1);
+
+  core::Status finishDemo(std::size_t index) {
+    if (auto s = sense(op_.takeDriven()); !s) return s;
+    const core::Trajectory traj = op_.demo();
+    const std::string name = "demo " + std::to_string(demonstrations() + 1);
     const std::string where = "event " + std::to_string(index + 1) + ": " + name;
     auto demo = learnerDemo(name, traj, where);
     if (!demo) return demo.error();
-    if (auto s = store->add({name, "", traj.times.empty() ? 0.0 : traj.times.front(), traj, ""}); !s)
+    if (auto s = store_->add({name, "", traj.times.empty() ? 0.0 : traj.times.front(), traj, ""}); !s)
       return core::makeError(where + ": store: " + s.error().message);
-    trainer.addDemonstration(std::move(*demo));
-    if (config.waitForTraining) trainer.waitIdle();
-    result.demos.push_back({name, traj});
-    result.demoStep.push_back(result.steps.size());
-    OnlineStep step;
-    step.index = static_cast<int>(result.steps.size()) + 1;
-    step.kind = "demo";
-    step.label = name;
-    step.t = op.time();
-    step.demonstrations = result.resumed + static_cast<int>(result.demos.size());
-    fillTraining(step);
-    result.steps.push_back(std::move(step));
+    trainer_->addDemonstration(std::move(*demo));
+    if (config_.waitForTraining) trainer_->waitIdle();
+    result_.demos.push_back({name, traj});
+    result_.demoStep.push_back(result_.steps.size());
+    result_.steps.push_back(newStep("demo", name, op_.time()));
     return core::Ok{};
-  };
-  auto runTest = [&](const OperatorEvent& e, std::size_t index) -> core::Status {
+  }
+
+  core::Status runTest(const OperatorEvent& e, std::size_t index) {
     const std::string where = "event " + std::to_string(index + 1) + ": test " + e.from + "-" + e.to;
-    const sim::Waypoint* a = world.waypoint(e.from);
-    const sim::Waypoint* b = world.waypoint(e.to);
+    const sim::Waypoint* a = world_.waypoint(e.from);
+    const sim::Waypoint* b = world_.waypoint(e.to);
     if (!a || !b) return core::makeError(where + ": unknown waypoint '" + (a ? e.to : e.from) + "'");
-    if (auto s = sense(op.takeDriven()); !s) return core::makeError(where + ": " + s.error().message);
-    if (config.waitForTraining) trainer.waitIdle();
-    OnlineStep step;
-    step.index = static_cast<int>(result.steps.size()) + 1;
-    step.kind = "test";
-    step.label = e.from + "-" + e.to;
-    step.t = e.t;
-    step.demonstrations = result.resumed + static_cast<int>(result.demos.size());
-    fillTraining(step);  // the weights this test plans with: one whole deployed vector
+    if (auto s = sense(op_.takeDriven()); !s) return core::makeError(where + ": " + s.error().message);
+    if (config_.waitForTraining) trainer_->waitIdle();
+    OnlineStep step = newStep("test", e.from + "-" + e.to, e.t);  // the weights this test plans with
     // The demonstrator's drive between the same waypoints: what the test is scored against.
-    auto gtPlan = sim::planOnCost(zonesVisible ? *zodCost : *plainCost, a->position, b->position, setup.demonstrator, &world);
+    auto gtPlan = sim::planOnCost(zonesVisible_ ? *zodCost_ : *plainCost_, a->position, b->position,
+                                  setup_.demonstrator, &world_);
     if (!gtPlan) return core::makeError(where + ": demonstrator: " + gtPlan.error().message);
-    auto gt = sim::drive(world, *gtPlan, setup.demonstrator.drive, subSeed(config.seed, 20000 + stream++));
+    auto gt = sim::drive(world_, *gtPlan, setup_.demonstrator.drive, subSeed(config_.seed, 20000 + stream_++));
     if (!gt) return core::makeError(where + ": demonstrator: " + gt.error().message);
     step.demonstrator = gt->trajectory;
     // The robot's navigator drives the test, closed loop, with the weights deployed so far
     // (the reward layer's: what the planner uses).
-    if (auto w = robot->navigator(0).rewardWeights()) step.weights = *w;
+    if (auto w = robot_->navigator(0).rewardWeights()) step.weights = *w;
     const double h = headingTo(a->position, b->position);
-    auto run = robot->navigate(0, {a->position.x, a->position.y, h}, {b->position.x, b->position.y, h},
-                               setup.demonstrator.drive, subSeed(config.seed, 30000 + stream++));
+    auto run = robot_->navigate(0, {a->position.x, a->position.y, h}, {b->position.x, b->position.y, h},
+                                setup_.demonstrator.drive, subSeed(config_.seed, 30000 + stream_++));
     if (!run) return core::makeError(where + ": " + run.error().message);
     step.status = run->status;
     step.plan = run->plan;
@@ -631,49 +682,39 @@ core::Expected<OnlineResult> runOnlineSession(const sim::World& world, const Eve
       step.ok = run->drive->reachedGoal;
       step.mhd_m = mhd(run->drive->trajectory, gt->trajectory);
     }
-    op.setPose({b->position.x, b->position.y, h});
-    (void)op.takeDriven();
-    result.steps.push_back(std::move(step));
+    op_.setPose({b->position.x, b->position.y, h});
+    (void)op_.takeDriven();
+    result_.steps.push_back(std::move(step));
     return core::Ok{};
-  };
+  }
 
-  for (std::size_t i = 0; i < events.events.size(); ++i) {
-    const auto& e = events.events[i];
-    if (e.kind != OperatorEvent::Kind::Sample && op.recording()) {
-      // A scenario event while a demonstration is recorded ends it first.
-      OperatorEvent release;
-      release.t = e.t;
-      (void)op.apply(release);
-      if (auto s = finishDemo(i); !s) return s.error();
-    }
-    const auto change = op.apply(e);
-    if (change == OperatorState::Change::DemoEnded)
-      if (auto s = finishDemo(i); !s) return s.error();
-    if (e.kind == OperatorEvent::Kind::Test) {
-      if (auto s = runTest(e, i); !s) return s.error();
-    } else if (e.kind == OperatorEvent::Kind::Intel) {
-      zonesVisible = true;
-      if (auto st = robot->navigator(0).setIntel(zoneIntel(world.zones)); !st)
-        return core::makeError("event " + std::to_string(i + 1) + ": intel: " + st.error().message);
-      OnlineStep step;
-      step.index = static_cast<int>(result.steps.size()) + 1;
-      step.kind = "intel";
-      step.label = "zones of danger (" + std::to_string(world.zones.size()) + ")";
-      step.t = e.t;
-      step.demonstrations = result.resumed + static_cast<int>(result.demos.size());
-      fillTraining(step);
-      result.steps.push_back(std::move(step));
-    }
+  core::Status giveIntel(const OperatorEvent& e, std::size_t index) {
+    zonesVisible_ = true;
+    if (auto st = robot_->navigator(0).setIntel(zoneIntel(world_.zones)); !st)
+      return core::makeError("event " + std::to_string(index + 1) + ": intel: " + st.error().message);
+    result_.steps.push_back(newStep("intel", "zones of danger (" + std::to_string(world_.zones.size()) + ")", e.t));
+    return core::Ok{};
   }
-  if (op.recording()) {
-    OperatorEvent release;
-    release.t = op.time();
-    (void)op.apply(release);
-    if (auto s = finishDemo(events.events.size()); !s) return s.error();
-  }
-  trainer.waitIdle();
-  result.runs = trainer.completedRuns();
-  return result;
+
+  const sim::World& world_;
+  const EventStream& events_;
+  const ExperimentSetup& setup_;
+  const OnlineConfig& config_;
+  OnlineResult result_;
+  std::optional<learn::DemonstrationStore> store_;
+  std::optional<core::CostGrid> plainCost_, zodCost_;
+  std::optional<SiteRobot> robot_;
+  std::unique_ptr<learn::OnlineTrainer> trainer_;
+  OperatorState op_;
+  bool zonesVisible_ = false;
+  std::uint64_t stream_ = 0;
+};
+
+}  // namespace
+
+core::Expected<OnlineResult> runOnlineSession(const sim::World& world, const EventStream& events, const ExperimentSetup& setup,
+                                              const OnlineConfig& config) {
+  return OnlineSession(world, events, setup, config).run();
 }
 
 // ---- report ------------------------------------------------------------------------------------

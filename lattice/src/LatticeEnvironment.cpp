@@ -35,9 +35,20 @@ double sbplAngle(const primitives::HeadingSet& h, int bin) {
 }
 }  // namespace
 
-core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<const core::CostGrid> grid,
-                                                              primitives::MotionPrimitiveSetPtr prims,
-                                                              const core::Polygon& footprint, const CostMode& mode) {
+struct LatticeEnvironment::OffsetBounds {
+  struct Bound {
+    double lengthCost = 0.0;
+    std::map<std::pair<int, int>, double> cells;  //!< cell -> weight (SBPL: presence; integral: mult * length)
+  };
+  std::map<std::pair<int, int>, Bound> byOffset;
+  double minRate = kInf;  //!< the smallest length cost per metre of chord
+};
+
+namespace {
+
+//! Every input create() refuses, with why.
+core::Status checkInputs(const std::shared_ptr<const core::CostGrid>& grid, const primitives::MotionPrimitiveSetPtr& prims,
+                         const core::Polygon& footprint, const CostMode& mode) {
   if (!grid) return core::makeError("lattice environment: no cost grid");
   if (!prims) return core::makeError("lattice environment: no primitive set");
   if (grid->width() <= 0 || grid->height() <= 0)
@@ -70,7 +81,15 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
   for (const float c : grid->values())
     if (std::isnan(c) || c < 0) return core::makeError("lattice environment: cost grid holds a NaN or negative cost");
   if (auto fits = checkFootprintFits(footprint, grid->geometry(), "lattice environment"); !fits) return fits.error();
+  return core::Ok{};
+}
 
+}  // namespace
+
+core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<const core::CostGrid> grid,
+                                                              primitives::MotionPrimitiveSetPtr prims,
+                                                              const core::Polygon& footprint, const CostMode& mode) {
+  if (auto ok = checkInputs(grid, prims, footprint, mode); !ok) return ok.error();
   LatticeEnvironment env;
   env.grid_ = std::move(grid);
   env.primitives_ = std::move(prims);
@@ -80,145 +99,158 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
   env.width_ = env.grid_->width();
   env.height_ = env.grid_->height();
   const double res = env.primitives_->resolution();
-  const auto& headings = env.primitives_->headings();
-  const bool sbpl = mode.kind == CostMode::Kind::SbplCompatible;
-
   for (int h = 0; h < env.headingCount_; ++h)
-    env.stateFootprints_.push_back(footprintCells(footprint, {0.0, 0.0, headings.angle(h)}, res));
-
+    env.stateFootprints_.push_back(footprintCells(footprint, {0.0, 0.0, env.primitives_->headings().angle(h)}, res));
   env.actionOffsets_.assign(static_cast<std::size_t>(env.headingCount_) + 1, 0);
-  struct OffsetBuild {
-    double lengthCost;
-    std::map<std::pair<int, int>, double> cells;
-  };
-  std::map<std::pair<int, int>, OffsetBuild> offsetMap;
-  double minRate = kInf;
+  OffsetBounds bounds;
   const auto& all = env.primitives_->all();
-  for (std::size_t pi = 0; pi < all.size(); ++pi) {
-    const auto& p = all[pi];
-    // A motion that goes nowhere costs nothing and would let the search loop: skip it.
-    if (p.dx == 0 && p.dy == 0 && p.startHeading == p.endHeading) continue;
-    Action a;
-    a.dx = p.dx;
-    a.dy = p.dy;
-    a.startHeading = p.startHeading;
-    a.endHeading = p.endHeading;
-    a.primitive = static_cast<std::uint16_t>(pi);
-    a.multiplier = p.costMultiplier;
-    a.centerBegin = static_cast<std::uint32_t>(env.centerCells_.size());
-    if (sbpl) {
-      // SBPL: discretised intermediate poses, consecutive duplicates merged.
-      bool first = true;
-      CellOffset prev{};
-      for (const auto& q : p.poses) {
-        const CellOffset c{sbplContToDisc(q.x + res / 2.0, res), sbplContToDisc(q.y + res / 2.0, res)};
-        if (first || !(c == prev))
-          env.centerCells_.push_back(c), env.centerLengths_.push_back(0.0f),
-              env.centerBins_.push_back(static_cast<std::uint16_t>(p.startHeading));
-        prev = c;
-        first = false;
-      }
-      double linear = 0.0;
-      for (std::size_t i = 1; i < p.poses.size(); ++i) {
-        const double dx = p.poses[i].x - p.poses[i - 1].x;
-        const double dy = p.poses[i].y - p.poses[i - 1].y;
-        linear += std::sqrt(dx * dx + dy * dy);
-      }
-      const double linearTime = linear / mode.sbpl.nominalVelocity_mps;
-      const double angular = std::fabs(sbplMinAngleDiff(sbplAngle(headings, p.endHeading), sbplAngle(headings, p.startHeading)));
-      const double angularTime = angular / ((kSbplPi / 4.0) / mode.sbpl.timeToTurn45_s);
-      const int base = static_cast<int>(std::ceil(1000.0 * std::max(linearTime, angularTime)));
-      a.baseCost = static_cast<double>(base) * static_cast<double>(static_cast<int>(p.costMultiplier));
-    } else {
-      for (const auto& cl : centerlineCells(p.poses, res)) {
-        env.centerCells_.push_back(cl.cell);
-        env.centerLengths_.push_back(static_cast<float>(cl.length_m));
-        const bool moving = cl.direction.x != 0.0 || cl.direction.y != 0.0;
-        env.centerBins_.push_back(static_cast<std::uint16_t>(
-            moving ? headings.nearestBin(std::atan2(cl.direction.y, cl.direction.x)) : p.startHeading));
-      }
-      // In-place part of the turn: heading change not accounted for by driving.
-      const double inPlace = p.length_m < 1e-9 ? p.turn_rad : 0.0;
-      a.baseCost = p.costMultiplier * mode.integral.turnInPlaceCostPerRad * inPlace;
-    }
-    a.centerEnd = static_cast<std::uint32_t>(env.centerCells_.size());
-    a.footprintBegin = static_cast<std::uint32_t>(env.footprintCellTable_.size());
-    if (footprint.size() >= 3) {
-      const auto swept = sweptCells(footprint, p.poses, res);
-      const auto& startCells = env.stateFootprints_[static_cast<std::size_t>(p.startHeading)];
-      for (const auto& c : swept)
-        if (!std::binary_search(startCells.begin(), startCells.end(), c)) env.footprintCellTable_.push_back(c);
-    }
-    a.footprintEnd = static_cast<std::uint32_t>(env.footprintCellTable_.size());
-    a.minX = std::min(0, a.dx);
-    a.maxX = std::max(0, a.dx);
-    a.minY = std::min(0, a.dy);
-    a.maxY = std::max(0, a.dy);
-    for (std::uint32_t i = a.centerBegin; i < a.centerEnd; ++i) {
-      a.minX = std::min(a.minX, env.centerCells_[i].dx);
-      a.maxX = std::max(a.maxX, env.centerCells_[i].dx);
-      a.minY = std::min(a.minY, env.centerCells_[i].dy);
-      a.maxY = std::max(a.maxY, env.centerCells_[i].dy);
-    }
-    for (std::uint32_t i = a.footprintBegin; i < a.footprintEnd; ++i) {
-      a.minX = std::min(a.minX, env.footprintCellTable_[i].dx);
-      a.maxX = std::max(a.maxX, env.footprintCellTable_[i].dx);
-      a.minY = std::min(a.minY, env.footprintCellTable_[i].dy);
-      a.maxY = std::max(a.maxY, env.footprintCellTable_[i].dy);
-    }
-    env.actions_.push_back(a);
-    ++env.actionOffsets_[static_cast<std::size_t>(p.startHeading) + 1];
-
-    if (a.dx != 0 || a.dy != 0) {
-      const double chord = std::hypot(a.dx * res, a.dy * res);
-      double lengthCost;
-      // Cell -> weight for this primitive (SBPL: presence; Integral: mult * length in the cell).
-      std::map<std::pair<int, int>, double> cells;
-      for (std::uint32_t i = a.centerBegin; i < a.centerEnd; ++i) {
-        auto& w = cells[{env.centerCells_[i].dx, env.centerCells_[i].dy}];
-        w += sbpl ? 0.0 : p.costMultiplier * env.centerLengths_[i];
-      }
-      if (sbpl) {
-        lengthCost = a.baseCost;
-        // SBPL's cost also takes the source and end cells.
-        cells[{0, 0}];
-        cells[{a.dx, a.dy}];
-      } else {
-        lengthCost = p.costMultiplier * mode.integral.baseCostPerMeter * p.length_m;
-      }
-      minRate = std::min(minRate, lengthCost / chord);
-      auto key = std::make_pair(a.dx, a.dy);
-      auto it = offsetMap.find(key);
-      if (it == offsetMap.end()) {
-        offsetMap[key] = {lengthCost, std::move(cells)};
-      } else {
-        it->second.lengthCost = std::min(it->second.lengthCost, lengthCost);
-        // Keep only cells every primitive with this offset passes, at the smaller weight.
-        std::map<std::pair<int, int>, double> common;
-        for (const auto& [c, w] : it->second.cells) {
-          auto f = cells.find(c);
-          if (f != cells.end()) common[c] = std::min(w, f->second);
-        }
-        it->second.cells = std::move(common);
-      }
-    }
-  }
+  for (std::size_t pi = 0; pi < all.size(); ++pi) env.addAction(pi, bounds);
   for (std::size_t h = 1; h < env.actionOffsets_.size(); ++h) env.actionOffsets_[h] += env.actionOffsets_[h - 1];
-  env.incomingOffsets_.assign(static_cast<std::size_t>(env.headingCount_) + 1, 0);
-  for (const Action& a : env.actions_) ++env.incomingOffsets_[static_cast<std::size_t>(a.endHeading) + 1];
-  for (std::size_t h = 1; h < env.incomingOffsets_.size(); ++h) env.incomingOffsets_[h] += env.incomingOffsets_[h - 1];
-  env.incoming_.assign(env.actions_.size(), 0);
-  {
-    std::vector<std::uint32_t> fill(env.incomingOffsets_.begin(), env.incomingOffsets_.end() - 1);
-    for (std::uint32_t i = 0; i < env.actions_.size(); ++i)
-      env.incoming_[fill[static_cast<std::size_t>(env.actions_[i].endHeading)]++] = i;
+  env.indexIncomingActions();
+  env.buildOffsetBounds(bounds);
+  for (const CellOffset& c : env.centerCells_) env.centerFlat_.push_back(c.dy * env.width_ + c.dx);
+  for (const CellOffset& c : env.footprintCellTable_) env.footprintFlat_.push_back(c.dy * env.width_ + c.dx);
+  env.minCostPerMeter_ = std::isfinite(bounds.minRate) ? bounds.minRate : 0.0;
+  env.minMultiplier_ = 1.0;
+  for (const auto& p : all) env.minMultiplier_ = std::min(env.minMultiplier_, p.costMultiplier);
+  return env;
+}
+
+void LatticeEnvironment::addAction(std::size_t index, OffsetBounds& bounds) {
+  const double res = primitives_->resolution();
+  const auto& headings = primitives_->headings();
+  const bool sbpl = mode_.kind == CostMode::Kind::SbplCompatible;
+  const core::Polygon& footprint = footprint_;
+  const CostMode& mode = mode_;
+  const auto& p = primitives_->all()[index];
+  // A motion that goes nowhere costs nothing and would let the search loop: skip it.
+  if (p.dx == 0 && p.dy == 0 && p.startHeading == p.endHeading) return;
+  Action a;
+  a.dx = p.dx;
+  a.dy = p.dy;
+  a.startHeading = p.startHeading;
+  a.endHeading = p.endHeading;
+  a.primitive = static_cast<std::uint16_t>(index);
+  a.multiplier = p.costMultiplier;
+  a.centerBegin = static_cast<std::uint32_t>(centerCells_.size());
+  if (sbpl) {
+    // SBPL: discretised intermediate poses, consecutive duplicates merged.
+    bool first = true;
+    CellOffset prev{};
+    for (const auto& q : p.poses) {
+      const CellOffset c{sbplContToDisc(q.x + res / 2.0, res), sbplContToDisc(q.y + res / 2.0, res)};
+      if (first || !(c == prev))
+        centerCells_.push_back(c), centerLengths_.push_back(0.0f),
+            centerBins_.push_back(static_cast<std::uint16_t>(p.startHeading));
+      prev = c;
+      first = false;
+    }
+    double linear = 0.0;
+    for (std::size_t i = 1; i < p.poses.size(); ++i) {
+      const double dx = p.poses[i].x - p.poses[i - 1].x;
+      const double dy = p.poses[i].y - p.poses[i - 1].y;
+      linear += std::sqrt(dx * dx + dy * dy);
+    }
+    const double linearTime = linear / mode.sbpl.nominalVelocity_mps;
+    const double angular = std::fabs(sbplMinAngleDiff(sbplAngle(headings, p.endHeading), sbplAngle(headings, p.startHeading)));
+    const double angularTime = angular / ((kSbplPi / 4.0) / mode.sbpl.timeToTurn45_s);
+    const int base = static_cast<int>(std::ceil(1000.0 * std::max(linearTime, angularTime)));
+    a.baseCost = static_cast<double>(base) * static_cast<double>(static_cast<int>(p.costMultiplier));
+  } else {
+    for (const auto& cl : centerlineCells(p.poses, res)) {
+      centerCells_.push_back(cl.cell);
+      centerLengths_.push_back(static_cast<float>(cl.length_m));
+      const bool moving = cl.direction.x != 0.0 || cl.direction.y != 0.0;
+      centerBins_.push_back(static_cast<std::uint16_t>(
+          moving ? headings.nearestBin(std::atan2(cl.direction.y, cl.direction.x)) : p.startHeading));
+    }
+    // In-place part of the turn: heading change not accounted for by driving.
+    const double inPlace = p.length_m < 1e-9 ? p.turn_rad : 0.0;
+    a.baseCost = p.costMultiplier * mode.integral.turnInPlaceCostPerRad * inPlace;
   }
-  for (const auto& [key, off] : offsetMap) {
+  a.centerEnd = static_cast<std::uint32_t>(centerCells_.size());
+  a.footprintBegin = static_cast<std::uint32_t>(footprintCellTable_.size());
+  if (footprint.size() >= 3) {
+    const auto swept = sweptCells(footprint, p.poses, res);
+    const auto& startCells = stateFootprints_[static_cast<std::size_t>(p.startHeading)];
+    for (const auto& c : swept)
+      if (!std::binary_search(startCells.begin(), startCells.end(), c)) footprintCellTable_.push_back(c);
+  }
+  a.footprintEnd = static_cast<std::uint32_t>(footprintCellTable_.size());
+  a.minX = std::min(0, a.dx);
+  a.maxX = std::max(0, a.dx);
+  a.minY = std::min(0, a.dy);
+  a.maxY = std::max(0, a.dy);
+  for (std::uint32_t i = a.centerBegin; i < a.centerEnd; ++i) {
+    a.minX = std::min(a.minX, centerCells_[i].dx);
+    a.maxX = std::max(a.maxX, centerCells_[i].dx);
+    a.minY = std::min(a.minY, centerCells_[i].dy);
+    a.maxY = std::max(a.maxY, centerCells_[i].dy);
+  }
+  for (std::uint32_t i = a.footprintBegin; i < a.footprintEnd; ++i) {
+    a.minX = std::min(a.minX, footprintCellTable_[i].dx);
+    a.maxX = std::max(a.maxX, footprintCellTable_[i].dx);
+    a.minY = std::min(a.minY, footprintCellTable_[i].dy);
+    a.maxY = std::max(a.maxY, footprintCellTable_[i].dy);
+  }
+  actions_.push_back(a);
+  ++actionOffsets_[static_cast<std::size_t>(p.startHeading) + 1];
+
+  if (a.dx != 0 || a.dy != 0) {
+    const double chord = std::hypot(a.dx * res, a.dy * res);
+    double lengthCost;
+    // Cell -> weight for this primitive (SBPL: presence; Integral: mult * length in the cell).
+    std::map<std::pair<int, int>, double> cells;
+    for (std::uint32_t i = a.centerBegin; i < a.centerEnd; ++i) {
+      auto& w = cells[{centerCells_[i].dx, centerCells_[i].dy}];
+      w += sbpl ? 0.0 : p.costMultiplier * centerLengths_[i];
+    }
+    if (sbpl) {
+      lengthCost = a.baseCost;
+      // SBPL's cost also takes the source and end cells.
+      cells[{0, 0}];
+      cells[{a.dx, a.dy}];
+    } else {
+      lengthCost = p.costMultiplier * mode.integral.baseCostPerMeter * p.length_m;
+    }
+    bounds.minRate = std::min(bounds.minRate, lengthCost / chord);
+    auto key = std::make_pair(a.dx, a.dy);
+    auto it = bounds.byOffset.find(key);
+    if (it == bounds.byOffset.end()) {
+      bounds.byOffset[key] = {lengthCost, std::move(cells)};
+    } else {
+      it->second.lengthCost = std::min(it->second.lengthCost, lengthCost);
+      // Keep only cells every primitive with this offset passes, at the smaller weight.
+      std::map<std::pair<int, int>, double> common;
+      for (const auto& [c, w] : it->second.cells) {
+        auto f = cells.find(c);
+        if (f != cells.end()) common[c] = std::min(w, f->second);
+      }
+      it->second.cells = std::move(common);
+    }
+  }
+}
+
+void LatticeEnvironment::indexIncomingActions() {
+  incomingOffsets_.assign(static_cast<std::size_t>(headingCount_) + 1, 0);
+  for (const Action& a : actions_) ++incomingOffsets_[static_cast<std::size_t>(a.endHeading) + 1];
+  for (std::size_t h = 1; h < incomingOffsets_.size(); ++h) incomingOffsets_[h] += incomingOffsets_[h - 1];
+  incoming_.assign(actions_.size(), 0);
+  {
+    std::vector<std::uint32_t> fill(incomingOffsets_.begin(), incomingOffsets_.end() - 1);
+    for (std::uint32_t i = 0; i < actions_.size(); ++i)
+      incoming_[fill[static_cast<std::size_t>(actions_[i].endHeading)]++] = i;
+  }
+}
+
+void LatticeEnvironment::buildOffsetBounds(const OffsetBounds& bounds) {
+  const bool sbpl = mode_.kind == CostMode::Kind::SbplCompatible;
+  for (const auto& [key, off] : bounds.byOffset) {
     Offset o;
     o.dx = key.first;
     o.dy = key.second;
     o.lengthCost = off.lengthCost;
-    o.cellBegin = static_cast<std::uint32_t>(env.offsetCells_.size());
+    o.cellBegin = static_cast<std::uint32_t>(offsetCells_.size());
     // At most kMaxBoundCells cells per offset keep the heuristic's Dijkstra cheap; any subset of
     // the common cells still gives a lower bound. Keep the end cell, the source cell and the
     // heaviest (Integral) or evenly spread (SBPL) others.
@@ -255,17 +287,11 @@ core::Expected<LatticeEnvironment> LatticeEnvironment::create(std::shared_ptr<co
     for (const auto& [c, w] : chosen) {
       float wf = static_cast<float>(w);
       if (static_cast<double>(wf) > w) wf = std::nextafter(wf, 0.0f);  // a bound must not round up
-      env.offsetCells_.push_back({c.first, c.second, wf});
+      offsetCells_.push_back({c.first, c.second, wf});
     }
-    o.cellEnd = static_cast<std::uint32_t>(env.offsetCells_.size());
-    env.offsets_.push_back(o);
+    o.cellEnd = static_cast<std::uint32_t>(offsetCells_.size());
+    offsets_.push_back(o);
   }
-  for (const CellOffset& c : env.centerCells_) env.centerFlat_.push_back(c.dy * env.width_ + c.dx);
-  for (const CellOffset& c : env.footprintCellTable_) env.footprintFlat_.push_back(c.dy * env.width_ + c.dx);
-  env.minCostPerMeter_ = std::isfinite(minRate) ? minRate : 0.0;
-  env.minMultiplier_ = 1.0;
-  for (const auto& p : all) env.minMultiplier_ = std::min(env.minMultiplier_, p.costMultiplier);
-  return env;
 }
 
 core::Status LatticeEnvironment::setLearnedActionCosts(const std::vector<double>& perPrimitive) {

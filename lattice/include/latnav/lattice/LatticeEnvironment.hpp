@@ -161,6 +161,14 @@ class LatticeEnvironment {
   bool inside(int x, int y, const Action& a) const {
     return x + a.minX >= 0 && y + a.minY >= 0 && x + a.maxX < width_ && y + a.maxY < height_;
   }
+  // The steps of create(), in order.
+  struct OffsetBounds;  //!< per (dx, dy): the cells every primitive with that offset passes
+  //! The action of primitive `index` (its centre cells, swept footprint cells and extent), and
+  //! what it adds to the bounds of its offset.
+  void addAction(std::size_t index, OffsetBounds& bounds);
+  void indexIncomingActions();
+  //! The heuristic's per-offset cost bounds from what addAction gathered.
+  void buildOffsetBounds(const OffsetBounds& bounds);
 
   std::shared_ptr<const core::CostGrid> grid_;
   primitives::MotionPrimitiveSetPtr primitives_;
