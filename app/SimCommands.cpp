@@ -804,12 +804,7 @@ int reportCompare(const std::string& mode, const std::vector<std::string>& names
   t << std::left << std::setw(6) << "trial" << std::setw(nw) << "profile" << std::setw(22) << "status" << std::right
     << std::setw(12) << "cost" << std::setw(12) << "length [m]" << std::setw(10) << "MHD [m]" << std::setw(14)
     << "plan time [s]" << "\n";
-  auto num = [](double v) {
-    if (!std::isfinite(v)) return std::string("-");
-    std::ostringstream s;
-    s << std::fixed << std::setprecision(2) << v;
-    return s.str();
-  };
+  auto num = [](double v) { return core::formatFixed(v, 2, "-"); };
   for (const auto& r : rows) {
     std::string status = lattice::toString(r.status);
     if (r.executed && r.planned && !r.reached) status += ", not reached";

@@ -32,6 +32,7 @@ latnav_test(core_tests
     core/StopConditionTest.cpp
     core/YamlParamsTest.cpp
     core/RadixHeapTest.cpp
+    core/FormatTest.cpp
   DEPS latnav::core)
 
 latnav_test(primitives_tests

@@ -8,12 +8,12 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <iomanip>
 #include <limits>
 #include <random>
 #include <sstream>
 
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Format.hpp"
 #include "latnav/core/Metrics.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/experiments/Online.hpp"
@@ -45,12 +45,8 @@ const std::vector<PaperRow> kPaperZod = {{"(Q,U)", 4, 1.703, 1.703, 1.320, 1.682
                                          {"(B,V)", 2, 1.047, 1.047, 0.904, 0.775, 0.775, 0.720},
                                          {"(C,V)", 4, 1.263, 1.251, 1.127, 1.100, 1.204, 0.677}};
 
-std::string fmt(double v) {
-  if (!std::isfinite(v)) return "--";
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(3) << v;
-  return s.str();
-}
+//! A number in the report's tables and messages: 3 decimals, "--" for none (NaN, infinite).
+std::string fmt(double v) { return core::formatFixed(v, 3, "--"); }
 
 std::vector<std::string> trainingWaypoints(const sim::World& w) {
   std::vector<std::string> out;

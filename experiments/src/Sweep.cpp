@@ -10,7 +10,6 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <iomanip>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -35,12 +34,8 @@ double unixNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-std::string fmt(double v, int digits = 3) {
-  if (!std::isfinite(v)) return "--";
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
+//! A number in the sweep's tables: `digits` decimals, "--" for none (NaN, infinite).
+std::string fmt(double v, int digits = 3) { return core::formatFixed(v, digits, "--"); }
 
 json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 double numFrom(const json& j) { return j.is_number() ? j.get<double>() : kNaN; }

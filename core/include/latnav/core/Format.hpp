@@ -1,16 +1,19 @@
 #pragma once
-//! Numbers as text, the three ways latnav writes them (one place instead of a `num()` per file):
+//! Numbers as text, the four ways latnav writes them (one place instead of a `num()` per file):
 //!
 //!   formatG(0.1 + 0.2)        -> "0.3"        (printf %g: 6 significant digits; messages, logs)
 //!   formatG(1.0 / 3.0, 3)     -> "0.333"
 //!   formatExact(0.1 + 0.2)    -> "0.30000000000000004"  (shortest text that reads back bit for bit)
 //!   formatTrimmed(2.5)        -> "2.5"        (6 decimals, trailing zeros dropped: 1e-7 -> "0")
+//!   formatFixed(2.0 / 3, 3)   -> "0.667"      (printf %.*f, as std::fixed << std::setprecision(3); tables)
 //!
-//! NaN and infinities are "nan", "inf", "-inf" in all three.
+//! NaN and infinities are "nan", "inf", "-inf" in all of them; formatFixed takes the text a
+//! table shows for them instead ("--", "-") as its third argument.
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <string_view>
 
 namespace latnav::core {
 
@@ -36,6 +39,24 @@ inline std::string formatTrimmed(double v) {
   }
   if (s == "-0") s = "0";
   return s;
+}
+
+//! `digits` decimals, rounded as printf's %.*f, the same text as an ostream with std::fixed and
+//! std::setprecision(digits) in the classic locale: negative zero keeps its sign ("-0.00"), and
+//! so does a negative value that rounds to zero (-0.001 at 2 digits: "-0.00").
+inline std::string formatFixed(double v, int digits) {
+  if (!std::isfinite(v)) return formatG(v);
+  const int n = std::snprintf(nullptr, 0, "%.*f", digits, v);
+  if (n <= 0) return std::string();
+  std::string s(static_cast<std::size_t>(n) + 1, '\0');
+  std::snprintf(s.data(), s.size(), "%.*f", digits, v);
+  s.pop_back();
+  return s;
+}
+
+//! As formatFixed(v, digits), with NaN and infinities written as `nonFinite`.
+inline std::string formatFixed(double v, int digits, std::string_view nonFinite) {
+  return std::isfinite(v) ? formatFixed(v, digits) : std::string(nonFinite);
 }
 
 }  // namespace latnav::core
