@@ -5,19 +5,26 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <iostream>
 #include <limits>
 #include <memory>
 #include <sstream>
 
 #include "latnav/baselines/GridPlanner.hpp"
 #include "latnav/baselines/OmplPlanner.hpp"
+#include "CliSupport.hpp"
 #include "latnav/core/AtomicFile.hpp"
+#include "latnav/core/Log.hpp"
+#include "latnav/core/Progress.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/io/RosMap.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
@@ -709,6 +716,88 @@ core::Status runBench(const BenchOptions& o, std::ostream& out, std::ostream* co
     }
   }
   return core::Ok{};
+}
+
+struct BenchCommands {
+  CLI::App* bench = nullptr;
+  BenchOptions options;
+  std::string out, planners;  // --out, --planners (comma-separated)
+};
+
+std::shared_ptr<BenchCommands> addBenchCommands(CLI::App& app) {
+  auto c = std::make_shared<BenchCommands>();
+  BenchOptions& bo = c->options;
+  auto* bench = c->bench = app.add_subcommand("bench", "run benchmark scenarios, one JSON line per run");
+  bench->add_option("--data", bo.dataDir, "../shared/data (default: $LATNAV_DATA)");
+  bench->add_option("--suite", bo.suite, "all, sbpl, willow, demo or budget")->capture_default_str();
+  bench->add_option("--filter", bo.filter, "only scenarios whose name contains this");
+  bench->add_option("--repeat", bo.repeat, "runs per scenario and planner")->check(kWholeNumber)->capture_default_str();
+  bench->add_option("--out", c->out, "also append the JSON lines to this file");
+  bench->add_option("--planners", c->planners,
+                    "comma-separated planners on every scenario's problem: lattice (the scenario's own search), grid, "
+                    "dijkstra, rrtstar, bitstar, prmstar (default: lattice)");
+  bench->add_option("--profiles", bo.profiles, "profile YAMLs whose planner (lattice or baseline) runs on every scenario");
+  bench->add_option("--time-limit", bo.timeLimit_s, "the baselines' time budget per run [s] (0: grid unbounded, OMPL 1 s)")
+      ->capture_default_str();
+  bench->add_option("--max-iterations", bo.maxIterations, "OMPL planners: iterations at most (0: none)")->check(kWholeNumber)->capture_default_str();
+  bench->add_option("--turning-radius", bo.turningRadius_m, "OMPL planners: turning radius [m] (0: the scenario's)")
+      ->capture_default_str();
+  bench->add_option("--ompl-space", bo.omplSpace, "OMPL planners: dubins or reeds_shepp")->capture_default_str();
+  bench->add_option("--seed", bo.seed, "OMPL's random seed (run r uses seed + r)")->check(kWholeNumber)->capture_default_str();
+  bench->add_option("--ompl-log", bo.omplLog,
+                    "also write OMPL benchmark logs (ompl_benchmark_statistics.py, Planner Arena): this file, or "
+                    "one per scenario beside it (FILE's stem.SCENARIO.log) when several run");
+  return c;
+}
+
+namespace {
+
+//! --data, else $LATNAV_DATA, else the documented layout: ../shared/data beside the clone (or
+//! beside the working directory); empty when none has the data.
+std::string benchDataDir(const std::string& given) {
+  if (!given.empty()) return given;
+  if (const char* d = std::getenv("LATNAV_DATA")) return d;
+  for (const fs::path& p : {fs::path(LATNAV_SOURCE_ROOT) / ".." / "shared" / "data", fs::path("..") / "shared" / "data"})
+    if (fs::exists(p / "sbpl" / "mprim" / "pr2.mprim")) {
+      const std::string dir = fs::weakly_canonical(p).string();
+      core::logInfo("bench: data from " + dir + " (no --data, no LATNAV_DATA)");
+      return dir;
+    }
+  return {};
+}
+
+int runBenchCommand(const BenchCommands& c) {
+  BenchOptions bo = c.options;
+  bo.dataDir = benchDataDir(bo.dataDir);
+  std::ofstream file;
+  if (!c.out.empty()) {
+    file.open(c.out, std::ios::app);
+    if (!file) return fail("--out: cannot open '" + c.out + "' for appending");
+  }
+  bo.planners.clear();
+  for (std::size_t at = 0; !c.planners.empty() && at <= c.planners.size();) {
+    const std::size_t comma = std::min(c.planners.find(',', at), c.planners.size());
+    const std::string name = c.planners.substr(at, comma - at);
+    if (name.empty()) return fail("--planners: expected comma-separated planner names, got '" + c.planners + "'");
+    bo.planners.push_back(name);
+    at = comma + 1;
+  }
+  // Progress on stderr (stdout holds the JSON lines): a bar on a terminal, plain lines otherwise.
+  core::Progress progress(std::cerr, "bench", core::Progress::stderrIsTerminal());
+  if (core::logLevel() != core::LogLevel::Error) {
+    bo.progress = [&](const std::string& m) { progress.message("bench: " + m); };
+    bo.progressCount = [&](std::size_t done, std::size_t total) { progress.count(done, total); };
+  }
+  auto s = runBench(bo, std::cout, c.out.empty() ? nullptr : &file);
+  progress.finish();
+  return s ? kExitOk : fail(s.error().message);
+}
+
+}  // namespace
+
+int runBenchCommands(const BenchCommands& c, bool /*jsonOut: the JSON lines are bench's only output*/) {
+  if (*c.bench) return runBenchCommand(c);
+  return -1;
 }
 
 }  // namespace latnav::app

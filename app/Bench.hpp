@@ -17,9 +17,14 @@
 //!   BenchOptions o; o.dataDir = "/path/to/shared/data"; o.suite = "sbpl";
 //!   o.planners = {"lattice", "grid", "rrtstar"}; o.omplLog = "bench.log";
 //!   Status s = runBench(o, std::cout);
+//!
+//! addBenchCommands / runBenchCommands put it on the command line as `latnav bench`.
+#include <CLI/CLI.hpp>
+
 #include <cstdint>
 #include <ostream>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -58,5 +63,12 @@ std::vector<std::string> benchScenarioNames(const std::string& suite);
 //! Writes each line to `out` as its run ends, and to `copy` when given. Errors: a bad suite,
 //! repeat, planner name, profile or OMPL space (named), an OMPL log that cannot be written.
 core::Status runBench(const BenchOptions& options, std::ostream& out, std::ostream* copy = nullptr);
+
+struct BenchCommands;
+//! Registers `bench` on the app; the returned object owns its options.
+std::shared_ptr<BenchCommands> addBenchCommands(CLI::App& app);
+//! Runs it when it was given (data folder from --data, $LATNAV_DATA or ../shared/data; progress on
+//! standard error unless the log level is error); -1 otherwise.
+int runBenchCommands(const BenchCommands& commands, bool jsonOut);
 
 }  // namespace latnav::app

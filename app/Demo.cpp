@@ -4,12 +4,14 @@
 
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <limits>
 #include <memory>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <sstream>
 
+#include "CliSupport.hpp"
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/Version.hpp"
 #include "latnav/lattice/LatticePlanner.hpp"
@@ -182,6 +184,28 @@ core::Expected<DemoReport> runDemo(const DemoOptions& o) {
   if (auto s = core::writeFileAtomic((fs::path(o.outputDir) / "results.json").string(), report.json + "\n"); !s)
     return s.error();
   return report;
+}
+
+struct DemoCommands {
+  CLI::App* demo = nullptr;
+  DemoOptions options;
+};
+
+std::shared_ptr<DemoCommands> addDemoCommands(CLI::App& app) {
+  auto c = std::make_shared<DemoCommands>();
+  c->demo = app.add_subcommand("demo", "the main job on an embedded site: plans, pictures, tables");
+  c->demo->add_option("--out", c->options.outputDir, "output folder")->capture_default_str();
+  c->demo->add_option("--seed", c->options.seed, "site seed")->check(kWholeNumber)->capture_default_str();
+  return c;
+}
+
+int runDemoCommands(const DemoCommands& c, bool jsonOut) {
+  if (!*c.demo) return -1;
+  auto report = runDemo(c.options);
+  if (!report) return fail(report.error().message);
+  std::cout << (jsonOut ? report->json : report->table) << "\n";
+  if (!jsonOut) std::cout << "pictures, plans and tables in " << c.options.outputDir << "/\n";
+  return report->allSolved ? kExitOk : 1;
 }
 
 }  // namespace latnav::app

@@ -6,7 +6,12 @@
 //!
 //!   DemoOptions o; o.outputDir = "out/demo";
 //!   auto report = runDemo(o);   // report->table is the Markdown table
+//!
+//! addDemoCommands / runDemoCommands put it on the command line as `latnav demo`.
+#include <CLI/CLI.hpp>
+
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "latnav/core/Expected.hpp"
@@ -29,5 +34,12 @@ struct DemoReport {
 //! The seeded site: costs >= 0, +inf for buildings and trees.
 core::CostGrid makeDemoSite(const DemoOptions& options);
 core::Expected<DemoReport> runDemo(const DemoOptions& options);
+
+struct DemoCommands;
+//! Registers `demo` on the app; the returned object owns its options.
+std::shared_ptr<DemoCommands> addDemoCommands(CLI::App& app);
+//! Runs it when it was given (the table, or with --json the runs, on standard output; exit code 1
+//! when a plan was not solved); -1 otherwise.
+int runDemoCommands(const DemoCommands& commands, bool jsonOut);
 
 }  // namespace latnav::app

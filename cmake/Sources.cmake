@@ -166,6 +166,7 @@ latnav_module(experiments
 # planner bench that only it uses.
 set(LATNAV_APP_SOURCES
   app/main.cpp
+  app/ProfileCommands.cpp
   app/PlanCommands.cpp
   app/PrimitiveCommands.cpp
   app/MapCommands.cpp
