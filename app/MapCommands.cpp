@@ -327,271 +327,435 @@ core::Expected<perception::CameraPose> parseCameraMount(const std::string& text)
   return perception::CameraPose{v[0], v[1], v[2], v[3], v[4], v[5]};
 }
 
-// latnav features build: binary maps from their sources (ROS maps, a layer stack's layers, a laser
-// log, label images through a camera and keyframes, mask images, intel) into a feature stack of a
-// behaviour's feature set, written as a layer stack (and a colour picture).
-int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
-  const bool bagImages = !o.imageTopic.empty();
-  // The laser log: --scans, or the bag's scan topic (with --image-topic only when --scan-topic is
-  // given; --scan-topic '' reads no scans).
+// ---- latnav features build: binary maps from their sources (ROS maps, a layer stack's layers, a
+// laser log, label images through a camera and keyframes, mask images, intel) into a feature stack
+// of a behaviour's feature set, written as a layer stack (and a colour picture). ----
+
+//! What features build learned from its sources besides the maps themselves: for the summary, the
+//! JSON result and the stack's metadata.
+struct FeaturesBuildTally {
+  std::size_t scanCount = 0;
+  std::size_t labelledCells = 0, unknownPixels = 0, imagesOutside = 0;
+  bool terrainLabelled = false;  // the stack gets the terrain_label layer
+  std::size_t keyframesOffGrid = 0;
+  // What the terrain maps' sources are called in messages and metadata.
+  std::string keyframeFiles, terrainFrom;
+  std::vector<std::string> unusedClasses;  // terrain classes in no map of the set (warned about)
+  double beyondRangeShare = 0.0;           // of the labelled ground pixels, beyond the camera's range
+  std::vector<std::string> maskNames, intelFeatures;
+};
+
+//! The laser log features build reads: --scans, or the bag's scan topic (with --image-topic only
+//! when --scan-topic is given; --scan-topic '' reads no scans).
+ScanSource featuresLaser(const FeaturesBuildOptions& o) {
   ScanSource laser = o.source;
-  if (!laser.bag.empty() && (laser.scanTopic.empty() || (bagImages && !o.scanTopicGiven))) laser.bag.clear();
+  if (!laser.bag.empty() && (laser.scanTopic.empty() || (!o.imageTopic.empty() && !o.scanTopicGiven))) laser.bag.clear();
+  return laser;
+}
+
+//! The message for the first option of features build that is missing, out of range or in
+//! conflict with another, or nothing.
+std::optional<std::string> badFeaturesBuildOption(const FeaturesBuildOptions& o, const ScanSource& laser) {
+  const bool bagImages = !o.imageTopic.empty();
   if (o.maps.empty() && o.stack.empty() && !laser.given() && o.keyframes.empty() && !bagImages && o.masks.empty() &&
       o.intel.empty())
-    return fail("features build: give the sources of the binary maps: --maps map.yaml[:name], --stack folder, "
-                "--scans LOG (or --bag B), --camera C --keyframes K --classes T (or --bag B --image-topic I "
-                "--classes T), --masks mask.png[:name] and/or --intel zones.yaml");
+    return "features build: give the sources of the binary maps: --maps map.yaml[:name], --stack folder, "
+           "--scans LOG (or --bag B), --camera C --keyframes K --classes T (or --bag B --image-topic I "
+           "--classes T), --masks mask.png[:name] and/or --intel zones.yaml";
   if (o.threads < 0)
-    return fail("--threads: expected a number of threads >= 0 (0: all cores), got " + std::to_string(o.threads));
+    return "--threads: expected a number of threads >= 0 (0: all cores), got " + std::to_string(o.threads);
   if (bagImages && o.source.bag.empty())
-    return fail("--image-topic needs --bag B.bag (the bag holding the label images, their CameraInfo and the "
-                "trajectory topic --odom-topic)");
+    return "--image-topic needs --bag B.bag (the bag holding the label images, their CameraInfo and the "
+           "trajectory topic --odom-topic)";
   if (bagImages && (!o.keyframes.empty() || !o.camera.empty()))
-    return fail("--image-topic reads the label images and the camera from the bag: --camera and --keyframes are for "
-                "label images as files; give one or the other");
+    return "--image-topic reads the label images and the camera from the bag: --camera and --keyframes are for "
+           "label images as files; give one or the other";
   if (bagImages && o.classes.empty())
-    return fail("--image-topic needs --classes terrain_classes.yaml (segmenter labels -> terrain classes)");
+    return "--image-topic needs --classes terrain_classes.yaml (segmenter labels -> terrain classes)";
   if (!bagImages && (o.cameraInfoTopic != "/camera_info" || o.cameraMount != "0,0,0,0,0,0" || o.cameraMaxRange != 0.0))
-    return fail("--camera-info-topic, --camera-mount and --camera-max-range go with --bag B --image-topic I");
+    return "--camera-info-topic, --camera-mount and --camera-max-range go with --bag B --image-topic I";
   if (!(o.cameraMaxRange >= 0) || !std::isfinite(o.cameraMaxRange))
-    return fail("--camera-max-range: expected a range in metres > 0 (0: the default, " +
-                core::formatG(perception::GroundProjectionParams{}.maxRange_m) + " m), got " +
-                std::to_string(o.cameraMaxRange));
+    return "--camera-max-range: expected a range in metres > 0 (0: the default, " +
+           core::formatG(perception::GroundProjectionParams{}.maxRange_m) + " m), got " +
+           std::to_string(o.cameraMaxRange);
   if (!o.keyframes.empty() && (o.camera.empty() || o.classes.empty()))
-    return fail("--keyframes needs --camera camera.yaml and --classes terrain_classes.yaml");
+    return "--keyframes needs --camera camera.yaml and --classes terrain_classes.yaml";
   if (o.keyframes.empty() && !bagImages && (!o.camera.empty() || !o.classes.empty() || !o.colours.empty()))
-    return fail("--camera, --classes and --colours go with --keyframes K (the label images to project) or with "
-                "--bag B --image-topic I");
-  if (auto bad = badLogGridOption(o.resolution, o.maxRange, o.clearingRange, o.padding)) return fail(*bad);
+    return "--camera, --classes and --colours go with --keyframes K (the label images to project) or with "
+           "--bag B --image-topic I";
+  if (auto bad = badLogGridOption(o.resolution, o.maxRange, o.clearingRange, o.padding)) return bad;
   if (o.pngScale < 0 || o.pngScale > 64)
-    return fail("--png-scale: expected pixels per cell in [1, 64], or 0 (automatic), got " + std::to_string(o.pngScale));
+    return "--png-scale: expected pixels per cell in [1, 64], or 0 (automatic), got " + std::to_string(o.pngScale);
   if (!std::isfinite(o.obstacleLogOdds))
-    return fail("--obstacle-log-odds: expected a finite log-odds threshold, got " + std::to_string(o.obstacleLogOdds));
+    return "--obstacle-log-odds: expected a finite log-odds threshold, got " + std::to_string(o.obstacleLogOdds);
+  return std::nullopt;
+}
+
+//! The grid (--grid) and the maps given as maps: a layer stack's layers (--stack) and ROS maps (--maps).
+core::Status addGivenMaps(const FeaturesBuildOptions& o, perception::FeatureAssembly& assembly) {
+  if (!o.grid.empty()) {
+    auto g = parseGrid(o.grid);
+    if (!g) return g.error();
+    assembly.setGeometry(*g, "--grid " + o.grid);
+  }
+  if (!o.stack.empty()) {
+    auto in = io::readLayerStack(o.stack);
+    if (!in) return in.error();
+    for (const auto& l : in->layers())  // every layer: value >= 0.5 is present
+      if (auto s = assembly.add(l.name, perception::binaryFromLayer(*in->find(l.name)), o.stack + " layer '" + l.name + "'");
+          !s)
+        return s.error();
+  }
+  for (const std::string& spec : o.maps) {
+    auto named = splitNamedPath("--maps", spec, "map.yaml[:name]");
+    if (!named) return named.error();
+    const auto& [path, name] = *named;
+    auto ros = io::readRosMap(path);
+    if (!ros) return ros.error();
+    core::Grid<std::uint8_t> grid = ros->occupiedMask();  // occupied = 1; free and unknown (NaN) = 0
+    if (auto s = assembly.add(name, std::move(grid), path); !s) return core::prefixed("--maps: ", s.error());
+  }
+  return core::Ok{};
+}
+
+//! `obstacle` from the laser log: the log-odds layer's thresholded occupancy (the log's poses and
+//! beam ends fix the grid when nothing has).
+core::Status addObstacleFromScans(const FeaturesBuildOptions& o, const ScanSource& laser,
+                                  perception::FeatureAssembly& assembly, std::size_t& scanCount) {
+  io::CarmenReadOptions readOptions;
+  readOptions.maxRange_m = o.maxRange;
+  auto log = readScanSource(laser, readOptions);
+  if (!log) return log.error();
+  if (log->scans.empty())
+    return core::makeError("--scans " + laser.label() + ": no laser scans in the log (expected at least one scan)");
+  scanCount = log->scans.size();
+  perception::ObstacleFromScansParams sp;
+  sp.layer.clearingRange_m = o.clearingRange;
+  if (o.maxRange > 0) sp.layer.maxRange_m = o.maxRange;
+  sp.layer.occupiedLogOdds = static_cast<float>(o.obstacleLogOdds);
+  if (!assembly.geometry()) {
+    perception::MapBuildParams bp;
+    bp.resolution_m = o.resolution;
+    bp.padding_m = o.padding;
+    bp.layer = sp.layer;
+    auto bounds = perception::mapBounds(*log, bp);
+    if (!bounds) return bounds.error();
+    assembly.setGeometry(*bounds, laser.label() + " (the poses and beam ends)");
+  }
+  auto obstacle = perception::obstacleFromScans(*log, *assembly.geometry(), sp);
+  if (!obstacle) return obstacle.error();
+  if (auto s = assembly.add("obstacle", std::move(*obstacle), laser.label()); !s)
+    return core::prefixed("--scans: ", s.error());
+  return core::Ok{};
+}
+
+//! "" when the assembly has its grid; else the message for `what`, which needs one.
+std::string needGeometry(const perception::FeatureAssembly& assembly, const std::string& what) {
+  return assembly.geometry() ? "" : what + " needs a grid: give --grid width,height,resolution,origin_x,origin_y, or a map "
+                                "(--maps, --stack) or a laser log (--scans) to take it from";
+}
+
+//! Label images projected to the ground, with what the messages say about the camera's range.
+struct ProjectedTerrain {
+  perception::TerrainMaps terrain;
+  std::optional<double> cameraRange;  // [m] the camera's own; none: GroundProjection's default
+  std::size_t keyframeCount = 0;
+  std::size_t unknownPixels = 0;
+  std::string rangeHint;  // what raises the range
+};
+
+//! The terrain from a bag's label images (--bag --image-topic); counts the images outside the
+//! trajectory's time span in `imagesOutside`.
+core::Expected<ProjectedTerrain> terrainFromBag(const FeaturesBuildOptions& o, const core::GridGeometry& geometry,
+                                                const perception::TerrainClassTable& classes,
+                                                const perception::ColourTable* colours, std::size_t& imagesOutside) {
+#ifdef LATNAV_WITH_ROSBAG
+  auto mount = parseCameraMount(o.cameraMount);
+  if (!mount) return mount.error();
+  io::BagLabelImageOptions bo;
+  bo.imageTopic = o.imageTopic;
+  bo.cameraInfoTopic = o.cameraInfoTopic;
+  bo.odomTopic = o.source.odomTopic;
+  bo.cameraMount = *mount;
+  bo.colours = colours;
+  auto images = io::readBagLabelImages(o.source.bag, bo);
+  if (!images) return images.error();
+  imagesOutside = images->outsideTrajectory;
+  if (images->keyframes.empty())
+    return core::makeError("--image-topic: none of the " + std::to_string(images->images) + " images on " + o.imageTopic +
+                           " in " + o.source.bag + " lies within the trajectory's time span (" + o.source.odomTopic +
+                           ", " + core::formatG(images->trajectoryStart_s) + " to " +
+                           core::formatG(images->trajectoryEnd_s) + " s)");
+  if (imagesOutside > 0)
+    core::logWarn("--image-topic: " + std::to_string(imagesOutside) + " of " + std::to_string(images->images) +
+                  " images skipped: their stamps lie outside the trajectory's time span (" + o.source.odomTopic +
+                  ", " + core::formatG(images->trajectoryStart_s) + " to " + core::formatG(images->trajectoryEnd_s) +
+                  " s)");
+  if (mount->z <= 0.0)
+    core::logWarn("--camera-mount: the camera is at height " + core::formatG(mount->z) +
+                  " m, not above the ground: it labels no cell; give its mounting in the robot frame, "
+                  "x,y,z,roll,pitch,yaw");
+  if (o.cameraMaxRange > 0) images->camera.maxRange_m = o.cameraMaxRange;
+  auto terrain = perception::terrainFromLabelImages(geometry, images->camera, images->keyframes, classes);
+  if (!terrain) return terrain.error();
+  return ProjectedTerrain{std::move(*terrain), images->camera.maxRange_m, images->keyframes.size(),
+                          images->unknownPixels, "--camera-max-range"};
+#else
+  (void)o, (void)geometry, (void)classes, (void)colours, (void)imagesOutside;
+  return core::makeError("--image-topic: this latnav was built without ROS bag support (LATNAV_WITH_ROSBAG off)");
+#endif
+}
+
+//! The terrain from label images as files: --camera and the keyframe lists (--keyframes, their
+//! keyframes in the order given, each entry keeping its file:line).
+core::Expected<ProjectedTerrain> terrainFromKeyframeFiles(const FeaturesBuildOptions& o, const core::GridGeometry& geometry,
+                                                          const perception::TerrainClassTable& classes,
+                                                          const perception::ColourTable* colours) {
+  auto camera = perception::loadCameraConfig(o.camera);
+  if (!camera) return camera.error();
+  core::Expected<perception::KeyframeList> keyframes = core::makeError("no keyframe list");
+  for (const std::string& file : o.keyframes) {
+    auto list = perception::loadKeyframeList(file, *camera);
+    if (!list) return list.error();
+    for (const std::string& w : list->warnings) core::logWarn(w);
+    if (!keyframes) {
+      keyframes = std::move(*list);
+      continue;
+    }
+    for (auto& k : list->keyframes) keyframes->keyframes.push_back(std::move(k));
+  }
+  auto terrain = perception::terrainFromKeyframes(geometry, *camera, *keyframes, classes, colours);
+  if (!terrain) return terrain.error();
+  const std::size_t unknownPixels = terrain->unknownPixels;
+  return ProjectedTerrain{std::move(*terrain), camera->maxRange_m, keyframes->keyframes.size(), unknownPixels,
+                          "max_range_m in " + o.camera};
+}
+
+//! What the projection saw (info), and warnings where the camera's range or the grid cut its view.
+void reportTerrainView(const std::string& what, const ProjectedTerrain& p, const core::GridGeometry& gg) {
+  const perception::TerrainMaps& terrain = p.terrain;
+  const double range = p.cameraRange ? *p.cameraRange : perception::GroundProjectionParams{}.maxRange_m;
+  core::logInfo(what + ": " + std::to_string(p.keyframeCount) + " keyframes, camera range " + core::formatG(range) +
+                " m" + (p.cameraRange ? "" : " (the default: give " + p.rangeHint + ")") + ", " +
+                std::to_string(terrain.labelledCells) + " of " + std::to_string(gg.cellCount()) + " cells labelled");
+  if (const double cut = terrain.beyondRangeShare(); cut >= kRangeCutWarnShare)
+    core::logWarn(what + ": " + core::formatG(std::round(100.0 * cut)) +
+                  " % of the labelled ground pixels see the ground beyond the camera's range of " +
+                  core::formatG(range) + " m" + (p.cameraRange ? "" : " (the default)") +
+                  " and vote for no cell: the range cuts the view; to use them, raise it with " + p.rangeHint);
+  const std::string extent = "[" + core::formatG(gg.origin.x) + ", " +
+                             core::formatG(gg.origin.x + gg.width * gg.resolution_m) + "] x [" +
+                             core::formatG(gg.origin.y) + ", " +
+                             core::formatG(gg.origin.y + gg.height * gg.resolution_m) + "] m";
+  if (terrain.keyframes > 0 && terrain.keyframesOffGrid == terrain.keyframes)
+    core::logWarn(what + ": the grid misses the camera's view: no pixel of any of the " +
+                  std::to_string(terrain.keyframes) + " keyframes lands on a cell of the grid (" + extent +
+                  ", camera range " + core::formatG(range) + " m); check the keyframes' poses and the camera's "
+                  "pitch (> 0 looks down) against the grid's origin and extent (--grid)");
+  else if (terrain.keyframesOffGrid > 0)
+    core::logWarn(what + ": " + std::to_string(terrain.keyframesOffGrid) + " of " + std::to_string(terrain.keyframes) +
+                  " keyframes put no pixel on the grid (" + extent + "), first " + terrain.firstOffGrid +
+                  "; their views lie outside it or above the horizon");
+  else if (terrain.labelledCells == 0)
+    core::logWarn(what + ": no cell of the grid got a label: the pixels in view vote for no class (every label "
+                  "in view is ignored or unlabelled)");
+}
+
+//! The terrain class maps: label images (--keyframes, or a bag's --image-topic) projected to the
+//! ground, joined to the assembly; warns about classes no map of the set uses.
+core::Status addTerrain(const FeaturesBuildOptions& o, const perception::FeatureSet& set,
+                        perception::FeatureAssembly& assembly, FeaturesBuildTally& tally) {
+  const bool bagImages = !o.imageTopic.empty();
+  const std::string what = bagImages ? "--image-topic" : "--keyframes";
+  if (auto e = needGeometry(assembly, what); !e.empty()) return core::makeError(e);
+  std::optional<perception::ColourTable> colours;
+  if (!o.colours.empty()) {
+    auto t = perception::readColourTable(o.colours);
+    if (!t) return t.error();
+    colours = std::move(*t);
+  }
+  auto classes = perception::readTerrainClassTable(o.classes, colours ? &*colours : nullptr);
+  if (!classes) return classes.error();
+  const core::GridGeometry& geometry = *assembly.geometry();
+  auto projected = bagImages ? terrainFromBag(o, geometry, *classes, colours ? &*colours : nullptr, tally.imagesOutside)
+                             : terrainFromKeyframeFiles(o, geometry, *classes, colours ? &*colours : nullptr);
+  if (!projected) return projected.error();
+  tally.unknownPixels = projected->unknownPixels;
+  {
+    std::string warning;
+    if (auto s = perception::checkUnlistedLabels(projected->terrain, *classes, warning); !s) return s.error();
+    if (!warning.empty()) core::logWarn(warning);
+  }
+  tally.labelledCells = projected->terrain.labelledCells;
+  tally.terrainLabelled = true;
+  tally.keyframesOffGrid = projected->terrain.keyframesOffGrid;
+  tally.beyondRangeShare = projected->terrain.beyondRangeShare();
+  reportTerrainView(what, *projected, geometry);
+  perception::TerrainJoin join;
+  join.solidClasses = o.noSolidFusion ? std::vector<std::string>{} : o.solidClasses;
+  join.from = tally.terrainFrom;
+  join.what = what;
+  auto unused = assembly.addTerrain(std::move(projected->terrain), classes->classNames(), set, join);
+  if (!unused) return unused.error();
+  tally.unusedClasses = std::move(*unused);
+  const std::vector<std::string>& unusedClasses = tally.unusedClasses;
+  const auto sources = set.sources();
+  if (!unusedClasses.empty()) {
+    std::string names, used;
+    for (const auto& n : unusedClasses) names += (names.empty() ? "" : ", ") + n;
+    for (const auto& n : sources) used += (used.empty() ? "" : ", ") + n;
+    core::logWarn(what + ": terrain " + (unusedClasses.size() == 1 ? "class " : "classes ") + names + " of " +
+                  o.classes + " " + (unusedClasses.size() == 1 ? "is" : "are") + " in no map of the feature set " +
+                  o.set + " (its maps: " + used + "), so no feature sees " +
+                  (unusedClasses.size() == 1 ? "it" : "them") + " (the " + perception::kTerrainLabelLayer +
+                  " layer keeps them); add them to the set's maps to use them");
+  }
+  return core::Ok{};
+}
+
+//! The mask images (--masks) and the intel's zones and shapes (--intel), on the assembly's grid.
+core::Status addMasksAndIntel(const FeaturesBuildOptions& o, perception::FeatureAssembly& assembly,
+                              FeaturesBuildTally& tally) {
+  for (const std::string& spec : o.masks) {
+    auto named = splitNamedPath("--masks", spec, "mask.png[:name]");
+    if (!named) return named.error();
+    const auto& [path, name] = *named;
+    if (auto e = needGeometry(assembly, "--masks " + spec); !e.empty()) return core::makeError(e);
+    auto mask = perception::readMaskImage(path, *assembly.geometry());
+    if (!mask) return core::prefixed("--masks: ", mask.error());
+    if (auto s = assembly.add(name, std::move(*mask), path); !s) return core::prefixed("--masks: ", s.error());
+    tally.maskNames.push_back(name);
+  }
+  if (!o.intel.empty()) {
+    if (auto e = needGeometry(assembly, "--intel"); !e.empty()) return core::makeError(e);
+    auto intel = perception::loadIntel(o.intel);
+    if (!intel) return intel.error();
+    auto features = assembly.addIntel(*intel, o.intel);
+    if (!features) return features.error();
+    tally.intelFeatures = std::move(*features);
+  }
+  return core::Ok{};
+}
+
+//! Every binary map from the sources given, in order: given maps, the laser log, the label
+//! images, masks, intel.
+core::Status gatherBinaryMaps(const FeaturesBuildOptions& o, const ScanSource& laser, const perception::FeatureSet& set,
+                              perception::FeatureAssembly& assembly, FeaturesBuildTally& tally) {
+  if (auto s = addGivenMaps(o, assembly); !s) return s;
+  if (laser.given())
+    if (auto s = addObstacleFromScans(o, laser, assembly, tally.scanCount); !s) return s;
+  for (const std::string& k : o.keyframes) tally.keyframeFiles += (tally.keyframeFiles.empty() ? "" : " + ") + k;
+  tally.terrainFrom = !o.imageTopic.empty() ? o.source.bag + " (" + o.imageTopic + ")" : tally.keyframeFiles;
+  if (!o.keyframes.empty() || !o.imageTopic.empty())
+    if (auto s = addTerrain(o, set, assembly, tally); !s) return s;
+  if (auto s = addMasksAndIntel(o, assembly, tally); !s) return s;
+  if (assembly.maps().empty()) {
+    if (!o.stack.empty()) return core::makeError("features build: " + o.stack + " has no layers to use as binary maps");
+    return core::makeError("features build: no binary maps: the sources given (" +
+                           std::string(o.intel.empty() ? "" : "--intel " + o.intel + " holds no zones or shapes; ") +
+                           "expected at least one map from --stack, --scans, --camera, --masks or --intel)");
+  }
+  return core::Ok{};
+}
+
+//! The stack (with its sources in the metadata) to --out, and the set's maps, the intel's and the
+//! masks as a colour picture to --png.
+core::Status writeFeaturesOutputs(const FeaturesBuildOptions& o, const ScanSource& laser,
+                                  const perception::FeatureSet& set, const perception::FeatureAssembly& assembly,
+                                  perception::FeatureAssembly::Built& built, const FeaturesBuildTally& tally) {
+  io::LayerStack* layers = &built.layers;
+  layers->metadata["feature_set_file"] = o.set;
+  if (!o.stack.empty()) layers->metadata["source_stack"] = o.stack;
+  if (!o.intel.empty()) layers->metadata["intel"] = o.intel;
+  if (laser.given()) layers->metadata["scans"] = laser.label();
+  if (!o.keyframes.empty()) {
+    layers->metadata["camera"] = o.camera;
+    layers->metadata["keyframes"] = tally.keyframeFiles;
+    layers->metadata["terrain_classes"] = o.classes;
+  }
+  if (!o.imageTopic.empty()) {
+    layers->metadata["label_images"] = tally.terrainFrom;
+    layers->metadata["camera"] = o.source.bag + " (" + o.cameraInfoTopic + ", mount " + o.cameraMount + ")";
+    layers->metadata["trajectory"] = o.source.bag + " (" + o.source.odomTopic + ")";
+    layers->metadata["terrain_classes"] = o.classes;
+  }
+  if (auto s = io::writeLayerStack(*layers, o.out); !s) return s;
+  if (!o.png.empty()) {
+    perception::BinaryMaps drawn;  // the set's maps, the intel's and the masks
+    const std::vector<std::string> sources = set.sources();
+    const auto listed = [](const std::vector<std::string>& v, const std::string& n) {
+      return std::find(v.begin(), v.end(), n) != v.end();
+    };
+    for (const auto& [name, grid] : assembly.maps())
+      if (listed(sources, name) || listed(tally.intelFeatures, name) || listed(tally.maskNames, name))
+        drawn.emplace(name, grid);
+    // Automatic scale: at least 600 px on the longer side (small sites are magnified), whole pixels per cell.
+    const perception::FeatureStack& stack = built.stack;
+    const int longer = std::max(stack.geometry().width, stack.geometry().height);
+    const int scale = o.pngScale > 0 ? o.pngScale : std::max(1, (600 + longer - 1) / std::max(1, longer));
+    if (auto s = perception::writeFeatureMapPng(drawn, o.png, scale); !s) return s;
+  }
+  return core::Ok{};
+}
+
+//! The result: with --json one document, else the summary (features, maps, terrain, time).
+void reportFeaturesBuild(const FeaturesBuildOptions& o, const perception::FeatureSet& set,
+                         const perception::FeatureAssembly& assembly, const perception::FeatureStack& stack,
+                         const FeaturesBuildTally& tally, double seconds, bool jsonOut) {
+  const auto& g = stack.geometry();
+  json mapsJson = json::object();
+  for (const auto& [name, from] : assembly.sources()) mapsJson[name] = {{"source", from}, {"cells", assembly.cellsSet(name)}};
+  if (jsonOut) {
+    printJson(json{{"feature_set", set.name},
+                      {"features", stack.names()},
+                      {"maps", mapsJson},
+                      {"width", g.width},
+                      {"height", g.height},
+                      {"resolution_m", g.resolution_m},
+                      {"origin", {g.origin.x, g.origin.y}},
+                      {"geometry_from", assembly.geometryFrom()},
+                      {"scans", tally.scanCount},
+                      {"labelled_cells", tally.labelledCells},
+                      {"unknown_pixels", tally.unknownPixels},
+                      {"images_outside_trajectory", tally.imagesOutside},
+                      {"keyframes_off_grid", tally.keyframesOffGrid},
+                      {"beyond_range_share", tally.beyondRangeShare},
+                      {"unused_terrain_classes", tally.unusedClasses},
+                      {"label_layer", tally.terrainLabelled ? json(perception::kTerrainLabelLayer) : json(nullptr)},
+                      {"seconds", seconds},
+                      {"out", o.out},
+                      {"png", o.png}});
+    return;
+  }
+  std::cout << "feature set '" << set.name << "': " << stack.count() << " features on " << g.width << " x "
+            << g.height << " cells at " << g.resolution_m << " m/cell (";
+  for (std::size_t i = 0; i < stack.count(); ++i) std::cout << (i ? ", " : "") << stack.info()[i].name;
+  std::cout << ")\n  maps:";
+  for (const auto& [name, info] : mapsJson.items())
+    std::cout << "\n    " << name << ": " << info["cells"].get<std::size_t>() << " cells from "
+              << info["source"].get<std::string>();
+  if (!o.keyframes.empty() || !o.imageTopic.empty())
+    std::cout << "\n  terrain: " << tally.labelledCells << " cells labelled"
+              << (tally.unknownPixels ? ", " + std::to_string(tally.unknownPixels) + " pixels of unknown colours" : "")
+              << (tally.imagesOutside
+                      ? ", " + std::to_string(tally.imagesOutside) + " images outside the trajectory's time span skipped"
+                      : "")
+              << "; layer " << perception::kTerrainLabelLayer << ": the terrain class per cell";
+  std::cout << "\n  built in " << seconds << " s; wrote " << o.out << (o.png.empty() ? "" : " and " + o.png) << "\n";
+}
+
+int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
+  const ScanSource laser = featuresLaser(o);
+  if (auto bad = badFeaturesBuildOption(o, laser)) return fail(*bad);
   // "built in" counts everything from here: reading the sources, the scans' integration, the
   // label images' projection and the stack's blur.
   const auto t0 = std::chrono::steady_clock::now();
   auto set = perception::FeatureSet::load(o.set);
   if (!set) return fail(set.error().message);
-
   // The maps, each with where it came from, on one grid (perception::FeatureAssembly).
   perception::FeatureAssembly assembly;
-  if (!o.grid.empty()) {
-    auto g = parseGrid(o.grid);
-    if (!g) return fail(g.error().message);
-    assembly.setGeometry(*g, "--grid " + o.grid);
-  }
-  if (!o.stack.empty()) {
-    auto in = io::readLayerStack(o.stack);
-    if (!in) return fail(in.error().message);
-    for (const auto& l : in->layers())  // every layer: value >= 0.5 is present
-      if (auto s = assembly.add(l.name, perception::binaryFromLayer(*in->find(l.name)), o.stack + " layer '" + l.name + "'");
-          !s)
-        return fail(s.error().message);
-  }
-  for (const std::string& spec : o.maps) {
-    auto named = splitNamedPath("--maps", spec, "map.yaml[:name]");
-    if (!named) return fail(named.error().message);
-    const auto& [path, name] = *named;
-    auto ros = io::readRosMap(path);
-    if (!ros) return fail(ros.error().message);
-    core::Grid<std::uint8_t> grid = ros->occupiedMask();  // occupied = 1; free and unknown (NaN) = 0
-    if (auto s = assembly.add(name, std::move(grid), path); !s) return fail("--maps: " + s.error().message);
-  }
-  std::size_t scanCount = 0;
-  if (laser.given()) {  // obstacle: the log-odds layer's thresholded occupancy
-    io::CarmenReadOptions readOptions;
-    readOptions.maxRange_m = o.maxRange;
-    auto log = readScanSource(laser, readOptions);
-    if (!log) return fail(log.error().message);
-    if (log->scans.empty())
-      return fail("--scans " + laser.label() + ": no laser scans in the log (expected at least one scan)");
-    scanCount = log->scans.size();
-    perception::ObstacleFromScansParams sp;
-    sp.layer.clearingRange_m = o.clearingRange;
-    if (o.maxRange > 0) sp.layer.maxRange_m = o.maxRange;
-    sp.layer.occupiedLogOdds = static_cast<float>(o.obstacleLogOdds);
-    if (!assembly.geometry()) {
-      perception::MapBuildParams bp;
-      bp.resolution_m = o.resolution;
-      bp.padding_m = o.padding;
-      bp.layer = sp.layer;
-      auto bounds = perception::mapBounds(*log, bp);
-      if (!bounds) return fail(bounds.error().message);
-      assembly.setGeometry(*bounds, laser.label() + " (the poses and beam ends)");
-    }
-    auto obstacle = perception::obstacleFromScans(*log, *assembly.geometry(), sp);
-    if (!obstacle) return fail(obstacle.error().message);
-    if (auto s = assembly.add("obstacle", std::move(*obstacle), laser.label()); !s)
-      return fail("--scans: " + s.error().message);
-  }
-  const auto needGeometry = [&](const std::string& what) -> std::string {
-    return assembly.geometry() ? "" : what + " needs a grid: give --grid width,height,resolution,origin_x,origin_y, or a map "
-                                  "(--maps, --stack) or a laser log (--scans) to take it from";
-  };
-  std::size_t labelledCells = 0, unknownPixels = 0, imagesOutside = 0;
-  bool terrainLabelled = false;  // the stack gets the terrain_label layer
-  std::size_t keyframesOffGrid = 0;
-  // What the terrain maps' sources are called in messages and metadata.
-  std::string keyframeFiles;
-  for (const std::string& k : o.keyframes) keyframeFiles += (keyframeFiles.empty() ? "" : " + ") + k;
-  const std::string terrainFrom = bagImages ? o.source.bag + " (" + o.imageTopic + ")" : keyframeFiles;
-  std::vector<std::string> unusedClasses;  // terrain classes in no map of the set (warned about below)
-  double beyondRangeShare = 0.0;            // of the labelled ground pixels, beyond the camera's range
-  if (!o.keyframes.empty() || bagImages) {  // terrain: label images projected to the ground
-    const std::string what = bagImages ? "--image-topic" : "--keyframes";
-    if (auto e = needGeometry(what); !e.empty()) return fail(e);
-    std::optional<perception::ColourTable> colours;
-    if (!o.colours.empty()) {
-      auto t = perception::readColourTable(o.colours);
-      if (!t) return fail(t.error().message);
-      colours = std::move(*t);
-    }
-    auto classes = perception::readTerrainClassTable(o.classes, colours ? &*colours : nullptr);
-    if (!classes) return fail(classes.error().message);
-    std::optional<double> cameraRange;
-    std::size_t keyframeCount = 0;
-    std::string rangeHint;
-    core::Expected<perception::TerrainMaps> terrain = core::makeError("no label images");
-    if (bagImages) {
-#ifdef LATNAV_WITH_ROSBAG
-      auto mount = parseCameraMount(o.cameraMount);
-      if (!mount) return fail(mount.error().message);
-      io::BagLabelImageOptions bo;
-      bo.imageTopic = o.imageTopic;
-      bo.cameraInfoTopic = o.cameraInfoTopic;
-      bo.odomTopic = o.source.odomTopic;
-      bo.cameraMount = *mount;
-      bo.colours = colours ? &*colours : nullptr;
-      auto images = io::readBagLabelImages(o.source.bag, bo);
-      if (!images) return fail(images.error().message);
-      imagesOutside = images->outsideTrajectory;
-      if (images->keyframes.empty())
-        return fail("--image-topic: none of the " + std::to_string(images->images) + " images on " + o.imageTopic +
-                    " in " + o.source.bag + " lies within the trajectory's time span (" + o.source.odomTopic + ", " +
-                    core::formatG(images->trajectoryStart_s) + " to " + core::formatG(images->trajectoryEnd_s) + " s)");
-      if (imagesOutside > 0)
-        core::logWarn("--image-topic: " + std::to_string(imagesOutside) + " of " + std::to_string(images->images) +
-                      " images skipped: their stamps lie outside the trajectory's time span (" + o.source.odomTopic +
-                      ", " + core::formatG(images->trajectoryStart_s) + " to " + core::formatG(images->trajectoryEnd_s) +
-                      " s)");
-      if (mount->z <= 0.0)
-        core::logWarn("--camera-mount: the camera is at height " + core::formatG(mount->z) +
-                      " m, not above the ground: it labels no cell; give its mounting in the robot frame, "
-                      "x,y,z,roll,pitch,yaw");
-      if (o.cameraMaxRange > 0) images->camera.maxRange_m = o.cameraMaxRange;
-      cameraRange = images->camera.maxRange_m;
-      keyframeCount = images->keyframes.size();
-      unknownPixels = images->unknownPixels;
-      rangeHint = "--camera-max-range";
-      terrain = perception::terrainFromLabelImages(*assembly.geometry(), images->camera, images->keyframes, *classes);
-#else
-      return fail("--image-topic: this latnav was built without ROS bag support (LATNAV_WITH_ROSBAG off)");
-#endif
-    } else {
-      auto camera = perception::loadCameraConfig(o.camera);
-      if (!camera) return fail(camera.error().message);
-      // Several lists: one, their keyframes in the order given (each entry keeps its file:line).
-      core::Expected<perception::KeyframeList> keyframes = core::makeError("no keyframe list");
-      for (const std::string& file : o.keyframes) {
-        auto list = perception::loadKeyframeList(file, *camera);
-        if (!list) return fail(list.error().message);
-        for (const std::string& w : list->warnings) core::logWarn(w);
-        if (!keyframes) {
-          keyframes = std::move(*list);
-          continue;
-        }
-        for (auto& k : list->keyframes) keyframes->keyframes.push_back(std::move(k));
-      }
-      cameraRange = camera->maxRange_m;
-      keyframeCount = keyframes->keyframes.size();
-      rangeHint = "max_range_m in " + o.camera;
-      terrain =
-          perception::terrainFromKeyframes(*assembly.geometry(), *camera, *keyframes, *classes, colours ? &*colours : nullptr);
-      if (terrain) unknownPixels = terrain->unknownPixels;
-    }
-    if (!terrain) return fail(terrain.error().message);
-    {
-      std::string warning;
-      if (auto s = perception::checkUnlistedLabels(*terrain, *classes, warning); !s) return fail(s.error().message);
-      if (!warning.empty()) core::logWarn(warning);
-    }
-    labelledCells = terrain->labelledCells;
-    terrainLabelled = true;
-    keyframesOffGrid = terrain->keyframesOffGrid;
-    const double range = cameraRange ? *cameraRange : perception::GroundProjectionParams{}.maxRange_m;
-    core::logInfo(what + ": " + std::to_string(keyframeCount) + " keyframes, camera range " + core::formatG(range) +
-                  " m" + (cameraRange ? "" : " (the default: give " + rangeHint + ")") + ", " +
-                  std::to_string(labelledCells) + " of " + std::to_string(assembly.geometry()->cellCount()) +
-                  " cells labelled");
-    beyondRangeShare = terrain->beyondRangeShare();
-    if (const double cut = beyondRangeShare; cut >= kRangeCutWarnShare)
-      core::logWarn(what + ": " + core::formatG(std::round(100.0 * cut)) +
-                    " % of the labelled ground pixels see the ground beyond the camera's range of " +
-                    core::formatG(range) + " m" + (cameraRange ? "" : " (the default)") +
-                    " and vote for no cell: the range cuts the view; to use them, raise it with " + rangeHint);
-    const auto& gg = *assembly.geometry();
-    const std::string extent = "[" + core::formatG(gg.origin.x) + ", " +
-                               core::formatG(gg.origin.x + gg.width * gg.resolution_m) + "] x [" +
-                               core::formatG(gg.origin.y) + ", " +
-                               core::formatG(gg.origin.y + gg.height * gg.resolution_m) + "] m";
-    if (terrain->keyframes > 0 && terrain->keyframesOffGrid == terrain->keyframes)
-      core::logWarn(what + ": the grid misses the camera's view: no pixel of any of the " +
-                    std::to_string(terrain->keyframes) + " keyframes lands on a cell of the grid (" + extent +
-                    ", camera range " + core::formatG(range) + " m); check the keyframes' poses and the camera's "
-                    "pitch (> 0 looks down) against the grid's origin and extent (--grid)");
-    else if (terrain->keyframesOffGrid > 0)
-      core::logWarn(what + ": " + std::to_string(terrain->keyframesOffGrid) + " of " +
-                    std::to_string(terrain->keyframes) + " keyframes put no pixel on the grid (" + extent +
-                    "), first " + terrain->firstOffGrid + "; their views lie outside it or above the horizon");
-    else if (labelledCells == 0)
-      core::logWarn(what + ": no cell of the grid got a label: the pixels in view vote for no class (every label "
-                    "in view is ignored or unlabelled)");
-    perception::TerrainJoin join;
-    join.solidClasses = o.noSolidFusion ? std::vector<std::string>{} : o.solidClasses;
-    join.from = terrainFrom;
-    join.what = what;
-    auto unused = assembly.addTerrain(std::move(*terrain), classes->classNames(), *set, join);
-    if (!unused) return fail(unused.error().message);
-    unusedClasses = std::move(*unused);
-    const auto sources = set->sources();
-    if (!unusedClasses.empty()) {
-      std::string names, used;
-      for (const auto& n : unusedClasses) names += (names.empty() ? "" : ", ") + n;
-      for (const auto& n : sources) used += (used.empty() ? "" : ", ") + n;
-      core::logWarn(what + ": terrain " + (unusedClasses.size() == 1 ? "class " : "classes ") + names + " of " +
-                    o.classes + " " + (unusedClasses.size() == 1 ? "is" : "are") + " in no map of the feature set " +
-                    o.set + " (its maps: " + used + "), so no feature sees " +
-                    (unusedClasses.size() == 1 ? "it" : "them") + " (the " + perception::kTerrainLabelLayer +
-                    " layer keeps them); add them to the set's maps to use them");
-    }
-  }
-  std::vector<std::string> maskNames;
-  for (const std::string& spec : o.masks) {
-    auto named = splitNamedPath("--masks", spec, "mask.png[:name]");
-    if (!named) return fail(named.error().message);
-    const auto& [path, name] = *named;
-    if (auto e = needGeometry("--masks " + spec); !e.empty()) return fail(e);
-    auto mask = perception::readMaskImage(path, *assembly.geometry());
-    if (!mask) return fail("--masks: " + mask.error().message);
-    if (auto s = assembly.add(name, std::move(*mask), path); !s) return fail("--masks: " + s.error().message);
-    maskNames.push_back(name);
-  }
-  std::vector<std::string> intelFeatures;
-  if (!o.intel.empty()) {
-    if (auto e = needGeometry("--intel"); !e.empty()) return fail(e);
-    auto intel = perception::loadIntel(o.intel);
-    if (!intel) return fail(intel.error().message);
-    auto features = assembly.addIntel(*intel, o.intel);
-    if (!features) return fail(features.error().message);
-    intelFeatures = std::move(*features);
-  }
-  if (assembly.maps().empty()) {
-    if (!o.stack.empty()) return fail("features build: " + o.stack + " has no layers to use as binary maps");
-    return fail("features build: no binary maps: the sources given (" +
-                std::string(o.intel.empty() ? "" : "--intel " + o.intel + " holds no zones or shapes; ") +
-                "expected at least one map from --stack, --scans, --camera, --masks or --intel)");
-  }
-
+  FeaturesBuildTally tally;
+  if (auto s = gatherBinaryMaps(o, laser, *set, assembly, tally); !s) return fail(s.error().message);
   perception::BuildOptions bo;
   bo.missingMapsEmpty = o.missingEmpty;
   bo.threads = o.threads;
@@ -599,76 +763,8 @@ int runFeaturesBuild(const FeaturesBuildOptions& o, bool jsonOut) {
   if (!built)
     return fail(built.error().message + (o.missingEmpty ? "" : " (--missing-empty: treat missing maps as all zeros)"));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const perception::FeatureStack* stack = &built->stack;
-  io::LayerStack* layers = &built->layers;
-  layers->metadata["feature_set_file"] = o.set;
-  if (!o.stack.empty()) layers->metadata["source_stack"] = o.stack;
-  if (!o.intel.empty()) layers->metadata["intel"] = o.intel;
-  if (laser.given()) layers->metadata["scans"] = laser.label();
-  if (!o.keyframes.empty()) {
-    layers->metadata["camera"] = o.camera;
-    layers->metadata["keyframes"] = keyframeFiles;
-    layers->metadata["terrain_classes"] = o.classes;
-  }
-  if (bagImages) {
-    layers->metadata["label_images"] = terrainFrom;
-    layers->metadata["camera"] = o.source.bag + " (" + o.cameraInfoTopic + ", mount " + o.cameraMount + ")";
-    layers->metadata["trajectory"] = o.source.bag + " (" + o.source.odomTopic + ")";
-    layers->metadata["terrain_classes"] = o.classes;
-  }
-  if (auto s = io::writeLayerStack(*layers, o.out); !s) return fail(s.error().message);
-  if (!o.png.empty()) {
-    perception::BinaryMaps drawn;  // the set's maps, the intel's and the masks
-    const std::vector<std::string> sources = set->sources();
-    const auto listed = [](const std::vector<std::string>& v, const std::string& n) {
-      return std::find(v.begin(), v.end(), n) != v.end();
-    };
-    for (const auto& [name, grid] : assembly.maps())
-      if (listed(sources, name) || listed(intelFeatures, name) || listed(maskNames, name)) drawn.emplace(name, grid);
-    // Automatic scale: at least 600 px on the longer side (small sites are magnified), whole pixels per cell.
-    const int longer = std::max(stack->geometry().width, stack->geometry().height);
-    const int scale = o.pngScale > 0 ? o.pngScale : std::max(1, (600 + longer - 1) / std::max(1, longer));
-    if (auto s = perception::writeFeatureMapPng(drawn, o.png, scale); !s) return fail(s.error().message);
-  }
-  const auto& g = stack->geometry();
-  json mapsJson = json::object();
-  for (const auto& [name, from] : assembly.sources()) mapsJson[name] = {{"source", from}, {"cells", assembly.cellsSet(name)}};
-  if (jsonOut) {
-    printJson(json{{"feature_set", set->name},
-                      {"features", stack->names()},
-                      {"maps", mapsJson},
-                      {"width", g.width},
-                      {"height", g.height},
-                      {"resolution_m", g.resolution_m},
-                      {"origin", {g.origin.x, g.origin.y}},
-                      {"geometry_from", assembly.geometryFrom()},
-                      {"scans", scanCount},
-                      {"labelled_cells", labelledCells},
-                      {"unknown_pixels", unknownPixels},
-                      {"images_outside_trajectory", imagesOutside},
-                      {"keyframes_off_grid", keyframesOffGrid},
-                      {"beyond_range_share", beyondRangeShare},
-                      {"unused_terrain_classes", unusedClasses},
-                      {"label_layer", terrainLabelled ? json(perception::kTerrainLabelLayer) : json(nullptr)},
-                      {"seconds", seconds},
-                      {"out", o.out},
-                      {"png", o.png}});
-    return kExitOk;
-  }
-  std::cout << "feature set '" << set->name << "': " << stack->count() << " features on " << g.width << " x "
-            << g.height << " cells at " << g.resolution_m << " m/cell (";
-  for (std::size_t i = 0; i < stack->count(); ++i) std::cout << (i ? ", " : "") << stack->info()[i].name;
-  std::cout << ")\n  maps:";
-  for (const auto& [name, info] : mapsJson.items())
-    std::cout << "\n    " << name << ": " << info["cells"].get<std::size_t>() << " cells from "
-              << info["source"].get<std::string>();
-  if (!o.keyframes.empty() || bagImages)
-    std::cout << "\n  terrain: " << labelledCells << " cells labelled"
-              << (unknownPixels ? ", " + std::to_string(unknownPixels) + " pixels of unknown colours" : "")
-              << (imagesOutside ? ", " + std::to_string(imagesOutside) + " images outside the trajectory's time span skipped"
-                                : "")
-              << "; layer " << perception::kTerrainLabelLayer << ": the terrain class per cell";
-  std::cout << "\n  built in " << seconds << " s; wrote " << o.out << (o.png.empty() ? "" : " and " + o.png) << "\n";
+  if (auto s = writeFeaturesOutputs(o, laser, *set, assembly, *built, tally); !s) return fail(s.error().message);
+  reportFeaturesBuild(o, *set, assembly, built->stack, tally, seconds, jsonOut);
   return kExitOk;
 }
 
