@@ -384,11 +384,42 @@ std::vector<std::pair<std::string, std::string>> candidateSites(const sim::World
   return all;
 }
 
-core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
-  const auto t0 = Clock::now();
-  auto say = [&](const std::string& s) {
-    if (o.progress) o.progress(s);
-  };
+namespace {
+
+// ---- The suite, section by section (runPaperSuite) ----
+
+using WaypointPairs = std::vector<std::pair<std::string, std::string>>;
+
+//! A progress line to SuiteOptions::progress, when it has one.
+void say(const SuiteOptions& o, const std::string& s) {
+  if (o.progress) o.progress(s);
+}
+
+//! The suite's progress count (SuiteOptions::progressCount): steps done of `total` (per experiment
+//! its training and its test sites, then the on-line scenario).
+struct SuiteProgress {
+  const SuiteOptions& o;
+  std::size_t total = 0, done = 0;
+  void stepDone() {
+    if (o.progressCount) o.progressCount(++done, total);
+  }
+};
+
+//! Whether experiment `name` is asked for: keep_right only when named, the others when --only is
+//! empty or names them.
+bool isWanted(const SuiteOptions& o, const std::string& name) {
+  const bool named = std::find(o.only.begin(), o.only.end(), name) != o.only.end();
+  return name == "keep_right" ? named : (o.only.empty() || named);
+}
+
+//! Whether the plan's training runs: asked for, or edge_of_road_a's behaviour for edge_of_road_b.
+bool trains(const SuiteOptions& o, const ExperimentPlan& plan) {
+  return isWanted(o, plan.name) || (plan.name == "edge_of_road_a" && isWanted(o, "edge_of_road_b"));
+}
+
+//! The experiments' setup, bounded by iteration caps (the options' overrides applied), with the
+//! options' extra profiles.
+core::Expected<ExperimentSetup> suiteSetup(const SuiteOptions& o) {
   auto setup = loadExperimentSetup(o.root);
   if (!setup) return setup.error();
   // Iteration caps, not time, bound the suite's training (reproducible on any machine).
@@ -408,8 +439,12 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
     if (!p) return core::makeError("--profiles: " + p.error().message);
     setup->extraProfiles.push_back(std::move(*p));
   }
+  return setup;
+}
 
-  const std::vector<ExperimentPlan> plans = {
+//! The suite's experiments: the paper's four tables, and keep_right beyond the paper.
+std::vector<ExperimentPlan> suitePlans(const SuiteOptions& o) {
+  return {
       {"edge_of_road_a", "Edge of road, environment A (paper Table 2)", "A", "edge_of_road.yaml", sim::DemoBehaviour::EdgeOfRoad,
        6, 1, o.quick ? 2 : 7, kPaperA, false},
       {"edge_of_road_b", "Edge of road, environment B (paper Table 3)", "B", "edge_of_road.yaml", sim::DemoBehaviour::EdgeOfRoad,
@@ -428,6 +463,10 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
       {"keep_right", "Keep right, environment B (beyond the paper: issue 23)", "B", "edge_of_road.yaml",
        sim::DemoBehaviour::KeepRight, 6, o.quick ? 2 : 4, o.quick ? 2 : 4, {}, false},
   };
+}
+
+//! Errors: an --only name that is no experiment of the suite, a feature set for a behaviour it has not.
+core::Status checkSuiteSelection(const SuiteOptions& o, const std::vector<ExperimentPlan>& plans) {
   for (const auto& name : o.only)
     if (name != "online" && std::none_of(plans.begin(), plans.end(), [&](const ExperimentPlan& p) { return p.name == name; }))
       return core::makeError("experiment '" + name + "' is not one of edge_of_road_a, edge_of_road_b, covert, zod, online, keep_right");
@@ -435,345 +474,416 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
     if (behaviour != "edge_of_road" && behaviour != "covert" && behaviour != "zod")
       return core::makeError("feature set for '" + behaviour + "' (" + file +
                              "): expected a behaviour of the suite: edge_of_road, covert or zod");
-  auto wanted = [&](const std::string& name) {
-    const bool named = std::find(o.only.begin(), o.only.end(), name) != o.only.end();
-    return name == "keep_right" ? named : (o.only.empty() || named);
-  };
+  return core::Ok{};
+}
 
-  // The two worlds, generated once (seeded) and saved with the report.
-  sim::WorldGenParams pa{sim::WorldKind::Intersection, o.seed, o.quick ? 110.0 : 160.0, o.quick ? 0.2 : 0.1, 4};
-  sim::WorldGenParams pb{sim::WorldKind::Village, o.seed + 1, o.quick ? 150.0 : 220.0, o.quick ? 0.2 : 0.1, o.quick ? 8 : 12};
-  std::optional<sim::World> worldA, worldB;
-  const bool needA = wanted("edge_of_road_a") || wanted("edge_of_road_b");
-  const bool needB = wanted("edge_of_road_b") || wanted("covert") || wanted("zod") || wanted("keep_right");
+//! The two worlds, generated once (seeded) as the experiments asked for need them.
+struct SuiteWorlds {
+  sim::WorldGenParams pa, pb;
+  std::optional<sim::World> a, b;
+  const sim::World& named(const std::string& worldName) const { return worldName == "A" ? *a : *b; }
+};
+
+//! Generates the worlds and, with an output folder, saves them (and their pictures) with the report.
+core::Expected<SuiteWorlds> suiteWorlds(const SuiteOptions& o) {
+  SuiteWorlds w;
+  w.pa = sim::WorldGenParams{sim::WorldKind::Intersection, o.seed, o.quick ? 110.0 : 160.0, o.quick ? 0.2 : 0.1, 4};
+  w.pb = sim::WorldGenParams{sim::WorldKind::Village, o.seed + 1, o.quick ? 150.0 : 220.0, o.quick ? 0.2 : 0.1, o.quick ? 8 : 12};
+  const bool needA = isWanted(o, "edge_of_road_a") || isWanted(o, "edge_of_road_b");
+  const bool needB = isWanted(o, "edge_of_road_b") || isWanted(o, "covert") || isWanted(o, "zod") || isWanted(o, "keep_right");
   if (needA) {
-    auto w = sim::generateWorld(pa);
-    if (!w) return w.error();
-    worldA = std::move(*w);
+    auto g = sim::generateWorld(w.pa);
+    if (!g) return g.error();
+    w.a = std::move(*g);
   }
   if (needB) {
-    auto w = sim::generateWorld(pb);
-    if (!w) return w.error();
-    worldB = std::move(*w);
+    auto g = sim::generateWorld(w.pb);
+    if (!g) return g.error();
+    w.b = std::move(*g);
   }
   if (!o.out.empty()) {
     std::error_code ec;
     fs::create_directories(o.out, ec);
     if (ec) return core::makeError(o.out + ": cannot create the report folder: " + ec.message());
-    if (worldA) {
-      if (auto s = sim::writeWorld(*worldA, (fs::path(o.out) / "world_a").string()); !s) return s.error();
-      if (auto s = sim::writeWorldImage(annotatedWorld(*worldA, "world A"), (fs::path(o.out) / "world_a.png").string()); !s) return s.error();
+    if (w.a) {
+      if (auto s = sim::writeWorld(*w.a, (fs::path(o.out) / "world_a").string()); !s) return s.error();
+      if (auto s = sim::writeWorldImage(annotatedWorld(*w.a, "world A"), (fs::path(o.out) / "world_a.png").string()); !s) return s.error();
     }
-    if (worldB) {
-      if (auto s = sim::writeWorld(*worldB, (fs::path(o.out) / "world_b").string()); !s) return s.error();
-      if (auto s = sim::writeWorldImage(annotatedWorld(*worldB, "world B"), (fs::path(o.out) / "world_b.png").string()); !s) return s.error();
+    if (w.b) {
+      if (auto s = sim::writeWorld(*w.b, (fs::path(o.out) / "world_b").string()); !s) return s.error();
+      if (auto s = sim::writeWorldImage(annotatedWorld(*w.b, "world B"), (fs::path(o.out) / "world_b.png").string()); !s) return s.error();
     }
   }
+  return w;
+}
 
-  SuiteReport report;
-  std::optional<TrainedBehaviour> edgeA;
-  // Progress steps: per experiment its training and its test sites, then the on-line scenario.
-  std::size_t stepsTotal = 0, stepsDone = 0;
+//! The progress steps planned: per experiment its training and its test sites, then the on-line scenario.
+std::size_t suiteSteps(const SuiteOptions& o, const std::vector<ExperimentPlan>& plans) {
+  std::size_t steps = 0;
   for (const ExperimentPlan& plan : plans) {
-    if (!wanted(plan.name) && !(plan.name == "edge_of_road_a" && wanted("edge_of_road_b"))) continue;
-    ++stepsTotal;
-    if (wanted(plan.name)) stepsTotal += static_cast<std::size_t>(std::max(plan.sites, 1));
+    if (!trains(o, plan)) continue;
+    ++steps;
+    if (isWanted(o, plan.name)) steps += static_cast<std::size_t>(std::max(plan.sites, 1));
   }
-  if (wanted("online")) ++stepsTotal;
-  const auto stepDone = [&] {
-    if (o.progressCount) o.progressCount(++stepsDone, stepsTotal);
-  };
-  for (std::size_t e = 0; e < plans.size(); ++e) {
-    const ExperimentPlan& plan = plans[e];
-    if (!wanted(plan.name) && !(plan.name == "edge_of_road_a" && wanted("edge_of_road_b"))) continue;
-    const auto te = Clock::now();
-    const sim::World& world = plan.worldName == "A" ? *worldA : *worldB;
-    ExperimentOutcome out;
-    out.name = plan.name;
-    out.title = plan.title;
-    out.behaviour = plan.behaviour;
-    out.worldName = plan.worldName;
-    const auto given = o.featureSets.find(toString(plan.behaviour));
-    const std::string featureFile =
-        given != o.featureSets.end() ? given->second : (fs::path(o.root) / "features" / plan.featureFile).string();
-    auto featureSet = perception::FeatureSet::load(featureFile);
-    if (!featureSet) return featureSet.error();
-    // 1. Demonstrations and training.
-    if (plan.reuseEdgeOfRoad && edgeA) {
-      out.trained = *edgeA;
-    } else {
-      const sim::World& trainWorld = world;
-      std::vector<std::pair<std::string, std::string>> pairs;
-      if (plan.behaviour == sim::DemoBehaviour::ZoneAvoidance) {
-        // Prefer demonstrations whose plain route meets a zone: they show the avoidance.
-        auto all = trainingPairs(trainWorld, 1000, 15.0, 80.0, o.seed + 17 * e);
-        auto plainCost = sim::demonstratorCost(trainWorld, sim::DemoBehaviour::EdgeOfRoad, setup->demonstrator);
-        if (!plainCost) return plainCost.error();
-        std::vector<std::pair<std::string, std::string>> crossing, other;
-        for (const auto& pr : all) {
-          if (std::find(crossing.begin(), crossing.end(), pr) != crossing.end() ||
-              std::find(other.begin(), other.end(), pr) != other.end())
-            continue;
-          auto p = sim::planOnCost(*plainCost, trainWorld.waypoint(pr.first)->position, trainWorld.waypoint(pr.second)->position,
-                              setup->demonstrator, &trainWorld);
-          if (!p) continue;
-          bool meets = false;
-          for (const auto& q : *p) meets = meets || trainWorld.inZone({q.x, q.y});
-          (meets ? crossing : other).push_back(pr);
-        }
-        for (int k = 0; static_cast<int>(pairs.size()) < plan.demos && k < plan.demos; ++k) {
-          if (k < static_cast<int>(crossing.size()) * 2 && !crossing.empty())
-            pairs.push_back(crossing[static_cast<std::size_t>(k) % crossing.size()]);
-          else if (!other.empty())
-            pairs.push_back(other[static_cast<std::size_t>(k) % other.size()]);
-        }
-      } else if (plan.behaviour == sim::DemoBehaviour::Covert) {
-        // A demonstrator shows the behaviour where it matters: the pairs whose covert route differs
-        // most from the shortest drivable route (the directed MHD between the two plans).
-        auto all = trainingPairs(trainWorld, 1000, 15.0, 80.0, o.seed + 17 * e);
-        auto covertCost = sim::demonstratorCost(trainWorld, sim::DemoBehaviour::Covert, setup->demonstrator);
-        if (!covertCost) return covertCost.error();
-        core::CostGrid shortest = *covertCost;
-        for (auto& c : shortest.values()) c = std::isfinite(c) ? 1.0f : c;
-        std::vector<std::pair<double, std::pair<std::string, std::string>>> scored;
-        for (const auto& pr : all) {
-          // One route once: a pair and its reverse are the same route (driven back), no new information.
-          if (std::any_of(scored.begin(), scored.end(), [&](const auto& x) {
-                return x.second == pr || (x.second.first == pr.second && x.second.second == pr.first);
-              }))
-            continue;
-          const auto a = trainWorld.waypoint(pr.first)->position, b = trainWorld.waypoint(pr.second)->position;
-          auto pc = sim::planOnCost(*covertCost, a, b, setup->demonstrator, &trainWorld);
-          auto ps = sim::planOnCost(shortest, a, b, setup->demonstrator, &trainWorld);
-          if (!pc || !ps) continue;
-          std::vector<core::Point2> qc, qs;
-          for (const auto& q : *pc) qc.push_back({q.x, q.y});
-          for (const auto& q : *ps) qs.push_back({q.x, q.y});
-          scored.push_back({core::modifiedHausdorff(qc, qs), pr});
-        }
-        std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
-        for (int k = 0; !scored.empty() && k < plan.demos; ++k)
-          pairs.push_back(scored[static_cast<std::size_t>(k) % scored.size()].second);
-      } else {
-        pairs = trainingPairs(trainWorld, plan.demos, 15.0, plan.worldName == "A" ? 45.0 : 80.0, o.seed + 17 * e);
-      }
-      say(plan.name + ": " + std::to_string(pairs.size()) + " demonstrations in environment " + plan.worldName);
-      ExperimentSetup planSetup = *setup;
-      planSetup.surveyLaneSpacing_m = o.surveyLaneSpacing_m ? *o.surveyLaneSpacing_m : plan.survey_m;
-      if (planSetup.surveyLaneSpacing_m > 0)
-        say(plan.name + ": the robot surveys each demonstration's area first (lanes " +
-            fmt(planSetup.surveyLaneSpacing_m) + " m apart)");
-      if (plan.behaviour == sim::DemoBehaviour::KeepRight || o.lattice) {
-        learn::LatticeModelOptions lm;
-        if (plan.behaviour == sim::DemoBehaviour::KeepRight) lm.headingFeatures = {{"wrong_side", "road"}};
-        if (o.latticeMinStepCost) lm.minStepCost = *o.latticeMinStepCost;
-        planSetup.latticeModel = lm;
-      }
-      auto trained = trainBehaviour(trainWorld, plan.behaviour, *featureSet, pairs, planSetup, o.seed + 101 * e);
-      if (!trained) return core::makeError(plan.name + ": " + trained.error().message);
-      out.trained = std::move(*trained);
-      say(plan.name + ": trained in " + fmt(out.trained.seconds) + " s (" + learn::toString(out.trained.training.status) +
-          ", " + std::to_string(out.trained.training.evaluations) + " evaluations, LL " +
-          fmt(out.trained.training.initialLogLikelihood) + " -> " + fmt(out.trained.training.logLikelihood) + ")");
-      if (out.trained.latticeTraining) {
-        const auto& lt = *out.trained.latticeTraining;
-        std::string hw;
-        for (std::size_t k = 0; k < out.trained.lattice->headingFeatures.size(); ++k)
-          hw += ", " + out.trained.lattice->headingFeatures[k].name() + " " + fmt(out.trained.lattice->headingTerms[k]);
-        say(plan.name + ": lattice learner trained in " + fmt(out.trained.latticeSeconds) + " s (" + learn::toString(lt.status) +
-            ", " + std::to_string(lt.evaluations) + " evaluations, LL " + fmt(lt.initialLogLikelihood) + " -> " +
-            fmt(lt.logLikelihood) + hw + ")");
-      }
-      if (plan.name == "edge_of_road_a") edgeA = out.trained;
-    }
-    stepDone();  // the training (or the reused one)
-    if (!wanted(plan.name)) continue;
-    // 2. Sites.
-    std::vector<std::pair<std::string, std::string>> sites;
-    if (plan.worldName == "A") {
-      sites.push_back({"A", "B"});
-    } else if (plan.behaviour == sim::DemoBehaviour::ZoneAvoidance) {
-      auto plainCost = sim::demonstratorCost(world, sim::DemoBehaviour::EdgeOfRoad, setup->demonstrator);
-      if (!plainCost) return plainCost.error();
-      for (const auto& s : candidateSites(world, 40.0, o.quick ? 110.0 : 200.0, o.seed + 31 * e)) {
-        if (static_cast<int>(sites.size()) >= plan.sites) break;
-        auto p = sim::planOnCost(*plainCost, world.waypoint(s.first)->position, world.waypoint(s.second)->position,
-                            setup->demonstrator, &world);
-        if (!p) continue;
-        bool meets = false;
-        for (const auto& q : *p) meets = meets || world.inZone({q.x, q.y});
-        if (meets) sites.push_back(s);
-      }
-    } else if (plan.behaviour == sim::DemoBehaviour::Covert) {
-      // Covert is tested where it shows: of the first candidates (seeded order), the site whose
-      // covert route differs most from the shortest drivable route.
-      auto covertCost = sim::demonstratorCost(world, sim::DemoBehaviour::Covert, setup->demonstrator);
-      if (!covertCost) return covertCost.error();
-      core::CostGrid shortest = *covertCost;
-      for (auto& c : shortest.values()) c = std::isfinite(c) ? 1.0f : c;
-      std::vector<std::pair<double, std::pair<std::string, std::string>>> scored;
-      for (const auto& s : candidateSites(world, o.quick ? 45.0 : 60.0, o.quick ? 110.0 : 250.0, o.seed + 31 * e)) {
-        if (scored.size() >= 12) break;
-        const auto a = world.waypoint(s.first)->position, b = world.waypoint(s.second)->position;
-        auto pc = sim::planOnCost(*covertCost, a, b, setup->demonstrator, &world);
-        auto ps = sim::planOnCost(shortest, a, b, setup->demonstrator, &world);
-        if (!pc || !ps) continue;
-        std::vector<core::Point2> qc, qs;
-        for (const auto& q : *pc) qc.push_back({q.x, q.y});
-        for (const auto& q : *ps) qs.push_back({q.x, q.y});
-        scored.push_back({core::modifiedHausdorff(qc, qs), s});
-      }
-      std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
-      for (std::size_t k = 0; k < scored.size() && static_cast<int>(sites.size()) < plan.sites; ++k)
-        sites.push_back(scored[k].second);
-    } else {
-      for (const auto& s : candidateSites(world, o.quick ? 45.0 : 60.0, o.quick ? 110.0 : 250.0, o.seed + 31 * e))
-        if (static_cast<int>(sites.size()) < plan.sites) sites.push_back(s);
-    }
-    if (sites.empty()) return core::makeError(plan.name + ": the world has no usable test site");
-    stepsTotal = stepsTotal - static_cast<std::size_t>(std::max(plan.sites, 1)) + sites.size();
-    // The lattice learner's behaviour runs as one more profile: the IOC profile with it.
-    ExperimentSetup siteSetup = *setup;
-    if (out.trained.lattice) {
-      navstack::Profile latticeProfile = setup->ioc;
-      latticeProfile.name = setup->ioc.name + "_lattice";
-      // Cells the camera never labelled cost at least what the lattice behaviour learned for
-      // them: in training they had all-zero features, the bias alone. The IOC profile's fixed
-      // unknown cost (200 per metre) is set for the grid model's scale; the lattice model's
-      // learned costs are sharper (edge of road, seed 1: about 620 per metre on the road against
-      // the grid model's 38), and under the fixed cost its plans ran through unobserved cells
-      // as the cheapest ground (edge_of_road_b, issue 23's note).
-      latticeProfile.unknownCost = std::max(latticeProfile.unknownCost, unlabelledCost_per_m(*out.trained.lattice, setup->gridResolution_m));
-      siteSetup.extraBehaviours.resize(siteSetup.extraProfiles.size());
-      siteSetup.extraProfiles.push_back(latticeProfile);
-      siteSetup.extraBehaviours.push_back(std::make_shared<const learn::Behaviour>(*out.trained.lattice));
-    }
-    std::optional<sim::DirectionalCost> sides;
-    if (plan.behaviour == sim::DemoBehaviour::KeepRight) {
-      auto d = sim::demonstratorDirections(world, plan.behaviour, setup->demonstrator);
-      if (!d) return d.error();
-      sides = std::move(*d);
-    }
-    for (std::size_t s = 0; s < sites.size(); ++s) {
-      say(plan.name + ": site (" + sites[s].first + ", " + sites[s].second + "), " + std::to_string(plan.trials) + " trials");
-      auto site = runSite(world, sites[s].first, sites[s].second, plan.behaviour, out.trained.behaviour, siteSetup, plan.trials,
-                          o.seed + 1000 * (e + 1) + s);
-      if (!site) return core::makeError(plan.name + ": " + site.error().message);
-      std::string extraText;
-      for (std::size_t k = 0; k < site->extras.size(); ++k)
-        extraText += ", " + site->extraNames[k] + " " + fmt(site->extras[k].mean) + " m";
-      say(plan.name + ": site (" + sites[s].first + ", " + sites[s].second + "): baseline mean MHD " +
-          fmt(site->baseline.mean) + " m, IOC " + fmt(site->ioc.mean) + " m" + extraText);
-      if (sides) {
-        for (const auto& run : site->runs) {
-          const std::string who = run.step.driver == Driver::GroundTruth ? "gt" : run.profile;
-          auto it = std::find_if(out.rightSide.begin(), out.rightSide.end(), [&](const auto& r) { return r.driver == who; });
-          if (it == out.rightSide.end()) {
-            out.rightSide.push_back({who, 0, 0});
-            it = std::prev(out.rightSide.end());
-          }
-          for (const auto& q : run.trajectory.poses)
-            if (const auto r = sides->rightSide({q.x, q.y}, q.theta)) ++it->samples, it->right += *r ? 1 : 0;
-        }
-        std::string text;
-        for (const auto& r : out.rightSide) text += (text.empty() ? "" : ", ") + r.driver + " " + fmt(100.0 * r.fraction()) + " %";
-        say(plan.name + ": samples on the right side of the road, sites so far: " + text);
-      }
-      out.sites.push_back(std::move(*site));
-      if (s < plan.paper.size()) out.paper.push_back(plan.paper[s]);
-      stepDone();
-    }
-    finishOutcome(out);
-    out.seconds = secondsSince(te);
-    report.experiments.push_back(std::move(out));
-  }
-  // The on-line experiment (paper §6).
-  if (wanted("online")) {
-    const auto to = Clock::now();
-    say("online: the paper's §6 scenario");
-    sim::WorldGenParams pc{sim::WorldKind::Village, o.seed + 2, 130.0, 0.2, 6};
-    auto w = sim::generateWorld(pc);
-    if (!w) return w.error();
-    ScenarioOptions so;
-    so.seed = o.seed;
-    std::ostringstream om;
-    om << "## On-line retraining, environment B (paper §6, Figures 14-15)\n\n";
-    auto events = scriptScenario(*w, *setup, so);
-    auto featureSet = perception::FeatureSet::load((fs::path(o.root) / "features" / "standard.yaml").string());
-    if (!featureSet) return featureSet.error();
-    if (!events) {
-      om << "Not run: the world (village seed " << pc.seed << ") admits no scenario: " << events.error().message << "\n\n";
-    } else {
-      OnlineConfig config;
-      config.featureSet = *featureSet;
-      config.profile = setup->ioc;
-      config.seed = o.seed;
-      const fs::path folder = o.out.empty() ? fs::temp_directory_path() / ("latnav_online_" + std::to_string(o.seed))
-                                            : fs::path(o.out) / "online";
-      config.store = (folder / "demos").string();
-      std::error_code ec;
-      fs::remove_all(config.store, ec);  // a fresh store: the scenario starts from random weights
-      auto result = runOnlineSession(*w, *events, *setup, config);
-      if (!result) return core::makeError("online: " + result.error().message);
-      if (!o.out.empty())
-        if (auto st = writeOnlineReport(*w, *result, folder.string()); !st) return st.error();
-      std::vector<double> tests;
-      bool zonesClear = true;
-      bool afterIntel = false;
-      int zoneTests = 0;
-      for (const auto& step : result->steps) {
-        if (step.kind == "intel") afterIntel = true;
-        if (step.kind != "test") continue;
-        if (!afterIntel) tests.push_back(step.mhd_m);
-        if (afterIntel) {
-          ++zoneTests;
-          zonesClear = zonesClear && step.ok && step.zoneSamples == 0;
-        }
-      }
-      report.onlineRan = true;
-      report.onlineImproved = tests.size() >= 2 && tests[1] < tests[0];
-      report.onlineAvoidsZones = zoneTests > 0 && zonesClear;
-      om << "Village world (seed " << pc.seed << ", " << pc.size_m << " m at " << pc.resolution_m
-         << " m); the scripted operator's event stream (experiments/Online.hpp); retraining warm-started after each "
-            "demonstration, waiting for it before each test (at most "
-         << config.maxIterations << " iterations or " << config.budgetSeconds << " s per run).\n\n";
-      std::string table = onlineMarkdown(*result);
-      if (table.rfind("# ", 0) == 0) table = table.substr(table.find('\n') + 1);  // its own title: this section's
-      om << table << "\n";
-      om << "After the fourth demonstration the MHD to the demonstrator is "
-         << (report.onlineImproved ? "lower" : "**not lower**") << " than after the third; after the zone demonstrations "
-         << (report.onlineAvoidsZones ? "the test plans avoid every zone" : "**a test enters a zone or fails**")
-         << ". Figures: `online/step_*.png`. Time " << fmt(secondsSince(to)) << " s.\n\n";
-    }
-    report.onlineMarkdown = om.str();
-    stepDone();
-  }
-  report.seconds = secondsSince(t0);
+  if (isWanted(o, "online")) ++steps;
+  return steps;
+}
 
-  // The report.
+//! Zone avoidance's demonstrations: pairs whose plain route meets a zone first (they show the avoidance).
+core::Expected<WaypointPairs> zoneDemoPairs(const ExperimentPlan& plan, const sim::World& trainWorld,
+                                            const ExperimentSetup& setup, std::uint64_t seed) {
+  WaypointPairs pairs;
+  auto all = trainingPairs(trainWorld, 1000, 15.0, 80.0, seed);
+  auto plainCost = sim::demonstratorCost(trainWorld, sim::DemoBehaviour::EdgeOfRoad, setup.demonstrator);
+  if (!plainCost) return plainCost.error();
+  WaypointPairs crossing, other;
+  for (const auto& pr : all) {
+    if (std::find(crossing.begin(), crossing.end(), pr) != crossing.end() ||
+        std::find(other.begin(), other.end(), pr) != other.end())
+      continue;
+    auto p = sim::planOnCost(*plainCost, trainWorld.waypoint(pr.first)->position, trainWorld.waypoint(pr.second)->position,
+                        setup.demonstrator, &trainWorld);
+    if (!p) continue;
+    bool meets = false;
+    for (const auto& q : *p) meets = meets || trainWorld.inZone({q.x, q.y});
+    (meets ? crossing : other).push_back(pr);
+  }
+  for (int k = 0; static_cast<int>(pairs.size()) < plan.demos && k < plan.demos; ++k) {
+    if (k < static_cast<int>(crossing.size()) * 2 && !crossing.empty())
+      pairs.push_back(crossing[static_cast<std::size_t>(k) % crossing.size()]);
+    else if (!other.empty())
+      pairs.push_back(other[static_cast<std::size_t>(k) % other.size()]);
+  }
+  return pairs;
+}
+
+//! Covert's demonstrations: a demonstrator shows the behaviour where it matters, the pairs whose
+//! covert route differs most from the shortest drivable route (the directed MHD between the two plans).
+core::Expected<WaypointPairs> covertDemoPairs(const ExperimentPlan& plan, const sim::World& trainWorld,
+                                              const ExperimentSetup& setup, std::uint64_t seed) {
+  WaypointPairs pairs;
+  auto all = trainingPairs(trainWorld, 1000, 15.0, 80.0, seed);
+  auto covertCost = sim::demonstratorCost(trainWorld, sim::DemoBehaviour::Covert, setup.demonstrator);
+  if (!covertCost) return covertCost.error();
+  core::CostGrid shortest = *covertCost;
+  for (auto& c : shortest.values()) c = std::isfinite(c) ? 1.0f : c;
+  std::vector<std::pair<double, std::pair<std::string, std::string>>> scored;
+  for (const auto& pr : all) {
+    // One route once: a pair and its reverse are the same route (driven back), no new information.
+    if (std::any_of(scored.begin(), scored.end(), [&](const auto& x) {
+          return x.second == pr || (x.second.first == pr.second && x.second.second == pr.first);
+        }))
+      continue;
+    const auto a = trainWorld.waypoint(pr.first)->position, b = trainWorld.waypoint(pr.second)->position;
+    auto pc = sim::planOnCost(*covertCost, a, b, setup.demonstrator, &trainWorld);
+    auto ps = sim::planOnCost(shortest, a, b, setup.demonstrator, &trainWorld);
+    if (!pc || !ps) continue;
+    std::vector<core::Point2> qc, qs;
+    for (const auto& q : *pc) qc.push_back({q.x, q.y});
+    for (const auto& q : *ps) qs.push_back({q.x, q.y});
+    scored.push_back({core::modifiedHausdorff(qc, qs), pr});
+  }
+  std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  for (int k = 0; !scored.empty() && k < plan.demos; ++k)
+    pairs.push_back(scored[static_cast<std::size_t>(k) % scored.size()].second);
+  return pairs;
+}
+
+//! 1. Demonstrations and training: the experiment's behaviour learned from its demonstrations in
+//! the training area (and the lattice learner's, for keep_right or --lattice).
+core::Expected<TrainedBehaviour> trainExperiment(const ExperimentPlan& plan, std::size_t e, const sim::World& world,
+                                                 const perception::FeatureSet& featureSet, const ExperimentSetup& setup,
+                                                 const SuiteOptions& o) {
+  const sim::World& trainWorld = world;
+  WaypointPairs pairs;
+  if (plan.behaviour == sim::DemoBehaviour::ZoneAvoidance) {
+    auto p = zoneDemoPairs(plan, trainWorld, setup, o.seed + 17 * e);
+    if (!p) return p.error();
+    pairs = std::move(*p);
+  } else if (plan.behaviour == sim::DemoBehaviour::Covert) {
+    auto p = covertDemoPairs(plan, trainWorld, setup, o.seed + 17 * e);
+    if (!p) return p.error();
+    pairs = std::move(*p);
+  } else {
+    pairs = trainingPairs(trainWorld, plan.demos, 15.0, plan.worldName == "A" ? 45.0 : 80.0, o.seed + 17 * e);
+  }
+  say(o, plan.name + ": " + std::to_string(pairs.size()) + " demonstrations in environment " + plan.worldName);
+  ExperimentSetup planSetup = setup;
+  planSetup.surveyLaneSpacing_m = o.surveyLaneSpacing_m ? *o.surveyLaneSpacing_m : plan.survey_m;
+  if (planSetup.surveyLaneSpacing_m > 0)
+    say(o, plan.name + ": the robot surveys each demonstration's area first (lanes " +
+        fmt(planSetup.surveyLaneSpacing_m) + " m apart)");
+  if (plan.behaviour == sim::DemoBehaviour::KeepRight || o.lattice) {
+    learn::LatticeModelOptions lm;
+    if (plan.behaviour == sim::DemoBehaviour::KeepRight) lm.headingFeatures = {{"wrong_side", "road"}};
+    if (o.latticeMinStepCost) lm.minStepCost = *o.latticeMinStepCost;
+    planSetup.latticeModel = lm;
+  }
+  auto trained = trainBehaviour(trainWorld, plan.behaviour, featureSet, pairs, planSetup, o.seed + 101 * e);
+  if (!trained) return core::makeError(plan.name + ": " + trained.error().message);
+  const TrainedBehaviour& t = *trained;
+  say(o, plan.name + ": trained in " + fmt(t.seconds) + " s (" + learn::toString(t.training.status) + ", " +
+      std::to_string(t.training.evaluations) + " evaluations, LL " + fmt(t.training.initialLogLikelihood) + " -> " +
+      fmt(t.training.logLikelihood) + ")");
+  if (t.latticeTraining) {
+    const auto& lt = *t.latticeTraining;
+    std::string hw;
+    for (std::size_t k = 0; k < t.lattice->headingFeatures.size(); ++k)
+      hw += ", " + t.lattice->headingFeatures[k].name() + " " + fmt(t.lattice->headingTerms[k]);
+    say(o, plan.name + ": lattice learner trained in " + fmt(t.latticeSeconds) + " s (" + learn::toString(lt.status) +
+        ", " + std::to_string(lt.evaluations) + " evaluations, LL " + fmt(lt.initialLogLikelihood) + " -> " +
+        fmt(lt.logLikelihood) + hw + ")");
+  }
+  return trained;
+}
+
+//! 2. Sites: the experiment's test sites (pairs of waypoints outside the training area), chosen
+//! per behaviour where it shows. Error: none usable.
+core::Expected<WaypointPairs> testSites(const ExperimentPlan& plan, std::size_t e, const sim::World& world,
+                                        const ExperimentSetup& setup, const SuiteOptions& o) {
+  WaypointPairs sites;
+  if (plan.worldName == "A") {
+    sites.push_back({"A", "B"});
+  } else if (plan.behaviour == sim::DemoBehaviour::ZoneAvoidance) {
+    auto plainCost = sim::demonstratorCost(world, sim::DemoBehaviour::EdgeOfRoad, setup.demonstrator);
+    if (!plainCost) return plainCost.error();
+    for (const auto& s : candidateSites(world, 40.0, o.quick ? 110.0 : 200.0, o.seed + 31 * e)) {
+      if (static_cast<int>(sites.size()) >= plan.sites) break;
+      auto p = sim::planOnCost(*plainCost, world.waypoint(s.first)->position, world.waypoint(s.second)->position,
+                          setup.demonstrator, &world);
+      if (!p) continue;
+      bool meets = false;
+      for (const auto& q : *p) meets = meets || world.inZone({q.x, q.y});
+      if (meets) sites.push_back(s);
+    }
+  } else if (plan.behaviour == sim::DemoBehaviour::Covert) {
+    // Covert is tested where it shows: of the first candidates (seeded order), the site whose
+    // covert route differs most from the shortest drivable route.
+    auto covertCost = sim::demonstratorCost(world, sim::DemoBehaviour::Covert, setup.demonstrator);
+    if (!covertCost) return covertCost.error();
+    core::CostGrid shortest = *covertCost;
+    for (auto& c : shortest.values()) c = std::isfinite(c) ? 1.0f : c;
+    std::vector<std::pair<double, std::pair<std::string, std::string>>> scored;
+    for (const auto& s : candidateSites(world, o.quick ? 45.0 : 60.0, o.quick ? 110.0 : 250.0, o.seed + 31 * e)) {
+      if (scored.size() >= 12) break;
+      const auto a = world.waypoint(s.first)->position, b = world.waypoint(s.second)->position;
+      auto pc = sim::planOnCost(*covertCost, a, b, setup.demonstrator, &world);
+      auto ps = sim::planOnCost(shortest, a, b, setup.demonstrator, &world);
+      if (!pc || !ps) continue;
+      std::vector<core::Point2> qc, qs;
+      for (const auto& q : *pc) qc.push_back({q.x, q.y});
+      for (const auto& q : *ps) qs.push_back({q.x, q.y});
+      scored.push_back({core::modifiedHausdorff(qc, qs), s});
+    }
+    std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    for (std::size_t k = 0; k < scored.size() && static_cast<int>(sites.size()) < plan.sites; ++k)
+      sites.push_back(scored[k].second);
+  } else {
+    for (const auto& s : candidateSites(world, o.quick ? 45.0 : 60.0, o.quick ? 110.0 : 250.0, o.seed + 31 * e))
+      if (static_cast<int>(sites.size()) < plan.sites) sites.push_back(s);
+  }
+  if (sites.empty()) return core::makeError(plan.name + ": the world has no usable test site");
+  return sites;
+}
+
+//! The test sites' setup: the suite's, with the lattice learner's behaviour as one more profile
+//! (the IOC profile with it) when it was trained.
+ExperimentSetup siteSetupFor(const ExperimentSetup& setup, const TrainedBehaviour& trained) {
+  ExperimentSetup siteSetup = setup;
+  if (trained.lattice) {
+    navstack::Profile latticeProfile = setup.ioc;
+    latticeProfile.name = setup.ioc.name + "_lattice";
+    // Cells the camera never labelled cost at least what the lattice behaviour learned for
+    // them: in training they had all-zero features, the bias alone. The IOC profile's fixed
+    // unknown cost (200 per metre) is set for the grid model's scale; the lattice model's
+    // learned costs are sharper (edge of road, seed 1: about 620 per metre on the road against
+    // the grid model's 38), and under the fixed cost its plans ran through unobserved cells
+    // as the cheapest ground (edge_of_road_b, issue 23's note).
+    latticeProfile.unknownCost = std::max(latticeProfile.unknownCost, unlabelledCost_per_m(*trained.lattice, setup.gridResolution_m));
+    siteSetup.extraBehaviours.resize(siteSetup.extraProfiles.size());
+    siteSetup.extraProfiles.push_back(latticeProfile);
+    siteSetup.extraBehaviours.push_back(std::make_shared<const learn::Behaviour>(*trained.lattice));
+  }
+  return siteSetup;
+}
+
+//! keep_right: adds a site's samples on the right side of the road to each driver's count in `out`.
+void tallyRightSide(const SiteResult& site, const sim::DirectionalCost& sides, ExperimentOutcome& out) {
+  for (const auto& run : site.runs) {
+    const std::string who = run.step.driver == Driver::GroundTruth ? "gt" : run.profile;
+    auto it = std::find_if(out.rightSide.begin(), out.rightSide.end(), [&](const auto& r) { return r.driver == who; });
+    if (it == out.rightSide.end()) {
+      out.rightSide.push_back({who, 0, 0});
+      it = std::prev(out.rightSide.end());
+    }
+    for (const auto& q : run.trajectory.poses)
+      if (const auto r = sides.rightSide({q.x, q.y}, q.theta)) ++it->samples, it->right += *r ? 1 : 0;
+  }
+}
+
+//! The trials at each test site (ground truth, baseline, IOC and the extra profiles), into `out`;
+//! a progress step per site.
+core::Status runExperimentSites(const ExperimentPlan& plan, std::size_t e, const sim::World& world,
+                                const WaypointPairs& sites, const ExperimentSetup& setup, const SuiteOptions& o,
+                                ExperimentOutcome& out, SuiteProgress& progress) {
+  const ExperimentSetup siteSetup = siteSetupFor(setup, out.trained);
+  std::optional<sim::DirectionalCost> sides;
+  if (plan.behaviour == sim::DemoBehaviour::KeepRight) {
+    auto d = sim::demonstratorDirections(world, plan.behaviour, setup.demonstrator);
+    if (!d) return d.error();
+    sides = std::move(*d);
+  }
+  for (std::size_t s = 0; s < sites.size(); ++s) {
+    say(o, plan.name + ": site (" + sites[s].first + ", " + sites[s].second + "), " + std::to_string(plan.trials) + " trials");
+    auto site = runSite(world, sites[s].first, sites[s].second, plan.behaviour, out.trained.behaviour, siteSetup, plan.trials,
+                        o.seed + 1000 * (e + 1) + s);
+    if (!site) return core::makeError(plan.name + ": " + site.error().message);
+    std::string extraText;
+    for (std::size_t k = 0; k < site->extras.size(); ++k)
+      extraText += ", " + site->extraNames[k] + " " + fmt(site->extras[k].mean) + " m";
+    say(o, plan.name + ": site (" + sites[s].first + ", " + sites[s].second + "): baseline mean MHD " +
+        fmt(site->baseline.mean) + " m, IOC " + fmt(site->ioc.mean) + " m" + extraText);
+    if (sides) {
+      tallyRightSide(*site, *sides, out);
+      std::string text;
+      for (const auto& r : out.rightSide) text += (text.empty() ? "" : ", ") + r.driver + " " + fmt(100.0 * r.fraction()) + " %";
+      say(o, plan.name + ": samples on the right side of the road, sites so far: " + text);
+    }
+    out.sites.push_back(std::move(*site));
+    if (s < plan.paper.size()) out.paper.push_back(plan.paper[s]);
+    progress.stepDone();
+  }
+  return core::Ok{};
+}
+
+//! One experiment: its training (edge_of_road_b reuses edge_of_road_a's behaviour, kept in
+//! `edgeA`), then, when it was asked for, its test sites and their trials. An experiment trained
+//! only for another's sake returns after its training.
+core::Expected<ExperimentOutcome> runExperiment(const ExperimentPlan& plan, std::size_t e, const SuiteWorlds& worlds,
+                                                const ExperimentSetup& setup, const SuiteOptions& o,
+                                                std::optional<TrainedBehaviour>& edgeA, SuiteProgress& progress) {
+  const auto te = Clock::now();
+  const sim::World& world = worlds.named(plan.worldName);
+  ExperimentOutcome out;
+  out.name = plan.name;
+  out.title = plan.title;
+  out.behaviour = plan.behaviour;
+  out.worldName = plan.worldName;
+  const auto given = o.featureSets.find(toString(plan.behaviour));
+  const std::string featureFile =
+      given != o.featureSets.end() ? given->second : (fs::path(o.root) / "features" / plan.featureFile).string();
+  auto featureSet = perception::FeatureSet::load(featureFile);
+  if (!featureSet) return featureSet.error();
+  if (plan.reuseEdgeOfRoad && edgeA) {
+    out.trained = *edgeA;
+  } else {
+    auto trained = trainExperiment(plan, e, world, *featureSet, setup, o);
+    if (!trained) return trained.error();
+    out.trained = std::move(*trained);
+    if (plan.name == "edge_of_road_a") edgeA = out.trained;
+  }
+  progress.stepDone();  // the training (or the reused one)
+  if (!isWanted(o, plan.name)) return out;
+  auto sites = testSites(plan, e, world, setup, o);
+  if (!sites) return sites.error();
+  progress.total = progress.total - static_cast<std::size_t>(std::max(plan.sites, 1)) + sites->size();
+  if (auto s = runExperimentSites(plan, e, world, *sites, setup, o, out, progress); !s) return s.error();
+  finishOutcome(out);
+  out.seconds = secondsSince(te);
+  return out;
+}
+
+//! The on-line experiment (paper §6): the scripted operator's scenario in a village world; sets
+//! the report's on-line results and its Markdown section.
+core::Status runOnlineExperiment(const SuiteOptions& o, const ExperimentSetup& setup, SuiteReport& report) {
+  const auto to = Clock::now();
+  say(o, "online: the paper's §6 scenario");
+  sim::WorldGenParams pc{sim::WorldKind::Village, o.seed + 2, 130.0, 0.2, 6};
+  auto w = sim::generateWorld(pc);
+  if (!w) return w.error();
+  ScenarioOptions so;
+  so.seed = o.seed;
+  std::ostringstream om;
+  om << "## On-line retraining, environment B (paper §6, Figures 14-15)\n\n";
+  auto events = scriptScenario(*w, setup, so);
+  auto featureSet = perception::FeatureSet::load((fs::path(o.root) / "features" / "standard.yaml").string());
+  if (!featureSet) return featureSet.error();
+  if (!events) {
+    om << "Not run: the world (village seed " << pc.seed << ") admits no scenario: " << events.error().message << "\n\n";
+  } else {
+    OnlineConfig config;
+    config.featureSet = *featureSet;
+    config.profile = setup.ioc;
+    config.seed = o.seed;
+    const fs::path folder = o.out.empty() ? fs::temp_directory_path() / ("latnav_online_" + std::to_string(o.seed))
+                                          : fs::path(o.out) / "online";
+    config.store = (folder / "demos").string();
+    std::error_code ec;
+    fs::remove_all(config.store, ec);  // a fresh store: the scenario starts from random weights
+    auto result = runOnlineSession(*w, *events, setup, config);
+    if (!result) return core::makeError("online: " + result.error().message);
+    if (!o.out.empty())
+      if (auto st = writeOnlineReport(*w, *result, folder.string()); !st) return st.error();
+    std::vector<double> tests;
+    bool zonesClear = true;
+    bool afterIntel = false;
+    int zoneTests = 0;
+    for (const auto& step : result->steps) {
+      if (step.kind == "intel") afterIntel = true;
+      if (step.kind != "test") continue;
+      if (!afterIntel) tests.push_back(step.mhd_m);
+      if (afterIntel) {
+        ++zoneTests;
+        zonesClear = zonesClear && step.ok && step.zoneSamples == 0;
+      }
+    }
+    report.onlineRan = true;
+    report.onlineImproved = tests.size() >= 2 && tests[1] < tests[0];
+    report.onlineAvoidsZones = zoneTests > 0 && zonesClear;
+    om << "Village world (seed " << pc.seed << ", " << pc.size_m << " m at " << pc.resolution_m
+       << " m); the scripted operator's event stream (experiments/Online.hpp); retraining warm-started after each "
+          "demonstration, waiting for it before each test (at most "
+       << config.maxIterations << " iterations or " << config.budgetSeconds << " s per run).\n\n";
+    std::string table = onlineMarkdown(*result);
+    if (table.rfind("# ", 0) == 0) table = table.substr(table.find('\n') + 1);  // its own title: this section's
+    om << table << "\n";
+    om << "After the fourth demonstration the MHD to the demonstrator is "
+       << (report.onlineImproved ? "lower" : "**not lower**") << " than after the third; after the zone demonstrations "
+       << (report.onlineAvoidsZones ? "the test plans avoid every zone" : "**a test enters a zone or fails**")
+       << ". Figures: `online/step_*.png`. Time " << fmt(secondsSince(to)) << " s.\n\n";
+  }
+  report.onlineMarkdown = om.str();
+  return core::Ok{};
+}
+
+//! The report (report.md): how the suite ran, then each experiment's section and the on-line one.
+std::string suiteMarkdown(const SuiteOptions& o, const ExperimentSetup& setup, const SuiteWorlds& worlds,
+                          const SuiteReport& report) {
+  const sim::WorldGenParams& pa = worlds.pa;
+  const sim::WorldGenParams& pb = worlds.pb;
   std::ostringstream md;
   md << "# latnav: the paper's experiments in simulation\n\n";
   md << "Wigness, Rogers, Navarro-Serment, \"Robot navigation from human demonstration: learning control behaviors "
         "with environment feature maps\", reproduced by latnav " << kVersion << " in its simulator"
      << (o.quick ? " (**--quick**: smaller worlds at 0.2 m, fewer sites, 2 trials per site, " +
-                       std::to_string(setup->trainMaxIterations) + " training iterations)"
+                       std::to_string(setup.trainMaxIterations) + " training iterations)"
                  : std::string())
      << ".\n\n";
   md << "- seed " << o.seed << "; environment A: intersection world " << pa.size_m << " m at " << pa.resolution_m
      << " m (seed " << pa.seed << "); environment B: village world " << pb.size_m << " m at " << pb.resolution_m
      << " m (seed " << pb.seed << ")\n";
-  md << "- robot maps, learning and planning at " << setup->gridResolution_m
+  md << "- robot maps, learning and planning at " << setup.gridResolution_m
      << " m; the demonstrator (sim/demonstrator.yaml) plans at the world's resolution with its own costs, not latnav's "
-        "features; planning runs ARA* to its final epsilon (60 s safety limit) and training to its iteration cap, so the numbers do not depend on the machine's load; the baseline and IOC runs are driven closed loop by navstack::Navigator (the stack a robot runs: LiDAR into the log-odds layer, camera keyframes through the ground projection into the live feature maps, zones as intel, map updates every " << setup->navigator.mapUpdatePeriod_s << " s, replanning when the path's cells change and every " << setup->navigator.replanPeriod_s << " s, PathTracker commands on the simulated vehicle with steering noise); every trajectory is logged at "
-     << setup->demonstrator.drive.logRate_hz << " Hz\n";
+        "features; planning runs ARA* to its final epsilon (60 s safety limit) and training to its iteration cap, so the numbers do not depend on the machine's load; the baseline and IOC runs are driven closed loop by navstack::Navigator (the stack a robot runs: LiDAR into the log-odds layer, camera keyframes through the ground projection into the live feature maps, zones as intel, map updates every " << setup.navigator.mapUpdatePeriod_s << " s, replanning when the path's cells change and every " << setup.navigator.replanPeriod_s << " s, PathTracker commands on the simulated vehicle with steering noise); every trajectory is logged at "
+     << setup.demonstrator.drive.logRate_hz << " Hz\n";
   {
     const double all = o.surveyLaneSpacing_m ? *o.surveyLaneSpacing_m : -1.0;
     md << "- training: the learner sees what the robot's sensors saw along each demonstration";
     if (all > 0)
-      md << ", after a survey of each demonstration's area (its maps, " << setup->demoMargin_m << " m around the route) on lanes "
+      md << ", after a survey of each demonstration's area (its maps, " << setup.demoMargin_m << " m around the route) on lanes "
          << all << " m apart, in every experiment (--survey)";
     else if (all < 0)
-      md << "; for covert the robot first surveys each demonstration's area (its maps, " << setup->demoMargin_m
+      md << "; for covert the robot first surveys each demonstration's area (its maps, " << setup.demoMargin_m
          << " m around the route) on lanes " << kCovertSurvey_m
          << " m apart, so the learner sees how far the buildings are and not only the swath its camera saw along the "
             "demonstrated route (docs/transfer.md: with the survey zod's IOC runs entered zones, so the others do not "
@@ -788,20 +898,53 @@ core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
   md << "- total time " << fmt(report.seconds) << " s\n\n";
   for (const auto& x : report.experiments) md << experimentMarkdown(x);
   md << report.onlineMarkdown;
-  report.markdown = md.str();
+  return md.str();
+}
 
-  if (!o.out.empty()) {
-    const fs::path out(o.out);
-    json j{{"latnav_version", kVersion}, {"format", "latnav_experiment_report"}, {"format_version", 1},
-           {"seed", o.seed}, {"quick", o.quick}, {"seconds", report.seconds}};
-    for (const auto& x : report.experiments) {
-      auto je = writeExperimentFiles(out, x, x.worldName == "A" ? *worldA : *worldB);
-      if (!je) return je.error();
-      j["experiments"].push_back(*je);
-    }
-    if (auto s = core::writeFileAtomic((out / "report.md").string(), report.markdown); !s) return s.error();
-    if (auto s = core::writeFileAtomic((out / "results.json").string(), j.dump(2) + "\n"); !s) return s.error();
+//! The report folder: each experiment's files, report.md and results.json.
+core::Status writeSuiteFiles(const SuiteOptions& o, const SuiteReport& report, const SuiteWorlds& worlds) {
+  const fs::path out(o.out);
+  json j{{"latnav_version", kVersion}, {"format", "latnav_experiment_report"}, {"format_version", 1},
+         {"seed", o.seed}, {"quick", o.quick}, {"seconds", report.seconds}};
+  for (const auto& x : report.experiments) {
+    auto je = writeExperimentFiles(out, x, worlds.named(x.worldName));
+    if (!je) return je.error();
+    j["experiments"].push_back(*je);
   }
+  if (auto s = core::writeFileAtomic((out / "report.md").string(), report.markdown); !s) return s.error();
+  if (auto s = core::writeFileAtomic((out / "results.json").string(), j.dump(2) + "\n"); !s) return s.error();
+  return core::Ok{};
+}
+
+}  // namespace
+
+core::Expected<SuiteReport> runPaperSuite(const SuiteOptions& o) {
+  const auto t0 = Clock::now();
+  auto setup = suiteSetup(o);
+  if (!setup) return setup.error();
+  const std::vector<ExperimentPlan> plans = suitePlans(o);
+  if (auto s = checkSuiteSelection(o, plans); !s) return s.error();
+  auto worlds = suiteWorlds(o);
+  if (!worlds) return worlds.error();
+
+  SuiteReport report;
+  std::optional<TrainedBehaviour> edgeA;
+  SuiteProgress progress{o, suiteSteps(o, plans)};
+  for (std::size_t e = 0; e < plans.size(); ++e) {
+    const ExperimentPlan& plan = plans[e];
+    if (!trains(o, plan)) continue;
+    auto out = runExperiment(plan, e, *worlds, *setup, o, edgeA, progress);
+    if (!out) return out.error();
+    if (isWanted(o, plan.name)) report.experiments.push_back(std::move(*out));
+  }
+  if (isWanted(o, "online")) {
+    if (auto s = runOnlineExperiment(o, *setup, report); !s) return s.error();
+    progress.stepDone();
+  }
+  report.seconds = secondsSince(t0);
+  report.markdown = suiteMarkdown(o, *setup, *worlds, report);
+  if (!o.out.empty())
+    if (auto s = writeSuiteFiles(o, report, *worlds); !s) return s.error();
   return report;
 }
 
