@@ -33,6 +33,7 @@ latnav_test(core_tests
     core/YamlParamsTest.cpp
     core/RadixHeapTest.cpp
     core/ParseNumberTest.cpp
+    core/FormatTest.cpp
   DEPS latnav::core)
 
 latnav_test(primitives_tests
