@@ -102,7 +102,7 @@ float unlabelledCost_per_m(const learn::Behaviour& b, double resolution_m) {
   for (std::size_t i = 0; i < names.size() && i < b.weights.size(); ++i)
     if (names[i] == "bias") u = b.weights[i];
   const double length = b.primitiveTerms.empty() ? 0.0 : b.primitiveTerms.front();
-  return static_cast<float>((b.minStepCost + std::exp(std::min(u, 50.0)) + length) / resolution_m);
+  return static_cast<float>((learn::modelCellCost(u, b.minStepCost) + length) / resolution_m);
 }
 
 void finishOutcome(ExperimentOutcome& out) {
