@@ -277,102 +277,96 @@ core::Expected<LatticeDemonstration> projectDemonstration(Demonstration gridDemo
   return out;
 }
 
-LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params, const LatticeDemonstration& demo,
-                                               LatticeWorkspace& ws, const LatticeModelOptions& model,
-                                               const SolverOptions& solver, std::vector<double>* gradient,
-                                               LatticeWarmStart* warm) {
-  LatticeEvaluation ev;
-  // A warm start is used when it has states and is not due for a cold refresh.
-  const bool warmStart = warm != nullptr && !warm->states.empty() && warm->age < kWarmRefresh &&
-                         warm->value.size() == warm->states.size() && warm->visits.size() == warm->states.size();
-  const auto coldInstead = [&] {
-    warm->clear();
-    return evaluateLatticeDemonstration(params, demo, ws, model, solver, gradient, warm);
-  };
-  const auto failed = [&](LatticeEvaluation e) {
-    if (warm != nullptr) warm->clear();
-    return e;
-  };
-  const auto& E = *demo.env;
-  const auto& stack = *demo.grid.stack;
-  const auto& geo = stack.geometry();
-  const int w = geo.width, hgt = geo.height, nh = E.headingCount();
-  const std::size_t nCells = geo.cellCount();
-  const std::size_t nf = stack.count();
-  const std::size_t nA = E.actions().size();
-  const std::size_t nStates = nCells * static_cast<std::size_t>(nh);
-  const double res = geo.resolution_m;
-  const auto& prims = E.primitives().all();
+namespace {
 
-  // Cell costs and the per-primitive weights.
-  ws.expU.resize(nCells);
-  ws.cellCost.resize(nCells);
-  for (std::size_t c = 0; c < nCells; ++c) {
-    const double u = rewardExponent(params.data(), stack.features(c), nf);
-    const double e = learnedCostPart(u);  // the gradient's factor; c = modelCellCost(u, c_min)
-    ws.expU[c] = u < kMaxExponent ? e : 0.0;
-    ws.cellCost[c] = model.minStepCost + e;
-  }
-  // Heading features: the cell costs per (travel bin, cell).
-  const HeadingFeatures* hf = demo.heading.get();
-  const std::size_t nhf = hf ? hf->count() : 0;
-  if (hf && params.size() < nf + kPrimitiveTerms + nhf) {
-    ev.status = SolveStatus::NotConverged;
-    ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
-    return failed(ev);
-  }
-  // Heading terms exp(eta_H) per cell length where psi = 1, outside the exponent like the
-  // primitive terms (positive, so the floors keep the model well posed).
-  std::vector<double> headingWeight(nhf), headingExp(nhf);
-  for (std::size_t f = 0; f < nhf; ++f) {
-    const double u = params[nf + kPrimitiveTerms + f];
-    headingWeight[f] = learnedCostPart(u);
-    headingExp[f] = u < kMaxExponent ? headingWeight[f] : 0.0;
-  }
-  if (hf) {
-    const std::size_t nb = static_cast<std::size_t>(hf->headingCount);
-    ws.cellCostH.resize(nb * nCells);
-    for (std::size_t b = 0; b < nb; ++b)
-      for (std::size_t c = 0; c < nCells; ++c) {
-        double cost = ws.cellCost[c];
-        for (std::size_t f = 0; f < nhf; ++f) cost += headingWeight[f] * static_cast<double>(hf->at(f, static_cast<int>(b), c));
-        ws.cellCostH[b * nCells + c] = cost;
-      }
-  }
-  std::array<double, kPrimitiveTerms> termWeight{}, termExp{};
-  for (std::size_t j = 0; j < kPrimitiveTerms; ++j) {
-    const double u = params[nf + j];
-    termWeight[j] = learnedCostPart(u);
-    termExp[j] = u < kMaxExponent ? termWeight[j] : 0.0;
-  }
-  // Per action: the part of its cost that does not depend on the map.
-  ws.fixedCost.resize(nA);
-  ws.measures.resize(nA);
-  for (std::size_t ai = 0; ai < nA; ++ai) {
-    ws.measures[ai] = primitiveMeasures(prims[E.action(static_cast<std::uint32_t>(ai)).primitive], res);
-    ws.fixedCost[ai] = primitiveFixedCost(ws.measures[ai], termWeight.data(), model.minTurnInPlaceCost);
-  }
-  // Per centre-line entry: its weight (cell lengths) and its cell's offset in the cost table.
-  std::uint32_t centerEntries = 0;
-  for (std::size_t ai = 0; ai < nA; ++ai) centerEntries = std::max(centerEntries, E.action(static_cast<std::uint32_t>(ai)).centerEnd);
-  ws.centerWeight.resize(centerEntries);
-  ws.centerOffset.resize(centerEntries);
-  for (std::size_t ai = 0; ai < nA; ++ai) {
-    const auto& a = E.action(static_cast<std::uint32_t>(ai));
-    const auto cells = E.centerCells(a);
-    const auto lens = E.centerLengths(a);
-    const auto bins = E.centerTravelBins(a);
-    for (std::size_t k = 0; k < cells.size(); ++k) {
-      ws.centerWeight[a.centerBegin + k] = static_cast<double>(lens[k]) / res;
-      ws.centerOffset[a.centerBegin + k] = static_cast<std::ptrdiff_t>(cells[k].dy) * w + cells[k].dx +
-                                           (hf ? static_cast<std::ptrdiff_t>(bins[k]) * static_cast<std::ptrdiff_t>(nCells) : 0);
+// One evaluation of a lattice demonstration (evaluateLatticeDemonstration), step by step: the
+// model's costs, the states kept (from hard costs, or an earlier evaluation's), the edges among
+// them, the backward and forward passes, the warm start for the next evaluation, the gradient.
+class LatticeSolve {
+ public:
+  //! How a step ended: go on, fail (ev says why), or solve again from a cold start.
+  enum class Step { Next, Failed, ColdInstead };
+
+  LatticeSolve(const std::vector<double>& paramsIn, const LatticeDemonstration& demoIn, LatticeWorkspace& wsIn,
+               const LatticeModelOptions& modelIn, const SolverOptions& solverIn, LatticeEvaluation& evIn)
+      : params(paramsIn), demo(demoIn), ws(wsIn), model(modelIn), solver(solverIn), ev(evIn), E(*demoIn.env),
+        stack(*demoIn.grid.stack), geo(stack.geometry()), w(geo.width), hgt(geo.height), nh(E.headingCount()),
+        nCells(geo.cellCount()), nf(stack.count()), nA(E.actions().size()),
+        nStates(nCells * static_cast<std::size_t>(nh)), res(geo.resolution_m), hf(demoIn.heading.get()),
+        nhf(hf ? hf->count() : 0), goalCell(geo.index(demoIn.goalX, demoIn.goalY)),
+        startState(static_cast<std::size_t>(demoIn.startHeading()) * nCells +
+                   geo.index(demoIn.steps.front().x, demoIn.steps.front().y)) {}
+
+  //! Cell costs (per travel bin with heading features), the per-primitive weights, each action's
+  //! map-independent cost and its centre-line table. False: params too short for the model.
+  bool prepareCosts() {
+    const auto& prims = E.primitives().all();
+    // Cell costs and the per-primitive weights.
+    ws.expU.resize(nCells);
+    ws.cellCost.resize(nCells);
+    for (std::size_t c = 0; c < nCells; ++c) {
+      const double u = rewardExponent(params.data(), stack.features(c), nf);
+      const double e = learnedCostPart(u);  // the gradient's factor; c = modelCellCost(u, c_min)
+      ws.expU[c] = u < kMaxExponent ? e : 0.0;
+      ws.cellCost[c] = model.minStepCost + e;
     }
+    // Heading features: the cell costs per (travel bin, cell).
+    if (hf && params.size() < nf + kPrimitiveTerms + nhf) return false;
+    // Heading terms exp(eta_H) per cell length where psi = 1, outside the exponent like the
+    // primitive terms (positive, so the floors keep the model well posed).
+    headingWeight.assign(nhf, 0.0);
+    headingExp.assign(nhf, 0.0);
+    for (std::size_t f = 0; f < nhf; ++f) {
+      const double u = params[nf + kPrimitiveTerms + f];
+      headingWeight[f] = learnedCostPart(u);
+      headingExp[f] = u < kMaxExponent ? headingWeight[f] : 0.0;
+    }
+    if (hf) {
+      const std::size_t nb = static_cast<std::size_t>(hf->headingCount);
+      ws.cellCostH.resize(nb * nCells);
+      for (std::size_t b = 0; b < nb; ++b)
+        for (std::size_t c = 0; c < nCells; ++c) {
+          double cost = ws.cellCost[c];
+          for (std::size_t f = 0; f < nhf; ++f) cost += headingWeight[f] * static_cast<double>(hf->at(f, static_cast<int>(b), c));
+          ws.cellCostH[b * nCells + c] = cost;
+        }
+    }
+    for (std::size_t j = 0; j < kPrimitiveTerms; ++j) {
+      const double u = params[nf + j];
+      termWeight[j] = learnedCostPart(u);
+      termExp[j] = u < kMaxExponent ? termWeight[j] : 0.0;
+    }
+    // Per action: the part of its cost that does not depend on the map.
+    ws.fixedCost.resize(nA);
+    ws.measures.resize(nA);
+    for (std::size_t ai = 0; ai < nA; ++ai) {
+      ws.measures[ai] = primitiveMeasures(prims[E.action(static_cast<std::uint32_t>(ai)).primitive], res);
+      ws.fixedCost[ai] = primitiveFixedCost(ws.measures[ai], termWeight.data(), model.minTurnInPlaceCost);
+    }
+    // Per centre-line entry: its weight (cell lengths) and its cell's offset in the cost table.
+    std::uint32_t centerEntries = 0;
+    for (std::size_t ai = 0; ai < nA; ++ai) centerEntries = std::max(centerEntries, E.action(static_cast<std::uint32_t>(ai)).centerEnd);
+    ws.centerWeight.resize(centerEntries);
+    ws.centerOffset.resize(centerEntries);
+    for (std::size_t ai = 0; ai < nA; ++ai) {
+      const auto& a = E.action(static_cast<std::uint32_t>(ai));
+      const auto cells = E.centerCells(a);
+      const auto lens = E.centerLengths(a);
+      const auto bins = E.centerTravelBins(a);
+      for (std::size_t k = 0; k < cells.size(); ++k) {
+        ws.centerWeight[a.centerBegin + k] = static_cast<double>(lens[k]) / res;
+        ws.centerOffset[a.centerBegin + k] = static_cast<std::ptrdiff_t>(cells[k].dy) * w + cells[k].dx +
+                                             (hf ? static_cast<std::ptrdiff_t>(bins[k]) * static_cast<std::ptrdiff_t>(nCells) : 0);
+      }
+    }
+    costTable = hf ? ws.cellCostH.data() : ws.cellCost.data();
+    validBits = demo.validity && demo.validity->size() == nCells * E.validityWords() ? demo.validity->data() : nullptr;
+    validWords = E.validityWords();
+    return true;
   }
-  const double* costTable = hf ? ws.cellCostH.data() : ws.cellCost.data();
-  const std::uint64_t* validBits = demo.validity && demo.validity->size() == nCells * E.validityWords() ? demo.validity->data() : nullptr;
-  const std::size_t validWords = E.validityWords();
-  // C(s, a) from cell (x, y) (inside the map); +inf where the planner's action is invalid.
-  const auto edgeCost = [&](int x, int y, std::uint32_t ai) {
+
+  //! C(s, a) from cell (x, y) (inside the map); +inf where the planner's action is invalid.
+  double edgeCost(int x, int y, std::uint32_t ai) const {
     const auto& a = E.action(ai);
     const std::size_t cell = geo.index(x, y);
     if (validBits != nullptr) {
@@ -384,31 +378,12 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     const double* at = costTable + cell;
     for (std::uint32_t k = a.centerBegin; k < a.centerEnd; ++k) c += ws.centerWeight[k] * at[ws.centerOffset[k]];
     return c;
-  };
-  const std::size_t goalCell = geo.index(demo.goalX, demo.goalY);
-  const auto isGoal = [&](std::size_t s) { return s % nCells == goalCell; };
-  const auto decode = [&](std::size_t s, int& x, int& y, int& h) {
-    const std::size_t cell = s % nCells;
-    h = static_cast<int>(s / nCells);
-    x = static_cast<int>(cell % static_cast<std::size_t>(w));
-    y = static_cast<int>(cell / static_cast<std::size_t>(w));
-  };
-  // The states solved for: those whose hard cost from the start through them to the goal is at
-  // most the demonstration's cost + 30 nats (SolverOptions::wholeMap: every state reachable from
-  // the start). Paths through the others weigh < exp(-30) Z(start) each. F + B never decreases
-  // along a path, so both searches stop at the bound exactly.
-  const std::size_t startState =
-      static_cast<std::size_t>(demo.startHeading()) * nCells + geo.index(demo.steps.front().x, demo.steps.front().y);
-  for (const auto& st : demo.steps) ev.pathCost += edgeCost(st.x, st.y, st.action);
-  const double limit = solver.wholeMap ? kInf : ev.pathCost + kRelevantNats;
-  ws.value.assign(nStates, kInf);
-  ws.visits.assign(nStates, 0.0);
-  if (warmStart) {
-    // The earlier evaluation's states, by its W, with that W as the potential.
-    ev.warm = true;
-    ws.order = warm->states;
-    ws.potential = warm->value;
-  } else {
+  }
+
+  //! The states kept, cold: hard values B (Dijkstra backwards from the goal cell, every heading,
+  //! absorbing) and F from the start within `limit`, the tighter bound, sorted by B (the
+  //! potential). False: the start is beyond the bound.
+  bool coldStates(double limit) {
     // Hard values B: Dijkstra backwards from the goal cell (every heading; absorbing).
     ws.hard.assign(nStates, kInf);
     auto& heap = ws.heap;
@@ -450,11 +425,7 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
         }
       }
     }
-    if (!(ws.hard[startState] <= limit)) {
-      ev.status = SolveStatus::Unreachable;
-      ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
-      return failed(ev);
-    }
+    if (!(ws.hard[startState] <= limit)) return false;
     // Hard costs F from the start, over the states within the bound: they are the states kept.
     ws.fromStart.assign(nStates, kInf);
     ws.fromStart[startState] = 0.0;
@@ -499,124 +470,129 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     });
     ws.potential.resize(ws.order.size());
     for (std::size_t r = 0; r < ws.order.size(); ++r) ws.potential[r] = ws.hard[ws.order[r]];
+    return true;
   }
-  const std::size_t n = ws.order.size();
-  ev.states = n;
-  ws.rank.assign(nStates, kNone);
-  for (std::size_t r = 0; r < n; ++r) ws.rank[ws.order[r]] = static_cast<std::uint32_t>(r);
-  if (ws.rank[startState] == kNone) {  // warm: a start outside the earlier states (cold keeps it)
-    if (warmStart) return coldInstead();
-    ev.status = SolveStatus::Unreachable;
-    ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
-    return failed(ev);
-  }
-  ws.rowBegin.assign(n + 1, 0);
-  ws.edgeTo.clear();
-  ws.edgeFrom.clear();
-  ws.edgeIndex.clear();
-  ws.coef.clear();
-  for (std::size_t r = 0; r < n; ++r) {
-    ws.rowBegin[r] = static_cast<std::uint32_t>(ws.edgeTo.size());
-    const std::size_t s = ws.order[r];
-    if (isGoal(s)) continue;
-    int x, y, h;
-    decode(s, x, y, h);
-    const std::size_t cell = s % nCells;
-    for (std::uint32_t ai = E.actionBegin(h); ai < E.actionBegin(h + 1); ++ai) {
-      const auto& a = E.action(ai);
-      const int ex = x + a.dx, ey = y + a.dy;
-      if (ex < 0 || ey < 0 || ex >= w || ey >= hgt) continue;
-      const std::size_t t = static_cast<std::size_t>(a.endHeading) * nCells + geo.index(ex, ey);
-      if (ws.rank[t] == kNone) continue;
-      const double c = edgeCost(x, y, ai);
-      if (!std::isfinite(c)) continue;
-      ws.edgeTo.push_back(ws.rank[t]);
-      ws.edgeFrom.push_back(static_cast<std::uint32_t>(r));
-      ws.edgeIndex.push_back(static_cast<std::uint32_t>(cell * nA + ai));
-      ws.coef.push_back(std::exp(ws.potential[r] - ws.potential[ws.rank[t]] - c));
+
+  //! The edges among the kept states by rank, with their coefficients exp(P(s) - P(t) - C).
+  void buildEdges() {
+    const std::size_t n = ws.order.size();
+    ws.rowBegin.assign(n + 1, 0);
+    ws.edgeTo.clear();
+    ws.edgeFrom.clear();
+    ws.edgeIndex.clear();
+    ws.coef.clear();
+    for (std::size_t r = 0; r < n; ++r) {
+      ws.rowBegin[r] = static_cast<std::uint32_t>(ws.edgeTo.size());
+      const std::size_t s = ws.order[r];
+      if (isGoal(s)) continue;
+      int x, y, h;
+      decode(s, x, y, h);
+      const std::size_t cell = s % nCells;
+      for (std::uint32_t ai = E.actionBegin(h); ai < E.actionBegin(h + 1); ++ai) {
+        const auto& a = E.action(ai);
+        const int ex = x + a.dx, ey = y + a.dy;
+        if (ex < 0 || ey < 0 || ex >= w || ey >= hgt) continue;
+        const std::size_t t = static_cast<std::size_t>(a.endHeading) * nCells + geo.index(ex, ey);
+        if (ws.rank[t] == kNone) continue;
+        const double c = edgeCost(x, y, ai);
+        if (!std::isfinite(c)) continue;
+        ws.edgeTo.push_back(ws.rank[t]);
+        ws.edgeFrom.push_back(static_cast<std::uint32_t>(r));
+        ws.edgeIndex.push_back(static_cast<std::uint32_t>(cell * nA + ai));
+        ws.coef.push_back(std::exp(ws.potential[r] - ws.potential[ws.rank[t]] - c));
+      }
     }
+    ws.rowBegin[n] = static_cast<std::uint32_t>(ws.edgeTo.size());
   }
-  ws.rowBegin[n] = static_cast<std::uint32_t>(ws.edgeTo.size());
-  // A pass limit or deadline that is reached is reported (LL NaN), never used.
-  const auto outOfPasses = [&](int sweep, int& passes) {
+
+  //! A pass limit or deadline that is reached is reported (LL NaN), never used.
+  bool outOfPasses(int sweep, int& passes) {
     if (sweep <= solver.maxSweeps && core::StopCondition::Clock::now() <= solver.deadline) return false;
     ev.status = sweep > solver.maxSweeps ? SolveStatus::NotConverged : SolveStatus::Aborted;
     ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
     passes = sweep - 1;
     return true;
-  };
-  // Backward: y = exp(B - W) by Gauss-Seidel in rank order from y = 1.
-  ws.scaled.assign(n, 1.0);
-  for (int sweep = 1;; ++sweep) {
-    if (outOfPasses(sweep, ev.backwardSweeps)) return failed(ev);
-    // The largest and smallest v / y of the pass: its change is the larger of their logs' sizes,
-    // two logs per pass (cold, y only grows: the smallest stays 1).
-    double up = 1.0, down = 1.0;
+  }
+
+  Step backward(bool warmStart) {
+    const std::size_t n = ws.order.size();
+    // Backward: y = exp(B - W) by Gauss-Seidel in rank order from y = 1.
+    ws.scaled.assign(n, 1.0);
+    for (int sweep = 1;; ++sweep) {
+      if (outOfPasses(sweep, ev.backwardSweeps)) return Step::Failed;
+      // The largest and smallest v / y of the pass: its change is the larger of their logs' sizes,
+      // two logs per pass (cold, y only grows: the smallest stays 1).
+      double up = 1.0, down = 1.0;
+      for (std::size_t r = 0; r < n; ++r) {
+        const std::uint32_t b = ws.rowBegin[r], e = ws.rowBegin[r + 1];
+        if (b == e) continue;
+        double v = 0.0;
+        for (std::uint32_t k = b; k < e; ++k) v += ws.coef[k] * ws.scaled[ws.edgeTo[k]];
+        const double q = v / ws.scaled[r];
+        up = std::max(up, q);
+        down = std::min(down, q);
+        ws.scaled[r] = v;
+      }
+      const double change = std::max(std::log(up), -std::log(down));
+      ev.backwardSweeps = sweep;
+      if (warmStart && !std::isfinite(change)) return Step::ColdInstead;  // y under- or overflowed
+      const double ys = ws.scaled[ws.rank[startState]];
+      if (!(ys < solver.scaledLimit) || !(ys > 1.0 / solver.scaledLimit)) {
+        if (warmStart) return Step::ColdInstead;  // W moved too far from the potential for y
+        ev.status = SolveStatus::NotConverged;
+        ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+        return Step::Failed;
+      }
+      if (change < solver.tolerance) break;
+    }
+    if (warmStart)
+      for (std::size_t r = 0; r < n; ++r)
+        if (!(ws.scaled[r] > 0.0) || !std::isfinite(ws.scaled[r])) return Step::ColdInstead;
+    for (std::size_t r = 0; r < n; ++r) ws.value[ws.order[r]] = ws.potential[r] - std::log(ws.scaled[r]);
+    return Step::Next;
+  }
+
+  Step forward(bool warmStart, const LatticeWarmStart* warm) {
+    const std::size_t n = ws.order.size();
+    // Forward: G = D / y solves G(t) = [t = start] / y(t) + sum_{edges s -> t} G(s) coef, by
+    // Gauss-Seidel in decreasing rank order (the mass flows towards the goal), pushed along the
+    // rows' own edges instead of pulled through a transposed copy: acc(t) collects G(s) coef from
+    // the sources before t in the pass, and from those after it in the pass before; t takes it when
+    // its turn comes, so each pass is exactly a Gauss-Seidel pass of the transposed system.
+    const std::uint32_t startRank = ws.rank[startState];
+    ws.flow.assign(n, 0.0);
+    ws.acc.assign(n, 0.0);
+    if (warmStart) {
+      // G from the earlier D (same ranks); the sources after t in the order reach t from it.
+      for (std::size_t r = 0; r < n; ++r) ws.flow[r] = warm->visits[r] / ws.scaled[r];
+      for (std::size_t r = 0; r < n; ++r)
+        for (std::uint32_t k = ws.rowBegin[r]; k < ws.rowBegin[r + 1]; ++k)
+          if (ws.edgeTo[k] > r) ws.acc[ws.edgeTo[k]] += ws.flow[r] * ws.coef[k];
+    }
+    for (int sweep = 1;; ++sweep) {
+      if (outOfPasses(sweep, ev.forwardSweeps)) return Step::Failed;
+      double change = 0.0;
+      for (std::size_t r = n; r-- > 0;) {
+        const double g = (r == startRank ? 1.0 / ws.scaled[r] : 0.0) + ws.acc[r];
+        ws.acc[r] = 0.0;
+        change = std::max(change, std::fabs(g - ws.flow[r]) * ws.scaled[r]);
+        ws.flow[r] = g;
+        for (std::uint32_t k = ws.rowBegin[r]; k < ws.rowBegin[r + 1]; ++k) ws.acc[ws.edgeTo[k]] += g * ws.coef[k];
+      }
+      ev.forwardSweeps = sweep;
+      if (change < solver.tolerance) break;
+    }
     for (std::size_t r = 0; r < n; ++r) {
-      const std::uint32_t b = ws.rowBegin[r], e = ws.rowBegin[r + 1];
-      if (b == e) continue;
-      double v = 0.0;
-      for (std::uint32_t k = b; k < e; ++k) v += ws.coef[k] * ws.scaled[ws.edgeTo[k]];
-      const double q = v / ws.scaled[r];
-      up = std::max(up, q);
-      down = std::min(down, q);
-      ws.scaled[r] = v;
+      ws.visits[ws.order[r]] = ws.flow[r] * ws.scaled[r];
+      if (isGoal(ws.order[r])) ev.absorbed += ws.visits[ws.order[r]];
     }
-    const double change = std::max(std::log(up), -std::log(down));
-    ev.backwardSweeps = sweep;
-    if (warmStart && !std::isfinite(change)) return coldInstead();  // y under- or overflowed
-    const double ys = ws.scaled[ws.rank[startState]];
-    if (!(ys < solver.scaledLimit) || !(ys > 1.0 / solver.scaledLimit)) {
-      if (warmStart) return coldInstead();  // W moved too far from the potential for y
-      ev.status = SolveStatus::NotConverged;
-      ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
-      return failed(ev);
-    }
-    if (change < solver.tolerance) break;
+    return Step::Next;
   }
-  if (warmStart)
-    for (std::size_t r = 0; r < n; ++r)
-      if (!(ws.scaled[r] > 0.0) || !std::isfinite(ws.scaled[r])) return coldInstead();
-  for (std::size_t r = 0; r < n; ++r) ws.value[ws.order[r]] = ws.potential[r] - std::log(ws.scaled[r]);
-  // Forward: G = D / y solves G(t) = [t = start] / y(t) + sum_{edges s -> t} G(s) coef, by
-  // Gauss-Seidel in decreasing rank order (the mass flows towards the goal), pushed along the
-  // rows' own edges instead of pulled through a transposed copy: acc(t) collects G(s) coef from
-  // the sources before t in the pass, and from those after it in the pass before; t takes it when
-  // its turn comes, so each pass is exactly a Gauss-Seidel pass of the transposed system.
-  const std::uint32_t startRank = ws.rank[startState];
-  ws.flow.assign(n, 0.0);
-  ws.acc.assign(n, 0.0);
-  if (warmStart) {
-    // G from the earlier D (same ranks); the sources after t in the order reach t from it.
-    for (std::size_t r = 0; r < n; ++r) ws.flow[r] = warm->visits[r] / ws.scaled[r];
-    for (std::size_t r = 0; r < n; ++r)
-      for (std::uint32_t k = ws.rowBegin[r]; k < ws.rowBegin[r + 1]; ++k)
-        if (ws.edgeTo[k] > r) ws.acc[ws.edgeTo[k]] += ws.flow[r] * ws.coef[k];
-  }
-  for (int sweep = 1;; ++sweep) {
-    if (outOfPasses(sweep, ev.forwardSweeps)) return failed(ev);
-    double change = 0.0;
-    for (std::size_t r = n; r-- > 0;) {
-      const double g = (r == startRank ? 1.0 / ws.scaled[r] : 0.0) + ws.acc[r];
-      ws.acc[r] = 0.0;
-      change = std::max(change, std::fabs(g - ws.flow[r]) * ws.scaled[r]);
-      ws.flow[r] = g;
-      for (std::uint32_t k = ws.rowBegin[r]; k < ws.rowBegin[r + 1]; ++k) ws.acc[ws.edgeTo[k]] += g * ws.coef[k];
-    }
-    ev.forwardSweeps = sweep;
-    if (change < solver.tolerance) break;
-  }
-  for (std::size_t r = 0; r < n; ++r) {
-    ws.visits[ws.order[r]] = ws.flow[r] * ws.scaled[r];
-    if (isGoal(ws.order[r])) ev.absorbed += ws.visits[ws.order[r]];
-  }
-  ev.softValue = ws.value[startState];
-  ev.logLikelihood = ev.softValue - ev.pathCost;
-  if (!std::isfinite(ev.logLikelihood)) {
-    ev.status = SolveStatus::NotConverged;
-    return failed(ev);
-  }
-  if (warm != nullptr) {
+
+  //! The states by their new W, with W and D, for the next evaluation.
+  void saveWarmStart(LatticeWarmStart& warmOut, bool warmStart) const {
+    LatticeWarmStart* warm = &warmOut;
+    const std::size_t n = ws.order.size();
     // The states by their new W, with W and D, for the next evaluation.
     ws.byValue.resize(n);
     for (std::uint32_t r = 0; r < n; ++r) ws.byValue[r] = r;
@@ -635,43 +611,142 @@ LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params
     }
     warm->age = warmStart ? warm->age + 1 : 0;
   }
-  if (gradient == nullptr) return ev;
-  // Gradient: expected minus demonstrated dC/dparameter.
-  const std::size_t nBins = hf ? static_cast<std::size_t>(hf->headingCount) : 1;
-  ws.cellEntries.assign(nBins * nCells, 0.0);  // per (bin, cell) with heading features
-  std::array<double, kPrimitiveTerms> termGrad{};
-  const auto addAction = [&](std::size_t cell, std::uint32_t ai, double count) {
-    const auto& a = E.action(ai);
-    const auto cells = E.centerCells(a);
-    const auto lens = E.centerLengths(a);
-    const auto bins = E.centerTravelBins(a);
-    const int x = static_cast<int>(cell % static_cast<std::size_t>(w)), y = static_cast<int>(cell / static_cast<std::size_t>(w));
-    for (std::size_t k = 0; k < cells.size(); ++k)
-      ws.cellEntries[(hf ? bins[k] * nCells : 0) + geo.index(x + cells[k].dx, y + cells[k].dy)] +=
-          count * static_cast<double>(lens[k]) / res;
-    const auto& m = ws.measures[ai];
-    for (std::size_t j = 0; j < kPrimitiveTerms; ++j) termGrad[j] += count * termExp[j] * m[j];
-  };
-  for (std::size_t k = 0; k < ws.edgeTo.size(); ++k) {
-    const double count = ws.flow[ws.edgeFrom[k]] * ws.coef[k] * ws.scaled[ws.edgeTo[k]];
-    if (count == 0.0) continue;
-    addAction(ws.edgeIndex[k] / nA, static_cast<std::uint32_t>(ws.edgeIndex[k] % nA), count);
-  }
-  for (const auto& st : demo.steps) addAction(geo.index(st.x, st.y), st.action, -1.0);
-  auto& g = *gradient;
-  for (std::size_t b = 0; b < nBins; ++b)
-    for (std::size_t c = 0; c < nCells; ++c) {
-      const std::size_t i = b * nCells + c;
-      const double entries = ws.cellEntries[i];
-      if (entries == 0.0) continue;
-      for (std::size_t f = 0; f < nhf; ++f)
-        g[nf + kPrimitiveTerms + f] += entries * headingExp[f] * static_cast<double>(hf->at(f, static_cast<int>(b), c));
-      const double m = entries * ws.expU[c];
-      if (m == 0.0) continue;
-      const float* phi = stack.features(c);
-      for (std::size_t f = 0; f < nf; ++f) g[f] += m * static_cast<double>(phi[f]);
+
+  //! Adds expected minus demonstrated dC/dparameter to g.
+  void gradient(std::vector<double>& g) {
+    // Gradient: expected minus demonstrated dC/dparameter.
+    const std::size_t nBins = hf ? static_cast<std::size_t>(hf->headingCount) : 1;
+    ws.cellEntries.assign(nBins * nCells, 0.0);  // per (bin, cell) with heading features
+    std::array<double, kPrimitiveTerms> termGrad{};
+    const auto addAction = [&](std::size_t cell, std::uint32_t ai, double count) {
+      const auto& a = E.action(ai);
+      const auto cells = E.centerCells(a);
+      const auto lens = E.centerLengths(a);
+      const auto bins = E.centerTravelBins(a);
+      const int x = static_cast<int>(cell % static_cast<std::size_t>(w)), y = static_cast<int>(cell / static_cast<std::size_t>(w));
+      for (std::size_t k = 0; k < cells.size(); ++k)
+        ws.cellEntries[(hf ? bins[k] * nCells : 0) + geo.index(x + cells[k].dx, y + cells[k].dy)] +=
+            count * static_cast<double>(lens[k]) / res;
+      const auto& m = ws.measures[ai];
+      for (std::size_t j = 0; j < kPrimitiveTerms; ++j) termGrad[j] += count * termExp[j] * m[j];
+    };
+    for (std::size_t k = 0; k < ws.edgeTo.size(); ++k) {
+      const double count = ws.flow[ws.edgeFrom[k]] * ws.coef[k] * ws.scaled[ws.edgeTo[k]];
+      if (count == 0.0) continue;
+      addAction(ws.edgeIndex[k] / nA, static_cast<std::uint32_t>(ws.edgeIndex[k] % nA), count);
     }
-  for (std::size_t j = 0; j < kPrimitiveTerms; ++j) g[nf + j] += termGrad[j];
+    for (const auto& st : demo.steps) addAction(geo.index(st.x, st.y), st.action, -1.0);
+    for (std::size_t b = 0; b < nBins; ++b)
+      for (std::size_t c = 0; c < nCells; ++c) {
+        const std::size_t i = b * nCells + c;
+        const double entries = ws.cellEntries[i];
+        if (entries == 0.0) continue;
+        for (std::size_t f = 0; f < nhf; ++f)
+          g[nf + kPrimitiveTerms + f] += entries * headingExp[f] * static_cast<double>(hf->at(f, static_cast<int>(b), c));
+        const double m = entries * ws.expU[c];
+        if (m == 0.0) continue;
+        const float* phi = stack.features(c);
+        for (std::size_t f = 0; f < nf; ++f) g[f] += m * static_cast<double>(phi[f]);
+      }
+    for (std::size_t j = 0; j < kPrimitiveTerms; ++j) g[nf + j] += termGrad[j];
+  }
+
+  bool isGoal(std::size_t s) const { return s % nCells == goalCell; }
+  void decode(std::size_t s, int& x, int& y, int& h) const {
+    const std::size_t cell = s % nCells;
+    h = static_cast<int>(s / nCells);
+    x = static_cast<int>(cell % static_cast<std::size_t>(w));
+    y = static_cast<int>(cell / static_cast<std::size_t>(w));
+  }
+
+  const std::vector<double>& params;
+  const LatticeDemonstration& demo;
+  LatticeWorkspace& ws;
+  const LatticeModelOptions& model;
+  const SolverOptions& solver;
+  LatticeEvaluation& ev;
+  const lattice::LatticeEnvironment& E;
+  const perception::FeatureStack& stack;
+  const core::GridGeometry& geo;
+  const int w, hgt, nh;
+  const std::size_t nCells, nf, nA, nStates;
+  const double res;
+  const HeadingFeatures* hf;
+  const std::size_t nhf;
+  const std::size_t goalCell, startState;
+  std::vector<double> headingWeight, headingExp;  //!< exp(eta_H) per heading feature; 0 where clamped
+  std::array<double, kPrimitiveTerms> termWeight{}, termExp{};
+  const double* costTable = nullptr;
+  const std::uint64_t* validBits = nullptr;
+  std::size_t validWords = 0;
+};
+
+}  // namespace
+
+LatticeEvaluation evaluateLatticeDemonstration(const std::vector<double>& params, const LatticeDemonstration& demo,
+                                               LatticeWorkspace& ws, const LatticeModelOptions& model,
+                                               const SolverOptions& solver, std::vector<double>* gradient,
+                                               LatticeWarmStart* warm) {
+  LatticeEvaluation ev;
+  // A warm start is used when it has states and is not due for a cold refresh.
+  const bool warmStart = warm != nullptr && !warm->states.empty() && warm->age < kWarmRefresh &&
+                         warm->value.size() == warm->states.size() && warm->visits.size() == warm->states.size();
+  const auto coldInstead = [&] {
+    warm->clear();
+    return evaluateLatticeDemonstration(params, demo, ws, model, solver, gradient, warm);
+  };
+  const auto failed = [&](LatticeEvaluation e) {
+    if (warm != nullptr) warm->clear();
+    return e;
+  };
+  LatticeSolve S(params, demo, ws, model, solver, ev);
+  if (!S.prepareCosts()) {
+    ev.status = SolveStatus::NotConverged;
+    ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+    return failed(ev);
+  }
+  // The states solved for: those whose hard cost from the start through them to the goal is at
+  // most the demonstration's cost + 30 nats (SolverOptions::wholeMap: every state reachable from
+  // the start). Paths through the others weigh < exp(-30) Z(start) each. F + B never decreases
+  // along a path, so both searches stop at the bound exactly.
+  for (const auto& st : demo.steps) ev.pathCost += S.edgeCost(st.x, st.y, st.action);
+  const double limit = solver.wholeMap ? kInf : ev.pathCost + kRelevantNats;
+  ws.value.assign(S.nStates, kInf);
+  ws.visits.assign(S.nStates, 0.0);
+  if (warmStart) {
+    // The earlier evaluation's states, by its W, with that W as the potential.
+    ev.warm = true;
+    ws.order = warm->states;
+    ws.potential = warm->value;
+  } else if (!S.coldStates(limit)) {
+    ev.status = SolveStatus::Unreachable;
+    ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+    return failed(ev);
+  }
+  const std::size_t n = ws.order.size();
+  ev.states = n;
+  ws.rank.assign(S.nStates, kNone);
+  for (std::size_t r = 0; r < n; ++r) ws.rank[ws.order[r]] = static_cast<std::uint32_t>(r);
+  if (ws.rank[S.startState] == kNone) {  // warm: a start outside the earlier states (cold keeps it)
+    if (warmStart) return coldInstead();
+    ev.status = SolveStatus::Unreachable;
+    ev.logLikelihood = std::numeric_limits<double>::quiet_NaN();
+    return failed(ev);
+  }
+  S.buildEdges();
+  using Step = LatticeSolve::Step;
+  if (const Step step = S.backward(warmStart); step != Step::Next)
+    return step == Step::ColdInstead ? coldInstead() : failed(ev);
+  if (const Step step = S.forward(warmStart, warm); step != Step::Next)
+    return step == Step::ColdInstead ? coldInstead() : failed(ev);
+  ev.softValue = ws.value[S.startState];
+  ev.logLikelihood = ev.softValue - ev.pathCost;
+  if (!std::isfinite(ev.logLikelihood)) {
+    ev.status = SolveStatus::NotConverged;
+    return failed(ev);
+  }
+  if (warm != nullptr) S.saveWarmStart(*warm, warmStart);
+  if (gradient != nullptr) S.gradient(*gradient);
   return ev;
 }
 
