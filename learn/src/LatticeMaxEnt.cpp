@@ -120,16 +120,14 @@ core::Expected<LatticeDemonstration> makeLatticeDemonstration(
   return projectDemonstration(std::move(*gridDemo), trajectory, std::move(primitives), footprint, options, model);
 }
 
-core::Expected<LatticeDemonstration> projectDemonstration(Demonstration gridDemo, const core::Trajectory& trajectory,
-                                                          primitives::MotionPrimitiveSetPtr primitives,
-                                                          const core::Polygon& footprint,
-                                                          const LatticeProjectionOptions& options,
-                                                          const LatticeModelOptions& model) {
-  const std::string name = gridDemo.name;
-  if (!primitives) return core::makeError("demonstration " + name + ": no motion primitives");
-  const auto stack = gridDemo.stack;
-  const auto& geo = stack->geometry();
+namespace {
+
+//! What projectDemonstration refuses before it starts, with why.
+core::Status checkProjection(const std::string& name, const primitives::MotionPrimitiveSetPtr& primitives,
+                             const core::GridGeometry& geo, const LatticeProjectionOptions& options,
+                             const LatticeModelOptions& model, double band, double maxFit) {
   const double res = geo.resolution_m;
+  if (!primitives) return core::makeError("demonstration " + name + ": no motion primitives");
   if (std::fabs(primitives->resolution() - res) > 1e-9 * res)
     return core::makeError("demonstration " + name + ": the motion primitives are for " +
                            core::formatG(primitives->resolution()) + " m cells, the feature stack has " +
@@ -142,40 +140,23 @@ core::Expected<LatticeDemonstration> projectDemonstration(Demonstration gridDemo
                            " and min turn-in-place cost " + core::formatG(model.minTurnInPlaceCost) +
                            " nats/rad the primitives' floor costs sum to " + core::formatG(rowSum) +
                            " (sum of exp(-cost) from one heading; expected < 1, or the soft values diverge)");
-  const double band = options.band_m > 0.0 ? options.band_m : 3.0 * res;
-  const double maxFit = options.maxFitError_m > 0.0 ? options.maxFitError_m : 1.5 * res;
   if (!std::isfinite(band) || !std::isfinite(maxFit) || !std::isfinite(options.headingWeight) || options.headingWeight < 0.0)
     return core::makeError("demonstration " + name + ": the projection's band, fit bound and heading weight must be finite");
-  LatticeDemonstration out;
-  if (!model.headingFeatures.empty()) {
-    auto hf = computeHeadingFeatures(*stack, model.headingFeatures, primitives->headings());
-    if (!hf) return core::makeError("demonstration " + name + ": " + hf.error().message);
-    out.heading = std::make_shared<const HeadingFeatures>(std::move(*hf));
-  }
-  out.grid = std::move(gridDemo);
-  const int w = geo.width, hgt = geo.height;
-  auto passGrid = std::make_shared<core::CostGrid>(geo, 0.0f);
-  for (std::size_t i = 0; i < passGrid->size(); ++i)
-    if (!out.grid.passable[i]) (*passGrid)[i] = std::numeric_limits<float>::infinity();
-  auto env = lattice::LatticeEnvironment::create(passGrid, primitives, footprint, lattice::CostMode::integralMode());
-  if (!env) return core::makeError("demonstration " + name + ": " + env.error().message);
-  out.env = std::make_shared<const lattice::LatticeEnvironment>(std::move(*env));
-  out.validity = std::make_shared<const std::vector<std::uint64_t>>(out.env->actionValidity());
-  const auto& E = *out.env;
+  return core::Ok{};
+}
 
-  // The trajectory up to its first visit of the goal cell (as the grid demonstration cuts it).
-  const core::CellIndex goal = out.grid.goal();
-  out.goalX = goal.x;
-  out.goalY = goal.y;
-  std::vector<core::Pose2> line;
-  for (const auto& p : trajectory.poses) {
-    line.push_back(p);
-    const auto c = geo.worldToCell({p.x, p.y});
-    if (c && c->x == goal.x && c->y == goal.y) break;
-  }
-  // Distance of every cell centre near the trajectory to it, and the trajectory's heading there.
+//! Per cell near the trajectory (within `band` and a cell): the distance of its centre to the
+//! trajectory, and the trajectory's heading at the nearest segment; +inf elsewhere.
+struct Corridor {
+  std::vector<double> dist, yaw;
+};
+Corridor corridorAround(const std::vector<core::Pose2>& line, const core::GridGeometry& geo, double band) {
+  const double res = geo.resolution_m;
+  const int w = geo.width, hgt = geo.height;
   const int reach = static_cast<int>(std::ceil(band / res)) + 1;
-  std::vector<double> dist(geo.cellCount(), kInf), yaw(geo.cellCount(), 0.0);
+  Corridor out{std::vector<double>(geo.cellCount(), kInf), std::vector<double>(geo.cellCount(), 0.0)};
+  auto& dist = out.dist;
+  auto& yaw = out.yaw;
   for (std::size_t i = 0; i < line.size(); ++i) {
     const core::Pose2& a = line[i];
     const core::Pose2& b = line[std::min(i + 1, line.size() - 1)];
@@ -193,10 +174,21 @@ core::Expected<LatticeDemonstration> projectDemonstration(Demonstration gridDemo
         }
       }
   }
-  // Cheapest chain within the band (Dijkstra over the lattice's states).
+  return out;
+}
+
+//! The cheapest chain of the lattice's actions from the start state to the goal cell whose centre
+//! cells stay in the corridor (Dijkstra over the lattice's states), as steps; empty: none.
+std::vector<LatticeDemonstration::Step> cheapestChain(const lattice::LatticeEnvironment& E, const Corridor& corridor,
+                                                      core::CellIndex start, int startH, core::CellIndex goal,
+                                                      double band, double headingWeight) {
+  const auto& geo = E.grid().geometry();
+  const double res = geo.resolution_m;
+  const int w = geo.width, hgt = geo.height;
+  const auto& primitives = E.primitives();
+  const auto& dist = corridor.dist;
+  const auto& yaw = corridor.yaw;
   const int nh = E.headingCount();
-  const core::CellIndex start = out.grid.start();
-  const int startH = primitives->headings().nearestBin(line.front().theta);
   const std::size_t nStates = static_cast<std::size_t>(w) * static_cast<std::size_t>(hgt) * static_cast<std::size_t>(nh);
   std::vector<double> best(nStates, kInf);
   std::vector<std::uint32_t> parentAction(nStates, kNone);
@@ -234,8 +226,8 @@ core::Expected<LatticeDemonstration> projectDemonstration(Demonstration gridDemo
       const int ex = x + a.dx, ey = y + a.dy;
       const std::size_t endIdx = geo.index(ex, ey);
       if (!inBand || !(dist[endIdx] <= band)) continue;
-      const double dh = core::normalizeAngle(primitives->headings().angle(a.endHeading) - yaw[endIdx]);
-      c += options.headingWeight * dh * dh + 0.1 * inPlaceTurn(primitives->all()[a.primitive]);
+      const double dh = core::normalizeAngle(primitives.headings().angle(a.endHeading) - yaw[endIdx]);
+      c += headingWeight * dh * dh + 0.1 * inPlaceTurn(primitives.all()[a.primitive]);
       const std::size_t t = stateIndex(ex, ey, a.endHeading, w, hgt);
       if (d + c < best[t]) {
         best[t] = d + c;
@@ -245,20 +237,68 @@ core::Expected<LatticeDemonstration> projectDemonstration(Demonstration gridDemo
       }
     }
   }
-  if (reached == kNone)
+  std::vector<LatticeDemonstration::Step> steps;
+  if (reached == kNone) return steps;
+  for (std::size_t s = reached; s != s0;) {
+    const std::size_t p = parentState[s];
+    steps.push_back({static_cast<int>(p % static_cast<std::size_t>(w)),
+                         static_cast<int>((p / static_cast<std::size_t>(w)) % static_cast<std::size_t>(hgt)),
+                         parentAction[s]});
+    s = p;
+  }
+  std::reverse(steps.begin(), steps.end());
+  return steps;
+}
+
+}  // namespace
+
+core::Expected<LatticeDemonstration> projectDemonstration(Demonstration gridDemo, const core::Trajectory& trajectory,
+                                                          primitives::MotionPrimitiveSetPtr primitives,
+                                                          const core::Polygon& footprint,
+                                                          const LatticeProjectionOptions& options,
+                                                          const LatticeModelOptions& model) {
+  const std::string name = gridDemo.name;
+  const auto stack = gridDemo.stack;
+  const auto& geo = stack->geometry();
+  const double res = geo.resolution_m;
+  const double band = options.band_m > 0.0 ? options.band_m : 3.0 * res;
+  const double maxFit = options.maxFitError_m > 0.0 ? options.maxFitError_m : 1.5 * res;
+  if (auto ok = checkProjection(name, primitives, geo, options, model, band, maxFit); !ok) return ok.error();
+  LatticeDemonstration out;
+  if (!model.headingFeatures.empty()) {
+    auto hf = computeHeadingFeatures(*stack, model.headingFeatures, primitives->headings());
+    if (!hf) return core::makeError("demonstration " + name + ": " + hf.error().message);
+    out.heading = std::make_shared<const HeadingFeatures>(std::move(*hf));
+  }
+  out.grid = std::move(gridDemo);
+  auto passGrid = std::make_shared<core::CostGrid>(geo, 0.0f);
+  for (std::size_t i = 0; i < passGrid->size(); ++i)
+    if (!out.grid.passable[i]) (*passGrid)[i] = std::numeric_limits<float>::infinity();
+  auto env = lattice::LatticeEnvironment::create(passGrid, primitives, footprint, lattice::CostMode::integralMode());
+  if (!env) return core::makeError("demonstration " + name + ": " + env.error().message);
+  out.env = std::make_shared<const lattice::LatticeEnvironment>(std::move(*env));
+  out.validity = std::make_shared<const std::vector<std::uint64_t>>(out.env->actionValidity());
+  const auto& E = *out.env;
+
+  // The trajectory up to its first visit of the goal cell (as the grid demonstration cuts it).
+  const core::CellIndex goal = out.grid.goal();
+  out.goalX = goal.x;
+  out.goalY = goal.y;
+  std::vector<core::Pose2> line;
+  for (const auto& p : trajectory.poses) {
+    line.push_back(p);
+    const auto c = geo.worldToCell({p.x, p.y});
+    if (c && c->x == goal.x && c->y == goal.y) break;
+  }
+  const core::CellIndex start = out.grid.start();
+  out.steps = cheapestChain(E, corridorAround(line, geo, band), start,
+                            primitives->headings().nearestBin(line.front().theta), goal, band, options.headingWeight);
+  if (out.steps.empty())
     return core::makeError("demonstration " + name + ": no chain of the motion primitives (" + primitives->source +
                            ") stays within " + core::formatG(band) + " m of the trajectory from cell (" +
                            std::to_string(start.x) + ", " + std::to_string(start.y) + ") to the goal cell (" +
                            std::to_string(goal.x) + ", " + std::to_string(goal.y) +
                            ") (a wider band, or primitives that can follow it)");
-  for (std::size_t s = reached; s != s0;) {
-    const std::size_t p = parentState[s];
-    out.steps.push_back({static_cast<int>(p % static_cast<std::size_t>(w)),
-                         static_cast<int>((p / static_cast<std::size_t>(w)) % static_cast<std::size_t>(hgt)),
-                         parentAction[s]});
-    s = p;
-  }
-  std::reverse(out.steps.begin(), out.steps.end());
   // The fit, both resampled at a quarter cell (the trajectory's poses may be far apart).
   const auto chain = out.poses();
   const auto points = [](const std::vector<core::Pose2>& poses) {
