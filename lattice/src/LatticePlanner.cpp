@@ -185,21 +185,25 @@ PlanResult LatticePlanner::plan(const core::Pose2& start, const core::Pose2& goa
   return plan(*s, *g, params, stop);
 }
 
-PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& goal, const PlannerParams& params,
-                                core::StopCondition stop) const {
-  PlanResult result;
-  const auto& geo = env_.geometry();
-  const int nh = env_.headingCount();
-  auto stateText = [](const LatticeState& st) {
-    return "cell (" + std::to_string(st.x) + ", " + std::to_string(st.y) + ") heading " + std::to_string(st.heading);
-  };
+namespace {
+
+std::string stateText(const LatticeState& st) {
+  return "cell (" + std::to_string(st.x) + ", " + std::to_string(st.y) + ") heading " + std::to_string(st.heading);
+}
+
+//! What plan() refuses before searching: poses off the lattice, bad parameters, a start in
+//! collision. False with the result's status and message set.
+bool checkRequest(const LatticeEnvironment& env, const LatticeState& start, const LatticeState& goal,
+                  const PlannerParams& params, PlanResult& result) {
+  const auto& geo = env.geometry();
+  const int nh = env.headingCount();
   for (const auto* st : {&start, &goal}) {
     if (!geo.contains(st->x, st->y) || st->heading < 0 || st->heading >= nh) {
       result.status = PlannerStatus::InvalidInput;
       result.message = std::string(st == &start ? "start " : "goal ") + stateText(*st) + " is outside the lattice (" +
                        std::to_string(geo.width) + " x " + std::to_string(geo.height) + " cells, " + std::to_string(nh) +
                        " headings)";
-      return result;
+      return false;
     }
   }
   if (!(params.epsilon >= 1.0) || !(params.finalEpsilon >= 1.0) || !(params.epsilonStep > 0) ||
@@ -207,31 +211,45 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
     result.status = PlannerStatus::InvalidInput;
     result.message = "planner parameters: epsilon and final epsilon must be >= 1, epsilon step > 0, tolerances and "
                      "time limit >= 0";
-    return result;
+    return false;
   }
   if (params.backward && (params.goalTolerance_m > 0 || params.goalHeadingTolerance_rad > 0 || params.allowApproximate)) {
     result.status = PlannerStatus::InvalidInput;
     result.message = "planner parameters: backward search needs an exact goal (goal tolerances 0) and no approximate plans";
-    return result;
+    return false;
   }
-  if (!env_.stateValid(start.x, start.y, start.heading)) {
+  if (!env.stateValid(start.x, start.y, start.heading)) {
     result.status = PlannerStatus::StartInCollision;
     result.message = "start " + stateText(start) + " is in collision";
-    return result;
+    return false;
   }
-  // Goal region: cells within the tolerance of the goal cell, headings within the tolerance.
+  return true;
+}
+
+//! The goal region: cells within the tolerance of the goal cell, headings within the tolerance.
+struct GoalRegion {
+  double radiusCells = 0.0;
+  std::vector<std::uint8_t> headings;  //!< per heading bin: in the region
+  std::vector<std::uint32_t> cells;    //!< cell indices
+  bool anyValid = false;               //!< some state of the region is collision-free
+};
+GoalRegion goalRegion(const LatticeEnvironment& env, const LatticeState& goal, const PlannerParams& params) {
+  const auto& geo = env.geometry();
+  const int nh = env.headingCount();
+  GoalRegion g;
   const double res = geo.resolution_m;
   // A tolerance beyond the map's diagonal takes in every cell, as the diagonal does (and keeps
   // the cell arithmetic below in range).
-  const double radiusCells = std::min(params.goalTolerance_m / res, std::hypot(geo.width, geo.height) + 1.0);
-  const auto& headings = env_.primitives().headings();
-  std::vector<std::uint8_t> goalHeadings(static_cast<std::size_t>(nh), 0);
+  const double radiusCells = g.radiusCells = std::min(params.goalTolerance_m / res, std::hypot(geo.width, geo.height) + 1.0);
+  const auto& headings = env.primitives().headings();
+  auto& goalHeadings = g.headings;
+  goalHeadings.assign(static_cast<std::size_t>(nh), 0);
   for (int h = 0; h < nh; ++h)
     goalHeadings[static_cast<std::size_t>(h)] =
         h == goal.heading ||
         core::angleDistance(headings.angle(h), headings.angle(goal.heading)) <= params.goalHeadingTolerance_rad + 1e-12;
-  std::vector<std::uint32_t> goalCells;
-  bool anyGoalValid = false;
+  auto& goalCells = g.cells;
+  bool& anyGoalValid = g.anyValid;
   const int r = static_cast<int>(std::floor(radiusCells));
   for (int dy = std::max(-r, -goal.y); dy <= std::min(r, geo.height - 1 - goal.y); ++dy)
     for (int dx = std::max(-r, -goal.x); dx <= std::min(r, geo.width - 1 - goal.x); ++dx) {
@@ -240,15 +258,30 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
       if (!geo.contains(x, y)) continue;
       goalCells.push_back(static_cast<std::uint32_t>(geo.index(x, y)));
       for (int h = 0; h < nh && !anyGoalValid; ++h)
-        if (goalHeadings[static_cast<std::size_t>(h)] && env_.stateValid(x, y, h)) anyGoalValid = true;
+        if (goalHeadings[static_cast<std::size_t>(h)] && env.stateValid(x, y, h)) anyGoalValid = true;
     }
-  if (!anyGoalValid) {
+  return g;
+}
+
+}  // namespace
+
+
+PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& goal, const PlannerParams& params,
+                                core::StopCondition stop) const {
+  PlanResult result;
+  const auto& geo = env_.geometry();
+  if (!checkRequest(env_, start, goal, params, result)) return result;
+  const double res = geo.resolution_m;
+  const GoalRegion region = goalRegion(env_, goal, params);
+  const double radiusCells = region.radiusCells;
+  const auto& goalHeadings = region.headings;
+  const auto& goalCells = region.cells;
+  if (!region.anyValid) {
     result.status = PlannerStatus::GoalInCollision;
     result.message = "goal " + stateText(goal) + " is in collision" +
                      (params.goalTolerance_m > 0 ? " (and so is every state within the goal tolerance)" : "");
     return result;
   }
-
   // Euclidean part measured from the goal cell centre, in lattice coordinates (origin at 0).
   bool useDijkstra = params.useDijkstraHeuristic;
   if (useDijkstra && params.allowApproximate) {
@@ -333,8 +366,13 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
     result.message += "; approximate plan to the closest state reached";
   }
   if (!havePlan) return result;
+  assemblePlan(states, tags, result.plan);
+  return result;
+}
 
-  Plan& plan = result.plan;
+void LatticePlanner::assemblePlan(const std::vector<LatticeState>& states, const std::vector<std::uint16_t>& tags,
+                                  Plan& plan) const {
+  const auto& geo = env_.geometry();
   const auto& prims = env_.primitives().all();
   double cumulative = 0.0;
   for (std::size_t i = 0; i < states.size(); ++i) {
@@ -357,8 +395,8 @@ PlanResult LatticePlanner::plan(const LatticeState& start, const LatticeState& g
   }
   plan.cost = cumulative;
   plan.length_m = core::polylineLength(plan.densePoses);
-  return result;
 }
+
 
 double LatticePlanner::recomputeCost(const Plan& plan) const {
   double total = 0.0;

@@ -60,6 +60,10 @@ class LatticePlanner {
   double recomputeCost(const Plan& plan) const;
 
  private:
+  //! The plan along `states` (tags: the actions between them): poses, primitives, dense poses,
+  //! cumulative costs, cost and length.
+  void assemblePlan(const std::vector<LatticeState>& states, const std::vector<std::uint16_t>& tags, Plan& plan) const;
+
   const LatticeEnvironment& env_;
 };
 
