@@ -18,6 +18,7 @@
 #include "latnav/core/AtomicFile.hpp"
 #include "latnav/core/Format.hpp"
 #include "latnav/core/Gps.hpp"
+#include "latnav/core/Log.hpp"
 #include "latnav/core/Metrics.hpp"
 #include "latnav/core/Trajectory.hpp"
 #include "latnav/core/Version.hpp"
@@ -461,6 +462,20 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
     }
   double total = 0.0;
   for (double v : contribution) total += v;
+  // Features that are 0 on every cell of every training site get no gradient from the
+  // likelihood: their weights are not learned (they keep the initial value, shrunk by --l2).
+  std::vector<std::string> unlearned;
+  for (std::size_t f = 0; f < nf; ++f) {
+    bool seen = false;
+    for (const auto& [key, site] : sites)
+      for (std::size_t cell = 0; cell < site.stack->cellCount() && !seen; ++cell)
+        seen = site.stack->features(cell)[f] != 0.0f;
+    if (!seen) {
+      unlearned.push_back(names[f]);
+      core::logWarn("train: feature '" + names[f] + "' is 0 on every cell of the training sites: its weight (" +
+                    core::formatG(result->theta[f]) + ") is not learned from the demonstrations");
+    }
+  }
 
   if (!c.png.empty()) {
     learn::IocWorkspace ws;
@@ -500,6 +515,7 @@ int runTrain(const LearnCommands& c, bool jsonOut) {
            {"seconds", seconds},
            {"weights", weights},
            {"history", history},
+           {"unlearned_features", unlearned},
            {"out", c.out}};
     if (heldOutLL) j["held_out_log_likelihood"] = *heldOutLL;
     printJson(j);

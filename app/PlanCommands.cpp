@@ -186,7 +186,9 @@ int reportPlan(const lattice::PlanResult& r, const PlanOptions& o, bool jsonOut,
   if (jsonOut) {
     printJson(resultJson(r));
   } else {
-    std::cout << "status: " << lattice::toString(r.status) << " (" << r.message << ")\n";
+    // The message only where it says more than the status ("solved (solved)" said nothing twice).
+    const std::string status = lattice::toString(r.status);
+    std::cout << "status: " << status << (r.message.empty() || r.message == status ? "" : " (" + r.message + ")") << "\n";
     if (!r.plan.empty())
       std::cout << "cost: " << r.plan.cost << "\n" << (r.plan.states.empty() ? "poses: " : "states: ")
                 << (r.plan.states.empty() ? r.plan.poses.size() : r.plan.states.size()) << "\n";

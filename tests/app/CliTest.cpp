@@ -103,7 +103,11 @@ TEST(Cli, NumbersOnTheCommandLineAreChecked) {
   ASSERT_EQ(latnav("primitives generate --model car --resolution 0.1 --headings 16 --turning-radius 1 --out " + prims).code, 0);
   const std::string plan = "plan --map " + std::string(LATNAV_SOURCE_DIR) + "/examples/maps/campus.yaml --primitives " +
                            prims + " --start 5,5,0 --goal 10,10,0";
-  ASSERT_EQ(latnav(plan).code, 0) << latnav(plan).out;
+  const CliRun solved = latnav(plan);
+  ASSERT_EQ(solved.code, 0) << solved.out;
+  // The status line says the message only where it adds to the status (not "solved (solved)").
+  EXPECT_NE(solved.out.find("status: solved\n"), std::string::npos) << solved.out;
+  EXPECT_EQ(solved.out.find("(solved)"), std::string::npos) << solved.out;
   for (const auto& [flag, value] : {std::pair{"--time-limit", "nan"}, std::pair{"--epsilon", "inf"},
                                     std::pair{"--goal-tolerance", "-Infinity"}, std::pair{"--time-limit", "1e400"}}) {
     CliRun r = latnav(plan + " " + flag + " " + value);

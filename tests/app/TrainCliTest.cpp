@@ -58,6 +58,29 @@ const Site& site() {
   return s;
 }
 
+// A feature that is 0 everywhere on the training sites (here an empty tree map) has no gradient:
+// training says its weight is not learned, by name, on the log and in the JSON.
+TEST(TrainCli, AFeatureZeroOnEverySiteIsReportedAsNotLearned) {
+  const Site& s = site();
+  const core::GridGeometry g{36, 30, 0.5, {10.0, 20.0}};
+  perception::BinaryMaps maps;
+  maps["road"] = testing::blobs(g, 41, 0.4, 3.0);
+  maps["tree"] = core::Grid<std::uint8_t>(g, 0);
+  const fs::path stack = s.dir / "site_no_trees";
+  ASSERT_TRUE(testing::writeBinaryMapsStack(maps, g, stack.string()));
+  const fs::path features = s.dir / "set_trees.yaml";
+  ASSERT_TRUE(core::writeFileAtomic(features.string(), "name: trees\nmaps:\n  - source: road\n  - source: tree\n"));
+  const auto r = runLatnav("--json train --demos " + s.demos[0] + " " + s.demos[1] + " --site " + stack.string() +
+                           " --features " + features.string() + " --init zeros --max-iterations 5 --out " +
+                           (s.dir / "trees.yaml").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("train: feature 'tree' is 0 on every cell of the training sites: its weight (0) is not learned"),
+            std::string::npos)
+      << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find("{\n")));
+  EXPECT_EQ(j["unlearned_features"], nlohmann::json::array({"tree"})) << r.out;
+}
+
 TEST(TrainCli, LearnsWritesABehaviourAndReportsWeightsAndHeldOutLikelihood) {
   const Site& s = site();
   const std::string out = (s.dir / "b.yaml").string();
