@@ -112,7 +112,7 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
   c->world->add_option("--intel", c->importIntel, "with --import: waypoints {A: [x, y]} and zones [{x, y, radius}] YAML");
   c->world->add_option("--out", c->out, "world folder to write (world.yaml + layers/)")->required();
   c->world->add_option("--png", c->png, "aerial-style picture (default: OUT/world.png)");
-  c->world->add_option("--png-scale", c->pngScale, "picture pixels per metre")->capture_default_str();
+  c->world->add_option("--png-scale", c->pngScale, "picture pixels per metre (a picture under 600 px on its short side is enlarged by a whole factor)")->capture_default_str();
   c->drive = c->sim->add_subcommand("drive", "the demonstrator plans and drives from one point to another; writes the trajectory");
   c->drive->add_option("--world", c->driveWorld, "world folder (latnav sim world --out)")->required();
   c->drive->add_option("--behaviour", c->driveBehaviour, "edge_of_road, covert or zod")->required();
@@ -216,6 +216,9 @@ std::shared_ptr<SimCommands> addSimCommands(CLI::App& app) {
 }
 
 namespace {
+
+//! Pictures smaller than this on their short side are enlarged by a whole factor (readable text).
+constexpr int kMinPictureSide = 600;
 
 core::Expected<std::vector<std::pair<std::string, std::string>>> parsePairs(const std::vector<std::string>& items,
                                                                            const std::string& option) {
@@ -414,7 +417,9 @@ int runWorld(const SimCommands& c, bool jsonOut) {
   if (auto ok = sim::writeWorld(*world, c.out); !ok) return fail(ok.error().message);
   const std::string png = c.png.empty() ? (fs::path(c.out) / "world.png").string() : c.png;
   if (!(c.pngScale > 0.0)) return fail("--png-scale: expected pixels per metre > 0");
-  auto picture = sim::renderWorld(*world, c.pngScale);
+  // A small world's picture is enlarged by a whole factor to at least 600 px on its short side,
+  // so the legend and the waypoint names stay readable.
+  auto picture = sim::enlargedTo(sim::renderWorld(*world, c.pngScale), kMinPictureSide);
   sim::annotateMap(picture, std::string(sim::toString(world->kind)) + " world, seed " + std::to_string(world->seed),
                    sim::worldLegend(*world));
   if (auto ok = sim::writeWorldImage(picture, png); !ok) return fail(ok.error().message);
@@ -607,7 +612,9 @@ int runDrive(const SimCommands& c, bool jsonOut) {
     std::vector<core::Point2> extent = pointsOf(result->trajectory.poses);
     extent.push_back(*from);
     extent.push_back(*to);
-    auto img = sim::cropImage(full, experiments::areaAround(*world, extent, 10.0, world->geometry().resolution_m));
+    auto img = sim::enlargedTo(
+        sim::cropImage(full, experiments::areaAround(*world, extent, 10.0, world->geometry().resolution_m)),
+        kMinPictureSide);
     sim::drawPolyline(img, result->trajectory.poses, 40, 40, 230, 2);
     std::vector<sim::LegendEntry> legend{{"drive (" + std::string(sim::toString(*behaviour)) + ")", 40, 40, 230}};
     for (auto& e : sim::worldLegend(*world)) legend.push_back(std::move(e));

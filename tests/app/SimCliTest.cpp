@@ -66,6 +66,8 @@ const Fixture& fixture() {
     const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
     out.a = {j["waypoints"]["A"][0].get<double>(), j["waypoints"]["A"][1].get<double>()};
     out.b = {j["waypoints"]["B"][0].get<double>(), j["waypoints"]["B"][1].get<double>()};
+    // 80 m at the default 2 px/m would be 160 px: enlarged by a whole factor to >= 600 px.
+    EXPECT_EQ(pngSize(out.world / "world.png"), (std::pair<std::uint32_t, std::uint32_t>{640, 640}));
     learn::Behaviour b;
     b.name = "edge_of_road";
     b.featureSet = perception::FeatureSet::load((kSource / "features" / "edge_of_road.yaml").string()).value();
@@ -97,8 +99,7 @@ TEST(SimDriveCli, WritesADriveFromAToBAndItsScans) {
   EXPECT_LT(distance(t->poses.front(), f.a), 0.5);
   EXPECT_LT(distance(t->poses.back(), f.b), 1.0);
   const auto [w, h] = pngSize(png);
-  EXPECT_GT(w, 0u);
-  EXPECT_GT(h, 0u);
+  EXPECT_GE(std::min(w, h), 600u) << w << " x " << h;  // small crops are enlarged to stay readable
   auto log = io::readScanCsv(scans.string());
   ASSERT_TRUE(log) << log.error().message;
   EXPECT_GT(log->scans.size(), 5u);
