@@ -68,6 +68,13 @@
 namespace latnav::app {
 namespace {
 
+//! One plan, with the seconds it takes against its time limit as a bar on a terminal (a plan
+//! reports nothing itself while it runs; the bar stays off for plans under 2 s and off a terminal).
+template <typename Plan>
+lattice::PlanResult timedPlan(Plan plan, double timeLimit_s) {
+  return core::runTimed(std::move(plan), std::cerr, "plan (s)", core::Progress::stderrIsTerminal(), timeLimit_s);
+}
+
 using json = nlohmann::json;
 
 // "x1,y1;x2,y2;..." polygon or "length,width" box centred on the origin.
@@ -242,7 +249,8 @@ int runBaselinePlan(const PlanOptions& o, bool jsonOut, const core::Polygon& foo
   }
   auto planner = navstack::PlannerRegistry::builtins().create(o.planner, {costs, nullptr, footprint}, config);
   if (!planner) return fail("--planner: " + planner.error().message);
-  const lattice::PlanResult r = (*planner)->plan(*s, *g, core::StopCondition{});
+  const lattice::PlanResult r =
+      timedPlan([&] { return (*planner)->plan(*s, *g, core::StopCondition{}); }, o.timeLimit);
   const lattice::PlannerStatus status = r.status;
   const std::string& message = r.message;
   const double cost = r.plan.cost, length = r.plan.length_m;
@@ -363,11 +371,13 @@ int runPlanLocal(const PlanOptions& o, bool jsonOut) {
     if (profile->plannerKind != navstack::Profile::PlannerKind::Lattice) {
       // A baseline profile (grid search or OMPL) over the same layers.
       if (!jsonOut) std::cout << "planner: " << profile->plannerName << "\n";
-      return reportPlan(stack->plan(*s, *g), o, jsonOut, stack->environment().grid(), profile->footprint);
+      return reportPlan(timedPlan([&] { return stack->plan(*s, *g); }, o.timeLimit), o, jsonOut,
+                        stack->environment().grid(), profile->footprint);
     }
     pp.recordExpansions = !o.png.empty();
     if (o.timeLimit > 0) pp.timeLimit_s = o.timeLimit;
-    return reportPlan(stack->plan(*s, *g, pp), o, jsonOut, stack->environment().grid(), profile->footprint);
+    return reportPlan(timedPlan([&] { return stack->plan(*s, *g, pp); }, pp.timeLimit_s), o, jsonOut,
+                      stack->environment().grid(), profile->footprint);
   }
   std::shared_ptr<core::CostGrid> grid;
   primitives::MotionPrimitiveSetPtr prims;
@@ -438,7 +448,8 @@ int runPlanLocal(const PlanOptions& o, bool jsonOut) {
   config.lattice = params;
   auto planner = navstack::PlannerRegistry::builtins().create("lattice", {grid, &*env, *footprint}, config);
   if (!planner) return fail(planner.error().message);
-  return reportPlan((*planner)->plan(start, goal, core::StopCondition{}), o, jsonOut, *grid, *footprint);
+  return reportPlan(timedPlan([&] { return (*planner)->plan(start, goal, core::StopCondition{}); }, params.timeLimit_s),
+                    o, jsonOut, *grid, *footprint);
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <sstream>
+#include <stdexcept>
+#include <thread>
 
 namespace latnav::core {
 namespace {
@@ -64,6 +66,32 @@ TEST(Progress, OnATerminalTheBarAppearsAfterTwoSecondsBelowTheMessagesAndIsClear
   p.count(4, 10);
   p.finish();
   EXPECT_EQ(out.str().size(), size);  // nothing after finish
+}
+
+// One long call with a time budget: on a terminal a bar of the seconds taken against the budget
+// while it runs (the Progress clock here says "long past the 2 s" at once), cleared at the end;
+// the call's result or exception passed on; off a terminal nothing printed.
+TEST(Progress, RunTimedShowsTheSecondsOfALongCallAgainstItsBudget) {
+  std::ostringstream out;
+  int clockCalls = 0;
+  const auto clock = [&] { return clockCalls++ == 0 ? 0.0 : 100.0; };
+  const int r = runTimed(
+      [] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+        return 42;
+      },
+      out, "plan (s)", true, 5.0, clock);
+  EXPECT_EQ(r, 42);
+  const std::string s = out.str();
+  EXPECT_EQ(s.rfind("\r\033[Kplan (s) [", 0), 0u) << s;
+  EXPECT_NE(s.find("/5 "), std::string::npos) << s;
+  EXPECT_EQ(s.substr(s.size() - 4), "\r\033[K") << s;  // cleared
+
+  std::ostringstream quiet;
+  EXPECT_EQ(runTimed([] { return 7; }, quiet, "plan (s)", false, 5.0), 7);
+  EXPECT_TRUE(quiet.str().empty());
+  EXPECT_THROW(runTimed([]() -> int { throw std::runtime_error("x"); }, quiet, "plan (s)", true, 0.0),
+               std::runtime_error);
 }
 
 }  // namespace

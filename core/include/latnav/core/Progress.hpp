@@ -13,10 +13,15 @@
 //! Granularity: callers report coarse steps (a trial, a training iteration, a benchmark run), never
 //! from a search's or a solver's inner loop; each call costs one clock read and, at most every
 //! kRedrawInterval_s on a terminal, one write.
+#include <chrono>
+#include <cmath>
 #include <cstddef>
 #include <functional>
+#include <future>
 #include <ostream>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 namespace latnav::core {
 
@@ -69,5 +74,28 @@ class Progress {
   std::size_t done_ = 0, total_ = 0;
   bool barShown_ = false, finished_ = false;
 };
+
+//! Runs `work`, one long call that reports nothing itself (a single plan), and on a terminal
+//! shows the seconds it has taken against `budget_s` (0: no budget, the seconds alone) as a
+//! Progress bar until it returns: the call runs on a worker thread, the caller's thread only
+//! waits and draws (every Progress::kRedrawInterval_s; nothing in the call's own loops). Not on a
+//! terminal it simply calls `work`. Its result, or its exception, is passed on.
+template <typename Work>
+std::invoke_result_t<Work&> runTimed(Work work, std::ostream& out, const std::string& label, bool terminal,
+                                     double budget_s, Progress::Clock clock = {}) {
+  if (!terminal) return work();
+  auto done = std::async(std::launch::async, std::move(work));
+  Progress progress(out, label, true, clock);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto step = std::chrono::duration<double>(Progress::kRedrawInterval_s);
+  const std::size_t total = budget_s > 0.0 && std::isfinite(budget_s) ? static_cast<std::size_t>(std::ceil(budget_s)) : 0;
+  while (done.wait_for(step) != std::future_status::ready) {
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto seconds = static_cast<std::size_t>(s);
+    progress.count(total > 0 ? std::min(seconds, total) : seconds, total);
+  }
+  progress.finish();
+  return done.get();
+}
 
 }  // namespace latnav::core
