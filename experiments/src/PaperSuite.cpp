@@ -105,6 +105,13 @@ float unlabelledCost_per_m(const learn::Behaviour& b, double resolution_m) {
   return static_cast<float>((learn::modelCellCost(u, b.minStepCost) + length) / resolution_m);
 }
 
+//! Pixels per cell of a grid's picture: 2, or more (up to 6) for small grids, so that the short
+//! side has at least 600 px and the picture's text stays readable (issue 18).
+int pixelsPerCell(const core::GridGeometry& g) {
+  const int shortSide = std::max(1, std::min(g.width, g.height));
+  return std::clamp((600 + shortSide - 1) / shortSide, 2, 6);
+}
+
 void finishOutcome(ExperimentOutcome& out) {
   double si = 0.0, sb = 0.0;
   int ni = 0, nb = 0;
@@ -318,9 +325,13 @@ core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentO
   if (auto s = x.trained.behaviour.save((out / (x.name + "_behaviour.yaml")).string()); !s) return s.error();
   if (x.trained.lattice)
     if (auto s = x.trained.lattice->save((out / (x.name + "_lattice_behaviour.yaml")).string()); !s) return s.error();
-  if (!x.trained.firstDemoMaps.empty())
-    if (auto s = perception::writeFeatureMapPng(x.trained.firstDemoMaps, (out / (x.name + "_features.png")).string(), 2); !s)
+  if (!x.trained.firstDemoMaps.empty()) {
+    const auto& g = x.trained.firstDemoMaps.begin()->second.geometry();
+    if (auto s = perception::writeFeatureMapPng(x.trained.firstDemoMaps, (out / (x.name + "_features.png")).string(),
+                                                pixelsPerCell(g));
+        !s)
       return s.error();
+  }
   const sim::WorldImage full = renderWorld(world, 6.0);
   for (std::size_t s = 0; s < x.sites.size(); ++s) {
     const auto& site = x.sites[s];
@@ -351,7 +362,9 @@ core::Expected<json> writeExperimentFiles(const fs::path& out, const ExperimentO
     sim::annotateMap(img, x.name + " site " + tag + ": " + site.from + " to " + site.to, legend);
     if (auto st = sim::writeWorldImage(img, (out / (x.name + "_site" + tag + ".png")).string()); !st) return st.error();
     if (site.iocCost.size() > 0)
-      if (auto st = learn::writeCostPng(site.iocCost, (out / (x.name + "_cost" + tag + ".png")).string(), 2); !st)
+      if (auto st = learn::writeCostPng(site.iocCost, (out / (x.name + "_cost" + tag + ".png")).string(),
+                                        pixelsPerCell(site.iocCost.geometry()));
+          !st)
         return st.error();
     for (const auto& r : site.runs) {
       const std::string who = r.step.driver == Driver::Extra
