@@ -254,14 +254,11 @@ core::Expected<primitives::MotionPrimitiveSetPtr> profilePrimitives(const Profil
   return primitives::MotionPrimitiveSetPtr(std::make_shared<const primitives::MotionPrimitiveSet>(std::move(*set)));
 }
 
-core::Expected<Profile> loadProfile(const std::string& path) {
-  auto doc = core::loadYamlFile(path);
-  if (!doc) return doc.error();
-  Profile p;
-  p.file = path;
-  if (auto s = applyNav2Aliases(*doc, path, p.notes); !s) return s.error();
-  const std::string base = dirOf(path);
-  core::ParamReader top(*doc, path, "");
+namespace {
+
+//! The top-level keys: the format version, the name and the description; the sections are
+//! allowed here and read by the readers below.
+core::Status readHeader(core::ParamReader& top, Profile& p) {
   int formatVersion = 0;
   top.require("format_version", formatVersion, "a profile format version (1)",
               [](int v) { return v >= 1 && v <= kFormatVersion; })
@@ -273,9 +270,12 @@ core::Expected<Profile> loadProfile(const std::string& path) {
       .allow("cost")
       .allow("planner");
   if (!top.ok()) return top.finish().error();
+  return core::Ok{};
+}
 
-  // vehicle: a footprint, or a URDF (and its limits) the footprint and primitives follow from
-  core::ParamReader vehicle(top.child("vehicle"), path, "vehicle");
+//! vehicle: a footprint, or a URDF (and its limits) the footprint and primitives follow from.
+core::Status readVehicle(const core::ParamReader& top, const std::string& base, Profile& p) {
+  core::ParamReader vehicle(top.child("vehicle"), p.file, "vehicle");
   std::string urdf, limits;
   const auto nonEmpty = [](const std::string& v) { return !v.empty(); };
   vehicle.get("urdf", urdf, "a URDF file (relative to the profile)", nonEmpty)
@@ -298,78 +298,110 @@ core::Expected<Profile> loadProfile(const std::string& path) {
     for (const std::string& w : v->warnings) p.notes.push_back(vehicle.where(vehicle.child("urdf"), "urdf") + ": " + w);
     p.vehicle = std::move(*v);
   }
+  return core::Ok{};
+}
 
-  // primitives
+//! The vehicle named, for messages: "vehicle.urdf R.urdf (limits L)"; empty without a vehicle.
+std::string vehicleName(const Profile& p) {
+  return p.vehicle ? "vehicle.urdf " + p.vehicle->urdfPath +
+                         (p.vehicle->limitsPath.empty() ? std::string() : " (limits " + p.vehicle->limitsPath + ")")
+                   : std::string();
+}
+
+//! The resolution the profile fixes for its primitives [m/cell] (a file's, or generate.resolution),
+//! and the node a mismatch with a map is reported at (copy-constructed, never assigned: assigning
+//! a YAML::Node rebinds or throws).
+struct PrimitivesResolution {
+  std::optional<double> value;
+  std::optional<YAML::Node> node;
+};
+
+//! primitives.file: read now (relative to the profile); drivable by the profile's vehicle, if any.
+core::Status readPrimitivesFile(const core::ParamReader& prim, const std::string& base, Profile& p,
+                                PrimitivesResolution& resolution) {
+  p.primitivesFile = resolve(base, p.primitivesFile);
+  auto set = primitives::readPrimitiveFile(p.primitivesFile);
+  if (!set) return core::makeError(prim.where(prim.child("file"), "file") + ": " + set.error().message);
+  resolution.value = (*set)->resolution();
+  if (p.vehicle) {  // a file must be drivable by the vehicle the profile names
+    const primitives::FeasibilityReport report = primitives::checkPrimitiveSet(**set, p.vehicle->feasibilityLimits());
+    if (!report.feasible())
+      return core::makeError(prim.where(prim.child("file"), "file") + ": " + p.primitivesFile +
+                             " is not drivable by " + vehicleName(p) + ": " + report.summary());
+  }
+  return core::Ok{};
+}
+
+//! With a vehicle, primitives.generate follows from it: the drive model is the vehicle's (a model
+//! given must be that one), and a turning radius given may only be wider than its own.
+core::Status fitGeneratorToVehicle(const core::ParamReader& gr, const Profile& p, primitives::GeneratorParams& g) {
+  const std::string name = vehicleName(p);
+  const primitives::GeneratorParams forVehicle = primitives::generatorParamsFor(*p.vehicle, g);
+  if (gr.child("model") && forVehicle.model != g.model)
+    return core::makeError(gr.where(gr.child("model"), "model") + ": expected " + toString(forVehicle.model) +
+                           " (the model of " + name + ", drive " + toString(p.vehicle->drive) + "), got " +
+                           toString(g.model) + "; leave model out: it follows from the vehicle");
+  const double minimum = p.vehicle->limits.minTurningRadius_m;
+  if (gr.child("turning_radius") && minimum > 0 && g.turningRadius_m < minimum - 1e-9)
+    return core::makeError(gr.where(gr.child("turning_radius"), "turning_radius") + ": expected at least " +
+                           core::formatG(minimum, 6) + " m (the minimum turning radius of " + name + "), got " +
+                           core::formatG(g.turningRadius_m, 6) + " m");
+  const double radius = gr.child("turning_radius") ? g.turningRadius_m : forVehicle.turningRadius_m;
+  g = forVehicle;
+  g.turningRadius_m = radius;
+  return core::Ok{};
+}
+
+//! primitives.generate: the generator's parameters (resolution 0: the map's).
+core::Status readGenerate(const YAML::Node& gen, Profile& p, PrimitivesResolution& resolution) {
+  primitives::GeneratorParams g;
+  g.resolution_m = 0.0;  // the map's
+  core::ParamReader gr(gen, p.file, "primitives.generate");
+  std::string model = "diff";
+  auto positive = [](double v) { return v > 0; };
+  gr.get("model", model, "diff, diff_no_turn_in_place, car or reeds_shepp")
+      .get("resolution", g.resolution_m, "a resolution in m/cell > 0 (default: the map's)", positive)
+      .get("headings", g.headingCount, "a heading count (a multiple of 8 for grid-aligned headings)",
+           [](int v) { return v >= 4; })
+      .get("grid_aligned_headings", g.gridAlignedHeadings, "true or false")
+      .get("turning_radius", g.turningRadius_m, "a radius in metres in (0, 1000]",
+           [](double v) { return v > 0 && v <= 1000.0; })
+      .get("max_length", g.maxLength_m, "a length in metres >= 0 (0: automatic)", [](double v) { return v >= 0; })
+      .get("turn_in_place_cost", g.turnInPlaceCostMultiplier, "a multiplier > 0", positive)
+      .get("reverse_cost", g.reverseCostMultiplier, "a multiplier > 0", positive)
+      .get("turn_cost", g.turnCostMultiplier, "a multiplier > 0", positive);
+  if (auto s = gr.finish(); !s) return s.error();
+  auto m = primitives::parseDriveModel(model);
+  if (!m) return core::makeError(gr.where(gr.child("model"), "model") + ": " + m.error().message);
+  g.model = *m;
+  if (p.vehicle)
+    if (auto s = fitGeneratorToVehicle(gr, p, g); !s) return s.error();
+  if (g.resolution_m > 0) resolution.value = g.resolution_m;
+  p.generate = g;
+  return core::Ok{};
+}
+
+//! primitives: exactly one of a file and generator parameters.
+core::Status readPrimitives(const core::ParamReader& top, const std::string& base, Profile& p,
+                            PrimitivesResolution& resolution) {
   const YAML::Node primNode = top.child("primitives");
-  if (!primNode) return core::makeError(path + ": missing key 'primitives' (expected {file: ...} or {generate: {...}})");
-  core::ParamReader prim(primNode, path, "primitives");
+  if (!primNode) return core::makeError(p.file + ": missing key 'primitives' (expected {file: ...} or {generate: {...}})");
+  core::ParamReader prim(primNode, p.file, "primitives");
   prim.get("file", p.primitivesFile, "a .mprim or .json file").allow("generate");
   if (!prim.ok()) return prim.finish().error();
   if (auto s = prim.finish(); !s) return s.error();
   const YAML::Node gen = prim.child("generate");
   if (!p.primitivesFile.empty() == static_cast<bool>(gen))
     return core::makeError(prim.where(primNode) + ": give exactly one of 'file' or 'generate'");
-  // The vehicle named, for messages: "vehicle.urdf R.urdf (limits L)".
-  const std::string vehicleName =
-      p.vehicle ? "vehicle.urdf " + p.vehicle->urdfPath +
-                      (p.vehicle->limitsPath.empty() ? std::string() : " (limits " + p.vehicle->limitsPath + ")")
-                : std::string();
-  std::optional<double> primitivesResolution;  // [m/cell] when the profile fixes it
-  // (A `generate` that is not a mapping is refused where it is read below; indexing a scalar throws.)
-  const YAML::Node primitivesResolutionNode = gen && gen.IsMap() ? gen["resolution"] : prim.child("file");
-  if (!p.primitivesFile.empty()) {
-    p.primitivesFile = resolve(base, p.primitivesFile);
-    auto set = primitives::readPrimitiveFile(p.primitivesFile);
-    if (!set) return core::makeError(prim.where(prim.child("file"), "file") + ": " + set.error().message);
-    primitivesResolution = (*set)->resolution();
-    if (p.vehicle) {  // a file must be drivable by the vehicle the profile names
-      const primitives::FeasibilityReport report = primitives::checkPrimitiveSet(**set, p.vehicle->feasibilityLimits());
-      if (!report.feasible())
-        return core::makeError(prim.where(prim.child("file"), "file") + ": " + p.primitivesFile +
-                               " is not drivable by " + vehicleName + ": " + report.summary());
-    }
-  } else {
-    primitives::GeneratorParams g;
-    g.resolution_m = 0.0;  // the map's
-    core::ParamReader gr(gen, path, "primitives.generate");
-    std::string model = "diff";
-    auto positive = [](double v) { return v > 0; };
-    gr.get("model", model, "diff, diff_no_turn_in_place, car or reeds_shepp")
-        .get("resolution", g.resolution_m, "a resolution in m/cell > 0 (default: the map's)", positive)
-        .get("headings", g.headingCount, "a heading count (a multiple of 8 for grid-aligned headings)",
-             [](int v) { return v >= 4; })
-        .get("grid_aligned_headings", g.gridAlignedHeadings, "true or false")
-        .get("turning_radius", g.turningRadius_m, "a radius in metres in (0, 1000]",
-             [](double v) { return v > 0 && v <= 1000.0; })
-        .get("max_length", g.maxLength_m, "a length in metres >= 0 (0: automatic)", [](double v) { return v >= 0; })
-        .get("turn_in_place_cost", g.turnInPlaceCostMultiplier, "a multiplier > 0", positive)
-        .get("reverse_cost", g.reverseCostMultiplier, "a multiplier > 0", positive)
-        .get("turn_cost", g.turnCostMultiplier, "a multiplier > 0", positive);
-    if (auto s = gr.finish(); !s) return s.error();
-    auto m = primitives::parseDriveModel(model);
-    if (!m) return core::makeError(gr.where(gr.child("model"), "model") + ": " + m.error().message);
-    g.model = *m;
-    if (p.vehicle) {
-      // The drive model follows from the vehicle; a turning radius may only be wider than its own.
-      const primitives::GeneratorParams forVehicle = primitives::generatorParamsFor(*p.vehicle, g);
-      if (gr.child("model") && forVehicle.model != g.model)
-        return core::makeError(gr.where(gr.child("model"), "model") + ": expected " + toString(forVehicle.model) +
-                               " (the model of " + vehicleName + ", drive " + toString(p.vehicle->drive) + "), got " +
-                               toString(g.model) + "; leave model out: it follows from the vehicle");
-      const double minimum = p.vehicle->limits.minTurningRadius_m;
-      if (gr.child("turning_radius") && minimum > 0 && g.turningRadius_m < minimum - 1e-9)
-        return core::makeError(gr.where(gr.child("turning_radius"), "turning_radius") + ": expected at least " +
-                               core::formatG(minimum, 6) + " m (the minimum turning radius of " + vehicleName +
-                               "), got " + core::formatG(g.turningRadius_m, 6) + " m");
-      const double radius = gr.child("turning_radius") ? g.turningRadius_m : forVehicle.turningRadius_m;
-      g = forVehicle;
-      g.turningRadius_m = radius;
-    }
-    if (g.resolution_m > 0) primitivesResolution = g.resolution_m;
-    p.generate = g;
-  }
+  // (A `generate` that is not a mapping is refused where it is read; indexing a scalar throws.)
+  resolution.node.emplace(gen && gen.IsMap() ? gen["resolution"] : prim.child("file"));
+  if (!p.primitivesFile.empty()) return readPrimitivesFile(prim, base, p, resolution);
+  return readGenerate(gen, p, resolution);
+}
 
-  // layers: validated now by creating each one.
+//! layers: validated now by creating each one; file names resolved relative to the profile.
+core::Status readLayers(const core::ParamReader& top, const std::string& base, Profile& p) {
+  const std::string& path = p.file;
   const YAML::Node layers = top.child("layers");
   if (!layers || !layers.IsSequence() || layers.size() == 0)
     return core::makeError(path + ": 'layers' must be a non-empty list of {name, type, ...}");
@@ -390,40 +422,44 @@ core::Expected<Profile> loadProfile(const std::string& path) {
         if (copy[key]) copy[key] = resolve(base, copy[key].as<std::string>());
     p.layers.push_back({(*layer)->name(), (*layer)->type(), YAML::Dump(copy)});
   }
+  return core::Ok{};
+}
 
-  // The primitives' resolution against the static layers' maps: a mismatch is refused here, at
-  // load, with both values (the lattice needs primitives on the map's grid).
-  if (primitivesResolution)
-    for (std::size_t i = 0; i < p.layers.size(); ++i) {
-      if (p.layers[i].type != "static") continue;
-      const YAML::Node fileNode = YAML::Load(p.layers[i].yaml)["file"];
-      if (!fileNode) continue;
-      const std::string mapFile = fileNode.as<std::string>();
-      auto map = core::loadYamlFile(mapFile);
-      if (!map || !(*map)["resolution"]) continue;  // the layer reports an unreadable map itself
-      double mapResolution = 0.0;
-      try {
-        mapResolution = (*map)["resolution"].as<double>();
-      } catch (const YAML::Exception&) {
-        continue;
-      }
-      if (std::abs(mapResolution - *primitivesResolution) > 1e-9 * std::max(1.0, mapResolution)) {
-        const bool fromFile = !p.primitivesFile.empty();
-        return core::makeError(
-            at(path, primitivesResolutionNode) + ": " +
-            (fromFile ? "primitives.file" : "primitives.generate.resolution") + ": expected " +
-            core::formatG(mapResolution, 6) + " m/cell, the resolution of the map of layer '" + p.layers[i].name +
-            "' (" + mapFile + "), got " + core::formatG(*primitivesResolution, 6) + " m/cell" +
-            (fromFile ? " (" + p.primitivesFile + ")" : std::string()) +
-            ": the primitives must be on the map's grid (" +
-            (fromFile ? "a primitive set at the map's resolution" : "leave generate.resolution out: the map's") + ")");
-      }
+//! The primitives' resolution against the static layers' maps: a mismatch is refused here, at
+//! load, with both values (the lattice needs primitives on the map's grid).
+core::Status checkPrimitivesOnMapGrid(const Profile& p, const PrimitivesResolution& resolution) {
+  if (!resolution.value) return core::Ok{};
+  const double primitivesResolution = *resolution.value;
+  for (std::size_t i = 0; i < p.layers.size(); ++i) {
+    if (p.layers[i].type != "static") continue;
+    const YAML::Node fileNode = YAML::Load(p.layers[i].yaml)["file"];
+    if (!fileNode) continue;
+    const std::string mapFile = fileNode.as<std::string>();
+    auto map = core::loadYamlFile(mapFile);
+    if (!map || !(*map)["resolution"]) continue;  // the layer reports an unreadable map itself
+    double mapResolution = 0.0;
+    try {
+      mapResolution = (*map)["resolution"].as<double>();
+    } catch (const YAML::Exception&) {
+      continue;
     }
+    if (std::abs(mapResolution - primitivesResolution) > 1e-9 * std::max(1.0, mapResolution)) {
+      const bool fromFile = !p.primitivesFile.empty();
+      return core::makeError(
+          at(p.file, *resolution.node) + ": " + (fromFile ? "primitives.file" : "primitives.generate.resolution") +
+          ": expected " + core::formatG(mapResolution, 6) + " m/cell, the resolution of the map of layer '" +
+          p.layers[i].name + "' (" + mapFile + "), got " + core::formatG(primitivesResolution, 6) + " m/cell" +
+          (fromFile ? " (" + p.primitivesFile + ")" : std::string()) + ": the primitives must be on the map's grid (" +
+          (fromFile ? "a primitive set at the map's resolution" : "leave generate.resolution out: the map's") + ")");
+    }
+  }
+  return core::Ok{};
+}
 
-  // cost
-  core::ParamReader cost(top.child("cost"), path, "cost");
+//! cost: the integral cost mode's parameters and the cost of unknown cells.
+core::Status readCost(const core::ParamReader& top, Profile& p, lattice::IntegralCostParams& ic) {
+  core::ParamReader cost(top.child("cost"), p.file, "cost");
   std::string mode = "integral";
-  lattice::IntegralCostParams ic;
   cost.get("mode", mode, "integral")
       .get("base_cost_per_m", ic.baseCostPerMeter, "a cost per metre > 0", [](double v) { return v > 0; })
       .get("turn_in_place_cost_per_rad", ic.turnInPlaceCostPerRad, "a cost per radian > 0", [](double v) { return v > 0; })
@@ -433,33 +469,21 @@ core::Expected<Profile> loadProfile(const std::string& path) {
     return core::makeError(cost.where(cost.child("mode"), "mode") +
                            ": expected 'integral' (the SBPL-compatible mode is for SBPL's own .cfg files), got '" + mode + "'");
   p.costMode = lattice::CostMode::integralMode(ic);
+  return core::Ok{};
+}
 
-  // planner
-  core::ParamReader pl(top.child("planner"), path, "planner");
-  std::string algorithm = "arastar";
-  lattice::PlannerParams& pp = p.planner;
-  pp.algorithm = lattice::PlannerParams::Algorithm::ARAStar;
-  pp.epsilon = 3.0;
-  auto atLeastOne = [](double v) { return v >= 1.0; };
-  auto nonNegative = [](double v) { return v >= 0.0; };
+//! The planner keys of the OMPL planners, read beside the lattice planner's.
+struct OmplKeys {
   std::string space = "reeds_shepp";
-  double turningRadius = p.generate && p.generate->turningRadius_m > 0 ? p.generate->turningRadius_m : 1.0;
+  double turningRadius = 1.0;
   std::uint64_t maxIterations = 0;
-  pl.get("algorithm", algorithm, "astar, wastar, arastar (lattice), grid, dijkstra, rrtstar, bitstar or prmstar")
-      .get("space", space, "dubins or reeds_shepp (OMPL planners)")
-      .get("turning_radius", turningRadius, "a radius in (0, 1000] m (OMPL planners)",
-           [](double v) { return v > 0 && v <= 1000.0; })
-      .get("max_iterations", maxIterations, "an iteration count (OMPL planners; 0: none)")
-      .get("epsilon", pp.epsilon, "an epsilon >= 1", atLeastOne)
-      .get("final_epsilon", pp.finalEpsilon, "an epsilon >= 1", atLeastOne)
-      .get("epsilon_step", pp.epsilonStep, "a step > 0", [](double v) { return v > 0; })
-      .get("time_limit_s", pp.timeLimit_s, "seconds >= 0 (0: none)", nonNegative)
-      .get("max_expansions", pp.maxExpansions, "an expansion count (0: none)")
-      .get("goal_tolerance_m", pp.goalTolerance_m, "metres >= 0", nonNegative)
-      .get("goal_heading_tolerance_rad", pp.goalHeadingTolerance_rad, "radians >= 0", nonNegative)
-      .get("backward", pp.backward, "true or false")
-      .get("allow_approximate", pp.allowApproximate, "true or false");
-  if (auto s = pl.finish(); !s) return s.error();
+};
+
+//! Which planner `algorithm` names, and its parameters: the grid search, an OMPL planner or the
+//! lattice planner (whose parameters p.planner already holds).
+core::Status choosePlanner(const core::ParamReader& pl, const std::string& algorithm, const OmplKeys& ompl,
+                           const lattice::IntegralCostParams& ic, Profile& p) {
+  lattice::PlannerParams& pp = p.planner;
   p.plannerName = algorithm;
   const auto kind = builtinPlannerKind(algorithm);
   if (kind == PlannerKind::Grid) {
@@ -471,15 +495,15 @@ core::Expected<Profile> loadProfile(const std::string& path) {
   } else if (kind == PlannerKind::Ompl) {
     p.plannerKind = Profile::PlannerKind::Ompl;
     const auto omplAlg = baselines::parseOmplAlgorithm(algorithm);
-    auto sp = baselines::parseOmplSpace(space);
+    auto sp = baselines::parseOmplSpace(ompl.space);
     if (!sp) return core::makeError(pl.where(pl.child("space"), "space") + ": " + sp.error().message);
     if (const std::string why = baselines::omplSpaceConflict(*omplAlg, *sp); !why.empty())
       return core::makeError(pl.where(pl.child("space"), "space") + ": " + why);
     p.ompl.algorithm = *omplAlg;
     p.ompl.space = *sp;
-    p.ompl.turningRadius_m = turningRadius;
+    p.ompl.turningRadius_m = ompl.turningRadius;
     p.ompl.timeLimit_s = pp.timeLimit_s > 0 ? pp.timeLimit_s : 1.0;
-    p.ompl.maxIterations = maxIterations;
+    p.ompl.maxIterations = ompl.maxIterations;
     p.ompl.baseCostPerMeter = ic.baseCostPerMeter;
   } else {
     auto alg = lattice::parseAlgorithm(algorithm);
@@ -488,6 +512,57 @@ core::Expected<Profile> loadProfile(const std::string& path) {
                              "dijkstra, rrtstar, bitstar or prmstar, got '" + algorithm + "'");
     pp.algorithm = *alg;
   }
+  return core::Ok{};
+}
+
+//! planner: the algorithm and its stop conditions (ARA* from epsilon 3 when not given).
+core::Status readPlanner(const core::ParamReader& top, const lattice::IntegralCostParams& ic, Profile& p) {
+  core::ParamReader pl(top.child("planner"), p.file, "planner");
+  std::string algorithm = "arastar";
+  lattice::PlannerParams& pp = p.planner;
+  pp.algorithm = lattice::PlannerParams::Algorithm::ARAStar;
+  pp.epsilon = 3.0;
+  auto atLeastOne = [](double v) { return v >= 1.0; };
+  auto nonNegative = [](double v) { return v >= 0.0; };
+  OmplKeys ompl;
+  ompl.turningRadius = p.generate && p.generate->turningRadius_m > 0 ? p.generate->turningRadius_m : 1.0;
+  pl.get("algorithm", algorithm, "astar, wastar, arastar (lattice), grid, dijkstra, rrtstar, bitstar or prmstar")
+      .get("space", ompl.space, "dubins or reeds_shepp (OMPL planners)")
+      .get("turning_radius", ompl.turningRadius, "a radius in (0, 1000] m (OMPL planners)",
+           [](double v) { return v > 0 && v <= 1000.0; })
+      .get("max_iterations", ompl.maxIterations, "an iteration count (OMPL planners; 0: none)")
+      .get("epsilon", pp.epsilon, "an epsilon >= 1", atLeastOne)
+      .get("final_epsilon", pp.finalEpsilon, "an epsilon >= 1", atLeastOne)
+      .get("epsilon_step", pp.epsilonStep, "a step > 0", [](double v) { return v > 0; })
+      .get("time_limit_s", pp.timeLimit_s, "seconds >= 0 (0: none)", nonNegative)
+      .get("max_expansions", pp.maxExpansions, "an expansion count (0: none)")
+      .get("goal_tolerance_m", pp.goalTolerance_m, "metres >= 0", nonNegative)
+      .get("goal_heading_tolerance_rad", pp.goalHeadingTolerance_rad, "radians >= 0", nonNegative)
+      .get("backward", pp.backward, "true or false")
+      .get("allow_approximate", pp.allowApproximate, "true or false");
+  if (auto s = pl.finish(); !s) return s.error();
+  return choosePlanner(pl, algorithm, ompl, ic, p);
+}
+
+}  // namespace
+
+core::Expected<Profile> loadProfile(const std::string& path) {
+  auto doc = core::loadYamlFile(path);
+  if (!doc) return doc.error();
+  Profile p;
+  p.file = path;
+  if (auto s = applyNav2Aliases(*doc, path, p.notes); !s) return s.error();
+  const std::string base = dirOf(path);
+  core::ParamReader top(*doc, path, "");
+  if (auto s = readHeader(top, p); !s) return s.error();
+  if (auto s = readVehicle(top, base, p); !s) return s.error();
+  PrimitivesResolution primitivesResolution;
+  if (auto s = readPrimitives(top, base, p, primitivesResolution); !s) return s.error();
+  if (auto s = readLayers(top, base, p); !s) return s.error();
+  if (auto s = checkPrimitivesOnMapGrid(p, primitivesResolution); !s) return s.error();
+  lattice::IntegralCostParams ic;
+  if (auto s = readCost(top, p, ic); !s) return s.error();
+  if (auto s = readPlanner(top, ic, p); !s) return s.error();
   if (auto s = top.finish(); !s) return s.error();
   return p;
 }
