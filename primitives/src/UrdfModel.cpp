@@ -366,50 +366,60 @@ core::Status checkNotXacro(const std::string& xml, const std::string& source) {
   return core::Ok{};
 }
 
-core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& source, const std::string& baseFrame,
-                                    const std::string& meshFolder) {
-  if (auto s = checkNotXacro(xml, source); !s) return s.error();
+namespace {
+
+using Frames = std::map<std::string, Eigen::Isometry3d>;  // link name -> its pose in a frame
+
+//! urdfdom's model of a URDF (null when it refused it) and what it said while parsing, "; "-joined.
+struct UrdfdomParse {
   urdf::ModelInterfaceSharedPtr model;
+  std::string said;
+};
+
+UrdfdomParse parseWithUrdfdom(const std::string& xml) {
+  UrdfdomParse out;
   std::vector<std::string> messages;
   {
     std::lock_guard<std::mutex> lock(gParseMutex);
     CapturingHandler handler;
     console_bridge::useOutputHandler(&handler);
     try {
-      model = urdf::parseURDF(xml);
+      out.model = urdf::parseURDF(xml);
     } catch (const std::exception& e) {
       handler.messages.push_back(e.what());
-      model.reset();
+      out.model.reset();
     }
     console_bridge::restorePreviousOutputHandler();
     messages = std::move(handler.messages);
   }
-  std::string said;
-  for (const auto& m : messages) said += (said.empty() ? "" : "; ") + m;
-  // The numbers first: their message quotes the attribute, urdfdom's does not (and it may have
-  // left the collision out rather than failed).
-  const std::optional<XmlNode> tree = readXmlTree(xml);
+  for (const auto& m : messages) out.said += (out.said.empty() ? "" : "; ") + m;
+  return out;
+}
+
+//! The checks of a parse, in this order: latnav's own of the numbers as written (their message
+//! quotes the attribute, urdfdom's does not, and it may have left the collision out rather than
+//! failed), a collision urdfdom left out, urdfdom's refusal, a model without a root link.
+core::Status checkParse(const UrdfdomParse& parse, const std::optional<XmlNode>& tree, const std::string& source) {
   if (tree && tree->name == "robot")
-    if (auto s = checkUrdfNumbers(*tree, source); !s) return s.error();
-  if (model && said.find("Could not parse collision element") != std::string::npos)
+    if (auto s = checkUrdfNumbers(*tree, source); !s) return s;
+  const std::string& said = parse.said;
+  if (parse.model && said.find("Could not parse collision element") != std::string::npos)
     return core::makeError(source + ": a collision element urdfdom could not read would be left out of the footprint: " + said);
-  if (!model) {
+  if (!parse.model) {
     if (said.find("root link") != std::string::npos || said.find("No link elements") != std::string::npos)
       return core::makeError(source + ": no base link: " + said);
     return core::makeError(source + ": not a valid URDF: " + (said.empty() ? "urdfdom rejected it" : said));
   }
-  if (!model->getRoot()) return core::makeError(source + ": no base link: the URDF has no root link");
+  if (!parse.model->getRoot()) return core::makeError(source + ": no base link: the URDF has no root link");
+  return core::Ok{};
+}
 
-  UrdfModel out;
-  out.source = source;
-  out.robotName = model->getName();
-  out.rootLink = model->getRoot()->name;
-
-  // Link poses in the root frame, depth first through the joint chain (zero joint angles: each
-  // joint contributes its origin only).
-  std::map<std::string, Eigen::Isometry3d> inRoot;
+//! Link poses in the root frame, depth first through the joint chain (zero joint angles: each
+//! joint contributes its origin only).
+Frames linkPosesInRoot(const urdf::ModelInterfaceSharedPtr& model) {
+  Frames inRoot;
   std::vector<urdf::LinkConstSharedPtr> stack{model->getRoot()};
-  inRoot[out.rootLink] = Eigen::Isometry3d::Identity();
+  inRoot[model->getRoot()->name] = Eigen::Isometry3d::Identity();
   while (!stack.empty()) {
     const urdf::LinkConstSharedPtr link = stack.back();
     stack.pop_back();
@@ -420,28 +430,33 @@ core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& s
       stack.push_back(child);
     }
   }
-  // The joints, in file order, with their <origin> as written.
-  if (tree && tree->name == "robot") {
-    for (const XmlNode& e : tree->children) {
-      const std::string* name = e.attr("name");
-      if (e.name != "joint" || !name) continue;
-      const auto joint = model->getJoint(*name);
-      if (!joint) continue;
-      UrdfJoint j;
-      j.name = *name;
-      j.parentLink = joint->parent_link_name;
-      j.childLink = joint->child_link_name;
-      j.origin = toPose3(toIsometry(joint->parent_to_joint_origin_transform));
-      j.line = e.line;
-      if (const XmlNode* o = e.child("origin")) {
-        j.line = o->line;
-        if (const std::string* a = o->attr("xyz")) j.xyz = *a;
-        if (const std::string* a = o->attr("rpy")) j.rpy = *a;
-      }
-      out.joints.push_back(std::move(j));
+  return inRoot;
+}
+
+//! The joints, in file order, with their <origin> as written.
+void addJoints(const XmlNode& robot, const urdf::ModelInterfaceSharedPtr& model, UrdfModel& out) {
+  for (const XmlNode& e : robot.children) {
+    const std::string* name = e.attr("name");
+    if (e.name != "joint" || !name) continue;
+    const auto joint = model->getJoint(*name);
+    if (!joint) continue;
+    UrdfJoint j;
+    j.name = *name;
+    j.parentLink = joint->parent_link_name;
+    j.childLink = joint->child_link_name;
+    j.origin = toPose3(toIsometry(joint->parent_to_joint_origin_transform));
+    j.line = e.line;
+    if (const XmlNode* o = e.child("origin")) {
+      j.line = o->line;
+      if (const std::string* a = o->attr("xyz")) j.xyz = *a;
+      if (const std::string* a = o->attr("rpy")) j.rpy = *a;
     }
+    out.joints.push_back(std::move(j));
   }
-  out.baseFrame = baseFrame.empty() ? out.rootLink : baseFrame;
+}
+
+//! Every link's pose in the base frame out.baseFrame (which must be a link), also into out.links.
+core::Expected<Frames> linkPosesInBase(const Frames& inRoot, const std::string& source, UrdfModel& out) {
   const auto baseIt = inRoot.find(out.baseFrame);
   if (baseIt == inRoot.end()) {
     std::string names;
@@ -449,14 +464,80 @@ core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& s
     return core::makeError(source + ": base frame '" + out.baseFrame + "' is not a link of the robot (links: " + names + ")");
   }
   const Eigen::Isometry3d baseInv = baseIt->second.inverse();
-  std::map<std::string, Eigen::Isometry3d> inBase;
+  Frames inBase;
   for (const auto& [n, t] : inRoot) {
     inBase[n] = baseInv * t;
     out.links.emplace_back(n, toPose3(inBase[n]));
   }
+  return inBase;
+}
 
-  // Footprint: every collision shape's vertical projection.
-  std::vector<core::Point2> pts;
+//! A collision mesh's vertices (STL only, relative paths in `meshFolder`) at pose `t`, projected
+//! into `pts`; a mesh that cannot be read is left out with a warning.
+void addMeshOutline(const urdf::Mesh& m, const Eigen::Isometry3d& t, const std::string& link,
+                    const std::string& meshFolder, std::vector<core::Point2>& pts, std::vector<std::string>& warnings) {
+  std::string file = m.filename;
+  std::string why;
+  std::vector<Eigen::Vector3d> verts;
+  if (file.rfind("package://", 0) == 0) {
+    why = "package:// paths need ROS to resolve";
+  } else {
+    if (file.rfind("file://", 0) == 0) file = file.substr(7);
+    fs::path p(file);
+    if (p.is_relative() && !meshFolder.empty()) p = fs::path(meshFolder) / p;
+    const std::string ext = lower(p.extension().string());
+    if (ext != ".stl") why = "only STL meshes are read";
+    else readStlVertices(p.string(), verts, why);
+  }
+  if (verts.empty()) {
+    warnings.push_back("link '" + link + "': collision mesh '" + m.filename + "' not read (" + why +
+                       "); the footprint leaves it out");
+    return;
+  }
+  for (const auto& v : verts) {
+    const Eigen::Vector3d p = t * Eigen::Vector3d(v.x() * m.scale.x, v.y() * m.scale.y, v.z() * m.scale.z);
+    pts.push_back({p.x(), p.y()});
+  }
+}
+
+//! One collision shape at pose `t` (in the base frame), projected vertically into `pts`.
+void addCollisionOutline(const urdf::Geometry& geometry, const Eigen::Isometry3d& t, const std::string& link,
+                         const std::string& meshFolder, std::vector<core::Point2>& pts,
+                         std::vector<std::string>& warnings) {
+  switch (geometry.type) {
+    case urdf::Geometry::BOX: {
+      const auto& d = static_cast<const urdf::Box&>(geometry).dim;
+      for (int i = 0; i < 8; ++i) {
+        const Eigen::Vector3d p = t * Eigen::Vector3d((i & 1 ? 0.5 : -0.5) * d.x, (i & 2 ? 0.5 : -0.5) * d.y,
+                                                      (i & 4 ? 0.5 : -0.5) * d.z);
+        pts.push_back({p.x(), p.y()});
+      }
+      break;
+    }
+    case urdf::Geometry::SPHERE: {
+      const double r = static_cast<const urdf::Sphere&>(geometry).radius;
+      addCircle(t.translation(), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), r, pts);
+      break;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& c = static_cast<const urdf::Cylinder&>(geometry);
+      const Eigen::Vector3d axis = t.rotation() * Eigen::Vector3d::UnitZ();
+      Eigen::Vector3d u, v;
+      perpendiculars(axis, u, v);
+      for (double s : {-0.5, 0.5}) addCircle(t.translation() + s * c.length * axis, u, v, c.radius, pts);
+      break;
+    }
+    case urdf::Geometry::MESH:
+      addMeshOutline(static_cast<const urdf::Mesh&>(geometry), t, link, meshFolder, pts, warnings);
+      break;
+  }
+}
+
+//! The footprint's points: every collision shape's vertical projection in the base frame, each
+//! checked finite.
+core::Status collisionOutlines(const urdf::ModelInterfaceSharedPtr& model, const Frames& inBase,
+                               const std::string& meshFolder, const std::string& source, UrdfModel& out,
+                               std::vector<core::Point2>& pts) {
   for (const auto& [name, linkPose] : inBase) {
     const auto link = model->getLink(name);
     int index = 0;
@@ -465,56 +546,7 @@ core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& s
       if (!col || !col->geometry) continue;
       const std::size_t first = pts.size();
       const Eigen::Isometry3d t = linkPose * toIsometry(col->origin);
-      switch (col->geometry->type) {
-        case urdf::Geometry::BOX: {
-          const auto& d = static_cast<const urdf::Box&>(*col->geometry).dim;
-          for (int i = 0; i < 8; ++i) {
-            const Eigen::Vector3d p = t * Eigen::Vector3d((i & 1 ? 0.5 : -0.5) * d.x, (i & 2 ? 0.5 : -0.5) * d.y,
-                                                          (i & 4 ? 0.5 : -0.5) * d.z);
-            pts.push_back({p.x(), p.y()});
-          }
-          break;
-        }
-        case urdf::Geometry::SPHERE: {
-          const double r = static_cast<const urdf::Sphere&>(*col->geometry).radius;
-          addCircle(t.translation(), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), r, pts);
-          break;
-        }
-        case urdf::Geometry::CYLINDER: {
-          const auto& c = static_cast<const urdf::Cylinder&>(*col->geometry);
-          const Eigen::Vector3d axis = t.rotation() * Eigen::Vector3d::UnitZ();
-          Eigen::Vector3d u, v;
-          perpendiculars(axis, u, v);
-          for (double s : {-0.5, 0.5}) addCircle(t.translation() + s * c.length * axis, u, v, c.radius, pts);
-          break;
-        }
-        case urdf::Geometry::MESH: {
-          const auto& m = static_cast<const urdf::Mesh&>(*col->geometry);
-          std::string file = m.filename;
-          std::string why;
-          std::vector<Eigen::Vector3d> verts;
-          if (file.rfind("package://", 0) == 0) {
-            why = "package:// paths need ROS to resolve";
-          } else {
-            if (file.rfind("file://", 0) == 0) file = file.substr(7);
-            fs::path p(file);
-            if (p.is_relative() && !meshFolder.empty()) p = fs::path(meshFolder) / p;
-            const std::string ext = lower(p.extension().string());
-            if (ext != ".stl") why = "only STL meshes are read";
-            else readStlVertices(p.string(), verts, why);
-          }
-          if (verts.empty()) {
-            out.warnings.push_back("link '" + name + "': collision mesh '" + m.filename + "' not read (" + why +
-                                   "); the footprint leaves it out");
-            break;
-          }
-          for (const auto& v : verts) {
-            const Eigen::Vector3d p = t * Eigen::Vector3d(v.x() * m.scale.x, v.y() * m.scale.y, v.z() * m.scale.z);
-            pts.push_back({p.x(), p.y()});
-          }
-          break;
-        }
-      }
+      addCollisionOutline(*col->geometry, t, name, meshFolder, pts, out.warnings);
       // Finite numbers can still overflow on the way to the base frame (1e308 rotated, a NaN in
       // an STL file): the convex hull must not see them.
       for (std::size_t i = first; i < pts.size(); ++i)
@@ -525,15 +557,42 @@ core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& s
                                  "); expected finite numbers in its <origin>, its geometry and the joints above it");
     }
   }
-  out.footprint = convexHull(std::move(pts));
-  if (out.footprint.size() < 3) out.footprint = core::Polygon{};
+  return core::Ok{};
+}
 
-  // Wheels and steering joints.
-  std::map<std::string, std::string> parentJointOf;  // link -> the joint above it
-  for (const auto& [name, t] : inBase) {
-    const auto link = model->getLink(name);
-    if (link->parent_joint) parentJointOf[name] = link->parent_joint->name;
+//! Whether a vertical-axis revolute joint above `parentLink` (a wheel's joint's parent) steers the
+//! wheel: the first one up the chain, recorded in out.steering the first time it is seen (with a
+//! warning when its limits are unusable).
+bool steeredFromAbove(const urdf::ModelInterfaceSharedPtr& model, Frames& inBase, const std::string& parentLink,
+                      UrdfModel& out) {
+  for (auto up = model->getLink(parentLink); up && up->parent_joint;
+       up = model->getLink(up->parent_joint->parent_link_name)) {
+    const auto sj = up->parent_joint;
+    if (sj->type != urdf::Joint::REVOLUTE) continue;
+    const Eigen::Vector3d sAxis =
+        (inBase[up->name].rotation() * Eigen::Vector3d(sj->axis.x, sj->axis.y, sj->axis.z)).normalized();
+    if (std::fabs(sAxis.z()) < kAxisAlignment) continue;
+    const bool known = std::any_of(out.steering.begin(), out.steering.end(),
+                                   [&](const SteeringJoint& s) { return s.name == sj->name; });
+    if (!known) {
+      SteeringJoint s{sj->name, 0.0, 0.0};
+      if (sj->limits) {
+        s.lower_rad = sj->limits->lower;
+        s.upper_rad = sj->limits->upper;
+      }
+      if (!(s.upper_rad > s.lower_rad))
+        out.warnings.push_back("steering joint '" + sj->name + "' has no usable limits (lower " + core::formatG(s.lower_rad) +
+                               ", upper " + core::formatG(s.upper_rad) + ")");
+      out.steering.push_back(s);
+    }
+    return true;
   }
+  return false;
+}
+
+//! Wheels (a continuous or revolute joint with a lateral axis, named a wheel or with a cylinder
+//! collision) and the steering joints above them; wheels sorted by joint name.
+void findWheels(const urdf::ModelInterfaceSharedPtr& model, Frames& inBase, UrdfModel& out) {
   for (const auto& [name, linkPose] : inBase) {
     const auto link = model->getLink(name);
     const auto joint = link->parent_joint;
@@ -547,32 +606,39 @@ core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& s
     w.position = {linkPose.translation().x(), linkPose.translation().y()};
     w.radius_m = wheelRadius(*link);
     // A vertical-axis revolute joint above the wheel steers it.
-    for (auto up = model->getLink(joint->parent_link_name); up && up->parent_joint;
-         up = model->getLink(up->parent_joint->parent_link_name)) {
-      const auto sj = up->parent_joint;
-      if (sj->type != urdf::Joint::REVOLUTE) continue;
-      const Eigen::Vector3d sAxis =
-          (inBase[up->name].rotation() * Eigen::Vector3d(sj->axis.x, sj->axis.y, sj->axis.z)).normalized();
-      if (std::fabs(sAxis.z()) < kAxisAlignment) continue;
-      w.steered = true;
-      const bool known = std::any_of(out.steering.begin(), out.steering.end(),
-                                     [&](const SteeringJoint& s) { return s.name == sj->name; });
-      if (!known) {
-        SteeringJoint s{sj->name, 0.0, 0.0};
-        if (sj->limits) {
-          s.lower_rad = sj->limits->lower;
-          s.upper_rad = sj->limits->upper;
-        }
-        if (!(s.upper_rad > s.lower_rad))
-          out.warnings.push_back("steering joint '" + sj->name + "' has no usable limits (lower " + core::formatG(s.lower_rad) +
-                                 ", upper " + core::formatG(s.upper_rad) + ")");
-        out.steering.push_back(s);
-      }
-      break;
-    }
+    if (steeredFromAbove(model, inBase, joint->parent_link_name, out)) w.steered = true;
     out.wheels.push_back(w);
   }
   std::sort(out.wheels.begin(), out.wheels.end(), [](const Wheel& a, const Wheel& b) { return a.joint < b.joint; });
+}
+
+}  // namespace
+
+core::Expected<UrdfModel> parseUrdf(const std::string& xml, const std::string& source, const std::string& baseFrame,
+                                    const std::string& meshFolder) {
+  if (auto s = checkNotXacro(xml, source); !s) return s.error();
+  const UrdfdomParse parse = parseWithUrdfdom(xml);
+  const std::optional<XmlNode> tree = readXmlTree(xml);
+  if (auto s = checkParse(parse, tree, source); !s) return s.error();
+  const urdf::ModelInterfaceSharedPtr& model = parse.model;
+
+  UrdfModel out;
+  out.source = source;
+  out.robotName = model->getName();
+  out.rootLink = model->getRoot()->name;
+  const Frames inRoot = linkPosesInRoot(model);
+  if (tree && tree->name == "robot") addJoints(*tree, model, out);
+  out.baseFrame = baseFrame.empty() ? out.rootLink : baseFrame;
+  auto inBase = linkPosesInBase(inRoot, source, out);
+  if (!inBase) return inBase.error();
+
+  // Footprint: every collision shape's vertical projection.
+  std::vector<core::Point2> pts;
+  if (auto s = collisionOutlines(model, *inBase, meshFolder, source, out, pts); !s) return s.error();
+  out.footprint = convexHull(std::move(pts));
+  if (out.footprint.size() < 3) out.footprint = core::Polygon{};
+
+  findWheels(model, *inBase, out);
   return out;
 }
 
