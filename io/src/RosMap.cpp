@@ -56,12 +56,10 @@ core::Expected<T> get(const YAML::Node& root, const char* key, const std::string
                            expected + ", got '" + ss.str() + "'");
   }
 }
-}  // namespace
 
-core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
-  YAML::Node root;
-  // Read first (core::readFile): yaml-cpp's LoadFile lets a directory's read error escape as
-  // std::ios_base::failure (found by fuzz_profile: a static layer's file: naming a folder).
+//! The map YAML, read first (core::readFile): yaml-cpp's LoadFile lets a directory's read error
+//! escape as std::ios_base::failure (found by fuzz_profile: a static layer's file: naming a folder).
+core::Status loadMapYaml(const std::string& yamlPath, YAML::Node& root) {
   const auto text = core::readFile(yamlPath);
   if (!text) return core::makeError(yamlPath + ": cannot open map YAML (" + text.error().message + ")");
   try {
@@ -70,6 +68,11 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
     return core::makeError(yamlPath + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
   if (!root.IsMap()) return core::makeError(yamlPath + ": expected a YAML mapping with image, resolution, origin");
+  return core::Ok{};
+}
+
+//! Every key is a name map_server or latnav writes.
+core::Status checkKeyNames(const YAML::Node& root, const std::string& yamlPath) {
   static const char* const kKnown[] = {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode",
                                        kCrcKey, "latnav_costmap", "latnav_costmap_source", "latnav_cost_per_level",
                                        "latnav_cost_max", "latnav_inscribed_cost", "latnav_unknown_cost"};
@@ -85,14 +88,28 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
       return core::makeError(yamlPath + ":" + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" + k +
                              "' (expected image, resolution, origin, negate, occupied_thresh, free_thresh, mode)");
   }
-  RosMap map;
-  map.yamlPath = yamlPath;
+  return core::Ok{};
+}
+
+//! What the YAML says beside the fields RosMap keeps itself.
+struct MapKeys {
+  std::string image;
+  double resolution = 0.0;
+  std::vector<double> origin;
+  int negate = 0;
+  std::optional<Nav2CostScale> nav2;  //!< a latnav Nav2 costmap: its pixels are codes, decoded with this scale
+};
+
+//! map_server's keys, in this order: image, resolution, origin, negate, the thresholds, mode.
+core::Status readMapServerKeys(YAML::Node& root, const std::string& yamlPath, RosMap& map, MapKeys& keys) {
   auto image = get<std::string>(root, "image", yamlPath, "an image file name");
   if (!image) return image.error();
+  keys.image = *image;
   auto res = get<double>(root, "resolution", yamlPath, "a resolution in m/cell > 0");
   if (!res) return res.error();
   if (!(*res > 0) || !std::isfinite(*res))
     return core::makeError(yamlPath + ": key 'resolution': expected > 0, got " + std::to_string(*res));
+  keys.resolution = *res;
   auto origin = get<std::vector<double>>(root, "origin", yamlPath, "[x, y, yaw]");
   if (!origin) return origin.error();
   if (origin->size() != 3 || !std::isfinite((*origin)[0]) || !std::isfinite((*origin)[1]))
@@ -101,11 +118,11 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
   if (!(std::fabs((*origin)[2]) <= 1e-9))  // NaN too (found by scripts/mutate-cli.py: it was taken as 0)
     return core::makeError(yamlPath + ": key 'origin': a rotated map (yaw " + std::to_string((*origin)[2]) +
                            ") is not supported; expected yaw 0");
-  int negate = 0;
+  keys.origin = *origin;
   if (root["negate"]) {
     auto n = get<int>(root, "negate", yamlPath, "0 or 1");
     if (!n) return n.error();
-    negate = *n;
+    keys.negate = *n;
   }
   if (root["occupied_thresh"]) {
     auto v = get<double>(root, "occupied_thresh", yamlPath, "a number in [0, 1]");
@@ -128,51 +145,64 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
     else if (*m == "raw") map.mode = RosMapMode::Raw;
     else return core::makeError(yamlPath + ": key 'mode': expected trinary, scale or raw, got '" + *m + "'");
   }
-  // A latnav Nav2 costmap (writeNav2Costmap): its pixels are codes, decoded with the recorded scale.
-  std::optional<Nav2CostScale> nav2;
-  if (root["latnav_costmap"]) {
-    auto convention = get<std::string>(root, "latnav_costmap", yamlPath, kNav2CostmapConvention);
-    if (!convention) return convention.error();
-    if (*convention != kNav2CostmapConvention)
-      return core::makeError(yamlPath + ": key 'latnav_costmap': expected " + kNav2CostmapConvention + ", got '" +
-                             *convention + "'");
-    if (map.mode != RosMapMode::Raw || negate != 0) {
-      const char* mode = map.mode == RosMapMode::Raw ? "raw" : (map.mode == RosMapMode::Scale ? "scale" : "trinary");
-      return core::makeError(yamlPath +
-                             ": a latnav Nav2 costmap (latnav_costmap) has mode: raw and negate: 0, got mode " + mode +
-                             " and negate " + std::to_string(negate));
-    }
-    auto perLevel = get<double>(root, "latnav_cost_per_level", yamlPath, "the cost of one level, a number > 0");
-    if (!perLevel) return perLevel.error();
-    if (!(*perLevel > 0) || !std::isfinite(*perLevel))
-      return core::makeError(yamlPath + ": key 'latnav_cost_per_level': expected a finite number > 0, got " +
-                             std::to_string(*perLevel));
-    auto inscribed = get<double>(root, "latnav_inscribed_cost", yamlPath, "the cost of code 253, >= 0 (.inf: lethal)");
-    if (!inscribed) return inscribed.error();
-    if (!(*inscribed >= 0))
-      return core::makeError(yamlPath + ": key 'latnav_inscribed_cost': expected >= 0 (.inf: lethal), got " +
-                             std::to_string(*inscribed));
-    nav2 = Nav2CostScale{*perLevel, static_cast<float>(*inscribed)};
+  return core::Ok{};
+}
+
+//! A latnav Nav2 costmap (writeNav2Costmap, key latnav_costmap): raw, not negated, with the scale
+//! its codes were written with.
+core::Status readNav2Keys(YAML::Node& root, const std::string& yamlPath, const RosMap& map, MapKeys& keys) {
+  if (!root["latnav_costmap"]) return core::Ok{};
+  auto convention = get<std::string>(root, "latnav_costmap", yamlPath, kNav2CostmapConvention);
+  if (!convention) return convention.error();
+  if (*convention != kNav2CostmapConvention)
+    return core::makeError(yamlPath + ": key 'latnav_costmap': expected " + kNav2CostmapConvention + ", got '" +
+                           *convention + "'");
+  if (map.mode != RosMapMode::Raw || keys.negate != 0) {
+    const char* mode = map.mode == RosMapMode::Raw ? "raw" : (map.mode == RosMapMode::Scale ? "scale" : "trinary");
+    return core::makeError(yamlPath +
+                           ": a latnav Nav2 costmap (latnav_costmap) has mode: raw and negate: 0, got mode " + mode +
+                           " and negate " + std::to_string(keys.negate));
   }
-  fs::path img(*image);
+  auto perLevel = get<double>(root, "latnav_cost_per_level", yamlPath, "the cost of one level, a number > 0");
+  if (!perLevel) return perLevel.error();
+  if (!(*perLevel > 0) || !std::isfinite(*perLevel))
+    return core::makeError(yamlPath + ": key 'latnav_cost_per_level': expected a finite number > 0, got " +
+                           std::to_string(*perLevel));
+  auto inscribed = get<double>(root, "latnav_inscribed_cost", yamlPath, "the cost of code 253, >= 0 (.inf: lethal)");
+  if (!inscribed) return inscribed.error();
+  if (!(*inscribed >= 0))
+    return core::makeError(yamlPath + ": key 'latnav_inscribed_cost': expected >= 0 (.inf: lethal), got " +
+                           std::to_string(*inscribed));
+  keys.nav2 = Nav2CostScale{*perLevel, static_cast<float>(*inscribed)};
+  return core::Ok{};
+}
+
+//! The image file `image` names: relative to the YAML's folder, else its file name in that
+//! folder; a regular file. Sets map.imagePath.
+core::Status findImage(const std::string& yamlPath, const std::string& image, RosMap& map) {
+  fs::path img(image);
   const fs::path yamlDir = fs::path(yamlPath).parent_path();
   if (img.is_relative()) img = yamlDir / img;
   if (!fs::exists(img)) {
-    const fs::path fallback = yamlDir / fs::path(*image).filename();
+    const fs::path fallback = yamlDir / fs::path(image).filename();
     if (!fs::exists(fallback))
-      return core::makeError(yamlPath + ": key 'image': '" + *image + "' not found (also looked for " +
+      return core::makeError(yamlPath + ": key 'image': '" + image + "' not found (also looked for " +
                              fallback.string() + ")");
     img = fallback;
   }
   // A folder (`image: maps/`, or a name whose fallback is the YAML's own folder) or a device: reading
   // it threw std::ios_base::failure out of the reader (found by fuzzing).
   if (std::error_code ec; !fs::is_regular_file(img, ec))
-    return core::makeError(yamlPath + ": key 'image': '" + *image + "' is " + img.string() +
+    return core::makeError(yamlPath + ": key 'image': '" + image + "' is " + img.string() +
                            ", which is not a file (expected a PGM or PNG image file)");
   map.imagePath = img.string();
-  // One read of the image file: its bytes are checked against the YAML's CRC-32 (when given) and
-  // decoded from memory.
-  std::vector<unsigned char> bytes;
+  return core::Ok{};
+}
+
+//! One read of the image file: its bytes are checked against the YAML's CRC-32 (when given) and
+//! decoded from memory.
+core::Status readImageBytes(YAML::Node& root, const std::string& yamlPath, const RosMap& map,
+                            std::vector<unsigned char>& bytes) {
   try {
     std::ifstream in(map.imagePath, std::ios::binary);
     bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
@@ -189,30 +219,43 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
                              " written with this YAML: the pair is inconsistent (written apart, or interrupted "
                              "between the image and the YAML); rebuild the map");
   }
-  // The size limit before decoding when the header says (PGM, PNG), after it otherwise.
+  return core::Ok{};
+}
+
+//! The image's grey levels, within the grid size limit: checked before decoding when the header
+//! says the size (PGM, PNG), after it otherwise.
+core::Status decodeImage(YAML::Node& root, const std::string& yamlPath, const std::string& image,
+                         const std::string& imagePath, const std::vector<unsigned char>& bytes, cv::Mat& pixels) {
   const auto tooBig = [&](double w, double h) -> std::optional<core::Error> {
     if (const std::string p = core::gridCellLimitProblem(w, h); !p.empty())
-      return core::makeError(yamlPath + ":" + std::to_string(root["image"].Mark().line + 1) + ": image " + *image +
+      return core::makeError(yamlPath + ":" + std::to_string(root["image"].Mark().line + 1) + ": image " + image +
                              " is " + p);
     return std::nullopt;
   };
   if (const auto size = io::imageHeaderSize(bytes)) {
     if (size->width < 0)
-      return core::makeError(yamlPath + ":" + std::to_string(root["image"].Mark().line + 1) + ": image " + *image +
+      return core::makeError(yamlPath + ":" + std::to_string(root["image"].Mark().line + 1) + ": image " + image +
                              ": malformed PGM header (expected the width and the height as whole numbers)");
     if (auto e = tooBig(size->width, size->height)) return *e;
   }
-  cv::Mat pixels;
   try {
     if (!bytes.empty()) pixels = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
   } catch (const cv::Exception& e) {
-    return core::makeError(map.imagePath + ": cannot decode image: " + e.what());
+    return core::makeError(imagePath + ": cannot decode image: " + e.what());
   }
-  if (pixels.empty()) return core::makeError(map.imagePath + ": cannot read the map image (missing, empty or not an image)");
+  if (pixels.empty()) return core::makeError(imagePath + ": cannot read the map image (missing, empty or not an image)");
   if (auto e = tooBig(pixels.cols, pixels.rows)) return *e;
-  core::GridGeometry geo{pixels.cols, pixels.rows, *res, {(*origin)[0], (*origin)[1]}};
+  return core::Ok{};
+}
+
+//! The pixels as occupancy (map_server's rules for the mode, the first image row at the top of the
+//! map), or as decoded Nav2 costs.
+void convertPixels(const cv::Mat& pixels, const MapKeys& keys, RosMap& map) {
+  core::GridGeometry geo{pixels.cols, pixels.rows, keys.resolution, {keys.origin[0], keys.origin[1]}};
   map.occupancy = core::Grid<float>(geo, 0.0f);
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  const auto& nav2 = keys.nav2;
+  const int negate = keys.negate;
   if (nav2) map.nav2Costs = core::CostGrid(geo, 0.0f);
   for (int r = 0; r < pixels.rows; ++r) {
     const int y = pixels.rows - 1 - r;  // first image row = top of the map
@@ -238,6 +281,25 @@ core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
       map.occupancy(x, y) = out;
     }
   }
+}
+
+}  // namespace
+
+core::Expected<RosMap> readRosMap(const std::string& yamlPath) {
+  YAML::Node root;
+  if (auto s = loadMapYaml(yamlPath, root); !s) return s.error();
+  if (auto s = checkKeyNames(root, yamlPath); !s) return s.error();
+  RosMap map;
+  map.yamlPath = yamlPath;
+  MapKeys keys;
+  if (auto s = readMapServerKeys(root, yamlPath, map, keys); !s) return s.error();
+  if (auto s = readNav2Keys(root, yamlPath, map, keys); !s) return s.error();
+  if (auto s = findImage(yamlPath, keys.image, map); !s) return s.error();
+  std::vector<unsigned char> bytes;
+  if (auto s = readImageBytes(root, yamlPath, map, bytes); !s) return s.error();
+  cv::Mat pixels;
+  if (auto s = decodeImage(root, yamlPath, keys.image, map.imagePath, bytes, pixels); !s) return s.error();
+  convertPixels(pixels, keys, map);
   return map;
 }
 
