@@ -217,6 +217,207 @@ core::Trajectory surveyThenDrive(const core::GridGeometry& area, double spacing_
   return out;
 }
 
+//! The demonstrator's demonstration from waypoint `a` to `b`: its plan on the behaviour's cost,
+//! then driven (seeded by the demonstration's index k).
+core::Expected<DemoRecord> demonstratorDrive(const sim::World& world, const std::pair<std::string, std::string>& pair,
+                                             const core::CostGrid& cost, const sim::DirectionalCost* dir,
+                                             const ExperimentSetup& setup, std::uint64_t seed, std::size_t k) {
+  const auto& [a, b] = pair;
+  const sim::Waypoint* wa = world.waypoint(a);
+  const sim::Waypoint* wb = world.waypoint(b);
+  if (!wa || !wb) return core::makeError("trainBehaviour: unknown waypoint '" + (wa ? b : a) + "'");
+  DemoRecord out;
+  out.name = a + "-" + b;
+  auto plan = sim::planOnCost(cost, wa->position, wb->position, setup.demonstrator, &world, dir);
+  if (!plan) return core::makeError("demonstration " + out.name + ": " + plan.error().message);
+  auto d = sim::drive(world, *plan, setup.demonstrator.drive, subSeed(seed, 2 * k));
+  if (!d) return core::makeError("demonstration " + out.name + ": " + d.error().message);
+  if (!d->reachedGoal) return core::makeError("demonstration " + out.name + ": " + d->status);
+  out.plan = std::move(*plan);
+  out.trajectory = std::move(d->trajectory);
+  return out;
+}
+
+//! A recorded demonstration (no plan): at least two poses, all on the world; without a time per
+//! pose, 1 s per pose for the sensors' clocks.
+core::Expected<DemoRecord> recordedDemonstration(const sim::World& world,
+                                                 const std::pair<std::string, core::Trajectory>& recorded) {
+  const auto& [n, t] = recorded;
+  DemoRecord out;
+  out.name = n;
+  const std::string& name = out.name;
+  if (t.poses.size() < 2) return core::makeError("demonstration " + name + ": fewer than two poses (empty demonstration)");
+  for (std::size_t i = 0; i < t.poses.size(); ++i)
+    if (!world.terrainAt({t.poses[i].x, t.poses[i].y}))
+      return core::makeError("demonstration " + name + ": pose " + std::to_string(i) + " (" +
+                             std::to_string(t.poses[i].x) + ", " + std::to_string(t.poses[i].y) + ") is off the world");
+  out.trajectory = t;
+  if (out.trajectory.times.size() != t.poses.size()) {
+    out.trajectory.times.clear();  // no t column: 1 s per pose for the sensors' clocks
+    for (std::size_t i = 0; i < t.poses.size(); ++i) out.trajectory.times.push_back(static_cast<double>(i));
+  }
+  return out;
+}
+
+//! The demonstrations as the learner takes them, each with the lethal cells of its own maps.
+struct LearnerDemos {
+  std::vector<learn::Demonstration> demos;
+  std::vector<core::Grid<std::uint8_t>> sensedLethal;  //!< per demonstration: its maps' lethal cells
+};
+
+//! The robot's sensors along demonstration k give it its own maps, after the survey of its area
+//! when there is one; the demonstration on those maps joins `learner`, its record out.demos.
+core::Status addSensedDemonstration(const sim::World& world, const perception::FeatureSet& featureSet,
+                                    const ExperimentSetup& setup, std::uint64_t seed, std::size_t k, DemoRecord record,
+                                    LearnerDemos& learner, TrainedBehaviour& out) {
+  const std::string& name = record.name;
+  const auto geometry = areaAround(world, points(record.trajectory.poses), setup.demoMargin_m, setup.gridResolution_m);
+  std::mt19937_64 rng(subSeed(seed, 2 * k + 1));
+  core::Trajectory sensed = record.trajectory;
+  if (setup.surveyLaneSpacing_m > 0) sensed = surveyThenDrive(geometry, setup.surveyLaneSpacing_m, setup.rig, sensed);
+  auto site = sensedFeatures(world, sensed, geometry, featureSet, setup.rig, rng);
+  if (!site) return core::makeError("demonstration " + name + ": " + site.error().message);
+  const auto& maps = site->maps;
+  auto demo = learn::makeDemonstration(name, record.trajectory, site->stack, site->lethal);
+  if (!demo) return core::makeError(demo.error().message);
+  for (const auto& w : demo->warnings) core::logWarn("demonstration " + name + ": " + w);
+  if (k == 0) {
+    out.firstDemoFeatures = site->stack;
+    out.firstDemoMaps = maps;
+  }
+  learner.demos.push_back(std::move(*demo));
+  learner.sensedLethal.push_back(site->lethal);
+  out.demos.push_back(std::move(record));
+  return core::Ok{};
+}
+
+//! Every demonstration, in order: the demonstrator's between the waypoint pairs, then the recorded
+//! ones, each on the maps the robot senses along it.
+core::Status collectDemonstrations(const sim::World& world, sim::DemoBehaviour behaviour,
+                                   const perception::FeatureSet& featureSet,
+                                   const std::vector<std::pair<std::string, std::string>>& pairs,
+                                   const ExperimentSetup& setup, std::uint64_t seed,
+                                   const std::vector<std::pair<std::string, core::Trajectory>>& recorded,
+                                   LearnerDemos& learner, TrainedBehaviour& out) {
+  auto cost = sim::demonstratorCost(world, behaviour, setup.demonstrator);
+  if (!cost) return cost.error();
+  auto directions = sim::demonstratorDirections(world, behaviour, setup.demonstrator, *cost);
+  if (!directions) return directions.error();
+  const sim::DirectionalCost* dir = *directions ? &**directions : nullptr;
+  for (std::size_t k = 0; k < pairs.size() + recorded.size(); ++k) {
+    auto record = k < pairs.size() ? demonstratorDrive(world, pairs[k], *cost, dir, setup, seed, k)
+                                   : recordedDemonstration(world, recorded[k - pairs.size()]);
+    if (!record) return record.error();
+    if (auto s = addSensedDemonstration(world, featureSet, setup, seed, k, std::move(*record), learner, out); !s)
+      return s;
+  }
+  return core::Ok{};
+}
+
+//! The learned model's view of the demonstrator's intent: its planned paths against the drives
+//! (out.executedLogLikelihood and plannedLogLikelihood, left NaN when no demonstration has a plan
+//! or an evaluation fails).
+void planLikelihoods(const LearnerDemos& learner, const learn::TrainResult& trained, TrainedBehaviour& out) {
+  const auto& demos = learner.demos;
+  double executed = 0.0, planned = 0.0;
+  int withPlan = 0;
+  bool failed = false;
+  learn::IocWorkspace ws;
+  for (std::size_t k = 0; k < demos.size() && !failed; ++k) {
+    const auto& plan = out.demos[k].plan;
+    if (plan.size() < 2) continue;
+    core::Trajectory t;
+    t.poses = plan;
+    learn::DemonstrationOptions lenient;
+    lenient.maxLethalFraction = 1.0;  // a plan may graze a cell the robot's maps call solid
+    auto planDemo =
+        learn::makeDemonstration(demos[k].name + " (plan)", t, demos[k].stack, learner.sensedLethal[k], lenient);
+    if (!planDemo) {
+      failed = true;
+      break;
+    }
+    const auto e = learn::evaluateDemonstration(trained.theta, demos[k], ws, {});
+    const auto p = learn::evaluateDemonstration(trained.theta, *planDemo, ws, {});
+    failed = e.status != learn::SolveStatus::Converged || p.status != learn::SolveStatus::Converged;
+    executed += e.logLikelihood;
+    planned += p.logLikelihood;
+    ++withPlan;
+  }
+  if (withPlan > 0 && !failed) {
+    out.executedLogLikelihood = executed;
+    out.plannedLogLikelihood = planned;
+  }
+}
+
+//! The training record of a behaviour trained on out.demos from random weights (seeded from `seed`).
+learn::TrainingRecord trainingRecord(const TrainedBehaviour& out, const learn::TrainResult& r, Clock::time_point since,
+                                     std::uint64_t seed) {
+  learn::TrainingRecord rec;
+  for (const auto& d : out.demos) rec.demonstrations.push_back(d.name);
+  rec.iterations = r.history.empty() ? 0 : r.history.back().iteration;
+  rec.evaluations = r.evaluations;
+  rec.status = learn::toString(r.status);
+  rec.logLikelihood = r.logLikelihood;
+  rec.initialLogLikelihood = r.initialLogLikelihood;
+  rec.seconds = secondsSince(since);
+  rec.init = "random";
+  rec.seed = subSeed(seed, 1000);
+  return rec;
+}
+
+//! Per heading feature, summed over the demonstrations: the cell lengths their chains cross and
+//! those the trained lattice model expects.
+void sumHeadingFeatureUse(const std::vector<learn::LatticeDemonstration>& lattice, const learn::TrainResult& lt,
+                          const learn::LatticeModelOptions& model, TrainedBehaviour& out) {
+  const std::size_t nh = model.headingFeatures.size();
+  out.headingDemonstrated.assign(nh, 0.0);
+  out.headingExpected.assign(nh, 0.0);
+  learn::LatticeWorkspace ws;
+  for (const auto& d : lattice) {
+    const auto use = learn::headingFeatureUse(lt.theta, d, ws, model);
+    for (std::size_t f = 0; f < nh; ++f) {
+      out.headingDemonstrated[f] += use.demonstrated[f];
+      out.headingExpected[f] += use.expected[f];
+    }
+  }
+}
+
+//! The lattice learner on the same demonstrations (issue 23): their trajectories projected onto the
+//! IOC profile's primitives, trained with the same budget, warm-started from the grid learner's
+//! weights.
+core::Status trainLatticeLearner(const LearnerDemos& learner, const perception::FeatureSet& featureSet,
+                                 const ExperimentSetup& setup, const learn::TrainOptions& options,
+                                 const learn::TrainResult& trained, std::uint64_t seed, TrainedBehaviour& out) {
+  const auto& demos = learner.demos;
+  const learn::LatticeModelOptions& model = *setup.latticeModel;
+  const auto tl = Clock::now();
+  const double res = demos.front().stack->geometry().resolution_m;
+  auto prims = navstack::profilePrimitives(setup.ioc, res);
+  if (!prims) return core::makeError("lattice training: " + prims.error().message);
+  std::vector<learn::LatticeDemonstration> lattice;
+  for (std::size_t k = 0; k < demos.size(); ++k) {
+    auto d = learn::projectDemonstration(demos[k], out.demos[k].trajectory, *prims, setup.ioc.footprint, {}, model);
+    if (!d) return core::makeError("lattice training: " + d.error().message);
+    lattice.push_back(std::move(*d));
+  }
+  // Warm start from the grid learner's weights (the same demonstrations): the lattice model
+  // adds to the grid model what it can express (turning, reversing, heading); a cell weight
+  // the lattice demonstrations do not constrain stays where the grid model put it.
+  auto params0 = trained.theta;
+  params0.resize(latticeParameterCount(*demos.front().stack, model), 0.0);
+  auto lt = learn::trainLatticeMaxEnt(lattice, params0, model, options,
+                                      core::StopCondition::afterSeconds(setup.trainTimeLimit_s));
+  if (!lt) return core::makeError("lattice training: " + lt.error().message);
+  if (!model.headingFeatures.empty()) sumHeadingFeatureUse(lattice, *lt, model, out);
+  learn::Behaviour b = learn::latticeBehaviour(featureSet.name + "_lattice", featureSet, lt->theta, model);
+  b.training = trainingRecord(out, *lt, tl, seed);
+  if (auto v = b.validate(); !v) return core::makeError("lattice training: " + v.error().message);
+  out.lattice = std::move(b);
+  out.latticeTraining = *lt;
+  out.latticeSeconds = secondsSince(tl);
+  return core::Ok{};
+}
+
 }  // namespace
 
 core::Expected<TrainedBehaviour> trainBehaviour(const sim::World& world, sim::DemoBehaviour behaviour,
@@ -227,164 +428,27 @@ core::Expected<TrainedBehaviour> trainBehaviour(const sim::World& world, sim::De
   const auto t0 = Clock::now();
   if (pairs.empty() && recorded.empty())
     return core::makeError("trainBehaviour: no demonstrations to take (empty waypoint pairs, no recorded trajectories)");
-  auto cost = sim::demonstratorCost(world, behaviour, setup.demonstrator);
-  if (!cost) return cost.error();
-  auto directions = sim::demonstratorDirections(world, behaviour, setup.demonstrator, *cost);
-  if (!directions) return directions.error();
-  const sim::DirectionalCost* dir = *directions ? &**directions : nullptr;
   TrainedBehaviour out;
-  std::vector<learn::Demonstration> demos;
-  std::vector<core::Grid<std::uint8_t>> sensedLethal;  //!< per demonstration: its maps' lethal cells
-  for (std::size_t k = 0; k < pairs.size() + recorded.size(); ++k) {
-    std::string name;
-    std::vector<core::Pose2> demoPlan;
-    std::optional<sim::DriveResult> driven;
-    if (k < pairs.size()) {
-      const auto& [a, b] = pairs[k];
-      const sim::Waypoint* wa = world.waypoint(a);
-      const sim::Waypoint* wb = world.waypoint(b);
-      if (!wa || !wb) return core::makeError("trainBehaviour: unknown waypoint '" + (wa ? b : a) + "'");
-      name = a + "-" + b;
-      auto plan = sim::planOnCost(*cost, wa->position, wb->position, setup.demonstrator, &world, dir);
-      if (!plan) return core::makeError("demonstration " + name + ": " + plan.error().message);
-      auto d = sim::drive(world, *plan, setup.demonstrator.drive, subSeed(seed, 2 * k));
-      if (!d) return core::makeError("demonstration " + name + ": " + d.error().message);
-      if (!d->reachedGoal) return core::makeError("demonstration " + name + ": " + d->status);
-      demoPlan = std::move(*plan);
-      driven = std::move(*d);
-    } else {
-      const auto& [n, t] = recorded[k - pairs.size()];
-      name = n;
-      if (t.poses.size() < 2) return core::makeError("demonstration " + name + ": fewer than two poses (empty demonstration)");
-      for (std::size_t i = 0; i < t.poses.size(); ++i)
-        if (!world.terrainAt({t.poses[i].x, t.poses[i].y}))
-          return core::makeError("demonstration " + name + ": pose " + std::to_string(i) + " (" +
-                                 std::to_string(t.poses[i].x) + ", " + std::to_string(t.poses[i].y) + ") is off the world");
-      driven = sim::DriveResult{};
-      driven->trajectory = t;
-      if (driven->trajectory.times.size() != t.poses.size()) {
-        driven->trajectory.times.clear();  // no t column: 1 s per pose for the sensors' clocks
-        for (std::size_t i = 0; i < t.poses.size(); ++i) driven->trajectory.times.push_back(static_cast<double>(i));
-      }
-    }
-    // The robot's sensors along the demonstration give it its own maps, after the survey of
-    // its area when there is one.
-    const auto geometry = areaAround(world, points(driven->trajectory.poses), setup.demoMargin_m, setup.gridResolution_m);
-    std::mt19937_64 rng(subSeed(seed, 2 * k + 1));
-    core::Trajectory sensed = driven->trajectory;
-    if (setup.surveyLaneSpacing_m > 0) sensed = surveyThenDrive(geometry, setup.surveyLaneSpacing_m, setup.rig, sensed);
-    auto site = sensedFeatures(world, sensed, geometry, featureSet, setup.rig, rng);
-    if (!site) return core::makeError("demonstration " + name + ": " + site.error().message);
-    const auto& maps = site->maps;
-    auto demo = learn::makeDemonstration(name, driven->trajectory, site->stack, site->lethal);
-    if (!demo) return core::makeError(demo.error().message);
-    for (const auto& w : demo->warnings) core::logWarn("demonstration " + name + ": " + w);
-    if (k == 0) {
-      out.firstDemoFeatures = site->stack;
-      out.firstDemoMaps = maps;
-    }
-    demos.push_back(std::move(*demo));
-    sensedLethal.push_back(site->lethal);
-    out.demos.push_back({name, driven->trajectory, demoPlan});
-  }
+  LearnerDemos learner;
+  if (auto s = collectDemonstrations(world, behaviour, featureSet, pairs, setup, seed, recorded, learner, out); !s)
+    return s.error();
   learn::TrainOptions options;
   options.l2 = setup.l2;
   options.threads = setup.trainThreads;
   options.maxIterations = setup.trainMaxIterations;
   const auto theta0 = learn::randomWeights(featureSet.featureCount(), subSeed(seed, 1000));
-  auto trained = learn::trainMaxEnt(demos, theta0, options, core::StopCondition::afterSeconds(setup.trainTimeLimit_s));
+  auto trained =
+      learn::trainMaxEnt(learner.demos, theta0, options, core::StopCondition::afterSeconds(setup.trainTimeLimit_s));
   if (!trained) return trained.error();
   out.training = *trained;
-  {
-    // The learned model's view of the demonstrator's intent: its planned paths against the drives.
-    double executed = 0.0, planned = 0.0;
-    int withPlan = 0;
-    bool failed = false;
-    learn::IocWorkspace ws;
-    for (std::size_t k = 0; k < demos.size() && !failed; ++k) {
-      const auto& plan = out.demos[k].plan;
-      if (plan.size() < 2) continue;
-      core::Trajectory t;
-      t.poses = plan;
-      learn::DemonstrationOptions lenient;
-      lenient.maxLethalFraction = 1.0;  // a plan may graze a cell the robot's maps call solid
-      auto planDemo = learn::makeDemonstration(demos[k].name + " (plan)", t, demos[k].stack, sensedLethal[k], lenient);
-      if (!planDemo) {
-        failed = true;
-        break;
-      }
-      const auto e = learn::evaluateDemonstration(trained->theta, demos[k], ws, {});
-      const auto p = learn::evaluateDemonstration(trained->theta, *planDemo, ws, {});
-      failed = e.status != learn::SolveStatus::Converged || p.status != learn::SolveStatus::Converged;
-      executed += e.logLikelihood;
-      planned += p.logLikelihood;
-      ++withPlan;
-    }
-    if (withPlan > 0 && !failed) {
-      out.executedLogLikelihood = executed;
-      out.plannedLogLikelihood = planned;
-    }
-  }
+  planLikelihoods(learner, *trained, out);
   out.behaviour.name = featureSet.name;
   out.behaviour.featureSet = featureSet;
   out.behaviour.weights = trained->theta;
-  const auto record = [&](const learn::TrainResult& r, Clock::time_point since) {
-    learn::TrainingRecord rec;
-    for (const auto& d : out.demos) rec.demonstrations.push_back(d.name);
-    rec.iterations = r.history.empty() ? 0 : r.history.back().iteration;
-    rec.evaluations = r.evaluations;
-    rec.status = learn::toString(r.status);
-    rec.logLikelihood = r.logLikelihood;
-    rec.initialLogLikelihood = r.initialLogLikelihood;
-    rec.seconds = secondsSince(since);
-    rec.init = "random";
-    rec.seed = subSeed(seed, 1000);
-    return rec;
-  };
-  out.behaviour.training = record(*trained, t0);
+  out.behaviour.training = trainingRecord(out, *trained, t0, seed);
   out.seconds = secondsSince(t0);
-  if (setup.latticeModel) {
-    // The lattice learner on the same demonstrations (issue 23): their trajectories projected
-    // onto the IOC profile's primitives, trained from random weights with the same budget.
-    const auto tl = Clock::now();
-    const double res = demos.front().stack->geometry().resolution_m;
-    auto prims = navstack::profilePrimitives(setup.ioc, res);
-    if (!prims) return core::makeError("lattice training: " + prims.error().message);
-    std::vector<learn::LatticeDemonstration> lattice;
-    for (std::size_t k = 0; k < demos.size(); ++k) {
-      auto d = learn::projectDemonstration(demos[k], out.demos[k].trajectory, *prims, setup.ioc.footprint, {},
-                                           *setup.latticeModel);
-      if (!d) return core::makeError("lattice training: " + d.error().message);
-      lattice.push_back(std::move(*d));
-    }
-    // Warm start from the grid learner's weights (the same demonstrations): the lattice model
-    // adds to the grid model what it can express (turning, reversing, heading); a cell weight
-    // the lattice demonstrations do not constrain stays where the grid model put it.
-    auto params0 = trained->theta;
-    params0.resize(latticeParameterCount(*demos.front().stack, *setup.latticeModel), 0.0);
-    auto lt = learn::trainLatticeMaxEnt(lattice, params0, *setup.latticeModel, options,
-                                        core::StopCondition::afterSeconds(setup.trainTimeLimit_s));
-    if (!lt) return core::makeError("lattice training: " + lt.error().message);
-    if (!setup.latticeModel->headingFeatures.empty()) {
-      const std::size_t nh = setup.latticeModel->headingFeatures.size();
-      out.headingDemonstrated.assign(nh, 0.0);
-      out.headingExpected.assign(nh, 0.0);
-      learn::LatticeWorkspace ws;
-      for (const auto& d : lattice) {
-        const auto use = learn::headingFeatureUse(lt->theta, d, ws, *setup.latticeModel);
-        for (std::size_t f = 0; f < nh; ++f) {
-          out.headingDemonstrated[f] += use.demonstrated[f];
-          out.headingExpected[f] += use.expected[f];
-        }
-      }
-    }
-    learn::Behaviour b = learn::latticeBehaviour(featureSet.name + "_lattice", featureSet, lt->theta, *setup.latticeModel);
-    b.training = record(*lt, tl);
-    if (auto v = b.validate(); !v) return core::makeError("lattice training: " + v.error().message);
-    out.lattice = std::move(b);
-    out.latticeTraining = *lt;
-    out.latticeSeconds = secondsSince(tl);
-  }
+  if (setup.latticeModel)
+    if (auto s = trainLatticeLearner(learner, featureSet, setup, options, *trained, seed, out); !s) return s.error();
   return out;
 }
 
