@@ -278,9 +278,21 @@ core::Status readVehicle(const core::ParamReader& top, const std::string& base, 
   core::ParamReader vehicle(top.child("vehicle"), p.file, "vehicle");
   std::string urdf, limits;
   const auto nonEmpty = [](const std::string& v) { return !v.empty(); };
-  vehicle.get("urdf", urdf, "a URDF file (relative to the profile)", nonEmpty)
-      .get("limits", limits, "a vehicle limits YAML (relative to the profile; default: ROBOT.limits.yaml beside the URDF)",
-           nonEmpty);
+  vehicle.get("urdf", urdf, "a URDF file (relative to the profile)", nonEmpty);
+  // vehicle.limits: a limits YAML file, or the same keys written inline (a map).
+  std::optional<primitives::VehicleConfig> inlineLimits;
+  if (const YAML::Node node = vehicle.child("limits"); node && node.IsMap()) {
+    vehicle.allow("limits");
+    auto c = primitives::parseVehicleConfig(YAML::Dump(node), vehicle.where(node, "limits") + " (inline)");
+    if (!c) return c.error();
+    inlineLimits = std::move(*c);
+    limits = "(inline)";
+  } else {
+    vehicle.get("limits", limits,
+                "a vehicle limits YAML (relative to the profile; default: ROBOT.limits.yaml beside the URDF), or its "
+                "keys inline",
+                nonEmpty);
+  }
   if (auto s = readFootprint(vehicle, p.footprint, p.notes); !s) return s.error();
   if (auto s = vehicle.finish(); !s) return s.error();
   if (!limits.empty() && urdf.empty())
@@ -292,7 +304,8 @@ core::Status readVehicle(const core::ParamReader& top, const std::string& base, 
         return core::makeError(vehicle.where(vehicle.child(key), key) + ": vehicle." + key +
                                " and vehicle.urdf are both given: the footprint follows from the URDF (the convex "
                                "hull of its collision geometry); give one of them");
-    auto v = primitives::loadVehicle(resolve(base, urdf), limits.empty() ? "" : resolve(base, limits));
+    auto v = inlineLimits ? primitives::loadVehicle(resolve(base, urdf), *inlineLimits)
+                          : primitives::loadVehicle(resolve(base, urdf), limits.empty() ? "" : resolve(base, limits));
     if (!v) return core::makeError(vehicle.where(vehicle.child("urdf"), "urdf") + ": " + v.error().message);
     p.footprint = v->footprint;
     for (const std::string& w : v->warnings) p.notes.push_back(vehicle.where(vehicle.child("urdf"), "urdf") + ": " + w);

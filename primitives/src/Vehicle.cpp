@@ -86,6 +86,11 @@ std::string lower(std::string s) {
   return s;
 }
 
+//! The vehicle of the URDF with these limits (none: inferred from the wheels); `usedLimits`
+//! names where the limits came from.
+core::Expected<Vehicle> buildVehicle(const std::string& urdfPath, const std::optional<VehicleConfig>& config,
+                                     const std::string& usedLimits);
+
 }  // namespace
 
 const char* toString(DriveType drive) {
@@ -270,6 +275,17 @@ core::Expected<Vehicle> loadVehicle(const std::string& urdfPath, const std::stri
     if (!c) return c.error();
     config = std::move(*c);
   }
+  return buildVehicle(urdfPath, config, usedLimits);
+}
+
+core::Expected<Vehicle> loadVehicle(const std::string& urdfPath, const VehicleConfig& limits) {
+  return buildVehicle(urdfPath, limits, limits.source);
+}
+
+namespace {
+
+core::Expected<Vehicle> buildVehicle(const std::string& urdfPath, const std::optional<VehicleConfig>& config,
+                                     const std::string& usedLimits) {
   auto model = readUrdfFile(urdfPath, config ? config->baseFrame : "");
   if (!model) return model.error();
   if (model->footprint.empty())
@@ -401,5 +417,7 @@ core::Expected<Vehicle> loadVehicle(const std::string& urdfPath, const std::stri
   }
   return v;
 }
+
+}  // namespace
 
 }  // namespace latnav::primitives

@@ -176,6 +176,37 @@ TEST(ProfileVehicle, FootprintAndPrimitivesFollowFromTheUrdf) {
   EXPECT_EQ(rover->vehicle->limitsPath, kVehicles + "skid_steer_rover.limits.yaml");
 }
 
+// vehicle.limits as a map: the limits file's keys written inline give the same vehicle; an error
+// inside them names the profile, the key and the inline block's line.
+TEST(ProfileVehicle, LimitsWrittenInlineGiveTheSameVehicleAsTheFile) {
+  const std::string urdf = kVehicles + "skid_steer_rover.urdf";
+  auto file = loadProfile(writeProfile(
+      "rover_file.yaml", vehicleProfile("{urdf: " + urdf + ", limits: " + kVehicles + "skid_steer_rover.limits.yaml}",
+                                        "{generate: {headings: 16, turning_radius: 0.5}}")));
+  ASSERT_TRUE(file) << file.error().message;
+  const std::string inlineLimits =
+      "\n  urdf: " + urdf +
+      "\n  limits:\n    drive: skid_steer\n    max_speed_mps: 0.7\n    reverse_allowed: true\n"
+      "    turn_in_place_allowed: true\n";
+  auto in = loadProfile(writeProfile("rover_inline.yaml", vehicleProfile(inlineLimits, "{generate: {headings: 16, turning_radius: 0.5}}")));
+  ASSERT_TRUE(in) << in.error().message;
+  ASSERT_TRUE(in->vehicle);
+  EXPECT_EQ(in->vehicle->drive, file->vehicle->drive);
+  EXPECT_EQ(in->generate->model, primitives::DriveModel::Differential);
+  EXPECT_DOUBLE_EQ(in->vehicle->limits.maxSpeed_mps, 0.7);
+  EXPECT_EQ(in->vehicle->limits.turnInPlaceAllowed, file->vehicle->limits.turnInPlaceAllowed);
+  EXPECT_EQ(in->footprint.vertices().size(), file->footprint.vertices().size());
+  EXPECT_NE(in->vehicle->limitsPath.find("vehicle.limits (inline)"), std::string::npos) << in->vehicle->limitsPath;
+
+  std::string bad = inlineLimits;
+  bad.replace(bad.find("skid_steer\n"), 11, "hovercraft\n");
+  auto refused = loadProfile(writeProfile("rover_bad.yaml", vehicleProfile(bad, "{generate: {headings: 16}}")));
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("rover_bad.yaml:6: vehicle.limits (inline):1: drive: expected one of"), std::string::npos)
+      << refused.error().message;
+  EXPECT_NE(refused.error().message.find("hovercraft"), std::string::npos) << refused.error().message;
+}
+
 TEST(ProfileVehicle, TheRoverProfilePlansWithItsUrdfFootprint) {
   const std::string rover = kProfiles + "rover.yaml";
   auto p = loadProfile(rover);

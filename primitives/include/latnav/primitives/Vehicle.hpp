@@ -146,5 +146,7 @@ core::Expected<MotionPrimitiveSet> generateVehiclePrimitives(const Vehicle& vehi
 //! if that file exists; without one, the drive is inferred from the wheels (steering joints:
 //! ackermann; two wheels: differential; more: skid_steer) and a warning says so.
 core::Expected<Vehicle> loadVehicle(const std::string& urdfPath, const std::string& limitsPath = "");
+//! The same with limits already parsed (e.g. written inline in a profile: parseVehicleConfig).
+core::Expected<Vehicle> loadVehicle(const std::string& urdfPath, const VehicleConfig& limits);
 
 }  // namespace latnav::primitives
